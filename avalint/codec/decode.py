@@ -1,0 +1,397 @@
+"""Bytes -> model, for any input (SPEC §1, §7).
+
+The decoder never raises on file content: every anomaly is recorded with its
+byte offset and RFC 6901 pointer, and decoding stops only where the bytes no
+longer say what comes next (AVA103, AVA104). No allocation is sized from a
+count before the count has been checked against the bytes that remain.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint.codec import layout as L
+from avalint.model import Anomaly, Bone, BoneLayout, Layout, Model, Patches, Texture
+
+_I32 = np.dtype("<i4")
+
+
+class _Stop(Exception):
+    """Decoding cannot go on; the anomaly saying why is already recorded."""
+
+
+def _patch_field(offset_in_record: int) -> tuple[str, int, int]:
+    """(pointer suffix, field start, field length) of a byte inside a patch record."""
+    if offset_in_record < 16:
+        k = offset_in_record // 4
+        return f"corners/{k}", 4 * k, 4
+    if offset_in_record < 160:
+        k = (offset_in_record - 16) // 12
+        return f"controls/{L.CONTROL_NAMES[k]}", 16 + 12 * k, 12
+    if offset_in_record < 224:
+        k = (offset_in_record - 160) // 4
+        return f"attributes/{L.ATTRIBUTE_NAMES[k]}", 160 + 4 * k, 4
+    if offset_in_record < 228:
+        return "texture/width", 224, 4
+    return "texture/height", 228, 4
+
+
+_BONE_FIELDS = (
+    ("progeny", 0, 4), ("sibling", 4, 4),
+)
+_TRANSFORM_FIELDS = tuple(
+    (f"{group}/{axis}", 12 * g + 4 * a, 4)
+    for g, group in enumerate(("translate", "rotate", "roll"))
+    for a, axis in enumerate("xyz")
+) + (("vertices", 36, 4),)
+
+
+class _Decoder:
+    def __init__(self, data: bytes, max_texture_pixels: int) -> None:
+        self.data = data
+        self.size = len(data)
+        self.pos = 0
+        self.max_texture_pixels = max_texture_pixels
+        self.anomalies: list[Anomaly] = []
+        self.layout = Layout(size=self.size)
+        self.model = Model(decoder_anomalies=self.anomalies, layout=self.layout)
+
+    # -- recording -------------------------------------------------------------
+    def note(self, code, pointer, offset, length, message, **details) -> None:
+        self.anomalies.append(Anomaly(code, pointer, offset, length, message, details))
+
+    def remaining(self) -> int:
+        return self.size - self.pos
+
+    def eof(self, pointer: str, what: str, field_offset: int, field_length: int) -> None:
+        """AVA103 for a field at ``field_offset`` that the file cuts short, then stop."""
+        have = max(0, self.size - field_offset)
+        missing = field_length - have
+        self.note(
+            "AVA103", pointer, field_offset, have or None,
+            f"the file ends inside {what} at 0x{field_offset:x}: it needs {field_length} bytes, "
+            f"{have} remain ({missing} missing)",
+            field=pointer, needed=field_length, available=have, missing=missing,
+        )
+        raise _Stop
+
+    def need(self, length: int, pointer: str, what: str) -> int:
+        """Check that a fixed-size field fits; return its offset and advance."""
+        offset = self.pos
+        if self.size - offset < length:
+            self.eof(pointer, what, offset, length)
+        self.pos = offset + length
+        return offset
+
+    def i32(self, pointer: str, what: str) -> tuple[int, int]:
+        offset = self.need(4, pointer, what)
+        return int.from_bytes(self.data[offset:offset + 4], "little", signed=True), offset
+
+    def count(self, pointer: str, what: str, record_size: int, records: str) -> tuple[int, int]:
+        """A count field, checked against the bytes that remain (AVA104)."""
+        value, offset = self.i32(pointer, what)
+        left = self.remaining()
+        if value < 0:
+            self.note("AVA104", pointer, offset, 4, f"{what} is {value}; a count cannot be negative", value=value)
+            raise _Stop
+        if value * record_size > left:
+            fit = left // record_size
+            self.note(
+                "AVA104", pointer, offset, 4,
+                f"{what} is {value}, which needs at least {value * record_size} bytes, but only {left} remain "
+                f"(room for {fit} {records}; {value * record_size - left} bytes missing)",
+                value=value, needed=value * record_size, available=left, fit=fit,
+            )
+            return value, offset
+        return value, offset
+
+    # -- sections ----------------------------------------------------------------
+    def run(self) -> Model:
+        try:
+            self.header()
+            self.vertices()
+            self.patches()
+            self.reserved()
+            self.bones()
+            self.end()
+        except _Stop:
+            pass
+        return self.model
+
+    def header(self) -> None:
+        offset = self.need(1, "/header/magic", "the magic byte")
+        magic = self.data[offset:offset + 1]
+        self.model.magic = magic
+        if magic != L.MAGIC:
+            self.note(
+                "AVA101", "/header/magic", offset, 1,
+                f"the first byte is 0x{magic[0]:02x}, not 0x42 ('B'): this is not an AVA file, or a damaged one",
+                value=magic[0],
+            )
+        offset = self.need(4, "/header/id", "the header id")
+        self.model.header_id = self.data[offset:offset + 4]
+        version, offset = self.i32("/header/version", "the version")
+        self.model.version = version
+        if version != L.VERSION:
+            self.note(
+                "AVA102", "/header/version", offset, 4,
+                f"the version is {version}; only version 1 is defined (read on as version 1)", value=version,
+            )
+
+    def vertices(self) -> None:
+        count, offset = self.count("/vertices", "the vertex count", L.VERTEX_SIZE, "vertices")
+        self.layout.vertex_count_offset = offset
+        self.layout.vertices_offset = self.pos
+        take = min(count, self.remaining() // L.VERTEX_SIZE)
+        end = self.pos + take * L.VERTEX_SIZE
+        self.model.vertices = np.frombuffer(self.data, "<f4", take * 3, self.pos).reshape(take, 3).astype(np.float32)
+        self.pos = end
+        if take < count:
+            raise _Stop
+
+    def patches(self) -> None:
+        count, offset = self.count("/patches", "the patch count", L.PATCH_SIZE, "patch records")
+        self.layout.patch_count_offset = offset
+        limit = min(count, self.remaining() // L.PATCH_SIZE)
+        # Allocation sized by the bytes that remain, never by the count alone.
+        records = np.empty(limit, L.PATCH_DTYPE)
+        offsets = np.empty(limit, np.int64)
+        textures: dict[int, Texture] = {}
+        done = 0
+        try:
+            while done < limit:
+                done = self._patch_run(records, offsets, done, limit)
+                if done < limit:
+                    done = self._textured_patch(records, offsets, done, textures)
+            if limit < count:
+                raise _Stop  # AVA104 already says the declared records cannot all be there
+        finally:
+            self.layout.patch_offsets = offsets[:done]
+            self.model.patches = Patches.from_records(records[:done], textures)
+
+    def _patch_run(self, records, offsets, start: int, limit: int) -> int:
+        """Copy the longest run of untextured patch records from ``start`` (one frombuffer a probe)."""
+        index = start
+        probe = 64
+        while index < limit:
+            fit = min(limit - index, self.remaining() // L.PATCH_SIZE, probe)
+            if fit <= 0:
+                return index
+            view = np.frombuffer(self.data, L.PATCH_DTYPE, fit, self.pos)
+            textured = np.flatnonzero((view["width"] != 0) | (view["height"] != 0))
+            run = int(textured[0]) if len(textured) else fit
+            records[index:index + run] = view[:run]
+            offsets[index:index + run] = self.pos + L.PATCH_SIZE * np.arange(run, dtype=np.int64)
+            self.pos += run * L.PATCH_SIZE
+            index += run
+            if run < fit:
+                return index
+            probe *= 2  # geometric probes keep interleaved textures linear overall
+        return index
+
+    def _cut_patch(self, index: int) -> None:
+        """AVA103 for a patch record that the file cuts short."""
+        inside = self.remaining()
+        suffix, start, length = _patch_field(inside)
+        self.eof(f"/patches/{index}/{suffix}", f"patch {index}", self.pos + start, length)
+
+    def _textured_patch(self, records, offsets, index: int, textures: dict[int, Texture]) -> int:
+        """Read patch ``index``, whose (width, height) is not (0, 0), with its chunk (R8)."""
+        record_offset = self.pos
+        if self.remaining() < L.PATCH_SIZE:
+            self._cut_patch(index)
+        record = np.frombuffer(self.data, L.PATCH_DTYPE, 1, record_offset)[0]
+        width, height = int(record["width"]), int(record["height"])
+        size_offset = record_offset + L.PATCH_SIZE
+        self.pos = size_offset
+        pointer = f"/patches/{index}/texture"
+        size, _ = self.i32(f"{pointer}/size", f"the texture size of patch {index}")
+        left = self.remaining()
+        if size < 0 or size > left:
+            self.note(
+                "AVA104", f"{pointer}/size", size_offset, 4,
+                f"the texture of patch {index} declares {size} bytes of RLE data, but "
+                + ("a size cannot be negative" if size < 0 else f"only {left} bytes remain"),
+                value=size, available=left,
+            )
+            raise _Stop
+        records[index] = record
+        offsets[index] = record_offset
+        self.layout.texture_size_offsets[index] = size_offset
+        chunk = self.data[self.pos:self.pos + size]
+        self.pos += size
+        texture = Texture(width, height, chunk, max_pixels=self.max_texture_pixels)
+        textures[index] = texture
+        dims_offset = record_offset + L.PATCH_FIELD_OFFSETS["width"]
+        if not texture.dimensions_valid:
+            self.note(
+                "AVA305", f"{pointer}/width", dims_offset, 8,
+                f"the texture of patch {index} is {width} x {height}: dimensions must both be positive "
+                f"(or both 0 for no texture); its {size} bytes of data are skipped",
+                width=width, height=height, size=size,
+            )
+        elif width * height > self.max_texture_pixels:
+            self.note(
+                "AVA306", f"{pointer}/width", dims_offset, 8,
+                f"the texture of patch {index} is {width} x {height} = {width * height} pixels, over the "
+                f"limit of {self.max_texture_pixels} (max-texture-pixels); its {size} bytes are skipped undecoded",
+                width=width, height=height, size=size, limit=self.max_texture_pixels,
+            )
+        return index + 1
+
+    def reserved(self) -> None:
+        offset = self.need(L.RESERVED_SIZE, "/reserved", "the reserved field")
+        self.layout.reserved_offset = offset
+        self.model.reserved = self.data[offset:offset + 4]
+
+    def bones(self) -> None:
+        """R13: a pre-order tree, read iteratively; empty when exactly the end id remains."""
+        if self.remaining() <= L.END_ID_SIZE:
+            return
+        bones = self.model.bones
+        pending: list[int | None] = [None]  # parents of the bones still to read
+        while pending:
+            parent = pending.pop()
+            index = len(bones)
+            progeny, sibling = self._bone(index, parent)
+            if sibling:
+                pending.append(parent)  # read after this bone's children
+            if progeny:
+                pending.append(index)  # the first child comes next
+
+    def _bone(self, index: int, parent: int | None) -> tuple[int, int]:
+        start = self.pos
+        pointer = f"/bones/{index}"
+        if self.remaining() < L.BONE_FLAGS_SIZE:
+            name, field_offset, length = _BONE_FIELDS[0 if self.remaining() < 4 else 1]
+            self.eof(f"{pointer}/{name}", f"the {name} flag of bone {index}", start + field_offset, length)
+        flags = np.frombuffer(self.data, L.BONE_FLAGS_DTYPE, 1, start)[0]
+        progeny, sibling = int(flags["progeny"]), int(flags["sibling"])
+        self.pos = start + L.BONE_FLAGS_SIZE
+        name_end = self.data.find(b"\0", self.pos)
+        if name_end < 0:
+            self.eof(f"{pointer}/name", f"the name of bone {index} (no NUL terminator)", self.pos, self.remaining() + 1)
+        name = self.data[self.pos:name_end]
+        self.pos = name_end + 1
+        transform_offset = self.pos
+        if self.remaining() < L.BONE_TRANSFORM_SIZE:
+            inside = self.remaining()
+            name_, field_offset, length = next(f for f in _TRANSFORM_FIELDS if f[1] + f[2] > inside)
+            self.eof(f"{pointer}/{name_}", f"bone {index}", transform_offset + field_offset, length)
+        transform = np.frombuffer(self.data, L.BONE_TRANSFORM_DTYPE, 1, transform_offset)[0]
+        self.pos = transform_offset + L.BONE_TRANSFORM_SIZE
+        count = int(transform["count"])
+        count_offset = transform_offset + 36
+        left = self.remaining()
+        bone = Bone(
+            name=name, parent=parent,
+            translate=transform["translate"], rotate=transform["rotate"], roll=transform["roll"],
+            stored_flags=(progeny, sibling),
+        )
+        self.model.bones.append(bone)
+        layout = BoneLayout(start, len(name) + 1, 0)
+        self.layout.bones.append(layout)
+        if count < 0 or 4 * count > left:
+            self.note(
+                "AVA104", f"{pointer}/vertices", count_offset, 4,
+                f"bone {index} lists {count} vertices, but "
+                + ("a count cannot be negative" if count < 0 else f"that needs {4 * count} bytes and only {left} remain"),
+                value=count, available=left,
+            )
+            raise _Stop
+        bone.vertices = np.frombuffer(self.data, "<i4", count, self.pos).astype(np.int32)
+        layout.vertex_count = count
+        self.pos += 4 * count
+        for flag_name, value, field_offset in (("progeny", progeny, start), ("sibling", sibling, start + 4)):
+            if value not in (0, 1):
+                self.note(
+                    "AVA501", f"{pointer}/{flag_name}", field_offset, 4,
+                    f"the {flag_name} flag of bone {index} is {value}; flags are 0 or 1 (read as 1)",
+                    flag=flag_name, value=value, bone=index,
+                )
+        return progeny, sibling
+
+    def end(self) -> None:
+        offset = self.need(L.END_ID_SIZE, "/end_id", "the end id")
+        self.layout.end_id_offset = offset
+        end_id = self.data[offset:offset + 4]
+        self.model.end_id = end_id
+        if end_id != self.model.header_id:
+            self.note(
+                "AVA105", "/end_id", offset, 4,
+                f"the end id is {end_id.hex()}, but the header id is {self.model.header_id.hex()}; they must match",
+                end_id=end_id.hex(), header_id=self.model.header_id.hex(),
+            )
+        if self.pos < self.size:
+            self.layout.trailing_offset = self.pos
+            self.model.trailing = self.data[self.pos:]
+            self.note(
+                "AVA106", "/trailing", self.pos, self.size - self.pos,
+                f"{self.size - self.pos} bytes follow the end id; nothing may follow it",
+                count=self.size - self.pos,
+            )
+            self.pos = self.size
+
+
+def loads(data: bytes | bytearray | memoryview, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS) -> Model:
+    """Decode AVA v1 bytes into a ``Model``; anomalies are recorded, never raised."""
+    if isinstance(data, (bytearray, memoryview)):
+        data = bytes(data)
+    elif not isinstance(data, bytes):
+        raise TypeError(f"loads() takes bytes, not {type(data).__name__}")
+    return _Decoder(data, max_texture_pixels).run()
+
+
+def texture_anomalies(model: Model) -> list[Anomaly]:
+    """AVA301–AVA304 of every stored, decodable texture, from its scan."""
+    from avalint.codec.rle import CHANNELS
+
+    found: list[Anomaly] = []
+    layout = model.layout
+    for index in sorted(model.patches.textures):
+        texture = model.patches.textures[index]
+        scan = texture.scan
+        if scan is None or scan.ok:
+            continue
+        base = None
+        if layout is not None and index in layout.texture_size_offsets:
+            base = layout.texture_size_offsets[index] + 4
+
+        def at(rel):
+            return None if base is None else base + int(rel)
+
+        pointer = f"/patches/{index}/texture"
+        for row, packet, excess in scan.overruns.tolist():
+            y, channel = divmod(row, 4)
+            found.append(Anomaly(
+                "AVA301", f"{pointer}/rows/{row}/{CHANNELS[channel]}", at(packet), 1,
+                f"a packet at chunk offset {packet} of the texture of patch {index} runs {excess} bytes past "
+                f"the end of its {CHANNELS[channel]} channel row (pixel row {y}, {texture.width} bytes)",
+                {"row": row, "y": y, "channel": CHANNELS[channel], "excess": excess, "patch": index,
+                 "stream_exact": scan.stream_exact},
+            ))
+        if len(scan.noops):
+            first = int(scan.noops[0])
+            found.append(Anomaly(
+                "AVA302", pointer, at(first), 1,
+                f"the texture of patch {index} uses the -128 no-op control byte {len(scan.noops)} time(s), "
+                f"first at chunk offset {first}; conforming writers never emit it",
+                {"count": len(scan.noops), "first": first, "patch": index},
+            ))
+        if scan.truncated_offset is not None:
+            row = scan.rows_complete
+            y, channel = divmod(row, 4)
+            found.append(Anomaly(
+                "AVA303", f"{pointer}/rows/{row}/{CHANNELS[channel]}", at(scan.truncated_offset),
+                scan.size - scan.truncated_offset or None,
+                f"the texture data of patch {index} ends in channel row {row} ({CHANNELS[channel]}, pixel row {y}) "
+                f"after {scan.rows_complete} of {4 * texture.height} rows: {scan.missing} pixel bytes are missing",
+                {"rows_complete": scan.rows_complete, "missing": scan.missing, "patch": index},
+            ))
+        if scan.slack:
+            found.append(Anomaly(
+                "AVA304", pointer, at(scan.consumed), scan.slack,
+                f"{scan.slack} bytes are left in the texture chunk of patch {index} after its last channel row",
+                {"slack": scan.slack, "patch": index},
+            ))
+    return found

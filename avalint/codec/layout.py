@@ -1,0 +1,85 @@
+"""The AVA v1 byte layout, declared once for both directions (SPEC §1).
+
+Every integer is ``<i4`` and every float ``<f4``; there is no padding (R1), so
+the fixed records are described by packed numpy structured dtypes that the
+decoder reads with ``frombuffer`` and the encoder writes with ``tobytes``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+MAGIC = b"B"
+VERSION = 1
+
+I32 = np.dtype("<i4")
+F32 = np.dtype("<f4")
+
+HEADER_SIZE = 9  # magic (1) + id (4) + version (4)
+COUNT_SIZE = 4
+RESERVED_SIZE = 4
+END_ID_SIZE = 4
+
+VERTEX_DTYPE = np.dtype(("<f4", (3,)))
+VERTEX_SIZE = VERTEX_DTYPE.itemsize  # 12
+
+# R6: the non-corner grid points, in ascending grid order.
+CONTROL_NAMES: tuple[str, ...] = (
+    "p2", "p3", "p5", "p6", "p7", "p8", "p9", "p10", "p11", "p12", "p14", "p15",
+)
+CONTROL_INDEX = {name: i for i, name in enumerate(CONTROL_NAMES)}
+
+# R5: the stored corners are p1, p4, p16, p13: the quad's boundary in walking order.
+CORNER_NAMES: tuple[str, ...] = ("p1", "p4", "p16", "p13")
+
+# R7: sixteen f32 attributes, in file order.
+ATTRIBUTE_NAMES: tuple[str, ...] = (
+    "color_b", "color_g", "color_r",
+    "ambiance", "roughness", "roughness_scale", "reflectivity",
+    "transp_b", "transp_g", "transp_r",
+    "refraction",
+    "spec_b", "spec_g", "spec_r",
+    "spec_size", "spec_intensity",
+)
+ATTRIBUTE_INDEX = {name: i for i, name in enumerate(ATTRIBUTE_NAMES)}
+
+# The fixed part of a patch record (232 bytes); the texture chunk, if any, follows.
+PATCH_DTYPE = np.dtype(
+    [
+        ("corners", "<i4", (4,)),
+        ("controls", "<f4", (12, 3)),
+        ("attributes", "<f4", (16,)),
+        ("width", "<i4"),
+        ("height", "<i4"),
+    ]
+)
+PATCH_SIZE = PATCH_DTYPE.itemsize  # 232
+assert PATCH_SIZE == 232
+PATCH_FIELD_OFFSETS = {name: PATCH_DTYPE.fields[name][1] for name in PATCH_DTYPE.names}
+TEXTURE_SIZE_FIELD = 4  # R8: present only when (width, height) != (0, 0)
+
+# Grid positions (row-major p1..p16, 0-based) of the stored points.
+CORNER_GRID = (0, 3, 15, 12)
+CONTROL_GRID = (1, 2, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14)
+
+# R9: the four boundary curves, each walked from one stored corner to the next,
+# with the control-array indices of their interior points in walking order.
+EDGE_CORNERS = ((0, 1), (1, 2), (2, 3), (3, 0))
+EDGE_INTERIOR = (
+    (CONTROL_INDEX["p2"], CONTROL_INDEX["p3"]),
+    (CONTROL_INDEX["p8"], CONTROL_INDEX["p12"]),
+    (CONTROL_INDEX["p15"], CONTROL_INDEX["p14"]),
+    (CONTROL_INDEX["p9"], CONTROL_INDEX["p5"]),
+)
+
+# The fixed part of a bone record around its variable-length name.
+BONE_FLAGS_DTYPE = np.dtype([("progeny", "<i4"), ("sibling", "<i4")])
+BONE_TRANSFORM_DTYPE = np.dtype(
+    [("translate", "<f4", (3,)), ("rotate", "<f4", (3,)), ("roll", "<f4", (3,)), ("count", "<i4")]
+)
+BONE_FLAGS_SIZE = BONE_FLAGS_DTYPE.itemsize  # 8
+BONE_TRANSFORM_SIZE = BONE_TRANSFORM_DTYPE.itemsize  # 40
+BONE_MIN_SIZE = BONE_FLAGS_SIZE + 1 + BONE_TRANSFORM_SIZE  # empty name: 49 bytes
+
+DEFAULT_MAX_TEXTURE_PIXELS = 16_777_216
+RLE_MAX_EXPANSION = 64  # R12: a 2-byte packet yields at most 128 bytes

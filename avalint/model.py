@@ -1,0 +1,461 @@
+"""The decoded file: numpy arrays, plus the raw bytes needed to write it back (SPEC §6).
+
+A model decoded from bytes remembers what the arrays alone cannot say: the RLE
+packing of each texture chunk as stored, the bone flags as stored (R13 allows any
+non-zero value), the end id and anything after it. Writing an untouched model
+therefore reproduces its input byte for byte, and a texture whose pixels are
+replaced is written in canonical form (R14).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Iterator, Sequence
+
+import numpy as np
+
+from avalint.codec import layout as L
+
+
+class TextureError(ValueError):
+    """The texture's pixels cannot be decoded (malformed or oversized dimensions)."""
+
+
+@dataclass(frozen=True)
+class Anomaly:
+    """Something the decoder noticed in the bytes, recorded instead of raised.
+
+    ``code`` is the catalog code of the rule that reports it; ``offset`` and
+    ``length`` are absolute byte positions in the file; ``details`` carries the
+    numbers a message or a fix needs.
+    """
+
+    code: str
+    pointer: str
+    offset: int | None
+    length: int | None
+    message: str
+    details: dict = field(default_factory=dict, compare=False)
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
+
+
+class Texture:
+    """A patch's RLE texture: ``width`` × ``height`` RGBA pixels (R10).
+
+    ``chunk`` is the RLE data exactly as stored; ``pixels`` is decoded from it on
+    first use. A texture built from pixels (``Texture.from_pixels``) has no stored
+    chunk and is packed canonically (R14) when written. A texture whose
+    dimensions are malformed (AVA305) or too large (AVA306) keeps its chunk
+    verbatim and has no pixels.
+    """
+
+    def __init__(
+        self,
+        width: int,
+        height: int,
+        chunk: bytes | None = None,
+        pixels: np.ndarray | None = None,
+        *,
+        max_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS,
+    ) -> None:
+        if chunk is None and pixels is None:
+            raise ValueError("a texture needs its RLE chunk or its pixels")
+        self.width = int(width)
+        self.height = int(height)
+        self._chunk = None if chunk is None else bytes(chunk)
+        self._pixels = pixels
+        self._scan = None
+        self.max_pixels = max_pixels
+
+    @classmethod
+    def from_pixels(cls, pixels: np.ndarray) -> "Texture":
+        """A texture holding these (height, width, 4) uint8 RGBA pixels."""
+        array = np.asarray(pixels)
+        if array.ndim != 3 or array.shape[2] != 4 or array.dtype != np.uint8:
+            raise ValueError(f"pixels must be a (height, width, 4) uint8 array, not {array.dtype} {array.shape}")
+        if array.shape[0] < 1 or array.shape[1] < 1:
+            raise ValueError(f"a texture has at least one pixel, not {array.shape[1]} x {array.shape[0]}")
+        height, width = array.shape[:2]
+        return cls(width, height, pixels=_frozen(np.array(array, copy=True)), max_pixels=max(width * height, L.DEFAULT_MAX_TEXTURE_PIXELS))
+
+    @property
+    def dimensions_valid(self) -> bool:
+        """R8: both dimensions positive (AVA305 otherwise)."""
+        return self.width > 0 and self.height > 0
+
+    @property
+    def decodable(self) -> bool:
+        """Valid dimensions within ``max_pixels`` (AVA306 otherwise)."""
+        return self.dimensions_valid and self.width * self.height <= self.max_pixels
+
+    @property
+    def stored(self) -> bool:
+        """True while the texture still has its chunk as it was decoded."""
+        return self._chunk is not None
+
+    @property
+    def chunk(self) -> bytes:
+        """The RLE data to write: as stored, or the canonical packing of the pixels."""
+        if self._chunk is None:
+            from avalint.codec import rle
+
+            self._chunk = rle.encode_rows(rle.pixels_to_planes(self._pixels))
+        return self._chunk
+
+    @property
+    def scan(self):
+        """The validation scan of the stored chunk (``rle.TextureScan``), or None."""
+        if self._scan is None and self._chunk is not None and self.decodable:
+            from avalint.codec import rle
+
+            self._scan = rle.scan(self._chunk, self.width, self.height)
+        return self._scan
+
+    @property
+    def pixels(self) -> np.ndarray:
+        """(height, width, 4) uint8 RGBA, read-only; decoded lazily.
+
+        A chunk whose packets overrun their rows but which, read as one
+        continuous stream, yields exactly width × height × 4 bytes is decoded as
+        that stream (AVA301's safe repair); otherwise rows are read one by one,
+        an overrunning packet clipped at its row's end and missing bytes zero.
+        """
+        if self._pixels is None:
+            if not self.decodable:
+                raise TextureError(
+                    f"a {self.width} x {self.height} texture cannot be decoded"
+                    + ("" if self.dimensions_valid else " (malformed dimensions)")
+                )
+            from avalint.codec import rle
+
+            scan = self.scan
+            planes = None
+            if len(scan.overruns) and scan.stream_exact:
+                planes = rle.decode_stream(self._chunk, self.width, self.height)
+            if planes is None:
+                planes = rle.decode_rows(self._chunk, self.width, self.height)
+            self._pixels = _frozen(rle.planes_to_pixels(planes, self.width, self.height))
+        return self._pixels
+
+    def repacked(self) -> "Texture":
+        """The same pixels, to be written in canonical form (R14)."""
+        return Texture(self.width, self.height, pixels=self.pixels, max_pixels=self.max_pixels)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Texture):
+            return NotImplemented
+        if (self.width, self.height) != (other.width, other.height):
+            return False
+        if self.decodable and other.decodable:
+            return np.array_equal(self.pixels, other.pixels)
+        return self.chunk == other.chunk
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        state = "stored" if self.stored else "pixels"
+        return f"Texture({self.width} x {self.height}, {state})"
+
+
+class Patch:
+    """A view of one patch record in its model's arrays."""
+
+    __slots__ = ("_patches", "index")
+
+    def __init__(self, patches: "Patches", index: int) -> None:
+        self._patches = patches
+        self.index = index
+
+    @property
+    def corners(self) -> np.ndarray:
+        """(4,) int32 vertex indices of p1, p4, p16, p13 (R5)."""
+        return self._patches.corners[self.index]
+
+    @property
+    def controls(self) -> np.ndarray:
+        """(12, 3) float32 points p2, p3, p5 … p15 (R6)."""
+        return self._patches.controls[self.index]
+
+    @property
+    def attributes(self) -> np.ndarray:
+        """(16,) float32 material attributes in file order (R7)."""
+        return self._patches.attributes[self.index]
+
+    @property
+    def texture(self) -> Texture | None:
+        return self._patches.textures.get(self.index)
+
+    def attribute(self, name: str) -> float:
+        return float(self.attributes[L.ATTRIBUTE_INDEX[name]])
+
+    def __repr__(self) -> str:
+        return f"Patch({self.index}, corners={self.corners.tolist()}, texture={self.texture!r})"
+
+
+class Patches(Sequence[Patch]):
+    """All patches as column arrays: ``corners`` (P, 4) int32, ``controls``
+    (P, 12, 3) float32, ``attributes`` (P, 16) float32, and ``textures``, a dict
+    from patch index to ``Texture`` for the patches that have one.
+    """
+
+    def __init__(
+        self,
+        corners: np.ndarray | None = None,
+        controls: np.ndarray | None = None,
+        attributes: np.ndarray | None = None,
+        textures: dict[int, Texture] | None = None,
+    ) -> None:
+        self.corners = np.zeros((0, 4), np.int32) if corners is None else np.ascontiguousarray(corners, np.int32)
+        count = len(self.corners)
+        self.controls = (
+            np.zeros((count, 12, 3), np.float32) if controls is None else np.ascontiguousarray(controls, np.float32)
+        )
+        self.attributes = (
+            np.zeros((count, 16), np.float32) if attributes is None else np.ascontiguousarray(attributes, np.float32)
+        )
+        if self.corners.shape != (count, 4) or self.controls.shape != (count, 12, 3) or self.attributes.shape != (count, 16):
+            raise ValueError(
+                f"patch arrays disagree: corners {self.corners.shape}, controls {self.controls.shape}, "
+                f"attributes {self.attributes.shape}"
+            )
+        self.textures: dict[int, Texture] = dict(textures or {})
+        for index in self.textures:
+            if not 0 <= index < count:
+                raise ValueError(f"texture for patch {index}, but there are {count} patches")
+
+    @classmethod
+    def from_records(cls, records: np.ndarray, textures: dict[int, Texture] | None = None) -> "Patches":
+        """Columns from a ``layout.PATCH_DTYPE`` structured array (copies, aligned)."""
+        return cls(
+            np.array(records["corners"], np.int32),
+            np.array(records["controls"], np.float32),
+            np.array(records["attributes"], np.float32),
+            textures,
+        )
+
+    def __len__(self) -> int:
+        return len(self.corners)
+
+    def __getitem__(self, index):  # type: ignore[override]
+        if isinstance(index, slice):
+            return [Patch(self, i) for i in range(*index.indices(len(self)))]
+        count = len(self)
+        if index < 0:
+            index += count
+        if not 0 <= index < count:
+            raise IndexError(f"patch {index} out of range ({count} patches)")
+        return Patch(self, index)
+
+    def __iter__(self) -> Iterator[Patch]:
+        return (Patch(self, i) for i in range(len(self)))
+
+    def take(self, indices: np.ndarray) -> "Patches":
+        """The patches at these indices, in this order (textures follow them)."""
+        indices = np.asarray(indices, np.int64)
+        position = {int(old): new for new, old in enumerate(indices.tolist()) if int(old) in self.textures}
+        return Patches(
+            self.corners[indices],
+            self.controls[indices],
+            self.attributes[indices],
+            {new: self.textures[old] for old, new in position.items()},
+        )
+
+    def copy(self) -> "Patches":
+        return Patches(self.corners.copy(), self.controls.copy(), self.attributes.copy(), dict(self.textures))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Patches):
+            return NotImplemented
+        return (
+            _same_bits(self.corners, other.corners)
+            and _same_bits(self.controls, other.controls)
+            and _same_bits(self.attributes, other.attributes)
+            and self.textures.keys() == other.textures.keys()
+            and all(self.textures[i] == other.textures[i] for i in self.textures)
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"Patches({len(self)}, {len(self.textures)} textured)"
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Bit-exact equality (NaN payloads included), as a round trip needs."""
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+def _vec3(value) -> np.ndarray:
+    array = np.ascontiguousarray(value, np.float32).reshape(3)
+    return array
+
+
+@dataclass(eq=False)
+class Bone:
+    """One bone record; ``parent`` is the index of its parent in file order (R13).
+
+    ``stored_flags`` is the (progeny, sibling) pair as stored, kept so a file
+    with flags other than 0/1 writes back unchanged; the encoder uses it only
+    while it agrees with the tree (non-zero exactly where a child or a next
+    sibling exists), and writes 0/1 otherwise.
+    """
+
+    name: bytes = b""
+    parent: int | None = None
+    translate: np.ndarray = field(default_factory=lambda: np.zeros(3, np.float32))
+    rotate: np.ndarray = field(default_factory=lambda: np.zeros(3, np.float32))
+    roll: np.ndarray = field(default_factory=lambda: np.zeros(3, np.float32))
+    vertices: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
+    stored_flags: tuple[int, int] | None = None
+
+    def __post_init__(self) -> None:
+        self.name = bytes(self.name)
+        if b"\0" in self.name:
+            raise ValueError(f"a bone name is NUL-terminated and cannot hold a NUL byte: {self.name!r}")
+        self.translate = _vec3(self.translate)
+        self.rotate = _vec3(self.rotate)
+        self.roll = _vec3(self.roll)
+        self.vertices = np.ascontiguousarray(self.vertices, np.int32).reshape(-1)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Bone):
+            return NotImplemented
+        return (
+            self.name == other.name
+            and self.parent == other.parent
+            and _same_bits(self.translate, other.translate)
+            and _same_bits(self.rotate, other.rotate)
+            and _same_bits(self.roll, other.roll)
+            and _same_bits(self.vertices, other.vertices)
+            and self.stored_flags == other.stored_flags
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+@dataclass
+class BoneLayout:
+    """Byte positions of one decoded bone record."""
+
+    offset: int
+    name_length: int  # including the NUL
+    vertex_count: int
+
+    @property
+    def name_offset(self) -> int:
+        return self.offset + L.BONE_FLAGS_SIZE
+
+    @property
+    def transform_offset(self) -> int:
+        return self.name_offset + self.name_length
+
+    @property
+    def count_offset(self) -> int:
+        return self.transform_offset + 36
+
+    @property
+    def vertices_offset(self) -> int:
+        return self.count_offset + 4
+
+    @property
+    def end(self) -> int:
+        return self.vertices_offset + 4 * self.vertex_count
+
+
+@dataclass
+class Layout:
+    """Where every decoded field stands in the file (absolute byte offsets)."""
+
+    size: int
+    vertex_count_offset: int | None = None
+    vertices_offset: int | None = None
+    patch_count_offset: int | None = None
+    patch_offsets: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    texture_size_offsets: dict[int, int] = field(default_factory=dict)
+    reserved_offset: int | None = None
+    bones: list[BoneLayout] = field(default_factory=list)
+    end_id_offset: int | None = None
+    trailing_offset: int | None = None
+
+
+@dataclass(eq=False)
+class Model:
+    """An AVA v1 model (SPEC §6).
+
+    ``vertices`` is (N, 3) float32; ``patches`` a ``Patches`` table; ``bones``
+    the bones in file order. ``end_id`` None means "equal to ``header_id``".
+    A decoded model also has ``layout`` (byte offsets of its fields),
+    ``decoder_anomalies`` and ``complete`` (False after AVA101–AVA104).
+    """
+
+    vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.float32))
+    patches: Patches = field(default_factory=Patches)
+    bones: list[Bone] = field(default_factory=list)
+    header_id: bytes = b"AVA1"
+    version: int = L.VERSION
+    magic: bytes = L.MAGIC
+    reserved: bytes = b"\0\0\0\0"
+    end_id: bytes | None = None
+    trailing: bytes = b""
+    decoder_anomalies: list[Anomaly] = field(default_factory=list)
+    layout: Layout | None = None
+
+    def __post_init__(self) -> None:
+        self.vertices = np.ascontiguousarray(self.vertices, np.float32).reshape(-1, 3)
+        for name, value, size in (("header_id", self.header_id, 4), ("reserved", self.reserved, 4), ("magic", self.magic, 1)):
+            if len(value) != size:
+                raise ValueError(f"{name} must be {size} bytes, not {len(value)}")
+        if self.end_id is not None and len(self.end_id) != 4:
+            raise ValueError(f"end_id must be 4 bytes, not {len(self.end_id)}")
+
+    @property
+    def effective_end_id(self) -> bytes:
+        return self.header_id if self.end_id is None else self.end_id
+
+    @property
+    def complete(self) -> bool:
+        """False when decoding stopped or the header was wrong (AVA101–AVA104)."""
+        return not any(a.code in DECODE_FAILURES for a in self.decoder_anomalies)
+
+    @cached_property
+    def texture_anomalies(self) -> list[Anomaly]:
+        """AVA301–AVA304 findings of every stored texture, from lazy scans."""
+        from avalint.codec.decode import texture_anomalies
+
+        return texture_anomalies(self)
+
+    @property
+    def anomalies(self) -> list[Anomaly]:
+        """Everything the decoder noticed: structure first, then the textures."""
+        return [*self.decoder_anomalies, *self.texture_anomalies]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Model):
+            return NotImplemented
+        return (
+            _same_bits(self.vertices, other.vertices)
+            and self.patches == other.patches
+            and self.bones == other.bones
+            and self.header_id == other.header_id
+            and self.version == other.version
+            and self.magic == other.magic
+            and self.reserved == other.reserved
+            and self.effective_end_id == other.effective_end_id
+            and self.trailing == other.trailing
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return (
+            f"Model({len(self.vertices)} vertices, {len(self.patches)} patches, "
+            f"{len(self.patches.textures)} textures, {len(self.bones)} bones)"
+        )
+
+
+DECODE_FAILURES = frozenset({"AVA101", "AVA102", "AVA103", "AVA104"})
