@@ -38,3 +38,10 @@ def dumps(model: "Model") -> bytes:
     from avalint.codec.encode import dumps as _dumps
 
     return _dumps(model)
+
+
+def check(path: str | os.PathLike, *, settings=None) -> list:
+    """Check one file with the default rules (or ``settings``): a list of ``Diagnostic``."""
+    from avalint.engine import check_file
+
+    return check_file(path, settings)

@@ -1,0 +1,3 @@
+from avalint.cli import main
+
+main()

@@ -1,0 +1,50 @@
+"""The ``avalint`` command line (SPEC §4).
+
+Each subcommand lives in its own module under ``avalint.commands`` and is imported
+only when it runs, so ``avalint --version`` starts fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import click
+
+from avalint._version import __version__
+
+# command name -> (module, attribute, one-line help)
+COMMANDS = {
+    "check": ("avalint.commands.check", "check", "Check AVA files and report findings."),
+    "fix": ("avalint.commands.fix", "fix", "Repair AVA files and write their canonical form."),
+    "rules": ("avalint.commands.rules", "rules", "List every rule."),
+    "rule": ("avalint.commands.rules", "rule", "Show the documentation of one rule."),
+    "info": ("avalint.commands.info", "info", "Summarize an AVA file."),
+}
+
+
+class LazyGroup(click.Group):
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if name not in COMMANDS:
+            return None
+        module, attribute, _ = COMMANDS[name]
+        try:
+            return getattr(importlib.import_module(module), attribute)
+        except (ImportError, AttributeError):
+            return None
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        with formatter.section("Commands"):
+            formatter.write_dl([(name, help_) for name, (_, _, help_) in COMMANDS.items()])
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "--version", prog_name="avalint")
+def cli() -> None:
+    """avalint: validate and repair AVA v1 3D-model files."""
+
+
+def main() -> None:
+    cli()

@@ -1,0 +1,116 @@
+"""Configuration + model -> diagnostics (the engine stamps, rules report)."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+from avalint.diagnostics import Diagnostic, Fix, Severity
+from avalint.model import Model
+from avalint.rule import Context, Options, Problem
+
+
+class InternalError(RuntimeError):
+    """A bug in avalint (a rule raised, a fix broke its contract): exit status 2, never a finding."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What applies to one file: the rules selected, severity overrides, options."""
+
+    selected: frozenset[str]
+    severity: dict[str, Severity] = field(default_factory=dict)
+    options: Options = field(default_factory=Options)
+
+    @classmethod
+    def default(cls) -> "Settings":
+        from avalint.registry import rules
+
+        return cls(frozenset(code for code, entry in rules().items() if entry.rule.default_enabled))
+
+
+def _diagnostic(entry, problem: Problem, model: Model | None, file: str, settings: Settings) -> Diagnostic:
+    from avalint.pointer import locate
+
+    rule = entry.rule
+    offset, length = problem.offset, problem.length
+    if offset is None and model is not None:
+        offset, length = locate(model, problem.pointer)
+    fix = None
+    if rule.fix is not None and problem.fixable:
+        fix = Fix(rule.fix, rule.fix_summary or rule.summary)
+    return Diagnostic(
+        file=file,
+        code=rule.code,
+        rule=rule.name,
+        severity=settings.severity.get(rule.code, rule.severity),
+        message=problem.message,
+        offset=offset,
+        length=length,
+        pointer=problem.pointer,
+        fix=fix,
+    )
+
+
+def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
+    """Each selected rule's problems, by code; a rule that raises is an avalint bug."""
+    from avalint.registry import rules
+
+    found: dict[str, list[Problem]] = {}
+    for code, entry in rules().items():
+        if code not in selected or code == "AVA100":
+            continue
+        try:
+            problems = list(entry.module.check(ctx))
+        except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
+            raise InternalError(f"rule {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}") from error
+        if problems:
+            found[code] = problems
+    return found
+
+
+def check_model(model: Model, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
+    """The diagnostics of a decoded model, sorted by offset."""
+    from avalint.registry import rules
+
+    settings = settings or Settings.default()
+    ctx = Context(model, settings.options)
+    catalog = rules()
+    diagnostics = [
+        _diagnostic(catalog[code], problem, model, file, settings)
+        for code, problems in run_rules(ctx, settings.selected).items()
+        for problem in problems
+    ]
+    diagnostics.sort(key=Diagnostic.sort_key)
+    return diagnostics
+
+
+def check_bytes(data: bytes, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
+    from avalint.codec.decode import loads
+
+    settings = settings or Settings.default()
+    model = loads(data, max_texture_pixels=settings.options.max_texture_pixels)
+    return check_model(model, settings, file)
+
+
+def unreadable(file: str, error: OSError, settings: Settings | None = None) -> list[Diagnostic]:
+    """AVA100 for a path that could not be read, when it is selected."""
+    from avalint.registry import rules
+
+    settings = settings or Settings.default()
+    if "AVA100" not in settings.selected:
+        return []
+    reason = error.strerror or type(error).__name__
+    problem = Problem("", f"{file} could not be read: {reason}")
+    return [_diagnostic(rules()["AVA100"], problem, None, file, settings)]
+
+
+def check_file(path: str | os.PathLike, settings: Settings | None = None, file: str | None = None) -> list[Diagnostic]:
+    """Read and check one file; an unreadable path is AVA100, not an exception."""
+    name = os.fspath(path) if file is None else file
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError as error:
+        return unreadable(name, error, settings)
+    return check_bytes(data, settings, name)

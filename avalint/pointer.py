@@ -1,0 +1,126 @@
+"""RFC 6901 pointers into the decoded model, and where they stand in the file (SPEC §3)."""
+
+from __future__ import annotations
+
+from avalint.codec import layout as L
+from avalint.model import Model
+
+_GROUP = {"translate": 0, "rotate": 12, "roll": 24}
+
+
+def locate(model: Model, pointer: str) -> tuple[int | None, int | None]:
+    """(offset, length) of the bytes a pointer names, or (None, None) when unknown."""
+    layout = model.layout
+    if layout is None:
+        return None, None
+    parts = pointer.split("/")[1:]
+    try:
+        return _locate(model, layout, parts)
+    except (IndexError, KeyError, ValueError, TypeError):
+        return None, None
+
+
+def _locate(model, layout, parts):
+    head = parts[0] if parts else ""
+    if head == "header":
+        field = parts[1] if len(parts) > 1 else None
+        return {None: (0, L.HEADER_SIZE), "magic": (0, 1), "id": (1, 4), "version": (5, 4)}[field]
+    if head == "vertices":
+        if len(parts) == 1:
+            return layout.vertex_count_offset, 4
+        index = int(parts[1])
+        if not 0 <= index < len(model.vertices):
+            return None, None
+        offset = layout.vertices_offset + L.VERTEX_SIZE * index
+        if len(parts) > 2:
+            return offset + 4 * "xyz".index(parts[2]), 4
+        return offset, L.VERTEX_SIZE
+    if head == "patches":
+        if len(parts) == 1:
+            return layout.patch_count_offset, 4
+        return _locate_patch(model, layout, int(parts[1]), parts[2:])
+    if head == "reserved":
+        return layout.reserved_offset, L.RESERVED_SIZE
+    if head == "bones":
+        return _locate_bone(layout, int(parts[1]), parts[2:]) if len(parts) > 1 else (None, None)
+    if head == "end_id":
+        return layout.end_id_offset, L.END_ID_SIZE
+    if head == "trailing":
+        if layout.trailing_offset is None:
+            return None, None
+        return layout.trailing_offset, layout.size - layout.trailing_offset
+    return None, None
+
+
+def _locate_patch(model, layout, index, rest):
+    if not 0 <= index < len(layout.patch_offsets):
+        return None, None
+    base = int(layout.patch_offsets[index])
+    texture = model.patches.textures.get(index)
+    record = L.PATCH_SIZE + (4 + len(texture.chunk) if texture is not None and texture.stored else 0)
+    if not rest:
+        return base, record
+    field = rest[0]
+    if field == "corners":
+        if len(rest) == 1:
+            return base, 16
+        return base + 4 * int(rest[1]), 4
+    if field == "controls":
+        if len(rest) == 1:
+            return base + 16, 144
+        return base + 16 + 12 * L.CONTROL_INDEX[rest[1]], 12
+    if field == "attributes":
+        if len(rest) == 1:
+            return base + 160, 64
+        return base + 160 + 4 * L.ATTRIBUTE_INDEX[rest[1]], 4
+    if field == "texture":
+        sub = rest[1] if len(rest) > 1 else None
+        size_offset = layout.texture_size_offsets.get(index)
+        if sub == "width":
+            return base + 224, 4
+        if sub == "height":
+            return base + 228, 4
+        if size_offset is None:
+            return (base + 224, 8) if sub is None else (None, None)
+        chunk = len(texture.chunk)
+        if sub is None:
+            return base + 224, 12 + chunk
+        if sub == "size":
+            return size_offset, 4
+        if sub == "rows" and len(rest) > 2:
+            scan = texture.scan
+            row = int(rest[2])
+            if scan is None or not 0 <= row < len(scan.row_offsets):
+                return None, None
+            start = int(scan.row_offsets[row])
+            end = int(scan.row_offsets[row + 1]) if row + 1 < len(scan.row_offsets) else scan.consumed
+            return size_offset + 4 + start, max(end - start, 0) or None
+    return None, None
+
+
+def _locate_bone(layout, index, rest):
+    if not 0 <= index < len(layout.bones):
+        return None, None
+    bone = layout.bones[index]
+    if not rest:
+        return bone.offset, bone.end - bone.offset
+    field = rest[0]
+    if field == "progeny":
+        return bone.offset, 4
+    if field == "sibling":
+        return bone.offset + 4, 4
+    if field == "name":
+        return bone.name_offset, bone.name_length
+    if field in _GROUP:
+        offset = bone.transform_offset + _GROUP[field]
+        if len(rest) > 1:
+            return offset + 4 * "xyz".index(rest[1]), 4
+        return offset, 12
+    if field == "vertices":
+        if len(rest) == 1:
+            return bone.count_offset, 4 + 4 * bone.vertex_count
+        k = int(rest[1])
+        if not 0 <= k < bone.vertex_count:
+            return None, None
+        return bone.vertices_offset + 4 * k, 4
+    return None, None

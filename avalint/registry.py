@@ -1,0 +1,56 @@
+"""Discovers the rule modules of ``avalint.rules`` (one module a rule)."""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from dataclasses import dataclass
+from functools import lru_cache
+from types import ModuleType
+
+from avalint.rule import Rule
+
+
+@dataclass(frozen=True)
+class RuleEntry:
+    rule: Rule
+    module: ModuleType
+
+    @property
+    def code(self) -> str:
+        return self.rule.code
+
+    @property
+    def doc(self) -> str:
+        return (self.module.__doc__ or "").strip()
+
+    @property
+    def has_fix(self) -> bool:
+        return hasattr(self.module, "fix")
+
+
+class RegistryError(RuntimeError):
+    """The installed rule modules break the contract (an avalint bug)."""
+
+
+@lru_cache(maxsize=1)
+def rules() -> dict[str, RuleEntry]:
+    """Every rule, by code, in code order."""
+    import avalint.rules as package
+
+    found: dict[str, RuleEntry] = {}
+    for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda i: i.name):
+        if info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"{package.__name__}.{info.name}")
+        rule = getattr(module, "RULE", None)
+        if not isinstance(rule, Rule) or not callable(getattr(module, "check", None)):
+            raise RegistryError(f"rules/{info.name}.py defines no RULE and check()")
+        if rule.code in found:
+            raise RegistryError(f"{rule.code} is defined twice: {found[rule.code].module.__name__} and {module.__name__}")
+        found[rule.code] = RuleEntry(rule, module)
+    return dict(sorted(found.items()))
+
+
+def by_name() -> dict[str, RuleEntry]:
+    return {entry.rule.name: entry for entry in rules().values()}

@@ -1,0 +1,111 @@
+"""The contract every rule module in ``avalint.rules`` fulfils (one rule, one module).
+
+A rule module defines:
+
+``RULE``
+    a ``Rule``: code, name, default severity, fix applicability, a one-line
+    summary, its options with their defaults, and whether it is on by default.
+``check(ctx: Context) -> Iterable[Problem]``
+    finds the rule's problems in ``ctx.model``. Rules never read configuration,
+    print, or mutate the model or shared state; the engine stamps file, code,
+    name and severity on what they yield.
+``fix(model: Model, problems: list[Problem], ctx: Context) -> Model``
+    optional, present exactly when ``RULE.fix`` is set: returns a *new* model in
+    which the given (fixable) problems are repaired; its input is left untouched.
+
+The module docstring is the rule's documentation, with the sections
+``What it checks``, ``Why it matters``, ``Example``, ``Fix`` and ``Options``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Iterable, Iterator
+
+from avalint.diagnostics import Applicability, Severity
+
+DOC_SECTIONS = ("What it checks", "Why it matters", "Example", "Fix", "Options")
+
+
+@dataclass(frozen=True)
+class Rule:
+    code: str
+    name: str
+    severity: Severity
+    fix: Applicability | None
+    summary: str
+    fix_summary: str | None = None
+    options: dict[str, Any] = field(default_factory=dict)
+    default_enabled: bool = True
+
+
+@dataclass
+class Problem:
+    """One finding as a rule sees it.
+
+    ``offset``/``length`` may be left None: the engine then locates ``pointer``
+    in the decoded file's layout. ``fixable`` False marks an instance the rule's
+    fix cannot repair (AVA301 when the stream does not yield exactly
+    width × height × 4 bytes); ``data`` carries what the fix needs.
+    """
+
+    pointer: str
+    message: str
+    offset: int | None = None
+    length: int | None = None
+    fixable: bool = True
+    data: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Options:
+    """The rule options of SPEC §2, frozen; rules read them, never config files."""
+
+    edge_tolerance: float = 1e-6
+    coincident_tolerance: float = 1e-6
+    color_range: tuple[float, float] = (0.0, 1.0)
+    max_texture_pixels: int = 16_777_216
+
+
+OPTION_KEYS = {
+    "edge-tolerance": "edge_tolerance",
+    "coincident-tolerance": "coincident_tolerance",
+    "color-range": "color_range",
+    "max-texture-pixels": "max_texture_pixels",
+}
+
+
+class Context:
+    """What a rule is given: the model, the options, and shared analyses (``facts``)
+    computed once per file however many rules use them."""
+
+    def __init__(self, model, options: Options | None = None) -> None:
+        self.model = model
+        self.options = options or Options()
+
+    @cached_property
+    def facts(self):
+        from avalint.facts import Facts
+
+        return Facts(self.model, self.options)
+
+    def anomalies(self, code: str) -> Iterator:
+        """The decoder's anomalies of one code, in file order."""
+        return (a for a in self.model.anomalies if a.code == code)
+
+
+def problems_from_anomalies(ctx: Context, code: str, fixable=True) -> Iterable[Problem]:
+    """The problems of a rule that reports what the decoder recorded.
+
+    ``fixable`` is a bool, or a function of the anomaly deciding per instance.
+    """
+    for anomaly in ctx.anomalies(code):
+        yield Problem(
+            anomaly.pointer,
+            anomaly.message,
+            anomaly.offset,
+            anomaly.length,
+            fixable(anomaly) if callable(fixable) else fixable,
+            dict(anomaly.details),
+        )

@@ -1,0 +1,43 @@
+"""AVA105 end-id-mismatch
+
+What it checks
+    The 4-byte end id that closes the file equals the 4-byte id of the header
+    (R3).
+
+Why it matters
+    The two ids bracket the file; a mismatch means the file was spliced together
+    from two files, damaged, or written by a broken exporter.
+
+Example
+    A header id ``41564131`` ("AVA1") closed by ``00000000``.
+
+Fix
+    Safe: the end id is rewritten to equal the header id. Nothing else changes.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from avalint.diagnostics import Applicability, Severity
+from avalint.rule import Rule, problems_from_anomalies
+
+RULE = Rule(
+    code="AVA105",
+    name="end-id-mismatch",
+    severity=Severity.ERROR,
+    fix=Applicability.SAFE,
+    summary="the end id differs from the header id",
+    fix_summary="rewrite the end id to equal the header id",
+)
+
+
+def check(ctx):
+    return problems_from_anomalies(ctx, "AVA105")
+
+
+def fix(model, problems, ctx):
+    return replace(model, end_id=model.header_id, decoder_anomalies=[], layout=None)

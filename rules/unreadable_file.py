@@ -1,0 +1,38 @@
+"""AVA100 unreadable-file
+
+What it checks
+    The path given to avalint could be read at all: it exists, is a regular file
+    (not a directory) and may be opened.
+
+Why it matters
+    A CI job that silently skips a file it cannot read passes while checking
+    nothing. avalint reports the path and goes on with the other files.
+
+Example
+    ``avalint check missing.ava`` reports
+    ``missing.ava: AVA100 [error] missing.ava could not be read: No such file or directory``.
+
+Fix
+    None: make the file readable, or stop naming it.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from avalint.diagnostics import Severity
+from avalint.rule import Rule
+
+RULE = Rule(
+    code="AVA100",
+    name="unreadable-file",
+    severity=Severity.ERROR,
+    fix=None,
+    summary="the path could not be read (missing, a directory, no permission)",
+)
+
+
+def check(ctx):
+    """Reading happens before decoding: the engine reports AVA100 itself."""
+    return ()
