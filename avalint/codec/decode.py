@@ -46,6 +46,26 @@ _TRANSFORM_FIELDS = tuple(
 ) + (("vertices", 36, 4),)
 
 
+class _PatchColumns:
+    """The patch table being filled: the model's column arrays plus record offsets."""
+
+    def __init__(self, capacity: int) -> None:
+        self.corners = np.empty((capacity, 4), np.int32)
+        self.controls = np.empty((capacity, 12, 3), np.float32)
+        self.attributes = np.empty((capacity, 16), np.float32)
+        self.offsets = np.empty(capacity, np.int64)
+
+    def store(self, index: int, view: np.ndarray, offset: int) -> None:
+        end = index + len(view)
+        self.corners[index:end] = view["corners"]
+        self.controls[index:end] = view["controls"]
+        self.attributes[index:end] = view["attributes"]
+        self.offsets[index:end] = offset + L.PATCH_SIZE * np.arange(len(view), dtype=np.int64)
+
+    def patches(self, count: int, textures: dict[int, Texture]) -> Patches:
+        return Patches(self.corners[:count], self.controls[:count], self.attributes[:count], textures)
+
+
 class _Decoder:
     def __init__(self, data: bytes, max_texture_pixels: int) -> None:
         self.data = data
@@ -153,23 +173,23 @@ class _Decoder:
         count, offset = self.count("/patches", "the patch count", L.PATCH_SIZE, "patch records")
         self.layout.patch_count_offset = offset
         limit = min(count, self.remaining() // L.PATCH_SIZE)
-        # Allocation sized by the bytes that remain, never by the count alone.
-        records = np.empty(limit, L.PATCH_DTYPE)
-        offsets = np.empty(limit, np.int64)
+        # Allocation sized by the bytes that remain, never by the count alone; the
+        # records go straight into the model's column arrays (no intermediate copy).
+        columns = _PatchColumns(limit)
         textures: dict[int, Texture] = {}
         done = 0
         try:
             while done < limit:
-                done = self._patch_run(records, offsets, done, limit)
+                done = self._patch_run(columns, done, limit)
                 if done < limit:
-                    done = self._textured_patch(records, offsets, done, textures)
+                    done = self._textured_patch(columns, done, textures)
             if limit < count:
                 raise _Stop  # AVA104 already says the declared records cannot all be there
         finally:
-            self.layout.patch_offsets = offsets[:done]
-            self.model.patches = Patches.from_records(records[:done], textures)
+            self.layout.patch_offsets = columns.offsets[:done]
+            self.model.patches = columns.patches(done, textures)
 
-    def _patch_run(self, records, offsets, start: int, limit: int) -> int:
+    def _patch_run(self, columns: "_PatchColumns", start: int, limit: int) -> int:
         """Copy the longest run of untextured patch records from ``start`` (one frombuffer a probe)."""
         index = start
         probe = 64
@@ -180,13 +200,12 @@ class _Decoder:
             view = np.frombuffer(self.data, L.PATCH_DTYPE, fit, self.pos)
             textured = np.flatnonzero((view["width"] != 0) | (view["height"] != 0))
             run = int(textured[0]) if len(textured) else fit
-            records[index:index + run] = view[:run]
-            offsets[index:index + run] = self.pos + L.PATCH_SIZE * np.arange(run, dtype=np.int64)
+            columns.store(index, view[:run], self.pos)
             self.pos += run * L.PATCH_SIZE
             index += run
             if run < fit:
                 return index
-            probe *= 2  # geometric probes keep interleaved textures linear overall
+            probe *= 4  # geometric probes keep interleaved textures linear overall
         return index
 
     def _cut_patch(self, index: int) -> None:
@@ -195,7 +214,7 @@ class _Decoder:
         suffix, start, length = _patch_field(inside)
         self.eof(f"/patches/{index}/{suffix}", f"patch {index}", self.pos + start, length)
 
-    def _textured_patch(self, records, offsets, index: int, textures: dict[int, Texture]) -> int:
+    def _textured_patch(self, columns: "_PatchColumns", index: int, textures: dict[int, Texture]) -> int:
         """Read patch ``index``, whose (width, height) is not (0, 0), with its chunk (R8)."""
         record_offset = self.pos
         if self.remaining() < L.PATCH_SIZE:
@@ -215,8 +234,7 @@ class _Decoder:
                 value=size, available=left,
             )
             raise _Stop
-        records[index] = record
-        offsets[index] = record_offset
+        columns.store(index, np.frombuffer(self.data, L.PATCH_DTYPE, 1, record_offset), record_offset)
         self.layout.texture_size_offsets[index] = size_offset
         chunk = self.data[self.pos:self.pos + size]
         self.pos += size
