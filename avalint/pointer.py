@@ -88,12 +88,17 @@ def _locate_patch(model, layout, index, rest):
         if sub == "size":
             return size_offset, 4
         if sub == "rows" and len(rest) > 2:
+            # rows/<pixel row y>/<channel>: channel row 4·y + c (R10); without a channel, all four.
+            from avalint.codec.rle import CHANNELS
+
             scan = texture.scan
-            row = int(rest[2])
-            if scan is None or not 0 <= row < len(scan.row_offsets):
+            y = int(rest[2])
+            first = 4 * y + (CHANNELS.index(rest[3]) if len(rest) > 3 else 0)
+            last = first + (1 if len(rest) > 3 else 4)
+            if scan is None or y < 0 or not first < len(scan.row_offsets):
                 return None, None
-            start = int(scan.row_offsets[row])
-            end = int(scan.row_offsets[row + 1]) if row + 1 < len(scan.row_offsets) else scan.consumed
+            start = int(scan.row_offsets[first])
+            end = int(scan.row_offsets[last]) if last < len(scan.row_offsets) else scan.consumed
             return size_offset + 4 + start, max(end - start, 0) or None
     return None, None
 

@@ -379,10 +379,14 @@ def texture_anomalies(model: Model) -> list[Anomaly]:
             return None if base is None else base + int(rel)
 
         pointer = f"/patches/{index}/texture"
+        chunk = texture.chunk
         for row, packet, excess in scan.overruns.tolist():
             y, channel = divmod(row, 4)
+            # The whole packet: a run is 2 bytes, a literal n + 2 (R11).
+            control = chunk[packet]
+            length = 2 if control > 0x80 else min(control + 2, len(chunk) - packet)
             found.append(Anomaly(
-                "AVA301", f"{pointer}/rows/{row}/{CHANNELS[channel]}", at(packet), 1,
+                "AVA301", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(packet), length,
                 f"a packet at chunk offset {packet} of the texture of patch {index} runs {excess} bytes past "
                 f"the end of its {CHANNELS[channel]} channel row (pixel row {y}, {texture.width} bytes)",
                 {"row": row, "y": y, "channel": CHANNELS[channel], "excess": excess, "patch": index,
@@ -400,7 +404,7 @@ def texture_anomalies(model: Model) -> list[Anomaly]:
             row = scan.rows_complete
             y, channel = divmod(row, 4)
             found.append(Anomaly(
-                "AVA303", f"{pointer}/rows/{row}/{CHANNELS[channel]}", at(scan.truncated_offset),
+                "AVA303", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(scan.truncated_offset),
                 scan.size - scan.truncated_offset or None,
                 f"the texture data of patch {index} ends in channel row {row} ({CHANNELS[channel]}, pixel row {y}) "
                 f"after {scan.rows_complete} of {4 * texture.height} rows: {scan.missing} pixel bytes are missing",
