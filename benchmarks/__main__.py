@@ -1,0 +1,197 @@
+"""``python -m benchmarks``: every figure of the speed targets, beside its anchor, measured in this run."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from benchmarks import measure, workloads as W
+
+ROWS: list[tuple[str, str, str, str, str, str]] = []
+
+
+def row(figure: str, ours: str, anchor: str, ratio: str, target: str, met: bool | None) -> None:
+    verdict = "n/a" if met is None else ("met" if met else "MISSED")
+    ROWS.append((figure, ours, anchor, ratio, target, verdict))
+    print(f"  {figure}: {ours} | anchor {anchor} | {ratio} | target {target}: {verdict}", flush=True)
+
+
+def read_speed(path: Path, repeat: int) -> float:
+    size = path.stat().st_size
+    return size / measure.median_time(path.read_bytes, repeat) / 1e6
+
+
+def bench_decode(repeat: int) -> None:
+    import avalint
+
+    for name, build in (("w1_geometry.ava", W.w1_geometry), ("w2_textures.ava", W.w2_textures)):
+        path = W.cached(name, build)
+        data = path.read_bytes()
+
+        def decode():
+            model = avalint.loads(data)
+            for texture in model.patches.textures.values():
+                texture.pixels
+
+        speed = len(data) / measure.median_time(decode, repeat) / 1e6
+        anchor = read_speed(path, repeat)
+        target = "≥ 150 MB/s" if name.startswith("w1") else "(figure only)"
+        met = speed >= 150 if name.startswith("w1") else None
+        row(f"decode {name} ({len(data) / 1e6:.1f} MB)", f"{speed:.0f} MB/s", f"read {anchor:.0f} MB/s",
+            f"{speed / anchor:.2f}× read", target, met)
+
+
+def bench_w1_check(repeat: int) -> None:
+    from avalint.engine import Settings, check_file
+
+    path = W.cached("w1_geometry.ava", W.w1_geometry)
+    size = path.stat().st_size
+    settings = Settings.default()
+    findings = check_file(path, settings)
+    speed = size / measure.median_time(lambda: check_file(path, settings), repeat) / 1e6
+    anchor = read_speed(path, repeat)
+    row(f"W1 check, {len(settings.selected)} default rules ({len(findings)} findings)", f"{speed:.0f} MB/s",
+        f"read {anchor:.0f} MB/s", f"{speed / anchor:.2f}× read", "≥ 150 MB/s", speed >= 150)
+    _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
+    _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
+    net = peak - base
+    row("W1 check peak memory", f"{peak / 1e6:.0f} MB ({net / 1e6:.0f} MB over imports)",
+        f"file {size / 1e6:.0f} MB", f"{peak / size:.2f}× file ({net / size:.2f}× net)", "≤ 3× file", peak <= 3 * size)
+
+
+def _textures():
+    import avalint
+
+    model = avalint.loads(W.cached("w2_textures.ava", W.w2_textures).read_bytes())
+    return [(t.chunk, t.width, t.height) for _, t in sorted(model.patches.textures.items())]
+
+
+def bench_w2(repeat: int) -> None:
+    from PIL import Image
+
+    from avalint.codec import rle
+
+    textures = _textures()
+    total = sum(len(chunk) for chunk, _, _ in textures)
+
+    def ours():
+        for chunk, width, height in textures:
+            rle.scan(chunk, width, height)
+            rle.decode_rows(chunk, width, height)
+
+    def pillow():
+        for chunk, width, height in textures:
+            Image.frombytes("L", (width, 4 * height), chunk, "packbits").tobytes()
+
+    t_ours, t_pil = measure.median_time(ours, repeat), measure.median_time(pillow, repeat)
+    ratio = t_pil / t_ours
+    row(f"W2 decode + validate 64 textures ({total / 1e6:.1f} MB RLE; native={rle.NATIVE})",
+        f"{total / t_ours / 1e6:.0f} MB/s", f"Pillow {total / t_pil / 1e6:.0f} MB/s", f"{ratio:.2f}× Pillow",
+        "≥ 0.7× (goal 1.0×)", ratio >= 0.7)
+
+
+def _libtiff_packbits(planes: np.ndarray) -> tuple[int, bytes]:
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(planes, "L").save(buffer, "TIFF", compression="packbits")
+    return buffer.tell(), buffer.getvalue()
+
+
+def bench_canonical(repeat: int) -> None:
+    from PIL import Image
+
+    from avalint.codec import rle
+
+    planes = [rle.decode_rows(chunk, w, h) for chunk, w, h in _textures()]
+    worst = 0.0
+    for plane in planes:
+        ours = len(rle.encode_rows(plane))
+        _, tiff = _libtiff_packbits(plane)
+        image = Image.open(io.BytesIO(tiff))
+        theirs = sum(image.tag_v2[279])  # StripByteCounts: the PackBits data alone
+        worst = max(worst, ours / theirs)
+    t_ours = measure.median_time(lambda: [rle.encode_rows(p) for p in planes], repeat)
+    t_tiff = measure.median_time(lambda: [_libtiff_packbits(p) for p in planes], repeat)
+    row("canonical re-encoding size, worst texture", f"{worst:.4f}× libtiff's bytes", "libtiff PackBits",
+        f"{worst:.4f}", "never larger (≤ 1.0)", worst <= 1.0)
+    row("canonical re-encoding time, 64 textures", f"{t_ours * 1e3:.0f} ms", f"libtiff {t_tiff * 1e3:.0f} ms",
+        f"{t_ours / t_tiff:.2f}× libtiff's time", "≤ 2×", t_ours <= 2 * t_tiff)
+
+
+def _avalint(*args: str) -> list[str]:
+    return [sys.executable, "-m", "avalint", *args]
+
+
+def bench_w3(repeat: int) -> None:
+    directory = W.scratch() / "w3"
+    if not (directory / "model_1999.ava").exists():
+        W.w3_many_files(directory)
+    cache = Path.cwd() / ".avalint_cache"
+    wall = measure.command_wall(_avalint("check", "-j", "2", "--no-cache", "-q", str(directory)), repeat)
+    start = measure.command_wall(_avalint("--version"), repeat)
+    row("W3 avalint check -j 2, 2 000 files, no cache", f"{wall:.2f} s", f"start-up {start:.2f} s",
+        f"{wall / start:.1f}× start-up", "≤ 2 s", wall <= 2.0)
+    if cache.exists():
+        shutil.rmtree(cache)
+
+
+def bench_hostile(repeat: int) -> None:
+    start = measure.command_wall(_avalint("--version"), repeat)
+    _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
+    for name, build in (("hostile_vertices.ava", W.hostile_vertex_count), ("hostile_texture.ava", W.hostile_texture)):
+        path = W.cached(name, build)
+        wall = measure.command_wall(_avalint("check", "--no-cache", "-q", str(path)), repeat)
+        _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
+        beyond = wall - start
+        net = peak - base
+        row(f"hostile {name} ({path.stat().st_size} bytes)", f"{beyond:.3f} s beyond start-up, {net / 1e6:.1f} MB",
+            f"start-up {start:.2f} s", "-", "< 0.2 s and < 50 MB", beyond < 0.2 and net < 50e6)
+
+
+def bench_startup(repeat: int) -> None:
+    ours = measure.command_wall(_avalint("--version"), repeat)
+    numpy = measure.command_wall([sys.executable, "-c", "import numpy"], repeat)
+    row("avalint --version start-up", f"{ours * 1e3:.0f} ms", f"import numpy {numpy * 1e3:.0f} ms",
+        f"{ours / numpy:.2f}×", "≤ 1.3×", ours <= 1.3 * numpy)
+
+
+BENCHES = {
+    "decode": bench_decode,
+    "w1": bench_w1_check,
+    "w2": bench_w2,
+    "canonical": bench_canonical,
+    "w3": bench_w3,
+    "hostile": bench_hostile,
+    "startup": bench_startup,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
+    parser.add_argument("only", nargs="*", choices=[*BENCHES, []], help="figures to measure (default: all)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per figure; the median is printed")
+    args = parser.parse_args(argv)
+    started = time.perf_counter()
+    for name in args.only or BENCHES:
+        print(f"[{name}]", flush=True)
+        try:
+            BENCHES[name](args.repeat)
+        except Exception as error:  # a missing piece is reported, the other figures still run
+            row(name, f"failed: {type(error).__name__}: {error}", "-", "-", "-", False)
+    print(f"\n{'figure':<62} {'avalint':<34} {'anchor':<26} {'ratio':<24} {'target':<22} verdict")
+    for figure, ours, anchor, ratio, target, verdict in ROWS:
+        print(f"{figure:<62} {ours:<34} {anchor:<26} {ratio:<24} {target:<22} {verdict}")
+    print(f"\n({time.perf_counter() - started:.0f} s; cpu count {os.cpu_count()})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

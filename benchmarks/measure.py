@@ -1,0 +1,40 @@
+"""Small timing helpers: medians of repeated runs, subprocess wall time and peak memory."""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+
+def median_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def run_child(code: str) -> tuple[float, int]:
+    """(wall seconds, peak RSS bytes) of ``python -c code`` in a fresh process."""
+    start = time.perf_counter()
+    out = subprocess.run(
+        [sys.executable, "-c", code + "\nimport resource, sys\n"
+         "sys.stderr.write('\\nPEAK %d\\n' % resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
+        capture_output=True, text=True,
+    )
+    wall = time.perf_counter() - start
+    peak = next((int(line.split()[1]) * 1024 for line in out.stderr.splitlines() if line.startswith("PEAK ")), -1)
+    if out.returncode not in (0, 1):
+        raise RuntimeError(f"child failed ({out.returncode}): {out.stderr.strip()[-500:]}")
+    return wall, peak
+
+
+def command_wall(args: list[str], repeat: int, env: dict | None = None) -> float:
+    def run():
+        subprocess.run(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env or os.environ.copy())
+
+    return median_time(run, repeat)

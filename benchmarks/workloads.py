@@ -1,0 +1,72 @@
+"""The benchmark workloads, built with a fixed seed into a scratch directory."""
+
+from __future__ import annotations
+
+import os
+import struct
+from pathlib import Path
+
+import numpy as np
+
+import avalint
+from avalint import samples
+from avalint.codec import layout as L
+
+SEED = 1997
+
+
+def w1_geometry() -> bytes:
+    """W1: 250 000 patches on a 500 × 500 grid, 251 001 vertices, 1 000 bones covering every vertex."""
+    model = samples.grid(500, 500)
+    model.bones = samples.bones_covering(len(model.vertices), 1000)
+    return avalint.dumps(model)
+
+
+def w2_textures(count: int = 64, size: int = 512) -> bytes:
+    """W2: ``count`` patches with size × size textures of mixed content (flat areas, gradients, noise)."""
+    model = samples.grid(8, count // 8)
+    images = {}
+    for index in range(count):
+        pixels = samples.mixed(size, size, seed=SEED + index)
+        # Vary where the flat and noisy bands fall so the textures are not identical.
+        images[index] = np.roll(pixels, shift=(index * 37) % size, axis=0)
+    return avalint.dumps(samples.with_textures(model, images))
+
+
+def w3_many_files(directory: Path, count: int = 2000) -> Path:
+    """W3: ``count`` small files (cubes, every 50th with a small texture)."""
+    directory.mkdir(parents=True, exist_ok=True)
+    cube = avalint.dumps(samples.cube())
+    textured = avalint.dumps(samples.with_textures(samples.cube(), {0: samples.mixed(16, 16, seed=SEED)}))
+    for index in range(count):
+        (directory / f"model_{index:04d}.ava").write_bytes(textured if index % 50 == 0 else cube)
+    return directory
+
+
+def hostile_vertex_count() -> bytes:
+    """A 50-byte file claiming 2^31 − 1 vertices."""
+    data = L.MAGIC + b"AVA1" + struct.pack("<ii", 1, 2**31 - 1)
+    return data + bytes(50 - len(data))
+
+
+def hostile_texture() -> bytes:
+    """A file whose one patch claims a 60 000 × 60 000 texture."""
+    model = samples.grid(1, 1)
+    model.patches.textures[0] = avalint.model.Texture(60_000, 60_000, b"\x81\x00" * 64)
+    return avalint.dumps(model)
+
+
+def scratch() -> Path:
+    path = Path(os.environ.get("AVALINT_BENCH_DIR", Path(__file__).resolve().parent / ".data"))
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def cached(name: str, build) -> Path:
+    """Build a workload file once per scratch directory (the seed makes it the same every time)."""
+    path = scratch() / name
+    if not path.exists():
+        tmp = path.with_suffix(".tmp")
+        tmp.write_bytes(build())
+        tmp.replace(path)
+    return path
