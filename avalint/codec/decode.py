@@ -119,7 +119,8 @@ class _Decoder:
             self.note(
                 "AVA104", pointer, offset, 4,
                 f"{what} is {value}, which needs at least {value * record_size} bytes, but only {left} remain "
-                f"(room for {fit} {records}; {value * record_size - left} bytes missing)",
+                f"(room for {fit} {records}; {value * record_size - left} bytes missing): the file is cut short "
+                "or the count is wrong",
                 value=value, needed=value * record_size, available=left, fit=fit,
             )
             return value, offset
