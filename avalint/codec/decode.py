@@ -247,14 +247,14 @@ class _Decoder:
                 "AVA305", f"{pointer}/width", dims_offset, 8,
                 f"the texture of patch {index} is {width} x {height}: dimensions must both be positive "
                 f"(or both 0 for no texture); its {size} bytes of data are skipped",
-                width=width, height=height, size=size,
+                width=width, height=height, size=size, patch=index,
             )
         elif width * height > self.max_texture_pixels:
             self.note(
                 "AVA306", f"{pointer}/width", dims_offset, 8,
                 f"the texture of patch {index} is {width} x {height} = {width * height} pixels, over the "
                 f"limit of {self.max_texture_pixels} (max-texture-pixels); its {size} bytes are skipped undecoded",
-                width=width, height=height, size=size, limit=self.max_texture_pixels,
+                width=width, height=height, size=size, limit=self.max_texture_pixels, patch=index,
             )
         return index + 1
 

@@ -1,0 +1,59 @@
+"""AVA302 rle-noop
+
+What it checks
+    No texture uses the PackBits control byte −128 (0x80), the no-op that
+    SPEC R11 allows readers to skip but that conforming writers never emit.
+    One finding per texture, with the number of no-ops and the offset of the
+    first.
+
+Why it matters
+    Some readers treat 0x80 as a run or a literal instead of skipping it and
+    then decode the rest of the texture shifted; a no-op is also a sign of a
+    hand-made or damaged chunk.
+
+Example
+    A channel row packed as ``80 01 10 20``: a no-op, then the literal
+    ``10 20``.
+
+Fix
+    Safe: the texture is re-packed canonically (R14); its pixels are those of
+    the reading that skips the no-ops, so nothing changes but the packing.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from avalint.diagnostics import Applicability, Severity
+from avalint.model import Patches
+from avalint.rule import Rule, problems_from_anomalies
+
+RULE = Rule(
+    code="AVA302",
+    name="rle-noop",
+    severity=Severity.WARNING,
+    fix=Applicability.SAFE,
+    summary="the −128 no-op control byte is used",
+    fix_summary="re-pack the texture without no-ops",
+)
+
+
+def check(ctx):
+    for problem in problems_from_anomalies(ctx, RULE.code):
+        problem.message += "; run `avalint fix` to re-pack the rows"
+        yield problem
+
+
+def fix(model, problems, ctx):
+    return _repack(model, {problem.data["patch"] for problem in problems})
+
+
+def _repack(model, indices):
+    textures = dict(model.patches.textures)
+    for index in indices:
+        textures[index] = textures[index].repacked()
+    patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
+    return replace(model, patches=patches, decoder_anomalies=[], layout=None)

@@ -1,0 +1,58 @@
+"""AVA304 rle-slack
+
+What it checks
+    A texture's channel rows use up its chunk exactly (R10): no bytes are left
+    between the end of the last channel row and the end of the ``size`` bytes.
+
+Why it matters
+    Readers that trust ``size`` skip the slack; readers that do not may read it
+    as the next patch. Slack often means the texture was meant to be larger,
+    or that the size was padded by the writer.
+
+Example
+    A 1 x 1 texture ``00 10 00 20 00 30 00 40`` followed by ``ff 00``: 2 bytes
+    of slack.
+
+Fix
+    Unsafe: the slack is dropped and the texture re-packed canonically (R14).
+    The pixels stay, but bytes that might have been meant as pixel data are
+    thrown away, so the fix needs ``--unsafe-fixes``.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from avalint.diagnostics import Applicability, Severity
+from avalint.model import Patches
+from avalint.rule import Rule, problems_from_anomalies
+
+RULE = Rule(
+    code="AVA304",
+    name="rle-slack",
+    severity=Severity.WARNING,
+    fix=Applicability.UNSAFE,
+    summary="bytes are left in the chunk after the last channel row",
+    fix_summary="drop the slack and re-pack the texture",
+)
+
+
+def check(ctx):
+    for problem in problems_from_anomalies(ctx, RULE.code):
+        problem.message += "; check the texture's dimensions, or run `avalint fix --unsafe-fixes` to drop them"
+        yield problem
+
+
+def fix(model, problems, ctx):
+    return _repack(model, {problem.data["patch"] for problem in problems})
+
+
+def _repack(model, indices):
+    textures = dict(model.patches.textures)
+    for index in indices:
+        textures[index] = textures[index].repacked()
+    patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
+    return replace(model, patches=patches, decoder_anomalies=[], layout=None)

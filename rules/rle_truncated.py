@@ -1,0 +1,61 @@
+"""AVA303 rle-truncated
+
+What it checks
+    A texture's data holds every channel row: the 4 × height rows of
+    ``width`` bytes are all complete before the chunk ends (R10). The finding
+    points at the row the data runs out in (``/patches/P/texture/rows/Y/CHANNEL``)
+    and says how many pixel bytes are missing.
+
+Why it matters
+    The missing part of the image is undefined: readers show garbage, zeros or
+    nothing, or reject the file. It usually means the size field and the data
+    were written by different steps, or the data was cut.
+
+Example
+    A 2 x 1 texture whose chunk is ``01 10 20 01 30 40 01 50 60``: the alpha
+    row is missing, 2 pixel bytes.
+
+Fix
+    Unsafe: the missing pixel bytes are set to zero and the texture is
+    re-packed canonically (R14). The image is completed with made-up
+    (transparent black) pixels, so the fix needs ``--unsafe-fixes``.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from avalint.diagnostics import Applicability, Severity
+from avalint.model import Patches
+from avalint.rule import Rule, problems_from_anomalies
+
+RULE = Rule(
+    code="AVA303",
+    name="rle-truncated",
+    severity=Severity.ERROR,
+    fix=Applicability.UNSAFE,
+    summary="the data ends before every channel row is complete",
+    fix_summary="pad the missing pixels with zero and re-pack the texture",
+)
+
+
+def check(ctx):
+    for problem in problems_from_anomalies(ctx, RULE.code):
+        problem.message += "; re-export the texture, or run `avalint fix --unsafe-fixes` to pad it with zeros"
+        yield problem
+
+
+def fix(model, problems, ctx):
+    # Texture.pixels zero-fills what the rows do not reach.
+    return _repack(model, {problem.data["patch"] for problem in problems})
+
+
+def _repack(model, indices):
+    textures = dict(model.patches.textures)
+    for index in indices:
+        textures[index] = textures[index].repacked()
+    patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
+    return replace(model, patches=patches, decoder_anomalies=[], layout=None)

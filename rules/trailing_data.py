@@ -1,0 +1,48 @@
+"""AVA106 trailing-data
+
+What it checks
+    Nothing follows the end id (R4): the file ends on the last byte of the
+    4-byte end id.
+
+Why it matters
+    Bytes after the end id are invisible to every AVA reader. They are often
+    left-overs of a file overwritten by a shorter one, a second model appended
+    by mistake, or data hidden in the file.
+
+Example
+    A valid model followed by ``00 00 00 00 0a``: 5 trailing bytes.
+
+Fix
+    Unsafe: the trailing bytes are dropped. Nothing the format defines
+    changes, but bytes of the file are lost, so the fix needs
+    ``--unsafe-fixes``.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from avalint.diagnostics import Applicability, Severity
+from avalint.rule import Rule, problems_from_anomalies
+
+RULE = Rule(
+    code="AVA106",
+    name="trailing-data",
+    severity=Severity.WARNING,
+    fix=Applicability.UNSAFE,
+    summary="bytes after the end id",
+    fix_summary="drop the bytes after the end id",
+)
+
+
+def check(ctx):
+    for problem in problems_from_anomalies(ctx, RULE.code):
+        problem.message += "; run `avalint fix --unsafe-fixes` to drop them"
+        yield problem
+
+
+def fix(model, problems, ctx):
+    return replace(model, trailing=b"", decoder_anomalies=[], layout=None)

@@ -1,0 +1,39 @@
+"""AVA102 unsupported-version
+
+What it checks
+    The version field of the header (the i32 at offset 5) is 1, the only
+    version SPEC §1 defines.
+
+Why it matters
+    A reader of version 1 cannot know the layout of any other version. avalint
+    reads on with the v1 layout, so later findings may be artefacts of the
+    wrong layout; ``avalint fix`` refuses the file (SPEC §7).
+
+Example
+    ``42 41 56 41 31 02 00 00 00 …``: version 2.
+
+Fix
+    None: rewriting the version would claim a layout the data may not have.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from avalint.diagnostics import Severity
+from avalint.rule import Rule, problems_from_anomalies
+
+RULE = Rule(
+    code="AVA102",
+    name="unsupported-version",
+    severity=Severity.ERROR,
+    fix=None,
+    summary="version ≠ 1; decoding goes on with the v1 layout",
+)
+
+
+def check(ctx):
+    for problem in problems_from_anomalies(ctx, RULE.code, fixable=False):
+        problem.message += "; findings after the header may come from reading the wrong layout"
+        yield problem
