@@ -1,0 +1,67 @@
+"""AVA508 bone-name-encoding
+
+What it checks
+    Every byte of every bone name is printable ASCII (0x20 to 0x7e). The
+    format stores names as raw NUL-terminated bytes (R13) and says nothing of
+    an encoding, so anything else is read differently by different tools.
+
+Why it matters
+    Animation scripts and rigs find bones by name. A name in Latin-1, UTF-8 or
+    with a control character shows up garbled in one tool and does not match in
+    another, and the rig silently loses that bone.
+
+Example
+    Bone 4 named ``b"h\\xe4nd"`` (Latin-1 "händ") is reported at
+    ``/bones/4/name`` as ``"h\\xe4nd"``: byte 1 is 0xe4.
+
+Fix
+    None: only the author knows what the name should say. Rename the bone in
+    printable ASCII.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import re
+
+from avalint.diagnostics import Severity
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA508",
+    name="bone-name-encoding",
+    severity=Severity.WARNING,
+    fix=None,
+    summary="a bone name holds bytes other than printable ASCII",
+)
+
+_NOT_PRINTABLE = re.compile(rb"[^\x20-\x7e]")
+_SHOWN = 60  # name bytes quoted in a message; longer names are cut with "..."
+
+
+def display_name(name: bytes) -> str:
+    """The name in double quotes, printable ASCII as is, every other byte (and ``\\``, ``"``) escaped."""
+    shown = name[:_SHOWN]
+    text = "".join(
+        "\\\\" if byte == 0x5C else '\\"' if byte == 0x22 else chr(byte) if 0x20 <= byte <= 0x7E else f"\\x{byte:02x}"
+        for byte in shown
+    )
+    return f'"{text}"' + ("..." if len(name) > _SHOWN else "")
+
+
+def check(ctx):
+    for index, bone in enumerate(ctx.model.bones):
+        found = _NOT_PRINTABLE.search(bone.name)
+        if found is None:
+            continue
+        position = found.start()
+        byte = bone.name[position]
+        count = len(_NOT_PRINTABLE.findall(bone.name))
+        yield Problem(
+            f"/bones/{index}/name",
+            f"the name of bone {index} is {display_name(bone.name)}: {count} byte(s) are not printable ASCII, "
+            f"the first is 0x{byte:02x} at byte {position}; rename the bone in printable ASCII (0x20-0x7e)",
+            data={"bone": index, "position": position, "byte": byte, "count": count},
+        )

@@ -1,0 +1,94 @@
+"""AVA402 color-out-of-range
+
+What it checks
+    The color (``color_b``, ``color_g``, ``color_r``), transparency
+    (``transp_b``, ``transp_g``, ``transp_r``) and specular color (``spec_b``,
+    ``spec_g``, ``spec_r``) attributes of every patch (R7) lie within
+    ``color-range``, bounds included. The bounds are compared as f32, the type
+    the file stores. NaN and ±Inf are reported by AVA401, not here.
+
+Why it matters
+    Color components are fractions of full intensity. A red of 255 is an
+    exporter that wrote 8-bit values where floats belong; a negative
+    transparency makes a renderer subtract light.
+
+Example
+    Patch 7 with ``color_r`` = 255.0 is reported at
+    ``/patches/7/attributes/color_r`` ("255.0, outside color-range [0.0, 1.0]").
+
+Fix
+    Unsafe: each reported component is clamped to the nearest bound of
+    ``color-range``. This changes the material's look (255.0 becomes 1.0, not
+    the 255/255 the exporter may have meant), so check the result.
+
+Options
+    - `color-range` (default: (0.0, 1.0)): the lowest and highest allowed color, transparency and specular color component, both inclusive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from avalint.codec import layout as L
+from avalint.diagnostics import Applicability, Severity
+from avalint.model import Patches
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA402",
+    name="color-out-of-range",
+    severity=Severity.WARNING,
+    fix=Applicability.UNSAFE,
+    summary="a color, transparency or specular color component outside color-range",
+    fix_summary="clamp the component into color-range",
+    options={"color-range": (0.0, 1.0)},
+)
+
+COLOR_ATTRIBUTES = (
+    "color_b", "color_g", "color_r",
+    "transp_b", "transp_g", "transp_r",
+    "spec_b", "spec_g", "spec_r",
+)
+_COLUMNS = np.array([L.ATTRIBUTE_INDEX[name] for name in COLOR_ATTRIBUTES], np.intp)
+
+
+def f32_bounds(color_range) -> tuple[np.float32, np.float32]:
+    """The configured range as the f32 values the file's attributes are compared with."""
+    low, high = color_range
+    with np.errstate(over="ignore"):
+        return np.float32(low), np.float32(high)
+
+
+def check(ctx):
+    low, high = f32_bounds(ctx.options.color_range)
+    values = ctx.model.patches.attributes[:, _COLUMNS]
+    # Comparisons with NaN are false, so only finite and infinite values can be outside; ±Inf is AVA401's.
+    outside = np.isfinite(values) & ((values < low) | (values > high))
+    patches, columns = np.nonzero(outside)
+    for patch, column in zip(patches.tolist(), columns.tolist()):
+        name = COLOR_ATTRIBUTES[column]
+        value = float(values[patch, column])
+        yield Problem(
+            f"/patches/{patch}/attributes/{name}",
+            f"attribute {name} of patch {patch} is {value!r}, outside color-range [{float(low)!r}, {float(high)!r}]; "
+            "store it as a fraction of full intensity, or widen color-range",
+            data={"patch": patch, "attribute": name, "value": value},
+        )
+
+
+def with_clamped_attributes(model, problems, low, high):
+    """A copy of ``model`` whose attributes named by ``problems`` are clamped to [low, high]."""
+    attributes = model.patches.attributes.copy()
+    if problems:
+        rows = np.array([p.data["patch"] for p in problems], np.intp)
+        columns = np.array([L.ATTRIBUTE_INDEX[p.data["attribute"]] for p in problems], np.intp)
+        attributes[rows, columns] = np.clip(attributes[rows, columns], low, high)
+    patches = Patches(model.patches.corners, model.patches.controls, attributes, model.patches.textures)
+    return replace(model, patches=patches, layout=None, decoder_anomalies=[])
+
+
+def fix(model, problems, ctx):
+    low, high = f32_bounds(ctx.options.color_range)
+    return with_clamped_attributes(model, problems, low, high)

@@ -1,0 +1,65 @@
+"""AVA403 negative-attribute
+
+What it checks
+    The ambiance, roughness, roughness scale, reflectivity, refraction,
+    specular size and specular intensity of every patch (R7) are not below 0.
+    NaN and ±Inf are reported by AVA401, not here; -0.0 is not below 0.
+
+Why it matters
+    These are magnitudes: a negative roughness or specular size has no physical
+    meaning, and renderers that take a power or a square root of it produce NaN
+    pixels or crash.
+
+Example
+    Patch 7 with ``roughness`` = -0.25 is reported at
+    ``/patches/7/attributes/roughness``.
+
+Fix
+    Unsafe: each reported attribute is set to 0. The material changes (a
+    negative value may have been a sign error rather than "none"), so check
+    the result.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint.codec import layout as L
+from avalint.diagnostics import Applicability, Severity
+from avalint.rule import Problem, Rule
+from avalint.rules.color_out_of_range import with_clamped_attributes
+
+RULE = Rule(
+    code="AVA403",
+    name="negative-attribute",
+    severity=Severity.WARNING,
+    fix=Applicability.UNSAFE,
+    summary="ambiance, roughness, roughness scale, reflectivity, refraction, specular size or intensity below 0",
+    fix_summary="clamp the attribute to 0",
+)
+
+MAGNITUDE_ATTRIBUTES = (
+    "ambiance", "roughness", "roughness_scale", "reflectivity", "refraction", "spec_size", "spec_intensity",
+)
+_COLUMNS = np.array([L.ATTRIBUTE_INDEX[name] for name in MAGNITUDE_ATTRIBUTES], np.intp)
+
+
+def check(ctx):
+    values = ctx.model.patches.attributes[:, _COLUMNS]
+    patches, columns = np.nonzero(np.isfinite(values) & (values < 0))
+    for patch, column in zip(patches.tolist(), columns.tolist()):
+        name = MAGNITUDE_ATTRIBUTES[column]
+        value = float(values[patch, column])
+        yield Problem(
+            f"/patches/{patch}/attributes/{name}",
+            f"attribute {name} of patch {patch} is {value!r}, but it is a magnitude and cannot be below 0; "
+            "set it to 0 or to the positive value meant",
+            data={"patch": patch, "attribute": name, "value": value},
+        )
+
+
+def fix(model, problems, ctx):
+    return with_clamped_attributes(model, problems, np.float32(0.0), np.float32(np.inf))

@@ -1,0 +1,53 @@
+"""AVA401 non-finite-attribute
+
+What it checks
+    Every one of a patch's sixteen material attributes (R7: color, ambiance,
+    roughness, roughness scale, reflectivity, transparency, refraction, specular
+    color, size and intensity) is a finite number: not NaN, not +Inf or -Inf.
+
+Why it matters
+    A renderer multiplies these values into every shaded pixel; one NaN turns
+    the whole patch black or spreads through blending to its neighbours. They
+    are usually the trace of an exporter dividing by zero.
+
+Example
+    Patch 7 whose roughness is stored as the bytes ``0000c07f`` (NaN) is
+    reported at ``/patches/7/attributes/roughness``.
+
+Fix
+    None: there is no value to recover. Set the attribute in the modelling tool
+    and export again. AVA402 and AVA403 leave non-finite values to this rule.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint.codec import layout as L
+from avalint.diagnostics import Severity
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA401",
+    name="non-finite-attribute",
+    severity=Severity.ERROR,
+    fix=None,
+    summary="NaN or ±Inf in a material attribute",
+)
+
+
+def check(ctx):
+    attributes = ctx.model.patches.attributes
+    patches, columns = np.nonzero(~np.isfinite(attributes))
+    for patch, column in zip(patches.tolist(), columns.tolist()):
+        name = L.ATTRIBUTE_NAMES[column]
+        value = float(attributes[patch, column])
+        yield Problem(
+            f"/patches/{patch}/attributes/{name}",
+            f"attribute {name} of patch {patch} is {value!r}; material attributes must be finite numbers: "
+            "set it in the modelling tool and export again",
+            data={"patch": patch, "attribute": name, "value": value},
+        )

@@ -1,0 +1,77 @@
+"""AVA504 vertex-multiple-bones
+
+What it checks
+    No vertex is listed by more than one bone (R13): each vertex belongs to
+    one bone, the first in file order that lists it. Only indices that name a
+    vertex of the file count; an index out of range is AVA502's.
+
+Why it matters
+    The format has no weights: a vertex listed by two bones is moved by
+    whichever one the importer happens to apply last, so the same file animates
+    differently in different tools.
+
+Example
+    Vertex 17 listed by bone 2 and again by bone 5 (at its entry 3) is
+    reported at ``/bones/5/vertices/3``, quoting bone 2.
+
+Fix
+    Unsafe: the first bone in file order keeps the vertex; it is removed from
+    every later bone's list. This changes which bone moves the vertex if the
+    author meant a later one.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint.diagnostics import Applicability, Severity
+from avalint.rule import Problem, Rule
+from avalint.rules.bone_vertex_out_of_range import bone_label, bone_vertices, without_positions
+
+RULE = Rule(
+    code="AVA504",
+    name="vertex-multiple-bones",
+    severity=Severity.WARNING,
+    fix=Applicability.UNSAFE,
+    summary="a vertex is listed by more than one bone",
+    fix_summary="keep the first bone's claim and drop the vertex from later bones",
+)
+
+
+def check(ctx):
+    model = ctx.model
+    table = bone_vertices(model)
+    rows = np.flatnonzero(table.valid)
+    if len(rows) < 2:
+        return
+    # Sorted by vertex, then bone (file order), then position: each vertex's first row is its first claim.
+    rows = rows[np.lexsort((table.position[rows], table.bone[rows], table.vertex[rows]))]
+    bone, vertex = table.bone[rows], table.vertex[rows]
+    index = np.arange(len(rows))
+    vertex_start = np.ones(len(rows), bool)
+    vertex_start[1:] = vertex[1:] != vertex[:-1]
+    first_bone = bone[np.maximum.accumulate(np.where(vertex_start, index, 0))]
+    later = bone != first_bone
+    if not later.any():
+        return
+    claim_start = vertex_start.copy()
+    claim_start[1:] |= bone[1:] != bone[:-1]
+    later_rows = np.flatnonzero(later)
+    claims = np.split(later_rows, np.flatnonzero(claim_start[later_rows])[1:])
+    for claim in claims:
+        k = int(claim[0])
+        owner, listed, keeper = int(bone[k]), int(vertex[k]), int(first_bone[k])
+        positions = table.position[rows[claim]].tolist()
+        yield Problem(
+            f"/bones/{owner}/vertices/{positions[0]}",
+            f"vertex {listed} is listed by {bone_label(model, owner)} at entry {positions[0]}, but already by "
+            f"{bone_label(model, keeper)}; a vertex belongs to one bone, so list it only in the one that moves it",
+            data={"bone": owner, "positions": positions, "vertex": listed, "first_bone": keeper},
+        )
+
+
+def fix(model, problems, ctx):
+    return without_positions(model, problems)

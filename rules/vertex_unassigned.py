@@ -1,0 +1,71 @@
+"""AVA505 vertex-unassigned
+
+What it checks
+    Bone vertex coverage: when the model has bones, every vertex a patch
+    corner uses belongs to some bone (R13). Vertices no patch uses (AVA205's)
+    and corner indices out of range (AVA201's) are not considered; a model
+    without bones is not skinned and is never reported.
+
+Why it matters
+    A vertex no bone lists stays where it is while the skeleton moves: the
+    surface tears or stretches to the origin pose. It usually means a vertex
+    was added after skinning, or a bone's list was cut short.
+
+Example
+    A model with 3 bones whose patch 0 uses vertex 12, which no bone lists, is
+    reported at ``/vertices/12``.
+
+Fix
+    None: only the author knows which bone should move the vertex. Assign it
+    in the modelling tool.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint.diagnostics import Severity
+from avalint.rule import Problem, Rule
+from avalint.rules.bone_vertex_out_of_range import bone_vertices
+
+RULE = Rule(
+    code="AVA505",
+    name="vertex-unassigned",
+    severity=Severity.WARNING,
+    fix=None,
+    summary="the model has bones, but a vertex used by a patch belongs to none",
+)
+
+
+def check(ctx):
+    model = ctx.model
+    if not model.bones:
+        return
+    count = len(model.vertices)
+    corners = model.patches.corners.reshape(-1).astype(np.int64)
+    valid_corners = (corners >= 0) & (corners < count)
+    used = np.zeros(count, bool)
+    used[corners[valid_corners]] = True
+    table = bone_vertices(model)
+    owned = np.zeros(count, bool)
+    owned[table.vertex[table.valid]] = True
+    unassigned = np.flatnonzero(used & ~owned)
+    if not len(unassigned):
+        return
+    # The first patch using each vertex, for the message (corners are stored patch by patch).
+    first_patch = np.full(count, -1, np.int64)
+    corner_rows = np.flatnonzero(valid_corners)
+    listed, first = np.unique(corners[corner_rows], return_index=True)
+    first_patch[listed] = corner_rows[first] // 4
+    bone_count = len(model.bones)
+    for vertex in unassigned.tolist():
+        patch = int(first_patch[vertex])
+        yield Problem(
+            f"/vertices/{vertex}",
+            f"vertex {vertex} is used by patch {patch} but belongs to none of the {bone_count} bone(s); "
+            "assign it to the bone that should move it",
+            data={"vertex": vertex, "patch": patch},
+        )
