@@ -1,0 +1,318 @@
+"""Shared geometric analyses of one model, computed once however many rules use them.
+
+``Facts(model, options)`` is what ``ctx.facts`` holds. Every analysis is a lazily
+cached numpy computation over all patches, edges or vertices at once; nothing
+here loops in Python over the elements of a clean file.
+
+Decisions the rules rely on (SPEC §2 is silent on them):
+
+- Tolerances are relative to the diagonal of the bounding box of the *finite*
+  vertex positions. A diagonal of 0 (no finite vertex, or all of them at one
+  point) makes the absolute tolerance 0: only exact equality passes.
+- Edge analysis (R9, AVA211–AVA214) takes every patch whose four corners are
+  valid indices. An edge from a vertex to itself (a collapsed edge, as in a quad
+  folded into a triangle) is skipped; a patch that would use the same unordered
+  vertex pair twice (two distinct corners, or a fold across its diagonal) is
+  left out of the edge analysis altogether, so it cannot share an edge with
+  itself. AVA203 reports such patches.
+- Non-finite coordinates are AVA202's: they never make vertices coincide and
+  never make a crack.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from avalint.codec import layout as L
+
+_EDGE_START = np.array([a for a, _ in L.EDGE_CORNERS])
+_EDGE_END = np.array([b for _, b in L.EDGE_CORNERS])
+EDGE_INTERIOR = np.array(L.EDGE_INTERIOR)  # (4, 2) control indices, in walking order (R9)
+
+# Cells of the coincidence grid are never finer than this fraction of the
+# diagonal, so three cell coordinates pack into one int64 key.
+_CELL_BITS = 20
+_CELL_FLOOR = 2.0**-_CELL_BITS
+
+
+def format_number(value: float) -> str:
+    return f"{float(value):.9g}"
+
+
+def format_point(point) -> str:
+    return "(" + ", ".join(format_number(c) for c in np.asarray(point).reshape(-1)) + ")"
+
+
+def _tolerance(relative: float, diagonal: float) -> float:
+    relative = float(relative)
+    if not np.isfinite(relative) or relative <= 0.0:
+        return 0.0
+    return relative * diagonal
+
+
+@dataclass(frozen=True)
+class EdgeTable:
+    """Every edge of the patches in edge analysis, sorted by unordered vertex pair (R9).
+
+    Entry ``e`` is edge ``side[e]`` of patch ``patch[e]``, walked from vertex
+    ``start[e]`` to ``end[e]``. Entries of one vertex pair are adjacent, in
+    ascending (patch, side) order; ``group_start``/``group_size`` describe the
+    runs and ``group[e]`` is the run of entry ``e``.
+    """
+
+    patch: np.ndarray
+    side: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    group: np.ndarray
+    group_start: np.ndarray
+    group_size: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.patch)
+
+    @cached_property
+    def pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """(first, second) entries of every edge shared by exactly two patches."""
+        first = self.group_start[self.group_size == 2]
+        return first, first + 1
+
+    @cached_property
+    def boundary(self) -> np.ndarray:
+        """Entries of the edges used by one patch only."""
+        return self.group_start[self.group_size == 1]
+
+    @cached_property
+    def non_manifold(self) -> np.ndarray:
+        """Group numbers of the edges used by more than two patches."""
+        return np.flatnonzero(self.group_size > 2)
+
+
+@dataclass(frozen=True)
+class SharedEdges:
+    """The edges shared by exactly two patches, with their R9 comparison.
+
+    ``first``/``second`` are the patches (first < second), ``first_side``/
+    ``second_side`` the edge numbers, ``same_direction`` True when both walk the
+    edge from the same vertex (AVA213), ``distance`` (M, 2) the distance between
+    corresponding interior points in the matching order (NaN when one is not
+    finite), ``start``/``end`` the vertices as the first patch walks the edge.
+    """
+
+    first: np.ndarray
+    first_side: np.ndarray
+    second: np.ndarray
+    second_side: np.ndarray
+    same_direction: np.ndarray
+    distance: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.first)
+
+
+class Facts:
+    """Lazily cached analyses of ``model`` under ``options`` (see the module docstring)."""
+
+    def __init__(self, model, options) -> None:
+        self.model = model
+        self.options = options
+
+    # -- vertices and corners --------------------------------------------------
+    @property
+    def vertex_count(self) -> int:
+        return len(self.model.vertices)
+
+    @cached_property
+    def corners(self) -> np.ndarray:
+        """(P, 4) int64 corner indices."""
+        return np.asarray(self.model.patches.corners, np.int64).reshape(-1, 4)
+
+    @cached_property
+    def corner_valid(self) -> np.ndarray:
+        """(P, 4): the corner is a vertex index, 0 <= index < N (AVA201 otherwise)."""
+        return (self.corners >= 0) & (self.corners < self.vertex_count)
+
+    @cached_property
+    def patch_valid(self) -> np.ndarray:
+        """(P,): all four corners are valid indices."""
+        return self.corner_valid.all(axis=1)
+
+    @cached_property
+    def patch_distinct(self) -> np.ndarray:
+        """(P,): the four corner indices are pairwise distinct (AVA203 otherwise)."""
+        c = self.corners
+        same = np.zeros(len(c), bool)
+        for i in range(4):
+            for j in range(i + 1, 4):
+                same |= c[:, i] == c[:, j]
+        return ~same
+
+    @cached_property
+    def vertex_finite(self) -> np.ndarray:
+        """(N,): all three coordinates are finite."""
+        return np.isfinite(self.model.vertices).all(axis=1)
+
+    @cached_property
+    def vertex_used(self) -> np.ndarray:
+        """(N,): some valid patch corner is this vertex (bone references do not count)."""
+        used = np.zeros(self.vertex_count, bool)
+        used[self.corners[self.corner_valid]] = True
+        return used
+
+    # -- extent and tolerances -------------------------------------------------
+    @cached_property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(min, max) float64 of the finite vertices, or None when there is none."""
+        finite = np.asarray(self.model.vertices, np.float64)[self.vertex_finite]
+        if not len(finite):
+            return None
+        return finite.min(axis=0), finite.max(axis=0)
+
+    @cached_property
+    def diagonal(self) -> float:
+        """Length of the bounding-box diagonal of the finite vertices (0 when none)."""
+        if self.bounds is None:
+            return 0.0
+        low, high = self.bounds
+        return float(np.linalg.norm(high - low))
+
+    @cached_property
+    def edge_tolerance(self) -> float:
+        """Absolute ``edge-tolerance``: the option times the diagonal."""
+        return _tolerance(self.options.edge_tolerance, self.diagonal)
+
+    @cached_property
+    def coincident_tolerance(self) -> float:
+        """Absolute ``coincident-tolerance``: the option times the diagonal."""
+        return _tolerance(self.options.coincident_tolerance, self.diagonal)
+
+    # -- edges (R9) ------------------------------------------------------------
+    @cached_property
+    def patch_in_edges(self) -> np.ndarray:
+        """(P,): the patch takes part in edge analysis (see the module docstring)."""
+        start = self.corners[:, _EDGE_START]
+        end = self.corners[:, _EDGE_END]
+        low, high = np.minimum(start, end), np.maximum(start, end)
+        collapsed = start == end
+        twice = np.zeros(len(start), bool)
+        for i in range(4):
+            for j in range(i + 1, 4):
+                twice |= (low[:, i] == low[:, j]) & (high[:, i] == high[:, j]) & ~collapsed[:, i] & ~collapsed[:, j]
+        return self.patch_valid & ~twice
+
+    @cached_property
+    def edges(self) -> EdgeTable:
+        """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
+        start = self.corners[:, _EDGE_START]
+        end = self.corners[:, _EDGE_END]
+        take = self.patch_in_edges[:, None] & (start != end)
+        patch = np.broadcast_to(np.arange(len(start))[:, None], start.shape)[take]
+        side = np.broadcast_to(np.arange(4)[None, :], start.shape)[take]
+        start, end = start[take], end[take]
+        # N < 2**31, so low * N + high fits in int64.
+        key = np.minimum(start, end) * max(self.vertex_count, 1) + np.maximum(start, end)
+        order = np.argsort(key, kind="stable")
+        key = key[order]
+        boundary = np.ones(len(key), bool)
+        boundary[1:] = key[1:] != key[:-1]
+        group_start = np.flatnonzero(boundary)
+        group_size = np.diff(np.append(group_start, len(key)))
+        return EdgeTable(
+            patch=patch[order],
+            side=side[order],
+            start=start[order],
+            end=end[order],
+            group=np.cumsum(boundary) - 1,
+            group_start=group_start,
+            group_size=group_size,
+        )
+
+    def interior(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
+        """(M, 2, 3) float64 interior points of these edges, in walking order (R9)."""
+        controls = self.model.patches.controls
+        return np.asarray(controls[patch[:, None], EDGE_INTERIOR[side]], np.float64)
+
+    @cached_property
+    def shared(self) -> SharedEdges:
+        """The two-patch edges and how their interior points compare (R9)."""
+        table = self.edges
+        a, b = table.pairs
+        same = table.start[a] == table.start[b]
+        first = self.interior(table.patch[a], table.side[a])
+        second = self.interior(table.patch[b], table.side[b])
+        # R9: opposite walking directions match in reverse order, the same direction in the same order.
+        second = np.where(same[:, None, None], second, second[:, ::-1])
+        with np.errstate(invalid="ignore", over="ignore"):
+            distance = np.sqrt(((first - second) ** 2).sum(axis=2))
+        return SharedEdges(
+            first=table.patch[a],
+            first_side=table.side[a],
+            second=table.patch[b],
+            second_side=table.side[b],
+            same_direction=same,
+            distance=distance,
+            start=table.start[a],
+            end=table.end[a],
+        )
+
+    # -- coincident vertices (AVA206) ------------------------------------------
+    @cached_property
+    def coincident_with(self) -> np.ndarray:
+        """(N,) int64: the lowest-indexed vertex within ``coincident-tolerance`` of each vertex.
+
+        A vertex with nothing lower within tolerance maps to itself; a vertex
+        with a non-finite coordinate always does.
+        """
+        n = self.vertex_count
+        lowest = np.arange(n, dtype=np.int64)
+        finite = np.flatnonzero(self.vertex_finite)
+        if len(finite) < 2:
+            return lowest
+        points = np.asarray(self.model.vertices[finite], np.float64) + 0.0  # -0.0 -> 0.0
+        # Exact duplicates first: one representative (the lowest index) per position.
+        unique, first_of, inverse = np.unique(points, axis=0, return_index=True, return_inverse=True)
+        inverse = inverse.reshape(-1)
+        best = finite[first_of].astype(np.int64)  # lowest index at each unique position
+        tolerance = self.coincident_tolerance
+        if tolerance > 0 and len(unique) > 1:
+            best = self._near_lowest(unique, best, tolerance)
+        lowest[finite] = best[inverse]
+        return lowest
+
+    def _near_lowest(self, points: np.ndarray, best: np.ndarray, tolerance: float) -> np.ndarray:
+        """For each distinct position, the lowest vertex index among positions within tolerance.
+
+        Two points closer than ``tolerance`` share a cell of side 2·tolerance in
+        at least one of the eight grids shifted by half a cell along each axis,
+        so only points sharing a cell are compared.
+        """
+        low, high = self.bounds
+        cell = max(2.0 * tolerance, self.diagonal * _CELL_FLOOR)
+        scaled = (points - low) / cell
+        result = best.copy()
+        for shift in np.ndindex(2, 2, 2):
+            cells = np.floor(scaled + 0.5 * np.array(shift)).astype(np.int64)
+            # Each cell coordinate is at most 2**_CELL_BITS: 21 bits, three of them in 63.
+            key = (cells[:, 0] << (2 * (_CELL_BITS + 1))) | (cells[:, 1] << (_CELL_BITS + 1)) | cells[:, 2]
+            order = np.argsort(key, kind="stable")
+            key = key[order]
+            # Compare each point with the ones d places after it in the same cell, for growing d.
+            candidates = np.arange(len(key) - 1)
+            distance_step = 1
+            while len(candidates):
+                candidates = candidates[candidates + distance_step < len(key)]
+                candidates = candidates[key[candidates] == key[candidates + distance_step]]
+                if not len(candidates):
+                    break
+                i, j = order[candidates], order[candidates + distance_step]
+                near = np.sqrt(((points[i] - points[j]) ** 2).sum(axis=1)) <= tolerance
+                i, j = i[near], j[near]
+                np.minimum.at(result, i, best[j])
+                np.minimum.at(result, j, best[i])
+                distance_step += 1
+        return result

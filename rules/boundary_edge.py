@@ -1,0 +1,49 @@
+"""AVA214 boundary-edge
+
+What it checks
+    Reports every edge (R9: unordered pair of corner vertices) that only one
+    patch uses: where the surface is open. Off by default; select it for models
+    that must be closed (solids, 3D printing). Only patches with valid,
+    non-folded corners take part (see AVA203).
+
+Why it matters
+    A closed model with a boundary edge has a hole. For open models (a sheet,
+    a terrain) boundary edges are expected, which is why the rule is off by
+    default and its findings are info.
+
+Example
+    ``edge 0 of patch 0 (vertex 0 to vertex 1) is used by no other patch: the
+    surface is open there``.
+
+Fix
+    None: close the surface in the modelling tool.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+from avalint.diagnostics import Severity
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA214",
+    name="boundary-edge",
+    severity=Severity.INFO,
+    fix=None,
+    summary="an edge used by one patch only (the surface is open)",
+    default_enabled=False,
+)
+
+
+def check(ctx):
+    table = ctx.facts.edges
+    for entry in table.boundary.tolist():
+        patch, side = int(table.patch[entry]), int(table.side[entry])
+        yield Problem(
+            f"/patches/{patch}",
+            f"edge {side} of patch {patch} (vertex {int(table.start[entry])} to vertex {int(table.end[entry])}) "
+            "is used by no other patch: the surface is open there",
+            data={"patch": patch, "side": side},
+        )

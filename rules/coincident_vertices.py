@@ -1,0 +1,69 @@
+"""AVA206 coincident-vertices
+
+What it checks
+    No two distinct vertices are at the same position within
+    ``coincident-tolerance`` times the diagonal of the bounding box of the
+    finite vertices (Euclidean distance). Each vertex that has a lower-indexed
+    vertex within tolerance is reported once, naming the lowest such vertex.
+    Vertices with a NaN or infinite coordinate (AVA202) never coincide. When the
+    diagonal is 0 the tolerance is 0: only exactly equal positions coincide.
+
+Why it matters
+    Coincident but distinct vertices split a surface that looks closed: the
+    patches around them share no edge, so the model has invisible seams,
+    shading breaks and cracks under deformation.
+
+Example
+    ``vertex 40 at (1, 0, 0) is 0 from vertex 3 at (1, 0, 0) (tolerance 1.41e-06)``.
+
+Fix
+    Unsafe: each reported vertex is welded into the lowest-indexed vertex within
+    tolerance of it (following chains to the lowest): every patch corner and
+    bone vertex index naming it is replaced. The welded vertex itself stays in
+    the list, now unused, for AVA205 to remove in a later round. A bone may then
+    list a vertex twice (AVA503).
+
+Options
+    - `coincident-tolerance` (default: 1e-06): largest distance, as a fraction of the bounding-box diagonal, at which two vertices are at the same position.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint import edit
+from avalint.diagnostics import Applicability, Severity
+from avalint.facts import format_number, format_point
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA206",
+    name="coincident-vertices",
+    severity=Severity.INFO,
+    fix=Applicability.UNSAFE,
+    summary="distinct vertices at the same position within tolerance",
+    fix_summary="weld each vertex into the lowest-indexed one at its position",
+    options={"coincident-tolerance": 1e-06},
+)
+
+
+def check(ctx):
+    facts = ctx.facts
+    vertices = ctx.model.vertices
+    lowest = facts.coincident_with
+    tolerance = format_number(facts.coincident_tolerance)
+    for vertex in np.flatnonzero(lowest < np.arange(len(lowest))).tolist():
+        into = int(lowest[vertex])
+        distance = float(np.linalg.norm(np.asarray(vertices[vertex], np.float64) - vertices[into]))
+        yield Problem(
+            f"/vertices/{vertex}",
+            f"vertex {vertex} at {format_point(vertices[vertex])} is {format_number(distance)} from vertex {into} "
+            f"at {format_point(vertices[into])} (tolerance {tolerance}); weld them (unsafe fix) or move one",
+            data={"vertex": vertex, "into": into},
+        )
+
+
+def fix(model, problems, ctx):
+    into = np.arange(len(model.vertices), dtype=np.int64)
+    into[[p.data["vertex"] for p in problems]] = [p.data["into"] for p in problems]
+    return edit.weld_vertices(model, edit.resolve_chains(into))

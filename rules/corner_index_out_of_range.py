@@ -1,0 +1,59 @@
+"""AVA201 corner-index-out-of-range
+
+What it checks
+    Every patch corner is an index into the vertex list: 0 <= index < N, where
+    N is the file's vertex count (R5).
+
+Why it matters
+    A corner that names no vertex leaves the patch without a position; readers
+    crash, read garbage memory, or drop the patch silently.
+
+Example
+    A file with 800 vertices whose patch 7 lists corners ``[12, 13, 913, 11]``:
+    ``corner 2 of patch 7 is vertex 913, but the file has 800 vertices``.
+
+Fix
+    Unsafe: the patch is dropped (all of it, once, however many of its corners
+    are out of range). The other patches keep their order and their textures.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint import edit
+from avalint.diagnostics import Applicability, Severity
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA201",
+    name="corner-index-out-of-range",
+    severity=Severity.ERROR,
+    fix=Applicability.UNSAFE,
+    summary="a patch corner index is < 0 or >= the vertex count",
+    fix_summary="drop the patch",
+)
+
+
+def check(ctx):
+    facts = ctx.facts
+    count = facts.vertex_count
+    for patch, corner in np.argwhere(~facts.corner_valid).tolist():
+        vertex = int(facts.corners[patch, corner])
+        yield Problem(
+            f"/patches/{patch}/corners/{corner}",
+            f"corner {corner} of patch {patch} is vertex {vertex}, but the file has {count} vertices; "
+            f"a corner must be a vertex index from 0 to {count - 1}"
+            if count
+            else f"corner {corner} of patch {patch} is vertex {vertex}, but the file has no vertices",
+            data={"patch": patch, "corner": corner},
+        )
+
+
+def fix(model, problems, ctx):
+    drop = np.zeros(len(model.patches), bool)
+    drop[[p.data["patch"] for p in problems]] = True
+    return edit.drop_patches(model, drop)

@@ -1,0 +1,83 @@
+"""AVA204 duplicate-patch
+
+What it checks
+    No two patches have the same corner cycle, in any rotation or walking
+    direction: ``[1, 2, 3, 4]``, ``[3, 4, 1, 2]`` and ``[4, 3, 2, 1]`` are one
+    cycle. Only patches whose corners are all valid indices are compared
+    (AVA201 reports the others).
+
+Why it matters
+    Two patches over the same corners are z-fighting copies (one drawn on top of
+    the other), usually from an exporter that emitted a face twice; they also
+    make every edge of the patch non-manifold.
+
+Example
+    ``patch 9 has the same corner cycle as patch 2: [5, 6, 7, 8] and [7, 6, 5, 8]``,
+    reported at ``/patches/9``, the later one.
+
+Fix
+    Unsafe: the later patch of each duplicate is dropped (the first one, with
+    its controls, attributes and texture, is kept). The other patches keep their
+    order and their textures.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint import edit
+from avalint.diagnostics import Applicability, Severity
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA204",
+    name="duplicate-patch",
+    severity=Severity.WARNING,
+    fix=Applicability.UNSAFE,
+    summary="two patches have the same corner cycle, in any rotation or direction",
+    fix_summary="drop the later patch",
+)
+
+# The 8 ways to read one cycle: 4 rotations, each forwards and backwards.
+_VARIANTS = np.array(
+    [[(r + k) % 4 for k in range(4)] for r in range(4)] + [[(r - k) % 4 for k in range(4)] for r in range(4)]
+)
+
+
+def canonical_cycles(corners: np.ndarray) -> np.ndarray:
+    """(P, 4): each cycle read in its lexicographically smallest way."""
+    variants = corners[:, _VARIANTS]  # (P, 8, 4)
+    alive = np.ones(variants.shape[:2], bool)
+    for column in range(4):
+        values = np.where(alive, variants[:, :, column], np.iinfo(np.int64).max)
+        alive &= values == values.min(axis=1, keepdims=True)
+    return variants[np.arange(len(corners)), alive.argmax(axis=1)]
+
+
+def check(ctx):
+    facts = ctx.facts
+    patches = np.flatnonzero(facts.patch_valid)
+    cycles = canonical_cycles(facts.corners[patches])
+    order = np.lexsort(cycles.T[::-1])  # stable: equal cycles in ascending patch order
+    cycles = cycles[order]
+    same = np.zeros(len(order), bool)
+    same[1:] = (cycles[1:] == cycles[:-1]).all(axis=1)
+    first = np.maximum.accumulate(np.where(same, 0, np.arange(len(order))))
+    for position in np.flatnonzero(same).tolist():
+        original = int(patches[order[first[position]]])
+        later = int(patches[order[position]])
+        yield Problem(
+            f"/patches/{later}",
+            f"patch {later} has the same corner cycle as patch {original}: "
+            f"{facts.corners[later].tolist()} and {facts.corners[original].tolist()}; remove one of them",
+            data={"patch": later, "original": original},
+        )
+
+
+def fix(model, problems, ctx):
+    drop = np.zeros(len(model.patches), bool)
+    drop[[p.data["patch"] for p in problems]] = True
+    return edit.drop_patches(model, drop)

@@ -1,0 +1,59 @@
+"""AVA202 non-finite-coordinate
+
+What it checks
+    Every coordinate of every vertex and every patch control point is a finite
+    number: not NaN, not +Inf or -Inf.
+
+Why it matters
+    A single NaN poisons bounding boxes, normals and tessellation; renderers
+    show holes or spikes, and nothing downstream can say where the point was
+    meant to be.
+
+Example
+    ``vertex 12 is (nan, 0, 1): every coordinate must be a finite number`` at
+    ``/vertices/12``, or ``control point p5 of patch 7 is (1, inf, 0)`` at
+    ``/patches/7/controls/p5``.
+
+Fix
+    None: the intended position cannot be guessed. Re-export the model, or
+    correct the point by hand.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint.codec import layout as L
+from avalint.diagnostics import Severity
+from avalint.facts import format_point
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA202",
+    name="non-finite-coordinate",
+    severity=Severity.ERROR,
+    fix=None,
+    summary="NaN or Inf in a vertex or control point",
+)
+
+
+def check(ctx):
+    vertices = ctx.model.vertices
+    for vertex in np.flatnonzero(~ctx.facts.vertex_finite).tolist():
+        yield Problem(
+            f"/vertices/{vertex}",
+            f"vertex {vertex} is {format_point(vertices[vertex])}: every coordinate must be a finite number; "
+            "re-export the model or correct the vertex",
+        )
+    controls = ctx.model.patches.controls
+    bad = ~np.isfinite(controls).all(axis=2)
+    for patch, control in np.argwhere(bad).tolist():
+        name = L.CONTROL_NAMES[control]
+        yield Problem(
+            f"/patches/{patch}/controls/{name}",
+            f"control point {name} of patch {patch} is {format_point(controls[patch, control])}: "
+            "every coordinate must be a finite number; re-export the model or correct the point",
+        )

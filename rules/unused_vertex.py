@@ -1,0 +1,57 @@
+"""AVA205 unused-vertex
+
+What it checks
+    Every vertex is a corner of some patch. A vertex that only bones list
+    still counts as unused: bones deform geometry, they are not geometry.
+
+Why it matters
+    Unused vertices bloat the file, skew its bounding box (and so every
+    relative tolerance), and are usually left over from deleted faces.
+
+Example
+    ``vertex 12 at (1, 2, 0) is not a corner of any patch``.
+
+Fix
+    Unsafe: the vertex is removed and every later vertex moves down; every
+    patch corner and bone vertex index is renumbered to match. A bone index
+    naming a removed vertex is dropped from that bone. Out-of-range indices
+    (AVA201, AVA502) are left as they are.
+
+Options
+    None.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from avalint import edit
+from avalint.diagnostics import Applicability, Severity
+from avalint.facts import format_point
+from avalint.rule import Problem, Rule
+
+RULE = Rule(
+    code="AVA205",
+    name="unused-vertex",
+    severity=Severity.WARNING,
+    fix=Applicability.UNSAFE,
+    summary="a vertex no patch corner uses",
+    fix_summary="remove the vertex and renumber every index",
+)
+
+
+def check(ctx):
+    vertices = ctx.model.vertices
+    for vertex in np.flatnonzero(~ctx.facts.vertex_used).tolist():
+        yield Problem(
+            f"/vertices/{vertex}",
+            f"vertex {vertex} at {format_point(vertices[vertex])} is not a corner of any patch; "
+            "remove it (unsafe fix) or use it",
+            data={"vertex": vertex},
+        )
+
+
+def fix(model, problems, ctx):
+    remove = np.zeros(len(model.vertices), bool)
+    remove[[p.data["vertex"] for p in problems]] = True
+    return edit.remove_vertices(model, remove)
