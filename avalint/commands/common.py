@@ -1,0 +1,319 @@
+"""Options and configuration resolution shared by ``avalint check`` and ``avalint fix``.
+
+A command stacks ``@shared_options`` (and ``@jobs_option`` if it runs files in
+parallel) and receives one ``common: CommonOptions`` argument. ``resolve(common)``
+turns it into a ``Run``: the configuration file in effect, the rules selected,
+severities, rule options, ``fail-on`` and ``unsafe-fixes``, each with the command
+line overriding the file (SPEC §5). Everything that goes wrong while resolving or
+running is raised as ``Failure`` (exit status 2, one line on stderr) by
+``reporting_errors``; a traceback is printed only with ``--verbose``.
+
+Kept light on purpose: importing this module imports click and the small config
+and discovery modules, never numpy or rich.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+import traceback
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Iterator
+
+import click
+
+from avalint.config import (
+    Config,
+    ConfigError,
+    Selection,
+    check_selector,
+    discover_config,
+    glob_matches,
+    load_config,
+    relative_to_root,
+    resolve_severity,
+    select_rules,
+)
+from avalint.diagnostics import Severity
+
+EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
+COLOR_CHOICES = ("auto", "always", "never")
+LEVELS = tuple(level.value for level in Severity)
+
+
+class Failure(click.ClickException):
+    """avalint could not do its job: one line on stderr, exit status 2 (SPEC §4)."""
+
+    exit_code = EXIT_FAILURE
+
+    def show(self, file=None) -> None:
+        click.echo(f"avalint: error: {self.format_message()}", file=file or sys.stderr)
+
+
+@dataclass(frozen=True)
+class CommonOptions:
+    """The command-line options shared by ``check`` and ``fix``, as given (None: not given)."""
+
+    select: tuple[str, ...] | None = None
+    extend_select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    config: str | None = None
+    isolated: bool = False
+    fail_on: str | None = None
+    unsafe_fixes: bool | None = None
+    color: str = "auto"
+    quiet: int = 0
+    verbose: bool = False
+    stdin_filename: str | None = None
+    jobs: int = 1
+
+
+def _split(values: Iterable[str]) -> tuple[str, ...]:
+    """``--select AVA1,AVA3 --select AVA5`` -> ("AVA1", "AVA3", "AVA5")."""
+    return tuple(part.strip() for value in values for part in value.split(",") if part.strip())
+
+
+_SHARED = (
+    click.option("--select", "select", multiple=True, metavar="CODES",
+                 help="Rules to check, replacing the configured set: codes or prefixes (AVA301, AVA3, ALL); comma-separated or repeated."),
+    click.option("--extend-select", "extend_select", multiple=True, metavar="CODES",
+                 help="Rules to check in addition to the configured set."),
+    click.option("--ignore", "ignore", multiple=True, metavar="CODES", help="Rules not to check."),
+    click.option("--config", "config", metavar="PATH", type=click.Path(dir_okay=False),
+                 help="Use this configuration file instead of looking for one."),
+    click.option("--isolated", is_flag=True, help="Ignore every configuration file."),
+    click.option("--fail-on", "fail_on", type=click.Choice(LEVELS), default=None,
+                 help="Lowest severity that makes the exit status 1 [default: error]."),
+    click.option("--unsafe-fixes/--no-unsafe-fixes", "unsafe_fixes", default=None,
+                 help="Include fixes that change the model's content."),
+    click.option("--color", "color", type=click.Choice(COLOR_CHOICES), default="auto", show_default=True,
+                 help="Color text output (auto honors NO_COLOR and FORCE_COLOR)."),
+    click.option("-q", "--quiet", count=True, help="Print findings only (-qq: print nothing)."),
+    click.option("-v", "--verbose", is_flag=True, help="Say which configuration is used; tracebacks on internal errors."),
+    click.option("--stdin-filename", "stdin_filename", metavar="NAME",
+                 help="The name to report for standard input (-) and match against per-file-ignores."),
+)
+
+_SHARED_NAMES = (
+    "select", "extend_select", "ignore", "config", "isolated", "fail_on",
+    "unsafe_fixes", "color", "quiet", "verbose", "stdin_filename",
+)
+
+
+def shared_options(command):
+    """Add the shared options; the command gets them as one ``common`` argument."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        given = {name: kwargs.pop(name) for name in _SHARED_NAMES}
+        given["select"] = _split(given["select"]) if given["select"] else None
+        given["extend_select"] = _split(given["extend_select"])
+        given["ignore"] = _split(given["ignore"])
+        if "jobs" in kwargs:
+            given["jobs"] = kwargs.pop("jobs")
+        return command(*args, common=CommonOptions(**given), **kwargs)
+
+    for option in reversed(_SHARED):
+        wrapper = option(wrapper)
+    return wrapper
+
+
+def jobs_option(command):
+    """``-j/--jobs N``: check N files at a time (0: one per CPU); put it below ``@shared_options``."""
+    return click.option(
+        "-j", "--jobs", "jobs", type=click.IntRange(min=0), default=1, show_default=True,
+        help="Files to process at a time (0: one per CPU). Output order does not depend on it.",
+    )(command)
+
+
+def worker_count(jobs: int) -> int:
+    return (os.cpu_count() or 1) if jobs == 0 else jobs
+
+
+@dataclass(frozen=True)
+class Run:
+    """A resolved invocation: what applies to every file, and how to get one file's ``Settings``."""
+
+    config: Config
+    catalog: tuple[str, ...]
+    selected: frozenset[str]
+    severity: dict[str, Severity]
+    options: object  # avalint.rule.Options
+    fail_on: Severity
+    unsafe_fixes: bool
+    common: CommonOptions
+    _settings: dict = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def root(self) -> Path:
+        """The directory ``exclude`` and ``per-file-ignores`` globs are relative to."""
+        return self.config.root
+
+    def sources(self, paths: Iterable[str]):
+        """The inputs named on the command line (``avalint.discovery.Source`` list)."""
+        from avalint.discovery import discover
+
+        return discover(paths, self.config.exclude, self.root, self.common.stdin_filename)
+
+    def ignored_for(self, source) -> frozenset[str]:
+        """The codes ``per-file-ignores`` turns off for one input."""
+        if not self.config.per_file_ignores:
+            return frozenset()
+        if source.path is None:
+            if self.common.stdin_filename is None:
+                return frozenset()
+            relative = relative_to_root(self.common.stdin_filename, self.root)
+        else:
+            relative = relative_to_root(source.path, self.root)
+        ignored = set()
+        for pattern, selectors in self.config.per_file_ignores:
+            if glob_matches(pattern, relative):
+                ignored.update(code for code in self.catalog if any(s == "ALL" or code.startswith(s) for s in selectors))
+        return frozenset(ignored)
+
+    def settings_for(self, source):
+        """The engine ``Settings`` for one input (the shared ones, minus its per-file ignores)."""
+        from avalint.engine import Settings
+
+        ignored = self.ignored_for(source)
+        settings = self._settings.get(ignored)
+        if settings is None:
+            settings = Settings(self.selected - ignored, dict(self.severity), self.options)
+            self._settings[ignored] = settings
+        return settings
+
+    def failing(self, diagnostics) -> list:
+        """The diagnostics at or above ``fail-on`` (info fails only with ``--fail-on info``)."""
+        rank = self.fail_on.rank
+        return [d for d in diagnostics if d.severity.rank >= rank]
+
+    def exit_status(self, diagnostics, exit_zero: bool = False) -> int:
+        if exit_zero:
+            return EXIT_OK
+        return EXIT_FINDINGS if self.failing(diagnostics) else EXIT_OK
+
+    def use_color(self, stream) -> bool:
+        return use_color(self.common.color, stream)
+
+
+def resolve(common: CommonOptions) -> Run:
+    """The configuration in effect with the command line laid over it; ``Failure`` on any error."""
+    from avalint.registry import rules
+
+    catalog = rules()
+    codes = tuple(catalog)
+    if common.isolated and common.config:
+        raise Failure("--config and --isolated exclude each other: --isolated reads no configuration file")
+    try:
+        if common.isolated:
+            config = Config(root=Path.cwd().resolve())
+        elif common.config:
+            config = load_config(common.config, codes)
+        else:
+            config = discover_config(codes)
+    except ConfigError as error:
+        raise Failure(str(error)) from None
+
+    def selectors(option: str, values: Iterable[str]) -> tuple[str, ...]:
+        def fail(problem: str) -> Failure:
+            return Failure(f"{option}: {problem}")
+
+        return tuple(check_selector(value, codes, fail) for value in values)
+
+    command_line = Selection(
+        select=None if common.select is None else selectors("--select", common.select),
+        extend_select=selectors("--extend-select", common.extend_select),
+        ignore=selectors("--ignore", common.ignore),
+    )
+    defaults = frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled)
+    selected = select_rules((config.selection, command_line), defaults, codes)
+    if common.fail_on is not None:
+        fail_on = Severity(common.fail_on)
+    else:
+        fail_on = config.fail_on or Severity.ERROR
+    unsafe_fixes = common.unsafe_fixes if common.unsafe_fixes is not None else bool(config.unsafe_fixes)
+    run = Run(
+        config=config,
+        catalog=codes,
+        selected=selected,
+        severity=resolve_severity(config.severity, codes),
+        options=config.rule_options(),
+        fail_on=fail_on,
+        unsafe_fixes=unsafe_fixes,
+        common=common,
+    )
+    if common.verbose:
+        where = "none (--isolated)" if common.isolated else (str(config.path) if config.path else "none found")
+        click.echo(f"avalint: configuration: {where}; {len(selected)} of {len(codes)} rules selected", err=True)
+    return run
+
+
+def use_color(choice: str, stream) -> bool:
+    """--color: ``always``/``never`` as said; ``auto`` honors NO_COLOR, then FORCE_COLOR, then the terminal."""
+    if choice == "always":
+        return True
+    if choice == "never":
+        return False
+    if os.environ.get("NO_COLOR"):
+        return False
+    force = os.environ.get("FORCE_COLOR")
+    if force:
+        return force.lower() not in ("0", "false", "no")
+    isatty = getattr(stream, "isatty", None)
+    try:
+        return bool(isatty and isatty())
+    except (OSError, ValueError):
+        return False
+
+
+@contextmanager
+def reporting_errors(verbose: bool) -> Iterator[None]:
+    """Turn whatever stops a command into exit status 2 with a one-line message (SPEC §4).
+
+    Configuration errors and avalint bugs (``engine.InternalError`` or any other
+    exception) alike; click's own exits and usage errors pass through.
+    """
+    try:
+        yield
+    except (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort, SystemExit):
+        raise
+    except KeyboardInterrupt:
+        click.echo("avalint: interrupted", err=True)
+        raise click.exceptions.Exit(130) from None
+    except ConfigError as error:
+        raise Failure(str(error)) from None
+    except Exception as error:  # noqa: BLE001 - a bug in avalint is exit status 2, never a finding
+        from avalint.engine import InternalError
+
+        if verbose:
+            traceback.print_exception(error, file=sys.stderr)
+        kind = "internal error" if isinstance(error, InternalError) else f"internal error ({type(error).__name__})"
+        hint = "" if verbose else " (run with --verbose for the traceback)"
+        message = str(error).splitlines()[0] if str(error) else type(error).__name__
+        raise Failure(f"{kind}: {message}{hint}") from None
+
+
+def open_output(path: str | None):
+    """The stream a command writes its report to: ``-o FILE`` (UTF-8) or standard output."""
+    if path is None or path == "-":
+        return _Borrowed(click.get_text_stream("stdout"))
+    try:
+        return open(path, "w", encoding="utf-8", newline="\n")
+    except OSError as error:
+        raise Failure(f"cannot write {path}: {error.strerror or error}") from None
+
+
+class _Borrowed:
+    """A stream used as a context manager without being closed (standard output)."""
+
+    def __init__(self, stream) -> None:
+        self.stream = stream
+
+    def __enter__(self):
+        return self.stream
+
+    def __exit__(self, *exc) -> None:
+        self.stream.flush()

@@ -1,0 +1,420 @@
+"""Configuration files and rule selection (SPEC §5).
+
+A configuration is ``[tool.avalint]`` in ``pyproject.toml`` or the same keys at
+the top of ``avalint.toml`` / ``.avalint.toml``. The closest such file at or above
+the working directory wins; in one directory ``.avalint.toml`` comes first, then
+``avalint.toml``, then ``pyproject.toml`` (which counts only when it has a
+``[tool.avalint]`` table). Everything here is data in, data out: no printing, and
+every problem is a ``ConfigError`` that names the key and the file.
+
+Selection follows ruff: ``select`` replaces the set, ``extend-select`` adds to
+it, ``ignore`` removes from it; codes and prefixes (``AVA3``, ``AVA30``,
+``AVA301``, ``ALL``) may be mixed, and within one layer (the file, then the
+command line) the more specific selector wins, an ``ignore`` winning a tie.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+from avalint.diagnostics import Severity
+from avalint.rule import OPTION_KEYS, Options
+
+CONFIG_NAMES = (".avalint.toml", "avalint.toml", "pyproject.toml")
+
+KEYS = (
+    "select",
+    "ignore",
+    "extend-select",
+    "per-file-ignores",
+    "severity",
+    "fail-on",
+    "unsafe-fixes",
+    "exclude",
+    *OPTION_KEYS,
+)
+
+LEVELS = tuple(level.value for level in Severity)
+_CODE = re.compile(r"AVA\d{0,3}\Z")
+
+
+class ConfigError(Exception):
+    """A configuration or selection that avalint cannot use (exit status 2)."""
+
+
+@dataclass(frozen=True)
+class Selection:
+    """One layer of rule selection, as written (already validated)."""
+
+    select: tuple[str, ...] | None = None
+    extend_select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Config:
+    """A parsed configuration file (or the empty one: ``path`` None).
+
+    ``root`` is the directory the globs of ``exclude`` and ``per-file-ignores``
+    are relative to: the file's directory, or the working directory without one.
+    """
+
+    path: Path | None = None
+    root: Path = field(default_factory=Path.cwd)
+    selection: Selection = Selection()
+    per_file_ignores: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    severity: tuple[tuple[str, Severity], ...] = ()
+    fail_on: Severity | None = None
+    unsafe_fixes: bool | None = None
+    exclude: tuple[str, ...] = ()
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+    def rule_options(self) -> Options:
+        """The frozen options object the rules read (defaults for unset keys)."""
+        return Options(**{OPTION_KEYS[key]: value for key, value in self.options.items()})
+
+
+# -- finding and reading files ----------------------------------------------------
+
+
+def _load_toml(path: Path) -> dict:
+    import tomllib
+
+    try:
+        with open(path, "rb") as handle:
+            return tomllib.load(handle)
+    except OSError as error:
+        raise ConfigError(f"{path}: cannot read the configuration: {error.strerror or error}") from error
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"{path}: not valid TOML: {error}") from error
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: not valid TOML (not UTF-8): {error}") from error
+
+
+def _avalint_table(path: Path, document: dict) -> dict | None:
+    """The avalint keys of a file: ``[tool.avalint]`` of a pyproject.toml, else the top level."""
+    if path.name != "pyproject.toml":
+        return document
+    tool = document.get("tool")
+    table = tool.get("avalint") if isinstance(tool, dict) else None
+    if table is not None and not isinstance(table, dict):
+        raise ConfigError(f"{path}: tool.avalint must be a table, not {type(table).__name__}")
+    return table
+
+
+def find_config(start: Path | None = None) -> Path | None:
+    """The closest configuration file at or above ``start`` (default: the working directory)."""
+    directory = (start or Path.cwd()).resolve()
+    for folder in (directory, *directory.parents):
+        for name in CONFIG_NAMES:
+            candidate = folder / name
+            if not candidate.is_file():
+                continue
+            if name == "pyproject.toml" and _avalint_table(candidate, _load_toml(candidate)) is None:
+                continue
+            return candidate
+    return None
+
+
+def load_config(path: str | os.PathLike, catalog: Iterable[str] | None = None) -> Config:
+    """Read and validate one configuration file (``--config PATH`` or the one found)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such configuration file")
+    table = _avalint_table(path, _load_toml(path))
+    if table is None:
+        raise ConfigError(f"{path}: has no [tool.avalint] table")
+    return parse_config(table, path, catalog)
+
+
+def discover_config(catalog: Iterable[str] | None = None, start: Path | None = None) -> Config:
+    """The configuration in effect for a run in ``start`` (the empty one when none is found)."""
+    path = find_config(start)
+    if path is None:
+        return Config(root=(start or Path.cwd()).resolve())
+    return load_config(path, catalog)
+
+
+# -- validation -------------------------------------------------------------------
+
+
+def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | None = None) -> Config:
+    """Validate the keys of one file; every error names the key and the file."""
+    codes = tuple(catalog) if catalog is not None else _catalog()
+    prefix = "tool.avalint." if path.name == "pyproject.toml" else ""
+
+    def fail(key: str, problem: str) -> ConfigError:
+        return ConfigError(f"{path}: {prefix}{key}: {problem}")
+
+    unknown = [key for key in table if key not in KEYS]
+    if unknown:
+        key = unknown[0]
+        hint = _suggest(key, KEYS)
+        raise fail(key, f"unknown key{hint}; the keys are {', '.join(KEYS)}")
+
+    def selectors(key: str) -> tuple[str, ...]:
+        value = _string_list(table[key], lambda problem: fail(key, problem))
+        return tuple(check_selector(item, codes, lambda problem: fail(key, problem)) for item in value)
+
+    selection = Selection(
+        select=selectors("select") if "select" in table else None,
+        extend_select=selectors("extend-select") if "extend-select" in table else (),
+        ignore=selectors("ignore") if "ignore" in table else (),
+    )
+
+    per_file: list[tuple[str, tuple[str, ...]]] = []
+    if "per-file-ignores" in table:
+        value = table["per-file-ignores"]
+        if not isinstance(value, dict):
+            raise fail("per-file-ignores", f"must be a table of glob = [codes], not {_describe(value)}")
+        for glob, items in value.items():
+            key = f"per-file-ignores.{_quote_key(glob)}"
+            listed = _string_list(items, lambda problem: fail(key, problem))
+            per_file.append((glob, tuple(check_selector(i, codes, lambda p: fail(key, p)) for i in listed)))
+
+    severity: list[tuple[str, Severity]] = []
+    if "severity" in table:
+        value = table["severity"]
+        if not isinstance(value, dict):
+            raise fail("severity", f"must be a table of code = level, not {_describe(value)}")
+        for code, level in value.items():
+            key = f"severity.{_quote_key(code)}"
+            selector = check_selector(code, codes, lambda problem: fail(key, problem))
+            severity.append((selector, _level(level, lambda problem: fail(key, problem))))
+
+    fail_on = None
+    if "fail-on" in table:
+        fail_on = _level(table["fail-on"], lambda problem: fail("fail-on", problem))
+
+    unsafe_fixes = None
+    if "unsafe-fixes" in table:
+        unsafe_fixes = table["unsafe-fixes"]
+        if not isinstance(unsafe_fixes, bool):
+            raise fail("unsafe-fixes", f"must be true or false, not {_describe(unsafe_fixes)}")
+
+    exclude = ()
+    if "exclude" in table:
+        exclude = _string_list(table["exclude"], lambda problem: fail("exclude", problem))
+
+    options = {
+        key: check_option(key, table[key], lambda problem, key=key: fail(key, problem))
+        for key in OPTION_KEYS
+        if key in table
+    }
+    return Config(
+        path=path.resolve(),
+        root=path.resolve().parent,
+        selection=selection,
+        per_file_ignores=tuple(per_file),
+        severity=tuple(severity),
+        fail_on=fail_on,
+        unsafe_fixes=unsafe_fixes,
+        exclude=exclude,
+        options=options,
+    )
+
+
+def check_option(key: str, value: Any, fail) -> Any:
+    """One rule option (SPEC §2), validated and normalized; ``fail(problem)`` builds the error."""
+    if key in ("edge-tolerance", "coincident-tolerance"):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            raise fail(f"must be a finite number >= 0 (relative to the bounding-box diagonal), not {_describe(value)}")
+        return float(value)
+    if key == "color-range":
+        if (
+            not isinstance(value, list)
+            or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) for v in value)
+        ):
+            raise fail(f"must be two finite numbers [low, high], not {_describe(value)}")
+        low, high = float(value[0]), float(value[1])
+        if low > high:
+            raise fail(f"the low end {value[0]!r} is above the high end {value[1]!r}")
+        return (low, high)
+    if key == "max-texture-pixels":
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise fail(f"must be a whole number of pixels >= 1, not {_describe(value)}")
+        return value
+    raise fail("unknown option")  # pragma: no cover - OPTION_KEYS and this function list the same keys
+
+
+def _string_list(value: Any, fail) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
+        raise fail(f"must be a list of strings, not {_describe(value)}")
+    return tuple(value)
+
+
+def _level(value: Any, fail) -> Severity:
+    if value not in LEVELS:
+        raise fail(f"must be one of {', '.join(LEVELS)}, not {_describe(value)}")
+    return Severity(value)
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, list):
+        return f"the list {value!r}" if len(repr(value)) < 60 else "a list"
+    if isinstance(value, dict):
+        return "a table"
+    return f"a {type(value).__name__}"
+
+
+def _quote_key(key: str) -> str:
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else '"' + key.replace('"', '\\"') + '"'
+
+
+def _suggest(word: str, choices: Iterable[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+# -- selection --------------------------------------------------------------------
+
+
+def _catalog() -> tuple[str, ...]:
+    from avalint.registry import rules
+
+    return tuple(rules())
+
+
+def check_selector(selector: str, catalog: Iterable[str], fail) -> str:
+    """A code, a prefix of codes or ``ALL``, normalized; unknown ones are errors naming it."""
+    text = selector.strip().upper()
+    if text == "ALL":
+        return text
+    if not _CODE.match(text):
+        raise fail(f"{selector!r} is not a rule code or prefix (like AVA301, AVA3 or ALL)")
+    if not any(code.startswith(text) for code in catalog):
+        hint = _suggest(text, catalog)
+        raise fail(f"unknown rule code or prefix {selector!r}: no rule has a code starting with it{hint}")
+    return text
+
+
+def _specificity(selector: str, code: str) -> int:
+    """How closely ``selector`` names ``code``: -1 when it does not match, 0 for ALL."""
+    if selector == "ALL":
+        return 0
+    return len(selector) if code.startswith(selector) else -1
+
+
+def _best(selectors: Iterable[str], code: str) -> int:
+    return max((_specificity(s, code) for s in selectors), default=-1)
+
+
+def apply_selection(layer: Selection, current: frozenset[str], catalog: Iterable[str]) -> frozenset[str]:
+    """The rule set after one layer: ``select`` replaces, ``extend-select`` adds, ``ignore`` removes."""
+    base = frozenset() if layer.select is not None else current
+    chosen = (*(layer.select or ()), *layer.extend_select)
+    result = set()
+    for code in catalog:
+        picked, dropped = _best(chosen, code), _best(layer.ignore, code)
+        if dropped >= 0 and dropped >= picked:
+            continue
+        if picked >= 0 or code in base:
+            result.add(code)
+    return frozenset(result)
+
+
+def select_rules(layers: Iterable[Selection], defaults: frozenset[str], catalog: Iterable[str]) -> frozenset[str]:
+    """Apply the layers in order (configuration file, then command line) to the defaults."""
+    codes = tuple(catalog)
+    selected = defaults
+    for layer in layers:
+        selected = apply_selection(layer, selected, codes)
+    return selected
+
+
+def resolve_severity(overrides: Iterable[tuple[str, Severity]], catalog: Iterable[str]) -> dict[str, Severity]:
+    """code -> level for every code an override names; the most specific override wins."""
+    overrides = tuple(overrides)
+    resolved = {}
+    for code in catalog:
+        best = (-1, None)
+        for selector, level in overrides:
+            rank = _specificity(selector, code)
+            if rank >= best[0] and rank >= 0:
+                best = (rank, level)
+        if best[1] is not None:
+            resolved[code] = best[1]
+    return resolved
+
+
+# -- globs ------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=256)
+def _glob_regex(pattern: str) -> re.Pattern:
+    """A gitignore-like glob: ``*`` and ``?`` stay within one path component, ``**`` crosses them."""
+    out, i, n = [], 0, len(pattern)
+    while i < n:
+        if pattern.startswith("**/", i):
+            out.append("(?:.*/)?")
+            i += 3
+            continue
+        if pattern.startswith("**", i):
+            out.append(".*")
+            i += 2
+            continue
+        char = pattern[i]
+        if char == "*":
+            out.append("[^/]*")
+        elif char == "?":
+            out.append("[^/]")
+        elif char == "[":
+            end = pattern.find("]", i + 2 if pattern[i + 1 : i + 2] in ("!", "^", "]") else i + 1)
+            if end < 0:
+                out.append(re.escape(char))
+            else:
+                body = pattern[i + 1 : end]
+                if body[:1] in ("!", "^"):
+                    body = "^" + body[1:]
+                out.append("[" + body.replace("\\", "\\\\") + "]")
+                i = end
+        else:
+            out.append(re.escape(char))
+        i += 1
+    return re.compile("".join(out) + r"\Z")
+
+
+def glob_matches(pattern: str, relative_path: str, skip: int = 0) -> bool:
+    """True when ``pattern`` names the path or a directory it is in.
+
+    A pattern without ``/`` matches any component by name (``tmp``, ``*.bak.ava``);
+    one with ``/`` is anchored at the configuration's directory (``legacy/*.ava``,
+    ``**/generated``). ``relative_path`` uses ``/``; its first ``skip`` components
+    (a directory named on the command line and those above it) are not tested.
+    """
+    pattern = pattern.strip()
+    anchored = "/" in pattern.rstrip("/")
+    pattern = pattern.strip("/") if anchored else pattern.rstrip("/")
+    if pattern.startswith("./"):
+        pattern = pattern[2:]
+    if not pattern:
+        return False
+    regex = _glob_regex(pattern)
+    parts = [part for part in relative_path.split("/") if part not in ("", ".")]
+    if not anchored:
+        return any(regex.match(part) for part in parts[skip:])
+    return any(regex.match("/".join(parts[: k + 1])) for k in range(skip, len(parts)))
+
+
+def relative_to_root(path: str | os.PathLike, root: Path) -> str:
+    """``path`` relative to ``root`` with ``/`` (its absolute path when outside ``root``)."""
+    absolute = Path(os.path.abspath(path))
+    try:
+        return absolute.relative_to(root).as_posix()
+    except ValueError:
+        return absolute.as_posix()

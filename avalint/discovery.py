@@ -1,0 +1,105 @@
+"""Which files a run looks at (SPEC §4): named files, ``*.ava`` under named directories, ``-``.
+
+Paths named on the command line are always checked, like ruff's; ``exclude``
+prunes what a directory walk finds. The order is deterministic: the paths as
+given, each directory walked in sorted order. A path that cannot be listed is
+kept with its error so the run reports it (AVA100) and goes on.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+from avalint.config import glob_matches, relative_to_root
+
+SUFFIX = ".ava"
+STDIN = "-"
+# Never walked into: version-control metadata holds old copies, not the project's files.
+ALWAYS_EXCLUDED = (".git", ".hg", ".svn")
+
+
+@dataclass(frozen=True)
+class Source:
+    """One input: ``path`` on disk (None for standard input), shown as ``display``."""
+
+    display: str
+    path: str | None
+    error: OSError | None = None
+
+    @property
+    def is_stdin(self) -> bool:
+        return self.path is None
+
+
+def _display(path: str) -> str:
+    return os.path.normpath(path)
+
+
+def _depth(relative: str) -> int:
+    return len([part for part in relative.split("/") if part not in ("", ".")])
+
+
+def excluded(path: str, patterns: Iterable[str], root: Path, top: str | None = None) -> bool:
+    """True when ``exclude`` names ``path`` or a directory between ``top`` and it."""
+    relative = relative_to_root(path, root)
+    skip = _depth(relative_to_root(top, root)) if top is not None else 0
+    return any(glob_matches(pattern, relative, skip) for pattern in patterns)
+
+
+def discover(
+    paths: Iterable[str], exclude: Iterable[str] = (), root: Path | None = None, stdin_name: str | None = None
+) -> list[Source]:
+    """The inputs of a run, each once, in a deterministic order."""
+    root = (root or Path.cwd()).resolve()
+    patterns = (*ALWAYS_EXCLUDED, *exclude)
+    found: list[Source] = []
+    seen: set[str] = set()
+
+    def add(source: Source) -> None:
+        key = source.display if source.path is None else os.path.realpath(source.path)
+        if key not in seen:
+            seen.add(key)
+            found.append(source)
+
+    for given in paths:
+        if given == STDIN:
+            add(Source(stdin_name or STDIN, None))
+        elif os.path.isdir(given):
+            for source in _walk(given, patterns, root):
+                add(source)
+        else:
+            add(Source(_display(given), given))
+    return found
+
+
+def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
+    """``*.ava`` files under ``top``, sorted, without following directory links (no cycles)."""
+    stack = [top]
+    while stack:
+        directory = stack.pop()
+        try:
+            with os.scandir(directory) as listing:
+                entries = sorted(listing, key=lambda entry: entry.name)
+        except OSError as error:
+            yield Source(_display(directory), directory, error)
+            continue
+        subdirectories = []
+        for entry in entries:
+            path = os.path.join(directory, entry.name)
+            try:
+                is_dir = entry.is_dir(follow_symlinks=False)
+                is_file = not is_dir and entry.is_file()
+            except OSError as error:
+                yield Source(_display(path), path, error)
+                continue
+            if excluded(path, patterns, root, top):
+                continue
+            if is_dir:
+                subdirectories.append(path)
+            elif is_file and entry.name.lower().endswith(SUFFIX):
+                yield Source(_display(path), path)
+        # Files of a directory first, then its subdirectories in name order.
+        stack.extend(reversed(subdirectories))
