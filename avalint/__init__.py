@@ -5,6 +5,7 @@ The public API (SPEC §6)::
     model = avalint.load("robot.ava")      # or avalint.loads(data)
     data = avalint.dumps(model)            # bytes; identical to an untouched input
     diagnostics = avalint.check("robot.ava")
+    result = avalint.fix("robot.ava")     # FixResult: .data (new bytes), .applied, .remaining
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import TYPE_CHECKING
 from avalint._version import __version__
 
 if TYPE_CHECKING:
+    from avalint.fixer import FixResult
     from avalint.model import Model
 
 __all__ = ["__version__", "load", "loads", "dumps", "check", "fix"]
@@ -45,3 +47,61 @@ def check(path: str | os.PathLike, *, settings=None) -> list:
     from avalint.engine import check_file
 
     return check_file(path, settings)
+
+
+def fix(
+    data_or_path: "bytes | bytearray | memoryview | str | os.PathLike",
+    *,
+    unsafe: bool = False,
+    select: "list[str] | tuple[str, ...] | None" = None,
+    extend_select: "list[str] | tuple[str, ...]" = (),
+    ignore: "list[str] | tuple[str, ...]" = (),
+    settings=None,
+) -> "FixResult":
+    """Fix a file's bytes (or the file at a path) and return a ``FixResult``; nothing is written.
+
+    ``result.data`` is the fixed file (the input itself when nothing changed),
+    ``result.applied`` the fixes in the order they ran, ``result.remaining`` the
+    diagnostics left, ``result.refused`` why a file that does not decode fully
+    was left alone. Unsafe fixes run only with ``unsafe=True``. ``select``,
+    ``extend_select`` and ``ignore`` take codes or prefixes as on the command
+    line and apply on top of ``settings`` (default: the default rules). Raises
+    ``ValueError`` for an unknown code and ``avalint.engine.InternalError`` when a
+    fix fails its verification.
+    """
+    from dataclasses import replace
+
+    from avalint.config import ConfigError, Selection, check_selector, select_rules
+    from avalint.engine import Settings
+    from avalint.fixer import fix_bytes
+    from avalint.registry import rules
+
+    if isinstance(data_or_path, (bytes, bytearray, memoryview)):
+        data, file = bytes(data_or_path), "-"
+    else:
+        file = os.fspath(data_or_path)
+        with open(file, "rb") as handle:
+            data = handle.read()
+    settings = settings or Settings.default()
+    if select is not None or extend_select or ignore:
+        catalog = tuple(rules())
+
+        def codes(name, values):
+            if isinstance(values, str):
+                values = [values]
+
+            def fail(problem):
+                return ValueError(f"{name}: {problem}")
+
+            return tuple(check_selector(value, catalog, fail) for value in values)
+
+        try:
+            layer = Selection(
+                select=None if select is None else codes("select", select),
+                extend_select=codes("extend_select", extend_select),
+                ignore=codes("ignore", ignore),
+            )
+        except ConfigError as error:
+            raise ValueError(str(error)) from error
+        settings = replace(settings, selected=select_rules([layer], settings.selected, catalog))
+    return fix_bytes(data, settings, unsafe=unsafe, file=file)

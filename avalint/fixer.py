@@ -1,0 +1,474 @@
+"""Model -> fixes -> encode -> verified bytes (SPEC §1.4, §2, §7).
+
+``fix_bytes`` repairs one file's bytes in rounds. A round decodes, checks, lets
+one rule fix its fixable findings, encodes the returned model and decodes the
+result again; rounds repeat until nothing fixable is left (a dropped patch can
+leave a vertex unused), bounded by ``MAX_ROUNDS``. One rule a round keeps every
+fix's problems true of the model it is given: the fixes of AVA201, AVA204,
+AVA205, AVA206, AVA502 and AVA504 renumber or drop records, which moves every
+other finding's pointer.
+
+Each round's output is verified before it is kept: the rule's fixed findings
+are gone, no error appeared that was not there before, and a safe fix left the
+content (geometry, pixels, bones) as it was. A failed verification is an
+``InternalError`` naming the rule, and nothing is written.
+
+What a fix does not touch keeps its bytes: the model keeps stored texture
+chunks, bone flags and opaque fields, and the encoder writes them back as they
+were; what a fix replaces is written in canonical form (R14).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from avalint.codec import layout as L
+from avalint.diagnostics import Applicability, Diagnostic, Severity
+from avalint.engine import InternalError, Settings, _diagnostic, run_rules
+from avalint.model import DECODE_FAILURES, Model
+from avalint.rule import Context, Problem
+
+MAX_ROUNDS = 64
+
+# Fixes that renumber or drop patches, vertices or bone indices: they invalidate
+# the pointers of every other finding, so they run after the fixes that keep
+# indices, and their own findings are checked by count rather than by pointer.
+RENUMBERING = frozenset({"AVA201", "AVA204", "AVA205", "AVA206", "AVA502", "AVA504"})
+
+
+class VerificationError(InternalError):
+    """A fix produced bytes that are not what it meant to write (exit status 2)."""
+
+    def __init__(self, code: str, message: str) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+@dataclass(frozen=True)
+class Change:
+    """One field that a fix changed: ``pointer`` (RFC 6901), old and new value as text."""
+
+    pointer: str
+    old: str
+    new: str
+
+    def __str__(self) -> str:
+        return f"{self.pointer}: {self.old} -> {self.new}"
+
+
+@dataclass(frozen=True)
+class AppliedFix:
+    """One rule's fix in one round: how many findings it repaired, and (when asked) what changed."""
+
+    code: str
+    rule: str
+    applicability: Applicability
+    count: int
+    description: str
+    size_before: int
+    size_after: int
+    findings: tuple[tuple[str, str], ...] = ()
+    """(pointer, message) of each finding repaired, as reported before the fix."""
+    changes: tuple[Change, ...] = ()
+    changes_omitted: int = 0
+
+
+@dataclass(frozen=True)
+class FixResult:
+    """The outcome of fixing one file.
+
+    ``data`` is the fixed file (``original`` itself when nothing changed);
+    ``applied`` the fixes in the order they ran; ``remaining`` the diagnostics
+    of ``data``; ``unsafe_available`` how many findings an unsafe fix would
+    repair that were left alone; ``refused`` says why the file was not fixed
+    at all (it does not decode fully), or is None.
+    """
+
+    file: str
+    original: bytes
+    data: bytes
+    applied: tuple[AppliedFix, ...] = ()
+    remaining: tuple[Diagnostic, ...] = ()
+    unsafe_available: int = 0
+    refused: str | None = None
+
+    @property
+    def changed(self) -> bool:
+        return self.data != self.original
+
+    @property
+    def fixed(self) -> int:
+        """The number of findings repaired."""
+        return sum(applied.count for applied in self.applied)
+
+
+def fix_bytes(
+    data: bytes,
+    settings: Settings | None = None,
+    *,
+    unsafe: bool = False,
+    file: str = "-",
+    explain: bool = False,
+    max_rounds: int = MAX_ROUNDS,
+) -> FixResult:
+    """Fix one file's bytes; never writes anything.
+
+    Only the rules in ``settings.selected`` are fixed; every rule's errors are
+    watched for the verification. ``explain`` records the changed fields of
+    each round (for ``--diff``). Raises ``InternalError`` for a fix that
+    fails, breaks its contract, or does not settle within ``max_rounds``.
+    """
+    from avalint.codec.decode import loads
+    from avalint.codec.encode import dumps
+    from avalint.registry import rules
+
+    settings = settings or Settings.default()
+    catalog = rules()
+    data = bytes(data)
+    max_pixels = settings.options.max_texture_pixels
+    model = loads(data, max_texture_pixels=max_pixels)
+    ctx, found = _check(model, settings, catalog)
+
+    def result(model: Model, found: dict[str, list[Problem]], **fields) -> FixResult:
+        remaining = sorted(
+            (
+                _diagnostic(catalog[code], problem, model, file, settings)
+                for code, problems in found.items()
+                if code in settings.selected
+                for problem in problems
+            ),
+            key=Diagnostic.sort_key,
+        )
+        return FixResult(file=file, original=data, remaining=tuple(remaining), **fields)
+
+    if not model.complete:
+        return result(model, found, data=data, refused=_refusal(model))
+
+    applied: list[AppliedFix] = []
+    current = data
+    for round_number in range(max_rounds + 1):
+        fixable = _fixable(found, settings, catalog, unsafe)
+        if not fixable:
+            break
+        if round_number == max_rounds:
+            still = ", ".join(f"{code} ({catalog[code].rule.name})" for code in fixable)
+            raise InternalError(f"{file}: fixing did not settle after {max_rounds} rounds; still fixing: {still}")
+        code = _next_rule(fixable)
+        entry = catalog[code]
+        problems = fixable[code]
+        try:
+            fixed_model = entry.module.fix(model, problems, ctx)
+        except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
+            raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}") from error
+        if not isinstance(fixed_model, Model) or fixed_model is model:
+            raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) did not return a new Model")
+        try:
+            new_data = dumps(fixed_model)
+        except Exception as error:  # noqa: BLE001
+            raise InternalError(
+                f"{file}: the model from the fix of {code} ({entry.rule.name}) cannot be encoded: {error}"
+            ) from error
+        if new_data == current:
+            raise InternalError(
+                f"{file}: the fix of {code} ({entry.rule.name}) changed nothing, but {len(problems)} of its findings are fixable"
+            )
+        new_model = loads(new_data, max_texture_pixels=max_pixels)
+        new_ctx, new_found = _check(new_model, settings, catalog)
+        _verify(code, entry.rule, problems, model, found, new_model, new_found, settings, catalog, unsafe, file)
+        changes, omitted = describe(model, new_model) if explain else ((), 0)
+        applied.append(
+            AppliedFix(
+                code=code,
+                rule=entry.rule.name,
+                applicability=entry.rule.fix,
+                count=len(problems),
+                description=entry.rule.fix_summary or entry.rule.summary,
+                size_before=len(current),
+                size_after=len(new_data),
+                findings=tuple((problem.pointer, problem.message) for problem in problems),
+                changes=tuple(changes),
+                changes_omitted=omitted,
+            )
+        )
+        model, ctx, found, current = new_model, new_ctx, new_found, new_data
+
+    unsafe_available = 0
+    if not unsafe:
+        unsafe_available = sum(
+            len(problems)
+            for code, problems in _fixable(found, settings, catalog, True).items()
+            if catalog[code].rule.fix is Applicability.UNSAFE
+        )
+    return result(model, found, data=current, applied=tuple(applied), unsafe_available=unsafe_available)
+
+
+def _check(model: Model, settings: Settings, catalog) -> tuple[Context, dict[str, list[Problem]]]:
+    """All rules' problems: the selected ones are fixed and reported, every one is watched."""
+    ctx = Context(model, settings.options)
+    everything = frozenset(catalog) | settings.selected
+    return ctx, run_rules(ctx, everything)
+
+
+def _fixable(found, settings: Settings, catalog, unsafe: bool) -> dict[str, list[Problem]]:
+    """The fixable problems of the selected rules whose fix applicability is allowed."""
+    out: dict[str, list[Problem]] = {}
+    for code, problems in found.items():
+        entry = catalog[code]
+        if code not in settings.selected or entry.rule.fix is None or not entry.has_fix:
+            continue
+        if entry.rule.fix is Applicability.UNSAFE and not unsafe:
+            continue
+        fixable = [problem for problem in problems if problem.fixable]
+        if fixable:
+            out[code] = fixable
+    return out
+
+
+def _next_rule(fixable: dict[str, list[Problem]]) -> str:
+    """Fixes that keep every index first (their findings still point where the file does), in code order."""
+    return min(fixable, key=lambda code: (code in RENUMBERING, code))
+
+
+def _is_error(code: str, settings: Settings, catalog) -> bool:
+    """An error by the catalog or by the configuration: demoting a code does not hide what a fix broke."""
+    return Severity.ERROR in (catalog[code].rule.severity, settings.severity.get(code))
+
+
+def _errors(found, settings: Settings, catalog) -> list[tuple[str, str, str]]:
+    return [
+        (code, problem.pointer, problem.message)
+        for code, problems in found.items()
+        if _is_error(code, settings, catalog)
+        for problem in problems
+    ]
+
+
+def _verify(code, rule, problems, model, found, new_model, new_found, settings, catalog, unsafe, file) -> None:
+    """SPEC §7: the output is what the fix meant to write, or nothing is written."""
+    name = f"{file}: the fix of {code} ({rule.name})"
+    if not new_model.complete:
+        failure = next(a for a in new_model.decoder_anomalies if a.code in DECODE_FAILURES)
+        raise VerificationError(code, f"{name} wrote bytes that do not decode: {failure.code} {failure.message}")
+    left = _fixable(new_found, settings, catalog, unsafe).get(code, [])
+    fixed = {problem.pointer for problem in problems}
+    still = [problem for problem in left if problem.pointer in fixed and code not in RENUMBERING]
+    if still or len(left) >= len(problems):
+        example = (still or left)[0]
+        raise VerificationError(code, f"{name} did not repair {example.pointer}: {example.message}")
+    # Errors are compared by count per code: a fix that drops a record or a
+    # repeated index moves the pointers of the findings after it.
+    before = Counter(error[0] for error in _errors(found, settings, catalog))
+    after = _errors(new_found, settings, catalog)
+    grown = Counter(error[0] for error in after) - before
+    if grown:
+        new_code = next(iter(grown))
+        example = next(error for error in after if error[0] == new_code)
+        raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
+    if rule.fix is Applicability.SAFE:
+        difference = content_difference(model, new_model)
+        if difference is not None:
+            raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
+
+
+def _refusal(model: Model) -> str:
+    failures = [a for a in model.decoder_anomalies if a.code in DECODE_FAILURES]
+    first = failures[0]
+    where = "" if first.offset is None else f" at 0x{first.offset:x}"
+    return (
+        f"not fixed: the file does not decode fully ({first.code}{where}: {first.message}); "
+        "avalint repairs only files it can read to the end, so it left this one untouched"
+    )
+
+
+# -- content -------------------------------------------------------------------
+
+
+def _bits(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def _texture_difference(index: int, a, b) -> str | None:
+    pointer = f"/patches/{index}/texture"
+    if (a.width, a.height) != (b.width, b.height):
+        return f"{pointer} is {a.width} x {a.height}, then {b.width} x {b.height}"
+    if a.stored and b.stored and a.chunk == b.chunk:
+        return None
+    if a.decodable and b.decodable:
+        if not np.array_equal(a.pixels, b.pixels):
+            changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
+            return f"{pointer}: {changed} pixels differ"
+        return None
+    return None if a.chunk == b.chunk else f"{pointer}: the undecodable chunk changed"
+
+
+def content_difference(a: Model, b: Model) -> str | None:
+    """What differs in the content a safe fix keeps (SPEC §2), or None.
+
+    Content is the header fields, the vertices, each patch's corners, controls
+    and attributes, every texture's pixels (a stored chunk only when it cannot
+    be decoded), the bones' names, parents, transforms and vertex sets, and
+    any trailing data. Packing, bone flags, the end id and the order and
+    repetition of a bone's vertices are not content.
+    """
+    for name in ("magic", "header_id", "version", "reserved", "trailing"):
+        if getattr(a, name) != getattr(b, name):
+            return f"the {name.replace('_', ' ')} changed"
+    if not _bits(a.vertices, b.vertices):
+        return f"the vertices changed ({len(a.vertices)} -> {len(b.vertices)} vertices)"
+    pa, pb = a.patches, b.patches
+    if len(pa) != len(pb):
+        return f"the patch count changed ({len(pa)} -> {len(pb)})"
+    for part in ("corners", "controls", "attributes"):
+        if not _bits(getattr(pa, part), getattr(pb, part)):
+            return f"the patches' {part} changed"
+    if pa.textures.keys() != pb.textures.keys():
+        return "the set of textured patches changed"
+    for index in sorted(pa.textures):
+        difference = _texture_difference(index, pa.textures[index], pb.textures[index])
+        if difference is not None:
+            return difference
+    if len(a.bones) != len(b.bones):
+        return f"the bone count changed ({len(a.bones)} -> {len(b.bones)})"
+    for index, (x, y) in enumerate(zip(a.bones, b.bones)):
+        if x.name != y.name or x.parent != y.parent:
+            return f"/bones/{index}: name or parent changed"
+        for part in ("translate", "rotate", "roll"):
+            if not _bits(getattr(x, part), getattr(y, part)):
+                return f"/bones/{index}/{part} changed"
+        if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
+            return f"/bones/{index}/vertices: the set of vertices changed"
+    return None
+
+
+# -- describing what changed (--diff) -----------------------------------------
+
+CHANGES_PER_SECTION = 12
+
+
+def _num(value) -> str:
+    return f"{float(value):.9g}"
+
+
+def _vec(values) -> str:
+    return "(" + ", ".join(_num(v) for v in values) + ")"
+
+
+def _ints(values, limit: int = 16) -> str:
+    values = [int(v) for v in values]
+    shown = ", ".join(str(v) for v in values[:limit])
+    return f"[{shown}{', …' if len(values) > limit else ''}] ({len(values)})" if len(values) > limit else f"[{shown}]"
+
+
+class _Collector:
+    """Changes in sections, at most ``CHANGES_PER_SECTION`` each; the rest are counted."""
+
+    def __init__(self) -> None:
+        self.changes: list[Change] = []
+        self.omitted = 0
+        self._in_section = 0
+
+    def section(self) -> None:
+        self._in_section = 0
+
+    def add(self, pointer: str, old: str, new: str) -> None:
+        if self._in_section < CHANGES_PER_SECTION:
+            self.changes.append(Change(pointer, old, new))
+        else:
+            self.omitted += 1
+        self._in_section += 1
+
+
+def _differing_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Indices of the first axis where a and b differ bit for bit (same shapes)."""
+    if len(a) == 0:
+        return np.zeros(0, np.int64)
+    flat_a = np.ascontiguousarray(a).reshape(len(a), -1).view(np.uint32)
+    flat_b = np.ascontiguousarray(b).reshape(len(b), -1).view(np.uint32)
+    return np.flatnonzero((flat_a != flat_b).any(axis=1))
+
+
+def _texture_text(texture) -> str:
+    if texture is None:
+        return "no texture"
+    return f"{texture.width} x {texture.height}, {len(texture.chunk)} bytes of RLE data"
+
+
+def _describe_texture(out: _Collector, index: int, a, b) -> None:
+    pointer = f"/patches/{index}/texture"
+    if a is None or b is None or (a.width, a.height) != (b.width, b.height):
+        out.add(pointer, _texture_text(a), _texture_text(b))
+        return
+    if a.chunk == b.chunk:
+        return
+    if a.decodable and b.decodable:
+        changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
+        pixels = "pixels unchanged" if changed == 0 else f"{changed} pixels changed"
+    else:
+        pixels = "pixels not decoded"
+    out.add(pointer, _texture_text(a), f"{len(b.chunk)} bytes, canonical packing (R14), {pixels}")
+
+
+def describe(a: Model, b: Model) -> tuple[list[Change], int]:
+    """The fields that differ from ``a`` to ``b`` (both decoded), and how many more were left out."""
+    out = _Collector()
+    for name, pointer in (("magic", "/header/magic"), ("header_id", "/header/id"), ("reserved", "/reserved")):
+        if getattr(a, name) != getattr(b, name):
+            out.add(pointer, getattr(a, name).hex(), getattr(b, name).hex())
+    if a.version != b.version:
+        out.add("/header/version", str(a.version), str(b.version))
+
+    out.section()
+    if len(a.vertices) != len(b.vertices):
+        out.add("/vertices", f"{len(a.vertices)} vertices", f"{len(b.vertices)} vertices")
+    else:
+        for i in _differing_rows(a.vertices, b.vertices).tolist():
+            out.add(f"/vertices/{i}", _vec(a.vertices[i]), _vec(b.vertices[i]))
+
+    pa, pb = a.patches, b.patches
+    out.section()
+    if len(pa) != len(pb):
+        out.add("/patches", f"{len(pa)} patches", f"{len(pb)} patches")
+    if len(pa) == len(pb):
+        for i in _differing_rows(pa.corners, pb.corners).tolist():
+            out.add(f"/patches/{i}/corners", _ints(pa.corners[i]), _ints(pb.corners[i]))
+        out.section()
+        for i in _differing_rows(pa.controls, pb.controls).tolist():
+            for k in _differing_rows(pa.controls[i], pb.controls[i]).tolist():
+                out.add(f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}", _vec(pa.controls[i, k]), _vec(pb.controls[i, k]))
+        out.section()
+        for i in _differing_rows(pa.attributes, pb.attributes).tolist():
+            for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
+                out.add(
+                    f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}", _num(pa.attributes[i, k]), _num(pb.attributes[i, k])
+                )
+        out.section()
+        for i in sorted(pa.textures.keys() | pb.textures.keys()):
+            _describe_texture(out, i, pa.textures.get(i), pb.textures.get(i))
+
+    out.section()
+    if len(a.bones) != len(b.bones):
+        out.add("/bones", f"{len(a.bones)} bones", f"{len(b.bones)} bones")
+    else:
+        for j, (x, y) in enumerate(zip(a.bones, b.bones)):
+            for flag, (old, new) in zip(("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or ())):
+                if old != new:
+                    out.add(f"/bones/{j}/{flag}", str(old), str(new))
+            if x.name != y.name:
+                out.add(f"/bones/{j}/name", repr(x.name), repr(y.name))
+            if x.parent != y.parent:
+                out.add(f"/bones/{j}/parent", str(x.parent), str(y.parent))
+            for part in ("translate", "rotate", "roll"):
+                if not _bits(getattr(x, part), getattr(y, part)):
+                    out.add(f"/bones/{j}/{part}", _vec(getattr(x, part)), _vec(getattr(y, part)))
+            if not _bits(x.vertices, y.vertices):
+                out.add(f"/bones/{j}/vertices", _ints(x.vertices), _ints(y.vertices))
+
+    out.section()
+    if a.effective_end_id != b.effective_end_id:
+        out.add("/end_id", a.effective_end_id.hex(), b.effective_end_id.hex())
+    if a.trailing != b.trailing:
+        out.add("/trailing", f"{len(a.trailing)} bytes", f"{len(b.trailing)} bytes")
+    return out.changes, out.omitted
