@@ -20,6 +20,9 @@ class _Stop(Exception):
     """Decoding cannot go on; the anomaly saying why is already recorded."""
 
 
+_STOPS = ("AVA103", "AVA104")  # the anomalies recorded just before a _Stop
+
+
 def _patch_field(offset_in_record: int) -> tuple[str, int, int]:
     """(pointer suffix, field start, field length) of a byte inside a patch record."""
     if offset_in_record < 16:
@@ -179,6 +182,7 @@ class _Decoder:
         columns = _PatchColumns(limit)
         textures: dict[int, Texture] = {}
         done = 0
+        recorded = len(self.anomalies)
         try:
             while done < limit:
                 done = self._patch_run(columns, done, limit)
@@ -186,6 +190,11 @@ class _Decoder:
                     done = self._textured_patch(columns, done, textures)
             if limit < count:
                 raise _Stop  # AVA104 already says the declared records cannot all be there
+        except _Stop:
+            if limit < count and len(self.anomalies) > recorded and self.anomalies[-1].code in _STOPS:
+                # One cut, one finding: the count's AVA104 covers the record the rest cannot hold.
+                self.anomalies.pop()
+            raise
         finally:
             self.layout.patch_offsets = columns.offsets[:done]
             self.model.patches = columns.patches(done, textures)
