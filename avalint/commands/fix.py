@@ -1,0 +1,204 @@
+"""``avalint fix``: repair files and write the canonical form of what changed (SPEC §4, §7).
+
+Files are fixed in place, atomically, and only when something changed; ``-``
+reads standard input and writes the fixed bytes to standard output. ``--diff``
+and ``--check`` write nothing. Findings left after fixing are printed like
+``avalint check`` prints them; what was fixed, and how many unsafe fixes were
+held back, goes to standard error.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections import Counter
+
+import click
+
+from avalint.commands.common import (
+    EXIT_FAILURE,
+    EXIT_FINDINGS,
+    EXIT_OK,
+    Failure,
+    reporting_errors,
+    resolve,
+    shared_options,
+)
+
+
+@click.command("fix")
+@click.argument("paths", nargs=-1, metavar="[PATH]...")
+@shared_options
+@click.option("--diff", is_flag=True, help="Show what would change, field by field, and write nothing.")
+@click.option("--check", "check_only", is_flag=True, help="Write nothing; exit 1 if any file would change.")
+@click.option("-o", "--output", "output", metavar="FILE", help="Write the fixed file here (one input only; - for standard output).")
+@click.option("--backup", is_flag=True, help="Keep the original of a file fixed in place as NAME.ava.orig.")
+@click.option("--exit-non-zero-on-fix", "exit_non_zero_on_fix", is_flag=True,
+              help="Exit 1 when a file was fixed, even if nothing remains.")
+def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> None:
+    """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
+
+    PATH is a file, a directory (searched for *.ava) or - for standard input
+    (the fixed bytes go to standard output). Without PATH, the current
+    directory. A file that does not decode fully (AVA101-AVA104) is left
+    untouched.
+    """
+    with reporting_errors(common.verbose):
+        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common)
+    sys.exit(status)
+
+
+def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> int:
+    from avalint.engine import InternalError, unreadable
+    from avalint.fixer import fix_bytes
+    from avalint.writing import WriteError, snapshot, write_atomic
+
+    if output is not None and (diff or check_only):
+        raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
+    if backup and (output is not None or diff or check_only):
+        raise Failure("--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check")
+    run = resolve(common)
+    sources = run.sources(paths)
+    if output is not None and len(sources) != 1:
+        raise Failure(f"-o {output} takes exactly one input file, but {len(sources)} were given")
+    if backup and any(source.is_stdin for source in sources):
+        raise Failure("--backup keeps the original of a file fixed in place; standard input has none")
+
+    quiet = common.quiet
+    writes_data = not (diff or check_only) and (
+        output == "-" or (output is None and any(source.is_stdin for source in sources))
+    )
+    # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
+    findings_to_stderr = writes_data or diff
+    stdout = click.get_binary_stream("stdout")
+
+    def note(message: str) -> None:
+        if quiet == 0:
+            click.echo(message, err=True)
+
+    remaining = []
+    failed = changed_files = fixed_total = unsafe_total = 0
+    for source in sources:
+        name = source.display
+        settings = run.settings_for(source)
+        if source.error is not None:
+            remaining.extend(unreadable(name, source.error, settings))
+            continue
+        before = None
+        try:
+            if source.is_stdin:
+                data = click.get_binary_stream("stdin").read()
+            else:
+                before = snapshot(source.path)
+                with open(source.path, "rb") as handle:
+                    data = handle.read()
+        except OSError as error:
+            remaining.extend(unreadable(name, error, settings))
+            continue
+        try:
+            result = fix_bytes(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
+        except InternalError as error:
+            click.echo(f"avalint: error: {error}; {name} was not written", err=True)
+            failed += 1
+            continue
+        remaining.extend(result.remaining)
+        unsafe_total += result.unsafe_available
+        if result.refused:
+            click.echo(f"{name}: {result.refused}", err=True)
+        if result.changed:
+            changed_files += 1
+            fixed_total += result.fixed
+        if diff:
+            if result.changed:
+                click.echo(render_diff(result))
+            continue
+        if check_only:
+            if result.changed:
+                note(f"Would fix {name}: {_summary(result)}")
+            continue
+        try:
+            if output == "-" or (output is None and source.is_stdin):
+                stdout.write(result.data)
+                stdout.flush()
+            elif output is not None:
+                write_atomic(output, result.data)
+            elif result.changed:
+                if backup:
+                    write_atomic(f"{source.path}.orig", data, mode=_mode(before))
+                write_atomic(source.path, result.data, expect=before)
+        except WriteError as error:
+            click.echo(f"avalint: error: {error}", err=True)
+            failed += 1
+            continue
+        if result.changed:
+            note(f"Fixed {name}: {_summary(result)}")
+
+    _print_findings(remaining, run, findings_to_stderr)
+    if quiet == 0:
+        _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff)
+    if failed:
+        return EXIT_FAILURE
+    status = run.exit_status(remaining)
+    if changed_files and (check_only or diff or exit_non_zero_on_fix):
+        status = EXIT_FINDINGS
+    return status
+
+
+def _mode(info: os.stat_result | None) -> int | None:
+    import stat
+
+    return None if info is None else stat.S_IMODE(info.st_mode)
+
+
+def _summary(result) -> str:
+    counts = Counter()
+    for applied in result.applied:
+        counts[(applied.code, applied.rule)] += applied.count
+    parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]
+    plural = "s" if result.fixed != 1 else ""
+    return f"{result.fixed} finding{plural} ({', '.join(parts)}); {len(result.original)} -> {len(result.data)} bytes"
+
+
+def render_diff(result) -> str:
+    """A readable account of what fixing would change: per fix, the findings, the fields, the sizes."""
+    lines = [f"--- {result.file} ({len(result.original)} bytes)", f"+++ {result.file} (fixed, {len(result.data)} bytes)"]
+    for applied in result.applied:
+        lines.append(f"{applied.code} {applied.rule} [{applied.applicability.value}]: {applied.description}")
+        for pointer, message in applied.findings:
+            lines.append(f"  finding {pointer or '/'}: {message}")
+        for change in applied.changes:
+            lines.append(f"  {change.pointer}: {change.old} -> {change.new}")
+        if applied.changes_omitted:
+            lines.append(f"  ... and {applied.changes_omitted} more changed fields")
+        if applied.size_before != applied.size_after:
+            lines.append(f"  bytes: {applied.size_before} -> {applied.size_after}")
+    lines.append(f"bytes: {len(result.original)} -> {len(result.data)}")
+    return "\n".join(lines)
+
+
+def _print_findings(diagnostics, run, to_stderr: bool) -> None:
+    """The findings left, one a line, as ``avalint check --output-format concise`` shows them."""
+    if run.common.quiet >= 2 or not diagnostics:
+        return
+    from avalint.diagnostics import Diagnostic
+
+    for diagnostic in sorted(diagnostics, key=Diagnostic.sort_key):
+        where = "" if diagnostic.offset is None else f":0x{diagnostic.offset:x}"
+        line = (
+            f"{diagnostic.file}{where}: {diagnostic.code} [{diagnostic.severity.value}] "
+            f"{diagnostic.message} ({diagnostic.pointer or '/'})"
+        )
+        click.echo(line, err=to_stderr)
+
+
+def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool) -> None:
+    verb = "would be fixed" if dry else "fixed"
+    file_word = "file" if files == 1 else "files"
+    left = len(remaining)
+    if fixed or left:
+        finding_word = "finding" if fixed == 1 else "findings"
+        click.echo(f"{fixed} {finding_word} {verb} in {files} {file_word}; {left} remaining.", err=True)
+    if unsafe:
+        # Like ruff: say how many fixes were held back and how to get them.
+        plural = "fix is" if unsafe == 1 else "fixes are"
+        click.echo(f"{unsafe} unsafe {plural} available with --unsafe-fixes (or unsafe-fixes = true).", err=True)
