@@ -1,0 +1,112 @@
+"""AVA502 bone-vertex-out-of-range."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from avalint import samples
+from avalint.codec.decode import loads
+from avalint.codec.encode import dumps
+from avalint.diagnostics import Severity
+from avalint.engine import Settings, check_bytes
+from avalint.model import Bone, Model, Patches
+from avalint.rule import Context
+from avalint.rules import bone_vertex_out_of_range as rule
+
+
+def found(data):
+    return [(d.code, d.pointer) for d in check_bytes(data, Settings(frozenset({"AVA502"})))]
+
+
+def errors(data):
+    return {(d.code, d.pointer) for d in check_bytes(data) if d.severity is Severity.ERROR}
+
+
+def rigged(*lists):
+    """A 2 x 2 grid (9 vertices) covered by bones_covering, then bones with these vertex lists appended."""
+    model = samples.grid(2, 2)
+    model.bones = samples.bones_covering(len(model.vertices), 3)
+    model.bones += [Bone(name=b"extra%d" % i, vertices=v) for i, v in enumerate(lists)]
+    return model
+
+
+def fixed(data):
+    model = loads(data)
+    ctx = Context(model)
+    problems = [p for p in rule.check(ctx) if p.fixable]
+    assert problems
+    after = dumps(rule.fix(model, problems, ctx))
+    assert dumps(model) == data
+    return after
+
+
+def test_covered_grid_passes():
+    assert found(dumps(rigged([], [8, 0]))) == []
+
+
+@pytest.mark.parametrize("index", [9, 913, -1, -(2**31), 2**31 - 1])
+def test_an_index_outside_the_vertex_list(index):
+    data = dumps(rigged([4, index, 2]))
+    assert found(data) == [("AVA502", "/bones/3/vertices/1")]
+
+
+def test_the_last_vertex_is_in_range():
+    assert found(dumps(rigged([8]))) == []
+
+
+def test_every_bad_index_is_reported_with_its_offset():
+    data = dumps(rigged([9, 3, -4], [], [10]))
+    diagnostics = check_bytes(data, Settings(frozenset({"AVA502"})))
+    assert sorted((d.pointer for d in diagnostics)) == [
+        "/bones/3/vertices/0", "/bones/3/vertices/2", "/bones/5/vertices/0",
+    ]
+    layout = loads(data).layout.bones[3]
+    first = next(d for d in diagnostics if d.pointer == "/bones/3/vertices/2")
+    assert (first.offset, first.length) == (layout.vertices_offset + 8, 4)
+
+
+def test_a_model_without_vertices():
+    model = Model(bones=[Bone(name=b"root", vertices=[0])])
+    assert found(dumps(model)) == [("AVA502", "/bones/0/vertices/0")]
+
+
+def test_fix_drops_only_the_bad_indices():
+    data = dumps(rigged([9, 3, -4, 3], [10]))
+    after = fixed(data)
+    assert found(after) == []
+    assert errors(after) <= errors(data)
+    before, repaired = loads(data), loads(after)
+    assert repaired.bones[3].vertices.tolist() == [3, 3]
+    assert repaired.bones[4].vertices.tolist() == []
+    assert all(np.array_equal(a.vertices, b.vertices) for a, b in zip(before.bones[:3], repaired.bones[:3]))
+    assert [b.parent for b in repaired.bones] == [b.parent for b in before.bones]
+
+
+@st.composite
+def skinned(draw):
+    count = draw(st.integers(0, 8))
+    index = st.integers(-3, count + 2)
+    corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
+    lists = draw(st.lists(st.lists(index, max_size=6), max_size=5))
+    bones = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
+    patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
+    return Model(vertices=np.zeros((count, 3)), patches=patches, bones=bones)
+
+
+@settings(max_examples=80)
+@given(skinned())
+def test_matches_a_direct_reading_and_the_fix_keeps_valid_indices(model):
+    count = len(model.vertices)
+    expected = {
+        f"/bones/{b}/vertices/{k}"
+        for b, bone in enumerate(model.bones) for k, v in enumerate(bone.vertices.tolist())
+        if not 0 <= v < count
+    }
+    ctx = Context(model)
+    problems = list(rule.check(ctx))
+    assert {p.pointer for p in problems} == expected
+    repaired = rule.fix(model, problems, ctx)
+    assert list(rule.check(Context(repaired))) == []
+    for old, new in zip(model.bones, repaired.bones):
+        assert new.vertices.tolist() == [v for v in old.vertices.tolist() if 0 <= v < count]
