@@ -1,0 +1,113 @@
+"""AVA505 vertex-unassigned (bone vertex coverage)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from avalint import samples
+from avalint.codec.decode import loads
+from avalint.codec.encode import dumps
+from avalint.engine import Settings, check_bytes
+from avalint.model import Bone, Model, Patches
+from avalint.rule import Context
+from avalint.rules import vertex_unassigned as rule
+
+COVERAGE = ("AVA502", "AVA503", "AVA504", "AVA505")
+
+
+def found(data, codes=("AVA505",)):
+    return sorted((d.code, d.pointer) for d in check_bytes(data, Settings(frozenset(codes))))
+
+
+def grid_with(*lists, nx=2, ny=2):
+    model = samples.grid(nx, ny)
+    model.bones = [Bone(name=b"bone%d" % i, vertices=v) for i, v in enumerate(lists)]
+    return model
+
+
+def test_full_coverage_passes():
+    model = samples.grid(3, 3)
+    model.bones = samples.bones_covering(len(model.vertices), 4, chain=True)
+    assert found(dumps(model), COVERAGE) == []
+
+
+def test_a_model_without_bones_is_not_skinned():
+    assert found(dumps(samples.grid(3, 3))) == []
+    assert found(dumps(samples.cube())) == []
+
+
+def test_an_empty_bone_beside_full_coverage_passes():
+    assert found(dumps(grid_with([], range(9), [])), COVERAGE) == []
+
+
+def test_a_used_vertex_no_bone_lists():
+    data = dumps(grid_with([0, 1, 2, 3], [4, 5, 6, 8]))
+    assert found(data, COVERAGE) == [("AVA505", "/vertices/7")]
+    (diagnostic,) = check_bytes(data, Settings(frozenset({"AVA505"})))
+    layout = loads(data).layout
+    assert (diagnostic.offset, diagnostic.length) == (layout.vertices_offset + 12 * 7, 12)
+
+
+def test_the_message_data_names_the_first_patch_using_it():
+    (problem,) = rule.check(Context(grid_with(range(8))))
+    assert problem.data == {"vertex": 8, "patch": 3}
+
+
+def test_bones_listing_nothing_leave_every_used_vertex_unassigned():
+    data = dumps(grid_with([], []))
+    assert found(data) == [("AVA505", f"/vertices/{v}") for v in range(9)]
+
+
+@pytest.mark.parametrize("extra", [1, 3])
+def test_vertices_no_patch_uses_are_not_reported(extra):
+    model = grid_with(range(9))
+    model.vertices = np.concatenate([model.vertices, np.full((extra, 3), 5.0, np.float32)])
+    assert found(dumps(model), COVERAGE) == []
+
+
+def test_an_unused_vertex_that_a_bone_lists_is_fine_too():
+    model = grid_with(range(10))
+    model.vertices = np.concatenate([model.vertices, np.full((1, 3), 5.0, np.float32)])
+    assert found(dumps(model), COVERAGE) == []
+
+
+def test_an_out_of_range_index_does_not_cover_a_vertex():
+    assert found(dumps(grid_with([*range(8), 9, -1]))) == [("AVA505", "/vertices/8")]
+
+
+def test_out_of_range_corners_are_ignored():
+    model = grid_with(range(9))
+    model.patches.corners[2] = [0, 1, 40, -3]
+    assert found(dumps(model)) == []
+    model.bones[0].vertices = np.arange(8, dtype=np.int32)
+    assert found(dumps(model)) == [("AVA505", "/vertices/8")]
+
+
+def test_a_deep_chain_covering_all_but_one_vertex():
+    model = samples.grid(4, 4)
+    model.bones = samples.bones_covering(len(model.vertices), 20_000, chain=True)
+    owner = next(b for b, bone in enumerate(model.bones) if 12 in bone.vertices.tolist())
+    model.bones[owner].vertices = model.bones[owner].vertices[model.bones[owner].vertices != 12]
+    assert found(dumps(model), COVERAGE) == [("AVA505", "/vertices/12")]
+
+
+@st.composite
+def skinned(draw):
+    count = draw(st.integers(0, 8))
+    index = st.integers(-2, count + 1)
+    corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
+    lists = draw(st.lists(st.lists(index, max_size=6), max_size=4))
+    bones = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
+    patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
+    return Model(vertices=np.zeros((count, 3)), patches=patches, bones=bones)
+
+
+@settings(max_examples=80)
+@given(skinned())
+def test_matches_a_direct_reading(model):
+    count = len(model.vertices)
+    used = {v for v in model.patches.corners.ravel().tolist() if 0 <= v < count}
+    owned = {v for bone in model.bones for v in bone.vertices.tolist()}
+    expected = {f"/vertices/{v}" for v in used - owned} if model.bones else set()
+    assert {p.pointer for p in rule.check(Context(model))} == expected
