@@ -34,11 +34,10 @@ static int
 i64vec_push(i64vec *vec, int64_t value)
 {
     if (vec->len == vec->cap) {
-        Py_ssize_t cap = vec->cap ? vec->cap : 16;
-        if (cap > PY_SSIZE_T_MAX / 2 / (Py_ssize_t)sizeof(int64_t)) {
+        if (vec->cap > PY_SSIZE_T_MAX / 2 / (Py_ssize_t)sizeof(int64_t)) {
             return -1;
         }
-        cap *= vec->cap ? 2 : 1;
+        Py_ssize_t cap = vec->cap ? 2 * vec->cap : 16;
         int64_t *items = PyMem_RawRealloc(vec->items, (size_t)cap * sizeof(int64_t));
         if (items == NULL) {
             return -1;
