@@ -1,0 +1,77 @@
+"""AVA204 duplicate-patch: the same corner cycle in any rotation or direction."""
+
+import numpy as np
+import pytest
+
+from avalint import samples
+from avalint.codec.decode import loads
+from avalint.codec.encode import dumps
+from avalint.engine import Settings, check_bytes
+from avalint.model import Model
+from avalint.rule import Context
+from avalint.rules import duplicate_patch as rule
+
+CYCLE = [4, 5, 9, 8]  # patch 4 of grid(3, 3)
+ROTATIONS = [CYCLE[r:] + CYCLE[:r] for r in range(4)]
+VARIANTS = ROTATIONS + [list(reversed(c)) for c in ROTATIONS]
+
+
+def found(model):
+    return [(d.code, d.pointer) for d in check_bytes(dumps(model), Settings(frozenset({"AVA204"})))]
+
+
+def with_patches(model, *extra):
+    corners = np.vstack([model.patches.corners, np.asarray(extra, np.int32).reshape(-1, 4)])
+    return Model(vertices=model.vertices, patches=samples.patches_for(model.vertices, corners))
+
+
+def fixed(model):
+    decoded = loads(dumps(model))
+    ctx = Context(decoded)
+    return loads(dumps(rule.fix(decoded, list(rule.check(ctx)), ctx)))
+
+
+def test_clean_grid_and_cube_have_no_finding():
+    assert found(samples.grid(3, 3)) == [] and found(samples.cube()) == []
+
+
+@pytest.mark.parametrize("cycle", VARIANTS)
+def test_every_rotation_and_direction_is_the_same_cycle(cycle):
+    assert found(with_patches(samples.grid(3, 3), cycle)) == [("AVA204", "/patches/9")]
+
+
+@pytest.mark.parametrize("corners", [[4, 9, 5, 8], [4, 5, 9, 10], [5, 4, 9, 8], [4, 4, 9, 8]])
+def test_same_vertices_in_another_cycle_or_one_changed_corner_do_not_fire(corners):
+    assert found(with_patches(samples.grid(3, 3), corners)) == []
+
+
+def test_the_earlier_patch_is_kept_and_each_later_copy_reported():
+    model = with_patches(samples.grid(3, 3), VARIANTS[3], [0, 5, 10, 15], VARIANTS[6])
+    assert found(model) == [("AVA204", "/patches/9"), ("AVA204", "/patches/11")]
+
+
+def test_degenerate_cycles_compare_too():
+    model = with_patches(samples.grid(3, 3), [1, 2, 2, 6], [2, 2, 1, 6], [2, 6, 1, 2], [2, 1, 2, 6])
+    assert found(model) == [("AVA204", "/patches/10"), ("AVA204", "/patches/11")]
+
+
+def test_patches_with_out_of_range_corners_are_left_to_ava201():
+    model = with_patches(samples.grid(3, 3), [4, 5, 9, 8], [8, 5, 4, 9])
+    model.patches.corners[9:] = [[4, 5, 99, 8], [99, 5, 4, 8]]
+    assert found(model) == []
+
+
+def test_canonical_cycles_agree_for_all_variants():
+    cycles = rule.canonical_cycles(np.array(VARIANTS, np.int64))
+    assert (cycles == cycles[0]).all() and cycles[0].tolist() == [4, 5, 9, 8]
+
+
+def test_fix_drops_the_later_copies_and_keeps_textures_attached():
+    texture = samples.gradient(3, 2)
+    model = samples.with_textures(with_patches(samples.grid(3, 3), VARIANTS[5], [0, 5, 10, 15]), {10: texture})
+    after = fixed(model)
+    assert len(after.patches) == 10
+    assert after.patches.corners[:9].tolist() == samples.grid(3, 3).patches.corners.tolist()
+    assert after.patches.corners[9].tolist() == [0, 5, 10, 15]
+    assert list(after.patches.textures) == [9] and np.array_equal(after.patches[9].texture.pixels, texture)
+    assert found(after) == []
