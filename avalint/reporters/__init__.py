@@ -1,5 +1,217 @@
 """Reporters: diagnostics in, text out (SPEC §4 output formats).
 
-Every reporter is a module with ``render(report: Report) -> str``; none of them
-checks anything. ``FORMATS`` maps each ``--output-format`` name to its module.
+Every format is a function ``render(report: Report) -> str`` in one module of
+this package; ``FORMATS`` maps each ``--output-format`` name to it and
+``render`` looks it up, importing only the module it needs. No reporter checks
+anything or reads a file: what they show comes in the ``Report`` — the
+diagnostics of every file, its size, the bytes around the findings the text
+format dumps (``Excerpt``), and the rules' metadata.
 """
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+from typing import Iterable, Iterator
+
+from avalint.diagnostics import Diagnostic, Severity
+
+# output format -> (module, function)
+FORMATS = {
+    "text": ("avalint.reporters.text", "render"),
+    "concise": ("avalint.reporters.concise", "render"),
+    "json": ("avalint.reporters.json", "render"),
+    "json-lines": ("avalint.reporters.json", "render_lines"),
+    "sarif": ("avalint.reporters.sarif", "render"),
+    "github": ("avalint.reporters.github", "render"),
+}
+MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github"})
+
+# Text output shows at most this many findings of one rule in one file (flood
+# control); machine formats keep every finding.
+FLOOD_LIMIT = 20
+# Bytes per hex-dump row, and the most rows dumped for one finding.
+DUMP_WIDTH = 16
+DUMP_ROWS = 2
+
+
+@dataclass(frozen=True)
+class Excerpt:
+    """Bytes of a file around a finding: ``data`` starts at file offset ``start``."""
+
+    start: int
+    data: bytes
+
+
+@dataclass(frozen=True)
+class RuleInfo:
+    """What reporters say about a rule (from the registry, as data)."""
+
+    code: str
+    name: str
+    severity: Severity
+    fix: str | None
+    summary: str
+    doc: str = ""
+    fix_summary: str | None = None
+
+    @property
+    def description(self) -> str:
+        """The rule's "What it checks" section, as one paragraph (its summary without one)."""
+        lines, inside = [], False
+        for line in self.doc.splitlines():
+            if line.strip() == "What it checks":
+                inside = True
+                continue
+            if inside and line and not line[0].isspace():
+                break
+            if inside:
+                lines.append(line.strip())
+        text = " ".join(part for part in lines if part)
+        return text or self.summary
+
+
+@dataclass
+class FileReport:
+    """One input: its name as shown, its path (None for standard input), size and findings."""
+
+    file: str
+    path: str | None
+    size: int | None
+    diagnostics: list[Diagnostic]
+    excerpts: dict[int, Excerpt] = field(default_factory=dict)  # index in diagnostics -> bytes
+
+
+@dataclass
+class Report:
+    files: list[FileReport]
+    rules: dict[str, RuleInfo]
+    color: bool = False
+    quiet: int = 0
+    statistics: bool = False
+    unsafe_fixes: bool = False
+    fail_on: Severity = Severity.ERROR
+    cwd: str = field(default_factory=os.getcwd)
+    version: str = ""
+    width: int = 100
+    selected: tuple[str, ...] = ()
+
+    @property
+    def diagnostics(self) -> Iterator[Diagnostic]:
+        for file in self.files:
+            yield from file.diagnostics
+
+    def count(self) -> int:
+        return sum(len(file.diagnostics) for file in self.files)
+
+    def by_severity(self) -> Counter:
+        return Counter(d.severity for d in self.diagnostics)
+
+    def statistics_rows(self) -> list[dict]:
+        """One row per code found: code, rule name, severity, count, how many are fixable."""
+        counts: Counter = Counter()
+        fixable: Counter = Counter()
+        first: dict[str, Diagnostic] = {}
+        for d in self.diagnostics:
+            counts[d.code] += 1
+            first.setdefault(d.code, d)
+            if d.fix is not None:
+                fixable[d.code] += 1
+        return [
+            {
+                "code": code,
+                "rule": first[code].rule,
+                "severity": first[code].severity.value,
+                "count": count,
+                "fixable": fixable[code],
+            }
+            for code, count in sorted(counts.items(), key=lambda item: (-item[1], item[0]))
+        ]
+
+    def uri(self, file: FileReport) -> tuple[str, bool]:
+        """(URI, relative?) of a file: relative to the working directory when it lies below it."""
+        from urllib.parse import quote
+
+        if file.path is None:
+            return quote(file.file.replace(os.sep, "/")), True
+        absolute = os.path.abspath(file.path)
+        relative = os.path.relpath(absolute, self.cwd) if _same_drive(absolute, self.cwd) else None
+        if relative is None or relative == ".." or relative.startswith(".." + os.sep):
+            return Path(absolute).as_uri(), False
+        return quote(PurePosixPath(*Path(relative).parts).as_posix()), True
+
+    def relative_path(self, file: FileReport) -> str:
+        """The file's path as ``/``-separated text relative to the working directory, when it can be."""
+        if file.path is None:
+            return file.file
+        absolute = os.path.abspath(file.path)
+        if _same_drive(absolute, self.cwd):
+            relative = os.path.relpath(absolute, self.cwd)
+            if relative != ".." and not relative.startswith(".." + os.sep):
+                return Path(relative).as_posix()
+        return Path(absolute).as_posix()
+
+
+def _same_drive(a: str, b: str) -> bool:
+    return os.path.splitdrive(a)[0].lower() == os.path.splitdrive(b)[0].lower()
+
+
+def excerpts_for(diagnostics: Iterable[Diagnostic], data: bytes, limit: int = FLOOD_LIMIT) -> dict[int, Excerpt]:
+    """The bytes the text format dumps, for the first ``limit`` findings of each rule.
+
+    Computed where the file's data already is (a worker process), so only the
+    few bytes shown travel back, never the file.
+    """
+    seen: Counter = Counter()
+    found = {}
+    for index, d in enumerate(diagnostics):
+        seen[d.code] += 1
+        if seen[d.code] > limit or d.offset is None:
+            continue
+        start = d.offset - d.offset % DUMP_WIDTH
+        found[index] = Excerpt(start, bytes(data[start : start + DUMP_WIDTH * DUMP_ROWS]))
+    return found
+
+
+def render(output_format: str, report: Report) -> str:
+    module, function = FORMATS[output_format]
+    return getattr(importlib.import_module(module), function)(report)
+
+
+def plural(count: int, word: str) -> str:
+    return f"{count} {word}" if count == 1 else f"{count} {word}s"
+
+
+def summary_line(report: Report) -> str:
+    """The closing line of the human formats: counts by severity, files, and what ``fix`` can do."""
+    files = len(report.files)
+    if files == 0:
+        return "No .ava files found."
+    total = report.count()
+    if total == 0:
+        return f"All checks passed ({plural(files, 'file')} checked)."
+    levels = report.by_severity()
+    parts = [plural(levels[level], level.value) for level in (Severity.ERROR, Severity.WARNING, Severity.INFO) if levels[level]]
+    with_findings = sum(1 for file in report.files if file.diagnostics)
+    line = f"Found {plural(total, 'finding')} ({', '.join(parts)}) in {with_findings} of {plural(files, 'file')}."
+    safe = sum(1 for d in report.diagnostics if d.fix is not None and d.fix.applicability.value == "safe")
+    unsafe = sum(1 for d in report.diagnostics if d.fix is not None and d.fix.applicability.value == "unsafe")
+    if report.unsafe_fixes and safe + unsafe:
+        line += f" {safe + unsafe} fixable with `avalint fix --unsafe-fixes`."
+    elif safe:
+        line += f" {safe} fixable with `avalint fix`"
+        line += f" ({unsafe} more with `--unsafe-fixes`)." if unsafe else "."
+    elif unsafe:
+        line += f" {unsafe} fixable with `avalint fix --unsafe-fixes`."
+    return line
+
+
+_CONTROL = {i: f"\\x{i:02x}" for i in (*range(0x20), *range(0x7F, 0xA0))}
+
+
+def printable(text: str) -> str:
+    """``text`` with control characters escaped, so a file name cannot drive the terminal."""
+    return text.translate(_CONTROL)

@@ -1,0 +1,224 @@
+"""``avalint check``: check files and report the findings (SPEC §4).
+
+Paths -> sources (discovery) -> one ``FileReport`` each (read, decode, run the
+selected rules; in a process pool with ``-j``) -> one reporter -> the output.
+Exit status: 0 when nothing at or above ``--fail-on`` remains, 1 when something
+does, 2 when avalint could not do its job.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+
+import click
+
+from avalint.commands.common import (
+    jobs_option,
+    open_output,
+    reporting_errors,
+    resolve,
+    shared_options,
+    worker_count,
+)
+from avalint.reporters import FORMATS, MACHINE_FORMATS
+
+# A run is long enough for a progress bar (on a terminal's stderr) from this many
+# files or bytes on.
+PROGRESS_FILES = 50
+PROGRESS_BYTES = 64 * 1024 * 1024
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.argument("paths", nargs=-1, type=click.Path())
+@click.option(
+    "--output-format", "output_format", type=click.Choice(list(FORMATS)), default="text", show_default=True,
+    envvar="AVALINT_OUTPUT_FORMAT", help="How to write the findings.",
+)
+@click.option("-o", "--output", "output", metavar="FILE", help="Write the report to FILE instead of standard output.")
+@click.option("--exit-zero", is_flag=True, help="Exit 0 even when findings remain (2 still means avalint failed).")
+@click.option("--statistics", is_flag=True, help="Show the number of findings per code instead of the findings.")
+@shared_options
+@jobs_option
+def check(paths, output_format, output, exit_zero, statistics, common):
+    """Check AVA files (and *.ava files under directories; - reads standard input)."""
+    with reporting_errors(common.verbose):
+        run = resolve(common)
+        sources = run.sources(paths or (".",))
+        if not sources and common.quiet == 0:
+            click.echo("avalint: warning: no .ava files found under the given paths", err=True)
+        stdout = click.get_text_stream("stdout")
+        to_terminal = output in (None, "-") and _isatty(stdout)
+        show_progress = (
+            common.quiet == 0
+            and _isatty(sys.stderr)
+            and (output_format not in MACHINE_FORMATS or not to_terminal)
+        )
+        reports = check_sources(
+            run,
+            sources,
+            jobs=worker_count(common.jobs),
+            excerpts=output_format == "text" and not statistics,
+            progress=show_progress,
+        )
+        report = build_report(run, reports, output_format, output, statistics, to_terminal)
+        from avalint.reporters import render
+
+        text = render(output_format, report)
+        if common.quiet < 2 or output not in (None, "-"):
+            with open_output(output) as stream:
+                stream.write(text)
+        status = run.exit_status(report.diagnostics, exit_zero)
+    raise click.exceptions.Exit(status)
+
+
+def _isatty(stream) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
+def rule_infos() -> dict:
+    """Every rule's metadata for the reporters, by code."""
+    from avalint.registry import rules
+    from avalint.reporters import RuleInfo
+
+    return {
+        code: RuleInfo(
+            code=code,
+            name=entry.rule.name,
+            severity=entry.rule.severity,
+            fix=None if entry.rule.fix is None else entry.rule.fix.value,
+            summary=entry.rule.summary,
+            doc=entry.doc,
+            fix_summary=entry.rule.fix_summary,
+        )
+        for code, entry in rules().items()
+    }
+
+
+def build_report(run, reports, output_format, output, statistics, to_terminal):
+    from avalint._version import __version__
+    from avalint.reporters import Report
+
+    stream = click.get_text_stream("stdout") if output in (None, "-") else None
+    width = shutil.get_terminal_size((100, 24)).columns if to_terminal else 100
+    return Report(
+        files=reports,
+        rules=rule_infos(),
+        color=output_format in ("text", "concise") and run.use_color(stream),
+        quiet=run.common.quiet,
+        statistics=statistics,
+        unsafe_fixes=run.unsafe_fixes,
+        fail_on=run.fail_on,
+        cwd=os.getcwd(),
+        version=__version__,
+        width=width,
+        selected=tuple(sorted(run.selected)),
+    )
+
+
+def check_data(data: bytes, display: str, path: str | None, settings, excerpts: bool):
+    """The ``FileReport`` of bytes already read."""
+    from avalint.engine import check_bytes
+    from avalint.reporters import FileReport, excerpts_for
+
+    diagnostics = check_bytes(data, settings, display)
+    return FileReport(
+        display, path, len(data), diagnostics, excerpts_for(diagnostics, data) if excerpts else {}
+    )
+
+
+def check_source(source, settings, excerpts: bool = False):
+    """Read and check one file on disk; an unreadable one is AVA100 (when selected), not an exception."""
+    from avalint.engine import unreadable
+    from avalint.reporters import FileReport
+
+    if source.error is not None:
+        return FileReport(source.display, source.path, None, unreadable(source.display, source.error, settings))
+    try:
+        with open(source.path, "rb") as handle:
+            data = handle.read()
+    except OSError as error:
+        return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
+    return check_data(data, source.display, source.path, settings, excerpts)
+
+
+def _task(arguments):
+    return check_source(*arguments)
+
+
+def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False) -> list:
+    """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is."""
+    results: list = [None] * len(sources)
+    on_disk = []
+    for index, source in enumerate(sources):
+        settings = run.settings_for(source)
+        if source.is_stdin:
+            data = click.get_binary_stream("stdin").read()
+            results[index] = check_data(data, source.display, None, settings, excerpts)
+        else:
+            on_disk.append((index, (source, settings, excerpts)))
+    if progress and not _long(sources):
+        progress = False
+    with _Progress(progress, len(on_disk)) as bar:
+        if jobs > 1 and len(on_disk) > 1:
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk))) as pool:
+                futures = [(index, pool.submit(_task, task)) for index, task in on_disk]
+                for index, future in futures:
+                    results[index] = future.result()
+                    bar.advance()
+        else:
+            for index, task in on_disk:
+                results[index] = _task(task)
+                bar.advance()
+    return results
+
+
+def _long(sources) -> bool:
+    if len(sources) >= PROGRESS_FILES:
+        return True
+    total = 0
+    for source in sources:
+        if source.path is not None and source.error is None:
+            try:
+                total += os.path.getsize(source.path)
+            except OSError:
+                continue
+    return total >= PROGRESS_BYTES
+
+
+class _Progress:
+    """A transient rich progress bar on standard error, or nothing."""
+
+    def __init__(self, enabled: bool, total: int) -> None:
+        self.enabled = enabled and total > 0
+        self.total = total
+        self._progress = None
+        self._task = None
+
+    def __enter__(self) -> "_Progress":
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self._progress = Progress(
+                TextColumn("checking"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                console=Console(stderr=True), transient=True,
+            )
+            self._progress.__enter__()
+            self._task = self._progress.add_task("check", total=self.total)
+        return self
+
+    def advance(self) -> None:
+        if self._progress is not None:
+            self._progress.advance(self._task)
+
+    def __exit__(self, *exc) -> None:
+        if self._progress is not None:
+            self._progress.__exit__(*exc)
+

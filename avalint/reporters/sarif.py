@@ -1,0 +1,109 @@
+"""The ``sarif`` format: SARIF 2.1.0 as GitHub code scanning and other SARIF consumers read it.
+
+One run; ``tool.driver.rules`` holds every rule's metadata (id, name, short and
+full description, the documentation as help, its default level); each result
+points at its file by a URI relative to the working directory (``uriBaseId``
+``%SRCROOT%``), at line 1 with ``byteOffset``/``byteLength`` for the bytes, and
+names the RFC 6901 pointer as its logical location. ``partialFingerprints`` are
+built from code + pointer, never the offset, so a finding keeps its identity
+when unrelated bytes before it change size.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from avalint.diagnostics import Diagnostic, Severity
+from avalint.reporters import FileReport, Report
+
+SCHEMA = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sarif-schema-2.1.0.json"
+SRCROOT = "%SRCROOT%"
+LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "note"}
+FINGERPRINT = "avalint/v1"
+
+
+def fingerprint(code: str, pointer: str) -> str:
+    return hashlib.sha256(f"{code}\0{pointer}".encode("utf-8", "surrogateescape")).hexdigest()
+
+
+def _rule(info) -> dict:
+    rule = {
+        "id": info.code,
+        "name": info.name,
+        "shortDescription": {"text": info.summary},
+        "fullDescription": {"text": info.description},
+        "defaultConfiguration": {"level": LEVEL[info.severity]},
+        "properties": {"fix": info.fix},
+    }
+    if info.doc:
+        rule["help"] = {"text": info.doc}
+    return rule
+
+
+def _result(d: Diagnostic, file: FileReport, artifact: int, rule_index: dict[str, int], report: Report) -> dict:
+    uri, relative = report.uri(file)
+    artifact_location = {"uri": uri, "index": artifact}
+    if relative:
+        artifact_location["uriBaseId"] = SRCROOT
+    region = {"startLine": 1}
+    if d.offset is not None:
+        region["byteOffset"] = d.offset
+        if d.length is not None:
+            region["byteLength"] = d.length
+    location = {"physicalLocation": {"artifactLocation": artifact_location, "region": region}}
+    if d.pointer:
+        name = d.pointer.rsplit("/", 1)[-1]
+        location["logicalLocations"] = [{"name": name, "fullyQualifiedName": d.pointer, "kind": "element"}]
+    result = {
+        "ruleId": d.code,
+        "level": LEVEL[d.severity],
+        "message": {"text": d.message},
+        "locations": [location],
+        "partialFingerprints": {FINGERPRINT: fingerprint(d.code, d.pointer)},
+        "properties": {"rule": d.rule, "severity": d.severity.value, "pointer": d.pointer,
+                       "fix": None if d.fix is None else d.fix.to_dict()},
+    }
+    if d.code in rule_index:
+        result["ruleIndex"] = rule_index[d.code]
+    return result
+
+
+def document(report: Report) -> dict:
+    """The SARIF log as a dict (``render`` serializes it)."""
+    rules = [_rule(info) for info in report.rules.values()]
+    rule_index = {info.code: index for index, info in enumerate(report.rules.values())}
+    artifacts, results = [], []
+    for file in report.files:
+        if not file.diagnostics:
+            continue
+        uri, relative = report.uri(file)
+        location = {"uri": uri}
+        if relative:
+            location["uriBaseId"] = SRCROOT
+        artifact = {"location": location}
+        if file.size is not None:
+            artifact["length"] = file.size
+        artifacts.append(artifact)
+        results.extend(_result(d, file, len(artifacts) - 1, rule_index, report) for d in file.diagnostics)
+    driver = {
+        "name": "avalint",
+        "rules": rules,
+    }
+    if report.version:
+        driver["version"] = report.version
+        driver["semanticVersion"] = report.version
+    run = {
+        "tool": {"driver": driver},
+        "originalUriBaseIds": {SRCROOT: {"uri": Path(report.cwd).as_uri().rstrip("/") + "/"}},
+        "invocations": [{"executionSuccessful": True}],
+        "artifacts": artifacts,
+        "results": results,
+        "columnKind": "unicodeCodePoints",
+    }
+    return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
+
+
+def render(report: Report) -> str:
+    return json.dumps(document(report), indent=2) + "\n"
