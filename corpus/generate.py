@@ -197,7 +197,7 @@ def run_bytes(value: int, count: int) -> bytes:
 # -- valid files ------------------------------------------------------------------------
 
 
-@case("valid", "empty", "No vertices, no patches, no bones: the smallest valid file (21 bytes).")
+@case("valid", "empty", "No vertices, no patches, no bones: the smallest valid file (25 bytes).")
 def _empty() -> bytes:
     return avalint.dumps(Model())
 
@@ -314,7 +314,7 @@ def _negative_vertex_count() -> bytes:
 
 
 @case("invalid", "AVA104_vertex_count_too_large", "The cube with a vertex count of 0x7fffffff: it needs 24 GiB, "
-      "the file has 1.4 kB; nothing may be allocated from it.")
+      "the file has 1.5 kB; nothing may be allocated from it.")
 def _vertex_count_too_large() -> bytes:
     return put_i32(avalint.dumps(samples.cube()), L.HEADER_SIZE, 0x7FFFFFFF)
 
