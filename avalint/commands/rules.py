@@ -1,0 +1,76 @@
+"""``avalint rules`` (every rule, as a table or ``--json``) and ``avalint rule CODE`` (its documentation)."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from avalint.commands.common import Failure, reporting_errors
+
+
+def rule_rows() -> list[dict]:
+    """Every rule as data: what ``rules --json`` prints."""
+    from avalint.registry import rules as registry
+
+    return [
+        {
+            "code": code,
+            "name": entry.rule.name,
+            "severity": entry.rule.severity.value,
+            "fix": None if entry.rule.fix is None else entry.rule.fix.value,
+            "default_enabled": entry.rule.default_enabled,
+            "summary": entry.rule.summary,
+            "fix_summary": entry.rule.fix_summary if entry.rule.fix is not None else None,
+            "options": dict(entry.rule.options),
+        }
+        for code, entry in registry().items()
+    ]
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.option("--json", "as_json", is_flag=True, help="Print the rules as a JSON array.")
+@click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
+def rules(as_json: bool, verbose: bool) -> None:
+    """List every rule: code, name, severity, fix, whether it is on by default, what it reports."""
+    with reporting_errors(verbose):
+        rows = rule_rows()
+        if as_json:
+            click.echo(json.dumps(rows, indent=2))
+            return
+        name_width = max((len(row["name"]) for row in rows), default=4)
+        click.echo(f"{'code':<7} {'name':<{name_width}} {'severity':<8} {'fix':<6} {'default':<7} summary")
+        for row in rows:
+            default = "on" if row["default_enabled"] else "off"
+            click.echo(
+                f"{row['code']:<7} {row['name']:<{name_width}} {row['severity']:<8} "
+                f"{row['fix'] or '-':<6} {default:<7} {row['summary']}"
+            )
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.argument("code")
+@click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
+def rule(code: str, verbose: bool) -> None:
+    """Show the documentation of one rule, by code (AVA301) or name (rle-overrun)."""
+    with reporting_errors(verbose):
+        from avalint.registry import by_name, rules as registry
+
+        catalog = registry()
+        entry = catalog.get(code.strip().upper()) or by_name().get(code.strip().lower())
+        if entry is None:
+            import difflib
+
+            close = difflib.get_close_matches(code, [*catalog, *by_name()], n=1)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            raise Failure(f"unknown rule {code!r}{hint}; `avalint rules` lists them all")
+        header = f"{entry.rule.code} {entry.rule.name}"
+        doc = entry.doc
+        # The docstring starts with "CODE name"; print it once, then the facts, then the sections.
+        body = doc.split("\n", 1)[1].lstrip("\n") if doc.startswith(header) else doc
+        facts = [
+            f"severity: {entry.rule.severity.value}",
+            f"fix: {entry.rule.fix.value if entry.rule.fix else 'none'}",
+            f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
+        ]
+        click.echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")
