@@ -19,6 +19,9 @@ Fix
     Unsafe: the missing pixel bytes are set to zero and the texture is
     re-packed canonically (R14). The image is completed with made-up
     (transparent black) pixels, so the fix needs ``--unsafe-fixes``.
+    When the rows run short only because packets overrun them and the data
+    read as one stream fills the texture exactly, the safe fix of AVA301
+    repairs the texture with every pixel, and the message says so.
 
 Options
     None.
@@ -43,8 +46,16 @@ RULE = Rule(
 
 
 def check(ctx):
+    textures = ctx.model.patches.textures
     for problem in problems_from_anomalies(ctx, RULE.code):
-        problem.message += "; re-export the texture, or run `avalint fix --unsafe-fixes` to pad it with zeros"
+        if textures[problem.data["patch"]].scan.stream_exact:
+            # Rows run short because packets overran them; AVA301's safe fix re-packs every pixel.
+            problem.message += (
+                "; its packets overrun their rows and the data read as one stream fills the texture "
+                "exactly (AVA301): run `avalint fix` to re-pack the rows"
+            )
+        else:
+            problem.message += "; re-export the texture, or run `avalint fix --unsafe-fixes` to pad it with zeros"
         yield problem
 
 

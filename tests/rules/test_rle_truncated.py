@@ -74,3 +74,18 @@ def test_the_fix_pads_the_missing_pixels_with_zero():
     assert np.array_equal(again.patches.textures[0].pixels, expected)
     assert again.patches.textures[0].chunk == rle.encode_rows(rle.pixels_to_planes(expected))
     assert found(dumps(again), ("AVA301", "AVA302", "AVA303", "AVA304", "AVA307")) == []
+
+
+def test_rows_cut_short_by_overruns_of_an_exact_stream_are_repaired_from_the_stream():
+    pixels = np.full((2, 6, 4), 9, np.uint8)
+    pixels[1] = 200
+    chunk = rle.encode_row(rle.pixels_to_planes(pixels).tobytes())  # one stream: packets cross rows
+    data = textured(chunk, 6, 2)
+    (diagnostic,) = check_bytes(data, Settings(frozenset({"AVA303"})))
+    assert diagnostic.code == "AVA303" and diagnostic.fix is not None
+    model = loads(data)
+    ctx = Context(model)
+    assert model.patches.textures[0].scan.stream_exact
+    # The texture's pixels are the stream reading, so even this fix keeps every pixel.
+    result = rle_truncated.fix(model, [p for p in rle_truncated.check(ctx) if p.fixable], ctx)
+    assert np.array_equal(loads(dumps(result)).patches.textures[0].pixels, pixels)
