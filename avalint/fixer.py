@@ -8,9 +8,11 @@ fix's problems true of the model it is given: the fixes of AVA201, AVA204,
 AVA205, AVA206, AVA502 and AVA504 renumber or drop records, which moves every
 other finding's pointer.
 
-Each round's output is verified before it is kept: the rule's fixed findings
-are gone, no error appeared that was not there before, and a safe fix left the
-content (geometry, pixels, bones) as it was. A failed verification is an
+Each round's output is verified before it is kept: the rule's findings are
+gone (or handed over: a finding left where another rule's fix takes over, as
+AVA206 leaves a welded vertex for AVA205), no error appeared that was not
+there before, and a safe fix left the content (geometry, pixels, bones) as it
+was. A failed verification is an
 ``InternalError`` naming the rule, and nothing is written.
 
 What a fix does not touch keeps its bytes: the model keeps stored texture
@@ -33,9 +35,8 @@ from avalint.rule import Context, Problem
 
 MAX_ROUNDS = 64
 
-# Fixes that renumber or drop patches, vertices or bone indices: they invalidate
-# the pointers of every other finding, so they run after the fixes that keep
-# indices, and their own findings are checked by count rather than by pointer.
+# Fixes that renumber or drop patches, vertices or bone indices: they move the
+# pointers of other findings, so they run after the fixes that keep indices.
 RENUMBERING = frozenset({"AVA201", "AVA204", "AVA205", "AVA206", "AVA502", "AVA504"})
 
 
@@ -148,9 +149,10 @@ def fix_bytes(
         return result(model, found, data=data, refused=_refusal(model))
 
     applied: list[AppliedFix] = []
+    ran: set[str] = set()
     current = data
     for round_number in range(max_rounds + 1):
-        fixable = _fixable(found, settings, catalog, unsafe)
+        fixable = _fixable(found, settings, catalog, unsafe, ran)
         if not fixable:
             break
         if round_number == max_rounds:
@@ -159,6 +161,7 @@ def fix_bytes(
         code = _next_rule(fixable)
         entry = catalog[code]
         problems = fixable[code]
+        ran.add(code)
         try:
             fixed_model = entry.module.fix(model, problems, ctx)
         except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
@@ -172,12 +175,12 @@ def fix_bytes(
                 f"{file}: the model from the fix of {code} ({entry.rule.name}) cannot be encoded: {error}"
             ) from error
         if new_data == current:
-            raise InternalError(
-                f"{file}: the fix of {code} ({entry.rule.name}) changed nothing, but {len(problems)} of its findings are fixable"
-            )
+            # Acceptable only when every finding given is one another rule's fix repairs.
+            _verify_repaired(code, entry.rule, found, settings, catalog, unsafe, file)
+            continue
         new_model = loads(new_data, max_texture_pixels=max_pixels)
         new_ctx, new_found = _check(new_model, settings, catalog)
-        _verify(code, entry.rule, problems, model, found, new_model, new_found, settings, catalog, unsafe, file)
+        _verify(code, entry.rule, model, found, new_model, new_found, settings, catalog, unsafe, file)
         changes, omitted = describe(model, new_model) if explain else ((), 0)
         applied.append(
             AppliedFix(
@@ -212,8 +215,12 @@ def _check(model: Model, settings: Settings, catalog) -> tuple[Context, dict[str
     return ctx, run_rules(ctx, everything)
 
 
-def _fixable(found, settings: Settings, catalog, unsafe: bool) -> dict[str, list[Problem]]:
-    """The fixable problems of the selected rules whose fix applicability is allowed."""
+def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) -> dict[str, list[Problem]]:
+    """The fixable problems of the selected rules whose fix applicability is allowed.
+
+    A rule that already ran in this file is not given again the findings it
+    handed over to another rule (``_handed_over``): its fix has done its part.
+    """
     out: dict[str, list[Problem]] = {}
     for code, problems in found.items():
         entry = catalog[code]
@@ -222,9 +229,27 @@ def _fixable(found, settings: Settings, catalog, unsafe: bool) -> dict[str, list
         if entry.rule.fix is Applicability.UNSAFE and not unsafe:
             continue
         fixable = [problem for problem in problems if problem.fixable]
+        if code in ran:
+            handed = _handed_over(code, found, catalog)
+            fixable = [problem for problem in fixable if problem.pointer not in handed]
         if fixable:
             out[code] = fixable
     return out
+
+
+def _handed_over(code: str, found, catalog) -> set[str]:
+    """Pointers where another rule has a fixable finding: a fix may leave its finding there for it.
+
+    AVA206 welds a vertex and leaves it in the list, unused, for AVA205 to remove
+    (each rule's fix does one thing); the vertex is then a finding of both.
+    """
+    return {
+        problem.pointer
+        for other, problems in found.items()
+        if other != code and catalog[other].rule.fix is not None and catalog[other].has_fix
+        for problem in problems
+        if problem.fixable
+    }
 
 
 def _next_rule(fixable: dict[str, list[Problem]]) -> str:
@@ -246,18 +271,24 @@ def _errors(found, settings: Settings, catalog) -> list[tuple[str, str, str]]:
     ]
 
 
-def _verify(code, rule, problems, model, found, new_model, new_found, settings, catalog, unsafe, file) -> None:
+def _verify_repaired(code, rule, found, settings, catalog, unsafe, file) -> None:
+    """After the fix of ``code``, each of its fixable findings is gone or handed over to another rule."""
+    left = [problem for problem in found.get(code, []) if problem.fixable]
+    handed = _handed_over(code, found, catalog)
+    still = [problem for problem in left if problem.pointer not in handed]
+    if still:
+        raise VerificationError(
+            code, f"{file}: the fix of {code} ({rule.name}) did not repair {still[0].pointer}: {still[0].message}"
+        )
+
+
+def _verify(code, rule, model, found, new_model, new_found, settings, catalog, unsafe, file) -> None:
     """SPEC §7: the output is what the fix meant to write, or nothing is written."""
     name = f"{file}: the fix of {code} ({rule.name})"
     if not new_model.complete:
         failure = next(a for a in new_model.decoder_anomalies if a.code in DECODE_FAILURES)
         raise VerificationError(code, f"{name} wrote bytes that do not decode: {failure.code} {failure.message}")
-    left = _fixable(new_found, settings, catalog, unsafe).get(code, [])
-    fixed = {problem.pointer for problem in problems}
-    still = [problem for problem in left if problem.pointer in fixed and code not in RENUMBERING]
-    if still or len(left) >= len(problems):
-        example = (still or left)[0]
-        raise VerificationError(code, f"{name} did not repair {example.pointer}: {example.message}")
+    _verify_repaired(code, rule, new_found, settings, catalog, unsafe, file)
     # Errors are compared by count per code: a fix that drops a record or a
     # repeated index moves the pointers of the findings after it.
     before = Counter(error[0] for error in _errors(found, settings, catalog))
