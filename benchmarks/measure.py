@@ -19,16 +19,21 @@ def median_time(fn, repeat: int) -> float:
 
 
 def run_child(code: str) -> tuple[float, int]:
-    """(wall seconds, peak RSS bytes) of ``python -c code`` in a fresh process."""
+    """(wall seconds, peak RSS bytes) of ``python -c code`` in a fresh process.
+
+    The peak is VmHWM of the child's own address space: ``ru_maxrss`` would
+    carry over the parent's resident size across exec on Linux.
+    """
     start = time.perf_counter()
     out = subprocess.run(
-        [sys.executable, "-c", code + "\nimport resource, sys\n"
-         "sys.stderr.write('\\nPEAK %d\\n' % resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
+        [sys.executable, "-c", code + "\nimport re, sys\n"
+         "hwm = int(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read()).group(1))\n"
+         "sys.stderr.write('\\nPEAK %d\\n' % hwm)"],
         capture_output=True, text=True,
     )
     wall = time.perf_counter() - start
     peak = next((int(line.split()[1]) * 1024 for line in out.stderr.splitlines() if line.startswith("PEAK ")), -1)
-    if out.returncode not in (0, 1):
+    if out.returncode not in (0, 1) or peak < 0:
         raise RuntimeError(f"child failed ({out.returncode}): {out.stderr.strip()[-500:]}")
     return wall, peak
 
