@@ -279,7 +279,10 @@ class Facts:
         inverse = inverse.reshape(-1)
         best = finite[first_of].astype(np.int64)  # lowest index at each unique position
         tolerance = self.coincident_tolerance
-        if tolerance > 0 and len(unique) > 1:
+        if tolerance >= self.diagonal:
+            # No two finite vertices are farther apart than the diagonal: all of them coincide.
+            best = np.full(len(best), best.min())
+        elif tolerance > 0 and len(unique) > 1:
             best = self._near_lowest(unique, best, tolerance)
         lowest[finite] = best[inverse]
         return lowest
@@ -289,7 +292,8 @@ class Facts:
 
         Two points closer than ``tolerance`` share a cell of side 2·tolerance in
         at least one of the eight grids shifted by half a cell along each axis,
-        so only points sharing a cell are compared.
+        so only points sharing a cell are compared: the work is linear in the
+        number of points plus the number of point pairs sharing a cell.
         """
         low, high = self.bounds
         cell = max(2.0 * tolerance, self.diagonal * _CELL_FLOOR)

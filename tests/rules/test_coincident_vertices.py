@@ -122,3 +122,10 @@ def test_fix_welds_a_seam_and_leaves_the_spare_vertices_for_ava205():
     assert found(after) == [("AVA206", "/vertices/4"), ("AVA206", "/vertices/6")]  # still there, now unused
     assert found(after, codes=("AVA205",)) == [("AVA205", "/vertices/4"), ("AVA205", "/vertices/6")]
     assert len(found(after, codes=("AVA214",))) == 6  # the seam is now a shared edge
+
+
+def test_a_tolerance_beyond_the_diagonal_makes_every_finite_vertex_coincide():
+    model = with_vertices(samples.grid(2, 2), (np.nan, 0, 0))
+    assert found(model, Options(coincident_tolerance=1.0)) == [("AVA206", f"/vertices/{i}") for i in range(1, 9)]
+    ctx = Context(model, Options(coincident_tolerance=1.0))
+    assert {p.data["into"] for p in rule.check(ctx)} == {0}
