@@ -39,9 +39,11 @@ PROGRESS_BYTES = 64 * 1024 * 1024
 @click.option("-o", "--output", "output", metavar="FILE", help="Write the report to FILE instead of standard output.")
 @click.option("--exit-zero", is_flag=True, help="Exit 0 even when findings remain (2 still means avalint failed).")
 @click.option("--statistics", is_flag=True, help="Show the number of findings per code instead of the findings.")
+@click.option("--no-cache", "no_cache", is_flag=True, envvar="AVALINT_NO_CACHE",
+              help="Check every file again instead of reusing the results in .avalint_cache/.")
 @shared_options
 @jobs_option
-def check(paths, output_format, output, exit_zero, statistics, common):
+def check(paths, output_format, output, exit_zero, statistics, no_cache, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
         run = resolve(common)
@@ -61,6 +63,7 @@ def check(paths, output_format, output, exit_zero, statistics, common):
             jobs=worker_count(common.jobs),
             excerpts=output_format == "text" and not statistics,
             progress=show_progress,
+            cache=None if no_cache else _cache(run),
         )
         report = build_report(run, reports, output_format, output, statistics, to_terminal)
         from avalint.reporters import render
@@ -71,6 +74,12 @@ def check(paths, output_format, output, exit_zero, statistics, common):
                 stream.write(text)
         status = run.exit_status(report.diagnostics, exit_zero)
     raise click.exceptions.Exit(status)
+
+
+def _cache(run):
+    from avalint.cache import Cache
+
+    return Cache(run.root)
 
 
 def _isatty(stream) -> bool:
@@ -120,18 +129,18 @@ def build_report(run, reports, output_format, output, statistics, to_terminal):
     )
 
 
-def check_data(data: bytes, display: str, path: str | None, settings, excerpts: bool):
-    """The ``FileReport`` of bytes already read."""
+def check_data(data: bytes, display: str, path: str | None, settings, excerpts: bool, cache=None):
+    """The ``FileReport`` of bytes already read (through ``cache``, an ``avalint.cache.Cache``, if given)."""
     from avalint.engine import check_bytes
     from avalint.reporters import FileReport, excerpts_for
 
-    diagnostics = check_bytes(data, settings, display)
+    diagnostics = cache.check(data, settings, display) if cache is not None else check_bytes(data, settings, display)
     return FileReport(
         display, path, len(data), diagnostics, excerpts_for(diagnostics, data) if excerpts else {}
     )
 
 
-def check_source(source, settings, excerpts: bool = False):
+def check_source(source, settings, excerpts: bool = False, cache=None):
     """Read and check one file on disk; an unreadable one is AVA100 (when selected), not an exception."""
     from avalint.engine import unreadable
     from avalint.reporters import FileReport
@@ -143,14 +152,14 @@ def check_source(source, settings, excerpts: bool = False):
             data = handle.read()
     except OSError as error:
         return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
-    return check_data(data, source.display, source.path, settings, excerpts)
+    return check_data(data, source.display, source.path, settings, excerpts, cache)
 
 
 def _task(arguments):
     return check_source(*arguments)
 
 
-def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False) -> list:
+def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False, cache=None) -> list:
     """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is."""
     results: list = [None] * len(sources)
     on_disk = []
@@ -158,9 +167,9 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
         settings = run.settings_for(source)
         if source.is_stdin:
             data = click.get_binary_stream("stdin").read()
-            results[index] = check_data(data, source.display, None, settings, excerpts)
+            results[index] = check_data(data, source.display, None, settings, excerpts, cache)
         else:
-            on_disk.append((index, (source, settings, excerpts)))
+            on_disk.append((index, (source, settings, excerpts, cache)))
     if progress and not _long(sources):
         progress = False
     with _Progress(progress, len(on_disk)) as bar:
