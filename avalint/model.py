@@ -295,6 +295,14 @@ def _vec3(value) -> np.ndarray:
     return array
 
 
+def _written_flags(stored: tuple[int, int] | None) -> tuple[int | None, int | None]:
+    """The part of stored flags that can reach the bytes: a 0 or 1 is always written
+    from the tree (as is None), only another value is kept (R13), so those compare equal."""
+    if stored is None:
+        return (None, None)
+    return tuple(None if value in (0, 1) else value for value in stored)
+
+
 @dataclass(eq=False)
 class Bone:
     """One bone record; ``parent`` is the index of its parent in file order (R13).
@@ -332,7 +340,7 @@ class Bone:
             and _same_bits(self.rotate, other.rotate)
             and _same_bits(self.roll, other.roll)
             and _same_bits(self.vertices, other.vertices)
-            and self.stored_flags == other.stored_flags
+            and _written_flags(self.stored_flags) == _written_flags(other.stored_flags)
         )
 
     __hash__ = None  # type: ignore[assignment]
