@@ -91,7 +91,8 @@ def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
             path = os.path.join(directory, entry.name)
             try:
                 is_dir = entry.is_dir(follow_symlinks=False)
-                is_file = not is_dir and entry.is_file()
+                # A link named *.ava is kept even when broken: reading it reports AVA100.
+                is_file = not is_dir and (entry.is_file() or entry.is_symlink())
             except OSError as error:
                 yield Source(_display(path), path, error)
                 continue

@@ -50,7 +50,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, common)
         sources = run.sources(paths or (".",))
         if not sources and common.quiet == 0:
             click.echo("avalint: warning: no .ava files found under the given paths", err=True)
-        stdout = click.get_text_stream("stdout")
+        stdout = sys.stdout
         to_terminal = output in (None, "-") and _isatty(stdout)
         show_progress = (
             common.quiet == 0
@@ -112,7 +112,7 @@ def build_report(run, reports, output_format, output, statistics, to_terminal):
     from avalint._version import __version__
     from avalint.reporters import Report
 
-    stream = click.get_text_stream("stdout") if output in (None, "-") else None
+    stream = sys.stdout if output in (None, "-") else None
     width = shutil.get_terminal_size((100, 24)).columns if to_terminal else 100
     return Report(
         files=reports,
@@ -166,7 +166,7 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
     for index, source in enumerate(sources):
         settings = run.settings_for(source)
         if source.is_stdin:
-            data = click.get_binary_stream("stdin").read()
+            data = sys.stdin.buffer.read()
             results[index] = check_data(data, source.display, None, settings, excerpts, cache)
         else:
             on_disk.append((index, (source, settings, excerpts, cache)))

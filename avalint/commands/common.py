@@ -299,7 +299,7 @@ def reporting_errors(verbose: bool) -> Iterator[None]:
 def open_output(path: str | None):
     """The stream a command writes its report to: ``-o FILE`` (UTF-8) or standard output."""
     if path is None or path == "-":
-        return _Borrowed(click.get_text_stream("stdout"))
+        return _Borrowed(sys.stdout)
     try:
         return open(path, "w", encoding="utf-8", newline="\n")
     except OSError as error:

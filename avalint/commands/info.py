@@ -9,6 +9,7 @@ lines; the JSON keeps every bone as a flat list with parents.
 from __future__ import annotations
 
 import json
+import sys
 
 import click
 
@@ -192,7 +193,7 @@ def info(file: str, as_json: bool, verbose: bool) -> None:
     """Summarize an AVA file: counts, bounding box, textures, the bone tree, anomalies (- reads stdin)."""
     with reporting_errors(verbose):
         if file == "-":
-            data = click.get_binary_stream("stdin").read()
+            data = sys.stdin.buffer.read()
         else:
             try:
                 with open(file, "rb") as handle:
