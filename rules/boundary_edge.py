@@ -44,6 +44,6 @@ def check(ctx):
         yield Problem(
             f"/patches/{patch}",
             f"edge {side} of patch {patch} (vertex {int(table.start[entry])} to vertex {int(table.end[entry])}) "
-            "is used by no other patch: the surface is open there",
+            "is used by no other patch: the surface is open there; close it if the model should be solid",
             data={"patch": patch, "side": side},
         )
