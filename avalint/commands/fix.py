@@ -51,6 +51,7 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> int:
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
+    from avalint.reporters import printable
     from avalint.writing import WriteError, snapshot, write_atomic
 
     if output is not None and (diff or check_only):
@@ -98,13 +99,13 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
         try:
             result = fix_bytes(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
         except InternalError as error:
-            click.echo(f"avalint: error: {error}; {name} was not written", err=True)
+            click.echo(f"avalint: error: {printable(str(error))}; {printable(name)} was not written", err=True)
             failed += 1
             continue
         remaining.extend(result.remaining)
         unsafe_total += result.unsafe_available
         if result.refused:
-            click.echo(f"{name}: {result.refused}", err=True)
+            click.echo(f"{printable(name)}: {result.refused}", err=True)
         if result.changed:
             changed_files += 1
             fixed_total += result.fixed
@@ -114,7 +115,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             continue
         if check_only:
             if result.changed:
-                note(f"Would fix {name}: {_summary(result)}")
+                note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
         try:
             if output == "-" or (output is None and source.is_stdin):
@@ -127,11 +128,11 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
                     write_atomic(f"{source.path}.orig", data, mode=_mode(before))
                 write_atomic(source.path, result.data, expect=before)
         except WriteError as error:
-            click.echo(f"avalint: error: {error}", err=True)
+            click.echo(f"avalint: error: {printable(str(error))}", err=True)
             failed += 1
             continue
         if result.changed:
-            note(f"Fixed {name}: {_summary(result)}")
+            note(f"Fixed {printable(name)}: {_summary(result)}")
 
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
@@ -161,11 +162,14 @@ def _summary(result) -> str:
 
 def render_diff(result) -> str:
     """A readable account of what fixing would change: per fix, the findings, the fields, the sizes."""
-    lines = [f"--- {result.file} ({len(result.original)} bytes)", f"+++ {result.file} (fixed, {len(result.data)} bytes)"]
+    from avalint.reporters import printable
+
+    name = printable(result.file)
+    lines = [f"--- {name} ({len(result.original)} bytes)", f"+++ {name} (fixed, {len(result.data)} bytes)"]
     for applied in result.applied:
         lines.append(f"{applied.code} {applied.rule} [{applied.applicability.value}]: {applied.description}")
         for pointer, message in applied.findings:
-            lines.append(f"  finding {pointer or '/'}: {message}")
+            lines.append(f"  finding {pointer or '/'}: {printable(message)}")
         for change in applied.changes:
             lines.append(f"  {change.pointer}: {change.old} -> {change.new}")
         if applied.changes_omitted:
@@ -177,18 +181,24 @@ def render_diff(result) -> str:
 
 
 def _print_findings(diagnostics, run, to_stderr: bool) -> None:
-    """The findings left, one a line, as ``avalint check --output-format concise`` shows them."""
+    """The findings left, as ``avalint check --output-format concise`` shows them (its summary is ours)."""
     if run.common.quiet >= 2 or not diagnostics:
         return
-    from avalint.diagnostics import Diagnostic
+    from avalint.reporters import FileReport, Report, render
 
-    for diagnostic in sorted(diagnostics, key=Diagnostic.sort_key):
-        where = "" if diagnostic.offset is None else f":0x{diagnostic.offset:x}"
-        line = (
-            f"{diagnostic.file}{where}: {diagnostic.code} [{diagnostic.severity.value}] "
-            f"{diagnostic.message} ({diagnostic.pointer or '/'})"
-        )
-        click.echo(line, err=to_stderr)
+    files: dict[str, list] = {}
+    for diagnostic in diagnostics:
+        files.setdefault(diagnostic.file, []).append(diagnostic)
+    stream = click.get_text_stream("stderr" if to_stderr else "stdout")
+    report = Report(
+        files=[FileReport(name, None, None, found) for name, found in files.items()],
+        rules={},
+        color=run.use_color(stream),
+        quiet=1,
+        unsafe_fixes=run.unsafe_fixes,
+        fail_on=run.fail_on,
+    )
+    click.echo(render("concise", report), err=to_stderr, nl=False)
 
 
 def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool) -> None:
