@@ -88,7 +88,7 @@ def bench_w2(repeat: int) -> None:
 
     def pillow():
         for chunk, width, height in textures:
-            Image.frombytes("L", (width, 4 * height), chunk, "packbits").tobytes()
+            Image.frombytes("L", (width, 4 * height), chunk, "packbits", "L").tobytes()
 
     t_ours, t_pil = measure.median_time(ours, repeat), measure.median_time(pillow, repeat)
     ratio = t_pil / t_ours
