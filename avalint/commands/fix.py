@@ -71,7 +71,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
     )
     # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
     findings_to_stderr = writes_data or diff
-    stdout = click.get_binary_stream("stdout")
+    stdout = sys.stdout.buffer
 
     def note(message: str) -> None:
         if quiet == 0:
@@ -88,7 +88,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
         before = None
         try:
             if source.is_stdin:
-                data = click.get_binary_stream("stdin").read()
+                data = sys.stdin.buffer.read()
             else:
                 before = snapshot(source.path)
                 with open(source.path, "rb") as handle:
@@ -189,7 +189,7 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
     files: dict[str, list] = {}
     for diagnostic in diagnostics:
         files.setdefault(diagnostic.file, []).append(diagnostic)
-    stream = click.get_text_stream("stderr" if to_stderr else "stdout")
+    stream = sys.stderr if to_stderr else sys.stdout
     report = Report(
         files=[FileReport(name, None, None, found) for name, found in files.items()],
         rules={},
