@@ -172,16 +172,22 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
             on_disk.append((index, (source, settings, excerpts, cache)))
     if progress and not _long(sources):
         progress = False
-    with _Progress(progress, len(on_disk)) as bar:
-        if jobs > 1 and len(on_disk) > 1:
-            from concurrent.futures import ProcessPoolExecutor
+    if jobs > 1 and len(on_disk) > 1:
+        from concurrent.futures import ProcessPoolExecutor
 
-            with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk))) as pool:
-                futures = [(index, pool.submit(_task, task)) for index, task in on_disk]
-                for index, future in futures:
-                    results[index] = future.result()
-                    bar.advance()
-        else:
+        with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk))) as pool:
+            # Everything is submitted before the progress bar starts its thread.
+            futures = [(index, pool.submit(_task, task)) for index, task in on_disk]
+            try:
+                with _Progress(progress, len(on_disk)) as bar:
+                    for index, future in futures:
+                        results[index] = future.result()
+                        bar.advance()
+            except BaseException:
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+    else:
+        with _Progress(progress, len(on_disk)) as bar:
             for index, task in on_disk:
                 results[index] = _task(task)
                 bar.advance()

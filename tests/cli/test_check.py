@@ -256,3 +256,39 @@ def test_version_through_a_real_process_stays_light(project):
     result = subprocess.run([sys.executable, "-c", code], cwd=project, capture_output=True, text=True, timeout=120)
     assert "avalint" in result.stdout
     assert "heavy: []" in result.stdout
+
+
+def test_progress_bar_goes_to_a_terminal_stderr_never_into_machine_output(project):
+    import pty
+    import subprocess
+    import sys
+
+    from avalint.commands.check import PROGRESS_FILES
+
+    for index in range(PROGRESS_FILES):
+        write(project / "many" / f"m{index:03}.ava", clean_bytes(1, 1))
+    args = [sys.executable, "-m", "avalint", "check", *ONLY, "--output-format", "json", "many"]
+
+    def stderr_of(*extra):
+        controller, terminal = pty.openpty()
+        try:
+            result = subprocess.run([*args, *extra], cwd=project, stdout=subprocess.PIPE, stderr=terminal, timeout=300)
+        finally:
+            os.close(terminal)
+        seen = b""
+        try:
+            while chunk := os.read(controller, 65536):
+                seen += chunk
+        except OSError:  # the terminal side is closed: everything has been read
+            pass
+        os.close(controller)
+        return result, seen
+
+    result, seen = stderr_of()
+    assert result.returncode == 0
+    assert json.loads(result.stdout) == []
+    assert b"checking" in seen
+    quiet, seen_quiet = stderr_of("-q")
+    assert json.loads(quiet.stdout) == [] and b"checking" not in seen_quiet
+    piped = avalint(*args[3:], cwd=project)  # stderr a pipe: no bar
+    assert piped.stderr == b""
