@@ -32,10 +32,15 @@ _EDGE_START = np.array([a for a, _ in L.EDGE_CORNERS])
 _EDGE_END = np.array([b for _, b in L.EDGE_CORNERS])
 EDGE_INTERIOR = np.array(L.EDGE_INTERIOR)  # (4, 2) control indices, in walking order (R9)
 
-# Cells of the coincidence grid are never finer than this fraction of the
-# diagonal, so three cell coordinates pack into one int64 key.
+# Cells of the coincidence grid are never finer than 2**-20 of the diagonal,
+# so three cell coordinates (21 bits each) pack into one int64 key.
 _CELL_BITS = 20
-_CELL_FLOOR = 2.0**-_CELL_BITS
+_SHIFTS = 4  # grids shifted along the main diagonal, a quarter cell apart
+_STEP_FLOOR = 2.0 ** -(_CELL_BITS + 2)  # the shift step: a quarter of the finest cell
+# The coincidence search compares at most this many pairs per vertex (plus a
+# constant): a crafted crowd of nearby vertices cannot make it quadratic.
+PAIRS_PER_VERTEX = 64
+PAIRS_CONSTANT = 1 << 20
 
 
 def format_number(value: float) -> str:
@@ -44,6 +49,15 @@ def format_number(value: float) -> str:
 
 def format_point(point) -> str:
     return "(" + ", ".join(format_number(c) for c in np.asarray(point).reshape(-1)) + ")"
+
+
+def all_finite(array: np.ndarray) -> bool:
+    """No NaN or infinity anywhere in a float32 array, in one pass.
+
+    The float64 sum of finite float32 values cannot overflow, so it is finite
+    exactly when every value is.
+    """
+    return bool(np.isfinite(np.sum(array, dtype=np.float64)))
 
 
 def _tolerance(relative: float, diagonal: float) -> float:
@@ -133,13 +147,23 @@ class Facts:
         return np.asarray(self.model.patches.corners, np.int64).reshape(-1, 4)
 
     @cached_property
+    def all_corners_valid(self) -> bool:
+        """Every corner of every patch is a valid index (the common case, checked cheaply)."""
+        c = self.corners
+        return not len(c) or (int(c.min()) >= 0 and int(c.max()) < self.vertex_count)
+
+    @cached_property
     def corner_valid(self) -> np.ndarray:
         """(P, 4): the corner is a vertex index, 0 <= index < N (AVA201 otherwise)."""
+        if self.all_corners_valid:
+            return np.ones(self.corners.shape, bool)
         return (self.corners >= 0) & (self.corners < self.vertex_count)
 
     @cached_property
     def patch_valid(self) -> np.ndarray:
         """(P,): all four corners are valid indices."""
+        if self.all_corners_valid:
+            return np.ones(len(self.corners), bool)
         return self.corner_valid.all(axis=1)
 
     @cached_property
@@ -155,13 +179,19 @@ class Facts:
     @cached_property
     def vertex_finite(self) -> np.ndarray:
         """(N,): all three coordinates are finite."""
-        return np.isfinite(self.model.vertices).all(axis=1)
+        vertices = self.model.vertices
+        if all_finite(vertices):
+            return np.ones(len(vertices), bool)
+        return np.isfinite(vertices).all(axis=1)
 
     @cached_property
     def vertex_used(self) -> np.ndarray:
         """(N,): some valid patch corner is this vertex (bone references do not count)."""
         used = np.zeros(self.vertex_count, bool)
-        used[self.corners[self.corner_valid]] = True
+        if self.all_corners_valid:
+            used[self.corners.reshape(-1)] = True
+        else:
+            used[self.corners[self.corner_valid]] = True
         return used
 
     # -- extent and tolerances -------------------------------------------------
@@ -197,13 +227,18 @@ class Facts:
         """(P,): the patch takes part in edge analysis (see the module docstring)."""
         start = self.corners[:, _EDGE_START]
         end = self.corners[:, _EDGE_END]
+        # Four distinct corners make four distinct edges: only the others can repeat a pair.
+        suspect = np.flatnonzero(~self.patch_distinct)
+        start, end = start[suspect], end[suspect]
         low, high = np.minimum(start, end), np.maximum(start, end)
         collapsed = start == end
         twice = np.zeros(len(start), bool)
         for i in range(4):
             for j in range(i + 1, 4):
                 twice |= (low[:, i] == low[:, j]) & (high[:, i] == high[:, j]) & ~collapsed[:, i] & ~collapsed[:, j]
-        return self.patch_valid & ~twice
+        take = self.patch_valid.copy()
+        take[suspect[twice]] = False
+        return take
 
     @cached_property
     def edges(self) -> EdgeTable:
@@ -232,10 +267,14 @@ class Facts:
             group_size=group_size,
         )
 
+    def interior_rows(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
+        """(M, 2) rows of the flattened (P·12, 3) control array: the edges' interior points in walking order."""
+        return patch[:, None] * len(L.CONTROL_NAMES) + EDGE_INTERIOR[side]
+
     def interior(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
         """(M, 2, 3) float64 interior points of these edges, in walking order (R9)."""
-        controls = self.model.patches.controls
-        return np.asarray(controls[patch[:, None], EDGE_INTERIOR[side]], np.float64)
+        flat = self.model.patches.controls.reshape(-1, 3)
+        return np.asarray(flat[self.interior_rows(patch, side)], np.float64)
 
     @cached_property
     def shared(self) -> SharedEdges:
@@ -243,12 +282,15 @@ class Facts:
         table = self.edges
         a, b = table.pairs
         same = table.start[a] == table.start[b]
-        first = self.interior(table.patch[a], table.side[a])
-        second = self.interior(table.patch[b], table.side[b])
+        flat = self.model.patches.controls.reshape(-1, 3)
+        first_rows = self.interior_rows(table.patch[a], table.side[a])
+        second_rows = self.interior_rows(table.patch[b], table.side[b])
         # R9: opposite walking directions match in reverse order, the same direction in the same order.
-        second = np.where(same[:, None, None], second, second[:, ::-1])
+        second_rows = np.where(same[:, None], second_rows, second_rows[:, ::-1])
         with np.errstate(invalid="ignore", over="ignore"):
-            distance = np.sqrt(((first - second) ** 2).sum(axis=2))
+            # float32 differences of nearby values are exact; square and sum in float64.
+            difference = (flat[first_rows] - flat[second_rows]).astype(np.float64)
+            distance = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return SharedEdges(
             first=table.patch[a],
             first_side=table.side[a],
@@ -273,50 +315,61 @@ class Facts:
         finite = np.flatnonzero(self.vertex_finite)
         if len(finite) < 2:
             return lowest
-        points = np.asarray(self.model.vertices[finite], np.float64) + 0.0  # -0.0 -> 0.0
-        # Exact duplicates first: one representative (the lowest index) per position.
-        unique, first_of, inverse = np.unique(points, axis=0, return_index=True, return_inverse=True)
-        inverse = inverse.reshape(-1)
-        best = finite[first_of].astype(np.int64)  # lowest index at each unique position
         tolerance = self.coincident_tolerance
         if tolerance >= self.diagonal:
             # No two finite vertices are farther apart than the diagonal: all of them coincide.
-            best = np.full(len(best), best.min())
-        elif tolerance > 0 and len(unique) > 1:
-            best = self._near_lowest(unique, best, tolerance)
-        lowest[finite] = best[inverse]
+            lowest[finite] = finite[0]
+            return lowest
+        points = np.asarray(self.model.vertices[finite], np.float64) + 0.0  # -0.0 -> 0.0
+        lowest[finite] = self._near_lowest(points, finite, tolerance)
         return lowest
 
-    def _near_lowest(self, points: np.ndarray, best: np.ndarray, tolerance: float) -> np.ndarray:
-        """For each distinct position, the lowest vertex index among positions within tolerance.
+    def _near_lowest(self, points: np.ndarray, index: np.ndarray, tolerance: float) -> np.ndarray:
+        """For each point, the lowest of ``index`` among the points within tolerance of it.
 
-        Two points closer than ``tolerance`` share a cell of side 2·tolerance in
-        at least one of the eight grids shifted by half a cell along each axis,
-        so only points sharing a cell are compared: the work is linear in the
-        number of points plus the number of point pairs sharing a cell.
+        The grids have cells of side 4·s, with s just over the tolerance, and are
+        shifted by 0, s, 2s and 3s along the main diagonal. Along one axis the
+        boundaries of all four grids together are s apart, so two points closer
+        than s straddle a boundary in at most one grid per axis: with three axes,
+        at least one of the four grids has both points in one cell. Only points
+        sharing a cell are compared: each with the first (lowest) point of its
+        cell, then with the points d places after it for growing d. The pairs
+        compared are bounded (``PAIRS_PER_VERTEX``): only a crafted crowd of
+        distinct positions in one cell reaches the bound, and its vertices then
+        map to the lowest among those compared.
         """
-        low, high = self.bounds
-        cell = max(2.0 * tolerance, self.diagonal * _CELL_FLOOR)
-        scaled = (points - low) / cell
-        result = best.copy()
-        for shift in np.ndindex(2, 2, 2):
-            cells = np.floor(scaled + 0.5 * np.array(shift)).astype(np.int64)
-            # Each cell coordinate is at most 2**_CELL_BITS: 21 bits, three of them in 63.
+        low = points.min(axis=0)
+        step = max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
+        scaled = (points - low) / step
+        result = index.astype(np.int64)
+        budget = PAIRS_PER_VERTEX * len(points) + PAIRS_CONSTANT
+
+        def compare(i: np.ndarray, j: np.ndarray) -> None:
+            difference = points[i] - points[j]
+            near = np.sqrt(np.einsum("mk,mk->m", difference, difference)) <= tolerance
+            np.minimum.at(result, j[near], index[i[near]])
+
+        for shift in range(_SHIFTS):
+            cells = np.floor((scaled + shift) / _SHIFTS).astype(np.int64)
             key = (cells[:, 0] << (2 * (_CELL_BITS + 1))) | (cells[:, 1] << (_CELL_BITS + 1)) | cells[:, 2]
+            # Stable: within a cell the points stay in ascending index, so the
+            # earlier point of a pair is always the lower vertex.
             order = np.argsort(key, kind="stable")
             key = key[order]
-            # Compare each point with the ones d places after it in the same cell, for growing d.
-            candidates = np.arange(len(key) - 1)
+            starts = np.ones(len(key), bool)
+            starts[1:] = key[1:] != key[:-1]
+            if starts.all():
+                continue  # every cell holds one point
+            run_first = np.maximum.accumulate(np.where(starts, np.arange(len(key)), 0))
+            crowded = np.flatnonzero(~starts)
+            compare(order[run_first[crowded]], order[crowded])  # exact-duplicate crowds, in one step
+            budget -= len(crowded)
             distance_step = 1
-            while len(candidates):
-                candidates = candidates[candidates + distance_step < len(key)]
-                candidates = candidates[key[candidates] == key[candidates + distance_step]]
+            while budget > 0:
+                candidates = np.flatnonzero(key[distance_step:] == key[:-distance_step])[:budget]
                 if not len(candidates):
                     break
-                i, j = order[candidates], order[candidates + distance_step]
-                near = np.sqrt(((points[i] - points[j]) ** 2).sum(axis=1)) <= tolerance
-                i, j = i[near], j[near]
-                np.minimum.at(result, i, best[j])
-                np.minimum.at(result, j, best[i])
+                compare(order[candidates], order[candidates + distance_step])
+                budget -= len(candidates)
                 distance_step += 1
         return result

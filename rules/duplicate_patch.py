@@ -57,14 +57,33 @@ def canonical_cycles(corners: np.ndarray) -> np.ndarray:
     return variants[np.arange(len(corners)), alive.argmax(axis=1)]
 
 
+_STEPS = np.arange(4)
+
+
+def distinct_canonical_cycles(corners: np.ndarray) -> np.ndarray:
+    """``canonical_cycles`` for cycles of four distinct corners, without the eight variants:
+    start at the smallest corner and walk towards its smaller neighbour."""
+    smallest = np.argmin(corners, axis=1)[:, None]
+    forward = np.take_along_axis(corners, (smallest + _STEPS) % 4, axis=1)
+    backward = np.take_along_axis(corners, (smallest - _STEPS) % 4, axis=1)
+    return np.where((backward[:, 1] < forward[:, 1])[:, None], backward, forward)
+
+
 def check(ctx):
     facts = ctx.facts
     patches = np.flatnonzero(facts.patch_valid)
-    cycles = canonical_cycles(facts.corners[patches])
-    order = np.lexsort(cycles.T[::-1])  # stable: equal cycles in ascending patch order
-    cycles = cycles[order]
+    corners = facts.corners[patches]
+    distinct = facts.patch_distinct[patches]
+    cycles = np.empty_like(corners)
+    cycles[distinct] = distinct_canonical_cycles(corners[distinct])
+    cycles[~distinct] = canonical_cycles(corners[~distinct])
+    # Valid corners are below 2**31: two of them pack into one int64 key.
+    high = (cycles[:, 0] << 31) | cycles[:, 1]
+    low = (cycles[:, 2] << 31) | cycles[:, 3]
+    order = np.lexsort((low, high))  # stable: equal cycles in ascending patch order
+    high, low = high[order], low[order]
     same = np.zeros(len(order), bool)
-    same[1:] = (cycles[1:] == cycles[:-1]).all(axis=1)
+    same[1:] = (high[1:] == high[:-1]) & (low[1:] == low[:-1])
     first = np.maximum.accumulate(np.where(same, 0, np.arange(len(order))))
     for position in np.flatnonzero(same).tolist():
         original = int(patches[order[first[position]]])

@@ -28,7 +28,7 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Severity
-from avalint.facts import format_point
+from avalint.facts import all_finite, format_point
 from avalint.rule import Problem, Rule
 
 RULE = Rule(
@@ -49,6 +49,8 @@ def check(ctx):
             "re-export the model or correct the vertex",
         )
     controls = ctx.model.patches.controls
+    if all_finite(controls):
+        return
     bad = ~np.isfinite(controls).all(axis=2)
     for patch, control in np.argwhere(bad).tolist():
         name = L.CONTROL_NAMES[control]
