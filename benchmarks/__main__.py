@@ -144,16 +144,25 @@ def bench_w3(repeat: int) -> None:
 
 
 def bench_hostile(repeat: int) -> None:
-    start = measure.command_wall(_avalint("--version"), repeat)
-    _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
+    from avalint.engine import check_file
+
+    # Start-up here is that of the check command itself (interpreter, numpy, the rule
+    # modules), measured on the smallest valid file, so "beyond" is what the hostile
+    # content costs.
+    cube = W.cached("cube.ava", W.small_valid)
+    start = measure.command_wall(_avalint("check", "--no-cache", "-q", str(cube)), repeat)
+    _, base = measure.run_child(f"from avalint.engine import check_file; check_file({str(cube)!r})")
     for name, build in (("hostile_vertices.ava", W.hostile_vertex_count), ("hostile_texture.ava", W.hostile_texture)):
         path = W.cached(name, build)
         wall = measure.command_wall(_avalint("check", "--no-cache", "-q", str(path)), repeat)
         _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
         beyond = wall - start
         net = peak - base
-        row(f"hostile {name} ({path.stat().st_size} bytes)", f"{beyond:.3f} s beyond start-up, {net / 1e6:.1f} MB",
-            f"start-up {start:.2f} s", "-", "< 0.2 s and < 50 MB", beyond < 0.2 and net < 50e6)
+        inside = measure.median_time(lambda: check_file(path), repeat)
+        row(f"hostile {name} ({path.stat().st_size} bytes)",
+            f"{beyond:+.3f} s beyond start-up ({inside * 1e3:.1f} ms in-process), {net / 1e6:+.1f} MB",
+            f"check of a cube {start:.2f} s, {base / 1e6:.0f} MB", "-", "< 0.2 s and < 50 MB",
+            beyond < 0.2 and net < 50e6)
 
 
 def bench_startup(repeat: int) -> None:

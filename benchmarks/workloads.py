@@ -43,6 +43,11 @@ def w3_many_files(directory: Path, count: int = 2000) -> Path:
     return directory
 
 
+def small_valid() -> bytes:
+    """The smallest workload: one valid cube (start-up of a check, nothing else)."""
+    return avalint.dumps(samples.cube())
+
+
 def hostile_vertex_count() -> bytes:
     """A 50-byte file claiming 2^31 − 1 vertices."""
     data = L.MAGIC + b"AVA1" + struct.pack("<ii", 1, 2**31 - 1)
