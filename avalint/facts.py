@@ -71,32 +71,47 @@ def _tolerance(relative: float, diagonal: float) -> float:
 class EdgeTable:
     """Every edge of the patches in edge analysis, sorted by unordered vertex pair (R9).
 
-    Entry ``e`` is edge ``side[e]`` of patch ``patch[e]``, walked from vertex
-    ``start[e]`` to ``end[e]``. Entries of one vertex pair are adjacent, in
-    ascending (patch, side) order; ``group_start``/``group_size`` describe the
-    runs and ``group[e]`` is the run of entry ``e``.
+    ``entry`` lists edge ids (4·patch + side) so that the ids of one vertex pair
+    are adjacent, in ascending order; ``group_start``/``group_size`` describe
+    those runs. ``edge_start``/``edge_end`` give, by edge id, the vertices an
+    edge is walked from and to. ``patch``, ``side``, ``start`` and ``end`` are
+    the same facts per sorted position, gathered on first use.
     """
 
-    patch: np.ndarray
-    side: np.ndarray
-    start: np.ndarray
-    end: np.ndarray
-    group: np.ndarray
+    entry: np.ndarray
+    edge_start: np.ndarray
+    edge_end: np.ndarray
     group_start: np.ndarray
     group_size: np.ndarray
 
     def __len__(self) -> int:
-        return len(self.patch)
+        return len(self.entry)
+
+    @cached_property
+    def patch(self) -> np.ndarray:
+        return self.entry >> 2
+
+    @cached_property
+    def side(self) -> np.ndarray:
+        return self.entry & 3
+
+    @cached_property
+    def start(self) -> np.ndarray:
+        return self.edge_start[self.entry]
+
+    @cached_property
+    def end(self) -> np.ndarray:
+        return self.edge_end[self.entry]
 
     @cached_property
     def pairs(self) -> tuple[np.ndarray, np.ndarray]:
-        """(first, second) entries of every edge shared by exactly two patches."""
+        """(first, second) sorted positions of every edge shared by exactly two patches."""
         first = self.group_start[self.group_size == 2]
         return first, first + 1
 
     @cached_property
     def boundary(self) -> np.ndarray:
-        """Entries of the edges used by one patch only."""
+        """Sorted positions of the edges used by one patch only."""
         return self.group_start[self.group_size == 1]
 
     @cached_property
@@ -243,26 +258,25 @@ class Facts:
     @cached_property
     def edges(self) -> EdgeTable:
         """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
-        start = self.corners[:, _EDGE_START]
-        end = self.corners[:, _EDGE_END]
-        take = self.patch_in_edges[:, None] & (start != end)
-        patch = np.broadcast_to(np.arange(len(start))[:, None], start.shape)[take]
-        side = np.broadcast_to(np.arange(4)[None, :], start.shape)[take]
-        start, end = start[take], end[take]
+        edge_start = self.corners[:, _EDGE_START].reshape(-1)
+        edge_end = self.corners[:, _EDGE_END].reshape(-1)
+        take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
+        entries = None if take.all() else np.flatnonzero(take)
+        start = edge_start if entries is None else edge_start[entries]
+        end = edge_end if entries is None else edge_end[entries]
         # N < 2**31, so low * N + high fits in int64.
         key = np.minimum(start, end) * max(self.vertex_count, 1) + np.maximum(start, end)
-        order = np.argsort(key, kind="stable")
+        order = np.argsort(key, kind="stable")  # stable: ascending edge id within a pair
         key = key[order]
-        boundary = np.ones(len(key), bool)
-        boundary[1:] = key[1:] != key[:-1]
+        boundary = np.empty(len(key), bool)
+        boundary[:1] = True
+        np.not_equal(key[1:], key[:-1], out=boundary[1:])
         group_start = np.flatnonzero(boundary)
-        group_size = np.diff(np.append(group_start, len(key)))
+        group_size = np.diff(group_start, append=len(key))
         return EdgeTable(
-            patch=patch[order],
-            side=side[order],
-            start=start[order],
-            end=end[order],
-            group=np.cumsum(boundary) - 1,
+            entry=order if entries is None else entries[order],
+            edge_start=edge_start,
+            edge_end=edge_end,
             group_start=group_start,
             group_size=group_size,
         )
@@ -281,10 +295,14 @@ class Facts:
         """The two-patch edges and how their interior points compare (R9)."""
         table = self.edges
         a, b = table.pairs
-        same = table.start[a] == table.start[b]
+        first_edge, second_edge = table.entry[a], table.entry[b]
+        start = table.edge_start[first_edge]
+        same = start == table.edge_start[second_edge]
+        first_patch, first_side = first_edge >> 2, first_edge & 3
+        second_patch, second_side = second_edge >> 2, second_edge & 3
         flat = self.model.patches.controls.reshape(-1, 3)
-        first_rows = self.interior_rows(table.patch[a], table.side[a])
-        second_rows = self.interior_rows(table.patch[b], table.side[b])
+        first_rows = self.interior_rows(first_patch, first_side)
+        second_rows = self.interior_rows(second_patch, second_side)
         # R9: opposite walking directions match in reverse order, the same direction in the same order.
         second_rows = np.where(same[:, None], second_rows, second_rows[:, ::-1])
         with np.errstate(invalid="ignore", over="ignore"):
@@ -292,14 +310,14 @@ class Facts:
             difference = (flat[first_rows] - flat[second_rows]).astype(np.float64)
             distance = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return SharedEdges(
-            first=table.patch[a],
-            first_side=table.side[a],
-            second=table.patch[b],
-            second_side=table.side[b],
+            first=first_patch,
+            first_side=first_side,
+            second=second_patch,
+            second_side=second_side,
             same_direction=same,
             distance=distance,
-            start=table.start[a],
-            end=table.end[a],
+            start=start,
+            end=table.edge_end[first_edge],
         )
 
     # -- coincident vertices (AVA206) ------------------------------------------
