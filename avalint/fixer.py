@@ -209,10 +209,13 @@ def fix_bytes(
 
 
 def _check(model: Model, settings: Settings, catalog) -> tuple[Context, dict[str, list[Problem]]]:
-    """All rules' problems: the selected ones are fixed and reported, every one is watched."""
+    """The problems of the selected rules (fixed and reported), and those watched: every error
+    rule (no fix may add an error) and every rule with a fix (a finding may be handed over to it)."""
     ctx = Context(model, settings.options)
-    everything = frozenset(catalog) | settings.selected
-    return ctx, run_rules(ctx, everything)
+    watched = settings.selected | {
+        code for code, entry in catalog.items() if _is_error(code, settings, catalog) or entry.has_fix
+    }
+    return ctx, run_rules(ctx, watched)
 
 
 def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) -> dict[str, list[Problem]]:

@@ -117,6 +117,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             if result.changed:
                 note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
+        if result.refused:
+            continue  # nothing is written for a file avalint cannot read to the end, not even a copy
         try:
             if output == "-" or (output is None and source.is_stdin):
                 stdout.write(result.data)

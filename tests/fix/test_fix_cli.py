@@ -338,3 +338,12 @@ def test_standard_input_through_a_real_pipe(here):
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout == CLEAN
+
+
+def test_nothing_is_written_for_a_refused_file(here):
+    (here / "model.ava").write_bytes(end_id()[:-2])
+    result = run_fix("--isolated", "-o", "fixed.ava", "model.ava")
+    assert result.exit_code == 1 and not (here / "fixed.ava").exists()
+    piped = run_fix("--isolated", "-", input=end_id()[:-2])
+    assert piped.exit_code == 1 and piped.stdout_bytes == b""
+    assert "not fixed" in piped.stderr
