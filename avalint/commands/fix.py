@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import sys
+import traceback
 from collections import Counter
 
 import click
@@ -52,7 +53,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reporters import printable
-    from avalint.writing import WriteError, snapshot, write_atomic
+    from avalint.writing import WriteError, check_writable, snapshot, write_atomic
 
     if output is not None and (diff or check_only):
         raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
@@ -99,6 +100,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
         try:
             result = fix_bytes(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
         except InternalError as error:
+            if common.verbose:
+                traceback.print_exception(error, file=sys.stderr)
             click.echo(f"avalint: error: {printable(str(error))}; {printable(name)} was not written", err=True)
             failed += 1
             continue
@@ -106,16 +109,14 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
         unsafe_total += result.unsafe_available
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
-        if result.changed:
-            changed_files += 1
-            fixed_total += result.fixed
-        if diff:
+        if diff or check_only:
             if result.changed:
-                click.echo(render_diff(result))
-            continue
-        if check_only:
-            if result.changed:
-                note(f"Would fix {printable(name)}: {_summary(result)}")
+                changed_files += 1
+                fixed_total += result.fixed
+                if diff:
+                    click.echo(render_diff(result))
+                else:
+                    note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
         if result.refused:
             continue  # nothing is written for a file avalint cannot read to the end, not even a copy
@@ -127,6 +128,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
                 write_atomic(output, result.data)
             elif result.changed:
                 if backup:
+                    check_writable(source.path)  # no backup of a file that cannot be replaced
                     write_atomic(f"{source.path}.orig", data, mode=_mode(before))
                 write_atomic(source.path, result.data, expect=before)
         except WriteError as error:
@@ -134,6 +136,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             failed += 1
             continue
         if result.changed:
+            changed_files += 1
+            fixed_total += result.fixed
             note(f"Fixed {printable(name)}: {_summary(result)}")
 
     _print_findings(remaining, run, findings_to_stderr)

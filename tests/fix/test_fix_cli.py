@@ -347,3 +347,13 @@ def test_nothing_is_written_for_a_refused_file(here):
     piped = run_fix("--isolated", "-", input=end_id()[:-2])
     assert piped.exit_code == 1 and piped.stdout_bytes == b""
     assert "not fixed" in piped.stderr
+
+
+def test_no_backup_is_left_for_a_read_only_file(here):
+    path = here / "model.ava"
+    path.write_bytes(end_id())
+    path.chmod(0o444)
+    result = run_fix("--isolated", "--backup", "model.ava")
+    assert result.exit_code == 2 and "read-only" in result.stderr
+    assert not (here / "model.ava.orig").exists() and path.read_bytes() == end_id()
+    assert "fixed in 1 file" not in result.stderr
