@@ -104,9 +104,9 @@ def noise(width: int, height: int, seed: int = 0) -> np.ndarray:
 def mixed(width: int, height: int, seed: int = 0) -> np.ndarray:
     """Flat areas, gradients and noise in one image (the texture workload of the benchmarks)."""
     pixels = gradient(width, height)
-    h3 = max(height // 3, 1)
-    pixels[:h3] = (200, 30, 30, 255)
-    pixels[2 * h3:] = noise(width, height - 2 * h3, seed)
+    flat_end, noise_start = height // 3, height - height // 3
+    pixels[:flat_end] = (200, 30, 30, 255)
+    pixels[noise_start:] = noise(width, height - noise_start, seed)
     return pixels
 
 
