@@ -360,6 +360,32 @@ emit_row(const uint8_t *row, Py_ssize_t n, const int16_t *choice, uint8_t *out)
 
 
 /* ------------------------------------------------------------------ */
+/* Repeated rows.                                                      */
+/*                                                                     */
+/* Channel rows interleave (row y of channel c is plane row 4y + c), so */
+/* in flat areas and vertical gradients a row often equals one of the  */
+/* REUSE_ROWS rows before it.  Its canonical encoding is then the one  */
+/* already written: copied instead of planned again.                   */
+
+#define REUSE_ROWS 4
+
+/* The most recent of the REUSE_ROWS rows before row r equal to it, or -1. */
+static Py_ssize_t
+same_row_before(const uint8_t *rows, Py_ssize_t width, Py_ssize_t r)
+{
+    const uint8_t *row = rows + r * width;
+    Py_ssize_t back;
+
+    for (back = 1; back <= REUSE_ROWS && back <= r; back++) {
+        const uint8_t *earlier = row - back * width;
+        if (earlier[0] == row[0] && memcmp(earlier, row, (size_t)width) == 0) {
+            return r - back;
+        }
+    }
+    return -1;
+}
+
+/* ------------------------------------------------------------------ */
 /* Python entry points.                                                */
 
 PyDoc_STRVAR(scan_doc,
@@ -548,13 +574,26 @@ packbits_encode_rows(PyObject *module, PyObject *args)
     {
         const uint8_t *rows = planes.buf;
         uint8_t *out = (uint8_t *)PyBytes_AS_STRING(result);
+        Py_ssize_t start[REUSE_ROWS], length[REUSE_ROWS]; /* output of row r at r % REUSE_ROWS */
         Py_ssize_t r;
 
         Py_BEGIN_ALLOW_THREADS
         for (r = 0; r < nrows; r++) {
             const uint8_t *row = rows + r * width;
-            plan_row(row, width, cost, choice);
-            written += emit_row(row, width, choice, out + written);
+            Py_ssize_t same = same_row_before(rows, width, r);
+            Py_ssize_t size;
+
+            if (same >= 0) {
+                size = length[same % REUSE_ROWS];
+                memcpy(out + written, out + start[same % REUSE_ROWS], (size_t)size);
+            }
+            else {
+                plan_row(row, width, cost, choice);
+                size = emit_row(row, width, choice, out + written);
+            }
+            start[r % REUSE_ROWS] = written;
+            length[r % REUSE_ROWS] = size;
+            written += size;
         }
         Py_END_ALLOW_THREADS
     }
@@ -597,9 +636,15 @@ packbits_encoded_size(PyObject *module, PyObject *args)
             goto done;
         }
         /* total <= nrows * (width + ceil(width / 128)) <= 2 * planes.len */
+        Py_ssize_t length[REUSE_ROWS]; /* encoded size of row r at r % REUSE_ROWS */
+
         Py_BEGIN_ALLOW_THREADS
         for (r = 0; r < nrows; r++) {
-            total += plan_row(rows + r * width, width, cost, NULL);
+            Py_ssize_t same = same_row_before(rows, width, r);
+            Py_ssize_t size = same >= 0 ? length[same % REUSE_ROWS] : plan_row(rows + r * width, width, cost, NULL);
+
+            length[r % REUSE_ROWS] = size;
+            total += size;
         }
         Py_END_ALLOW_THREADS
     }

@@ -325,19 +325,46 @@ class _PythonKernels:
         planes = bytes(planes)
         _check_planes_buffer(planes, width, nrows)
         out = bytearray()
+        recent: dict[bytes, bytes] = {}  # the last REUSE_ROWS rows -> their encodings
         for start in range(0, width * nrows, width or 1):
             row = planes[start : start + width]
-            _emit_row(row, _plan_row(row)[1], out)
+            encoded = recent.get(row)
+            if encoded is None:
+                packed = bytearray()
+                _emit_row(row, _plan_row(row)[1], packed)
+                encoded = bytes(packed)
+            out += encoded
+            _remember(recent, row, encoded)
         return bytes(out)
 
     @staticmethod
     def encoded_size(planes, width, nrows):
         planes = bytes(planes)
         _check_planes_buffer(planes, width, nrows)
-        return sum(
-            _plan_row(planes[start : start + width])[0]
-            for start in range(0, width * nrows, width or 1)
-        )
+        total = 0
+        recent: dict[bytes, int] = {}
+        for start in range(0, width * nrows, width or 1):
+            row = planes[start : start + width]
+            size = recent.get(row)
+            if size is None:
+                size = _plan_row(row)[0]
+            total += size
+            _remember(recent, row, size)
+        return total
+
+
+# Channel rows interleave (row y of channel c is plane row 4y + c), so in flat
+# areas and vertical gradients a row often equals one of the few before it; its
+# encoding is then reused instead of planned again (the native kernels compare
+# each row with the REUSE_ROWS rows before it; here the last REUSE_ROWS distinct rows).
+REUSE_ROWS = 4
+
+
+def _remember(recent: dict, row: bytes, value) -> None:
+    recent.pop(row, None)
+    recent[row] = value
+    if len(recent) > REUSE_ROWS:
+        del recent[next(iter(recent))]
 
 
 # --------------------------------------------------------------------------
