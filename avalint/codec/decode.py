@@ -311,9 +311,10 @@ class _Decoder:
         count = int(transform["count"])
         count_offset = transform_offset + 36
         left = self.remaining()
+        # Copies: a view would keep the whole file's bytes alive as long as the model.
         bone = Bone(
             name=name, parent=parent,
-            translate=transform["translate"], rotate=transform["rotate"], roll=transform["roll"],
+            translate=transform["translate"].copy(), rotate=transform["rotate"].copy(), roll=transform["roll"].copy(),
             stored_flags=(progeny, sibling),
         )
         self.model.bones.append(bone)
