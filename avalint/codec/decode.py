@@ -124,7 +124,7 @@ class _Decoder:
                 f"{what} is {value}, which needs at least {value * record_size} bytes, but only {left} remain "
                 f"(room for {fit} {records}; {value * record_size - left} bytes missing): the file is cut short "
                 "or the count is wrong",
-                value=value, needed=value * record_size, available=left, fit=fit,
+                value=value, needed=value * record_size, available=left, fit=fit, missing=value * record_size - left,
             )
             return value, offset
         return value, offset
@@ -241,7 +241,7 @@ class _Decoder:
                 "AVA104", f"{pointer}/size", size_offset, 4,
                 f"the texture of patch {index} declares {size} bytes of RLE data, but "
                 + ("a size cannot be negative" if size < 0 else f"only {left} bytes remain"),
-                value=size, available=left,
+                value=size, available=left, missing=max(size - left, 0),
             )
             raise _Stop
         columns.store(index, np.frombuffer(self.data, L.PATCH_DTYPE, 1, record_offset), record_offset)
@@ -325,7 +325,7 @@ class _Decoder:
                 "AVA104", f"{pointer}/vertices", count_offset, 4,
                 f"bone {index} lists {count} vertices, but "
                 + ("a count cannot be negative" if count < 0 else f"that needs {4 * count} bytes and only {left} remain"),
-                value=count, available=left,
+                value=count, available=left, missing=max(4 * count - left, 0),
             )
             raise _Stop
         bone.vertices = np.frombuffer(self.data, "<i4", count, self.pos).astype(np.int32)
