@@ -113,4 +113,9 @@ def check_file(path: str | os.PathLike, settings: Settings | None = None, file: 
             data = handle.read()
     except OSError as error:
         return unreadable(name, error, settings)
-    return check_bytes(data, settings, name)
+    from avalint.codec.decode import loads
+
+    settings = settings or Settings.default()
+    model = loads(data, max_texture_pixels=settings.options.max_texture_pixels)
+    del data  # the model holds what the rules need: the file's bytes need not outlive decoding
+    return check_model(model, settings, name)
