@@ -285,6 +285,11 @@ def reporting_errors(verbose: bool) -> Iterator[None]:
         raise click.exceptions.Exit(130) from None
     except ConfigError as error:
         raise Failure(str(error)) from None
+    except BrokenPipeError:
+        # The reader went away (``avalint check | head``): not a bug, but the
+        # report was not delivered. Silence the rest of the output and say so.
+        _silence_stdout()
+        raise Failure("output closed before the report was written (broken pipe)") from None
     except Exception as error:  # noqa: BLE001 - a bug in avalint is exit status 2, never a finding
         from avalint.engine import InternalError
 
@@ -294,6 +299,16 @@ def reporting_errors(verbose: bool) -> Iterator[None]:
         hint = "" if verbose else " (run with --verbose for the traceback)"
         message = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise Failure(f"{kind}: {message}{hint}") from None
+
+
+def _silence_stdout() -> None:
+    """Point standard output at /dev/null so that flushing it at exit cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):
+        pass
 
 
 def open_output(path: str | None):

@@ -1,0 +1,30 @@
+"""A reader that goes away early (``avalint check | head``) is not an avalint bug."""
+
+from click.testing import CliRunner
+
+import avalint
+from avalint import samples
+from avalint.cli import cli
+from avalint.commands import common
+
+
+class _ClosedPipe:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def write(self, text):
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+def test_a_closed_pipe_is_exit_2_with_a_plain_message(tmp_path, monkeypatch):
+    path = tmp_path / "cube.ava"
+    path.write_bytes(avalint.dumps(samples.cube()))
+    monkeypatch.setattr(common, "open_output", lambda output: _ClosedPipe())
+    monkeypatch.setattr("avalint.commands.check.open_output", lambda output: _ClosedPipe(), raising=False)
+    result = CliRunner().invoke(cli, ["check", "--no-cache", str(path)])
+    assert result.exit_code == 2
+    assert "broken pipe" in result.output
+    assert "internal error" not in result.output
