@@ -556,7 +556,13 @@ def planes_to_pixels(planes: np.ndarray, width: int, height: int) -> np.ndarray:
             f"a {width} x {height} texture has {4 * height} channel rows of "
             f"{width} bytes, got an array of shape {planes.shape}"
         )
-    return np.ascontiguousarray(planes.reshape(height, 4, width).transpose(0, 2, 1))
+    # One strided copy per channel: about twice as fast as numpy's generic
+    # transposed copy, whose innermost axis would be the 4 channels.
+    rows = planes.reshape(height, 4, width)
+    pixels = np.empty((height, width, 4), planes.dtype)
+    for channel in range(4):
+        pixels[:, :, channel] = rows[:, channel, :]
+    return pixels
 
 
 def pixels_to_planes(pixels: np.ndarray) -> np.ndarray:
@@ -564,4 +570,7 @@ def pixels_to_planes(pixels: np.ndarray) -> np.ndarray:
     if pixels.ndim != 3 or pixels.shape[2] != len(CHANNELS):
         raise ValueError(f"pixels must have shape (height, width, 4), got {pixels.shape}")
     height, width, _ = pixels.shape
-    return np.ascontiguousarray(pixels.transpose(0, 2, 1)).reshape(4 * height, width)
+    planes = np.empty((height, 4, width), pixels.dtype)
+    for channel in range(4):
+        planes[:, channel, :] = pixels[:, :, channel]
+    return planes.reshape(4 * height, width)
