@@ -131,16 +131,26 @@ def _avalint(*args: str) -> list[str]:
 
 
 def bench_w3(repeat: int) -> None:
-    directory = W.scratch() / "w3"
+    # Run in the scratch directory with --isolated: the project root, where the
+    # cache goes, is then the scratch directory, never the repository.
+    scratch = W.scratch()
+    directory = scratch / "w3"
     if not (directory / "model_1999.ava").exists():
         W.w3_many_files(directory)
-    cache = Path.cwd() / ".avalint_cache"
-    wall = measure.command_wall(_avalint("check", "-j", "2", "--no-cache", "-q", str(directory)), repeat)
-    start = measure.command_wall(_avalint("--version"), repeat)
-    row("W3 avalint check -j 2, 2 000 files, no cache", f"{wall:.2f} s", f"start-up {start:.2f} s",
-        f"{wall / start:.1f}× start-up", "≤ 2 s", wall <= 2.0)
+    cube = W.cached("cube.ava", W.small_valid)
+    cache = scratch / ".avalint_cache"
     if cache.exists():
         shutil.rmtree(cache)
+    check = _avalint("check", "--isolated", "-j", "2", "-q")
+    start = measure.command_wall([*check, "--no-cache", str(cube)], repeat, cwd=scratch)
+    wall = measure.command_wall([*check, "--no-cache", str(directory)], repeat, cwd=scratch)
+    row("W3 avalint check -j 2, 2 000 files, no cache", f"{wall:.2f} s", f"check of a cube {start:.2f} s",
+        f"{(wall - start) / 2:.2f} ms/file beyond", "≤ 2 s", wall <= 2.0)
+    measure.command_wall([*check, str(directory)], 1, cwd=scratch)  # fills the cache
+    warm = measure.command_wall([*check, str(directory)], repeat, cwd=scratch)
+    row("W3 again, unchanged, with the cache", f"{warm:.2f} s", f"check of a cube {start:.2f} s",
+        f"{(warm - start) / 2:.2f} ms/file beyond", "(figure only)", None)
+    shutil.rmtree(cache, ignore_errors=True)
 
 
 def bench_hostile(repeat: int) -> None:

@@ -38,11 +38,13 @@ def run_child(code: str) -> tuple[float, int]:
     return wall, peak
 
 
-def command_wall(args: list[str], repeat: int, env: dict | None = None) -> float:
+def command_wall(args: list[str], repeat: int, env: dict | None = None, cwd=None) -> float:
     """Median wall time of a command that must exit 0 or 1 (a usage error or a crash is no figure)."""
 
     def run():
-        out = subprocess.run(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env or os.environ.copy())
+        out = subprocess.run(
+            args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env or os.environ.copy(), cwd=cwd
+        )
         if out.returncode not in (0, 1):
             message = out.stderr.decode(errors="replace").strip()[-300:]
             raise RuntimeError(f"{' '.join(args[1:])} exited {out.returncode}: {message}")
