@@ -120,16 +120,15 @@ def test_every_corpus_file_has_its_expectations_and_a_description():
     assert {p.stem for p in corpus_files("interop")} == {"one_patch", "cube_textured", "skeleton"}
 
 
-def test_every_catalog_code_has_an_invalid_file_named_after_it():
+def test_every_code_has_an_invalid_file_named_after_it():
+    """Every code of the catalog, and of any rule added beyond it (SPEC §2 allows new codes)."""
+    registered = set(rules())
+    assert set(CATALOG) <= registered
     names = [path.stem for path in corpus_files("invalid")]
-    missing = [code for code in CATALOG if code != "AVA100" and not any(n.startswith(code + "_") for n in names)]
+    missing = [code for code in sorted(registered) if code != "AVA100" and not any(n.startswith(code + "_") for n in names)]
     assert missing == []
-    unknown = [n for n in names if n.split("_")[0] not in CATALOG]
+    unknown = [n for n in names if n.split("_")[0] not in registered]
     assert unknown == []
-
-
-def test_the_catalog_is_the_registry():
-    assert tuple(rules()) == CATALOG
 
 
 @pytest.mark.parametrize("path", corpus_files("invalid"), ids=lambda p: p.name)
