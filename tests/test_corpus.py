@@ -125,7 +125,9 @@ def test_every_code_has_an_invalid_file_named_after_it():
     registered = set(rules())
     assert set(CATALOG) <= registered
     names = [path.stem for path in corpus_files("invalid")]
-    missing = [code for code in sorted(registered) if code != "AVA100" and not any(n.startswith(code + "_") for n in names)]
+    missing = [
+        code for code in sorted(registered) if code != "AVA100" and not any(n.startswith(code + "_") for n in names)
+    ]
     assert missing == []
     unknown = [n for n in names if n.split("_")[0] not in registered]
     assert unknown == []

@@ -10,7 +10,6 @@ import pytest
 
 import avalint
 from avalint import samples
-from avalint.codec import layout as L
 from avalint.codec import rle
 from avalint.model import Bone, Model, Texture
 from avalint.pointer import locate

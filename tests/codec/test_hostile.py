@@ -63,8 +63,8 @@ def decode(data: bytes, traced: bool = True) -> Model:
 
 
 # Imports and caches filled by the first decode are not the input's fault.
-avalint.dumps(avalint.loads(FILES["valid/textured_cube"]))
-avalint.loads(FILES["valid/textured_cube"]).anomalies
+_WARM = avalint.loads(FILES["valid/textured_cube"])
+assert avalint.dumps(_WARM) == FILES["valid/textured_cube"] and _WARM.anomalies == []
 
 
 def check_invariants(data: bytes, model: Model, anomalies) -> None:
@@ -237,7 +237,9 @@ def test_splices_at_every_aligned_and_odd_offset(name):
     counts = count_fields(original)
     flags = {bone.offset: f"/bones/{i}/progeny" for i, bone in enumerate(original.layout.bones)}
     flags.update({bone.offset + 4: f"/bones/{i}/sibling" for i, bone in enumerate(original.layout.bones)})
-    widths = {int(original.layout.patch_offsets[i]) + 224: f"/patches/{i}/texture/width" for i in original.patches.textures}
+    widths = {
+        int(original.layout.patch_offsets[i]) + 224: f"/patches/{i}/texture/width" for i in original.patches.textures
+    }
     spliced_fields = 0
     for offset in range(len(data) - 3):
         if offset % 4 and not offset % 2:

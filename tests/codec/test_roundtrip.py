@@ -17,7 +17,6 @@ from hypothesis.extra import numpy as hnp
 
 import avalint
 from avalint import samples
-from avalint.codec import layout as L
 from avalint.codec import rle
 from avalint.codec.encode import bone_flags
 from avalint.model import Bone, Model, Patches, Texture
