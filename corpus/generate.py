@@ -443,7 +443,7 @@ def _edge_crack() -> bytes:
 
 
 @case("invalid", "AVA212_non_manifold_edge", "grid(2, 1) plus a third patch standing up on the edge (1, 4): three "
-      "patches share that edge, so two of them necessarily walk it the same way.")
+      "patches share that edge.")
 def _non_manifold_edge() -> bytes:
     model = two_patches()
     vertices = np.vstack([model.vertices, [[1, 0, 1], [1, 1, 1]]]).astype(np.float32)
@@ -469,8 +469,9 @@ def _boundary_edge() -> bytes:
 
 
 @case("invalid", "AVA301_overrun_stream_packed", "A textured cube whose 6 x 2 texture was packed as one continuous "
-      "stream: the run of 200 covering the green and blue rows of pixel row 0 crosses a row end. Read as one stream "
-      "it fills the texture exactly, so the fix is safe.")
+      "stream: a run of thirteen 200s (the last red byte of pixel row 0, then all its green and blue) crosses two "
+      "row ends, and the rows read after it come up short. Read as one stream the data fills the texture exactly, "
+      "so the fix is safe.")
 def _overrun_stream_packed() -> bytes:
     stream = rle.encode_row(b"".join(channel_rows()))
     chunk = textured_cube_with_chunk(stream)
