@@ -5,7 +5,7 @@ from click.testing import CliRunner
 import avalint
 from avalint import samples
 from avalint.cli import cli
-from avalint.commands import common
+from avalint.commands import check
 
 
 class _ClosedPipe:
@@ -22,8 +22,7 @@ class _ClosedPipe:
 def test_a_closed_pipe_is_exit_2_with_a_plain_message(tmp_path, monkeypatch):
     path = tmp_path / "cube.ava"
     path.write_bytes(avalint.dumps(samples.cube()))
-    monkeypatch.setattr(common, "open_output", lambda output: _ClosedPipe())
-    monkeypatch.setattr("avalint.commands.check.open_output", lambda output: _ClosedPipe(), raising=False)
+    monkeypatch.setattr(check, "open_output", lambda output: _ClosedPipe())
     result = CliRunner().invoke(cli, ["check", "--no-cache", str(path)])
     assert result.exit_code == 2
     assert "broken pipe" in result.output
