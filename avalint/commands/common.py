@@ -286,10 +286,11 @@ def reporting_errors(verbose: bool) -> Iterator[None]:
     except ConfigError as error:
         raise Failure(str(error)) from None
     except BrokenPipeError:
-        # The reader went away (``avalint check | head``): not a bug, but the
-        # report was not delivered. Silence the rest of the output and say so.
+        # The reader went away (``avalint rules | head``): not a bug, and the
+        # reader asked for no more, so end quietly like other command-line
+        # tools; the status is still 2, since the output was not all delivered.
         _silence_stdout()
-        raise Failure("output closed before the report was written (broken pipe)") from None
+        raise click.exceptions.Exit(2) from None
     except Exception as error:  # noqa: BLE001 - a bug in avalint is exit status 2, never a finding
         from avalint.engine import InternalError
 

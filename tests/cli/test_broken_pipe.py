@@ -19,11 +19,10 @@ class _ClosedPipe:
         raise BrokenPipeError(32, "Broken pipe")
 
 
-def test_a_closed_pipe_is_exit_2_with_a_plain_message(tmp_path, monkeypatch):
+def test_a_closed_pipe_ends_quietly_with_status_2(tmp_path, monkeypatch):
     path = tmp_path / "cube.ava"
     path.write_bytes(avalint.dumps(samples.cube()))
     monkeypatch.setattr(check, "open_output", lambda output: _ClosedPipe())
     result = CliRunner().invoke(cli, ["check", "--no-cache", str(path)])
     assert result.exit_code == 2
-    assert "broken pipe" in result.output
-    assert "internal error" not in result.output
+    assert result.output == ""
