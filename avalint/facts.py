@@ -60,6 +60,18 @@ def all_finite(array: np.ndarray) -> bool:
     return bool(np.isfinite(np.sum(array, dtype=np.float64)))
 
 
+def _point_records(points: np.ndarray) -> np.ndarray:
+    """(K, 3) points as K records of 3 coordinates, for ``_take_points``."""
+    points = np.ascontiguousarray(points)
+    return points.view(np.dtype((np.void, 3 * points.itemsize))).reshape(-1)
+
+
+def _take_points(records: np.ndarray, rows: np.ndarray, dtype) -> np.ndarray:
+    """``points[rows]`` (shape ``rows.shape + (3,)``): one record a point is about twice
+    as fast as numpy's fancy indexing of rows."""
+    return np.take(records, rows).view(dtype).reshape(*rows.shape, 3)
+
+
 def _tolerance(relative: float, diagonal: float) -> float:
     relative = float(relative)
     if not np.isfinite(relative) or relative <= 0.0:
@@ -213,10 +225,13 @@ class Facts:
     @cached_property
     def bounds(self) -> tuple[np.ndarray, np.ndarray] | None:
         """(min, max) float64 of the finite vertices, or None when there is none."""
-        finite = np.asarray(self.model.vertices, np.float64)[self.vertex_finite]
+        vertices = self.model.vertices
+        # float32 -> float64 is exact, so min/max can be taken before converting;
+        # the masked copy is only needed when some vertex is not finite.
+        finite = vertices if self.vertex_finite.all() else vertices[self.vertex_finite]
         if not len(finite):
             return None
-        return finite.min(axis=0), finite.max(axis=0)
+        return finite.min(axis=0).astype(np.float64), finite.max(axis=0).astype(np.float64)
 
     @cached_property
     def diagonal(self) -> float:
@@ -258,8 +273,9 @@ class Facts:
     @cached_property
     def edges(self) -> EdgeTable:
         """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
-        edge_start = self.corners[:, _EDGE_START].reshape(-1)
-        edge_end = self.corners[:, _EDGE_END].reshape(-1)
+        # np.take along an axis: about twice as fast as fancy indexing the columns.
+        edge_start = np.take(self.corners, _EDGE_START, axis=1).reshape(-1)
+        edge_end = np.take(self.corners, _EDGE_END, axis=1).reshape(-1)
         take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
         entries = None if take.all() else np.flatnonzero(take)
         start = edge_start if entries is None else edge_start[entries]
@@ -307,7 +323,10 @@ class Facts:
         second_rows = np.where(same[:, None], second_rows, second_rows[:, ::-1])
         with np.errstate(invalid="ignore", over="ignore"):
             # float32 differences of nearby values are exact; square and sum in float64.
-            difference = (flat[first_rows] - flat[second_rows]).astype(np.float64)
+            records = _point_records(flat)
+            difference = (
+                _take_points(records, first_rows, flat.dtype) - _take_points(records, second_rows, flat.dtype)
+            ).astype(np.float64)
             distance = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return SharedEdges(
             first=first_patch,

@@ -57,16 +57,21 @@ def canonical_cycles(corners: np.ndarray) -> np.ndarray:
     return variants[np.arange(len(corners)), alive.argmax(axis=1)]
 
 
-_STEPS = np.arange(4)
+_AFTER = _VARIANTS[:4, 1]  # the corner after corner r, walking forwards
+_BEFORE = _VARIANTS[4:, 1]  # the corner before it
 
 
 def distinct_canonical_cycles(corners: np.ndarray) -> np.ndarray:
     """``canonical_cycles`` for cycles of four distinct corners, without the eight variants:
-    start at the smallest corner and walk towards its smaller neighbour."""
-    smallest = np.argmin(corners, axis=1)[:, None]
-    forward = np.take_along_axis(corners, (smallest + _STEPS) % 4, axis=1)
-    backward = np.take_along_axis(corners, (smallest - _STEPS) % 4, axis=1)
-    return np.where((backward[:, 1] < forward[:, 1])[:, None], backward, forward)
+    start at the smallest corner and walk towards its smaller neighbour (one gather of
+    the chosen variant, rows of ``_VARIANTS`` offset into the flattened corners)."""
+    flat = corners.reshape(-1)
+    smallest = np.argmin(corners, axis=1)
+    base = np.arange(0, flat.size, 4)
+    backwards = flat[base + _BEFORE[smallest]] < flat[base + _AFTER[smallest]]
+    walk = _VARIANTS[smallest + 4 * backwards]
+    walk += base[:, None]
+    return flat[walk]
 
 
 def check(ctx):

@@ -54,8 +54,10 @@ def check(ctx):
     shared = facts.shared
     tolerance = facts.edge_tolerance
     with np.errstate(invalid="ignore"):
-        finite = np.isfinite(shared.distance).all(axis=1)
-        cracked = finite & (shared.distance.max(axis=1, initial=0.0) > tolerance)
+        # Two columns: elementwise on them is much faster than a reduction along axis 1.
+        first, second = shared.distance[:, 0], shared.distance[:, 1]
+        finite = np.isfinite(first) & np.isfinite(second)
+        cracked = finite & (np.maximum(first, second) > tolerance)
     controls = ctx.model.patches.controls
     for pair in np.flatnonzero(cracked).tolist():
         first, second = int(shared.first[pair]), int(shared.second[pair])
