@@ -330,7 +330,7 @@ def _texture_difference(index: int, a, b) -> str | None:
         return f"{pointer} is {a.width} x {a.height}, then {b.width} x {b.height}"
     if a.stored and b.stored and a.chunk == b.chunk:
         return None
-    if a.decodable and b.decodable:
+    if a.has_pixels and b.has_pixels:
         if not np.array_equal(a.pixels, b.pixels):
             changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
             return f"{pointer}: {changed} pixels differ"
@@ -437,7 +437,7 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         return
     if a.chunk == b.chunk:
         return
-    if a.decodable and b.decodable:
+    if a.has_pixels and b.has_pixels:
         changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
         pixels = "pixels unchanged" if changed == 0 else f"{changed} pixels changed"
     else:

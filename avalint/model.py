@@ -94,6 +94,24 @@ class Texture:
         return self.dimensions_valid and self.width * self.height <= self.max_pixels
 
     @property
+    def fillable(self) -> bool:
+        """R12: the stored chunk can yield width × height × 4 bytes at all.
+
+        PackBits expands at most 64 : 1, so a chunk of ``size`` bytes never
+        decodes to more than 64 × size bytes: a texture claiming more is
+        truncated whatever its data (AVA303), and its pixels are never
+        allocated from the claim.
+        """
+        if self._chunk is None:
+            return True
+        return 4 * self.width * self.height <= L.RLE_MAX_EXPANSION * len(self._chunk)
+
+    @property
+    def has_pixels(self) -> bool:
+        """``pixels`` can be read: decodable, and fillable by its chunk (R12)."""
+        return self._pixels is not None or (self.decodable and self.fillable)
+
+    @property
     def stored(self) -> bool:
         """True while the texture still has its chunk as it was decoded."""
         return self._chunk is not None
@@ -131,6 +149,12 @@ class Texture:
                     f"a {self.width} x {self.height} texture cannot be decoded"
                     + ("" if self.dimensions_valid else " (malformed dimensions)")
                 )
+            if not self.fillable:
+                raise TextureError(
+                    f"a {self.width} x {self.height} texture needs {4 * self.width * self.height} bytes of pixels, "
+                    f"but its {len(self._chunk)} bytes of RLE data can yield at most "
+                    f"{L.RLE_MAX_EXPANSION * len(self._chunk)} (R12); it is not decoded"
+                )
             from avalint.codec import rle
 
             scan = self.scan
@@ -151,7 +175,7 @@ class Texture:
             return NotImplemented
         if (self.width, self.height) != (other.width, other.height):
             return False
-        if self.decodable and other.decodable:
+        if self.has_pixels and other.has_pixels:
             return np.array_equal(self.pixels, other.pixels)
         return self.chunk == other.chunk
 

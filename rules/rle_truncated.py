@@ -48,7 +48,15 @@ RULE = Rule(
 def check(ctx):
     textures = ctx.model.patches.textures
     for problem in problems_from_anomalies(ctx, RULE.code):
-        if textures[problem.data["patch"]].scan.stream_exact:
+        texture = textures[problem.data["patch"]]
+        if not texture.fillable:
+            # R12: padding would make nearly all of the texture up from nothing.
+            problem.fixable = False
+            problem.message += (
+                f"; its {len(texture.chunk)} bytes could never fill {texture.width} x {texture.height} pixels "
+                "(PackBits expands at most 64:1): re-export the texture"
+            )
+        elif texture.scan.stream_exact:
             # Rows run short because packets overran them; AVA301's safe fix re-packs every pixel.
             problem.message += (
                 "; its packets overrun their rows and the data read as one stream fills the texture "

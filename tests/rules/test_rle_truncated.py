@@ -89,3 +89,31 @@ def test_rows_cut_short_by_overruns_of_an_exact_stream_are_repaired_from_the_str
     # The texture's pixels are the stream reading, so even this fix keeps every pixel.
     result = rle_truncated.fix(model, [p for p in rle_truncated.check(ctx) if p.fixable], ctx)
     assert np.array_equal(loads(dumps(result)).patches.textures[0].pixels, pixels)
+
+
+def test_a_chunk_that_could_never_fill_its_texture_has_no_fix_and_no_pixels():
+    """R12: 2 bytes can yield at most 128; a 4096 x 4096 claim is never decoded or padded."""
+    import tracemalloc
+
+    import pytest
+
+    import avalint
+    from avalint import samples
+    from avalint.engine import check_bytes
+    from avalint.model import Texture, TextureError
+
+    model = samples.grid(1, 1)
+    model.patches.textures[0] = Texture(4096, 4096, b"\x81\x00")
+    data = avalint.dumps(model)
+    tracemalloc.start()
+    try:
+        findings = check_bytes(data)
+        result = avalint.fix(data, unsafe=True)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert [(d.code, d.pointer, d.fix) for d in findings] == [("AVA303", "/patches/0/texture/rows/0/red", None)]
+    assert result.data == data and [d.code for d in result.remaining] == ["AVA303"]
+    assert peak < 16 * 2**20  # the 64 MiB of pixels were never allocated
+    with pytest.raises(TextureError, match="R12"):
+        avalint.loads(data).patches.textures[0].pixels
