@@ -60,6 +60,10 @@ def all_finite(array: np.ndarray) -> bool:
     return bool(np.isfinite(np.sum(array, dtype=np.float64)))
 
 
+# Shared edges compared per slice (SharedEdges.distance), to bound temporaries.
+_PAIRS_AT_ONCE = 1 << 16
+
+
 def _point_records(points: np.ndarray) -> np.ndarray:
     """(K, 3) points as K records of 3 coordinates, for ``_take_points``."""
     points = np.ascontiguousarray(points)
@@ -317,17 +321,22 @@ class Facts:
         first_patch, first_side = first_edge >> 2, first_edge & 3
         second_patch, second_side = second_edge >> 2, second_edge & 3
         flat = self.model.patches.controls.reshape(-1, 3)
-        first_rows = self.interior_rows(first_patch, first_side)
-        second_rows = self.interior_rows(second_patch, second_side)
-        # R9: opposite walking directions match in reverse order, the same direction in the same order.
-        second_rows = np.where(same[:, None], second_rows, second_rows[:, ::-1])
-        with np.errstate(invalid="ignore", over="ignore"):
-            # float32 differences of nearby values are exact; square and sum in float64.
-            records = _point_records(flat)
-            difference = (
-                _take_points(records, first_rows, flat.dtype) - _take_points(records, second_rows, flat.dtype)
-            ).astype(np.float64)
-            distance = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
+        records = _point_records(flat)
+        distance = np.empty((len(first_edge), 2), np.float64)
+        # In slices of _PAIRS_AT_ONCE edges: the temporaries (rows, points, differences)
+        # stay a few MB instead of several times the size of the control array.
+        for begin in range(0, len(distance), _PAIRS_AT_ONCE):
+            part = slice(begin, begin + _PAIRS_AT_ONCE)
+            first_rows = self.interior_rows(first_patch[part], first_side[part])
+            second_rows = self.interior_rows(second_patch[part], second_side[part])
+            # R9: opposite walking directions match in reverse order, the same direction in the same order.
+            second_rows = np.where(same[part, None], second_rows, second_rows[:, ::-1])
+            with np.errstate(invalid="ignore", over="ignore"):
+                # float32 differences of nearby values are exact; square and sum in float64.
+                difference = (
+                    _take_points(records, first_rows, flat.dtype) - _take_points(records, second_rows, flat.dtype)
+                ).astype(np.float64)
+                distance[part] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return SharedEdges(
             first=first_patch,
             first_side=first_side,
