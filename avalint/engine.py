@@ -57,8 +57,9 @@ def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
     from avalint.registry import rules
 
     found: dict[str, list[Problem]] = {}
+    stopped = ctx.model.stopped
     for code, entry in rules().items():
-        if code not in selected or code == "AVA100":
+        if code not in selected or code == "AVA100" or (stopped and entry.rule.needs_whole_file):
             continue
         try:
             problems = list(entry.module.check(ctx))

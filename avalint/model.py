@@ -454,6 +454,11 @@ class Model:
         """False when decoding stopped or the header was wrong (AVA101–AVA104)."""
         return not any(a.code in DECODE_FAILURES for a in self.decoder_anomalies)
 
+    @property
+    def stopped(self) -> bool:
+        """Decoding stopped before the end of the file (AVA103, AVA104)."""
+        return any(a.code in DECODE_STOPS for a in self.decoder_anomalies)
+
     @cached_property
     def texture_anomalies(self) -> list[Anomaly]:
         """AVA301–AVA304 findings of every stored texture, from lazy scans."""
@@ -491,3 +496,4 @@ class Model:
 
 
 DECODE_FAILURES = frozenset({"AVA101", "AVA102", "AVA103", "AVA104"})
+DECODE_STOPS = frozenset({"AVA103", "AVA104"})

@@ -38,6 +38,10 @@ class Rule:
     fix_summary: str | None = None
     options: dict[str, Any] = field(default_factory=dict)
     default_enabled: bool = True
+    # A rule that reports an absence (nothing uses a vertex, no bone covers it,
+    # no neighbour shares an edge) cannot judge a file whose decoding stopped
+    # early (AVA103, AVA104): what it looks for may stand in the unread part.
+    needs_whole_file: bool = False
 
 
 @dataclass

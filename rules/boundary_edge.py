@@ -6,6 +6,9 @@ What it checks
     that must be closed (solids, 3D printing). Only patches with valid,
     non-folded corners take part (see AVA203).
 
+    On a file whose decoding stopped early (AVA103, AVA104) this rule does not
+    run: what it looks for may stand in the part that was not read.
+
 Why it matters
     A closed model with a boundary edge has a hole. For open models (a sheet,
     a terrain) boundary edges are expected, which is why the rule is off by
@@ -34,6 +37,7 @@ RULE = Rule(
     fix=None,
     summary="an edge used by one patch only (the surface is open)",
     default_enabled=False,
+    needs_whole_file=True,
 )
 
 

@@ -4,6 +4,9 @@ What it checks
     Every vertex is a corner of some patch. A vertex that only bones list
     still counts as unused: bones deform geometry, they are not geometry.
 
+    On a file whose decoding stopped early (AVA103, AVA104) this rule does not
+    run: what it looks for may stand in the part that was not read.
+
 Why it matters
     Unused vertices bloat the file, skew its bounding box (and so every
     relative tolerance), and are usually left over from deleted faces.
@@ -37,6 +40,7 @@ RULE = Rule(
     fix=Applicability.UNSAFE,
     summary="a vertex no patch corner uses",
     fix_summary="remove the vertex and renumber every index",
+    needs_whole_file=True,
 )
 
 

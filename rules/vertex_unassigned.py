@@ -6,6 +6,9 @@ What it checks
     and corner indices out of range (AVA201's) are not considered; a model
     without bones is not skinned and is never reported.
 
+    On a file whose decoding stopped early (AVA103, AVA104) this rule does not
+    run: what it looks for may stand in the part that was not read.
+
 Why it matters
     A vertex no bone lists stays where it is while the skeleton moves: the
     surface tears or stretches to the origin pose. It usually means a vertex
@@ -37,6 +40,7 @@ RULE = Rule(
     severity=Severity.WARNING,
     fix=None,
     summary="the model has bones, but a vertex used by a patch belongs to none",
+    needs_whole_file=True,
 )
 
 

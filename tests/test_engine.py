@@ -1,0 +1,38 @@
+"""The engine: rule selection, stamping, and what it runs on a file whose decoding stopped."""
+
+from __future__ import annotations
+
+import avalint
+from avalint import samples
+from avalint.engine import Settings, check_bytes
+from avalint.registry import rules
+
+
+def _skinned_grid() -> bytes:
+    model = samples.grid(3, 3)
+    model.bones = samples.bones_covering(len(model.vertices), 2)
+    return avalint.dumps(model)
+
+
+def test_absence_rules_do_not_judge_a_file_cut_short():
+    data = _skinned_grid()
+    whole = check_bytes(data, Settings(frozenset(rules())))
+    assert {d.code for d in whole} == {"AVA214"}  # a clean open sheet: only its border
+    # Cut inside the last patch: vertices look unused and unassigned only because the rest is missing.
+    cut = data[: len(data) - 4 - 200]
+    codes = [d.code for d in check_bytes(cut, Settings(frozenset(rules())))]
+    assert codes and set(codes) <= {"AVA103", "AVA104"}
+
+
+def test_absence_rules_still_run_on_a_whole_file():
+    model = samples.grid(2, 2)
+    model.vertices = model.vertices.copy()
+    data = avalint.dumps(model)
+    model.patches = model.patches.take([0, 1, 2])  # the last patch's far corner is now unused
+    codes = {d.code for d in check_bytes(avalint.dumps(model))}
+    assert "AVA205" in codes and not {d.code for d in check_bytes(data)}
+
+
+def test_only_absence_rules_wait_for_the_whole_file():
+    waiting = {code for code, entry in rules().items() if entry.rule.needs_whole_file}
+    assert waiting == {"AVA205", "AVA214", "AVA505"}
