@@ -140,3 +140,12 @@ def snap_edges(
     patches = model.patches.copy()
     patches.controls = controls
     return rebuilt(model, patches=patches)
+
+
+def repack_textures(model: Model, indices) -> Model:
+    """The textures of these patches re-packed canonically (R14) from their pixels."""
+    textures = dict(model.patches.textures)
+    for index in indices:
+        textures[index] = textures[index].repacked()
+    patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
+    return rebuilt(model, patches=patches)

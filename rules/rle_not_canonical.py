@@ -26,11 +26,10 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
 
+from avalint import edit
 from avalint.codec import rle
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Patches
 from avalint.rule import Problem, Rule
 
 RULE = Rule(
@@ -79,8 +78,4 @@ def check(ctx):
 
 
 def fix(model, problems, ctx):
-    textures = dict(model.patches.textures)
-    for index in {problem.data["patch"] for problem in problems}:
-        textures[index] = textures[index].repacked()
-    patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
-    return replace(model, patches=patches, decoder_anomalies=[], layout=None)
+    return edit.repack_textures(model, {problem.data["patch"] for problem in problems})

@@ -30,10 +30,9 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Patches
 from avalint.rule import Rule, problems_from_anomalies
 
 RULE = Rule(
@@ -73,12 +72,4 @@ def fix(model, problems, ctx):
         problem.data["patch"] for problem in problems
         if problem.fixable and textures[problem.data["patch"]].scan.stream_exact
     }
-    return _repack(model, indices)
-
-
-def _repack(model, indices):
-    textures = dict(model.patches.textures)
-    for index in indices:
-        textures[index] = textures[index].repacked()
-    patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
-    return replace(model, patches=patches, decoder_anomalies=[], layout=None)
+    return edit.repack_textures(model, indices)

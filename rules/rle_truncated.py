@@ -29,10 +29,9 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Patches
 from avalint.rule import Rule, problems_from_anomalies
 
 RULE = Rule(
@@ -69,12 +68,4 @@ def check(ctx):
 
 def fix(model, problems, ctx):
     # Texture.pixels zero-fills what the rows do not reach.
-    return _repack(model, {problem.data["patch"] for problem in problems})
-
-
-def _repack(model, indices):
-    textures = dict(model.patches.textures)
-    for index in indices:
-        textures[index] = textures[index].repacked()
-    patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
-    return replace(model, patches=patches, decoder_anomalies=[], layout=None)
+    return edit.repack_textures(model, {problem.data["patch"] for problem in problems})
