@@ -25,7 +25,6 @@ Options
 
 from __future__ import annotations
 
-
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Rule, problems_from_anomalies

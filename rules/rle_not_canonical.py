@@ -26,7 +26,6 @@ Options
 
 from __future__ import annotations
 
-
 from avalint import edit
 from avalint.codec import rle
 from avalint.diagnostics import Applicability, Severity
