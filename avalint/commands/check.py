@@ -159,6 +159,16 @@ def _task(arguments):
     return check_source(*arguments)
 
 
+def _batch(tasks):
+    return [check_source(*arguments) for arguments in tasks]
+
+
+def _batch_size(files: int, jobs: int) -> int:
+    """Files sent to a worker at a time: one round trip per small file costs more than checking it,
+    while a few batches per worker keep the workers evenly loaded."""
+    return max(1, min(32, files // (4 * jobs)))
+
+
 def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False, cache=None) -> list:
     """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is."""
     results: list = [None] * len(sources)
@@ -177,12 +187,15 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
 
         with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk))) as pool:
             # Everything is submitted before the progress bar starts its thread.
-            futures = [(index, pool.submit(_task, task)) for index, task in on_disk]
+            size = _batch_size(len(on_disk), jobs)
+            batches = [on_disk[start:start + size] for start in range(0, len(on_disk), size)]
+            futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
             try:
                 with _Progress(progress, len(on_disk)) as bar:
-                    for index, future in futures:
-                        results[index] = future.result()
-                        bar.advance()
+                    for batch, future in futures:
+                        for (index, _), report in zip(batch, future.result()):
+                            results[index] = report
+                        bar.advance(len(batch))
             except BaseException:
                 pool.shutdown(wait=False, cancel_futures=True)
                 raise
@@ -229,9 +242,9 @@ class _Progress:
             self._task = self._progress.add_task("check", total=self.total)
         return self
 
-    def advance(self) -> None:
+    def advance(self, files: int = 1) -> None:
         if self._progress is not None:
-            self._progress.advance(self._task)
+            self._progress.advance(self._task, files)
 
     def __exit__(self, *exc) -> None:
         if self._progress is not None:
