@@ -96,11 +96,13 @@ class Cache:
 
     # -- the check -----------------------------------------------------------------
 
-    def check(self, data: bytes, settings, display: str) -> list[Diagnostic]:
+    def check(self, data, settings, display: str) -> list[Diagnostic]:
         """``engine.check_bytes(data, settings, display)``, from the cache when it has the answer."""
         from avalint.engine import check_bytes
 
-        digest = content_hash(data)
+        from avalint.engine import Contents
+
+        digest = content_hash(data.peek() if isinstance(data, Contents) else data)
         key = settings_key(settings, self.version, self.fingerprint)
         results = self._read(digest)
         for result in results:

@@ -86,11 +86,37 @@ def check_model(model: Model, settings: Settings | None = None, file: str = "-")
     return diagnostics
 
 
-def check_bytes(data: bytes, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
+class Contents:
+    """A file's bytes, handed over once.
+
+    Whoever decodes them takes them, so a large file is not held twice (as
+    bytes and as the model) while the rules run.
+    """
+
+    __slots__ = ("_data", "size")
+
+    def __init__(self, data: bytes) -> None:
+        self._data = data
+        self.size = len(data)
+
+    def peek(self) -> bytes:
+        if self._data is None:
+            raise RuntimeError("the file's bytes were already handed over")
+        return self._data
+
+    def take(self) -> bytes:
+        data = self.peek()
+        self._data = None
+        return data
+
+
+def check_bytes(data: "bytes | Contents", settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
+    """Decode and check; given ``Contents``, the bytes are let go once decoded."""
     from avalint.codec.decode import loads
 
     settings = settings or Settings.default()
-    model = loads(data, max_texture_pixels=settings.options.max_texture_pixels)
+    limit = settings.options.max_texture_pixels
+    model = loads(data.take() if isinstance(data, Contents) else data, max_texture_pixels=limit)
     return check_model(model, settings, file)
 
 
@@ -114,9 +140,6 @@ def check_file(path: str | os.PathLike, settings: Settings | None = None, file: 
             data = handle.read()
     except OSError as error:
         return unreadable(name, error, settings)
-    from avalint.codec.decode import loads
-
-    settings = settings or Settings.default()
-    model = loads(data, max_texture_pixels=settings.options.max_texture_pixels)
+    contents = Contents(data)
     del data  # the model holds what the rules need: the file's bytes need not outlive decoding
-    return check_model(model, settings, name)
+    return check_bytes(contents, settings, name)

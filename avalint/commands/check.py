@@ -129,30 +129,49 @@ def build_report(run, reports, output_format, output, statistics, to_terminal):
     )
 
 
-def check_data(data: bytes, display: str, path: str | None, settings, excerpts: bool, cache=None):
-    """The ``FileReport`` of bytes already read (through ``cache``, an ``avalint.cache.Cache``, if given)."""
-    from avalint.engine import check_bytes
+def check_data(data, display: str, path: str | None, settings, excerpts: bool, cache=None):
+    """The ``FileReport`` of bytes already read (through ``cache``, an ``avalint.cache.Cache``, if given).
+
+    ``data`` is ``bytes`` (standard input, kept for the excerpts) or an
+    ``engine.Contents`` of the file at ``path``, let go once decoded so a large
+    file is not held twice while the rules run; its excerpts are read again.
+    """
+    from avalint.engine import Contents, check_bytes
     from avalint.reporters import FileReport, excerpts_for
 
+    size = data.size if isinstance(data, Contents) else len(data)
     diagnostics = cache.check(data, settings, display) if cache is not None else check_bytes(data, settings, display)
-    return FileReport(
-        display, path, len(data), diagnostics, excerpts_for(diagnostics, data) if excerpts else {}
-    )
+    shown = {}
+    if excerpts and diagnostics:
+        if isinstance(data, Contents):
+            data = _reread(path, size)
+        shown = excerpts_for(diagnostics, data) if data is not None else {}
+    return FileReport(display, path, size, diagnostics, shown)
+
+
+def _reread(path: str, size: int) -> bytes | None:
+    """The file's bytes again for its excerpts, or None if it changed size or went away meanwhile."""
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except OSError:
+        return None
+    return data if len(data) == size else None
 
 
 def check_source(source, settings, excerpts: bool = False, cache=None):
     """Read and check one file on disk; an unreadable one is AVA100 (when selected), not an exception."""
-    from avalint.engine import unreadable
+    from avalint.engine import Contents, unreadable
     from avalint.reporters import FileReport
 
     if source.error is not None:
         return FileReport(source.display, source.path, None, unreadable(source.display, source.error, settings))
     try:
         with open(source.path, "rb") as handle:
-            data = handle.read()
+            contents = Contents(handle.read())
     except OSError as error:
         return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
-    return check_data(data, source.display, source.path, settings, excerpts, cache)
+    return check_data(contents, source.display, source.path, settings, excerpts, cache)
 
 
 def _task(arguments):
