@@ -119,9 +119,9 @@ class EdgeTable:
     def end(self) -> np.ndarray:
         return self.edge_end[self.entry]
 
-    @cached_property
+    @property
     def pairs(self) -> tuple[np.ndarray, np.ndarray]:
-        """(first, second) sorted positions of every edge shared by exactly two patches."""
+        """(first, second) sorted positions of every edge shared by exactly two patches (not kept)."""
         first = self.group_start[self.group_size == 2]
         return first, first + 1
 
@@ -278,21 +278,25 @@ class Facts:
     def edges(self) -> EdgeTable:
         """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
         # np.take along an axis: about twice as fast as fancy indexing the columns.
-        edge_start = np.take(self.corners, _EDGE_START, axis=1).reshape(-1)
-        edge_end = np.take(self.corners, _EDGE_END, axis=1).reshape(-1)
+        # The file's own int32 corners: int32 edge columns and ids keep the table
+        # (retained while the rules run) at half the size of int64 ones.
+        corners = self.model.patches.corners
+        edge_start = np.take(corners, _EDGE_START, axis=1).reshape(-1)
+        edge_end = np.take(corners, _EDGE_END, axis=1).reshape(-1)
         take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
         entries = None if take.all() else np.flatnonzero(take)
         start = edge_start if entries is None else edge_start[entries]
         end = edge_end if entries is None else edge_end[entries]
         # N < 2**31, so low * N + high fits in int64.
-        key = np.minimum(start, end) * max(self.vertex_count, 1) + np.maximum(start, end)
-        order = np.argsort(key, kind="stable")  # stable: ascending edge id within a pair
+        key = np.minimum(start, end).astype(np.int64) * max(self.vertex_count, 1) + np.maximum(start, end)
+        # Stable: ascending edge id within a pair. 4·P < 2**31 for any file under 100 GB.
+        order = np.argsort(key, kind="stable").astype(np.int32)
         key = key[order]
         boundary = np.empty(len(key), bool)
         boundary[:1] = True
         np.not_equal(key[1:], key[:-1], out=boundary[1:])
-        group_start = np.flatnonzero(boundary)
-        group_size = np.diff(group_start, append=len(key))
+        group_start = np.flatnonzero(boundary).astype(np.int32)
+        group_size = np.diff(group_start, append=len(key)).astype(np.int32)
         return EdgeTable(
             entry=order if entries is None else entries[order],
             edge_start=edge_start,
@@ -303,7 +307,7 @@ class Facts:
 
     def interior_rows(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
         """(M, 2) rows of the flattened (P·12, 3) control array: the edges' interior points in walking order."""
-        return patch[:, None] * len(L.CONTROL_NAMES) + EDGE_INTERIOR[side]
+        return patch.astype(np.int64)[:, None] * len(L.CONTROL_NAMES) + EDGE_INTERIOR[side]
 
     def interior(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
         """(M, 2, 3) float64 interior points of these edges, in walking order (R9)."""
@@ -318,8 +322,8 @@ class Facts:
         first_edge, second_edge = table.entry[a], table.entry[b]
         start = table.edge_start[first_edge]
         same = start == table.edge_start[second_edge]
-        first_patch, first_side = first_edge >> 2, first_edge & 3
-        second_patch, second_side = second_edge >> 2, second_edge & 3
+        first_patch, first_side = first_edge >> 2, (first_edge & 3).astype(np.int8)
+        second_patch, second_side = second_edge >> 2, (second_edge & 3).astype(np.int8)
         flat = self.model.patches.controls.reshape(-1, 3)
         records = _point_records(flat)
         distance = np.empty((len(first_edge), 2), np.float64)
