@@ -74,9 +74,33 @@ def distinct_canonical_cycles(corners: np.ndarray) -> np.ndarray:
     return flat[walk]
 
 
+def _corner_set_hash(corners: np.ndarray) -> np.ndarray:
+    """(P,) uint64: a hash of each patch's corners that ignores their order.
+
+    Equal cycles (in any rotation or direction) always hash alike; the few other
+    patches that collide are told apart by the exact comparison.
+    """
+    x = corners.astype(np.uint64) * np.uint64(0x9E3779B97F4A7C15)
+    x ^= x >> np.uint64(29)
+    x *= np.uint64(0xBF58476D1CE4E5B9)
+    x ^= x >> np.uint64(32)
+    return x.sum(axis=1, dtype=np.uint64)
+
+
 def check(ctx):
     facts = ctx.facts
     patches = np.flatnonzero(facts.patch_valid)
+    # One cheap sort of order-free hashes finds the candidates; only patches whose
+    # hash is shared go through the exact canonical-cycle comparison.
+    hashes = _corner_set_hash(facts.corners[patches])
+    order = np.argsort(hashes)
+    hashes = hashes[order]
+    tied = np.zeros(len(order), bool)
+    tied[1:] = hashes[1:] == hashes[:-1]
+    tied[:-1] |= tied[1:]
+    patches = np.sort(patches[order[tied]])
+    if len(patches) < 2:
+        return
     corners = facts.corners[patches]
     distinct = facts.patch_distinct[patches]
     cycles = np.empty_like(corners)

@@ -75,3 +75,35 @@ def test_fix_drops_the_later_copies_and_keeps_textures_attached():
     assert after.patches.corners[9].tolist() == [0, 5, 10, 15]
     assert list(after.patches.textures) == [9] and np.array_equal(after.patches[9].texture.pixels, texture)
     assert found(after) == []
+
+
+def _brute_force(corners, vertex_count):
+    """Later patches whose cycle, in some rotation or direction, an earlier valid patch has."""
+    seen, later = {}, []
+    for index, cycle in enumerate(corners.tolist()):
+        if not all(0 <= c < vertex_count for c in cycle):
+            continue
+        readings = [cycle[r:] + cycle[:r] for r in range(4)]
+        readings += [list(reversed(reading)) for reading in readings]
+        key = min(tuple(reading) for reading in readings)
+        if key in seen:
+            later.append(f"/patches/{index}")
+        else:
+            seen[key] = index
+    return later
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from hypothesis.extra.numpy import arrays  # noqa: E402
+
+
+@settings(max_examples=100)
+@given(arrays(np.int32, st.tuples(st.integers(1, 40), st.just(4)), elements=st.integers(-1, 6)))
+def test_the_hashed_search_agrees_with_comparing_every_cycle(corners):
+    # Six vertices and many patches: shared corner sets and hash ties are everywhere.
+    vertices = np.arange(18, dtype=np.float32).reshape(6, 3)
+    model = Model(vertices=vertices, patches=samples.patches_for(vertices, np.clip(corners, 0, 5)))
+    model.patches.corners = corners
+    ctx = Context(model)
+    assert sorted(p.pointer for p in rule.check(ctx)) == sorted(_brute_force(corners, 6))
