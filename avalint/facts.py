@@ -57,7 +57,8 @@ def all_finite(array: np.ndarray) -> bool:
     The float64 sum of finite float32 values cannot overflow, so it is finite
     exactly when every value is.
     """
-    return bool(np.isfinite(np.sum(array, dtype=np.float64)))
+    with np.errstate(invalid="ignore", over="ignore"):  # inf + -inf is NaN: not finite, as meant
+        return bool(np.isfinite(np.sum(array, dtype=np.float64)))
 
 
 # Shared edges compared per slice (SharedEdges.distance), to bound temporaries.
@@ -224,6 +225,21 @@ class Facts:
         else:
             used[self.corners[self.corner_valid]] = True
         return used
+
+    # -- material attributes (R7) ---------------------------------------------
+    @cached_property
+    def attributes_finite(self) -> bool:
+        """No NaN or infinity among the attributes of any patch."""
+        return all_finite(self.model.patches.attributes)
+
+    @cached_property
+    def attribute_range(self) -> tuple[np.ndarray, np.ndarray]:
+        """(16,) minimum and maximum of each attribute over all patches (NaN where one is NaN)."""
+        attributes = self.model.patches.attributes
+        if not len(attributes):
+            empty = np.zeros(attributes.shape[1], attributes.dtype)
+            return empty, empty
+        return attributes.min(axis=0), attributes.max(axis=0)
 
     # -- extent and tolerances -------------------------------------------------
     @cached_property

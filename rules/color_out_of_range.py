@@ -63,6 +63,10 @@ def f32_bounds(color_range) -> tuple[np.float32, np.float32]:
 
 def check(ctx):
     low, high = f32_bounds(ctx.options.color_range)
+    if ctx.facts.attributes_finite:
+        lowest, highest = ctx.facts.attribute_range
+        if lowest[_COLUMNS].min(initial=low) >= low and highest[_COLUMNS].max(initial=high) <= high:
+            return  # the common case, from the per-attribute extremes alone
     values = ctx.model.patches.attributes[:, _COLUMNS]
     # Comparisons with NaN are false, so only finite and infinite values can be outside; ±Inf is AVA401's.
     outside = np.isfinite(values) & ((values < low) | (values > high))

@@ -48,6 +48,8 @@ _COLUMNS = np.array([L.ATTRIBUTE_INDEX[name] for name in MAGNITUDE_ATTRIBUTES], 
 
 
 def check(ctx):
+    if ctx.facts.attributes_finite and ctx.facts.attribute_range[0][_COLUMNS].min(initial=0.0) >= 0:
+        return  # the common case, from the per-attribute minimums alone
     values = ctx.model.patches.attributes[:, _COLUMNS]
     patches, columns = np.nonzero(np.isfinite(values) & (values < 0))
     for patch, column in zip(patches.tolist(), columns.tolist()):

@@ -40,6 +40,8 @@ RULE = Rule(
 
 
 def check(ctx):
+    if ctx.facts.attributes_finite:
+        return
     attributes = ctx.model.patches.attributes
     patches, columns = np.nonzero(~np.isfinite(attributes))
     for patch, column in zip(patches.tolist(), columns.tolist()):
