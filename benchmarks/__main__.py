@@ -62,8 +62,16 @@ def bench_w1_check(repeat: int) -> None:
     _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
     _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
     net = peak - base
-    row("W1 check peak memory", f"{peak / 1e6:.0f} MB ({net / 1e6:.0f} MB over imports)",
+    row("W1 check peak memory, in-process", f"{peak / 1e6:.0f} MB ({net / 1e6:.0f} MB over imports)",
         f"file {size / 1e6:.0f} MB", f"{peak / size:.2f}× file ({net / size:.2f}× net)", "≤ 3× file", peak <= 3 * size)
+    # The command itself, text output and all, as a user runs it.
+    command = (
+        "import sys\nfrom avalint.cli import cli\n"
+        f"try:\n    cli(['check', '--isolated', '--no-cache', {str(path)!r}])\nexcept SystemExit:\n    pass"
+    )
+    _, peak = measure.run_child(command)
+    row("W1 avalint check peak memory (command line)", f"{peak / 1e6:.0f} MB", f"file {size / 1e6:.0f} MB",
+        f"{peak / size:.2f}× file", "≤ 3× file", peak <= 3 * size)
 
 
 def _textures():
