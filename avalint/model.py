@@ -281,13 +281,12 @@ class Patches(Sequence[Patch]):
     def take(self, indices: np.ndarray) -> "Patches":
         """The patches at these indices, in this order (textures follow them)."""
         indices = np.asarray(indices, np.int64)
-        position = {int(old): new for new, old in enumerate(indices.tolist()) if int(old) in self.textures}
-        return Patches(
-            self.corners[indices],
-            self.controls[indices],
-            self.attributes[indices],
-            {new: self.textures[old] for old, new in position.items()},
-        )
+        textures = {}
+        if self.textures:
+            # Only the textured positions are visited, not every patch.
+            textured = np.flatnonzero(np.isin(indices, np.fromiter(self.textures, np.int64)))
+            textures = {new: self.textures[int(indices[new])] for new in textured.tolist()}
+        return Patches(self.corners[indices], self.controls[indices], self.attributes[indices], textures)
 
     def copy(self) -> "Patches":
         return Patches(self.corners.copy(), self.controls.copy(), self.attributes.copy(), dict(self.textures))
