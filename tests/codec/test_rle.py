@@ -20,10 +20,17 @@ from avalint.codec import rle
 BACKENDS = [rle.fallback] + ([rle.native] if rle.native is not None else [])
 backends = pytest.mark.parametrize("codec", BACKENDS, ids=lambda b: b.name)
 
+# The parity tests load the extension themselves, so they run even where
+# AVALINT_NO_NATIVE makes avalint use the fallback (the second CI run).
+try:
+    from avalint.codec import _packbits
+except ImportError:
+    BUILT = None
+else:
+    BUILT = rle.Backend("c", _packbits)
 needs_native = pytest.mark.skipif(
-    not rle.NATIVE,
-    reason="C extension not loaded (not built, or AVALINT_NO_NATIVE set): "
-    "native/fallback parity is NOT checked in this run",
+    BUILT is None,
+    reason="C extension not built: native/fallback parity is NOT checked in this run",
 )
 
 PROPERTY = settings(max_examples=150, derandomize=True, deadline=None)
@@ -619,13 +626,13 @@ def test_no_native_switch(value, native):
 @example((bytes([0xFD, 7, 0x80, 0x03, 1, 2, 3, 4]), 2, 1))
 def test_native_matches_fallback_on_any_chunk(chunk):
     data, width, height = chunk
-    native_scan = rle.native.scan(data, width, height)
+    native_scan = BUILT.scan(data, width, height)
     event_anomalies(native_scan)
     assert native_scan == rle.fallback.scan(data, width, height)
     assert np.array_equal(
-        rle.native.decode_rows(data, width, height), rle.fallback.decode_rows(data, width, height)
+        BUILT.decode_rows(data, width, height), rle.fallback.decode_rows(data, width, height)
     )
-    native_stream = rle.native.decode_stream(data, width, height)
+    native_stream = BUILT.decode_stream(data, width, height)
     fallback_stream = rle.fallback.decode_stream(data, width, height)
     assert (native_stream is None) == (fallback_stream is None)
     if native_stream is not None:
@@ -638,11 +645,11 @@ def test_native_matches_fallback_on_any_chunk(chunk):
 def test_native_matches_fallback_on_stream_packed_chunks(data, width, noop_every):
     height = max(1, len(data) // (4 * width))
     chunk = stream_pack((data * (4 * width * height))[: 4 * width * height], noop_every=noop_every)
-    native_scan = rle.native.scan(chunk, width, height)
+    native_scan = BUILT.scan(chunk, width, height)
     event_anomalies(native_scan)
     assert native_scan == rle.fallback.scan(chunk, width, height)
     assert np.array_equal(
-        rle.native.decode_stream(chunk, width, height),
+        BUILT.decode_stream(chunk, width, height),
         rle.fallback.decode_stream(chunk, width, height),
     )
 
@@ -652,8 +659,8 @@ def test_native_matches_fallback_on_stream_packed_chunks(data, width, noop_every
 @given(st.lists(rows, min_size=1, max_size=4).map(b"".join), dims)
 def test_native_matches_fallback_on_encoding(data, width):
     planes = planes_of(data, width)[:8]
-    assert rle.native.encode_rows(planes) == rle.fallback.encode_rows(planes)
-    assert rle.native.encoded_size(planes) == rle.fallback.encoded_size(planes)
+    assert BUILT.encode_rows(planes) == rle.fallback.encode_rows(planes)
+    assert BUILT.encoded_size(planes) == rle.fallback.encoded_size(planes)
 
 
 @needs_native
