@@ -37,7 +37,8 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
     if offset is None and model is not None:
         offset, length = locate(model, problem.pointer)
     fix = None
-    if rule.fix is not None and problem.fixable:
+    # `fix` refuses a file that does not decode fully (SPEC §7): offer nothing there.
+    if rule.fix is not None and problem.fixable and (model is None or model.complete):
         fix = Fix(rule.fix, rule.fix_summary or rule.summary)
     return Diagnostic(
         file=file,

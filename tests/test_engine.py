@@ -36,3 +36,13 @@ def test_absence_rules_still_run_on_a_whole_file():
 def test_only_absence_rules_wait_for_the_whole_file():
     waiting = {code for code, entry in rules().items() if entry.rule.needs_whole_file}
     assert waiting == {"AVA205", "AVA214", "AVA505"}
+
+
+def test_no_fix_is_offered_in_a_file_that_fix_refuses():
+    data = bytearray(avalint.dumps(samples.cube()))
+    data[-4:] = b"XXXX"  # AVA105, safe to fix in a whole file
+    whole = check_bytes(bytes(data))
+    assert [(d.code, d.fix is not None) for d in whole] == [("AVA105", True)]
+    data[0:1] = b"b"  # AVA101: fix refuses the file, so nothing in it is "fixable"
+    refused = check_bytes(bytes(data))
+    assert [(d.code, d.fix) for d in refused] == [("AVA101", None), ("AVA105", None)]

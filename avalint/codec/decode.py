@@ -166,35 +166,29 @@ class _Decoder:
         count, offset = self.count("/vertices", "the vertex count", L.VERTEX_SIZE, "vertices")
         self.layout.vertex_count_offset = offset
         self.layout.vertices_offset = self.pos
-        take = min(count, self.remaining() // L.VERTEX_SIZE)
-        end = self.pos + take * L.VERTEX_SIZE
-        self.model.vertices = np.frombuffer(self.data, "<f4", take * 3, self.pos).reshape(take, 3).astype(np.float32)
-        self.pos = end
-        if take < count:
+        if count * L.VERTEX_SIZE > self.remaining():
+            # AVA104 recorded: decoding stops at the count. Reading the records that
+            # fit would, when the count is wrong, turn the patch bytes after the
+            # true list into made-up vertices and findings about them.
             raise _Stop
+        self.model.vertices = np.frombuffer(self.data, "<f4", count * 3, self.pos).reshape(count, 3).astype(np.float32)
+        self.pos += count * L.VERTEX_SIZE
 
     def patches(self) -> None:
         count, offset = self.count("/patches", "the patch count", L.PATCH_SIZE, "patch records")
         self.layout.patch_count_offset = offset
-        limit = min(count, self.remaining() // L.PATCH_SIZE)
-        # Allocation sized by the bytes that remain, never by the count alone; the
-        # records go straight into the model's column arrays (no intermediate copy).
-        columns = _PatchColumns(limit)
+        if count * L.PATCH_SIZE > self.remaining():
+            raise _Stop  # AVA104 recorded: decoding stops at the count, as for the vertices
+        # The count has been checked against the bytes that remain; the records go
+        # straight into the model's column arrays (no intermediate copy).
+        columns = _PatchColumns(count)
         textures: dict[int, Texture] = {}
         done = 0
-        recorded = len(self.anomalies)
         try:
-            while done < limit:
-                done = self._patch_run(columns, done, limit)
-                if done < limit:
+            while done < count:
+                done = self._patch_run(columns, done, count)
+                if done < count:
                     done = self._textured_patch(columns, done, textures)
-            if limit < count:
-                raise _Stop  # AVA104 already says the declared records cannot all be there
-        except _Stop:
-            if limit < count and len(self.anomalies) > recorded and self.anomalies[-1].code in _STOPS:
-                # One cut, one finding: the count's AVA104 covers the record the rest cannot hold.
-                self.anomalies.pop()
-            raise
         finally:
             self.layout.patch_offsets = columns.offsets[:done]
             self.model.patches = columns.patches(done, textures)

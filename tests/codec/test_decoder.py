@@ -175,7 +175,7 @@ def test_a_vertex_count_beyond_the_file_is_ava104_and_allocates_nothing_from_it(
     (anomaly,) = model.decoder_anomalies
     assert (anomaly.code, anomaly.pointer, anomaly.offset) == ("AVA104", "/vertices", 9)
     assert anomaly.details["missing"] == 12 * (2**31 - 1) - (len(data) - 13)
-    assert len(model.vertices) == (len(data) - 13) // 12  # what fits is read, as for a cut file
+    assert len(model.vertices) == 0  # decoding stops at the count: nothing is read from a bad one
 
 
 # 7 records need 7 x 232 bytes; 6 records, the reserved field and the end id are there.

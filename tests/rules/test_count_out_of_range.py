@@ -63,10 +63,12 @@ def test_a_count_out_of_range_fires_once_and_stops_decoding(offset, value, point
     assert problem.data["value"] == value
 
 
-def test_a_huge_vertex_count_reads_only_the_vertices_that_are_there():
+def test_decoding_stops_at_a_count_that_cannot_fit():
+    # Nothing is allocated from the count (SPEC §7), and nothing after it is read:
+    # the bytes that follow a wrong count are not vertices or patches.
     model = loads(patched(VERTEX_COUNT, 2**31 - 1))
-    # Sized by the bytes that remain, never by the count (SPEC §7).
-    assert len(model.vertices) == (len(VALID) - VERTEX_COUNT - 4) // 12
+    assert len(model.vertices) == 0 and len(model.patches) == 0
+    assert [a.code for a in model.decoder_anomalies] == ["AVA104"]
 
 
 def test_counts_that_exactly_fit_do_not_fire():
