@@ -40,7 +40,9 @@ RULE = Rule(
 
 
 def check(ctx):
-    return problems_from_anomalies(ctx, "AVA501")
+    for problem in problems_from_anomalies(ctx, "AVA501"):
+        problem.message += "; run `avalint fix` to write 1"
+        yield problem
 
 
 def fix(model, problems, ctx):

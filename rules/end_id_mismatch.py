@@ -36,7 +36,9 @@ RULE = Rule(
 
 
 def check(ctx):
-    return problems_from_anomalies(ctx, "AVA105")
+    for problem in problems_from_anomalies(ctx, "AVA105"):
+        problem.message += "; run `avalint fix` to rewrite the end id"
+        yield problem
 
 
 def fix(model, problems, ctx):
