@@ -3,7 +3,7 @@
 - id: avalint-check
   name: avalint check
   description: Check AVA v1 model files for malformed bytes and broken geometry.
-  entry: avalint check
+  entry: avalint check --force-exclude
   language: python
   files: '\.ava$'
   types: [file]
@@ -12,7 +12,7 @@
 - id: avalint-fix
   name: avalint fix
   description: Apply avalint's safe fixes to AVA v1 model files and write their canonical form.
-  entry: avalint fix
+  entry: avalint fix --force-exclude
   language: python
   files: '\.ava$'
   types: [file]

@@ -1,7 +1,9 @@
 """Which files a run looks at (SPEC §4): named files, ``*.ava`` under named directories, ``-``.
 
 Paths named on the command line are always checked, like ruff's; ``exclude``
-prunes what a directory walk finds. The order is deterministic: the paths as
+prunes what a directory walk finds, and with ``force_exclude`` (``--force-exclude``,
+which the pre-commit hooks pass, since pre-commit names every file) the named
+files too. The order is deterministic: the paths as
 given, each directory walked in sorted order. A path that cannot be listed is
 kept with its error so the run reports it (AVA100) and goes on.
 """
@@ -50,7 +52,11 @@ def excluded(path: str, patterns: Iterable[str], root: Path, top: str | None = N
 
 
 def discover(
-    paths: Iterable[str], exclude: Iterable[str] = (), root: Path | None = None, stdin_name: str | None = None
+    paths: Iterable[str],
+    exclude: Iterable[str] = (),
+    root: Path | None = None,
+    stdin_name: str | None = None,
+    force_exclude: bool = False,
 ) -> list[Source]:
     """The inputs of a run, each once, in a deterministic order."""
     root = (root or Path.cwd()).resolve()
@@ -67,6 +73,8 @@ def discover(
     for given in paths:
         if given == STDIN:
             add(Source(stdin_name or STDIN, None))
+        elif force_exclude and excluded(given, patterns, root):
+            continue
         elif os.path.isdir(given):
             for source in _walk(given, patterns, root):
                 add(source)

@@ -68,6 +68,7 @@ class CommonOptions:
     quiet: int = 0
     verbose: bool = False
     stdin_filename: str | None = None
+    force_exclude: bool = False
     jobs: int = 1
 
 
@@ -95,11 +96,13 @@ _SHARED = (
     click.option("-v", "--verbose", is_flag=True, help="Say which configuration is used; tracebacks on internal errors."),
     click.option("--stdin-filename", "stdin_filename", metavar="NAME",
                  help="The name to report for standard input (-) and match against per-file-ignores."),
+    click.option("--force-exclude", "force_exclude", is_flag=True,
+                 help="Apply `exclude` to the paths named on the command line too (as pre-commit names them)."),
 )
 
 _SHARED_NAMES = (
     "select", "extend_select", "ignore", "config", "isolated", "fail_on",
-    "unsafe_fixes", "color", "quiet", "verbose", "stdin_filename",
+    "unsafe_fixes", "color", "quiet", "verbose", "stdin_filename", "force_exclude",
 )
 
 
@@ -156,7 +159,9 @@ class Run:
         """The inputs named on the command line (``avalint.discovery.Source`` list)."""
         from avalint.discovery import discover
 
-        return discover(paths, self.config.exclude, self.root, self.common.stdin_filename)
+        return discover(
+            paths, self.config.exclude, self.root, self.common.stdin_filename, self.common.force_exclude
+        )
 
     def ignored_for(self, source) -> frozenset[str]:
         """The codes ``per-file-ignores`` turns off for one input."""

@@ -155,6 +155,20 @@ def test_exclude_prunes_the_walk_but_not_named_files(project, invoke):
     ]
 
 
+def test_force_exclude_applies_exclude_to_named_files_too(project, invoke):
+    write(project / "avalint.toml", b'select = ["AVA105"]\nexclude = ["build", "*.tmp.ava"]\n')
+    write(project / "build" / "out.ava", end_id_bytes())
+    write(project / "src" / "scratch.tmp.ava", end_id_bytes())
+    write(project / "src" / "model.ava", end_id_bytes())
+    named = ("build/out.ava", "src/scratch.tmp.ava", "src/model.ava")
+    result = invoke("check", "--force-exclude", "--output-format", "json", *named)
+    assert [d["file"] for d in json.loads(result.stdout)] == [os.path.join("src", "model.ava")]
+    fixed = invoke("fix", "--force-exclude", *named)
+    assert fixed.exit_code == 0
+    assert (project / "build" / "out.ava").read_bytes() == end_id_bytes()  # excluded: left as it was
+    assert (project / "src" / "model.ava").read_bytes() != end_id_bytes()
+
+
 def test_rule_options_and_unsafe_fixes_reach_the_run(project):
     write(
         project / "avalint.toml",
