@@ -778,7 +778,9 @@ def generated_files(root: Path) -> dict[str, bytes]:
     files = {}
     for folder in FOLDERS:
         for path in sorted((root / folder).glob("*")):
-            files[f"{folder}/{path.name}"] = path.read_bytes()
+            # Hidden entries are not the generator's (`avalint check` run here leaves .avalint_cache/).
+            if path.is_file() and not path.name.startswith("."):
+                files[f"{folder}/{path.name}"] = path.read_bytes()
     for path in sorted((root / "interop").glob("*.expected.json")):
         files[f"interop/{path.name}"] = path.read_bytes()
     if (root / "README.md").exists():
