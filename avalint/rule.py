@@ -99,15 +99,16 @@ class Context:
         return (a for a in self.model.anomalies if a.code == code)
 
 
-def problems_from_anomalies(ctx: Context, code: str, fixable=True) -> Iterable[Problem]:
+def problems_from_anomalies(ctx: Context, code: str, fixable=True, advice: str = "") -> Iterable[Problem]:
     """The problems of a rule that reports what the decoder recorded.
 
-    ``fixable`` is a bool, or a function of the anomaly deciding per instance.
+    ``fixable`` is a bool, or a function of the anomaly deciding per instance;
+    ``advice`` (what to do, e.g. "run `avalint fix` …") ends every message.
     """
     for anomaly in ctx.anomalies(code):
         yield Problem(
             anomaly.pointer,
-            anomaly.message,
+            anomaly.message + (f"; {advice}" if advice else ""),
             anomaly.offset,
             anomaly.length,
             fixable(anomaly) if callable(fixable) else fixable,

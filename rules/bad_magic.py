@@ -35,6 +35,6 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code, fixable=False):
-        problem.message += "; check that this is an AVA file, or restore it from a good copy"
-        yield problem
+    return problems_from_anomalies(
+        ctx, RULE.code, fixable=False, advice="check that this is an AVA file, or restore it from a good copy"
+    )

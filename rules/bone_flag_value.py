@@ -40,9 +40,7 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, "AVA501"):
-        problem.message += "; run `avalint fix` to write 1"
-        yield problem
+    return problems_from_anomalies(ctx, "AVA501", advice="run `avalint fix` to write 1")
 
 
 def fix(model, problems, ctx):

@@ -37,6 +37,6 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code, fixable=False):
-        problem.message += "; decoding stopped here: the file is damaged or cut short"
-        yield problem
+    return problems_from_anomalies(
+        ctx, RULE.code, fixable=False, advice="decoding stopped here: the file is damaged or cut short"
+    )

@@ -36,9 +36,7 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, "AVA105"):
-        problem.message += "; run `avalint fix` to rewrite the end id"
-        yield problem
+    return problems_from_anomalies(ctx, "AVA105", advice="run `avalint fix` to rewrite the end id")
 
 
 def fix(model, problems, ctx):

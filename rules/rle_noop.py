@@ -40,9 +40,7 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code):
-        problem.message += "; run `avalint fix` to re-pack the rows"
-        yield problem
+    return problems_from_anomalies(ctx, RULE.code, advice="run `avalint fix` to re-pack the rows")
 
 
 def fix(model, problems, ctx):

@@ -39,9 +39,9 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code):
-        problem.message += "; check the texture's dimensions, or run `avalint fix --unsafe-fixes` to drop them"
-        yield problem
+    return problems_from_anomalies(
+        ctx, RULE.code, advice="check the texture's dimensions, or run `avalint fix --unsafe-fixes` to drop them"
+    )
 
 
 def fix(model, problems, ctx):

@@ -43,9 +43,9 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code):
-        problem.message += "; re-export the texture, or run `avalint fix --unsafe-fixes` to drop it"
-        yield problem
+    return problems_from_anomalies(
+        ctx, RULE.code, advice="re-export the texture, or run `avalint fix --unsafe-fixes` to drop it"
+    )
 
 
 def fix(model, problems, ctx):

@@ -39,9 +39,7 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code):
-        problem.message += "; run `avalint fix --unsafe-fixes` to drop them"
-        yield problem
+    return problems_from_anomalies(ctx, RULE.code, advice="run `avalint fix --unsafe-fixes` to drop them")
 
 
 def fix(model, problems, ctx):

@@ -38,6 +38,6 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code, fixable=False):
-        problem.message += "; the file is cut short: restore it from a complete copy"
-        yield problem
+    return problems_from_anomalies(
+        ctx, RULE.code, fixable=False, advice="the file is cut short: restore it from a complete copy"
+    )

@@ -34,6 +34,6 @@ RULE = Rule(
 
 
 def check(ctx):
-    for problem in problems_from_anomalies(ctx, RULE.code, fixable=False):
-        problem.message += "; findings after the header may come from reading the wrong layout"
-        yield problem
+    return problems_from_anomalies(
+        ctx, RULE.code, fixable=False, advice="findings after the header may come from reading the wrong layout"
+    )
