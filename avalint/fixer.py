@@ -23,7 +23,7 @@ were; what a fix replaces is written in canonical form (R14).
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

@@ -19,7 +19,6 @@ import click
 from avalint.commands.common import (
     EXIT_FAILURE,
     EXIT_FINDINGS,
-    EXIT_OK,
     Failure,
     reporting_errors,
     resolve,

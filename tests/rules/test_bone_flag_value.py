@@ -7,19 +7,15 @@ import pytest
 from avalint import samples
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
-from avalint.diagnostics import Severity
 from avalint.engine import Settings, check_bytes
 from avalint.model import Bone, Model
 from avalint.rule import Context
 from avalint.rules import bone_flag_value as rule
+from rule_helpers import errors
 
 
 def found(data):
     return [(d.code, d.pointer) for d in check_bytes(data, Settings(frozenset({"AVA501"})))]
-
-
-def errors(data):
-    return {(d.code, d.pointer) for d in check_bytes(data) if d.severity is Severity.ERROR}
 
 
 def rigged():

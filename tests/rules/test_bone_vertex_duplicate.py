@@ -1,28 +1,23 @@
 """AVA503 bone-vertex-duplicate (bone vertex coverage)."""
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from avalint import samples
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
-from avalint.diagnostics import Severity
 from avalint.engine import Settings, check_bytes
 from avalint.model import Bone, Model, Patches
 from avalint.rule import Context
 from avalint.rules import bone_vertex_duplicate as rule
+from rule_helpers import errors
 
 COVERAGE = ("AVA502", "AVA503", "AVA504", "AVA505")
 
 
 def found(data, codes=("AVA503",)):
     return sorted((d.code, d.pointer) for d in check_bytes(data, Settings(frozenset(codes))))
-
-
-def errors(data):
-    return {(d.code, d.pointer) for d in check_bytes(data) if d.severity is Severity.ERROR}
 
 
 def rigged(*lists):

@@ -10,11 +10,11 @@ from avalint import samples
 from avalint.codec import layout as L
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
-from avalint.diagnostics import Severity
 from avalint.engine import Settings, check_bytes
 from avalint.model import Model, Patches
 from avalint.rule import Context, Options
 from avalint.rules import color_out_of_range as rule
+from rule_helpers import errors, with_attribute
 
 COLORS = ("color_b", "color_g", "color_r", "transp_b", "transp_g", "transp_r", "spec_b", "spec_g", "spec_r")
 OTHERS = tuple(name for name in L.ATTRIBUTE_NAMES if name not in COLORS)
@@ -23,15 +23,6 @@ OTHERS = tuple(name for name in L.ATTRIBUTE_NAMES if name not in COLORS)
 def found(data, options=None):
     selected = Settings(frozenset({"AVA402"}), options=options or Options())
     return [(d.code, d.pointer) for d in check_bytes(data, selected)]
-
-
-def errors(data):
-    return {(d.code, d.pointer) for d in check_bytes(data) if d.severity is Severity.ERROR}
-
-
-def with_attribute(model, patch, name, value):
-    model.patches.attributes[patch, L.ATTRIBUTE_INDEX[name]] = value
-    return model
 
 
 def test_clean_grid_has_no_finding():

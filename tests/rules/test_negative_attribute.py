@@ -10,11 +10,11 @@ from avalint import samples
 from avalint.codec import layout as L
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
-from avalint.diagnostics import Severity
 from avalint.engine import Settings, check_bytes
 from avalint.model import Model, Patches
 from avalint.rule import Context
 from avalint.rules import negative_attribute as rule
+from rule_helpers import errors, with_attribute
 
 MAGNITUDES = ("ambiance", "roughness", "roughness_scale", "reflectivity", "refraction", "spec_size", "spec_intensity")
 COLORS = tuple(name for name in L.ATTRIBUTE_NAMES if name not in MAGNITUDES)
@@ -22,15 +22,6 @@ COLORS = tuple(name for name in L.ATTRIBUTE_NAMES if name not in MAGNITUDES)
 
 def found(data):
     return [(d.code, d.pointer) for d in check_bytes(data, Settings(frozenset({"AVA403"})))]
-
-
-def errors(data):
-    return {(d.code, d.pointer) for d in check_bytes(data) if d.severity is Severity.ERROR}
-
-
-def with_attribute(model, patch, name, value):
-    model.patches.attributes[patch, L.ATTRIBUTE_INDEX[name]] = value
-    return model
 
 
 def test_clean_grid_has_no_finding():

@@ -14,15 +14,11 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Model, Patches
 from avalint.rule import Context
 from avalint.rules import non_finite_attribute as rule
+from rule_helpers import with_attribute
 
 
 def found(data, codes=("AVA401",)):
     return [(d.code, d.pointer) for d in check_bytes(data, Settings(frozenset(codes)))]
-
-
-def with_attribute(model, patch, name, value):
-    model.patches.attributes[patch, L.ATTRIBUTE_INDEX[name]] = value
-    return model
 
 
 def test_clean_grid_has_no_finding():
