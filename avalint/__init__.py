@@ -57,6 +57,7 @@ def fix(
     extend_select: "list[str] | tuple[str, ...]" = (),
     ignore: "list[str] | tuple[str, ...]" = (),
     settings=None,
+    salvage: bool = False,
 ) -> "FixResult":
     """Fix a file's bytes (or the file at a path) and return a ``FixResult``; nothing is written.
 
@@ -67,7 +68,9 @@ def fix(
     ``extend_select`` and ``ignore`` take codes or prefixes as on the command
     line and apply on top of ``settings`` (default: the default rules). Raises
     ``ValueError`` for an unknown code and ``avalint.engine.InternalError`` when a
-    fix fails its verification.
+    fix fails its verification. ``salvage=True`` rebuilds a file that does not
+    decode fully (SPEC §9) instead of refusing it; ``result.salvage`` is then its
+    ``SalvageReport`` (``.to_dict()`` for plain data).
     """
     from dataclasses import replace
 
@@ -104,4 +107,8 @@ def fix(
         except ConfigError as error:
             raise ValueError(str(error)) from error
         settings = replace(settings, selected=select_rules([layer], settings.selected, catalog))
+    if salvage:
+        from avalint.salvage import salvage_fix
+
+        return salvage_fix(data, settings, unsafe=unsafe, file=file)
     return fix_bytes(data, settings, unsafe=unsafe, file=file)

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +33,9 @@ from avalint.diagnostics import Applicability, Diagnostic, Severity
 from avalint.engine import InternalError, Settings, _diagnostic, run_rules
 from avalint.model import DECODE_FAILURES, Model
 from avalint.rule import Context, Problem
+
+if TYPE_CHECKING:
+    from avalint.salvage import SalvageReport
 
 MAX_ROUNDS = 64
 
@@ -85,7 +89,8 @@ class FixResult:
     ``applied`` the fixes in the order they ran; ``remaining`` the diagnostics
     of ``data``; ``unsafe_available`` how many findings an unsafe fix would
     repair that were left alone; ``refused`` says why the file was not fixed
-    at all (it does not decode fully), or is None.
+    at all (it does not decode fully), or is None; ``salvage`` is the
+    ``avalint.salvage.SalvageReport`` of a file rebuilt by salvage (SPEC §9), or None.
     """
 
     file: str
@@ -95,6 +100,7 @@ class FixResult:
     remaining: tuple[Diagnostic, ...] = ()
     unsafe_available: int = 0
     refused: str | None = None
+    salvage: "SalvageReport | None" = None
 
     @property
     def changed(self) -> bool:

@@ -119,3 +119,35 @@ def write_atomic(
             raise WriteError(f"{name} was not written: {error.strerror or error}; the file is unchanged") from error
         raise
     _fsync_directory(directory)
+
+
+def write_new(path: str | os.PathLike, data: bytes, *, mode: int | None = None) -> None:
+    """Create ``path`` holding ``data``; refuse when anything exists there.
+
+    ``O_CREAT | O_EXCL`` never follows a symbolic link, dangling or not, and
+    never replaces a file, so the new bytes cannot reach through a link or over
+    another file. A failure removes what was created.
+    """
+    name = os.fspath(path)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_BINARY", 0)
+    try:
+        fd = os.open(name, flags, 0o600)
+    except FileExistsError:
+        raise WriteError(f"{name} already exists; not overwritten. Remove it, or write elsewhere with -o FILE") from None
+    except OSError as error:
+        raise WriteError(f"{name} was not written: {error.strerror or error}") from error
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+            os.fchmod(handle.fileno(), _default_mode() if mode is None else mode)
+    except BaseException as error:
+        try:
+            os.unlink(name)
+        except OSError:
+            pass
+        if isinstance(error, OSError):
+            raise WriteError(f"{name} was not written: {error.strerror or error}") from error
+        raise
+    _fsync_directory(os.path.dirname(os.path.abspath(name)))

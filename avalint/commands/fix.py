@@ -35,28 +35,38 @@ from avalint.commands.common import (
 @click.option("--backup", is_flag=True, help="Keep the original of a file fixed in place as NAME.ava.orig.")
 @click.option("--exit-non-zero-on-fix", "exit_non_zero_on_fix", is_flag=True,
               help="Exit 1 when a file was fixed, even if nothing remains.")
-def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> None:
+@click.option("--salvage", is_flag=True,
+              help="Rebuild files that do not decode fully (cut, or a count corrupted) as NAME.salvaged.ava.")
+@click.option("--in-place", "in_place", is_flag=True, help="With --salvage: replace the damaged file itself.")
+def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, common) -> None:
     """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
 
     PATH is a file, a directory (searched for *.ava) or - for standard input
     (the fixed bytes go to standard output). Without PATH, the current
     directory. A file that does not decode fully (AVA101-AVA104) is left
-    untouched.
+    untouched; --salvage rebuilds it from the records that survived and
+    writes NAME.salvaged.ava beside it (-o FILE or --in-place elsewhere).
     """
     with reporting_errors(common.verbose):
-        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common)
+        if in_place and not salvage:
+            raise Failure("--in-place replaces a damaged file with what --salvage rebuilt; it needs --salvage")
+        if in_place and (output is not None or diff or check_only):
+            raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or --check")
+        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common,
+                      salvage, in_place)
     sys.exit(status)
 
 
-def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> int:
+def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False, in_place=False) -> int:
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reporters import printable
+    from avalint.salvage import salvage_fix
     from avalint.writing import WriteError, check_writable, snapshot, write_atomic
 
     if output is not None and (diff or check_only):
         raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
-    if backup and (output is not None or diff or check_only):
+    if backup and (output is not None or diff or check_only or (salvage and not in_place)):
         raise Failure("--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check")
     run = resolve(common)
     sources = run.sources(paths)
@@ -78,7 +88,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             click.echo(message, err=True)
 
     remaining = []
-    failed = changed_files = fixed_total = unsafe_total = 0
+    failed = changed_files = fixed_total = unsafe_total = salvage_status = 0
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
@@ -97,7 +107,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             remaining.extend(unreadable(name, error, settings))
             continue
         try:
-            result = fix_bytes(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
+            fixer = salvage_fix if salvage else fix_bytes
+            result = fixer(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
         except InternalError as error:
             if common.verbose:
                 traceback.print_exception(error, file=sys.stderr)
@@ -106,6 +117,16 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             continue
         remaining.extend(result.remaining)
         unsafe_total += result.unsafe_available
+        if result.salvage is not None:
+            salvage_status = max(salvage_status, result.salvage.exit_status)
+            try:
+                written = _salvaged(source, result, before, output, diff or check_only, in_place, backup, note)
+            except WriteError as error:
+                click.echo(f"avalint: error: {printable(str(error))}", err=True)
+                failed += 1
+                continue
+            changed_files += written
+            continue
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
         if diff or check_only:
@@ -144,10 +165,64 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
         _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff)
     if failed:
         return EXIT_FAILURE
-    status = run.exit_status(remaining)
+    status = max(run.exit_status(remaining), salvage_status)  # §9: 1 when records were dropped
     if changed_files and (check_only or diff or exit_non_zero_on_fix):
         status = EXIT_FINDINGS
     return status
+
+
+def salvaged_name(path: str) -> str:
+    """robot.ava -> robot.salvaged.ava, beside it (§9)."""
+    stem = path[:-4] if path.lower().endswith(".ava") else path
+    return f"{stem}.salvaged.ava"
+
+
+def _salvaged(source, result, before, output, dry: bool, in_place: bool, backup: bool, note) -> int:
+    """Report one salvaged file and write it where asked (§9); the number of files written (0 or 1)."""
+    from avalint.reporters import printable
+    from avalint.writing import check_writable, write_atomic, write_new
+
+    name = printable(source.display)
+    report = result.salvage
+    if dry:
+        click.echo(render_salvage(result) if output is None else "", nl=output is None)
+        return int(result.refused is None)
+    for line in report.lines():
+        note(f"{name}: {printable(line)}")
+    if result.refused:
+        click.echo(f"{name}: {result.refused}; nothing was written", err=True)
+        return 0
+    if output == "-" or (output is None and source.is_stdin):
+        sys.stdout.buffer.write(result.data)
+        sys.stdout.buffer.flush()
+        target = "standard output"
+    elif output is not None:
+        write_atomic(output, result.data)
+        target = output
+    elif in_place:
+        if backup:
+            check_writable(source.path)
+            write_new(f"{source.path}.orig", result.original, mode=_mode(before))
+        write_atomic(source.path, result.data, expect=before)
+        target = source.path
+    else:
+        target = salvaged_name(source.path)
+        write_new(target, result.data, mode=_mode(before))
+    note(f"Salvaged {name} -> {printable(target)}: {report.outcome}, kept {report.kept.text()}")
+    return 1
+
+
+def render_salvage(result) -> str:
+    """What salvage would keep and drop, written nowhere (--salvage --diff)."""
+    from avalint.reporters import printable
+
+    name = printable(result.file)
+    report = result.salvage
+    lines = [f"--- {name} ({len(result.original)} bytes, damaged)"]
+    lines.append(f"+++ {name} (salvaged, {report.written} bytes)" if result.refused is None
+                 else f"+++ nothing: {result.refused}")
+    lines.extend(printable(line) for line in report.lines())
+    return "\n".join(lines)
 
 
 def _mode(info: os.stat_result | None) -> int | None:

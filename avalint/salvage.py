@@ -1,0 +1,784 @@
+"""Salvage: rebuild a well-formed file from a damaged one (SPEC §9).
+
+A salvage case is a file that ``fix`` refuses (AVA101–AVA104). The decoder
+says where it stopped and why; salvage works on the bytes from there:
+
+- **A corrupted count** (AVA104 on the vertex count, the patch count, a texture
+  size or a bone vertex count) is tried first when the file still ends on its
+  header id. Candidate values come from the structure that must follow the
+  count, and go through three sieves, cheapest first: numpy filters over every
+  candidate at once (corners in range, a bone record that fits and closes the
+  tree), then a walk of at most ``WALK_BUDGET`` records each (at most
+  ``MAX_WALKED`` records in all), then a full decode of at most
+  ``MAX_DECODED``. Exactly one candidate that decodes completely, with every
+  index in range, the end id equal to the header id and nothing after it, is
+  taken; otherwise the file is treated as cut at the count.
+- **Cut files** keep every record that is complete (and whose corners index
+  kept vertices), byte for byte, drop the partial record and what follows,
+  close the bone tree, and write the reserved field (zeros if it was lost) and
+  an end id equal to the header id.
+- **Magic and version** are written as ``B`` and 1.
+
+``salvage_bytes`` returns the new bytes (None when nothing can be kept) and a
+``SalvageReport`` of what was decoded, kept and dropped. Its output is
+verified before it is returned: it decodes fully and every kept record is the
+input's, byte for byte (``VerificationError`` otherwise).
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+from avalint.codec import layout as L
+from avalint.codec.decode import loads
+from avalint.fixer import VerificationError
+from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Model
+
+MAX_DECODED = 64  # §9: at most 64 candidates decoded in all
+WALK_BUDGET = 32  # records a cheap walk reads for one candidate before it is left to the decoder
+MAX_WALKED = 1 << 16  # records all cheap walks of one file read together
+_BLOCK = 1 << 20  # candidates filtered by one numpy pass
+_NUL_WINDOW = 1 << 16  # bytes scanned at once for bone-name terminators
+
+# -- the report -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Counts:
+    """Records and bytes; ``None`` where the file does not say (a count that cannot be trusted)."""
+
+    vertices: int | None = 0
+    patches: int | None = 0
+    textures: int | None = 0
+    bones: int | None = 0
+    bytes: int = 0
+
+    def text(self) -> str:
+        words = (("vertex", "vertices"), ("patch", "patches"), ("texture", "textures"), ("bone", "bones"),
+                 ("byte", "bytes"))
+        values = (self.vertices, self.patches, self.textures, self.bones, self.bytes)
+        return ", ".join(
+            f"{'?' if value is None else value} {one if value == 1 else many}"
+            for value, (one, many) in zip(values, words)
+        )
+
+
+@dataclass(frozen=True)
+class Damage:
+    """One decoder finding that makes the file a salvage case (AVA101–AVA104)."""
+
+    code: str
+    pointer: str
+    offset: int | None
+    message: str
+
+
+@dataclass(frozen=True)
+class Correction:
+    """A count field rewritten: the value stored, the value the structure singles out, and why."""
+
+    pointer: str
+    offset: int
+    stored: int
+    corrected: int
+    reason: str
+
+
+@dataclass(frozen=True)
+class Search:
+    """The candidates tried for a corrupted count: how many were considered, walked, decoded and worked."""
+
+    pointer: str
+    considered: int
+    walked: int
+    decoded: int
+    working: int
+    verdict: str
+
+
+@dataclass(frozen=True)
+class SalvageReport:
+    """What salvage did to one file (SPEC §9); ``to_dict()`` gives plain data.
+
+    ``outcome`` is ``restored`` (the file is whole again: a count corrected, or
+    the magic and version rewritten), ``cut`` (complete records kept, the rest
+    dropped) or ``nothing`` (the file is cut inside its header: nothing to keep).
+    """
+
+    outcome: str
+    damage: tuple[Damage, ...]
+    decoded: Counts
+    kept: Counts
+    dropped: Counts
+    written: int
+    correction: Correction | None = None
+    search: Search | None = None
+    rewritten: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
+
+    @property
+    def exit_status(self) -> int:
+        """§9: 0 when the file was restored whole, 1 when records were dropped or nothing was kept."""
+        return 0 if self.outcome == "restored" else 1
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def lines(self) -> list[str]:
+        """The report as text, one fact a line."""
+        out = [f"damage: {d.code} at {d.pointer or '/'}" + ("" if d.offset is None else f" (0x{d.offset:x})")
+               + f": {d.message}" for d in self.damage]
+        out.append(f"decoded: {self.decoded.text()}")
+        if self.search is not None:
+            s = self.search
+            out.append(f"search for {s.pointer}: {s.considered} candidates considered, {s.walked} records walked, "
+                       f"{s.decoded} decoded, {s.working} working: {s.verdict}")
+        if self.correction is not None:
+            c = self.correction
+            out.append(f"corrected: {c.pointer} (0x{c.offset:x}) {c.stored} -> {c.corrected}: {c.reason}")
+        out.append(f"kept: {self.kept.text()}")
+        out.append(f"dropped: {self.dropped.text()}")
+        out.extend(f"rewritten: {field_}" for field_ in self.rewritten)
+        out.extend(f"note: {note}" for note in self.notes)
+        out.append(f"outcome: {self.outcome}, {self.written} bytes written" if self.outcome != "nothing"
+                   else "outcome: nothing could be kept; no file written")
+        return out
+
+
+# -- the plan of a cut file -----------------------------------------------------------
+
+
+@dataclass
+class _Plan:
+    """The input spans a cut file keeps, and what is written anew around them."""
+
+    header_id: bytes
+    vertices_offset: int = L.HEADER_SIZE + L.COUNT_SIZE
+    vertex_count: int = 0
+    patches: list[tuple[int, int]] = field(default_factory=list)  # (start, end) of each kept record
+    reserved: bytes | None = None
+    bones: list[tuple[int, int]] = field(default_factory=list)
+    flags: list[tuple[int, int]] = field(default_factory=list)  # flags written for each kept bone
+
+    def encode(self, data: bytes) -> bytes:
+        out = [L.MAGIC, self.header_id, struct.pack("<ii", L.VERSION, self.vertex_count)]
+        out.append(data[self.vertices_offset:self.vertices_offset + L.VERTEX_SIZE * self.vertex_count])
+        out.append(struct.pack("<i", len(self.patches)))
+        out.extend(data[start:end] for start, end in self.patches)
+        out.append(self.reserved if self.reserved is not None else bytes(L.RESERVED_SIZE))
+        for (start, end), flags in zip(self.bones, self.flags):
+            out.append(struct.pack("<ii", *flags))
+            out.append(data[start + L.BONE_FLAGS_SIZE:end])
+        out.append(self.header_id)
+        return b"".join(out)
+
+
+def _i32(data: bytes, offset: int) -> int:
+    return int.from_bytes(data[offset:offset + 4], "little", signed=True)
+
+
+def _index(pointer: str) -> int:
+    return int(pointer.split("/")[2])
+
+
+def _stop(model: Model) -> Anomaly | None:
+    return next((a for a in reversed(model.decoder_anomalies) if a.code in DECODE_STOPS), None)
+
+
+def _record_ends(model: Model) -> list[tuple[int, int]]:
+    """(start, end) of every patch record the decoder read, texture chunk included (R8)."""
+    layout, textures = model.layout, model.patches.textures
+    spans = []
+    for index, start in enumerate(layout.patch_offsets.tolist()):
+        end = start + L.PATCH_SIZE
+        if index in textures:
+            end += L.TEXTURE_SIZE_FIELD + len(textures[index].chunk)
+        spans.append((start, end))
+    return spans
+
+
+def _pending_after(model: Model, bones: int) -> int:
+    """R13: subtrees still to read after the first ``bones`` records (1 before any)."""
+    pending = 1
+    for bone in model.bones[:bones]:
+        progeny, sibling = bone.stored_flags
+        pending += (progeny != 0) + (sibling != 0) - 1
+    return pending
+
+
+def _closing_flags(model: Model, kept: int) -> list[tuple[int, int]]:
+    """The flags of the first ``kept`` bones once the tree is closed after them.
+
+    A stored flag is kept while it says what the closed tree says (R13: any
+    non-zero value is 1); a flag promising a record that was dropped becomes 0.
+    """
+    from avalint.codec.encode import bone_flags
+
+    bones = model.bones[:kept]
+    flags = []
+    for bone, wanted in zip(bones, bone_flags(bones)):
+        flags.append(tuple(stored if (stored != 0) == w else int(w) for stored, w in zip(bone.stored_flags, wanted)))
+    return flags
+
+
+# -- cheap rejection ------------------------------------------------------------------
+
+
+class _Structure:
+    """Questions about what could follow a position: the sieves of the count search (§9)."""
+
+    def __init__(self, data: bytes) -> None:
+        self.data = data
+        self.size = len(data)
+        self.u8 = np.frombuffer(data, np.uint8)
+        self.walked = 0
+
+    def i32_at(self, positions: np.ndarray) -> np.ndarray:
+        """The i32 at each byte position (each with 4 bytes after it)."""
+        u8 = self.u8
+        value = u8[positions].astype(np.uint32)
+        for shift in (1, 2, 3):
+            value |= u8[positions + shift].astype(np.uint32) << np.uint32(8 * shift)
+        return value.view(np.int32)
+
+    def corners_fit(self, positions: np.ndarray, vertex_count) -> np.ndarray:
+        """A patch record fits at each position and its four corners index existing vertices."""
+        ok = positions + L.PATCH_SIZE <= self.size
+        inside = np.flatnonzero(ok)
+        at = positions[inside]
+        limit = vertex_count[inside] if isinstance(vertex_count, np.ndarray) else vertex_count
+        good = np.ones(len(at), bool)
+        for corner in range(4):
+            value = self.i32_at(at + 4 * corner)
+            good &= (value >= 0) & (value < limit)
+        ok[inside] = good
+        return ok
+
+    def next_nul(self, starts: np.ndarray) -> np.ndarray:
+        """The position of the first NUL at or after each start, or -1."""
+        order = np.argsort(starts, kind="stable")
+        sorted_starts = starts[order]
+        found = np.full(len(starts), -1, np.int64)
+        i = 0
+        while i < len(sorted_starts):
+            low = int(sorted_starts[i])
+            if low >= self.size:
+                break
+            high = min(low + _NUL_WINDOW, self.size)
+            j = max(int(np.searchsorted(sorted_starts, high, "left")), i + 1)
+            nuls = np.flatnonzero(self.u8[low:high] == 0) + low
+            k = np.searchsorted(nuls, sorted_starts[i:j])
+            beyond = self.data.find(b"\0", high)
+            found[i:j] = np.where(k < len(nuls), nuls[np.minimum(k, max(len(nuls) - 1, 0))] if len(nuls) else beyond,
+                                  beyond)
+            i = j
+        out = np.empty_like(found)
+        out[order] = found
+        return out
+
+    def bones_fit(self, positions: np.ndarray, pending: np.ndarray, levels: int = 2) -> np.ndarray:
+        """A bone record fits at each position, and then either the tree closes on the end id or (up to
+        ``levels`` records deep) another bone record fits."""
+        ok = np.zeros(len(positions), bool)
+        inside = np.flatnonzero(positions + L.BONE_MIN_SIZE + L.END_ID_SIZE <= self.size)
+        at = positions[inside]
+        name_end = self.next_nul(at + L.BONE_FLAGS_SIZE)
+        good = (name_end >= 0) & (name_end + 1 + L.BONE_TRANSFORM_SIZE + L.END_ID_SIZE <= self.size)
+        inside, at, name_end = inside[good], at[good], name_end[good]
+        count = self.i32_at(name_end + 1 + 36).astype(np.int64)
+        end = name_end + 1 + L.BONE_TRANSFORM_SIZE + 4 * count
+        good = (count >= 0) & (end + L.END_ID_SIZE <= self.size)
+        inside, at, end = inside[good], at[good], end[good]
+        left = pending[inside] - 1 + (self.i32_at(at) != 0) + (self.i32_at(at + 4) != 0)
+        closed = left == 0
+        ok[inside[closed]] = end[closed] == self.size - L.END_ID_SIZE
+        more = np.flatnonzero(~closed)
+        ok[inside[more]] = self.bones_fit(end[more], left[more], levels - 1) if levels > 1 else True
+        return ok
+
+    def tail_fits(self, positions: np.ndarray) -> np.ndarray:
+        """The reserved field at each position, then no bones (exactly the end id left) or a bone tree."""
+        bones = positions + L.RESERVED_SIZE
+        empty = bones == self.size - L.END_ID_SIZE
+        return empty | self.bones_fit(bones, np.ones(len(bones), np.int64))
+
+    # -- the walk: a few records, read as the decoder reads them ---------------------
+    def walk(self, pos: int, patches: int, reserved: bool, pending: int | None, vertex_count: int) -> bool | None:
+        """Read what must follow ``pos``: ``patches`` patch records, the reserved field if ``reserved``,
+        then a whole bone tree (``pending`` None) or ``pending`` more subtrees, then the end id at the
+        end of the file. False when that cannot be, True when it is exactly so, None when the budget
+        ran out first (the decoder decides)."""
+        data, size = self.data, self.size
+        budget = WALK_BUDGET
+        for _ in range(patches):
+            if budget == 0:
+                return None
+            budget -= 1
+            self.walked += 1
+            if pos + L.PATCH_SIZE > size:
+                return False
+            corners = np.frombuffer(data, "<i4", 4, pos)
+            if corners.min() < 0 or corners.max() >= vertex_count:
+                return False
+            width, height = _i32(data, pos + 224), _i32(data, pos + 228)
+            pos += L.PATCH_SIZE
+            if (width, height) != (0, 0):
+                chunk = _i32(data, pos) if pos + 4 <= size else -1
+                if chunk < 0 or pos + 4 + chunk > size:
+                    return False
+                pos += 4 + chunk
+        if reserved:
+            pos += L.RESERVED_SIZE
+            if size - pos <= L.END_ID_SIZE:  # R13: an empty tree leaves exactly the end id
+                return size - pos == L.END_ID_SIZE
+            pending = 1
+        while pending:
+            if budget == 0:
+                return None
+            budget -= 1
+            self.walked += 1
+            name_end = data.find(b"\0", pos + L.BONE_FLAGS_SIZE) if pos + L.BONE_FLAGS_SIZE < size else -1
+            if name_end < 0 or name_end + 1 + L.BONE_TRANSFORM_SIZE > size:
+                return False
+            count = _i32(data, name_end + 37)
+            end = name_end + 1 + L.BONE_TRANSFORM_SIZE + 4 * count
+            if count < 0 or end + L.END_ID_SIZE > size:
+                return False
+            indices = np.frombuffer(data, "<i4", count, end - 4 * count)
+            if count and (indices.min() < 0 or indices.max() >= vertex_count):
+                return False
+            pending += (_i32(data, pos) != 0) + (_i32(data, pos + 4) != 0) - 1
+            pos = end
+        return pos == size - L.END_ID_SIZE
+
+
+# -- the count search -----------------------------------------------------------------
+
+
+@dataclass
+class _Candidates:
+    """Candidate values of one count that passed the numpy sieve, with where their walk starts."""
+
+    values: list[np.ndarray] = field(default_factory=list)
+    starts: list[np.ndarray] = field(default_factory=list)
+    patches: list[np.ndarray] = field(default_factory=list)
+    vertex_counts: list[np.ndarray] = field(default_factory=list)
+    considered: int = 0
+    reserved: bool = True  # the walk reads the reserved field and a whole bone tree
+    pending: int | None = None  # or, without it, this many bone subtrees
+
+    def add(self, values, starts, patches, vertex_counts) -> None:
+        self.values.append(np.asarray(values, np.int64))
+        self.starts.append(np.asarray(starts, np.int64))
+        self.patches.append(np.broadcast_to(np.asarray(patches, np.int64), np.shape(values)))
+        self.vertex_counts.append(np.broadcast_to(np.asarray(vertex_counts, np.int64), np.shape(values)))
+
+    def rows(self):
+        for values, starts, patches, counts in zip(self.values, self.starts, self.patches, self.vertex_counts):
+            yield from zip(values.tolist(), starts.tolist(), patches.tolist(), counts.tolist())
+
+
+def _vertex_candidates(s: _Structure, count_offset: int) -> _Candidates:
+    """n vertices put the patch count at 13 + 12n; m patches follow, or the tail when m = 0."""
+    found = _Candidates()
+    first = count_offset + L.COUNT_SIZE
+    total = max(0, (s.size - first - L.COUNT_SIZE - L.RESERVED_SIZE - L.END_ID_SIZE) // L.VERTEX_SIZE + 1)
+    found.considered = total
+    for low in range(0, total, _BLOCK):
+        n = np.arange(low, min(low + _BLOCK, total), dtype=np.int64)
+        at = first + L.VERTEX_SIZE * n
+        m = s.i32_at(at).astype(np.int64)
+        ok = (m >= 0) & (at + 4 + L.PATCH_SIZE * m + L.RESERVED_SIZE + L.END_ID_SIZE <= s.size)
+        some = ok & (m > 0)
+        some[some] = s.corners_fit(at[some] + 4, n[some])
+        none = ok & (m == 0)
+        none[none] = s.tail_fits(at[none] + 4)
+        keep = some | none
+        found.add(n[keep], at[keep] + 4, m[keep], n[keep])
+    return found
+
+
+def _run_ends(s: _Structure, start: int, vertex_count: int) -> np.ndarray:
+    """The ends of consecutive patch records from ``start`` whose corners index existing vertices
+    (``start`` itself first): where a count of 0, 1, 2 … records would leave the reserved field."""
+    ends = [np.array([start], np.int64)]
+    pos, probe = start, 64
+    data, size = s.data, s.size
+    while pos + L.PATCH_SIZE <= size:
+        fit = min((size - pos) // L.PATCH_SIZE, probe)
+        view = np.frombuffer(data, L.PATCH_DTYPE, fit, pos)
+        corners = view["corners"]
+        bad = (corners < 0).any(axis=1) | (corners >= vertex_count).any(axis=1)
+        textured = (view["width"] != 0) | (view["height"] != 0)
+        stop = np.flatnonzero(bad | textured)
+        run = int(stop[0]) if len(stop) else fit
+        ends.append(pos + L.PATCH_SIZE * np.arange(1, run + 1, dtype=np.int64))
+        pos += L.PATCH_SIZE * run
+        if run == fit:
+            probe *= 4
+            continue
+        if bad[run]:
+            break
+        chunk = _i32(data, pos + L.PATCH_SIZE) if pos + L.PATCH_SIZE + 4 <= size else -1
+        if chunk < 0 or pos + L.PATCH_SIZE + 4 + chunk > size:
+            break
+        pos += L.PATCH_SIZE + 4 + chunk
+        ends.append(np.array([pos], np.int64))
+        probe = 64
+    return np.concatenate(ends)
+
+
+def _patch_candidates(s: _Structure, count_offset: int, vertex_count: int) -> _Candidates:
+    found = _Candidates()
+    ends = _run_ends(s, count_offset + L.COUNT_SIZE, vertex_count)
+    found.considered = len(ends)
+    keep = np.flatnonzero(s.tail_fits(ends))
+    found.add(keep, ends[keep], 0, vertex_count)
+    return found
+
+
+def _offset_candidates(s: _Structure, first: int, last: int, patches: int, vertex_count: int) -> np.ndarray:
+    """Offsets k in [0, last - first] where the rest can follow at first + k: patch records, or the tail."""
+    kept = []
+    for low in range(first, last + 1, _BLOCK):
+        at = np.arange(low, min(low + _BLOCK, last + 1), dtype=np.int64)
+        ok = s.corners_fit(at, vertex_count) if patches else s.tail_fits(at)
+        kept.append(at[ok] - first)
+    return np.concatenate(kept) if kept else np.zeros(0, np.int64)
+
+
+def _texture_candidates(s: _Structure, model: Model, size_offset: int, index: int) -> _Candidates:
+    found = _Candidates()
+    declared = _i32(s.data, model.layout.patch_count_offset)
+    after = declared - index - 1
+    first = size_offset + L.TEXTURE_SIZE_FIELD
+    last = s.size - L.PATCH_SIZE * after - L.RESERVED_SIZE - L.END_ID_SIZE
+    vertex_count = len(model.vertices)
+    if last >= first:
+        found.considered = last - first + 1
+        k = _offset_candidates(s, first, last, after, vertex_count)
+        found.add(k, first + k, after, vertex_count)
+    return found
+
+
+def _bone_candidates(s: _Structure, model: Model, count_offset: int, index: int) -> _Candidates:
+    pending = _pending_after(model, index + 1)
+    found = _Candidates(reserved=False, pending=pending)
+    first = count_offset + L.COUNT_SIZE
+    vertex_count = len(model.vertices)
+    room = max(0, (s.size - L.END_ID_SIZE - first) // 4)
+    indices = np.frombuffer(s.data, "<i4", room, first)
+    bad = np.flatnonzero((indices < 0) | (indices >= vertex_count))
+    most = int(bad[0]) if len(bad) else room  # every listed index must be in range
+    k = np.arange(most + 1, dtype=np.int64)
+    found.considered = len(k)
+    at = first + 4 * k
+    ok = at == s.size - L.END_ID_SIZE if pending == 0 else s.bones_fit(at, np.full(len(at), pending, np.int64))
+    found.add(k[ok], at[ok], 0, vertex_count)
+    return found
+
+
+def _works(candidate: Model, header_faults: set[str]) -> bool:
+    """§9: decodes completely, every index in range, the end id the header id, nothing after it."""
+    codes = {a.code for a in candidate.decoder_anomalies}
+    if codes & DECODE_STOPS or (codes & DECODE_FAILURES) - header_faults:
+        return False
+    if candidate.trailing or candidate.effective_end_id != candidate.header_id:
+        return False
+    count = len(candidate.vertices)
+    corners = candidate.patches.corners
+    if len(corners) and (corners.min() < 0 or corners.max() >= count):
+        return False
+    return all(not len(b.vertices) or (b.vertices.min() >= 0 and b.vertices.max() < count) for b in candidate.bones)
+
+
+def _with_i32(data: bytes, offset: int, value: int) -> bytes:
+    out = bytearray(data)
+    struct.pack_into("<i", out, offset, value)
+    return bytes(out)
+
+
+def _search(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[int | None, Search]:
+    """The one value of the count at ``stop`` that the structure singles out, if there is one."""
+    s = _Structure(data)
+    pointer = stop.pointer
+    if pointer == "/vertices":
+        found = _vertex_candidates(s, stop.offset)
+    elif pointer == "/patches":
+        found = _patch_candidates(s, stop.offset, len(model.vertices))
+    elif pointer.endswith("/texture/size"):
+        found = _texture_candidates(s, model, stop.offset, _index(pointer))
+    else:
+        found = _bone_candidates(s, model, stop.offset, _index(pointer))
+    survivors: list[int] = []
+    verdict = None
+    for value, start, patches, vertex_count in found.rows():
+        if s.walked >= MAX_WALKED:
+            verdict = f"the walks reached their bound of {MAX_WALKED} records before the candidates ran out"
+            break
+        if s.walk(start, patches, found.reserved, found.pending, vertex_count) is False:
+            continue
+        survivors.append(value)
+        if len(survivors) > MAX_DECODED:
+            verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
+            break
+    header_faults = {a.code for a in model.decoder_anomalies} & {"AVA101", "AVA102"}
+    working: list[int] = []
+    decoded = 0
+    if verdict is None:
+        for value in survivors:
+            decoded += 1
+            if _works(loads(_with_i32(data, stop.offset, value), max_texture_pixels=max_pixels), header_faults):
+                working.append(value)
+        verdict = {0: "no candidate works", 1: "exactly one candidate works"}.get(
+            len(working), f"{len(working)} candidates work ({', '.join(map(str, working[:8]))}): ambiguous")
+    report = Search(pointer, found.considered, s.walked, decoded, len(working), verdict)
+    return (working[0] if len(working) == 1 else None), report
+
+
+# -- salvage ----------------------------------------------------------------------------
+
+
+def _is_count(pointer: str) -> bool:
+    """The count fields a search can correct: vertices, patches, a texture size, a bone's vertices."""
+    return pointer in ("/vertices", "/patches") or pointer.endswith("/texture/size") or (
+        pointer.startswith("/bones/") and pointer.endswith("/vertices"))
+
+
+def _decoded(model: Model, stop: Anomaly | None) -> Counts:
+    """What the decoder read completely, and where it stopped."""
+    partial_bone = stop is not None and stop.code == "AVA104" and stop.pointer.startswith("/bones/")
+    where = model.layout.size if stop is None or stop.offset is None else stop.offset
+    return Counts(len(model.vertices), len(model.patches), len(model.patches.textures),
+                  len(model.bones) - partial_bone, where)
+
+
+def _header(data: bytes, model: Model) -> tuple[bytes, list[str]]:
+    """The bytes with magic ``B`` and version 1 (AVA101, AVA102), and what was rewritten."""
+    rewritten = []
+    if model.magic != L.MAGIC:
+        data = L.MAGIC + data[1:]
+        rewritten.append(f"/header/magic: {model.magic.hex()} -> 42 ('B')")
+    if model.version != L.VERSION:
+        data = _with_i32(data, 5, L.VERSION)
+        rewritten.append(f"/header/version: {model.version} -> 1")
+    return data, rewritten
+
+
+def _restored(data: bytes, out: bytes, decoded: Counts, max_pixels: int, changed: tuple[int, ...],
+              **fields) -> tuple[bytes, SalvageReport]:
+    model = _verify_restored(out, data, max_pixels, changed)
+    kept = Counts(len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones), len(data))
+    return out, SalvageReport("restored", decoded=decoded, kept=kept, dropped=Counts(), written=len(out), **fields)
+
+
+def salvage_bytes(data: bytes, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS
+                  ) -> tuple[bytes | None, SalvageReport]:
+    """Rebuild a damaged file (SPEC §9): the new bytes (None when nothing can be kept) and the report.
+
+    Meant for the files ``fix`` refuses; a file that decodes fully comes back
+    as it is (outcome ``restored``, nothing rewritten).
+    """
+    data = bytes(data)
+    model = loads(data, max_texture_pixels=max_texture_pixels)
+    damage = tuple(Damage(a.code, a.pointer, a.offset, a.message)
+                   for a in model.decoder_anomalies if a.code in DECODE_FAILURES)
+    stop = _stop(model)
+    decoded = _decoded(model, stop)
+    if len(data) < L.HEADER_SIZE:
+        return None, SalvageReport(
+            "nothing", damage, decoded, Counts(), Counts(None, None, None, None, len(data)), 0,
+            notes=("the file ends inside its header: there is nothing to keep",),
+        )
+    fixed, rewritten = _header(data, model)
+    if stop is None:
+        return _restored(data, fixed, decoded, max_texture_pixels, (), damage=damage, rewritten=tuple(rewritten))
+    notes: list[str] = []
+    search = None
+    at_count = stop.code == "AVA104" and stop.details.get("value", 0) < 0
+    if stop.code == "AVA104" and _is_count(stop.pointer):
+        stored = stop.details["value"]
+        if data[-L.END_ID_SIZE:] == model.header_id:
+            value, search = _search(data, model, stop, max_texture_pixels)
+            if value is not None:
+                correction = Correction(stop.pointer, stop.offset, stored, value,
+                                        f"{search.verdict} of {search.considered} considered: with {value} the "
+                                        "file decodes completely, every index in range, closed by its header id")
+                return _restored(data, _with_i32(fixed, stop.offset, value), decoded, max_texture_pixels,
+                                 (stop.offset,), damage=damage, correction=correction, search=search,
+                                 rewritten=tuple(rewritten))
+            at_count = True
+            notes.append(f"{stop.pointer} is {stored} and the file still ends on its header id, so the count is "
+                         f"wrong; {search.verdict}: the file is treated as cut at the count")
+        elif at_count:
+            notes.append(f"{stop.pointer} is {stored}, which no cut can make: the file is treated as cut at the count")
+        else:
+            notes.append(f"{stop.pointer} is {stored} and the file does not end on its header id: it was cut, "
+                         "and the records that fit are kept")
+    plan, lost, cut = _cut(data, model, stop, at_count, max_texture_pixels)
+    if lost.bytes:
+        notes.append("complete patch records were dropped: their corners index vertices the file does not keep")
+    out = plan.encode(data)
+    _verify_cut(out, data, plan, max_texture_pixels)
+    kept_bytes = cut - lost.bytes
+    kept = Counts(plan.vertex_count, len(plan.patches), sum(_textured(data, start) for start, _ in plan.patches),
+                  len(plan.bones), kept_bytes)
+    dropped = replace(lost, bytes=len(data) - kept_bytes)
+    rewritten += _cut_rewrites(data, model, plan)
+    return out, SalvageReport("cut", damage, decoded, kept, dropped, len(out), search=search,
+                              rewritten=tuple(rewritten), notes=tuple(notes))
+
+
+def _textured(data: bytes, record: int) -> bool:
+    """R8: the record at ``record`` carries a texture chunk."""
+    return (_i32(data, record + 224), _i32(data, record + 228)) != (0, 0)
+
+
+def _cut_rewrites(data: bytes, model: Model, plan: _Plan) -> list[str]:
+    """The fields a cut file gets anew: the reserved field if lost, closing flags, the end id."""
+    rewritten = [] if plan.reserved is not None else ["/reserved: lost, written as 00000000"]
+    for index, ((start, _), flags) in enumerate(zip(plan.bones, plan.flags)):
+        for name, old, new in zip(("progeny", "sibling"), (_i32(data, start), _i32(data, start + 4)), flags):
+            if old != new:
+                rewritten.append(f"/bones/{index}/{name}: {old} -> {new} (the tree is closed after the kept bones)")
+    rewritten.append(f"/end_id: written as the header id {model.header_id.hex()}")
+    return rewritten
+
+
+def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: int) -> tuple[_Plan, Counts, int]:
+    """A file cut where decoding stopped: (plan, records dropped, offset of the cut).
+
+    ``at_count``: a count the file contradicts is not trusted, the file is cut
+    at it; otherwise the records that fit before the end are kept.
+    """
+    plan = _Plan(model.header_id)
+    pointer, layout = stop.pointer, model.layout
+    trusted = stop.code == "AVA104" and not at_count  # a cut file: the count is right, the bytes ran out
+    if pointer == "/vertices":
+        if not trusted:
+            return plan, Counts(None, None, None, None), L.HEADER_SIZE
+        plan.vertex_count = (len(data) - plan.vertices_offset) // L.VERTEX_SIZE
+        return (plan, Counts(stop.details["value"] - plan.vertex_count, None, None, None),
+                plan.vertices_offset + L.VERTEX_SIZE * plan.vertex_count)
+    plan.vertex_count = len(model.vertices)
+    declared: int | None = None
+    spans: list[tuple[int, int]] = []
+    in_patches = pointer.startswith("/patches")
+    if pointer == "/patches":
+        cut = stop.offset
+        if trusted:
+            declared = stop.details["value"]
+            spans, cut = _fitting_records(data, stop.offset, max_pixels)
+    else:
+        declared = _i32(data, layout.patch_count_offset)
+        spans = _record_ends(model)
+        cut = spans[-1][1] if spans else layout.patch_count_offset + L.COUNT_SIZE
+    inside = [_corners_inside(data, start, plan.vertex_count) for start, _ in spans]
+    plan.patches = [span for span, ok in zip(spans, inside) if ok]
+    lost = [span for span, ok in zip(spans, inside) if not ok]
+    lost_bytes = sum(end - start for start, end in lost)
+    lost_textures = sum(_textured(data, start) for start, _ in lost)
+    if in_patches:
+        patches = None if declared is None else declared - len(spans) + len(lost)
+        textures = lost_textures + pointer.endswith("/texture/size")
+        return plan, Counts(0, patches, textures, None, lost_bytes), cut
+    if pointer == "/reserved":
+        return plan, Counts(0, len(lost), lost_textures, None, lost_bytes), stop.offset
+    plan.reserved = model.reserved
+    kept = _index(pointer) if pointer.startswith("/bones/") else len(model.bones)
+    plan.bones = [(bone.offset, bone.end) for bone in layout.bones[:kept]]
+    plan.flags = _closing_flags(model, kept)
+    if pointer == "/end_id":
+        cut = stop.offset
+    elif kept < len(layout.bones):
+        cut = layout.bones[kept].offset
+    else:
+        cut = plan.bones[-1][1] if plan.bones else layout.reserved_offset + L.RESERVED_SIZE
+    return plan, Counts(0, len(lost), lost_textures, int(pointer != "/end_id"), lost_bytes), cut
+
+
+def _corners_inside(data: bytes, record: int, vertex_count: int) -> bool:
+    corners = np.frombuffer(data, "<i4", 4, record)
+    return bool(corners.min() >= 0 and corners.max() < vertex_count)
+
+
+def _fitting_records(data: bytes, count_offset: int, max_pixels: int) -> tuple[list[tuple[int, int]], int]:
+    """The complete patch records after a count too large for a cut file: the decoder reads them
+    with the count set to as many as the bytes could hold."""
+    fit = (len(data) - count_offset - L.COUNT_SIZE) // L.PATCH_SIZE
+    model = loads(_with_i32(data, count_offset, fit), max_texture_pixels=max_pixels)
+    spans = _record_ends(model)
+    return spans, spans[-1][1] if spans else count_offset + L.COUNT_SIZE
+
+
+# -- verification -------------------------------------------------------------------------
+
+
+def _decoded_fully(out: bytes, max_pixels: int) -> Model:
+    model = loads(out, max_texture_pixels=max_pixels)
+    failures = [a for a in model.decoder_anomalies if a.code in DECODE_FAILURES]
+    if failures:
+        raise VerificationError("salvage", f"salvage wrote bytes that do not decode: {failures[0].code} "
+                                           f"{failures[0].message}")
+    return model
+
+
+def _verify_restored(out: bytes, data: bytes, max_pixels: int, count_offsets: tuple[int, ...]) -> Model:
+    """A restored file decodes fully and differs from its input only in the magic, the version and the
+    corrected count."""
+    model = _decoded_fully(out, max_pixels)
+    allowed = {0, 5, 6, 7, 8}.union(*(range(offset, offset + 4) for offset in count_offsets))
+    changed = set() if len(out) != len(data) else set(
+        np.flatnonzero(np.frombuffer(out, np.uint8) != np.frombuffer(data, np.uint8)).tolist())
+    if len(out) != len(data) or changed - allowed:
+        raise VerificationError("salvage", "salvage changed bytes of the file it did not mean to change")
+    return model
+
+
+def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
+    """The output decodes fully and holds every kept record as the input holds it."""
+    model = _decoded_fully(out, max_pixels)
+    layout = model.layout
+    start = plan.vertices_offset
+    if len(model.vertices) != plan.vertex_count or out[layout.vertices_offset:layout.vertices_offset + 12 * plan.vertex_count] != data[start:start + 12 * plan.vertex_count]:
+        raise VerificationError("salvage", "salvage did not keep the vertices byte for byte")
+    spans = _record_ends(model)
+    if len(spans) != len(plan.patches) or any(out[a:b] != data[c:d] for (a, b), (c, d) in zip(spans, plan.patches)):
+        raise VerificationError("salvage", "salvage did not keep the patch records byte for byte")
+    if len(layout.bones) != len(plan.bones) or any(
+        out[bone.offset + 8:bone.end] != data[c + 8:d] for bone, (c, d) in zip(layout.bones, plan.bones)
+    ):
+        raise VerificationError("salvage", "salvage did not keep the bone records byte for byte")
+    if model.trailing or model.effective_end_id != model.header_id or model.header_id != plan.header_id:
+        raise VerificationError("salvage", "salvage did not close the file on its header id")
+
+
+# -- as a fix -----------------------------------------------------------------------------
+
+
+def salvage_fix(data: bytes, settings=None, *, unsafe: bool = False, file: str = "-", explain: bool = False):
+    """``fix --salvage`` of one file's bytes: a ``FixResult``; nothing is written.
+
+    A file that ``fix`` does not refuse gets the ordinary fixes (``salvage`` is
+    None). A refused one is salvaged: ``data`` is the rebuilt file, ``salvage``
+    its report, ``remaining`` the findings of the rebuilt file; when nothing can
+    be kept, ``refused`` says so and ``data`` is the input.
+    """
+    from avalint.engine import Settings, check_model
+    from avalint.fixer import FixResult, fix_bytes
+
+    settings = settings or Settings.default()
+    data = bytes(data)
+    result = fix_bytes(data, settings, unsafe=unsafe, file=file, explain=explain)
+    if result.refused is None:
+        return result
+    max_pixels = settings.options.max_texture_pixels
+    out, report = salvage_bytes(data, max_texture_pixels=max_pixels)
+    if out is None:
+        return FixResult(file=file, original=data, data=data, remaining=result.remaining,
+                         refused="nothing salvaged: the file ends inside its header", salvage=report)
+    remaining = check_model(loads(out, max_texture_pixels=max_pixels), settings, file)
+    return FixResult(file=file, original=data, data=out, remaining=tuple(remaining), salvage=report)
