@@ -1,0 +1,71 @@
+"""Hypothesis strategies for valid models: any bits in the floats, textures of every kind, bone trees."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from avalint.codec.encode import bone_flags
+from avalint.model import Bone, Model, Patches, Texture
+
+FOUR_BYTES = st.binary(min_size=4, max_size=4)
+NAMES = st.binary(max_size=6).map(lambda b: b.replace(b"\0", b"\x01"))
+
+
+def f32(draw, shape) -> np.ndarray:
+    count = int(np.prod(shape))
+    raw = draw(st.binary(min_size=4 * count, max_size=4 * count))
+    return np.frombuffer(raw, "<f4").astype(np.float32).reshape(shape)
+
+
+@st.composite
+def textures(draw) -> Texture:
+    if draw(st.booleans()):
+        shape = (draw(st.integers(1, 3)), draw(st.integers(1, 20)), 4)
+        return Texture.from_pixels(draw(hnp.arrays(np.uint8, shape, elements=st.sampled_from([0, 7, 200, 255]))))
+    return Texture(draw(st.integers(1, 6)), draw(st.integers(1, 3)), draw(st.binary(max_size=24)))
+
+
+@st.composite
+def bone_trees(draw, vertex_count: int, in_range: bool) -> list[Bone]:
+    """Bones in pre-order (R13), stored flags sometimes other than 1 where the tree has a record."""
+    parents: list[int | None] = []
+    path: list[int] = []
+    for index in range(draw(st.integers(0, 5))):
+        depth = draw(st.integers(0, len(path)))
+        parents.append(None if depth == 0 else path[depth - 1])
+        del path[depth:]
+        path.append(index)
+    index_values = st.integers(0, vertex_count - 1) if vertex_count else st.nothing()
+    if not in_range:
+        index_values = st.integers(-(2**31), 2**31 - 1)
+    bones = []
+    for parent in parents:
+        listed = draw(st.lists(index_values, max_size=3)) if (vertex_count or not in_range) else []
+        bones.append(Bone(draw(NAMES), parent, f32(draw, (3,)), f32(draw, (3,)), f32(draw, (3,)),
+                          np.array(listed, np.int32)))
+    for bone, wanted in zip(bones, bone_flags(bones)):
+        if draw(st.booleans()):
+            bone.stored_flags = tuple(draw(st.sampled_from([1, 2, -1])) if w else 0 for w in wanted)
+    return bones
+
+
+@st.composite
+def models(draw, in_range: bool = False) -> Model:
+    """A model that decodes fully; ``in_range``: every corner and bone vertex index names a vertex."""
+    vertex_count = draw(st.integers(1 if in_range else 0, 6))
+    patch_count = draw(st.integers(0, 4))
+    corner = st.integers(0, vertex_count - 1) if in_range else st.integers(-(2**31), 2**31 - 1) | st.integers(0, 5)
+    corners = draw(hnp.arrays(np.int32, (patch_count, 4), elements=corner))
+    patches = Patches(corners, f32(draw, (patch_count, 12, 3)), f32(draw, (patch_count, 16)))
+    if patch_count:
+        for index in draw(st.sets(st.integers(0, patch_count - 1))):
+            patches.textures[index] = draw(textures())
+    return Model(
+        vertices=f32(draw, (vertex_count, 3)),
+        patches=patches,
+        bones=draw(bone_trees(vertex_count, in_range)),
+        header_id=draw(FOUR_BYTES),
+        reserved=draw(FOUR_BYTES),
+    )

@@ -1,0 +1,126 @@
+"""A corrupted count (SPEC §9): restored exactly when the structure makes it unique, else cut at the count.
+
+The oracle tries every value the bytes allow for the damaged field and keeps
+those for which the file works (§9: decodes completely, every corner and bone
+vertex index in range, end id = header id, nothing after it). Salvage, which
+decodes at most 64 candidates, must agree with it.
+"""
+
+from __future__ import annotations
+
+import struct
+
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+import avalint
+from avalint import samples
+from avalint.codec import layout as L
+from avalint.model import Bone
+from avalint.salvage import MAX_DECODED, MAX_WALKED, WALK_BUDGET, salvage_bytes
+
+from models import models
+from oracle import Layout, assert_keeps, complete_records, with_i32
+
+RECORD = {"/vertices": L.VERTEX_SIZE, "/patches": L.PATCH_SIZE}
+
+
+def record_size(pointer: str) -> int:
+    return RECORD.get(pointer, 1 if pointer.endswith("/size") else 4)
+
+
+def works(data: bytes) -> bool:
+    model = avalint.loads(data)
+    if not model.complete or model.trailing or model.effective_end_id != model.header_id:
+        return False
+    count = len(model.vertices)
+    indices = [model.patches.corners.ravel(), *(bone.vertices for bone in model.bones)]
+    return all(((values >= 0) & (values < count)).all() for values in indices)
+
+
+def working_values(damaged: bytes, offset: int, pointer: str) -> list[int]:
+    return [value for value in range(len(damaged) // record_size(pointer) + 1)
+            if works(with_i32(damaged, offset, value))]
+
+
+def stops_at(data: bytes, pointer: str) -> bool:
+    stops = [a for a in avalint.loads(data).decoder_anomalies if a.code in ("AVA103", "AVA104")]
+    return bool(stops) and stops[-1].pointer == pointer
+
+
+@settings(max_examples=80)
+@given(models(in_range=True), st.data())
+def test_a_corrupted_count_is_restored_exactly_when_the_structure_makes_it_unique(model, data):
+    raw = avalint.dumps(model)
+    pointer, offset = data.draw(st.sampled_from(Layout.of(model).count_fields(model)))
+    original = struct.unpack_from("<i", raw, offset)[0]
+    value = data.draw(st.sampled_from([-1, -(2**31), 2**31 - 1, len(raw) // record_size(pointer) + 1]))
+    damaged = with_i32(raw, offset, value)
+    assume(stops_at(damaged, pointer))  # R13a may read a broken first bone as trailing data instead
+    working = working_values(damaged, offset, pointer)
+    result = avalint.fix(damaged, salvage=True)
+    report = result.salvage
+    assert report.search is not None and report.search.decoded <= MAX_DECODED
+    if working == [original]:
+        assert result.data == raw
+        assert report.correction.corrected == original and report.exit_status == 0
+    else:
+        assert report.correction is None and report.exit_status == 1
+        assert_keeps(model, result.data, complete_records(model, offset, vertices_fit=False))
+
+
+def test_the_cube_with_a_bad_patch_count_is_restored():
+    raw = avalint.dumps(samples.cube())
+    offset = Layout.of(samples.cube()).patch_count
+    out, report = salvage_bytes(with_i32(raw, offset, -5))
+    assert out == raw
+    assert (report.correction.pointer, report.correction.stored, report.correction.corrected) == ("/patches", -5, 6)
+
+
+def test_two_working_vertex_counts_are_ambiguous_and_the_file_is_cut_at_the_count():
+    # The cube's 6 untextured patches take 1392 bytes, a multiple of 12: read as 116 more vertices, the
+    # last patch's height (0) is a patch count, and the file decodes too. §9 then takes neither.
+    raw = avalint.dumps(samples.cube())
+    out, report = salvage_bytes(with_i32(raw, L.HEADER_SIZE, -1))
+    assert report.search.working == 2 and report.correction is None
+    assert_keeps(samples.cube(), out, complete_records(samples.cube(), L.HEADER_SIZE, vertices_fit=False))
+
+
+# -- crafted files: the search is bounded by counts, whatever the bytes ------------------------------
+
+
+def sibling_chain(count: int) -> list[Bone]:
+    """``count`` roots, each the next sibling of the one before, with empty names and no vertices."""
+    return [Bone(b"", None) for _ in range(count)]
+
+
+def test_a_repeating_bone_pattern_cannot_make_the_search_decode_more_than_64():
+    # The last patch's texture is followed by 2 000 identical bones, each the next sibling of the one
+    # before: a chunk that ends 4 bytes before any of them leaves a tree that closes on the end id, so
+    # every bone start works. Far more than 64 candidates survive the cheap checks.
+    model = samples.with_textures(samples.cube(), {5: samples.gradient(4, 2)})
+    model.bones = sibling_chain(2000)
+    raw = avalint.dumps(model)
+    damaged = with_i32(raw, Layout.of(model).texture_size_fields[5], -1)
+    out, report = salvage_bytes(damaged)
+    assert report.search.decoded == 0 and report.correction is None
+    assert "more than 64" in report.search.verdict
+    assert report.search.walked <= MAX_WALKED + WALK_BUDGET
+    assert_keeps(model, out, complete_records(model, Layout.of(model).texture_size_fields[5]))
+
+
+def test_all_zero_bytes_after_a_bad_count_are_searched_within_the_bounds():
+    for body in (bytes(200_000), b"\x01\x00\x00\x00" * 50_000, bytes(range(256)) * 800):
+        damaged = b"B" + bytes(4) + struct.pack("<ii", 1, -1) + body + bytes(4)
+        out, report = salvage_bytes(damaged)
+        assert report.search.decoded <= MAX_DECODED
+        assert report.search.walked <= MAX_WALKED + WALK_BUDGET
+        assert avalint.loads(out).complete
+
+
+def test_a_negative_count_in_a_file_cut_short_is_cut_at_the_count():
+    model = samples.cube()
+    raw = with_i32(avalint.dumps(model), Layout.of(model).patch_count, -1)[:-10]
+    out, report = salvage_bytes(raw)
+    assert report.search is None and "no cut can make" in report.notes[0]
+    assert_keeps(model, out, complete_records(model, Layout.of(model).patch_count))
