@@ -38,10 +38,12 @@ from avalint.fixer import VerificationError
 from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Model
 
 MAX_DECODED = 64  # §9: at most 64 candidates decoded in all
-WALK_BUDGET = 32  # records a cheap walk reads for one candidate before it is left to the decoder
-MAX_WALKED = 1 << 16  # records all cheap walks of one file read together
+WALK_BUDGET = 128  # records a cheap walk reads for one candidate before it is left to the decoder
+MAX_WALKED = 1 << 17  # records all cheap walks of one file read together
 _BLOCK = 1 << 20  # candidates filtered by one numpy pass
 _NUL_WINDOW = 1 << 16  # bytes scanned at once for bone-name terminators
+_BONE_LEVELS = 6  # bone records the numpy sieve reads after a candidate
+_NO_INDEX = 2**31  # the lowest vertex index of a bone that lists none
 
 # -- the report -------------------------------------------------------------------
 
@@ -235,6 +237,7 @@ class _Structure:
         self.size = len(data)
         self.u8 = np.frombuffer(data, np.uint8)
         self.walked = 0
+        self.chains: dict[int, _Chain] = {}
 
     def i32_at(self, positions: np.ndarray) -> np.ndarray:
         """The i32 at each byte position (each with 4 bytes after it)."""
@@ -279,7 +282,7 @@ class _Structure:
         out[order] = found
         return out
 
-    def bones_fit(self, positions: np.ndarray, pending: np.ndarray, levels: int = 2) -> np.ndarray:
+    def bones_fit(self, positions: np.ndarray, pending: np.ndarray, levels: int = _BONE_LEVELS) -> np.ndarray:
         """A bone record fits at each position, and then either the tree closes on the end id or (up to
         ``levels`` records deep) another bone record fits."""
         ok = np.zeros(len(positions), bool)
@@ -293,6 +296,9 @@ class _Structure:
         good = (count >= 0) & (end + L.END_ID_SIZE <= self.size)
         inside, at, end = inside[good], at[good], end[good]
         left = pending[inside] - 1 + (self.i32_at(at) != 0) + (self.i32_at(at + 4) != 0)
+        room = (self.size - L.END_ID_SIZE - end) // L.BONE_MIN_SIZE
+        fits = left <= room  # no more subtrees promised than bone records could fit
+        inside, end, left = inside[fits], end[fits], left[fits]
         closed = left == 0
         ok[inside[closed]] = end[closed] == self.size - L.END_ID_SIZE
         more = np.flatnonzero(~closed)
@@ -335,24 +341,76 @@ class _Structure:
             if size - pos <= L.END_ID_SIZE:  # R13: an empty tree leaves exactly the end id
                 return size - pos == L.END_ID_SIZE
             pending = 1
-        while pending:
-            if budget == 0:
+        if not pending:
+            return pos == size - L.END_ID_SIZE
+        chain = self.chain(pos)
+        if chain is None:
+            return None
+        # R13: the tree closes on the first record that leaves no subtree pending; that must be the last.
+        return (chain.reaches and pending + chain.total == 0 and pending + chain.lowest > 0
+                and chain.low >= 0 and chain.high < vertex_count)
+
+    def _bone(self, pos: int) -> tuple[int, int, int, int] | None:
+        """(flags - 1, end, lowest, highest vertex index) of the bone record at ``pos``, or None."""
+        data, size = self.data, self.size
+        name_end = data.find(b"\0", pos + L.BONE_FLAGS_SIZE) if pos + L.BONE_FLAGS_SIZE < size else -1
+        if name_end < 0 or name_end + 1 + L.BONE_TRANSFORM_SIZE > size:
+            return None
+        count = _i32(data, name_end + 37)
+        end = name_end + 1 + L.BONE_TRANSFORM_SIZE + 4 * count
+        if count < 0 or end + L.END_ID_SIZE > size:
+            return None
+        indices = np.frombuffer(data, "<i4", count, end - 4 * count)
+        low, high = (int(indices.min()), int(indices.max())) if count else (_NO_INDEX, -1)
+        return (_i32(data, pos) != 0) + (_i32(data, pos + 4) != 0) - 1, end, low, high
+
+    def chain(self, pos: int) -> "_Chain | None":
+        """What the bone records read from ``pos`` on add up to, whatever is pending (None past the bound).
+
+        The record after a bone does not depend on how many subtrees are
+        pending, so the chain from a position is read once for all candidates
+        that reach it (they often do: a wrong start falls into step with the
+        true records).
+        """
+        path: list[tuple[int, int, int, int]] = []
+        memo, end_id = self.chains, self.size - L.END_ID_SIZE
+        while pos not in memo and pos != end_id:
+            if self.walked >= MAX_WALKED:
                 return None
-            budget -= 1
             self.walked += 1
-            name_end = data.find(b"\0", pos + L.BONE_FLAGS_SIZE) if pos + L.BONE_FLAGS_SIZE < size else -1
-            if name_end < 0 or name_end + 1 + L.BONE_TRANSFORM_SIZE > size:
-                return False
-            count = _i32(data, name_end + 37)
-            end = name_end + 1 + L.BONE_TRANSFORM_SIZE + 4 * count
-            if count < 0 or end + L.END_ID_SIZE > size:
-                return False
-            indices = np.frombuffer(data, "<i4", count, end - 4 * count)
-            if count and (indices.min() < 0 or indices.max() >= vertex_count):
-                return False
-            pending += (_i32(data, pos) != 0) + (_i32(data, pos + 4) != 0) - 1
-            pos = end
-        return pos == size - L.END_ID_SIZE
+            bone = self._bone(pos)
+            if bone is None:
+                memo[pos] = _BROKEN
+                break
+            path.append((pos, *bone[:1], *bone[2:]))
+            pos = bone[1]
+        after = memo.get(pos, _EMPTY)
+        for start, delta, low, high in reversed(path):
+            after = memo[start] = after.after(delta, low, high)
+        return after
+
+
+@dataclass(frozen=True)
+class _Chain:
+    """Bone records read one after the other up to the end id: whether they reach it exactly, the sum of
+    (flags - 1) over them, its lowest value over every proper prefix, and their vertex index range."""
+
+    reaches: bool
+    total: int = 0
+    lowest: float = float("inf")
+    low: int = _NO_INDEX
+    high: int = -1
+
+    def after(self, delta: int, low: int, high: int) -> "_Chain":
+        """The chain of one more record before these."""
+        if not self.reaches:
+            return self
+        lowest = float("inf") if self is _EMPTY else min(delta, delta + self.lowest)
+        return _Chain(True, delta + self.total, lowest, min(low, self.low), max(high, self.high))
+
+
+_EMPTY = _Chain(True)
+_BROKEN = _Chain(False)
 
 
 # -- the count search -----------------------------------------------------------------
