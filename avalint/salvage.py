@@ -44,6 +44,8 @@ _BLOCK = 1 << 20  # candidates filtered by one numpy pass
 _NUL_WINDOW = 1 << 16  # bytes scanned at once for bone-name terminators
 _BONE_LEVELS = 6  # bone records the numpy sieve reads after a candidate
 _NO_INDEX = 2**31  # the lowest vertex index of a bone that lists none
+_INDEX_PROBE = 64  # bone vertex indices checked before all of them are
+_NAME_PROBE = 16  # bytes searched for a name's NUL at once, before a wider search
 
 # -- the report -------------------------------------------------------------------
 
@@ -232,8 +234,9 @@ def _closing_flags(model: Model, kept: int) -> list[tuple[int, int]]:
 class _Structure:
     """Questions about what could follow a position: the sieves of the count search (§9)."""
 
-    def __init__(self, data: bytes) -> None:
+    def __init__(self, data: bytes, vertex_limit: int) -> None:
         self.data = data
+        self.vertex_limit = vertex_limit  # more vertices than any candidate has: bone indices must be below
         self.size = len(data)
         self.u8 = np.frombuffer(data, np.uint8)
         self.walked = 0
@@ -262,6 +265,17 @@ class _Structure:
 
     def next_nul(self, starts: np.ndarray) -> np.ndarray:
         """The position of the first NUL at or after each start, or -1."""
+        found = np.full(len(starts), -1, np.int64)
+        near = np.flatnonzero(starts + _NAME_PROBE <= self.size)
+        window = self.u8[starts[near, None] + np.arange(_NAME_PROBE)] == 0
+        hit = window.any(axis=1)
+        found[near[hit]] = starts[near[hit]] + window[hit].argmax(axis=1)
+        far = np.flatnonzero(found < 0)
+        found[far] = self._next_nul_far(starts[far])
+        return found
+
+    def _next_nul_far(self, starts: np.ndarray) -> np.ndarray:
+        """``next_nul`` by windows of the file, for starts with no NUL close by."""
         order = np.argsort(starts, kind="stable")
         sorted_starts = starts[order]
         found = np.full(len(starts), -1, np.int64)
@@ -361,6 +375,9 @@ class _Structure:
         if count < 0 or end + L.END_ID_SIZE > size:
             return None
         indices = np.frombuffer(data, "<i4", count, end - 4 * count)
+        head = indices[:_INDEX_PROBE]  # a list of garbage fails in its first indices, before a full pass
+        if count and (head.min() < 0 or head.max() >= self.vertex_limit):
+            return None
         low, high = (int(indices.min()), int(indices.max())) if count else (_NO_INDEX, -1)
         return (_i32(data, pos) != 0) + (_i32(data, pos + 4) != 0) - 1, end, low, high
 
@@ -561,8 +578,8 @@ def _with_i32(data: bytes, offset: int, value: int) -> bytes:
 
 def _search(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[int | None, Search]:
     """The one value of the count at ``stop`` that the structure singles out, if there is one."""
-    s = _Structure(data)
     pointer = stop.pointer
+    s = _Structure(data, len(data) // L.VERTEX_SIZE + 1 if pointer == "/vertices" else len(model.vertices))
     if pointer == "/vertices":
         found = _vertex_candidates(s, stop.offset)
     elif pointer == "/patches":
