@@ -381,7 +381,7 @@ class _Structure:
         low, high = (int(indices.min()), int(indices.max())) if count else (_NO_INDEX, -1)
         return (_i32(data, pos) != 0) + (_i32(data, pos + 4) != 0) - 1, end, low, high
 
-    def chain(self, pos: int) -> "_Chain | None":
+    def chain(self, pos: int) -> _Chain | None:
         """What the bone records read from ``pos`` on add up to, whatever is pending (None past the bound).
 
         The record after a bone does not depend on how many subtrees are
@@ -418,7 +418,7 @@ class _Chain:
     low: int = _NO_INDEX
     high: int = -1
 
-    def after(self, delta: int, low: int, high: int) -> "_Chain":
+    def after(self, delta: int, low: int, high: int) -> _Chain:
         """The chain of one more record before these."""
         if not self.reaches:
             return self
@@ -817,8 +817,8 @@ def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
     """The output decodes fully and holds every kept record as the input holds it."""
     model = _decoded_fully(out, max_pixels)
     layout = model.layout
-    start = plan.vertices_offset
-    if len(model.vertices) != plan.vertex_count or out[layout.vertices_offset:layout.vertices_offset + 12 * plan.vertex_count] != data[start:start + 12 * plan.vertex_count]:
+    start, length = plan.vertices_offset, L.VERTEX_SIZE * plan.vertex_count
+    if len(model.vertices) != plan.vertex_count or out[start:start + length] != data[start:start + length]:
         raise VerificationError("salvage", "salvage did not keep the vertices byte for byte")
     spans = _record_ends(model)
     if len(spans) != len(plan.patches) or any(out[a:b] != data[c:d] for (a, b), (c, d) in zip(spans, plan.patches)):

@@ -133,7 +133,8 @@ def write_new(path: str | os.PathLike, data: bytes, *, mode: int | None = None) 
     try:
         fd = os.open(name, flags, 0o600)
     except FileExistsError:
-        raise WriteError(f"{name} already exists; not overwritten. Remove it, or write elsewhere with -o FILE") from None
+        raise WriteError(f"{name} already exists; not overwritten. Remove it, or write elsewhere with -o FILE"
+                         ) from None
     except OSError as error:
         raise WriteError(f"{name} was not written: {error.strerror or error}") from error
     try:

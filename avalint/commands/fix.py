@@ -51,13 +51,15 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
         if in_place and not salvage:
             raise Failure("--in-place replaces a damaged file with what --salvage rebuilt; it needs --salvage")
         if in_place and (output is not None or diff or check_only):
-            raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or --check")
+            raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or "
+                          "--check")
         status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common,
                       salvage, in_place)
     sys.exit(status)
 
 
-def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False, in_place=False) -> int:
+def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
+         in_place=False) -> int:
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reporters import printable
@@ -66,7 +68,9 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
 
     if output is not None and (diff or check_only):
         raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
-    if backup and (output is not None or diff or check_only or (salvage and not in_place)):
+    if backup and salvage and not in_place:
+        raise Failure("--backup with --salvage keeps the damaged file when --in-place replaces it; add --in-place")
+    if backup and (output is not None or diff or check_only):
         raise Failure("--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check")
     run = resolve(common)
     sources = run.sources(paths)

@@ -29,7 +29,7 @@ class Layout:
     end_id: int
 
     @classmethod
-    def of(cls, model: Model) -> "Layout":
+    def of(cls, model: Model) -> Layout:
         patch_count = L.HEADER_SIZE + L.COUNT_SIZE + L.VERTEX_SIZE * len(model.vertices)
         offset = patch_count + L.COUNT_SIZE
         ends, sizes = [], {}

@@ -12,15 +12,14 @@ import struct
 
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from models import models
+from oracle import Layout, assert_keeps, complete_records, with_i32
 
 import avalint
 from avalint import samples
 from avalint.codec import layout as L
 from avalint.model import Bone
 from avalint.salvage import MAX_DECODED, MAX_WALKED, WALK_BUDGET, salvage_bytes
-
-from models import models
-from oracle import Layout, assert_keeps, complete_records, with_i32
 
 RECORD = {"/vertices": L.VERTEX_SIZE, "/patches": L.PATCH_SIZE}
 

@@ -11,15 +11,14 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from models import models
+from oracle import Layout, assert_keeps, complete_records
 
 import avalint
 from avalint import samples
 from avalint.codec import layout as L
 from avalint.model import Bone, Patches
 from avalint.salvage import salvage_bytes
-
-from models import models
-from oracle import Layout, assert_keeps, complete_records
 
 
 def rigged_textured_cube():

@@ -1,0 +1,115 @@
+"""``avalint fix --salvage`` on the command line (SPEC §9): where it writes, what it refuses, its exit status."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+from click.testing import CliRunner
+from oracle import Layout, with_i32
+
+import avalint
+from avalint import samples
+from avalint.cli import cli
+
+CUBE = avalint.dumps(samples.cube())
+BAD_COUNT = with_i32(CUBE, Layout.of(samples.cube()).patch_count, -3)  # restored whole: exit 0
+CUT = CUBE[:700]  # inside patch 2: records dropped, exit 1
+
+
+@pytest.fixture
+def here(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for name in ("NO_COLOR", "FORCE_COLOR"):
+        monkeypatch.delenv(name, raising=False)
+    return tmp_path
+
+
+def salvage(*args, input=None):
+    return CliRunner().invoke(cli, ["fix", "--salvage", "--isolated", *args], input=input, catch_exceptions=False)
+
+
+def test_writes_name_salvaged_ava_beside_the_input_and_leaves_the_input(here):
+    (here / "robot.ava").write_bytes(BAD_COUNT)
+    result = salvage("robot.ava")
+    assert result.exit_code == 0, result.output
+    assert (here / "robot.salvaged.ava").read_bytes() == CUBE
+    assert (here / "robot.ava").read_bytes() == BAD_COUNT
+    assert "corrected: /patches (0x6d) -3 -> 6" in result.stderr
+
+
+def test_a_cut_file_exits_1_and_reports_what_was_kept_and_dropped(here):
+    (here / "robot.ava").write_bytes(CUT)
+    result = salvage("robot.ava")
+    assert result.exit_code == 1, result.output
+    out = avalint.loads((here / "robot.salvaged.ava").read_bytes())
+    assert out.complete and len(out.vertices) == 8 and len(out.patches) == 2
+    assert "kept: 8 vertices, 2 patches, 0 textures, 0 bones" in result.stderr
+    assert "dropped: 0 vertices, 4 patches" in result.stderr
+
+
+def test_refuses_when_the_salvaged_file_exists_or_is_a_link(here):
+    (here / "robot.ava").write_bytes(CUT)
+    (here / "robot.salvaged.ava").write_bytes(b"precious")
+    result = salvage("robot.ava")
+    assert result.exit_code == 2 and "already exists" in result.stderr
+    assert (here / "robot.salvaged.ava").read_bytes() == b"precious"
+    (here / "robot.salvaged.ava").unlink()
+    os.symlink(here / "elsewhere.ava", here / "robot.salvaged.ava")  # dangling: O_EXCL must not follow it
+    result = salvage("robot.ava")
+    assert result.exit_code == 2 and not (here / "elsewhere.ava").exists()
+
+
+def test_dash_o_writes_elsewhere_and_in_place_replaces_the_input(here):
+    (here / "robot.ava").write_bytes(BAD_COUNT)
+    assert salvage("robot.ava", "-o", "out.ava").exit_code == 0
+    assert (here / "out.ava").read_bytes() == CUBE and not (here / "robot.salvaged.ava").exists()
+    result = salvage("--in-place", "--backup", "robot.ava")
+    assert result.exit_code == 0, result.output
+    assert (here / "robot.ava").read_bytes() == CUBE
+    assert (here / "robot.ava.orig").read_bytes() == BAD_COUNT
+
+
+def test_standard_input_goes_to_standard_output(here):
+    result = salvage("-", input=CUT)
+    assert result.exit_code == 1
+    assert avalint.loads(result.stdout_bytes).complete and result.stdout_bytes.startswith(b"B")
+
+
+def test_diff_writes_nothing_and_shows_what_would_be_kept(here):
+    (here / "robot.ava").write_bytes(CUT)
+    result = salvage("--diff", "robot.ava")
+    assert "+++ robot.ava (salvaged," in result.stdout and "kept: 8 vertices, 2 patches" in result.stdout
+    assert sorted(os.listdir(here)) == ["robot.ava"]
+
+
+def test_a_header_cut_writes_nothing(here):
+    (here / "robot.ava").write_bytes(CUBE[:5])
+    result = salvage("robot.ava")
+    assert result.exit_code == 1 and "nothing" in result.stderr
+    assert sorted(os.listdir(here)) == ["robot.ava"]
+
+
+def test_a_file_fix_does_not_refuse_gets_the_ordinary_fixes_exactly(here):
+    damaged = avalint.dumps(samples.cube())[:-4] + b"XXXX"  # AVA105: the end id differs
+    (here / "a.ava").write_bytes(damaged)
+    (here / "b.ava").write_bytes(damaged)
+    plain = CliRunner().invoke(cli, ["fix", "--isolated", "a.ava"], catch_exceptions=False)
+    salvaged = salvage("b.ava")
+    assert (plain.exit_code, (here / "a.ava").read_bytes()) == (salvaged.exit_code, (here / "b.ava").read_bytes())
+    assert (here / "b.ava").read_bytes() == CUBE and not (here / "b.salvaged.ava").exists()
+
+
+def test_in_place_needs_salvage(here):
+    (here / "robot.ava").write_bytes(CUT)
+    result = CliRunner().invoke(cli, ["fix", "--in-place", "robot.ava"])
+    assert result.exit_code == 2 and "--salvage" in result.output
+
+
+def test_the_api_report_is_plain_data():
+    result = avalint.fix(CUT, salvage=True)
+    report = json.loads(json.dumps(result.salvage.to_dict()))
+    assert report["outcome"] == "cut" and report["kept"]["patches"] == 2
+    assert report["damage"][0]["code"] == "AVA104"
+    assert avalint.loads(result.data).complete
