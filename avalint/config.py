@@ -15,30 +15,18 @@ command line) the more specific selector wins, an ``ignore`` winning a tie.
 
 from __future__ import annotations
 
-import math
 import os
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 from avalint.diagnostics import Severity
-from avalint.rule import OPTION_KEYS, Options
+from avalint.options import OPTIONS, InvalidOption, Options
+from avalint.options import describe as _describe
 
 CONFIG_NAMES = (".avalint.toml", "avalint.toml", "pyproject.toml")
-
-KEYS = (
-    "select",
-    "ignore",
-    "extend-select",
-    "per-file-ignores",
-    "severity",
-    "fail-on",
-    "unsafe-fixes",
-    "exclude",
-    *OPTION_KEYS,
-)
 
 LEVELS = tuple(level.value for level in Severity)
 _CODE = re.compile(r"AVA\d{0,3}\Z")
@@ -77,7 +65,7 @@ class Config:
 
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys)."""
-        return Options(**{OPTION_KEYS[key]: value for key, value in self.options.items()})
+        return Options(**{OPTIONS[key].attribute: value for key, value in self.options.items()})
 
 
 # -- finding and reading files ----------------------------------------------------
@@ -143,6 +131,74 @@ def discover_config(catalog: Iterable[str] | None = None, start: Path | None = N
 
 # -- validation -------------------------------------------------------------------
 
+Fail = Callable[[str, str], ConfigError]  # fail(key, problem): the error naming the key and the file
+
+
+def _selectors(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[str, ...]:
+    listed = _string_list(value, lambda problem: fail(key, problem))
+    return tuple(check_selector(item, codes, lambda problem: fail(key, problem)) for item in listed)
+
+
+def _per_file_ignores(key: str, value: Any, fail: Fail, codes: tuple[str, ...]):
+    if not isinstance(value, dict):
+        raise fail(key, f"must be a table of glob = [codes], not {_describe(value)}")
+    return tuple((glob, _selectors(f"{key}.{_quote_key(glob)}", items, fail, codes)) for glob, items in value.items())
+
+
+def _severity(key: str, value: Any, fail: Fail, codes: tuple[str, ...]):
+    if not isinstance(value, dict):
+        raise fail(key, f"must be a table of code = level, not {_describe(value)}")
+    found = []
+    for code, level in value.items():
+        entry = f"{key}.{_quote_key(code)}"
+        selector = check_selector(code, codes, lambda problem, entry=entry: fail(entry, problem))
+        found.append((selector, _level(level, lambda problem, entry=entry: fail(entry, problem))))
+    return tuple(found)
+
+
+def _fail_on(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Severity:
+    return _level(value, lambda problem: fail(key, problem))
+
+
+def _boolean(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> bool:
+    if not isinstance(value, bool):
+        raise fail(key, f"must be true or false, not {_describe(value)}")
+    return value
+
+
+def _strings(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[str, ...]:
+    return _string_list(value, lambda problem: fail(key, problem))
+
+
+def _option(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Any:
+    return check_option(key, value, lambda problem: fail(key, problem))
+
+
+# The keys a configuration table may hold, each with the function that checks and
+# normalizes its value: ``parse(key, value, fail, catalog)``. A new key is one entry
+# here (and, if a command reads it, a field of ``Config`` filled in ``_config``).
+KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
+    "select": _selectors,
+    "ignore": _selectors,
+    "extend-select": _selectors,
+    "per-file-ignores": _per_file_ignores,
+    "severity": _severity,
+    "fail-on": _fail_on,
+    "unsafe-fixes": _boolean,
+    "exclude": _strings,
+    **{key: _option for key in OPTIONS},
+}
+KEYS = tuple(KEY_PARSERS)
+
+
+def parse_table(table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], keys: Iterable[str] = KEYS) -> dict:
+    """key -> checked value for every key of ``table``; an unknown key is an error listing ``keys``."""
+    keys = tuple(keys)
+    for key in table:
+        if key not in keys:
+            raise fail(key, f"unknown key{_suggest(key, keys)}; the keys are {', '.join(keys)}")
+    return {key: KEY_PARSERS[key](key, value, fail, codes) for key, value in table.items()}
+
 
 def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | None = None) -> Config:
     """Validate the keys of one file; every error names the key and the file."""
@@ -152,96 +208,34 @@ def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | 
     def fail(key: str, problem: str) -> ConfigError:
         return ConfigError(f"{path}: {prefix}{key}: {problem}")
 
-    unknown = [key for key in table if key not in KEYS]
-    if unknown:
-        key = unknown[0]
-        hint = _suggest(key, KEYS)
-        raise fail(key, f"unknown key{hint}; the keys are {', '.join(KEYS)}")
+    return _config(parse_table(table, fail, codes), path)
 
-    def selectors(key: str) -> tuple[str, ...]:
-        value = _string_list(table[key], lambda problem: fail(key, problem))
-        return tuple(check_selector(item, codes, lambda problem: fail(key, problem)) for item in value)
 
+def _config(values: Mapping[str, Any], path: Path) -> Config:
     selection = Selection(
-        select=selectors("select") if "select" in table else None,
-        extend_select=selectors("extend-select") if "extend-select" in table else (),
-        ignore=selectors("ignore") if "ignore" in table else (),
+        select=values.get("select"),
+        extend_select=values.get("extend-select", ()),
+        ignore=values.get("ignore", ()),
     )
-
-    per_file: list[tuple[str, tuple[str, ...]]] = []
-    if "per-file-ignores" in table:
-        value = table["per-file-ignores"]
-        if not isinstance(value, dict):
-            raise fail("per-file-ignores", f"must be a table of glob = [codes], not {_describe(value)}")
-        for glob, items in value.items():
-            key = f"per-file-ignores.{_quote_key(glob)}"
-            listed = _string_list(items, lambda problem: fail(key, problem))
-            per_file.append((glob, tuple(check_selector(i, codes, lambda p: fail(key, p)) for i in listed)))
-
-    severity: list[tuple[str, Severity]] = []
-    if "severity" in table:
-        value = table["severity"]
-        if not isinstance(value, dict):
-            raise fail("severity", f"must be a table of code = level, not {_describe(value)}")
-        for code, level in value.items():
-            key = f"severity.{_quote_key(code)}"
-            selector = check_selector(code, codes, lambda problem: fail(key, problem))
-            severity.append((selector, _level(level, lambda problem: fail(key, problem))))
-
-    fail_on = None
-    if "fail-on" in table:
-        fail_on = _level(table["fail-on"], lambda problem: fail("fail-on", problem))
-
-    unsafe_fixes = None
-    if "unsafe-fixes" in table:
-        unsafe_fixes = table["unsafe-fixes"]
-        if not isinstance(unsafe_fixes, bool):
-            raise fail("unsafe-fixes", f"must be true or false, not {_describe(unsafe_fixes)}")
-
-    exclude = ()
-    if "exclude" in table:
-        exclude = _string_list(table["exclude"], lambda problem: fail("exclude", problem))
-
-    options = {
-        key: check_option(key, table[key], lambda problem, key=key: fail(key, problem))
-        for key in OPTION_KEYS
-        if key in table
-    }
     return Config(
         path=path.resolve(),
         root=path.resolve().parent,
         selection=selection,
-        per_file_ignores=tuple(per_file),
-        severity=tuple(severity),
-        fail_on=fail_on,
-        unsafe_fixes=unsafe_fixes,
-        exclude=exclude,
-        options=options,
+        per_file_ignores=values.get("per-file-ignores", ()),
+        severity=values.get("severity", ()),
+        fail_on=values.get("fail-on"),
+        unsafe_fixes=values.get("unsafe-fixes"),
+        exclude=values.get("exclude", ()),
+        options={key: value for key, value in values.items() if key in OPTIONS},
     )
 
 
 def check_option(key: str, value: Any, fail) -> Any:
-    """One rule option (SPEC §2), validated and normalized; ``fail(problem)`` builds the error."""
-    if key in ("edge-tolerance", "coincident-tolerance"):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-            raise fail(f"must be a finite number >= 0 (relative to the bounding-box diagonal), not {_describe(value)}")
-        return float(value)
-    if key == "color-range":
-        if (
-            not isinstance(value, list)
-            or len(value) != 2
-            or any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) for v in value)
-        ):
-            raise fail(f"must be two finite numbers [low, high], not {_describe(value)}")
-        low, high = float(value[0]), float(value[1])
-        if low > high:
-            raise fail(f"the low end {value[0]!r} is above the high end {value[1]!r}")
-        return (low, high)
-    if key == "max-texture-pixels":
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise fail(f"must be a whole number of pixels >= 1, not {_describe(value)}")
-        return value
-    raise fail("unknown option")  # pragma: no cover - OPTION_KEYS and this function list the same keys
+    """One rule option (SPEC §2), validated and normalized by its declaration; ``fail(problem)`` builds the error."""
+    try:
+        return OPTIONS[key].parse(value)
+    except InvalidOption as error:
+        raise fail(str(error)) from None
 
 
 def _string_list(value: Any, fail) -> tuple[str, ...]:
@@ -254,20 +248,6 @@ def _level(value: Any, fail) -> Severity:
     if value not in LEVELS:
         raise fail(f"must be one of {', '.join(LEVELS)}, not {_describe(value)}")
     return Severity(value)
-
-
-def _describe(value: Any) -> str:
-    if isinstance(value, str):
-        return repr(value)
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, list):
-        return f"the list {value!r}" if len(repr(value)) < 60 else "a list"
-    if isinstance(value, dict):
-        return "a table"
-    return f"a {type(value).__name__}"
 
 
 def _quote_key(key: str) -> str:

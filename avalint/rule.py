@@ -4,7 +4,8 @@ A rule module defines:
 
 ``RULE``
     a ``Rule``: code, name, default severity, fix applicability, a one-line
-    summary, its options with their defaults, and whether it is on by default.
+    summary, the keys of the options it reads (each declared once, with its
+    default and doc, in ``avalint.options``), and whether it is on by default.
 ``check(ctx: Context) -> Iterable[Problem]``
     finds the rule's problems in ``ctx.model``. Rules never read configuration,
     print, or mutate the model or shared state; the engine stamps file, code,
@@ -24,6 +25,9 @@ from functools import cached_property
 from typing import Any, Iterable, Iterator
 
 from avalint.diagnostics import Applicability, Severity
+from avalint.options import OPTIONS, Options
+
+__all__ = ["DOC_SECTIONS", "Context", "Options", "Problem", "Rule", "problems_from_anomalies"]
 
 DOC_SECTIONS = ("What it checks", "Why it matters", "Example", "Fix", "Options")
 
@@ -36,12 +40,21 @@ class Rule:
     fix: Applicability | None
     summary: str
     fix_summary: str | None = None
-    options: dict[str, Any] = field(default_factory=dict)
+    options: tuple[str, ...] = ()  # the keys of the options it reads (avalint.options)
     default_enabled: bool = True
     # A rule that reports an absence (nothing uses a vertex, no bone covers it,
     # no neighbour shares an edge) cannot judge a file whose decoding stopped
     # early (AVA103, AVA104): what it looks for may stand in the unread part.
     needs_whole_file: bool = False
+
+    def __post_init__(self) -> None:
+        unknown = [key for key in self.options if key not in OPTIONS]
+        if unknown:
+            raise ValueError(f"{self.code} names unknown options {unknown}; avalint.options declares them")
+
+    def option_defaults(self) -> dict[str, Any]:
+        """The defaults of the options this rule reads, by key."""
+        return {key: OPTIONS[key].default for key in self.options}
 
 
 @dataclass
@@ -60,24 +73,6 @@ class Problem:
     length: int | None = None
     fixable: bool = True
     data: dict = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Options:
-    """The rule options of SPEC §2, frozen; rules read them, never config files."""
-
-    edge_tolerance: float = 1e-6
-    coincident_tolerance: float = 1e-6
-    color_range: tuple[float, float] = (0.0, 1.0)
-    max_texture_pixels: int = 16_777_216
-
-
-OPTION_KEYS = {
-    "edge-tolerance": "edge_tolerance",
-    "coincident-tolerance": "coincident_tolerance",
-    "color-range": "color_range",
-    "max-texture-pixels": "max_texture_pixels",
-}
 
 
 class Context:

@@ -43,7 +43,7 @@ RULE = Rule(
     fix=Applicability.UNSAFE,
     summary="distinct vertices at the same position within tolerance",
     fix_summary="weld each vertex into the lowest-indexed one at its position",
-    options={"coincident-tolerance": 1e-06},
+    options=("coincident-tolerance",),
 )
 
 

@@ -43,7 +43,7 @@ RULE = Rule(
     fix=Applicability.UNSAFE,
     summary="a color, transparency or specular color component outside color-range",
     fix_summary="clamp the component into color-range",
-    options={"color-range": (0.0, 1.0)},
+    options=("color-range",),
 )
 
 COLOR_ATTRIBUTES = (

@@ -45,7 +45,7 @@ RULE = Rule(
     fix=Applicability.UNSAFE,
     summary="two patches share an edge but its interior control points differ beyond tolerance",
     fix_summary="snap both edges' interior control points to their mean",
-    options={"edge-tolerance": 1e-06},
+    options=("edge-tolerance",),
 )
 
 

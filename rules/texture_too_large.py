@@ -34,7 +34,7 @@ RULE = Rule(
     severity=Severity.ERROR,
     fix=None,
     summary="width × height exceeds `max-texture-pixels`; the chunk is skipped undecoded",
-    options={"max-texture-pixels": 16_777_216},
+    options=("max-texture-pixels",),
 )
 
 _ADVICE = "; shrink the texture, or raise max-texture-pixels if it is meant to be this large"

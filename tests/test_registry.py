@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import ast
-import dataclasses
 import pkgutil
 import re
 
@@ -11,8 +10,9 @@ import pytest
 
 import avalint.rules as package
 from avalint.diagnostics import Applicability, Severity
+from avalint.options import OPTIONS, Options
 from avalint.registry import rules
-from avalint.rule import DOC_SECTIONS, OPTION_KEYS, Options, Rule
+from avalint.rule import DOC_SECTIONS, Rule
 
 CATALOG = rules()
 ENTRIES = list(CATALOG.values())
@@ -62,7 +62,7 @@ def test_rule_declaration(entry):
     assert isinstance(rule.severity, Severity)
     assert rule.fix is None or isinstance(rule.fix, Applicability)
     assert rule.summary.strip()
-    assert set(rule.options) <= set(OPTION_KEYS)
+    assert set(rule.options) <= set(OPTIONS)
 
 
 @pytest.mark.parametrize("entry", ENTRIES, ids=IDS)
@@ -83,22 +83,41 @@ def test_docstring_has_the_five_sections_in_order(entry):
 
 
 @pytest.mark.parametrize("entry", ENTRIES, ids=IDS)
-def test_documented_option_defaults_are_the_real_ones(entry):
+def test_documented_options_are_their_declarations(entry):
+    # Each option is declared once (avalint.options); the docstring's line for it is
+    # that declaration rendered: its key, its real default and its doc.
     body = sections(entry.doc).get("Options", "")
-    documented = {}
-    for line in body.splitlines():
-        match = OPTION_LINE.match(line)
-        if match:
-            documented[match["key"]] = ast.literal_eval(match["default"])
+    documented = [line.strip() for line in body.splitlines() if OPTION_LINE.match(line)]
     if not entry.rule.options:
         assert body.strip() == "None."
         return
-    assert set(documented) == set(entry.rule.options)
-    defaults = {field.name: field.default for field in dataclasses.fields(Options)}
-    for key, value in documented.items():
-        assert value == entry.rule.options[key], key
-        assert repr(entry.rule.options[key]) in body, key
-        assert normalized(value) == normalized(defaults[OPTION_KEYS[key]]), key
+    assert documented == [OPTIONS[key].doc_line() for key in entry.rule.options]
+
+
+@pytest.mark.parametrize("entry", [e for e in ENTRIES if e.rule.options], ids=[e.code for e in ENTRIES if e.rule.options])
+def test_documented_default_is_the_default_options_value(entry):
+    body = sections(entry.doc)["Options"]
+    for line in body.splitlines():
+        match = OPTION_LINE.match(line)
+        if match:
+            text = match["default"]
+            value = None if text == "none" else ast.literal_eval(text)
+            attribute = OPTIONS[match["key"]].attribute
+            assert normalized(value) == normalized(getattr(Options(), attribute)), match["key"]
+
+
+def test_every_option_is_read_by_a_rule_and_parses_its_default():
+    read = {key for entry in ENTRIES for key in entry.rule.options}
+    assert read == set(OPTIONS)
+    for option in OPTIONS.values():
+        if option.default is not None:
+            given = list(option.default) if isinstance(option.default, tuple) else option.default
+            assert option.parse(given) == option.default, option.key
+
+
+def test_an_undeclared_option_is_refused_by_the_rule_declaration():
+    with pytest.raises(ValueError, match="max-vertexes"):
+        Rule("AVA999", "x", Severity.ERROR, None, "x", options=("max-vertexes",))
 
 
 def test_default_selection_leaves_out_only_boundary_edges():

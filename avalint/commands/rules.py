@@ -22,7 +22,7 @@ def rule_rows() -> list[dict]:
             "default_enabled": entry.rule.default_enabled,
             "summary": entry.rule.summary,
             "fix_summary": entry.rule.fix_summary if entry.rule.fix is not None else None,
-            "options": dict(entry.rule.options),
+            "options": entry.rule.option_defaults(),
         }
         for code, entry in registry().items()
     ]

@@ -10,6 +10,7 @@ from cli_helpers import avalint, clean_bytes, end_id_bytes, write
 
 from avalint.commands.common import CommonOptions, Failure, resolve
 from avalint.config import Selection, glob_matches, select_rules
+from avalint.options import OPTIONS
 from avalint.registry import rules
 
 
@@ -235,6 +236,21 @@ def test_bad_config_exits_2_naming_key_and_file(project, invoke, text, key):
     assert str(project / "avalint.toml") in result.stderr
     assert key in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("key", sorted(OPTIONS))
+def test_every_declared_option_is_a_checked_config_key(project, invoke, key):
+    # The keys and their checks come from the declarations (avalint.options): a
+    # string is no option's value, and the default written back is accepted.
+    write(project / "good.ava", clean_bytes())
+    write(project / "avalint.toml", f'{key} = "some text"\n'.encode())
+    result = invoke("check", "good.ava")
+    assert result.exit_code == 2 and key in result.stderr and "unknown key" not in result.stderr
+    default = OPTIONS[key].default
+    if default is not None:
+        value = json.dumps(list(default) if isinstance(default, tuple) else default)
+        write(project / "avalint.toml", f"{key} = {value}\n".encode())
+        assert invoke("check", "good.ava").exit_code == 0
 
 
 def test_bad_pyproject_key_is_named_with_its_table(project, invoke):

@@ -23,7 +23,7 @@ def found(data, codes=("AVA306",), limit=16_777_216):
 
 
 def test_the_default_limit_is_documented_and_used():
-    assert texture_too_large.RULE.options == {"max-texture-pixels": Options().max_texture_pixels}
+    assert texture_too_large.RULE.option_defaults() == {"max-texture-pixels": Options().max_texture_pixels}
 
 
 @pytest.mark.parametrize("limit", [15, 1, 6])
