@@ -172,6 +172,7 @@ def traced_cut(name: str, data: bytes, cut: int) -> bool:
     return not name.startswith("invalid/") or cut % 8 == 0
 
 
+@pytest.mark.slow
 def test_every_truncation_of_every_corpus_file():
     done: list[bytes] = []
     checked = traced = 0
@@ -230,6 +231,7 @@ def count_fields(model: Model) -> dict[int, str]:
     return fields
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SPLICED)
 def test_splices_at_every_aligned_and_odd_offset(name):
     data = FILES[name]

@@ -15,6 +15,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from fix_defects import boned_cube, end_id
 
 from avalint.codec.encode import dumps
@@ -67,6 +69,7 @@ def pre_commit(hook: str, repo: Path, work: Path, home: Path, *files: str) -> su
     )
 
 
+@pytest.mark.slow
 def test_hooks_check_then_fix_then_pass(tmp_path):
     repo = snapshot(tmp_path / "avalint")
     work = tmp_path / "project"
