@@ -11,15 +11,61 @@ The public API (SPEC §6)::
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from avalint._version import __version__
 
 if TYPE_CHECKING:
-    from avalint.fixer import FixResult
-    from avalint.model import Model
+    from avalint.diagnostics import Diagnostic as Diagnostic
+    from avalint.diagnostics import Severity as Severity
+    from avalint.errors import ArgumentError as ArgumentError
+    from avalint.errors import ConfigError as ConfigError
+    from avalint.errors import EncodeError as EncodeError
+    from avalint.errors import Error as Error
+    from avalint.errors import InternalError as InternalError
+    from avalint.errors import ReadError as ReadError
+    from avalint.errors import RegistryError as RegistryError
+    from avalint.errors import TextureError as TextureError
+    from avalint.errors import VerificationError as VerificationError
+    from avalint.errors import WriteError as WriteError
+    from avalint.fixer import AppliedFix as AppliedFix
+    from avalint.fixer import FixResult as FixResult
+    from avalint.model import Anomaly as Anomaly
+    from avalint.model import Bone as Bone
+    from avalint.model import Model as Model
+    from avalint.model import Patch as Patch
+    from avalint.model import Patches as Patches
+    from avalint.model import Texture as Texture
 
-__all__ = ["__version__", "load", "loads", "dumps", "check", "fix"]
+# The public types, by the module that defines them; imported on first use so
+# that ``import avalint`` (and ``avalint --version``) stays light.
+_PUBLIC = {
+    "avalint.diagnostics": ("Diagnostic", "Severity"),
+    "avalint.errors": (
+        "Error", "ArgumentError", "ConfigError", "EncodeError", "InternalError", "ReadError",
+        "RegistryError", "TextureError", "VerificationError", "WriteError",
+    ),
+    "avalint.fixer": ("FixResult", "AppliedFix"),
+    "avalint.model": ("Model", "Patches", "Patch", "Bone", "Texture", "Anomaly"),
+}
+_HOME = {name: module for module, names in _PUBLIC.items() for name in names}
+
+__all__ = ["__version__", "load", "loads", "dumps", "check", "fix", *_HOME]
+
+
+def __getattr__(name: str) -> Any:
+    module = _HOME.get(name)
+    if module is None:
+        raise AttributeError(f"module 'avalint' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_HOME})
 
 
 def loads(data: bytes, *, max_texture_pixels: int = 16_777_216) -> "Model":
@@ -66,7 +112,7 @@ def fix(
     was left alone. Unsafe fixes run only with ``unsafe=True``. ``select``,
     ``extend_select`` and ``ignore`` take codes or prefixes as on the command
     line and apply on top of ``settings`` (default: the default rules). Raises
-    ``ValueError`` for an unknown code and ``avalint.engine.InternalError`` when a
+    ``avalint.ConfigError`` (a ``ValueError``) for an unknown code and ``avalint.InternalError`` when a
     fix fails its verification.
     """
     from dataclasses import replace
@@ -91,17 +137,14 @@ def fix(
                 values = [values]
 
             def fail(problem):
-                return ValueError(f"{name}: {problem}")
+                return ConfigError(f"{name}: {problem}")
 
             return tuple(check_selector(value, catalog, fail) for value in values)
 
-        try:
-            layer = Selection(
-                select=None if select is None else codes("select", select),
-                extend_select=codes("extend_select", extend_select),
-                ignore=codes("ignore", ignore),
-            )
-        except ConfigError as error:
-            raise ValueError(str(error)) from error
+        layer = Selection(
+            select=None if select is None else codes("select", select),
+            extend_select=codes("extend_select", extend_select),
+            ignore=codes("ignore", ignore),
+        )
         settings = replace(settings, selected=select_rules([layer], settings.selected, catalog))
     return fix_bytes(data, settings, unsafe=unsafe, file=file)

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 from avalint.diagnostics import Severity
+from avalint.errors import ConfigError
 from avalint.rule import OPTION_KEYS, Options
 
 CONFIG_NAMES = (".avalint.toml", "avalint.toml", "pyproject.toml")
@@ -42,10 +43,6 @@ KEYS = (
 
 LEVELS = tuple(level.value for level in Severity)
 _CODE = re.compile(r"AVA\d{0,3}\Z")
-
-
-class ConfigError(Exception):
-    """A configuration or selection that avalint cannot use (exit status 2)."""
 
 
 @dataclass(frozen=True)

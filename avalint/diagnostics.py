@@ -7,19 +7,53 @@ from enum import Enum
 
 
 class Severity(str, Enum):
+    """How serious a finding is, ordered by rank: ``ERROR > WARNING > INFO``.
+
+    A ``str`` enum (``Severity.ERROR == "error"``) whose comparisons follow the
+    rank, not the alphabet, so ``max()`` and ``sorted()`` of severities mean
+    what they say; a level name ("warning") compares as its severity.
+    """
+
     INFO = "info"
     WARNING = "warning"
     ERROR = "error"
 
     @property
     def rank(self) -> int:
+        """0 for info, 1 for warning, 2 for error."""
         return _RANK[self]
 
     def __str__(self) -> str:
         return self.value
 
+    def _other_rank(self, other: object) -> int | None:
+        if isinstance(other, Severity):
+            return other.rank
+        if isinstance(other, str) and other in _BY_VALUE:
+            return _BY_VALUE[other].rank
+        return None
+
+    def __lt__(self, other: object) -> bool:
+        rank = self._other_rank(other)
+        return NotImplemented if rank is None else self.rank < rank
+
+    def __le__(self, other: object) -> bool:
+        rank = self._other_rank(other)
+        return NotImplemented if rank is None else self.rank <= rank
+
+    def __gt__(self, other: object) -> bool:
+        rank = self._other_rank(other)
+        return NotImplemented if rank is None else self.rank > rank
+
+    def __ge__(self, other: object) -> bool:
+        rank = self._other_rank(other)
+        return NotImplemented if rank is None else self.rank >= rank
+
+    __hash__ = str.__hash__
+
 
 _RANK = {Severity.INFO: 0, Severity.WARNING: 1, Severity.ERROR: 2}
+_BY_VALUE = {level.value: level for level in Severity}
 
 
 class Applicability(str, Enum):

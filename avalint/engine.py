@@ -6,12 +6,9 @@ import os
 from dataclasses import dataclass, field
 
 from avalint.diagnostics import Diagnostic, Fix, Severity
+from avalint.errors import InternalError
 from avalint.model import Model
 from avalint.rule import Context, Options, Problem
-
-
-class InternalError(RuntimeError):
-    """A bug in avalint (a rule raised, a fix broke its contract): exit status 2, never a finding."""
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,8 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Diagnostic, Severity
-from avalint.engine import InternalError, Settings, _diagnostic, run_rules
+from avalint.engine import Settings, _diagnostic, run_rules
+from avalint.errors import InternalError, VerificationError
 from avalint.model import DECODE_FAILURES, Model
 from avalint.rule import Context, Problem
 
@@ -38,14 +39,6 @@ MAX_ROUNDS = 64
 # Fixes that renumber or drop patches, vertices or bone indices: they move the
 # pointers of other findings, so they run after the fixes that keep indices.
 RENUMBERING = frozenset({"AVA201", "AVA204", "AVA205", "AVA206", "AVA502", "AVA504"})
-
-
-class VerificationError(InternalError):
-    """A fix produced bytes that are not what it meant to write (exit status 2)."""
-
-    def __init__(self, code: str, message: str) -> None:
-        super().__init__(message)
-        self.code = code
 
 
 @dataclass(frozen=True)

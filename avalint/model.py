@@ -16,10 +16,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from avalint.codec import layout as L
-
-
-class TextureError(ValueError):
-    """The texture's pixels cannot be decoded (malformed or oversized dimensions)."""
+from avalint.errors import TextureError
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from types import ModuleType
 
+from avalint.errors import RegistryError
 from avalint.rule import Rule
 
 
@@ -27,10 +28,6 @@ class RuleEntry:
     @property
     def has_fix(self) -> bool:
         return hasattr(self.module, "fix")
-
-
-class RegistryError(RuntimeError):
-    """The installed rule modules break the contract (an avalint bug)."""
 
 
 @lru_cache(maxsize=1)

@@ -13,9 +13,7 @@ import os
 import stat
 import tempfile
 
-
-class WriteError(OSError):
-    """The file was not written; the message says why and what to do."""
+from avalint.errors import WriteError
 
 
 def snapshot(path: str | os.PathLike) -> os.stat_result:
