@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
 from avalint.diagnostics import Severity
+from avalint.errors import ConfigError
 from avalint.options import OPTIONS, InvalidOption, Options
 from avalint.options import describe as _describe
 
@@ -30,10 +31,6 @@ CONFIG_NAMES = (".avalint.toml", "avalint.toml", "pyproject.toml")
 
 LEVELS = tuple(level.value for level in Severity)
 _CODE = re.compile(r"AVA\d{0,3}\Z")
-
-
-class ConfigError(Exception):
-    """A configuration or selection that avalint cannot use (exit status 2)."""
 
 
 @dataclass(frozen=True)

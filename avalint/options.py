@@ -21,8 +21,10 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Callable
 
+from avalint.errors import ConfigError
 
-class InvalidOption(ValueError):
+
+class InvalidOption(ConfigError):
     """A configuration value an option does not accept; the message says what it must be."""
 
 
