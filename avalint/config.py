@@ -59,10 +59,13 @@ class Config:
     unsafe_fixes: bool | None = None
     exclude: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
+    # option key -> where it was set, as a message names it ("pyproject.toml, profile mobile")
+    option_sources: Mapping[str, str] = field(default_factory=dict)
 
     def rule_options(self) -> Options:
-        """The frozen options object the rules read (defaults for unset keys)."""
-        return Options(**{OPTIONS[key].attribute: value for key, value in self.options.items()})
+        """The frozen options object the rules read (defaults for unset keys), with where each was set."""
+        given = {OPTIONS[key].attribute: value for key, value in self.options.items()}
+        return Options(**given, sources=tuple(sorted(self.option_sources.items())))
 
 
 # -- finding and reading files ----------------------------------------------------
@@ -208,7 +211,17 @@ def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | 
     return _config(parse_table(table, fail, codes), path)
 
 
+def source_label(path: Path) -> str:
+    """A configuration file as a message names it: relative to the working directory when inside it."""
+    absolute = path.resolve()
+    try:
+        return absolute.relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return absolute.as_posix()
+
+
 def _config(values: Mapping[str, Any], path: Path) -> Config:
+    options = {key: value for key, value in values.items() if key in OPTIONS}
     selection = Selection(
         select=values.get("select"),
         extend_select=values.get("extend-select", ()),
@@ -223,7 +236,8 @@ def _config(values: Mapping[str, Any], path: Path) -> Config:
         fail_on=values.get("fail-on"),
         unsafe_fixes=values.get("unsafe-fixes"),
         exclude=values.get("exclude", ()),
-        options={key: value for key, value in values.items() if key in OPTIONS},
+        options=options,
+        option_sources=dict.fromkeys(options, source_label(path)),
     )
 
 

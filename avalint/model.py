@@ -403,6 +403,7 @@ class Layout:
     vertex_count_offset: int | None = None
     vertices_offset: int | None = None
     patch_count_offset: int | None = None
+    patch_count: int | None = None  # as declared, once checked against the bytes (a cut file holds fewer)
     patch_offsets: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     texture_size_offsets: dict[int, int] = field(default_factory=dict)
     reserved_offset: int | None = None

@@ -100,6 +100,20 @@ class Options:
         16_777_216, whole("pixels", 1),
         "the most pixels (width × height) a texture may have before it is reported and left undecoded.",
     )
+    # Group 6, the budgets: None (the default) means "not set", and the rule reports nothing.
+    max_vertices: int | None = option(None, whole("vertices", 0), "the most vertices a file may have.")
+    max_patches: int | None = option(None, whole("patches", 0), "the most patches a file may have.")
+    max_texture_side: int | None = option(
+        None, whole("pixels", 1), "the most pixels a texture may be wide, or tall."
+    )
+    max_total_texture_pixels: int | None = option(
+        None, whole("pixels", 0), "the most pixels (width × height) a file's textures may hold together."
+    )
+    max_bones: int | None = option(None, whole("bones", 0), "the most bones a file may have.")
+    max_bone_depth: int | None = option(
+        None, whole("levels", 1), "the most levels the bone tree may have (a root bone is at depth 1)."
+    )
+    max_file_size: int | None = option(None, whole("bytes", 0), "the most bytes a file may have.")
     # (key, where it was set) for the options a configuration gave, e.g.
     # ("max-vertices", "pyproject.toml, profile mobile"); not an option itself.
     sources: tuple[tuple[str, str], ...] = ()
@@ -109,10 +123,9 @@ class Options:
         return dict(self.sources).get(key)
 
     def limit_text(self, key: str) -> str:
-        """``max-vertices = 65535, set in pyproject.toml (profile mobile)``: a limit as a message names it."""
-        value = getattr(self, OPTIONS[key].attribute)
+        """``max-vertices, set in pyproject.toml (profile mobile)``: an option as a message names it."""
         where = self.source(key)
-        return f"{key} = {value}" + (f", set in {where}" if where else "")
+        return f"{key}, set in {where}" if where else key
 
 
 @dataclass(frozen=True)

@@ -47,14 +47,17 @@ class Case:
     name: str
     description: str
     build: Callable[[], bytes]
+    # The configuration the file is checked with, written beside it as NAME.config.toml
+    # (the budgets of SPEC §2 group 6 report nothing unless a limit is set).
+    config: str | None = None
 
 
 CASES: list[Case] = []
 
 
-def case(folder: str, name: str, description: str):
+def case(folder: str, name: str, description: str, config: str | None = None):
     def register(build: Callable[[], bytes]) -> Callable[[], bytes]:
-        CASES.append(Case(folder, name, description, build))
+        CASES.append(Case(folder, name, description, build, config))
         return build
 
     return register
@@ -655,6 +658,74 @@ def _inf_bone_roll() -> bytes:
     return avalint.dumps(with_bone(skeleton(), 3, roll=(0, 0, -np.inf)))
 
 
+# -- invalid files: budgets (AVA601–AVA606), each with the configuration that sets its limit ----------
+
+
+def textured_cube() -> Model:
+    return samples.with_textures(
+        samples.cube(), {0: samples.gradient(16, 8), 2: samples.noise(8, 4, seed=1), 5: samples.mixed(24, 6, seed=2)}
+    )
+
+
+@case("invalid", "AVA601_vertices_over_budget", "The cube (8 vertices) checked with max-vertices = 6.",
+      config="max-vertices = 6\n")
+def _vertices_over_budget() -> bytes:
+    return avalint.dumps(samples.cube())
+
+
+@case("invalid", "AVA602_patches_over_budget", "The cube (6 patches) checked with max-patches = 4.",
+      config="max-patches = 4\n")
+def _patches_over_budget() -> bytes:
+    return avalint.dumps(samples.cube())
+
+
+@case("invalid", "AVA602_cut_file_over_budget", "The textured cube cut inside the texture of patch 5, checked with "
+      "max-patches = 4: the declared count (6) decoded, so it is judged though the file is cut (AVA104: the "
+      "texture size needs more bytes than remain).",
+      config="max-patches = 4\n")
+def _cut_file_over_budget() -> bytes:
+    model = textured_cube()
+    return avalint.dumps(model)[: patch_offsets(model)[5] + L.PATCH_SIZE + L.TEXTURE_SIZE_FIELD + 3]
+
+
+@case("invalid", "AVA603_texture_side_over_budget", "The textured cube (16 x 8, 8 x 4 and 24 x 6 textures) checked "
+      "with max-texture-side = 16: the 24 x 6 texture of patch 5 is too wide.", config="max-texture-side = 16\n")
+def _texture_side_over_budget() -> bytes:
+    return avalint.dumps(textured_cube())
+
+
+@case("invalid", "AVA603_total_texture_pixels_over_budget", "The textured cube, whose textures hold 128 + 32 + 144 = "
+      "304 pixels, checked with max-total-texture-pixels = 300.", config="max-total-texture-pixels = 300\n")
+def _total_texture_pixels_over_budget() -> bytes:
+    return avalint.dumps(textured_cube())
+
+
+@case("invalid", "AVA604_texture_not_power_of_two", "The textured cube with AVA604 selected (it is off by default): "
+      "the 24 x 6 texture of patch 5 has neither side a power of two.", config='extend-select = ["AVA604"]\n')
+def _texture_not_power_of_two() -> bytes:
+    return avalint.dumps(textured_cube())
+
+
+@case("invalid", "AVA605_too_many_bones", "The skeleton (4 bones) checked with max-bones = 3.",
+      config="max-bones = 3\n")
+def _too_many_bones() -> bytes:
+    return avalint.dumps(skeleton())
+
+
+@case("invalid", "AVA605_bone_tree_too_deep", "The skeleton (root, arm, hand: 3 levels) checked with "
+      "max-bone-depth = 2: bone 2 ('hand') is the first at depth 3.", config="max-bone-depth = 2\n")
+def _bone_tree_too_deep() -> bytes:
+    return avalint.dumps(skeleton())
+
+
+@case("invalid", "AVA606_file_over_size_budget", "The cube (1513 bytes) checked with max-file-size = 1024.",
+      config="max-file-size = 1024\n")
+def _file_over_size_budget() -> bytes:
+    data = avalint.dumps(samples.cube())
+    assert len(data) == 1513
+    return data
+
+
 # -- interop vectors ---------------------------------------------------------------------------
 
 INTEROP = {
@@ -668,11 +739,27 @@ INTEROP = {
 # -- writing -------------------------------------------------------------------------------------
 
 
+def config_path(path: Path) -> Path:
+    """Where a corpus file's own configuration is, if it has one."""
+    return path.with_name(f"{path.stem}.config.toml")
+
+
+def settings_for(path: Path, extend_select: tuple[str, ...] = ()):
+    """The settings ``avalint check --config NAME.config.toml`` uses for a corpus file (the defaults without one)."""
+    from avalint.commands.common import CommonOptions, resolve
+    from avalint.discovery import Source
+
+    config = config_path(path)
+    common = CommonOptions(config=str(config)) if config.is_file() else CommonOptions(isolated=True)
+    common = replace(common, extend_select=extend_select)
+    return resolve(common).settings_for(Source(str(path), str(path)))
+
+
 def expectations(path: Path) -> list[dict]:
-    """The findings of the default rule selection, as the golden files record them."""
+    """The findings of the default rule selection (under the file's own configuration), as the goldens record them."""
     from avalint.engine import check_file
 
-    found = [{"code": d.code, "pointer": d.pointer, "offset": d.offset} for d in check_file(path)]
+    found = [{"code": d.code, "pointer": d.pointer, "offset": d.offset} for d in check_file(path, settings_for(path))]
     return sorted(found, key=lambda f: (f["offset"] is None, f["offset"] or 0, f["code"], f["pointer"]))
 
 
@@ -710,7 +797,11 @@ def readme_text() -> str:
         "  can carry it. `tests/test_corpus.py` makes the unreadable paths itself (a",
         "  missing file, a directory) and checks that they give AVA100.",
         "- **AVA214** (boundary-edge) is off by default: its file's default findings are",
-        "  none, and the test checks that it fires when the code is selected.",
+        "  none, and the test checks that it fires when the code is selected. **AVA604**",
+        "  (texture-not-power-of-two) is off by default in the same way.",
+        "- **The budgets** (AVA601–AVA606) report nothing unless a limit is set: each of",
+        "  their files has a `NAME.config.toml` beside it setting the limit, and its",
+        "  expected findings are those of `avalint check --config NAME.config.toml NAME.ava`.",
         "",
     ]
     for folder, title in (("valid", "Valid files (`valid/`)"), ("invalid", "Invalid files (`invalid/`)")):
@@ -745,6 +836,7 @@ def generate(out: Path, interop: Path = HERE / "interop") -> list[str]:
     for folder in FOLDERS:
         (out / folder).mkdir(parents=True, exist_ok=True)
     made = {f"{c.folder}/{c.name}{suffix}" for c in CASES for suffix in (".ava", ".expected.json")}
+    made |= {f"{c.folder}/{c.name}.config.toml" for c in CASES if c.config is not None}
     for folder in FOLDERS:
         for stale in (out / folder).glob("*"):
             if f"{folder}/{stale.name}" not in made and stale.is_file():
@@ -753,6 +845,8 @@ def generate(out: Path, interop: Path = HERE / "interop") -> list[str]:
     for c in CASES:
         path = out / c.folder / f"{c.name}.ava"
         path.write_bytes(c.build())
+        if c.config is not None:
+            config_path(path).write_text(c.config)
         targets.append((c.folder, path))
     if (out / "interop").resolve() != interop.resolve():
         (out / "interop").mkdir(parents=True, exist_ok=True)

@@ -95,6 +95,23 @@ def test_changed_settings_are_a_miss(tmp_path, counted, other):
     assert len(counted) == 2 and len(entries(tmp_path)) == 1
 
 
+def test_the_source_of_a_budget_is_part_of_the_key(tmp_path, counted):
+    # A budget message names the configuration that set the limit (SPEC §2 group 6):
+    # the same limit set elsewhere is another message, so another key.
+    data, cache = defective(), C.Cache(tmp_path)
+    selected = Settings.default().selected | {"AVA601"}
+
+    def limited(where):
+        return Settings(selected, {}, Options(max_vertices=0, sources=(("max-vertices", where),)))
+
+    first = cache.check(data, limited("a/avalint.toml"), "a.ava")
+    second = cache.check(data, limited("b/avalint.toml, profile mobile"), "a.ava")
+    assert counted == ["a.ava", "a.ava"]
+    [budget] = [d.message for d in second if d.code == "AVA601"]
+    assert "b/avalint.toml, profile mobile" in budget
+    assert [d.message for d in first if d.code == "AVA601"] != [budget]
+
+
 def test_another_version_or_changed_sources_are_a_miss(tmp_path, counted):
     data, settings = defective(), Settings.default()
     C.Cache(tmp_path, version="1.0", fingerprint="f").check(data, settings, "a.ava")

@@ -29,6 +29,7 @@ CATALOG = (
     "AVA301", "AVA302", "AVA303", "AVA304", "AVA305", "AVA306", "AVA307",
     "AVA401", "AVA402", "AVA403",
     "AVA501", "AVA502", "AVA503", "AVA504", "AVA505", "AVA506", "AVA507", "AVA508", "AVA509",
+    "AVA601", "AVA602", "AVA603", "AVA604", "AVA605", "AVA606",
 )
 
 
@@ -107,7 +108,7 @@ def test_the_corpus_stays_small():
 @pytest.mark.parametrize("path", ALL_FILES, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_findings_equal_the_expectations(path):
     expected = json.loads(path.with_suffix(".expected.json").read_text())
-    assert findings(path) == expected
+    assert findings(path, generate.settings_for(path)) == expected
     if path.parent.name != "invalid":
         assert expected == []
 
@@ -136,9 +137,16 @@ def test_every_code_has_an_invalid_file_named_after_it():
 @pytest.mark.parametrize("path", corpus_files("invalid"), ids=lambda p: p.name)
 def test_each_invalid_file_shows_the_defect_it_is_named_after(path):
     code = path.stem.split("_")[0]
-    default = Settings.default()
-    selected = Settings(default.selected | {code}, default.severity, default.options)
-    assert code in {f["code"] for f in findings(path, selected)}
+    assert code in {f["code"] for f in findings(path, generate.settings_for(path, extend_select=(code,)))}
+
+
+@pytest.mark.parametrize("case", [c for c in generate.CASES if c.config], ids=lambda c: c.name)
+def test_a_file_with_its_own_configuration_shows_its_defect_only_under_it(case):
+    # The budgets report nothing unless a limit is set (SPEC §2 group 6), AVA604 nothing unless selected.
+    path = CORPUS / case.folder / f"{case.name}.ava"
+    code = case.name.split("_")[0]
+    assert code not in {f["code"] for f in findings(path)}
+    assert code in {f["code"] for f in findings(path, generate.settings_for(path))}
 
 
 def test_the_boundary_edge_file_fires_only_when_selected():

@@ -120,6 +120,6 @@ def test_an_undeclared_option_is_refused_by_the_rule_declaration():
         Rule("AVA999", "x", Severity.ERROR, None, "x", options=("max-vertexes",))
 
 
-def test_default_selection_leaves_out_only_boundary_edges():
-    # SPEC §2: AVA214 is off by default; every other rule of the catalog is on.
-    assert [entry.code for entry in ENTRIES if not entry.rule.default_enabled] == ["AVA214"]
+def test_default_selection_leaves_out_boundary_edges_and_power_of_two():
+    # SPEC §2: AVA214 and AVA604 are off by default; every other rule of the catalog is on.
+    assert [entry.code for entry in ENTRIES if not entry.rule.default_enabled] == ["AVA214", "AVA604"]

@@ -179,6 +179,7 @@ class _Decoder:
         self.layout.patch_count_offset = offset
         if count * L.PATCH_SIZE > self.remaining():
             raise _Stop  # AVA104 recorded: decoding stops at the count, as for the vertices
+        self.layout.patch_count = count
         # The count has been checked against the bytes that remain; the records go
         # straight into the model's column arrays (no intermediate copy).
         columns = _PatchColumns(count)

@@ -1,0 +1,82 @@
+"""AVA605 bone-budget
+
+What it checks
+    The file has at most ``max-bones`` bones, and its bone tree is at most
+    ``max-bone-depth`` levels deep (a root bone is at depth 1, its children at
+    depth 2). Each limit is judged only when it is set. On a file whose
+    decoding stopped inside the bone tree, the bones read so far are a lower
+    bound: a limit they already exceed is reported ("at least").
+
+Why it matters
+    Skinning cost grows with the bone count, and engines cap it (a mobile
+    skinning shader takes a fixed number of bone matrices). Deep chains cost
+    a matrix product per level every frame and often betray an exporter that
+    chained siblings as children.
+
+Example
+    With ``max-bones = 64``, a rig of 80 bones is reported at ``/bones``; with
+    ``max-bone-depth = 8``, a chain whose bone 11 is at depth 12 is reported at
+    ``/bones/11``, the first bone at the deepest level.
+
+Fix
+    None: simplify the rig in the modelling tool, or check it with a profile
+    that allows more.
+
+Options
+    - `max-bones` (default: none): the most bones a file may have.
+    - `max-bone-depth` (default: none): the most levels the bone tree may have (a root bone is at depth 1).
+"""
+
+from __future__ import annotations
+
+from avalint.diagnostics import Severity
+from avalint.rule import Problem, Rule
+from avalint.rules._budget import at_least, limit, over
+
+RULE = Rule(
+    code="AVA605",
+    name="bone-budget",
+    severity=Severity.ERROR,
+    fix=None,
+    summary="more bones than `max-bones`, or a bone tree deeper than `max-bone-depth`",
+    options=("max-bones", "max-bone-depth"),
+)
+
+
+def deepest_bone(bones) -> tuple[int, int]:
+    """(index of the first bone at the deepest level, that depth); (-1, 0) without bones.
+
+    R13 is pre-order, so a parent precedes its children: one pass, no recursion.
+    """
+    depths: list[int] = []
+    best = (-1, 0)
+    for index, bone in enumerate(bones):
+        parent = bone.parent
+        depth = depths[parent] + 1 if parent is not None and 0 <= parent < index else 1
+        depths.append(depth)
+        if depth > best[1]:
+            best = (index, depth)
+    return best
+
+
+def check(ctx):
+    model = ctx.model
+    count_limit = limit(ctx, "max-bones")
+    if count_limit is not None and len(model.bones) > count_limit:
+        layout = model.layout
+        yield Problem(
+            "/bones",
+            f"the file has {at_least(model)}{len(model.bones)} bones, {over(ctx, 'max-bones')}; simplify the rig",
+            offset=layout.bones[0].offset if layout is not None and layout.bones else None,
+            data={"value": len(model.bones), "limit": count_limit},
+        )
+    depth_limit = limit(ctx, "max-bone-depth")
+    if depth_limit is not None:
+        index, depth = deepest_bone(model.bones)
+        if depth > depth_limit:
+            yield Problem(
+                f"/bones/{index}",
+                f"the bone tree is {at_least(model)}{depth} levels deep (bone {index} is at depth {depth}), "
+                f"{over(ctx, 'max-bone-depth')}; flatten the chain",
+                data={"bone": index, "value": depth, "limit": depth_limit},
+            )

@@ -1,0 +1,52 @@
+"""AVA606 file-size-budget
+
+What it checks
+    The file is at most ``max-file-size`` bytes. Without the option set the
+    rule reports nothing. The size is the file's, whatever its content: a file
+    that does not decode is judged too.
+
+Why it matters
+    Download size, install size and repository size are budgets of their own:
+    an asset store or a mobile title caps them, and a model over its size is
+    usually one with textures or detail the target cannot use.
+
+Example
+    With ``max-file-size = 1048576``, a file of 1500000 bytes is reported
+    ("the file is 1500000 bytes, over the budget of 1048576 (max-file-size,
+    set in pyproject.toml)").
+
+Fix
+    None: reduce the model or its textures, or check it with a profile that
+    allows more.
+
+Options
+    - `max-file-size` (default: none): the most bytes a file may have.
+"""
+
+from __future__ import annotations
+
+from avalint.diagnostics import Severity
+from avalint.rule import Problem, Rule
+from avalint.rules._budget import limit, over
+
+RULE = Rule(
+    code="AVA606",
+    name="file-size-budget",
+    severity=Severity.ERROR,
+    fix=None,
+    summary="the file is larger than `max-file-size` bytes",
+    options=("max-file-size",),
+)
+
+
+def check(ctx):
+    budget = limit(ctx, "max-file-size")
+    layout = ctx.model.layout
+    if budget is None or layout is None:  # a model built in memory has no file size
+        return
+    if layout.size > budget:
+        yield Problem(
+            "",
+            f"the file is {layout.size} bytes, {over(ctx, 'max-file-size')}; reduce the model or its textures",
+            data={"value": layout.size, "limit": budget},
+        )
