@@ -554,14 +554,20 @@ packbits_encode_rows(PyObject *module, PyObject *args)
     if (check_planes(&planes, width, nrows) < 0) {
         goto done;
     }
+    if (width == 0 || nrows == 0) {
+        /* Nothing to encode; a width near PY_SSIZE_T_MAX with no rows must not reach the bound. */
+        result = PyBytes_FromStringAndSize(NULL, 0);
+        goto done;
+    }
     /* All-literal packing bounds the shortest one: width + ceil(width / 128). */
-    row_bound = width + width / MAX_PACKET + (width % MAX_PACKET != 0);
-    if (row_bound > 0 && nrows > PY_SSIZE_T_MAX / row_bound) {
+    row_bound = width / MAX_PACKET + (width % MAX_PACKET != 0);
+    if (width > PY_SSIZE_T_MAX - row_bound || nrows > PY_SSIZE_T_MAX / (width + row_bound)) {
         PyErr_NoMemory();
         goto done;
     }
+    row_bound += width;
     result = PyBytes_FromStringAndSize(NULL, row_bound * nrows);
-    if (result == NULL || width == 0 || nrows == 0) {
+    if (result == NULL) {
         goto done;
     }
     cost = PyMem_RawMalloc((size_t)(width + 1) * sizeof(Py_ssize_t));
