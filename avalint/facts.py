@@ -352,10 +352,10 @@ class Facts:
             # R9: opposite walking directions match in reverse order, the same direction in the same order.
             second_rows = np.where(same[part, None], second_rows, second_rows[:, ::-1])
             with np.errstate(invalid="ignore", over="ignore"):
-                # float32 differences of nearby values are exact; square and sum in float64.
-                difference = (
-                    _take_points(records, first_rows, flat.dtype) - _take_points(records, second_rows, flat.dtype)
-                ).astype(np.float64)
+                # In float64: the float32 difference of ±3e38 overflows to inf, which
+                # would read as non-finite and hide the widest crack of all.
+                difference = _take_points(records, first_rows, flat.dtype).astype(np.float64)
+                difference -= _take_points(records, second_rows, flat.dtype)
                 distance[part] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return SharedEdges(
             first=first_patch,

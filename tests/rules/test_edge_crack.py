@@ -114,3 +114,14 @@ def test_fix_of_many_cracks_on_one_patch():
     model.patches.controls[4, :, 2] += 0.1  # the middle patch lifted: four cracks
     assert len(found(model)) == 4
     assert found(fixed(model)) == []
+
+
+def test_a_crack_whose_float32_difference_overflows_is_found_and_snapped():
+    # Issue 8, item 17: 3e38 - (-3e38) is inf in float32; the distance is taken in float64.
+    model = samples.grid(2, 1)
+    model.patches.controls[0, L.CONTROL_INDEX["p8"]] = (1, 1 / 3, 3e38)
+    model.patches.controls[1, L.CONTROL_INDEX["p5"]] = (1, 1 / 3, -3e38)
+    assert found(model) == [("AVA211", "/patches/1/controls/p5")]
+    snapped = fixed(model)
+    assert found(snapped) == []
+    assert snapped.patches.controls[0, L.CONTROL_INDEX["p8"], 2] == snapped.patches.controls[1, L.CONTROL_INDEX["p5"], 2] == 0
