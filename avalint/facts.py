@@ -61,6 +61,34 @@ def all_finite(array: np.ndarray) -> bool:
         return bool(np.isfinite(np.sum(array, dtype=np.float64)))
 
 
+def repack_losses(texture) -> frozenset[str]:
+    """What re-packing ``texture`` from its ``pixels`` would change besides the packing (R10–R12).
+
+    Empty when the pixels are all the stored chunk says: then a re-pack keeps the
+    content (AVA302, AVA307, and AVA301 when the continuous-stream reading fills
+    the texture exactly). Otherwise the codes of what would be lost or made up:
+    AVA303 (missing bytes padded with zero), AVA304 (slack dropped), AVA301 (an
+    overrun clipped at its row end, with no reading that fills the texture), and
+    "undecoded" when there are no pixels to re-pack from (AVA305, AVA306, or a
+    chunk that can never fill the texture, R12).
+    """
+    if not texture.stored:
+        return frozenset()
+    if not texture.has_pixels:
+        return frozenset({"undecoded"})
+    scan = texture.scan
+    if scan.stream_exact:
+        return frozenset()
+    losses = set()
+    if len(scan.overruns):
+        losses.add("AVA301")
+    if scan.truncated_offset is not None:
+        losses.add("AVA303")
+    if scan.slack:
+        losses.add("AVA304")
+    return frozenset(losses)
+
+
 # Shared edges compared per slice (SharedEdges.distance), to bound temporaries.
 _PAIRS_AT_ONCE = 1 << 16
 

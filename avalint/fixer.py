@@ -30,6 +30,7 @@ import numpy as np
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Diagnostic, Severity
 from avalint.engine import InternalError, Settings, _diagnostic, run_rules
+from avalint.facts import repack_losses
 from avalint.model import DECODE_FAILURES, Model
 from avalint.rule import Context, Problem
 
@@ -302,9 +303,32 @@ def _verify(code, rule, model, found, new_model, new_found, settings, catalog, u
         example = next(error for error in after if error[0] == new_code)
         raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
     if rule.fix is Applicability.SAFE:
-        difference = content_difference(model, new_model)
+        difference = content_difference(model, new_model) or _unsafe_vanished(code, found, new_found, catalog)
         if difference is not None:
             raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
+
+
+def _unsafe_vanished(code: str, found, new_found, catalog) -> str | None:
+    """A finding that only an unsafe fix repairs, or none, gone after a safe round (SPEC §2).
+
+    Counted per code (a safe fix may drop a repeated bone index and so move
+    pointers); a finding whose rule says the safe fix of ``code`` repairs it
+    (``data["repaired_by"]``, AVA303 on a texture AVA301 re-packs whole) may go.
+    """
+    before = Counter(
+        other
+        for other, problems in found.items()
+        for problem in problems
+        if (catalog[other].rule.fix is not Applicability.SAFE or not problem.fixable)
+        and problem.data.get("repaired_by") != code
+    )
+    after = Counter({other: len(problems) for other, problems in new_found.items()})
+    vanished = before - after
+    if not vanished:
+        return None
+    other = next(iter(vanished))
+    example = next(p for p in found[other] if p.data.get("repaired_by") != code)
+    return f"{other} at {example.pointer} is gone, but no safe fix repairs it: {example.message}"
 
 
 def _refusal(model: Model) -> str:
@@ -330,6 +354,11 @@ def _texture_difference(index: int, a, b) -> str | None:
         return f"{pointer} is {a.width} x {a.height}, then {b.width} x {b.height}"
     if a.stored and b.stored and a.chunk == b.chunk:
         return None
+    for texture, when in ((a, "before"), (b, "after")):
+        losses = repack_losses(texture)
+        if losses:
+            # Its pixels are not all the chunk says (made up, dropped or clipped): the bytes are the content.
+            return f"{pointer}: the chunk changed, and {when} the fix its pixels were not all it held ({', '.join(sorted(losses))})"
     if a.has_pixels and b.has_pixels:
         if not np.array_equal(a.pixels, b.pixels):
             changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
@@ -342,8 +371,9 @@ def content_difference(a: Model, b: Model) -> str | None:
     """What differs in the content a safe fix keeps (SPEC §2), or None.
 
     Content is the header fields, the vertices, each patch's corners, controls
-    and attributes, every texture's pixels (a stored chunk only when it cannot
-    be decoded), the bones' names, parents, transforms and vertex sets, and
+    and attributes, every texture's pixels (a stored chunk's bytes when its
+    pixels are not all it holds: it cannot be decoded, or is truncated, has
+    slack or an overrun no reading repairs), the bones' names, parents, transforms and vertex sets, and
     any trailing data. Packing, bone flags, the end id and the order and
     repetition of a bone's vertices are not content.
     """

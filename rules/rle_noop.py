@@ -18,6 +18,10 @@ Example
 Fix
     Safe: the texture is re-packed canonically (R14); its pixels are those of
     the reading that skips the no-ops, so nothing changes but the packing.
+    Not offered when the texture has another defect that re-packing would
+    repair with a loss (truncated data padded, slack dropped, an overrun
+    clipped: AVA303, AVA304, AVA301) or when its pixels cannot be decoded at
+    all (R12): the fix of that other finding, if it has one, re-packs it.
 
 Options
     None.
@@ -27,6 +31,7 @@ from __future__ import annotations
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
+from avalint.facts import repack_losses
 from avalint.rule import Rule, problems_from_anomalies
 
 RULE = Rule(
@@ -40,7 +45,15 @@ RULE = Rule(
 
 
 def check(ctx):
-    return problems_from_anomalies(ctx, RULE.code, advice="run `avalint fix` to re-pack the rows")
+    textures = ctx.model.patches.textures
+    for problem in problems_from_anomalies(ctx, RULE.code):
+        if repack_losses(textures[problem.data["patch"]]):
+            # A safe fix keeps the content: re-packing here would also pad, drop or clip.
+            problem.fixable = False
+            problem.message += "; the texture has other defects, and re-packing it would change its pixels"
+        else:
+            problem.message += "; run `avalint fix` to re-pack the rows"
+        yield problem
 
 
 def fix(model, problems, ctx):

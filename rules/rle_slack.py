@@ -16,7 +16,9 @@ Example
 Fix
     Unsafe: the slack is dropped and the texture re-packed canonically (R14).
     The pixels stay, but bytes that might have been meant as pixel data are
-    thrown away, so the fix needs ``--unsafe-fixes``.
+    thrown away, so the fix needs ``--unsafe-fixes``. When packets also
+    overrun their rows (AVA301 without a fix), there is no fix: re-packing
+    would clip them too.
 
 Options
     None.
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
+from avalint.facts import repack_losses
 from avalint.rule import Rule, problems_from_anomalies
 
 RULE = Rule(
@@ -39,9 +42,15 @@ RULE = Rule(
 
 
 def check(ctx):
-    return problems_from_anomalies(
-        ctx, RULE.code, advice="check the texture's dimensions, or run `avalint fix --unsafe-fixes` to drop them"
-    )
+    textures = ctx.model.patches.textures
+    for problem in problems_from_anomalies(ctx, RULE.code):
+        if "AVA301" in repack_losses(textures[problem.data["patch"]]):
+            # Dropping the slack would also clip the overrunning packets, which have no fix (AVA301).
+            problem.fixable = False
+            problem.message += "; its packets also overrun their rows, so no fix is offered: re-export the texture"
+        else:
+            problem.message += "; check the texture's dimensions, or run `avalint fix --unsafe-fixes` to drop them"
+        yield problem
 
 
 def fix(model, problems, ctx):

@@ -21,7 +21,9 @@ Fix
     (transparent black) pixels, so the fix needs ``--unsafe-fixes``.
     When the rows run short only because packets overrun them and the data
     read as one stream fills the texture exactly, the safe fix of AVA301
-    repairs the texture with every pixel, and the message says so.
+    repairs the texture with every pixel, and the message says so. When
+    packets overrun their rows and no reading fills the texture (AVA301 without
+    a fix), or the data could never fill it (R12), there is no fix.
 
 Options
     None.
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
+from avalint.facts import repack_losses
 from avalint.rule import Rule, problems_from_anomalies
 
 RULE = Rule(
@@ -54,8 +57,16 @@ def check(ctx):
                 f"; its {len(texture.chunk)} bytes could never fill {texture.width} x {texture.height} pixels "
                 "(PackBits expands at most 64:1): re-export the texture"
             )
+        elif "AVA301" in repack_losses(texture):
+            # Padding would also clip the overrunning packets, which have no fix (AVA301).
+            problem.fixable = False
+            problem.message += (
+                "; its packets also overrun their rows and no reading of the data fills the texture, "
+                "so padding it would also cut the overruns: re-export the texture"
+            )
         elif texture.scan.stream_exact:
             # Rows run short because packets overran them; AVA301's safe fix re-packs every pixel.
+            problem.data["repaired_by"] = "AVA301"
             problem.message += (
                 "; its packets overrun their rows and the data read as one stream fills the texture "
                 "exactly (AVA301): run `avalint fix` to re-pack the rows"
