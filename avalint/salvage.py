@@ -34,7 +34,7 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.codec.decode import loads
-from avalint.fixer import VerificationError
+from avalint.errors import VerificationError
 from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Model
 
 MAX_DECODED = 64  # §9: at most 64 candidates decoded in all

@@ -65,6 +65,7 @@ def check_cut(model, data: bytes, cut: int) -> None:
     assert report.kept.bytes + report.dropped.bytes == cut
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("build", [rigged_textured_cube, samples.cube, lambda: samples.grid(2, 1)],
                          ids=["rigged_textured_cube", "cube", "grid"])
 def test_every_cut_point_keeps_exactly_the_complete_records(build):
