@@ -32,7 +32,7 @@ from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
 
 CACHE_DIR = ".avalint_cache"
 ENTRIES = "entries"
-FORMAT = 1
+FORMAT = 2  # 2: diagnostics keep their structured data
 RESULTS_PER_ENTRY = 4
 MAX_UNUSED_DAYS = 30
 PRUNE_EVERY = 24 * 60 * 60  # seconds between two prunes of the entries
@@ -208,6 +208,7 @@ def _record(diagnostic: Diagnostic) -> dict:
     """A diagnostic as stored: everything but the file name, which is the one of the run that reads it."""
     record = diagnostic.to_dict()
     del record["file"]
+    record["data"] = diagnostic.data
     return record
 
 
@@ -234,6 +235,9 @@ def _diagnostic(record: dict, display: str) -> Diagnostic:
         if not isinstance(fix["description"], str):
             raise TypeError("fix description")
         fix = Fix(Applicability(fix["applicability"]), fix["description"])
+    data = record["data"]
+    if not isinstance(data, dict):
+        raise TypeError("data")
     return Diagnostic(
-        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, **text
+        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, data=data, **text
     )

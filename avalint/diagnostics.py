@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 
 
@@ -50,6 +50,10 @@ class Diagnostic:
     length: int | None
     pointer: str
     fix: Fix | None
+    # The rule's structured facts (patch, side, vertex …: plain JSON values), for
+    # whoever draws or links a finding; never parsed back from ``message``. Not
+    # part of equality, nor of the §3 JSON object.
+    data: dict = field(default_factory=dict, compare=False, repr=False)
 
     def to_dict(self) -> dict:
         return {

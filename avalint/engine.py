@@ -50,7 +50,23 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
         length=length,
         pointer=problem.pointer,
         fix=fix,
+        data=plain_data(problem.data),
     )
+
+
+def plain_data(data: dict) -> dict:
+    """The JSON-ready part of a problem's data: numbers, text, booleans and lists of them."""
+    kept = {}
+    for key, value in data.items():
+        if _plain(value):
+            kept[str(key)] = value
+        elif isinstance(value, (list, tuple)) and all(_plain(item) for item in value):
+            kept[str(key)] = list(value)
+    return kept
+
+
+def _plain(value) -> bool:
+    return value is None or type(value) in (bool, int, float, str)
 
 
 def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:

@@ -48,5 +48,8 @@ def check(ctx):
             f"patch {second} walks edge {int(shared.second_side[pair])} from vertex {start} to vertex {end}, "
             f"the same direction as edge {int(shared.first_side[pair])} of patch {first}; "
             "neighbouring patches must walk a shared edge in opposite directions",
-            data={"first": first, "second": second},
+            data={
+                "first": first, "first_side": int(shared.first_side[pair]),
+                "second": second, "second_side": int(shared.second_side[pair]),
+            },
         )

@@ -49,5 +49,5 @@ def check(ctx):
             f"/patches/{int(table.patch[start + 2])}",
             f"the edge between vertices {low} and {high} is used by {size} patches: {listing}; "
             "an edge may bound at most two patches",
-            data={"patches": [int(table.patch[e]) for e in uses]},
+            data={"patches": [int(table.patch[e]) for e in uses], "sides": [int(table.side[e]) for e in uses]},
         )
