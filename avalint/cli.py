@@ -19,6 +19,7 @@ COMMANDS = {
     "rules": ("avalint.commands.rules", "rules", "List every rule."),
     "rule": ("avalint.commands.rules", "rule", "Show the documentation of one rule."),
     "info": ("avalint.commands.info", "info", "Summarize an AVA file."),
+    "render": ("avalint.commands.render", "render", "Draw an AVA file as a PNG with its findings marked."),
 }
 
 
