@@ -16,12 +16,14 @@ import click
 
 from avalint.commands.common import CommonOptions, Failure, _split, resolve
 
+_SELECTION = (
+    ("--select", "Rules whose findings are marked, replacing the configured set (codes or prefixes)."),
+    ("--extend-select", "Rules to mark in addition to the configured set."),
+    ("--ignore", "Rules not to mark."),
+)
 _OPTIONS = (
-    click.option("--select", "select", multiple=True, metavar="CODES",
-                 help="Rules whose findings are marked, replacing the configured set (codes or prefixes)."),
-    click.option("--extend-select", "extend_select", multiple=True, metavar="CODES",
-                 help="Rules to mark in addition to the configured set."),
-    click.option("--ignore", "ignore", multiple=True, metavar="CODES", help="Rules not to mark."),
+    *(click.option(flag, flag[2:].replace("-", "_"), multiple=True, metavar="CODES", help=text)
+      for flag, text in _SELECTION),
     click.option("--config", "config", metavar="PATH", type=click.Path(dir_okay=False),
                  help="Use this configuration file for the findings instead of looking for one."),
     click.option("--isolated", is_flag=True, help="Ignore every configuration file."),
