@@ -14,19 +14,29 @@ BOX_ALPHA = 0.85
 INK = (20, 20, 20)
 
 
+def _font_size(width: int, height: int) -> int:
+    return max(10, min(width, height) // 50)
+
+
+def legend_height(lines: int, height: int, width: int | None = None) -> int:
+    """Rows the legend of ``lines`` lines takes in a picture ``height`` (and ``width``) high."""
+    size = _font_size(width or height, height)
+    return min(height, 2 * PAD + (size + size // 2) * lines)
+
+
 def draw_legend(pixels: np.ndarray, entries: list[tuple[tuple[float, float, float], str]], notes: list[str]) -> None:
     """Draw ``entries`` (RGB 0–1 swatch, text) and ``notes`` (text) into ``pixels`` (H, W, 4) uint8, in place."""
     from PIL import Image, ImageDraw, ImageFont
 
     height, width = pixels.shape[:2]
-    size = max(10, min(width, height) // 50)
+    size = _font_size(width, height)
     font = ImageFont.load_default(size=size)
     line = size + size // 2
     swatch = size
     lines = [(color, text) for color, text in entries] + [(None, text) for text in notes]
     text_width = max(int(font.getlength(text)) for _, text in lines)
     box_w = min(width, 2 * PAD + swatch + PAD + text_width)
-    box_h = min(height, 2 * PAD + line * len(lines))
+    box_h = legend_height(len(lines), height, width)
     mask = Image.new("L", (box_w, box_h), 0)
     draw = ImageDraw.Draw(mask)
     for k, (color, text) in enumerate(lines):

@@ -30,6 +30,7 @@ class Mark:
 
     code: str
     severity: Severity
+    finding: int  # position of the finding among those marked
     patch: int | None = None
     side: int | None = None
     vertex: int | None = None
@@ -70,27 +71,28 @@ def patch_of(d: Diagnostic) -> int | None:
 
 def marks_from(diagnostics: list[Diagnostic]) -> Marks:
     marks = Marks()
-    for d in diagnostics:
+    for k, d in enumerate(diagnostics):
         if d.code in EDGE_CODES:
-            marks.edges.extend(Mark(d.code, d.severity, patch=p, side=s) for p, s in edges_of(d))
+            marks.edges.extend(Mark(d.code, d.severity, k, patch=p, side=s) for p, s in edges_of(d))
         elif d.code in VERTEX_CODES:
             vertex = _int(d.data.get("vertex"))
             if vertex is not None:
-                marks.vertices.append(Mark(d.code, d.severity, vertex=vertex))
+                marks.vertices.append(Mark(d.code, d.severity, k, vertex=vertex))
         else:
             patch = patch_of(d)
             if patch is not None:
-                marks.patches.append(Mark(d.code, d.severity, patch=patch))
+                marks.patches.append(Mark(d.code, d.severity, k, patch=patch))
         marks.names.setdefault(d.code, d.rule)
     return marks
 
 
 def legend_entries(drawn: list[Mark], names: dict[str, str]) -> list[tuple[tuple[float, float, float], str]]:
-    """One (color, text) line per code among the marks drawn: its worst severity's color, name and count."""
+    """One (color, text) line per code among the marks drawn: its worst severity's color, name and
+    how many of its findings were drawn."""
     worst: dict[str, Severity] = {}
-    count: dict[str, int] = {}
+    findings: dict[str, set[int]] = {}
     for mark in drawn:
-        count[mark.code] = count.get(mark.code, 0) + 1
+        findings.setdefault(mark.code, set()).add(mark.finding)
         if mark.code not in worst or worst[mark.code].rank < mark.severity.rank:
             worst[mark.code] = mark.severity
-    return [(COLORS[worst[code]], f"{code} {names.get(code, '')} ({count[code]})") for code in sorted(count)]
+    return [(COLORS[worst[code]], f"{code} {names.get(code, '')} ({len(findings[code])})") for code in sorted(findings)]

@@ -57,25 +57,29 @@ class Viewport:
     centre_x: float
     centre_y: float
     scale: float
+    top: int = 0  # rows kept free above the drawing (for the legend)
 
     @classmethod
-    def fitting(cls, xs: np.ndarray, ys: np.ndarray, width: int, height: int, margin: float = 0.06) -> Viewport:
+    def fitting(cls, xs: np.ndarray, ys: np.ndarray, width: int, height: int, margin: float = 0.06,
+                top: int = 0) -> Viewport:
+        """The viewport showing every point (xs, ys), with a margin, in the rows below ``top``."""
+        top = min(top, height // 2)
         if xs.size == 0:
-            return cls(width, height, 0.0, 0.0, 1.0)
+            return cls(width, height, 0.0, 0.0, 1.0, top)
         low_x, high_x, low_y, high_y = float(xs.min()), float(xs.max()), float(ys.min()), float(ys.max())
         span_x, span_y = high_x - low_x, high_y - low_y
         scale = min(
             width * (1 - 2 * margin) / span_x if span_x > 0 else math.inf,
-            height * (1 - 2 * margin) / span_y if span_y > 0 else math.inf,
+            (height - top) * (1 - 2 * margin) / span_y if span_y > 0 else math.inf,
         )
         if not math.isfinite(scale):  # a single point, or a sheet seen edge on
             scale = 1.0
-        return cls(width, height, (low_x + high_x) / 2, (low_y + high_y) / 2, scale)
+        return cls(width, height, (low_x + high_x) / 2, (low_y + high_y) / 2, scale, top)
 
     def pixels(self, view: np.ndarray) -> np.ndarray:
         """(…, 3) projected points -> (…, 3) of (pixel x, pixel y, depth)."""
         x = (view[..., 0] - self.centre_x) * self.scale + self.width / 2
-        y = self.height / 2 - (view[..., 1] - self.centre_y) * self.scale
+        y = self.top + (self.height - self.top) / 2 - (view[..., 1] - self.centre_y) * self.scale
         return np.stack([x, y, view[..., 2]], axis=-1)
 
 

@@ -36,6 +36,7 @@ AMBIENT, DIFFUSE = 0.3, 0.7
 TINT = 0.65  # how much of a tinted patch's color is its severity's
 UNKNOWN_COLOR = (0.6, 0.6, 0.6)  # base color of a patch whose color attributes are not finite (AVA401)
 CHUNK_POINTS = 1 << 18  # surface points tessellated at once
+MAX_QUADS = 1 << 23  # quads drawn at most, whatever --resolution asks
 EDGE_RADIUS, DOT_RADIUS = 1.2, 3.5
 MAX_SIDE = 4096
 
@@ -83,35 +84,37 @@ def png_bytes(pixels: np.ndarray) -> bytes:
 
 def render(model: Model, diagnostics: list[Diagnostic] = (), view: View = View()) -> Picture:
     """Draw ``model`` with the findings in ``diagnostics`` marked (when ``view.findings``)."""
+    from avalint.picture.legend import draw_legend, legend_height
+
     patches = model.patches
     grids = control_grids(model.vertices, patches.corners, patches.controls)
     marks = marks_from(list(diagnostics)) if view.findings else Marks()
-    camera = Camera.looking(view.azimuth, view.elevation)
+    drawable = np.zeros(len(patches), bool)
+    drawable[grids.index] = True
+    tinted = [m for m in marks.patches if m.patch < len(patches) and drawable[m.patch]]
+    edges = [m for m in marks.edges if m.patch < len(patches) and drawable[m.patch]]
     dots = _drawable_dots(model.vertices, marks.vertices)
+    entries = legend_entries([*tinted, *edges, *dots], marks.names)
+    notes = _notes(model, grids)
+    top = legend_height(len(entries) + len(notes), view.height) if view.legend and (entries or notes) else 0
+    camera = Camera.looking(view.azimuth, view.elevation)
     positions = np.array([model.vertices[m.vertex] for m in dots], np.float64).reshape(-1, 3)
     fit = camera.project(np.concatenate([grids.points.reshape(-1, 3), positions]))
-    viewport = Viewport.fitting(fit[:, 0], fit[:, 1], view.width, view.height)
-    resolution = view.resolution or resolution_for(len(grids.index))
+    viewport = Viewport.fitting(fit[:, 0], fit[:, 1], view.width, view.height, top=top)
+    resolution = resolution_for(len(grids.index))
+    if view.resolution:
+        # A chosen resolution is honoured up to MAX_QUADS quads in all, so no file makes it hang.
+        most = int(np.sqrt(MAX_QUADS / max(len(grids.index), 1))) + 1
+        resolution = max(2, min(view.resolution, most))
     frame = Frame(view.width, view.height)
     _draw_surface(frame, grids, resolution, camera, viewport)
-    tinted = [m for m in marks.patches if _drawable(grids, m.patch)]
-    edges = [m for m in marks.edges if _drawable(grids, m.patch)]
     rgb, alpha = _shade(frame, model, camera, tinted, view)
     _draw_edges(rgb, alpha, grids, edges, camera, viewport)
     _draw_dots(rgb, alpha, dots, positions, camera, viewport)
-    notes = _notes(model, grids)
     pixels = np.dstack([np.round(np.clip(rgb, 0, 1) * 255), alpha * 255]).astype(np.uint8)
-    entries = legend_entries([*tinted, *edges, *dots], marks.names)
-    if view.legend and (entries or notes):
-        from avalint.picture.legend import draw_legend
-
+    if top:
         draw_legend(pixels, entries, notes)
     return Picture(pixels, len(patches), len(grids.index), grids.left_out, resolution, notes)
-
-
-def _drawable(grids: Grids, patch: int) -> bool:
-    column = int(np.searchsorted(grids.index, patch))
-    return column < len(grids.index) and int(grids.index[column]) == patch
 
 
 def _drawable_dots(vertices: np.ndarray, marks: list[Mark]) -> list[Mark]:

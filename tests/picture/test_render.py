@@ -21,6 +21,12 @@ def render(invoke, project, model_bytes: bytes, *args) -> np.ndarray:
     return pixels_of((project / "out.png").read_bytes())
 
 
+def shape_of(covered: np.ndarray) -> float:
+    """Width over height of the covered pixels' bounding box."""
+    rows, columns = np.nonzero(covered)
+    return (np.ptp(columns) + 1) / (np.ptp(rows) + 1)
+
+
 def dominant(pixel: np.ndarray) -> str:
     """The channel that stands out in an RGB pixel."""
     return "rgb"[int(np.argmax(pixel[:3]))] if np.ptp(pixel[:3].astype(int)) > 40 else "grey"
@@ -104,7 +110,9 @@ def test_vertices_named_by_findings_are_dots(invoke, project):
     model = strip(1)
     model.vertices = np.vstack([model.vertices, [[0.5, 0.5, 0.0]]]).astype(np.float32)  # unused: AVA205
     pixels = render(invoke, project, ava(model), "--view", "front", "--size", str(SIZE))
-    assert amber(pixels)[45:56, 45:56].sum() >= 9
+    rows, columns = np.nonzero(pixels[..., 3] == 255)  # the quad, below the legend
+    row, column = (rows.min() + rows.max()) // 2, (columns.min() + columns.max()) // 2
+    assert amber(pixels)[row - 5:row + 6, column - 5:column + 6].sum() >= 9
 
 
 def test_non_finite_geometry_is_left_out_and_counted(invoke, project):
@@ -115,10 +123,8 @@ def test_non_finite_geometry_is_left_out_and_counted(invoke, project):
     assert result.exit_code == 0
     assert "1 of 2 patches left out" in result.stderr
     alpha = pixels_of((project / "out.png").read_bytes())[..., 3]
-    # One unit square fills the 88-pixel height, rows 6 … 93 (both would span 176 columns);
-    # the legend box above is partly transparent.
-    assert abs(int((alpha[20:] == 255).sum()) - 88 * 74) <= 2 * 88
-    assert ((alpha > 0) & (alpha < 255)).any()
+    assert shape_of(alpha == 255) == pytest.approx(1.0, abs=0.05)  # one square, not two side by side
+    assert ((alpha > 0) & (alpha < 255)).any()  # the legend box says so
 
 
 def test_a_file_that_does_not_decode_renders_what_was_read(invoke, project):
@@ -129,7 +135,7 @@ def test_a_file_that_does_not_decode_renders_what_was_read(invoke, project):
     assert result.exit_code == 0
     assert "not fully decoded (AVA103)" in result.stderr
     alpha = pixels_of((project / "out.png").read_bytes())[..., 3]
-    assert abs(int((alpha[20:] == 255).sum()) - 176 * 74) <= 4 * 88  # both patches were read
+    assert shape_of(alpha == 255) == pytest.approx(2.0, abs=0.1)  # both patches were read
 
 
 def test_stdin_and_stdout_give_the_same_bytes_every_time(invoke, project):
