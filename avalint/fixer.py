@@ -32,6 +32,7 @@ from avalint.diagnostics import Applicability, Diagnostic, Severity
 from avalint.engine import InternalError, Settings, _diagnostic, run_rules
 from avalint.model import DECODE_FAILURES, Model
 from avalint.rule import Context, Problem
+from avalint.wording import plural
 
 MAX_ROUNDS = 64
 
@@ -439,10 +440,27 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         return
     if a.has_pixels and b.has_pixels:
         changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
-        pixels = "pixels unchanged" if changed == 0 else f"{changed} pixels changed"
+        padded = a.scan is not None and a.scan.missing  # AVA303: decoded as zeros before the fix too
+        unchanged = "the other pixels unchanged" if padded else "pixels unchanged"
+        pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
         pixels = "pixels not decoded"
-    out.add(pointer, _texture_text(a), f"{len(b.chunk)} bytes, canonical packing (R14), {pixels}")
+    out.add(pointer, _texture_text(a), ", ".join([f"{len(b.chunk)} bytes", "canonical packing (R14)", *_repairs(a), pixels]))
+
+
+def _repairs(texture) -> list[str]:
+    """What re-packing did to the stored data besides the pixels it decodes to (AVA301, AVA303, AVA304)."""
+    scan = texture.scan
+    if scan is None:
+        return []
+    done = []
+    if scan.missing:
+        done.append(f"{plural(scan.missing, 'missing pixel byte')} padded with zeros")
+    if len(scan.overruns) and not scan.stream_exact:
+        done.append(f"{plural(len(scan.overruns), 'overrunning packet')} clipped at the row end")
+    if scan.slack:
+        done.append(f"{plural(scan.slack, 'byte')} of slack dropped")
+    return done
 
 
 def describe(a: Model, b: Model) -> tuple[list[Change], int]:

@@ -181,8 +181,7 @@ def render_diff(result) -> str:
             lines.append(f"  ... and {applied.changes_omitted} more changed fields")
         if applied.size_before != applied.size_after:
             lines.append(f"  bytes: {applied.size_before} -> {applied.size_after}")
-    lines.append(f"bytes: {len(result.original)} -> {len(result.data)}")
-    return "\n".join(lines)
+    return "\n".join(lines)  # the totals are in the two header lines
 
 
 def _print_findings(diagnostics, run, to_stderr: bool) -> None:

@@ -18,6 +18,7 @@ from pathlib import Path, PurePosixPath
 from typing import Iterable, Iterator
 
 from avalint.diagnostics import Diagnostic, Severity
+from avalint.wording import plural
 
 # output format -> (module, function)
 FORMATS = {
@@ -179,10 +180,6 @@ def excerpts_for(diagnostics: Iterable[Diagnostic], data: bytes, limit: int = FL
 def render(output_format: str, report: Report) -> str:
     module, function = FORMATS[output_format]
     return getattr(importlib.import_module(module), function)(report)
-
-
-def plural(count: int, word: str) -> str:
-    return f"{count} {word}" if count == 1 else f"{count} {word}s"
 
 
 def summary_line(report: Report) -> str:

@@ -107,7 +107,7 @@ def test_diff_shows_fields_old_and_new_and_writes_nothing(here):
     assert lines[0].startswith("--- model.ava") and lines[1].startswith("+++ model.ava")
     assert any(line.startswith("AVA105 end-id-mismatch [safe]") for line in lines)
     assert "  /end_id: 58585858 -> 41564131" in lines
-    assert f"bytes: {len(end_id())} -> {len(CLEAN)}" in lines
+    assert lines[1] == f"+++ model.ava (fixed, {len(CLEAN)} bytes)"
     assert path.read_bytes() == end_id()
 
 
@@ -357,3 +357,20 @@ def test_no_backup_is_left_for_a_read_only_file(here):
     assert result.exit_code == 2 and "read-only" in result.stderr
     assert not (here / "model.ava.orig").exists() and path.read_bytes() == end_id()
     assert "fixed in 1 file" not in result.stderr
+
+
+def test_diff_states_the_sizes_once(here):
+    (here / "model.ava").write_bytes(trailing())
+    out = run_fix("--isolated", "--unsafe-fixes", "--diff", "model.ava").stdout.splitlines()
+    sizes = [line for line in out if line.strip().startswith("bytes:")]
+    assert len(sizes) == 1 and sizes[0].startswith(f"  bytes: {len(trailing())} -> "), out
+
+
+def test_diff_of_a_padded_texture_says_what_was_padded(here):
+    from fix_defects import rle_truncated
+
+    (here / "model.ava").write_bytes(rle_truncated())
+    out = run_fix("--isolated", "--unsafe-fixes", "--diff", "model.ava").stdout.splitlines()
+    texture = [line for line in out if line.startswith("  /patches/0/texture: ")]
+    assert len(texture) == 1 and "padded with zeros" in texture[0], out
+    assert ", pixels unchanged" not in texture[0]
