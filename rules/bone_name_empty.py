@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA506",
@@ -41,6 +42,7 @@ def check(ctx):
         where = "a root" if parent is None else f"a child of bone {parent}"
         yield Problem(
             f"/bones/{index}/name",
-            f"bone {index} ({where}, {len(bones[index].vertices)} vertices) has an empty name; give it a unique name",
+            f"bone {index} ({where}, {plural(len(bones[index].vertices), 'vertex', 'vertices')}) has an empty name; "
+            "give it a unique name",
             data={"bone": index},
         )

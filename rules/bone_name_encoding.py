@@ -28,6 +28,7 @@ import re
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA508",
@@ -61,7 +62,8 @@ def check(ctx):
         count = len(_NOT_PRINTABLE.findall(bone.name))
         yield Problem(
             f"/bones/{index}/name",
-            f"the name of bone {index} is {display_name(bone.name)}: {count} byte(s) are not printable ASCII, "
+            f"the name of bone {index} is {display_name(bone.name)}: "
+            f"{plural(count, 'byte')} {'is' if count == 1 else 'are'} not printable ASCII, "
             f"the first is 0x{byte:02x} at byte {position}; rename the bone in printable ASCII (0x20-0x7e)",
             data={"bone": index, "position": position, "byte": byte, "count": count},
         )

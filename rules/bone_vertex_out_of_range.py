@@ -31,6 +31,7 @@ import numpy as np
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
 from avalint.rules.bone_name_encoding import display_name
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA502",
@@ -101,7 +102,7 @@ def check(ctx):
     count = len(model.vertices)
     for row in np.flatnonzero(~table.valid).tolist():
         bone, position, vertex = int(table.bone[row]), int(table.position[row]), int(table.vertex[row])
-        reason = "an index cannot be negative" if vertex < 0 else f"the file has {count} vertices"
+        reason = "an index cannot be negative" if vertex < 0 else f"the file has {plural(count, 'vertex', 'vertices')}"
         yield Problem(
             f"/bones/{bone}/vertices/{position}",
             f"entry {position} of {bone_label(model, bone)} is vertex {vertex}, but {reason}; "

@@ -14,7 +14,8 @@ Why it matters
     shading breaks and cracks under deformation.
 
 Example
-    ``vertex 40 at (1, 0, 0) is 0 from vertex 3 at (1, 0, 0) (tolerance 1.41e-06)``.
+    ``vertex 40 at (1, 0, 0) is at the same position as vertex 3 (tolerance 1.41e-06)``, or
+    ``vertex 41 at (0, 1e-07, 0) is at distance 1e-07 from vertex 0 at (0, 0, 0) (tolerance 1.41e-06)``.
 
 Fix
     Unsafe: each reported vertex is welded into the lowest-indexed vertex within
@@ -55,10 +56,14 @@ def check(ctx):
     for vertex in np.flatnonzero(lowest < np.arange(len(lowest))).tolist():
         into = int(lowest[vertex])
         distance = float(np.linalg.norm(np.asarray(vertices[vertex], np.float64) - vertices[into]))
+        where = (
+            f"is at the same position as vertex {into}" if distance == 0
+            else f"is at distance {format_number(distance)} from vertex {into} at {format_point(vertices[into])}"
+        )
         yield Problem(
             f"/vertices/{vertex}",
-            f"vertex {vertex} at {format_point(vertices[vertex])} is {format_number(distance)} from vertex {into} "
-            f"at {format_point(vertices[into])} (tolerance {tolerance}); weld them (unsafe fix) or move one",
+            f"vertex {vertex} at {format_point(vertices[vertex])} {where} (tolerance {tolerance}); "
+            "weld them (unsafe fix) or move one",
             data={"vertex": vertex, "into": into},
         )
 

@@ -22,7 +22,7 @@ Fix
     the 255/255 the exporter may have meant), so check the result.
 
 Options
-    - `color-range` (default: (0.0, 1.0)): the lowest and highest allowed color, transparency and specular color component, both inclusive.
+    - `color-range` (default: [0.0, 1.0]): the lowest and highest allowed color, transparency and specular color component, both inclusive.
 """
 
 from __future__ import annotations

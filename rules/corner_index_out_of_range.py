@@ -27,6 +27,7 @@ import numpy as np
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA201",
@@ -45,7 +46,7 @@ def check(ctx):
         vertex = int(facts.corners[patch, corner])
         yield Problem(
             f"/patches/{patch}/corners/{corner}",
-            f"corner {corner} of patch {patch} is vertex {vertex}, but the file has {count} vertices; "
+            f"corner {corner} of patch {patch} is vertex {vertex}, but the file has {plural(count, 'vertex', 'vertices')}; "
             f"a corner must be a vertex index from 0 to {count - 1}"
             if count
             else f"corner {corner} of patch {patch} is vertex {vertex}, but the file has no vertices",

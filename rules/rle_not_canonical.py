@@ -30,6 +30,7 @@ from avalint import edit
 from avalint.codec import rle
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA307",
@@ -67,9 +68,9 @@ def check(ctx):
             offset = layout.texture_size_offsets[index] + 4
         yield Problem(
             f"/patches/{index}/texture",
-            f"the {texture.width} x {texture.height} texture of patch {index} is packed in {stored} bytes, "
+            f"the {texture.width} x {texture.height} texture of patch {index} is packed in {plural(stored, 'byte')}, "
             f"but its canonical packing (R14) takes {canonical}: run `avalint fix` to re-pack it "
-            f"({stored - canonical} bytes smaller)",
+            f"({plural(stored - canonical, 'byte')} smaller)",
             offset,
             None if offset is None else stored,
             data={"patch": index, "size": stored, "canonical": canonical},

@@ -21,7 +21,8 @@ Fix
     (transparent black) pixels, so the fix needs ``--unsafe-fixes``.
     When the rows run short only because packets overrun them and the data
     read as one stream fills the texture exactly, the safe fix of AVA301
-    repairs the texture with every pixel, and the message says so.
+    repairs the texture with every pixel: the message says so, and this
+    finding offers no fix of its own.
 
 Options
     None.
@@ -32,6 +33,7 @@ from __future__ import annotations
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Rule, problems_from_anomalies
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA303",
@@ -51,11 +53,13 @@ def check(ctx):
             # R12: padding would make nearly all of the texture up from nothing.
             problem.fixable = False
             problem.message += (
-                f"; its {len(texture.chunk)} bytes could never fill {texture.width} x {texture.height} pixels "
+                f"; its {plural(len(texture.chunk), 'byte')} could never fill {texture.width} x {texture.height} pixels "
                 "(PackBits expands at most 64:1): re-export the texture"
             )
         elif texture.scan.stream_exact:
-            # Rows run short because packets overran them; AVA301's safe fix re-packs every pixel.
+            # Rows run short because packets overran them; AVA301's safe fix re-packs every pixel,
+            # so padding is not this finding's repair (and `fix` holds back no unsafe fix for it).
+            problem.fixable = False
             problem.message += (
                 "; its packets overrun their rows and the data read as one stream fills the texture "
                 "exactly (AVA301): run `avalint fix` to re-pack the rows"

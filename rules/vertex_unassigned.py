@@ -33,6 +33,7 @@ import numpy as np
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
 from avalint.rules.bone_vertex_out_of_range import bone_vertices
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA505",
@@ -69,7 +70,7 @@ def check(ctx):
         patch = int(first_patch[vertex])
         yield Problem(
             f"/vertices/{vertex}",
-            f"vertex {vertex} is used by patch {patch} but belongs to none of the {bone_count} bone(s); "
+            f"vertex {vertex} is used by patch {patch} but belongs to none of the {plural(bone_count, 'bone')}; "
             "assign it to the bone that should move it",
             data={"vertex": vertex, "patch": patch},
         )

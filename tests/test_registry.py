@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import pkgutil
 import re
+import tomllib
 
 import pytest
 
@@ -89,15 +89,15 @@ def test_documented_option_defaults_are_the_real_ones(entry):
     for line in body.splitlines():
         match = OPTION_LINE.match(line)
         if match:
-            documented[match["key"]] = ast.literal_eval(match["default"])
+            # Written as in the configuration file (TOML), not as Python.
+            documented[match["key"]] = tomllib.loads(f"value = {match['default']}")["value"]
     if not entry.rule.options:
         assert body.strip() == "None."
         return
     assert set(documented) == set(entry.rule.options)
     defaults = {field.name: field.default for field in dataclasses.fields(Options)}
     for key, value in documented.items():
-        assert value == entry.rule.options[key], key
-        assert repr(entry.rule.options[key]) in body, key
+        assert normalized(value) == normalized(entry.rule.options[key]), key
         assert normalized(value) == normalized(defaults[OPTION_KEYS[key]]), key
 
 

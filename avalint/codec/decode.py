@@ -12,8 +12,17 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.model import Anomaly, Bone, BoneLayout, Layout, Model, Patches, Texture
+from avalint.wording import plural
 
 _I32 = np.dtype("<i4")
+
+
+def _are(count: int) -> str:
+    return "is" if count == 1 else "are"
+
+
+def _remain(count: int) -> str:
+    return "remains" if count == 1 else "remain"
 
 
 class _Stop(Exception):
@@ -92,8 +101,8 @@ class _Decoder:
         missing = field_length - have
         self.note(
             "AVA103", pointer, field_offset, have or None,
-            f"the file ends inside {what} at 0x{field_offset:x}: it needs {field_length} bytes, "
-            f"{have} remain ({missing} missing)",
+            f"the file ends inside {what} at 0x{field_offset:x}: it needs {plural(field_length, 'byte')}, "
+            f"{have} {_remain(have)} ({missing} missing)",
             field=pointer, needed=field_length, available=have, missing=missing,
         )
         raise _Stop
@@ -110,7 +119,7 @@ class _Decoder:
         offset = self.need(4, pointer, what)
         return int.from_bytes(self.data[offset:offset + 4], "little", signed=True), offset
 
-    def count(self, pointer: str, what: str, record_size: int, records: str) -> tuple[int, int]:
+    def count(self, pointer: str, what: str, record_size: int, record: str, records: str) -> tuple[int, int]:
         """A count field, checked against the bytes that remain (AVA104)."""
         value, offset = self.i32(pointer, what)
         left = self.remaining()
@@ -121,8 +130,9 @@ class _Decoder:
             fit = left // record_size
             self.note(
                 "AVA104", pointer, offset, 4,
-                f"{what} is {value}, which needs at least {value * record_size} bytes, but only {left} remain "
-                f"(room for {fit} {records}; {value * record_size - left} bytes missing): the file is cut short "
+                f"{what} is {value}, which needs at least {plural(value * record_size, 'byte')}, "
+                f"but only {left} {_remain(left)} "
+                f"(room for {plural(fit, record, records)}; {value * record_size - left} missing): the file is cut short "
                 "or the count is wrong",
                 value=value, needed=value * record_size, available=left, fit=fit, missing=value * record_size - left,
             )
@@ -163,7 +173,7 @@ class _Decoder:
             )
 
     def vertices(self) -> None:
-        count, offset = self.count("/vertices", "the vertex count", L.VERTEX_SIZE, "vertices")
+        count, offset = self.count("/vertices", "the vertex count", L.VERTEX_SIZE, "vertex", "vertices")
         self.layout.vertex_count_offset = offset
         self.layout.vertices_offset = self.pos
         if count * L.VERTEX_SIZE > self.remaining():
@@ -175,7 +185,7 @@ class _Decoder:
         self.pos += count * L.VERTEX_SIZE
 
     def patches(self) -> None:
-        count, offset = self.count("/patches", "the patch count", L.PATCH_SIZE, "patch records")
+        count, offset = self.count("/patches", "the patch count", L.PATCH_SIZE, "patch record", "patch records")
         self.layout.patch_count_offset = offset
         if count * L.PATCH_SIZE > self.remaining():
             raise _Stop  # AVA104 recorded: decoding stops at the count, as for the vertices
@@ -233,8 +243,8 @@ class _Decoder:
         if size < 0 or size > left:
             self.note(
                 "AVA104", f"{pointer}/size", size_offset, 4,
-                f"the texture of patch {index} declares {size} bytes of RLE data, but "
-                + ("a size cannot be negative" if size < 0 else f"only {left} bytes remain"),
+                f"the texture of patch {index} declares {plural(size, 'byte')} of RLE data, but "
+                + ("a size cannot be negative" if size < 0 else f"only {plural(left, 'byte')} {_remain(left)}"),
                 value=size, available=left, missing=max(size - left, 0),
             )
             raise _Stop
@@ -249,14 +259,15 @@ class _Decoder:
             self.note(
                 "AVA305", f"{pointer}/width", dims_offset, 8,
                 f"the texture of patch {index} is {width} x {height}: dimensions must both be positive "
-                f"(or both 0 for no texture); its {size} bytes of data are skipped",
+                f"(or both 0 for no texture); its {plural(size, 'byte')} of data {_are(size)} skipped",
                 width=width, height=height, size=size, patch=index,
             )
         elif width * height > self.max_texture_pixels:
             self.note(
                 "AVA306", f"{pointer}/width", dims_offset, 8,
                 f"the texture of patch {index} is {width} x {height} = {width * height} pixels, over the "
-                f"limit of {self.max_texture_pixels} (max-texture-pixels); its {size} bytes are skipped undecoded",
+                f"limit of {self.max_texture_pixels} (max-texture-pixels); "
+                f"its {plural(size, 'byte')} {_are(size)} skipped undecoded",
                 width=width, height=height, size=size, limit=self.max_texture_pixels, patch=index,
             )
         return index + 1
@@ -317,8 +328,9 @@ class _Decoder:
         if count < 0 or 4 * count > left:
             self.note(
                 "AVA104", f"{pointer}/vertices", count_offset, 4,
-                f"bone {index} lists {count} vertices, but "
-                + ("a count cannot be negative" if count < 0 else f"that needs {4 * count} bytes and only {left} remain"),
+                f"bone {index} lists {plural(count, 'vertex', 'vertices')}, but "
+                + ("a count cannot be negative" if count < 0
+                   else f"that needs {4 * count} bytes and only {left} {_remain(left)}"),
                 value=count, available=left, missing=max(4 * count - left, 0),
             )
             raise _Stop
@@ -350,7 +362,8 @@ class _Decoder:
             self.model.trailing = self.data[self.pos:]
             self.note(
                 "AVA106", "/trailing", self.pos, self.size - self.pos,
-                f"{self.size - self.pos} bytes follow the end id; nothing may follow it",
+                f"{plural(self.size - self.pos, 'byte')} {'follows' if self.size - self.pos == 1 else 'follow'} the end id; "
+                "nothing may follow it",
                 count=self.size - self.pos,
             )
             self.pos = self.size
@@ -392,8 +405,8 @@ def texture_anomalies(model: Model) -> list[Anomaly]:
             length = 2 if control > 0x80 else min(control + 2, len(chunk) - packet)
             found.append(Anomaly(
                 "AVA301", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(packet), length,
-                f"a packet at chunk offset {packet} of the texture of patch {index} runs {excess} bytes past "
-                f"the end of its {CHANNELS[channel]} channel row (pixel row {y}, {texture.width} bytes)",
+                f"a packet at chunk offset {packet} of the texture of patch {index} runs {plural(excess, 'byte')} past the end "
+                f"of its {CHANNELS[channel]} channel row (pixel row {y}, {plural(texture.width, 'byte')})",
                 {"row": row, "y": y, "channel": CHANNELS[channel], "excess": excess, "patch": index,
                  "stream_exact": scan.stream_exact},
             ))
@@ -401,7 +414,7 @@ def texture_anomalies(model: Model) -> list[Anomaly]:
             first = int(scan.noops[0])
             found.append(Anomaly(
                 "AVA302", pointer, at(first), 1,
-                f"the texture of patch {index} uses the -128 no-op control byte {len(scan.noops)} time(s), "
+                f"the texture of patch {index} uses the -128 no-op control byte {plural(len(scan.noops), 'time')}, "
                 f"first at chunk offset {first}; conforming writers never emit it",
                 {"count": len(scan.noops), "first": first, "patch": index},
             ))
@@ -412,13 +425,15 @@ def texture_anomalies(model: Model) -> list[Anomaly]:
                 "AVA303", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(scan.truncated_offset),
                 scan.size - scan.truncated_offset or None,
                 f"the texture data of patch {index} ends in channel row {row} ({CHANNELS[channel]}, pixel row {y}) "
-                f"after {scan.rows_complete} of {4 * texture.height} rows: {scan.missing} pixel bytes are missing",
+                f"after {scan.rows_complete} of {4 * texture.height} rows: "
+                f"{plural(scan.missing, 'pixel byte')} {_are(scan.missing)} missing",
                 {"rows_complete": scan.rows_complete, "missing": scan.missing, "patch": index},
             ))
         if scan.slack:
             found.append(Anomaly(
                 "AVA304", pointer, at(scan.consumed), scan.slack,
-                f"{scan.slack} bytes are left in the texture chunk of patch {index} after its last channel row",
+                f"{plural(scan.slack, 'byte')} {_are(scan.slack)} left in the texture chunk of patch {index} "
+                "after its last channel row",
                 {"slack": scan.slack, "patch": index},
             ))
     return found

@@ -15,6 +15,7 @@ import sys
 import click
 
 from avalint.commands.common import (
+    Failure,
     jobs_option,
     open_output,
     reporting_errors,
@@ -22,7 +23,7 @@ from avalint.commands.common import (
     shared_options,
     worker_count,
 )
-from avalint.reporters import FORMATS, MACHINE_FORMATS
+from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 
 # A run is long enough for a progress bar (on a terminal's stderr) from this many
 # files or bytes on.
@@ -46,6 +47,11 @@ PROGRESS_BYTES = 64 * 1024 * 1024
 def check(paths, output_format, output, exit_zero, statistics, no_cache, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
+        if statistics and output_format not in STATISTICS_FORMATS:
+            raise Failure(
+                f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
+                f"--output-format {output_format} carries the findings themselves: use one or the other"
+            )
         run = resolve(common)
         sources = run.sources(paths or (".",))
         if not sources and common.quiet == 0:

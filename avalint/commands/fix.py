@@ -24,6 +24,7 @@ from avalint.commands.common import (
     resolve,
     shared_options,
 )
+from avalint.wording import plural
 
 
 @click.command("fix")
@@ -161,8 +162,7 @@ def _summary(result) -> str:
     for applied in result.applied:
         counts[(applied.code, applied.rule)] += applied.count
     parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]
-    plural = "s" if result.fixed != 1 else ""
-    return f"{result.fixed} finding{plural} ({', '.join(parts)}); {len(result.original)} -> {len(result.data)} bytes"
+    return f"{plural(result.fixed, 'finding')} ({', '.join(parts)}); {len(result.original)} -> {len(result.data)} bytes"
 
 
 def render_diff(result) -> str:
@@ -170,7 +170,7 @@ def render_diff(result) -> str:
     from avalint.reporters import printable
 
     name = printable(result.file)
-    lines = [f"--- {name} ({len(result.original)} bytes)", f"+++ {name} (fixed, {len(result.data)} bytes)"]
+    lines = [f"--- {name} ({plural(len(result.original), 'byte')})", f"+++ {name} (fixed, {plural(len(result.data), 'byte')})"]
     for applied in result.applied:
         lines.append(f"{applied.code} {applied.rule} [{applied.applicability.value}]: {applied.description}")
         for pointer, message in applied.findings:
@@ -178,7 +178,7 @@ def render_diff(result) -> str:
         for change in applied.changes:
             lines.append(f"  {change.pointer}: {change.old} -> {change.new}")
         if applied.changes_omitted:
-            lines.append(f"  ... and {applied.changes_omitted} more changed fields")
+            lines.append(f"  ... and {plural(applied.changes_omitted, 'more changed field')}")
         if applied.size_before != applied.size_after:
             lines.append(f"  bytes: {applied.size_before} -> {applied.size_after}")
     return "\n".join(lines)  # the totals are in the two header lines
@@ -207,12 +207,12 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
 
 def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool) -> None:
     verb = "would be fixed" if dry else "fixed"
-    file_word = "file" if files == 1 else "files"
     left = len(remaining)
     if fixed or left:
-        finding_word = "finding" if fixed == 1 else "findings"
-        click.echo(f"{fixed} {finding_word} {verb} in {files} {file_word}; {left} remaining.", err=True)
+        click.echo(f"{plural(fixed, 'finding')} {verb} in {plural(files, 'file')}; {left} remaining.", err=True)
     if unsafe:
-        # Like ruff: say how many fixes were held back and how to get them.
-        plural = "fix is" if unsafe == 1 else "fixes are"
-        click.echo(f"{unsafe} unsafe {plural} available with --unsafe-fixes (or unsafe-fixes = true).", err=True)
+        # Like ruff: say how many were held back and how to get them, counted as `check` counts them.
+        click.echo(
+            f"{plural(unsafe, 'more finding')} fixable with `avalint fix --unsafe-fixes` (or unsafe-fixes = true).",
+            err=True,
+        )

@@ -14,6 +14,7 @@ import sys
 import click
 
 from avalint.commands.common import Failure, reporting_errors
+from avalint.wording import plural
 
 MAX_DEPTH = 16
 MAX_BONE_LINES = 200
@@ -124,12 +125,12 @@ def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: in
     while stack:
         index, prefix, last, depth = stack.pop()
         if len(lines) >= max_lines:
-            lines.append(f"… and {len(bones) - drawn} more bones not drawn (see --json)")
+            lines.append(f"… and {plural(len(bones) - drawn, 'more bone')} not drawn (see --json)")
             break
         bone = bones[index]
         branch = "└── " if last else "├── "
         count = bone["vertices"]
-        lines.append(f"{prefix}{branch}{bone['name'] or '(no name)'}  #{index}, {count} vertices")
+        lines.append(f"{prefix}{branch}{bone['name'] or '(no name)'}  #{index}, {plural(count, 'vertex', 'vertices')}")
         drawn += 1
         kids = children.get(index, [])
         if not kids:
@@ -137,7 +138,7 @@ def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: in
         inner = prefix + ("    " if last else "│   ")
         if depth + 1 >= max_depth:
             hidden = below[index]
-            lines.append(f"{inner}└── … {hidden} deeper bones not drawn (see --json)")
+            lines.append(f"{inner}└── … {plural(hidden, 'deeper bone')} not drawn (see --json)")
             drawn += hidden
             continue
         stack.extend((kid, inner, k == len(kids) - 1, depth + 1) for k, kid in reversed(list(enumerate(kids))))
@@ -148,10 +149,10 @@ def render(summary: dict) -> str:
     counts = summary["counts"]
     header = summary["header"]
     out = [
-        f"{summary['file']}: {summary['size']} bytes, AVA version {header['version']}, "
+        f"{summary['file']}: {plural(summary['size'], 'byte')}, AVA version {header['version']}, "
         f"id {header['id']} ({header['id_text']})" + ("" if summary["complete"] else ", NOT fully decoded"),
         f"  vertices {counts['vertices']}, patches {counts['patches']} ({counts['textures']} textured), "
-        f"bones {counts['bones']} ({counts['bone_roots']} roots), trailing bytes {counts['trailing_bytes']}",
+        f"bones {counts['bones']} ({plural(counts['bone_roots'], 'root')}), trailing bytes {counts['trailing_bytes']}",
     ]
     box = summary["bounding_box"]
     if box is None:
@@ -162,15 +163,15 @@ def render(summary: dict) -> str:
         diagonal = "inf" if box["diagonal"] is None else f"{box['diagonal']:g}"
         out.append(f"  bounding box: ({low}) to ({high}), diagonal {diagonal}")
         if box["non_finite_vertices"]:
-            out.append(f"    ({box['non_finite_vertices']} non-finite vertices left out)")
+            out.append(f"    ({plural(box['non_finite_vertices'], 'non-finite vertex', 'non-finite vertices')} left out)")
     if summary["textures"]:
         out.append("textures:")
         for texture in summary["textures"][:MAX_TEXTURE_LINES]:
-            size = "?" if texture["size"] is None else texture["size"]
+            size = "? bytes" if texture["size"] is None else plural(texture["size"], "byte")
             state = "" if texture["decodable"] else " (not decodable)"
-            out.append(f"  patch {texture['patch']}: {texture['width']} x {texture['height']}, {size} bytes of RLE{state}")
+            out.append(f"  patch {texture['patch']}: {texture['width']} x {texture['height']}, {size} of RLE{state}")
         if len(summary["textures"]) > MAX_TEXTURE_LINES:
-            out.append(f"  … and {len(summary['textures']) - MAX_TEXTURE_LINES} more textures")
+            out.append(f"  … and {plural(len(summary['textures']) - MAX_TEXTURE_LINES, 'more texture')}")
     if summary["bones"]:
         out.append("bones:")
         out.extend("  " + line for line in bone_tree_lines(summary["bones"]))

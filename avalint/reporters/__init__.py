@@ -30,6 +30,9 @@ FORMATS = {
     "github": ("avalint.reporters.github", "render"),
 }
 MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github"})
+# The formats that can show --statistics (counts per code) instead of the findings;
+# sarif and github exist to carry findings to code scanning and annotations.
+STATISTICS_FORMATS = ("text", "concise", "json", "json-lines")
 
 # Text output shows at most this many findings of one rule in one file (flood
 # control); machine formats keep every finding.
@@ -112,22 +115,29 @@ class Report:
         return Counter(d.severity for d in self.diagnostics)
 
     def statistics_rows(self) -> list[dict]:
-        """One row per code found: code, rule name, severity, count, how many are fixable."""
+        """One row per code found: code, rule name, severity, count, and its fixes.
+
+        ``fixable`` counts what ``avalint fix`` repairs in this run (the safe
+        fixes, and the unsafe ones too with ``--unsafe-fixes``), as the summary
+        line does; ``safe_fixes`` and ``unsafe_fixes`` count each kind.
+        """
         counts: Counter = Counter()
-        fixable: Counter = Counter()
+        fixes: Counter = Counter()
         first: dict[str, Diagnostic] = {}
         for d in self.diagnostics:
             counts[d.code] += 1
             first.setdefault(d.code, d)
             if d.fix is not None:
-                fixable[d.code] += 1
+                fixes[d.code, d.fix.applicability.value] += 1
         return [
             {
                 "code": code,
                 "rule": first[code].rule,
                 "severity": first[code].severity.value,
                 "count": count,
-                "fixable": fixable[code],
+                "fixable": fixes[code, "safe"] + (fixes[code, "unsafe"] if self.unsafe_fixes else 0),
+                "safe_fixes": fixes[code, "safe"],
+                "unsafe_fixes": fixes[code, "unsafe"],
             }
             for code, count in sorted(counts.items(), key=lambda item: (-item[1], item[0]))
         ]
@@ -194,16 +204,25 @@ def summary_line(report: Report) -> str:
     parts = [plural(levels[level], level.value) for level in (Severity.ERROR, Severity.WARNING, Severity.INFO) if levels[level]]
     with_findings = sum(1 for file in report.files if file.diagnostics)
     line = f"Found {plural(total, 'finding')} ({', '.join(parts)}) in {with_findings} of {plural(files, 'file')}."
-    safe = sum(1 for d in report.diagnostics if d.fix is not None and d.fix.applicability.value == "safe")
-    unsafe = sum(1 for d in report.diagnostics if d.fix is not None and d.fix.applicability.value == "unsafe")
-    if report.unsafe_fixes and safe + unsafe:
-        line += f" {safe + unsafe} fixable with `avalint fix --unsafe-fixes`."
-    elif safe:
-        line += f" {safe} fixable with `avalint fix`"
-        line += f" ({unsafe} more with `--unsafe-fixes`)." if unsafe else "."
-    elif unsafe:
-        line += f" {unsafe} fixable with `avalint fix --unsafe-fixes`."
-    return line
+    return line + fixable_note(report.diagnostics, report.unsafe_fixes)
+
+
+def fixable_note(diagnostics: Iterable[Diagnostic], unsafe_fixes: bool) -> str:
+    """How many findings ``avalint fix`` repairs, by kind of fix (empty when none).
+
+    ``fix`` counts what it held back the same way (findings with an unsafe fix).
+    """
+    kinds = Counter(d.fix.applicability.value for d in diagnostics if d.fix is not None)
+    safe, unsafe = kinds["safe"], kinds["unsafe"]
+    if unsafe_fixes and safe + unsafe:
+        return f" {safe + unsafe} fixable with `avalint fix --unsafe-fixes`."
+    if safe and unsafe:
+        return f" {safe} fixable with `avalint fix` (safe fixes); {unsafe} more with `avalint fix --unsafe-fixes`."
+    if safe:
+        return f" {safe} fixable with `avalint fix`."
+    if unsafe:
+        return f" {unsafe} fixable with `avalint fix --unsafe-fixes`."
+    return ""
 
 
 _CONTROL = {i: f"\\x{i:02x}" for i in (*range(0x20), *range(0x7F, 0xA0))}

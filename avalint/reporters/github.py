@@ -29,10 +29,6 @@ def escape_property(text: str) -> str:
 
 
 def render(report: Report) -> str:
-    if report.statistics:
-        from avalint.reporters.text import render_statistics
-
-        return render_statistics(report)
     lines = []
     levels: Counter = Counter()
     for file in report.files:

@@ -163,9 +163,20 @@ def render_statistics(report: Report) -> str:
             "  ",
             row["rule"],
         )
-        if row["fixable"]:
-            line.append(f"  ({row['fixable']} fixable)", style="green")
+        fixes = _fixes(row, report.unsafe_fixes)
+        if fixes:
+            line.append(f"  ({fixes})", style="green")
         console.print(line)
     if report.quiet == 0:
         console.print(Text(summary_line(report), style="bold"))
     return console.file.getvalue()
+
+
+def _fixes(row: dict, unsafe_fixes: bool) -> str:
+    """A statistics row's fixes by kind, worded as the summary line words them."""
+    safe, unsafe = row["safe_fixes"], row["unsafe_fixes"]
+    if unsafe_fixes or not unsafe:
+        return f"{row['fixable']} fixable" if row["fixable"] else ""
+    if safe:
+        return f"{safe} fixable, {unsafe} more with --unsafe-fixes"
+    return f"{unsafe} fixable with --unsafe-fixes"

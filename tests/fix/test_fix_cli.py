@@ -241,11 +241,11 @@ def test_unsafe_fixes_are_held_back_and_counted(here):
     path.write_bytes(trailing())
     result = run_fix("--isolated", "model.ava")
     assert result.exit_code == 0  # AVA106 is a warning: below the default fail-on
-    assert "1 unsafe fix is available with --unsafe-fixes" in result.stderr
+    assert "1 more finding fixable with `avalint fix --unsafe-fixes`" in result.stderr
     assert path.read_bytes() == trailing()
     assert run_fix("--isolated", "--fail-on", "warning", "model.ava").exit_code == 1
     result = run_fix("--isolated", "--unsafe-fixes", "model.ava")
-    assert result.exit_code == 0 and "unsafe fix" not in result.stderr
+    assert result.exit_code == 0 and "--unsafe-fixes" not in result.stderr
     assert path.read_bytes() == CLEAN
 
 
