@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import avalint
 from avalint import dumps, loads, samples
 from avalint.codec import rle
 from avalint.diagnostics import Applicability
@@ -81,14 +82,14 @@ def test_rows_cut_short_by_overruns_of_an_exact_stream_are_repaired_from_the_str
     pixels[1] = 200
     chunk = rle.encode_row(rle.pixels_to_planes(pixels).tobytes())  # one stream: packets cross rows
     data = textured(chunk, 6, 2)
+    # AVA301's safe fix is the repair: AVA303 offers no unsafe one of its own (check and fix count alike).
     (diagnostic,) = check_bytes(data, Settings(frozenset({"AVA303"})))
-    assert diagnostic.code == "AVA303" and diagnostic.fix is not None
+    assert diagnostic.code == "AVA303" and diagnostic.fix is None and "AVA301" in diagnostic.message
     model = loads(data)
-    ctx = Context(model)
     assert model.patches.textures[0].scan.stream_exact
-    # The texture's pixels are the stream reading, so even this fix keeps every pixel.
-    result = rle_truncated.fix(model, [p for p in rle_truncated.check(ctx) if p.fixable], ctx)
-    assert np.array_equal(loads(dumps(result)).patches.textures[0].pixels, pixels)
+    fixed = avalint.fix(data, unsafe=False).data  # the safe fix keeps every pixel
+    assert np.array_equal(loads(fixed).patches.textures[0].pixels, pixels)
+    assert {d.code for d in check_bytes(fixed)} & {"AVA301", "AVA303"} == set()
 
 
 def test_a_chunk_that_could_never_fill_its_texture_has_no_fix_and_no_pixels():
