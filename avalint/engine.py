@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 
-from avalint.diagnostics import Diagnostic, Fix, Severity
+from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
 from avalint.errors import InternalError
 from avalint.model import Model
 from avalint.rule import Context, Options, Problem
@@ -36,7 +36,7 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
     fix = None
     # `fix` refuses a file that does not decode fully (SPEC §7): offer nothing there.
     if rule.fix is not None and problem.fixable and (model is None or model.complete):
-        fix = Fix(rule.fix, rule.fix_summary or rule.summary)
+        fix = _repairing_fix(problem, settings) or Fix(rule.fix, rule.fix_summary or rule.summary)
     return Diagnostic(
         file=file,
         code=rule.code,
@@ -48,6 +48,23 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
         pointer=problem.pointer,
         fix=fix,
     )
+
+
+def _repairing_fix(problem: Problem, settings: Settings) -> Fix | None:
+    """The safe fix of the selected rule that repairs this finding too (``data["repaired_by"]``), if any.
+
+    ``fix`` runs that rule first and the finding goes with it, so ``check`` counts
+    it as ``fix`` does: among the safe fixes, not as an unsafe one held back.
+    """
+    from avalint.registry import rules
+
+    code = problem.data.get("repaired_by")
+    if code not in settings.selected:
+        return None
+    rule = rules()[code].rule
+    if rule.fix is not Applicability.SAFE:
+        return None
+    return Fix(Applicability.SAFE, f"repaired by the safe fix of {code} ({rule.name}): {rule.fix_summary or rule.summary}")
 
 
 def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
