@@ -34,6 +34,7 @@ from avalint.errors import InternalError, VerificationError
 from avalint.facts import repack_losses
 from avalint.model import DECODE_FAILURES, Model
 from avalint.rule import Context, Problem
+from avalint.wording import plural
 
 MAX_ROUNDS = 64
 
@@ -176,6 +177,7 @@ def fix_bytes(
         new_ctx, new_found = _check(new_model, settings, catalog)
         _verify(code, entry.rule, model, found, new_model, new_found, settings, catalog, unsafe, file)
         changes, omitted = describe(model, new_model) if explain else ((), 0)
+        problems = [*problems, *_carried(code, found, new_found, settings)]
         applied.append(
             AppliedFix(
                 code=code,
@@ -200,6 +202,19 @@ def fix_bytes(
             if catalog[code].rule.fix is Applicability.UNSAFE
         )
     return result(model, found, data=current, applied=tuple(applied), unsafe_available=unsafe_available)
+
+
+def _carried(code: str, found, new_found, settings: Settings) -> list[Problem]:
+    """The selected findings of other rules that the fix of ``code`` repaired with its own
+    (``data["repaired_by"]``): counted as fixed by it, as ``check`` counts them."""
+    left = {(other, problem.pointer) for other, problems in new_found.items() for problem in problems}
+    return [
+        problem
+        for other, problems in found.items()
+        if other in settings.selected and other != code
+        for problem in problems
+        if problem.data.get("repaired_by") == code and (other, problem.pointer) not in left
+    ]
 
 
 def _check(model: Model, settings: Settings, catalog) -> tuple[Context, dict[str, list[Problem]]]:
@@ -462,10 +477,27 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         return
     if a.has_pixels and b.has_pixels:
         changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
-        pixels = "pixels unchanged" if changed == 0 else f"{changed} pixels changed"
+        padded = a.scan is not None and a.scan.missing  # AVA303: decoded as zeros before the fix too
+        unchanged = "the other pixels unchanged" if padded else "pixels unchanged"
+        pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
         pixels = "pixels not decoded"
-    out.add(pointer, _texture_text(a), f"{len(b.chunk)} bytes, canonical packing (R14), {pixels}")
+    out.add(pointer, _texture_text(a), ", ".join([f"{len(b.chunk)} bytes", "canonical packing (R14)", *_repairs(a), pixels]))
+
+
+def _repairs(texture) -> list[str]:
+    """What re-packing did to the stored data besides the pixels it decodes to (AVA301, AVA303, AVA304)."""
+    scan = texture.scan
+    if scan is None:
+        return []
+    done = []
+    if scan.missing:
+        done.append(f"{plural(scan.missing, 'missing pixel byte')} padded with zeros")
+    if len(scan.overruns) and not scan.stream_exact:
+        done.append(f"{plural(len(scan.overruns), 'overrunning packet')} clipped at the row end")
+    if scan.slack:
+        done.append(f"{plural(scan.slack, 'byte')} of slack dropped")
+    return done
 
 
 def describe(a: Model, b: Model) -> tuple[list[Change], int]:

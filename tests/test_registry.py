@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import ast
 import pkgutil
 import re
+import tomllib
 
 import pytest
 
@@ -101,7 +101,8 @@ def test_documented_default_is_the_default_options_value(entry):
         match = OPTION_LINE.match(line)
         if match:
             text = match["default"]
-            value = None if text == "none" else ast.literal_eval(text)
+            # Written as the configuration file writes it (TOML), not as Python.
+            value = None if text == "none" else tomllib.loads(f"value = {text}")["value"]
             attribute = OPTIONS[match["key"]].attribute
             assert normalized(value) == normalized(getattr(Options(), attribute)), match["key"]
 
