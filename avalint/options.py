@@ -17,6 +17,7 @@ part of what the cache key covers.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Callable
@@ -143,9 +144,20 @@ class Option:
         return self.kind(value)
 
     def doc_line(self) -> str:
-        """The line a rule's docstring documents this option with, under ``Options``."""
-        default = "none" if self.default is None else repr(self.default)
+        """The line a rule's docstring documents this option with, under ``Options``: the default as TOML."""
+        default = "none" if self.default is None else toml_value(self.default)
         return f"- `{self.key}` (default: {default}): {self.doc}"
+
+
+def toml_value(value: Any) -> str:
+    """A default as the configuration file writes it: ``[0.0, 1.0]``, not Python's ``(0.0, 1.0)``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(toml_value(item) for item in value) + "]"
+    if isinstance(value, str):
+        return json.dumps(value)
+    return repr(value)
 
 
 OPTIONS: dict[str, Option] = {

@@ -35,6 +35,7 @@ from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.facts import repack_losses
 from avalint.rule import Rule, problems_from_anomalies
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA303",
@@ -54,7 +55,7 @@ def check(ctx):
             # R12: padding would make nearly all of the texture up from nothing.
             problem.fixable = False
             problem.message += (
-                f"; its {len(texture.chunk)} bytes could never fill {texture.width} x {texture.height} pixels "
+                f"; its {plural(len(texture.chunk), 'byte')} could never fill {texture.width} x {texture.height} pixels "
                 "(PackBits expands at most 64:1): re-export the texture"
             )
         elif "AVA301" in repack_losses(texture):
