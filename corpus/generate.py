@@ -38,7 +38,7 @@ from avalint.codec import rle
 from avalint.model import Bone, Model, Texture
 
 HERE = Path(__file__).resolve().parent
-FOLDERS = ("valid", "invalid")
+FOLDERS = ("valid", "invalid", "damaged")
 
 
 @dataclass(frozen=True)
@@ -726,6 +726,119 @@ def _file_over_size_budget() -> bytes:
     return data
 
 
+# -- damaged files: what salvage rebuilds (SPEC §9) ------------------------------------------
+
+
+def rigged_textured_cube() -> Model:
+    """The skeleton with two textures: every kind of record a cut can fall in."""
+    model = samples.with_textures(skeleton(), {1: samples.noise(6, 2, seed=7), 4: samples.gradient(8, 2)})
+    model.bones = skeleton().bones
+    return model
+
+
+@case("damaged", "cut_in_header", "The first 7 bytes of the cube: the file ends inside its version, nothing can "
+      "be kept and nothing is written.")
+def _damaged_cut_in_header() -> bytes:
+    return avalint.dumps(samples.cube())[:7]
+
+
+@case("damaged", "cut_in_vertices", "The cube cut 7 bytes into vertex 5: vertices 0-4 are kept, the count of 8 is "
+      "taken as right because the file does not end on its header id.")
+def _damaged_cut_in_vertices() -> bytes:
+    return avalint.dumps(samples.cube())[: L.HEADER_SIZE + L.COUNT_SIZE + 5 * L.VERTEX_SIZE + 7]
+
+
+@case("damaged", "cut_in_texture_chunk", "The rigged textured cube cut 10 bytes into the texture chunk of patch 4: "
+      "patches 0-3 are kept (patch 1 with its texture), the reserved field is written as zeros.")
+def _damaged_cut_in_texture_chunk() -> bytes:
+    model = rigged_textured_cube()
+    return avalint.dumps(model)[: patch_offsets(model)[4] + L.PATCH_SIZE + L.TEXTURE_SIZE_FIELD + 10]
+
+
+@case("damaged", "cut_in_reserved", "The cube cut 2 bytes into the reserved field: every patch is kept, the reserved "
+      "field is written as zeros.")
+def _damaged_cut_in_reserved() -> bytes:
+    model = samples.cube()
+    return avalint.dumps(model)[: patch_offsets(model)[-1] + 2]
+
+
+@case("damaged", "cut_in_bone_name", "The rigged textured cube cut inside the name of bone 3 ('leg'): bones 0-2 are "
+      "kept and the sibling flag of bone 1 ('arm'), which promised 'leg', is written 0 to close the tree.")
+def _damaged_cut_in_bone_name() -> bytes:
+    model = rigged_textured_cube()
+    return avalint.dumps(model)[: bone_offsets(model)[3] + L.BONE_FLAGS_SIZE + 1]
+
+
+@case("damaged", "cut_in_bone_vertices", "The skeleton cut inside the vertex list of its last bone: the bone is "
+      "dropped (its count is too large for the bytes left, and the file does not end on its header id).")
+def _damaged_cut_in_bone_vertices() -> bytes:
+    model = skeleton()
+    return avalint.dumps(model)[: bone_count_offset(model, 3) + 6]
+
+
+@case("damaged", "cut_in_end_id", "The skeleton without the last byte: every record is kept, the end id is written "
+      "as the header id.")
+def _damaged_cut_in_end_id() -> bytes:
+    return avalint.dumps(skeleton())[:-1]
+
+
+@case("damaged", "cut_drops_dangling_patch", "A cube whose patch 2 names vertex 9 (of 8), cut inside its end id: the "
+      "complete patch 2 is dropped too, its corners index no kept vertex.")
+def _damaged_cut_drops_dangling_patch() -> bytes:
+    model = samples.cube()
+    corners = model.patches.corners.copy()
+    corners[2, 2] = 9
+    return avalint.dumps(with_patch_arrays(model, corners=corners))[:-2]
+
+
+@case("damaged", "bad_magic", "The skeleton with a first byte of 0x00: the rest decodes fully, the magic is "
+      "rewritten 'B'.")
+def _damaged_bad_magic() -> bytes:
+    return avalint.dumps(replace(skeleton(), magic=b"\0"))
+
+
+@case("damaged", "version_7", "The cube declaring version 7: the rest decodes with the v1 layout, the version is "
+      "rewritten 1.")
+def _damaged_version_7() -> bytes:
+    return avalint.dumps(replace(samples.cube(), version=7))
+
+
+@case("damaged", "vertex_count_bit_flip", "The skeleton with a texture on its last patch, whose vertex count 8 had bit "
+      "20 flipped (1048584): only 8 makes the file decode to its end id, so it is restored whole.")
+def _damaged_vertex_count_bit_flip() -> bytes:
+    model = samples.with_textures(skeleton(), {5: samples.gradient(8, 2)})
+    model.bones = skeleton().bones
+    return put_i32(avalint.dumps(model), L.HEADER_SIZE, 8 | 1 << 20)
+
+
+@case("damaged", "vertex_count_ambiguous", "The cube with a vertex count of -1: 8 vertices work, and so do 124 (the "
+      "patch records read as vertices, the height 0 of the last one as a patch count of 0). Two candidates: the "
+      "file is cut at the count and keeps only its header.")
+def _damaged_vertex_count_ambiguous() -> bytes:
+    return put_i32(avalint.dumps(samples.cube()), L.HEADER_SIZE, -1)
+
+
+@case("damaged", "patch_count_negative", "The rigged textured cube with a patch count of -6: restored to 6.")
+def _damaged_patch_count_negative() -> bytes:
+    model = rigged_textured_cube()
+    return put_i32(avalint.dumps(model), patch_count_offset(model), -6)
+
+
+@case("damaged", "texture_size_too_large", "The rigged textured cube whose first texture size says 65536 more "
+      "bytes than it holds: restored.")
+def _damaged_texture_size_too_large() -> bytes:
+    model = rigged_textured_cube()
+    data = avalint.dumps(model)
+    size = patch_offsets(model)[1] + L.PATCH_SIZE
+    return put_i32(data, size, struct.unpack_from("<i", data, size)[0] + 65536)
+
+
+@case("damaged", "bone_vertex_count_negative", "The skeleton whose bone 1 ('arm') lists -2 vertices: restored to 2.")
+def _damaged_bone_vertex_count_negative() -> bytes:
+    model = skeleton()
+    return put_i32(avalint.dumps(model), bone_count_offset(model, 1), -2)
+
+
 # -- interop vectors ---------------------------------------------------------------------------
 
 INTEROP = {
@@ -770,6 +883,33 @@ def expectations_text(found: list[dict]) -> str:
     return "[\n" + ",\n".join("  " + json.dumps(f) for f in found) + "\n]\n"
 
 
+def golden_suffix(folder: str) -> str:
+    """A damaged file's golden is its salvage report; every other file's, its findings."""
+    return ".salvage.json" if folder == "damaged" else ".expected.json"
+
+
+def salvage_report(path: Path) -> dict:
+    """What ``avalint fix --salvage`` reports for a damaged file, and the size and digest of what it writes.
+
+    The decoder's messages are left out (the codes, pointers and offsets say
+    the same): rewording them is no change in what salvage does.
+    """
+    import hashlib
+
+    from avalint.salvage import salvage_bytes
+
+    out, report = salvage_bytes(path.read_bytes())
+    found = report.to_dict()
+    for damage in found["damage"]:
+        del damage["message"]
+    found["salvaged"] = None if out is None else {"size": len(out), "sha256": hashlib.sha256(out).hexdigest()}
+    return found
+
+
+def salvage_text(path: Path) -> str:
+    return json.dumps(salvage_report(path), indent=2, sort_keys=True) + "\n"
+
+
 def readme_text() -> str:
     lines = [
         "# The avalint corpus",
@@ -780,7 +920,7 @@ def readme_text() -> str:
         "default rule selection as a sorted list of `{code, pointer, offset}`",
         "(`tests/test_corpus.py` compares them exactly; valid files have none).",
         "",
-        "Everything in `valid/`, `invalid/` and this README is written by",
+        "Everything in `valid/`, `invalid/`, `damaged/` and this README is written by",
         "`python corpus/generate.py` (deterministic; `--check` compares without writing and",
         "exits 1 on any difference). Edit the generator, never the files. When a rule",
         "changes what it reports, re-run the generator and review the diff of the",
@@ -811,6 +951,21 @@ def readme_text() -> str:
                 lines.append(f"| `{c.name}.ava` | {c.description} |")
         lines.append("")
     lines += [
+        "## Damaged files (`damaged/`)",
+        "",
+        "Files `avalint fix` refuses (AVA101–AVA104) and `avalint fix --salvage` rebuilds",
+        "(SPEC §9): cut at every kind of record, or with one count corrupted. Beside each",
+        "`NAME.ava` is `NAME.salvage.json`, the salvage report (what decoded, what was kept",
+        "and dropped, the count corrected and the candidates tried) with the size and",
+        "SHA-256 of the file salvage writes (`tests/salvage/test_damaged_corpus.py`",
+        "compares them exactly).",
+        "",
+        "| file | what it is |",
+        "|---|---|",
+    ]
+    lines += [f"| `{c.name}.ava` | {c.description} |" for c in CASES if c.folder == "damaged"]
+    lines += [
+        "",
         "## Interop vectors (`interop/`)",
         "",
         "Verbatim copies of the specification's examples (`spec/examples/`): each `.ava`",
@@ -835,7 +990,7 @@ def generate(out: Path, interop: Path = HERE / "interop") -> list[str]:
         raise SystemExit(f"duplicate corpus names: {sorted(duplicates)}")
     for folder in FOLDERS:
         (out / folder).mkdir(parents=True, exist_ok=True)
-    made = {f"{c.folder}/{c.name}{suffix}" for c in CASES for suffix in (".ava", ".expected.json")}
+    made = {f"{c.folder}/{c.name}{suffix}" for c in CASES for suffix in (".ava", golden_suffix(c.folder))}
     made |= {f"{c.folder}/{c.name}.config.toml" for c in CASES if c.config is not None}
     for folder in FOLDERS:
         for stale in (out / folder).glob("*"):
@@ -855,6 +1010,9 @@ def generate(out: Path, interop: Path = HERE / "interop") -> list[str]:
     from avalint.engine import InternalError
 
     for folder, path in targets:
+        if folder == "damaged":
+            (out / folder / f"{path.stem}.salvage.json").write_text(salvage_text(path))
+            continue
         try:
             found = expectations(path)
         except InternalError as error:
