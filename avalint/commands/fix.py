@@ -125,7 +125,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         if result.salvage is not None:
             salvage_status = max(salvage_status, result.salvage.exit_status)
             try:
-                written = _salvaged(source, result, before, output, diff or check_only, in_place, backup, note)
+                written = _salvaged(source, result, before, output, (diff, check_only), in_place, backup, note)
             except WriteError as error:
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
@@ -182,15 +182,20 @@ def salvaged_name(path: str) -> str:
     return f"{stem}.salvaged.ava"
 
 
-def _salvaged(source, result, before, output, dry: bool, in_place: bool, backup: bool, note) -> int:
-    """Report one salvaged file and write it where asked (§9); the number of files written (0 or 1)."""
+def _salvaged(source, result, before, output, dry: tuple[bool, bool], in_place: bool, backup: bool, note) -> int:
+    """Report one salvaged file and write it where asked (§9); the number of files written, or that
+    would be with ``dry`` (--diff, --check): 0 or 1."""
     from avalint.reporters import printable
     from avalint.writing import check_writable, write_atomic, write_new
 
     name = printable(source.display)
     report = result.salvage
-    if dry:
-        click.echo(render_salvage(result) if output is None else "", nl=output is None)
+    diff, check_only = dry
+    if diff:
+        click.echo(render_salvage(result))
+    elif check_only:
+        note(f"Would salvage {name}: {report.outcome}, keeping {report.kept.text()}")
+    if diff or check_only:
         return int(result.refused is None)
     for line in report.lines():
         note(f"{name}: {printable(line)}")

@@ -113,3 +113,10 @@ def test_the_api_report_is_plain_data():
     assert report["outcome"] == "cut" and report["kept"]["patches"] == 2
     assert report["damage"][0]["code"] == "AVA104"
     assert avalint.loads(result.data).complete
+
+
+def test_check_writes_nothing_and_exits_1_when_a_file_would_be_salvaged(here):
+    (here / "robot.ava").write_bytes(BAD_COUNT)
+    result = salvage("--check", "robot.ava")
+    assert result.exit_code == 1 and "Would salvage robot.ava: restored" in result.stderr
+    assert sorted(os.listdir(here)) == ["robot.ava"]
