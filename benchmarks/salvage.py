@@ -98,7 +98,8 @@ def corrupted_counts(seed: int = 1998) -> dict:
         megabytes += len(data) / 1e6
         ok = out == data
         restored += ok
-        kind = "bone vertices" if report.damage[-1].pointer.startswith("/bones/") else report.damage[-1].pointer.split("/")[-1]
+        pointer = report.damage[-1].pointer
+        kind = "bone vertices" if pointer.startswith("/bones/") else pointer.split("/")[-1]
         kinds.setdefault(kind, []).append(ok)
     return {
         "restored": restored / MODELS,
