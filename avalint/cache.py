@@ -32,7 +32,7 @@ from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
 
 CACHE_DIR = ".avalint_cache"
 ENTRIES = "entries"
-FORMAT = 1
+FORMAT = 2
 RESULTS_PER_ENTRY = 4
 MAX_UNUSED_DAYS = 30
 PRUNE_EVERY = 24 * 60 * 60  # seconds between two prunes of the entries
@@ -208,6 +208,8 @@ def _record(diagnostic: Diagnostic) -> dict:
     """A diagnostic as stored: everything but the file name, which is the one of the run that reads it."""
     record = diagnostic.to_dict()
     del record["file"]
+    if diagnostic.key:
+        record["key"] = diagnostic.key
     return record
 
 
@@ -229,11 +231,14 @@ def _diagnostic(record: dict, display: str) -> Diagnostic:
     for value in (offset, length):
         if value is not None and (type(value) is not int or value < 0):
             raise TypeError("offset/length")
+    key = record.get("key", "")
+    if not isinstance(key, str):
+        raise TypeError("key")
     fix = record["fix"]
     if fix is not None:
         if not isinstance(fix["description"], str):
             raise TypeError("fix description")
         fix = Fix(Applicability(fix["applicability"]), fix["description"])
     return Diagnostic(
-        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, **text
+        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, key=key, **text
     )

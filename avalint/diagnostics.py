@@ -50,6 +50,9 @@ class Diagnostic:
     length: int | None
     pointer: str
     fix: Fix | None
+    # What tells this finding apart from others of its code at the same pointer
+    # (the side of a patch, the other patch): part of its fingerprint (SPEC §8).
+    key: str = ""
 
     def to_dict(self) -> dict:
         return {

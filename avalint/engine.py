@@ -50,6 +50,7 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
         length=length,
         pointer=problem.pointer,
         fix=fix,
+        key=problem.key,
     )
 
 

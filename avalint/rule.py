@@ -51,7 +51,9 @@ class Problem:
     ``offset``/``length`` may be left None: the engine then locates ``pointer``
     in the decoded file's layout. ``fixable`` False marks an instance the rule's
     fix cannot repair (AVA301 when the stream does not yield exactly
-    width × height × 4 bytes); ``data`` carries what the fix needs.
+    width × height × 4 bytes); ``data`` carries what the fix needs; ``key``
+    tells apart several findings of the rule at one pointer (the side of a
+    patch), so that each has its own fingerprint (SPEC §8).
     """
 
     pointer: str
@@ -60,6 +62,8 @@ class Problem:
     length: int | None = None
     fixable: bool = True
     data: dict = field(default_factory=dict)
+    # Tells apart findings of one rule at the same pointer (SPEC §8 fingerprints).
+    key: str = ""
 
 
 @dataclass(frozen=True)

@@ -50,4 +50,5 @@ def check(ctx):
             f"edge {side} of patch {patch} (vertex {int(table.start[entry])} to vertex {int(table.end[entry])}) "
             "is used by no other patch: the surface is open there; close it if the model should be solid",
             data={"patch": patch, "side": side},
+            key=f"side {side}",
         )

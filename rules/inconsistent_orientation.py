@@ -49,4 +49,5 @@ def check(ctx):
             f"the same direction as edge {int(shared.first_side[pair])} of patch {first}; "
             "neighbouring patches must walk a shared edge in opposite directions",
             data={"first": first, "second": second},
+            key=f"side {int(shared.second_side[pair])}",
         )

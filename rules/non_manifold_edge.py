@@ -50,4 +50,5 @@ def check(ctx):
             f"the edge between vertices {low} and {high} is used by {size} patches: {listing}; "
             "an edge may bound at most two patches",
             data={"patches": [int(table.patch[e]) for e in uses]},
+            key=f"side {int(table.side[start + 2])}",
         )
