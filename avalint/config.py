@@ -37,6 +37,7 @@ KEYS = (
     "fail-on",
     "unsafe-fixes",
     "exclude",
+    "baseline",
     *OPTION_KEYS,
 )
 
@@ -74,6 +75,7 @@ class Config:
     unsafe_fixes: bool | None = None
     exclude: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
+    baseline: Path | None = None  # `baseline = "…"`, relative to the file's directory (SPEC §8)
 
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys)."""
@@ -202,6 +204,13 @@ def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | 
     if "exclude" in table:
         exclude = _string_list(table["exclude"], lambda problem: fail("exclude", problem))
 
+    baseline = None
+    if "baseline" in table:
+        value = table["baseline"]
+        if not isinstance(value, str) or not value.strip():
+            raise fail("baseline", f"must be the path of the baseline file, not {_describe(value)}")
+        baseline = path.resolve().parent / value
+
     options = {
         key: check_option(key, table[key], lambda problem, key=key: fail(key, problem))
         for key in OPTION_KEYS
@@ -217,6 +226,7 @@ def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | 
         unsafe_fixes=unsafe_fixes,
         exclude=exclude,
         options=options,
+        baseline=baseline,
     )
 
 

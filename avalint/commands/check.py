@@ -14,6 +14,7 @@ import sys
 
 import click
 
+from avalint.commands.baseline_options import baseline_options, open_baseline, settle
 from avalint.commands.common import (
     jobs_option,
     open_output,
@@ -28,6 +29,8 @@ from avalint.reporters import FORMATS, MACHINE_FORMATS
 # files or bytes on.
 PROGRESS_FILES = 50
 PROGRESS_BYTES = 64 * 1024 * 1024
+# Formats with no room for a summary: what the baseline accepted goes to standard error.
+SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
@@ -41,12 +44,14 @@ PROGRESS_BYTES = 64 * 1024 * 1024
 @click.option("--statistics", is_flag=True, help="Show the number of findings per code instead of the findings.")
 @click.option("--no-cache", "no_cache", is_flag=True, envvar="AVALINT_NO_CACHE",
               help="Check every file again instead of reusing the results in .avalint_cache/.")
+@baseline_options(writing=True)
 @shared_options
 @jobs_option
-def check(paths, output_format, output, exit_zero, statistics, no_cache, common):
+def check(paths, output_format, output, exit_zero, statistics, no_cache, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
         run = resolve(common)
+        accepted = open_baseline(run, baseline)
         sources = run.sources(paths or (".",))
         if not sources and common.quiet == 0:
             click.echo("avalint: warning: no .ava files found under the given paths", err=True)
@@ -65,21 +70,28 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, common)
             progress=show_progress,
             cache=None if no_cache else _cache(run),
         )
+        outcome = settle(run, baseline, accepted, sources, reports, paths or (".",))
+        if outcome.written:
+            raise click.exceptions.Exit(0)
         report = build_report(run, reports, output_format, output, statistics, to_terminal)
-        from avalint.reporters import render
+        report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
+        report.show_accepted = baseline.show_accepted
+        from avalint.reporters import baseline_note, render
 
         text = render(output_format, report)
         if common.quiet < 2 or output not in (None, "-"):
             with open_output(output) as stream:
                 stream.write(text)
-        status = run.exit_status(report.diagnostics, exit_zero)
+        if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
+            click.echo(f"avalint: {baseline_note(report)}", err=True)
+        status = run.exit_status(report.new_diagnostics, exit_zero)
     raise click.exceptions.Exit(status)
 
 
 def _cache(run):
     from avalint.cache import Cache
 
-    return Cache(run.root)
+    return Cache(run.project_root)
 
 
 def _isatty(stream) -> bool:

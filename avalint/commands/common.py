@@ -155,6 +155,15 @@ class Run:
         """The directory ``exclude`` and ``per-file-ignores`` globs are relative to."""
         return self.config.root
 
+    @property
+    def project_root(self) -> Path:
+        """The project root (SPEC §5), where run-wide things live: the cache and the baseline.
+
+        The directory of the configuration file found from the working directory
+        (or named by ``--config``), else the working directory.
+        """
+        return self.config.root
+
     def sources(self, paths: Iterable[str]):
         """The inputs named on the command line (``avalint.discovery.Source`` list)."""
         from avalint.discovery import discover

@@ -16,6 +16,7 @@ from collections import Counter
 
 import click
 
+from avalint.commands.baseline_options import baseline_options, open_baseline, settle
 from avalint.commands.common import (
     EXIT_FAILURE,
     EXIT_FINDINGS,
@@ -35,7 +36,8 @@ from avalint.commands.common import (
 @click.option("--backup", is_flag=True, help="Keep the original of a file fixed in place as NAME.ava.orig.")
 @click.option("--exit-non-zero-on-fix", "exit_non_zero_on_fix", is_flag=True,
               help="Exit 1 when a file was fixed, even if nothing remains.")
-def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> None:
+@baseline_options(writing=False)
+def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, baseline, common) -> None:
     """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
 
     PATH is a file, a directory (searched for *.ava) or - for standard input
@@ -44,11 +46,11 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -
     untouched.
     """
     with reporting_errors(common.verbose):
-        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common)
+        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common, baseline)
     sys.exit(status)
 
 
-def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> int:
+def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, baseline) -> int:
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reporters import printable
@@ -59,6 +61,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
     if backup and (output is not None or diff or check_only):
         raise Failure("--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check")
     run = resolve(common)
+    accepted = open_baseline(run, baseline)
     sources = run.sources(paths)
     if output is not None and len(sources) != 1:
         raise Failure(f"-o {output} takes exactly one input file, but {len(sources)} were given")
@@ -77,13 +80,15 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
         if quiet == 0:
             click.echo(message, err=True)
 
-    remaining = []
+    from avalint.reporters import FileReport
+
+    left: list[tuple] = []  # (source, FileReport of the findings that remain)
     failed = changed_files = fixed_total = unsafe_total = 0
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
         if source.error is not None:
-            remaining.extend(unreadable(name, source.error, settings))
+            left.append((source, FileReport(name, source.path, None, unreadable(name, source.error, settings))))
             continue
         before = None
         try:
@@ -94,7 +99,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
                 with open(source.path, "rb") as handle:
                     data = handle.read()
         except OSError as error:
-            remaining.extend(unreadable(name, error, settings))
+            left.append((source, FileReport(name, source.path, None, unreadable(name, error, settings))))
             continue
         try:
             result = fix_bytes(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
@@ -104,7 +109,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             click.echo(f"avalint: error: {printable(str(error))}; {printable(name)} was not written", err=True)
             failed += 1
             continue
-        remaining.extend(result.remaining)
+        left.append((source, FileReport(name, source.path, len(result.data), list(result.remaining))))
         unsafe_total += result.unsafe_available
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
@@ -139,9 +144,12 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             fixed_total += result.fixed
             note(f"Fixed {printable(name)}: {_summary(result)}")
 
+    # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
+    outcome = settle(run, baseline, accepted, [s for s, _ in left], [r for _, r in left], paths)
+    remaining = [d for _, report in left for d in report.new]
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
-        _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff)
+        _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
     if failed:
         return EXIT_FAILURE
     status = run.exit_status(remaining)
@@ -206,13 +214,14 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
     click.echo(render("concise", report), err=to_stderr, nl=False)
 
 
-def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool) -> None:
+def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:
     verb = "would be fixed" if dry else "fixed"
     file_word = "file" if files == 1 else "files"
     left = len(remaining)
     if fixed or left:
         finding_word = "finding" if fixed == 1 else "findings"
-        click.echo(f"{fixed} {finding_word} {verb} in {files} {file_word}; {left} remaining.", err=True)
+        also = f" ({accepted} more accepted by the baseline)" if accepted else ""
+        click.echo(f"{fixed} {finding_word} {verb} in {files} {file_word}; {left} remaining{also}.", err=True)
     if unsafe:
         # Like ruff: say how many fixes were held back and how to get them.
         plural = "fix is" if unsafe == 1 else "fixes are"

@@ -83,6 +83,24 @@ class FileReport:
     size: int | None
     diagnostics: list[Diagnostic]
     excerpts: dict[int, Excerpt] = field(default_factory=dict)  # index in diagnostics -> bytes
+    # index in diagnostics -> the baseline entry's reason, for accepted findings shown (--show-accepted)
+    accepted: dict[int, str | None] = field(default_factory=dict)
+    fingerprints: list[str] | None = None  # one per diagnostic, as the baseline matched them
+
+    def fingerprint_list(self) -> list[str]:
+        """Each finding's fingerprint (SPEC §8), unique within the file."""
+        if self.fingerprints is None:
+            from avalint.fingerprint import fingerprints
+
+            self.fingerprints = fingerprints(self.diagnostics)
+        return self.fingerprints
+
+    @property
+    def new(self) -> list[Diagnostic]:
+        """The findings the baseline does not accept."""
+        if not self.accepted:
+            return self.diagnostics
+        return [d for index, d in enumerate(self.diagnostics) if index not in self.accepted]
 
 
 @dataclass
@@ -98,17 +116,27 @@ class Report:
     version: str = ""
     width: int = 100
     selected: tuple[str, ...] = ()
+    baseline: str | None = None  # the baseline file used, as shown (SPEC §8)
+    accepted: int = 0  # findings the baseline accepted, shown or not
+    stale: int = 0  # baseline entries that matched nothing
+    show_accepted: bool = False
 
     @property
     def diagnostics(self) -> Iterator[Diagnostic]:
         for file in self.files:
             yield from file.diagnostics
 
+    @property
+    def new_diagnostics(self) -> Iterator[Diagnostic]:
+        for file in self.files:
+            yield from file.new
+
     def count(self) -> int:
-        return sum(len(file.diagnostics) for file in self.files)
+        """The findings reported as new (accepted ones shown with --show-accepted do not count)."""
+        return sum(len(file.new) for file in self.files)
 
     def by_severity(self) -> Counter:
-        return Counter(d.severity for d in self.diagnostics)
+        return Counter(d.severity for d in self.new_diagnostics)
 
     def statistics_rows(self) -> list[dict]:
         """One row per code found: code, rule name, severity, count, how many are fixable."""
@@ -186,7 +214,30 @@ def plural(count: int, word: str) -> str:
 
 
 def summary_line(report: Report) -> str:
-    """The closing line of the human formats: counts by severity, files, and what ``fix`` can do."""
+    """The closing line of the human formats: the findings, then what the baseline accepted."""
+    return findings_line(report) + baseline_note(report, " ")
+
+
+def baseline_note(report: Report, lead: str = "") -> str:
+    """What the baseline accepted and which of its entries are stale (SPEC §8), or nothing."""
+    if report.baseline is None or not (report.accepted or report.stale):
+        return ""
+    parts = []
+    if report.accepted:
+        shown = "shown as accepted" if report.show_accepted else "not shown (--show-accepted shows them)"
+        parts.append(f"{plural(report.accepted, 'finding')} accepted by {report.baseline}, {shown}.")
+    if report.stale == 1:
+        parts.append("1 baseline entry is stale (its finding is gone): `avalint check --prune-baseline` removes it.")
+    elif report.stale:
+        parts.append(
+            f"{report.stale} baseline entries are stale (their findings are gone): "
+            "`avalint check --prune-baseline` removes them."
+        )
+    return lead + " ".join(parts)
+
+
+def findings_line(report: Report) -> str:
+    """Counts by severity, files, and what ``fix`` can do."""
     files = len(report.files)
     if files == 0:
         return "No .ava files found."
@@ -195,7 +246,7 @@ def summary_line(report: Report) -> str:
         return f"All checks passed ({plural(files, 'file')} checked)."
     levels = report.by_severity()
     parts = [plural(levels[level], level.value) for level in (Severity.ERROR, Severity.WARNING, Severity.INFO) if levels[level]]
-    with_findings = sum(1 for file in report.files if file.diagnostics)
+    with_findings = sum(1 for file in report.files if file.new)
     line = f"Found {plural(total, 'finding')} ({', '.join(parts)}) in {with_findings} of {plural(files, 'file')}."
     safe = sum(1 for d in report.diagnostics if d.fix is not None and d.fix.applicability.value == "safe")
     unsafe = sum(1 for d in report.diagnostics if d.fix is not None and d.fix.applicability.value == "unsafe")

@@ -22,12 +22,14 @@ def render(report: Report) -> str:
     lines = []
     for file in report.files:
         name = printable(file.file)
-        for d in file.diagnostics:
+        for index, d in enumerate(file.diagnostics):
             where = f"{name}:0x{d.offset:x}:" if d.offset is not None else f"{name}:"
             level = f"[{d.severity.value}]"
             if report.color:
                 where = f"{_BOLD}{where}{_RESET}"
                 level = f"{_ANSI[d.severity]}{level}{_RESET}"
+            if index in file.accepted:
+                level += " [accepted]"
             lines.append(f"{where} {d.code} {level} {printable(d.message)}")
     if report.quiet == 0:
         summary = summary_line(report)

@@ -11,21 +11,17 @@ when unrelated bytes before it change size.
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 
 from avalint.diagnostics import Diagnostic, Severity
+from avalint.fingerprint import SCHEME
 from avalint.reporters import FileReport, Report
 
 SCHEMA = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sarif-schema-2.1.0.json"
 SRCROOT = "%SRCROOT%"
 LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "note"}
-FINGERPRINT = "avalint/v1"
-
-
-def fingerprint(code: str, pointer: str) -> str:
-    return hashlib.sha256(f"{code}\0{pointer}".encode("utf-8", "surrogateescape")).hexdigest()
+FINGERPRINT = SCHEME
 
 
 def _rule(info) -> dict:
@@ -42,7 +38,7 @@ def _rule(info) -> dict:
     return rule
 
 
-def _result(d: Diagnostic, file: FileReport, artifact: int, rule_index: dict[str, int], report: Report) -> dict:
+def _result(d: Diagnostic, index: int, file: FileReport, artifact: int, rule_index: dict[str, int], report: Report) -> dict:
     uri, relative = report.uri(file)
     artifact_location = {"uri": uri, "index": artifact}
     if relative:
@@ -61,12 +57,18 @@ def _result(d: Diagnostic, file: FileReport, artifact: int, rule_index: dict[str
         "level": LEVEL[d.severity],
         "message": {"text": d.message},
         "locations": [location],
-        "partialFingerprints": {FINGERPRINT: fingerprint(d.code, d.pointer)},
+        "partialFingerprints": {FINGERPRINT: file.fingerprint_list()[index]},
         "properties": {"rule": d.rule, "severity": d.severity.value, "pointer": d.pointer,
                        "fix": None if d.fix is None else d.fix.to_dict()},
     }
     if d.code in rule_index:
         result["ruleIndex"] = rule_index[d.code]
+    if index in file.accepted:
+        # SPEC §8: accepted by the baseline, shown only with --show-accepted.
+        suppression = {"kind": "external", "status": "accepted"}
+        if file.accepted[index]:
+            suppression["justification"] = file.accepted[index]
+        result["suppressions"] = [suppression]
     return result
 
 
@@ -86,7 +88,9 @@ def document(report: Report) -> dict:
         if file.size is not None:
             artifact["length"] = file.size
         artifacts.append(artifact)
-        results.extend(_result(d, file, len(artifacts) - 1, rule_index, report) for d in file.diagnostics)
+        results.extend(
+            _result(d, index, file, len(artifacts) - 1, rule_index, report) for index, d in enumerate(file.diagnostics)
+        )
     driver = {
         "name": "avalint",
         "rules": rules,
@@ -102,6 +106,8 @@ def document(report: Report) -> dict:
         "results": results,
         "columnKind": "unicodeCodePoints",
     }
+    if report.baseline is not None:
+        run["properties"] = {"baseline": report.baseline, "accepted": report.accepted, "stale": report.stale}
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
 
 

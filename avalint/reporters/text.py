@@ -63,7 +63,7 @@ def render(report: Report) -> str:
             if shown[diagnostic.code] > FLOOD_LIMIT:
                 hidden[diagnostic.code] += 1
                 continue
-            for line in _finding(diagnostic, file, file.excerpts.get(index), report.color):
+            for line in _finding(diagnostic, file, file.excerpts.get(index), index in file.accepted):
                 console.print(line)
         for code, count in sorted(hidden.items()):
             console.print(Text.assemble(
@@ -77,7 +77,7 @@ def render(report: Report) -> str:
     return console.file.getvalue()
 
 
-def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, color: bool):
+def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted: bool):
     from rich.text import Text
 
     where = "" if d.offset is None else f"0x{d.offset:x}"
@@ -96,6 +96,8 @@ def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, color: bo
     if d.pointer:
         head.append("  ")
         head.append(printable(d.pointer), style="magenta")
+    if accepted:
+        head.append("  accepted (baseline)", style="dim")
     yield head
     yield Text("    " + printable(d.message))
     yield from _dump(d, file, excerpt)
