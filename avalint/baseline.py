@@ -41,6 +41,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from avalint.diagnostics import Diagnostic
+from avalint.errors import Error
 from avalint.fingerprint import fingerprints
 
 FORMAT = 1
@@ -51,7 +52,7 @@ _CODE = re.compile(r"AVA\d{3}\Z")
 _FINGERPRINT = re.compile(r"[0-9a-f]{64}\Z")
 
 
-class BaselineError(Exception):
+class BaselineError(Error, ValueError):
     """A baseline file avalint cannot use (exit status 2)."""
 
 
