@@ -61,6 +61,34 @@ def all_finite(array: np.ndarray) -> bool:
         return bool(np.isfinite(np.sum(array, dtype=np.float64)))
 
 
+def repack_losses(texture) -> frozenset[str]:
+    """What re-packing ``texture`` from its ``pixels`` would change besides the packing (R10–R12).
+
+    Empty when the pixels are all the stored chunk says: then a re-pack keeps the
+    content (AVA302, AVA307, and AVA301 when the continuous-stream reading fills
+    the texture exactly). Otherwise the codes of what would be lost or made up:
+    AVA303 (missing bytes padded with zero), AVA304 (slack dropped), AVA301 (an
+    overrun clipped at its row end, with no reading that fills the texture), and
+    "undecoded" when there are no pixels to re-pack from (AVA305, AVA306, or a
+    chunk that can never fill the texture, R12).
+    """
+    if not texture.stored:
+        return frozenset()
+    if not texture.has_pixels:
+        return frozenset({"undecoded"})
+    scan = texture.scan
+    if scan.stream_exact:
+        return frozenset()
+    losses = set()
+    if len(scan.overruns):
+        losses.add("AVA301")
+    if scan.truncated_offset is not None:
+        losses.add("AVA303")
+    if scan.slack:
+        losses.add("AVA304")
+    return frozenset(losses)
+
+
 # Shared edges compared per slice (SharedEdges.distance), to bound temporaries.
 _PAIRS_AT_ONCE = 1 << 16
 
@@ -352,10 +380,10 @@ class Facts:
             # R9: opposite walking directions match in reverse order, the same direction in the same order.
             second_rows = np.where(same[part, None], second_rows, second_rows[:, ::-1])
             with np.errstate(invalid="ignore", over="ignore"):
-                # float32 differences of nearby values are exact; square and sum in float64.
-                difference = (
-                    _take_points(records, first_rows, flat.dtype) - _take_points(records, second_rows, flat.dtype)
-                ).astype(np.float64)
+                # In float64: the float32 difference of ±3e38 overflows to inf, which
+                # would read as non-finite and hide the widest crack of all.
+                difference = _take_points(records, first_rows, flat.dtype).astype(np.float64)
+                difference -= _take_points(records, second_rows, flat.dtype)
                 distance[part] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return SharedEdges(
             first=first_patch,
