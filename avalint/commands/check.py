@@ -16,6 +16,7 @@ import click
 
 from avalint.commands.baseline_options import baseline_options, open_baseline, settle
 from avalint.commands.common import (
+    Failure,
     jobs_option,
     open_output,
     reporting_errors,
@@ -23,7 +24,7 @@ from avalint.commands.common import (
     shared_options,
     worker_count,
 )
-from avalint.reporters import FORMATS, MACHINE_FORMATS
+from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 
 # A run is long enough for a progress bar (on a terminal's stderr) from this many
 # files or bytes on.
@@ -50,6 +51,11 @@ SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 def check(paths, output_format, output, exit_zero, statistics, no_cache, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
+        if statistics and output_format not in STATISTICS_FORMATS:
+            raise Failure(
+                f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
+                f"--output-format {output_format} carries the findings themselves: use one or the other"
+            )
         run = resolve(common)
         accepted = open_baseline(run, baseline)
         sources = run.sources(paths or (".",))

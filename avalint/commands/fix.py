@@ -25,6 +25,7 @@ from avalint.commands.common import (
     resolve,
     shared_options,
 )
+from avalint.wording import plural
 
 
 @click.command("fix")
@@ -36,31 +37,49 @@ from avalint.commands.common import (
 @click.option("--backup", is_flag=True, help="Keep the original of a file fixed in place as NAME.ava.orig.")
 @click.option("--exit-non-zero-on-fix", "exit_non_zero_on_fix", is_flag=True,
               help="Exit 1 when a file was fixed, even if nothing remains.")
+@click.option("--salvage", is_flag=True,
+              help="Rebuild files that do not decode fully (cut, or a count corrupted) as NAME.salvaged.ava.")
+@click.option("--in-place", "in_place", is_flag=True, help="With --salvage: replace the damaged file itself.")
 @baseline_options(writing=False)
-def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, baseline, common) -> None:
+def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, baseline, common) -> None:
     """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
 
     PATH is a file, a directory (searched for *.ava) or - for standard input
     (the fixed bytes go to standard output). Without PATH, the current
     directory. A file that does not decode fully (AVA101-AVA104) is left
-    untouched.
+    untouched; --salvage rebuilds it from the records that survived and
+    writes NAME.salvaged.ava beside it (-o FILE or --in-place elsewhere).
     """
     with reporting_errors(common.verbose):
-        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common, baseline)
+        if in_place and not salvage:
+            raise Failure("--in-place replaces a damaged file with what --salvage rebuilt; it needs --salvage")
+        if in_place and (output is not None or diff or check_only):
+            raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or "
+                          "--check")
+        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common,
+                      salvage, in_place, baseline)
     sys.exit(status)
 
 
-def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, baseline) -> int:
+def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
+         in_place=False, baseline=None) -> int:
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reporters import printable
+    from avalint.salvage import salvage_fix
     from avalint.writing import WriteError, check_writable, snapshot, write_atomic
 
     if output is not None and (diff or check_only):
         raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
+    if backup and salvage and not in_place:
+        raise Failure("--backup with --salvage keeps the damaged file when --in-place replaces it; add --in-place")
     if backup and (output is not None or diff or check_only):
         raise Failure("--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check")
     run = resolve(common)
+    if baseline is None:
+        from avalint.baseline import Choice
+
+        baseline = Choice()
     accepted = open_baseline(run, baseline)
     sources = run.sources(paths)
     if output is not None and len(sources) != 1:
@@ -83,7 +102,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     from avalint.reporters import FileReport
 
     left: list[tuple] = []  # (source, FileReport of the findings that remain)
-    failed = changed_files = fixed_total = unsafe_total = 0
+    failed = changed_files = fixed_total = unsafe_total = salvage_status = 0
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
@@ -102,7 +121,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             left.append((source, FileReport(name, source.path, None, unreadable(name, error, settings))))
             continue
         try:
-            result = fix_bytes(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
+            fixer = salvage_fix if salvage else fix_bytes
+            result = fixer(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
         except InternalError as error:
             if common.verbose:
                 traceback.print_exception(error, file=sys.stderr)
@@ -111,6 +131,16 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             continue
         left.append((source, FileReport(name, source.path, len(result.data), list(result.remaining))))
         unsafe_total += result.unsafe_available
+        if result.salvage is not None:
+            salvage_status = max(salvage_status, result.salvage.exit_status)
+            try:
+                written = _salvaged(source, result, before, output, diff or check_only, in_place, backup, note)
+            except WriteError as error:
+                click.echo(f"avalint: error: {printable(str(error))}", err=True)
+                failed += 1
+                continue
+            changed_files += written
+            continue
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
         if diff or check_only:
@@ -152,10 +182,64 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
     if failed:
         return EXIT_FAILURE
-    status = run.exit_status(remaining)
+    status = max(run.exit_status(remaining), salvage_status)  # §9: 1 when records were dropped
     if changed_files and (check_only or diff or exit_non_zero_on_fix):
         status = EXIT_FINDINGS
     return status
+
+
+def salvaged_name(path: str) -> str:
+    """robot.ava -> robot.salvaged.ava, beside it (§9)."""
+    stem = path[:-4] if path.lower().endswith(".ava") else path
+    return f"{stem}.salvaged.ava"
+
+
+def _salvaged(source, result, before, output, dry: bool, in_place: bool, backup: bool, note) -> int:
+    """Report one salvaged file and write it where asked (§9); the number of files written (0 or 1)."""
+    from avalint.reporters import printable
+    from avalint.writing import check_writable, write_atomic, write_new
+
+    name = printable(source.display)
+    report = result.salvage
+    if dry:
+        click.echo(render_salvage(result) if output is None else "", nl=output is None)
+        return int(result.refused is None)
+    for line in report.lines():
+        note(f"{name}: {printable(line)}")
+    if result.refused:
+        click.echo(f"{name}: {result.refused}; nothing was written", err=True)
+        return 0
+    if output == "-" or (output is None and source.is_stdin):
+        sys.stdout.buffer.write(result.data)
+        sys.stdout.buffer.flush()
+        target = "standard output"
+    elif output is not None:
+        write_atomic(output, result.data)
+        target = output
+    elif in_place:
+        if backup:
+            check_writable(source.path)
+            write_new(f"{source.path}.orig", result.original, mode=_mode(before))
+        write_atomic(source.path, result.data, expect=before)
+        target = source.path
+    else:
+        target = salvaged_name(source.path)
+        write_new(target, result.data, mode=_mode(before))
+    note(f"Salvaged {name} -> {printable(target)}: {report.outcome}, kept {report.kept.text()}")
+    return 1
+
+
+def render_salvage(result) -> str:
+    """What salvage would keep and drop, written nowhere (--salvage --diff)."""
+    from avalint.reporters import printable
+
+    name = printable(result.file)
+    report = result.salvage
+    lines = [f"--- {name} ({len(result.original)} bytes, damaged)"]
+    lines.append(f"+++ {name} (salvaged, {report.written} bytes)" if result.refused is None
+                 else f"+++ nothing: {result.refused}")
+    lines.extend(printable(line) for line in report.lines())
+    return "\n".join(lines)
 
 
 def _mode(info: os.stat_result | None) -> int | None:
@@ -169,8 +253,7 @@ def _summary(result) -> str:
     for applied in result.applied:
         counts[(applied.code, applied.rule)] += applied.count
     parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]
-    plural = "s" if result.fixed != 1 else ""
-    return f"{result.fixed} finding{plural} ({', '.join(parts)}); {len(result.original)} -> {len(result.data)} bytes"
+    return f"{plural(result.fixed, 'finding')} ({', '.join(parts)}); {len(result.original)} -> {len(result.data)} bytes"
 
 
 def render_diff(result) -> str:
@@ -178,7 +261,7 @@ def render_diff(result) -> str:
     from avalint.reporters import printable
 
     name = printable(result.file)
-    lines = [f"--- {name} ({len(result.original)} bytes)", f"+++ {name} (fixed, {len(result.data)} bytes)"]
+    lines = [f"--- {name} ({plural(len(result.original), 'byte')})", f"+++ {name} (fixed, {plural(len(result.data), 'byte')})"]
     for applied in result.applied:
         lines.append(f"{applied.code} {applied.rule} [{applied.applicability.value}]: {applied.description}")
         for pointer, message in applied.findings:
@@ -186,11 +269,10 @@ def render_diff(result) -> str:
         for change in applied.changes:
             lines.append(f"  {change.pointer}: {change.old} -> {change.new}")
         if applied.changes_omitted:
-            lines.append(f"  ... and {applied.changes_omitted} more changed fields")
+            lines.append(f"  ... and {plural(applied.changes_omitted, 'more changed field')}")
         if applied.size_before != applied.size_after:
             lines.append(f"  bytes: {applied.size_before} -> {applied.size_after}")
-    lines.append(f"bytes: {len(result.original)} -> {len(result.data)}")
-    return "\n".join(lines)
+    return "\n".join(lines)  # the totals are in the two header lines
 
 
 def _print_findings(diagnostics, run, to_stderr: bool) -> None:
@@ -216,13 +298,13 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
 
 def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:
     verb = "would be fixed" if dry else "fixed"
-    file_word = "file" if files == 1 else "files"
     left = len(remaining)
     if fixed or left:
-        finding_word = "finding" if fixed == 1 else "findings"
         also = f" ({accepted} more accepted by the baseline)" if accepted else ""
-        click.echo(f"{fixed} {finding_word} {verb} in {files} {file_word}; {left} remaining{also}.", err=True)
+        click.echo(f"{plural(fixed, 'finding')} {verb} in {plural(files, 'file')}; {left} remaining{also}.", err=True)
     if unsafe:
-        # Like ruff: say how many fixes were held back and how to get them.
-        plural = "fix is" if unsafe == 1 else "fixes are"
-        click.echo(f"{unsafe} unsafe {plural} available with --unsafe-fixes (or unsafe-fixes = true).", err=True)
+        # Like ruff: say how many were held back and how to get them, counted as `check` counts them.
+        click.echo(
+            f"{plural(unsafe, 'more finding')} fixable with `avalint fix --unsafe-fixes` (or unsafe-fixes = true).",
+            err=True,
+        )
