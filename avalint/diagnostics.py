@@ -88,6 +88,9 @@ class Diagnostic:
     # whoever draws or links a finding; never parsed back from ``message``. Not
     # part of equality, nor of the §3 JSON object.
     data: dict = field(default_factory=dict, compare=False, repr=False)
+    # What tells this finding apart from others of its code at the same pointer
+    # (the side of a patch, the other patch): part of its fingerprint (SPEC §8).
+    key: str = ""
 
     def to_dict(self) -> dict:
         return {

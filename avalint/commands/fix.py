@@ -16,6 +16,7 @@ from collections import Counter
 
 import click
 
+from avalint.commands.baseline_options import baseline_options, open_baseline, settle
 from avalint.commands.common import (
     EXIT_FAILURE,
     EXIT_FINDINGS,
@@ -39,7 +40,8 @@ from avalint.wording import plural
 @click.option("--salvage", is_flag=True,
               help="Rebuild files that do not decode fully (cut, or a count corrupted) as NAME.salvaged.ava.")
 @click.option("--in-place", "in_place", is_flag=True, help="With --salvage: replace the damaged file itself.")
-def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, common) -> None:
+@baseline_options(writing=False)
+def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, baseline, common) -> None:
     """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
 
     PATH is a file, a directory (searched for *.ava) or - for standard input
@@ -55,12 +57,12 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
             raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or "
                           "--check")
         status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common,
-                      salvage, in_place)
+                      salvage, in_place, baseline)
     sys.exit(status)
 
 
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
-         in_place=False) -> int:
+         in_place=False, baseline=None) -> int:
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reporters import printable
@@ -74,6 +76,11 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     if backup and (output is not None or diff or check_only):
         raise Failure("--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check")
     run = resolve(common)
+    if baseline is None:
+        from avalint.baseline import Choice
+
+        baseline = Choice()
+    accepted = open_baseline(run, baseline)
     sources = run.sources(paths)
     if output is not None and len(sources) != 1:
         raise Failure(f"-o {output} takes exactly one input file, but {len(sources)} were given")
@@ -92,13 +99,15 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         if quiet == 0:
             click.echo(message, err=True)
 
-    remaining = []
+    from avalint.reporters import FileReport
+
+    left: list[tuple] = []  # (source, FileReport of the findings that remain)
     failed = changed_files = fixed_total = unsafe_total = salvage_status = 0
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
         if source.error is not None:
-            remaining.extend(unreadable(name, source.error, settings))
+            left.append((source, FileReport(name, source.path, None, unreadable(name, source.error, settings))))
             continue
         before = None
         try:
@@ -109,7 +118,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                 with open(source.path, "rb") as handle:
                     data = handle.read()
         except OSError as error:
-            remaining.extend(unreadable(name, error, settings))
+            left.append((source, FileReport(name, source.path, None, unreadable(name, error, settings))))
             continue
         try:
             fixer = salvage_fix if salvage else fix_bytes
@@ -120,7 +129,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             click.echo(f"avalint: error: {printable(str(error))}; {printable(name)} was not written", err=True)
             failed += 1
             continue
-        remaining.extend(result.remaining)
+        left.append((source, FileReport(name, source.path, len(result.data), list(result.remaining))))
         unsafe_total += result.unsafe_available
         if result.salvage is not None:
             salvage_status = max(salvage_status, result.salvage.exit_status)
@@ -165,9 +174,12 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             fixed_total += result.fixed
             note(f"Fixed {printable(name)}: {_summary(result)}")
 
+    # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
+    outcome = settle(run, baseline, accepted, [s for s, _ in left], [r for _, r in left], paths)
+    remaining = [d for _, report in left for d in report.new]
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
-        _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff)
+        _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
     if failed:
         return EXIT_FAILURE
     status = max(run.exit_status(remaining), salvage_status)  # §9: 1 when records were dropped
@@ -284,11 +296,12 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
     click.echo(render("concise", report), err=to_stderr, nl=False)
 
 
-def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool) -> None:
+def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:
     verb = "would be fixed" if dry else "fixed"
     left = len(remaining)
     if fixed or left:
-        click.echo(f"{plural(fixed, 'finding')} {verb} in {plural(files, 'file')}; {left} remaining.", err=True)
+        also = f" ({accepted} more accepted by the baseline)" if accepted else ""
+        click.echo(f"{plural(fixed, 'finding')} {verb} in {plural(files, 'file')}; {left} remaining{also}.", err=True)
     if unsafe:
         # Like ruff: say how many were held back and how to get them, counted as `check` counts them.
         click.echo(
