@@ -101,7 +101,8 @@ def checked(invoke, *args) -> set[str]:
 
 def test_every_exclude_pattern_of_the_readme_example_excludes_something(project, invoke):
     """The README's example is a working configuration, and its `exclude` patterns name real files."""
-    config = readme_configuration()
+    # The example's baseline file belongs to a project that has recorded one; this tree has none.
+    config = "".join(line for line in readme_configuration().splitlines(True) if not line.startswith("baseline"))
     write(project / "pyproject.toml", config.encode())
     damaged = (CORPUS / "AVA105_end_id_mismatch.ava").read_bytes()
     for name in ("model.ava", "vendor/lib/a.ava", "build/b.ava", "legacy/c.ava"):
