@@ -32,7 +32,7 @@ from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
 
 CACHE_DIR = ".avalint_cache"
 ENTRIES = "entries"
-FORMAT = 2  # 2: diagnostics keep their structured data
+FORMAT = 3  # 2: diagnostics keep their structured data; 3: and their fingerprint key
 RESULTS_PER_ENTRY = 4
 MAX_UNUSED_DAYS = 30
 PRUNE_EVERY = 24 * 60 * 60  # seconds between two prunes of the entries
@@ -209,6 +209,8 @@ def _record(diagnostic: Diagnostic) -> dict:
     record = diagnostic.to_dict()
     del record["file"]
     record["data"] = diagnostic.data
+    if diagnostic.key:
+        record["key"] = diagnostic.key
     return record
 
 
@@ -230,6 +232,9 @@ def _diagnostic(record: dict, display: str) -> Diagnostic:
     for value in (offset, length):
         if value is not None and (type(value) is not int or value < 0):
             raise TypeError("offset/length")
+    key = record.get("key", "")
+    if not isinstance(key, str):
+        raise TypeError("key")
     fix = record["fix"]
     if fix is not None:
         if not isinstance(fix["description"], str):
@@ -239,5 +244,6 @@ def _diagnostic(record: dict, display: str) -> Diagnostic:
     if not isinstance(data, dict):
         raise TypeError("data")
     return Diagnostic(
-        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, data=data, **text
+        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, data=data,
+        key=key, **text
     )
