@@ -20,6 +20,7 @@ COMMANDS = {
     "rule": ("avalint.commands.rules", "rule", "Show the documentation of one rule."),
     "info": ("avalint.commands.info", "info", "Summarize an AVA file."),
     "render": ("avalint.commands.render", "render", "Draw an AVA file as a PNG with its findings marked."),
+    "textures": ("avalint.commands.textures", "textures", "Write the textures of an AVA file as PNG files."),
 }
 
 
