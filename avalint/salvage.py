@@ -40,7 +40,7 @@ from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Model
 MAX_DECODED = 64  # §9: at most 64 candidates decoded in all
 WALK_BUDGET = 128  # records a cheap walk reads for one candidate before it is left to the decoder
 MAX_WALKED = 1 << 17  # records all cheap walks of one file read together
-_BLOCK = 1 << 20  # candidates filtered by one numpy pass
+_BLOCK = 1 << 18  # candidates filtered by one numpy pass (its arrays stay a few MB)
 _NUL_WINDOW = 1 << 16  # bytes scanned at once for bone-name terminators
 _BONE_LEVELS = 6  # bone records the numpy sieve reads after a candidate
 _NO_INDEX = 2**31  # the lowest vertex index of a bone that lists none
@@ -548,11 +548,17 @@ def _bone_candidates(s: _Structure, model: Model, count_offset: int, index: int)
     indices = np.frombuffer(s.data, "<i4", room, first)
     bad = np.flatnonzero((indices < 0) | (indices >= vertex_count))
     most = int(bad[0]) if len(bad) else room  # every listed index must be in range
-    k = np.arange(most + 1, dtype=np.int64)
-    found.considered = len(k)
-    at = first + 4 * k
-    ok = at == s.size - L.END_ID_SIZE if pending == 0 else s.bones_fit(at, np.full(len(at), pending, np.int64))
-    found.add(k[ok], at[ok], 0, vertex_count)
+    found.considered = most + 1
+    if pending == 0:  # the tree closes after this bone: the list runs up to the end id
+        k = (s.size - L.END_ID_SIZE - first) // 4
+        if k <= most and first + 4 * k == s.size - L.END_ID_SIZE:
+            found.add([k], [first + 4 * k], 0, vertex_count)
+        return found
+    for low in range(0, most + 1, _BLOCK):
+        k = np.arange(low, min(low + _BLOCK, most + 1), dtype=np.int64)
+        at = first + 4 * k
+        ok = s.bones_fit(at, np.full(len(at), pending, np.int64))
+        found.add(k[ok], at[ok], 0, vertex_count)
     return found
 
 
