@@ -102,7 +102,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     from avalint.reporters import FileReport
 
     left: list[tuple] = []  # (source, FileReport of the findings that remain)
-    failed = changed_files = fixed_total = unsafe_total = salvage_status = 0
+    failed = changed_files = fixed_total = unsafe_total = salvage_status = salvaged = 0
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
@@ -139,7 +139,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
                 continue
-            changed_files += written
+            salvaged += written
             continue
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
@@ -180,10 +180,13 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
         _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
+        if salvaged:
+            verb = "would be salvaged" if check_only or diff else "salvaged"
+            click.echo(f"{salvaged} damaged file{'s' if salvaged != 1 else ''} {verb}.", err=True)
     if failed:
         return EXIT_FAILURE
     status = max(run.exit_status(remaining), salvage_status)  # §9: 1 when records were dropped
-    if changed_files and (check_only or diff or exit_non_zero_on_fix):
+    if (changed_files or salvaged) and (check_only or diff or exit_non_zero_on_fix):
         status = EXIT_FINDINGS
     return status
 

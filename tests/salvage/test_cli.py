@@ -37,6 +37,7 @@ def test_writes_name_salvaged_ava_beside_the_input_and_leaves_the_input(here):
     assert (here / "robot.salvaged.ava").read_bytes() == CUBE
     assert (here / "robot.ava").read_bytes() == BAD_COUNT
     assert "corrected: /patches (0x6d) -3 -> 6" in result.stderr
+    assert "1 damaged file salvaged." in result.stderr
 
 
 def test_a_cut_file_exits_1_and_reports_what_was_kept_and_dropped(here):
