@@ -6,10 +6,9 @@ import struct
 
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from models import models
 
 import avalint
-
-from models import models
 
 
 def assert_salvages(data: bytes) -> None:
