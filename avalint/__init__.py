@@ -11,26 +11,30 @@ The public API (SPEC §6)::
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING, Any
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, Unpack
 
 from avalint._version import __version__
 
 if TYPE_CHECKING:
+    from avalint.api import BytesLike, RuleOptions, Selectors, Source, Writable
     from avalint.diagnostics import Diagnostic as Diagnostic
     from avalint.diagnostics import Severity as Severity
     from avalint.errors import ArgumentError as ArgumentError
     from avalint.errors import ConfigError as ConfigError
-    from avalint.errors import EncodeError as EncodeError
     from avalint.errors import Error as Error
     from avalint.errors import InternalError as InternalError
+    from avalint.errors import ModelError as ModelError
     from avalint.errors import ReadError as ReadError
     from avalint.errors import RegistryError as RegistryError
     from avalint.errors import TextureError as TextureError
+    from avalint.errors import UnknownNameError as UnknownNameError
     from avalint.errors import VerificationError as VerificationError
     from avalint.errors import WriteError as WriteError
     from avalint.fixer import AppliedFix as AppliedFix
     from avalint.fixer import FixResult as FixResult
     from avalint.model import Anomaly as Anomaly
+    from avalint.model import Attributes as Attributes
     from avalint.model import Bone as Bone
     from avalint.model import Model as Model
     from avalint.model import Patch as Patch
@@ -42,15 +46,15 @@ if TYPE_CHECKING:
 _PUBLIC = {
     "avalint.diagnostics": ("Diagnostic", "Severity"),
     "avalint.errors": (
-        "Error", "ArgumentError", "ConfigError", "EncodeError", "InternalError", "ReadError",
-        "RegistryError", "TextureError", "VerificationError", "WriteError",
+        "Error", "ArgumentError", "ConfigError", "ModelError", "InternalError", "ReadError",
+        "RegistryError", "TextureError", "UnknownNameError", "VerificationError", "WriteError",
     ),
     "avalint.fixer": ("FixResult", "AppliedFix"),
-    "avalint.model": ("Model", "Patches", "Patch", "Bone", "Texture", "Anomaly"),
+    "avalint.model": ("Model", "Patches", "Patch", "Attributes", "Bone", "Texture", "Anomaly"),
 }
 _HOME = {name: module for module, names in _PUBLIC.items() for name in names}
 
-__all__ = ["__version__", "load", "loads", "dumps", "check", "fix", *_HOME]
+__all__ = ["__version__", "load", "loads", "dump", "dumps", "check", "fix", *_HOME]
 
 
 def __getattr__(name: str) -> Any:
@@ -68,83 +72,157 @@ def __dir__() -> list[str]:
     return sorted({*globals(), *_HOME})
 
 
-def loads(data: bytes, *, max_texture_pixels: int = 16_777_216) -> "Model":
-    """Decode AVA v1 bytes. Anomalies are recorded in ``model.anomalies``, never raised."""
+def loads(data: BytesLike, *, max_texture_pixels: int = 16_777_216) -> Model:
+    """Decode a file's bytes into a ``Model``.
+
+    Nothing in the bytes raises: what the decoder noticed is in
+    ``model.anomalies`` (and ``model.complete`` is False when decoding stopped).
+    Anything but bytes-like is an ``ArgumentError`` (a ``TypeError``).
+    """
+    from avalint.api import check_int, is_bytes_like
     from avalint.codec.decode import loads as _loads
+    from avalint.errors import ArgumentError
 
-    return _loads(data, max_texture_pixels=max_texture_pixels)
-
-
-def load(path: str | os.PathLike, *, max_texture_pixels: int = 16_777_216) -> "Model":
-    """Read and decode an AVA v1 file."""
-    with open(path, "rb") as handle:
-        return loads(handle.read(), max_texture_pixels=max_texture_pixels)
+    if not is_bytes_like(data):
+        raise ArgumentError(f"data: loads() takes bytes, not {type(data).__name__}; load() takes a path or a file")
+    return _loads(data, max_texture_pixels=check_int("max_texture_pixels", max_texture_pixels))
 
 
-def dumps(model: "Model") -> bytes:
-    """Encode a model as AVA v1 bytes; for an untouched decoded file, its exact input."""
+def load(source: Source, *, max_texture_pixels: int = 16_777_216) -> Model:
+    """Read and decode a file: a path, a binary file object (read, not closed) or its bytes.
+
+    A path that cannot be read raises ``avalint.ReadError`` (an ``OSError``).
+    """
+    from avalint.api import read_source
+
+    data, _ = read_source(source)
+    return loads(data, max_texture_pixels=max_texture_pixels)
+
+
+def dumps(model: Model, *, partial: bool = False) -> bytes:
+    """Encode a model as AVA v1 bytes; for an untouched decoded file, its exact input.
+
+    A model that cannot be written faithfully is refused with an
+    ``avalint.ModelError`` (a ``ValueError``) naming the field and its
+    RFC 6901 pointer: a model whose decoding stopped before the end of its
+    file (AVA103, AVA104: what was not decoded would be lost) unless
+    ``partial=True``, a NUL byte or a ``str`` in a bone name,
+    column arrays of different lengths or the wrong dtype, texture keys that
+    are not patch indices, bones out of pre-order.
+    """
+    from avalint.api import check_bool
     from avalint.codec.encode import dumps as _dumps
+    from avalint.codec.encode import validate
 
+    check_bool("partial", partial)
+    validate(model, partial=partial)
     return _dumps(model)
 
 
-def check(path: str | os.PathLike, *, settings=None) -> list:
-    """Check one file with the default rules (or ``settings``): a list of ``Diagnostic``."""
-    from avalint.engine import check_file
+def dump(model: Model, target: str | os.PathLike[str] | Writable, *, partial: bool = False) -> None:
+    """Write ``dumps(model)`` to a path (atomically, as ``fix`` does) or a binary file object (left open).
 
-    return check_file(path, settings)
+    A path is replaced in one rename: a reader sees the old file or the new
+    one, never a mix; failure is an ``avalint.WriteError`` and leaves it as it was.
+    """
+    from avalint.api import is_path
+    from avalint.errors import ArgumentError
+    from avalint.writing import write_atomic
+
+    data = dumps(model, partial=partial)
+    if is_path(target):
+        write_atomic(target, data)
+        return
+    write = getattr(target, "write", None)
+    if isinstance(target, (bool, int)) or not callable(write):
+        raise ArgumentError(f"target: expected a path or a binary file object, not {type(target).__name__}")
+    write(data)
+
+
+def check(
+    source: Source | Model,
+    *,
+    name: str | None = None,
+    select: Selectors = None,
+    ignore: Selectors = (),
+    extend_select: Selectors = (),
+    severity: Mapping[str, str] | None = None,
+    config: bool | str | os.PathLike[str] | None = None,
+    **options: Unpack[RuleOptions],
+) -> list[Diagnostic]:
+    """Check a file (path, bytes or binary file object) or a ``Model``: its diagnostics, by offset.
+
+    ``select``, ``ignore`` and ``extend_select`` take codes or prefixes
+    (``"AVA3"``) as on the command line; ``severity`` maps codes or prefixes
+    to ``"error"``, ``"warning"`` or ``"info"``; the rule options are keywords
+    (``edge_tolerance=1e-4``). Configuration files are read only when asked:
+    ``config=True`` finds one as the command line does, a path names one; the
+    call's options are laid over it. ``name`` sets the file name the
+    diagnostics carry. A ``Model`` is checked as the file ``dumps(model)``
+    writes, so edits since decoding are seen. A path that cannot be read
+    raises ``avalint.ReadError``; a wrong type is an ``avalint.ArgumentError``
+    (a ``TypeError``) naming the parameter, an unknown code or bad value an
+    ``avalint.ConfigError`` (a ``ValueError``).
+    """
+    from avalint.api import display_name, read_source, resolve
+    from avalint.engine import Contents, check_bytes, check_model
+    from avalint.model import Model
+
+    model = source if isinstance(source, Model) else None
+    data, path = (b"", None) if model is not None else read_source(source)
+    file = display_name(source, path, name)
+    resolved = resolve(
+        path=path, name=file, select=select, ignore=ignore, extend_select=extend_select,
+        severity=severity, config=config, options=options,
+    )
+    if model is not None:
+        current = _current(model)
+        if current is not model:
+            return check_bytes(Contents(current), resolved.settings, file)
+        return check_model(model, resolved.settings, file)
+    return check_bytes(Contents(data), resolved.settings, file)
+
+
+def _current(model: Model) -> Model | bytes:
+    """What a model check reads: the bytes the model writes, or the model itself when
+    its decoding stopped (what it lost is what the check must report)."""
+    if model.stopped:
+        return model
+    return dumps(model)
 
 
 def fix(
-    data_or_path: "bytes | bytearray | memoryview | str | os.PathLike",
+    source: Source,
     *,
-    unsafe: bool = False,
-    select: "list[str] | tuple[str, ...] | None" = None,
-    extend_select: "list[str] | tuple[str, ...]" = (),
-    ignore: "list[str] | tuple[str, ...]" = (),
-    settings=None,
-) -> "FixResult":
-    """Fix a file's bytes (or the file at a path) and return a ``FixResult``; nothing is written.
+    name: str | None = None,
+    unsafe: bool | None = None,
+    select: Selectors = None,
+    ignore: Selectors = (),
+    extend_select: Selectors = (),
+    severity: Mapping[str, str] | None = None,
+    config: bool | str | os.PathLike[str] | None = None,
+    **options: Unpack[RuleOptions],
+) -> FixResult:
+    """Fix a file (path, bytes or binary file object) and return a ``FixResult``; nothing is written.
 
     ``result.data`` is the fixed file (the input itself when nothing changed),
     ``result.applied`` the fixes in the order they ran, ``result.remaining`` the
     diagnostics left, ``result.refused`` why a file that does not decode fully
-    was left alone. Unsafe fixes run only with ``unsafe=True``. ``select``,
-    ``extend_select`` and ``ignore`` take codes or prefixes as on the command
-    line and apply on top of ``settings`` (default: the default rules). Raises
-    ``avalint.ConfigError`` (a ``ValueError``) for an unknown code and ``avalint.InternalError`` when a
-    fix fails its verification.
+    was left alone. Unsafe fixes run only with ``unsafe=True`` (or
+    ``unsafe-fixes`` in the configuration when ``unsafe`` is not given). The
+    other options are those of ``check``. Raises ``avalint.ReadError`` for a
+    path that cannot be read and ``avalint.InternalError`` when a fix fails
+    its verification.
     """
-    from dataclasses import replace
-
-    from avalint.config import ConfigError, Selection, check_selector, select_rules
-    from avalint.engine import Settings
+    from avalint.api import check_bool, display_name, read_source, resolve
     from avalint.fixer import fix_bytes
-    from avalint.registry import rules
 
-    if isinstance(data_or_path, (bytes, bytearray, memoryview)):
-        data, file = bytes(data_or_path), "-"
-    else:
-        file = os.fspath(data_or_path)
-        with open(file, "rb") as handle:
-            data = handle.read()
-    settings = settings or Settings.default()
-    if select is not None or extend_select or ignore:
-        catalog = tuple(rules())
-
-        def codes(name, values):
-            if isinstance(values, str):
-                values = [values]
-
-            def fail(problem):
-                return ConfigError(f"{name}: {problem}")
-
-            return tuple(check_selector(value, catalog, fail) for value in values)
-
-        layer = Selection(
-            select=None if select is None else codes("select", select),
-            extend_select=codes("extend_select", extend_select),
-            ignore=codes("ignore", ignore),
-        )
-        settings = replace(settings, selected=select_rules([layer], settings.selected, catalog))
-    return fix_bytes(data, settings, unsafe=unsafe, file=file)
+    check_bool("unsafe", unsafe, optional=True)
+    data, path = read_source(source)
+    file = display_name(source, path, name)
+    resolved = resolve(
+        path=path, name=file, select=select, ignore=ignore, extend_select=extend_select,
+        severity=severity, config=config, options=options,
+    )
+    run_unsafe = resolved.unsafe_fixes if unsafe is None else unsafe
+    return fix_bytes(data, resolved.settings, unsafe=run_unsafe, file=file)

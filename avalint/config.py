@@ -72,6 +72,14 @@ class Config:
     exclude: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
 
+    def ignored_for(self, relative_path: str, catalog: Iterable[str]) -> frozenset[str]:
+        """The codes ``per-file-ignores`` turns off for a path relative to ``root``."""
+        ignored: set[str] = set()
+        for pattern, selectors in self.per_file_ignores:
+            if glob_matches(pattern, relative_path):
+                ignored.update(code for code in catalog if any(s == "ALL" or code.startswith(s) for s in selectors))
+        return frozenset(ignored)
+
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys)."""
         return Options(**{OPTION_KEYS[key]: value for key, value in self.options.items()})

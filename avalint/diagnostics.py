@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from typing import Any
 
 
 class Severity(str, Enum):
@@ -57,6 +58,8 @@ _BY_VALUE = {level.value: level for level in Severity}
 
 
 class Applicability(str, Enum):
+    """Whether a fix runs by default (``safe``) or only when unsafe fixes are asked for."""
+
     SAFE = "safe"
     UNSAFE = "unsafe"
 
@@ -66,15 +69,26 @@ class Applicability(str, Enum):
 
 @dataclass(frozen=True)
 class Fix:
+    """The fix a diagnostic offers: ``applicability`` (safe or unsafe) and a one-line description."""
+
     applicability: Applicability
     description: str
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"applicability": self.applicability.value, "description": self.description}
 
 
 @dataclass(frozen=True)
 class Diagnostic:
+    """One finding (SPEC §3).
+
+    ``offset`` and ``length`` are the byte range in the file it is about (None
+    where there is none), ``pointer`` its RFC 6901 path in the decoded model,
+    ``fix`` None or the fix offered. ``str()`` is the one-line form of the
+    ``concise`` output (``file:0x1f: AVA301 [error] message``); ``to_dict()`` is
+    the object of the ``json`` output.
+    """
+
     file: str
     code: str
     rule: str
@@ -85,7 +99,8 @@ class Diagnostic:
     pointer: str
     fix: Fix | None
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-ready object of the ``json`` output (SPEC §3)."""
         return {
             "file": self.file,
             "code": self.code,
@@ -98,5 +113,26 @@ class Diagnostic:
             "fix": None if self.fix is None else self.fix.to_dict(),
         }
 
+    def __str__(self) -> str:
+        where = f"{self.file}:0x{self.offset:x}:" if self.offset is not None else f"{self.file}:"
+        return f"{where} {self.code} [{self.severity.value}] {self.message}"
+
     def sort_key(self) -> tuple:
+        """File, then byte offset (findings without one last), code and pointer."""
         return (self.file, self.offset is None, self.offset or 0, self.code, self.pointer)
+
+
+def json_ready(value: Any) -> Any:
+    """``value`` as JSON types: bytes as hex, tuples and arrays as lists, numpy numbers as numbers."""
+    if isinstance(value, Enum):
+        return value.value
+    if isinstance(value, (bytes, bytearray, memoryview)):
+        return bytes(value).hex()
+    if isinstance(value, dict):
+        return {str(key): json_ready(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(item) for item in value]
+    tolist = getattr(value, "tolist", None)  # numpy scalars and arrays
+    if callable(tolist):
+        return json_ready(tolist())
+    return value

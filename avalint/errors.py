@@ -17,15 +17,16 @@ class ArgumentError(Error, TypeError):
     """An API call got an argument of the wrong type; the message names the parameter."""
 
 
-class EncodeError(Error, ValueError):
-    """``dumps`` refused a model it cannot write faithfully.
+class ModelError(Error, ValueError):
+    """A model that cannot be built, or that ``dumps`` cannot write faithfully.
 
     ``field`` names what is wrong and ``pointer`` is its RFC 6901 path in the
-    model (``/bones/3/name``), as in diagnostics.
+    model (``/bones/3/name``) as in diagnostics; either is None where it does
+    not apply (a ``Bone`` being built does not know its index yet).
     """
 
-    def __init__(self, pointer: str, field: str, message: str) -> None:
-        super().__init__(f"{pointer or '/'}: {message}")
+    def __init__(self, message: str, *, pointer: str | None = None, field: str | None = None) -> None:
+        super().__init__(f"{pointer or '/'}: {message}" if pointer is not None else message)
         self.pointer = pointer
         self.field = field
 
@@ -64,3 +65,10 @@ class VerificationError(InternalError):
 
 class RegistryError(InternalError):
     """The installed rule modules break the contract (an avalint bug)."""
+
+
+class UnknownNameError(Error, KeyError):
+    """A name that is not one of the format's (an attribute name); the message lists them."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -69,6 +70,27 @@ class AppliedFix:
     changes: tuple[Change, ...] = ()
     changes_omitted: int = 0
 
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: every field, findings as {pointer, message}, changes as {pointer, old, new}."""
+        return {
+            "code": self.code,
+            "rule": self.rule,
+            "applicability": self.applicability.value,
+            "count": self.count,
+            "description": self.description,
+            "size_before": self.size_before,
+            "size_after": self.size_after,
+            "findings": [{"pointer": pointer, "message": message} for pointer, message in self.findings],
+            "changes": [{"pointer": c.pointer, "old": c.old, "new": c.new} for c in self.changes],
+            "changes_omitted": self.changes_omitted,
+        }
+
+    def __repr__(self) -> str:
+        return (
+            f"AppliedFix({self.code} {self.rule}, {self.applicability.value}, {self.count} repaired, "
+            f"{self.size_before} -> {self.size_after} bytes)"
+        )
+
 
 @dataclass(frozen=True)
 class FixResult:
@@ -91,7 +113,33 @@ class FixResult:
 
     @property
     def changed(self) -> bool:
+        """True when ``data`` differs from ``original``."""
         return self.data != self.original
+
+    def to_dict(self, *, data: bool = False) -> dict[str, Any]:
+        """JSON-ready; the file's bytes are left out unless ``data=True`` (then ``data`` in hex)."""
+        out: dict[str, Any] = {
+            "file": self.file,
+            "changed": self.changed,
+            "size_before": len(self.original),
+            "size_after": len(self.data),
+            "fixed": self.fixed,
+            "applied": [applied.to_dict() for applied in self.applied],
+            "remaining": [diagnostic.to_dict() for diagnostic in self.remaining],
+            "unsafe_available": self.unsafe_available,
+            "refused": self.refused,
+        }
+        if data:
+            out["data"] = self.data.hex()
+        return out
+
+    def __repr__(self) -> str:
+        # Never the bytes nor every finding: a summary whatever the file's size.
+        state = f"refused: {self.refused}" if self.refused else ("changed" if self.changed else "unchanged")
+        return (
+            f"FixResult({self.file!r}, {state}, {len(self.original)} -> {len(self.data)} bytes, "
+            f"{len(self.applied)} fixes applied, {len(self.remaining)} remaining)"
+        )
 
     @property
     def fixed(self) -> int:

@@ -9,14 +9,15 @@ replaced is written in canonical form (R14).
 
 from __future__ import annotations
 
+from collections.abc import Iterator, MutableMapping, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
-from typing import Iterator, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from avalint.codec import layout as L
-from avalint.errors import TextureError
+from avalint.errors import ModelError, TextureError, UnknownNameError
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,19 @@ class Anomaly:
     length: int | None
     message: str
     details: dict = field(default_factory=dict, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: code, pointer, offset, length, message and details."""
+        from avalint.diagnostics import json_ready
+
+        return {
+            "code": self.code,
+            "pointer": self.pointer,
+            "offset": self.offset,
+            "length": self.length,
+            "message": self.message,
+            "details": json_ready(self.details),
+        }
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -61,7 +75,7 @@ class Texture:
         max_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS,
     ) -> None:
         if chunk is None and pixels is None:
-            raise ValueError("a texture needs its RLE chunk or its pixels")
+            raise ModelError("a texture needs its RLE chunk or its pixels")
         self.width = int(width)
         self.height = int(height)
         self._chunk = None if chunk is None else bytes(chunk)
@@ -74,9 +88,9 @@ class Texture:
         """A texture holding these (height, width, 4) uint8 RGBA pixels."""
         array = np.asarray(pixels)
         if array.ndim != 3 or array.shape[2] != 4 or array.dtype != np.uint8:
-            raise ValueError(f"pixels must be a (height, width, 4) uint8 array, not {array.dtype} {array.shape}")
+            raise ModelError(f"pixels must be a (height, width, 4) uint8 array, not {array.dtype} {array.shape}")
         if array.shape[0] < 1 or array.shape[1] < 1:
-            raise ValueError(f"a texture has at least one pixel, not {array.shape[1]} x {array.shape[0]}")
+            raise ModelError(f"a texture has at least one pixel, not {array.shape[1]} x {array.shape[0]}")
         height, width = array.shape[:2]
         return cls(width, height, pixels=_frozen(np.array(array, copy=True)), max_pixels=max(width * height, L.DEFAULT_MAX_TEXTURE_PIXELS))
 
@@ -183,8 +197,55 @@ class Texture:
         return f"Texture({self.width} x {self.height}, {state})"
 
 
+class Attributes(MutableMapping[str, float]):
+    """A patch's sixteen material attributes by name (R7), a live view of the model.
+
+    The names are those of the diagnostics' pointers (``/patches/7/attributes/color_r``):
+    ``color_b``, ``color_g``, ``color_r``, ``ambiance``, ``roughness``, … (see
+    ``Attributes.NAMES``). Setting one writes into the model;
+    ``numpy.asarray(attributes)`` is the (16,) float32 row in file order.
+    """
+
+    NAMES: tuple[str, ...] = L.ATTRIBUTE_NAMES
+    __slots__ = ("_row",)
+
+    def __init__(self, row: np.ndarray) -> None:
+        self._row = row
+
+    def _index(self, name: str) -> int:
+        index = L.ATTRIBUTE_INDEX.get(name) if isinstance(name, str) else None
+        if index is None:
+            raise UnknownNameError(f"no attribute {name!r}; the attributes are {', '.join(L.ATTRIBUTE_NAMES)}")
+        return index
+
+    def __getitem__(self, name: str) -> float:
+        return float(self._row[self._index(name)])
+
+    def __setitem__(self, name: str, value: float) -> None:
+        self._row[self._index(name)] = value
+
+    def __delitem__(self, name: str) -> None:
+        raise TypeError("a patch always has its sixteen attributes; set one instead of deleting it")
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(L.ATTRIBUTE_NAMES)
+
+    def __len__(self) -> int:
+        return len(L.ATTRIBUTE_NAMES)
+
+    def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
+        return self._row if dtype is None else self._row.astype(dtype)
+
+    def __repr__(self) -> str:
+        return "Attributes({" + ", ".join(f"{n!r}: {v:g}" for n, v in zip(L.ATTRIBUTE_NAMES, self._row.tolist())) + "})"
+
+
 class Patch:
-    """A view of one patch record in its model's arrays."""
+    """A view of one patch record in its model's arrays: edits go into the model.
+
+    Two patches are equal when their values are (corners, control points and
+    attributes bit for bit, and their textures), wherever they stand.
+    """
 
     __slots__ = ("_patches", "index")
 
@@ -194,25 +255,50 @@ class Patch:
 
     @property
     def corners(self) -> np.ndarray:
-        """(4,) int32 vertex indices of p1, p4, p16, p13 (R5)."""
+        """(4,) int32 vertex indices of p1, p4, p16, p13 (R5), writable."""
         return self._patches.corners[self.index]
 
     @property
     def controls(self) -> np.ndarray:
-        """(12, 3) float32 points p2, p3, p5 … p15 (R6)."""
+        """(12, 3) float32 points p2, p3, p5 … p15 (R6), writable."""
         return self._patches.controls[self.index]
 
     @property
-    def attributes(self) -> np.ndarray:
-        """(16,) float32 material attributes in file order (R7)."""
-        return self._patches.attributes[self.index]
+    def attributes(self) -> Attributes:
+        """The sixteen material attributes by name (R7): ``patch.attributes["roughness"]``."""
+        return Attributes(self._patches.attributes[self.index])
 
     @property
     def texture(self) -> Texture | None:
+        """The patch's ``Texture``, or None; assign a new one (or None) to change it."""
         return self._patches.textures.get(self.index)
 
+    @texture.setter
+    def texture(self, texture: Texture | None) -> None:
+        if texture is None:
+            self._patches.textures.pop(self.index, None)
+        elif isinstance(texture, Texture):
+            self._patches.textures[self.index] = texture
+        else:
+            from avalint.errors import ArgumentError
+
+            raise ArgumentError(f"texture: expected a Texture or None, not {type(texture).__name__}")
+
     def attribute(self, name: str) -> float:
-        return float(self.attributes[L.ATTRIBUTE_INDEX[name]])
+        """One attribute by name (``patch.attributes[name]``)."""
+        return self.attributes[name]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Patch):
+            return NotImplemented
+        return (
+            _same_bits(self.corners, other.corners)
+            and _same_bits(self.controls, other.controls)
+            and _same_bits(self._patches.attributes[self.index], other._patches.attributes[other.index])
+            and self.texture == other.texture
+        )
+
+    __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         return f"Patch({self.index}, corners={self.corners.tolist()}, texture={self.texture!r})"
@@ -226,9 +312,9 @@ class Patches(Sequence[Patch]):
 
     def __init__(
         self,
-        corners: np.ndarray | None = None,
-        controls: np.ndarray | None = None,
-        attributes: np.ndarray | None = None,
+        corners: ArrayLike | None = None,
+        controls: ArrayLike | None = None,
+        attributes: ArrayLike | None = None,
         textures: dict[int, Texture] | None = None,
     ) -> None:
         self.corners = np.zeros((0, 4), np.int32) if corners is None else np.ascontiguousarray(corners, np.int32)
@@ -240,14 +326,14 @@ class Patches(Sequence[Patch]):
             np.zeros((count, 16), np.float32) if attributes is None else np.ascontiguousarray(attributes, np.float32)
         )
         if self.corners.shape != (count, 4) or self.controls.shape != (count, 12, 3) or self.attributes.shape != (count, 16):
-            raise ValueError(
+            raise ModelError(
                 f"patch arrays disagree: corners {self.corners.shape}, controls {self.controls.shape}, "
                 f"attributes {self.attributes.shape}"
             )
         self.textures: dict[int, Texture] = dict(textures or {})
         for index in self.textures:
             if not 0 <= index < count:
-                raise ValueError(f"texture for patch {index}, but there are {count} patches")
+                raise ModelError(f"texture for patch {index}, but there are {count} patches")
 
     @classmethod
     def from_records(cls, records: np.ndarray, textures: dict[int, Texture] | None = None) -> "Patches":
@@ -310,6 +396,23 @@ def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
+def _bone_name(name: object) -> bytes:
+    """A name as the file stores it: bytes, or a ``str`` encoded as ASCII."""
+    if isinstance(name, str):
+        try:
+            return name.encode("ascii")
+        except UnicodeEncodeError:
+            raise ModelError(
+                f"a bone name given as str must be ASCII, not {name!r}: pass the bytes the file should hold",
+                field="name",
+            ) from None
+    if not isinstance(name, (bytes, bytearray, memoryview)):
+        from avalint.errors import ArgumentError
+
+        raise ArgumentError(f"name: expected bytes or an ASCII str, not {type(name).__name__}")
+    return bytes(name)
+
+
 def _vec3(value) -> np.ndarray:
     array = np.ascontiguousarray(value, np.float32).reshape(3)
     return array
@@ -341,14 +444,25 @@ class Bone:
     vertices: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
     stored_flags: tuple[int, int] | None = None
 
-    def __post_init__(self) -> None:
-        self.name = bytes(self.name)
+    def __init__(
+        self,
+        name: bytes | str = b"",
+        parent: int | None = None,
+        translate: ArrayLike = (0, 0, 0),
+        rotate: ArrayLike = (0, 0, 0),
+        roll: ArrayLike = (0, 0, 0),
+        vertices: ArrayLike = (),
+        stored_flags: tuple[int, int] | None = None,
+    ) -> None:
+        self.name = _bone_name(name)
         if b"\0" in self.name:
-            raise ValueError(f"a bone name is NUL-terminated and cannot hold a NUL byte: {self.name!r}")
-        self.translate = _vec3(self.translate)
-        self.rotate = _vec3(self.rotate)
-        self.roll = _vec3(self.roll)
-        self.vertices = np.ascontiguousarray(self.vertices, np.int32).reshape(-1)
+            raise ModelError(f"a bone name is NUL-terminated and cannot hold a NUL byte: {self.name!r}", field="name")
+        self.parent = parent
+        self.translate = _vec3(translate)
+        self.rotate = _vec3(rotate)
+        self.roll = _vec3(roll)
+        self.vertices = np.ascontiguousarray(vertices, np.int32).reshape(-1)
+        self.stored_flags = stored_flags
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Bone):
@@ -364,6 +478,9 @@ class Bone:
         )
 
     __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"Bone({self.name!r}, parent={self.parent}, {len(self.vertices)} vertices)"
 
 
 @dataclass
@@ -433,13 +550,32 @@ class Model:
     decoder_anomalies: list[Anomaly] = field(default_factory=list)
     layout: Layout | None = None
 
-    def __post_init__(self) -> None:
-        self.vertices = np.ascontiguousarray(self.vertices, np.float32).reshape(-1, 3)
-        for name, value, size in (("header_id", self.header_id, 4), ("reserved", self.reserved, 4), ("magic", self.magic, 1)):
+    def __init__(
+        self,
+        vertices: ArrayLike = (),
+        patches: Patches | None = None,
+        bones: list[Bone] | None = None,
+        header_id: bytes = b"AVA1",
+        version: int = L.VERSION,
+        magic: bytes = L.MAGIC,
+        reserved: bytes = b"\0\0\0\0",
+        end_id: bytes | None = None,
+        trailing: bytes = b"",
+        decoder_anomalies: list[Anomaly] | None = None,
+        layout: Layout | None = None,
+    ) -> None:
+        self.vertices = np.ascontiguousarray(vertices, np.float32).reshape(-1, 3)
+        self.patches = Patches() if patches is None else patches
+        self.bones = [] if bones is None else bones
+        for name, value, size in (("header_id", header_id, 4), ("reserved", reserved, 4), ("magic", magic, 1)):
             if len(value) != size:
-                raise ValueError(f"{name} must be {size} bytes, not {len(value)}")
-        if self.end_id is not None and len(self.end_id) != 4:
-            raise ValueError(f"end_id must be 4 bytes, not {len(self.end_id)}")
+                raise ModelError(f"{name} must be {size} bytes, not {len(value)}", field=name)
+        if end_id is not None and len(end_id) != 4:
+            raise ModelError(f"end_id must be 4 bytes, not {len(end_id)}", field="end_id")
+        self.header_id, self.version, self.magic, self.reserved = header_id, version, magic, reserved
+        self.end_id, self.trailing = end_id, trailing
+        self.decoder_anomalies = [] if decoder_anomalies is None else decoder_anomalies
+        self.layout = layout
 
     @property
     def effective_end_id(self) -> bytes:
@@ -455,16 +591,31 @@ class Model:
         """Decoding stopped before the end of the file (AVA103, AVA104)."""
         return any(a.code in DECODE_STOPS for a in self.decoder_anomalies)
 
-    @cached_property
+    @property
     def texture_anomalies(self) -> list[Anomaly]:
-        """AVA301–AVA304 findings of every stored texture, from lazy scans."""
+        """AVA301–AVA304 findings of the textures the model has now, from their lazy scans.
+
+        Recomputed when a texture is replaced or removed (a repacked texture
+        has no stored chunk, hence none of its old findings).
+        """
         from avalint.codec.decode import texture_anomalies
 
-        return texture_anomalies(self)
+        textures = tuple(self.patches.textures.items())
+        cached = self.__dict__.get("_texture_anomalies")
+        if cached is None or not _same_textures(cached[0], textures):
+            cached = (textures, texture_anomalies(self))
+            self.__dict__["_texture_anomalies"] = cached
+        return cached[1]
 
     @property
     def anomalies(self) -> list[Anomaly]:
-        """Everything the decoder noticed: structure first, then the textures."""
+        """What the decoder noticed: structure first, then the textures.
+
+        The structural findings describe the bytes that were decoded; the
+        texture findings follow the textures the model has now. After other
+        edits, ``avalint.check(model)`` re-derives everything from the bytes
+        the model writes.
+        """
         return [*self.decoder_anomalies, *self.texture_anomalies]
 
     def __eq__(self, other: object) -> bool:
@@ -489,6 +640,10 @@ class Model:
             f"Model({len(self.vertices)} vertices, {len(self.patches)} patches, "
             f"{len(self.patches.textures)} textures, {len(self.bones)} bones)"
         )
+
+
+def _same_textures(a: tuple[tuple[int, Texture], ...], b: tuple[tuple[int, Texture], ...]) -> bool:
+    return len(a) == len(b) and all(i == j and s is t for (i, s), (j, t) in zip(a, b))
 
 
 DECODE_FAILURES = frozenset({"AVA101", "AVA102", "AVA103", "AVA104"})

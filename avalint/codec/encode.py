@@ -14,13 +14,22 @@ import struct
 import numpy as np
 
 from avalint.codec import layout as L
+from avalint.errors import ModelError
 from avalint.model import Bone, Model
+
+
+class BoneOrderError(ValueError):
+    """The parents do not describe a pre-order (R13); ``index`` is the first bone out of it."""
+
+    def __init__(self, index: int, message: str) -> None:
+        super().__init__(message)
+        self.index = index
 
 
 def bone_flags(bones: list[Bone]) -> list[tuple[bool, bool]]:
     """(has a first child, has a next sibling) of every bone, from the parents.
 
-    Raises ValueError when the parents do not describe a pre-order (R13): each
+    Raises ``BoneOrderError`` (a ValueError) when the parents do not describe a pre-order (R13): each
     bone's parent must be on the path from a root to the bone before it.
     """
     path: list[int] = []
@@ -33,11 +42,12 @@ def bone_flags(bones: list[Bone]) -> list[tuple[bool, bool]]:
             path.clear()
         else:
             if not (isinstance(parent, int) and 0 <= parent < index):
-                raise ValueError(f"bone {index} has parent {parent!r}; a parent comes before its children")
+                raise BoneOrderError(index, f"bone {index} has parent {parent!r}; a parent comes before its children")
             while path and path[-1] != parent:
                 path.pop()
             if not path:
-                raise ValueError(
+                raise BoneOrderError(
+                    index,
                     f"bone {index} has parent {parent}, which is not an ancestor of bone {index - 1}: "
                     "bones must be in pre-order (R13)"
                 )
@@ -109,3 +119,119 @@ def dumps(model: Model) -> bytes:
     out.append(model.effective_end_id)
     out.append(model.trailing)
     return b"".join(out)
+
+
+# -- what dumps refuses -------------------------------------------------------------
+#
+# ``validate`` is separate from the encoder: it decides whether the model can be
+# written faithfully, and ``avalint.dumps`` calls it before encoding.
+
+_I32 = np.iinfo(np.int32)
+
+
+def _refuse(pointer: str, field: str, message: str) -> ModelError:
+    return ModelError(message, pointer=pointer, field=field)
+
+
+def _check_bytes(pointer: str, field: str, value: object, size: int | None) -> None:
+    if not isinstance(value, bytes):
+        raise _refuse(pointer, field, f"{field} must be bytes, not {type(value).__name__}")
+    if size is not None and len(value) != size:
+        raise _refuse(pointer, field, f"{field} must be {size} bytes, not {len(value)}")
+
+
+def _check_array(pointer: str, field: str, array: object, shape: tuple[int | None, ...], integer: bool) -> int:
+    """The array has the shape (None: any length) and holds values its file type keeps exactly."""
+    if not isinstance(array, np.ndarray):
+        raise _refuse(pointer, field, f"{field} must be a numpy array, not {type(array).__name__}")
+    if array.ndim != len(shape) or any(want is not None and got != want for got, want in zip(array.shape, shape, strict=True)):
+        wanted = "(" + ", ".join("N" if want is None else str(want) for want in shape) + ")"
+        raise _refuse(pointer, field, f"{field} must have shape {wanted}, not {array.shape}")
+    if integer:
+        if array.dtype.kind not in "iu":
+            raise _refuse(pointer, field, f"{field} must hold integers (int32), not {array.dtype}")
+        if array.size and (array.min() < _I32.min or array.max() > _I32.max):
+            raise _refuse(pointer, field, f"{field} holds values outside int32")
+    elif array.dtype != np.float32:
+        raise _refuse(pointer, field, f"{field} must be float32 (the file stores f32), not {array.dtype}: use .astype(numpy.float32)")
+    return array.shape[0] if shape else 0
+
+
+def _validate_patches(patches: object) -> None:
+    from avalint.model import Patches, Texture
+
+    if not isinstance(patches, Patches):
+        raise _refuse("/patches", "patches", f"patches must be a Patches table, not {type(patches).__name__}")
+    count = _check_array("/patches", "patches.corners", patches.corners, (None, 4), True)
+    _check_array("/patches", "patches.controls", patches.controls, (count, 12, 3), False)
+    _check_array("/patches", "patches.attributes", patches.attributes, (count, 16), False)
+    for index, texture in patches.textures.items():
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < count:
+            raise _refuse(
+                "/patches/textures", "patches.textures",
+                f"a texture is keyed {index!r}, which is not a patch index (there are {count} patches)",
+            )
+        pointer = f"/patches/{index}/texture"
+        if not isinstance(texture, Texture):
+            raise _refuse(pointer, "texture", f"the texture of patch {index} is a {type(texture).__name__}, not a Texture")
+        if (texture.width, texture.height) == (0, 0):
+            raise _refuse(pointer, "texture", f"the texture of patch {index} is 0 x 0, which the format reads as no texture (R8)")
+
+
+def _validate_bones(bones: object) -> None:
+    from avalint.model import Bone
+
+    if not isinstance(bones, list):
+        raise _refuse("/bones", "bones", f"bones must be a list of Bone, not {type(bones).__name__}")
+    for index, bone in enumerate(bones):
+        pointer = f"/bones/{index}"
+        if not isinstance(bone, Bone):
+            raise _refuse(pointer, "bone", f"bone {index} is a {type(bone).__name__}, not a Bone")
+        if isinstance(bone.name, str):
+            raise _refuse(
+                f"{pointer}/name", "name",
+                f"the name of bone {index} is the str {bone.name!r}; names are bytes: use {bone.name.encode('ascii', 'backslashreplace')!r}",
+            )
+        _check_bytes(f"{pointer}/name", "name", bone.name, None)
+        if b"\0" in bone.name:
+            raise _refuse(f"{pointer}/name", "name", f"the name of bone {index} holds a NUL byte, which ends a name in the file: {bone.name!r}")
+        for part in ("translate", "rotate", "roll"):
+            _check_array(f"{pointer}/{part}", part, getattr(bone, part), (3,), False)
+        _check_array(f"{pointer}/vertices", "vertices", bone.vertices, (None,), True)
+    try:
+        bone_flags(bones)
+    except BoneOrderError as error:
+        raise _refuse(f"/bones/{error.index}/parent", "parent", str(error)) from None
+
+
+def validate(model: Model, *, partial: bool = False) -> None:
+    """Raise ``ModelError`` when ``dumps`` could not write the model faithfully.
+
+    A model whose decoding stopped before the end of its file (AVA103,
+    AVA104) is refused unless ``partial``: writing it would silently drop
+    what was not decoded. (A wrong magic or version alone loses nothing: the
+    file was read to its end and is written back as it was.) The error names
+    the field and its RFC 6901 pointer.
+    """
+    from avalint.model import DECODE_STOPS
+
+    if not isinstance(model, Model):
+        raise _refuse("", "model", f"expected a Model, not {type(model).__name__}")
+    if not partial and model.stopped:
+        failure = next(a for a in model.decoder_anomalies if a.code in DECODE_STOPS)
+        raise _refuse(
+            failure.pointer, "complete",
+            f"the model is incomplete ({failure.code}: {failure.message}); writing it would drop what was not "
+            "decoded: pass partial=True to write what was",
+        )
+    _check_bytes("/header/magic", "magic", model.magic, 1)
+    _check_bytes("/header/id", "header_id", model.header_id, 4)
+    if isinstance(model.version, bool) or not isinstance(model.version, (int, np.integer)) or not _I32.min <= model.version <= _I32.max:
+        raise _refuse("/header/version", "version", f"version must be an int32, not {model.version!r}")
+    _check_array("/vertices", "vertices", model.vertices, (None, 3), False)
+    _validate_patches(model.patches)
+    _check_bytes("/reserved", "reserved", model.reserved, 4)
+    _validate_bones(model.bones)
+    if model.end_id is not None:
+        _check_bytes("/end_id", "end_id", model.end_id, 4)
+    _check_bytes("/trailing", "trailing", model.trailing, None)

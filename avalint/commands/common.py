@@ -31,7 +31,6 @@ from avalint.config import (
     Selection,
     check_selector,
     discover_config,
-    glob_matches,
     load_config,
     relative_to_root,
     resolve_severity,
@@ -173,11 +172,7 @@ class Run:
             relative = relative_to_root(self.common.stdin_filename, self.root)
         else:
             relative = relative_to_root(source.path, self.root)
-        ignored = set()
-        for pattern, selectors in self.config.per_file_ignores:
-            if glob_matches(pattern, relative):
-                ignored.update(code for code in self.catalog if any(s == "ALL" or code.startswith(s) for s in selectors))
-        return frozenset(ignored)
+        return self.config.ignored_for(relative, self.catalog)
 
     def settings_for(self, source):
         """The engine ``Settings`` for one input (the shared ones, minus its per-file ignores)."""

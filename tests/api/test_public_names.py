@@ -3,9 +3,9 @@ exception derives from ``avalint.Error``, and severities are ordered by rank."""
 
 import avalint
 
-PUBLIC_TYPES = ("Model", "Patches", "Patch", "Bone", "Texture", "Diagnostic", "Severity", "FixResult", "AppliedFix", "Anomaly")
-ERRORS = ("ArgumentError", "ConfigError", "EncodeError", "InternalError", "ReadError", "RegistryError",
-          "TextureError", "VerificationError", "WriteError")
+PUBLIC_TYPES = ("Model", "Patches", "Patch", "Bone", "Texture", "Diagnostic", "Severity", "FixResult", "AppliedFix", "Anomaly", "Attributes")
+ERRORS = ("ArgumentError", "ConfigError", "ModelError", "InternalError", "ReadError", "RegistryError",
+          "TextureError", "UnknownNameError", "VerificationError", "WriteError")
 
 
 def test_the_public_types_are_names_of_the_package_with_a_docstring():
@@ -32,14 +32,14 @@ def test_every_exception_derives_from_error_and_from_the_builtin_a_caller_expect
         assert issubclass(getattr(avalint, name), avalint.Error), name
     assert issubclass(avalint.VerificationError, avalint.InternalError)
     assert issubclass(avalint.WriteError, OSError) and issubclass(avalint.ReadError, OSError)
-    assert issubclass(avalint.ConfigError, ValueError) and issubclass(avalint.EncodeError, ValueError)
+    assert issubclass(avalint.ConfigError, ValueError) and issubclass(avalint.ModelError, ValueError)
     assert issubclass(avalint.TextureError, ValueError) and issubclass(avalint.ArgumentError, TypeError)
 
 
 def test_a_texture_that_cannot_be_decoded_raises_an_avalint_error():
     texture = avalint.Texture(0, 3, chunk=b"\x00")
     try:
-        texture.pixels
+        texture.pixels  # noqa: B018 - reading it is the test
     except avalint.Error as error:
         assert isinstance(error, avalint.TextureError)
     else:

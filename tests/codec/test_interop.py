@@ -64,7 +64,7 @@ def test_patches(name):
         assert_f32_exact(patch.controls, [want["controls"][n] for n in L.CONTROL_NAMES])
         # R7: likewise the attributes.
         assert list(want["attributes"]) == list(L.ATTRIBUTE_NAMES)
-        assert_f32_exact(patch.attributes, [want["attributes"][n] for n in L.ATTRIBUTE_NAMES])
+        assert_f32_exact(np.asarray(patch.attributes), [want["attributes"][n] for n in L.ATTRIBUTE_NAMES])
         for name_ in L.ATTRIBUTE_NAMES:
             assert patch.attribute(name_) == want["attributes"][name_]
 

@@ -1,0 +1,258 @@
+"""What the public functions of ``avalint`` share: one input rule, one set of options.
+
+Input rule: bytes-like (``bytes``, ``bytearray``, ``memoryview``) is a file's
+contents; ``str`` or ``os.PathLike`` is a path; an object with ``read()`` is a
+binary file, read from where it stands and left open. Anything else (an ``int``
+file descriptor included) is an ``ArgumentError``, a ``TypeError`` naming the
+parameter. A path that cannot be read is a ``ReadError`` wherever it is given.
+
+Options: ``select``, ``ignore``, ``extend_select`` (codes or prefixes, as on
+the command line), ``severity`` (code or prefix -> level), the rule options of
+SPEC §2 under their Python names, and ``config``: None reads no configuration
+file, ``True`` finds one as the command line does (the closest at or above the
+file's directory), a path names one. What is given in the call is laid over
+the configuration file.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Protocol, TypedDict, Union, get_args, get_origin, get_type_hints
+
+from avalint.errors import ArgumentError, ConfigError, ReadError
+
+
+class Readable(Protocol):
+    """A binary file object: ``read()`` returns bytes."""
+
+    def read(self) -> bytes: ...
+
+
+class Writable(Protocol):
+    """A binary file object: ``write(bytes)``."""
+
+    def write(self, data: bytes, /) -> int: ...
+
+
+BytesLike = bytes | bytearray | memoryview
+Source = BytesLike | str | os.PathLike[str] | Readable
+Selectors = str | Iterable[str] | None
+
+
+class RuleOptions(TypedDict, total=False):
+    """The rule options of SPEC §2 as keyword arguments (``edge_tolerance=1e-4``)."""
+
+    edge_tolerance: float
+    coincident_tolerance: float
+    color_range: tuple[float, float]
+    max_texture_pixels: int
+
+
+def _describe(value: object) -> str:
+    return f"{type(value).__name__} {value!r}" if isinstance(value, (int, float, str)) else type(value).__name__
+
+
+def is_bytes_like(value: object) -> bool:
+    return isinstance(value, (bytes, bytearray, memoryview))
+
+
+def is_path(value: object) -> bool:
+    return isinstance(value, (str, os.PathLike))
+
+
+def read_source(source: object, parameter: str = "source") -> tuple[bytes, str | None]:
+    """The bytes of a source, and its path when it is one."""
+    if is_bytes_like(source):
+        return bytes(source), None  # type: ignore[arg-type]
+    if isinstance(source, (bool, int)):
+        raise ArgumentError(
+            f"{parameter}: an int is not a source (a file descriptor would be read and closed); "
+            "pass a path, the file's bytes, or a binary file object"
+        )
+    if is_path(source):
+        path = os.fspath(source)  # type: ignore[arg-type]
+        try:
+            with open(path, "rb") as handle:
+                return handle.read(), os.fsdecode(path)
+        except OSError as error:
+            raise ReadError(error.errno, error.strerror or str(error), path) from error
+    read = getattr(source, "read", None)
+    if callable(read):
+        data = read()
+        if isinstance(data, str):
+            raise ArgumentError(f"{parameter}: the file object is open in text mode; open it in binary mode ('rb')")
+        if not is_bytes_like(data):
+            raise ArgumentError(f"{parameter}: read() returned {type(data).__name__}, not bytes")
+        return bytes(data), None
+    raise ArgumentError(
+        f"{parameter}: expected bytes, a path (str or os.PathLike) or a binary file object, not {_describe(source)}"
+    )
+
+
+def display_name(source: object, path: str | None, name: object) -> str:
+    """The file name diagnostics carry: ``name``, else the path, else a file object's name, else ``-``."""
+    if name is not None:
+        if not isinstance(name, str):
+            raise ArgumentError(f"name: expected a str, not {_describe(name)}")
+        return name
+    if path is not None:
+        return path
+    attribute = getattr(source, "name", None)
+    return attribute if isinstance(attribute, str) else "-"
+
+
+def check_bool(parameter: str, value: object, *, optional: bool = False) -> None:
+    if isinstance(value, bool) or (optional and value is None):
+        return
+    raise ArgumentError(f"{parameter}: expected True or False, not {_describe(value)}")
+
+
+def check_int(parameter: str, value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ArgumentError(f"{parameter}: expected an int, not {_describe(value)}")
+    return value
+
+
+# -- settings ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Resolved:
+    """What one call works with: the engine settings and the configuration's ``unsafe-fixes``."""
+
+    settings: Any  # avalint.engine.Settings
+    unsafe_fixes: bool
+
+
+def _selectors(parameter: str, value: object, codes: tuple[str, ...]) -> tuple[str, ...]:
+    from avalint.config import check_selector
+
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, Iterable) or is_bytes_like(value):
+        raise ArgumentError(f"{parameter}: expected a code or a list of codes, not {_describe(value)}")
+    items = list(value)
+    for item in items:
+        if not isinstance(item, str):
+            raise ArgumentError(f"{parameter}: expected codes as str, not {_describe(item)}")
+
+    def fail(problem: str) -> ConfigError:
+        return ConfigError(f"{parameter}: {problem}")
+
+    return tuple(check_selector(item, codes, fail) for item in items)
+
+
+def _severity(value: object, codes: tuple[str, ...]) -> dict[str, Any]:
+    from avalint.config import LEVELS, check_selector, resolve_severity
+    from avalint.diagnostics import Severity
+
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ArgumentError(f"severity: expected a mapping of code to level, not {_describe(value)}")
+    overrides = []
+    for code, level in value.items():
+        if not isinstance(code, str) or not isinstance(level, str):
+            raise ArgumentError(f"severity: expected str codes and levels, not {_describe(code)}: {_describe(level)}")
+        selector = check_selector(code, codes, lambda problem: ConfigError(f"severity: {problem}"))
+        if level not in LEVELS:
+            raise ConfigError(f"severity[{code!r}]: must be one of {', '.join(LEVELS)}, not {level!r}")
+        overrides.append((selector, Severity(level)))
+    return resolve_severity(overrides, codes)
+
+
+def _accepts(hint: Any, value: object) -> bool:
+    """Whether ``value`` has the type an option is declared with (values are checked later)."""
+    if get_origin(hint) is Union or type(hint).__name__ == "UnionType":
+        return any(_accepts(arg, value) for arg in get_args(hint))
+    if hint is type(None):
+        return value is None
+    if isinstance(value, bool):
+        return hint is bool
+    if hint is float:
+        return isinstance(value, (int, float))
+    origin = get_origin(hint) or hint
+    if origin is tuple:
+        return isinstance(value, (tuple, list))
+    return isinstance(origin, type) and isinstance(value, origin)
+
+
+def option_values(options: Mapping[str, object]) -> dict[str, Any]:
+    """Rule options given as keywords, validated, by their config keys (``edge-tolerance``)."""
+    from avalint.config import check_option
+    from avalint.rule import OPTION_KEYS, Options
+
+    keys = {name: key for key, name in OPTION_KEYS.items()}
+    hints = get_type_hints(Options)
+    known = [f.name for f in fields(Options)]
+    values = {}
+    for name, value in options.items():
+        if name not in keys:
+            raise ArgumentError(f"unexpected keyword argument {name!r}; the rule options are {', '.join(known)}")
+        if not _accepts(hints[name], value):
+            raise ArgumentError(f"{name}: expected {_hint_name(hints[name])}, not {_describe(value)}")
+        given = list(value) if isinstance(value, tuple) else value
+        values[keys[name]] = check_option(keys[name], given, lambda problem, name=name: ConfigError(f"{name}: {problem}"))
+    return values
+
+
+def _hint_name(hint: Any) -> str:
+    return getattr(hint, "__name__", None) or str(hint)
+
+
+def _config(config: object, path: str | None, codes: tuple[str, ...]):
+    from avalint.config import Config, discover_config, load_config
+
+    if config is None or config is False:
+        return Config()
+    if config is True:
+        start = Path(path).resolve().parent if path is not None else None
+        return discover_config(codes, start)
+    if is_path(config):
+        return load_config(config, codes)  # type: ignore[arg-type]
+    raise ArgumentError(f"config: expected None, True or a path, not {_describe(config)}")
+
+
+def resolve(
+    *,
+    path: str | None,
+    name: str,
+    select: object,
+    ignore: object,
+    extend_select: object,
+    severity: object,
+    config: object,
+    options: Mapping[str, object],
+) -> Resolved:
+    """The settings of one call: the configuration (when asked) with the call's options laid over it."""
+    from avalint.config import (
+        Selection,
+        relative_to_root,
+        resolve_severity,
+        select_rules,
+    )
+    from avalint.engine import Settings
+    from avalint.registry import rules
+    from avalint.rule import OPTION_KEYS, Options
+
+    catalog = rules()
+    codes = tuple(catalog)
+    layer = Selection(
+        select=None if select is None else _selectors("select", select, codes),
+        extend_select=() if extend_select is None else _selectors("extend_select", extend_select, codes),
+        ignore=() if ignore is None else _selectors("ignore", ignore, codes),
+    )
+    given_severity = _severity(severity, codes)
+    given_options = option_values(options)
+    found = _config(config, path, codes)
+    defaults = frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled)
+    selected = select_rules((found.selection, layer), defaults, codes)
+    if found.per_file_ignores and (path is not None or name != "-"):
+        selected -= found.ignored_for(relative_to_root(path or name, found.root), codes)
+    levels = {**resolve_severity(found.severity, codes), **given_severity}
+    merged = {**found.options, **given_options}
+    rule_options = Options(**{OPTION_KEYS[key]: value for key, value in merged.items()})
+    return Resolved(Settings(selected, levels, rule_options), bool(found.unsafe_fixes))

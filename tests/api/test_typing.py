@@ -1,0 +1,113 @@
+"""The package is typed for its users: installed (not editable) into a fresh
+environment, ``py.typed`` ships with it and ``mypy --strict`` checks a user's
+script against it, accepting correct use and catching wrong types."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+TIMEOUT = 600
+
+USER_SCRIPT = '''\
+import io
+
+import avalint
+
+
+def build() -> avalint.Model:
+    model = avalint.Model(vertices=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], patches=avalint.Patches([[0, 1, 2, 3]]))
+    patch: avalint.Patch = model.patches[0]
+    patch.attributes["roughness"] = 0.5
+    model.bones.append(avalint.Bone(name="root", vertices=[0, 1, 2, 3]))
+    return model
+
+
+def report(data: bytes) -> list[str]:
+    diagnostics: list[avalint.Diagnostic] = avalint.check(
+        data, select=["AVA2", "AVA3"], ignore="AVA205", severity={"AVA206": "warning"}, edge_tolerance=1e-4, config=None
+    )
+    worst = max((d.severity for d in diagnostics), default=avalint.Severity.INFO)
+    if worst >= avalint.Severity.WARNING:
+        return [str(d) for d in diagnostics]
+    return [d.to_dict()["code"] for d in diagnostics]
+
+
+def main() -> None:
+    model = build()
+    data = avalint.dumps(model)
+    avalint.dump(model, io.BytesIO())
+    result: avalint.FixResult = avalint.fix(data, unsafe=False, color_range=(0.0, 1.0))
+    applied: tuple[avalint.AppliedFix, ...] = result.applied
+    anomalies: list[avalint.Anomaly] = avalint.loads(result.data).anomalies
+    texture: avalint.Texture | None = model.patches[0].texture
+    print(report(data), applied, anomalies, texture)
+    try:
+        avalint.load("robot.ava")
+    except avalint.Error as error:
+        print(error)
+'''
+
+WRONG_SCRIPT = '''\
+import avalint
+
+avalint.fix(b"", unsafe="yes")
+avalint.check(b"", edge_tolerance="small")
+count: int = avalint.check(b"")
+'''
+
+
+def _install(tmp_path: Path) -> Path:
+    source = tmp_path / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "setup.py", "README.md"):
+        shutil.copy2(ROOT / name, source / name)
+    ignore = shutil.ignore_patterns("__pycache__", "*.so", "*.pyc")
+    shutil.copytree(ROOT / "avalint", source / "avalint", ignore=ignore)
+    shutil.copytree(ROOT / "rules", source / "rules", ignore=ignore)
+    environment = tmp_path / "env"
+    venv.create(environment, system_site_packages=True, with_pip=False)
+    python = environment / "bin" / "python"
+    done = subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", str(source)],
+        capture_output=True, text=True, timeout=TIMEOUT,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    return python
+
+
+def _mypy(python: Path, script: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "--no-incremental", "--python-executable", str(python), str(script)],
+        capture_output=True, text=True, timeout=TIMEOUT, cwd=script.parent,
+    )
+
+
+@pytest.mark.slow
+def test_mypy_checks_a_user_script_against_the_installed_package(tmp_path):
+    python = _install(tmp_path)
+    located = subprocess.run(
+        [str(python), "-c", "import avalint, pathlib; print(pathlib.Path(avalint.__file__).parent)"],
+        capture_output=True, text=True, timeout=TIMEOUT, cwd=tmp_path,
+    )
+    package = Path(located.stdout.strip())
+    assert tmp_path / "env" in package.parents, located.stdout + located.stderr
+    assert (package / "py.typed").is_file()
+
+    good = tmp_path / "user.py"
+    good.write_text(USER_SCRIPT)
+    checked = _mypy(python, good)
+    assert checked.returncode == 0, checked.stdout + checked.stderr
+
+    wrong = tmp_path / "wrong.py"
+    wrong.write_text(WRONG_SCRIPT)
+    flagged = _mypy(python, wrong)
+    assert flagged.returncode == 1, flagged.stdout + flagged.stderr
+    lines = [line for line in flagged.stdout.splitlines() if ": error:" in line]
+    assert [line.split(":")[1] for line in lines] == ["3", "4", "5"], flagged.stdout
