@@ -20,6 +20,7 @@ import os
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
+from types import UnionType
 from typing import Any, Protocol, TypedDict, Union, get_args, get_origin, get_type_hints
 
 from avalint.errors import ArgumentError, ConfigError, ReadError
@@ -43,7 +44,11 @@ Selectors = str | Iterable[str] | None
 
 
 class RuleOptions(TypedDict, total=False):
-    """The rule options of SPEC §2 as keyword arguments (``edge_tolerance=1e-4``)."""
+    """The rule options of SPEC §2 as keyword arguments (``edge_tolerance=1e-4``), for type checkers.
+
+    The options are declared once, in ``avalint.options.Options``; a test keeps
+    these keys and types equal to that declaration.
+    """
 
     edge_tolerance: float
     coincident_tolerance: float
@@ -165,8 +170,8 @@ def _severity(value: object, codes: tuple[str, ...]) -> dict[str, Any]:
 
 
 def _accepts(hint: Any, value: object) -> bool:
-    """Whether ``value`` has the type an option is declared with (values are checked later)."""
-    if get_origin(hint) is Union or type(hint).__name__ == "UnionType":
+    """Whether ``value`` has the type an option is declared with (its value is checked by the option)."""
+    if get_origin(hint) is Union or isinstance(hint, UnionType):
         return any(_accepts(arg, value) for arg in get_args(hint))
     if hint is type(None):
         return value is None
@@ -181,21 +186,21 @@ def _accepts(hint: Any, value: object) -> bool:
 
 
 def option_values(options: Mapping[str, object]) -> dict[str, Any]:
-    """Rule options given as keywords, validated, by their config keys (``edge-tolerance``)."""
+    """Rule options given as keywords, checked by their declaration (``avalint.options``), by config key."""
     from avalint.config import check_option
-    from avalint.rule import OPTION_KEYS, Options
+    from avalint.options import OPTIONS, Options
 
-    keys = {name: key for key, name in OPTION_KEYS.items()}
+    by_attribute = {option.attribute: option for option in OPTIONS.values()}
     hints = get_type_hints(Options)
-    known = [f.name for f in fields(Options)]
     values = {}
     for name, value in options.items():
-        if name not in keys:
-            raise ArgumentError(f"unexpected keyword argument {name!r}; the rule options are {', '.join(known)}")
+        option = by_attribute.get(name)
+        if option is None:
+            raise ArgumentError(f"unexpected keyword argument {name!r}; the rule options are {', '.join(by_attribute)}")
         if not _accepts(hints[name], value):
             raise ArgumentError(f"{name}: expected {_hint_name(hints[name])}, not {_describe(value)}")
         given = list(value) if isinstance(value, tuple) else value
-        values[keys[name]] = check_option(keys[name], given, lambda problem, name=name: ConfigError(f"{name}: {problem}"))
+        values[option.key] = check_option(option.key, given, lambda problem, name=name: ConfigError(f"{name}: {problem}"))
     return values
 
 
@@ -235,8 +240,8 @@ def resolve(
         select_rules,
     )
     from avalint.engine import Settings
+    from avalint.options import OPTIONS, Options
     from avalint.registry import rules
-    from avalint.rule import OPTION_KEYS, Options
 
     catalog = rules()
     codes = tuple(catalog)
@@ -254,5 +259,5 @@ def resolve(
         selected -= found.ignored_for(relative_to_root(path or name, found.root), codes)
     levels = {**resolve_severity(found.severity, codes), **given_severity}
     merged = {**found.options, **given_options}
-    rule_options = Options(**{OPTION_KEYS[key]: value for key, value in merged.items()})
+    rule_options = Options(**{OPTIONS[key].attribute: value for key, value in merged.items()})
     return Resolved(Settings(selected, levels, rule_options), bool(found.unsafe_fixes))

@@ -111,3 +111,15 @@ def test_mypy_checks_a_user_script_against_the_installed_package(tmp_path):
     assert flagged.returncode == 1, flagged.stdout + flagged.stderr
     lines = [line for line in flagged.stdout.splitlines() if ": error:" in line]
     assert [line.split(":")[1] for line in lines] == ["3", "4", "5"], flagged.stdout
+
+
+def test_the_typed_rule_options_are_the_declared_ones():
+    """``check(..., **options)`` is typed by ``avalint.api.RuleOptions``; the options are
+    declared once in ``avalint.options``: a new option must be added to both."""
+    from typing import get_type_hints
+
+    from avalint.api import RuleOptions
+    from avalint.options import OPTIONS, Options
+
+    declared = get_type_hints(Options)
+    assert get_type_hints(RuleOptions) == {option.attribute: declared[option.attribute] for option in OPTIONS.values()}
