@@ -155,12 +155,18 @@ def test_wrong_values_are_value_errors_naming_the_parameter():
         assert isinstance(error, ValueError) and parameter in str(error)
 
 
-def test_configuration_files_are_read_only_when_asked(tmp_path, monkeypatch):
-    (tmp_path / ".avalint.toml").write_text('ignore = ["AVA402"]\nunsafe-fixes = true\n')
-    target = tmp_path / "sub" / "colors.ava"
-    target.parent.mkdir()
+def project(tmp_path, monkeypatch, config, text, relative):
+    """A project with one configuration file and the AVA402 sample at ``relative``; run from its root."""
+    (tmp_path / config).write_text(text)
+    target = tmp_path / relative
+    target.parent.mkdir(parents=True)
     target.write_bytes(read(COLOR))
     monkeypatch.chdir(tmp_path)
+    return target
+
+
+def test_configuration_files_are_read_only_when_asked(tmp_path, monkeypatch):
+    target = project(tmp_path, monkeypatch, ".avalint.toml", 'ignore = ["AVA402"]\nunsafe-fixes = true\n', "sub/colors.ava")
     assert [d.code for d in avalint.check(target)] == ["AVA402"]
     assert avalint.check(target, config=True) == []
     assert avalint.check(target, config=tmp_path / ".avalint.toml") == []
@@ -173,11 +179,7 @@ def test_configuration_files_are_read_only_when_asked(tmp_path, monkeypatch):
 
 
 def test_per_file_ignores_apply_by_the_file_name_or_name(tmp_path, monkeypatch):
-    (tmp_path / "avalint.toml").write_text('[per-file-ignores]\n"legacy/*.ava" = ["AVA4"]\n')
-    legacy = tmp_path / "legacy" / "colors.ava"
-    legacy.parent.mkdir()
-    legacy.write_bytes(read(COLOR))
-    monkeypatch.chdir(tmp_path)
+    legacy = project(tmp_path, monkeypatch, "avalint.toml", '[per-file-ignores]\n"legacy/*.ava" = ["AVA4"]\n', "legacy/colors.ava")
     assert avalint.check(legacy, config=True) == []
     assert avalint.check(read(COLOR), config=True, name="legacy/x.ava") == []
     assert len(avalint.check(read(COLOR), config=True, name="new/x.ava")) == 1
