@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import ast
 import pkgutil
 import re
+import tomllib
 
 import pytest
 
@@ -101,7 +101,8 @@ def test_documented_default_is_the_default_options_value(entry):
         match = OPTION_LINE.match(line)
         if match:
             text = match["default"]
-            value = None if text == "none" else ast.literal_eval(text)
+            # Written as the configuration file writes it (TOML), not as Python.
+            value = None if text == "none" else tomllib.loads(f"value = {text}")["value"]
             attribute = OPTIONS[match["key"]].attribute
             assert normalized(value) == normalized(getattr(Options(), attribute)), match["key"]
 
@@ -120,6 +121,6 @@ def test_an_undeclared_option_is_refused_by_the_rule_declaration():
         Rule("AVA999", "x", Severity.ERROR, None, "x", options=("max-vertexes",))
 
 
-def test_default_selection_leaves_out_only_boundary_edges():
-    # SPEC §2: AVA214 is off by default; every other rule of the catalog is on.
-    assert [entry.code for entry in ENTRIES if not entry.rule.default_enabled] == ["AVA214"]
+def test_default_selection_leaves_out_boundary_edges_and_power_of_two():
+    # SPEC §2: AVA214 and AVA604 are off by default; every other rule of the catalog is on.
+    assert [entry.code for entry in ENTRIES if not entry.rule.default_enabled] == ["AVA214", "AVA604"]
