@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import UnionType
 from typing import Any, Protocol, TypedDict, Union, get_args, get_origin, get_type_hints
@@ -54,6 +54,13 @@ class RuleOptions(TypedDict, total=False):
     coincident_tolerance: float
     color_range: tuple[float, float]
     max_texture_pixels: int
+    max_vertices: int | None
+    max_patches: int | None
+    max_texture_side: int | None
+    max_total_texture_pixels: int | None
+    max_bones: int | None
+    max_bone_depth: int | None
+    max_file_size: int | None
 
 
 def _describe(value: object) -> str:
@@ -199,6 +206,9 @@ def option_values(options: Mapping[str, object]) -> dict[str, Any]:
             raise ArgumentError(f"unexpected keyword argument {name!r}; the rule options are {', '.join(by_attribute)}")
         if not _accepts(hints[name], value):
             raise ArgumentError(f"{name}: expected {_hint_name(hints[name])}, not {_describe(value)}")
+        if value is None:  # the declared type allows it: the option's "no limit"
+            values[option.key] = None
+            continue
         given = list(value) if isinstance(value, tuple) else value
         values[option.key] = check_option(option.key, given, lambda problem, name=name: ConfigError(f"{name}: {problem}"))
     return values
@@ -240,7 +250,7 @@ def resolve(
         select_rules,
     )
     from avalint.engine import Settings
-    from avalint.options import OPTIONS, Options
+    from avalint.options import OPTIONS
     from avalint.registry import rules
 
     catalog = rules()
@@ -258,6 +268,10 @@ def resolve(
     if found.per_file_ignores and (path is not None or name != "-"):
         selected -= found.ignored_for(relative_to_root(path or name, found.root), codes)
     levels = {**resolve_severity(found.severity, codes), **given_severity}
-    merged = {**found.options, **given_options}
-    rule_options = Options(**{OPTIONS[key].attribute: value for key, value in merged.items()})
+    configured = found.rule_options()
+    rule_options = replace(
+        configured,
+        **{OPTIONS[key].attribute: value for key, value in given_options.items()},
+        sources=tuple(source for source in configured.sources if source[0] not in given_options),
+    )
     return Resolved(Settings(selected, levels, rule_options), bool(found.unsafe_fixes))

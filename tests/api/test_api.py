@@ -350,3 +350,14 @@ def test_reprs_stay_short_whatever_the_file_size():
     unfixed = avalint.fix(data, select=["AVA4"])
     assert len(repr(avalint.fix(data, ignore=["AVA205", "AVA206"]))) < 300 and len(repr(unfixed)) < 300
     assert len(repr(avalint.Bone(name=b"x", vertices=list(range(5000))))) < 100
+
+
+def test_budgets_are_options_too_and_a_message_says_where_a_limit_was_set(tmp_path, monkeypatch):
+    target = project(tmp_path, monkeypatch, "avalint.toml", "max-vertices = 2\n", "models/colors.ava")
+    assert avalint.check(target, select=["AVA6"]) == []
+    (configured,) = avalint.check(target, select=["AVA6"], config=True)
+    assert configured.code == "AVA601" and "avalint.toml" in configured.message
+    (given,) = avalint.check(target, select=["AVA6"], config=True, max_vertices=3)
+    assert "avalint.toml" not in given.message and "3" in given.message
+    assert avalint.check(target, select=["AVA6"], config=True, max_vertices=None) == []
+    assert "max_vertices" in str(raises(TypeError, avalint.check, target, max_vertices=2.5))
