@@ -121,6 +121,12 @@ class Diagnostic:
         where = f"{self.file}:0x{self.offset:x}:" if self.offset is not None else f"{self.file}:"
         return f"{where} {self.code} [{self.severity.value}] {self.message}"
 
+    def __lt__(self, other: object) -> bool:
+        """Diagnostics sort as reports list them: by ``sort_key``."""
+        if not isinstance(other, Diagnostic):
+            return NotImplemented
+        return self.sort_key() < other.sort_key()
+
     def sort_key(self) -> tuple:
         """File, then byte offset (findings without one last), code and pointer."""
         return (self.file, self.offset is None, self.offset or 0, self.code, self.pointer)

@@ -528,6 +528,9 @@ class Layout:
     end_id_offset: int | None = None
     trailing_offset: int | None = None
 
+    def __repr__(self) -> str:
+        return f"Layout({self.size} bytes, {len(self.patch_offsets)} patches, {len(self.bones)} bones)"
+
 
 @dataclass(eq=False)
 class Model:

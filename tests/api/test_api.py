@@ -333,6 +333,13 @@ def test_results_have_json_ready_to_dict():
     assert bytes.fromhex(result.to_dict(data=True)["data"]) == result.data
 
 
+def test_diagnostics_sort_by_file_then_offset():
+    found = avalint.check(read(OVERRUN), name="b.ava") + avalint.check(read(COLOR), name="a.ava")
+    ordered = sorted(found)
+    assert [d.file for d in ordered] == ["a.ava"] + ["b.ava"] * 3
+    assert [d.offset for d in ordered[1:]] == sorted(d.offset for d in ordered[1:])
+
+
 def test_str_of_a_diagnostic_is_the_concise_line():
     (diagnostic,) = avalint.check(read(COLOR), name="robot.ava")
     assert str(diagnostic) == f"robot.ava:0x119: AVA402 [warning] {diagnostic.message}"
@@ -345,7 +352,8 @@ def test_reprs_stay_short_whatever_the_file_size():
     data = avalint.dumps(model)
     result = avalint.fix(data, unsafe=True, select=["AVA205", "AVA206"])
     assert len(result.original) > 100_000 and result.applied
-    for value in (result, *result.applied, model, model.patches, model.patches[0]):
+    decoded = avalint.loads(data)
+    for value in (result, *result.applied, model, model.patches, model.patches[0], decoded, decoded.layout):
         assert len(repr(value)) < 300, type(value).__name__
     unfixed = avalint.fix(data, select=["AVA4"])
     assert len(repr(avalint.fix(data, ignore=["AVA205", "AVA206"]))) < 300 and len(repr(unfixed)) < 300

@@ -14,7 +14,7 @@ def test_the_public_types_are_names_of_the_package_with_a_docstring():
         assert isinstance(value, type), name
         assert name in avalint.__all__ and name in dir(avalint)
         assert (value.__doc__ or "").strip(), f"{name} has no docstring"
-    for name in ("load", "loads", "dumps", "check", "fix"):
+    for name in ("load", "loads", "dump", "dumps", "check", "fix"):
         assert (getattr(avalint, name).__doc__ or "").strip(), f"{name} has no docstring"
 
 
