@@ -201,6 +201,7 @@ def fix(
     extend_select: Selectors = (),
     severity: Mapping[str, str] | None = None,
     config: bool | str | os.PathLike[str] | None = None,
+    salvage: bool = False,
     **options: Unpack[RuleOptions],
 ) -> FixResult:
     """Fix a file (path, bytes or binary file object) and return a ``FixResult``; nothing is written.
@@ -210,14 +211,17 @@ def fix(
     diagnostics left, ``result.refused`` why a file that does not decode fully
     was left alone. Unsafe fixes run only with ``unsafe=True`` (or
     ``unsafe-fixes`` in the configuration when ``unsafe`` is not given). The
-    other options are those of ``check``. Raises ``avalint.ReadError`` for a
-    path that cannot be read and ``avalint.InternalError`` when a fix fails
-    its verification.
+    other options are those of ``check``. ``salvage=True`` rebuilds a file
+    that does not decode fully (SPEC §9) instead of refusing it;
+    ``result.salvage`` is then its ``SalvageReport`` (``.to_dict()`` for plain
+    data). Raises ``avalint.ReadError`` for a path that cannot be read and
+    ``avalint.InternalError`` when a fix fails its verification.
     """
     from avalint.api import check_bool, display_name, read_source, resolve
     from avalint.fixer import fix_bytes
 
     check_bool("unsafe", unsafe, optional=True)
+    check_bool("salvage", salvage)
     data, path = read_source(source)
     file = display_name(source, path, name)
     resolved = resolve(
@@ -225,4 +229,8 @@ def fix(
         severity=severity, config=config, options=options,
     )
     run_unsafe = resolved.unsafe_fixes if unsafe is None else unsafe
+    if salvage:
+        from avalint.salvage import salvage_fix
+
+        return salvage_fix(data, resolved.settings, unsafe=run_unsafe, file=file)
     return fix_bytes(data, resolved.settings, unsafe=run_unsafe, file=file)

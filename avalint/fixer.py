@@ -24,18 +24,21 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from avalint.codec import layout as L
-from avalint.diagnostics import Applicability, Diagnostic, Severity
+from avalint.diagnostics import Applicability, Diagnostic, Severity, json_ready
 from avalint.engine import Settings, _diagnostic, run_rules
 from avalint.errors import InternalError, VerificationError
 from avalint.facts import repack_losses
 from avalint.model import DECODE_FAILURES, Model
 from avalint.rule import Context, Problem
 from avalint.wording import plural
+
+if TYPE_CHECKING:
+    from avalint.salvage import SalvageReport
 
 MAX_ROUNDS = 64
 
@@ -102,7 +105,8 @@ class FixResult:
     ``applied`` the fixes in the order they ran; ``remaining`` the diagnostics
     of ``data``; ``unsafe_available`` how many findings an unsafe fix would
     repair that were left alone; ``refused`` says why the file was not fixed
-    at all (it does not decode fully), or is None.
+    at all (it does not decode fully), or is None; ``salvage`` is the
+    ``avalint.salvage.SalvageReport`` of a file rebuilt by salvage (SPEC §9), or None.
     """
 
     file: str
@@ -112,6 +116,7 @@ class FixResult:
     remaining: tuple[Diagnostic, ...] = ()
     unsafe_available: int = 0
     refused: str | None = None
+    salvage: "SalvageReport | None" = None
 
     @property
     def changed(self) -> bool:
@@ -130,6 +135,7 @@ class FixResult:
             "remaining": [diagnostic.to_dict() for diagnostic in self.remaining],
             "unsafe_available": self.unsafe_available,
             "refused": self.refused,
+            "salvage": None if self.salvage is None else json_ready(self.salvage.to_dict()),
         }
         if data:
             out["data"] = self.data.hex()

@@ -369,3 +369,10 @@ def test_budgets_are_options_too_and_a_message_says_where_a_limit_was_set(tmp_pa
     assert "avalint.toml" not in given.message and "3" in given.message
     assert avalint.check(target, select=["AVA6"], config=True, max_vertices=None) == []
     assert "max_vertices" in str(raises(TypeError, avalint.check, target, max_vertices=2.5))
+
+
+def test_a_salvaged_fix_result_is_json_ready_too():
+    result = avalint.fix(read(CUBE)[:877], salvage=True)
+    assert result.salvage is not None and json_ready(result.to_dict())
+    assert result.to_dict()["salvage"]["outcome"] == result.salvage.outcome and len(repr(result)) < 300
+    assert "salvage" in str(raises(TypeError, avalint.fix, read(CUBE), salvage="yes"))
