@@ -62,6 +62,7 @@ class Config:
     # option key -> where it was set, as a message names it ("pyproject.toml, profile mobile")
     option_sources: Mapping[str, str] = field(default_factory=dict)
     baseline: Path | None = None  # `baseline = "…"`, relative to the file's directory (SPEC §8)
+    html_thumbnails: int | None = None  # files with findings the html report draws (default 200)
 
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys), with where each was set."""
@@ -177,6 +178,12 @@ def _path(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> str:
     return value
 
 
+def _count(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> int:
+    if type(value) is not int or value < 0:
+        raise fail(key, f"must be a whole number, 0 or more, not {_describe(value)}")
+    return value
+
+
 def _option(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Any:
     return check_option(key, value, lambda problem: fail(key, problem))
 
@@ -194,6 +201,7 @@ KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
     "unsafe-fixes": _boolean,
     "exclude": _strings,
     "baseline": _path,
+    "html-thumbnails": _count,
     **{key: _option for key in OPTIONS},
 }
 KEYS = tuple(KEY_PARSERS)
@@ -247,6 +255,7 @@ def _config(values: Mapping[str, Any], path: Path) -> Config:
         options=options,
         option_sources=dict.fromkeys(options, source_label(path)),
         baseline=path.resolve().parent / values["baseline"] if "baseline" in values else None,
+        html_thumbnails=values.get("html-thumbnails"),
     )
 
 

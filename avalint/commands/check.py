@@ -32,6 +32,7 @@ PROGRESS_FILES = 50
 PROGRESS_BYTES = 64 * 1024 * 1024
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
+HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
@@ -45,10 +46,12 @@ SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 @click.option("--statistics", is_flag=True, help="Show the number of findings per code instead of the findings.")
 @click.option("--no-cache", "no_cache", is_flag=True, envvar="AVALINT_NO_CACHE",
               help="Check every file again instead of reusing the results in .avalint_cache/.")
+@click.option("--html-thumbnails", "html_thumbnails", type=click.IntRange(min=0), default=None, metavar="N",
+              help="The html format draws the first N files with findings [default: html-thumbnails, else 200].")
 @baseline_options(writing=True)
 @shared_options
 @jobs_option
-def check(paths, output_format, output, exit_zero, statistics, no_cache, baseline, common):
+def check(paths, output_format, output, exit_zero, statistics, no_cache, html_thumbnails, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
         if statistics and output_format not in STATISTICS_FORMATS:
@@ -72,13 +75,16 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, baselin
             run,
             sources,
             jobs=worker_count(common.jobs),
-            excerpts=output_format == "text" and not statistics,
+            excerpts=output_format in ("text", "html") and not statistics,
             progress=show_progress,
             cache=None if no_cache else _cache(run),
         )
         outcome = settle(run, baseline, accepted, sources, reports, paths or (".",))
         if outcome.written:
             raise click.exceptions.Exit(0)
+        if output_format == "html":
+            limit = html_thumbnails if html_thumbnails is not None else run.config.html_thumbnails
+            _attach_thumbnails(run, sources, reports, HTML_THUMBNAILS if limit is None else limit)
         report = build_report(run, reports, output_format, output, statistics, to_terminal)
         report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
         report.show_accepted = baseline.show_accepted
@@ -92,6 +98,19 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, baselin
             click.echo(f"avalint: {baseline_note(report)}", err=True)
         status = run.exit_status(report.new_diagnostics, exit_zero)
     raise click.exceptions.Exit(status)
+
+
+def _attach_thumbnails(run, sources, reports, limit: int) -> None:
+    """Pictures of the first ``limit`` files with findings, for the html format; a file is read again
+    (its bytes were let go once decoded), and one that changed meanwhile, or standard input, gets none."""
+    from avalint.picture.thumbnails import thumbnails_of
+
+    wanted = [(s, r) for s, r in zip(sources, reports, strict=True) if r.new and r.size is not None][:limit]
+    for source, report in wanted:
+        data = None if report.path is None else _reread(report.path, report.size)
+        if data is not None:
+            limit_pixels = run.settings_for(source).options.max_texture_pixels
+            report.thumbnails = thumbnails_of(data, report.new, limit_pixels)
 
 
 def _cache(run):

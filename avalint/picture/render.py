@@ -220,6 +220,8 @@ def _apply_textures(color: np.ndarray, patch: np.ndarray, uv: np.ndarray, model:
     if not textured.size:
         return
     pixels = np.flatnonzero(np.isin(patch, textured))
+    if not pixels.size:
+        return
     pixels = pixels[np.argsort(patch[pixels], kind="stable")]
     owners, starts = np.unique(patch[pixels], return_index=True)
     for owner, group in zip(owners.tolist(), np.split(pixels, starts[1:]), strict=True):

@@ -28,6 +28,7 @@ FORMATS = {
     "json-lines": ("avalint.reporters.json", "render_lines"),
     "sarif": ("avalint.reporters.sarif", "render"),
     "github": ("avalint.reporters.github", "render"),
+    "html": ("avalint.reporters.html", "render"),
 }
 MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github"})
 # The formats that can show --statistics (counts per code) instead of the findings;
@@ -78,6 +79,16 @@ class RuleInfo:
         return text or self.summary
 
 
+@dataclass(frozen=True)
+class Thumbnails:
+    """PNG bytes of a file's render with its findings marked, and of its textures with findings
+    (patch -> PNG, None when the texture is never decoded); ``notes`` what the render left out."""
+
+    model: bytes
+    textures: dict[int, bytes | None] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
 @dataclass
 class FileReport:
     """One input: its name as shown, its path (None for standard input), size and findings."""
@@ -90,6 +101,7 @@ class FileReport:
     # index in diagnostics -> the baseline entry's reason, for accepted findings shown (--show-accepted)
     accepted: dict[int, str | None] = field(default_factory=dict)
     fingerprints: list[str] | None = None  # one per diagnostic, as the baseline matched them
+    thumbnails: Thumbnails | None = None  # pictures for the html format, made where the file was read
 
     def fingerprint_list(self) -> list[str]:
         """Each finding's fingerprint (SPEC §8), unique within the file."""

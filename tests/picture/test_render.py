@@ -184,3 +184,9 @@ def test_any_bytes_render_or_fail_cleanly(data):
     result = CliRunner().invoke(cli, ["render", "-", "-o", "-", "--isolated", "--size", "32"], input=data)
     assert result.exit_code == 0, result.output
     assert pixels_of(result.stdout_bytes).shape == (32, 32, 4)
+
+
+def test_textured_patches_out_of_sight_are_no_trouble(invoke, project):
+    model = samples.with_textures(samples.cube(), {0: samples.gradient(4, 4)})  # patch 0 faces away from iso
+    pixels = render(invoke, project, ava(model), "--size", "64")
+    assert (pixels[..., 3] == 255).sum() > 1000
