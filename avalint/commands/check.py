@@ -17,6 +17,7 @@ import click
 from avalint.commands.baseline_options import baseline_options, open_baseline, settle
 from avalint.commands.common import (
     Failure,
+    echo,
     jobs_option,
     open_output,
     reporting_errors,
@@ -85,7 +86,10 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, baselin
         from avalint.reporters import baseline_note, render
 
         text = render(output_format, report)
-        if common.quiet < 2 or output not in (None, "-"):
+        if output in (None, "-"):
+            if common.quiet < 2:
+                echo(text, nl=False)
+        else:
             with open_output(output) as stream:
                 stream.write(text)
         if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):

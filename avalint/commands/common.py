@@ -300,9 +300,8 @@ def reporting_errors(verbose: bool) -> Iterator[None]:
     except ConfigError as error:
         raise Failure(str(error)) from None
     except BrokenPipeError:
-        # The reader went away (``avalint rules | head``): not a bug, and the
-        # reader asked for no more, so end quietly like other command-line
-        # tools; the status is still 2, since the output was not all delivered.
+        # A write that does not go through ``echo`` met a reader that went away:
+        # end quietly, with status 2, since that output was not all delivered.
         _silence_stdout()
         raise click.exceptions.Exit(2) from None
     except Exception as error:  # noqa: BLE001 - a bug in avalint is exit status 2, never a finding
@@ -314,6 +313,17 @@ def reporting_errors(verbose: bool) -> Iterator[None]:
         hint = "" if verbose else " (run with --verbose for the traceback)"
         message = str(error).splitlines()[0] if str(error) else type(error).__name__
         raise Failure(f"{kind}: {message}{hint}") from None
+
+
+def echo(text: str, nl: bool = True) -> None:
+    """Print to standard output; a reader that goes away early (``avalint rules | head -1``)
+    asked for no more, so the rest is dropped quietly and the run ends with the status it
+    would have had (0 for ``rules``; 0 or 1 by the findings for ``check``)."""
+    try:
+        sys.stdout.write(text + "\n" if nl else text)  # as given: click.echo would strip colors from a pipe
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _silence_stdout()
 
 
 def _silence_stdout() -> None:

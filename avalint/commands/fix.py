@@ -21,6 +21,7 @@ from avalint.commands.common import (
     EXIT_FAILURE,
     EXIT_FINDINGS,
     Failure,
+    echo,
     reporting_errors,
     resolve,
     shared_options,
@@ -148,7 +149,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                 changed_files += 1
                 fixed_total += result.fixed
                 if diff:
-                    click.echo(render_diff(result))
+                    echo(render_diff(result))
                 else:
                     note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
@@ -293,7 +294,11 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
         unsafe_fixes=run.unsafe_fixes,
         fail_on=run.fail_on,
     )
-    click.echo(render("concise", report), err=to_stderr, nl=False)
+    text = render("concise", report)
+    if to_stderr:
+        click.echo(text, err=True, nl=False)
+    else:
+        echo(text, nl=False)
 
 
 def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:

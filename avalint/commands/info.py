@@ -13,7 +13,7 @@ import sys
 
 import click
 
-from avalint.commands.common import Failure, reporting_errors
+from avalint.commands.common import Failure, echo, reporting_errors
 from avalint.wording import plural
 
 MAX_DEPTH = 16
@@ -202,4 +202,4 @@ def info(file: str, as_json: bool, verbose: bool) -> None:
             except OSError as error:
                 raise Failure(f"cannot read {file}: {error.strerror or error}") from None
         summary = summarize(data, file)
-        click.echo(json.dumps(summary, indent=2) if as_json else render(summary), nl=as_json)
+        echo(json.dumps(summary, indent=2) if as_json else render(summary), nl=as_json)

@@ -6,7 +6,7 @@ import json
 
 import click
 
-from avalint.commands.common import Failure, reporting_errors
+from avalint.commands.common import Failure, echo, reporting_errors
 
 
 def rule_rows() -> list[dict]:
@@ -36,28 +36,39 @@ def rules(as_json: bool, verbose: bool) -> None:
     with reporting_errors(verbose):
         rows = rule_rows()
         if as_json:
-            click.echo(json.dumps(rows, indent=2))
+            echo(json.dumps(rows, indent=2))
             return
-        name_width = max((len(row["name"]) for row in rows), default=4)
-        click.echo(f"{'code':<7} {'name':<{name_width}} {'severity':<8} {'fix':<6} {'default':<7} summary")
-        for row in rows:
-            default = "on" if row["default_enabled"] else "off"
-            click.echo(
-                f"{row['code']:<7} {row['name']:<{name_width}} {row['severity']:<8} "
-                f"{row['fix'] or '-':<6} {default:<7} {row['summary']}"
-            )
+        echo(_table(rows))
+
+
+def _table(rows: list[dict]) -> str:
+    name_width = max((len(row["name"]) for row in rows), default=4)
+    lines = [f"{'code':<7} {'name':<{name_width}} {'severity':<8} {'fix':<6} {'default':<7} summary"]
+    for row in rows:
+        default = "on" if row["default_enabled"] else "off"
+        lines.append(
+            f"{row['code']:<7} {row['name']:<{name_width}} {row['severity']:<8} "
+            f"{row['fix'] or '-':<6} {default:<7} {row['summary']}"
+        )
+    return "\n".join(lines)
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("code")
 @click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
 def rule(code: str, verbose: bool) -> None:
-    """Show the documentation of one rule, by code (AVA301) or name (rle-overrun)."""
+    """Show the documentation of one rule, by code (AVA301) or name (rle-overrun); a prefix (AVA3) lists its rules."""
     with reporting_errors(verbose):
         from avalint.registry import by_name, rules as registry
 
         catalog = registry()
-        entry = catalog.get(code.strip().upper()) or by_name().get(code.strip().lower())
+        wanted = code.strip().upper()
+        entry = catalog.get(wanted) or by_name().get(code.strip().lower())
+        family = [row for row in rule_rows() if row["code"].startswith(wanted)] if wanted.startswith("AVA") else []
+        if entry is None and family:
+            # A prefix, as --select takes it (AVA3): the rules it names.
+            echo(_table(family))
+            return
         if entry is None:
             import difflib
 
@@ -73,4 +84,4 @@ def rule(code: str, verbose: bool) -> None:
             f"fix: {entry.rule.fix.value if entry.rule.fix else 'none'}",
             f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
         ]
-        click.echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")
+        echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")

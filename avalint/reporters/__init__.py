@@ -221,7 +221,12 @@ def render(output_format: str, report: Report) -> str:
 
 
 def summary_line(report: Report) -> str:
-    """The closing line of the human formats: the findings, then what the baseline accepted."""
+    """The closing line of the human formats: the findings, then what the baseline accepted.
+
+    Empty when no file was checked: ``check`` warns of that on standard error.
+    """
+    if not report.files:
+        return ""
     return findings_line(report) + baseline_note(report, " ")
 
 
@@ -246,8 +251,6 @@ def baseline_note(report: Report, lead: str = "") -> str:
 def findings_line(report: Report) -> str:
     """Counts by severity, files, and what ``fix`` can do."""
     files = len(report.files)
-    if files == 0:
-        return "No .ava files found."
     total = report.count()
     if total == 0:
         return f"All checks passed ({plural(files, 'file')} checked)."

@@ -31,7 +31,7 @@ def render(report: Report) -> str:
             if index in file.accepted:
                 level += " [accepted]"
             lines.append(f"{where} {d.code} {level} {printable(d.message)}")
-    if report.quiet == 0:
-        summary = summary_line(report)
+    summary = summary_line(report) if report.quiet == 0 else ""
+    if summary:
         lines.append(f"{_BOLD}{summary}{_RESET}" if report.color else summary)
     return "".join(line + "\n" for line in lines)

@@ -72,9 +72,16 @@ def render(report: Report) -> str:
                 (" (machine formats and --statistics count them all)", "dim"),
             ))
         console.print()
-    if report.quiet == 0:
-        console.print(Text(summary_line(report), style="bold"))
+    _summary(console, report)
     return console.file.getvalue()
+
+
+def _summary(console, report: Report) -> None:
+    from rich.text import Text
+
+    summary = summary_line(report) if report.quiet == 0 else ""
+    if summary:
+        console.print(Text(summary, style="bold"))
 
 
 def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted: bool):
@@ -169,8 +176,7 @@ def render_statistics(report: Report) -> str:
         if fixes:
             line.append(f"  ({fixes})", style="green")
         console.print(line)
-    if report.quiet == 0:
-        console.print(Text(summary_line(report), style="bold"))
+    _summary(console, report)
     return console.file.getvalue()
 
 

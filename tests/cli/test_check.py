@@ -139,6 +139,7 @@ def test_empty_directory_warns_and_exits_0(project, invoke):
     result = invoke("check", *ONLY, "empty")
     assert result.exit_code == 0
     assert "no .ava files" in result.stderr
+    assert result.stdout == ""  # a warning, on standard error like every other
 
 
 def test_unreadable_path_is_ava100_and_the_run_goes_on(project, invoke):

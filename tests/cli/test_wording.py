@@ -116,3 +116,13 @@ def test_every_exclude_pattern_of_the_readme_example_excludes_something(project,
         others = json.dumps([p for p in patterns if p != pattern])
         write(project / "other.toml", f"exclude = {others}\n".encode())
         assert checked(invoke, "--config", "other.toml") > checked(invoke), f"{pattern} excludes nothing"
+
+
+def test_a_prefix_lists_its_rules(invoke):
+    result = invoke("rule", "AVA3")
+    assert result.exit_code == 0, result.stderr
+    codes = [line.split()[0] for line in result.stdout.splitlines()[1:]]
+    assert codes == [code for code in rules() if code.startswith("AVA3")]
+    assert "did you mean" not in result.stdout + result.stderr
+    assert invoke("rule", "ava30").stdout == result.stdout
+    assert invoke("rule", "AVA9").exit_code == 2
