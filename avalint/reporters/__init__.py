@@ -223,10 +223,10 @@ def render(output_format: str, report: Report) -> str:
 def summary_line(report: Report) -> str:
     """The closing line of the human formats: the findings, then what the baseline accepted.
 
-    Empty when no file was checked: ``check`` warns of that on standard error.
+    Without files, only the baseline's note: ``check`` warns of no file on standard error.
     """
     if not report.files:
-        return ""
+        return baseline_note(report)
     return findings_line(report) + baseline_note(report, " ")
 
 
