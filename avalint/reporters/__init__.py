@@ -233,7 +233,12 @@ def render(output_format: str, report: Report) -> str:
 
 
 def summary_line(report: Report) -> str:
-    """The closing line of the human formats: the findings, then what the baseline accepted."""
+    """The closing line of the human formats: the findings, then what the baseline accepted.
+
+    Without files, only the baseline's note: ``check`` warns of no file on standard error.
+    """
+    if not report.files:
+        return baseline_note(report)
     return findings_line(report) + baseline_note(report, " ")
 
 
@@ -258,8 +263,6 @@ def baseline_note(report: Report, lead: str = "") -> str:
 def findings_line(report: Report) -> str:
     """Counts by severity, files, and what ``fix`` can do."""
     files = len(report.files)
-    if files == 0:
-        return "No .ava files found."
     total = report.count()
     if total == 0:
         return f"All checks passed ({plural(files, 'file')} checked)."
