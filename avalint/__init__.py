@@ -159,7 +159,9 @@ def check(
     ``config=True`` finds one as the command line does, a path names one; the
     call's options are laid over it. ``name`` sets the file name the
     diagnostics carry. A ``Model`` is checked as the file ``dumps(model)``
-    writes, so edits since decoding are seen. A path that cannot be read
+    writes, so edits since decoding are seen (one that ``dumps`` refuses
+    raises its ``avalint.ModelError``; one whose decoding stopped is checked
+    as decoded). A path that cannot be read
     raises ``avalint.ReadError``; a wrong type is an ``avalint.ArgumentError``
     (a ``TypeError``) naming the parameter, an unknown code or bad value an
     ``avalint.ConfigError`` (a ``ValueError``).

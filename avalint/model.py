@@ -372,6 +372,7 @@ class Patches(Sequence[Patch]):
         return Patches(self.corners[indices], self.controls[indices], self.attributes[indices], textures)
 
     def copy(self) -> "Patches":
+        """A table with its own arrays (the textures, immutable, are shared)."""
         return Patches(self.corners.copy(), self.controls.copy(), self.attributes.copy(), dict(self.textures))
 
     def __eq__(self, other: object) -> bool:
@@ -583,6 +584,7 @@ class Model:
 
     @property
     def effective_end_id(self) -> bytes:
+        """The end id written: ``end_id``, or ``header_id`` when it is None (R3)."""
         return self.header_id if self.end_id is None else self.end_id
 
     @property

@@ -18,6 +18,20 @@ def test_the_public_types_are_names_of_the_package_with_a_docstring():
         assert (getattr(avalint, name).__doc__ or "").strip(), f"{name} has no docstring"
 
 
+def test_every_public_method_and_property_has_a_docstring():
+    for name in avalint.__all__:
+        value = getattr(avalint, name)
+        if not isinstance(value, type):
+            continue
+        for attribute, member in vars(value).items():
+            if attribute.startswith("_"):
+                continue
+            if isinstance(member, (staticmethod, classmethod)):
+                member = member.__func__
+            if isinstance(member, property) or callable(member):
+                assert (member.__doc__ or "").strip(), f"{name}.{attribute} has no docstring"
+
+
 def test_an_unknown_name_is_an_attribute_error():
     try:
         avalint.NoSuchThing  # noqa: B018
