@@ -17,6 +17,8 @@ import click
 from avalint.commands.baseline_options import baseline_options, open_baseline, settle
 from avalint.commands.common import (
     Failure,
+    baseline_scopes,
+    default_paths,
     echo,
     jobs_option,
     open_output,
@@ -62,7 +64,8 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
             )
         run = resolve(common)
         accepted = open_baseline(run, baseline)
-        sources = run.sources(paths or (".",))
+        paths = default_paths(paths, common)
+        sources = run.sources(paths)
         if not sources and common.quiet == 0:
             click.echo("avalint: warning: no .ava files found under the given paths", err=True)
         stdout = sys.stdout
@@ -80,7 +83,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
             progress=show_progress,
             cache=None if no_cache else _cache(run),
         )
-        outcome = settle(run, baseline, accepted, sources, reports, paths or (".",))
+        outcome = settle(run, baseline, accepted, sources, reports, baseline_scopes(paths, common))
         if outcome.written:
             raise click.exceptions.Exit(0)
         if output_format == "html":

@@ -68,6 +68,10 @@ class CommonOptions:
     verbose: bool = False
     stdin_filename: str | None = None
     force_exclude: bool = False
+    files_from: str | None = None
+    null: bool = False
+    changed_since: str | None = None
+    shard: tuple[int, int] | None = None
     jobs: int = 1
 
 
@@ -97,12 +101,42 @@ _SHARED = (
                  help="The name to report for standard input (-) and match against per-file-ignores."),
     click.option("--force-exclude", "force_exclude", is_flag=True,
                  help="Apply `exclude` to the paths named on the command line too (as pre-commit names them)."),
+    click.option("--files-from", "files_from", metavar="FILE",
+                 help="Also check the paths listed in FILE, one a line (- reads them from standard input)."),
+    click.option("-0", "--null", "null", is_flag=True, help="--files-from lists paths separated by NUL bytes."),
+    click.option("--changed-since", "changed_since", metavar="REV",
+                 help="Only the .ava files changed since REV's merge base with HEAD (working tree, untracked too)."),
+    click.option("--shard", "shard", metavar="K/N", callback=lambda ctx, param, value: _shard(value),
+                 help="Only the K-th of N disjoint shares of the files (CI matrices)."),
 )
 
 _SHARED_NAMES = (
     "select", "extend_select", "ignore", "config", "isolated", "fail_on",
     "unsafe_fixes", "color", "quiet", "verbose", "stdin_filename", "force_exclude",
+    "files_from", "null", "changed_since", "shard",
 )
+
+
+def _shard(value: str | None) -> tuple[int, int] | None:
+    from avalint.selection import SelectionError, parse_shard
+
+    if value is None:
+        return None
+    try:
+        return parse_shard(value)
+    except SelectionError as error:
+        raise click.BadParameter(str(error).removeprefix(f"--shard {value}: ")) from None
+
+
+def default_paths(paths: tuple[str, ...], common: CommonOptions) -> tuple[str, ...]:
+    """The paths a command looks at: those given, else the working directory (none with --files-from)."""
+    return paths or (() if common.files_from is not None else (".",))
+
+
+def baseline_scopes(paths: tuple[str, ...], common: CommonOptions) -> tuple[str, ...]:
+    """Where a file in the baseline that was not checked counts as gone: nowhere when --changed-since
+    or --shard left files out on purpose (their entries stay as they are, SPEC §8)."""
+    return () if common.changed_since is not None or common.shard is not None else paths
 
 
 def shared_options(command):
@@ -164,12 +198,26 @@ class Run:
         return self.config.root
 
     def sources(self, paths: Iterable[str]):
-        """The inputs named on the command line (``avalint.discovery.Source`` list)."""
+        """The inputs named on the command line (``avalint.discovery.Source`` list), as
+        ``--files-from``, ``--changed-since`` and ``--shard`` choose them."""
+        from avalint import selection
         from avalint.discovery import discover
 
-        return discover(
-            paths, self.config.exclude, self.root, self.common.stdin_filename, self.common.force_exclude
-        )
+        common, paths = self.common, tuple(paths)
+        try:
+            if common.files_from is not None:
+                if common.files_from == "-" and "-" in paths:
+                    raise click.UsageError("--files-from - reads the list from standard input, so - cannot be a path too")
+                paths += tuple(selection.read_list(common.files_from, common.null))
+            changed = None if common.changed_since is None else selection.changed_files(common.changed_since)
+        except selection.SelectionError as error:
+            raise Failure(str(error)) from None
+        if changed is not None and common.files_from is None:
+            found = selection.changed_sources(paths, changed, self.config.exclude, self.root, common.stdin_filename)
+        else:
+            found = discover(paths, self.config.exclude, self.root, common.stdin_filename, common.force_exclude)
+            found = found if changed is None else selection.keep_changed(found, changed)
+        return found if common.shard is None else selection.shard(found, *common.shard, self.project_root)
 
     def ignored_for(self, source) -> frozenset[str]:
         """The codes ``per-file-ignores`` turns off for one input."""

@@ -21,6 +21,8 @@ from avalint.commands.common import (
     EXIT_FAILURE,
     EXIT_FINDINGS,
     Failure,
+    baseline_scopes,
+    default_paths,
     echo,
     reporting_errors,
     resolve,
@@ -57,7 +59,7 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
         if in_place and (output is not None or diff or check_only):
             raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or "
                           "--check")
-        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common,
+        status = _fix(default_paths(paths, common), diff, check_only, output, backup, exit_non_zero_on_fix, common,
                       salvage, in_place, baseline)
     sys.exit(status)
 
@@ -176,7 +178,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             note(f"Fixed {printable(name)}: {_summary(result)}")
 
     # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
-    outcome = settle(run, baseline, accepted, [s for s, _ in left], [r for _, r in left], paths)
+    outcome = settle(run, baseline, accepted, [s for s, _ in left], [r for _, r in left],
+                     baseline_scopes(paths, common))
     remaining = [d for _, report in left for d in report.new]
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:

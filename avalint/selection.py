@@ -1,0 +1,134 @@
+"""Which of the files a run would look at it checks: ``--files-from``, ``--changed-since``, ``--shard``.
+
+``--files-from FILE`` (``-``: standard input) adds the paths listed there, one a
+line or NUL-separated (``-0``); ``--changed-since REV`` keeps the ``.ava`` files
+that differ between REV's merge base with HEAD and the working tree (untracked
+ones included, deleted ones left out), as git reports them; ``--shard K/N`` keeps
+the K-th of N disjoint shares, chosen last by a stable hash of each file's name
+(relative to the project root, SPEC §5, with ``/``), so adding a file moves only
+that file. Everything that goes wrong is a ``SelectionError`` (exit status 2).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+from collections.abc import Iterable
+
+from avalint.config import relative_to_root
+from avalint.discovery import ALWAYS_EXCLUDED, STDIN, SUFFIX, Source, excluded
+
+FETCH_ADVICE = (
+    "fetch the history first (actions/checkout with `fetch-depth: 0`, or `git fetch --unshallow`)"
+)
+
+
+class SelectionError(Exception):
+    """The files to check could not be chosen: exit status 2, with what to do."""
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """``"K/N"`` -> (K, N) with 1 <= K <= N."""
+    left, slash, right = text.partition("/")
+    if slash and left.strip().isdigit() and right.strip().isdigit():
+        k, n = int(left), int(right)
+        if 1 <= k <= n:
+            return k, n
+    raise SelectionError(f"--shard {text}: expected K/N with 1 <= K <= N, such as 1/4")
+
+
+def shard_key(source: Source, root: Path) -> str:
+    """The name a file is sharded by: its path relative to the project root, else the name shown."""
+    if source.path is None or "!" in source.display or "://" in source.display:
+        return source.display
+    return relative_to_root(source.path, root)
+
+
+def in_shard(key: str, k: int, n: int) -> bool:
+    digest = hashlib.sha256(key.encode("utf-8", "surrogateescape")).digest()
+    return int.from_bytes(digest[:8], "big") % n == k - 1
+
+
+def read_list(name: str, null: bool) -> list[str]:
+    """The paths listed in ``name`` (``-``: standard input), empty lines left out."""
+    try:
+        if name == STDIN:
+            data = sys.stdin.buffer.read()
+        else:
+            with open(name, "rb") as handle:
+                data = handle.read()
+    except OSError as error:
+        raise SelectionError(f"--files-from {name}: cannot read it: {error.strerror or error}") from None
+    parts = data.split(b"\0") if null else data.splitlines()
+    return [os.fsdecode(part) for part in parts if part.strip()]
+
+
+def _git(arguments: list[str], cwd: str) -> subprocess.CompletedProcess:
+    try:
+        return subprocess.run(["git", *arguments], cwd=cwd, capture_output=True, check=False)
+    except OSError as error:
+        raise SelectionError(f"--changed-since needs git, which could not run: {error}") from None
+
+
+def _shallow_or(revision: str, top: str, problem: str) -> SelectionError:
+    shallow = _git(["rev-parse", "--is-shallow-repository"], top).stdout.strip() == b"true"
+    if shallow:
+        return SelectionError(f"--changed-since {revision}: this is a shallow clone without it; {FETCH_ADVICE}")
+    return SelectionError(f"--changed-since {revision}: {problem}")
+
+
+def changed_files(revision: str, cwd: str = ".") -> list[str]:
+    """Absolute paths of the ``.ava`` files changed since ``revision``'s merge base with HEAD, sorted."""
+    found = _git(["rev-parse", "--show-toplevel"], cwd)
+    if found.returncode != 0:
+        raise SelectionError(
+            f"--changed-since {revision}: {os.path.abspath(cwd)} is not inside a git repository; "
+            "run it in one, or name the files with --files-from"
+        )
+    top = os.fsdecode(found.stdout.strip())
+    if _git(["rev-parse", "--verify", "--quiet", f"{revision}^{{commit}}"], top).returncode != 0:
+        raise _shallow_or(revision, top, "no such revision; name a branch, tag or commit (git fetch it first)")
+    base = _git(["merge-base", revision, "HEAD"], top)
+    if base.returncode != 0:
+        raise _shallow_or(revision, top, f"it has no common history with HEAD; {FETCH_ADVICE}")
+    commit = base.stdout.strip().decode()
+    names = _git(["diff", "--name-only", "-z", "--no-renames", "--diff-filter=d", commit, "--"], top).stdout
+    untracked = _git(["ls-files", "-z", "--others", "--exclude-standard"], top).stdout
+    paths = {
+        os.path.join(top, os.fsdecode(name))
+        for name in (names + b"\0" + untracked).split(b"\0")
+        if name.lower().endswith(SUFFIX.encode())
+    }
+    return sorted(path for path in paths if os.path.lexists(path))
+
+
+def _under(path: str, tops: Iterable[str]) -> bool:
+    real = os.path.realpath(path)
+    return any(real == top or real.startswith(top.rstrip(os.sep) + os.sep) for top in tops)
+
+
+def keep_changed(sources: list[Source], changed: list[str]) -> list[Source]:
+    """The sources git lists as changed (standard input stays)."""
+    wanted = {os.path.realpath(path) for path in changed}
+    return [s for s in sources if s.path is None or os.path.realpath(s.path) in wanted]
+
+
+def changed_sources(
+    paths: Iterable[str], changed: list[str], exclude: Iterable[str], root: Path, stdin_name: str | None = None
+) -> list[Source]:
+    """The changed files under the directories and files named (``exclude`` applies, as to a walk)."""
+    paths = tuple(paths)
+    patterns = (*ALWAYS_EXCLUDED, *exclude)
+    tops = [os.path.realpath(path) for path in paths if path != STDIN]
+    sources = [Source(stdin_name or STDIN, None)] if STDIN in paths else []
+    for path in changed:
+        if _under(path, tops) and not excluded(path, patterns, root):
+            sources.append(Source(os.path.relpath(path), path))
+    return sources
+
+
+def shard(sources: list[Source], k: int, n: int, root: Path) -> list[Source]:
+    return [source for source in sources if in_shard(shard_key(source, root), k, n)]
