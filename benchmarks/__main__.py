@@ -213,6 +213,45 @@ def bench_salvage(repeat: int) -> None:
         large["cut_s"] < 10)
 
 
+def bench_render(repeat: int) -> None:
+    # Both commands as a user runs them, in the scratch directory (no configuration, no cache).
+    scratch = W.scratch()
+    path = W.cached("w1_geometry.ava", W.w1_geometry)
+    out = scratch / "w1.png"
+    check = measure.command_wall(_avalint("check", "--isolated", "--no-cache", "-q", str(path)), repeat, cwd=scratch)
+    render = measure.command_wall(_avalint("render", "--isolated", str(path), "-o", str(out)), repeat, cwd=scratch)
+    row("W1 avalint render, 800 × 800 (250 000 patches)", f"{render:.2f} s", f"avalint check {check:.2f} s",
+        f"{render / check:.2f}× check", "≤ 3× check", render <= 3 * check)
+
+
+def bench_textures(repeat: int) -> None:
+    scratch = W.scratch()
+    path = W.cached("w2_textures.ava", W.w2_textures)
+    out = scratch / "w2-textures"
+    ours = measure.command_wall(_avalint("textures", "--isolated", str(path), "-o", str(out)), repeat, cwd=scratch)
+    anchor = (
+        "import io, avalint\nfrom PIL import Image\n"
+        f"model = avalint.loads(open({str(path)!r}, 'rb').read())\n"
+        "for texture in model.patches.textures.values():\n"
+        "    Image.fromarray(texture.pixels, 'RGBA').save(io.BytesIO(), 'PNG', compress_level=6)\n"
+    )
+    theirs = measure.command_wall([sys.executable, "-c", anchor], repeat, cwd=scratch)
+    row("W2 avalint textures, 64 × 512² to PNG", f"{ours:.2f} s", f"decode + Pillow PNG {theirs:.2f} s",
+        f"{ours / theirs:.2f}×", "≤ 1.5×", ours <= 1.5 * theirs)
+
+
+def bench_html(repeat: int) -> None:
+    corpus = Path(__file__).resolve().parent.parent / "corpus"
+    scratch = W.scratch()
+    report = scratch / "corpus-report.html"
+    files = len(list(corpus.rglob("*.ava")))
+    check = [*_avalint("check", "--isolated", "--no-cache", "-q", str(corpus)), "--output-format"]
+    html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
+    text = measure.command_wall([*check, "text", "-o", str(scratch / "corpus-report.txt")], repeat, cwd=scratch)
+    row(f"HTML report of corpus/ ({files} files)", f"{html:.2f} s, {report.stat().st_size / 1e3:.0f} kB",
+        f"text report {text:.2f} s", f"{html / text:.2f}× text", "(figure only)", None)
+
+
 BENCHES = {
     "decode": bench_decode,
     "w1": bench_w1_check,
@@ -222,6 +261,9 @@ BENCHES = {
     "hostile": bench_hostile,
     "startup": bench_startup,
     "salvage": bench_salvage,
+    "render": bench_render,
+    "textures": bench_textures,
+    "html": bench_html,
 }
 
 

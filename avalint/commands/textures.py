@@ -30,7 +30,8 @@ def textures(file, directory, sheet, common):
 
         if directory is None and sheet is None:
             raise Failure("nothing to write: give -o DIR, --sheet PNG, or both")
-        loaded = load(file, common)
+        # Findings are only drawn on the sheet: without one, decoding is all it takes.
+        loaded = load(file, common, findings=sheet is not None)
         listed = entries(loaded.model, loaded.diagnostics)
         if directory is not None:
             try:
@@ -44,6 +45,15 @@ def textures(file, directory, sheet, common):
             write_png(sheet, png_bytes(contact_sheet(listed)))
         for entry in listed:
             if entry.pixels is None:
-                codes = f" ({', '.join(entry.codes)})" if entry.codes else ""
+                why = not_decoded(loaded.model.patches.textures[entry.patch])
                 click.echo(f"avalint: warning: {loaded.display}: the {entry.width} x {entry.height} texture of "
-                           f"patch {entry.patch} is not decoded{codes}; not written", err=True)
+                           f"patch {entry.patch} is not decoded ({why}); not written", err=True)
+
+
+def not_decoded(texture) -> str:
+    """Why a texture has no pixels, in the words of the rule that reports it."""
+    if not texture.dimensions_valid:
+        return "malformed dimensions, AVA305"
+    if not texture.decodable:
+        return f"more than max-texture-pixels = {texture.max_pixels}, AVA306"
+    return "its data cannot fill it, AVA303"

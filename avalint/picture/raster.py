@@ -42,6 +42,10 @@ class Camera:
         light = -0.25 * self.right + 0.45 * self.up + self.toward
         return light / np.linalg.norm(light)
 
+    def unproject(self, vectors: np.ndarray) -> np.ndarray:
+        """(…, 3) view-space vectors back to world space (the basis is orthonormal)."""
+        return np.einsum("...j,ij->...i", vectors, np.stack([self.right, self.up, self.toward], axis=1))
+
     def project(self, points: np.ndarray) -> np.ndarray:
         """(…, 3) world points -> (…, 3) of (right, up, toward the viewer)."""
         # einsum, not BLAS: a threaded BLAS on a busy machine is many times slower for 3 × 3.

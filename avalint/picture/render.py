@@ -36,7 +36,7 @@ AMBIENT, DIFFUSE = 0.3, 0.7
 TINT = 0.65  # how much of a tinted patch's color is its severity's
 UNKNOWN_COLOR = (0.6, 0.6, 0.6)  # base color of a patch whose color attributes are not finite (AVA401)
 CHUNK_POINTS = 1 << 18  # surface points tessellated at once
-MAX_QUADS = 1 << 23  # quads drawn at most, whatever --resolution asks
+MAX_QUADS = 1 << 22  # quads drawn at most, whatever --resolution asks
 EDGE_RADIUS, DOT_RADIUS = 1.2, 3.5
 MAX_SIDE = 4096
 
@@ -98,16 +98,16 @@ def render(model: Model, diagnostics: list[Diagnostic] = (), view: View = View()
     notes = _notes(model, grids)
     top = legend_height(len(entries) + len(notes), view.height) if view.legend and (entries or notes) else 0
     camera = Camera.looking(view.azimuth, view.elevation)
-    positions = np.array([model.vertices[m.vertex] for m in dots], np.float64).reshape(-1, 3)
-    fit = camera.project(np.concatenate([grids.points.reshape(-1, 3), positions]))
-    viewport = Viewport.fitting(fit[:, 0], fit[:, 1], view.width, view.height, top=top)
     resolution = resolution_for(len(grids.index))
     if view.resolution:
         # A chosen resolution is honoured up to MAX_QUADS quads in all, so no file makes it hang.
         most = int(np.sqrt(MAX_QUADS / max(len(grids.index), 1))) + 1
         resolution = max(2, min(view.resolution, most))
+    pieces = _tessellate(grids, resolution, camera)
+    positions = np.array([model.vertices[m.vertex] for m in dots], np.float64).reshape(-1, 3)
+    viewport = _fit([camera.project(positions), *(view_points for _, view_points, _ in pieces)], view, top)
     frame = Frame(view.width, view.height)
-    _draw_surface(frame, grids, resolution, camera, viewport)
+    _draw_surface(frame, pieces, resolution, camera, viewport)
     rgb, alpha = _shade(frame, model, camera, tinted, view)
     _draw_edges(rgb, alpha, grids, edges, camera, viewport)
     _draw_dots(rgb, alpha, dots, positions, camera, viewport)
@@ -142,23 +142,41 @@ def _triangles(n: int) -> np.ndarray:
     return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
 
 
-def _draw_surface(frame: Frame, grids: Grids, n: int, camera: Camera, viewport: Viewport) -> None:
+def _tessellate(grids: Grids, n: int, camera: Camera) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The surface in batches: (patch numbers, (n², k, 3) points in view space, (n², k, 3) unit normals)."""
+    chunk = max(1, CHUNK_POINTS // (n * n))
+    pieces = []
+    for start in range(0, len(grids.index), chunk):
+        points, normals = surface(grids.points[:, start:start + chunk], n)
+        pieces.append((grids.index[start:start + chunk], camera.project(points), normals.astype(np.float32)))
+    return pieces
+
+
+def _fit(views: list[np.ndarray], view: View, top: int) -> Viewport:
+    """The viewport that shows every point of the surface (a patch lies within its tessellation's
+    reach, so this fits the picture to what is drawn) and the marked vertices."""
+    lows = [v.reshape(-1, 3).min(axis=0) for v in views if v.size]
+    highs = [v.reshape(-1, 3).max(axis=0) for v in views if v.size]
+    if not lows:
+        return Viewport.fitting(np.zeros(0), np.zeros(0), view.width, view.height, top=top)
+    low, high = np.min(lows, axis=0), np.max(highs, axis=0)
+    return Viewport.fitting(np.array([low[0], high[0]]), np.array([low[1], high[1]]), view.width, view.height, top=top)
+
+
+def _draw_surface(frame: Frame, pieces, n: int, camera: Camera, viewport: Viewport) -> None:
     local = _triangles(n)
     steps = np.linspace(0.0, 1.0, n)
     v, u = np.meshgrid(steps, steps, indexing="ij")
     uv = np.stack([u.ravel(), v.ravel()], axis=1)[local]  # (T0, 3, 2)
-    chunk = max(1, CHUNK_POINTS // (n * n))
-    for start in range(0, len(grids.index), chunk):
-        points, normals = surface(grids.points[:, start:start + chunk], n)
-        count = points.shape[1]
+    for index, view_points, normals in pieces:
+        count = len(index)
         # Triangle t0 of patch k is row t0 · count + k.
-        screen = _corners(viewport.pixels(camera.project(points)), local)
+        screen = _corners(viewport.pixels(view_points), local)
         normals = _corners(normals, local)
         flat = (normals == 0).all(axis=2).any(axis=1)
         if flat.any():
-            normals[flat] = _face_normals(_corners(points, local)[flat])[:, None, :]
-        patch = np.tile(grids.index[start:start + chunk], len(local))
-        frame.draw(screen, np.repeat(uv, count, axis=0), normals, patch)
+            normals[flat] = camera.unproject(_face_normals(_corners(view_points, local)[flat]))[:, None, :]
+        frame.draw(screen, np.repeat(uv, count, axis=0), normals, np.tile(index, len(local)))
 
 
 def _corners(values: np.ndarray, local: np.ndarray) -> np.ndarray:

@@ -45,18 +45,25 @@ def control_grids(vertices: np.ndarray, corners: np.ndarray, controls: np.ndarra
     """Each patch's 4 × 4 grid: corners from the vertex list (R5), the rest as stored (R6)."""
     count = len(corners)
     in_range = ((corners >= 0) & (corners < len(vertices))).all(axis=1) if count else np.zeros(0, bool)
-    index = np.flatnonzero(in_range)
+    vertex_ok = _within(vertices, axis=1)
+    control_ok = _within(controls.reshape(count, 36), axis=1)
+    drawable = in_range & control_ok
+    drawable[drawable] = vertex_ok[corners[drawable]].all(axis=1)
+    index = np.flatnonzero(drawable)
     if len(index) < count:
         corners, controls = corners[index], controls[index]
     grid = np.empty((16, len(index), 3), np.float64)
     grid[list(L.CORNER_GRID)] = vertices[corners.T]
     grid[list(L.CONTROL_GRID)] = controls.transpose(1, 0, 2)
+    return Grids(index, grid, count - len(index))
+
+
+def _within(values: np.ndarray, axis: int) -> np.ndarray:
+    """Rows of ``values`` whose every coordinate is finite and at most ``MAX_COORDINATE`` (AVA202 fails)."""
     with np.errstate(invalid="ignore"):
-        # NaN and ±Inf (AVA202) fail the comparison too.
-        drawable = np.abs(grid).max(axis=(0, 2), initial=0.0) <= MAX_COORDINATE
-    if drawable.all():
-        return Grids(index, grid, count - len(index))
-    return Grids(index[drawable], grid[:, drawable], count - int(drawable.sum()))
+        if values.size and np.abs(values.min()) <= MAX_COORDINATE and np.abs(values.max()) <= MAX_COORDINATE:
+            return np.ones(len(values), bool)  # the common case: one pass over the array, no temporary
+        return (np.abs(values) <= MAX_COORDINATE).all(axis=axis)
 
 
 def surface(grids: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:

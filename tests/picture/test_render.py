@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from picture_helpers import ava, pixels_of, strip, unit_quad
 
+import avalint
 from avalint import samples
 from avalint.codec import layout as L
 
@@ -190,3 +191,14 @@ def test_textured_patches_out_of_sight_are_no_trouble(invoke, project):
     model = samples.with_textures(samples.cube(), {0: samples.gradient(4, 4)})  # patch 0 faces away from iso
     pixels = render(invoke, project, ava(model), "--size", "64")
     assert (pixels[..., 3] == 255).sum() > 1000
+
+
+def test_a_degenerate_corner_is_lit_like_the_rest_of_its_flat_patch(invoke, project):
+    vertices = np.array([[0, 1, 0], [1, 1, 0], [0, 0, 0]], np.float32)
+    patches = samples.patches_for(vertices, [[0, 1, 1, 2]])  # p16 = p4: the normal vanishes there (AVA203)
+    patches.attributes[:, :3] = 1.0
+    model = avalint.model.Model(vertices=vertices, patches=patches)
+    pixels = render(invoke, project, ava(model), "--azimuth", "30", "--elevation", "20", "--size", str(SIZE),
+                    "--no-findings")
+    lit = pixels[pixels[..., 3] == 255][:, 0].astype(int)
+    assert lit.size > 1000 and np.ptp(lit) <= 2

@@ -45,7 +45,7 @@ def test_textures_that_are_never_decoded_are_listed_not_written(invoke, project)
     path = CORPUS / "invalid" / "AVA305_negative_width.ava"
     result = invoke("textures", path, "-o", "out", "--sheet", "sheet.png", "--isolated")
     assert result.exit_code == 0
-    assert "patch 0 is not decoded (AVA305)" in result.stderr
+    assert "patch 0 is not decoded (malformed dimensions, AVA305)" in result.stderr
     assert list((project / "out").iterdir()) == []
     sheet = pixels_of((project / "sheet.png").read_bytes())
     grey = (np.abs(sheet[..., :3].astype(int) - 170) <= 1).all(axis=2)
