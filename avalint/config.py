@@ -64,6 +64,14 @@ class Config:
     baseline: Path | None = None  # `baseline = "…"`, relative to the file's directory (SPEC §8)
     html_thumbnails: int | None = None  # files with findings the html report draws (default 200)
 
+    def ignored_for(self, relative_path: str, catalog: Iterable[str]) -> frozenset[str]:
+        """The codes ``per-file-ignores`` turns off for a path relative to ``root``."""
+        ignored: set[str] = set()
+        for pattern, selectors in self.per_file_ignores:
+            if glob_matches(pattern, relative_path):
+                ignored.update(code for code in catalog if any(s == "ALL" or code.startswith(s) for s in selectors))
+        return frozenset(ignored)
+
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys), with where each was set."""
         given = {OPTIONS[key].attribute: value for key, value in self.options.items()}
