@@ -146,10 +146,12 @@ def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: in
 
 
 def render(summary: dict) -> str:
+    from avalint.reporters import printable
+
     counts = summary["counts"]
     header = summary["header"]
     out = [
-        f"{summary['file']}: {plural(summary['size'], 'byte')}, AVA version {header['version']}, "
+        f"{printable(summary['file'])}: {plural(summary['size'], 'byte')}, AVA version {header['version']}, "
         f"id {header['id']} ({header['id_text']})" + ("" if summary["complete"] else ", NOT fully decoded"),
         f"  vertices {counts['vertices']}, patches {counts['patches']} ({counts['textures']} textured), "
         f"bones {counts['bones']} ({plural(counts['bone_roots'], 'root')}), trailing bytes {counts['trailing_bytes']}",

@@ -175,12 +175,13 @@ class Report:
         from urllib.parse import quote
 
         if file.path is None:
-            return quote(file.file.replace(os.sep, "/")), True
+            return quote(os.fsencode(file.file.replace(os.sep, "/"))), True
         absolute = os.path.abspath(file.path)
         relative = os.path.relpath(absolute, self.cwd) if _same_drive(absolute, self.cwd) else None
         if relative is None or relative == ".." or relative.startswith(".." + os.sep):
             return Path(absolute).as_uri(), False
-        return quote(PurePosixPath(*Path(relative).parts).as_posix()), True
+        # The name's bytes, percent-encoded: lossless whatever they are (Path.as_uri does the same).
+        return quote(os.fsencode(PurePosixPath(*Path(relative).parts).as_posix())), True
 
     def relative_path(self, file: FileReport) -> str:
         """The file's path as ``/``-separated text relative to the working directory, when it can be."""
@@ -279,9 +280,23 @@ def fixable_note(diagnostics: Iterable[Diagnostic], unsafe_fixes: bool) -> str:
     return ""
 
 
-_CONTROL = {i: f"\\x{i:02x}" for i in (*range(0x20), *range(0x7F, 0xA0))}
+_ESCAPED = {
+    # C0 and C1 controls (ESC starts terminal sequences), as \xNN
+    **{i: f"\\x{i:02x}" for i in (*range(0x20), *range(0x7F, 0xA0))},
+    # bidirectional formatting (U+202E turns "cod.exe" around) and other invisible marks, as \uNNNN
+    **{i: f"\\u{i:04x}" for i in (0x061C, *range(0x200B, 0x2010), *range(0x202A, 0x202F), *range(0x2066, 0x206A), 0xFEFF)},
+    # a file name's bytes that are not UTF-8 (os.fsdecode makes them U+DC80-U+DCFF), as the bytes \xNN
+    **{i: f"\\x{i - 0xDC00:02x}" for i in range(0xDC80, 0xDD00)},
+    # any other lone surrogate, which no output encoding takes
+    **{i: f"\\u{i:04x}" for i in (*range(0xD800, 0xDC80), *range(0xDD00, 0xE000))},
+}
 
 
 def printable(text: str) -> str:
-    """``text`` with control characters escaped, so a file name cannot drive the terminal."""
-    return text.translate(_CONTROL)
+    """``text`` safe to show: controls, invisible bidirectional marks and undecodable bytes escaped.
+
+    The one escaping of every human format (text, concise, github, ``info``,
+    ``fix``'s notes): a file name can neither drive the terminal or the CI log
+    nor fail the output's encoding, and it reads back as the bytes it is.
+    """
+    return text.translate(_ESCAPED)

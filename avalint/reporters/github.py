@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections import Counter
 
 from avalint.diagnostics import Severity
-from avalint.reporters import Report, baseline_note, plural
+from avalint.reporters import Report, baseline_note, plural, printable
 
 COMMAND = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "notice"}
 ANNOTATIONS_PER_LEVEL = 10
@@ -32,13 +32,13 @@ def render(report: Report) -> str:
     lines = []
     levels: Counter = Counter()
     for file in report.files:
-        path = escape_property(report.relative_path(file))
+        path = escape_property(printable(report.relative_path(file)))
         for index, d in enumerate(file.diagnostics):
             levels[d.severity] += 1
             where = [f"at 0x{d.offset:x}"] if d.offset is not None else []
             where += [d.pointer] if d.pointer else []
             title = escape_property(f"{d.code} {d.rule}" + (" (accepted)" if index in file.accepted else ""))
-            message = escape_data(d.message + (f" ({', '.join(where)})" if where else ""))
+            message = escape_data(printable(d.message + (f" ({', '.join(where)})" if where else "")))
             lines.append(f"::{COMMAND[d.severity]} file={path},line=1,title={title}::{message}")
     shown = {level: min(count, ANNOTATIONS_PER_LEVEL) for level, count in levels.items()}
     total = sum(levels.values())
