@@ -57,14 +57,19 @@ def render(report: Report) -> str:
         shown: Counter = Counter()
         hidden: Counter = Counter()
         names: dict[str, str] = {}
+        dumped: set[tuple] = set()  # (offset, length) of the bytes already dumped in this file's section
         for index, diagnostic in enumerate(file.diagnostics):
             shown[diagnostic.code] += 1
             names[diagnostic.code] = diagnostic.rule
             if shown[diagnostic.code] > FLOOD_LIMIT:
                 hidden[diagnostic.code] += 1
                 continue
-            for line in _finding(diagnostic, file, file.excerpts.get(index), index in file.accepted):
+            span = (diagnostic.offset, diagnostic.length)
+            excerpt = file.excerpts.get(index)
+            for line in _finding(diagnostic, file, excerpt, index in file.accepted, span in dumped):
                 console.print(line)
+            if excerpt is not None and diagnostic.offset is not None:
+                dumped.add(span)
         for code, count in sorted(hidden.items()):
             console.print(Text.assemble(
                 "  ",
@@ -84,7 +89,7 @@ def _summary(console, report: Report) -> None:
         console.print(Text(summary, style="bold"))
 
 
-def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted: bool):
+def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted: bool, repeated: bool = False):
     from rich.text import Text
 
     where = "" if d.offset is None else f"0x{d.offset:x}"
@@ -107,7 +112,11 @@ def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted:
         head.append("  accepted (baseline)", style="dim")
     yield head
     yield Text("    " + printable(d.message))
-    yield from _dump(d, file, excerpt)
+    if repeated:
+        # Several findings about one patch record (AVA214's edges): its bytes are dumped once.
+        yield Text(f"    (the same bytes at 0x{d.offset:x} as dumped above)", style="dim")
+    else:
+        yield from _dump(d, file, excerpt)
     if d.fix is not None:
         yield Text.assemble("    ", (f"fix ({d.fix.applicability.value})", "green"), f": {printable(d.fix.description)}")
 

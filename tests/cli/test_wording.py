@@ -126,3 +126,14 @@ def test_a_prefix_lists_its_rules(invoke):
     assert "did you mean" not in result.stdout + result.stderr
     assert invoke("rule", "ava30").stdout == result.stdout
     assert invoke("rule", "AVA9").exit_code == 2
+
+
+def test_the_bytes_of_one_patch_are_dumped_once_per_file(project, invoke):
+    write(project / "open.ava", (CORPUS / "AVA214_boundary_edge_open_sheet.ava").read_bytes())
+    out = invoke("check", "--isolated", "--no-cache", "--select", "AVA214", "open.ava").stdout
+    findings = [line for line in out.splitlines() if "AVA214 boundary-edge  at " in line]
+    offsets = [line.split(" at ")[1].split()[0] for line in findings]
+    assert len(offsets) > len(set(offsets))  # several edges of one patch
+    rows = [line.split()[0] for line in out.splitlines() if re.fullmatch(r"    [0-9a-f]{8}  .*", line)]
+    assert len(rows) == len(set(rows))  # no hex row printed twice
+    assert out.count("as dumped above") == len(offsets) - len(set(offsets))
