@@ -38,7 +38,8 @@ def render(report: Report) -> str:
             where = [f"at 0x{d.offset:x}"] if d.offset is not None else []
             where += [d.pointer] if d.pointer else []
             title = escape_property(f"{d.code} {d.rule}" + (" (accepted)" if index in file.accepted else ""))
-            message = escape_data(printable(d.message + (f" ({', '.join(where)})" if where else "")))
+            # CR and LF first, as GitHub's line breaks; then every other control escaped.
+            message = printable(escape_data(d.message + (f" ({', '.join(where)})" if where else "")))
             lines.append(f"::{COMMAND[d.severity]} file={path},line=1,title={title}::{message}")
     shown = {level: min(count, ANNOTATIONS_PER_LEVEL) for level, count in levels.items()}
     total = sum(levels.values())
