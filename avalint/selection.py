@@ -15,8 +15,8 @@ import hashlib
 import os
 import subprocess
 import sys
-from pathlib import Path
 from collections.abc import Iterable
+from pathlib import Path
 
 from avalint.config import relative_to_root
 from avalint.discovery import ALWAYS_EXCLUDED, STDIN, SUFFIX, Source, excluded
