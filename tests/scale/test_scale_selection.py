@@ -5,7 +5,8 @@ from __future__ import annotations
 import subprocess
 
 import pytest
-from conftest import ONLY, clean_bytes, end_id_bytes, files_of, write
+from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
+from scale_helpers import files_of
 
 JSONL = ["--output-format", "json-lines", "--select", "AVA100,AVA105,AVA001"]
 
@@ -52,12 +53,6 @@ def test_files_from_stdin_with_dash_path_is_a_usage_error(project, invoke):
     result = invoke("check", *ONLY, "--files-from", "-", "-", input=b"a.ava\n")
     assert result.exit_code == 2
     assert "--files-from -" in result.stderr
-
-
-def test_files_from_missing_list_is_exit_2(project, invoke):
-    result = invoke("check", *ONLY, "--files-from", "nope.txt")
-    assert result.exit_code == 2
-    assert "--files-from nope.txt: cannot read it" in result.stderr
 
 
 def test_listed_file_that_is_missing_is_ava100(project, invoke):
@@ -134,16 +129,17 @@ def test_changed_since_with_files_from_keeps_listed_changed_files(repo, invoke):
     assert all_files(invoke, "--changed-since", "base", "--files-from", "list.txt") == ["edited.ava"]
 
 
-def test_changed_since_outside_a_repository_is_exit_2(project, invoke):
-    result = invoke("check", *ONLY, "--changed-since", "main")
+@pytest.mark.parametrize(("in_repo", "args", "message"), [
+    (False, ["--files-from", "nope.txt"], "--files-from nope.txt: cannot read it"),
+    (False, ["--changed-since", "main"], "is not inside a git repository; run it in one"),
+    (True, ["--changed-since", "no-such-branch"], "--changed-since no-such-branch: no such revision"),
+])
+def test_files_that_cannot_be_chosen_are_exit_2(project, invoke, in_repo, args, message):
+    if in_repo:
+        git(project, "init", "-q")
+    result = invoke("check", *ONLY, *args)
     assert result.exit_code == 2
-    assert "not inside a git repository" in result.stderr
-
-
-def test_changed_since_unknown_revision_is_exit_2(repo, invoke):
-    result = invoke("check", *ONLY, "--changed-since", "no-such-branch")
-    assert result.exit_code == 2
-    assert "--changed-since no-such-branch: no such revision" in result.stderr
+    assert message in result.stderr
 
 
 def test_changed_since_in_a_shallow_clone_lacking_the_revision_advises_fetch_depth(repo, tmp_path, invoke,

@@ -1,0 +1,31 @@
+"""Helpers of the scale tests: a real process, the files a report names."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+from cli_helpers import ENVIRONMENT
+
+
+def files_of(stdout: str) -> list[str]:
+    """The files of a json-lines report, in order, each once."""
+    seen: list[str] = []
+    for line in stdout.splitlines():
+        name = json.loads(line)["file"]
+        if name not in seen:
+            seen.append(name)
+    return seen
+
+
+def run_avalint(*args, cwd, input: bytes | None = None, env: dict | None = None, timeout: float = 300):
+    """``python -m avalint ARGS`` as a real process."""
+    environment = {k: v for k, v in os.environ.items() if k not in ENVIRONMENT}
+    environment.update(env or {})
+    return subprocess.run(
+        [sys.executable, "-m", "avalint", *map(str, args)],
+        cwd=cwd, input=input, capture_output=True, env=environment, timeout=timeout,
+    )
+
