@@ -289,8 +289,7 @@ class _Structure:
             nuls = np.flatnonzero(self.u8[low:high] == 0) + low
             k = np.searchsorted(nuls, sorted_starts[i:j])
             beyond = self.data.find(b"\0", high)
-            found[i:j] = np.where(k < len(nuls), nuls[np.minimum(k, max(len(nuls) - 1, 0))] if len(nuls) else beyond,
-                                  beyond)
+            found[i:j] = np.where(k < len(nuls), nuls[np.minimum(k, len(nuls) - 1)], beyond) if len(nuls) else beyond
             i = j
         out = np.empty_like(found)
         out[order] = found

@@ -121,3 +121,14 @@ def test_check_writes_nothing_and_exits_1_when_a_file_would_be_salvaged(here):
     result = salvage("--check", "robot.ava")
     assert result.exit_code == 1 and "Would salvage robot.ava: restored" in result.stderr
     assert sorted(os.listdir(here)) == ["robot.ava"]
+
+
+def test_bytes_that_fail_verification_are_never_written(here, monkeypatch):
+    from avalint import salvage as module
+
+    encode = module._Plan.encode
+    monkeypatch.setattr(module._Plan, "encode", lambda plan, data: encode(plan, data)[:-1])  # a broken writer
+    (here / "robot.ava").write_bytes(CUT)
+    result = salvage("robot.ava")
+    assert result.exit_code == 2 and "do not decode" in result.stderr
+    assert sorted(os.listdir(here)) == ["robot.ava"]
