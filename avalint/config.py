@@ -63,6 +63,7 @@ class Config:
     option_sources: Mapping[str, str] = field(default_factory=dict)
     baseline: Path | None = None  # `baseline = "…"`, relative to the file's directory (SPEC §8)
     html_thumbnails: int | None = None  # files with findings the html report draws (default 200)
+    timeout: float | None = None  # seconds a file may take before it is abandoned (check --timeout)
 
     def ignored_for(self, relative_path: str, catalog: Iterable[str]) -> frozenset[str]:
         """The codes ``per-file-ignores`` turns off for a path relative to ``root``."""
@@ -192,6 +193,12 @@ def _count(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> int:
     return value
 
 
+def _seconds(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> float:
+    if type(value) not in (int, float) or not value > 0 or value == float("inf"):
+        raise fail(key, f"must be a number of seconds above 0, not {_describe(value)}")
+    return float(value)
+
+
 def _option(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Any:
     return check_option(key, value, lambda problem: fail(key, problem))
 
@@ -210,6 +217,7 @@ KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
     "exclude": _strings,
     "baseline": _path,
     "html-thumbnails": _count,
+    "timeout": _seconds,
     **{key: _option for key in OPTIONS},
 }
 KEYS = tuple(KEY_PARSERS)
@@ -264,6 +272,7 @@ def _config(values: Mapping[str, Any], path: Path) -> Config:
         option_sources=dict.fromkeys(options, source_label(path)),
         baseline=path.resolve().parent / values["baseline"] if "baseline" in values else None,
         html_thumbnails=values.get("html-thumbnails"),
+        timeout=values.get("timeout"),
     )
 
 

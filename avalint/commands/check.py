@@ -16,11 +16,13 @@ import click
 
 from avalint.commands.baseline_options import baseline_options, open_baseline, settle
 from avalint.commands.common import (
+    EXIT_FAILURE,
     Failure,
     baseline_scopes,
     default_paths,
     echo,
     jobs_option,
+    limit_options,
     open_output,
     reporting_errors,
     resolve,
@@ -52,9 +54,11 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
 @click.option("--html-thumbnails", "html_thumbnails", type=click.IntRange(min=0), default=None, metavar="N",
               help="The html format draws the first N files with findings [default: html-thumbnails, else 200].")
 @baseline_options(writing=True)
+@limit_options
 @shared_options
 @jobs_option
-def check(paths, output_format, output, exit_zero, statistics, no_cache, html_thumbnails, baseline, common):
+def check(paths, output_format, output, exit_zero, statistics, no_cache, html_thumbnails, timeout, max_memory,
+          baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
         if statistics and output_format not in STATISTICS_FORMATS:
@@ -82,7 +86,9 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
             excerpts=output_format in ("text", "html") and not statistics,
             progress=show_progress,
             cache=None if no_cache else _cache(run),
+            limits=_limits(run, timeout, max_memory),
         )
+        not_checked = _report_statuses(reports)
         outcome = settle(run, baseline, accepted, sources, reports, baseline_scopes(paths, common))
         if outcome.written:
             raise click.exceptions.Exit(0)
@@ -103,8 +109,25 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
                 stream.write(text)
         if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
             click.echo(f"avalint: {baseline_note(report)}", err=True)
-        status = run.exit_status(report.new_diagnostics, exit_zero)
+        status = EXIT_FAILURE if not_checked else run.exit_status(report.new_diagnostics, exit_zero)
     raise click.exceptions.Exit(status)
+
+
+def _limits(run, timeout: float | None, max_memory: int | None):
+    from avalint.isolation import Limits
+
+    return Limits(timeout if timeout is not None else run.config.timeout, max_memory)
+
+
+def _report_statuses(reports) -> int:
+    """One line on standard error per file that could not be checked; how many there were."""
+    from avalint.reporters import printable
+
+    lost = [report for report in reports if report.status is not None]
+    for report in lost:
+        click.echo(f"avalint: error: {printable(report.file)}: not checked ({report.status}): {report.status_detail}",
+                   err=True)
+    return len(lost)
 
 
 def _attach_thumbnails(run, sources, reports, limit: int) -> None:
@@ -219,11 +242,13 @@ def check_source(source, settings, excerpts: bool = False, cache=None):
 
 
 def _task(arguments):
-    return check_source(*arguments)
+    from avalint.isolation import guarded
+
+    return guarded(check_source, *arguments)
 
 
 def _batch(tasks):
-    return [check_source(*arguments) for arguments in tasks]
+    return [_task(arguments) for arguments in tasks]
 
 
 def _batch_size(files: int, jobs: int) -> int:
@@ -232,8 +257,10 @@ def _batch_size(files: int, jobs: int) -> int:
     return max(1, min(32, files // (4 * jobs)))
 
 
-def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False, cache=None) -> list:
-    """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is."""
+def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False, cache=None,
+                  limits=None) -> list:
+    """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is; with ``limits``
+    (an ``avalint.isolation.Limits`` with a timeout or a memory cap), in supervised workers."""
     results: list = [None] * len(sources)
     on_disk = []
     for index, source in enumerate(sources):
@@ -245,7 +272,9 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
             on_disk.append((index, (source, settings, excerpts, cache)))
     if progress and not _long(sources):
         progress = False
-    if jobs > 1 and len(on_disk) > 1:
+    if limits is not None and limits.supervised and on_disk:
+        _supervised(on_disk, results, jobs, limits, progress)
+    elif jobs > 1 and len(on_disk) > 1:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk))) as pool:
@@ -268,6 +297,22 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
                 results[index] = _task(task)
                 bar.advance()
     return results
+
+
+def _supervised(on_disk: list, results: list, jobs: int, limits, progress: bool) -> None:
+    """Check in watched workers (even with ``-j 1``): a file past the timeout or the memory cap is
+    abandoned with a status, its worker replaced, and the rest of its batch checked by another."""
+    from avalint.isolation import Supervisor
+
+    size = _batch_size(len(on_disk), jobs)
+    numbered = list(enumerate(task for _, task in on_disk))
+    batches = [numbered[start:start + size] for start in range(0, len(numbered), size)]
+    with _Progress(progress, len(on_disk)) as bar:
+        def report(number: int, file_report) -> None:
+            results[on_disk[number][0]] = file_report
+            bar.advance()
+
+        Supervisor(check_source, jobs, limits).run(batches, report)
 
 
 def _long(sources) -> bool:

@@ -165,6 +165,18 @@ def jobs_option(command):
     )(command)
 
 
+def limit_options(command):
+    """``--timeout SECONDS`` per file and ``--max-memory MB`` per worker (``avalint.isolation``)."""
+    command = click.option(
+        "--max-memory", "max_memory", type=click.IntRange(min=1), default=None, metavar="MB",
+        help="Memory a worker may take beyond its start, in MB; a file past it is reported, not checked.",
+    )(command)
+    return click.option(
+        "--timeout", "timeout", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
+        help="Abandon a file that takes longer (status timeout, exit 2) [default: timeout, else none].",
+    )(command)
+
+
 def worker_count(jobs: int) -> int:
     return (os.cpu_count() or 1) if jobs == 0 else jobs
 

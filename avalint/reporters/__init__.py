@@ -102,6 +102,9 @@ class FileReport:
     accepted: dict[int, str | None] = field(default_factory=dict)
     fingerprints: list[str] | None = None  # one per diagnostic, as the baseline matched them
     thumbnails: Thumbnails | None = None  # pictures for the html format, made where the file was read
+    # Why the file was not checked (avalint.isolation.STATUSES: error, timeout, memory, crashed), or None.
+    status: str | None = None
+    status_detail: str = ""
 
     def fingerprint_list(self) -> list[str]:
         """Each finding's fingerprint (SPEC §8), unique within the file."""
@@ -240,7 +243,17 @@ def summary_line(report: Report) -> str:
     """
     if not report.files:
         return baseline_note(report)
-    return findings_line(report) + baseline_note(report, " ")
+    return findings_line(report) + status_note(report, " ") + baseline_note(report, " ")
+
+
+def status_note(report: Report, lead: str = "") -> str:
+    """How many files could not be checked, and why: "1 file could not be checked: timeout"."""
+    statuses = Counter(file.status for file in report.files if file.status is not None)
+    if not statuses:
+        return ""
+    total = sum(statuses.values())
+    why = ", ".join(status if total == 1 else f"{count} {status}" for status, count in sorted(statuses.items()))
+    return f"{lead}{plural(total, 'file')} could not be checked: {why}."
 
 
 def baseline_note(report: Report, lead: str = "") -> str:
@@ -263,8 +276,10 @@ def baseline_note(report: Report, lead: str = "") -> str:
 
 def findings_line(report: Report) -> str:
     """Counts by severity, files, and what ``fix`` can do."""
-    files = len(report.files)
+    files = sum(1 for file in report.files if file.status is None)
     total = report.count()
+    if total == 0 and files < len(report.files):
+        return f"No findings in the {plural(files, 'file')} checked."
     if total == 0:
         return f"All checks passed ({plural(files, 'file')} checked)."
     levels = report.by_severity()

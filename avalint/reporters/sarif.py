@@ -101,7 +101,7 @@ def document(report: Report) -> dict:
     run = {
         "tool": {"driver": driver},
         "originalUriBaseIds": {SRCROOT: {"uri": Path(report.cwd).as_uri().rstrip("/") + "/"}},
-        "invocations": [{"executionSuccessful": True}],
+        "invocations": [_invocation(report)],
         "artifacts": artifacts,
         "results": results,
         "columnKind": "unicodeCodePoints",
@@ -109,6 +109,25 @@ def document(report: Report) -> dict:
     if report.baseline is not None:
         run["properties"] = {"baseline": report.baseline, "accepted": report.accepted, "stale": report.stale}
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
+
+
+def _invocation(report: Report) -> dict:
+    """The run's invocation: unsuccessful, with one notification per file not checked, when any was not."""
+    notifications = []
+    for file in report.files:
+        if file.status is None:
+            continue
+        uri, relative = report.uri(file)
+        location = {"uri": uri, "uriBaseId": SRCROOT} if relative else {"uri": uri}
+        notifications.append({
+            "level": "error",
+            "descriptor": {"id": file.status},
+            "message": {"text": f"{file.file}: not checked ({file.status}): {file.status_detail}"},
+            "locations": [{"physicalLocation": {"artifactLocation": location}}],
+        })
+    if not notifications:
+        return {"executionSuccessful": True}
+    return {"executionSuccessful": False, "toolExecutionNotifications": notifications}
 
 
 def render(report: Report) -> str:

@@ -1,0 +1,239 @@
+"""One bad file never stops a batch: each file checked in isolation, in supervised workers.
+
+``guarded`` checks one file and turns what escapes (an avalint bug, a
+``MemoryError``) into a ``FileReport`` with a status instead of findings.
+``Supervisor`` runs batches of files in worker processes it watches: a file that
+runs past ``--timeout`` has its worker killed and is reported with status
+``timeout``; a worker that dies under a file (``--max-memory`` caps each
+worker's address space) reports it ``crashed``. The worker is replaced and the
+rest of its batch checked by the next one, never lost; workers are also
+recycled after ``RECYCLE_FILES`` files so that a leak cannot grow without bound.
+
+A status means "not checked": standard error names the file, every format says
+so, and the run exits 2 (SPEC §4), ``--exit-zero`` or not.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import tempfile
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from multiprocessing.connection import wait
+
+RECYCLE_FILES = 500  # files a worker checks before a fresh one takes over
+STOP_WAIT = 1.0  # seconds a worker gets to end after SIGTERM before SIGKILL
+# The test hook: "hang:NAME" blocks in a read of a FIFO nobody writes when NAME is checked,
+# "crash:NAME" kills its worker, "error:NAME" raises, "memory:NAME" allocates without bound.
+FAULT_HOOK = "AVALINT_TEST_FAULT"
+STATUSES = ("error", "timeout", "memory", "crashed")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per file and per worker: seconds (``--timeout``) and MB (``--max-memory``); None is no limit."""
+
+    timeout: float | None = None
+    max_memory: int | None = None
+
+    @property
+    def supervised(self) -> bool:
+        return self.timeout is not None or self.max_memory is not None
+
+
+def not_checked(source, status: str, detail: str):
+    """The report of a file that could not be checked: no findings, a status and why."""
+    from avalint.reporters import FileReport
+
+    return FileReport(source.display, source.path, None, [], status=status, status_detail=detail)
+
+
+def last_line(error: BaseException) -> str:
+    """The last line of the error's traceback: ``ValueError: what went wrong``."""
+    return traceback.format_exception_only(error)[-1].strip()
+
+
+def guarded(check: Callable, source, *arguments):
+    """``check(source, *arguments)``, or a ``not_checked`` report if it raises."""
+    try:
+        _fault(source)
+        return check(source, *arguments)
+    except MemoryError:
+        return not_checked(source, "memory", "ran out of memory")
+    except Exception as error:  # noqa: BLE001 - one file's avalint bug is that file's status, not the run's end
+        return not_checked(source, "error", f"internal error: {last_line(error)}")
+
+
+def _fault(source) -> None:
+    hook = os.environ.get(FAULT_HOOK)
+    if not hook:
+        return
+    kind, _, name = hook.partition(":")
+    if name != source.display:
+        return
+    if kind == "hang":
+        fifo = os.path.join(tempfile.mkdtemp(), "never-written")
+        os.mkfifo(fifo)
+        with open(fifo, "rb") as blocked:  # open() itself blocks: no writer ever comes
+            blocked.read()
+    elif kind == "crash":
+        os.kill(os.getpid(), signal.SIGKILL)
+    elif kind == "error":
+        raise RuntimeError(f"test fault in {name}")
+    elif kind == "memory":
+        hoard = []
+        while True:
+            hoard.append(bytearray(64 * 1024 * 1024))
+
+
+def cap_memory(megabytes: int) -> None:
+    """Let this process's address space grow by at most ``megabytes`` beyond what it maps now."""
+    import resource
+
+    mapped = _mapped_bytes()
+    limit = mapped + megabytes * 1024 * 1024
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+def _mapped_bytes() -> int:
+    try:
+        with open("/proc/self/statm") as statm:
+            return int(statm.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return 0
+
+
+def _serve(connection, max_memory: int | None, check: Callable) -> None:
+    """A worker: batches of ``(number, arguments)`` in, one ``(number, report)`` out per file."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the supervisor's to handle
+    if max_memory is not None:
+        cap_memory(max_memory)
+    while True:
+        try:
+            batch = connection.recv()
+        except (EOFError, OSError):
+            return
+        if batch is None:
+            return
+        for number, arguments in batch:
+            connection.send((number, guarded(check, *arguments)))
+
+
+class _Worker:
+    def __init__(self, context, max_memory: int | None, check: Callable) -> None:
+        self.connection, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(child, max_memory, check), daemon=True)
+        self.process.start()
+        child.close()
+        self.batch: deque = deque()  # (number, arguments) sent and not yet reported
+        self.since = time.monotonic()  # when the file now running started
+        self.files = 0
+
+    def give(self, batch: list) -> None:
+        self.batch = deque(batch)
+        self.since = time.monotonic()
+        self.connection.send(batch)
+
+    def receive(self) -> list:
+        """The reports ready, as ``(number, report)``; raises EOFError when the worker is gone."""
+        received = []
+        while self.batch and self.connection.poll():
+            number, report = self.connection.recv()
+            self.batch.popleft()
+            received.append((number, report))
+            self.files += 1
+            self.since = time.monotonic()
+        return received
+
+    def stop(self, kill: bool = False) -> None:
+        if not kill:
+            try:
+                self.connection.send(None)
+            except OSError:
+                kill = True
+        if kill:
+            self.process.terminate()
+        self.process.join(STOP_WAIT)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.connection.close()
+
+
+class Supervisor:
+    """Run ``check(*arguments)`` for numbered tasks in ``jobs`` watched workers."""
+
+    def __init__(self, check: Callable, jobs: int, limits: Limits) -> None:
+        self.check = check
+        self.jobs = jobs
+        self.limits = limits
+        self.context = multiprocessing.get_context()
+        self.workers: list[_Worker] = []
+
+    def run(self, batches: list[list], on_report: Callable[[int, object], None]) -> None:
+        """Every task of ``batches`` reported once through ``on_report(number, report)``."""
+        pending = deque(batches)
+        try:
+            self.workers = [self._new() for _ in range(min(self.jobs, len(pending)))]
+            while pending or any(worker.batch for worker in self.workers):
+                self._hand_out(pending)
+                self._collect(pending, on_report)
+        except BaseException:
+            for worker in self.workers:
+                worker.stop(kill=True)
+            raise
+        for worker in self.workers:
+            worker.stop()
+
+    def _new(self) -> _Worker:
+        return _Worker(self.context, self.limits.max_memory, self.check)
+
+    def _replace(self, worker: _Worker, kill: bool) -> _Worker:
+        worker.stop(kill=kill)
+        fresh = self.workers[self.workers.index(worker)] = self._new()
+        return fresh
+
+    def _hand_out(self, pending: deque) -> None:
+        for worker in list(self.workers):
+            if worker.batch or not pending:
+                continue
+            if worker.files >= RECYCLE_FILES:
+                worker = self._replace(worker, kill=False)
+            worker.give(pending.popleft())
+
+    def _collect(self, pending: deque, on_report) -> None:
+        busy = [worker for worker in self.workers if worker.batch]
+        waiting = [worker.connection for worker in busy] + [worker.process.sentinel for worker in busy]
+        ready = set(wait(waiting, self._wait_time(busy)))
+        now = time.monotonic()
+        for worker in busy:
+            if ready & {worker.connection, worker.process.sentinel}:
+                try:
+                    for number, report in worker.receive():
+                        on_report(number, report)
+                except (EOFError, OSError):
+                    pass
+                if worker.batch and not worker.process.is_alive():
+                    self._lost(worker, pending, on_report, "crashed", "its worker process died")
+            elif self.limits.timeout is not None and now - worker.since >= self.limits.timeout:
+                self._lost(worker, pending, on_report, "timeout", f"still running after {self.limits.timeout:g} s")
+
+    def _wait_time(self, busy: list[_Worker]) -> float | None:
+        if self.limits.timeout is None:
+            return None
+        return max(0.0, min(worker.since for worker in busy) + self.limits.timeout - time.monotonic())
+
+    def _lost(self, worker: _Worker, pending: deque, on_report, status: str, detail: str) -> None:
+        """The file running in ``worker`` is reported with ``status``; the rest of its batch goes back."""
+        number, arguments = worker.batch.popleft()
+        on_report(number, not_checked(arguments[0], status, detail))
+        rest = list(worker.batch)
+        worker.batch.clear()
+        self._replace(worker, kill=True)
+        if rest:
+            pending.appendleft(rest)

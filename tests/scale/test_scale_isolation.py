@@ -1,0 +1,163 @@
+"""One bad file never stops a batch: internal errors, --timeout, --max-memory, crashes, recycling, Ctrl-C.
+
+Faults come from the test hook ``AVALINT_TEST_FAULT`` ("hang:NAME" blocks in a read of a FIFO
+nobody writes, so the worker really must be killed; "crash:NAME", "error:NAME", "memory:NAME").
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from cli_helpers import ONLY, end_id_bytes, write
+from scale_helpers import files_of, run_avalint
+
+from avalint import isolation
+
+JSONL = [*ONLY, "--output-format", "json-lines"]
+
+
+def models(project, count: int) -> list[str]:
+    names = [f"m{index:02d}.ava" for index in range(count)]
+    for name in names:
+        write(project / name, end_id_bytes())
+    return names
+
+
+def fault(kind: str, name: str) -> dict:
+    return {isolation.FAULT_HOOK: f"{kind}:{name}"}
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_file_that_hangs_is_abandoned_and_the_rest_of_its_batch_checked(project, jobs):
+    names = models(project, 40)  # batches of several files: the hung file's batch mates must be checked
+    result = run_avalint("check", *JSONL, "-j", jobs, "--timeout", "2", ".", cwd=project,
+                         env=fault("hang", "m05.ava"), timeout=120)
+    assert result.returncode == 2
+    assert files_of(result.stdout.decode()) == [name for name in names if name != "m05.ava"]
+    assert result.stderr.decode().splitlines() == [
+        "avalint: error: m05.ava: not checked (timeout): still running after 2 s"
+    ]
+
+
+def test_the_summary_line_names_the_status(project):
+    models(project, 3)
+    result = run_avalint("check", *ONLY, "--output-format", "concise", "--timeout", "1", ".", cwd=project,
+                         env=fault("hang", "m01.ava"), timeout=120)
+    assert result.returncode == 2
+    assert result.stdout.decode().splitlines()[-1].endswith(" 1 file could not be checked: timeout.")
+
+
+def test_timeout_from_the_configuration(project):
+    models(project, 2)
+    (project / "avalint.toml").write_text('select = ["AVA105"]\ntimeout = 1\n')
+    result = run_avalint("check", "--output-format", "json-lines", ".", cwd=project,
+                         env=fault("hang", "m00.ava"), timeout=120)
+    assert result.returncode == 2
+    assert files_of(result.stdout.decode()) == ["m01.ava"]
+    assert "m00.ava: not checked (timeout)" in result.stderr.decode()
+
+
+@pytest.mark.parametrize("value", ["0", "-1", '"soon"'])
+def test_bad_timeout_in_the_configuration_is_exit_2(project, invoke, value):
+    models(project, 1)
+    (project / "avalint.toml").write_text(f"timeout = {value}\n")
+    result = invoke("check", ".")
+    assert result.exit_code == 2
+    assert "timeout: must be a number of seconds above 0" in result.stderr
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_an_internal_error_in_one_file_is_reported_and_exit_zero_does_not_hide_it(project, jobs):
+    names = models(project, 12)
+    result = run_avalint("check", *JSONL, "--exit-zero", "-j", jobs, ".", cwd=project,
+                         env=fault("error", "m03.ava"))
+    assert result.returncode == 2
+    assert files_of(result.stdout.decode()) == [name for name in names if name != "m03.ava"]
+    assert result.stderr.decode().splitlines() == [
+        "avalint: error: m03.ava: not checked (error): internal error: RuntimeError: test fault in m03.ava"
+    ]
+
+
+def test_a_file_that_kills_its_worker_is_crashed_and_the_rest_checked(project):
+    names = models(project, 30)
+    result = run_avalint("check", *JSONL, "-j", "2", "--timeout", "60", ".", cwd=project,
+                         env=fault("crash", "m07.ava"), timeout=120)
+    assert result.returncode == 2
+    assert files_of(result.stdout.decode()) == [name for name in names if name != "m07.ava"]
+    assert "m07.ava: not checked (crashed)" in result.stderr.decode()
+
+
+def test_max_memory_stops_a_file_that_allocates_without_bound(project):
+    names = models(project, 6)
+    result = run_avalint("check", *JSONL, "--max-memory", "300", ".", cwd=project,
+                         env=fault("memory", "m02.ava"), timeout=120)
+    assert result.returncode == 2
+    assert files_of(result.stdout.decode()) == [name for name in names if name != "m02.ava"]
+    assert "m02.ava: not checked (memory)" in result.stderr.decode()
+
+
+def test_sarif_carries_the_status_as_a_tool_execution_notification(project):
+    models(project, 2)
+    result = run_avalint("check", *ONLY, "--output-format", "sarif", "--timeout", "1", ".", cwd=project,
+                         env=fault("hang", "m01.ava"), timeout=120)
+    assert result.returncode == 2
+    invocation = json.loads(result.stdout)["runs"][0]["invocations"][0]
+    assert invocation["executionSuccessful"] is False
+    [notification] = invocation["toolExecutionNotifications"]
+    assert notification["descriptor"] == {"id": "timeout"}
+    assert notification["locations"][0]["physicalLocation"]["artifactLocation"]["uri"] == "m01.ava"
+
+
+def test_workers_are_recycled_after_a_number_of_files(project, invoke, monkeypatch):
+    names = models(project, 20)
+    monkeypatch.setattr(isolation, "RECYCLE_FILES", 3)
+    started = []
+    original = isolation.Supervisor._new
+
+    def counting(self):
+        worker = original(self)
+        started.append(worker.process.pid)
+        return worker
+
+    monkeypatch.setattr(isolation.Supervisor, "_new", counting)
+    result = invoke("check", *JSONL, "--timeout", "60", ".")
+    assert result.exit_code == 1
+    assert files_of(result.stdout) == names
+    # 20 files in batches of 5 for one worker: a fresh worker for each batch after the first.
+    assert len(set(started)) == 4
+
+
+def _children(pid: int) -> set[int]:
+    found = set()
+    for task in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{task}/children") as listing:
+            found.update(int(child) for child in listing.read().split())
+    return found
+
+
+def test_ctrl_c_while_a_file_hangs_exits_130_without_traceback_or_orphans(project):
+    models(project, 8)
+    environment = {**os.environ, **fault("hang", "m00.ava")}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--timeout", "300", "."],
+        cwd=project, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+    )
+    deadline = time.monotonic() + 60
+    while len(_children(process.pid)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.1)
+    workers = _children(process.pid)
+    assert len(workers) >= 2
+    time.sleep(0.5)
+    os.killpg(process.pid, signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert b"Traceback" not in stderr
+    assert "interrupted" in stderr.decode()
+    for pid in workers:
+        assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
