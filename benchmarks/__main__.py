@@ -250,6 +250,16 @@ def bench_html(repeat: int) -> None:
     text = measure.command_wall([*check, "text", "-o", str(scratch / "corpus-report.txt")], repeat, cwd=scratch)
     row(f"HTML report of corpus/ ({files} files)", f"{html:.2f} s, {report.stat().st_size / 1e3:.0f} kB",
         f"text report {text:.2f} s", f"{html / text:.2f}× text", "(figure only)", None)
+    # 2 000 files with findings: thumbnails for the first 200 only, the rest listed with their counts.
+    many = scratch / "w3-findings"
+    if not (many / "model_1999.ava").exists():
+        W.w3_many_files(many, findings=True)
+    check = [*_avalint("check", "--isolated", "--no-cache", "-q", "-j", "2", str(many)), "--output-format"]
+    html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
+    text = measure.command_wall([*check, "text", "-o", str(scratch / "many-report.txt")], repeat, cwd=scratch)
+    row("HTML report of 2 000 files with findings (200 thumbnails)",
+        f"{html:.2f} s, {report.stat().st_size / 1e6:.1f} MB", f"text report {text:.2f} s", f"{html / text:.2f}× text",
+        "(figure only)", None)
 
 
 BENCHES = {

@@ -33,11 +33,16 @@ def w2_textures(count: int = 64, size: int = 512) -> bytes:
     return avalint.dumps(samples.with_textures(model, images))
 
 
-def w3_many_files(directory: Path, count: int = 2000) -> Path:
-    """W3: ``count`` small files (cubes, every 50th with a small texture)."""
+def w3_many_files(directory: Path, count: int = 2000, findings: bool = False) -> Path:
+    """W3: ``count`` small files (cubes, every 50th with a small texture); with ``findings``, each
+    cube's end id differs from its header id (AVA105) and patch 0's roughness is negative (AVA403)."""
     directory.mkdir(parents=True, exist_ok=True)
-    cube = avalint.dumps(samples.cube())
-    textured = avalint.dumps(samples.with_textures(samples.cube(), {0: samples.mixed(16, 16, seed=SEED)}))
+    model = samples.cube()
+    if findings:
+        model.end_id = b"XXXX"
+        model.patches.attributes[0, L.ATTRIBUTE_INDEX["roughness"]] = -1.0
+    cube = avalint.dumps(model)
+    textured = avalint.dumps(samples.with_textures(model, {0: samples.mixed(16, 16, seed=SEED)}))
     for index in range(count):
         (directory / f"model_{index:04d}.ava").write_bytes(textured if index % 50 == 0 else cube)
     return directory
