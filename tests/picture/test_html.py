@@ -220,3 +220,14 @@ def count_colors(pixels: np.ndarray, colors: set) -> int:
     packed = (pixels[..., 0].astype(np.int64) << 16) | (pixels[..., 1].astype(np.int64) << 8) | pixels[..., 2]
     wanted = np.array([(r << 16) | (g << 8) | b for r, g, b in colors], np.int64)
     return int(np.isin(packed, wanted).sum())
+
+
+def test_with_a_baseline_the_summary_counts_new_and_accepted(invoke, two_files):
+    written = invoke("check", ".", "--isolated", "--no-cache", "--write-baseline")
+    assert written.exit_code == 0, written.output
+    again = strip(1)
+    again.patches.attributes[0, L.ATTRIBUTE_INDEX["roughness"]] = np.inf  # one more AVA401
+    (two_files / "new.ava").write_bytes(ava(again))
+    text, _ = report(invoke, two_files)
+    assert re.search(r"<td>baseline</td><td>[^<]*avalint-baseline\.json: 1 new, 2 accepted</td>", text)
+    assert text.count('<section class="file"') == 1  # only the file with a new finding
