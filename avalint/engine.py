@@ -131,6 +131,11 @@ class Contents:
         self._data = data
         self.size = len(data)
 
+    @property
+    def held(self) -> bool:
+        """The bytes are still here (not handed over yet)."""
+        return self._data is not None
+
     def peek(self) -> bytes:
         if self._data is None:
             raise RuntimeError("the file's bytes were already handed over")

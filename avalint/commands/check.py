@@ -175,29 +175,42 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
 
     ``data`` is ``bytes`` (standard input, kept for the excerpts) or an
     ``engine.Contents`` of the file at ``path``, let go once decoded so a large
-    file is not held twice while the rules run; its excerpts are read again.
+    file is not held twice while the rules run. Its excerpts are then read
+    again, and dumped only when those bytes hash as the checked ones did: a
+    dump never shows bytes other than those its findings are about.
     """
     from avalint.engine import Contents, check_bytes
     from avalint.reporters import FileReport, excerpts_for
 
     size = data.size if isinstance(data, Contents) else len(data)
+    digest = _digest(data.peek() if isinstance(data, Contents) else data) if excerpts else None
     diagnostics = cache.check(data, settings, display) if cache is not None else check_bytes(data, settings, display)
-    shown = {}
+    report = FileReport(display, path, size, diagnostics)
     if excerpts and diagnostics:
         if isinstance(data, Contents):
-            data = _reread(path, size)
-        shown = excerpts_for(diagnostics, data) if data is not None else {}
-    return FileReport(display, path, size, diagnostics, shown)
+            # A cache hit leaves the bytes in place; a check took them.
+            data = data.peek() if data.held else _reread(path, digest)
+        if data is None:
+            report.changed = True
+        else:
+            report.excerpts = excerpts_for(diagnostics, data)
+    return report
 
 
-def _reread(path: str, size: int) -> bytes | None:
-    """The file's bytes again for its excerpts, or None if it changed size or went away meanwhile."""
+def _digest(data: bytes) -> bytes:
+    import hashlib
+
+    return hashlib.blake2b(data, digest_size=20).digest()
+
+
+def _reread(path: str, digest: bytes) -> bytes | None:
+    """The file's bytes again for its excerpts; None unless they are the bytes that were checked."""
     try:
         with open(path, "rb") as handle:
             data = handle.read()
     except OSError:
         return None
-    return data if len(data) == size else None
+    return data if _digest(data) == digest else None
 
 
 def check_source(source, settings, excerpts: bool = False, cache=None):

@@ -102,6 +102,7 @@ class FileReport:
     accepted: dict[int, str | None] = field(default_factory=dict)
     fingerprints: list[str] | None = None  # one per diagnostic, as the baseline matched them
     thumbnails: Thumbnails | None = None  # pictures for the html format, made where the file was read
+    changed: bool = False  # the file's bytes changed after the check: no excerpts, rather than other bytes
 
     def fingerprint_list(self) -> list[str]:
         """Each finding's fingerprint (SPEC §8), unique within the file."""

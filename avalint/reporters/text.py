@@ -54,6 +54,8 @@ def render(report: Report) -> str:
         if not file.diagnostics:
             continue
         console.print(Text(printable(file.file), style="bold underline"))
+        if file.changed:
+            console.print(Text("  (no bytes dumped: the file changed after it was checked)", style="dim"))
         shown: Counter = Counter()
         hidden: Counter = Counter()
         names: dict[str, str] = {}

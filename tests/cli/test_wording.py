@@ -137,3 +137,51 @@ def test_the_bytes_of_one_patch_are_dumped_once_per_file(project, invoke):
     rows = [line.split()[0] for line in out.splitlines() if re.fullmatch(r"    [0-9a-f]{8}  .*", line)]
     assert len(rows) == len(set(rows))  # no hex row printed twice
     assert out.count("as dumped above") == len(offsets) - len(set(offsets))
+
+
+def test_a_dump_shows_the_bytes_that_were_checked(project, invoke, monkeypatch):
+    """A same-size replacement between the check and the dump: no dump of other bytes, with or without -j."""
+    import avalint.engine
+
+    original = (CORPUS / "AVA105_end_id_mismatch.ava").read_bytes()
+    replacement = original[:-4] + b"ZZZZ"  # same size, other end id
+    names = ["a.ava", "b.ava"]
+    checked = avalint.engine.check_bytes
+
+    def check_then_replace(data, settings=None, file="-"):
+        found = checked(data, settings, file)
+        (project / file).write_bytes(replacement)
+        return found
+
+    monkeypatch.setattr(avalint.engine, "check_bytes", check_then_replace)
+    for jobs in ("1", "2"):
+        for name in names:
+            write(project / name, original)
+        out = invoke("check", "--isolated", "--no-cache", "--select", "AVA105", "-j", jobs, *names).stdout
+        assert "ZZ" not in out and "5a 5a" not in out, out
+        assert out.count("the file changed after it was checked") == 2, out
+    for name in names:  # unchanged since: the dump shows the checked bytes
+        write(project / name, replacement)
+    monkeypatch.setattr(avalint.engine, "check_bytes", checked)
+    out = invoke("check", "--isolated", "--no-cache", "--select", "AVA105", "-j", "2", *names).stdout
+    assert out.count("5a 5a 5a 5a") == 2 and "changed after" not in out
+
+
+def test_a_dump_through_the_cache_shows_the_bytes_that_were_checked(project, invoke, monkeypatch):
+    import avalint.engine
+
+    original = (CORPUS / "AVA105_end_id_mismatch.ava").read_bytes()
+    write(project / "a.ava", original)
+    checked = avalint.engine.check_bytes
+
+    def check_then_replace(data, settings=None, file="-"):
+        found = checked(data, settings, file)
+        (project / file).write_bytes(original[:-4] + b"ZZZZ")
+        return found
+
+    monkeypatch.setattr(avalint.engine, "check_bytes", check_then_replace)
+    miss = invoke("check", "--isolated", "--select", "AVA105", "a.ava").stdout
+    assert "5a 5a" not in miss and "the file changed after it was checked" in miss
+    write(project / "a.ava", original)
+    hit = invoke("check", "--isolated", "--select", "AVA105", "a.ava").stdout  # from the cache: not checked again
+    assert "5a 5a" not in hit and "changed after" not in hit and original[-4:].hex(" ") in hit
