@@ -189,7 +189,7 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     if excerpts and diagnostics:
         if isinstance(data, Contents):
             # A cache hit leaves the bytes in place; a check took them.
-            data = data.peek() if data.held else _reread(path, digest)
+            data = data.peek() if data.held else _reread(path, size, digest)
         if data is None:
             report.changed = True
         else:
@@ -203,14 +203,17 @@ def _digest(data: bytes) -> bytes:
     return hashlib.blake2b(data, digest_size=20).digest()
 
 
-def _reread(path: str, digest: bytes) -> bytes | None:
-    """The file's bytes again for its excerpts; None unless they are the bytes that were checked."""
+def _reread(path: str, size: int, digest: bytes | None = None) -> bytes | None:
+    """The file's bytes again; None unless they are the bytes that were checked (by size, and by
+    ``digest`` when given), or if the file went away meanwhile."""
     try:
         with open(path, "rb") as handle:
             data = handle.read()
     except OSError:
         return None
-    return data if _digest(data) == digest else None
+    if len(data) != size or (digest is not None and _digest(data) != digest):
+        return None
+    return data
 
 
 def check_source(source, settings, excerpts: bool = False, cache=None):
