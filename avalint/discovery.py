@@ -18,6 +18,8 @@ from typing import Iterable
 from avalint.config import glob_matches, relative_to_root
 
 SUFFIX = ".ava"
+# Named on the command line, these are read as archives of .ava members (avalint.sources).
+ARCHIVE_SUFFIXES = (".zip", ".tar", ".tar.gz", ".tgz", ".tar.xz", ".txz")
 STDIN = "-"
 # Never walked into: version-control metadata holds old copies, not the project's files.
 ALWAYS_EXCLUDED = (".git", ".hg", ".svn")
@@ -30,6 +32,7 @@ class Source:
     display: str
     path: str | None
     error: OSError | None = None
+    member: object = None  # an ``avalint.sources.Member`` when this is a file inside an archive
 
     @property
     def is_stdin(self) -> bool:
@@ -65,7 +68,7 @@ def discover(
     seen: set[str] = set()
 
     def add(source: Source) -> None:
-        key = source.display if source.path is None else os.path.realpath(source.path)
+        key = source.display if source.path is None or source.member else os.path.realpath(source.path)
         if key not in seen:
             seen.add(key)
             found.append(source)
@@ -77,6 +80,11 @@ def discover(
             continue
         elif os.path.isdir(given):
             for source in _walk(given, patterns, root):
+                add(source)
+        elif given.lower().endswith(ARCHIVE_SUFFIXES) and os.path.isfile(given):
+            from avalint.sources import members
+
+            for source in members(given, _display(given)):
                 add(source)
         else:
             add(Source(_display(given), given))

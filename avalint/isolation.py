@@ -66,7 +66,9 @@ def guarded(check: Callable, source, *arguments):
     except MemoryError:
         return not_checked(source, "memory", "ran out of memory")
     except Exception as error:  # noqa: BLE001 - one file's avalint bug is that file's status, not the run's end
-        return not_checked(source, "error", f"internal error: {last_line(error)}")
+        report = not_checked(source, "error", f"internal error: {last_line(error)}")
+        report.status_traceback = "".join(traceback.format_exception(error))
+        return report
 
 
 def _fault(source) -> None:

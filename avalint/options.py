@@ -101,6 +101,10 @@ class Options:
         16_777_216, whole("pixels", 1),
         "the most pixels (width × height) a texture may have before it is reported and left undecoded.",
     )
+    max_archive_member: int = option(
+        256 * 1024 * 1024, whole("bytes", 1),
+        "the most bytes an archive member may hold, counted as it is read, before it is reported and not checked.",
+    )
     # Group 6, the budgets: None (the default) means "not set", and the rule reports nothing.
     max_vertices: int | None = option(None, whole("vertices", 0), "the most vertices a file may have.")
     max_patches: int | None = option(None, whole("patches", 0), "the most patches a file may have.")

@@ -2,7 +2,10 @@
 
 What it checks
     The path given to avalint could be read at all: it exists, is a regular file
-    (not a directory) and may be opened.
+    (not a directory) and may be opened. A member of an archive is read too:
+    one larger than `max-archive-member` ("member too large"), a link member,
+    or one whose name climbs out of the archive (`../`) is reported by name and
+    never followed.
 
 Why it matters
     A CI job that silently skips a file it cannot read passes while checking
@@ -16,7 +19,7 @@ Fix
     None: make the file readable, or stop naming it.
 
 Options
-    None.
+    - `max-archive-member` (default: 268435456): the most bytes an archive member may hold, counted as it is read, before it is reported and not checked.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ RULE = Rule(
     severity=Severity.ERROR,
     fix=None,
     summary="the path could not be read (missing, a directory, no permission)",
+    options=("max-archive-member",),
 )
 
 

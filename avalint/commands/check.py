@@ -88,7 +88,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
             cache=None if no_cache else _cache(run),
             limits=_limits(run, timeout, max_memory),
         )
-        not_checked = _report_statuses(reports)
+        not_checked = _report_statuses(reports, common.verbose)
         outcome = settle(run, baseline, accepted, sources, reports, baseline_scopes(paths, common))
         if outcome.written:
             raise click.exceptions.Exit(0)
@@ -119,12 +119,15 @@ def _limits(run, timeout: float | None, max_memory: int | None):
     return Limits(timeout if timeout is not None else run.config.timeout, max_memory)
 
 
-def _report_statuses(reports) -> int:
-    """One line on standard error per file that could not be checked; how many there were."""
+def _report_statuses(reports, verbose: bool) -> int:
+    """One line on standard error per file that could not be checked (after its traceback with
+    ``--verbose``); how many there were."""
     from avalint.reporters import printable
 
     lost = [report for report in reports if report.status is not None]
     for report in lost:
+        if verbose and report.status_traceback:
+            click.echo(report.status_traceback, err=True, nl=False)
         click.echo(f"avalint: error: {printable(report.file)}: not checked ({report.status}): {report.status_detail}",
                    err=True)
     return len(lost)
@@ -249,12 +252,27 @@ def check_source(source, settings, excerpts: bool = False, cache=None):
 
     if source.error is not None:
         return FileReport(source.display, source.path, None, unreadable(source.display, source.error, settings))
+    if source.member is not None:
+        return _check_member(source, settings, excerpts, cache)
     try:
         with open(source.path, "rb") as handle:
             contents = Contents(handle.read())
     except OSError as error:
         return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
     return check_data(contents, source.display, source.path, settings, excerpts, cache)
+
+
+def _check_member(source, settings, excerpts: bool, cache):
+    """An archive member, read into memory (never extracted), its size counted as read."""
+    from avalint.engine import unreadable
+    from avalint.reporters import FileReport
+    from avalint.sources import read_member
+
+    try:
+        data = read_member(source.member, settings.options.max_archive_member)
+    except OSError as error:
+        return FileReport(source.display, None, None, unreadable(source.display, error, settings))
+    return check_data(data, source.display, None, settings, excerpts, cache)
 
 
 def _task(arguments):

@@ -85,6 +85,10 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         baseline = Choice()
     accepted = open_baseline(run, baseline)
     sources = run.sources(paths)
+    archived = next((source for source in sources if source.member is not None), None)
+    if archived is not None:
+        raise Failure(f"fix does not write into archives ({archived.member.archive}): extract it, fix the files, "
+                      "and archive them again")
     if output is not None and len(sources) != 1:
         raise Failure(f"-o {output} takes exactly one input file, but {len(sources)} were given")
     if backup and any(source.is_stdin for source in sources):

@@ -105,6 +105,7 @@ class FileReport:
     # Why the file was not checked (avalint.isolation.STATUSES: error, timeout, memory, crashed), or None.
     status: str | None = None
     status_detail: str = ""
+    status_traceback: str = ""  # for --verbose, when the status is an internal error
     changed: bool = False  # the file's bytes changed after the check: no excerpts, rather than other bytes
 
     def fingerprint_list(self) -> list[str]:

@@ -86,9 +86,10 @@ def test_rule_that_raises_is_exit_2_with_one_line_not_a_finding(project, invoke,
     write(project / "good.ava", clean_bytes())
     result = invoke("check", *ONLY, "--output-format", "json", "good.ava")
     assert result.exit_code == 2
-    assert result.stdout == ""
+    assert json.loads(result.stdout) == []  # the file is not checked: no finding stands for the bug
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "AVA105" in lines[0] and "Traceback" not in result.stderr
+    assert len(lines) == 1 and "good.ava: not checked (error)" in lines[0] and "AVA105" in lines[0]
+    assert "Traceback" not in result.stderr
 
     verbose = invoke("check", *ONLY, "--verbose", "good.ava")
     assert verbose.exit_code == 2
@@ -105,7 +106,7 @@ def test_unexpected_exception_is_exit_2(project, invoke, monkeypatch):
     write(project / "good.ava", clean_bytes())
     result = invoke("check", *ONLY, "good.ava")
     assert result.exit_code == 2
-    assert result.stderr.startswith("avalint: error: internal error (KeyError)")
+    assert result.stderr.startswith("avalint: error: good.ava: not checked (error): internal error: KeyError")
     assert len(result.stderr.strip().splitlines()) == 1
 
 

@@ -1,0 +1,123 @@
+"""Archives as inputs: the ``.ava`` members of ``.zip``, ``.tar``, ``.tar.gz`` and ``.tar.xz`` files.
+
+A member is named ``assets.zip!models/robot.ava`` in every output and read with
+the standard library, never extracted to disk. What a member holds is measured
+while it is read, never trusted from its header: past ``max-archive-member``
+bytes (default 256 MiB) it is AVA100 "member too large", so a zip bomb ends as a
+finding. A member whose name climbs out (``../``, an absolute name) and a link
+member are reported by name (AVA100) and never followed.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import stat
+import tarfile
+import zipfile
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import PurePosixPath
+
+from avalint.discovery import SUFFIX, Source
+
+MAX_ARCHIVE_MEMBER = 256 * 1024 * 1024  # bytes, unless `max-archive-member` says otherwise
+CHUNK = 1024 * 1024
+SEPARATOR = "!"
+
+
+@dataclass(frozen=True)
+class Member:
+    """Where an archive member's bytes are: the archive on disk and the member's name in it."""
+
+    archive: str
+    name: str
+
+
+def _problem(text: str) -> OSError:
+    return OSError(errno.EINVAL, text)
+
+
+def _unsafe(name: str) -> bool:
+    path = PurePosixPath(name.replace("\\", "/"))
+    return path.is_absolute() or ".." in path.parts or (len(name) > 1 and name[1] == ":")
+
+
+def members(archive: str, display: str) -> list[Source]:
+    """One ``Source`` per ``.ava`` member, in the archive's order; an unreadable archive is one source."""
+    try:
+        entries = _zip_entries(archive) if archive.lower().endswith(".zip") else _tar_entries(archive)
+    except (OSError, zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError) as error:
+        reason = getattr(error, "strerror", None) or str(error) or type(error).__name__
+        return [Source(display, archive, _problem(f"not a readable archive: {reason}"))]
+    found = []
+    for name, link in entries:
+        if not name.lower().endswith(SUFFIX):
+            continue
+        shown = f"{display}{SEPARATOR}{name}"
+        error = None
+        if link:
+            error = _problem("a link member, not followed")
+        elif _unsafe(name):
+            error = _problem("a member named outside the archive, not followed")
+        found.append(Source(shown, archive, error, member=Member(archive, name)))
+    return found
+
+
+def _zip_entries(archive: str) -> list[tuple[str, bool]]:
+    with zipfile.ZipFile(archive) as opened:
+        return [
+            (info.filename, stat.S_ISLNK(info.external_attr >> 16))
+            for info in opened.infolist()
+            if not info.is_dir()
+        ]
+
+
+def _tar_entries(archive: str) -> list[tuple[str, bool]]:
+    with tarfile.open(archive) as opened:
+        return [(info.name, info.issym() or info.islnk()) for info in opened.getmembers() if not info.isdir()]
+
+
+def read_member(member: Member, limit: int = MAX_ARCHIVE_MEMBER) -> bytes:
+    """A member's bytes, at most ``limit`` of them (counted as read); ``OSError`` otherwise."""
+    try:
+        with _open_member(member) as stream:
+            data = bytearray()
+            while len(data) <= limit:
+                chunk = stream.read(min(CHUNK, limit + 1 - len(data)))
+                if not chunk:
+                    return bytes(data)
+                data += chunk
+    except (zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, KeyError, RuntimeError) as error:
+        raise _problem(f"the archive could not be read: {error}") from None
+    raise _problem(f"member too large (over {limit} bytes, max-archive-member)")
+
+
+def _open_member(member: Member):
+    if member.archive.lower().endswith(".zip"):
+        return _zip(member.archive).open(member.name)
+    opened = _tar(member.archive)
+    stream = opened.extractfile(opened.getmember(member.name))
+    if stream is None:
+        raise _problem("not a regular member")
+    return stream
+
+
+def _zip(archive: str) -> zipfile.ZipFile:
+    return _opened(archive, _identity(archive), zipfile.ZipFile)
+
+
+def _tar(archive: str) -> tarfile.TarFile:
+    return _opened(archive, _identity(archive), tarfile.open)
+
+
+def _identity(archive: str) -> tuple[int, int, int]:
+    status = os.stat(archive)
+    return status.st_ino, status.st_size, status.st_mtime_ns
+
+
+# One archive open at a time per process (while it stays the same file): members are read in the
+# archive's order, so a compressed tar is decompressed once, not once per member.
+@lru_cache(maxsize=1)
+def _opened(archive: str, identity: tuple[int, int, int], opener):
+    return opener(archive)

@@ -1,0 +1,131 @@
+"""Archives as inputs: .zip, .tar, .tar.gz and .tar.xz members checked in memory, named archive!member."""
+
+from __future__ import annotations
+
+import io
+import json
+import tarfile
+import zipfile
+
+import pytest
+from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
+from scale_helpers import files_of
+
+JSONL = [*ONLY, "--output-format", "json-lines"]
+
+
+def zip_of(path, members: dict[str, bytes]):
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+    return path
+
+
+def tar_of(path, members: dict[str, bytes], mode: str = "w"):
+    with tarfile.open(path, mode) as archive:
+        for name, data in members.items():
+            info = tarfile.TarInfo(name)
+            info.size = len(data)
+            archive.addfile(info, io.BytesIO(data))
+    return path
+
+
+def findings(result) -> list[tuple[str, str, str]]:
+    return [(d["file"], d["code"], d["message"]) for d in map(json.loads, result.stdout.splitlines())]
+
+
+@pytest.mark.parametrize(("name", "mode"), [
+    ("assets.zip", None), ("assets.tar", "w"), ("assets.tar.gz", "w:gz"), ("assets.tar.xz", "w:xz"),
+])
+def test_members_are_checked_and_named_archive_bang_member(project, invoke, name, mode):
+    members = {"models/robot.ava": end_id_bytes(), "notes.txt": b"not a model", "clean.ava": clean_bytes()}
+    zip_of(project / name, members) if mode is None else tar_of(project / name, members, mode)
+    result = invoke("check", *JSONL, name)
+    assert result.exit_code == 1
+    assert [(file, code) for file, code, _ in findings(result)] == [(f"{name}!models/robot.ava", "AVA105")]
+    text = invoke("check", *ONLY, name)
+    assert f"{name}!models/robot.ava" in text.stdout and "2 files checked" not in text.stdout
+
+
+def test_every_format_names_the_member(project, invoke):
+    zip_of(project / "a.zip", {"m.ava": end_id_bytes()})
+    for output_format in ("text", "concise", "json", "sarif", "github"):
+        result = invoke("check", *ONLY, "--output-format", output_format, "a.zip")
+        assert "a.zip!m.ava" in result.stdout or "a.zip%21m.ava" in result.stdout, output_format
+
+
+def test_a_member_over_max_archive_member_is_ava100_measured_not_trusted(project, invoke):
+    bomb = b"\0" * 5_000_000  # compresses to a few kB
+    zip_of(project / "bomb.zip", {"bomb.ava": bomb, "ok.ava": end_id_bytes()})
+    (project / "avalint.toml").write_text('select = ["AVA100", "AVA105"]\nmax-archive-member = 100000\n')
+    result = invoke("check", "--output-format", "json-lines", "bomb.zip")
+    assert result.exit_code == 1
+    assert findings(result)[0][:2] == ("bomb.zip!bomb.ava", "AVA100")
+    assert "member too large (over 100000 bytes" in findings(result)[0][2]
+    assert findings(result)[1][:2] == ("bomb.zip!ok.ava", "AVA105")
+
+
+def test_a_header_that_lies_about_the_size_is_still_measured(project, invoke):
+    path = zip_of(project / "liar.zip", {"big.ava": b"\1" * 300_000})
+    data = bytearray(path.read_bytes())
+    # The central directory's uncompressed size of the only member, set to 10 bytes.
+    central = data.rfind(b"PK\x01\x02")
+    data[central + 24:central + 28] = (10).to_bytes(4, "little")
+    path.write_bytes(bytes(data))
+    (project / "avalint.toml").write_text('select = ["AVA100"]\nmax-archive-member = 1000\n')
+    result = invoke("check", "--output-format", "json-lines", "liar.zip")
+    assert result.exit_code == 1
+    [(file, code, message)] = findings(result)
+    assert file == "liar.zip!big.ava" and code == "AVA100"
+
+
+def test_climbing_names_and_links_are_reported_by_name_never_followed(project, invoke):
+    write(project / "outside.ava", end_id_bytes())
+    tar = project / "links.tar"
+    with tarfile.open(tar, "w") as archive:
+        for name, kind in (("sym.ava", tarfile.SYMTYPE), ("hard.ava", tarfile.LNKTYPE)):
+            info = tarfile.TarInfo(name)
+            info.type, info.linkname = kind, "../outside.ava"
+            archive.addfile(info)
+        data = end_id_bytes()
+        info = tarfile.TarInfo("../outside.ava")
+        info.size = len(data)
+        archive.addfile(info, io.BytesIO(data))
+    result = invoke("check", *JSONL, "links.tar")
+    assert [(file, code) for file, code, _ in findings(result)] == [
+        ("links.tar!sym.ava", "AVA100"), ("links.tar!hard.ava", "AVA100"), ("links.tar!../outside.ava", "AVA100"),
+    ]
+    messages = [message for _, _, message in findings(result)]
+    assert "a link member, not followed" in messages[0] and "a link member, not followed" in messages[1]
+    assert "a member named outside the archive, not followed" in messages[2]
+
+
+def test_a_broken_archive_is_ava100(project, invoke):
+    (project / "broken.zip").write_bytes(b"PK not really")
+    result = invoke("check", *JSONL, "broken.zip")
+    assert [(file, code) for file, code, _ in findings(result)] == [("broken.zip", "AVA100")]
+
+
+def test_many_members_with_jobs_keep_their_order(project, invoke):
+    members = {f"m{index:03d}.ava": end_id_bytes() for index in range(60)}
+    tar_of(project / "many.tar.gz", members, "w:gz")
+    result = invoke("check", *JSONL, "-j", "2", "many.tar.gz")
+    assert files_of(result.stdout) == [f"many.tar.gz!{name}" for name in members]
+
+
+def test_shard_of_members_by_their_shown_name(project, invoke):
+    from avalint.selection import in_shard
+
+    members = {f"m{index:02d}.ava": end_id_bytes() for index in range(20)}
+    zip_of(project / "a.zip", members)
+    result = invoke("check", *JSONL, "--shard", "2/3", "a.zip")
+    assert files_of(result.stdout) == [f"a.zip!{n}" for n in members if in_shard(f"a.zip!{n}", 2, 3)]
+
+
+def test_fix_refuses_archives(project, invoke):
+    path = zip_of(project / "a.zip", {"m.ava": end_id_bytes()})
+    before = path.read_bytes()
+    result = invoke("fix", *ONLY, "a.zip")
+    assert result.exit_code == 2
+    assert "fix does not write into archives (a.zip)" in result.stderr
+    assert path.read_bytes() == before
