@@ -519,7 +519,7 @@ def _differing_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _texture_text(texture) -> str:
     if texture is None:
         return "no texture"
-    return f"{texture.width} x {texture.height}, {len(texture.chunk)} bytes of RLE data"
+    return f"{texture.width} x {texture.height}, {plural(len(texture.chunk), 'byte')} of RLE data"
 
 
 def _describe_texture(out: _Collector, index: int, a, b) -> None:
@@ -536,7 +536,7 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
         pixels = "pixels not decoded"
-    out.add(pointer, _texture_text(a), ", ".join([f"{len(b.chunk)} bytes", "canonical packing (R14)", *_repairs(a), pixels]))
+    out.add(pointer, _texture_text(a), ", ".join([plural(len(b.chunk), "byte"), "canonical packing (R14)", *_repairs(a), pixels]))
 
 
 def _repairs(texture) -> list[str]:
@@ -565,7 +565,7 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
 
     out.section()
     if len(a.vertices) != len(b.vertices):
-        out.add("/vertices", f"{len(a.vertices)} vertices", f"{len(b.vertices)} vertices")
+        out.add("/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices"))
     else:
         for i in _differing_rows(a.vertices, b.vertices).tolist():
             out.add(f"/vertices/{i}", _vec(a.vertices[i]), _vec(b.vertices[i]))
@@ -573,7 +573,7 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
     pa, pb = a.patches, b.patches
     out.section()
     if len(pa) != len(pb):
-        out.add("/patches", f"{len(pa)} patches", f"{len(pb)} patches")
+        out.add("/patches", plural(len(pa), "patch", "patches"), plural(len(pb), "patch", "patches"))
     if len(pa) == len(pb):
         for i in _differing_rows(pa.corners, pb.corners).tolist():
             out.add(f"/patches/{i}/corners", _ints(pa.corners[i]), _ints(pb.corners[i]))
@@ -593,7 +593,7 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
 
     out.section()
     if len(a.bones) != len(b.bones):
-        out.add("/bones", f"{len(a.bones)} bones", f"{len(b.bones)} bones")
+        out.add("/bones", plural(len(a.bones), "bone"), plural(len(b.bones), "bone"))
     else:
         for j, (x, y) in enumerate(zip(a.bones, b.bones)):
             for flag, (old, new) in zip(("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or ())):
@@ -613,5 +613,5 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
     if a.effective_end_id != b.effective_end_id:
         out.add("/end_id", a.effective_end_id.hex(), b.effective_end_id.hex())
     if a.trailing != b.trailing:
-        out.add("/trailing", f"{len(a.trailing)} bytes", f"{len(b.trailing)} bytes")
+        out.add("/trailing", plural(len(a.trailing), "byte"), plural(len(b.trailing), "byte"))
     return out.changes, out.omitted

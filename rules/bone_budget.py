@@ -32,6 +32,7 @@ from __future__ import annotations
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
 from avalint.rules._budget import at_least, limit, over
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA605",
@@ -66,7 +67,7 @@ def check(ctx):
         layout = model.layout
         yield Problem(
             "/bones",
-            f"the file has {at_least(model)}{len(model.bones)} bones, {over(ctx, 'max-bones')}; simplify the rig",
+            f"the file has {at_least(model)}{plural(len(model.bones), 'bone')}, {over(ctx, 'max-bones')}; simplify the rig",
             offset=layout.bones[0].offset if layout is not None and layout.bones else None,
             data={"value": len(model.bones), "limit": count_limit},
         )

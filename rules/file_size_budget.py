@@ -28,6 +28,7 @@ from __future__ import annotations
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
 from avalint.rules._budget import limit, over
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA606",
@@ -47,6 +48,6 @@ def check(ctx):
     if layout.size > budget:
         yield Problem(
             "",
-            f"the file is {layout.size} bytes, {over(ctx, 'max-file-size')}; reduce the model or its textures",
+            f"the file is {plural(layout.size, 'byte')}, {over(ctx, 'max-file-size')}; reduce the model or its textures",
             data={"value": layout.size, "limit": budget},
         )

@@ -28,6 +28,7 @@ from __future__ import annotations
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
 from avalint.rules._budget import limit, over
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA602",
@@ -49,7 +50,7 @@ def check(ctx):
     if count is not None and count > budget:
         yield Problem(
             "/patches",
-            f"the file has {count} patches, {over(ctx, 'max-patches')}; simplify the model, "
+            f"the file has {plural(count, 'patch', 'patches')}, {over(ctx, 'max-patches')}; simplify the model, "
             "or check it with a profile that allows more",
             data={"value": count, "limit": budget},
         )

@@ -34,6 +34,7 @@ from __future__ import annotations
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
 from avalint.rules._budget import at_least, limit, over, texture_sizes
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA603",
@@ -53,7 +54,7 @@ def check(ctx):
             if max(width, height) > side:
                 yield Problem(
                     f"/patches/{index}/texture",
-                    f"the texture of patch {index} is {width} x {height}, {max(width, height)} pixels "
+                    f"the texture of patch {index} is {width} x {height}, {plural(max(width, height), 'pixel')} "
                     f"{'wide' if width >= height else 'tall'}: {over(ctx, 'max-texture-side')}; scale it down",
                     data={"patch": index, "width": width, "height": height, "limit": side},
                 )
@@ -64,7 +65,8 @@ def check(ctx):
         if total > total_limit:
             yield Problem(
                 "/patches",
-                f"the file's {len(sizes)} textures hold {at_least(ctx.model)}{total} pixels, "
+                f"the file's {plural(len(sizes), 'texture')} hold{'s' if len(sizes) == 1 else ''} "
+                f"{at_least(ctx.model)}{plural(total, 'pixel')}, "
                 f"{over(ctx, 'max-total-texture-pixels')}; scale textures down or share them",
                 data={"value": total, "limit": total_limit, "textures": len(sizes)},
             )

@@ -30,6 +30,7 @@ from __future__ import annotations
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
 from avalint.rules._budget import limit, over, stopped_at
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA601",
@@ -51,7 +52,7 @@ def check(ctx):
     if count > budget:
         yield Problem(
             "/vertices",
-            f"the file has {count} vertices, {over(ctx, 'max-vertices')}; reduce the model, "
+            f"the file has {plural(count, 'vertex', 'vertices')}, {over(ctx, 'max-vertices')}; reduce the model, "
             "or check it with a profile that allows more",
             data={"value": count, "limit": budget},
         )

@@ -185,3 +185,10 @@ def test_a_dump_through_the_cache_shows_the_bytes_that_were_checked(project, inv
     write(project / "a.ava", original)
     hit = invoke("check", "--isolated", "--select", "AVA105", "a.ava").stdout  # from the cache: not checked again
     assert "5a 5a" not in hit and "changed after" not in hit and original[-4:].hex(" ") in hit
+
+
+def test_budget_messages_agree_in_number(project, invoke):
+    write(project / "avalint.toml", b"max-patches = 0\n")
+    write(project / "one.ava", (CORPUS.parent / "valid" / "one_patch.ava").read_bytes())
+    out = invoke("check", "--no-cache", "--output-format", "concise", "--select", "AVA602", "one.ava").stdout
+    assert "the file has 1 patch, " in out, out
