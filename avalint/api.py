@@ -54,6 +54,7 @@ class RuleOptions(TypedDict, total=False):
     coincident_tolerance: float
     color_range: tuple[float, float]
     max_texture_pixels: int
+    max_archive_member: int
     max_vertices: int | None
     max_patches: int | None
     max_texture_side: int | None
