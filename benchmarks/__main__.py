@@ -262,6 +262,12 @@ def bench_html(repeat: int) -> None:
         "(figure only)", None)
 
 
+def bench_scale(repeat: int) -> None:
+    from benchmarks import scale
+
+    scale.run(repeat, row)
+
+
 BENCHES = {
     "decode": bench_decode,
     "w1": bench_w1_check,
@@ -274,6 +280,7 @@ BENCHES = {
     "render": bench_render,
     "textures": bench_textures,
     "html": bench_html,
+    "scale": bench_scale,
 }
 
 

@@ -80,3 +80,10 @@ def cached(name: str, build) -> Path:
         tmp.write_bytes(build())
         tmp.replace(path)
     return path
+
+
+def w4_many_files(directory: Path, count: int = 20_000) -> Path:
+    """W4: ``count`` small files, as W3's (a repository of many assets), built once per scratch directory."""
+    if not (directory / f"model_{count - 1:04d}.ava").exists():
+        w3_many_files(directory, count)
+    return directory

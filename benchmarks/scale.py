@@ -1,0 +1,94 @@
+"""The scale figures: choosing W4's files (a list, --changed-since), W4 from a tar archive, a hung file."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tarfile
+from pathlib import Path
+
+from benchmarks import measure
+from benchmarks import workloads as W
+
+HUNG = 200  # files in the hung-file figure
+
+
+def _avalint(*args: str) -> list[str]:
+    return [sys.executable, "-m", "avalint", "check", "--isolated", "-q", "--no-cache", *args]
+
+
+def w4() -> Path:
+    return W.w4_many_files(W.scratch() / "w4")
+
+
+def listed(directory: Path) -> Path:
+    """W4's names in a file, one a line, as ``git ls-files`` would write them."""
+    path = directory.parent / "w4.list"
+    if not path.exists():
+        path.write_text("".join(f"w4/{name}\n" for name in sorted(os.listdir(directory))))
+    return path
+
+
+def repository(directory: Path, changed: int = 10) -> Path:
+    """W4 committed in a git repository, ``changed`` of its files edited since."""
+    git = ["git", "-c", "user.name=bench", "-c", "user.email=bench@example.org", "-c", "commit.gpgsign=false"]
+    if not (directory / ".git").exists():
+        subprocess.run([*git, "init", "-q", "-b", "main"], cwd=directory, check=True)
+        subprocess.run([*git, "add", "-A"], cwd=directory, check=True)
+        subprocess.run([*git, "commit", "-q", "-m", "W4"], cwd=directory, check=True)
+    other = (directory / "model_0000.ava").read_bytes()  # the textured one: the others are cubes
+    for index in range(1, changed + 1):
+        (directory / f"model_{index:04d}.ava").write_bytes(other)
+        (directory / f"untracked_{index}.ava").write_bytes(other)
+    return directory
+
+
+def archive(directory: Path) -> Path:
+    path = directory.parent / "w4.tar"
+    if not path.exists():
+        with tarfile.open(path, "w") as tar:
+            for name in sorted(os.listdir(directory)):
+                if name.endswith(".ava"):
+                    tar.add(directory / name, arcname=name)
+    return path
+
+
+def hung_directory() -> Path:
+    return W.w3_many_files(W.scratch() / "hung", HUNG, findings=True)
+
+
+def checked_files(arguments: list[str], cwd: Path, env: dict | None = None) -> tuple[float, int, int]:
+    """(wall seconds, files reported, exit status) of one json-lines run that selects AVA105 only."""
+    import json
+    import time
+
+    start = time.perf_counter()
+    out = subprocess.run(arguments, cwd=cwd, capture_output=True, text=True, env={**os.environ, **(env or {})})
+    wall = time.perf_counter() - start
+    files = {json.loads(line)["file"] for line in out.stdout.splitlines()}
+    return wall, len(files), out.returncode
+
+
+def run(repeat: int, row) -> None:
+    directory = w4()
+    scratch = directory.parent
+    cube = W.cached("cube.ava", W.small_valid)
+    one = measure.command_wall(_avalint(str(cube)), repeat, cwd=scratch)
+    walk = measure.command_wall(_avalint("-j", "2", "w4"), repeat, cwd=scratch)
+    from_list = measure.command_wall(_avalint("-j", "2", "--files-from", str(listed(directory))), repeat, cwd=scratch)
+    row("W4 check -j 2, 20 000 files from --files-from", f"{from_list:.2f} s", f"directory walk {walk:.2f} s",
+        f"{from_list / walk:.2f}× the walk", "no cost growing per file", from_list <= 1.1 * walk)
+    repository(directory)
+    changed = measure.command_wall(_avalint("--changed-since", "HEAD"), repeat, cwd=directory)
+    row("W4 --changed-since, 20 changed of 20 010 files (git)", f"{changed:.2f} s", f"check of a cube {one:.2f} s",
+        f"{changed - one:.2f} s beyond one file", "selection ≪ checking all", changed <= walk / 4)
+    tar = measure.command_wall(_avalint("-j", "2", str(archive(directory))), repeat, cwd=scratch)
+    row("W4 check -j 2 from a tar archive", f"{tar:.2f} s", f"on disk {walk:.2f} s", f"{tar / walk:.2f}×",
+        "≤ 1.3×", tar <= 1.3 * walk)
+    hung = hung_directory()
+    arguments = _avalint("--select", "AVA105", "--output-format", "json-lines", "--timeout", "2", "-j", "2", str(hung))
+    wall, files, status = checked_files(arguments, scratch, {"AVALINT_TEST_FAULT": f"hang:{hung}/model_0003.ava"})
+    row(f"{HUNG} files, one hanging in a read, --timeout 2", f"{wall:.2f} s, exit {status}",
+        f"{HUNG - 1} other files", f"{files} checked", f"{HUNG - 1} checked, exit 2",
+        files == HUNG - 1 and status == 2)
