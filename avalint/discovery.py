@@ -3,17 +3,25 @@
 Paths named on the command line are always checked, like ruff's; ``exclude``
 prunes what a directory walk finds, and with ``force_exclude`` (``--force-exclude``,
 which the pre-commit hooks pass, since pre-commit names every file) the named
-files too. The order is deterministic: the paths as
-given, each directory walked in sorted order. A path that cannot be listed is
-kept with its error so the run reports it (AVA100) and goes on.
+files too, and ``--stdin-filename`` for standard input. The order is
+deterministic: the paths as given, each directory walked in sorted order. A
+path that cannot be listed is kept with its error so the run reports it
+(AVA100) and goes on.
+
+A walk never follows a directory link (no cycles), and keeps a link to a file
+only when its target resolves inside the walked directory (ruff's rule): a
+repository cannot make avalint read, show or rewrite a file outside it. Each
+file found remembers that directory (``Source.tree``) so that reading it checks
+again, on the descriptor opened, that it is still inside. A path named on the
+command line is the user's choice and is followed wherever it leads.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
 
 from avalint.config import glob_matches, relative_to_root
 
@@ -25,11 +33,15 @@ ALWAYS_EXCLUDED = (".git", ".hg", ".svn")
 
 @dataclass(frozen=True)
 class Source:
-    """One input: ``path`` on disk (None for standard input), shown as ``display``."""
+    """One input: ``path`` on disk (None for standard input), shown as ``display``.
+
+    ``tree``: the resolved directory a walk found it in (None for a named path).
+    """
 
     display: str
     path: str | None
     error: OSError | None = None
+    tree: str | None = None
 
     @property
     def is_stdin(self) -> bool:
@@ -72,7 +84,8 @@ def discover(
 
     for given in paths:
         if given == STDIN:
-            add(Source(stdin_name or STDIN, None))
+            if not (force_exclude and stdin_name and excluded(stdin_name, patterns, root)):
+                add(Source(stdin_name or STDIN, None))
         elif force_exclude and excluded(given, patterns, root):
             continue
         elif os.path.isdir(given):
@@ -84,7 +97,10 @@ def discover(
 
 
 def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
-    """``*.ava`` files under ``top``, sorted, without following directory links (no cycles)."""
+    """``*.ava`` files under ``top``, sorted, without following directory links or links out of ``top``."""
+    from avalint.reading import inside
+
+    tree = os.path.realpath(top)
     stack = [top]
     while stack:
         directory = stack.pop()
@@ -99,16 +115,18 @@ def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
             path = os.path.join(directory, entry.name)
             try:
                 is_dir = entry.is_dir(follow_symlinks=False)
-                # A link named *.ava is kept even when broken: reading it reports AVA100.
+                # A link named *.ava into the tree is kept even when broken: reading it reports AVA100.
                 is_file = not is_dir and (entry.is_file() or entry.is_symlink())
+                if is_file and entry.is_symlink() and not inside(os.path.realpath(path), tree):
+                    continue
             except OSError as error:
-                yield Source(_display(path), path, error)
+                yield Source(_display(path), path, error, tree)
                 continue
             if excluded(path, patterns, root, top):
                 continue
             if is_dir:
                 subdirectories.append(path)
             elif is_file and entry.name.lower().endswith(SUFFIX):
-                yield Source(_display(path), path)
+                yield Source(_display(path), path, tree=tree)
         # Files of a directory first, then its subdirectories in name order.
         stack.extend(reversed(subdirectories))

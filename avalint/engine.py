@@ -135,10 +135,11 @@ def unreadable(file: str, error: OSError, settings: Settings | None = None) -> l
 
 def check_file(path: str | os.PathLike, settings: Settings | None = None, file: str | None = None) -> list[Diagnostic]:
     """Read and check one file; an unreadable path is AVA100, not an exception."""
+    from avalint.reading import read_regular
+
     name = os.fspath(path) if file is None else file
     try:
-        with open(path, "rb") as handle:
-            data = handle.read()
+        data, _ = read_regular(path)  # never a FIFO or a device (README "Safety")
     except OSError as error:
         return unreadable(name, error, settings)
     contents = Contents(data)

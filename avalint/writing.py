@@ -1,32 +1,88 @@
-"""Atomic file writing for ``avalint fix`` (SPEC §7).
+"""Writing files for ``avalint fix`` and reports (SPEC §7, README "Safety").
 
 The new bytes go to a temporary file in the target's own directory (so the
 rename never crosses a file system), are flushed and fsynced, get the target's
-mode, and then replace the target with one ``os.replace``. A reader sees the old
-file or the new one, never a mix; a failure at any step removes the temporary
-file and leaves the target as it was.
+owner, group and mode, and then replace the target with one ``os.replace``. A
+reader sees the old file or the new one, never a mix; a failure at any step
+removes the temporary file and leaves the target as it was.
+
+Only a regular file is ever replaced: ``write_output`` writes to a FIFO or a
+character device (``-o /dev/stdout``, ``-o /dev/null``) directly and refuses
+anything else. A file fixed in place is compared with what was read just
+before the rename (identity, size, mtime, and a hash of its bytes), so an edit
+made meanwhile is never overwritten. A backup is created with ``O_EXCL`` and
+``O_NOFOLLOW``: it never writes through a link and never replaces an earlier
+backup (``NAME.orig``, then ``NAME.orig.1``, ``NAME.orig.2`` …).
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import stat
 import tempfile
+from dataclasses import dataclass
+
+from avalint.reading import CHUNK, inside, kind_of, open_regular, read_regular
+
+MAX_BACKUPS = 1000
+CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
 
 
 class WriteError(OSError):
-    """The file was not written; the message says why and what to do."""
+    """The file was not written; the message says why and what to do (``reason``: the bare cause)."""
+
+    def __init__(self, message: str, reason: str | None = None) -> None:
+        super().__init__(message)
+        self.reason = reason or message
 
 
-def snapshot(path: str | os.PathLike) -> os.stat_result:
-    """The state of a file as read, to compare with before replacing it."""
-    return os.stat(path)
+@dataclass(frozen=True)
+class Snapshot:
+    """A file as read: its ``stat`` and a hash of its bytes, to compare with before replacing it."""
+
+    info: os.stat_result
+    digest: bytes
+
+
+def _digest(data: bytes) -> bytes:
+    return hashlib.blake2b(data, digest_size=32).digest()
+
+
+def snapshot(path: str | os.PathLike, data: bytes | None = None, info: os.stat_result | None = None) -> Snapshot:
+    """The state of a file as read (``data`` and ``info`` when the caller has them already)."""
+    if data is None or info is None:
+        data, info = read_regular(path)
+    return Snapshot(info, _digest(data))
+
+
+def _digest_of(path: str) -> tuple[os.stat_result, bytes]:
+    fd, info = open_regular(path)
+    try:
+        digest = hashlib.blake2b(digest_size=32)
+        while part := os.read(fd, CHUNK):
+            digest.update(part)
+    finally:
+        os.close(fd)
+    return info, digest.digest()
 
 
 def _same_file(before: os.stat_result, now: os.stat_result) -> bool:
     return (before.st_ino, before.st_dev, before.st_size, before.st_mtime_ns) == (
         now.st_ino, now.st_dev, now.st_size, now.st_mtime_ns,
     )
+
+
+def _check_unchanged(name: str, target: str, expect: Snapshot) -> None:
+    """Raise ``WriteError`` unless ``target`` still is, byte for byte, the file that was read."""
+    try:
+        now, digest = _digest_of(target)
+    except FileNotFoundError:
+        raise WriteError(f"{name} was removed while it was being fixed; nothing was written") from None
+    except OSError as error:
+        raise WriteError(f"{name} was not written: {error.strerror or error}; the file is unchanged") from error
+    if not _same_file(expect.info, now) or digest != expect.digest:
+        raise WriteError(f"{name} changed while it was being fixed; nothing was written: run avalint fix again")
 
 
 def _default_mode() -> int:
@@ -51,7 +107,7 @@ def _fsync_directory(directory: str) -> None:
 
 
 def check_writable(path: str | os.PathLike) -> None:
-    """Raise ``WriteError`` when an existing file is read-only.
+    """Raise ``WriteError`` when an existing file is read-only or not a regular file.
 
     A rename would replace a read-only file without complaint (only the
     directory's permission matters), so its mode is checked first: a file
@@ -62,53 +118,96 @@ def check_writable(path: str | os.PathLike) -> None:
         info = os.stat(name)
     except FileNotFoundError:
         return
+    if not stat.S_ISREG(info.st_mode):
+        raise WriteError(f"{name} is {kind_of(info.st_mode)}, not a regular file; not replaced", "not a regular file")
     if not info.st_mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH) or not os.access(name, os.W_OK):
         raise WriteError(
             f"{name} is read-only (mode {stat.S_IMODE(info.st_mode):04o}); not written. "
-            "Make it writable (chmod u+w) or write the result elsewhere with -o FILE"
+            "Make it writable (chmod u+w) or write the result elsewhere with -o FILE",
+            "read-only file",
         )
+
+
+def check_link(path: str | os.PathLike, tree: str) -> None:
+    """Raise ``WriteError`` when ``path`` is a symbolic link whose target is outside ``tree`` (resolved)."""
+    name = os.fspath(path)
+    if not os.path.islink(name):
+        return
+    target = os.path.realpath(name)
+    if not inside(target, tree):
+        raise WriteError(
+            f"{name} is a symbolic link to {target}, outside {tree}; not written. "
+            "Name the file itself to fix it, or write the result elsewhere with -o FILE",
+            "symbolic link out of the tree",
+        )
+
+
+def _keep_owner(fd: int, info: os.stat_result | None) -> None:
+    """Give the new file the owner and group of the one it replaces, as far as permitted."""
+    if info is None:
+        return
+    now = os.fstat(fd)
+    if (now.st_uid, now.st_gid) == (info.st_uid, info.st_gid):
+        return
+    for uid in (info.st_uid, -1):
+        try:
+            os.fchown(fd, uid, info.st_gid)
+            return
+        except OSError:
+            continue
+
+
+def _fill(fd: int, data: bytes, mode: int, owner: os.stat_result | None) -> None:
+    """Write ``data`` to the new file ``fd``, durably, with its owner and mode (chown first: it clears set-id bits)."""
+    with os.fdopen(fd, "wb", closefd=False) as handle:
+        handle.write(data)
+        handle.flush()
+        os.fsync(handle.fileno())
+    _keep_owner(fd, owner)
+    os.fchmod(fd, mode)
+
+
+def _failed(name: str, error: OSError) -> WriteError:
+    reason = error.strerror or str(error)
+    return WriteError(f"{name} was not written: {reason}; the file is unchanged", reason)
 
 
 def write_atomic(
     path: str | os.PathLike,
     data: bytes,
     *,
-    expect: os.stat_result | None = None,
+    expect: Snapshot | None = None,
     mode: int | None = None,
 ) -> None:
-    """Replace ``path`` with ``data`` atomically.
+    """Replace the regular file ``path`` (or create it) with ``data`` atomically.
 
     ``expect`` is the ``snapshot`` taken when the file was read: if the file
-    has since vanished or changed, nothing is written. ``mode`` defaults to the
-    existing file's permission bits (or those of a new file). A symbolic link
-    is followed: its target is replaced, the link stays.
+    has since vanished or changed, nothing is written. ``mode``, owner and group
+    default to the existing file's (a new file gets the umask's mode). A
+    symbolic link is followed: its target is replaced, the link stays.
     """
     name = os.fspath(path)
     target = os.path.realpath(name)
     directory = os.path.dirname(target)
     check_writable(target)
+    try:
+        owner = os.stat(target)
+    except FileNotFoundError:
+        owner = None
     if mode is None:
-        try:
-            mode = stat.S_IMODE(os.stat(target).st_mode)
-        except FileNotFoundError:
-            mode = _default_mode()
+        mode = _default_mode() if owner is None else stat.S_IMODE(owner.st_mode)
     try:
         fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(target)}.", suffix=".tmp", dir=directory)
     except OSError as error:
-        raise WriteError(f"{name} was not written: cannot create a temporary file in {directory}: {error.strerror or error}") from error
+        reason = error.strerror or str(error)
+        raise WriteError(f"{name} was not written: cannot create a temporary file in {directory}: {reason}", reason) from error
     try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-            os.fchmod(handle.fileno(), mode)
+        try:
+            _fill(fd, data, mode, owner)
+        finally:
+            os.close(fd)
         if expect is not None:
-            try:
-                now = os.stat(target)
-            except FileNotFoundError:
-                raise WriteError(f"{name} was removed while it was being fixed; nothing was written") from None
-            if not _same_file(expect, now):
-                raise WriteError(f"{name} changed while it was being fixed; nothing was written: run avalint fix again")
+            _check_unchanged(name, target, expect)
         os.replace(temporary, target)
     except BaseException as error:
         try:
@@ -116,6 +215,69 @@ def write_atomic(
         except OSError:
             pass
         if isinstance(error, OSError) and not isinstance(error, WriteError):
-            raise WriteError(f"{name} was not written: {error.strerror or error}; the file is unchanged") from error
+            raise _failed(name, error) from error
         raise
     _fsync_directory(directory)
+
+
+def write_output(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` named by the user (``-o``): a FIFO or character device directly, a file atomically."""
+    name = os.fspath(path)
+    try:
+        info = os.stat(name)
+    except OSError:
+        info = None
+    if info is None or stat.S_ISREG(info.st_mode):
+        write_atomic(name, data)
+    elif stat.S_ISFIFO(info.st_mode) or stat.S_ISCHR(info.st_mode):
+        _write_stream(name, data)
+    else:
+        raise WriteError(f"{name} is {kind_of(info.st_mode)}, not a regular file; not written", "not a regular file")
+
+
+def _write_stream(name: str, data: bytes) -> None:
+    """Write to a FIFO or a device as a shell redirection would, without creating or truncating anything."""
+    try:
+        fd = os.open(name, os.O_WRONLY | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0))
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view):]
+        finally:
+            os.close(fd)
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise WriteError(f"{name} was not written: {reason}", reason) from error
+
+
+def write_backup(path: str | os.PathLike, data: bytes, original: os.stat_result) -> str:
+    """Keep ``data`` as ``PATH.orig`` (then ``.orig.1`` …), created new, never through a link; its name."""
+    name = os.fspath(path)
+    for number in range(MAX_BACKUPS):
+        backup = f"{name}.orig" if number == 0 else f"{name}.orig.{number}"
+        try:
+            fd = os.open(backup, CREATE, 0o600)
+        except FileExistsError:
+            continue
+        except OSError as error:
+            raise _backup_failed(name, backup, error) from error
+        try:
+            try:
+                _fill(fd, data, stat.S_IMODE(original.st_mode), original)
+            finally:
+                os.close(fd)
+        except OSError as error:
+            try:
+                os.unlink(backup)
+            except OSError:
+                pass
+            raise _backup_failed(name, backup, error) from error
+        return backup
+    raise WriteError(
+        f"{name} was not fixed: {name}.orig and {MAX_BACKUPS - 1} numbered backups exist; remove some", "too many backups"
+    )
+
+
+def _backup_failed(name: str, backup: str, error: OSError) -> WriteError:
+    reason = error.strerror or str(error)
+    return WriteError(f"{name} was not fixed: its backup {backup} could not be written: {reason}", reason)

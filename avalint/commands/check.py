@@ -31,7 +31,7 @@ PROGRESS_BYTES = 64 * 1024 * 1024
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
-@click.argument("paths", nargs=-1, type=click.Path())
+@click.argument("paths", nargs=-1)  # avalint judges the paths (AVA100), not click
 @click.option(
     "--output-format", "output_format", type=click.Choice(list(FORMATS)), default="text", show_default=True,
     envvar="AVALINT_OUTPUT_FORMAT", help="How to write the findings.",
@@ -151,9 +151,10 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
 
 def _reread(path: str, size: int) -> bytes | None:
     """The file's bytes again for its excerpts, or None if it changed size or went away meanwhile."""
+    from avalint.reading import read_regular
+
     try:
-        with open(path, "rb") as handle:
-            data = handle.read()
+        data, _ = read_regular(path, limit=size)
     except OSError:
         return None
     return data if len(data) == size else None
@@ -166,9 +167,10 @@ def check_source(source, settings, excerpts: bool = False, cache=None):
 
     if source.error is not None:
         return FileReport(source.display, source.path, None, unreadable(source.display, source.error, settings))
+    from avalint.reading import read_regular
+
     try:
-        with open(source.path, "rb") as handle:
-            contents = Contents(handle.read())
+        contents = Contents(read_regular(source.path, tree=source.tree)[0])
     except OSError as error:
         return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
     return check_data(contents, source.display, source.path, settings, excerpts, cache)

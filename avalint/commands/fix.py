@@ -49,10 +49,11 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -
 
 
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) -> int:
-    from avalint.engine import InternalError, unreadable
+    from avalint.engine import InternalError, check_bytes, unreadable
     from avalint.fixer import fix_bytes
+    from avalint.reading import read_regular
     from avalint.reporters import printable
-    from avalint.writing import WriteError, check_writable, snapshot, write_atomic
+    from avalint.writing import WriteError, snapshot
 
     if output is not None and (diff or check_only):
         raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
@@ -73,12 +74,18 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
     findings_to_stderr = writes_data or diff
     stdout = sys.stdout.buffer
 
+    def to_stdout(source) -> bool:
+        return output == "-" or (output is None and source.is_stdin)
+
     def note(message: str) -> None:
         if quiet == 0:
             click.echo(message, err=True)
 
     remaining = []
     failed = changed_files = fixed_total = unsafe_total = 0
+    if writes_data and "-" in paths and not any(source.is_stdin for source in sources):
+        _pass_through(sys.stdin.buffer.read(), stdout)  # --force-exclude left it out: a filter passes it on
+    tree = os.path.realpath(run.root)
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
@@ -90,9 +97,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
             if source.is_stdin:
                 data = sys.stdin.buffer.read()
             else:
-                before = snapshot(source.path)
-                with open(source.path, "rb") as handle:
-                    data = handle.read()
+                data, info = read_regular(source.path, tree=source.tree)
+                before = snapshot(source.path, data, info)
         except OSError as error:
             remaining.extend(unreadable(name, error, settings))
             continue
@@ -103,7 +109,10 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
                 traceback.print_exception(error, file=sys.stderr)
             click.echo(f"avalint: error: {printable(str(error))}; {printable(name)} was not written", err=True)
             failed += 1
+            if to_stdout(source):
+                _pass_through(data, stdout)
             continue
+        mark = len(remaining)
         remaining.extend(result.remaining)
         unsafe_total += result.unsafe_available
         if result.refused:
@@ -118,21 +127,21 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
                     note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
         if result.refused:
-            continue  # nothing is written for a file avalint cannot read to the end, not even a copy
+            # Nothing is written to a file avalint cannot read to the end, not even a copy;
+            # a filter (to standard output) passes it through unchanged.
+            if to_stdout(source):
+                _pass_through(data, stdout)
+            continue
         try:
-            if output == "-" or (output is None and source.is_stdin):
-                stdout.write(result.data)
-                stdout.flush()
-            elif output is not None:
-                write_atomic(output, result.data)
-            elif result.changed:
-                if backup:
-                    check_writable(source.path)  # no backup of a file that cannot be replaced
-                    write_atomic(f"{source.path}.orig", data, mode=_mode(before))
-                write_atomic(source.path, result.data, expect=before)
+            if to_stdout(source):
+                _pass_through(result.data, stdout)
+            elif output is not None or result.changed:
+                _write(source, result.data, data, before, output, backup, source.tree or tree)
         except WriteError as error:
             click.echo(f"avalint: error: {printable(str(error))}", err=True)
             failed += 1
+            # Nothing was written: the file keeps every finding, the fixable ones too.
+            remaining[mark:] = check_bytes(data, settings, name)
             continue
         if result.changed:
             changed_files += 1
@@ -150,10 +159,23 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
     return status
 
 
-def _mode(info: os.stat_result | None) -> int | None:
-    import stat
+def _write(source, fixed: bytes, original: bytes, before, output: str | None, backup: bool, tree: str) -> None:
+    """Write the fixed bytes to ``-o`` or in place (with the backup first); ``WriteError`` if not."""
+    from avalint.writing import check_link, check_writable, write_atomic, write_backup, write_output
 
-    return None if info is None else stat.S_IMODE(info.st_mode)
+    if output is not None:
+        write_output(output, fixed)
+        return
+    check_writable(source.path)  # no backup of a file that cannot be replaced
+    check_link(source.path, tree)
+    if backup:
+        write_backup(source.path, original, before.info)
+    write_atomic(source.path, fixed, expect=before)
+
+
+def _pass_through(data: bytes, stream) -> None:
+    stream.write(data)
+    stream.flush()
 
 
 def _summary(result) -> str:

@@ -186,7 +186,7 @@ def render(summary: dict) -> str:
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
-@click.argument("file", type=click.Path())
+@click.argument("file")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
 def info(file: str, as_json: bool, verbose: bool) -> None:
@@ -195,9 +195,10 @@ def info(file: str, as_json: bool, verbose: bool) -> None:
         if file == "-":
             data = sys.stdin.buffer.read()
         else:
+            from avalint.reading import read_regular
+
             try:
-                with open(file, "rb") as handle:
-                    data = handle.read()
+                data, _ = read_regular(file)
             except OSError as error:
                 raise Failure(f"cannot read {file}: {error.strerror or error}") from None
         summary = summarize(data, file)

@@ -144,7 +144,7 @@ def test_empty_directory_warns_and_exits_0(project, invoke):
 def test_unreadable_path_is_ava100_and_the_run_goes_on(project, invoke):
     write(project / "bad.ava", end_id_bytes())
     write(project / "dir" / "good.ava", clean_bytes())
-    os.symlink(project / "nowhere.ava", project / "dir" / "broken.ava")
+    os.symlink(project / "dir" / "nowhere.ava", project / "dir" / "broken.ava")  # into the walked tree
     result = invoke("check", *ONLY, "--output-format", "json", "missing.ava", "bad.ava", "dir")
     assert result.exit_code == 1
     assert [(f, c, p) for f, c, p, _ in findings(result)] == [

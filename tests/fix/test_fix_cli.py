@@ -340,12 +340,12 @@ def test_standard_input_through_a_real_pipe(here):
     assert done.stdout == CLEAN
 
 
-def test_nothing_is_written_for_a_refused_file(here):
+def test_nothing_is_written_for_a_refused_file_but_a_filter_passes_it_through(here):
     (here / "model.ava").write_bytes(end_id()[:-2])
     result = run_fix("--isolated", "-o", "fixed.ava", "model.ava")
     assert result.exit_code == 1 and not (here / "fixed.ava").exists()
     piped = run_fix("--isolated", "-", input=end_id()[:-2])
-    assert piped.exit_code == 1 and piped.stdout_bytes == b""
+    assert piped.exit_code == 1 and piped.stdout_bytes == end_id()[:-2]
     assert "not fixed" in piped.stderr
 
 

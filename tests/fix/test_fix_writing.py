@@ -122,7 +122,7 @@ def test_a_file_changed_meanwhile_is_not_overwritten(tmp_path):
     path.write_bytes(b"original")
     seen = snapshot(path)
     path.write_bytes(b"someone else's edit")
-    os.utime(path, ns=(seen.st_atime_ns, seen.st_mtime_ns + 1_000_000_000))
+    os.utime(path, ns=(seen.info.st_atime_ns, seen.info.st_mtime_ns + 1_000_000_000))
     with pytest.raises(WriteError, match="changed"):
         write_atomic(path, b"new", expect=seen)
     assert path.read_bytes() == b"someone else's edit"
