@@ -39,3 +39,12 @@ def avalint_process(*args, cwd, input: bytes | None = None, timeout: float = 120
         [sys.executable, "-m", "avalint", *map(str, args)],
         cwd=cwd, input=input, capture_output=True, env=environment, timeout=timeout, **kwargs,
     )
+
+
+def run(*args, input: bytes | None = None):
+    """``avalint ARGS`` in-process with click's runner (stdout and stderr apart)."""
+    from click.testing import CliRunner
+
+    from avalint.cli import cli
+
+    return CliRunner().invoke(cli, [str(a) for a in args], input=input, catch_exceptions=False)
