@@ -67,8 +67,9 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
         raise Failure("--backup keeps the original of a file fixed in place; standard input has none")
 
     quiet = common.quiet
+    excluded_stdin = "-" in paths and not any(source.is_stdin for source in sources)  # --force-exclude
     writes_data = not (diff or check_only) and (
-        output == "-" or (output is None and any(source.is_stdin for source in sources))
+        output == "-" or (output is None and (excluded_stdin or any(source.is_stdin for source in sources)))
     )
     # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
     findings_to_stderr = writes_data or diff
@@ -83,8 +84,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common) 
 
     remaining = []
     failed = changed_files = fixed_total = unsafe_total = 0
-    if writes_data and "-" in paths and not any(source.is_stdin for source in sources):
-        _pass_through(sys.stdin.buffer.read(), stdout)  # --force-exclude left it out: a filter passes it on
+    if writes_data and excluded_stdin:
+        _pass_through(sys.stdin.buffer.read(), stdout)  # a filter passes on what it was told to leave alone
     tree = os.path.realpath(run.root)
     for source in sources:
         name = source.display
