@@ -14,10 +14,12 @@ import errno
 import os
 import stat
 
+from avalint.errors import ReadError
+
 CHUNK = 1 << 20
 
 
-class NotRegularFile(OSError):
+class NotRegularFile(ReadError):
     """The path names a FIFO, a device, a socket or a directory, not a regular file."""
 
     def __init__(self, path: str, kind: str) -> None:
@@ -25,7 +27,7 @@ class NotRegularFile(OSError):
         self.kind = kind
 
 
-class OutsideTree(OSError):
+class OutsideTree(ReadError):
     """A symbolic link met in a directory walk leads out of the walked tree."""
 
     def __init__(self, path: str, tree: str) -> None:

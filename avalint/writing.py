@@ -23,18 +23,17 @@ import stat
 import tempfile
 from dataclasses import dataclass
 
+from avalint.errors import WriteError
 from avalint.reading import CHUNK, inside, kind_of, open_regular, read_regular
 
 MAX_BACKUPS = 1000
 CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
 
-
-class WriteError(OSError):
-    """The file was not written; the message says why and what to do (``reason``: the bare cause)."""
-
-    def __init__(self, message: str, reason: str | None = None) -> None:
-        super().__init__(message)
-        self.reason = reason or message
+def _error(message: str, reason: str | None = None) -> WriteError:
+    """A ``WriteError`` saying ``message``; ``reason`` (the bare cause, for short reports) as an attribute."""
+    error = WriteError(message)
+    error.reason = reason or message
+    return error
 
 
 @dataclass(frozen=True)
@@ -78,11 +77,11 @@ def _check_unchanged(name: str, target: str, expect: Snapshot) -> None:
     try:
         now, digest = _digest_of(target)
     except FileNotFoundError:
-        raise WriteError(f"{name} was removed while it was being fixed; nothing was written") from None
+        raise _error(f"{name} was removed while it was being fixed; nothing was written") from None
     except OSError as error:
-        raise WriteError(f"{name} was not written: {error.strerror or error}; the file is unchanged") from error
+        raise _error(f"{name} was not written: {error.strerror or error}; the file is unchanged") from error
     if not _same_file(expect.info, now) or digest != expect.digest:
-        raise WriteError(f"{name} changed while it was being fixed; nothing was written: run avalint fix again")
+        raise _error(f"{name} changed while it was being fixed; nothing was written: run avalint fix again")
 
 
 def _default_mode() -> int:
@@ -119,9 +118,9 @@ def check_writable(path: str | os.PathLike) -> None:
     except FileNotFoundError:
         return
     if not stat.S_ISREG(info.st_mode):
-        raise WriteError(f"{name} is {kind_of(info.st_mode)}, not a regular file; not replaced", "not a regular file")
+        raise _error(f"{name} is {kind_of(info.st_mode)}, not a regular file; not replaced", "not a regular file")
     if not info.st_mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH) or not os.access(name, os.W_OK):
-        raise WriteError(
+        raise _error(
             f"{name} is read-only (mode {stat.S_IMODE(info.st_mode):04o}); not written. "
             "Make it writable (chmod u+w) or write the result elsewhere with -o FILE",
             "read-only file",
@@ -135,7 +134,7 @@ def check_link(path: str | os.PathLike, tree: str) -> None:
         return
     target = os.path.realpath(name)
     if not inside(target, tree):
-        raise WriteError(
+        raise _error(
             f"{name} is a symbolic link to {target}, outside {tree}; not written. "
             "Name the file itself to fix it, or write the result elsewhere with -o FILE",
             "symbolic link out of the tree",
@@ -169,7 +168,7 @@ def _fill(fd: int, data: bytes, mode: int, owner: os.stat_result | None) -> None
 
 def _failed(name: str, error: OSError) -> WriteError:
     reason = error.strerror or str(error)
-    return WriteError(f"{name} was not written: {reason}; the file is unchanged", reason)
+    return _error(f"{name} was not written: {reason}; the file is unchanged", reason)
 
 
 def write_atomic(
@@ -200,7 +199,7 @@ def write_atomic(
         fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(target)}.", suffix=".tmp", dir=directory)
     except OSError as error:
         reason = error.strerror or str(error)
-        raise WriteError(f"{name} was not written: cannot create a temporary file in {directory}: {reason}", reason) from error
+        raise _error(f"{name} was not written: cannot create a temporary file in {directory}: {reason}", reason) from error
     try:
         try:
             _fill(fd, data, mode, owner)
@@ -232,7 +231,7 @@ def write_output(path: str | os.PathLike, data: bytes) -> None:
     elif stat.S_ISFIFO(info.st_mode) or stat.S_ISCHR(info.st_mode):
         _write_stream(name, data)
     else:
-        raise WriteError(f"{name} is {kind_of(info.st_mode)}, not a regular file; not written", "not a regular file")
+        raise _error(f"{name} is {kind_of(info.st_mode)}, not a regular file; not written", "not a regular file")
 
 
 def _write_stream(name: str, data: bytes) -> None:
@@ -247,7 +246,7 @@ def _write_stream(name: str, data: bytes) -> None:
             os.close(fd)
     except OSError as error:
         reason = error.strerror or str(error)
-        raise WriteError(f"{name} was not written: {reason}", reason) from error
+        raise _error(f"{name} was not written: {reason}", reason) from error
 
 
 def write_backup(path: str | os.PathLike, data: bytes, original: os.stat_result) -> str:
@@ -273,11 +272,11 @@ def write_backup(path: str | os.PathLike, data: bytes, original: os.stat_result)
                 pass
             raise _backup_failed(name, backup, error) from error
         return backup
-    raise WriteError(
+    raise _error(
         f"{name} was not fixed: {name}.orig and {MAX_BACKUPS - 1} numbered backups exist; remove some", "too many backups"
     )
 
 
 def _backup_failed(name: str, backup: str, error: OSError) -> WriteError:
     reason = error.strerror or str(error)
-    return WriteError(f"{name} was not fixed: its backup {backup} could not be written: {reason}", reason)
+    return _error(f"{name} was not fixed: its backup {backup} could not be written: {reason}", reason)
