@@ -49,7 +49,7 @@ from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
 
 CACHE_DIR = ".avalint_cache"
 ENTRIES = "entries"
-FORMAT = 2
+FORMAT = 3  # 2: diagnostics keep their structured data; 3: each result carries its MAC
 MAX_ENTRY_BYTES = 32 * 1024 * 1024  # a larger entry is neither read nor written
 KEY_FILE = "cache-key"
 KEY_BYTES = 32
@@ -148,12 +148,16 @@ class Cache:
         diagnostics = check_bytes(data, settings, display)
         kept = [r for r in results if r.get("key") != key and self._authentic(digest, r)][: RESULTS_PER_ENTRY - 1]
         records = [_record(d) for d in diagnostics]
-        result = {"key": key, "diagnostics": records, "mac": self._mac(digest, key, records)}
+        try:
+            result = {"key": key, "diagnostics": records, "mac": self._mac(digest, key, records)}
+        except (TypeError, ValueError):
+            return diagnostics  # not storable as JSON: not cached
         self._write(digest, [result, *kept])
         return diagnostics
 
     def _mac(self, digest: str, key: str, records) -> str:
-        material = json.dumps([digest, key, records], separators=(",", ":"), sort_keys=True)
+        # JSON keeps the order of keys, so the text is the same when computed again from the entry read.
+        material = json.dumps([digest, key, records], separators=(",", ":"))
         return hmac.new(self.key, material.encode(), "sha256").hexdigest()
 
     def _authentic(self, digest: str, result: dict) -> bool:
@@ -388,6 +392,7 @@ def _record(diagnostic: Diagnostic) -> dict:
     """A diagnostic as stored: everything but the file name, which is the one of the run that reads it."""
     record = diagnostic.to_dict()
     del record["file"]
+    record["data"] = diagnostic.data
     return record
 
 
@@ -414,6 +419,9 @@ def _diagnostic(record: dict, display: str) -> Diagnostic:
         if not isinstance(fix["description"], str):
             raise TypeError("fix description")
         fix = Fix(Applicability(fix["applicability"]), fix["description"])
+    data = record["data"]
+    if not isinstance(data, dict):
+        raise TypeError("data")
     return Diagnostic(
-        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, **text
+        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, data=data, **text
     )

@@ -17,6 +17,7 @@ part of what the cache key covers.
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Callable
@@ -100,6 +101,20 @@ class Options:
         16_777_216, whole("pixels", 1),
         "the most pixels (width × height) a texture may have before it is reported and left undecoded.",
     )
+    # Group 6, the budgets: None (the default) means "not set", and the rule reports nothing.
+    max_vertices: int | None = option(None, whole("vertices", 0), "the most vertices a file may have.")
+    max_patches: int | None = option(None, whole("patches", 0), "the most patches a file may have.")
+    max_texture_side: int | None = option(
+        None, whole("pixels", 1), "the most pixels a texture may be wide, or tall."
+    )
+    max_total_texture_pixels: int | None = option(
+        None, whole("pixels", 0), "the most pixels (width × height) a file's textures may hold together."
+    )
+    max_bones: int | None = option(None, whole("bones", 0), "the most bones a file may have.")
+    max_bone_depth: int | None = option(
+        None, whole("levels", 1), "the most levels the bone tree may have (a root bone is at depth 1)."
+    )
+    max_file_size: int | None = option(None, whole("bytes", 0), "the most bytes a file may have.")
     # (key, where it was set) for the options a configuration gave, e.g.
     # ("max-vertices", "pyproject.toml, profile mobile"); not an option itself.
     sources: tuple[tuple[str, str], ...] = ()
@@ -109,10 +124,9 @@ class Options:
         return dict(self.sources).get(key)
 
     def limit_text(self, key: str) -> str:
-        """``max-vertices = 65535, set in pyproject.toml (profile mobile)``: a limit as a message names it."""
-        value = getattr(self, OPTIONS[key].attribute)
+        """``max-vertices, set in pyproject.toml (profile mobile)``: an option as a message names it."""
         where = self.source(key)
-        return f"{key} = {value}" + (f", set in {where}" if where else "")
+        return f"{key}, set in {where}" if where else key
 
 
 @dataclass(frozen=True)
@@ -130,9 +144,20 @@ class Option:
         return self.kind(value)
 
     def doc_line(self) -> str:
-        """The line a rule's docstring documents this option with, under ``Options``."""
-        default = "none" if self.default is None else repr(self.default)
+        """The line a rule's docstring documents this option with, under ``Options``: the default as TOML."""
+        default = "none" if self.default is None else toml_value(self.default)
         return f"- `{self.key}` (default: {default}): {self.doc}"
+
+
+def toml_value(value: Any) -> str:
+    """A default as the configuration file writes it: ``[0.0, 1.0]``, not Python's ``(0.0, 1.0)``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(toml_value(item) for item in value) + "]"
+    if isinstance(value, str):
+        return json.dumps(value)
+    return repr(value)
 
 
 OPTIONS: dict[str, Option] = {
