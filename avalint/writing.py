@@ -27,7 +27,10 @@ from avalint.errors import WriteError
 from avalint.reading import CHUNK, inside, kind_of, open_regular, read_regular
 
 MAX_BACKUPS = 1000
-CREATE = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+CREATE = (
+    os.O_WRONLY | os.O_CREAT | os.O_EXCL
+    | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
+)
 
 def _error(message: str, reason: str | None = None) -> WriteError:
     """A ``WriteError`` saying ``message``; ``reason`` (the bare cause, for short reports) as an attribute."""
@@ -249,34 +252,53 @@ def _write_stream(name: str, data: bytes) -> None:
         raise _error(f"{name} was not written: {reason}", reason) from error
 
 
+def _create_new(name: str, data: bytes, mode: int, owner: os.stat_result | None) -> None:
+    """Create ``name`` holding ``data`` (``FileExistsError`` when anything is there); a failure removes it.
+
+    ``O_CREAT | O_EXCL`` never follows a symbolic link, dangling or not, and
+    never replaces a file, so the new bytes cannot reach through a link or over
+    another file.
+    """
+    fd = os.open(name, CREATE, 0o600)
+    try:
+        try:
+            _fill(fd, data, mode, owner)
+        finally:
+            os.close(fd)
+    except BaseException:
+        try:
+            os.unlink(name)
+        except OSError:
+            pass
+        raise
+    _fsync_directory(os.path.dirname(os.path.abspath(name)))
+
+
+def write_new(path: str | os.PathLike, data: bytes, *, mode: int | None = None) -> None:
+    """Create ``path`` holding ``data``; refuse when anything exists there."""
+    name = os.fspath(path)
+    try:
+        _create_new(name, data, _default_mode() if mode is None else mode, None)
+    except FileExistsError:
+        raise _error(f"{name} already exists; not overwritten. Remove it, or write elsewhere with -o FILE") from None
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise _error(f"{name} was not written: {reason}", reason) from error
+
+
 def write_backup(path: str | os.PathLike, data: bytes, original: os.stat_result) -> str:
-    """Keep ``data`` as ``PATH.orig`` (then ``.orig.1`` …), created new, never through a link; its name."""
+    """Keep ``data`` as ``PATH.orig`` (then ``.orig.1`` …) with the owner and mode of ``original``; its name."""
     name = os.fspath(path)
     for number in range(MAX_BACKUPS):
         backup = f"{name}.orig" if number == 0 else f"{name}.orig.{number}"
         try:
-            fd = os.open(backup, CREATE, 0o600)
+            _create_new(backup, data, stat.S_IMODE(original.st_mode), original)
         except FileExistsError:
             continue
         except OSError as error:
-            raise _backup_failed(name, backup, error) from error
-        try:
-            try:
-                _fill(fd, data, stat.S_IMODE(original.st_mode), original)
-            finally:
-                os.close(fd)
-        except OSError as error:
-            try:
-                os.unlink(backup)
-            except OSError:
-                pass
-            raise _backup_failed(name, backup, error) from error
+            reason = error.strerror or str(error)
+            raise _error(f"{name} was not fixed: its backup {backup} could not be written: {reason}", reason) from error
         return backup
     raise _error(
         f"{name} was not fixed: {name}.orig and {MAX_BACKUPS - 1} numbered backups exist; remove some", "too many backups"
     )
-
-
-def _backup_failed(name: str, backup: str, error: OSError) -> WriteError:
-    reason = error.strerror or str(error)
-    return _error(f"{name} was not fixed: its backup {backup} could not be written: {reason}", reason)
