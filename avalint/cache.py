@@ -49,7 +49,7 @@ from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
 
 CACHE_DIR = ".avalint_cache"
 ENTRIES = "entries"
-FORMAT = 3  # 2: diagnostics keep their structured data; 3: each result carries its MAC
+FORMAT = 4  # 2: diagnostics keep their structured data; 3: and their fingerprint key; 4: each result its MAC
 MAX_ENTRY_BYTES = 32 * 1024 * 1024  # a larger entry is neither read nor written
 KEY_FILE = "cache-key"
 KEY_BYTES = 32
@@ -393,6 +393,8 @@ def _record(diagnostic: Diagnostic) -> dict:
     record = diagnostic.to_dict()
     del record["file"]
     record["data"] = diagnostic.data
+    if diagnostic.key:
+        record["key"] = diagnostic.key
     return record
 
 
@@ -414,6 +416,9 @@ def _diagnostic(record: dict, display: str) -> Diagnostic:
     for value in (offset, length):
         if value is not None and (type(value) is not int or value < 0):
             raise TypeError("offset/length")
+    key = record.get("key", "")
+    if not isinstance(key, str):
+        raise TypeError("key")
     fix = record["fix"]
     if fix is not None:
         if not isinstance(fix["description"], str):
@@ -423,5 +428,6 @@ def _diagnostic(record: dict, display: str) -> Diagnostic:
     if not isinstance(data, dict):
         raise TypeError("data")
     return Diagnostic(
-        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, data=data, **text
+        file=display, severity=Severity(record["severity"]), offset=offset, length=length, fix=fix, data=data,
+        key=key, **text
     )

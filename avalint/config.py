@@ -61,6 +61,7 @@ class Config:
     options: Mapping[str, Any] = field(default_factory=dict)
     # option key -> where it was set, as a message names it ("pyproject.toml, profile mobile")
     option_sources: Mapping[str, str] = field(default_factory=dict)
+    baseline: Path | None = None  # `baseline = "…"`, relative to the file's directory (SPEC §8)
 
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys), with where each was set."""
@@ -170,6 +171,12 @@ def _strings(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[
     return _string_list(value, lambda problem: fail(key, problem))
 
 
+def _path(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise fail(key, f"must be the path of a file, relative to this one, not {_describe(value)}")
+    return value
+
+
 def _option(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Any:
     return check_option(key, value, lambda problem: fail(key, problem))
 
@@ -186,6 +193,7 @@ KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
     "fail-on": _fail_on,
     "unsafe-fixes": _boolean,
     "exclude": _strings,
+    "baseline": _path,
     **{key: _option for key in OPTIONS},
 }
 KEYS = tuple(KEY_PARSERS)
@@ -238,6 +246,7 @@ def _config(values: Mapping[str, Any], path: Path) -> Config:
         exclude=values.get("exclude", ()),
         options=options,
         option_sources=dict.fromkeys(options, source_label(path)),
+        baseline=path.resolve().parent / values["baseline"] if "baseline" in values else None,
     )
 
 

@@ -48,6 +48,7 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
         pointer=problem.pointer,
         fix=fix,
         data=plain_data(problem.data),
+        key=problem.key,
     )
 
 
