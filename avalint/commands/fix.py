@@ -21,6 +21,7 @@ from avalint.commands.common import (
     EXIT_FAILURE,
     EXIT_FINDINGS,
     Failure,
+    echo,
     reporting_errors,
     resolve,
     shared_options,
@@ -107,7 +108,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     from avalint.reporters import FileReport
 
     left: list[tuple] = []  # (source, FileReport of the findings that remain)
-    failed = changed_files = fixed_total = unsafe_total = salvage_status = 0
+    failed = changed_files = fixed_total = unsafe_total = salvage_status = salvaged = 0
     if writes_data and excluded_stdin:
         _pass_through(sys.stdin.buffer.read(), stdout)  # a filter passes on what it was told to leave alone
     tree = os.path.realpath(run.root)
@@ -143,13 +144,13 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         if result.salvage is not None:
             salvage_status = max(salvage_status, result.salvage.exit_status)
             try:
-                written = _salvaged(source, result, before, output, diff or check_only, in_place, backup, note,
+                written = _salvaged(source, result, before, output, (diff, check_only), in_place, backup, note,
                                     source.tree or tree)
             except WriteError as error:
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
                 continue
-            changed_files += written
+            salvaged += written
             continue
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
@@ -158,7 +159,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                 changed_files += 1
                 fixed_total += result.fixed
                 if diff:
-                    click.echo(render_diff(result))
+                    echo(render_diff(result))
                 else:
                     note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
@@ -190,10 +191,13 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
         _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
+        if salvaged:
+            verb = "would be salvaged" if check_only or diff else "salvaged"
+            click.echo(f"{salvaged} damaged file{'s' if salvaged != 1 else ''} {verb}.", err=True)
     if failed:
         return EXIT_FAILURE
     status = max(run.exit_status(remaining), salvage_status)  # §9: 1 when records were dropped
-    if changed_files and (check_only or diff or exit_non_zero_on_fix):
+    if (changed_files or salvaged) and (check_only or diff or exit_non_zero_on_fix):
         status = EXIT_FINDINGS
     return status
 
@@ -204,15 +208,21 @@ def salvaged_name(path: str) -> str:
     return f"{stem}.salvaged.ava"
 
 
-def _salvaged(source, result, before, output, dry: bool, in_place: bool, backup: bool, note, tree: str) -> int:
-    """Report one salvaged file and write it where asked (§9); the number of files written (0 or 1)."""
+def _salvaged(source, result, before, output, dry: tuple[bool, bool], in_place: bool, backup: bool, note,
+              tree: str) -> int:
+    """Report one salvaged file and write it where asked (§9); the number of files written, or that
+    would be with ``dry`` (--diff, --check): 0 or 1."""
     from avalint.reporters import printable
     from avalint.writing import write_new
 
     name = printable(source.display)
     report = result.salvage
-    if dry:
-        click.echo(render_salvage(result) if output is None else "", nl=output is None)
+    diff, check_only = dry
+    if diff:
+        click.echo(render_salvage(result))
+    elif check_only:
+        note(f"Would salvage {name}: {report.outcome}, keeping {report.kept.text()}")
+    if diff or check_only:
         return int(result.refused is None)
     for line in report.lines():
         note(f"{name}: {printable(line)}")
@@ -317,7 +327,11 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
         unsafe_fixes=run.unsafe_fixes,
         fail_on=run.fail_on,
     )
-    click.echo(render("concise", report), err=to_stderr, nl=False)
+    text = render("concise", report)
+    if to_stderr:
+        click.echo(text, err=True, nl=False)
+    else:
+        echo(text, nl=False)
 
 
 def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:

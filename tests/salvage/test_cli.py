@@ -37,6 +37,7 @@ def test_writes_name_salvaged_ava_beside_the_input_and_leaves_the_input(here):
     assert (here / "robot.salvaged.ava").read_bytes() == CUBE
     assert (here / "robot.ava").read_bytes() == BAD_COUNT
     assert "corrected: /patches (0x6d) -3 -> 6" in result.stderr
+    assert "1 damaged file salvaged." in result.stderr
 
 
 def test_a_cut_file_exits_1_and_reports_what_was_kept_and_dropped(here):
@@ -113,3 +114,10 @@ def test_the_api_report_is_plain_data():
     assert report["outcome"] == "cut" and report["kept"]["patches"] == 2
     assert report["damage"][0]["code"] == "AVA104"
     assert avalint.loads(result.data).complete
+
+
+def test_check_writes_nothing_and_exits_1_when_a_file_would_be_salvaged(here):
+    (here / "robot.ava").write_bytes(BAD_COUNT)
+    result = salvage("--check", "robot.ava")
+    assert result.exit_code == 1 and "Would salvage robot.ava: restored" in result.stderr
+    assert sorted(os.listdir(here)) == ["robot.ava"]
