@@ -10,7 +10,11 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import click
 
@@ -31,6 +35,7 @@ from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 # files or bytes on.
 PROGRESS_FILES = 50
 PROGRESS_BYTES = 64 * 1024 * 1024
+STOP_WAIT = 1.0  # seconds a worker gets to end after SIGTERM before SIGKILL
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
@@ -247,19 +252,22 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
     if jobs > 1 and len(on_disk) > 1:
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk))) as pool:
-            # Everything is submitted before the progress bar starts its thread.
-            size = _batch_size(len(on_disk), jobs)
-            batches = [on_disk[start:start + size] for start in range(0, len(on_disk), size)]
-            futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
+        # Workers ignore Ctrl-C (it reaches the whole process group): the main
+        # process alone stops the run, and ends its workers itself.
+        with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk)), initializer=_ignore_interrupts) as pool:
             try:
+                # Everything is submitted (the workers start) before the progress bar starts its thread.
+                size = _batch_size(len(on_disk), jobs)
+                batches = [on_disk[start:start + size] for start in range(0, len(on_disk), size)]
+                with _deferred_interrupts():
+                    futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
                 with _Progress(progress, len(on_disk)) as bar:
                     for batch, future in futures:
                         for (index, _), report in zip(batch, future.result()):
                             results[index] = report
                         bar.advance(len(batch))
             except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
+                _stop(pool)
                 raise
     else:
         with _Progress(progress, len(on_disk)) as bar:
@@ -267,6 +275,39 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
                 results[index] = _task(task)
                 bar.advance()
     return results
+
+
+def _ignore_interrupts() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextmanager
+def _deferred_interrupts() -> Iterator[None]:
+    """Hold Ctrl-C back while workers start, then raise it: a worker forked meanwhile inherits a
+    handler that only takes note, never a ``KeyboardInterrupt`` before it ignores the signal."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append(number))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
+def _stop(pool) -> None:
+    """End a pool's workers now (an interrupt or an error): queued work is dropped, running work killed."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(STOP_WAIT)
+        if process.is_alive():
+            process.kill()
 
 
 def _long(sources) -> bool:

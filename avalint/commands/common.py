@@ -15,6 +15,7 @@ and discovery modules, never numpy or rich.
 from __future__ import annotations
 
 import functools
+import io
 import os
 import sys
 import traceback
@@ -337,13 +338,36 @@ def _silence_stdout() -> None:
 
 
 def open_output(path: str | None):
-    """The stream a command writes its report to: ``-o FILE`` (UTF-8) or standard output."""
+    """The stream a command writes its report to: ``-o FILE`` (UTF-8) or standard output.
+
+    A file gets the whole report or stays as it was: the text is collected and
+    written atomically when the block ends (``writing.write_output``: a FIFO or a
+    device such as ``/dev/stdout`` directly), and a failure is one line, exit 2.
+    """
     if path is None or path == "-":
         return _Borrowed(sys.stdout)
-    try:
-        return open(path, "w", encoding="utf-8", newline="\n")
-    except OSError as error:
-        raise Failure(f"cannot write {path}: {error.strerror or error}") from None
+    return _Report(path)
+
+
+class _Report:
+    """A report for ``-o FILE``: text collected in memory, then written in one atomic step."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self.text = io.StringIO(newline="\n")
+
+    def __enter__(self):
+        return self.text
+
+    def __exit__(self, kind, *exc) -> None:
+        if kind is not None:
+            return
+        from avalint.writing import WriteError, write_output
+
+        try:
+            write_output(self.path, self.text.getvalue().encode("utf-8"))
+        except WriteError as error:
+            raise Failure(f"could not write {self.path}: {getattr(error, 'reason', None) or error}") from None
 
 
 class _Borrowed:
