@@ -17,6 +17,7 @@ from avalint import samples
 
 FILES = 600
 GUARD = 20  # seconds: ten times what an interrupted run may take
+ATTEMPTS = 4
 
 
 def children(pid: int) -> set[int]:
@@ -65,6 +66,11 @@ def workload(tmp_path_factory):
 @pytest.mark.skipif(not os.path.isdir("/proc"), reason="finds the workers through /proc")
 @pytest.mark.parametrize("target", ["process", "group"])
 def test_ctrl_c_during_a_parallel_check(workload, target):
+    for _ in range(ATTEMPTS):  # the failures were races: one in two runs or so
+        interrupt_once(workload, target)
+
+
+def interrupt_once(workload, target: str) -> None:
     environment = {k: v for k, v in os.environ.items() if k not in ENVIRONMENT}
     run = subprocess.Popen(
         [sys.executable, "-m", "avalint", "check", "--isolated", "--no-cache", "-j", "2", "."],
