@@ -86,9 +86,10 @@ def read_source(source: object, parameter: str = "source") -> tuple[bytes, str |
         )
     if is_path(source):
         path = os.fspath(source)  # type: ignore[arg-type]
+        from avalint.reading import read_regular
+
         try:
-            with open(path, "rb") as handle:
-                return handle.read(), os.fsdecode(path)
+            return read_regular(path)[0], os.fsdecode(path)  # never a FIFO or a device
         except OSError as error:
             raise ReadError(error.errno, error.strerror or str(error), path) from error
     read = getattr(source, "read", None)

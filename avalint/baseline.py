@@ -114,8 +114,10 @@ def locate(option: str | None, configured: Path | None, root: Path) -> tuple[Pat
 
 def load(path: Path, required: bool = False) -> Baseline:
     """Read and validate a baseline; a missing one is empty unless it was named (``required``)."""
+    from avalint.reading import read_regular
+
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_regular(path)[0].decode("utf-8")  # a FIFO or a device in a repository never blocks a run
     except FileNotFoundError:
         if required:
             raise BaselineError(
@@ -175,8 +177,9 @@ def dumps(entries: Iterable[Entry]) -> str:
 
 def write(path: Path, entries: Iterable[Entry]) -> None:
     """Write the baseline atomically (``avalint.writing.WriteError`` when it cannot be)."""
-    from avalint.writing import write_atomic
+    from avalint.writing import check_link, write_atomic
 
+    check_link(path, os.path.realpath(path.parent))  # a repository's link never leads the write out of it
     write_atomic(path, dumps(entries).encode("utf-8"))
 
 

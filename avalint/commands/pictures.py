@@ -66,9 +66,10 @@ def load(file: str, common: CommonOptions, findings: bool = True) -> Loaded:
     if source.is_stdin:
         data = sys.stdin.buffer.read()
     else:
+        from avalint.reading import read_regular
+
         try:
-            with open(source.path, "rb") as handle:
-                data = handle.read()
+            data, _ = read_regular(source.path, tree=source.tree)  # never a FIFO or a device
         except OSError as error:
             raise Failure(f"cannot read {file}: {error.strerror or error}") from None
     settings = run.settings_for(source)
