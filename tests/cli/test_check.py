@@ -222,7 +222,7 @@ def test_output_to_an_unwritable_place_exits_2(project, invoke):
     write(project / "good.ava", clean_bytes())
     result = invoke("check", *ONLY, "-o", str(project / "no" / "such" / "dir" / "out.txt"), "good.ava")
     assert result.exit_code == 2
-    assert "cannot write" in result.stderr
+    assert "could not write" in result.stderr
 
 
 def test_statistics_counts_per_code(project, invoke):
