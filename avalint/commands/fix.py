@@ -64,7 +64,7 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
 
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
          in_place=False, baseline=None) -> int:
-    from avalint.engine import InternalError, check_bytes, unreadable
+    from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reading import read_regular
     from avalint.reporters import printable
@@ -149,6 +149,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             except WriteError as error:
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
+                left[-1] = _unwritten(source, data, settings)
                 continue
             salvaged += written
             continue
@@ -177,8 +178,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         except WriteError as error:
             click.echo(f"avalint: error: {printable(str(error))}", err=True)
             failed += 1
-            # Nothing was written: the file keeps every finding, the fixable ones too.
-            left[-1] = (source, FileReport(name, source.path, len(data), check_bytes(data, settings, name)))
+            left[-1] = _unwritten(source, data, settings)
             continue
         if result.changed:
             changed_files += 1
@@ -275,6 +275,14 @@ def _write(source, fixed: bytes, original: bytes, before, output: str | None, ba
     if backup:
         write_backup(source.path, original, before.info)
     write_atomic(source.path, fixed, expect=before)
+
+
+def _unwritten(source, data: bytes, settings) -> tuple:
+    """A file whose fix could not be written keeps every finding, the fixable ones too: ``left``'s entry."""
+    from avalint.engine import check_bytes
+    from avalint.reporters import FileReport
+
+    return source, FileReport(source.display, source.path, len(data), check_bytes(data, settings, source.display))
 
 
 def _pass_through(data: bytes, stream) -> None:

@@ -192,3 +192,18 @@ def test_a_filter_passes_a_file_it_cannot_fix_through(project, monkeypatch):
     result = run("fix", *ISOLATED, "-", input=fixable())
     assert result.exit_code == 2 and result.stdout_bytes == fixable()
     assert "a fix failed its verification" in result.stderr
+
+
+def test_a_failed_salvage_write_counts_the_damaged_files_findings(project, monkeypatch):
+    import avalint
+    from avalint import samples
+    from avalint.engine import Settings, check_bytes
+
+    cut = avalint.dumps(samples.cube())[:700]
+    (project / "robot.ava").write_bytes(cut)
+    monkeypatch.setattr(os, "fsync", _no_space)
+    result = run("fix", "--isolated", "--salvage", "robot.ava")
+    assert result.exit_code == 2 and "No space left on device" in result.stderr
+    expected = len(check_bytes(cut, Settings.default()))
+    assert expected and re.search(rf"\b{expected} remaining", result.stderr), result.stderr
+    assert sorted(os.listdir(project)) == ["robot.ava"]
