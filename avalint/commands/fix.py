@@ -9,6 +9,7 @@ held back, goes to standard error.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import traceback
@@ -265,16 +266,21 @@ def _mode(before) -> int | None:
 
 def _write(source, fixed: bytes, original: bytes, before, output: str | None, backup: bool, tree: str) -> None:
     """Write the fixed bytes to ``-o`` or in place (with the backup first); ``WriteError`` if not."""
-    from avalint.writing import check_link, check_writable, write_atomic, write_backup, write_output
+    from avalint.writing import WriteError, check_link, check_writable, write_atomic, write_backup, write_output
 
     if output is not None:
         write_output(output, fixed)
         return
     check_writable(source.path)  # no backup of a file that cannot be replaced
     check_link(source.path, tree)
-    if backup:
-        write_backup(source.path, original, before.info)
-    write_atomic(source.path, fixed, expect=before)
+    kept = write_backup(source.path, original, before.info) if backup else None
+    try:
+        write_atomic(source.path, fixed, expect=before)
+    except WriteError:
+        if kept is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(kept)  # the file was not replaced: its backup would only be a stray copy
+        raise
 
 
 def _unwritten(source, data: bytes, settings) -> tuple:

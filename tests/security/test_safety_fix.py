@@ -160,9 +160,10 @@ def test_a_same_size_edit_with_its_mtime_restored_is_not_overwritten(project, mo
         return real(*args, **kwargs)
 
     monkeypatch.setattr(fixer, "fix_bytes", meanwhile)
-    result = run("fix", *ISOLATED, "model.ava")
+    result = run("fix", *ISOLATED, "--backup", "model.ava")
     assert result.exit_code == 2 and "changed while it was being fixed" in result.stderr
     assert path.read_bytes() == bytes(edited)
+    assert sorted(os.listdir(project)) == ["model.ava"], "no backup of a file that was not replaced"
 
 
 def _no_space(*args, **kwargs):
