@@ -110,6 +110,7 @@ def _attach_thumbnails(run, sources, reports, limit: int) -> None:
     from avalint.picture.thumbnails import thumbnails_of
 
     wanted = [(s, r) for s, r in zip(sources, reports, strict=True) if r.new and r.size is not None][:limit]
+    wanted = [(s, r) for s, r in wanted if not r.changed]  # its bytes are no longer those checked
     for source, report in wanted:
         data = None if report.path is None else _reread(report.path, report.size)
         if data is not None:

@@ -83,5 +83,5 @@ def render(file, output, size, view_name, azimuth, elevation, resolution, no_tex
         picture = draw(loaded.model, loaded.diagnostics, view)
         if picture.left_out:
             click.echo(f"avalint: warning: {loaded.display}: {picture.left_out} of {picture.patches} patches left out "
-                       "(non-finite geometry or corners out of range)", err=True)
+                       "(coordinates non-finite or beyond 1e30, or corners out of range)", err=True)
         write_png(output, picture.png())
