@@ -64,11 +64,12 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
 
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
          in_place=False, baseline=None) -> int:
-    from avalint.engine import InternalError, unreadable
+    from avalint.engine import InternalError, check_bytes, unreadable
     from avalint.fixer import fix_bytes
+    from avalint.reading import read_regular
     from avalint.reporters import printable
     from avalint.salvage import salvage_fix
-    from avalint.writing import WriteError, check_writable, snapshot, write_atomic
+    from avalint.writing import WriteError, snapshot
 
     if output is not None and (diff or check_only):
         raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
@@ -89,12 +90,16 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         raise Failure("--backup keeps the original of a file fixed in place; standard input has none")
 
     quiet = common.quiet
+    excluded_stdin = "-" in paths and not any(source.is_stdin for source in sources)  # --force-exclude
     writes_data = not (diff or check_only) and (
-        output == "-" or (output is None and any(source.is_stdin for source in sources))
+        output == "-" or (output is None and (excluded_stdin or any(source.is_stdin for source in sources)))
     )
     # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
     findings_to_stderr = writes_data or diff
     stdout = sys.stdout.buffer
+
+    def to_stdout(source) -> bool:
+        return output == "-" or (output is None and source.is_stdin)
 
     def note(message: str) -> None:
         if quiet == 0:
@@ -104,6 +109,9 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
 
     left: list[tuple] = []  # (source, FileReport of the findings that remain)
     failed = changed_files = fixed_total = unsafe_total = salvage_status = salvaged = 0
+    if writes_data and excluded_stdin:
+        _pass_through(sys.stdin.buffer.read(), stdout)  # a filter passes on what it was told to leave alone
+    tree = os.path.realpath(run.root)
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
@@ -115,9 +123,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             if source.is_stdin:
                 data = sys.stdin.buffer.read()
             else:
-                before = snapshot(source.path)
-                with open(source.path, "rb") as handle:
-                    data = handle.read()
+                data, info = read_regular(source.path, tree=source.tree)
+                before = snapshot(source.path, data, info)
         except OSError as error:
             left.append((source, FileReport(name, source.path, None, unreadable(name, error, settings))))
             continue
@@ -129,13 +136,16 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                 traceback.print_exception(error, file=sys.stderr)
             click.echo(f"avalint: error: {printable(str(error))}; {printable(name)} was not written", err=True)
             failed += 1
+            if to_stdout(source):
+                _pass_through(data, stdout)
             continue
         left.append((source, FileReport(name, source.path, len(result.data), list(result.remaining))))
         unsafe_total += result.unsafe_available
         if result.salvage is not None:
             salvage_status = max(salvage_status, result.salvage.exit_status)
             try:
-                written = _salvaged(source, result, before, output, (diff, check_only), in_place, backup, note)
+                written = _salvaged(source, result, before, output, (diff, check_only), in_place, backup, note,
+                                    source.tree or tree)
             except WriteError as error:
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
@@ -154,21 +164,21 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                     note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
         if result.refused:
-            continue  # nothing is written for a file avalint cannot read to the end, not even a copy
+            # Nothing is written to a file avalint cannot read to the end, not even a copy;
+            # a filter (to standard output) passes it through unchanged.
+            if to_stdout(source):
+                _pass_through(data, stdout)
+            continue
         try:
-            if output == "-" or (output is None and source.is_stdin):
-                stdout.write(result.data)
-                stdout.flush()
-            elif output is not None:
-                write_atomic(output, result.data)
-            elif result.changed:
-                if backup:
-                    check_writable(source.path)  # no backup of a file that cannot be replaced
-                    write_atomic(f"{source.path}.orig", data, mode=_mode(before))
-                write_atomic(source.path, result.data, expect=before)
+            if to_stdout(source):
+                _pass_through(result.data, stdout)
+            elif output is not None or result.changed:
+                _write(source, result.data, data, before, output, backup, source.tree or tree)
         except WriteError as error:
             click.echo(f"avalint: error: {printable(str(error))}", err=True)
             failed += 1
+            # Nothing was written: the file keeps every finding, the fixable ones too.
+            left[-1] = (source, FileReport(name, source.path, len(data), check_bytes(data, settings, name)))
             continue
         if result.changed:
             changed_files += 1
@@ -198,11 +208,12 @@ def salvaged_name(path: str) -> str:
     return f"{stem}.salvaged.ava"
 
 
-def _salvaged(source, result, before, output, dry: tuple[bool, bool], in_place: bool, backup: bool, note) -> int:
+def _salvaged(source, result, before, output, dry: tuple[bool, bool], in_place: bool, backup: bool, note,
+              tree: str) -> int:
     """Report one salvaged file and write it where asked (§9); the number of files written, or that
     would be with ``dry`` (--diff, --check): 0 or 1."""
     from avalint.reporters import printable
-    from avalint.writing import check_writable, write_atomic, write_new
+    from avalint.writing import write_new
 
     name = printable(source.display)
     report = result.salvage
@@ -222,15 +233,9 @@ def _salvaged(source, result, before, output, dry: tuple[bool, bool], in_place: 
         sys.stdout.buffer.write(result.data)
         sys.stdout.buffer.flush()
         target = "standard output"
-    elif output is not None:
-        write_atomic(output, result.data)
-        target = output
-    elif in_place:
-        if backup:
-            check_writable(source.path)
-            write_new(f"{source.path}.orig", result.original, mode=_mode(before))
-        write_atomic(source.path, result.data, expect=before)
-        target = source.path
+    elif output is not None or in_place:
+        _write(source, result.data, result.original, before, output, backup, tree)
+        target = output or source.path
     else:
         target = salvaged_name(source.path)
         write_new(target, result.data, mode=_mode(before))
@@ -251,10 +256,30 @@ def render_salvage(result) -> str:
     return "\n".join(lines)
 
 
-def _mode(info: os.stat_result | None) -> int | None:
+def _mode(before) -> int | None:
+    """The permission bits of the file read (a ``writing.Snapshot``), or None."""
     import stat
 
-    return None if info is None else stat.S_IMODE(info.st_mode)
+    return None if before is None else stat.S_IMODE(before.info.st_mode)
+
+
+def _write(source, fixed: bytes, original: bytes, before, output: str | None, backup: bool, tree: str) -> None:
+    """Write the fixed bytes to ``-o`` or in place (with the backup first); ``WriteError`` if not."""
+    from avalint.writing import check_link, check_writable, write_atomic, write_backup, write_output
+
+    if output is not None:
+        write_output(output, fixed)
+        return
+    check_writable(source.path)  # no backup of a file that cannot be replaced
+    check_link(source.path, tree)
+    if backup:
+        write_backup(source.path, original, before.info)
+    write_atomic(source.path, fixed, expect=before)
+
+
+def _pass_through(data: bytes, stream) -> None:
+    stream.write(data)
+    stream.flush()
 
 
 def _summary(result) -> str:
