@@ -128,7 +128,8 @@ def _notes(model: Model, grids: Grids) -> list[str]:
     if stopped:
         notes.append(f"not fully decoded ({', '.join(stopped)}): showing what was read")
     if grids.left_out:
-        notes.append(f"{grids.left_out} of {len(model.patches)} patches left out (non-finite or beyond 1e30, or corners out of range)")
+        notes.append(f"{grids.left_out} of {len(model.patches)} patches left out "
+                     "(non-finite or beyond 1e30, or corners out of range)")
     if not len(grids.index):
         notes.append("no patch to draw")
     return notes
