@@ -70,9 +70,16 @@ def open_regular(path: str | os.PathLike, *, follow: bool = True, dir_fd: int | 
 
 
 def read_fd(fd: int, size: int) -> bytes:
-    """At most ``size`` bytes from ``fd`` (fewer if the file shrank meanwhile)."""
-    parts = []
-    left = size
+    """At most ``size`` bytes from ``fd`` (fewer if the file shrank meanwhile).
+
+    One read of the whole size comes first: a regular file then arrives in
+    one buffer, not in pieces joined by a second copy of it.
+    """
+    first = os.read(fd, size) if size > 0 else b""
+    if len(first) in (0, size):
+        return first
+    parts = [first]
+    left = size - len(first)
     while left > 0:
         part = os.read(fd, min(left, CHUNK))
         if not part:
