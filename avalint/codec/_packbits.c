@@ -360,6 +360,70 @@ emit_row(const uint8_t *row, Py_ssize_t n, const int16_t *choice, uint8_t *out)
 
 
 /* ------------------------------------------------------------------ */
+/* The shortest size without planning, when two cheap bounds meet.    */
+/*                                                                     */
+/* One pass over the maximal runs of a row gives a lower bound of any  */
+/* packing and the size of one valid packing; when they are equal that */
+/* is the shortest size (R14) and the planner is not needed.  Flat     */
+/* rows, noise and rows of pairs meet; others are planned.             */
+/*                                                                     */
+/* Lower bound: a packing costs its literal bytes, one control byte    */
+/* per literal packet and 2 per run packet.  A byte unlike both        */
+/* neighbours is literal (1 each, and at least ceil(S / 128) literal   */
+/* packets for S such bytes); a maximal run of l >= 2 bytes costs at   */
+/* least the cheapest mix of t literal bytes and run packets over the  */
+/* rest: 2 ceil(l / 128), or 2 floor(l / 128) + 1 when l = 1 mod 128.   */
+/* Valid packing: runs of 3 or more (and pairs outside a literal) as   */
+/* run packets of at most 128, everything else in literals.            */
+
+static Py_ssize_t
+literal_size(Py_ssize_t length)
+{
+    return length + (length + MAX_PACKET - 1) / MAX_PACKET;
+}
+
+static Py_ssize_t
+run_size(Py_ssize_t length)
+{
+    return 2 * ((length + MAX_PACKET - 1) / MAX_PACKET);
+}
+
+/* The shortest packed size of row, or -1 when the bounds do not meet. */
+static Py_ssize_t
+quick_size(const uint8_t *row, Py_ssize_t n)
+{
+    Py_ssize_t single = 0, lower = 0; /* bytes unlike both neighbours; the runs' part of the bound */
+    Py_ssize_t packed = 0, literal = 0; /* the valid packing so far; its open literal */
+    Py_ssize_t i = 0;
+
+    while (i < n) {
+        Py_ssize_t j = i + 1, length;
+        while (j < n && row[j] == row[i]) {
+            j++;
+        }
+        length = j - i;
+        if (length == 1) {
+            single++;
+            literal++;
+        }
+        else {
+            lower += length % MAX_PACKET == 1 ? 2 * (length / MAX_PACKET) + 1 : run_size(length);
+            if (length == 2 && literal > 0) {
+                literal += 2;
+            }
+            else {
+                packed += (literal ? literal_size(literal) : 0) + run_size(length);
+                literal = 0;
+            }
+        }
+        i = j;
+    }
+    packed += literal ? literal_size(literal) : 0;
+    lower += single ? literal_size(single) : 0;
+    return packed == lower ? packed : -1;
+}
+
+/* ------------------------------------------------------------------ */
 /* Repeated rows.                                                      */
 /*                                                                     */
 /* Channel rows interleave (row y of channel c is plane row 4y + c), so */
@@ -647,7 +711,11 @@ packbits_encoded_size(PyObject *module, PyObject *args)
         Py_BEGIN_ALLOW_THREADS
         for (r = 0; r < nrows; r++) {
             Py_ssize_t same = same_row_before(rows, width, r);
-            Py_ssize_t size = same >= 0 ? length[same % REUSE_ROWS] : plan_row(rows + r * width, width, cost, NULL);
+            Py_ssize_t size = same >= 0 ? length[same % REUSE_ROWS] : quick_size(rows + r * width, width);
+
+            if (size < 0) {
+                size = plan_row(rows + r * width, width, cost, NULL);
+            }
 
             length[r % REUSE_ROWS] = size;
             total += size;
