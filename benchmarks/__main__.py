@@ -161,6 +161,68 @@ def bench_w3(repeat: int) -> None:
     shutil.rmtree(cache, ignore_errors=True)
 
 
+def _pillow_decode_time(repeat: int) -> float:
+    from PIL import Image
+
+    textures = _textures()
+
+    def pillow():
+        for chunk, width, height in textures:
+            Image.frombytes("L", (width, 4 * height), chunk, "packbits", "L").tobytes()
+
+    return measure.median_time(pillow, repeat)
+
+
+def bench_cli(repeat: int) -> None:
+    """The command as users run it (no cache, json to a file) beside the in-process ``avalint.check``."""
+    import avalint
+
+    scratch = W.scratch()
+    check = _avalint("check", "--isolated", "--no-cache", "--output-format", "json", "-o", str(scratch / "cli.json"))
+    start = measure.command_wall([*check, str(W.cached("cube.ava", W.small_valid))], repeat, cwd=scratch)
+    row("check of a cube (start-up of the command line)", f"{start:.2f} s", "-", "-", "(figure only)", None)
+    for name, build in (("w1_geometry.ava", W.w1_geometry), ("w2_textures.ava", W.w2_textures)):
+        path = W.cached(name, build)
+        avalint.check(path)
+        inside = measure.median_time(lambda path=path: avalint.check(path), repeat)
+        wall = measure.command_wall([*check, str(path)], repeat, cwd=scratch)
+        beyond = wall - start
+        row(f"{name} avalint check (command line), beyond start-up", f"{beyond:.2f} s",
+            f"avalint.check {inside:.2f} s", f"{beyond / inside:.2f}× in-process", "≤ 1.1×", beyond <= 1.1 * inside)
+        if name.startswith("w1"):
+            speed = path.stat().st_size / beyond / 1e6
+            anchor = read_speed(path, repeat)
+            row("W1 avalint check (command line), start-up subtracted", f"{speed:.0f} MB/s", f"read {anchor:.0f} MB/s",
+                f"{speed / anchor:.3f}× read", "≥ 0.15×", speed >= 0.15 * anchor)
+        else:
+            pillow = _pillow_decode_time(repeat)
+            row("W2 avalint check (command line, default rules), start-up subtracted", f"{beyond:.2f} s",
+                f"Pillow decoding the rows {pillow:.2f} s", f"{pillow / beyond:.2f}× Pillow", "≥ 1.0×",
+                pillow >= beyond)
+
+
+def bench_many(repeat: int) -> None:
+    """W3 and W7 (many small files) through the command line with -j 2, beside one file's start-up."""
+    scratch = W.scratch()
+    cube = W.cached("cube.ava", W.small_valid)
+    check = _avalint("check", "--isolated", "--no-cache", "-j", "2", "-q")
+    start = measure.command_wall([*check, str(cube)], repeat, cwd=scratch)
+    w3 = scratch / "w3"
+    if not (w3 / "model_1999.ava").exists():
+        W.w3_many_files(w3)
+    wall = measure.command_wall([*check, str(w3)], repeat, cwd=scratch)
+    row("W3 avalint check -j 2, 2 000 files", f"{wall:.2f} s", f"check of a cube {start:.2f} s",
+        f"{wall / start:.2f}× start-up", "≤ 2.5×", wall <= 2.5 * start)
+    w7 = scratch / "w7"
+    if not (w7 / f"model_{W.W7_FILES - 1:05d}.ava").exists():
+        W.w7_many_small_files(w7)
+    wall = measure.command_wall([*check, str(w7)], 1, cwd=scratch)  # once: it is the longest figure
+    per_core = (wall - start) * 2 / W.W7_FILES * 1e3
+    row(f"W7 avalint check -j 2, {W.W7_FILES:,} small files (one run)".replace(",", " "), f"{wall:.1f} s",
+        f"check of a cube {start:.2f} s", f"{per_core:.2f} ms per file per core beyond start-up", "≤ 0.4 ms",
+        per_core <= 0.4)
+
+
 def bench_hostile(repeat: int) -> None:
     from avalint.engine import check_file
 
@@ -268,6 +330,8 @@ BENCHES = {
     "w2": bench_w2,
     "canonical": bench_canonical,
     "w3": bench_w3,
+    "cli": bench_cli,
+    "many": bench_many,
     "hostile": bench_hostile,
     "startup": bench_startup,
     "salvage": bench_salvage,

@@ -48,6 +48,20 @@ def w3_many_files(directory: Path, count: int = 2000, findings: bool = False) ->
     return directory
 
 
+W7_FILES = 20_000
+
+
+def w7_many_small_files(directory: Path, count: int = W7_FILES) -> Path:
+    """W7: ``count`` small valid files (cubes, every 50th with a 16 × 16 texture): the per-file cost."""
+    directory.mkdir(parents=True, exist_ok=True)
+    model = samples.cube()
+    cube = avalint.dumps(model)
+    textured = avalint.dumps(samples.with_textures(model, {0: samples.mixed(16, 16, seed=SEED)}))
+    for index in range(count):
+        (directory / f"model_{index:05d}.ava").write_bytes(textured if index % 50 == 0 else cube)
+    return directory
+
+
 def small_valid() -> bytes:
     """The smallest workload: one valid cube (start-up of a check, nothing else)."""
     return avalint.dumps(samples.cube())
