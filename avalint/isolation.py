@@ -142,10 +142,13 @@ class _Worker:
         self.connection.send(batch)
 
     def receive(self) -> list:
-        """The reports ready, as ``(number, report)``; raises EOFError when the worker is gone."""
+        """The reports ready, as ``(number, report)``, up to where the worker went away if it did."""
         received = []
         while self.batch and self.connection.poll():
-            number, report = self.connection.recv()
+            try:
+                number, report = self.connection.recv()
+            except (EOFError, OSError):
+                break
             self.batch.popleft()
             received.append((number, report))
             self.files += 1
@@ -215,11 +218,8 @@ class Supervisor:
         now = time.monotonic()
         for worker in busy:
             if ready & {worker.connection, worker.process.sentinel}:
-                try:
-                    for number, report in worker.receive():
-                        on_report(number, report)
-                except (EOFError, OSError):
-                    pass
+                for number, report in worker.receive():
+                    on_report(number, report)
                 if worker.batch and not worker.process.is_alive():
                     self._lost(worker, pending, on_report, "crashed", "its worker process died")
             elif self.limits.timeout is not None and now - worker.since >= self.limits.timeout:

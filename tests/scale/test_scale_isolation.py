@@ -88,7 +88,8 @@ def test_a_file_that_kills_its_worker_is_crashed_and_the_rest_checked(project):
     names = models(project, 30)
     result = run_avalint("check", *JSONL, "-j", "2", "--timeout", "60", ".", cwd=project,
                          env=fault("crash", "m07.ava"), timeout=120)
-    assert result.returncode == 2
+    assert result.returncode == 2, result.stderr
+    assert result.stdout, result.stderr
     assert files_of(result.stdout.decode()) == [name for name in names if name != "m07.ava"]
     assert "m07.ava: not checked (crashed)" in result.stderr.decode()
 
@@ -161,3 +162,25 @@ def test_ctrl_c_while_a_file_hangs_exits_130_without_traceback_or_orphans(projec
     assert "interrupted" in stderr.decode()
     for pid in workers:
         assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
+
+
+class _Named:
+    def __init__(self, display: str) -> None:
+        self.display = self.path = display
+
+
+def _dies_on_f07(source):
+    if source.display == "f07":
+        os.kill(os.getpid(), signal.SIGKILL)
+    return source.display
+
+
+def test_reports_sent_just_before_a_worker_dies_are_kept():
+    for _ in range(5):  # the report of f06 and f07's death reach the supervisor together, or not
+        numbered = [(index, (_Named(f"f{index:02d}"),)) for index in range(12)]
+        got: dict = {}
+        supervisor = isolation.Supervisor(_dies_on_f07, 2, isolation.Limits(timeout=60))
+        supervisor.run([numbered[start:start + 3] for start in range(0, 12, 3)], got.__setitem__)
+        assert sorted(got) == list(range(12))
+        assert got[7].status == "crashed"
+        assert [got[index] for index in range(12) if index != 7] == [f"f{i:02d}" for i in range(12) if i != 7]
