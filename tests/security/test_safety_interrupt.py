@@ -15,7 +15,7 @@ from safety_helpers import ENVIRONMENT
 import avalint
 from avalint import samples
 
-FILES = 600
+FILES = 1500  # a few seconds of work: the run is still going when it is interrupted
 GUARD = 20  # seconds: ten times what an interrupted run may take
 ATTEMPTS = 4
 
