@@ -189,6 +189,22 @@ class SharedEdges:
         return len(self.first)
 
 
+@dataclass(frozen=True)
+class BoneVertices:
+    """Every bone's vertex list as one table, in file order (one row a listed index).
+
+    ``bone`` is the owner's index, ``position`` the row's place in its bone's
+    list, ``vertex`` the index as stored and ``valid`` whether it names a
+    vertex of the file. Built with one concatenate, so a model with 100 000
+    bones costs one pass, not one array operation a bone.
+    """
+
+    bone: np.ndarray
+    position: np.ndarray
+    vertex: np.ndarray
+    valid: np.ndarray
+
+
 class Facts:
     """Lazily cached analyses of ``model`` under ``options`` (see the module docstring)."""
 
@@ -253,6 +269,32 @@ class Facts:
         else:
             used[self.corners[self.corner_valid]] = True
         return used
+
+    @cached_property
+    def bone_vertices(self) -> BoneVertices:
+        """The bones' vertex lists as one table (AVA502–AVA505 and the weld of AVA206 read it)."""
+        bones = self.model.bones
+        counts = np.fromiter((len(bone.vertices) for bone in bones), np.int64, len(bones))
+        total = int(counts.sum())
+        if total == 0:
+            empty = np.zeros(0, np.int64)
+            return BoneVertices(empty, empty, empty, np.zeros(0, bool))
+        vertex = np.concatenate([bone.vertices for bone in bones]).astype(np.int64)
+        bone = np.repeat(np.arange(len(bones), dtype=np.int64), counts)
+        starts = np.cumsum(counts) - counts
+        position = np.arange(total, dtype=np.int64) - np.repeat(starts, counts)
+        valid = (vertex >= 0) & (vertex < self.vertex_count)
+        return BoneVertices(bone, position, vertex, valid)
+
+    @cached_property
+    def vertex_referenced(self) -> np.ndarray:
+        """(N,): a valid patch corner or bone vertex index names this vertex."""
+        table = self.bone_vertices
+        if not len(table.vertex):
+            return self.vertex_used
+        referenced = self.vertex_used.copy()
+        referenced[table.vertex[table.valid]] = True
+        return referenced
 
     # -- material attributes (R7) ---------------------------------------------
     @cached_property

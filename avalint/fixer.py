@@ -38,8 +38,11 @@ from avalint.rule import Context, Problem
 MAX_ROUNDS = 64
 
 # Fixes that renumber or drop patches, vertices or bone indices: they move the
-# pointers of other findings, so they run after the fixes that keep indices.
-RENUMBERING = frozenset({"AVA201", "AVA204", "AVA205", "AVA206", "AVA502", "AVA504"})
+# pointers of other findings, so they run after the fixes that keep indices, in
+# this order: a weld (AVA206) can make patches duplicates and leaves vertices
+# unused, dropping patches (AVA201, AVA204) leaves vertices unused, and AVA205
+# removes the unused ones last, in one round.
+RENUMBERING = ("AVA201", "AVA206", "AVA204", "AVA205", "AVA502", "AVA504")
 
 
 @dataclass(frozen=True)
@@ -191,6 +194,9 @@ def fix_bytes(
             )
         )
         model, ctx, found, current = new_model, new_ctx, new_found, new_data
+        # A new file: every rule may have new findings, its own included (SPEC §7: one call reaches
+        # the fixed point, so a second `fix` changes nothing).
+        ran.clear()
 
     unsafe_available = 0
     if not unsafe:
@@ -215,8 +221,9 @@ def _check(model: Model, settings: Settings, catalog) -> tuple[Context, dict[str
 def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) -> dict[str, list[Problem]]:
     """The fixable problems of the selected rules whose fix applicability is allowed.
 
-    A rule that already ran in this file is not given again the findings it
-    handed over to another rule (``_handed_over``): its fix has done its part.
+    A rule that already ran on these bytes without changing them is not given
+    again the findings it handed over to another rule (``_handed_over``): its
+    fix has done its part.
     """
     out: dict[str, list[Problem]] = {}
     for code, problems in found.items():
@@ -250,8 +257,9 @@ def _handed_over(code: str, found, catalog) -> set[str]:
 
 
 def _next_rule(fixable: dict[str, list[Problem]]) -> str:
-    """Fixes that keep every index first (their findings still point where the file does), in code order."""
-    return min(fixable, key=lambda code: (code in RENUMBERING, code))
+    """Fixes that keep every index first (their findings still point where the file does), in code
+    order; then the renumbering ones in ``RENUMBERING`` order."""
+    return min(fixable, key=lambda code: (RENUMBERING.index(code) if code in RENUMBERING else -1, code))
 
 
 def _is_error(code: str, settings: Settings, catalog) -> bool:

@@ -24,13 +24,13 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
+from avalint.rules.bone_name_encoding import display_name
 
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_name_encoding import display_name
 
 RULE = Rule(
     code="AVA502",
@@ -40,37 +40,6 @@ RULE = Rule(
     summary="a bone vertex index < 0 or ≥ the vertex count",
     fix_summary="drop the index from the bone",
 )
-
-
-@dataclass(frozen=True)
-class BoneVertices:
-    """Every bone's vertex list as one table, in file order (one row a listed index).
-
-    ``bone`` is the owner's index, ``position`` the row's place in its bone's
-    list, ``vertex`` the index as stored and ``valid`` whether it names a
-    vertex of the file. Built with one concatenate, so a model with 100 000
-    bones costs one pass, not one array operation a bone.
-    """
-
-    bone: np.ndarray
-    position: np.ndarray
-    vertex: np.ndarray
-    valid: np.ndarray
-
-
-def bone_vertices(model) -> BoneVertices:
-    bones = model.bones
-    counts = np.fromiter((len(bone.vertices) for bone in bones), np.int64, len(bones))
-    total = int(counts.sum())
-    if total == 0:
-        empty = np.zeros(0, np.int64)
-        return BoneVertices(empty, empty, empty, np.zeros(0, bool))
-    vertex = np.concatenate([bone.vertices for bone in bones]).astype(np.int64)
-    bone = np.repeat(np.arange(len(bones), dtype=np.int64), counts)
-    starts = np.cumsum(counts) - counts
-    position = np.arange(total, dtype=np.int64) - np.repeat(starts, counts)
-    valid = (vertex >= 0) & (vertex < len(model.vertices))
-    return BoneVertices(bone, position, vertex, valid)
 
 
 def bone_label(model, index: int) -> str:
@@ -97,7 +66,7 @@ def without_positions(model, problems):
 
 def check(ctx):
     model = ctx.model
-    table = bone_vertices(model)
+    table = ctx.facts.bone_vertices
     count = len(model.vertices)
     for row in np.flatnonzero(~table.valid).tolist():
         bone, position, vertex = int(table.bone[row]), int(table.position[row]), int(table.vertex[row])

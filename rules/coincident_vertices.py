@@ -21,7 +21,8 @@ Fix
     tolerance of it (following chains to the lowest): every patch corner and
     bone vertex index naming it is replaced. The welded vertex itself stays in
     the list, now unused, for AVA205 to remove in a later round. A bone may then
-    list a vertex twice (AVA503).
+    list a vertex twice (AVA503). A vertex that no corner or bone names (already
+    unused, AVA205) is still reported, without a fix: there is nothing to weld.
 
 Options
     - `coincident-tolerance` (default: 1e-06): largest distance, as a fraction of the bounding-box diagonal, at which two vertices are at the same position.
@@ -52,13 +53,18 @@ def check(ctx):
     vertices = ctx.model.vertices
     lowest = facts.coincident_with
     tolerance = format_number(facts.coincident_tolerance)
-    for vertex in np.flatnonzero(lowest < np.arange(len(lowest))).tolist():
+    coincident = np.flatnonzero(lowest < np.arange(len(lowest)))
+    referenced = facts.vertex_referenced[coincident].tolist()
+    for vertex, weldable in zip(coincident.tolist(), referenced, strict=True):
         into = int(lowest[vertex])
         distance = float(np.linalg.norm(np.asarray(vertices[vertex], np.float64) - vertices[into]))
+        # Nothing names a vertex no corner or bone uses: welding it would change nothing (AVA205 removes it).
+        advice = "weld them (unsafe fix) or move one" if weldable else "nothing refers to it, so there is nothing to weld"
         yield Problem(
             f"/vertices/{vertex}",
             f"vertex {vertex} at {format_point(vertices[vertex])} is {format_number(distance)} from vertex {into} "
-            f"at {format_point(vertices[into])} (tolerance {tolerance}); weld them (unsafe fix) or move one",
+            f"at {format_point(vertices[into])} (tolerance {tolerance}); {advice}",
+            fixable=weldable,
             data={"vertex": vertex, "into": into},
         )
 

@@ -26,10 +26,10 @@ Options
 from __future__ import annotations
 
 import numpy as np
+from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_vertex_out_of_range import bone_label, bone_vertices, without_positions
 
 RULE = Rule(
     code="AVA504",
@@ -43,7 +43,7 @@ RULE = Rule(
 
 def check(ctx):
     model = ctx.model
-    table = bone_vertices(model)
+    table = ctx.facts.bone_vertices
     rows = np.flatnonzero(table.valid)
     if len(rows) < 2:
         return

@@ -32,7 +32,6 @@ import numpy as np
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_vertex_out_of_range import bone_vertices
 
 RULE = Rule(
     code="AVA505",
@@ -53,7 +52,7 @@ def check(ctx):
     valid_corners = (corners >= 0) & (corners < count)
     used = np.zeros(count, bool)
     used[corners[valid_corners]] = True
-    table = bone_vertices(model)
+    table = ctx.facts.bone_vertices
     owned = np.zeros(count, bool)
     owned[table.vertex[table.valid]] = True
     unassigned = np.flatnonzero(used & ~owned)
