@@ -14,7 +14,8 @@ Why it matters
     shading breaks and cracks under deformation.
 
 Example
-    ``vertex 40 at (1, 0, 0) is 0 from vertex 3 at (1, 0, 0) (tolerance 1.41e-06)``.
+    ``vertex 40 at (1, 0, 0) is at the same position as vertex 3 (tolerance 1.41e-06)``, or
+    ``vertex 41 at (0, 1e-07, 0) is at distance 1e-07 from vertex 0 at (0, 0, 0) (tolerance 1.41e-06)``.
 
 Fix
     Unsafe: each reported vertex is welded into the lowest-indexed vertex within
@@ -58,12 +59,15 @@ def check(ctx):
     for vertex, weldable in zip(coincident.tolist(), referenced, strict=True):
         into = int(lowest[vertex])
         distance = float(np.linalg.norm(np.asarray(vertices[vertex], np.float64) - vertices[into]))
+        where = (
+            f"is at the same position as vertex {into}" if distance == 0
+            else f"is at distance {format_number(distance)} from vertex {into} at {format_point(vertices[into])}"
+        )
         # Nothing names a vertex no corner or bone uses: welding it would change nothing (AVA205 removes it).
         advice = "weld them (unsafe fix) or move one" if weldable else "nothing refers to it, so there is nothing to weld"
         yield Problem(
             f"/vertices/{vertex}",
-            f"vertex {vertex} at {format_point(vertices[vertex])} is {format_number(distance)} from vertex {into} "
-            f"at {format_point(vertices[into])} (tolerance {tolerance}); {advice}",
+            f"vertex {vertex} at {format_point(vertices[vertex])} {where} (tolerance {tolerance}); {advice}",
             fixable=weldable,
             data={"vertex": vertex, "into": into},
         )

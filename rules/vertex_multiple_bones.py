@@ -26,10 +26,10 @@ Options
 from __future__ import annotations
 
 import numpy as np
-from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
+from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 RULE = Rule(
     code="AVA504",

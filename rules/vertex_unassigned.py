@@ -32,6 +32,7 @@ import numpy as np
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA505",
@@ -68,7 +69,7 @@ def check(ctx):
         patch = int(first_patch[vertex])
         yield Problem(
             f"/vertices/{vertex}",
-            f"vertex {vertex} is used by patch {patch} but belongs to none of the {bone_count} bone(s); "
+            f"vertex {vertex} is used by patch {patch} but belongs to none of the {plural(bone_count, 'bone')}; "
             "assign it to the bone that should move it",
             data={"vertex": vertex, "patch": patch},
         )
