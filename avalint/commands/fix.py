@@ -21,6 +21,7 @@ from avalint.commands.common import (
     EXIT_FAILURE,
     EXIT_FINDINGS,
     Failure,
+    echo,
     reporting_errors,
     resolve,
     shared_options,
@@ -102,7 +103,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     from avalint.reporters import FileReport
 
     left: list[tuple] = []  # (source, FileReport of the findings that remain)
-    failed = changed_files = fixed_total = unsafe_total = salvage_status = 0
+    failed = changed_files = fixed_total = unsafe_total = salvage_status = salvaged = 0
     for source in sources:
         name = source.display
         settings = run.settings_for(source)
@@ -139,7 +140,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
                 continue
-            changed_files += written
+            salvaged += written
             continue
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
@@ -148,7 +149,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
                 changed_files += 1
                 fixed_total += result.fixed
                 if diff:
-                    click.echo(render_diff(result))
+                    echo(render_diff(result))
                 else:
                     note(f"Would fix {printable(name)}: {_summary(result)}")
             continue
@@ -180,10 +181,13 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
         _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
+        if salvaged:
+            verb = "would be salvaged" if check_only or diff else "salvaged"
+            click.echo(f"{salvaged} damaged file{'s' if salvaged != 1 else ''} {verb}.", err=True)
     if failed:
         return EXIT_FAILURE
     status = max(run.exit_status(remaining), salvage_status)  # §9: 1 when records were dropped
-    if changed_files and (check_only or diff or exit_non_zero_on_fix):
+    if (changed_files or salvaged) and (check_only or diff or exit_non_zero_on_fix):
         status = EXIT_FINDINGS
     return status
 
@@ -298,7 +302,11 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
         unsafe_fixes=run.unsafe_fixes,
         fail_on=run.fail_on,
     )
-    click.echo(render("concise", report), err=to_stderr, nl=False)
+    text = render("concise", report)
+    if to_stderr:
+        click.echo(text, err=True, nl=False)
+    else:
+        echo(text, nl=False)
 
 
 def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:
