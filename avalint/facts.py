@@ -189,6 +189,38 @@ class SharedEdges:
         return len(self.first)
 
 
+# A cell holding more points than this is searched for identical positions first.
+CROWD = 16
+
+
+def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Identical points of the crowded cells merged: (the points kept, each point's place among them), or None.
+
+    ``order`` sorts the points by cell (ascending index within a cell) and
+    ``starts`` marks where each cell begins in that order. Of each set of
+    identical points in a cell of more than ``CROWD`` points only the lowest is
+    kept; being at one position, the others are within tolerance of exactly
+    what it is. None when nothing is merged.
+    """
+    run = np.cumsum(starts) - 1
+    crowd = np.bincount(run)[run] > CROWD
+    if not crowd.any():
+        return None
+    members = order[crowd]
+    coordinates = points[members]
+    # By position, then by index: the first of each set of identical points is its lowest.
+    by_position = np.lexsort((members, coordinates[:, 2], coordinates[:, 1], coordinates[:, 0]))
+    members, coordinates = members[by_position], coordinates[by_position]
+    new = np.ones(len(members), bool)
+    new[1:] = (coordinates[1:] != coordinates[:-1]).any(axis=1)
+    representative = np.arange(len(points))
+    representative[members] = members[np.maximum.accumulate(np.where(new, np.arange(len(members)), 0))]
+    keep = representative == np.arange(len(points))
+    if keep.all():
+        return None  # a crowd of distinct positions: the pair budget bounds it
+    return np.flatnonzero(keep), (np.cumsum(keep) - 1)[representative]
+
+
 @dataclass(frozen=True)
 class BoneVertices:
     """Every bone's vertex list as one table, in file order (one row a listed index).
@@ -460,7 +492,7 @@ class Facts:
         lowest[finite] = self._near_lowest(points, finite, tolerance)
         return lowest
 
-    def _near_lowest(self, points: np.ndarray, index: np.ndarray, tolerance: float) -> np.ndarray:
+    def _near_lowest(self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False) -> np.ndarray:
         """For each point, the lowest of ``index`` among the points within tolerance of it.
 
         The grids have cells of side 4·s, with s just over the tolerance, and are
@@ -469,10 +501,14 @@ class Facts:
         than s straddle a boundary in at most one grid per axis: with three axes,
         at least one of the four grids has both points in one cell. Only points
         sharing a cell are compared: each with the first (lowest) point of its
-        cell, then with the points d places after it for growing d. The pairs
-        compared are bounded (``PAIRS_PER_VERTEX``): only a crafted crowd of
-        distinct positions in one cell reaches the bound, and its vertices then
-        map to the lowest among those compared.
+        cell, then with the points d places after it for growing d, each step
+        looking only at the pairs of the step before that are still in one cell.
+
+        Work is O(N log N) whatever the crowds: identical positions in a crowded
+        cell are merged into their lowest vertex first (``_merge_crowds``), and
+        the pairs compared are bounded (``PAIRS_PER_VERTEX``): only a crafted
+        crowd of distinct positions in one cell reaches the bound, and its
+        vertices then map to the lowest among those compared.
         """
         low = points.min(axis=0)
         step = max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
@@ -496,16 +532,24 @@ class Facts:
             starts[1:] = key[1:] != key[:-1]
             if starts.all():
                 continue  # every cell holds one point
+            if not merged:
+                # Identical positions share a cell in every grid: merged once, here, they cost nothing later.
+                kept = _merge_crowds(points, order, starts)
+                if kept is not None:
+                    representative, inverse = kept
+                    return self._near_lowest(points[representative], index[representative], tolerance, merged=True)[inverse]
+                merged = True
             run_first = np.maximum.accumulate(np.where(starts, np.arange(len(key)), 0))
             crowded = np.flatnonzero(~starts)
-            compare(order[run_first[crowded]], order[crowded])  # exact-duplicate crowds, in one step
+            compare(order[run_first[crowded]], order[crowded])  # every point with the first of its cell, in one step
             budget -= len(crowded)
-            distance_step = 1
-            while budget > 0:
-                candidates = np.flatnonzero(key[distance_step:] == key[:-distance_step])[:budget]
-                if not len(candidates):
-                    break
-                compare(order[candidates], order[candidates + distance_step])
-                budget -= len(candidates)
+            # Sorted positions i whose point d places on shares its cell: those of d + 1 are among those of d.
+            pairs, distance_step = crowded - 1, 1
+            while budget > 0 and len(pairs):
+                pairs = pairs[:budget]
+                compare(order[pairs], order[pairs + distance_step])
+                budget -= len(pairs)
                 distance_step += 1
+                pairs = pairs[pairs + distance_step < len(key)]
+                pairs = pairs[key[pairs + distance_step] == key[pairs]]
         return result
