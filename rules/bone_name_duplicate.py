@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_name_encoding import display_name
+from avalint.rules.bone_name_encoding import display_name, name_span
 
 RULE = Rule(
     code="AVA507",
@@ -49,5 +49,6 @@ def check(ctx):
             f"/bones/{index}/name",
             f"bone {index} is named {display_name(ctx.model.bones[index].name)}, like bone {earlier}; "
             "rename one of them so each bone can be found by name",
+            *name_span(ctx.model, index),
             data={"bone": index, "first": earlier},
         )

@@ -52,6 +52,16 @@ def display_name(name: bytes) -> str:
     return f'"{text}"' + ("..." if len(name) > _SHOWN else "")
 
 
+def name_span(model, index: int) -> tuple[int | None, int | None]:
+    """(offset, length) of bone ``index``'s name with its NUL, straight from the layout: a rule reporting
+    100 000 names gives them their bytes without a pointer lookup each (None, None when not decoded)."""
+    layout = model.layout
+    if layout is None or index >= len(layout.bones):
+        return None, None
+    bone = layout.bones[index]
+    return bone.name_offset, bone.name_length
+
+
 def check(ctx):
     for index, bone in enumerate(ctx.model.bones):
         found = _NOT_PRINTABLE.search(bone.name)

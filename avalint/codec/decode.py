@@ -8,6 +8,8 @@ count before the count has been checked against the bytes that remain.
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 
 from avalint.codec import layout as L
@@ -76,6 +78,45 @@ class _PatchColumns:
 
     def patches(self, count: int, textures: dict[int, Texture]) -> Patches:
         return Patches(self.corners[:count], self.controls[:count], self.attributes[:count], textures)
+
+
+_FLAGS = struct.Struct("<ii")  # R13: progeny, sibling
+_COUNT = struct.Struct("<i")
+
+
+def _built_bones(data: bytes, records: list) -> tuple[list[Bone], list[BoneLayout]]:
+    """The bones of ``records`` ((start, name end, vertex count, parent, progeny, sibling) each), with
+    their transforms and vertex lists gathered from ``data`` in one step each."""
+    starts, name_ends, counts, parents, progeny, sibling = zip(*records, strict=True)
+    raw = np.frombuffer(data, np.uint8)
+    transform_at = np.array(name_ends, np.int64) + 1
+    # Gathered copies: views of the file would keep all of its bytes alive with the model.
+    transforms = raw[transform_at[:, None] + np.arange(36)].view("<f4").astype(np.float32).reshape(-1, 3, 3)
+    count = np.array(counts, np.int64)
+    ends = np.cumsum(count)
+    within = np.arange(int(ends[-1]), dtype=np.int64) - np.repeat(ends - count, count)
+    first = np.repeat(transform_at + L.BONE_TRANSFORM_SIZE, count) + 4 * within
+    vertices = raw[first[:, None] + np.arange(4)].view("<i4").astype(np.int32).reshape(-1)
+    empty = vertices[:0]
+    lists = [vertices[end - n:end] if n else empty for n, end in zip(counts, ends.tolist(), strict=True)]
+    names = [data[start + L.BONE_FLAGS_SIZE:name_end] for start, name_end in zip(starts, name_ends, strict=True)]
+    bones = list(map(
+        _decoded_bone, names, parents, transforms[:, 0], transforms[:, 1], transforms[:, 2], lists,
+        zip(progeny, sibling, strict=True),
+    ))
+    name_lengths = [end - start - L.BONE_FLAGS_SIZE + 1 for start, end in zip(starts, name_ends, strict=True)]
+    return bones, list(map(BoneLayout, starts, name_lengths, counts))
+
+
+_BONE_FIELD_NAMES = ("name", "parent", "translate", "rotate", "roll", "vertices", "stored_flags")
+
+
+def _decoded_bone(*values) -> Bone:
+    """A ``Bone`` of fields already as ``Bone.__post_init__`` makes them (bytes without a NUL, float32 (3,)
+    and int32 (n,) arrays, in ``_BONE_FIELD_NAMES`` order): a file of 100 000 bones skips as many checks."""
+    bone = Bone.__new__(Bone)
+    bone.__dict__.update(zip(_BONE_FIELD_NAMES, values, strict=True))
+    return bone
 
 
 class _Decoder:
@@ -279,19 +320,78 @@ class _Decoder:
         self.model.reserved = self.data[offset:offset + 4]
 
     def bones(self) -> None:
-        """R13: a pre-order tree, read iteratively; empty when exactly the end id remains."""
+        """R13: a pre-order tree, read iteratively; empty when exactly the end id remains.
+
+        Whole, well-formed records are read with a few scalar reads each
+        (``_quick_bones``) and built together (``_built_bones``: the transforms
+        and vertex lists of all of them gathered in one step each), so 100 000
+        small bones cost one pass rather than 100 000 small arrays read one by
+        one. A record the quick read cannot take whole (the file ends in it, or
+        its count does not fit) is read by ``_bone``, which says what is wrong.
+        """
         if self.remaining() <= L.END_ID_SIZE:
             return
-        bones = self.model.bones
+        records: list[tuple[int, int, int, int | None, int, int]] = []
         pending: list[int | None] = [None]  # parents of the bones still to read
-        while pending:
-            parent = pending.pop()
-            index = len(bones)
-            progeny, sibling = self._bone(index, parent)
-            if sibling:
-                pending.append(parent)  # read after this bone's children
-            if progeny:
-                pending.append(index)  # the first child comes next
+        try:
+            while pending:
+                self._quick_bones(records, pending)
+                if pending:
+                    self._flush_bones(records)
+                    parent = pending.pop()
+                    index = len(self.model.bones)
+                    progeny, sibling = self._bone(index, parent)
+                    if sibling:
+                        pending.append(parent)  # read after this bone's children
+                    if progeny:
+                        pending.append(index)  # the first child comes next
+        finally:
+            self._flush_bones(records)
+
+    def _flush_bones(self, records: list) -> None:
+        if records:
+            bones, layouts = _built_bones(self.data, records)
+            records.clear()
+            self.model.bones.extend(bones)
+            self.layout.bones.extend(layouts)
+
+    def _quick_bones(self, records: list, pending: list) -> None:
+        """Read records into ``records`` while they are whole and their counts fit; stop before one that is not."""
+        data, size, pos = self.data, self.size, self.pos
+        find, count_at, flags_at = data.find, _COUNT.unpack_from, _FLAGS.unpack_from
+        index = len(self.model.bones) + len(records)
+        try:
+            while pending:
+                name_end = find(b"\0", pos + L.BONE_FLAGS_SIZE) if pos + L.BONE_FLAGS_SIZE <= size else -1
+                count_offset = name_end + 1 + 36
+                if name_end < 0 or count_offset + 4 > size:
+                    return
+                (count,) = count_at(data, count_offset)
+                end = count_offset + 4 + 4 * count
+                if count < 0 or end > size:
+                    return
+                progeny, sibling = flags_at(data, pos)
+                parent = pending.pop()
+                records.append((pos, name_end, count, parent, progeny, sibling))
+                if progeny not in (0, 1) or sibling not in (0, 1):
+                    self._flag_notes(index, pos, progeny, sibling)
+                pos = end
+                if sibling:
+                    pending.append(parent)  # read after this bone's children
+                if progeny:
+                    pending.append(index)  # the first child comes next
+                index += 1
+        finally:
+            self.pos = pos
+
+    def _flag_notes(self, index: int, start: int, progeny: int, sibling: int) -> None:
+        for flag_name, value, field_offset in (("progeny", progeny, start), ("sibling", sibling, start + 4)):
+            if value not in (0, 1):
+                self.note(
+                    "AVA501", f"/bones/{index}/{flag_name}", field_offset, 4,
+                    f"the {flag_name} flag of bone {index} is {value}; flags are 0 or 1 (read as 1)",
+                    flag=flag_name, value=value, bone=index,
+                )
 
     def _bone(self, index: int, parent: int | None) -> tuple[int, int]:
         start = self.pos
@@ -338,13 +438,7 @@ class _Decoder:
         bone.vertices = np.frombuffer(self.data, "<i4", count, self.pos).astype(np.int32)
         layout.vertex_count = count
         self.pos += 4 * count
-        for flag_name, value, field_offset in (("progeny", progeny, start), ("sibling", sibling, start + 4)):
-            if value not in (0, 1):
-                self.note(
-                    "AVA501", f"{pointer}/{flag_name}", field_offset, 4,
-                    f"the {flag_name} flag of bone {index} is {value}; flags are 0 or 1 (read as 1)",
-                    flag=flag_name, value=value, bone=index,
-                )
+        self._flag_notes(index, start, progeny, sibling)
         return progeny, sibling
 
     def end(self) -> None:
