@@ -143,9 +143,18 @@ def snap_edges(
 
 
 def repack_textures(model: Model, indices) -> Model:
-    """The textures of these patches re-packed canonically (R14) from their pixels."""
+    """The textures of these patches re-packed canonically (R14) from their pixels.
+
+    Each is encoded at once and neither it nor the texture it replaces keeps
+    its pixels: at most one texture's pixels are held at a time, however many
+    there are (PackBits expands 64 : 1, R12).
+    """
     textures = dict(model.patches.textures)
     for index in indices:
-        textures[index] = textures[index].repacked()
+        repacked = textures[index].repacked()
+        repacked.chunk  # noqa: B018 - encoded now, while its pixels are at hand
+        repacked.release_pixels()
+        textures[index].release_pixels()
+        textures[index] = repacked
     patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
     return rebuilt(model, patches=patches)

@@ -380,7 +380,8 @@ def _texture_difference(index: int, a, b) -> str | None:
         losses = repack_losses(texture)
         if losses:
             # Its pixels are not all the chunk says (made up, dropped or clipped): the bytes are the content.
-            return f"{pointer}: the chunk changed, and {when} the fix its pixels were not all it held ({', '.join(sorted(losses))})"
+            held = ", ".join(sorted(losses))
+            return f"{pointer}: the chunk changed, and {when} the fix its pixels were not all it held ({held})"
     if a.has_pixels and b.has_pixels:
         if not np.array_equal(a.pixels, b.pixels):
             changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
@@ -413,7 +414,11 @@ def content_difference(a: Model, b: Model) -> str | None:
     if pa.textures.keys() != pb.textures.keys():
         return "the set of textured patches changed"
     for index in sorted(pa.textures):
-        difference = _texture_difference(index, pa.textures[index], pb.textures[index])
+        before, after = pa.textures[index], pb.textures[index]
+        difference = _texture_difference(index, before, after)
+        # One texture's pixels at a time: compared, they are decoded again only if asked for.
+        before.release_pixels()
+        after.release_pixels()
         if difference is not None:
             return difference
     if len(a.bones) != len(b.bones):
@@ -550,6 +555,9 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
         out.section()
         for i in sorted(pa.textures.keys() | pb.textures.keys()):
             _describe_texture(out, i, pa.textures.get(i), pb.textures.get(i))
+            for texture in (pa.textures.get(i), pb.textures.get(i)):
+                if texture is not None:
+                    texture.release_pixels()
 
     out.section()
     if len(a.bones) != len(b.bones):

@@ -163,6 +163,15 @@ class Texture:
             self._pixels = _frozen(rle.planes_to_pixels(planes, self.width, self.height))
         return self._pixels
 
+    def release_pixels(self) -> None:
+        """Let go of decoded pixels that the chunk gives back on demand (a fix round done with them).
+
+        Nothing changes but memory: ``pixels`` decodes the same array again
+        when next asked. A texture that has no chunk yet keeps its pixels.
+        """
+        if self._chunk is not None:
+            self._pixels = None
+
     def repacked(self) -> "Texture":
         """The same pixels, to be written in canonical form (R14)."""
         return Texture(self.width, self.height, pixels=self.pixels, max_pixels=self.max_pixels)
