@@ -183,6 +183,48 @@ def bench_hostile(repeat: int) -> None:
             beyond < 0.2 and net < 50e6)
 
 
+def bench_crowd(repeat: int) -> None:
+    """AVA206's search on 1 M vertices, without and with a crowd of 5 700 identical ones (issue 8, item 13)."""
+    import avalint
+    from avalint.facts import Facts
+    from avalint.rule import Options
+
+    seconds = {}
+    for crowd in (0, 5_700):
+        model = avalint.loads(W.cached(f"w4_vertices_{crowd}.ava", lambda: W.w4_vertices(crowd=crowd)).read_bytes())
+        seconds[crowd] = measure.median_time(lambda: Facts(model, Options()).coincident_with, repeat)
+    row("W4 AVA206 search, 1 M vertices, crowd of 5 700 identical", f"{seconds[5_700]:.2f} s",
+        f"no crowd {seconds[0]:.2f} s", f"{seconds[5_700] / seconds[0]:.2f}× no crowd", "≤ 2× no crowd",
+        seconds[5_700] <= 2 * seconds[0])
+
+
+def bench_bones(repeat: int) -> None:
+    """Decode and check 100 000 small bones (issue 8, item 14): time and peak memory."""
+    from avalint.engine import check_bytes
+
+    path = W.cached("w5_bones.ava", W.w5_bones)
+    data = path.read_bytes()
+    wall = measure.median_time(lambda: check_bytes(data), repeat)
+    anchor = read_speed(path, repeat)
+    _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
+    _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
+    row(f"W5 decode + check 100 000 bones ({len(data) / 1e6:.1f} MB)", f"{wall:.2f} s, {(peak - base) / 1e6:.0f} MB over imports",
+        f"read {anchor:.0f} MB/s", f"{len(data) / wall / 1e6:.1f} MB/s", "≈ 1 s", wall <= 1.5)
+
+
+def bench_fix_memory(repeat: int) -> None:
+    """Peak memory of `fix` on textures that expand 64 : 1 (issue 8, item 15)."""
+    path = W.cached("w6_expanding_textures.ava", W.w6_expanding_textures)
+    size = path.stat().st_size
+    pixels = 32 * 512 * 512 * 4
+    _, base = measure.run_child("import avalint.fixer, avalint.registry; avalint.registry.rules()")
+    _, peak = measure.run_child(f"from avalint.fixer import fix_bytes; fix_bytes(open({str(path)!r}, 'rb').read())")
+    net = peak - base
+    row(f"W6 fix peak memory, 32 textures of 512 × 512 at 64 : 1 ({size / 1e6:.1f} MB file)",
+        f"{net / 1e6:.0f} MB over imports", f"pixels {pixels / 1e6:.0f} MB", f"{net / pixels:.2f}× pixels",
+        "< 1× pixels", net < pixels)
+
+
 def bench_startup(repeat: int) -> None:
     ours = measure.command_wall(_avalint("--version"), repeat)
     numpy = measure.command_wall([sys.executable, "-c", "import numpy"], repeat)
@@ -222,6 +264,9 @@ BENCHES = {
     "hostile": bench_hostile,
     "startup": bench_startup,
     "salvage": bench_salvage,
+    "crowd": bench_crowd,
+    "bones": bench_bones,
+    "fixmem": bench_fix_memory,
 }
 
 

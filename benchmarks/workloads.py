@@ -43,6 +43,42 @@ def w3_many_files(directory: Path, count: int = 2000) -> Path:
     return directory
 
 
+def w4_vertices(count: int = 1_000_000, crowd: int = 0) -> bytes:
+    """W4: ``count`` vertices at random positions, ``crowd`` of them moved onto vertex 0 (AVA206's search)."""
+    rng = np.random.default_rng(SEED)
+    vertices = rng.random((count, 3)).astype(np.float32)
+    if crowd:
+        vertices[rng.choice(count, crowd, replace=False)] = vertices[0]
+    return avalint.dumps(avalint.model.Model(vertices=vertices))
+
+
+def w5_bones(count: int = 100_000) -> bytes:
+    """W5: a cube rigged with ``count`` small bones (short names, roots of ten bones each); the first eight skin the cube."""
+    model = samples.cube()
+    out = bytearray(avalint.dumps(model)[:-4])  # everything but the end id; the bones follow the reserved field
+    for index in range(count):
+        root = index - index % 10
+        last = min(root + 9, count - 1)  # the last child of this root
+        if index == root:  # R13: its children follow it, then the next root
+            progeny, sibling = int(last > root), int(root + 10 < count)
+        else:
+            progeny, sibling = 0, int(index < last)
+        vertices = [index] if index < 8 else []
+        out += struct.pack("<ii", progeny, sibling) + b"bone%d\0" % index
+        out += struct.pack("<9fi", *([0.0] * 9), len(vertices)) + struct.pack(f"<{len(vertices)}i", *vertices)
+    return bytes(out + model.header_id)
+
+
+def w6_expanding_textures(count: int = 32, side: int = 512) -> bytes:
+    """W6: ``count`` side × side textures of one colour with a no-op each: PackBits' 64 : 1, re-packed by AVA302."""
+    model = samples.grid(8, -(-count // 8))
+    row = b"\x81\x07" * (side // 128)  # runs of 128: 2 bytes for 128 pixels
+    chunk = b"\x80" + row * (4 * side)
+    for index in range(count):
+        model.patches.textures[index] = avalint.model.Texture(side, side, chunk)
+    return avalint.dumps(model)
+
+
 def small_valid() -> bytes:
     """The smallest workload: one valid cube (start-up of a check, nothing else)."""
     return avalint.dumps(samples.cube())
