@@ -10,7 +10,11 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import click
 
@@ -31,13 +35,14 @@ from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 # files or bytes on.
 PROGRESS_FILES = 50
 PROGRESS_BYTES = 64 * 1024 * 1024
+STOP_WAIT = 1.0  # seconds a worker gets to end after SIGTERM before SIGKILL
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
-@click.argument("paths", nargs=-1, type=click.Path())
+@click.argument("paths", nargs=-1)  # avalint judges the paths (AVA100), not click
 @click.option(
     "--output-format", "output_format", type=click.Choice(list(FORMATS)), default="text", show_default=True,
     envvar="AVALINT_OUTPUT_FORMAT", help="How to write the findings.",
@@ -175,29 +180,46 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
 
     ``data`` is ``bytes`` (standard input, kept for the excerpts) or an
     ``engine.Contents`` of the file at ``path``, let go once decoded so a large
-    file is not held twice while the rules run; its excerpts are read again.
+    file is not held twice while the rules run. Its excerpts are then read
+    again, and dumped only when those bytes hash as the checked ones did: a
+    dump never shows bytes other than those its findings are about.
     """
     from avalint.engine import Contents, check_bytes
     from avalint.reporters import FileReport, excerpts_for
 
     size = data.size if isinstance(data, Contents) else len(data)
+    digest = _digest(data.peek() if isinstance(data, Contents) else data) if excerpts else None
     diagnostics = cache.check(data, settings, display) if cache is not None else check_bytes(data, settings, display)
-    shown = {}
+    report = FileReport(display, path, size, diagnostics)
     if excerpts and diagnostics:
         if isinstance(data, Contents):
-            data = _reread(path, size)
-        shown = excerpts_for(diagnostics, data) if data is not None else {}
-    return FileReport(display, path, size, diagnostics, shown)
+            # A cache hit leaves the bytes in place; a check took them.
+            data = data.peek() if data.held else _reread(path, size, digest)
+        if data is None:
+            report.changed = True
+        else:
+            report.excerpts = excerpts_for(diagnostics, data)
+    return report
 
 
-def _reread(path: str, size: int) -> bytes | None:
-    """The file's bytes again for its excerpts, or None if it changed size or went away meanwhile."""
+def _digest(data: bytes) -> bytes:
+    import hashlib
+
+    return hashlib.blake2b(data, digest_size=20).digest()
+
+
+def _reread(path: str, size: int, digest: bytes | None = None) -> bytes | None:
+    """The file's bytes again; None unless they are the bytes that were checked (by size, and by
+    ``digest`` when given), or if the file went away meanwhile."""
+    from avalint.reading import read_regular
+
     try:
-        with open(path, "rb") as handle:
-            data = handle.read()
+        data, _ = read_regular(path, limit=size)
     except OSError:
         return None
-    return data if len(data) == size else None
+    if len(data) != size or (digest is not None and _digest(data) != digest):
+        return None
+    return data
 
 
 def check_source(source, settings, excerpts: bool = False, cache=None):
@@ -207,9 +229,10 @@ def check_source(source, settings, excerpts: bool = False, cache=None):
 
     if source.error is not None:
         return FileReport(source.display, source.path, None, unreadable(source.display, source.error, settings))
+    from avalint.reading import read_regular
+
     try:
-        with open(source.path, "rb") as handle:
-            contents = Contents(handle.read())
+        contents = Contents(read_regular(source.path, tree=source.tree)[0])
     except OSError as error:
         return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
     return check_data(contents, source.display, source.path, settings, excerpts, cache)
@@ -245,19 +268,22 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
     if jobs > 1 and len(on_disk) > 1:
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk))) as pool:
-            # Everything is submitted before the progress bar starts its thread.
-            size = _batch_size(len(on_disk), jobs)
-            batches = [on_disk[start:start + size] for start in range(0, len(on_disk), size)]
-            futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
+        # Workers ignore Ctrl-C (it reaches the whole process group): the main
+        # process alone stops the run, and ends its workers itself.
+        with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk)), initializer=_ignore_interrupts) as pool:
             try:
+                # Everything is submitted (the workers start) before the progress bar starts its thread.
+                size = _batch_size(len(on_disk), jobs)
+                batches = [on_disk[start:start + size] for start in range(0, len(on_disk), size)]
+                with _deferred_interrupts():
+                    futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
                 with _Progress(progress, len(on_disk)) as bar:
                     for batch, future in futures:
                         for (index, _), report in zip(batch, future.result()):
                             results[index] = report
                         bar.advance(len(batch))
             except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
+                _stop(pool)
                 raise
     else:
         with _Progress(progress, len(on_disk)) as bar:
@@ -265,6 +291,39 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
                 results[index] = _task(task)
                 bar.advance()
     return results
+
+
+def _ignore_interrupts() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextmanager
+def _deferred_interrupts() -> Iterator[None]:
+    """Hold Ctrl-C back while workers start, then raise it: a worker forked meanwhile inherits a
+    handler that only takes note, never a ``KeyboardInterrupt`` before it ignores the signal."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append(number))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
+def _stop(pool) -> None:
+    """End a pool's workers now (an interrupt or an error): queued work is dropped, running work killed."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(STOP_WAIT)
+        if process.is_alive():
+            process.kill()
 
 
 def _long(sources) -> bool:

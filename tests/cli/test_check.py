@@ -145,7 +145,7 @@ def test_empty_directory_warns_and_exits_0(project, invoke):
 def test_unreadable_path_is_ava100_and_the_run_goes_on(project, invoke):
     write(project / "bad.ava", end_id_bytes())
     write(project / "dir" / "good.ava", clean_bytes())
-    os.symlink(project / "nowhere.ava", project / "dir" / "broken.ava")
+    os.symlink(project / "dir" / "nowhere.ava", project / "dir" / "broken.ava")  # into the walked tree
     result = invoke("check", *ONLY, "--output-format", "json", "missing.ava", "bad.ava", "dir")
     assert result.exit_code == 1
     assert [(f, c, p) for f, c, p, _ in findings(result)] == [
@@ -222,7 +222,7 @@ def test_output_to_an_unwritable_place_exits_2(project, invoke):
     write(project / "good.ava", clean_bytes())
     result = invoke("check", *ONLY, "-o", str(project / "no" / "such" / "dir" / "out.txt"), "good.ava")
     assert result.exit_code == 2
-    assert "cannot write" in result.stderr
+    assert "could not write" in result.stderr
 
 
 def test_statistics_counts_per_code(project, invoke):
