@@ -170,39 +170,46 @@ def _pillow_decode_time(repeat: int) -> float:
         for chunk, width, height in textures:
             Image.frombytes("L", (width, 4 * height), chunk, "packbits", "L").tobytes()
 
-    return measure.median_time(pillow, repeat)
+    return measure.cpu_time(pillow, repeat)
 
 
 def bench_cli(repeat: int) -> None:
-    """The command as users run it (no cache, json to a file) beside the in-process ``avalint.check``."""
+    """The command as users run it (no cache, json to a file) beside the in-process ``avalint.check``.
+
+    In CPU time (user + system): wall time on a machine shared with other work
+    moves by several times from run to run, the CPU a command takes does not.
+    """
     import avalint
 
     scratch = W.scratch()
     check = _avalint("check", "--isolated", "--no-cache", "--output-format", "json", "-o", str(scratch / "cli.json"))
-    start = measure.command_wall([*check, str(W.cached("cube.ava", W.small_valid))], repeat, cwd=scratch)
-    row("check of a cube (start-up of the command line)", f"{start:.2f} s", "-", "-", "(figure only)", None)
+    start = measure.command_cpu([*check, str(W.cached("cube.ava", W.small_valid))], repeat, cwd=scratch)
+    row("check of a cube (start-up of the command line), CPU", f"{start:.2f} s", "-", "-", "(figure only)", None)
     for name, build in (("w1_geometry.ava", W.w1_geometry), ("w2_textures.ava", W.w2_textures)):
         path = W.cached(name, build)
         avalint.check(path)
-        inside = measure.median_time(lambda path=path: avalint.check(path), repeat)
-        wall = measure.command_wall([*check, str(path)], repeat, cwd=scratch)
-        beyond = wall - start
-        row(f"{name} avalint check (command line), beyond start-up", f"{beyond:.2f} s",
+        inside = measure.cpu_time(lambda path=path: avalint.check(path), repeat)
+        beyond = measure.command_cpu([*check, str(path)], repeat, cwd=scratch) - start
+        row(f"{name} avalint check (command line), CPU beyond start-up", f"{beyond:.2f} s",
             f"avalint.check {inside:.2f} s", f"{beyond / inside:.2f}× in-process", "≤ 1.1×", beyond <= 1.1 * inside)
         if name.startswith("w1"):
             speed = path.stat().st_size / beyond / 1e6
-            anchor = read_speed(path, repeat)
-            row("W1 avalint check (command line), start-up subtracted", f"{speed:.0f} MB/s", f"read {anchor:.0f} MB/s",
-                f"{speed / anchor:.3f}× read", "≥ 0.15×", speed >= 0.15 * anchor)
+            anchor = path.stat().st_size / measure.cpu_time(path.read_bytes, repeat) / 1e6
+            row("W1 avalint check (command line), CPU, start-up subtracted", f"{speed:.0f} MB/s",
+                f"read {anchor:.0f} MB/s", f"{speed / anchor:.3f}× read", "≥ 0.15×", speed >= 0.15 * anchor)
         else:
             pillow = _pillow_decode_time(repeat)
-            row("W2 avalint check (command line, default rules), start-up subtracted", f"{beyond:.2f} s",
+            row("W2 avalint check (command line, default rules), CPU, start-up subtracted", f"{beyond:.2f} s",
                 f"Pillow decoding the rows {pillow:.2f} s", f"{pillow / beyond:.2f}× Pillow", "≥ 1.0×",
                 pillow >= beyond)
 
 
 def bench_many(repeat: int) -> None:
-    """W3 and W7 (many small files) through the command line with -j 2, beside one file's start-up."""
+    """W3 and W7 (many small files) through the command line with -j 2, beside one file's start-up.
+
+    W3 in wall time as users see it; W7's cost per file and core in CPU time
+    (the command's and its workers'), steady on a shared machine.
+    """
     scratch = W.scratch()
     cube = W.cached("cube.ava", W.small_valid)
     check = _avalint("check", "--isolated", "--no-cache", "-j", "2", "-q")
@@ -216,11 +223,12 @@ def bench_many(repeat: int) -> None:
     w7 = scratch / "w7"
     if not (w7 / f"model_{W.W7_FILES - 1:05d}.ava").exists():
         W.w7_many_small_files(w7)
-    wall = measure.command_wall([*check, str(w7)], 1, cwd=scratch)  # once: it is the longest figure
-    per_core = (wall - start) * 2 / W.W7_FILES * 1e3
-    row(f"W7 avalint check -j 2, {W.W7_FILES:,} small files (one run)".replace(",", " "), f"{wall:.1f} s",
-        f"check of a cube {start:.2f} s", f"{per_core:.2f} ms per file per core beyond start-up", "≤ 0.4 ms",
-        per_core <= 0.4)
+    start = measure.command_cpu([*check, str(cube)], repeat, cwd=scratch)
+    cpu = measure.command_cpu([*check, str(w7)], 1, cwd=scratch)  # once: it is the longest figure
+    per_file = (cpu - start) / W.W7_FILES * 1e3
+    row(f"W7 avalint check -j 2, {W.W7_FILES:,} small files, CPU (one run)".replace(",", " "), f"{cpu:.1f} s",
+        f"check of a cube {start:.2f} s", f"{per_file:.2f} ms per file per core beyond start-up", "≤ 0.4 ms",
+        per_file <= 0.4)
 
 
 def bench_hostile(repeat: int) -> None:

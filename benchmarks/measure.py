@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -50,3 +51,28 @@ def command_wall(args: list[str], repeat: int, env: dict | None = None, cwd=None
             raise RuntimeError(f"{' '.join(args[1:])} exited {out.returncode}: {message}")
 
     return median_time(run, repeat)
+
+
+def cpu_time(fn, repeat: int) -> float:
+    """Median CPU time (user + system) of ``fn`` in this process: steady when other work shares the cores."""
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return statistics.median(times)
+
+
+def command_cpu(args: list[str], repeat: int, cwd=None) -> float:
+    """Median CPU time (user + system) of a command and the processes it waited for (its workers)."""
+
+    def children() -> float:
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return usage.ru_utime + usage.ru_stime
+
+    times = []
+    for _ in range(repeat):
+        before = children()
+        command_wall(args, 1, cwd=cwd)
+        times.append(children() - before)
+    return statistics.median(times)
