@@ -211,7 +211,8 @@ def option_values(options: Mapping[str, object]) -> dict[str, Any]:
             values[option.key] = None
             continue
         given = list(value) if isinstance(value, tuple) else value
-        values[option.key] = check_option(option.key, given, lambda problem, name=name: ConfigError(f"{name}: {problem}"))
+        refuse = lambda problem, name=name: ConfigError(f"{name}: {problem}")  # noqa: E731
+        values[option.key] = check_option(option.key, given, refuse)
     return values
 
 

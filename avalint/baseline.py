@@ -36,9 +36,9 @@ import json
 import os
 import re
 from collections import defaultdict
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Sequence
 
 from avalint.diagnostics import Diagnostic
 from avalint.errors import Error
@@ -216,7 +216,7 @@ class Match:
     def rewritten(self, checked: Sequence[Checked]) -> list[Entry]:
         """``--write-baseline``: every current finding of the checked pairs, reasons kept, the rest as it was."""
         entries = list(self.untouched)
-        for file, outcome in zip(checked, self.files):
+        for file, outcome in zip(checked, self.files, strict=False):
             for index, d in enumerate(file.diagnostics):
                 old = outcome.accepted.get(index)
                 entries.append(Entry(file.key, d.code, outcome.fingerprints[index], old.reason if old else None))
@@ -251,7 +251,7 @@ def match(baseline: Baseline, checked: Sequence[Checked]) -> Match:
         renumbered = any(len(spare) > len(left) for left, spare in leftovers.values())
         for left, spare in leftovers.values():
             paired = min(len(left), len(spare)) if renumbered else 0
-            accepted.update(zip(left[:paired], spare[:paired]))
+            accepted.update(zip(left[:paired], spare[:paired], strict=False))
             stale.extend(spare[paired:])
         files.append(FileMatch(prints, accepted))
     untouched = [entry for key, entries in pairs.items() if key not in seen for entry in entries]
@@ -324,7 +324,9 @@ def open_for(run, choice: Choice) -> Baseline | None:
             raise BaselineError(f"{flag} writes the baseline, but --no-baseline turns it off: use one or the other")
         return None
     if choice.write and choice.prune:
-        raise BaselineError("--write-baseline records every finding, --prune-baseline only drops stale entries: use one")
+        raise BaselineError(
+            "--write-baseline records every finding, --prune-baseline only drops stale entries: use one"
+        )
     path, named = locate(choice.path, run.config.baseline, run.project_root)
     return load(path, required=named and not choice.write)
 
@@ -351,14 +353,14 @@ def checked_files(baseline: Baseline, reports, selections, scopes, selected: fro
     """A ``Checked`` per report (in order), then one per vanished file the baseline names."""
     checked = [
         Checked(baseline.file_key(report.file, report.path), report.diagnostics, checked_codes(report, codes))
-        for report, codes in zip(reports, selections)
+        for report, codes in zip(reports, selections, strict=False)
     ]
     return checked + vanished(baseline, {file.key for file in checked}, scopes, selected)
 
 
 def apply(reports, outcome: Match, show_accepted: bool) -> None:
     """Leave the accepted findings out of the reports (or mark them, ``--show-accepted``)."""
-    for report, file in zip(reports, outcome.files):
+    for report, file in zip(reports, outcome.files, strict=False):
         keep = [i for i in range(len(report.diagnostics)) if show_accepted or i not in file.accepted]
         report.accepted = {n: file.accepted[i].reason for n, i in enumerate(keep) if i in file.accepted}
         report.excerpts = {n: report.excerpts[i] for n, i in enumerate(keep) if i in report.excerpts}

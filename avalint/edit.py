@@ -72,7 +72,9 @@ def remove_vertices(model: Model, remove: np.ndarray) -> Model:
     lost = (corners < 0) & (original >= 0)
     if lost.any():
         patch, corner = (int(v) for v in np.argwhere(lost)[0])
-        raise ValueError(f"vertex {int(original[patch, corner])} is removed, but corner {corner} of patch {patch} uses it")
+        raise ValueError(
+            f"vertex {int(original[patch, corner])} is removed, but corner {corner} of patch {patch} uses it"
+        )
     patches = model.patches.copy()
     patches.corners = corners.astype(np.int32)
     return rebuilt(
@@ -126,7 +128,9 @@ def snap_edges(
     get the same float32 points afterwards, so the shared curve is identical.
     Each (patch, edge) may appear in one pair only.
     """
-    first, first_side, second, second_side = (np.asarray(a, np.int64).reshape(-1) for a in (first, first_side, second, second_side))
+    first, first_side, second, second_side = (
+        np.asarray(a, np.int64).reshape(-1) for a in (first, first_side, second, second_side)
+    )
     same = np.asarray(same_direction, bool).reshape(-1)
     controls = np.array(model.patches.controls, np.float32)
     first_slots = EDGE_INTERIOR[first_side]  # (M, 2)

@@ -20,7 +20,7 @@ class Settings:
     options: Options = field(default_factory=Options)
 
     @classmethod
-    def default(cls) -> "Settings":
+    def default(cls) -> Settings:
         from avalint.registry import rules
 
         return cls(frozenset(code for code, entry in rules().items() if entry.rule.default_enabled))
@@ -81,7 +81,9 @@ def _repairing_fix(problem: Problem, settings: Settings) -> Fix | None:
     rule = rules()[code].rule
     if rule.fix is not Applicability.SAFE:
         return None
-    return Fix(Applicability.SAFE, f"repaired by the safe fix of {code} ({rule.name}): {rule.fix_summary or rule.summary}")
+    return Fix(
+        Applicability.SAFE, f"repaired by the safe fix of {code} ({rule.name}): {rule.fix_summary or rule.summary}"
+    )
 
 
 def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
@@ -147,7 +149,7 @@ class Contents:
         return data
 
 
-def check_bytes(data: "bytes | Contents", settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
+def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
     """Decode and check; given ``Contents``, the bytes are let go once decoded."""
     from avalint.codec.decode import loads
 

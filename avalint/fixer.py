@@ -116,7 +116,7 @@ class FixResult:
     remaining: tuple[Diagnostic, ...] = ()
     unsafe_available: int = 0
     refused: str | None = None
-    salvage: "SalvageReport | None" = None
+    salvage: SalvageReport | None = None
 
     @property
     def changed(self) -> bool:
@@ -214,7 +214,9 @@ def fix_bytes(
         try:
             fixed_model = entry.module.fix(model, problems, ctx)
         except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
-            raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}") from error
+            raise InternalError(
+                f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
+            ) from error
         if not isinstance(fixed_model, Model) or fixed_model is model:
             raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) did not return a new Model")
         try:
@@ -420,7 +422,8 @@ def _texture_difference(index: int, a, b) -> str | None:
         losses = repack_losses(texture)
         if losses:
             # Its pixels are not all the chunk says (made up, dropped or clipped): the bytes are the content.
-            return f"{pointer}: the chunk changed, and {when} the fix its pixels were not all it held ({', '.join(sorted(losses))})"
+            held = ", ".join(sorted(losses))
+            return f"{pointer}: the chunk changed, and {when} the fix its pixels were not all it held ({held})"
     if a.has_pixels and b.has_pixels:
         if not np.array_equal(a.pixels, b.pixels):
             changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
@@ -458,7 +461,7 @@ def content_difference(a: Model, b: Model) -> str | None:
             return difference
     if len(a.bones) != len(b.bones):
         return f"the bone count changed ({len(a.bones)} -> {len(b.bones)})"
-    for index, (x, y) in enumerate(zip(a.bones, b.bones)):
+    for index, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
         if x.name != y.name or x.parent != y.parent:
             return f"/bones/{index}: name or parent changed"
         for part in ("translate", "rotate", "roll"):
@@ -536,7 +539,11 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
         pixels = "pixels not decoded"
-    out.add(pointer, _texture_text(a), ", ".join([plural(len(b.chunk), "byte"), "canonical packing (R14)", *_repairs(a), pixels]))
+    out.add(
+        pointer,
+        _texture_text(a),
+        ", ".join([plural(len(b.chunk), "byte"), "canonical packing (R14)", *_repairs(a), pixels]),
+    )
 
 
 def _repairs(texture) -> list[str]:
@@ -565,7 +572,9 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
 
     out.section()
     if len(a.vertices) != len(b.vertices):
-        out.add("/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices"))
+        out.add(
+            "/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices")
+        )
     else:
         for i in _differing_rows(a.vertices, b.vertices).tolist():
             out.add(f"/vertices/{i}", _vec(a.vertices[i]), _vec(b.vertices[i]))
@@ -585,7 +594,9 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
         for i in _differing_rows(pa.attributes, pb.attributes).tolist():
             for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
                 out.add(
-                    f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}", _num(pa.attributes[i, k]), _num(pb.attributes[i, k])
+                    f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
+                    _num(pa.attributes[i, k]),
+                    _num(pb.attributes[i, k]),
                 )
         out.section()
         for i in sorted(pa.textures.keys() | pb.textures.keys()):
@@ -595,8 +606,10 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
     if len(a.bones) != len(b.bones):
         out.add("/bones", plural(len(a.bones), "bone"), plural(len(b.bones), "bone"))
     else:
-        for j, (x, y) in enumerate(zip(a.bones, b.bones)):
-            for flag, (old, new) in zip(("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or ())):
+        for j, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
+            for flag, (old, new) in zip(
+                ("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or (), strict=False), strict=False
+            ):
                 if old != new:
                     out.add(f"/bones/{j}/{flag}", str(old), str(new))
             if x.name != y.name:

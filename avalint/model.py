@@ -84,7 +84,7 @@ class Texture:
         self.max_pixels = max_pixels
 
     @classmethod
-    def from_pixels(cls, pixels: np.ndarray) -> "Texture":
+    def from_pixels(cls, pixels: np.ndarray) -> Texture:
         """A texture holding these (height, width, 4) uint8 RGBA pixels."""
         array = np.asarray(pixels)
         if array.ndim != 3 or array.shape[2] != 4 or array.dtype != np.uint8:
@@ -92,7 +92,12 @@ class Texture:
         if array.shape[0] < 1 or array.shape[1] < 1:
             raise ModelError(f"a texture has at least one pixel, not {array.shape[1]} x {array.shape[0]}")
         height, width = array.shape[:2]
-        return cls(width, height, pixels=_frozen(np.array(array, copy=True)), max_pixels=max(width * height, L.DEFAULT_MAX_TEXTURE_PIXELS))
+        return cls(
+            width,
+            height,
+            pixels=_frozen(np.array(array, copy=True)),
+            max_pixels=max(width * height, L.DEFAULT_MAX_TEXTURE_PIXELS),
+        )
 
     @property
     def dimensions_valid(self) -> bool:
@@ -177,7 +182,7 @@ class Texture:
             self._pixels = _frozen(rle.planes_to_pixels(planes, self.width, self.height))
         return self._pixels
 
-    def repacked(self) -> "Texture":
+    def repacked(self) -> Texture:
         """The same pixels, to be written in canonical form (R14)."""
         return Texture(self.width, self.height, pixels=self.pixels, max_pixels=self.max_pixels)
 
@@ -237,7 +242,11 @@ class Attributes(MutableMapping[str, float]):
         return self._row if dtype is None else self._row.astype(dtype)
 
     def __repr__(self) -> str:
-        return "Attributes({" + ", ".join(f"{n!r}: {v:g}" for n, v in zip(L.ATTRIBUTE_NAMES, self._row.tolist())) + "})"
+        return (
+            "Attributes({"
+            + ", ".join(f"{n!r}: {v:g}" for n, v in zip(L.ATTRIBUTE_NAMES, self._row.tolist(), strict=False))
+            + "})"
+        )
 
 
 class Patch:
@@ -249,7 +258,7 @@ class Patch:
 
     __slots__ = ("_patches", "index")
 
-    def __init__(self, patches: "Patches", index: int) -> None:
+    def __init__(self, patches: Patches, index: int) -> None:
         self._patches = patches
         self.index = index
 
@@ -325,7 +334,11 @@ class Patches(Sequence[Patch]):
         self.attributes = (
             np.zeros((count, 16), np.float32) if attributes is None else np.ascontiguousarray(attributes, np.float32)
         )
-        if self.corners.shape != (count, 4) or self.controls.shape != (count, 12, 3) or self.attributes.shape != (count, 16):
+        if (
+            self.corners.shape != (count, 4)
+            or self.controls.shape != (count, 12, 3)
+            or self.attributes.shape != (count, 16)
+        ):
             raise ModelError(
                 f"patch arrays disagree: corners {self.corners.shape}, controls {self.controls.shape}, "
                 f"attributes {self.attributes.shape}"
@@ -336,7 +349,7 @@ class Patches(Sequence[Patch]):
                 raise ModelError(f"texture for patch {index}, but there are {count} patches")
 
     @classmethod
-    def from_records(cls, records: np.ndarray, textures: dict[int, Texture] | None = None) -> "Patches":
+    def from_records(cls, records: np.ndarray, textures: dict[int, Texture] | None = None) -> Patches:
         """Columns from a ``layout.PATCH_DTYPE`` structured array (copies, aligned)."""
         return cls(
             np.array(records["corners"], np.int32),
@@ -361,7 +374,7 @@ class Patches(Sequence[Patch]):
     def __iter__(self) -> Iterator[Patch]:
         return (Patch(self, i) for i in range(len(self)))
 
-    def take(self, indices: np.ndarray) -> "Patches":
+    def take(self, indices: np.ndarray) -> Patches:
         """The patches at these indices, in this order (textures follow them)."""
         indices = np.asarray(indices, np.int64)
         textures = {}
@@ -371,7 +384,7 @@ class Patches(Sequence[Patch]):
             textures = {new: self.textures[int(indices[new])] for new in textured.tolist()}
         return Patches(self.corners[indices], self.controls[indices], self.attributes[indices], textures)
 
-    def copy(self) -> "Patches":
+    def copy(self) -> Patches:
         """A table with its own arrays (the textures, immutable, are shared)."""
         return Patches(self.corners.copy(), self.controls.copy(), self.attributes.copy(), dict(self.textures))
 
@@ -649,7 +662,7 @@ class Model:
 
 
 def _same_textures(a: tuple[tuple[int, Texture], ...], b: tuple[tuple[int, Texture], ...]) -> bool:
-    return len(a) == len(b) and all(i == j and s is t for (i, s), (j, t) in zip(a, b))
+    return len(a) == len(b) and all(i == j and s is t for (i, s), (j, t) in zip(a, b, strict=False))
 
 
 DECODE_FAILURES = frozenset({"AVA101", "AVA102", "AVA103", "AVA104"})

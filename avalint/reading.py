@@ -50,7 +50,9 @@ def inside(path: str, tree: str) -> bool:
     return path == tree or path.startswith(tree.rstrip(os.sep) + os.sep)
 
 
-def open_regular(path: str | os.PathLike, *, follow: bool = True, dir_fd: int | None = None) -> tuple[int, os.stat_result]:
+def open_regular(
+    path: str | os.PathLike, *, follow: bool = True, dir_fd: int | None = None
+) -> tuple[int, os.stat_result]:
     """A read-only descriptor of a regular file and its ``fstat``; ``OSError`` otherwise.
 
     ``follow=False`` refuses a symbolic link as the last component (``O_NOFOLLOW``).
@@ -90,7 +92,10 @@ def read_fd(fd: int, size: int) -> bytes:
 
 
 def read_regular(
-    path: str | os.PathLike, *, tree: str | None = None, limit: int | None = None,
+    path: str | os.PathLike,
+    *,
+    tree: str | None = None,
+    limit: int | None = None,
 ) -> tuple[bytes, os.stat_result]:
     """The bytes of a regular file (at most its ``fstat`` size) and that ``fstat``.
 

@@ -44,7 +44,9 @@ def rules() -> dict[str, RuleEntry]:
         if not isinstance(rule, Rule) or not callable(getattr(module, "check", None)):
             raise RegistryError(f"rules/{info.name}.py defines no RULE and check()")
         if rule.code in found:
-            raise RegistryError(f"{rule.code} is defined twice: {found[rule.code].module.__name__} and {module.__name__}")
+            raise RegistryError(
+                f"{rule.code} is defined twice: {found[rule.code].module.__name__} and {module.__name__}"
+            )
         found[rule.code] = RuleEntry(rule, module)
     return dict(sorted(found.items()))
 

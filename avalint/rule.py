@@ -20,9 +20,10 @@ The module docstring is the rule's documentation, with the sections
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Iterable, Iterator
+from typing import Any
 
 from avalint.diagnostics import Applicability, Severity
 from avalint.options import OPTIONS, Options

@@ -31,7 +31,8 @@ def _row(entry: RuleEntry) -> str:
     rule = entry.rule
     fix = "none" if rule.fix is None else rule.fix.value
     default = "on" if rule.default_enabled else "off"
-    return f"| [{rule.code}](#{rule.code.lower()}) | {rule.name} | {rule.severity.value} | {fix} | {default} | {rule.summary} |"
+    link = f"[{rule.code}](#{rule.code.lower()})"
+    return f"| {link} | {rule.name} | {rule.severity.value} | {fix} | {default} | {rule.summary} |"
 
 
 def _section(entry: RuleEntry) -> str:

@@ -66,7 +66,7 @@ class Counts:
         values = (self.vertices, self.patches, self.textures, self.bones, self.bytes)
         return ", ".join(
             f"{'?' if value is None else value} {one if value == 1 else many}"
-            for value, (one, many) in zip(values, words)
+            for value, (one, many) in zip(values, words, strict=False)
         )
 
 
@@ -173,7 +173,7 @@ class _Plan:
         out.append(struct.pack("<i", len(self.patches)))
         out.extend(data[start:end] for start, end in self.patches)
         out.append(self.reserved if self.reserved is not None else bytes(L.RESERVED_SIZE))
-        for (start, end), flags in zip(self.bones, self.flags):
+        for (start, end), flags in zip(self.bones, self.flags, strict=False):
             out.append(struct.pack("<ii", *flags))
             out.append(data[start + L.BONE_FLAGS_SIZE:end])
         out.append(self.header_id)
@@ -223,8 +223,9 @@ def _closing_flags(model: Model, kept: int) -> list[tuple[int, int]]:
 
     bones = model.bones[:kept]
     flags = []
-    for bone, wanted in zip(bones, bone_flags(bones)):
-        flags.append(tuple(stored if (stored != 0) == w else int(w) for stored, w in zip(bone.stored_flags, wanted)))
+    for bone, wanted in zip(bones, bone_flags(bones), strict=False):
+        pairs = zip(bone.stored_flags, wanted, strict=False)
+        flags.append(tuple(stored if (stored != 0) == w else int(w) for stored, w in pairs))
     return flags
 
 
@@ -360,8 +361,13 @@ class _Structure:
         if chain is None:
             return None
         # R13: the tree closes on the first record that leaves no subtree pending; that must be the last.
-        return (chain.reaches and pending + chain.total == 0 and pending + chain.lowest > 0
-                and chain.low >= 0 and chain.high < vertex_count)
+        return (
+            chain.reaches
+            and pending + chain.total == 0
+            and pending + chain.lowest > 0
+            and chain.low >= 0
+            and chain.high < vertex_count
+        )
 
     def _bone(self, pos: int) -> tuple[int, int, int, int] | None:
         """(flags - 1, end, lowest, highest vertex index) of the bone record at ``pos``, or None."""
@@ -451,8 +457,10 @@ class _Candidates:
         self.vertex_counts.append(np.broadcast_to(np.asarray(vertex_counts, np.int64), np.shape(values)))
 
     def rows(self):
-        for values, starts, patches, counts in zip(self.values, self.starts, self.patches, self.vertex_counts):
-            yield from zip(values.tolist(), starts.tolist(), patches.tolist(), counts.tolist())
+        for values, starts, patches, counts in zip(
+            self.values, self.starts, self.patches, self.vertex_counts, strict=False
+        ):
+            yield from zip(values.tolist(), starts.tolist(), patches.tolist(), counts.tolist(), strict=False)
 
 
 def _vertex_candidates(s: _Structure, count_offset: int) -> _Candidates:
@@ -614,7 +622,8 @@ def _search(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[
             if _works(loads(_with_i32(data, stop.offset, value), max_texture_pixels=max_pixels), header_faults):
                 working.append(value)
         verdict = {0: "no candidate works", 1: "exactly one candidate works"}.get(
-            len(working), f"{len(working)} candidates work ({', '.join(map(str, working[:8]))}): ambiguous")
+            len(working), f"{len(working)} candidates work ({', '.join(map(str, working[:8]))}): ambiguous"
+        )
     report = Search(pointer, found.considered, s.walked, decoded, len(working), verdict)
     return (working[0] if len(working) == 1 else None), report
 
@@ -624,16 +633,20 @@ def _search(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[
 
 def _is_count(pointer: str) -> bool:
     """The count fields a search can correct: vertices, patches, a texture size, a bone's vertices."""
-    return pointer in ("/vertices", "/patches") or pointer.endswith("/texture/size") or (
-        pointer.startswith("/bones/") and pointer.endswith("/vertices"))
+    return (
+        pointer in ("/vertices", "/patches")
+        or pointer.endswith("/texture/size")
+        or (pointer.startswith("/bones/") and pointer.endswith("/vertices"))
+    )
 
 
 def _decoded(model: Model, stop: Anomaly | None) -> Counts:
     """What the decoder read completely, and where it stopped."""
     partial_bone = stop is not None and stop.code == "AVA104" and stop.pointer.startswith("/bones/")
     where = model.layout.size if stop is None or stop.offset is None else stop.offset
-    return Counts(len(model.vertices), len(model.patches), len(model.patches.textures),
-                  len(model.bones) - partial_bone, where)
+    return Counts(
+        len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones) - partial_bone, where
+    )
 
 
 def _header(data: bytes, model: Model) -> tuple[bytes, list[str]]:
@@ -648,15 +661,17 @@ def _header(data: bytes, model: Model) -> tuple[bytes, list[str]]:
     return data, rewritten
 
 
-def _restored(data: bytes, out: bytes, decoded: Counts, max_pixels: int, changed: tuple[int, ...],
-              **fields) -> tuple[bytes, SalvageReport]:
+def _restored(
+    data: bytes, out: bytes, decoded: Counts, max_pixels: int, changed: tuple[int, ...], **fields
+) -> tuple[bytes, SalvageReport]:
     model = _verify_restored(out, data, max_pixels, changed)
     kept = Counts(len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones), len(data))
     return out, SalvageReport("restored", decoded=decoded, kept=kept, dropped=Counts(), written=len(out), **fields)
 
 
-def salvage_bytes(data: bytes, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS
-                  ) -> tuple[bytes | None, SalvageReport]:
+def salvage_bytes(
+    data: bytes, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS
+) -> tuple[bytes | None, SalvageReport]:
     """Rebuild a damaged file (SPEC §9): the new bytes (None when nothing can be kept) and the report.
 
     Meant for the files ``fix`` refuses; a file that decodes fully comes back
@@ -664,13 +679,19 @@ def salvage_bytes(data: bytes, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTUR
     """
     data = bytes(data)
     model = loads(data, max_texture_pixels=max_texture_pixels)
-    damage = tuple(Damage(a.code, a.pointer, a.offset, a.message)
-                   for a in model.decoder_anomalies if a.code in DECODE_FAILURES)
+    damage = tuple(
+        Damage(a.code, a.pointer, a.offset, a.message) for a in model.decoder_anomalies if a.code in DECODE_FAILURES
+    )
     stop = _stop(model)
     decoded = _decoded(model, stop)
     if len(data) < L.HEADER_SIZE:
         return None, SalvageReport(
-            "nothing", damage, decoded, Counts(), Counts(None, None, None, None, len(data)), 0,
+            "nothing",
+            damage,
+            decoded,
+            Counts(),
+            Counts(None, None, None, None, len(data)),
+            0,
             notes=("the file ends inside its header: there is nothing to keep",),
         )
     fixed, rewritten = _header(data, model)
@@ -681,35 +702,58 @@ def salvage_bytes(data: bytes, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTUR
     at_count = stop.code == "AVA104" and stop.details.get("value", 0) < 0
     if stop.code == "AVA104" and _is_count(stop.pointer):
         stored = stop.details["value"]
-        if data[-L.END_ID_SIZE:] == model.header_id:
+        if data[-L.END_ID_SIZE :] == model.header_id:
             value, search = _search(data, model, stop, max_texture_pixels)
             if value is not None:
-                correction = Correction(stop.pointer, stop.offset, stored, value,
-                                        f"{search.verdict} of {search.considered} considered: with {value} the "
-                                        "file decodes completely, every index in range, closed by its header id")
-                return _restored(data, _with_i32(fixed, stop.offset, value), decoded, max_texture_pixels,
-                                 (stop.offset,), damage=damage, correction=correction, search=search,
-                                 rewritten=tuple(rewritten))
+                correction = Correction(
+                    stop.pointer,
+                    stop.offset,
+                    stored,
+                    value,
+                    f"{search.verdict} of {search.considered} considered: with {value} the "
+                    "file decodes completely, every index in range, closed by its header id",
+                )
+                return _restored(
+                    data,
+                    _with_i32(fixed, stop.offset, value),
+                    decoded,
+                    max_texture_pixels,
+                    (stop.offset,),
+                    damage=damage,
+                    correction=correction,
+                    search=search,
+                    rewritten=tuple(rewritten),
+                )
             at_count = True
-            notes.append(f"{stop.pointer} is {stored} and the file still ends on its header id, so the count is "
-                         f"wrong; {search.verdict}: the file is treated as cut at the count")
+            notes.append(
+                f"{stop.pointer} is {stored} and the file still ends on its header id, so the count is "
+                f"wrong; {search.verdict}: the file is treated as cut at the count"
+            )
         elif at_count:
             notes.append(f"{stop.pointer} is {stored}, which no cut can make: the file is treated as cut at the count")
         else:
-            notes.append(f"{stop.pointer} is {stored} and the file does not end on its header id: it was cut, "
-                         "and the records that fit are kept")
+            notes.append(
+                f"{stop.pointer} is {stored} and the file does not end on its header id: it was cut, "
+                "and the records that fit are kept"
+            )
     plan, lost, cut = _cut(data, model, stop, at_count, max_texture_pixels)
     if lost.bytes:
         notes.append("complete patch records were dropped: their corners index vertices the file does not keep")
     out = plan.encode(data)
     _verify_cut(out, data, plan, max_texture_pixels)
     kept_bytes = cut - lost.bytes
-    kept = Counts(plan.vertex_count, len(plan.patches), sum(_textured(data, start) for start, _ in plan.patches),
-                  len(plan.bones), kept_bytes)
+    kept = Counts(
+        plan.vertex_count,
+        len(plan.patches),
+        sum(_textured(data, start) for start, _ in plan.patches),
+        len(plan.bones),
+        kept_bytes,
+    )
     dropped = replace(lost, bytes=len(data) - kept_bytes)
     rewritten += _cut_rewrites(data, model, plan)
-    return out, SalvageReport("cut", damage, decoded, kept, dropped, len(out), search=search,
-                              rewritten=tuple(rewritten), notes=tuple(notes))
+    return out, SalvageReport(
+        "cut", damage, decoded, kept, dropped, len(out), search=search, rewritten=tuple(rewritten), notes=tuple(notes)
+    )
 
 
 def _textured(data: bytes, record: int) -> bool:
@@ -720,8 +764,10 @@ def _textured(data: bytes, record: int) -> bool:
 def _cut_rewrites(data: bytes, model: Model, plan: _Plan) -> list[str]:
     """The fields a cut file gets anew: the reserved field if lost, closing flags, the end id."""
     rewritten = [] if plan.reserved is not None else ["/reserved: lost, written as 00000000"]
-    for index, ((start, _), flags) in enumerate(zip(plan.bones, plan.flags)):
-        for name, old, new in zip(("progeny", "sibling"), (_i32(data, start), _i32(data, start + 4)), flags):
+    for index, ((start, _), flags) in enumerate(zip(plan.bones, plan.flags, strict=False)):
+        for name, old, new in zip(
+            ("progeny", "sibling"), (_i32(data, start), _i32(data, start + 4)), flags, strict=False
+        ):
             if old != new:
                 rewritten.append(f"/bones/{index}/{name}: {old} -> {new} (the tree is closed after the kept bones)")
     rewritten.append(f"/end_id: written as the header id {model.header_id.hex()}")
@@ -741,8 +787,11 @@ def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: i
         if not trusted:
             return plan, Counts(None, None, None, None), L.HEADER_SIZE
         plan.vertex_count = (len(data) - plan.vertices_offset) // L.VERTEX_SIZE
-        return (plan, Counts(stop.details["value"] - plan.vertex_count, None, None, None),
-                plan.vertices_offset + L.VERTEX_SIZE * plan.vertex_count)
+        return (
+            plan,
+            Counts(stop.details["value"] - plan.vertex_count, None, None, None),
+            plan.vertices_offset + L.VERTEX_SIZE * plan.vertex_count,
+        )
     plan.vertex_count = len(model.vertices)
     declared: int | None = None
     spans: list[tuple[int, int]] = []
@@ -757,8 +806,8 @@ def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: i
         spans = _record_ends(model)
         cut = spans[-1][1] if spans else layout.patch_count_offset + L.COUNT_SIZE
     inside = [_corners_inside(data, start, plan.vertex_count) for start, _ in spans]
-    plan.patches = [span for span, ok in zip(spans, inside) if ok]
-    lost = [span for span, ok in zip(spans, inside) if not ok]
+    plan.patches = [span for span, ok in zip(spans, inside, strict=False) if ok]
+    lost = [span for span, ok in zip(spans, inside, strict=False) if not ok]
     lost_bytes = sum(end - start for start, end in lost)
     lost_textures = sum(_textured(data, start) for start, _ in lost)
     if in_patches:
@@ -801,8 +850,9 @@ def _decoded_fully(out: bytes, max_pixels: int) -> Model:
     model = loads(out, max_texture_pixels=max_pixels)
     failures = [a for a in model.decoder_anomalies if a.code in DECODE_FAILURES]
     if failures:
-        raise VerificationError("salvage", f"salvage wrote bytes that do not decode: {failures[0].code} "
-                                           f"{failures[0].message}")
+        raise VerificationError(
+            "salvage", f"salvage wrote bytes that do not decode: {failures[0].code} {failures[0].message}"
+        )
     return model
 
 
@@ -811,8 +861,11 @@ def _verify_restored(out: bytes, data: bytes, max_pixels: int, count_offsets: tu
     corrected count."""
     model = _decoded_fully(out, max_pixels)
     allowed = {0, 5, 6, 7, 8}.union(*(range(offset, offset + 4) for offset in count_offsets))
-    changed = set() if len(out) != len(data) else set(
-        np.flatnonzero(np.frombuffer(out, np.uint8) != np.frombuffer(data, np.uint8)).tolist())
+    changed = (
+        set()
+        if len(out) != len(data)
+        else set(np.flatnonzero(np.frombuffer(out, np.uint8) != np.frombuffer(data, np.uint8)).tolist())
+    )
     if len(out) != len(data) or changed - allowed:
         raise VerificationError("salvage", "salvage changed bytes of the file it did not mean to change")
     return model
@@ -823,13 +876,16 @@ def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
     model = _decoded_fully(out, max_pixels)
     layout = model.layout
     start, length = plan.vertices_offset, L.VERTEX_SIZE * plan.vertex_count
-    if len(model.vertices) != plan.vertex_count or out[start:start + length] != data[start:start + length]:
+    if len(model.vertices) != plan.vertex_count or out[start : start + length] != data[start : start + length]:
         raise VerificationError("salvage", "salvage did not keep the vertices byte for byte")
     spans = _record_ends(model)
-    if len(spans) != len(plan.patches) or any(out[a:b] != data[c:d] for (a, b), (c, d) in zip(spans, plan.patches)):
+    if len(spans) != len(plan.patches) or any(
+        out[a:b] != data[c:d] for (a, b), (c, d) in zip(spans, plan.patches, strict=False)
+    ):
         raise VerificationError("salvage", "salvage did not keep the patch records byte for byte")
     if len(layout.bones) != len(plan.bones) or any(
-        out[bone.offset + 8:bone.end] != data[c + 8:d] for bone, (c, d) in zip(layout.bones, plan.bones)
+        out[bone.offset + 8 : bone.end] != data[c + 8 : d]
+        for bone, (c, d) in zip(layout.bones, plan.bones, strict=False)
     ):
         raise VerificationError("salvage", "salvage did not keep the bone records byte for byte")
     if model.trailing or model.effective_end_id != model.header_id or model.header_id != plan.header_id:
@@ -858,7 +914,13 @@ def salvage_fix(data: bytes, settings=None, *, unsafe: bool = False, file: str =
     max_pixels = settings.options.max_texture_pixels
     out, report = salvage_bytes(data, max_texture_pixels=max_pixels)
     if out is None:
-        return FixResult(file=file, original=data, data=data, remaining=result.remaining,
-                         refused="nothing salvaged: the file ends inside its header", salvage=report)
+        return FixResult(
+            file=file,
+            original=data,
+            data=data,
+            remaining=result.remaining,
+            refused="nothing salvaged: the file ends inside its header",
+            salvage=report,
+        )
     remaining = check_model(loads(out, max_texture_pixels=max_pixels), settings, file)
     return FixResult(file=file, original=data, data=out, remaining=tuple(remaining), salvage=report)

@@ -202,7 +202,8 @@ def write_atomic(
         fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(target)}.", suffix=".tmp", dir=directory)
     except OSError as error:
         reason = error.strerror or str(error)
-        raise _error(f"{name} was not written: cannot create a temporary file in {directory}: {reason}", reason) from error
+        message = f"{name} was not written: cannot create a temporary file in {directory}: {reason}"
+        raise _error(message, reason) from error
     try:
         try:
             _fill(fd, data, mode, owner)
@@ -244,7 +245,7 @@ def _write_stream(name: str, data: bytes) -> None:
         try:
             view = memoryview(data)
             while view:
-                view = view[os.write(fd, view):]
+                view = view[os.write(fd, view) :]
         finally:
             os.close(fd)
     except OSError as error:
@@ -300,5 +301,6 @@ def write_backup(path: str | os.PathLike, data: bytes, original: os.stat_result)
             raise _error(f"{name} was not fixed: its backup {backup} could not be written: {reason}", reason) from error
         return backup
     raise _error(
-        f"{name} was not fixed: {name}.orig and {MAX_BACKUPS - 1} numbered backups exist; remove some", "too many backups"
+        f"{name} was not fixed: {name}.orig and {MAX_BACKUPS - 1} numbered backups exist; remove some",
+        "too many backups",
     )

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks import measure, workloads as W
+from benchmarks import measure
+from benchmarks import workloads as W
 
 ROWS: list[tuple[str, str, str, str, str, str]] = []
 
@@ -35,10 +36,10 @@ def bench_decode(repeat: int) -> None:
         path = W.cached(name, build)
         data = path.read_bytes()
 
-        def decode():
+        def decode(data: bytes = data) -> None:
             model = avalint.loads(data)
             for texture in model.patches.textures.values():
-                texture.pixels
+                _ = texture.pixels
 
         speed = len(data) / measure.median_time(decode, repeat) / 1e6
         anchor = read_speed(path, repeat)
@@ -238,7 +239,7 @@ def bench_hostile(repeat: int) -> None:
         _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
         beyond = wall - start
         net = peak - base
-        inside = measure.median_time(lambda: check_file(path), repeat)
+        inside = measure.median_time(lambda path=path: check_file(path), repeat)
         row(f"hostile {name} ({path.stat().st_size} bytes)",
             f"{beyond:+.3f} s beyond start-up ({inside * 1e3:.1f} ms in-process), {net / 1e6:+.1f} MB",
             f"check of a cube {start:.2f} s, {base / 1e6:.0f} MB", "-", "< 0.2 s and < 50 MB",
@@ -264,15 +265,32 @@ def bench_salvage(repeat: int) -> None:
     row(f"salvage of {salvage.MODELS} models with one count corrupted: restored exactly", f"{counts['restored']:.2%}",
         ", ".join(f"{kind} {share:.0%} of {n}" for kind, (share, n) in counts["by_field"].items()), "-", "≥ 95 %",
         counts["restored"] >= 0.95)
-    row("salvage time per MB (corrupted counts)", f"{counts['salvage_s_per_mb'] * 1e3:.0f} ms/MB",
-        f"check {counts['check_s_per_mb'] * 1e3:.0f} ms/MB", f"{counts['salvage_s_per_mb'] / counts['check_s_per_mb']:.2f}× check",
-        "(figure only)", None)
+    row(
+        "salvage time per MB (corrupted counts)",
+        f"{counts['salvage_s_per_mb'] * 1e3:.0f} ms/MB",
+        f"check {counts['check_s_per_mb'] * 1e3:.0f} ms/MB",
+        f"{counts['salvage_s_per_mb'] / counts['check_s_per_mb']:.2f}× check",
+        "(figure only)",
+        None,
+    )
     data = W.cached("w1_geometry.ava", W.w1_geometry).read_bytes()
     large = salvage.large_file(data)
-    row(f"salvage W1 ({len(data) / 1e6:.0f} MB), vertex count -1", f"{large['count_s']:.1f} s",
-        f"restored exactly: {large['count_restored']}", "-", "seconds", large["count_restored"] and large["count_s"] < 10)
-    row(f"salvage W1 ({len(data) / 1e6:.0f} MB) cut in half", f"{large['cut_s']:.1f} s", "-", "-", "seconds",
-        large["cut_s"] < 10)
+    row(
+        f"salvage W1 ({len(data) / 1e6:.0f} MB), vertex count -1",
+        f"{large['count_s']:.1f} s",
+        f"restored exactly: {large['count_restored']}",
+        "-",
+        "seconds",
+        large["count_restored"] and large["count_s"] < 10,
+    )
+    row(
+        f"salvage W1 ({len(data) / 1e6:.0f} MB) cut in half",
+        f"{large['cut_s']:.1f} s",
+        "-",
+        "-",
+        "seconds",
+        large["cut_s"] < 10,
+    )
 
 
 def bench_render(repeat: int) -> None:
@@ -282,8 +300,14 @@ def bench_render(repeat: int) -> None:
     out = scratch / "w1.png"
     check = measure.command_wall(_avalint("check", "--isolated", "--no-cache", "-q", str(path)), repeat, cwd=scratch)
     render = measure.command_wall(_avalint("render", "--isolated", str(path), "-o", str(out)), repeat, cwd=scratch)
-    row("W1 avalint render, 800 × 800 (250 000 patches)", f"{render:.2f} s", f"avalint check {check:.2f} s",
-        f"{render / check:.2f}× check", "≤ 3× check", render <= 3 * check)
+    row(
+        "W1 avalint render, 800 × 800 (250 000 patches)",
+        f"{render:.2f} s",
+        f"avalint check {check:.2f} s",
+        f"{render / check:.2f}× check",
+        "≤ 3× check",
+        render <= 3 * check,
+    )
 
 
 def bench_textures(repeat: int) -> None:
@@ -298,8 +322,14 @@ def bench_textures(repeat: int) -> None:
         "    Image.fromarray(texture.pixels, 'RGBA').save(io.BytesIO(), 'PNG', compress_level=6)\n"
     )
     theirs = measure.command_wall([sys.executable, "-c", anchor], repeat, cwd=scratch)
-    row("W2 avalint textures, 64 × 512² to PNG", f"{ours:.2f} s", f"decode + Pillow PNG {theirs:.2f} s",
-        f"{ours / theirs:.2f}×", "≤ 1.5×", ours <= 1.5 * theirs)
+    row(
+        "W2 avalint textures, 64 × 512² to PNG",
+        f"{ours:.2f} s",
+        f"decode + Pillow PNG {theirs:.2f} s",
+        f"{ours / theirs:.2f}×",
+        "≤ 1.5×",
+        ours <= 1.5 * theirs,
+    )
 
 
 def bench_html(repeat: int) -> None:
@@ -310,8 +340,14 @@ def bench_html(repeat: int) -> None:
     check = [*_avalint("check", "--isolated", "--no-cache", "-q", str(corpus)), "--output-format"]
     html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
     text = measure.command_wall([*check, "text", "-o", str(scratch / "corpus-report.txt")], repeat, cwd=scratch)
-    row(f"HTML report of corpus/ ({files} files)", f"{html:.2f} s, {report.stat().st_size / 1e3:.0f} kB",
-        f"text report {text:.2f} s", f"{html / text:.2f}× text", "(figure only)", None)
+    row(
+        f"HTML report of corpus/ ({files} files)",
+        f"{html:.2f} s, {report.stat().st_size / 1e3:.0f} kB",
+        f"text report {text:.2f} s",
+        f"{html / text:.2f}× text",
+        "(figure only)",
+        None,
+    )
     # 2 000 files with findings: thumbnails for the first 200 only, the rest listed with their counts.
     many = scratch / "w3-findings"
     if not (many / "model_1999.ava").exists():
@@ -319,9 +355,14 @@ def bench_html(repeat: int) -> None:
     check = [*_avalint("check", "--isolated", "--no-cache", "-q", "-j", "2", str(many)), "--output-format"]
     html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
     text = measure.command_wall([*check, "text", "-o", str(scratch / "many-report.txt")], repeat, cwd=scratch)
-    row("HTML report of 2 000 files with findings (200 thumbnails)",
-        f"{html:.2f} s, {report.stat().st_size / 1e6:.1f} MB", f"text report {text:.2f} s", f"{html / text:.2f}× text",
-        "(figure only)", None)
+    row(
+        "HTML report of 2 000 files with findings (200 thumbnails)",
+        f"{html:.2f} s, {report.stat().st_size / 1e6:.1f} MB",
+        f"text report {text:.2f} s",
+        f"{html / text:.2f}× text",
+        "(figure only)",
+        None,
+    )
 
 
 BENCHES = {

@@ -67,7 +67,8 @@ def check(ctx):
         layout = model.layout
         yield Problem(
             "/bones",
-            f"the file has {at_least(model)}{plural(len(model.bones), 'bone')}, {over(ctx, 'max-bones')}; simplify the rig",
+            f"the file has {at_least(model)}{plural(len(model.bones), 'bone')}, {over(ctx, 'max-bones')}; "
+            "simplify the rig",
             offset=layout.bones[0].offset if layout is not None and layout.bones else None,
             data={"value": len(model.bones), "limit": count_limit},
         )

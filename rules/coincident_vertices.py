@@ -57,7 +57,8 @@ def check(ctx):
         into = int(lowest[vertex])
         distance = float(np.linalg.norm(np.asarray(vertices[vertex], np.float64) - vertices[into]))
         where = (
-            f"is at the same position as vertex {into}" if distance == 0
+            f"is at the same position as vertex {into}"
+            if distance == 0
             else f"is at distance {format_number(distance)} from vertex {into} at {format_point(vertices[into])}"
         )
         yield Problem(

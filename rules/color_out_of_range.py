@@ -47,9 +47,15 @@ RULE = Rule(
 )
 
 COLOR_ATTRIBUTES = (
-    "color_b", "color_g", "color_r",
-    "transp_b", "transp_g", "transp_r",
-    "spec_b", "spec_g", "spec_r",
+    "color_b",
+    "color_g",
+    "color_r",
+    "transp_b",
+    "transp_g",
+    "transp_r",
+    "spec_b",
+    "spec_g",
+    "spec_r",
 )
 _COLUMNS = np.array([L.ATTRIBUTE_INDEX[name] for name in COLOR_ATTRIBUTES], np.intp)
 
@@ -71,7 +77,7 @@ def check(ctx):
     # Comparisons with NaN are false, so only finite and infinite values can be outside; ±Inf is AVA401's.
     outside = np.isfinite(values) & ((values < low) | (values > high))
     patches, columns = np.nonzero(outside)
-    for patch, column in zip(patches.tolist(), columns.tolist()):
+    for patch, column in zip(patches.tolist(), columns.tolist(), strict=False):
         name = COLOR_ATTRIBUTES[column]
         value = float(values[patch, column])
         yield Problem(

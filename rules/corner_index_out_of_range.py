@@ -46,7 +46,8 @@ def check(ctx):
         vertex = int(facts.corners[patch, corner])
         yield Problem(
             f"/patches/{patch}/corners/{corner}",
-            f"corner {corner} of patch {patch} is vertex {vertex}, but the file has {plural(count, 'vertex', 'vertices')}; "
+            f"corner {corner} of patch {patch} is vertex {vertex}, but the file has "
+            f"{plural(count, 'vertex', 'vertices')}; "
             f"a corner must be a vertex index from 0 to {count - 1}"
             if count
             else f"corner {corner} of patch {patch} is vertex {vertex}, but the file has no vertices",

@@ -76,13 +76,18 @@ def check(ctx):
             f"{format_point(controls[first, first_slot])} (tolerance {format_number(tolerance)}); "
             "make the shared curve identical (unsafe fix: snap both to their mean)",
             data={
-                "first": first, "first_side": first_side,
-                "second": second, "second_side": second_side,
+                "first": first,
+                "first_side": first_side,
+                "second": second,
+                "second_side": second_side,
                 "same_direction": same,
             },
         )
 
 
 def fix(model, problems, ctx):
-    columns = {key: [p.data[key] for p in problems] for key in ("first", "first_side", "second", "second_side", "same_direction")}
+    columns = {
+        key: [p.data[key] for p in problems]
+        for key in ("first", "first_side", "second", "second_side", "same_direction")
+    }
     return edit.snap_edges(model, **columns)

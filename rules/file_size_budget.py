@@ -48,6 +48,7 @@ def check(ctx):
     if layout.size > budget:
         yield Problem(
             "",
-            f"the file is {plural(layout.size, 'byte')}, {over(ctx, 'max-file-size')}; reduce the model or its textures",
+            f"the file is {plural(layout.size, 'byte')}, {over(ctx, 'max-file-size')}; reduce the model or its "
+            "textures",
             data={"value": layout.size, "limit": budget},
         )

@@ -52,7 +52,7 @@ def check(ctx):
         return  # the common case, from the per-attribute minimums alone
     values = ctx.model.patches.attributes[:, _COLUMNS]
     patches, columns = np.nonzero(np.isfinite(values) & (values < 0))
-    for patch, column in zip(patches.tolist(), columns.tolist()):
+    for patch, column in zip(patches.tolist(), columns.tolist(), strict=False):
         name = MAGNITUDE_ATTRIBUTES[column]
         value = float(values[patch, column])
         yield Problem(

@@ -44,7 +44,7 @@ def check(ctx):
         return
     attributes = ctx.model.patches.attributes
     patches, columns = np.nonzero(~np.isfinite(attributes))
-    for patch, column in zip(patches.tolist(), columns.tolist()):
+    for patch, column in zip(patches.tolist(), columns.tolist(), strict=False):
         name = L.ATTRIBUTE_NAMES[column]
         value = float(attributes[patch, column])
         yield Problem(

@@ -54,7 +54,7 @@ def check(ctx):
         return
     transforms = _transforms(bones)
     bad_bones, bad_fields = np.nonzero(~np.isfinite(transforms).all(axis=2))
-    for index, field in zip(bad_bones.tolist(), bad_fields.tolist()):
+    for index, field in zip(bad_bones.tolist(), bad_fields.tolist(), strict=False):
         name = TRANSFORM_FIELDS[field]
         values = ", ".join(repr(float(v)) for v in transforms[index, field])
         yield Problem(

@@ -55,7 +55,8 @@ def check(ctx):
             # R12: padding would make nearly all of the texture up from nothing.
             problem.fixable = False
             problem.message += (
-                f"; its {plural(len(texture.chunk), 'byte')} could never fill {texture.width} x {texture.height} pixels "
+                f"; its {plural(len(texture.chunk), 'byte')} could never fill {texture.width} x "
+                f"{texture.height} pixels "
                 "(PackBits expands at most 64:1): re-export the texture"
             )
         elif "AVA301" in repack_losses(texture):

@@ -45,7 +45,9 @@ def _power_of_two(value: int) -> bool:
 
 def check(ctx):
     for index, width, height in texture_sizes(ctx.model):
-        sides = [f"{name} {value}" for name, value in (("width", width), ("height", height)) if not _power_of_two(value)]
+        sides = [
+            f"{name} {value}" for name, value in (("width", width), ("height", height)) if not _power_of_two(value)
+        ]
         if sides:
             yield Problem(
                 f"/patches/{index}/texture",

@@ -54,7 +54,10 @@ def test_a_hit_does_not_check_again_and_names_the_file_of_this_run(tmp_path, cou
     data, settings = defective(), Settings.default()
     cache = C.Cache(tmp_path)
     first = cache.check(data, settings, "models/a.ava")
-    assert [(d.code, d.pointer) for d in first] == [("AVA202", "/vertices/3"), ("AVA402", "/patches/0/attributes/color_g")]
+    assert [(d.code, d.pointer) for d in first] == [
+        ("AVA202", "/vertices/3"),
+        ("AVA402", "/patches/0/attributes/color_g"),
+    ]
     again = C.Cache(tmp_path).check(data, settings, "renamed/b.ava")
     assert counted == ["models/a.ava"]
     assert [d.file for d in again] == ["renamed/b.ava"] * 2
@@ -68,7 +71,9 @@ def test_a_changed_file_is_a_miss(tmp_path, counted):
     data = defective()
     cache.check(data, Settings.default(), "a.ava")
     changed = data[:-1] + bytes([data[-1] ^ 1])
-    assert summary(cache.check(changed, Settings.default(), "a.ava")) == summary(check_bytes(changed, Settings.default(), "a.ava"))
+    assert summary(cache.check(changed, Settings.default(), "a.ava")) == summary(
+        check_bytes(changed, Settings.default(), "a.ava")
+    )
     assert counted == ["a.ava", "a.ava"]
     assert len(entries(tmp_path)) == 2
 
@@ -185,7 +190,9 @@ def test_an_unreadable_entry_is_a_miss(tmp_path, counted):
     cache, entry, _ = _stored(tmp_path, data)
     entry.unlink()
     entry.mkdir()  # opening a directory fails like an unreadable file does
-    assert summary(cache.check(data, Settings.default(), "a.ava")) == summary(check_bytes(data, Settings.default(), "a.ava"))
+    assert summary(cache.check(data, Settings.default(), "a.ava")) == summary(
+        check_bytes(data, Settings.default(), "a.ava")
+    )
     assert len(counted) == 2
 
 
@@ -195,7 +202,9 @@ def test_a_cache_that_cannot_be_written_is_skipped(tmp_path, counted):
     cache = C.Cache(blocker)  # .avalint_cache cannot be made inside a file
     data = defective()
     for _ in range(2):
-        assert summary(cache.check(data, Settings.default(), "a.ava")) == summary(check_bytes(data, Settings.default(), "a.ava"))
+        assert summary(cache.check(data, Settings.default(), "a.ava")) == summary(
+            check_bytes(data, Settings.default(), "a.ava")
+        )
     assert len(counted) == 2
 
 

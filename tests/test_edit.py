@@ -36,7 +36,9 @@ def test_read_only_arrays_are_not_written():
     model = decoded(samples.grid(2, 1))
     for array in (model.vertices, model.patches.corners, model.patches.controls):
         array.flags.writeable = False
-    edit.snap_edges(edit.weld_vertices(edit.remove_vertices(model, np.zeros(6, bool)), np.arange(6)), [0], [1], [1], [3], [False])
+    edit.snap_edges(
+        edit.weld_vertices(edit.remove_vertices(model, np.zeros(6, bool)), np.arange(6)), [0], [1], [1], [3], [False]
+    )
 
 
 def test_drop_patches_keeps_order_and_textures():

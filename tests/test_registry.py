@@ -94,7 +94,9 @@ def test_documented_options_are_their_declarations(entry):
     assert documented == [OPTIONS[key].doc_line() for key in entry.rule.options]
 
 
-@pytest.mark.parametrize("entry", [e for e in ENTRIES if e.rule.options], ids=[e.code for e in ENTRIES if e.rule.options])
+@pytest.mark.parametrize(
+    "entry", [e for e in ENTRIES if e.rule.options], ids=[e.code for e in ENTRIES if e.rule.options]
+)
 def test_documented_default_is_the_default_options_value(entry):
     body = sections(entry.doc)["Options"]
     for line in body.splitlines():

@@ -129,12 +129,20 @@ class _Decoder:
         if value * record_size > left:
             fit = left // record_size
             self.note(
-                "AVA104", pointer, offset, 4,
+                "AVA104",
+                pointer,
+                offset,
+                4,
                 f"{what} is {value}, which needs at least {plural(value * record_size, 'byte')}, "
                 f"but only {left} {_remain(left)} "
-                f"(room for {plural(fit, record, records)}; {value * record_size - left} missing): the file is cut short "
+                f"(room for {plural(fit, record, records)}; {value * record_size - left} missing): the file is "
+                "cut short "
                 "or the count is wrong",
-                value=value, needed=value * record_size, available=left, fit=fit, missing=value * record_size - left,
+                value=value,
+                needed=value * record_size,
+                available=left,
+                fit=fit,
+                missing=value * record_size - left,
             )
             return value, offset
         return value, offset
@@ -154,22 +162,29 @@ class _Decoder:
 
     def header(self) -> None:
         offset = self.need(1, "/header/magic", "the magic byte")
-        magic = self.data[offset:offset + 1]
+        magic = self.data[offset : offset + 1]
         self.model.magic = magic
         if magic != L.MAGIC:
             self.note(
-                "AVA101", "/header/magic", offset, 1,
+                "AVA101",
+                "/header/magic",
+                offset,
+                1,
                 f"the first byte is 0x{magic[0]:02x}, not 0x42 ('B'): this is not an AVA file, or a damaged one",
                 value=magic[0],
             )
         offset = self.need(4, "/header/id", "the header id")
-        self.model.header_id = self.data[offset:offset + 4]
+        self.model.header_id = self.data[offset : offset + 4]
         version, offset = self.i32("/header/version", "the version")
         self.model.version = version
         if version != L.VERSION:
             self.note(
-                "AVA102", "/header/version", offset, 4,
-                f"the version is {version}; only version 1 is defined (read on as version 1)", value=version,
+                "AVA102",
+                "/header/version",
+                offset,
+                4,
+                f"the version is {version}; only version 1 is defined (read on as version 1)",
+                value=version,
             )
 
     def vertices(self) -> None:
@@ -204,7 +219,7 @@ class _Decoder:
             self.layout.patch_offsets = columns.offsets[:done]
             self.model.patches = columns.patches(done, textures)
 
-    def _patch_run(self, columns: "_PatchColumns", start: int, limit: int) -> int:
+    def _patch_run(self, columns: _PatchColumns, start: int, limit: int) -> int:
         """Copy the longest run of untextured patch records from ``start`` (one frombuffer a probe)."""
         index = start
         probe = 64
@@ -229,7 +244,7 @@ class _Decoder:
         suffix, start, length = _patch_field(inside)
         self.eof(f"/patches/{index}/{suffix}", f"patch {index}", self.pos + start, length)
 
-    def _textured_patch(self, columns: "_PatchColumns", index: int, textures: dict[int, Texture]) -> int:
+    def _textured_patch(self, columns: _PatchColumns, index: int, textures: dict[int, Texture]) -> int:
         """Read patch ``index``, whose (width, height) is not (0, 0), with its chunk (R8)."""
         record_offset = self.pos
         if self.remaining() < L.PATCH_SIZE:
@@ -243,40 +258,58 @@ class _Decoder:
         left = self.remaining()
         if size < 0 or size > left:
             self.note(
-                "AVA104", f"{pointer}/size", size_offset, 4,
+                "AVA104",
+                f"{pointer}/size",
+                size_offset,
+                4,
                 f"the texture of patch {index} declares {plural(size, 'byte')} of RLE data, but "
                 + ("a size cannot be negative" if size < 0 else f"only {plural(left, 'byte')} {_remain(left)}"),
-                value=size, available=left, missing=max(size - left, 0),
+                value=size,
+                available=left,
+                missing=max(size - left, 0),
             )
             raise _Stop
         columns.store(index, np.frombuffer(self.data, L.PATCH_DTYPE, 1, record_offset), record_offset)
         self.layout.texture_size_offsets[index] = size_offset
-        chunk = self.data[self.pos:self.pos + size]
+        chunk = self.data[self.pos : self.pos + size]
         self.pos += size
         texture = Texture(width, height, chunk, max_pixels=self.max_texture_pixels)
         textures[index] = texture
         dims_offset = record_offset + L.PATCH_FIELD_OFFSETS["width"]
         if not texture.dimensions_valid:
             self.note(
-                "AVA305", f"{pointer}/width", dims_offset, 8,
+                "AVA305",
+                f"{pointer}/width",
+                dims_offset,
+                8,
                 f"the texture of patch {index} is {width} x {height}: dimensions must both be positive "
                 f"(or both 0 for no texture); its {plural(size, 'byte')} of data {_are(size)} skipped",
-                width=width, height=height, size=size, patch=index,
+                width=width,
+                height=height,
+                size=size,
+                patch=index,
             )
         elif width * height > self.max_texture_pixels:
             self.note(
-                "AVA306", f"{pointer}/width", dims_offset, 8,
+                "AVA306",
+                f"{pointer}/width",
+                dims_offset,
+                8,
                 f"the texture of patch {index} is {width} x {height} = {width * height} pixels, over the "
                 f"limit of {self.max_texture_pixels} (max-texture-pixels); "
                 f"its {plural(size, 'byte')} {_are(size)} skipped undecoded",
-                width=width, height=height, size=size, limit=self.max_texture_pixels, patch=index,
+                width=width,
+                height=height,
+                size=size,
+                limit=self.max_texture_pixels,
+                patch=index,
             )
         return index + 1
 
     def reserved(self) -> None:
         offset = self.need(L.RESERVED_SIZE, "/reserved", "the reserved field")
         self.layout.reserved_offset = offset
-        self.model.reserved = self.data[offset:offset + 4]
+        self.model.reserved = self.data[offset : offset + 4]
 
     def bones(self) -> None:
         """R13: a pre-order tree, read iteratively; empty when exactly the end id remains."""
@@ -305,7 +338,7 @@ class _Decoder:
         name_end = self.data.find(b"\0", self.pos)
         if name_end < 0:
             self.eof(f"{pointer}/name", f"the name of bone {index} (no NUL terminator)", self.pos, self.remaining() + 1)
-        name = self.data[self.pos:name_end]
+        name = self.data[self.pos : name_end]
         self.pos = name_end + 1
         transform_offset = self.pos
         if self.remaining() < L.BONE_TRANSFORM_SIZE:
@@ -319,8 +352,11 @@ class _Decoder:
         left = self.remaining()
         # Copies: a view would keep the whole file's bytes alive as long as the model.
         bone = Bone(
-            name=name, parent=parent,
-            translate=transform["translate"].copy(), rotate=transform["rotate"].copy(), roll=transform["roll"].copy(),
+            name=name,
+            parent=parent,
+            translate=transform["translate"].copy(),
+            rotate=transform["rotate"].copy(),
+            roll=transform["roll"].copy(),
             stored_flags=(progeny, sibling),
         )
         self.model.bones.append(bone)
@@ -328,11 +364,19 @@ class _Decoder:
         self.layout.bones.append(layout)
         if count < 0 or 4 * count > left:
             self.note(
-                "AVA104", f"{pointer}/vertices", count_offset, 4,
+                "AVA104",
+                f"{pointer}/vertices",
+                count_offset,
+                4,
                 f"bone {index} lists {plural(count, 'vertex', 'vertices')}, but "
-                + ("a count cannot be negative" if count < 0
-                   else f"that needs {4 * count} bytes and only {left} {_remain(left)}"),
-                value=count, available=left, missing=max(4 * count - left, 0),
+                + (
+                    "a count cannot be negative"
+                    if count < 0
+                    else f"that needs {4 * count} bytes and only {left} {_remain(left)}"
+                ),
+                value=count,
+                available=left,
+                missing=max(4 * count - left, 0),
             )
             raise _Stop
         bone.vertices = np.frombuffer(self.data, "<i4", count, self.pos).astype(np.int32)
@@ -341,29 +385,42 @@ class _Decoder:
         for flag_name, value, field_offset in (("progeny", progeny, start), ("sibling", sibling, start + 4)):
             if value not in (0, 1):
                 self.note(
-                    "AVA501", f"{pointer}/{flag_name}", field_offset, 4,
+                    "AVA501",
+                    f"{pointer}/{flag_name}",
+                    field_offset,
+                    4,
                     f"the {flag_name} flag of bone {index} is {value}; flags are 0 or 1 (read as 1)",
-                    flag=flag_name, value=value, bone=index,
+                    flag=flag_name,
+                    value=value,
+                    bone=index,
                 )
         return progeny, sibling
 
     def end(self) -> None:
         offset = self.need(L.END_ID_SIZE, "/end_id", "the end id")
         self.layout.end_id_offset = offset
-        end_id = self.data[offset:offset + 4]
+        end_id = self.data[offset : offset + 4]
         self.model.end_id = end_id
         if end_id != self.model.header_id:
             self.note(
-                "AVA105", "/end_id", offset, 4,
+                "AVA105",
+                "/end_id",
+                offset,
+                4,
                 f"the end id is {end_id.hex()}, but the header id is {self.model.header_id.hex()}; they must match",
-                end_id=end_id.hex(), header_id=self.model.header_id.hex(),
+                end_id=end_id.hex(),
+                header_id=self.model.header_id.hex(),
             )
         if self.pos < self.size:
             self.layout.trailing_offset = self.pos
-            self.model.trailing = self.data[self.pos:]
+            self.model.trailing = self.data[self.pos :]
             self.note(
-                "AVA106", "/trailing", self.pos, self.size - self.pos,
-                f"{plural(self.size - self.pos, 'byte')} {'follows' if self.size - self.pos == 1 else 'follow'} the end id; "
+                "AVA106",
+                "/trailing",
+                self.pos,
+                self.size - self.pos,
+                f"{plural(self.size - self.pos, 'byte')} {'follows' if self.size - self.pos == 1 else 'follow'} "
+                "the end id; "
                 "nothing may follow it",
                 count=self.size - self.pos,
             )
@@ -394,7 +451,7 @@ def texture_anomalies(model: Model) -> list[Anomaly]:
         if layout is not None and index in layout.texture_size_offsets:
             base = layout.texture_size_offsets[index] + 4
 
-        def at(rel):
+        def at(rel: int, base: int | None = base) -> int | None:
             return None if base is None else base + int(rel)
 
         pointer = f"/patches/{index}/texture"
@@ -404,37 +461,63 @@ def texture_anomalies(model: Model) -> list[Anomaly]:
             # The whole packet: a run is 2 bytes, a literal n + 2 (R11).
             control = chunk[packet]
             length = 2 if control > 0x80 else min(control + 2, len(chunk) - packet)
-            found.append(Anomaly(
-                "AVA301", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(packet), length,
-                f"a packet at chunk offset {packet} of the texture of patch {index} runs {plural(excess, 'byte')} past the end "
-                f"of its {CHANNELS[channel]} channel row (pixel row {y}, {plural(texture.width, 'byte')})",
-                {"row": row, "y": y, "channel": CHANNELS[channel], "excess": excess, "patch": index,
-                 "stream_exact": scan.stream_exact},
-            ))
+            found.append(
+                Anomaly(
+                    "AVA301",
+                    f"{pointer}/rows/{y}/{CHANNELS[channel]}",
+                    at(packet),
+                    length,
+                    f"a packet at chunk offset {packet} of the texture of patch {index} runs "
+                    f"{plural(excess, 'byte')} past the end "
+                    f"of its {CHANNELS[channel]} channel row (pixel row {y}, {plural(texture.width, 'byte')})",
+                    {
+                        "row": row,
+                        "y": y,
+                        "channel": CHANNELS[channel],
+                        "excess": excess,
+                        "patch": index,
+                        "stream_exact": scan.stream_exact,
+                    },
+                )
+            )
         if len(scan.noops):
             first = int(scan.noops[0])
-            found.append(Anomaly(
-                "AVA302", pointer, at(first), 1,
-                f"the texture of patch {index} uses the -128 no-op control byte {plural(len(scan.noops), 'time')}, "
-                f"first at chunk offset {first}; conforming writers never emit it",
-                {"count": len(scan.noops), "first": first, "patch": index},
-            ))
+            found.append(
+                Anomaly(
+                    "AVA302",
+                    pointer,
+                    at(first),
+                    1,
+                    f"the texture of patch {index} uses the -128 no-op control byte {plural(len(scan.noops), 'time')}, "
+                    f"first at chunk offset {first}; conforming writers never emit it",
+                    {"count": len(scan.noops), "first": first, "patch": index},
+                )
+            )
         if scan.truncated_offset is not None:
             row = scan.rows_complete
             y, channel = divmod(row, 4)
-            found.append(Anomaly(
-                "AVA303", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(scan.truncated_offset),
-                scan.size - scan.truncated_offset or None,
-                f"the texture data of patch {index} ends in channel row {row} ({CHANNELS[channel]}, pixel row {y}) "
-                f"after {scan.rows_complete} of {4 * texture.height} rows: "
-                f"{plural(scan.missing, 'pixel byte')} {_are(scan.missing)} missing",
-                {"rows_complete": scan.rows_complete, "missing": scan.missing, "patch": index},
-            ))
+            found.append(
+                Anomaly(
+                    "AVA303",
+                    f"{pointer}/rows/{y}/{CHANNELS[channel]}",
+                    at(scan.truncated_offset),
+                    scan.size - scan.truncated_offset or None,
+                    f"the texture data of patch {index} ends in channel row {row} ({CHANNELS[channel]}, pixel row {y}) "
+                    f"after {scan.rows_complete} of {4 * texture.height} rows: "
+                    f"{plural(scan.missing, 'pixel byte')} {_are(scan.missing)} missing",
+                    {"rows_complete": scan.rows_complete, "missing": scan.missing, "patch": index},
+                )
+            )
         if scan.slack:
-            found.append(Anomaly(
-                "AVA304", pointer, at(scan.consumed), scan.slack,
-                f"{plural(scan.slack, 'byte')} {_are(scan.slack)} left in the texture chunk of patch {index} "
-                "after its last channel row",
-                {"slack": scan.slack, "patch": index},
-            ))
+            found.append(
+                Anomaly(
+                    "AVA304",
+                    pointer,
+                    at(scan.consumed),
+                    scan.slack,
+                    f"{plural(scan.slack, 'byte')} {_are(scan.slack)} left in the texture chunk of patch {index} "
+                    "after its last channel row",
+                    {"slack": scan.slack, "patch": index},
+                )
+            )
     return found

@@ -57,7 +57,7 @@ def bone_flags(bones: list[Bone]) -> list[tuple[bool, bool]]:
             has_sibling[previous] = True
         last_child[parent] = index
         path.append(index)
-    return list(zip(has_child, has_sibling))
+    return list(zip(has_child, has_sibling, strict=False))
 
 
 def _flag(stored: int | None, wanted: bool) -> int:
@@ -96,7 +96,7 @@ def _patches(model: Model, out: list[bytes]) -> None:
 
 
 def _bones(model: Model, out: list[bytes]) -> None:
-    for bone, (progeny, sibling) in zip(model.bones, bone_flags(model.bones)):
+    for bone, (progeny, sibling) in zip(model.bones, bone_flags(model.bones), strict=False):
         stored = bone.stored_flags or (None, None)
         out.append(struct.pack("<ii", _flag(stored[0], progeny), _flag(stored[1], sibling)))
         out.append(bone.name + b"\0")
@@ -144,7 +144,8 @@ def _check_array(pointer: str, field: str, array: object, shape: tuple[int | Non
     """The array has the shape (None: any length) and holds values its file type keeps exactly."""
     if not isinstance(array, np.ndarray):
         raise _refuse(pointer, field, f"{field} must be a numpy array, not {type(array).__name__}")
-    if array.ndim != len(shape) or any(want is not None and got != want for got, want in zip(array.shape, shape, strict=True)):
+    pairs = zip(array.shape, shape, strict=True) if array.ndim == len(shape) else ()
+    if array.ndim != len(shape) or any(want is not None and got != want for got, want in pairs):
         wanted = "(" + ", ".join("N" if want is None else str(want) for want in shape) + ")"
         raise _refuse(pointer, field, f"{field} must have shape {wanted}, not {array.shape}")
     if integer:
@@ -153,7 +154,11 @@ def _check_array(pointer: str, field: str, array: object, shape: tuple[int | Non
         if array.size and (array.min() < _I32.min or array.max() > _I32.max):
             raise _refuse(pointer, field, f"{field} holds values outside int32")
     elif array.dtype != np.float32:
-        raise _refuse(pointer, field, f"{field} must be float32 (the file stores f32), not {array.dtype}: use .astype(numpy.float32)")
+        raise _refuse(
+            pointer,
+            field,
+            f"{field} must be float32 (the file stores f32), not {array.dtype}: use .astype(numpy.float32)",
+        )
     return array.shape[0] if shape else 0
 
 
@@ -168,14 +173,19 @@ def _validate_patches(patches: object) -> None:
     for index, texture in patches.textures.items():
         if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < count:
             raise _refuse(
-                "/patches/textures", "patches.textures",
+                "/patches/textures",
+                "patches.textures",
                 f"a texture is keyed {index!r}, which is not a patch index (there are {count} patches)",
             )
         pointer = f"/patches/{index}/texture"
         if not isinstance(texture, Texture):
-            raise _refuse(pointer, "texture", f"the texture of patch {index} is a {type(texture).__name__}, not a Texture")
+            raise _refuse(
+                pointer, "texture", f"the texture of patch {index} is a {type(texture).__name__}, not a Texture"
+            )
         if (texture.width, texture.height) == (0, 0):
-            raise _refuse(pointer, "texture", f"the texture of patch {index} is 0 x 0, which the format reads as no texture (R8)")
+            raise _refuse(
+                pointer, "texture", f"the texture of patch {index} is 0 x 0, which the format reads as no texture (R8)"
+            )
 
 
 def _validate_bones(bones: object) -> None:
@@ -189,12 +199,18 @@ def _validate_bones(bones: object) -> None:
             raise _refuse(pointer, "bone", f"bone {index} is a {type(bone).__name__}, not a Bone")
         if isinstance(bone.name, str):
             raise _refuse(
-                f"{pointer}/name", "name",
-                f"the name of bone {index} is the str {bone.name!r}; names are bytes: use {bone.name.encode('ascii', 'backslashreplace')!r}",
+                f"{pointer}/name",
+                "name",
+                f"the name of bone {index} is the str {bone.name!r}; names are bytes: use "
+                f"{bone.name.encode('ascii', 'backslashreplace')!r}",
             )
         _check_bytes(f"{pointer}/name", "name", bone.name, None)
         if b"\0" in bone.name:
-            raise _refuse(f"{pointer}/name", "name", f"the name of bone {index} holds a NUL byte, which ends a name in the file: {bone.name!r}")
+            raise _refuse(
+                f"{pointer}/name",
+                "name",
+                f"the name of bone {index} holds a NUL byte, which ends a name in the file: {bone.name!r}",
+            )
         for part in ("translate", "rotate", "roll"):
             _check_array(f"{pointer}/{part}", part, getattr(bone, part), (3,), False)
         _check_array(f"{pointer}/vertices", "vertices", bone.vertices, (None,), True)
@@ -220,13 +236,18 @@ def validate(model: Model, *, partial: bool = False) -> None:
     if not partial and model.stopped:
         failure = next(a for a in model.decoder_anomalies if a.code in DECODE_STOPS)
         raise _refuse(
-            failure.pointer, "complete",
+            failure.pointer,
+            "complete",
             f"the model is incomplete ({failure.code}: {failure.message}); writing it would drop what was not "
             "decoded: pass partial=True to write what was",
         )
     _check_bytes("/header/magic", "magic", model.magic, 1)
     _check_bytes("/header/id", "header_id", model.header_id, 4)
-    if isinstance(model.version, bool) or not isinstance(model.version, (int, np.integer)) or not _I32.min <= model.version <= _I32.max:
+    if (
+        isinstance(model.version, bool)
+        or not isinstance(model.version, (int, np.integer))
+        or not _I32.min <= model.version <= _I32.max
+    ):
         raise _refuse("/header/version", "version", f"version must be an int32, not {model.version!r}")
     _check_array("/vertices", "vertices", model.vertices, (None, 3), False)
     _validate_patches(model.patches)

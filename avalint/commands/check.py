@@ -280,7 +280,7 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
                     futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
                 with _Progress(progress, len(on_disk)) as bar:
                     for batch, future in futures:
-                        for (index, _), report in zip(batch, future.result()):
+                        for (index, _), report in zip(batch, future.result(), strict=False):
                             results[index] = report
                         bar.advance(len(batch))
             except BaseException:
@@ -349,7 +349,7 @@ class _Progress:
         self._progress = None
         self._task = None
 
-    def __enter__(self) -> "_Progress":
+    def __enter__(self) -> _Progress:
         if self.enabled:
             from rich.console import Console
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn

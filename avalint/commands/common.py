@@ -19,10 +19,10 @@ import io
 import os
 import sys
 import traceback
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Iterator
 
 import click
 
@@ -78,31 +78,82 @@ def _split(values: Iterable[str]) -> tuple[str, ...]:
 
 
 _SHARED = (
-    click.option("--select", "select", multiple=True, metavar="CODES",
-                 help="Rules to check, replacing the configured set: codes or prefixes (AVA301, AVA3, ALL); comma-separated or repeated."),
-    click.option("--extend-select", "extend_select", multiple=True, metavar="CODES",
-                 help="Rules to check in addition to the configured set."),
+    click.option(
+        "--select",
+        "select",
+        multiple=True,
+        metavar="CODES",
+        help="Rules to check, replacing the configured set: codes or prefixes (AVA301, AVA3, ALL); "
+        "comma-separated or repeated.",
+    ),
+    click.option(
+        "--extend-select",
+        "extend_select",
+        multiple=True,
+        metavar="CODES",
+        help="Rules to check in addition to the configured set.",
+    ),
     click.option("--ignore", "ignore", multiple=True, metavar="CODES", help="Rules not to check."),
-    click.option("--config", "config", metavar="PATH", type=click.Path(dir_okay=False),
-                 help="Use this configuration file instead of looking for one."),
+    click.option(
+        "--config",
+        "config",
+        metavar="PATH",
+        type=click.Path(dir_okay=False),
+        help="Use this configuration file instead of looking for one.",
+    ),
     click.option("--isolated", is_flag=True, help="Ignore every configuration file."),
-    click.option("--fail-on", "fail_on", type=click.Choice(LEVELS), default=None,
-                 help="Lowest severity that makes the exit status 1 [default: error]."),
-    click.option("--unsafe-fixes/--no-unsafe-fixes", "unsafe_fixes", default=None,
-                 help="Include fixes that change the model's content."),
-    click.option("--color", "color", type=click.Choice(COLOR_CHOICES), default="auto", show_default=True,
-                 help="Color text output (auto honors NO_COLOR and FORCE_COLOR)."),
+    click.option(
+        "--fail-on",
+        "fail_on",
+        type=click.Choice(LEVELS),
+        default=None,
+        help="Lowest severity that makes the exit status 1 [default: error].",
+    ),
+    click.option(
+        "--unsafe-fixes/--no-unsafe-fixes",
+        "unsafe_fixes",
+        default=None,
+        help="Include fixes that change the model's content.",
+    ),
+    click.option(
+        "--color",
+        "color",
+        type=click.Choice(COLOR_CHOICES),
+        default="auto",
+        show_default=True,
+        help="Color text output (auto honors NO_COLOR and FORCE_COLOR).",
+    ),
     click.option("-q", "--quiet", count=True, help="Print findings only (-qq: print nothing)."),
-    click.option("-v", "--verbose", is_flag=True, help="Say which configuration is used; tracebacks on internal errors."),
-    click.option("--stdin-filename", "stdin_filename", metavar="NAME",
-                 help="The name to report for standard input (-) and match against per-file-ignores."),
-    click.option("--force-exclude", "force_exclude", is_flag=True,
-                 help="Apply `exclude` to the paths named on the command line too (as pre-commit names them)."),
+    click.option(
+        "-v", "--verbose", is_flag=True, help="Say which configuration is used; tracebacks on internal errors."
+    ),
+    click.option(
+        "--stdin-filename",
+        "stdin_filename",
+        metavar="NAME",
+        help="The name to report for standard input (-) and match against per-file-ignores.",
+    ),
+    click.option(
+        "--force-exclude",
+        "force_exclude",
+        is_flag=True,
+        help="Apply `exclude` to the paths named on the command line too (as pre-commit names them).",
+    ),
 )
 
 _SHARED_NAMES = (
-    "select", "extend_select", "ignore", "config", "isolated", "fail_on",
-    "unsafe_fixes", "color", "quiet", "verbose", "stdin_filename", "force_exclude",
+    "select",
+    "extend_select",
+    "ignore",
+    "config",
+    "isolated",
+    "fail_on",
+    "unsafe_fixes",
+    "color",
+    "quiet",
+    "verbose",
+    "stdin_filename",
+    "force_exclude",
 )
 
 
@@ -127,7 +178,12 @@ def shared_options(command):
 def jobs_option(command):
     """``-j/--jobs N``: check N files at a time (0: one per CPU); put it below ``@shared_options``."""
     return click.option(
-        "-j", "--jobs", "jobs", type=click.IntRange(min=0), default=1, show_default=True,
+        "-j",
+        "--jobs",
+        "jobs",
+        type=click.IntRange(min=0),
+        default=1,
+        show_default=True,
         help="Files to process at a time (0: one per CPU). Output order does not depend on it.",
     )(command)
 
@@ -168,9 +224,7 @@ class Run:
         """The inputs named on the command line (``avalint.discovery.Source`` list)."""
         from avalint.discovery import discover
 
-        return discover(
-            paths, self.config.exclude, self.root, self.common.stdin_filename, self.common.force_exclude
-        )
+        return discover(paths, self.config.exclude, self.root, self.common.stdin_filename, self.common.force_exclude)
 
     def ignored_for(self, source) -> frozenset[str]:
         """The codes ``per-file-ignores`` turns off for one input."""

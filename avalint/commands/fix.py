@@ -34,12 +34,25 @@ from avalint.wording import plural
 @shared_options
 @click.option("--diff", is_flag=True, help="Show what would change, field by field, and write nothing.")
 @click.option("--check", "check_only", is_flag=True, help="Write nothing; exit 1 if any file would change.")
-@click.option("-o", "--output", "output", metavar="FILE", help="Write the fixed file here (one input only; - for standard output).")
+@click.option(
+    "-o",
+    "--output",
+    "output",
+    metavar="FILE",
+    help="Write the fixed file here (one input only; - for standard output).",
+)
 @click.option("--backup", is_flag=True, help="Keep the original of a file fixed in place as NAME.ava.orig.")
-@click.option("--exit-non-zero-on-fix", "exit_non_zero_on_fix", is_flag=True,
-              help="Exit 1 when a file was fixed, even if nothing remains.")
-@click.option("--salvage", is_flag=True,
-              help="Rebuild files that do not decode fully (cut, or a count corrupted) as NAME.salvaged.ava.")
+@click.option(
+    "--exit-non-zero-on-fix",
+    "exit_non_zero_on_fix",
+    is_flag=True,
+    help="Exit 1 when a file was fixed, even if nothing remains.",
+)
+@click.option(
+    "--salvage",
+    is_flag=True,
+    help="Rebuild files that do not decode fully (cut, or a count corrupted) as NAME.salvaged.ava.",
+)
 @click.option("--in-place", "in_place", is_flag=True, help="With --salvage: replace the damaged file itself.")
 @baseline_options(writing=False)
 def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, baseline, common) -> None:
@@ -55,15 +68,18 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
         if in_place and not salvage:
             raise Failure("--in-place replaces a damaged file with what --salvage rebuilt; it needs --salvage")
         if in_place and (output is not None or diff or check_only):
-            raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or "
-                          "--check")
-        status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common,
-                      salvage, in_place, baseline)
+            raise Failure(
+                "--in-place writes the salvaged file over its input; it does nothing with -o, --diff or --check"
+            )
+        status = _fix(
+            paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage, in_place, baseline
+        )
     sys.exit(status)
 
 
-def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
-         in_place=False, baseline=None) -> int:
+def _fix(
+    paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False, in_place=False, baseline=None
+) -> int:
     from avalint.engine import InternalError, check_bytes, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reading import read_regular
@@ -72,11 +88,15 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     from avalint.writing import WriteError, snapshot
 
     if output is not None and (diff or check_only):
-        raise Failure(f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other")
+        raise Failure(
+            f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other"
+        )
     if backup and salvage and not in_place:
         raise Failure("--backup with --salvage keeps the damaged file when --in-place replaces it; add --in-place")
     if backup and (output is not None or diff or check_only):
-        raise Failure("--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check")
+        raise Failure(
+            "--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check"
+        )
     run = resolve(common)
     if baseline is None:
         from avalint.baseline import Choice
@@ -144,8 +164,9 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         if result.salvage is not None:
             salvage_status = max(salvage_status, result.salvage.exit_status)
             try:
-                written = _salvaged(source, result, before, output, (diff, check_only), in_place, backup, note,
-                                    source.tree or tree)
+                written = _salvaged(
+                    source, result, before, output, (diff, check_only), in_place, backup, note, source.tree or tree
+                )
             except WriteError as error:
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
@@ -208,8 +229,9 @@ def salvaged_name(path: str) -> str:
     return f"{stem}.salvaged.ava"
 
 
-def _salvaged(source, result, before, output, dry: tuple[bool, bool], in_place: bool, backup: bool, note,
-              tree: str) -> int:
+def _salvaged(
+    source, result, before, output, dry: tuple[bool, bool], in_place: bool, backup: bool, note, tree: str
+) -> int:
     """Report one salvaged file and write it where asked (§9); the number of files written, or that
     would be with ``dry`` (--diff, --check): 0 or 1."""
     from avalint.reporters import printable
@@ -250,8 +272,9 @@ def render_salvage(result) -> str:
     name = printable(result.file)
     report = result.salvage
     lines = [f"--- {name} ({len(result.original)} bytes, damaged)"]
-    lines.append(f"+++ {name} (salvaged, {report.written} bytes)" if result.refused is None
-                 else f"+++ nothing: {result.refused}")
+    lines.append(
+        f"+++ {name} (salvaged, {report.written} bytes)" if result.refused is None else f"+++ nothing: {result.refused}"
+    )
     lines.extend(printable(line) for line in report.lines())
     return "\n".join(lines)
 
@@ -295,7 +318,10 @@ def render_diff(result) -> str:
     from avalint.reporters import printable
 
     name = printable(result.file)
-    lines = [f"--- {name} ({plural(len(result.original), 'byte')})", f"+++ {name} (fixed, {plural(len(result.data), 'byte')})"]
+    lines = [
+        f"--- {name} ({plural(len(result.original), 'byte')})",
+        f"+++ {name} (fixed, {plural(len(result.data), 'byte')})",
+    ]
     for applied in result.applied:
         lines.append(f"{applied.code} {applied.rule} [{applied.applicability.value}]: {applied.description}")
         for pointer, message in applied.findings:

@@ -165,7 +165,8 @@ def render(summary: dict) -> str:
         diagonal = "inf" if box["diagonal"] is None else f"{box['diagonal']:g}"
         out.append(f"  bounding box: ({low}) to ({high}), diagonal {diagonal}")
         if box["non_finite_vertices"]:
-            out.append(f"    ({plural(box['non_finite_vertices'], 'non-finite vertex', 'non-finite vertices')} left out)")
+            left_out = plural(box["non_finite_vertices"], "non-finite vertex", "non-finite vertices")
+            out.append(f"    ({left_out} left out)")
     if summary["textures"]:
         out.append("textures:")
         for texture in summary["textures"][:MAX_TEXTURE_LINES]:

@@ -59,7 +59,8 @@ def _table(rows: list[dict]) -> str:
 def rule(code: str, verbose: bool) -> None:
     """Show the documentation of one rule, by code (AVA301) or name (rle-overrun); a prefix (AVA3) lists its rules."""
     with reporting_errors(verbose):
-        from avalint.registry import by_name, rules as registry
+        from avalint.registry import by_name
+        from avalint.registry import rules as registry
 
         catalog = registry()
         wanted = code.strip().upper()

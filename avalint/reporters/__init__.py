@@ -13,9 +13,9 @@ from __future__ import annotations
 import importlib
 import os
 from collections import Counter
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
-from typing import Iterable, Iterator
 
 from avalint.diagnostics import Diagnostic, Severity
 from avalint.wording import plural
@@ -269,7 +269,8 @@ def findings_line(report: Report) -> str:
     if total == 0:
         return f"All checks passed ({plural(files, 'file')} checked)."
     levels = report.by_severity()
-    parts = [plural(levels[level], level.value) for level in (Severity.ERROR, Severity.WARNING, Severity.INFO) if levels[level]]
+    order = (Severity.ERROR, Severity.WARNING, Severity.INFO)
+    parts = [plural(levels[level], level.value) for level in order if levels[level]]
     with_findings = sum(1 for file in report.files if file.new)
     line = f"Found {plural(total, 'finding')} ({', '.join(parts)}) in {with_findings} of {plural(files, 'file')}."
     return line + fixable_note(report.diagnostics, report.unsafe_fixes)
@@ -297,7 +298,10 @@ _ESCAPED = {
     # C0 and C1 controls (ESC starts terminal sequences), as \xNN
     **{i: f"\\x{i:02x}" for i in (*range(0x20), *range(0x7F, 0xA0))},
     # bidirectional formatting (U+202E turns "cod.exe" around) and other invisible marks, as \uNNNN
-    **{i: f"\\u{i:04x}" for i in (0x061C, *range(0x200B, 0x2010), *range(0x202A, 0x202F), *range(0x2066, 0x206A), 0xFEFF)},
+    **{
+        i: f"\\u{i:04x}"
+        for i in (0x061C, *range(0x200B, 0x2010), *range(0x202A, 0x202F), *range(0x2066, 0x206A), 0xFEFF)
+    },
     # a file name's bytes that are not UTF-8 (os.fsdecode makes them U+DC80-U+DCFF), as the bytes \xNN
     **{i: f"\\x{i - 0xDC00:02x}" for i in range(0xDC80, 0xDD00)},
     # any other lone surrogate, which no output encoding takes

@@ -46,7 +46,9 @@ def render(report: Report) -> str:
     annotated = min(sum(shown.values()), ANNOTATIONS_PER_JOB)
     if total > annotated:
         by_level = ", ".join(
-            plural(levels[level], level.value) for level in (Severity.ERROR, Severity.WARNING, Severity.INFO) if levels[level]
+            plural(levels[level], level.value)
+            for level in (Severity.ERROR, Severity.WARNING, Severity.INFO)
+            if levels[level]
         )
         lines.append(
             f"avalint found {plural(total, 'finding')} ({by_level}); GitHub annotates at most "

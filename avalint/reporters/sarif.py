@@ -38,7 +38,9 @@ def _rule(info) -> dict:
     return rule
 
 
-def _result(d: Diagnostic, index: int, file: FileReport, artifact: int, rule_index: dict[str, int], report: Report) -> dict:
+def _result(
+    d: Diagnostic, index: int, file: FileReport, artifact: int, rule_index: dict[str, int], report: Report
+) -> dict:
     uri, relative = report.uri(file)
     artifact_location = {"uri": uri, "index": artifact}
     if relative:
@@ -58,8 +60,12 @@ def _result(d: Diagnostic, index: int, file: FileReport, artifact: int, rule_ind
         "message": {"text": d.message},
         "locations": [location],
         "partialFingerprints": {FINGERPRINT: file.fingerprint_list()[index]},
-        "properties": {"rule": d.rule, "severity": d.severity.value, "pointer": d.pointer,
-                       "fix": None if d.fix is None else d.fix.to_dict()},
+        "properties": {
+            "rule": d.rule,
+            "severity": d.severity.value,
+            "pointer": d.pointer,
+            "fix": None if d.fix is None else d.fix.to_dict(),
+        },
     }
     if d.code in rule_index:
         result["ruleIndex"] = rule_index[d.code]

@@ -120,7 +120,8 @@ def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted:
     else:
         yield from _dump(d, file, excerpt)
     if d.fix is not None:
-        yield Text.assemble("    ", (f"fix ({d.fix.applicability.value})", "green"), f": {printable(d.fix.description)}")
+        label = (f"fix ({d.fix.applicability.value})", "green")
+        yield Text.assemble("    ", label, f": {printable(d.fix.description)}")
 
 
 def _dump(d: Diagnostic, file: FileReport, excerpt: Excerpt | None):
@@ -130,7 +131,9 @@ def _dump(d: Diagnostic, file: FileReport, excerpt: Excerpt | None):
     if d.offset is None:
         return
     if file.size is not None and d.offset >= file.size:
-        yield Text(f"    (offset 0x{d.offset:x} is the end of the file: {plural(file.size, 'byte')} in all)", style="dim")
+        yield Text(
+            f"    (offset 0x{d.offset:x} is the end of the file: {plural(file.size, 'byte')} in all)", style="dim"
+        )
         return
     if excerpt is None or not excerpt.data:
         return

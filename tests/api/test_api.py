@@ -104,7 +104,9 @@ def test_selection_and_severity_options_on_check_and_fix():
     data = read(OVERRUN)
     assert codes(avalint.check(data, select="AVA303")) == [("AVA303", "/patches/0/texture/rows/1/green")]
     assert [d.code for d in avalint.check(data, ignore=["AVA3"])] == []
-    assert [d.code for d in avalint.check(data, select=["AVA303"], extend_select=["AVA301"])] == ["AVA301"] * 2 + ["AVA303"]
+    assert [d.code for d in avalint.check(data, select=["AVA303"], extend_select=["AVA301"])] == ["AVA301"] * 2 + [
+        "AVA303"
+    ]
     levels = {d.code: d.severity for d in avalint.check(data, severity={"AVA301": "info"})}
     assert levels == {"AVA301": avalint.Severity.INFO, "AVA303": avalint.Severity.ERROR}
     assert avalint.fix(data, ignore="AVA301").applied == ()
@@ -166,7 +168,9 @@ def project(tmp_path, monkeypatch, config, text, relative):
 
 
 def test_configuration_files_are_read_only_when_asked(tmp_path, monkeypatch):
-    target = project(tmp_path, monkeypatch, ".avalint.toml", 'ignore = ["AVA402"]\nunsafe-fixes = true\n', "sub/colors.ava")
+    target = project(
+        tmp_path, monkeypatch, ".avalint.toml", 'ignore = ["AVA402"]\nunsafe-fixes = true\n', "sub/colors.ava"
+    )
     assert [d.code for d in avalint.check(target)] == ["AVA402"]
     assert avalint.check(target, config=True) == []
     assert avalint.check(target, config=tmp_path / ".avalint.toml") == []
@@ -179,7 +183,9 @@ def test_configuration_files_are_read_only_when_asked(tmp_path, monkeypatch):
 
 
 def test_per_file_ignores_apply_by_the_file_name_or_name(tmp_path, monkeypatch):
-    legacy = project(tmp_path, monkeypatch, "avalint.toml", '[per-file-ignores]\n"legacy/*.ava" = ["AVA4"]\n', "legacy/colors.ava")
+    legacy = project(
+        tmp_path, monkeypatch, "avalint.toml", '[per-file-ignores]\n"legacy/*.ava" = ["AVA4"]\n', "legacy/colors.ava"
+    )
     assert avalint.check(legacy, config=True) == []
     assert avalint.check(read(COLOR), config=True, name="legacy/x.ava") == []
     assert len(avalint.check(read(COLOR), config=True, name="new/x.ava")) == 1
@@ -233,10 +239,14 @@ def test_dumps_refuses_what_it_cannot_write_faithfully_naming_field_and_pointer(
     assert refused(lambda m: setattr(m.bones[1], "name", b"a\0b")) == ("name", "/bones/1/name")
     assert refused(lambda m: setattr(m.bones[0], "name", "root")) == ("name", "/bones/0/name")
     assert refused(lambda m: setattr(m.patches, "controls", m.patches.controls[:0])) == ("patches.controls", "/patches")
-    assert refused(lambda m: setattr(m.patches, "corners", m.patches.corners.astype("float64"))) == ("patches.corners", "/patches")
+    assert refused(lambda m: setattr(m.patches, "corners", m.patches.corners.astype("float64"))) == (
+        "patches.corners",
+        "/patches",
+    )
     assert refused(set_("vertices", square().vertices.astype("float64"))) == ("vertices", "/vertices")
     assert refused(lambda m: m.patches.textures.update({1: avalint.Texture(1, 1, chunk=b"\x00\x00" * 4)})) == (
-        "patches.textures", "/patches/textures",
+        "patches.textures",
+        "/patches/textures",
     )
     assert refused(lambda m: setattr(m.bones[1], "parent", 1)) == ("parent", "/bones/1/parent")
     assert refused(set_("header_id", b"AV")) == ("header_id", "/header/id")
@@ -281,7 +291,11 @@ def test_the_anomalies_follow_the_edits():
 def test_attributes_by_name_write_into_the_model():
     model = avalint.load(COLOR)
     attributes = model.patches[0].attributes
-    assert attributes["color_r"] == 1.5 and len(attributes) == 16 and list(attributes)[:3] == ["color_b", "color_g", "color_r"]
+    assert (
+        attributes["color_r"] == 1.5
+        and len(attributes) == 16
+        and list(attributes)[:3] == ["color_b", "color_g", "color_r"]
+    )
     attributes["color_r"] = 1.0
     assert model.patches.attributes[0].tolist()[2] == 1.0 and avalint.check(model) == []
     error = raises(KeyError, lambda: attributes["red"])

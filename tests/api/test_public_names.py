@@ -3,9 +3,31 @@ exception derives from ``avalint.Error``, and severities are ordered by rank."""
 
 import avalint
 
-PUBLIC_TYPES = ("Model", "Patches", "Patch", "Bone", "Texture", "Diagnostic", "Severity", "FixResult", "AppliedFix", "Anomaly", "Attributes")
-ERRORS = ("ArgumentError", "ConfigError", "ModelError", "InternalError", "ReadError", "RegistryError",
-          "TextureError", "UnknownNameError", "VerificationError", "WriteError")
+PUBLIC_TYPES = (
+    "Model",
+    "Patches",
+    "Patch",
+    "Bone",
+    "Texture",
+    "Diagnostic",
+    "Severity",
+    "FixResult",
+    "AppliedFix",
+    "Anomaly",
+    "Attributes",
+)
+ERRORS = (
+    "ArgumentError",
+    "ConfigError",
+    "ModelError",
+    "InternalError",
+    "ReadError",
+    "RegistryError",
+    "TextureError",
+    "UnknownNameError",
+    "VerificationError",
+    "WriteError",
+)
 
 
 def test_the_public_types_are_names_of_the_package_with_a_docstring():

@@ -15,14 +15,15 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 TIMEOUT = 600
 
-USER_SCRIPT = '''\
+USER_SCRIPT = """\
 import io
 
 import avalint
 
 
 def build() -> avalint.Model:
-    model = avalint.Model(vertices=[[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], patches=avalint.Patches([[0, 1, 2, 3]]))
+    square = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    model = avalint.Model(vertices=square, patches=avalint.Patches([[0, 1, 2, 3]]))
     patch: avalint.Patch = model.patches[0]
     patch.attributes["roughness"] = 0.5
     model.bones.append(avalint.Bone(name="root", vertices=[0, 1, 2, 3]))
@@ -52,15 +53,15 @@ def main() -> None:
         avalint.load("robot.ava")
     except avalint.Error as error:
         print(error)
-'''
+"""
 
-WRONG_SCRIPT = '''\
+WRONG_SCRIPT = """\
 import avalint
 
 avalint.fix(b"", unsafe="yes")
 avalint.check(b"", edge_tolerance="small")
 count: int = avalint.check(b"")
-'''
+"""
 
 
 def _install(tmp_path: Path) -> Path:
@@ -76,7 +77,9 @@ def _install(tmp_path: Path) -> Path:
     python = environment / "bin" / "python"
     done = subprocess.run(
         [str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", str(source)],
-        capture_output=True, text=True, timeout=TIMEOUT,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
     )
     assert done.returncode == 0, done.stdout + done.stderr
     return python
@@ -85,7 +88,10 @@ def _install(tmp_path: Path) -> Path:
 def _mypy(python: Path, script: Path) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "mypy", "--strict", "--no-incremental", "--python-executable", str(python), str(script)],
-        capture_output=True, text=True, timeout=TIMEOUT, cwd=script.parent,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        cwd=script.parent,
     )
 
 
@@ -94,7 +100,10 @@ def test_mypy_checks_a_user_script_against_the_installed_package(tmp_path):
     python = _install(tmp_path)
     located = subprocess.run(
         [str(python), "-c", "import avalint, pathlib; print(pathlib.Path(avalint.__file__).parent)"],
-        capture_output=True, text=True, timeout=TIMEOUT, cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        cwd=tmp_path,
     )
     package = Path(located.stdout.strip())
     assert tmp_path / "env" in package.parents, located.stdout + located.stderr

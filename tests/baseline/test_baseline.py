@@ -246,7 +246,8 @@ def test_show_accepted_marks_them_in_every_format(project, invoke):
     shown = invoke("check", "--output-format", "json", "--show-accepted")
     assert shown.exit_code == 1
     assert [(d["code"], d["accepted"]) for d in json.loads(shown.stdout)] == [("AVA205", True), ("AVA105", False)]
-    lines = [json.loads(line) for line in invoke("check", "--output-format", "json-lines", "--show-accepted").stdout.splitlines()]
+    listed = invoke("check", "--output-format", "json-lines", "--show-accepted").stdout
+    lines = [json.loads(line) for line in listed.splitlines()]
     assert [d["accepted"] for d in lines] == [True, False]
     assert "[accepted]" in invoke("check", "--output-format", "concise", "--show-accepted").output
     text = invoke("check", "--show-accepted").output

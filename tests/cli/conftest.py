@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from click.testing import CliRunner
 from cli_helpers import ENVIRONMENT
+from click.testing import CliRunner
 
 from avalint.cli import cli
 

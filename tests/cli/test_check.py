@@ -6,7 +6,6 @@ import json
 import os
 
 import pytest
-
 from cli_helpers import ONLY, avalint, clean_bytes, cut_bytes, end_id_bytes, write
 
 

@@ -131,7 +131,10 @@ def test_per_file_ignores(project, invoke):
 
 
 def test_per_file_ignores_relative_to_the_config_file_and_for_stdin(project, monkeypatch, invoke):
-    write(project / "pyproject.toml", b'[tool.avalint]\nselect = ["AVA105"]\n[tool.avalint.per-file-ignores]\n"**/skip-*.ava" = ["ALL"]\n')
+    write(
+        project / "pyproject.toml",
+        b'[tool.avalint]\nselect = ["AVA105"]\n[tool.avalint.per-file-ignores]\n"**/skip-*.ava" = ["ALL"]\n',
+    )
     write(project / "models" / "skip-me.ava", end_id_bytes())
     write(project / "models" / "keep.ava", end_id_bytes())
     monkeypatch.chdir(project / "models")
@@ -173,8 +176,8 @@ def test_force_exclude_applies_exclude_to_named_files_too(project, invoke):
 def test_rule_options_and_unsafe_fixes_reach_the_run(project):
     write(
         project / "avalint.toml",
-        b'edge-tolerance = 0.001\ncoincident-tolerance = 0\ncolor-range = [0, 255]\n'
-        b'max-texture-pixels = 4096\nunsafe-fixes = true\n',
+        b"edge-tolerance = 0.001\ncoincident-tolerance = 0\ncolor-range = [0, 255]\n"
+        b"max-texture-pixels = 4096\nunsafe-fixes = true\n",
     )
     run = resolve(CommonOptions())
     assert run.options.edge_tolerance == 0.001
@@ -208,7 +211,7 @@ def test_rule_options_reach_the_rules_through_the_command(project, invoke, monke
         ('select = ["AVA999"]', "select"),
         ('select = "AVA105"', "select"),
         ('ignore = ["E501"]', "ignore"),
-        ('extend-select = [1]', "extend-select"),
+        ("extend-select = [1]", "extend-select"),
         ('fail-on = "fatal"', "fail-on"),
         ("unsafe-fixes = 1", "unsafe-fixes"),
         ('exclude = "build"', "exclude"),

@@ -98,7 +98,11 @@ def test_rules_json_lists_the_registry(invoke):
     assert [row["code"] for row in rows] == list(catalog)
     for row in rows:
         rule = catalog[row["code"]].rule
-        assert (row["name"], row["severity"], row["default_enabled"]) == (rule.name, rule.severity.value, rule.default_enabled)
+        assert (row["name"], row["severity"], row["default_enabled"]) == (
+            rule.name,
+            rule.severity.value,
+            rule.default_enabled,
+        )
         assert row["fix"] == (None if rule.fix is None else rule.fix.value)
 
 

@@ -64,7 +64,10 @@ def test_text_shows_code_rule_pointer_hex_offset_dump_and_summary(bad, invoke):
 
 def test_text_flood_control_caps_each_rule_per_file_machine_formats_keep_all():
     many = [diagnostic(pointer=f"/patches/{i}/controls/p2", offset=232 * i + 17) for i in range(FLOOD_LIMIT + 5)]
-    other = [diagnostic(code="AVA212", rule="non-manifold-edge", pointer=f"/patches/{i}", offset=232 * i + 9) for i in range(3)]
+    other = [
+        diagnostic(code="AVA212", rule="non-manifold-edge", pointer=f"/patches/{i}", offset=232 * i + 9)
+        for i in range(3)
+    ]
     diagnostics = sorted(many + other, key=Diagnostic.sort_key)
     data = bytes(range(256)) * 40
     file = FileReport("m.ava", "m.ava", len(data), diagnostics, excerpts_for(diagnostics, data))
@@ -245,7 +248,9 @@ def test_github_levels_escaping_and_closing_summary():
     from avalint.reporters.github import ANNOTATIONS_PER_LEVEL
 
     tricky = diagnostic(
-        file="a:b,c%.ava", message="50% done\r\nnext line", severity=Severity.INFO,
+        file="a:b,c%.ava",
+        message="50% done\r\nnext line",
+        severity=Severity.INFO,
         fix=Fix(Applicability.SAFE, "re-pack"),
     )
     warn = diagnostic(severity=Severity.WARNING)

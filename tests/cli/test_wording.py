@@ -38,7 +38,9 @@ def test_check_and_fix_count_the_unsafe_fixes_alike(project, invoke):
 
 def test_statistics_count_safe_and_unsafe_fixes_apart(project, invoke):
     corpus_copy(project)
-    rows = json.loads(invoke("check", "--isolated", "--no-cache", "--statistics", "--output-format", "json", ".").stdout)
+    rows = json.loads(
+        invoke("check", "--isolated", "--no-cache", "--statistics", "--output-format", "json", ".").stdout
+    )
     by_code = {row["code"]: row for row in rows}
     assert by_code["AVA304"]["fixable"] == 0 and by_code["AVA304"]["unsafe_fixes"] == 1  # AVA304's fix is unsafe
     assert by_code["AVA105"]["fixable"] == by_code["AVA105"]["safe_fixes"] == 1
@@ -78,13 +80,17 @@ def test_messages_agree_in_number(project, invoke):
 def test_statistics_combine_only_with_the_formats_that_show_them(project, invoke):
     write(project / "bad.ava", (CORPUS / "AVA105_end_id_mismatch.ava").read_bytes())
     for output_format in ("sarif", "github"):
-        result = invoke("check", "--isolated", "--no-cache", "--statistics", "--output-format", output_format, "bad.ava")
+        result = invoke(
+            "check", "--isolated", "--no-cache", "--statistics", "--output-format", output_format, "bad.ava"
+        )
         assert result.exit_code == 2 and result.stdout == "", output_format
         assert "--statistics" in result.stderr and output_format in result.stderr
     env = {"AVALINT_OUTPUT_FORMAT": "github"}
     assert invoke("check", "--isolated", "--no-cache", "--statistics", "bad.ava", env=env).exit_code == 2
     for output_format in ("text", "concise", "json", "json-lines"):
-        result = invoke("check", "--isolated", "--no-cache", "--statistics", "--output-format", output_format, "bad.ava")
+        result = invoke(
+            "check", "--isolated", "--no-cache", "--statistics", "--output-format", output_format, "bad.ava"
+        )
         assert result.exit_code == 1 and "AVA105" in result.stdout and "end id is" not in result.stdout, output_format
 
 

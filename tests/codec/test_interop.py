@@ -56,7 +56,7 @@ def test_vertices(name):
 def test_patches(name):
     _, model, expected = load_pair(name)
     assert len(model.patches) == len(expected["patches"])
-    for patch, want in zip(model.patches, expected["patches"]):
+    for patch, want in zip(model.patches, expected["patches"], strict=False):
         assert patch.corners.dtype == np.int32
         assert patch.corners.tolist() == want["corners"]
         # R6: the JSON names the controls; the array holds them in CONTROL_NAMES order.
@@ -72,7 +72,7 @@ def test_patches(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_textures(name):
     _, model, expected = load_pair(name)
-    for patch, want in zip(model.patches, expected["patches"]):
+    for patch, want in zip(model.patches, expected["patches"], strict=False):
         texture, want = patch.texture, want["texture"]
         if want is None:
             assert texture is None
@@ -96,7 +96,7 @@ def test_the_examples_cover_textures_and_bones():
 def test_bones(name):
     _, model, expected = load_pair(name)
     assert len(model.bones) == len(expected["bones"])
-    for bone, want in zip(model.bones, expected["bones"]):
+    for bone, want in zip(model.bones, expected["bones"], strict=False):
         assert bone.name == want["name"].encode("ascii")
         assert bone.parent == want["parent"]
         assert_f32_exact(bone.translate, want["translate"])

@@ -78,7 +78,7 @@ def bone_trees(draw, vertex_count: int) -> list[Bone]:
             Bone(draw(NAMES), parent, f32(draw, (3,)), f32(draw, (3,)), f32(draw, (3,)), np.array(vertices, np.int32))
         )
     # Stored flags as a decoded file would hold them: non-zero exactly where the tree says.
-    for bone, wanted in zip(bones, bone_flags(bones)):
+    for bone, wanted in zip(bones, bone_flags(bones), strict=False):
         if draw(st.booleans()):
             bone.stored_flags = tuple(draw(NONZERO_INT32) if w else 0 for w in wanted)
     return bones
@@ -226,7 +226,7 @@ def files(draw) -> bytes:
             out += [struct.pack("<iii", width, height, len(chunk)), chunk]
     out.append(draw(FOUR_BYTES))  # reserved
     bones = draw(bone_trees(vertex_count))
-    for bone, (child, sibling) in zip(bones, bone_flags(bones)):
+    for bone, (child, sibling) in zip(bones, bone_flags(bones), strict=False):
         # R13: a set flag may be stored as any non-zero value (AVA501).
         flags = [draw(NONZERO_INT32) if wanted and draw(st.booleans()) else int(wanted) for wanted in (child, sibling)]
         out += [struct.pack("<ii", *flags), bone.name + b"\0", draw(st.binary(min_size=36, max_size=36))]

@@ -9,6 +9,7 @@ from dataclasses import replace
 
 import pytest
 from click.testing import CliRunner
+from fix_defects import boned_cube, end_id, rle_noop, trailing
 
 from avalint.cli import cli
 from avalint.codec.decode import loads
@@ -17,8 +18,6 @@ from avalint.diagnostics import Applicability, Severity
 from avalint.engine import check_bytes
 from avalint.registry import RuleEntry, rules
 from avalint.rule import Problem, Rule
-
-from fix_defects import boned_cube, end_id, rle_noop, trailing
 
 CLEAN = dumps(boned_cube())
 

@@ -70,14 +70,20 @@ def test_fixing_a_corpus_file(tmp_path, source, applicability):
         return
 
     allowed = {"safe", "unsafe"} if unsafe else {"safe"}
-    left = [(d.code, d.pointer) for d in check_bytes(fixed) if d.fix is not None and d.fix.applicability.value in allowed]
+    left = [
+        (d.code, d.pointer) for d in check_bytes(fixed) if d.fix is not None and d.fix.applicability.value in allowed
+    ]
     assert left == []
     assert fixed != original
     assert not errors(fixed) - errors(original)
     # The findings a fix of the other applicability would repair are untouched by a safe run.
     if not unsafe:
-        before = Counter(d.code for d in check_bytes(original) if d.fix is not None and d.fix.applicability.value == "unsafe")
-        after = Counter(d.code for d in check_bytes(fixed) if d.fix is not None and d.fix.applicability.value == "unsafe")
+        before = Counter(
+            d.code for d in check_bytes(original) if d.fix is not None and d.fix.applicability.value == "unsafe"
+        )
+        after = Counter(
+            d.code for d in check_bytes(fixed) if d.fix is not None and d.fix.applicability.value == "unsafe"
+        )
         assert set(after) <= set(before)
 
     stamp = path.stat().st_mtime_ns

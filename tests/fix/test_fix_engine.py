@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from fix_defects import DEFECTS, boned_cube, end_id, rle_overrun_unfixable, with_chunk
 
 import avalint
 from avalint import samples
@@ -17,8 +18,6 @@ from avalint.engine import InternalError, Settings, check_bytes
 from avalint.fixer import VerificationError, content_difference, fix_bytes
 from avalint.registry import RuleEntry, rules
 from avalint.rule import Problem, Rule
-
-from fix_defects import DEFECTS, boned_cube, end_id, rle_overrun_unfixable, with_chunk
 
 
 def fixable_codes(data: bytes, applicability: str | None = None) -> set[str]:

@@ -16,7 +16,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from fix_defects import boned_cube, end_id
 
 from avalint.codec.encode import dumps
@@ -27,7 +26,9 @@ GIT_IDENTITY = ["-c", "user.name=avalint tests", "-c", "user.email=tests@avalint
 
 
 def git(*args, cwd: Path) -> str:
-    done = subprocess.run(["git", *GIT_IDENTITY, *args], cwd=cwd, capture_output=True, text=True, timeout=120, env=_git_env())
+    done = subprocess.run(
+        ["git", *GIT_IDENTITY, *args], cwd=cwd, capture_output=True, text=True, timeout=120, env=_git_env()
+    )
     assert done.returncode == 0, f"git {' '.join(args)} failed: {done.stderr}"
     return done.stdout
 
@@ -45,7 +46,9 @@ def project_files() -> list[str]:
     return [
         str(path.relative_to(ROOT))
         for path in ROOT.rglob("*")
-        if path.is_file() and not skip & set(path.relative_to(ROOT).parts) and not path.name.endswith((".so", ".pyc"))
+        if path.is_file()
+        and not skip & set(path.relative_to(ROOT).parts)
+        and not path.name.endswith((".so", ".pyc"))
         and not any(part.endswith(".egg-info") for part in path.relative_to(ROOT).parts)
     ]
 
@@ -65,7 +68,11 @@ def pre_commit(hook: str, repo: Path, work: Path, home: Path, *files: str) -> su
     env = {**_git_env(), "PRE_COMMIT_HOME": str(home), "PRE_COMMIT_COLOR": "never", "NO_COLOR": "1"}
     return subprocess.run(
         [sys.executable, "-m", "pre_commit", "try-repo", str(repo), hook, "--files", *files],
-        cwd=work, capture_output=True, text=True, timeout=TIMEOUT, env=env,
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+        env=env,
     )
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from fix_defects import canonical, literal_rows, packet_starts, stream_packed, with_noops
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -18,8 +19,6 @@ from avalint.codec import rle
 from avalint.codec.decode import loads
 from avalint.codec.encode import bone_flags, dumps
 from avalint.model import Patches, Texture
-
-from fix_defects import canonical, literal_rows, packet_starts, stream_packed, with_noops
 
 PACKINGS = ("canonical", "literal", "noop", "stream")
 
@@ -84,7 +83,7 @@ def models_and_damage(draw):
 
     bones = []
     flags = bone_flags(clean.bones)
-    for bone, (progeny, sibling) in zip(clean.bones, flags):
+    for bone, (progeny, sibling) in zip(clean.bones, flags, strict=False):
         if draw(st.booleans()):  # AVA501: any non-zero flag reads as 1 (R13)
             value = draw(st.integers(2, 2**31 - 1))
             bone = replace(bone, stored_flags=(value if progeny else 0, value if sibling else 0))
@@ -121,7 +120,7 @@ def test_safe_fixes_restore_the_clean_file(case):
     ]
     assert all(
         np.array_equal(getattr(x, part), getattr(y, part))
-        for x, y in zip(fixed.bones, clean.bones)
+        for x, y in zip(fixed.bones, clean.bones, strict=False)
         for part in ("translate", "rotate", "roll")
     )
     assert result.changed == (data != expected)

@@ -85,7 +85,9 @@ def test_a_texture_its_chunk_cannot_fill_gets_no_fix_and_fix_does_not_crash(tmp_
 @pytest.mark.parametrize("code", ["AVA303", "AVA304"])
 def test_an_unsafe_repack_does_not_clip_an_overrun_that_has_no_fix(code):
     # Truncated (or with slack) and an overrun no reading repairs: padding or dropping would also cut the overrun.
-    chunk = {"AVA303": bytes.fromhex("01 0a 0b 00 0c"), "AVA304": bytes.fromhex("01 0a 0b 00 0c 00 0d 00 0e 00 0f 00")}[code]
+    chunk = {"AVA303": bytes.fromhex("01 0a 0b 00 0c"), "AVA304": bytes.fromhex("01 0a 0b 00 0c 00 0d 00 0e 00 0f 00")}[
+        code
+    ]
     data = textured(1, 1, chunk)
     found = findings(data)
     assert found.get(code) is False and found.get("AVA301") is False

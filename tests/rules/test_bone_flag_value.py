@@ -3,6 +3,7 @@
 import struct
 
 import pytest
+from rule_helpers import errors
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -11,7 +12,6 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Bone, Model
 from avalint.rule import Context
 from avalint.rules import bone_flag_value as rule
-from rule_helpers import errors
 
 
 def found(data):
@@ -90,7 +90,7 @@ def test_fix_writes_one_and_keeps_the_tree():
     assert [b.name for b in repaired.bones] == [b.name for b in decoded.bones]
     # Nothing but the three flag words changed.
     assert len(after) == len(data)
-    assert sum(a != b for a, b in zip(after, data)) == 3
+    assert sum(a != b for a, b in zip(after, data, strict=False)) == 3
 
 
 def test_fix_leaves_bones_it_was_not_asked_about():

@@ -3,6 +3,7 @@
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from rule_helpers import errors
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -11,7 +12,6 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Bone, Model, Patches
 from avalint.rule import Context
 from avalint.rules import bone_vertex_duplicate as rule
-from rule_helpers import errors
 
 COVERAGE = ("AVA502", "AVA503", "AVA504", "AVA505")
 
@@ -75,7 +75,9 @@ def test_duplicates_are_found_in_every_bone_of_a_deep_chain():
     for b in (deep, middle):
         model.bones[b].vertices = np.repeat(model.bones[b].vertices, 2)
     data = dumps(model)
-    assert found(data, COVERAGE) == sorted([("AVA503", f"/bones/{deep}/vertices/1"), ("AVA503", f"/bones/{middle}/vertices/1")])
+    assert found(data, COVERAGE) == sorted(
+        [("AVA503", f"/bones/{deep}/vertices/1"), ("AVA503", f"/bones/{middle}/vertices/1")]
+    )
 
 
 def test_fix_keeps_the_first_listing_and_every_bone_owns_the_same_vertices():
@@ -120,7 +122,7 @@ def test_matches_a_direct_reading_and_the_fix_keeps_content(model):
     assert {p.pointer for p in problems} == expected
     repaired = rule.fix(model, problems, ctx)
     assert list(rule.check(Context(repaired))) == []
-    for old, new in zip(model.bones, repaired.bones):
+    for old, new in zip(model.bones, repaired.bones, strict=False):
         assert set(new.vertices.tolist()) == set(old.vertices.tolist())
         valid = [v for v in new.vertices.tolist() if 0 <= v < count]
         assert len(valid) == len(set(valid))

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from rule_helpers import errors
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -12,7 +13,6 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Bone, Model, Patches
 from avalint.rule import Context
 from avalint.rules import bone_vertex_out_of_range as rule
-from rule_helpers import errors
 
 
 def found(data):
@@ -54,7 +54,7 @@ def test_the_last_vertex_is_in_range():
 def test_every_bad_index_is_reported_with_its_offset():
     data = dumps(rigged([9, 3, -4], [], [10]))
     diagnostics = check_bytes(data, Settings(frozenset({"AVA502"})))
-    assert sorted((d.pointer for d in diagnostics)) == [
+    assert sorted(d.pointer for d in diagnostics) == [
         "/bones/3/vertices/0", "/bones/3/vertices/2", "/bones/5/vertices/0",
     ]
     layout = loads(data).layout.bones[3]
@@ -75,7 +75,9 @@ def test_fix_drops_only_the_bad_indices():
     before, repaired = loads(data), loads(after)
     assert repaired.bones[3].vertices.tolist() == [3, 3]
     assert repaired.bones[4].vertices.tolist() == []
-    assert all(np.array_equal(a.vertices, b.vertices) for a, b in zip(before.bones[:3], repaired.bones[:3]))
+    assert all(
+        np.array_equal(a.vertices, b.vertices) for a, b in zip(before.bones[:3], repaired.bones[:3], strict=False)
+    )
     assert [b.parent for b in repaired.bones] == [b.parent for b in before.bones]
 
 
@@ -96,7 +98,8 @@ def test_matches_a_direct_reading_and_the_fix_keeps_valid_indices(model):
     count = len(model.vertices)
     expected = {
         f"/bones/{b}/vertices/{k}"
-        for b, bone in enumerate(model.bones) for k, v in enumerate(bone.vertices.tolist())
+        for b, bone in enumerate(model.bones)
+        for k, v in enumerate(bone.vertices.tolist())
         if not 0 <= v < count
     }
     ctx = Context(model)
@@ -104,5 +107,5 @@ def test_matches_a_direct_reading_and_the_fix_keeps_valid_indices(model):
     assert {p.pointer for p in problems} == expected
     repaired = rule.fix(model, problems, ctx)
     assert list(rule.check(Context(repaired))) == []
-    for old, new in zip(model.bones, repaired.bones):
+    for old, new in zip(model.bones, repaired.bones, strict=False):
         assert new.vertices.tolist() == [v for v in old.vertices.tolist() if 0 <= v < count]

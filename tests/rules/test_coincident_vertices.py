@@ -110,7 +110,9 @@ def test_the_grid_search_agrees_with_comparing_all_pairs(steps, relative, scale,
 
 def test_fix_welds_a_seam_and_leaves_the_spare_vertices_for_ava205():
     # Two 1 x 1 sheets side by side, the second with its own copies of the seam vertices 1 and 3.
-    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [1, 0, 0], [2, 0, 0], [1, 1, 0], [2, 1, 0]], np.float32)
+    vertices = np.array(
+        [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [1, 0, 0], [2, 0, 0], [1, 1, 0], [2, 1, 0]], np.float32
+    )
     model = Model(vertices=vertices, patches=samples.patches_for(vertices, [[0, 1, 3, 2], [4, 5, 7, 6]]))
     model.bones = [Bone(name=b"b", vertices=[4, 6, 7])]
     assert found(model) == [("AVA206", "/vertices/4"), ("AVA206", "/vertices/6")]

@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from rule_helpers import errors, with_attribute
 
 from avalint import samples
 from avalint.codec import layout as L
@@ -14,7 +15,6 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Model, Patches
 from avalint.rule import Context, Options
 from avalint.rules import color_out_of_range as rule
-from rule_helpers import errors, with_attribute
 
 COLORS = ("color_b", "color_g", "color_r", "transp_b", "transp_g", "transp_r", "spec_b", "spec_g", "spec_r")
 OTHERS = tuple(name for name in L.ATTRIBUTE_NAMES if name not in COLORS)

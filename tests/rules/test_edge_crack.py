@@ -124,4 +124,5 @@ def test_a_crack_whose_float32_difference_overflows_is_found_and_snapped():
     assert found(model) == [("AVA211", "/patches/1/controls/p5")]
     snapped = fixed(model)
     assert found(snapped) == []
-    assert snapped.patches.controls[0, L.CONTROL_INDEX["p8"], 2] == snapped.patches.controls[1, L.CONTROL_INDEX["p5"], 2] == 0
+    controls = snapped.patches.controls
+    assert controls[0, L.CONTROL_INDEX["p8"], 2] == controls[1, L.CONTROL_INDEX["p5"], 2] == 0

@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from rule_helpers import with_attribute
 
 from avalint import samples
 from avalint.codec import layout as L
@@ -14,7 +15,6 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Model, Patches
 from avalint.rule import Context
 from avalint.rules import non_finite_attribute as rule
-from rule_helpers import with_attribute
 
 
 def found(data, codes=("AVA401",)):

@@ -95,4 +95,6 @@ def test_an_all_literal_packing_fires_exactly_when_a_shorter_one_exists(pixels):
     chunk = literals(pixels)
     canonical = rle.encode_rows(rle.pixels_to_planes(pixels))
     data = textured(chunk, width, height)
-    assert found(data) == ([("AVA307", "/patches/0/texture", CHUNK0, len(chunk))] if len(chunk) > len(canonical) else [])
+    assert found(data) == (
+        [("AVA307", "/patches/0/texture", CHUNK0, len(chunk))] if len(chunk) > len(canonical) else []
+    )

@@ -116,4 +116,4 @@ def test_a_chunk_that_could_never_fill_its_texture_has_no_fix_and_no_pixels():
     assert result.data == data and [d.code for d in result.remaining] == ["AVA303"]
     assert peak < 16 * 2**20  # the 64 MiB of pixels were never allocated
     with pytest.raises(TextureError, match="R12"):
-        avalint.loads(data).patches.textures[0].pixels
+        _ = avalint.loads(data).patches.textures[0].pixels

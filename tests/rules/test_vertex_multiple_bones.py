@@ -3,6 +3,7 @@
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from rule_helpers import errors
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -11,7 +12,6 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Bone, Model, Patches
 from avalint.rule import Context
 from avalint.rules import vertex_multiple_bones as rule
-from rule_helpers import errors
 
 COVERAGE = ("AVA502", "AVA503", "AVA504", "AVA505")
 

@@ -45,7 +45,7 @@ def bone_trees(draw, vertex_count: int, in_range: bool) -> list[Bone]:
         listed = draw(st.lists(index_values, max_size=3)) if (vertex_count or not in_range) else []
         bones.append(Bone(draw(NAMES), parent, f32(draw, (3,)), f32(draw, (3,)), f32(draw, (3,)),
                           np.array(listed, np.int32)))
-    for bone, wanted in zip(bones, bone_flags(bones)):
+    for bone, wanted in zip(bones, bone_flags(bones), strict=False):
         if draw(st.booleans()):
             bone.stored_flags = tuple(draw(st.sampled_from([1, 2, -1])) if w else 0 for w in wanted)
     return bones

@@ -112,7 +112,7 @@ def assert_keeps(model: Model, salvaged: bytes, kept: Kept) -> None:
         assert (got.width, got.height, got.chunk) == (texture.width, texture.height, texture.chunk)
     assert out.reserved == (model.reserved if kept.reserved else bytes(4))
     assert len(out.bones) == kept.bones
-    for got, bone in zip(out.bones, model.bones[: kept.bones]):
+    for got, bone in zip(out.bones, model.bones[: kept.bones], strict=False):
         assert (got.name, got.parent) == (bone.name, bone.parent)
         for part in ("translate", "rotate", "roll", "vertices"):
             assert _bits(getattr(got, part)) == _bits(getattr(bone, part))

@@ -32,12 +32,19 @@ def fixable() -> bytes:
     return bytes(data)
 
 
-def avalint_process(*args, cwd, input: bytes | None = None, timeout: float = 120, **kwargs) -> subprocess.CompletedProcess:
+def avalint_process(
+    *args, cwd, input: bytes | None = None, timeout: float = 120, **kwargs
+) -> subprocess.CompletedProcess:
     """Run ``python -m avalint ARGS`` as a real process (a hang fails after ``timeout`` seconds)."""
     environment = {k: v for k, v in os.environ.items() if k not in ENVIRONMENT}
     return subprocess.run(
         [sys.executable, "-m", "avalint", *map(str, args)],
-        cwd=cwd, input=input, capture_output=True, env=environment, timeout=timeout, **kwargs,
+        cwd=cwd,
+        input=input,
+        capture_output=True,
+        env=environment,
+        timeout=timeout,
+        **kwargs,
     )
 
 

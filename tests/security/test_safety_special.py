@@ -42,7 +42,9 @@ def test_a_link_in_the_tree_to_a_fifo_in_the_tree_is_ava100(project):
     os.symlink("pipe", project / "models" / "model.ava")
     os.symlink("/dev/zero", project / "models" / "zero.ava")  # outside the tree: not even looked at
     for jobs in ("1", "2"):
-        result = avalint_process("check", *ONLY, "-j", jobs, "--output-format", "json", "models", cwd=project, timeout=60)
+        result = avalint_process(
+            "check", *ONLY, "-j", jobs, "--output-format", "json", "models", cwd=project, timeout=60
+        )
         assert result.returncode == 1, result.stderr
         assert [d["file"] for d in json.loads(result.stdout)] == [os.path.join("models", "model.ava")]
         assert "not a regular file (a FIFO)" in ava100(result)[0]
@@ -71,7 +73,11 @@ def test_a_fifo_swapped_in_after_discovery_is_ava100_and_does_not_hang(project, 
         (project / "models").mkdir(exist_ok=True)
         (project / "models" / f"m{index}.ava").write_bytes(clean())
     done = subprocess.run(
-        [sys.executable, "-c", SWAP, jobs], cwd=project, capture_output=True, text=True, timeout=60,
+        [sys.executable, "-c", SWAP, jobs],
+        cwd=project,
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
