@@ -78,14 +78,14 @@ def is_path(value: object) -> bool:
 def read_source(source: object, parameter: str = "source") -> tuple[bytes, str | None]:
     """The bytes of a source, and its path when it is one."""
     if is_bytes_like(source):
-        return bytes(source), None  # type: ignore[arg-type]
+        return bytes(source), None  # type: ignore[call-overload]
     if isinstance(source, (bool, int)):
         raise ArgumentError(
             f"{parameter}: an int is not a source (a file descriptor would be read and closed); "
             "pass a path, the file's bytes, or a binary file object"
         )
     if is_path(source):
-        path = os.fspath(source)  # type: ignore[arg-type]
+        path = os.fspath(source)  # type: ignore[call-overload]
         from avalint.reading import read_regular
 
         try:
@@ -200,7 +200,7 @@ def option_values(options: Mapping[str, object]) -> dict[str, Any]:
 
     by_attribute = {option.attribute: option for option in OPTIONS.values()}
     hints = get_type_hints(Options)
-    values = {}
+    values: dict[str, Any] = {}
     for name, value in options.items():
         option = by_attribute.get(name)
         if option is None:

@@ -358,9 +358,9 @@ def select_rules(layers: Iterable[Selection], defaults: frozenset[str], catalog:
 def resolve_severity(overrides: Iterable[tuple[str, Severity]], catalog: Iterable[str]) -> dict[str, Severity]:
     """code -> level for every code an override names; the most specific override wins."""
     overrides = tuple(overrides)
-    resolved = {}
+    resolved: dict[str, Severity] = {}
     for code in catalog:
-        best = (-1, None)
+        best: tuple[int, Severity | None] = (-1, None)
         for selector, level in overrides:
             rank = _specificity(selector, code)
             if rank >= best[0] and rank >= 0:

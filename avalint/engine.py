@@ -130,7 +130,7 @@ class Contents:
     __slots__ = ("_data", "size")
 
     def __init__(self, data: bytes) -> None:
-        self._data = data
+        self._data: bytes | None = data
         self.size = len(data)
 
     @property

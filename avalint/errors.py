@@ -42,6 +42,8 @@ class ReadError(Error, OSError):
 class WriteError(Error, OSError):
     """The file was not written; the message says why and what to do."""
 
+    reason: str  # the bare cause, for short reports (set by avalint.writing)
+
 
 class ConfigError(Error, ValueError):
     """A configuration, selection or option value that avalint cannot use (exit status 2)."""

@@ -234,6 +234,7 @@ def fix_bytes(
         _verify(code, entry.rule, model, found, new_model, new_found, settings, catalog, unsafe, file)
         changes, omitted = describe(model, new_model) if explain else ((), 0)
         problems = [*problems, *_carried(code, found, new_found, settings)]
+        assert entry.rule.fix is not None  # only a rule with a fix has fix() (tests/test_registry.py)
         applied.append(
             AppliedFix(
                 code=code,

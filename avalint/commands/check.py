@@ -15,6 +15,7 @@ import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any
 
 import click
 
@@ -195,7 +196,7 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     if excerpts and diagnostics:
         if isinstance(data, Contents):
             # A cache hit leaves the bytes in place; a check took them.
-            data = data.peek() if data.held else _reread(path, size, digest)
+            data = data.peek() if data.held else _reread(path, size, digest) if path is not None else None
         if data is None:
             report.changed = True
         else:
@@ -346,8 +347,8 @@ class _Progress:
     def __init__(self, enabled: bool, total: int) -> None:
         self.enabled = enabled and total > 0
         self.total = total
-        self._progress = None
-        self._task = None
+        self._progress: Any = None
+        self._task: Any = None
 
     def __enter__(self) -> _Progress:
         if self.enabled:

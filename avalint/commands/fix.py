@@ -320,7 +320,7 @@ def _pass_through(data: bytes, stream) -> None:
 
 
 def _summary(result) -> str:
-    counts = Counter()
+    counts: Counter[tuple[str, str]] = Counter()
     for applied in result.applied:
         counts[(applied.code, applied.rule)] += applied.count
     parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]

@@ -43,7 +43,8 @@ def parse_background(text: str) -> tuple[int, int, int] | None:
     if not match:
         raise Failure(f"--background {text}: expected transparent, white, black or #rrggbb")
     digits = match.group(1)
-    return tuple(int(digits[k:k + 2], 16) for k in (0, 2, 4))
+    red, green, blue = (int(digits[k : k + 2], 16) for k in (0, 2, 4))
+    return red, green, blue
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
