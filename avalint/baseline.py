@@ -104,12 +104,11 @@ class Baseline:
 
 
 def locate(option: str | None, configured: Path | None, root: Path) -> tuple[Path, bool]:
-    """The baseline file of a run and whether it was named (``--baseline``, then ``baseline = …``)."""
+    """The baseline file of a run (``--baseline``, then ``baseline = …``, then the default)
+    and whether it must exist: one named on the command line must."""
     if option is not None:
         return Path(os.path.abspath(option)), True
-    if configured is not None:
-        return configured, True
-    return root / NAME, False
+    return (configured if configured is not None else root / NAME), False
 
 
 def load(path: Path, required: bool = False) -> Baseline:
@@ -312,8 +311,9 @@ class Choice:
 def open_for(run, choice: Choice) -> Baseline | None:
     """The baseline a run uses (None with ``--no-baseline``); ``BaselineError`` when it is not valid.
 
-    The default file counts only when it exists; one that was named
-    (``--baseline`` or ``baseline = …``) must exist unless it is being written.
+    The configured file counts only when it exists (a configuration may name it
+    before ``--write-baseline`` creates it); one named by ``--baseline`` must
+    exist unless it is being written.
     """
     if choice.disabled:
         if choice.write or choice.prune:
