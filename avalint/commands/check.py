@@ -25,6 +25,7 @@ from avalint.commands.common import (
     shared_options,
     worker_count,
 )
+from avalint.commands.describe import PROVENANCE_FORMATS, describe, now
 from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 
 # A run is long enough for a progress bar (on a terminal's stderr) from this many
@@ -60,6 +61,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
                 f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
                 f"--output-format {output_format} carries the findings themselves: use one or the other"
             )
+        started = now()
         run = resolve(common)
         accepted = open_baseline(run, baseline)
         sources = run.sources(paths or (".",))
@@ -89,6 +91,8 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
         report = build_report(run, reports, output_format, output, statistics, to_terminal)
         report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
         report.show_accepted = baseline.show_accepted
+        if output_format in PROVENANCE_FORMATS:
+            describe(run, sources, reports, report, started, None if accepted is None else accepted.path)
         from avalint.reporters import baseline_note, render
 
         text = render(output_format, report)

@@ -29,8 +29,11 @@ FORMATS = {
     "sarif": ("avalint.reporters.sarif", "render"),
     "github": ("avalint.reporters.github", "render"),
     "html": ("avalint.reporters.html", "render"),
+    "junit": ("avalint.reporters.junit", "render"),
+    "gitlab": ("avalint.reporters.gitlab", "render"),
+    "report": ("avalint.reporters.report", "render"),
 }
-MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github"})
+MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github", "junit", "gitlab", "report"})
 # The formats that can show --statistics (counts per code) instead of the findings;
 # sarif and github exist to carry findings to code scanning and annotations.
 STATISTICS_FORMATS = ("text", "concise", "json", "json-lines")
@@ -101,6 +104,7 @@ class FileReport:
     # index in diagnostics -> the baseline entry's reason, for accepted findings shown (--show-accepted)
     accepted: dict[int, str | None] = field(default_factory=dict)
     fingerprints: list[str] | None = None  # one per diagnostic, as the baseline matched them
+    facts: dict | None = None  # provenance (sha256, info summary, rules run and skipped), for report and sarif
     thumbnails: Thumbnails | None = None  # pictures for the html format, made where the file was read
 
     def fingerprint_list(self) -> list[str]:
@@ -136,6 +140,7 @@ class Report:
     accepted: int = 0  # findings the baseline accepted, shown or not
     stale: int = 0  # baseline entries that matched nothing
     show_accepted: bool = False
+    provenance: dict | None = None  # command line, times, resolved configuration (report and sarif)
 
     @property
     def diagnostics(self) -> Iterator[Diagnostic]:

@@ -51,7 +51,7 @@ def render(report: Report) -> str:
             f"avalint found {plural(total, 'finding')} ({by_level}); GitHub annotates at most "
             f"{ANNOTATIONS_PER_LEVEL} of each level per step and {ANNOTATIONS_PER_JOB} per job, "
             f"so {total - annotated} appear only in this log. "
-            "Use --output-format sarif for code scanning, or concise to list them all."
+            "--output-format concise lists them all; --output-format sarif feeds code scanning."
         )
     if baseline_note(report):
         lines.append(baseline_note(report))

@@ -22,6 +22,8 @@ SCHEMA = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sar
 SRCROOT = "%SRCROOT%"
 LEVEL = {Severity.ERROR: "error", Severity.WARNING: "warning", Severity.INFO: "note"}
 FINGERPRINT = SCHEME
+# GitHub code scanning accepts at most this many results per run.
+MAX_RESULTS = 25_000
 
 
 def _rule(info) -> dict:
@@ -72,25 +74,65 @@ def _result(d: Diagnostic, index: int, file: FileReport, artifact: int, rule_ind
     return result
 
 
+def _artifact(file: FileReport, report: Report) -> dict:
+    uri, relative = report.uri(file)
+    location = {"uri": uri}
+    if relative:
+        location["uriBaseId"] = SRCROOT
+    artifact = {"location": location}
+    if file.size is not None:
+        artifact["length"] = file.size
+    sha256 = (file.facts or {}).get("sha256")
+    if sha256:
+        artifact["hashes"] = {"sha-256": sha256}
+    return artifact
+
+
+def _capped(results: list[tuple[tuple, dict]]) -> tuple[list[dict], int]:
+    """At most ``MAX_RESULTS``: new before accepted, the most severe first; kept in file order."""
+    if len(results) <= MAX_RESULTS:
+        return [result for _, result in results], 0
+    ranked = sorted(range(len(results)), key=lambda k: (results[k][0], k))
+    kept = sorted(ranked[:MAX_RESULTS])
+    return [results[k][1] for k in kept], len(results) - MAX_RESULTS
+
+
+def _invocation(report: Report) -> dict:
+    """``executionSuccessful``, the command line and times, a notification per file not read."""
+    provenance = report.provenance or {}
+    invocation: dict = {"executionSuccessful": True}
+    if provenance:
+        invocation["commandLine"] = provenance["command_line"]
+        invocation["arguments"] = provenance["command"][1:]
+        invocation["startTimeUtc"] = provenance["started"]
+        invocation["endTimeUtc"] = provenance["finished"]
+        invocation["workingDirectory"] = {"uri": Path(provenance["working_directory"]).as_uri().rstrip("/") + "/"}
+    notes = []
+    for file in report.files:
+        if file.size is None and file.path is not None:
+            reasons = [d.message for d in file.diagnostics if d.code == "AVA100"]
+            location = _artifact(file, report)["location"]
+            notes.append({
+                "level": "error",
+                "message": {"text": reasons[0] if reasons else f"{file.file} could not be read"},
+                "locations": [{"physicalLocation": {"artifactLocation": location}}],
+            })
+    if notes:
+        invocation["toolExecutionNotifications"] = notes
+    return invocation
+
+
 def document(report: Report) -> dict:
     """The SARIF log as a dict (``render`` serializes it)."""
     rules = [_rule(info) for info in report.rules.values()]
     rule_index = {info.code: index for index, info in enumerate(report.rules.values())}
     artifacts, results = [], []
     for file in report.files:
-        if not file.diagnostics:
-            continue
-        uri, relative = report.uri(file)
-        location = {"uri": uri}
-        if relative:
-            location["uriBaseId"] = SRCROOT
-        artifact = {"location": location}
-        if file.size is not None:
-            artifact["length"] = file.size
-        artifacts.append(artifact)
-        results.extend(
-            _result(d, index, file, len(artifacts) - 1, rule_index, report) for index, d in enumerate(file.diagnostics)
-        )
+        artifacts.append(_artifact(file, report))
+        for index, d in enumerate(file.diagnostics):
+            priority = (index in file.accepted, -d.severity.rank)
+            results.append((priority, _result(d, index, file, len(artifacts) - 1, rule_index, report)))
+    kept, omitted = _capped(results)
     driver = {
         "name": "avalint",
         "rules": rules,
@@ -101,13 +143,19 @@ def document(report: Report) -> dict:
     run = {
         "tool": {"driver": driver},
         "originalUriBaseIds": {SRCROOT: {"uri": Path(report.cwd).as_uri().rstrip("/") + "/"}},
-        "invocations": [{"executionSuccessful": True}],
+        "invocations": [_invocation(report)],
         "artifacts": artifacts,
-        "results": results,
+        "results": kept,
         "columnKind": "unicodeCodePoints",
     }
+    properties = {}
     if report.baseline is not None:
-        run["properties"] = {"baseline": report.baseline, "accepted": report.accepted, "stale": report.stale}
+        properties.update(baseline=report.baseline, accepted=report.accepted, stale=report.stale)
+    if omitted:
+        # GitHub code scanning takes at most MAX_RESULTS results per run.
+        properties.update(resultsOmitted=omitted, resultsLimit=MAX_RESULTS)
+    if properties:
+        run["properties"] = properties
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
 
 

@@ -201,8 +201,18 @@ def test_jobs_give_the_same_output_as_one_process(project):
         one = avalint(*args, "--output-format", output_format, "-j", "1", cwd=project)
         two = avalint(*args, "--output-format", output_format, "-j", "2", cwd=project)
         assert one.returncode == two.returncode == 1, (one.stderr, two.stderr)
-        assert one.stdout == two.stdout
+        assert _untimed(one.stdout, output_format) == _untimed(two.stdout, output_format)
         assert one.stdout
+
+
+def _untimed(output: bytes, output_format: str):
+    """The output without what differs from run to run: SARIF's invocation (its times, the -j given)."""
+    if output_format != "sarif":
+        return output
+    document = json.loads(output)
+    for run in document["runs"]:
+        del run["invocations"]
+    return document
 
 
 def test_output_file_and_quiet(project, invoke):

@@ -1,0 +1,62 @@
+"""Gather the provenance of a ``check`` run for the ``report`` and ``sarif`` formats.
+
+``describe`` reads every checked file again for its SHA-256 and ``info``
+summary (only for these formats: the check itself never hashes) and records
+the command line, the times and the resolved configuration on the ``Report``.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import sys
+from datetime import UTC, datetime
+
+# The formats that carry provenance.
+PROVENANCE_FORMATS = frozenset({"report", "sarif"})
+
+
+def now() -> datetime:
+    return datetime.now(UTC)
+
+
+def timestamp(moment: datetime) -> str:
+    """UTC as SARIF and the report write it: ``2026-12-16T15:13:25.123Z``."""
+    return moment.strftime("%Y-%m-%dT%H:%M:%S.") + f"{moment.microsecond // 1000:03d}Z"
+
+
+def describe(run, sources, reports, report, started: datetime, baseline_path) -> None:
+    """Fill ``report.provenance`` and each ``FileReport.facts``."""
+    from avalint import provenance
+
+    limit = run.options.max_texture_pixels
+    for source, file in zip(sources, reports):
+        settings = run.settings_for(source)
+        facts: dict = {"sha256": None, "info": None}
+        stopped = False
+        if file.path is not None and file.size is not None:
+            facts["sha256"], data = provenance.digest(file.path, file.size)
+            if data is not None:
+                facts["info"], stopped = provenance.summary(data, limit)
+        facts["rules"] = provenance.rules_of(run.selected, settings.selected, stopped, file.size is not None)
+        file.facts = facts
+    config = run.config
+    report.provenance = {
+        "command": [os.path.basename(sys.argv[0]) or "avalint", *sys.argv[1:]],
+        "command_line": shlex.join([os.path.basename(sys.argv[0]) or "avalint", *sys.argv[1:]]),
+        "working_directory": os.getcwd(),
+        "started": timestamp(started),
+        "finished": timestamp(now()),
+        "configuration": {
+            "file": None if config.path is None else str(config.path),
+            "project_root": str(run.project_root),
+            "selected": sorted(run.selected),
+            "severity": {code: level.value for code, level in sorted(run.severity.items())},
+            "options": provenance.options_of(run.options),
+            "fail_on": run.fail_on.value,
+            "unsafe_fixes": run.unsafe_fixes,
+            "per_file_ignores": {pattern: list(codes) for pattern, codes in config.per_file_ignores},
+            "exclude": list(config.exclude),
+            "baseline": None if baseline_path is None else str(baseline_path),
+        },
+    }

@@ -1,0 +1,77 @@
+"""The ``report`` format: one JSON object that says what was checked and how (provenance).
+
+Like glTF-Validator's report, it is what an archive or an asset pipeline
+stores beside the files: the tool and its version, the command line and the
+times, the resolved configuration (rules selected, severities, options, the
+baseline used), and per file its path, size, SHA-256, status (``checked`` or
+``unreadable``; a file served from the cache is ``checked``), the rules that
+ran and those skipped with the reason (``needs_whole_file`` after AVA103,
+``per-file-ignores``, ``unreadable``), its counts by severity, the ``info``
+summary and its diagnostics (SPEC §3 objects; accepted ones only with
+``--show-accepted``, marked ``"accepted": true``). ``avalint/reporters/report.schema.json`` (shipped in the package; ``schema()`` reads it)
+describes it (JSON Schema, draft 2020-12).
+"""
+
+from __future__ import annotations
+
+import json
+
+from avalint.diagnostics import Severity
+from avalint.reporters import FileReport, Report
+
+FORMAT = 1
+LEVELS = (Severity.ERROR, Severity.WARNING, Severity.INFO)
+
+
+def _file(file: FileReport, report: Report) -> dict:
+    facts = file.facts or {}
+    diagnostics = []
+    for index, d in enumerate(file.diagnostics):
+        entry = d.to_dict()
+        if report.show_accepted:
+            entry["accepted"] = index in file.accepted
+        diagnostics.append(entry)
+    new = file.new
+    return {
+        "path": report.relative_path(file),
+        "size": file.size,
+        "sha256": facts.get("sha256"),
+        "status": "checked" if file.size is not None else "unreadable",
+        "rules": facts.get("rules", {"run": [], "skipped": []}),
+        "counts": {level.value: sum(1 for d in new if d.severity is level) for level in LEVELS},
+        "info": facts.get("info"),
+        "diagnostics": diagnostics,
+    }
+
+
+def document(report: Report) -> dict:
+    files = [_file(file, report) for file in report.files]
+    provenance = dict(report.provenance or {})
+    configuration = provenance.pop("configuration", None)
+    levels = report.by_severity()
+    return {
+        "avalint-report": FORMAT,
+        "tool": {"name": "avalint", "version": report.version},
+        "invocation": provenance,
+        "configuration": configuration,
+        "files": files,
+        "summary": {
+            "files": len(files),
+            "checked": sum(1 for file in files if file["status"] == "checked"),
+            "unreadable": sum(1 for file in files if file["status"] == "unreadable"),
+            "counts": {level.value: levels[level] for level in LEVELS},
+            "accepted": report.accepted,
+            "stale": report.stale,
+        },
+    }
+
+
+def render(report: Report) -> str:
+    return json.dumps(document(report), indent=2, ensure_ascii=False) + "\n"
+
+
+def schema() -> dict:
+    """The JSON Schema of this format, as shipped in the package."""
+    from importlib.resources import files
+
+    return json.loads(files("avalint.reporters").joinpath("report.schema.json").read_text(encoding="utf-8"))
