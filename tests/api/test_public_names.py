@@ -3,9 +3,9 @@ exception derives from ``avalint.Error``, and severities are ordered by rank."""
 
 import avalint
 
-PUBLIC_TYPES = ("Model", "Patches", "Patch", "Bone", "Texture", "Diagnostic", "Severity", "FixResult", "AppliedFix", "Anomaly")
-ERRORS = ("ArgumentError", "ConfigError", "EncodeError", "InternalError", "ReadError", "RegistryError",
-          "TextureError", "VerificationError", "WriteError")
+PUBLIC_TYPES = ("Model", "Patches", "Patch", "Bone", "Texture", "Diagnostic", "Severity", "FixResult", "AppliedFix", "Anomaly", "Attributes")
+ERRORS = ("ArgumentError", "ConfigError", "ModelError", "InternalError", "ReadError", "RegistryError",
+          "TextureError", "UnknownNameError", "VerificationError", "WriteError")
 
 
 def test_the_public_types_are_names_of_the_package_with_a_docstring():
@@ -14,8 +14,22 @@ def test_the_public_types_are_names_of_the_package_with_a_docstring():
         assert isinstance(value, type), name
         assert name in avalint.__all__ and name in dir(avalint)
         assert (value.__doc__ or "").strip(), f"{name} has no docstring"
-    for name in ("load", "loads", "dumps", "check", "fix"):
+    for name in ("load", "loads", "dump", "dumps", "check", "fix"):
         assert (getattr(avalint, name).__doc__ or "").strip(), f"{name} has no docstring"
+
+
+def test_every_public_method_and_property_has_a_docstring():
+    for name in avalint.__all__:
+        value = getattr(avalint, name)
+        if not isinstance(value, type):
+            continue
+        for attribute, member in vars(value).items():
+            if attribute.startswith("_"):
+                continue
+            if isinstance(member, (staticmethod, classmethod)):
+                member = member.__func__
+            if isinstance(member, property) or callable(member):
+                assert (member.__doc__ or "").strip(), f"{name}.{attribute} has no docstring"
 
 
 def test_an_unknown_name_is_an_attribute_error():
@@ -32,14 +46,14 @@ def test_every_exception_derives_from_error_and_from_the_builtin_a_caller_expect
         assert issubclass(getattr(avalint, name), avalint.Error), name
     assert issubclass(avalint.VerificationError, avalint.InternalError)
     assert issubclass(avalint.WriteError, OSError) and issubclass(avalint.ReadError, OSError)
-    assert issubclass(avalint.ConfigError, ValueError) and issubclass(avalint.EncodeError, ValueError)
+    assert issubclass(avalint.ConfigError, ValueError) and issubclass(avalint.ModelError, ValueError)
     assert issubclass(avalint.TextureError, ValueError) and issubclass(avalint.ArgumentError, TypeError)
 
 
 def test_a_texture_that_cannot_be_decoded_raises_an_avalint_error():
     texture = avalint.Texture(0, 3, chunk=b"\x00")
     try:
-        texture.pixels
+        texture.pixels  # noqa: B018 - reading it is the test
     except avalint.Error as error:
         assert isinstance(error, avalint.TextureError)
     else:
