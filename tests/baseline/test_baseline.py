@@ -258,3 +258,11 @@ def test_show_accepted_marks_them_in_every_format(project, invoke):
 def test_write_baseline_refuses_no_baseline(project, invoke):
     result = invoke("check", "--write-baseline", "--no-baseline")
     assert result.exit_code == 2 and "--no-baseline" in result.stderr
+
+
+def test_standard_input_is_entered_under_the_name_reports_show(project, invoke):
+    args = ("check", "-", "--stdin-filename", "piped/model.ava")
+    assert invoke(*args, "--write-baseline", input=unused(5.0)).exit_code == 0
+    assert [e["file"] for e in entries(project / BASELINE)] == ["piped/model.ava"]
+    assert invoke(*args, input=unused(5.0)).exit_code == 0
+    assert invoke(*args, input=unused(5.0, 6.0)).exit_code == 1
