@@ -16,7 +16,6 @@ from dataclasses import fields
 PER_FILE_IGNORES = "per-file-ignores"
 NEEDS_WHOLE_FILE = "needs_whole_file"
 UNREADABLE = "unreadable"
-CHUNK = 1 << 20
 
 
 def digest(path: str, size: int | None) -> tuple[str | None, bytes | None]:

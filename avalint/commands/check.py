@@ -92,7 +92,8 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
         report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
         report.show_accepted = baseline.show_accepted
         if output_format in PROVENANCE_FORMATS:
-            describe(run, sources, reports, report, started, None if accepted is None else accepted.path)
+            describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
+                     summaries=output_format == "report")
         from avalint.reporters import baseline_note, render
 
         text = render(output_format, report)

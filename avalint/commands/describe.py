@@ -25,20 +25,22 @@ def timestamp(moment: datetime) -> str:
     return moment.strftime("%Y-%m-%dT%H:%M:%S.") + f"{moment.microsecond // 1000:03d}Z"
 
 
-def describe(run, sources, reports, report, started: datetime, baseline_path) -> None:
-    """Fill ``report.provenance`` and each ``FileReport.facts``."""
+def describe(run, sources, reports, report, started: datetime, baseline_path, summaries: bool) -> None:
+    """Fill ``report.provenance`` and each ``FileReport.facts`` (with ``summaries``, the
+    ``info`` counts and the rules run, which mean decoding each file again)."""
     from avalint import provenance
 
     limit = run.options.max_texture_pixels
     for source, file in zip(sources, reports):
-        settings = run.settings_for(source)
         facts: dict = {"sha256": None, "info": None}
         stopped = False
         if file.path is not None and file.size is not None:
             facts["sha256"], data = provenance.digest(file.path, file.size)
-            if data is not None:
+            if data is not None and summaries:
                 facts["info"], stopped = provenance.summary(data, limit)
-        facts["rules"] = provenance.rules_of(run.selected, settings.selected, stopped, file.size is not None)
+        if summaries:
+            selected = run.settings_for(source).selected
+            facts["rules"] = provenance.rules_of(run.selected, selected, stopped, file.size is not None)
         file.facts = facts
     config = run.config
     report.provenance = {

@@ -42,4 +42,4 @@ def issues(report: Report) -> list[dict]:
 
 
 def render(report: Report) -> str:
-    return json.dumps(issues(report), indent=2, ensure_ascii=False) + "\n"
+    return json.dumps(issues(report), indent=2) + "\n"

@@ -7,7 +7,7 @@ and the message; each file without findings is one passing ``testcase``
 (SPEC §8) are left out, or with ``--show-accepted`` are ``skipped`` test cases;
 the suite's ``properties`` say how many the baseline accepted. Text that XML
 cannot carry (control characters, unpaired surrogates of undecodable file
-names) is written as ``\\xNN`` escapes.
+names) is escaped as the text format escapes it.
 """
 
 from __future__ import annotations
@@ -16,14 +16,15 @@ import re
 from xml.sax.saxutils import escape, quoteattr
 
 from avalint.diagnostics import Diagnostic
-from avalint.reporters import FileReport, Report
+from avalint.reporters import FileReport, Report, printable
 
-# Characters XML 1.0 does not allow, and unpaired surrogates.
-_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+# What XML 1.0 cannot carry and ``printable`` leaves as it is.
+_NOT_XML = re.compile("[\ud800-\udfff\ufffe\uffff]")
 
 
 def _clean(text: str) -> str:
-    return _NOT_XML.sub(lambda match: f"\\x{ord(match.group()):02x}", text)
+    """``printable``'s escaping (controls, undecodable bytes of a name), then whatever else XML refuses."""
+    return _NOT_XML.sub(lambda match: f"\\u{ord(match.group()):04x}", printable(text))
 
 
 def _attribute(text: str) -> str:

@@ -33,7 +33,7 @@ def test_a_name_that_is_not_utf8_is_reported_in_every_format(tmp_path, undecodab
     written = avalint(*args, "-o", "report.out", ".", cwd=tmp_path)
     assert written.returncode == 1, written.stderr
     report = (tmp_path / "report.out").read_bytes()
-    assert report == shown.stdout
+    assert _untimed(report, output_format) == _untimed(shown.stdout, output_format)
     report.decode("utf-8")  # whatever the name, the report is valid UTF-8
     if output_format in ("text", "concise", "github"):
         assert b"bad\\xff\\xfe.ava" in report  # the name's bytes, escaped
@@ -41,6 +41,18 @@ def test_a_name_that_is_not_utf8_is_reported_in_every_format(tmp_path, undecodab
         (result,) = json.loads(report)["runs"][0]["results"]
         uri = result["locations"][0]["physicalLocation"]["artifactLocation"]["uri"]
         assert unquote_to_bytes(uri) == BAD_BYTES  # lossless: the very bytes of the name
+
+
+def _untimed(output: bytes, output_format: str):
+    """The output without its invocation (command line, times), which differs from run to run."""
+    if output_format == "report":
+        return {key: value for key, value in json.loads(output).items() if key != "invocation"}
+    if output_format == "sarif":
+        document = json.loads(output)
+        for run in document["runs"]:
+            del run["invocations"]
+        return document
+    return output
 
 
 def test_controls_in_a_name_never_reach_the_log(tmp_path):
