@@ -9,6 +9,7 @@ held back, goes to standard error.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import traceback
@@ -64,7 +65,7 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
 
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
          in_place=False, baseline=None) -> int:
-    from avalint.engine import InternalError, check_bytes, unreadable
+    from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reading import read_regular
     from avalint.reporters import printable
@@ -149,6 +150,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             except WriteError as error:
                 click.echo(f"avalint: error: {printable(str(error))}", err=True)
                 failed += 1
+                left[-1] = _unwritten(source, data, settings)
                 continue
             salvaged += written
             continue
@@ -177,8 +179,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
         except WriteError as error:
             click.echo(f"avalint: error: {printable(str(error))}", err=True)
             failed += 1
-            # Nothing was written: the file keeps every finding, the fixable ones too.
-            left[-1] = (source, FileReport(name, source.path, len(data), check_bytes(data, settings, name)))
+            left[-1] = _unwritten(source, data, settings)
             continue
         if result.changed:
             changed_files += 1
@@ -265,16 +266,29 @@ def _mode(before) -> int | None:
 
 def _write(source, fixed: bytes, original: bytes, before, output: str | None, backup: bool, tree: str) -> None:
     """Write the fixed bytes to ``-o`` or in place (with the backup first); ``WriteError`` if not."""
-    from avalint.writing import check_link, check_writable, write_atomic, write_backup, write_output
+    from avalint.writing import WriteError, check_link, check_writable, write_atomic, write_backup, write_output
 
     if output is not None:
         write_output(output, fixed)
         return
     check_writable(source.path)  # no backup of a file that cannot be replaced
     check_link(source.path, tree)
-    if backup:
-        write_backup(source.path, original, before.info)
-    write_atomic(source.path, fixed, expect=before)
+    kept = write_backup(source.path, original, before.info) if backup else None
+    try:
+        write_atomic(source.path, fixed, expect=before)
+    except WriteError:
+        if kept is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(kept)  # the file was not replaced: its backup would only be a stray copy
+        raise
+
+
+def _unwritten(source, data: bytes, settings) -> tuple:
+    """A file whose fix could not be written keeps every finding, the fixable ones too: ``left``'s entry."""
+    from avalint.engine import check_bytes
+    from avalint.reporters import FileReport
+
+    return source, FileReport(source.display, source.path, len(data), check_bytes(data, settings, source.display))
 
 
 def _pass_through(data: bytes, stream) -> None:
