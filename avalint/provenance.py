@@ -56,7 +56,8 @@ def rules_of(selected_for_run: frozenset[str], selected: frozenset[str], stopped
         if code not in selected:
             skipped.append({"code": code, "reason": PER_FILE_IGNORES})
         elif not readable:
-            (ran if code == "AVA100" else skipped).append(code if code == "AVA100" else {"code": code, "reason": UNREADABLE})
+            unread = code if code == "AVA100" else {"code": code, "reason": UNREADABLE}
+            (ran if code == "AVA100" else skipped).append(unread)
         elif code == "AVA100":
             ran.append(code)
         elif stopped and entry.rule.needs_whole_file:

@@ -31,7 +31,7 @@ def describe(run, sources, reports, report, started: datetime, baseline_path, su
     from avalint import provenance
 
     limit = run.options.max_texture_pixels
-    for source, file in zip(sources, reports):
+    for source, file in zip(sources, reports, strict=False):
         facts: dict = {"sha256": None, "info": None}
         stopped = False
         if file.path is not None and file.size is not None:

@@ -25,7 +25,7 @@ def issues(report: Report) -> list[dict]:
     seen: set[str] = set()
     for file in report.files:
         path = report.relative_path(file)
-        for index, (d, own) in enumerate(zip(file.diagnostics, file.fingerprint_list())):
+        for index, (d, own) in enumerate(zip(file.diagnostics, file.fingerprint_list(), strict=False)):
             digest = hashlib.sha256(f"{path}\0{own}".encode("utf-8", "surrogateescape")).hexdigest()
             while digest in seen:  # the same path twice in one run: still one fingerprint each
                 digest = hashlib.sha256(digest.encode()).hexdigest()

@@ -8,8 +8,9 @@ baseline used), and per file its path, size, SHA-256, status (``checked`` or
 ran and those skipped with the reason (``needs_whole_file`` after AVA103,
 ``per-file-ignores``, ``unreadable``), its counts by severity, the ``info``
 summary and its diagnostics (SPEC §3 objects; accepted ones only with
-``--show-accepted``, marked ``"accepted": true``). ``avalint/reporters/report.schema.json`` (shipped in the package; ``schema()`` reads it)
-describes it (JSON Schema, draft 2020-12).
+``--show-accepted``, marked ``"accepted": true``).
+``avalint/reporters/report.schema.json`` (shipped in the package; ``schema()``
+reads it) describes it (JSON Schema, draft 2020-12).
 """
 
 from __future__ import annotations
