@@ -17,10 +17,11 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any
 
 from avalint.diagnostics import Severity
 from avalint.errors import ConfigError
@@ -366,9 +367,9 @@ def select_rules(layers: Iterable[Selection], defaults: frozenset[str], catalog:
 def resolve_severity(overrides: Iterable[tuple[str, Severity]], catalog: Iterable[str]) -> dict[str, Severity]:
     """code -> level for every code an override names; the most specific override wins."""
     overrides = tuple(overrides)
-    resolved = {}
+    resolved: dict[str, Severity] = {}
     for code in catalog:
-        best = (-1, None)
+        best: tuple[int, Severity | None] = (-1, None)
         for selector, level in overrides:
             rank = _specificity(selector, code)
             if rank >= best[0] and rank >= 0:

@@ -119,7 +119,7 @@ class FixResult:
     remaining: tuple[Diagnostic, ...] = ()
     unsafe_available: int = 0
     refused: str | None = None
-    salvage: "SalvageReport | None" = None
+    salvage: SalvageReport | None = None
 
     @property
     def changed(self) -> bool:
@@ -217,7 +217,9 @@ def fix_bytes(
         try:
             fixed_model = entry.module.fix(model, problems, ctx)
         except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
-            raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}") from error
+            raise InternalError(
+                f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
+            ) from error
         if not isinstance(fixed_model, Model) or fixed_model is model:
             raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) did not return a new Model")
         try:
@@ -235,6 +237,7 @@ def fix_bytes(
         _verify(code, entry.rule, model, found, new_model, new_found, settings, catalog, unsafe, file)
         changes, omitted = describe(model, new_model) if explain else ((), 0)
         problems = [*problems, *_carried(code, found, new_found, settings)]
+        assert entry.rule.fix is not None  # only a rule with a fix has fix() (tests/test_registry.py)
         applied.append(
             AppliedFix(
                 code=code,
@@ -471,7 +474,7 @@ def content_difference(a: Model, b: Model) -> str | None:
             return difference
     if len(a.bones) != len(b.bones):
         return f"the bone count changed ({len(a.bones)} -> {len(b.bones)})"
-    for index, (x, y) in enumerate(zip(a.bones, b.bones)):
+    for index, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
         if x.name != y.name or x.parent != y.parent:
             return f"/bones/{index}: name or parent changed"
         for part in ("translate", "rotate", "roll"):
@@ -549,7 +552,11 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
         pixels = "pixels not decoded"
-    out.add(pointer, _texture_text(a), ", ".join([plural(len(b.chunk), "byte"), "canonical packing (R14)", *_repairs(a), pixels]))
+    out.add(
+        pointer,
+        _texture_text(a),
+        ", ".join([plural(len(b.chunk), "byte"), "canonical packing (R14)", *_repairs(a), pixels]),
+    )
 
 
 def _repairs(texture) -> list[str]:
@@ -578,7 +585,9 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
 
     out.section()
     if len(a.vertices) != len(b.vertices):
-        out.add("/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices"))
+        out.add(
+            "/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices")
+        )
     else:
         for i in _differing_rows(a.vertices, b.vertices).tolist():
             out.add(f"/vertices/{i}", _vec(a.vertices[i]), _vec(b.vertices[i]))
@@ -598,7 +607,9 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
         for i in _differing_rows(pa.attributes, pb.attributes).tolist():
             for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
                 out.add(
-                    f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}", _num(pa.attributes[i, k]), _num(pb.attributes[i, k])
+                    f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
+                    _num(pa.attributes[i, k]),
+                    _num(pb.attributes[i, k]),
                 )
         out.section()
         for i in sorted(pa.textures.keys() | pb.textures.keys()):
@@ -611,8 +622,10 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
     if len(a.bones) != len(b.bones):
         out.add("/bones", plural(len(a.bones), "bone"), plural(len(b.bones), "bone"))
     else:
-        for j, (x, y) in enumerate(zip(a.bones, b.bones)):
-            for flag, (old, new) in zip(("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or ())):
+        for j, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
+            for flag, (old, new) in zip(
+                ("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or (), strict=False), strict=False
+            ):
                 if old != new:
                     out.add(f"/bones/{j}/{flag}", str(old), str(new))
             if x.name != y.name:

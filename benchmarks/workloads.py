@@ -58,7 +58,10 @@ def w4_vertices(count: int = 1_000_000, crowd: int = 0) -> bytes:
 
 
 def w5_bones(count: int = 100_000) -> bytes:
-    """W5: a cube rigged with ``count`` small bones (short names, roots of ten bones each); the first eight skin the cube."""
+    """W5: a cube rigged with ``count`` small bones (short names, roots of ten bones each).
+
+    The first eight skin the cube.
+    """
     model = samples.cube()
     out = bytearray(avalint.dumps(model)[:-4])  # everything but the end id; the bones follow the reserved field
     for index in range(count):
