@@ -140,10 +140,6 @@ _SHARED = (
     click.option(
         "--force-exclude",
         "force_exclude",
-    "files_from",
-    "null",
-    "changed_since",
-    "shard",
         is_flag=True,
         help="Apply `exclude` to the paths named on the command line too (as pre-commit names them).",
     ),
