@@ -115,7 +115,15 @@ def _invocation(report: Report) -> dict:
         invocation["workingDirectory"] = {"uri": Path(provenance["working_directory"]).as_uri().rstrip("/") + "/"}
     notes = []
     for file in report.files:
-        if file.size is None and file.path is not None:
+        if file.status is not None:  # not checked: a timeout, a memory cap, a crash, an avalint bug
+            notes.append({
+                "level": "error",
+                "descriptor": {"id": file.status},
+                "message": {"text": f"{file.file}: not checked ({file.status}): {file.status_detail}"},
+                "locations": [{"physicalLocation": {"artifactLocation": _artifact(file, report)["location"]}}],
+            })
+            invocation["executionSuccessful"] = False
+        elif file.size is None and file.path is not None:
             reasons = [d.message for d in file.diagnostics if d.code == "AVA100"]
             location = _artifact(file, report)["location"]
             notes.append({
@@ -164,25 +172,3 @@ def document(report: Report) -> dict:
         run["properties"] = properties
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
 
-
-def _invocation(report: Report) -> dict:
-    """The run's invocation: unsuccessful, with one notification per file not checked, when any was not."""
-    notifications = []
-    for file in report.files:
-        if file.status is None:
-            continue
-        uri, relative = report.uri(file)
-        location = {"uri": uri, "uriBaseId": SRCROOT} if relative else {"uri": uri}
-        notifications.append({
-            "level": "error",
-            "descriptor": {"id": file.status},
-            "message": {"text": f"{file.file}: not checked ({file.status}): {file.status_detail}"},
-            "locations": [{"physicalLocation": {"artifactLocation": location}}],
-        })
-    if not notifications:
-        return {"executionSuccessful": True}
-    return {"executionSuccessful": False, "toolExecutionNotifications": notifications}
-
-
-def render(report: Report) -> str:
-    return json.dumps(document(report), indent=2) + "\n"
