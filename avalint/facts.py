@@ -427,11 +427,6 @@ class Facts:
         """(M, 2) rows of the flattened (P·12, 3) control array: the edges' interior points in walking order."""
         return patch.astype(np.int64)[:, None] * len(L.CONTROL_NAMES) + EDGE_INTERIOR[side]
 
-    def interior(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
-        """(M, 2, 3) float64 interior points of these edges, in walking order (R9)."""
-        flat = self.model.patches.controls.reshape(-1, 3)
-        return np.asarray(flat[self.interior_rows(patch, side)], np.float64)
-
     @cached_property
     def shared(self) -> SharedEdges:
         """The two-patch edges and how their interior points compare (R9)."""

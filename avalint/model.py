@@ -357,16 +357,6 @@ class Patches(Sequence[Patch]):
             if not 0 <= index < count:
                 raise ModelError(f"texture for patch {index}, but there are {count} patches")
 
-    @classmethod
-    def from_records(cls, records: np.ndarray, textures: dict[int, Texture] | None = None) -> Patches:
-        """Columns from a ``layout.PATCH_DTYPE`` structured array (copies, aligned)."""
-        return cls(
-            np.array(records["corners"], np.int32),
-            np.array(records["controls"], np.float32),
-            np.array(records["attributes"], np.float32),
-            textures,
-        )
-
     def __len__(self) -> int:
         return len(self.corners)
 

@@ -16,8 +16,6 @@ from avalint.codec import layout as L
 from avalint.model import Anomaly, Bone, BoneLayout, Layout, Model, Patches, Texture
 from avalint.wording import plural
 
-_I32 = np.dtype("<i4")
-
 
 def _are(count: int) -> str:
     return "is" if count == 1 else "are"
@@ -31,7 +29,6 @@ class _Stop(Exception):
     """Decoding cannot go on; the anomaly saying why is already recorded."""
 
 
-_STOPS = ("AVA103", "AVA104")  # the anomalies recorded just before a _Stop
 
 
 def _patch_field(offset_in_record: int) -> tuple[str, int, int]:

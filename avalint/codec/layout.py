@@ -12,9 +12,6 @@ import numpy as np
 MAGIC = b"B"
 VERSION = 1
 
-I32 = np.dtype("<i4")
-F32 = np.dtype("<f4")
-
 HEADER_SIZE = 9  # magic (1) + id (4) + version (4)
 COUNT_SIZE = 4
 RESERVED_SIZE = 4
@@ -28,9 +25,6 @@ CONTROL_NAMES: tuple[str, ...] = (
     "p2", "p3", "p5", "p6", "p7", "p8", "p9", "p10", "p11", "p12", "p14", "p15",
 )
 CONTROL_INDEX = {name: i for i, name in enumerate(CONTROL_NAMES)}
-
-# R5: the stored corners are p1, p4, p16, p13: the quad's boundary in walking order.
-CORNER_NAMES: tuple[str, ...] = ("p1", "p4", "p16", "p13")
 
 # R7: sixteen f32 attributes, in file order.
 ATTRIBUTE_NAMES: tuple[str, ...] = (
