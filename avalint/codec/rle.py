@@ -47,6 +47,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from avalint.codec import layout as L
+
 __all__ = [
     "CHANNELS",
     "MAX_EXPANSION",
@@ -69,7 +71,7 @@ __all__ = [
 CHANNELS: tuple[str, ...] = ("red", "green", "blue", "alpha")
 
 MAX_PACKET = 128  # R11: a literal or a run yields at most 128 bytes
-MAX_EXPANSION = 64  # R12: a 2-byte packet yields at most 128 bytes
+MAX_EXPANSION = L.RLE_MAX_EXPANSION  # R12, defined once in layout
 
 
 @dataclass(frozen=True, eq=False)
