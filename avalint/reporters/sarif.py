@@ -172,3 +172,6 @@ def document(report: Report) -> dict:
         run["properties"] = properties
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
 
+
+def render(report: Report) -> str:
+    return json.dumps(document(report), indent=2) + "\n"
