@@ -43,7 +43,7 @@ class Source:
     display: str
     path: str | None
     error: OSError | None = None
-    member: object = None  # an ``avalint.sources.Member`` when this is a file inside an archive
+    member: object = None  # an ``avalint.sources.Member`` (inside an archive) or ``Remote`` (a URL)
     tree: str | None = None
 
     @property
@@ -93,6 +93,11 @@ def discover(
             continue
         elif os.path.isdir(given):
             for source in _walk(given, patterns, root):
+                add(source)
+        elif "://" in given and not os.path.exists(given):
+            from avalint.sources import remote_sources
+
+            for source in remote_sources(given):
                 add(source)
         elif given.lower().endswith(ARCHIVE_SUFFIXES) and os.path.isfile(given):
             from avalint.sources import members

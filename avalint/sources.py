@@ -1,4 +1,6 @@
-"""Archives as inputs: the ``.ava`` members of ``.zip``, ``.tar``, ``.tar.gz`` and ``.tar.xz`` files.
+"""Inputs that are not plain files: archive members, and files behind fsspec URLs.
+
+Archives: the ``.ava`` members of ``.zip``, ``.tar``, ``.tar.gz`` and ``.tar.xz`` files.
 
 A member is named ``assets.zip!models/robot.ava`` in every output and read with
 the standard library, never extracted to disk. What a member holds is measured
@@ -6,6 +8,11 @@ while it is read, never trusted from its header: past ``max-archive-member``
 bytes (default 256 MiB) it is AVA100 "member too large", so a zip bomb ends as a
 finding. A member whose name climbs out (``../``, an absolute name) and a link
 member are reported by name (AVA100) and never followed.
+
+URLs (``s3://``, ``gs://``, ``memory://``, ``file://``, any file system fsspec
+knows; the optional extra ``avalint[remote]``): a file is checked as named, a
+directory walked one directory at a time (fsspec's ``walk``, in name order) for
+its ``.ava`` files, each named by its URL.
 """
 
 from __future__ import annotations
@@ -32,6 +39,35 @@ class Member:
 
     archive: str
     name: str
+
+
+@dataclass(frozen=True)
+class Remote:
+    """A file behind an fsspec URL."""
+
+    url: str
+
+
+def remote_sources(url: str) -> list[Source]:
+    """The file at ``url``, or the ``.ava`` files under it, each named by its URL."""
+    try:
+        import fsspec
+    except ImportError:
+        return [Source(url, url, _problem("URLs need fsspec: pip install 'avalint[remote]'"))]
+    try:
+        fs, root = fsspec.core.url_to_fs(url)
+        if not fs.isdir(root):  # a file, or nothing there: reading it says which
+            return [Source(url, url, member=Remote(url))]
+        found = []
+        for directory, subdirectories, files in fs.walk(root):
+            subdirectories.sort()  # walked in name order, as a local directory is
+            for name in sorted(files):
+                if name.lower().endswith(SUFFIX):
+                    shown = fs.unstrip_protocol(f"{directory.rstrip('/')}/{name}")
+                    found.append(Source(shown, shown, member=Remote(shown)))
+        return found
+    except (OSError, ValueError, ImportError) as error:
+        return [Source(url, url, _problem(f"cannot list it: {error}"))]
 
 
 def _problem(text: str) -> OSError:
@@ -78,7 +114,7 @@ def _tar_entries(archive: str) -> list[tuple[str, bool]]:
         return [(info.name, info.issym() or info.islnk()) for info in opened.getmembers() if not info.isdir()]
 
 
-def read_member(member: Member, limit: int = MAX_ARCHIVE_MEMBER) -> bytes:
+def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> bytes:
     """A member's bytes, at most ``limit`` of them (counted as read); ``OSError`` otherwise."""
     try:
         with _open_member(member) as stream:
@@ -88,12 +124,18 @@ def read_member(member: Member, limit: int = MAX_ARCHIVE_MEMBER) -> bytes:
                 if not chunk:
                     return bytes(data)
                 data += chunk
+    except FileNotFoundError as error:
+        raise _problem(f"no such file: {error}") from None
     except (zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, KeyError, RuntimeError) as error:
-        raise _problem(f"the archive could not be read: {error}") from None
+        raise _problem(f"it could not be read: {error}") from None
     raise _problem(f"member too large (over {limit} bytes, max-archive-member)")
 
 
-def _open_member(member: Member):
+def _open_member(member: Member | Remote):
+    if isinstance(member, Remote):
+        import fsspec
+
+        return fsspec.open(member.url, "rb").open()
     if member.archive.lower().endswith(".zip"):
         return _zip(member.archive).open(member.name)
     opened = _tar(member.archive)

@@ -109,8 +109,9 @@ def _fix(
     sources = run.sources(paths)
     archived = next((source for source in sources if source.member is not None), None)
     if archived is not None:
-        raise Failure(f"fix does not write into archives ({archived.member.archive}): extract it, fix the files, "
-                      "and archive them again")
+        where = getattr(archived.member, "archive", None) or archived.display
+        raise Failure(f"fix writes files on disk, never into an archive or a URL ({where}): extract or copy "
+                      "the files, fix them, and put them back")
     if output is not None and len(sources) != 1:
         raise Failure(f"-o {output} takes exactly one input file, but {len(sources)} were given")
     if backup and any(source.is_stdin for source in sources):

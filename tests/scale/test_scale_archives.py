@@ -127,5 +127,5 @@ def test_fix_refuses_archives(project, invoke):
     before = path.read_bytes()
     result = invoke("fix", *ONLY, "a.zip")
     assert result.exit_code == 2
-    assert "fix does not write into archives (a.zip)" in result.stderr
+    assert "never into an archive or a URL (a.zip)" in result.stderr
     assert path.read_bytes() == before

@@ -1,0 +1,66 @@
+"""fsspec URLs as inputs: memory:// and file:// (no network), walked one directory at a time."""
+
+from __future__ import annotations
+
+import json
+
+import fsspec
+import pytest
+from cli_helpers import ONLY, end_id_bytes, write
+from scale_helpers import files_of
+
+JSONL = [*ONLY, "--output-format", "json-lines"]
+
+
+@pytest.fixture
+def memory():
+    fs = fsspec.filesystem("memory")
+    fs.rm("/bucket", recursive=True) if fs.exists("/bucket") else None
+    for name in ("b/two.ava", "a.ava", "b/c/three.AVA", "notes.txt"):
+        fs.pipe(f"/bucket/{name}", end_id_bytes())
+    yield fs
+    fs.rm("/bucket", recursive=True)
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_memory_directory_is_walked_in_name_order(project, invoke, memory, jobs):
+    result = invoke("check", *JSONL, "-j", jobs, "memory://bucket/")
+    assert result.exit_code == 1
+    assert files_of(result.stdout) == [
+        "memory:///bucket/a.ava", "memory:///bucket/b/two.ava", "memory:///bucket/b/c/three.AVA",
+    ]
+    assert {json.loads(line)["code"] for line in result.stdout.splitlines()} == {"AVA105"}
+
+
+def test_a_memory_file_is_checked_as_named(project, invoke, memory):
+    result = invoke("check", *JSONL, "memory://bucket/b/two.ava")
+    assert files_of(result.stdout) == ["memory://bucket/b/two.ava"]
+
+
+def test_a_missing_url_is_ava100(project, invoke, memory):
+    result = invoke("check", *JSONL, "memory://bucket/gone.ava")
+    assert result.exit_code == 1
+    [finding] = map(json.loads, result.stdout.splitlines())
+    assert finding["code"] == "AVA100" and finding["file"] == "memory://bucket/gone.ava"
+
+
+def test_a_file_url(project, invoke):
+    write(project / "models" / "m.ava", end_id_bytes())
+    result = invoke("check", *JSONL, (project / "models").as_uri())
+    assert files_of(result.stdout) == [(project / "models" / "m.ava").as_uri()]
+
+
+def test_urls_shard_by_their_shown_name(project, invoke, memory):
+    from avalint.selection import in_shard
+
+    everything = files_of(invoke("check", *JSONL, "memory://bucket/").stdout)
+    for k in (1, 2):
+        shard = files_of(invoke("check", *JSONL, "--shard", f"{k}/2", "memory://bucket/").stdout)
+        assert shard == [name for name in everything if in_shard(name, k, 2)]
+
+
+def test_fix_refuses_urls(project, invoke, memory):
+    result = invoke("fix", *ONLY, "memory://bucket/a.ava")
+    assert result.exit_code == 2
+    assert "memory://bucket/a.ava" in result.stderr
+    assert memory.cat("/bucket/a.ava") == end_id_bytes()
