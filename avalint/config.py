@@ -11,13 +11,18 @@ Selection follows ruff: ``select`` replaces the set, ``extend-select`` adds to
 it, ``ignore`` removes from it; codes and prefixes (``AVA3``, ``AVA30``,
 ``AVA301``, ``ALL``) may be mixed, and within one layer (the file, then the
 command line) the more specific selector wins, an ``ignore`` winning a tie.
+
+Profiles: ``[profiles.NAME]`` tables hold any keys but those of ``NOT_IN_PROFILES``
+and are parsed into a ``Config`` each; ``Config.layered(names)`` lays them over the
+base (each profile a later selection layer, later options and levels winning).
+The built-in ``strict`` profile is made from the configuration it is laid over.
 """
 
 from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
@@ -61,11 +66,75 @@ class Config:
     options: Mapping[str, Any] = field(default_factory=dict)
     # option key -> where it was set, as a message names it ("pyproject.toml, profile mobile")
     option_sources: Mapping[str, str] = field(default_factory=dict)
+    # Profiles: `profile = NAME`, the [profiles.NAME] tables (each a Config of its own
+    # keys) and `per-file-profiles` (glob -> NAME); `layered` lays them over the base.
+    profile: str | None = None
+    profiles: Mapping[str, Config] = field(default_factory=dict)
+    per_file_profiles: tuple[tuple[str, str], ...] = ()
+    later_selections: tuple[Selection, ...] = ()  # those of the profiles laid over this one
+    in_force: tuple[str, ...] = ()  # the profiles laid over the base, lowest first
+
+    @property
+    def selections(self) -> tuple[Selection, ...]:
+        """The selection layers, lowest first: the file's, then its profiles' in the order laid over."""
+        return (self.selection, *self.later_selections)
 
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys), with where each was set."""
         given = {OPTIONS[key].attribute: value for key, value in self.options.items()}
         return Options(**given, sources=tuple(sorted(self.option_sources.items())))
+
+    def profile_names(self) -> tuple[str, ...]:
+        """Every profile that can be picked: the file's, then the built-in ones it does not replace."""
+        return (*self.profiles, *(name for name in BUILTIN_PROFILES if name not in self.profiles))
+
+    def named_profile(self, name: str) -> Config:
+        """Profile ``name`` (a user profile named like a built-in one replaces it); ConfigError when unknown."""
+        if name in self.profiles:
+            return self.profiles[name]
+        if name == "strict":
+            return self._strict()
+        raise ConfigError(f"unknown profile {name!r}{_suggest(name, self.profile_names())}; {self._listing()}")
+
+    def _listing(self) -> str:
+        described = [f"{name} (built in)" if name not in self.profiles else name for name in self.profile_names()]
+        return f"the profiles are {', '.join(described)}"
+
+    def _strict(self) -> Config:
+        """The built-in ``strict``: every rule (AVA214, AVA604 included), then the configuration's ignore."""
+        ignored = tuple(code for layer in self.selections for code in layer.ignore)
+        return Config(
+            path=self.path, root=self.root, selection=Selection(select=("ALL",), ignore=ignored),
+            fail_on=Severity.WARNING,
+        )
+
+    def layered(self, names: Iterable[str]) -> Config:
+        """This configuration with the named profiles laid over it, in order (SPEC §5 profiles)."""
+        result = self
+        for name in names:
+            layer = self.named_profile(name)
+            result = replace(
+                result,
+                later_selections=(*result.later_selections, layer.selection),
+                per_file_ignores=result.per_file_ignores + layer.per_file_ignores,
+                severity=result.severity + layer.severity,  # later wins a tie (resolve_severity)
+                fail_on=layer.fail_on if layer.fail_on is not None else result.fail_on,
+                unsafe_fixes=layer.unsafe_fixes if layer.unsafe_fixes is not None else result.unsafe_fixes,
+                exclude=layer.exclude or result.exclude,
+                options={**result.options, **layer.options},
+                option_sources={**result.option_sources, **layer.option_sources},
+                in_force=(*result.in_force, name),
+            )
+        return result
+
+    def profiles_for(self, relative_path: str | None) -> tuple[str, ...]:
+        """The profiles ``per-file-profiles`` picks for a path relative to ``root`` (None: no path), in table order."""
+        if relative_path is None:
+            return ()
+        return tuple(name for pattern, name in self.per_file_profiles if glob_matches(pattern, relative_path))
+
+
+BUILTIN_PROFILES = ("strict",)
 
 
 # -- finding and reading files ----------------------------------------------------
@@ -189,6 +258,9 @@ KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
     **{key: _option for key in OPTIONS},
 }
 KEYS = tuple(KEY_PARSERS)
+# Keys of the file's own table only: a profile cannot pick or define profiles.
+PROFILE_KEYS = ("profile", "profiles", "per-file-profiles")
+NOT_IN_PROFILES = ("extend", *PROFILE_KEYS)
 
 
 def parse_table(table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], keys: Iterable[str] = KEYS) -> dict:
@@ -208,7 +280,55 @@ def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | 
     def fail(key: str, problem: str) -> ConfigError:
         return ConfigError(f"{path}: {prefix}{key}: {problem}")
 
-    return _config(parse_table(table, fail, codes), path)
+    keys = (*KEYS, *PROFILE_KEYS)
+    own = {key: value for key, value in table.items() if key not in PROFILE_KEYS}
+    config = _config(parse_table(own, fail, codes, keys), path)
+    profiles = _profiles(table.get("profiles", {}), fail, codes, path)
+    config = replace(config, profiles=profiles)
+    per_file: tuple[tuple[str, str], ...] = ()
+    if "per-file-profiles" in table:
+        per_file = _per_file_profiles(table["per-file-profiles"], fail, config)
+    profile = None
+    if "profile" in table:
+        profile = _profile_name("profile", table["profile"], fail, config)
+    return replace(config, profile=profile, per_file_profiles=per_file)
+
+
+def _profiles(value: Any, fail: Fail, codes: tuple[str, ...], path: Path) -> dict[str, Config]:
+    if not isinstance(value, dict) or not all(isinstance(table, dict) for table in value.values()):
+        raise fail("profiles", f"must be a table of [profiles.NAME] tables, not {_describe(value)}")
+    profiles = {}
+    for name, table in value.items():
+        key = f"profiles.{_quote_key(name)}"
+
+        def inner(sub: str, problem: str, key: str = key) -> ConfigError:
+            return fail(f"{key}.{sub}", problem)
+
+        for sub in table:
+            if sub in NOT_IN_PROFILES:
+                raise inner(sub, "a profile cannot hold this key; it belongs to the top of the configuration")
+        config = _config(parse_table(table, inner, codes), path, f"{source_label(path)}, profile {name}")
+        profiles[name] = config
+    return profiles
+
+
+def _profile_name(key: str, value: Any, fail: Fail, config: Config) -> str:
+    if not isinstance(value, str):
+        raise fail(key, f"must be the name of a profile, not {_describe(value)}")
+    try:
+        config.named_profile(value)
+    except ConfigError as error:
+        raise fail(key, str(error)) from None
+    return value
+
+
+def _per_file_profiles(value: Any, fail: Fail, config: Config) -> tuple[tuple[str, str], ...]:
+    if not isinstance(value, dict):
+        raise fail("per-file-profiles", f"must be a table of glob = profile name, not {_describe(value)}")
+    return tuple(
+        (glob, _profile_name(f"per-file-profiles.{_quote_key(glob)}", name, fail, config))
+        for glob, name in value.items()
+    )
 
 
 def source_label(path: Path) -> str:
@@ -220,7 +340,8 @@ def source_label(path: Path) -> str:
         return absolute.as_posix()
 
 
-def _config(values: Mapping[str, Any], path: Path) -> Config:
+def _config(values: Mapping[str, Any], path: Path, source: str | None = None) -> Config:
+    """A Config of one table's checked values; ``source`` names it in messages (default: the file)."""
     options = {key: value for key, value in values.items() if key in OPTIONS}
     selection = Selection(
         select=values.get("select"),
@@ -237,7 +358,7 @@ def _config(values: Mapping[str, Any], path: Path) -> Config:
         unsafe_fixes=values.get("unsafe-fixes"),
         exclude=values.get("exclude", ()),
         options=options,
-        option_sources=dict.fromkeys(options, source_label(path)),
+        option_sources=dict.fromkeys(options, source or source_label(path)),
     )
 
 

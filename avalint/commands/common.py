@@ -70,6 +70,7 @@ class CommonOptions:
     stdin_filename: str | None = None
     force_exclude: bool = False
     jobs: int = 1
+    profile: str | None = None
 
 
 def _split(values: Iterable[str]) -> tuple[str, ...]:
@@ -98,11 +99,13 @@ _SHARED = (
                  help="The name to report for standard input (-) and match against per-file-ignores."),
     click.option("--force-exclude", "force_exclude", is_flag=True,
                  help="Apply `exclude` to the paths named on the command line too (as pre-commit names them)."),
+    click.option("--profile", "profile", metavar="NAME",
+                 help="Lay this configuration profile over the others (strict is built in)."),
 )
 
 _SHARED_NAMES = (
     "select", "extend_select", "ignore", "config", "isolated", "fail_on",
-    "unsafe_fixes", "color", "quiet", "verbose", "stdin_filename", "force_exclude",
+    "unsafe_fixes", "color", "quiet", "verbose", "stdin_filename", "force_exclude", "profile",
 )
 
 
@@ -138,7 +141,13 @@ def worker_count(jobs: int) -> int:
 
 @dataclass(frozen=True)
 class Run:
-    """A resolved invocation: what applies to every file, and how to get one file's ``Settings``."""
+    """A resolved invocation: what applies to every file, and how to get one file's ``Settings``.
+
+    ``config`` is the configuration file with the profiles of the whole run laid over
+    it (``profile =``, then ``--profile``); ``selected`` … ``unsafe_fixes`` are what
+    they resolve to with the command line. A file that ``per-file-profiles`` picks
+    profiles for gets them laid between ``profile =`` and ``--profile`` (SPEC §5).
+    """
 
     config: Config
     catalog: tuple[str, ...]
@@ -148,7 +157,10 @@ class Run:
     fail_on: Severity
     unsafe_fixes: bool
     common: CommonOptions
+    base: Config = field(default_factory=Config)  # the file's own configuration, no profile laid over it
+    command_line: Selection = Selection()
     _settings: dict = field(default_factory=dict, compare=False, repr=False)
+    _fail_on_by_file: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def root(self) -> Path:
@@ -163,37 +175,58 @@ class Run:
             paths, self.config.exclude, self.root, self.common.stdin_filename, self.common.force_exclude
         )
 
-    def ignored_for(self, source) -> frozenset[str]:
-        """The codes ``per-file-ignores`` turns off for one input."""
-        if not self.config.per_file_ignores:
-            return frozenset()
+    def relative(self, source) -> str | None:
+        """The input's path relative to the root, as globs see it (None for unnamed standard input)."""
         if source.path is None:
             if self.common.stdin_filename is None:
-                return frozenset()
-            relative = relative_to_root(self.common.stdin_filename, self.root)
-        else:
-            relative = relative_to_root(source.path, self.root)
+                return None
+            return relative_to_root(self.common.stdin_filename, self.root)
+        return relative_to_root(source.path, self.root)
+
+    def ignored_for(self, source, config: Config | None = None) -> frozenset[str]:
+        """The codes ``per-file-ignores`` turns off for one input."""
+        config = config or self.config
+        relative = self.relative(source) if config.per_file_ignores else None
+        if relative is None:
+            return frozenset()
         ignored = set()
-        for pattern, selectors in self.config.per_file_ignores:
+        for pattern, selectors in config.per_file_ignores:
             if glob_matches(pattern, relative):
                 ignored.update(code for code in self.catalog if any(s == "ALL" or code.startswith(s) for s in selectors))
         return frozenset(ignored)
 
+    def profiles_for(self, source) -> tuple[str, ...]:
+        """Every profile in force for one input, lowest first (SPEC §5 precedence)."""
+        picked = self.base.profiles_for(self.relative(source)) if self.base.per_file_profiles else ()
+        given = (self.base.profile, *picked, self.common.profile)
+        return tuple(name for name in given if name is not None)
+
     def settings_for(self, source):
-        """The engine ``Settings`` for one input (the shared ones, minus its per-file ignores)."""
+        """The engine ``Settings`` for one input: its profiles laid over, minus its per-file ignores."""
         from avalint.engine import Settings
 
-        ignored = self.ignored_for(source)
-        settings = self._settings.get(ignored)
+        names = self.profiles_for(source)
+        config = self.config if names == self.config.in_force else self.base.layered(names)
+        ignored = self.ignored_for(source, config)
+        settings = self._settings.get((names, ignored))
         if settings is None:
-            settings = Settings(self.selected - ignored, dict(self.severity), self.options)
-            self._settings[ignored] = settings
+            if config is self.config:
+                selected, severity, options = self.selected, self.severity, self.options
+            else:
+                selected, severity, options, _, _ = _resolved(config, self.command_line, self.common, self.catalog)
+            settings = Settings(selected - ignored, dict(severity), options)
+            self._settings[(names, ignored)] = settings
+        if config is not self.config and self.common.fail_on is None and config.fail_on is not None:
+            self._fail_on_by_file[source.display] = config.fail_on
         return settings
 
     def failing(self, diagnostics) -> list:
-        """The diagnostics at or above ``fail-on`` (info fails only with ``--fail-on info``)."""
-        rank = self.fail_on.rank
-        return [d for d in diagnostics if d.severity.rank >= rank]
+        """The diagnostics at or above ``fail-on`` (info fails only with ``--fail-on info``).
+
+        A file whose per-file profile sets ``fail-on`` is held to that.
+        """
+        by_file = self._fail_on_by_file
+        return [d for d in diagnostics if d.severity.rank >= by_file.get(d.file, self.fail_on).rank]
 
     def exit_status(self, diagnostics, exit_zero: bool = False) -> int:
         if exit_zero:
@@ -204,23 +237,39 @@ class Run:
         return use_color(self.common.color, stream)
 
 
+def _resolved(config: Config, command_line: Selection, common: CommonOptions, codes: tuple[str, ...]):
+    """(selected, severity, options, fail_on, unsafe_fixes) of a layered configuration and the command line."""
+    from avalint.registry import rules
+
+    defaults = frozenset(code for code, entry in rules().items() if entry.rule.default_enabled)
+    selected = select_rules((*config.selections, command_line), defaults, codes)
+    fail_on = Severity(common.fail_on) if common.fail_on is not None else config.fail_on or Severity.ERROR
+    unsafe_fixes = common.unsafe_fixes if common.unsafe_fixes is not None else bool(config.unsafe_fixes)
+    return selected, resolve_severity(config.severity, codes), config.rule_options(), fail_on, unsafe_fixes
+
+
 def resolve(common: CommonOptions) -> Run:
     """The configuration in effect with the command line laid over it; ``Failure`` on any error."""
     from avalint.registry import rules
 
-    catalog = rules()
-    codes = tuple(catalog)
+    codes = tuple(rules())
     if common.isolated and common.config:
         raise Failure("--config and --isolated exclude each other: --isolated reads no configuration file")
     try:
         if common.isolated:
-            config = Config(root=Path.cwd().resolve())
+            base = Config(root=Path.cwd().resolve())
         elif common.config:
-            config = load_config(common.config, codes)
+            base = load_config(common.config, codes)
         else:
-            config = discover_config(codes)
+            base = discover_config(codes)
     except ConfigError as error:
         raise Failure(str(error)) from None
+    if common.profile is not None:
+        try:
+            base.named_profile(common.profile)
+        except ConfigError as error:
+            raise Failure(f"--profile: {error}") from None
+    config = base.layered(name for name in (base.profile, common.profile) if name is not None)
 
     def selectors(option: str, values: Iterable[str]) -> tuple[str, ...]:
         def fail(problem: str) -> Failure:
@@ -233,26 +282,25 @@ def resolve(common: CommonOptions) -> Run:
         extend_select=selectors("--extend-select", common.extend_select),
         ignore=selectors("--ignore", common.ignore),
     )
-    defaults = frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled)
-    selected = select_rules((config.selection, command_line), defaults, codes)
-    if common.fail_on is not None:
-        fail_on = Severity(common.fail_on)
-    else:
-        fail_on = config.fail_on or Severity.ERROR
-    unsafe_fixes = common.unsafe_fixes if common.unsafe_fixes is not None else bool(config.unsafe_fixes)
+    selected, severity, options, fail_on, unsafe_fixes = _resolved(config, command_line, common, codes)
     run = Run(
         config=config,
         catalog=codes,
         selected=selected,
-        severity=resolve_severity(config.severity, codes),
-        options=config.rule_options(),
+        severity=severity,
+        options=options,
         fail_on=fail_on,
         unsafe_fixes=unsafe_fixes,
         common=common,
+        base=base,
+        command_line=command_line,
     )
     if common.verbose:
         where = "none (--isolated)" if common.isolated else (str(config.path) if config.path else "none found")
-        click.echo(f"avalint: configuration: {where}; {len(selected)} of {len(codes)} rules selected", err=True)
+        profiles = f"; profile {', '.join(config.in_force)}" if config.in_force else ""
+        click.echo(
+            f"avalint: configuration: {where}{profiles}; {len(selected)} of {len(codes)} rules selected", err=True
+        )
     return run
 
 
