@@ -57,7 +57,8 @@ def test_rule_shows_option_defaults_as_toml(invoke):
         for key in entry.rule.options:
             default = re.search(rf"- `{key}` \(default: (.+?)\): ", text)
             assert default, (code, key)
-            tomllib.loads(f"{key} = {default[1]}")  # a valid value for the configuration file
+            if default[1] != "none":  # "none": a budget not set (SPEC §2 group 6), no value to write
+                tomllib.loads(f"{key} = {default[1]}")  # a valid value for the configuration file
 
 
 def test_messages_agree_in_number(project, invoke):
