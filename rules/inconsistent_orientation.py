@@ -52,4 +52,5 @@ def check(ctx):
                 "first": first, "first_side": int(shared.first_side[pair]),
                 "second": second, "second_side": int(shared.second_side[pair]),
             },
+            key=f"side {int(shared.second_side[pair])}",
         )
