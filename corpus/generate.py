@@ -361,11 +361,30 @@ def _end_id_mismatch() -> bytes:
     return avalint.dumps(replace(samples.cube(), end_id=b"\0\0\0\0"))
 
 
-@case("invalid", "AVA106_trailing_data", "The skeleton followed by 8 bytes after its end id. (A file without bones "
-      "cannot show this defect alone: the bone tree is read until 4 bytes remain, so trailing bytes after an "
-      "empty tree read as a broken bone; R4, R13.)")
+@case("invalid", "AVA106_trailing_data", "The skeleton followed by 8 bytes after its end id.")
 def _trailing_data() -> bytes:
     return avalint.dumps(replace(skeleton(), trailing=b"\0garbage"))
+
+
+@case("invalid", "AVA106_boneless_with_tail", "The cube (no bones) followed by 8 bytes after its end id: read as "
+      "a bone tree it would stop, and the 4 bytes after the reserved field are the header id, so the file has no "
+      "bones and the rest is trailing data (R13a).")
+def _boneless_with_tail() -> bytes:
+    return avalint.dumps(samples.cube()) + b"\0garbage"
+
+
+@case("invalid", "AVA106_second_file_appended", "The cube followed by a second copy of itself (R13a: a boneless "
+      "file with a file appended).")
+def _second_file_appended() -> bytes:
+    return avalint.dumps(samples.cube()) * 2
+
+
+@case("invalid", "AVA103_cut_tree_header_id_1", "The skeleton with header id 01 00 00 00, cut inside the translate "
+      "of its last bone: an id a progeny flag can be, so R13a does not apply and the tree reads as cut.")
+def _cut_tree_header_id_1() -> bytes:
+    model = replace(skeleton(), header_id=b"\1\0\0\0")
+    translate = bone_offsets(model)[3] + L.BONE_FLAGS_SIZE + len(b"leg\0")
+    return avalint.dumps(model)[: translate + 5]
 
 
 # -- invalid files: geometry (AVA201–AVA214) ----------------------------------------------
@@ -625,6 +644,13 @@ def _vertex_multiple_bones() -> bytes:
       "patches, belongs to no bone.")
 def _vertex_unassigned() -> bytes:
     return avalint.dumps(with_bone(skeleton(), 3, vertices=[6]))
+
+
+@case("invalid", "AVA505_rig_without_skinning", "The skeleton whose four bones list no vertex at all: one finding "
+      "at /bones, not one per vertex.")
+def _rig_without_skinning() -> bytes:
+    model = skeleton()
+    return avalint.dumps(replace(model, bones=[replace(bone, vertices=[]) for bone in model.bones]))
 
 
 @case("invalid", "AVA506_bone_name_empty", "The skeleton whose bone 2 has an empty name (a lone NUL).")

@@ -2,7 +2,10 @@
 
 What it checks
     Nothing follows the end id (R4): the file ends on the last byte of the
-    4-byte end id.
+    4-byte end id. A file without bones followed by bytes (or by a second
+    file) is read as what it is (R13a): where the bone tree would stop and the
+    header id stands right after the reserved field, that is the end id and
+    the rest is trailing data.
 
 Why it matters
     Bytes after the end id are invisible to every AVA reader. They are often

@@ -16,7 +16,9 @@ Why it matters
 
 Example
     A model with 3 bones whose patch 0 uses vertex 12, which no bone lists, is
-    reported at ``/vertices/12``.
+    reported at ``/vertices/12``. A model with 3 bones none of which lists a
+    vertex is reported once, at ``/bones`` ("3 bones, none lists a vertex: the
+    rig has no skinning").
 
 Fix
     None: only the author knows which bone should move the vertex. Assign it
@@ -40,7 +42,8 @@ RULE = Rule(
     name="vertex-unassigned",
     severity=Severity.WARNING,
     fix=None,
-    summary="the model has bones, but a vertex used by a patch belongs to none",
+    summary="the model has bones, but a vertex used by a patch belongs to none; a rig without skinning is one "
+    "finding at `/bones`",
     needs_whole_file=True,
 )
 
@@ -60,6 +63,9 @@ def check(ctx):
     unassigned = np.flatnonzero(used & ~owned)
     if not len(unassigned):
         return
+    if not any(len(bone.vertices) for bone in model.bones):
+        yield _no_skinning(model, len(unassigned))
+        return
     # The first patch using each vertex, for the message (corners are stored patch by patch).
     first_patch = np.full(count, -1, np.int64)
     corner_rows = np.flatnonzero(valid_corners)
@@ -74,3 +80,19 @@ def check(ctx):
             "assign it to the bone that should move it",
             data={"vertex": vertex, "patch": patch},
         )
+
+
+def _no_skinning(model, unassigned: int) -> Problem:
+    """One finding for a rig whose bones list no vertex at all, instead of one per vertex."""
+    count = len(model.bones)
+    layout = model.layout
+    offset = layout.bones[0].offset if layout is not None and layout.bones else None
+    bones = "1 bone" if count == 1 else f"{count} bones"
+    verb = "it lists no vertex" if count == 1 else "none lists a vertex"
+    return Problem(
+        "/bones",
+        f"{bones}, {verb}: the rig has no skinning; assign the vertices the patches use to bones in the "
+        "modelling tool, or drop the rig",
+        offset=offset,
+        data={"bones": count, "unassigned": unassigned},
+    )

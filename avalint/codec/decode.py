@@ -279,9 +279,37 @@ class _Decoder:
         self.model.reserved = self.data[offset:offset + 4]
 
     def bones(self) -> None:
-        """R13: a pre-order tree, read iteratively; empty when exactly the end id remains."""
+        """R13: a pre-order tree, read iteratively; empty when exactly the end id remains.
+
+        R13a: a tree that stops (AVA103, AVA104) where the 4 bytes after the reserved
+        field are the header id, an id no flag can be (not 0 or 1 as an i32), is a
+        file without bones followed by trailing data: what the tree reading noted is
+        taken back, and the end id is read right there.
+        """
         if self.remaining() <= L.END_ID_SIZE:
             return
+        start, noted = self.pos, len(self.anomalies)
+        try:
+            self._bone_tree()
+        except _Stop:
+            if not self._boneless_with_tail(start):
+                raise
+            del self.anomalies[noted:]
+            self.model.bones.clear()
+            self.layout.bones.clear()
+            self.pos = start
+
+    def _boneless_with_tail(self, start: int) -> bool:
+        """R13a's test, at a tree that stopped: the header id stands where the first flag would."""
+        header_id = self.model.header_id
+        stop = self.anomalies[-1].code if self.anomalies else None
+        return (
+            stop in ("AVA103", "AVA104")
+            and self.data[start:start + L.END_ID_SIZE] == header_id
+            and int.from_bytes(header_id, "little", signed=True) not in (0, 1)
+        )
+
+    def _bone_tree(self) -> None:
         bones = self.model.bones
         pending: list[int | None] = [None]  # parents of the bones still to read
         while pending:

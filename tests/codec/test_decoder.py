@@ -215,11 +215,10 @@ def test_trailing_bytes_are_ava106_and_kept():
     assert locate(model, "/trailing") == (len(data), 3)
 
 
-def test_bytes_after_an_empty_bone_tree_read_as_a_bone():
-    """R13: with no bones, the tree is empty only when exactly 4 bytes remain."""
+def test_bytes_after_an_empty_bone_tree_are_trailing_data():
+    """R13a: the tree would stop, and the header id stands after the reserved field: no bones, a tail."""
     data, _ = cube()
-    codes = [code for code, _, _ in found(data + b"xyz")]
-    assert "AVA106" not in codes and codes[-1] in ("AVA103", "AVA104")
+    assert found(data + b"xyz") == [("AVA106", "/trailing", len(data))]
 
 
 # -- textures (AVA301–AVA306) -------------------------------------------------------------------------

@@ -26,9 +26,14 @@ def test_a_file_ending_on_its_end_id_does_not_fire():
     assert found(VALID) == []
 
 
-def test_with_no_bones_bytes_after_the_reserved_field_are_read_as_bones():
-    """R13: the bone list is empty only when exactly 4 bytes remain, so there is no trailing data to see."""
-    data = dumps(samples.grid(1, 1)) + b"\0\0\0\0"
+def test_a_boneless_file_with_bytes_after_its_end_id_fires_too():
+    """R13a: a tree that would stop where the header id stands is no tree: the rest is trailing data."""
+    boneless = dumps(samples.grid(1, 1))
+    assert found(boneless + b"\0\0\0\0") == [("AVA106", "/trailing", len(boneless), 4)]
+
+
+def test_a_boneless_file_whose_id_a_flag_can_be_reads_as_a_cut_tree():
+    data = dumps(samples.grid(1, 1, header_id=b"\1\0\0\0")) + b"\0\0\0\0"
     codes = {d.code for d in check_bytes(data, Settings(frozenset({"AVA103", "AVA106"})))}
     assert codes == {"AVA103"}
 

@@ -54,9 +54,8 @@ def test_the_message_data_names_the_first_patch_using_it():
     assert problem.data == {"vertex": 8, "patch": 3}
 
 
-def test_bones_listing_nothing_leave_every_used_vertex_unassigned():
-    data = dumps(grid_with([], []))
-    assert found(data) == [("AVA505", f"/vertices/{v}") for v in range(9)]
+def test_bones_listing_nothing_are_a_rig_without_skinning():
+    assert found(dumps(grid_with([], []))) == [("AVA505", "/bones")]
 
 
 @pytest.mark.parametrize("extra", [1, 3])
@@ -110,4 +109,28 @@ def test_matches_a_direct_reading(model):
     used = {v for v in model.patches.corners.ravel().tolist() if 0 <= v < count}
     owned = {v for bone in model.bones for v in bone.vertices.tolist()}
     expected = {f"/vertices/{v}" for v in used - owned} if model.bones else set()
+    if expected and not any(len(bone.vertices) for bone in model.bones):
+        expected = {"/bones"}  # a rig without skinning: one finding
     assert {p.pointer for p in rule.check(Context(model))} == expected
+
+
+def test_a_rig_without_skinning_is_one_finding_at_the_bones():
+    data = dumps(grid_with([], [], []))
+    assert found(data) == [("AVA505", "/bones")]
+    (diagnostic,) = check_bytes(data, Settings(frozenset({"AVA505"})))
+    assert "3 bones, none lists a vertex: the rig has no skinning" in diagnostic.message
+    assert diagnostic.offset == loads(data).layout.bones[0].offset
+    (single,) = check_bytes(dumps(grid_with([])), Settings(frozenset({"AVA505"})))
+    assert single.pointer == "/bones" and single.message.startswith("1 bone, it lists no vertex")
+
+
+def test_a_rig_without_skinning_and_without_patches_is_fine():
+    model = Model(vertices=np.zeros((3, 3), np.float32))
+    model.bones = [Bone(name=b"root")]
+    assert found(dumps(model)) == []
+
+
+def test_when_some_bone_lists_a_vertex_it_stays_per_vertex():
+    assert found(dumps(grid_with([], [0, 1, 2, 3, 4, 5, 6, 7]))) == [("AVA505", "/vertices/8")]
+    # A bone listing only indices out of range (AVA502) still lists vertices.
+    assert found(dumps(grid_with([], [99]))) == [("AVA505", f"/vertices/{v}") for v in range(9)]
