@@ -1,17 +1,22 @@
-"""What the budget rules (AVA601–AVA606, SPEC §2 group 6) share.
+"""What the budget rules (AVA601–AVA606, SPEC §2 group 6) share, and ``avalint info`` shows.
 
 A budget is an option whose default is None ("not set": the rule reports
-nothing). A value is judged only when the decoding tells it: a count that was
-decoded, or what a file that stopped early holds so far, which is a lower
-bound (``at least`` in the message) and fails the budget only when it already
-exceeds it. Nothing here allocates from a declared count.
+nothing). ``MEASURES`` gives each budget's value in a decoded model, None when
+the decoding does not tell it (a count rejected as AVA104). On a file that
+stopped early, the measures in ``LOWER_BOUNDS`` count what was read so far: a
+lower bound (``at least`` in the message), which fails a budget only when it
+already exceeds it. Nothing here allocates from a declared count.
 """
 
 from __future__ import annotations
 
+from typing import Callable, Iterator
+
 from avalint.model import DECODE_STOPS, Model
 from avalint.options import OPTIONS
 from avalint.rule import Context
+
+_VERTEX_COUNT_FIELDS = ("/header/magic", "/header/id", "/header/version", "/vertices")
 
 
 def limit(ctx: Context, key: str) -> int | None:
@@ -29,13 +34,61 @@ def at_least(model: Model) -> str:
     return "at least " if model.stopped else ""
 
 
-def stopped_at(model: Model, pointers: tuple[str, ...]) -> bool:
-    """Decoding stopped at one of these fields (so what they hold is not known)."""
-    return any(a.code in DECODE_STOPS and a.pointer in pointers for a in model.decoder_anomalies)
-
-
-def texture_sizes(model: Model):
+def texture_sizes(model: Model) -> Iterator[tuple[int, int, int]]:
     """(patch, width, height) of every texture whose dimensions are valid (AVA305's are not judged)."""
     for index, texture in sorted(model.patches.textures.items()):
         if texture.dimensions_valid:
             yield index, texture.width, texture.height
+
+
+def vertex_count(model: Model) -> int | None:
+    """The vertex count, when it decoded (a count the bytes cannot hold is not known)."""
+    stopped = any(a.code in DECODE_STOPS and a.pointer in _VERTEX_COUNT_FIELDS for a in model.decoder_anomalies)
+    return None if stopped else len(model.vertices)
+
+
+def patch_count(model: Model) -> int | None:
+    """The declared patch count once it fitted the bytes (R8 records may be cut short after it)."""
+    return len(model.patches) if model.layout is None else model.layout.patch_count
+
+
+def largest_side(model: Model) -> int:
+    return max((max(width, height) for _, width, height in texture_sizes(model)), default=0)
+
+
+def total_pixels(model: Model) -> int:
+    return sum(width * height for _, width, height in texture_sizes(model))  # Python ints: no overflow
+
+
+def deepest_bone(model: Model) -> tuple[int, int]:
+    """(index of the first bone at the deepest level, that depth); (-1, 0) without bones.
+
+    A root bone is at depth 1. R13 is pre-order, so a parent precedes its
+    children: one pass, no recursion.
+    """
+    depths: list[int] = []
+    best = (-1, 0)
+    for index, bone in enumerate(model.bones):
+        parent = bone.parent
+        depth = depths[parent] + 1 if parent is not None and 0 <= parent < index else 1
+        depths.append(depth)
+        if depth > best[1]:
+            best = (index, depth)
+    return best
+
+
+def file_size(model: Model) -> int | None:
+    """The size of the file decoded; None for a model built in memory."""
+    return None if model.layout is None else model.layout.size
+
+
+MEASURES: dict[str, Callable[[Model], int | None]] = {
+    "max-vertices": vertex_count,
+    "max-patches": patch_count,
+    "max-texture-side": largest_side,
+    "max-total-texture-pixels": total_pixels,
+    "max-bones": lambda model: len(model.bones),
+    "max-bone-depth": lambda model: deepest_bone(model)[1],
+    "max-file-size": file_size,
+}
+LOWER_BOUNDS = frozenset({"max-texture-side", "max-total-texture-pixels", "max-bones", "max-bone-depth"})

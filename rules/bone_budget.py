@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules._budget import at_least, limit, over
+from avalint.rules._budget import at_least, deepest_bone, limit, over
 
 RULE = Rule(
     code="AVA605",
@@ -41,22 +41,6 @@ RULE = Rule(
     summary="more bones than `max-bones`, or a bone tree deeper than `max-bone-depth`",
     options=("max-bones", "max-bone-depth"),
 )
-
-
-def deepest_bone(bones) -> tuple[int, int]:
-    """(index of the first bone at the deepest level, that depth); (-1, 0) without bones.
-
-    R13 is pre-order, so a parent precedes its children: one pass, no recursion.
-    """
-    depths: list[int] = []
-    best = (-1, 0)
-    for index, bone in enumerate(bones):
-        parent = bone.parent
-        depth = depths[parent] + 1 if parent is not None and 0 <= parent < index else 1
-        depths.append(depth)
-        if depth > best[1]:
-            best = (index, depth)
-    return best
 
 
 def check(ctx):
@@ -72,7 +56,7 @@ def check(ctx):
         )
     depth_limit = limit(ctx, "max-bone-depth")
     if depth_limit is not None:
-        index, depth = deepest_bone(model.bones)
+        index, depth = deepest_bone(model)
         if depth > depth_limit:
             yield Problem(
                 f"/bones/{index}",

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules._budget import limit, over
+from avalint.rules._budget import file_size, limit, over
 
 RULE = Rule(
     code="AVA606",
@@ -41,12 +41,10 @@ RULE = Rule(
 
 def check(ctx):
     budget = limit(ctx, "max-file-size")
-    layout = ctx.model.layout
-    if budget is None or layout is None:  # a model built in memory has no file size
-        return
-    if layout.size > budget:
+    size = None if budget is None else file_size(ctx.model)  # None: a model built in memory
+    if size is not None and size > budget:
         yield Problem(
             "",
-            f"the file is {layout.size} bytes, {over(ctx, 'max-file-size')}; reduce the model or its textures",
-            data={"value": layout.size, "limit": budget},
+            f"the file is {size} bytes, {over(ctx, 'max-file-size')}; reduce the model or its textures",
+            data={"value": size, "limit": budget},
         )

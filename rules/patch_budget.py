@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules._budget import limit, over
+from avalint.rules._budget import limit, over, patch_count
 
 RULE = Rule(
     code="AVA602",
@@ -41,11 +41,7 @@ RULE = Rule(
 
 def check(ctx):
     budget = limit(ctx, "max-patches")
-    if budget is None:
-        return
-    layout = ctx.model.layout
-    # The declared count (R8 records may be cut short after it); None when it did not decode.
-    count = len(ctx.model.patches) if layout is None else layout.patch_count
+    count = None if budget is None else patch_count(ctx.model)
     if count is not None and count > budget:
         yield Problem(
             "/patches",

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules._budget import at_least, limit, over, texture_sizes
+from avalint.rules._budget import at_least, limit, over, texture_sizes, total_pixels
 
 RULE = Rule(
     code="AVA603",
@@ -59,12 +59,12 @@ def check(ctx):
                 )
     total_limit = limit(ctx, "max-total-texture-pixels")
     if total_limit is not None:
-        sizes = list(texture_sizes(ctx.model))
-        total = sum(width * height for _, width, height in sizes)  # Python ints: no overflow
+        total = total_pixels(ctx.model)
         if total > total_limit:
+            textures = sum(1 for _ in texture_sizes(ctx.model))
             yield Problem(
                 "/patches",
-                f"the file's {len(sizes)} textures hold {at_least(ctx.model)}{total} pixels, "
+                f"the file's {textures} textures hold {at_least(ctx.model)}{total} pixels, "
                 f"{over(ctx, 'max-total-texture-pixels')}; scale textures down or share them",
-                data={"value": total, "limit": total_limit, "textures": len(sizes)},
+                data={"value": total, "limit": total_limit, "textures": textures},
             )

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules._budget import limit, over, stopped_at
+from avalint.rules._budget import limit, over, vertex_count
 
 RULE = Rule(
     code="AVA601",
@@ -40,15 +40,10 @@ RULE = Rule(
     options=("max-vertices",),
 )
 
-_COUNT_FIELDS = ("/header/magic", "/header/id", "/header/version", "/vertices")
-
-
 def check(ctx):
     budget = limit(ctx, "max-vertices")
-    if budget is None or stopped_at(ctx.model, _COUNT_FIELDS):
-        return
-    count = len(ctx.model.vertices)
-    if count > budget:
+    count = None if budget is None else vertex_count(ctx.model)
+    if count is not None and count > budget:
         yield Problem(
             "/vertices",
             f"the file has {count} vertices, {over(ctx, 'max-vertices')}; reduce the model, "

@@ -1,7 +1,9 @@
 """``avalint info FILE``: what a file holds (counts, bounding box, textures, the bone tree, anomalies).
 
 ``summarize`` builds the data (what ``--json`` prints); ``render`` draws it for
-people. The bone tree is walked iteratively (R13: a chain of 100 000 bones must
+people. ``budgets`` holds each budget of SPEC §2 group 6 (the configuration's,
+with ``--profile`` and ``per-file-profiles``) beside the file's value: pass,
+fail, "not set", or "unknown" where the decoding does not tell the value. The bone tree is walked iteratively (R13: a chain of 100 000 bones must
 not recurse) and drawn to at most ``MAX_DEPTH`` levels and ``MAX_BONE_LINES``
 lines; the JSON keeps every bone as a flat list with parents.
 """
@@ -14,6 +16,7 @@ import sys
 import click
 
 from avalint.commands.common import Failure, reporting_errors
+from avalint.options import OPTIONS
 from avalint.wording import plural
 
 MAX_DEPTH = 16
@@ -35,8 +38,32 @@ def _float(value) -> float | None:
     return value if math.isfinite(value) else None
 
 
-def summarize(data: bytes, file: str) -> dict:
-    """Everything ``info`` reports, as JSON-ready data."""
+def budget_rows(model, options) -> list[dict]:
+    """Each budget: its limit (None: not set), the file's value, and pass / fail / not set / unknown."""
+    from avalint.rules._budget import LOWER_BOUNDS, MEASURES
+
+    rows = []
+    for key, measure in MEASURES.items():
+        limit = getattr(options, OPTIONS[key].attribute)
+        value = measure(model)
+        at_least = model.stopped and key in LOWER_BOUNDS
+        if limit is None:
+            result = "not set"
+        elif value is None or (at_least and value <= limit):
+            result = "unknown"  # a lower bound within the limit says nothing
+        else:
+            result = "fail" if value > limit else "pass"
+        rows.append({
+            "option": key, "limit": limit, "value": value, "at_least": at_least, "result": result,
+            "set_in": options.source(key),
+        })
+    return rows
+
+
+def summarize(data: bytes, file: str, options=None) -> dict:
+    """Everything ``info`` reports, as JSON-ready data (budgets under ``options``, default: none set)."""
+    from avalint.options import Options
+
     import numpy as np
 
     from avalint.codec.decode import loads
@@ -101,6 +128,7 @@ def summarize(data: bytes, file: str) -> dict:
         "textures": textures,
         "bones": bones,
         "anomalies": anomalies,
+        "budgets": budget_rows(model, options or Options()),
     }
 
 
@@ -145,6 +173,22 @@ def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: in
     return lines
 
 
+def budget_lines(rows: list[dict]) -> list[str]:
+    """The budget table, when any budget is set: option, limit, the file's value, the result."""
+    if all(row["limit"] is None for row in rows):
+        return []
+    width = max(len(row["option"]) for row in rows)
+    lines = ["budgets:"]
+    for row in rows:
+        if row["limit"] is None:
+            lines.append(f"  {row['option']:<{width}}  not set")
+            continue
+        value = "?" if row["value"] is None else ("≥ " if row["at_least"] else "") + str(row["value"])
+        where = f"  ({row['set_in']})" if row["set_in"] else ""
+        lines.append(f"  {row['option']:<{width}}  {row['limit']:>12}  {value:>14}  {row['result']}{where}")
+    return lines
+
+
 def render(summary: dict) -> str:
     counts = summary["counts"]
     header = summary["header"]
@@ -175,6 +219,7 @@ def render(summary: dict) -> str:
     if summary["bones"]:
         out.append("bones:")
         out.extend("  " + line for line in bone_tree_lines(summary["bones"]))
+    out.extend(budget_lines(summary["budgets"]))
     anomalies = summary["anomalies"]
     if anomalies:
         out.append(f"anomalies ({len(anomalies)}; `avalint check` explains them):")
@@ -189,10 +234,19 @@ def render(summary: dict) -> str:
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("file", type=click.Path())
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--config", "config", metavar="PATH", type=click.Path(dir_okay=False),
+              help="Use this configuration file (its budgets) instead of looking for one.")
+@click.option("--isolated", is_flag=True, help="Ignore every configuration file.")
+@click.option("--profile", "profile", metavar="NAME", help="Lay this configuration profile over the others.")
 @click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
-def info(file: str, as_json: bool, verbose: bool) -> None:
-    """Summarize an AVA file: counts, bounding box, textures, the bone tree, anomalies (- reads stdin)."""
+def info(file: str, as_json: bool, config: str | None, isolated: bool, profile: str | None, verbose: bool) -> None:
+    """Summarize an AVA file: counts, bounding box, textures, the bone tree, anomalies, budgets (- reads stdin)."""
     with reporting_errors(verbose):
+        from avalint.commands.common import CommonOptions, resolve
+        from avalint.discovery import Source
+
+        run = resolve(CommonOptions(config=config, isolated=isolated, profile=profile))
+        options = run.settings_for(Source(file, None if file == "-" else file)).options
         if file == "-":
             data = sys.stdin.buffer.read()
         else:
@@ -201,5 +255,5 @@ def info(file: str, as_json: bool, verbose: bool) -> None:
                     data = handle.read()
             except OSError as error:
                 raise Failure(f"cannot read {file}: {error.strerror or error}") from None
-        summary = summarize(data, file)
+        summary = summarize(data, file, options)
         click.echo(json.dumps(summary, indent=2) if as_json else render(summary), nl=as_json)
