@@ -15,7 +15,7 @@ import sys
 
 import click
 
-from avalint.commands.common import Failure, reporting_errors
+from avalint.commands.common import Failure, echo, reporting_errors
 from avalint.options import OPTIONS
 from avalint.wording import plural
 
@@ -256,4 +256,4 @@ def info(file: str, as_json: bool, config: str | None, isolated: bool, profile: 
             except OSError as error:
                 raise Failure(f"cannot read {file}: {error.strerror or error}") from None
         summary = summarize(data, file, options)
-        click.echo(json.dumps(summary, indent=2) if as_json else render(summary), nl=as_json)
+        echo(json.dumps(summary, indent=2) if as_json else render(summary), nl=as_json)
