@@ -31,7 +31,6 @@ from avalint.config import (
     Selection,
     check_selector,
     discover_config,
-    glob_matches,
     load_config,
     relative_to_root,
     resolve_severity,
@@ -198,11 +197,7 @@ class Run:
         relative = self.relative(source) if config.per_file_ignores else None
         if relative is None:
             return frozenset()
-        ignored = set()
-        for pattern, selectors in config.per_file_ignores:
-            if glob_matches(pattern, relative):
-                ignored.update(code for code in self.catalog if any(s == "ALL" or code.startswith(s) for s in selectors))
-        return frozenset(ignored)
+        return config.ignored_for(relative, self.catalog)
 
     def profiles_for(self, source) -> tuple[str, ...]:
         """Every profile in force for one input, lowest first (SPEC §5 precedence)."""
