@@ -28,6 +28,7 @@ from __future__ import annotations
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
 from avalint.rules._budget import file_size, limit, over
+from avalint.wording import plural
 
 RULE = Rule(
     code="AVA606",
@@ -45,6 +46,6 @@ def check(ctx):
     if size is not None and size > budget:
         yield Problem(
             "",
-            f"the file is {size} bytes, {over(ctx, 'max-file-size')}; reduce the model or its textures",
+            f"the file is {plural(size, 'byte')}, {over(ctx, 'max-file-size')}; reduce the model or its textures",
             data={"value": size, "limit": budget},
         )
