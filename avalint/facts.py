@@ -427,11 +427,6 @@ class Facts:
         """(M, 2) rows of the flattened (P·12, 3) control array: the edges' interior points in walking order."""
         return patch.astype(np.int64)[:, None] * len(L.CONTROL_NAMES) + EDGE_INTERIOR[side]
 
-    def interior(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
-        """(M, 2, 3) float64 interior points of these edges, in walking order (R9)."""
-        flat = self.model.patches.controls.reshape(-1, 3)
-        return np.asarray(flat[self.interior_rows(patch, side)], np.float64)
-
     @cached_property
     def shared(self) -> SharedEdges:
         """The two-patch edges and how their interior points compare (R9)."""
@@ -492,7 +487,9 @@ class Facts:
         lowest[finite] = self._near_lowest(points, finite, tolerance)
         return lowest
 
-    def _near_lowest(self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False) -> np.ndarray:
+    def _near_lowest(
+        self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False
+    ) -> np.ndarray:
         """For each point, the lowest of ``index`` among the points within tolerance of it.
 
         The grids have cells of side 4·s, with s just over the tolerance, and are
@@ -537,7 +534,9 @@ class Facts:
                 kept = _merge_crowds(points, order, starts)
                 if kept is not None:
                     representative, inverse = kept
-                    return self._near_lowest(points[representative], index[representative], tolerance, merged=True)[inverse]
+                    return self._near_lowest(points[representative], index[representative], tolerance, merged=True)[
+                        inverse
+                    ]
                 merged = True
             run_first = np.maximum.accumulate(np.where(starts, np.arange(len(key)), 0))
             crowded = np.flatnonzero(~starts)

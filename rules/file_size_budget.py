@@ -46,6 +46,7 @@ def check(ctx):
     if size is not None and size > budget:
         yield Problem(
             "",
-            f"the file is {plural(size, 'byte')}, {over(ctx, 'max-file-size')}; reduce the model or its textures",
+            f"the file is {plural(size, 'byte')}, {over(ctx, 'max-file-size')}; reduce the model or its "
+            "textures",
             data={"value": size, "limit": budget},
         )

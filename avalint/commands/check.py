@@ -15,6 +15,7 @@ import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any
 
 import click
 
@@ -29,6 +30,7 @@ from avalint.commands.common import (
     shared_options,
     worker_count,
 )
+from avalint.commands.describe import PROVENANCE_FORMATS, describe, now
 from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 
 # A run is long enough for a progress bar (on a terminal's stderr) from this many
@@ -65,6 +67,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
                 f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
                 f"--output-format {output_format} carries the findings themselves: use one or the other"
             )
+        started = now()
         run = resolve(common)
         accepted = open_baseline(run, baseline)
         sources = run.sources(paths or (".",))
@@ -94,6 +97,9 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
         report = build_report(run, reports, output_format, output, statistics, to_terminal)
         report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
         report.show_accepted = baseline.show_accepted
+        if output_format in PROVENANCE_FORMATS:
+            describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
+                     summaries=output_format == "report")
         from avalint.reporters import baseline_note, render
 
         text = render(output_format, report)
@@ -195,7 +201,7 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     if excerpts and diagnostics:
         if isinstance(data, Contents):
             # A cache hit leaves the bytes in place; a check took them.
-            data = data.peek() if data.held else _reread(path, size, digest)
+            data = data.peek() if data.held else _reread(path, size, digest) if path is not None else None
         if data is None:
             report.changed = True
         else:
@@ -280,7 +286,7 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
                     futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
                 with _Progress(progress, len(on_disk)) as bar:
                     for batch, future in futures:
-                        for (index, _), report in zip(batch, future.result()):
+                        for (index, _), report in zip(batch, future.result(), strict=False):
                             results[index] = report
                         bar.advance(len(batch))
             except BaseException:
@@ -346,10 +352,10 @@ class _Progress:
     def __init__(self, enabled: bool, total: int) -> None:
         self.enabled = enabled and total > 0
         self.total = total
-        self._progress = None
-        self._task = None
+        self._progress: Any = None
+        self._task: Any = None
 
-    def __enter__(self) -> "_Progress":
+    def __enter__(self) -> _Progress:
         if self.enabled:
             from rich.console import Console
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn

@@ -13,9 +13,9 @@ from __future__ import annotations
 import importlib
 import os
 from collections import Counter
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
-from typing import Iterable, Iterator
 
 from avalint.diagnostics import Diagnostic, Severity
 from avalint.wording import plural
@@ -29,8 +29,11 @@ FORMATS = {
     "sarif": ("avalint.reporters.sarif", "render"),
     "github": ("avalint.reporters.github", "render"),
     "html": ("avalint.reporters.html", "render"),
+    "junit": ("avalint.reporters.junit", "render"),
+    "gitlab": ("avalint.reporters.gitlab", "render"),
+    "report": ("avalint.reporters.report", "render"),
 }
-MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github"})
+MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github", "junit", "gitlab", "report"})
 # The formats that can show --statistics (counts per code) instead of the findings;
 # sarif and github exist to carry findings to code scanning and annotations.
 STATISTICS_FORMATS = ("text", "concise", "json", "json-lines")
@@ -101,6 +104,7 @@ class FileReport:
     # index in diagnostics -> the baseline entry's reason, for accepted findings shown (--show-accepted)
     accepted: dict[int, str | None] = field(default_factory=dict)
     fingerprints: list[str] | None = None  # one per diagnostic, as the baseline matched them
+    facts: dict | None = None  # provenance (sha256, info summary, rules run and skipped), for report and sarif
     thumbnails: Thumbnails | None = None  # pictures for the html format, made where the file was read
     changed: bool = False  # the file's bytes changed after the check: no excerpts, rather than other bytes
 
@@ -137,6 +141,7 @@ class Report:
     accepted: int = 0  # findings the baseline accepted, shown or not
     stale: int = 0  # baseline entries that matched nothing
     show_accepted: bool = False
+    provenance: dict | None = None  # command line, times, resolved configuration (report and sarif)
 
     @property
     def diagnostics(self) -> Iterator[Diagnostic]:
@@ -269,7 +274,8 @@ def findings_line(report: Report) -> str:
     if total == 0:
         return f"All checks passed ({plural(files, 'file')} checked)."
     levels = report.by_severity()
-    parts = [plural(levels[level], level.value) for level in (Severity.ERROR, Severity.WARNING, Severity.INFO) if levels[level]]
+    order = (Severity.ERROR, Severity.WARNING, Severity.INFO)
+    parts = [plural(levels[level], level.value) for level in order if levels[level]]
     with_findings = sum(1 for file in report.files if file.new)
     line = f"Found {plural(total, 'finding')} ({', '.join(parts)}) in {with_findings} of {plural(files, 'file')}."
     return line + fixable_note(report.diagnostics, report.unsafe_fixes)
@@ -297,7 +303,10 @@ _ESCAPED = {
     # C0 and C1 controls (ESC starts terminal sequences), as \xNN
     **{i: f"\\x{i:02x}" for i in (*range(0x20), *range(0x7F, 0xA0))},
     # bidirectional formatting (U+202E turns "cod.exe" around) and other invisible marks, as \uNNNN
-    **{i: f"\\u{i:04x}" for i in (0x061C, *range(0x200B, 0x2010), *range(0x202A, 0x202F), *range(0x2066, 0x206A), 0xFEFF)},
+    **{
+        i: f"\\u{i:04x}"
+        for i in (0x061C, *range(0x200B, 0x2010), *range(0x202A, 0x202F), *range(0x2066, 0x206A), 0xFEFF)
+    },
     # a file name's bytes that are not UTF-8 (os.fsdecode makes them U+DC80-U+DCFF), as the bytes \xNN
     **{i: f"\\x{i - 0xDC00:02x}" for i in range(0xDC80, 0xDD00)},
     # any other lone surrogate, which no output encoding takes

@@ -204,7 +204,7 @@ def test_a_named_baseline_must_exist_and_the_config_key_names_one(project, invok
 
     (project / "avalint.toml").write_text('fail-on = "warning"\nbaseline = "ci/accepted.json"\n')
     (project / "ci").mkdir()
-    assert invoke("check").exit_code == 2
+    assert invoke("check").exit_code == 1  # not written yet: no finding is accepted
     assert invoke("check", "--write-baseline").exit_code == 0
     assert [e["file"] for e in entries(project / "ci" / "accepted.json")] == ["a.ava"]  # outside: as shown
     assert invoke("check").exit_code == 0
@@ -246,7 +246,8 @@ def test_show_accepted_marks_them_in_every_format(project, invoke):
     shown = invoke("check", "--output-format", "json", "--show-accepted")
     assert shown.exit_code == 1
     assert [(d["code"], d["accepted"]) for d in json.loads(shown.stdout)] == [("AVA205", True), ("AVA105", False)]
-    lines = [json.loads(line) for line in invoke("check", "--output-format", "json-lines", "--show-accepted").stdout.splitlines()]
+    listed = invoke("check", "--output-format", "json-lines", "--show-accepted").stdout
+    lines = [json.loads(line) for line in listed.splitlines()]
     assert [d["accepted"] for d in lines] == [True, False]
     assert "[accepted]" in invoke("check", "--output-format", "concise", "--show-accepted").output
     text = invoke("check", "--show-accepted").output
@@ -258,3 +259,11 @@ def test_show_accepted_marks_them_in_every_format(project, invoke):
 def test_write_baseline_refuses_no_baseline(project, invoke):
     result = invoke("check", "--write-baseline", "--no-baseline")
     assert result.exit_code == 2 and "--no-baseline" in result.stderr
+
+
+def test_standard_input_is_entered_under_the_name_reports_show(project, invoke):
+    args = ("check", "-", "--stdin-filename", "piped/model.ava")
+    assert invoke(*args, "--write-baseline", input=unused(5.0)).exit_code == 0
+    assert [e["file"] for e in entries(project / BASELINE)] == ["piped/model.ava"]
+    assert invoke(*args, input=unused(5.0)).exit_code == 0
+    assert invoke(*args, input=unused(5.0, 6.0)).exit_code == 1
