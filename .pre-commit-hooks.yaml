@@ -5,7 +5,7 @@
   description: Check AVA v1 model files for malformed bytes and broken geometry.
   entry: avalint check --force-exclude
   language: python
-  files: '\.ava$'
+  files: '(?i)\.ava$'
   types: [file]
   require_serial: false
 
@@ -14,6 +14,6 @@
   description: Apply avalint's safe fixes to AVA v1 model files and write their canonical form.
   entry: avalint fix --force-exclude
   language: python
-  files: '\.ava$'
+  files: '(?i)\.ava$'
   types: [file]
   require_serial: false

@@ -1,5 +1,7 @@
 """The ``concise`` format: one line a finding, ``file:0xOFFSET: AVA301 [error] message``.
 
+A finding ``avalint fix`` repairs (a safe fix, or an unsafe one with
+``--unsafe-fixes``) carries ``[*]`` before its message, as in ruff.
 A finding without a byte range (an unreadable file) drops the offset:
 ``file: AVA100 [error] message``. Every finding is listed (no flood control);
 the summary line of the text format closes the list unless ``-q``.
@@ -7,11 +9,17 @@ the summary line of the text format closes the list unless ``-q``.
 
 from __future__ import annotations
 
-from avalint.diagnostics import Severity
+from avalint.diagnostics import Applicability, Severity
 from avalint.reporters import Report, printable, summary_line
 
 _ANSI = {Severity.ERROR: "\x1b[1;31m", Severity.WARNING: "\x1b[1;33m", Severity.INFO: "\x1b[1;36m"}
 _BOLD, _RESET = "\x1b[1m", "\x1b[0m"
+
+
+def _fixable(diagnostic, unsafe_fixes: bool) -> bool:
+    """Whether ``avalint fix`` (with ``--unsafe-fixes`` when given) repairs it: ruff's ``[*]``."""
+    fix = diagnostic.fix
+    return fix is not None and (fix.applicability is Applicability.SAFE or unsafe_fixes)
 
 
 def render(report: Report) -> str:
@@ -30,7 +38,8 @@ def render(report: Report) -> str:
                 level = f"{_ANSI[d.severity]}{level}{_RESET}"
             if index in file.accepted:
                 level += " [accepted]"
-            lines.append(f"{where} {d.code} {level} {printable(d.message)}")
+            mark = "[*] " if _fixable(d, report.unsafe_fixes) else ""
+            lines.append(f"{where} {d.code} {level} {mark}{printable(d.message)}")
     summary = summary_line(report) if report.quiet == 0 else ""
     if summary:
         lines.append(f"{_BOLD}{summary}{_RESET}" if report.color else summary)
