@@ -1,7 +1,8 @@
 """The result cache of ``avalint check``: an unchanged file is not decoded again.
 
 Like ruff's ``.ruff_cache``: a ``.avalint_cache/`` directory in the project root
-(the directory of the configuration file in use, else the working directory)
+(the directory of the configuration file in use, else the working directory;
+``--cache-dir`` or ``AVALINT_CACHE_DIR`` put it elsewhere)
 holds one JSON file per file *content* (blake2b of the bytes), so a renamed or
 copied file hits too. Each entry keeps the diagnostics of that content under at
 most ``RESULTS_PER_ENTRY`` run keys; a run key is a hash of the avalint version,
@@ -77,7 +78,8 @@ def settings_key(settings, version: str, fingerprint: str = "") -> str:
     options = [(f.name, repr(getattr(settings.options, f.name))) for f in fields(settings.options)]
     severity = sorted((code, str(level)) for code, level in settings.severity.items())
     material = json.dumps(
-        [FORMAT, version, fingerprint, sorted(settings.selected), severity, options], separators=(",", ":")
+        [FORMAT, version, fingerprint, sorted(settings.selected), severity, options, sorted(settings.unfixable)],
+        separators=(",", ":"),
     )
     return hashlib.blake2b(material.encode(), digest_size=16).hexdigest()
 
@@ -85,10 +87,16 @@ def settings_key(settings, version: str, fingerprint: str = "") -> str:
 class Cache:
     """The cache of one project root; picklable, so ``-j`` workers get it with their tasks."""
 
-    def __init__(self, root: str | os.PathLike, version: str | None = None, fingerprint: str | None = None) -> None:
+    def __init__(
+        self,
+        root: str | os.PathLike,
+        version: str | None = None,
+        fingerprint: str | None = None,
+        directory: str | os.PathLike | None = None,
+    ) -> None:
         if version is None:
             from avalint._version import __version__ as version
-        self.directory = Path(root) / CACHE_DIR
+        self.directory = Path(directory) if directory is not None else Path(root) / CACHE_DIR
         self.version = version
         self.fingerprint = source_fingerprint() if fingerprint is None else fingerprint
         self._ready = False

@@ -16,6 +16,7 @@ from avalint._version import __version__
 COMMANDS = {
     "check": ("avalint.commands.check", "check", "Check AVA files and report findings."),
     "fix": ("avalint.commands.fix", "fix", "Repair AVA files and write their canonical form."),
+    "clean": ("avalint.commands.clean", "clean", "Remove the result caches avalint wrote."),
     "rules": ("avalint.commands.rules", "rules", "List every rule."),
     "rule": ("avalint.commands.rules", "rule", "Show the documentation of one rule."),
     "info": ("avalint.commands.info", "info", "Summarize an AVA file."),

@@ -57,7 +57,13 @@ class Config:
     severity: tuple[tuple[str, Severity], ...] = ()
     fail_on: Severity | None = None
     unsafe_fixes: bool | None = None
-    exclude: tuple[str, ...] = ()
+    exclude: tuple[str, ...] | None = None  # None: discovery's default excludes
+    extend_exclude: tuple[str, ...] = ()
+    force_exclude: bool | None = None
+    respect_gitignore: bool | None = None  # None: true
+    output_format: str | None = None
+    fixable: tuple[str, ...] | None = None  # selectors of the codes whose fixes apply (None: all)
+    unfixable: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
     # option key -> where it was set, as a message names it ("pyproject.toml, profile mobile")
     option_sources: Mapping[str, str] = field(default_factory=dict)
@@ -71,6 +77,11 @@ class Config:
             if glob_matches(pattern, relative_path):
                 ignored.update(code for code in catalog if any(s == "ALL" or code.startswith(s) for s in selectors))
         return frozenset(ignored)
+
+    def fix_allowed(self, code: str) -> bool:
+        """Whether ``fixable``/``unfixable`` let ``avalint fix`` apply fixes of ``code`` (the more specific wins)."""
+        chosen = _best(("ALL",) if self.fixable is None else self.fixable, code)
+        return chosen >= 0 and chosen > _best(self.unfixable, code)
 
     def rule_options(self) -> Options:
         """The frozen options object the rules read (defaults for unset keys), with where each was set."""
@@ -192,6 +203,14 @@ def _count(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> int:
     return value
 
 
+def _output_format(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> str:
+    from avalint.reporters import FORMATS
+
+    if value not in FORMATS:
+        raise fail(key, f"must be one of {', '.join(FORMATS)}, not {_describe(value)}")
+    return value
+
+
 def _option(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Any:
     return check_option(key, value, lambda problem: fail(key, problem))
 
@@ -208,6 +227,14 @@ KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
     "fail-on": _fail_on,
     "unsafe-fixes": _boolean,
     "exclude": _strings,
+    "extend-exclude": _strings,
+    "extend-ignore": _selectors,
+    "extend-per-file-ignores": _per_file_ignores,
+    "force-exclude": _boolean,
+    "respect-gitignore": _boolean,
+    "output-format": _output_format,
+    "fixable": _selectors,
+    "unfixable": _selectors,
     "baseline": _path,
     "html-thumbnails": _count,
     **{key: _option for key in OPTIONS},
@@ -249,17 +276,23 @@ def _config(values: Mapping[str, Any], path: Path) -> Config:
     selection = Selection(
         select=values.get("select"),
         extend_select=values.get("extend-select", ()),
-        ignore=values.get("ignore", ()),
+        ignore=(*values.get("ignore", ()), *values.get("extend-ignore", ())),
     )
     return Config(
         path=path.resolve(),
         root=path.resolve().parent,
         selection=selection,
-        per_file_ignores=values.get("per-file-ignores", ()),
+        per_file_ignores=(*values.get("per-file-ignores", ()), *values.get("extend-per-file-ignores", ())),
         severity=values.get("severity", ()),
         fail_on=values.get("fail-on"),
         unsafe_fixes=values.get("unsafe-fixes"),
-        exclude=values.get("exclude", ()),
+        exclude=values.get("exclude"),
+        extend_exclude=values.get("extend-exclude", ()),
+        force_exclude=values.get("force-exclude"),
+        respect_gitignore=values.get("respect-gitignore"),
+        output_format=values.get("output-format"),
+        fixable=values.get("fixable"),
+        unfixable=values.get("unfixable", ()),
         options=options,
         option_sources=dict.fromkeys(options, source_label(path)),
         baseline=path.resolve().parent / values["baseline"] if "baseline" in values else None,

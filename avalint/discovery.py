@@ -21,6 +21,8 @@ SUFFIX = ".ava"
 STDIN = "-"
 # Never walked into: version-control metadata holds old copies, not the project's files.
 ALWAYS_EXCLUDED = (".git", ".hg", ".svn")
+# Skipped unless the configuration's ``exclude`` replaces them (``extend-exclude`` adds to them).
+DEFAULT_EXCLUDES = (".git", ".venv", "venv", "node_modules", "build", "dist", "__pycache__", ".avalint_cache")
 
 
 @dataclass(frozen=True)
@@ -57,18 +59,26 @@ def discover(
     root: Path | None = None,
     stdin_name: str | None = None,
     force_exclude: bool = False,
+    respect_gitignore: bool = False,
 ) -> list[Source]:
-    """The inputs of a run, each once, in a deterministic order."""
+    """The inputs of a run, each once, in a deterministic order.
+
+    With ``respect_gitignore`` the files a directory walk finds (and, with
+    ``force_exclude``, the named ones) that git ignores are left out.
+    """
     root = (root or Path.cwd()).resolve()
     patterns = (*ALWAYS_EXCLUDED, *exclude)
     found: list[Source] = []
     seen: set[str] = set()
+    filtered: list[Source] = []  # the sources .gitignore may take out
 
-    def add(source: Source) -> None:
+    def add(source: Source, walked: bool = True) -> None:
         key = source.display if source.path is None else os.path.realpath(source.path)
         if key not in seen:
             seen.add(key)
             found.append(source)
+            if source.path is not None and (walked or force_exclude):
+                filtered.append(source)
 
     for given in paths:
         if given == STDIN:
@@ -79,8 +89,48 @@ def discover(
             for source in _walk(given, patterns, root):
                 add(source)
         else:
-            add(Source(_display(given), given))
+            add(Source(_display(given), given), walked=False)
+    if respect_gitignore and filtered:
+        ignored = git_ignored([source.path for source in filtered], root)
+        found = [source for source in found if source.path not in ignored]
     return found
+
+
+def git_ignored(paths: list[str], root: Path) -> set[str]:
+    """The ``paths`` git ignores, asked of git in one call, in the repository ``root`` is in;
+    nothing outside a repository or without git."""
+    top = _git(["-C", str(root), "rev-parse", "--show-toplevel"], None)
+    if top is None:
+        return set()
+    top = top.rstrip("\n")
+    inside = [path for path in paths if _within(os.path.realpath(path), os.path.realpath(top))]
+    if not inside:
+        return set()
+    listed = "".join(os.path.abspath(path) + "\0" for path in inside)
+    answer = _git(["-C", top, "check-ignore", "--stdin", "-z"], listed)
+    if answer is None:
+        return set()
+    by_absolute = {os.path.abspath(path): path for path in inside}
+    return {by_absolute[name] for name in answer.split("\0") if name in by_absolute}
+
+
+def _within(path: str, directory: str) -> bool:
+    return path == directory or path.startswith(directory.rstrip(os.sep) + os.sep)
+
+
+def _git(arguments: list[str], stdin: str | None) -> str | None:
+    """git's standard output, or None when git is missing or fails (exit 1 of check-ignore: nothing ignored)."""
+    import subprocess
+
+    try:
+        done = subprocess.run(
+            ["git", *arguments], input=stdin, capture_output=True, text=True, timeout=120, check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if done.returncode == 1 and arguments[-2:] == ["--stdin", "-z"]:
+        return ""
+    return done.stdout if done.returncode == 0 else None
 
 
 def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:

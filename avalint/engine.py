@@ -18,6 +18,7 @@ class Settings:
     selected: frozenset[str]
     severity: dict[str, Severity] = field(default_factory=dict)
     options: Options = field(default_factory=Options)
+    unfixable: frozenset[str] = frozenset()  # codes whose fixes `fixable`/`unfixable` turn off
 
     @classmethod
     def default(cls) -> "Settings":
@@ -35,7 +36,9 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
         offset, length = locate(model, problem.pointer)
     fix = None
     # `fix` refuses a file that does not decode fully (SPEC §7): offer nothing there.
-    if rule.fix is not None and problem.fixable and (model is None or model.complete):
+    if rule.fix is not None and problem.fixable and rule.code not in settings.unfixable and (
+        model is None or model.complete
+    ):
         fix = _repairing_fix(problem, settings) or Fix(rule.fix, rule.fix_summary or rule.summary)
     return Diagnostic(
         file=file,

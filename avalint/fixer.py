@@ -290,7 +290,7 @@ def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) 
     out: dict[str, list[Problem]] = {}
     for code, problems in found.items():
         entry = catalog[code]
-        if code not in settings.selected or entry.rule.fix is None or not entry.has_fix:
+        if code not in settings.selected or code in settings.unfixable or entry.rule.fix is None or not entry.has_fix:
             continue
         if entry.rule.fix is Applicability.UNSAFE and not unsafe:
             continue

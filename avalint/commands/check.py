@@ -39,30 +39,33 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("paths", nargs=-1, type=click.Path())
 @click.option(
-    "--output-format", "output_format", type=click.Choice(list(FORMATS)), default="text", show_default=True,
-    envvar="AVALINT_OUTPUT_FORMAT", help="How to write the findings.",
+    "--output-format", "output_format", type=click.Choice(list(FORMATS)), default=None,
+    envvar="AVALINT_OUTPUT_FORMAT", help="How to write the findings [default: output-format, else text].",
 )
 @click.option("-o", "--output", "output", metavar="FILE", help="Write the report to FILE instead of standard output.")
 @click.option("--exit-zero", is_flag=True, help="Exit 0 even when findings remain (2 still means avalint failed).")
 @click.option("--statistics", is_flag=True, help="Show the number of findings per code instead of the findings.")
 @click.option("--no-cache", "no_cache", is_flag=True, envvar="AVALINT_NO_CACHE",
               help="Check every file again instead of reusing the results in .avalint_cache/.")
+@click.option("--cache-dir", "cache_dir", metavar="DIR", envvar="AVALINT_CACHE_DIR",
+              help="Keep the cache in DIR [default: .avalint_cache in the project root].")
 @click.option("--html-thumbnails", "html_thumbnails", type=click.IntRange(min=0), default=None, metavar="N",
               help="The html format draws the first N files with findings [default: html-thumbnails, else 200].")
 @baseline_options(writing=True)
 @shared_options
 @jobs_option
-def check(paths, output_format, output, exit_zero, statistics, no_cache, html_thumbnails, baseline, common):
+def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
+        run = resolve(common)
+        output_format = output_format or run.config.output_format or "text"
         if statistics and output_format not in STATISTICS_FORMATS:
             raise Failure(
                 f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
                 f"--output-format {output_format} carries the findings themselves: use one or the other"
             )
-        run = resolve(common)
         accepted = open_baseline(run, baseline)
-        sources = run.sources(paths or (".",))
+        sources = run.sources(paths or (".",), cache_dir)
         if not sources and common.quiet == 0:
             click.echo("avalint: warning: no .ava files found under the given paths", err=True)
         stdout = sys.stdout
@@ -78,7 +81,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
             jobs=worker_count(common.jobs),
             excerpts=output_format in ("text", "html") and not statistics,
             progress=show_progress,
-            cache=None if no_cache else _cache(run),
+            cache=None if no_cache else _cache(run, cache_dir),
         )
         outcome = settle(run, baseline, accepted, sources, reports, paths or (".",))
         if outcome.written:
@@ -117,10 +120,10 @@ def _attach_thumbnails(run, sources, reports, limit: int) -> None:
             report.thumbnails = thumbnails_of(data, report.new, limit_pixels)
 
 
-def _cache(run):
+def _cache(run, cache_dir: str | None):
     from avalint.cache import Cache
 
-    return Cache(run.project_root)
+    return Cache(run.project_root, directory=run.cache_directory(cache_dir))
 
 
 def _isatty(stream) -> bool:

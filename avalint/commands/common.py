@@ -39,6 +39,7 @@ from avalint.config import (
 from avalint.diagnostics import Severity
 
 EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
+CACHE_ENV = "AVALINT_CACHE_DIR"
 COLOR_CHOICES = ("auto", "always", "never")
 LEVELS = tuple(level.value for level in Severity)
 
@@ -147,6 +148,7 @@ class Run:
     fail_on: Severity
     unsafe_fixes: bool
     common: CommonOptions
+    unfixable: frozenset[str] = frozenset()  # the codes `fixable`/`unfixable` keep `fix` from repairing
     _settings: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -163,12 +165,31 @@ class Run:
         """
         return self.config.root
 
-    def sources(self, paths: Iterable[str]):
+    def cache_directory(self, given: str | None = None) -> Path:
+        """Where the cache lives: ``--cache-dir``, else ``AVALINT_CACHE_DIR``, else ``.avalint_cache`` in the
+        project root."""
+        from avalint.cache import CACHE_DIR
+
+        chosen = given or os.environ.get(CACHE_ENV)
+        return Path(os.path.abspath(chosen)) if chosen else self.project_root / CACHE_DIR
+
+    def excludes(self, cache_dir: str | None = None) -> tuple[str, ...]:
+        """The globs discovery skips: ``exclude`` (else the defaults), ``extend-exclude`` and the cache directory."""
+        from avalint.discovery import DEFAULT_EXCLUDES
+
+        config = self.config
+        patterns = (*(DEFAULT_EXCLUDES if config.exclude is None else config.exclude), *config.extend_exclude)
+        cache = relative_to_root(self.cache_directory(cache_dir), self.root)
+        return (*patterns, cache if os.path.isabs(cache) else "./" + cache)
+
+    def sources(self, paths: Iterable[str], cache_dir: str | None = None):
         """The inputs named on the command line (``avalint.discovery.Source`` list)."""
         from avalint.discovery import discover
 
+        force_exclude = self.common.force_exclude or bool(self.config.force_exclude)
+        gitignore = self.config.respect_gitignore is not False
         return discover(
-            paths, self.config.exclude, self.root, self.common.stdin_filename, self.common.force_exclude
+            paths, self.excludes(cache_dir), self.root, self.common.stdin_filename, force_exclude, gitignore
         )
 
     def ignored_for(self, source) -> frozenset[str]:
@@ -190,7 +211,7 @@ class Run:
         ignored = self.ignored_for(source)
         settings = self._settings.get(ignored)
         if settings is None:
-            settings = Settings(self.selected - ignored, dict(self.severity), self.options)
+            settings = Settings(self.selected - ignored, dict(self.severity), self.options, self.unfixable)
             self._settings[ignored] = settings
         return settings
 
@@ -253,6 +274,7 @@ def resolve(common: CommonOptions) -> Run:
         fail_on=fail_on,
         unsafe_fixes=unsafe_fixes,
         common=common,
+        unfixable=frozenset(code for code in codes if not config.fix_allowed(code)),
     )
     if common.verbose:
         where = "none (--isolated)" if common.isolated else (str(config.path) if config.path else "none found")

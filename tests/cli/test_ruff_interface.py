@@ -26,3 +26,132 @@ def test_pre_commit_hooks_match_ava_in_any_case():
         pattern = re.compile(hook["files"])
         assert pattern.search("models/ROBOT.AVA") and pattern.search("a.Ava") and pattern.search("b.ava")
         assert not pattern.search("b.ava.orig")
+
+
+# -- the cache: where it lives, and avalint clean -------------------------------------------
+
+
+def entries(directory: Path) -> list[str]:
+    return sorted(p.name for p in (directory / "entries").glob("*.json"))
+
+
+def test_cache_dir_option_and_environment(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    assert invoke("check", *ONLY, "--cache-dir", "elsewhere", "bad.ava").exit_code == 1
+    assert entries(project / "elsewhere") and not (project / ".avalint_cache").exists()
+    assert invoke("check", *ONLY, "bad.ava", env={"AVALINT_CACHE_DIR": str(project / "env")}).exit_code == 1
+    assert entries(project / "env") == entries(project / "elsewhere")
+
+
+def test_the_cache_directory_is_never_checked(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    write(project / "mine" / "x.ava", end_id_bytes())
+    result = invoke("check", *ONLY, "--cache-dir", "mine", "--output-format", "concise", ".")
+    assert [line.split(":")[0] for line in result.stdout.splitlines()[:-1]] == ["bad.ava"]
+
+
+def test_clean_removes_what_avalint_wrote_and_nothing_else(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    invoke("check", *ONLY, "bad.ava")
+    invoke("check", *ONLY, "--cache-dir", "other", "bad.ava")
+    write(project / "other" / "notes.txt", b"mine")
+    outside = write(project / "outside" / "keep.json", b"{}")
+    (project / "sub").mkdir()
+    (project / "sub" / ".avalint_cache").symlink_to(project / "outside")  # a link named like a cache
+    write(project / "deep" / ".avalint_cache" / "entries" / "x.json", b"{}")  # no CACHEDIR.TAG: not ours
+    result = invoke("clean", "--cache-dir", "other")
+    assert result.exit_code == 0, result.output
+    assert not (project / ".avalint_cache").exists()
+    assert sorted(p.name for p in (project / "other").iterdir()) == ["notes.txt"]
+    assert outside.read_bytes() == b"{}" and (project / "sub" / ".avalint_cache").is_symlink()
+    assert (project / "deep" / ".avalint_cache" / "entries" / "x.json").exists()
+    assert invoke("clean").stderr == "avalint: no cache to remove\n"
+
+
+def test_clean_finds_caches_below_the_working_directory(project, invoke):
+    write(project / "a" / "bad.ava", end_id_bytes())
+    write(project / "a" / "avalint.toml", b"select = ['AVA105']\n")
+    assert invoke("check", "a/bad.ava", "--config", "a/avalint.toml").exit_code == 1
+    assert (project / "a" / ".avalint_cache").is_dir()
+    assert "a/.avalint_cache" in invoke("clean").stderr
+    assert not (project / "a" / ".avalint_cache").exists()
+
+
+# -- which files: default excludes, extend-exclude, .gitignore --------------------------------
+
+
+def files_checked(invoke, *args) -> list[str]:
+    result = invoke("check", "--select", "AVA100,AVA105", "--no-cache", "--output-format", "concise", *args)
+    return sorted(line.split(":")[0] for line in result.stdout.splitlines() if ": AVA" in line)
+
+
+def test_default_excludes_and_extend_exclude(project, invoke):
+    for name in ("m/a.ava", "build/b.ava", "dist/c.ava", "node_modules/d.ava", ".venv/e.ava", "venv/f.ava",
+                 "x/__pycache__/g.ava", "legacy/h.ava"):
+        write(project / name, end_id_bytes())
+    assert files_checked(invoke, ".") == ["legacy/h.ava", "m/a.ava"]
+    assert files_checked(invoke, "build/b.ava") == ["build/b.ava"]  # a named file is checked
+    write(project / "avalint.toml", b'extend-exclude = ["legacy"]\n')
+    assert files_checked(invoke, "--config", "avalint.toml", ".") == ["m/a.ava"]
+    write(project / "avalint.toml", b'exclude = ["legacy"]\nforce-exclude = true\n')
+    assert files_checked(invoke, "--config", "avalint.toml", ".", "legacy/h.ava") == [
+        ".venv/e.ava", "build/b.ava", "dist/c.ava", "m/a.ava", "node_modules/d.ava", "venv/f.ava",
+        "x/__pycache__/g.ava",
+    ]
+
+
+def git(*args, cwd):
+    import subprocess
+
+    subprocess.run(["git", *args], cwd=cwd, check=True, capture_output=True)
+
+
+def test_files_git_ignores_are_not_checked(project, invoke):
+    for name in ("kept.ava", "generated/out.ava", "scratch.ava"):
+        write(project / name, end_id_bytes())
+    write(project / ".gitignore", b"generated/\nscratch.ava\n")
+    assert files_checked(invoke, ".") == ["generated/out.ava", "kept.ava", "scratch.ava"]  # not a repository
+    git("init", "-q", ".", cwd=project)
+    assert files_checked(invoke, ".") == ["kept.ava"]
+    assert files_checked(invoke, "scratch.ava") == ["scratch.ava"]  # named: checked unless --force-exclude
+    assert files_checked(invoke, "--force-exclude", "scratch.ava") == []
+    write(project / "avalint.toml", b"respect-gitignore = false\n")
+    assert len(files_checked(invoke, "--config", "avalint.toml", ".")) == 3
+
+
+def test_fix_leaves_git_ignored_files_alone(project, invoke):
+    write(project / "scratch.ava", end_id_bytes())
+    write(project / ".gitignore", b"scratch.ava\n")
+    git("init", "-q", ".", cwd=project)
+    invoke("fix", "--isolated", ".")
+    assert (project / "scratch.ava").read_bytes() == end_id_bytes()
+
+
+# -- more configuration keys ------------------------------------------------------------------
+
+
+def test_output_format_extend_ignore_and_extend_per_file_ignores(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    write(project / "old" / "bad.ava", end_id_bytes())
+    write(project / "avalint.toml", b'output-format = "concise"\nselect = ["AVA105", "AVA214"]\n'
+                                    b'extend-ignore = ["AVA214"]\n'
+                                    b'per-file-ignores = {"nothing/*" = ["AVA1"]}\n'
+                                    b'extend-per-file-ignores = {"old/*" = ["AVA105"]}\n')
+    result = invoke("check", "--no-cache", ".")
+    assert result.stdout.startswith("bad.ava:0x421: AVA105 [error] [*]") and "old/" not in result.stdout
+    assert "AVA214" not in result.stdout
+    assert invoke("check", "--no-cache", "--output-format", "json", ".").stdout.startswith("[")
+    write(project / "avalint.toml", b'output-format = "yaml"\n')
+    result = invoke("check", ".")
+    assert result.exit_code == 2 and "avalint.toml: output-format: must be one of text, concise" in result.stderr
+
+
+def test_unfixable_codes_are_neither_marked_nor_fixed(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    write(project / "avalint.toml", b'select = ["AVA105"]\nunfixable = ["AVA1"]\n')
+    assert "[*]" not in invoke("check", "--no-cache", "--output-format", "concise", "bad.ava").stdout
+    assert invoke("fix", "bad.ava").exit_code == 1
+    assert (project / "bad.ava").read_bytes() == end_id_bytes()
+    write(project / "avalint.toml", b'select = ["AVA105"]\nfixable = ["AVA105"]\nunfixable = ["AVA1"]\n')
+    assert "[*]" in invoke("check", "--no-cache", "--output-format", "concise", "bad.ava").stdout
+    assert invoke("fix", "bad.ava").exit_code == 0
