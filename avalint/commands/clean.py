@@ -12,7 +12,6 @@ link is followed: a link named like a cache, or inside one, is left alone.
 from __future__ import annotations
 
 import os
-import stat
 from pathlib import Path
 
 import click
@@ -58,66 +57,77 @@ def _caches_under(top: Path, name: str) -> list[str]:
     return found
 
 
-def _is_real_directory(path: str) -> bool:
+def _remove_cache(path: str) -> bool:
+    """Delete what avalint wrote in the cache at ``path``, and the directories once empty;
+    False when it is not avalint's cache. Every directory is opened without following
+    links and everything is done relative to it, so nothing outside the cache is touched."""
+    from avalint.cache import DIRECTORY, ENTRIES, OURS
+
+    parent_path, name = os.path.split(os.path.abspath(path))
     try:
-        return stat.S_ISDIR(os.lstat(path).st_mode)
+        parent = os.open(parent_path, DIRECTORY & ~getattr(os, "O_NOFOLLOW", 0))
     except OSError:
         return False
+    try:
+        try:
+            folder = os.open(name, DIRECTORY, dir_fd=parent)
+        except OSError:
+            return False  # missing, a link or not a directory
+        try:
+            if not _is_ours(folder):
+                return False
+            try:
+                entries = os.open(ENTRIES, DIRECTORY, dir_fd=folder)
+            except OSError:
+                entries = None
+            if entries is not None:
+                try:
+                    _unlink_ours(entries, OURS.fullmatch)
+                finally:
+                    os.close(entries)
+                _rmdir(ENTRIES, folder)
+            _unlink_ours(folder, lambda entry: entry in MARKERS)
+        finally:
+            os.close(folder)
+        _rmdir(name, parent)
+        return True
+    finally:
+        os.close(parent)
 
 
-def _is_ours(directory: str) -> bool:
-    """A real directory whose CACHEDIR.TAG is avalint's (the signature line and avalint's comment)."""
+def _is_ours(folder: int) -> bool:
+    """Whether the directory holds avalint's CACHEDIR.TAG (a regular file, its text as avalint writes it)."""
     from avalint.cache import CACHEDIR_TAG
+    from avalint.reading import open_regular, read_fd
 
-    tag = os.path.join(directory, "CACHEDIR.TAG")
-    if not _is_real_directory(directory) or not stat.S_ISREG(_lstat_mode(tag)):
-        return False
     try:
-        with open(tag, encoding="utf-8", errors="replace") as handle:
-            return handle.read(len(CACHEDIR_TAG) + 1) == CACHEDIR_TAG
+        fd, _ = open_regular("CACHEDIR.TAG", follow=False, dir_fd=folder)
     except OSError:
         return False
-
-
-def _lstat_mode(path: str) -> int:
     try:
-        return os.lstat(path).st_mode
+        return read_fd(fd, len(CACHEDIR_TAG) + 1) == CACHEDIR_TAG.encode()
     except OSError:
-        return 0
-
-
-def _remove_cache(directory: str) -> bool:
-    """Delete what avalint wrote in ``directory`` and the directory if then empty; False when it is not a cache."""
-    from avalint.cache import ENTRIES
-
-    if not _is_ours(directory):
         return False
-    entries = os.path.join(directory, ENTRIES)
-    if _is_real_directory(entries):
-        _unlink_ours(entries, lambda name: name.endswith((".json", ".tmp")))
-        _rmdir(entries)
-    _unlink_ours(directory, lambda name: name in MARKERS)
-    _rmdir(directory)
-    return True
+    finally:
+        os.close(fd)
 
 
-def _unlink_ours(directory: str, ours) -> None:
-    """Remove the regular files (never links, never directories) of ``directory`` that ``ours`` names."""
+def _unlink_ours(folder: int, ours) -> None:
+    """Remove the regular files (never links, never directories) of ``folder`` that ``ours`` names."""
     try:
-        with os.scandir(directory) as listing:
+        with os.scandir(folder) as listing:
             names = [entry.name for entry in listing if ours(entry.name) and entry.is_file(follow_symlinks=False)]
     except OSError:
         return
     for name in names:
         try:
-            os.unlink(os.path.join(directory, name))
+            os.unlink(name, dir_fd=folder)
         except OSError:
             continue
 
 
-def _rmdir(directory: str) -> None:
+def _rmdir(name: str, parent: int) -> None:
     try:
-        os.rmdir(directory)
+        os.rmdir(name, dir_fd=parent)
     except OSError:
         pass  # not empty: something avalint did not write is kept
-

@@ -59,9 +59,10 @@ def test_clean_removes_what_avalint_wrote_and_nothing_else(project, invoke):
     (project / "sub").mkdir()
     (project / "sub" / ".avalint_cache").symlink_to(project / "outside")  # a link named like a cache
     write(project / "deep" / ".avalint_cache" / "entries" / "x.json", b"{}")  # no CACHEDIR.TAG: not ours
+    (project / ".avalint_cache" / "entries" / ("0" * 40 + ".json")).symlink_to(outside)  # named like an entry
     result = invoke("clean", "--cache-dir", "other")
     assert result.exit_code == 0, result.output
-    assert not (project / ".avalint_cache").exists()
+    assert [p.name for p in (project / ".avalint_cache").rglob("*")] == ["entries", "0" * 40 + ".json"]
     assert sorted(p.name for p in (project / "other").iterdir()) == ["notes.txt"]
     assert outside.read_bytes() == b"{}" and (project / "sub" / ".avalint_cache").is_symlink()
     assert (project / "deep" / ".avalint_cache" / "entries" / "x.json").exists()
