@@ -56,13 +56,32 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
               help="Keep the cache in DIR [default: .avalint_cache in the project root].")
 @click.option("--html-thumbnails", "html_thumbnails", type=click.IntRange(min=0), default=None, metavar="N",
               help="The html format draws the first N files with findings [default: html-thumbnails, else 200].")
+@click.option("--fix", "fix", is_flag=True, help="Apply the fixes (as `avalint fix`), then report what remains.")
+@click.option("--fix-only", "fix_only", is_flag=True, help="Apply the fixes and report nothing of what remains.")
+@click.option("--show-fixes", "show_fixes", is_flag=True, help="List, per file, what `avalint fix` repairs.")
+@click.option("--show-files", "show_files", is_flag=True, help="List the files the run would check, and stop.")
+@click.option("--show-settings", "show_settings", is_flag=True,
+              help="Show the settings in force for the first file, and where each came from, and stop.")
 @baseline_options(writing=True)
 @shared_options
 @jobs_option
-def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails, baseline, common):
+def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails,
+          fix, fix_only, show_fixes, show_files, show_settings, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     with reporting_errors(common.verbose):
         run = resolve(common)
+        if show_files or show_settings:
+            from avalint.commands.settings import show
+
+            raise click.exceptions.Exit(show(run, paths or (".",), cache_dir, show_settings, output_format))
+        if fix or fix_only:
+            from avalint.commands.fix import _fix
+
+            if baseline.write or baseline.prune:
+                raise Failure("--fix changes the files; write or prune the baseline in a run of its own")
+
+            raise click.exceptions.Exit(_fix(paths or (".",), False, False, None, False, False, common,
+                                             baseline=baseline, fix_only=fix_only))
         output_format = output_format or run.config.output_format or "text"
         if statistics and output_format not in STATISTICS_FORMATS:
             raise Failure(
@@ -106,10 +125,29 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         else:
             with open_output(output) as stream:
                 stream.write(text)
+        if show_fixes:
+            _show_fixes(report)
         if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
             click.echo(f"avalint: {baseline_note(report)}", err=True)
         status = run.exit_status(report.new_diagnostics, exit_zero)
     raise click.exceptions.Exit(status)
+
+
+def _show_fixes(report) -> None:
+    """``--show-fixes``: per file, the findings ``avalint fix`` would repair, by code (on standard error)."""
+    from collections import Counter
+
+    from avalint.diagnostics import Applicability
+    from avalint.reporters import printable
+
+    for file in report.files:
+        counts = Counter(
+            f"{d.code} {d.rule}" for d in file.diagnostics
+            if d.fix is not None and (d.fix.applicability is Applicability.SAFE or report.unsafe_fixes)
+        )
+        if counts:
+            listed = ", ".join(f"{name} x{count}" if count > 1 else name for name, count in sorted(counts.items()))
+            click.echo(f"Would fix {printable(file.file)}: {listed}", err=True)
 
 
 def _attach_thumbnails(run, sources, reports, limit: int) -> None:

@@ -114,16 +114,15 @@ def _is_ours(folder: int) -> bool:
 
 def _unlink_ours(folder: int, ours) -> None:
     """Remove the regular files (never links, never directories) of ``folder`` that ``ours`` names."""
+    from avalint.cache import _unlink as unlink
+
     try:
         with os.scandir(folder) as listing:
             names = [entry.name for entry in listing if ours(entry.name) and entry.is_file(follow_symlinks=False)]
     except OSError:
         return
     for name in names:
-        try:
-            os.unlink(name, dir_fd=folder)
-        except OSError:
-            continue
+        unlink(name, folder)
 
 
 def _rmdir(name: str, parent: int) -> None:

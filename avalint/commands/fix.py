@@ -64,7 +64,8 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
 
 
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
-         in_place=False, baseline=None) -> int:
+         in_place=False, baseline=None, fix_only=False) -> int:
+    """Fix the files; ``fix_only`` (``check --fix-only``) reports nothing of what remains, and exits 0."""
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reading import read_regular
@@ -188,7 +189,7 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
 
     # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
     outcome = settle(run, baseline, accepted, [s for s, _ in left], [r for _, r in left], paths)
-    remaining = [d for _, report in left for d in report.new]
+    remaining = [] if fix_only else [d for _, report in left for d in report.new]
     _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
         _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)

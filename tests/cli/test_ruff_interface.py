@@ -156,3 +156,51 @@ def test_unfixable_codes_are_neither_marked_nor_fixed(project, invoke):
     write(project / "avalint.toml", b'select = ["AVA105"]\nfixable = ["AVA105"]\nunfixable = ["AVA1"]\n')
     assert "[*]" in invoke("check", "--no-cache", "--output-format", "concise", "bad.ava").stdout
     assert invoke("fix", "bad.ava").exit_code == 0
+
+
+# -- check --fix, --show-fixes, --show-files, --show-settings ---------------------------------
+
+
+def test_check_fix_repairs_and_reports_what_remains(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    write(project / "cut.ava", cut_bytes())
+    result = invoke("check", "--isolated", "--fix", "bad.ava", "cut.ava")
+    assert result.exit_code == 1 and "Fixed bad.ava: 1 finding (AVA105" in result.stderr
+    assert "cut.ava" in result.stdout and "bad.ava" not in result.stdout
+    assert invoke("check", "--isolated", "bad.ava").exit_code == 0
+    write(project / "bad.ava", end_id_bytes())
+    result = invoke("check", "--isolated", "--fix-only", "bad.ava", "cut.ava")
+    assert result.exit_code == 0 and result.stdout == "" and "Fixed bad.ava" in result.stderr
+    assert invoke("check", "--isolated", "bad.ava").exit_code == 0
+
+
+def test_show_fixes_lists_what_fix_would_repair(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    result = invoke("check", *ONLY, "--show-fixes", "bad.ava")
+    assert "Would fix bad.ava: AVA105 end-id-mismatch" in result.stderr
+    assert (project / "bad.ava").read_bytes() == end_id_bytes()
+
+
+def test_show_files_lists_and_checks_nothing(project, invoke):
+    write(project / "b.ava", end_id_bytes())
+    write(project / "a" / "x.AVA", end_id_bytes())
+    write(project / "build" / "y.ava", end_id_bytes())
+    result = invoke("check", "--isolated", "--show-files", ".")
+    assert result.exit_code == 0 and result.stdout == "b.ava\na/x.AVA\n"
+    assert not (project / ".avalint_cache").exists()
+
+
+def test_show_settings_says_where_each_value_came_from(project, invoke):
+    write(project / "old" / "x.ava", end_id_bytes())
+    write(project / "pyproject.toml", b'[tool.avalint]\nselect = ["AVA1"]\nmax-vertices = 100\n'
+                                      b'per-file-ignores = {"old/*" = ["AVA105"]}\n')
+    result = invoke("check", "--show-settings", "--fail-on", "warning", "old/x.ava")
+    rows = {line.split()[0]: line for line in result.stdout.splitlines()}
+    assert result.exit_code == 0
+    assert rows["fail-on"].endswith("warning  (command line)")
+    assert rows["max-vertices"].endswith("100  (pyproject.toml)")
+    assert rows["edge-tolerance"].endswith("1e-06  (default)")
+    assert rows["per-file-ignores"].endswith("[AVA105]  (pyproject.toml)")
+    assert "AVA105" not in rows["select"] and "AVA104" in rows["select"]
+    document = __import__("json").loads(invoke("check", "--show-settings", "--output-format", "json").stdout)
+    assert document["select"]["source"] == "pyproject.toml" and document["profile"]["value"] is None
