@@ -62,27 +62,30 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
 @click.option("--show-files", "show_files", is_flag=True, help="List the files the run would check, and stop.")
 @click.option("--show-settings", "show_settings", is_flag=True,
               help="Show the settings in force for the first file, and where each came from, and stop.")
+@click.option("--watch", "watch", is_flag=True,
+              help="Check again whenever a named file or directory, or the configuration, changes (Ctrl-C stops).")
 @baseline_options(writing=True)
 @shared_options
 @jobs_option
 def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails,
-          fix, fix_only, show_fixes, show_files, show_settings, baseline, common):
+          fix, fix_only, show_fixes, show_files, show_settings, watch, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
-    with reporting_errors(common.verbose):
+    given_format = output_format
+
+    def once() -> int:
         run = resolve(common)
+        output_format = given_format or run.config.output_format or "text"
         if show_files or show_settings:
             from avalint.commands.settings import show
 
-            raise click.exceptions.Exit(show(run, paths or (".",), cache_dir, show_settings, output_format))
+            return show(run, paths or (".",), cache_dir, show_settings, given_format)
         if fix or fix_only:
             from avalint.commands.fix import _fix
 
             if baseline.write or baseline.prune:
                 raise Failure("--fix changes the files; write or prune the baseline in a run of its own")
-
-            raise click.exceptions.Exit(_fix(paths or (".",), False, False, None, False, False, common,
-                                             baseline=baseline, fix_only=fix_only))
-        output_format = output_format or run.config.output_format or "text"
+            return _fix(paths or (".",), False, False, None, False, False, common,
+                        baseline=baseline, fix_only=fix_only, as_json=output_format == "json")
         if statistics and output_format not in STATISTICS_FORMATS:
             raise Failure(
                 f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
@@ -109,7 +112,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         )
         outcome = settle(run, baseline, accepted, sources, reports, paths or (".",))
         if outcome.written:
-            raise click.exceptions.Exit(0)
+            return 0
         if output_format == "html":
             limit = html_thumbnails if html_thumbnails is not None else run.config.html_thumbnails
             _attach_thumbnails(run, sources, reports, HTML_THUMBNAILS if limit is None else limit)
@@ -129,7 +132,15 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
             _show_fixes(report)
         if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
             click.echo(f"avalint: {baseline_note(report)}", err=True)
-        status = run.exit_status(report.new_diagnostics, exit_zero)
+        return run.exit_status(report.new_diagnostics, exit_zero)
+
+    with reporting_errors(common.verbose):
+        if watch:
+            from avalint.commands.watching import watch_and_check
+
+            status = watch_and_check(once, paths or (".",), common)
+        else:
+            status = once()
     raise click.exceptions.Exit(status)
 
 

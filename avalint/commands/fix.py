@@ -10,6 +10,7 @@ held back, goes to standard error.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import sys
 import traceback
@@ -42,8 +43,11 @@ from avalint.wording import plural
 @click.option("--salvage", is_flag=True,
               help="Rebuild files that do not decode fully (cut, or a count corrupted) as NAME.salvaged.ava.")
 @click.option("--in-place", "in_place", is_flag=True, help="With --salvage: replace the damaged file itself.")
+@click.option("--output-format", "output_format", type=click.Choice(["concise", "json"]), default="concise",
+              show_default=True, help="json: one object on standard output, what was fixed and what remains per file.")
 @baseline_options(writing=False)
-def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, baseline, common) -> None:
+def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, output_format, baseline,
+        common) -> None:
     """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
 
     PATH is a file, a directory (searched for *.ava) or - for standard input
@@ -59,13 +63,14 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
             raise Failure("--in-place writes the salvaged file over its input; it does nothing with -o, --diff or "
                           "--check")
         status = _fix(paths or (".",), diff, check_only, output, backup, exit_non_zero_on_fix, common,
-                      salvage, in_place, baseline)
+                      salvage, in_place, baseline, as_json=output_format == "json")
     sys.exit(status)
 
 
 def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False,
-         in_place=False, baseline=None, fix_only=False) -> int:
-    """Fix the files; ``fix_only`` (``check --fix-only``) reports nothing of what remains, and exits 0."""
+         in_place=False, baseline=None, fix_only=False, as_json=False) -> int:
+    """Fix the files; ``fix_only`` (``check --fix-only``) reports nothing of what remains, and exits 0;
+    ``as_json`` (``--output-format json``) reports per file on standard output."""
     from avalint.engine import InternalError, unreadable
     from avalint.fixer import fix_bytes
     from avalint.reading import read_regular
@@ -98,6 +103,10 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     )
     # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
     findings_to_stderr = writes_data or diff
+    if as_json and findings_to_stderr:
+        raise Failure("--output-format json writes to standard output, which here carries the "
+                      + ("diff" if diff else "fixed bytes"))
+    applied: dict[str, list] = {}  # display -> the fixes applied (or that would be), for --output-format json
     stdout = sys.stdout.buffer
 
     def to_stdout(source) -> bool:
@@ -157,6 +166,8 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
             continue
         if result.refused:
             click.echo(f"{printable(name)}: {result.refused}", err=True)
+        if result.changed:
+            applied[name] = list(result.applied)
         if diff or check_only:
             if result.changed:
                 changed_files += 1
@@ -190,7 +201,10 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
     outcome = settle(run, baseline, accepted, [s for s, _ in left], [r for _, r in left], paths)
     remaining = [] if fix_only else [d for _, report in left for d in report.new]
-    _print_findings(remaining, run, findings_to_stderr)
+    if as_json:
+        echo(json.dumps(_fix_document(left, applied, check_only), indent=2, ensure_ascii=False))
+    else:
+        _print_findings(remaining, run, findings_to_stderr)
     if quiet == 0:
         _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
         if salvaged:
@@ -202,6 +216,25 @@ def _fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, 
     if (changed_files or salvaged) and (check_only or diff or exit_non_zero_on_fix):
         status = EXIT_FINDINGS
     return status
+
+
+def _fix_document(left, applied: dict[str, list], dry: bool) -> dict:
+    """``fix --output-format json``: per file what was fixed (or would be, with --check) and what remains."""
+    files = []
+    for _, report in left:
+        fixes = applied.get(report.file, [])
+        files.append({
+            "file": report.file,
+            "written": bool(fixes) and not dry,
+            "fixed": [{"code": f.code, "rule": f.rule, "applicability": f.applicability.value, "count": f.count,
+                       "description": f.description} for f in fixes],
+            "remaining": [d.to_dict() for d in report.new],
+        })
+    return {
+        "files": files,
+        "fixed": sum(fix["count"] for file in files for fix in file["fixed"]),
+        "remaining": sum(len(file["remaining"]) for file in files),
+    }
 
 
 def salvaged_name(path: str) -> str:

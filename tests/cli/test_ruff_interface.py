@@ -204,3 +204,22 @@ def test_show_settings_says_where_each_value_came_from(project, invoke):
     assert "AVA105" not in rows["select"] and "AVA104" in rows["select"]
     document = __import__("json").loads(invoke("check", "--show-settings", "--output-format", "json").stdout)
     assert document["select"]["source"] == "pyproject.toml" and document["profile"]["value"] is None
+
+
+def test_fix_json_says_what_was_fixed_and_what_remains_per_file(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    write(project / "cut.ava", cut_bytes())
+    for args in (("fix", "--output-format", "json"), ("check", "--fix", "--output-format", "json")):
+        write(project / "bad.ava", end_id_bytes())
+        result = invoke(*args, "--isolated", "bad.ava", "cut.ava")
+        document = __import__("json").loads(result.stdout)
+        assert result.exit_code == 1 and document["fixed"] == 1 and document["remaining"] == 1
+        bad, cut = document["files"]
+        assert bad["file"] == "bad.ava" and bad["written"] and bad["remaining"] == []
+        assert [(f["code"], f["count"], f["applicability"]) for f in bad["fixed"]] == [("AVA105", 1, "safe")]
+        assert cut["fixed"] == [] and [d["code"] for d in cut["remaining"]] == ["AVA104"]
+    write(project / "bad.ava", end_id_bytes())
+    document = __import__("json").loads(invoke("fix", "--check", "--output-format", "json", "--isolated", "bad.ava").stdout)
+    assert not document["files"][0]["written"] and document["fixed"] == 1
+    assert (project / "bad.ava").read_bytes() == end_id_bytes()
+    assert invoke("fix", "--diff", "--output-format", "json", "--isolated", "bad.ava").exit_code == 2
