@@ -111,38 +111,34 @@ def discover(
 
 def git_ignored(paths: list[str], root: Path) -> set[str]:
     """The ``paths`` git ignores, asked of git in one call, in the repository ``root`` is in;
-    nothing outside a repository or without git."""
-    top = _git(["-C", str(root), "rev-parse", "--show-toplevel"], None)
+    nothing outside a repository or without git. Names go to git as bytes, NUL-separated,
+    so any file name (a newline, bytes that are not UTF-8) is asked about as it is."""
+    top = _git(["-C", os.fsencode(root), "rev-parse", "--show-toplevel"], None)
     if top is None:
         return set()
-    top = top.rstrip("\n")
-    inside = [path for path in paths if _within(os.path.realpath(path), os.path.realpath(top))]
+    top = os.path.realpath(os.fsdecode(top.rstrip(b"\n")))
+    # The directory resolved, the name kept: a link is asked about as itself, not as its target.
+    asked = {os.path.join(os.path.realpath(os.path.dirname(os.path.abspath(p))), os.path.basename(p)): p for p in paths}
+    inside = {name: path for name, path in asked.items() if name.startswith(top.rstrip(os.sep) + os.sep)}
     if not inside:
         return set()
-    listed = "".join(os.path.abspath(path) + "\0" for path in inside)
-    answer = _git(["-C", top, "check-ignore", "--stdin", "-z"], listed)
+    answer = _git(["-C", os.fsencode(top), "check-ignore", "--stdin", "-z"],
+                  b"".join(os.fsencode(name) + b"\0" for name in inside))
     if answer is None:
         return set()
-    by_absolute = {os.path.abspath(path): path for path in inside}
-    return {by_absolute[name] for name in answer.split("\0") if name in by_absolute}
+    return {inside[name] for name in map(os.fsdecode, answer.split(b"\0")) if name in inside}
 
 
-def _within(path: str, directory: str) -> bool:
-    return path == directory or path.startswith(directory.rstrip(os.sep) + os.sep)
-
-
-def _git(arguments: list[str], stdin: str | None) -> str | None:
+def _git(arguments: list, stdin: bytes | None) -> bytes | None:
     """git's standard output, or None when git is missing or fails (exit 1 of check-ignore: nothing ignored)."""
     import subprocess
 
     try:
-        done = subprocess.run(
-            ["git", *arguments], input=stdin, capture_output=True, text=True, timeout=120, check=False,
-        )
+        done = subprocess.run([b"git", *arguments], input=stdin, capture_output=True, timeout=120, check=False)
     except (OSError, subprocess.SubprocessError):
         return None
-    if done.returncode == 1 and arguments[-2:] == ["--stdin", "-z"]:
-        return ""
+    if done.returncode == 1 and stdin is not None:
+        return b""
     return done.stdout if done.returncode == 0 else None
 
 

@@ -223,3 +223,16 @@ def test_fix_json_says_what_was_fixed_and_what_remains_per_file(project, invoke)
     assert not document["files"][0]["written"] and document["fixed"] == 1
     assert (project / "bad.ava").read_bytes() == end_id_bytes()
     assert invoke("fix", "--diff", "--output-format", "json", "--isolated", "bad.ava").exit_code == 2
+
+
+def test_gitignore_with_names_that_are_not_utf8(project, invoke):
+    import os
+
+    name = os.fsdecode(b"odd\xff\nname.ava")
+    write(project / name, end_id_bytes())
+    write(project / "kept.ava", end_id_bytes())
+    write(project / ".gitignore", b"odd*\n")
+    git("init", "-q", ".", cwd=project)
+    assert files_checked(invoke, ".") == ["kept.ava"]
+    (project / ".gitignore").write_bytes(b"")
+    assert len(files_checked(invoke, ".")) == 2
