@@ -21,7 +21,7 @@ class Settings:
     unfixable: frozenset[str] = frozenset()  # codes whose fixes `fixable`/`unfixable` turn off
 
     @classmethod
-    def default(cls) -> "Settings":
+    def default(cls) -> Settings:
         from avalint.registry import rules
 
         return cls(frozenset(code for code, entry in rules().items() if entry.rule.default_enabled))
@@ -84,7 +84,9 @@ def _repairing_fix(problem: Problem, settings: Settings) -> Fix | None:
     rule = rules()[code].rule
     if rule.fix is not Applicability.SAFE:
         return None
-    return Fix(Applicability.SAFE, f"repaired by the safe fix of {code} ({rule.name}): {rule.fix_summary or rule.summary}")
+    return Fix(
+        Applicability.SAFE, f"repaired by the safe fix of {code} ({rule.name}): {rule.fix_summary or rule.summary}"
+    )
 
 
 def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
@@ -131,7 +133,7 @@ class Contents:
     __slots__ = ("_data", "size")
 
     def __init__(self, data: bytes) -> None:
-        self._data = data
+        self._data: bytes | None = data
         self.size = len(data)
 
     @property
@@ -150,7 +152,7 @@ class Contents:
         return data
 
 
-def check_bytes(data: "bytes | Contents", settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
+def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
     """Decode and check; given ``Contents``, the bytes are let go once decoded."""
     from avalint.codec.decode import loads
 

@@ -492,7 +492,9 @@ class Facts:
         lowest[finite] = self._near_lowest(points, finite, tolerance)
         return lowest
 
-    def _near_lowest(self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False) -> np.ndarray:
+    def _near_lowest(
+        self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False
+    ) -> np.ndarray:
         """For each point, the lowest of ``index`` among the points within tolerance of it.
 
         The grids have cells of side 4·s, with s just over the tolerance, and are
@@ -537,7 +539,9 @@ class Facts:
                 kept = _merge_crowds(points, order, starts)
                 if kept is not None:
                     representative, inverse = kept
-                    return self._near_lowest(points[representative], index[representative], tolerance, merged=True)[inverse]
+                    return self._near_lowest(points[representative], index[representative], tolerance, merged=True)[
+                        inverse
+                    ]
                 merged = True
             run_first = np.maximum.accumulate(np.where(starts, np.arange(len(key)), 0))
             crowded = np.flatnonzero(~starts)

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks import measure, workloads as W
+from benchmarks import measure
+from benchmarks import workloads as W
 
 ROWS: list[tuple[str, str, str, str, str, str]] = []
 
@@ -35,10 +36,10 @@ def bench_decode(repeat: int) -> None:
         path = W.cached(name, build)
         data = path.read_bytes()
 
-        def decode():
+        def decode(data: bytes = data) -> None:
             model = avalint.loads(data)
             for texture in model.patches.textures.values():
-                texture.pixels
+                _ = texture.pixels
 
         speed = len(data) / measure.median_time(decode, repeat) / 1e6
         anchor = read_speed(path, repeat)
@@ -246,7 +247,7 @@ def bench_hostile(repeat: int) -> None:
         _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
         beyond = wall - start
         net = peak - base
-        inside = measure.median_time(lambda: check_file(path), repeat)
+        inside = measure.median_time(lambda path=path: check_file(path), repeat)
         row(f"hostile {name} ({path.stat().st_size} bytes)",
             f"{beyond:+.3f} s beyond start-up ({inside * 1e3:.1f} ms in-process), {net / 1e6:+.1f} MB",
             f"check of a cube {start:.2f} s, {base / 1e6:.0f} MB", "-", "< 0.2 s and < 50 MB",
@@ -261,11 +262,17 @@ def bench_crowd(repeat: int) -> None:
 
     seconds = {}
     for crowd in (0, 5_700):
-        model = avalint.loads(W.cached(f"w4_vertices_{crowd}.ava", lambda: W.w4_vertices(crowd=crowd)).read_bytes())
-        seconds[crowd] = measure.median_time(lambda: Facts(model, Options()).coincident_with, repeat)
-    row("W4 AVA206 search, 1 M vertices, crowd of 5 700 identical", f"{seconds[5_700]:.2f} s",
-        f"no crowd {seconds[0]:.2f} s", f"{seconds[5_700] / seconds[0]:.2f}× no crowd", "≤ 2× no crowd",
-        seconds[5_700] <= 2 * seconds[0])
+        path = W.cached(f"w4_vertices_{crowd}.ava", lambda crowd=crowd: W.w4_vertices(crowd=crowd))
+        model = avalint.loads(path.read_bytes())
+        seconds[crowd] = measure.median_time(lambda model=model: Facts(model, Options()).coincident_with, repeat)
+    row(
+        "W4 AVA206 search, 1 M vertices, crowd of 5 700 identical",
+        f"{seconds[5_700]:.2f} s",
+        f"no crowd {seconds[0]:.2f} s",
+        f"{seconds[5_700] / seconds[0]:.2f}× no crowd",
+        "≤ 2× no crowd",
+        seconds[5_700] <= 2 * seconds[0],
+    )
 
 
 def bench_bones(repeat: int) -> None:
@@ -278,8 +285,14 @@ def bench_bones(repeat: int) -> None:
     anchor = read_speed(path, repeat)
     _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
     _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
-    row(f"W5 decode + check 100 000 bones ({len(data) / 1e6:.1f} MB)", f"{wall:.2f} s, {(peak - base) / 1e6:.0f} MB over imports",
-        f"read {anchor:.0f} MB/s", f"{len(data) / wall / 1e6:.1f} MB/s", "≈ 1 s", wall <= 1.5)
+    row(
+        f"W5 decode + check 100 000 bones ({len(data) / 1e6:.1f} MB)",
+        f"{wall:.2f} s, {(peak - base) / 1e6:.0f} MB over imports",
+        f"read {anchor:.0f} MB/s",
+        f"{len(data) / wall / 1e6:.1f} MB/s",
+        "≈ 1 s",
+        wall <= 1.5,
+    )
 
 
 def bench_fix_memory(repeat: int) -> None:
@@ -290,39 +303,84 @@ def bench_fix_memory(repeat: int) -> None:
     _, base = measure.run_child("import avalint.fixer, avalint.registry; avalint.registry.rules()")
     _, peak = measure.run_child(f"from avalint.fixer import fix_bytes; fix_bytes(open({str(path)!r}, 'rb').read())")
     net = peak - base
-    row(f"W6 fix peak memory, 32 textures of 512 × 512 at 64 : 1 ({size / 1e6:.1f} MB file)",
-        f"{net / 1e6:.0f} MB over imports", f"pixels {pixels / 1e6:.0f} MB", f"{net / pixels:.2f}× pixels",
-        "< 1× pixels", net < pixels)
+    row(
+        f"W6 fix peak memory, 32 textures of 512 × 512 at 64 : 1 ({size / 1e6:.1f} MB file)",
+        f"{net / 1e6:.0f} MB over imports",
+        f"pixels {pixels / 1e6:.0f} MB",
+        f"{net / pixels:.2f}× pixels",
+        "< 1× pixels",
+        net < pixels,
+    )
 
 
 def bench_startup(repeat: int) -> None:
     ours = measure.command_wall(_avalint("--version"), repeat)
     numpy = measure.command_wall([sys.executable, "-c", "import numpy"], repeat)
-    row("avalint --version start-up", f"{ours * 1e3:.0f} ms", f"import numpy {numpy * 1e3:.0f} ms",
-        f"{ours / numpy:.2f}×", "≤ 1.3×", ours <= 1.3 * numpy)
+    row(
+        "avalint --version start-up",
+        f"{ours * 1e3:.0f} ms",
+        f"import numpy {numpy * 1e3:.0f} ms",
+        f"{ours / numpy:.2f}×",
+        "≤ 1.3×",
+        ours <= 1.3 * numpy,
+    )
 
 
 def bench_salvage(repeat: int) -> None:
     from benchmarks import salvage
 
     cut = salvage.cut_files()
-    row(f"salvage of {salvage.MODELS} models cut at a random offset: complete records kept",
-        f"{cut['recovered']:.2%}", "records complete before the cut", "-", "100 %", cut["recovered"] >= 1.0)
-    row(f"salvage of {salvage.MODELS} cut models: outputs that decode fully", f"{cut['decodes']:.2%}",
-        f"{cut['written']} written (the rest cut in the header)", "-", "100 %", cut["decodes"] >= 1.0)
+    row(
+        f"salvage of {salvage.MODELS} models cut at a random offset: complete records kept",
+        f"{cut['recovered']:.2%}",
+        "records complete before the cut",
+        "-",
+        "100 %",
+        cut["recovered"] >= 1.0,
+    )
+    row(
+        f"salvage of {salvage.MODELS} cut models: outputs that decode fully",
+        f"{cut['decodes']:.2%}",
+        f"{cut['written']} written (the rest cut in the header)",
+        "-",
+        "100 %",
+        cut["decodes"] >= 1.0,
+    )
     counts = salvage.corrupted_counts()
-    row(f"salvage of {salvage.MODELS} models with one count corrupted: restored exactly", f"{counts['restored']:.2%}",
-        ", ".join(f"{kind} {share:.0%} of {n}" for kind, (share, n) in counts["by_field"].items()), "-", "≥ 95 %",
-        counts["restored"] >= 0.95)
-    row("salvage time per MB (corrupted counts)", f"{counts['salvage_s_per_mb'] * 1e3:.0f} ms/MB",
-        f"check {counts['check_s_per_mb'] * 1e3:.0f} ms/MB", f"{counts['salvage_s_per_mb'] / counts['check_s_per_mb']:.2f}× check",
-        "(figure only)", None)
+    row(
+        f"salvage of {salvage.MODELS} models with one count corrupted: restored exactly",
+        f"{counts['restored']:.2%}",
+        ", ".join(f"{kind} {share:.0%} of {n}" for kind, (share, n) in counts["by_field"].items()),
+        "-",
+        "≥ 95 %",
+        counts["restored"] >= 0.95,
+    )
+    row(
+        "salvage time per MB (corrupted counts)",
+        f"{counts['salvage_s_per_mb'] * 1e3:.0f} ms/MB",
+        f"check {counts['check_s_per_mb'] * 1e3:.0f} ms/MB",
+        f"{counts['salvage_s_per_mb'] / counts['check_s_per_mb']:.2f}× check",
+        "(figure only)",
+        None,
+    )
     data = W.cached("w1_geometry.ava", W.w1_geometry).read_bytes()
     large = salvage.large_file(data)
-    row(f"salvage W1 ({len(data) / 1e6:.0f} MB), vertex count -1", f"{large['count_s']:.1f} s",
-        f"restored exactly: {large['count_restored']}", "-", "seconds", large["count_restored"] and large["count_s"] < 10)
-    row(f"salvage W1 ({len(data) / 1e6:.0f} MB) cut in half", f"{large['cut_s']:.1f} s", "-", "-", "seconds",
-        large["cut_s"] < 10)
+    row(
+        f"salvage W1 ({len(data) / 1e6:.0f} MB), vertex count -1",
+        f"{large['count_s']:.1f} s",
+        f"restored exactly: {large['count_restored']}",
+        "-",
+        "seconds",
+        large["count_restored"] and large["count_s"] < 10,
+    )
+    row(
+        f"salvage W1 ({len(data) / 1e6:.0f} MB) cut in half",
+        f"{large['cut_s']:.1f} s",
+        "-",
+        "-",
+        "seconds",
+        large["cut_s"] < 10,
+    )
 
 
 def bench_render(repeat: int) -> None:
@@ -332,8 +390,14 @@ def bench_render(repeat: int) -> None:
     out = scratch / "w1.png"
     check = measure.command_wall(_avalint("check", "--isolated", "--no-cache", "-q", str(path)), repeat, cwd=scratch)
     render = measure.command_wall(_avalint("render", "--isolated", str(path), "-o", str(out)), repeat, cwd=scratch)
-    row("W1 avalint render, 800 × 800 (250 000 patches)", f"{render:.2f} s", f"avalint check {check:.2f} s",
-        f"{render / check:.2f}× check", "≤ 3× check", render <= 3 * check)
+    row(
+        "W1 avalint render, 800 × 800 (250 000 patches)",
+        f"{render:.2f} s",
+        f"avalint check {check:.2f} s",
+        f"{render / check:.2f}× check",
+        "≤ 3× check",
+        render <= 3 * check,
+    )
 
 
 def bench_textures(repeat: int) -> None:
@@ -348,8 +412,14 @@ def bench_textures(repeat: int) -> None:
         "    Image.fromarray(texture.pixels, 'RGBA').save(io.BytesIO(), 'PNG', compress_level=6)\n"
     )
     theirs = measure.command_wall([sys.executable, "-c", anchor], repeat, cwd=scratch)
-    row("W2 avalint textures, 64 × 512² to PNG", f"{ours:.2f} s", f"decode + Pillow PNG {theirs:.2f} s",
-        f"{ours / theirs:.2f}×", "≤ 1.5×", ours <= 1.5 * theirs)
+    row(
+        "W2 avalint textures, 64 × 512² to PNG",
+        f"{ours:.2f} s",
+        f"decode + Pillow PNG {theirs:.2f} s",
+        f"{ours / theirs:.2f}×",
+        "≤ 1.5×",
+        ours <= 1.5 * theirs,
+    )
 
 
 def bench_html(repeat: int) -> None:
@@ -360,8 +430,14 @@ def bench_html(repeat: int) -> None:
     check = [*_avalint("check", "--isolated", "--no-cache", "-q", str(corpus)), "--output-format"]
     html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
     text = measure.command_wall([*check, "text", "-o", str(scratch / "corpus-report.txt")], repeat, cwd=scratch)
-    row(f"HTML report of corpus/ ({files} files)", f"{html:.2f} s, {report.stat().st_size / 1e3:.0f} kB",
-        f"text report {text:.2f} s", f"{html / text:.2f}× text", "(figure only)", None)
+    row(
+        f"HTML report of corpus/ ({files} files)",
+        f"{html:.2f} s, {report.stat().st_size / 1e3:.0f} kB",
+        f"text report {text:.2f} s",
+        f"{html / text:.2f}× text",
+        "(figure only)",
+        None,
+    )
     # 2 000 files with findings: thumbnails for the first 200 only, the rest listed with their counts.
     many = scratch / "w3-findings"
     if not (many / "model_1999.ava").exists():
@@ -369,9 +445,14 @@ def bench_html(repeat: int) -> None:
     check = [*_avalint("check", "--isolated", "--no-cache", "-q", "-j", "2", str(many)), "--output-format"]
     html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
     text = measure.command_wall([*check, "text", "-o", str(scratch / "many-report.txt")], repeat, cwd=scratch)
-    row("HTML report of 2 000 files with findings (200 thumbnails)",
-        f"{html:.2f} s, {report.stat().st_size / 1e6:.1f} MB", f"text report {text:.2f} s", f"{html / text:.2f}× text",
-        "(figure only)", None)
+    row(
+        "HTML report of 2 000 files with findings (200 thumbnails)",
+        f"{html:.2f} s, {report.stat().st_size / 1e6:.1f} MB",
+        f"text report {text:.2f} s",
+        f"{html / text:.2f}× text",
+        "(figure only)",
+        None,
+    )
 
 
 BENCHES = {

@@ -46,13 +46,15 @@ def render(report: Report) -> str:
     annotated = min(sum(shown.values()), ANNOTATIONS_PER_JOB)
     if total > annotated:
         by_level = ", ".join(
-            plural(levels[level], level.value) for level in (Severity.ERROR, Severity.WARNING, Severity.INFO) if levels[level]
+            plural(levels[level], level.value)
+            for level in (Severity.ERROR, Severity.WARNING, Severity.INFO)
+            if levels[level]
         )
         lines.append(
             f"avalint found {plural(total, 'finding')} ({by_level}); GitHub annotates at most "
             f"{ANNOTATIONS_PER_LEVEL} of each level per step and {ANNOTATIONS_PER_JOB} per job, "
             f"so {total - annotated} appear only in this log. "
-            "Use --output-format sarif for code scanning, or concise to list them all."
+            "--output-format concise lists them all; --output-format sarif feeds code scanning."
         )
     if baseline_note(report):
         lines.append(baseline_note(report))

@@ -219,7 +219,8 @@ def test_fix_json_says_what_was_fixed_and_what_remains_per_file(project, invoke)
         assert [(f["code"], f["count"], f["applicability"]) for f in bad["fixed"]] == [("AVA105", 1, "safe")]
         assert cut["fixed"] == [] and [d["code"] for d in cut["remaining"]] == ["AVA104"]
     write(project / "bad.ava", end_id_bytes())
-    document = __import__("json").loads(invoke("fix", "--check", "--output-format", "json", "--isolated", "bad.ava").stdout)
+    dry = invoke("fix", "--check", "--output-format", "json", "--isolated", "bad.ava")
+    document = __import__("json").loads(dry.stdout)
     assert not document["files"][0]["written"] and document["fixed"] == 1
     assert (project / "bad.ava").read_bytes() == end_id_bytes()
     assert invoke("fix", "--diff", "--output-format", "json", "--isolated", "bad.ava").exit_code == 2

@@ -49,7 +49,11 @@ def one_input(data: bytes) -> None:
     elif mode == 1:
         which, donor = provider.ConsumeIntInRange(0, len(FILES) - 1), provider.ConsumeIntInRange(0, len(FILES) - 1)
         edits = [
-            (provider.ConsumeIntInRange(0, 3), provider.ConsumeIntInRange(0, 1 << 16), provider.ConsumeIntInRange(0, 1 << 16))
+            (
+                provider.ConsumeIntInRange(0, 3),
+                provider.ConsumeIntInRange(0, 1 << 16),
+                provider.ConsumeIntInRange(0, 1 << 16),
+            )
             for _ in range(provider.ConsumeIntInRange(1, 4))
         ]
         check_input(mutate(FILES[which], edits, FILES[donor]))
