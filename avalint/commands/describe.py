@@ -58,7 +58,7 @@ def describe(run, sources, reports, report, started: datetime, baseline_path, su
             "fail_on": run.fail_on.value,
             "unsafe_fixes": run.unsafe_fixes,
             "per_file_ignores": {pattern: list(codes) for pattern, codes in config.per_file_ignores},
-            "exclude": list(config.exclude),
+            "exclude": list(run.excludes()),  # in force: the defaults or `exclude`, `extend-exclude`, the cache
             "baseline": None if baseline_path is None else str(baseline_path),
         },
     }
