@@ -1,7 +1,8 @@
 """The result cache of ``avalint check``: an unchanged file is not decoded again.
 
 Like ruff's ``.ruff_cache``: a ``.avalint_cache/`` directory in the project root
-(the directory of the configuration file in use, else the working directory)
+(the directory of the configuration file in use, else the working directory;
+``--cache-dir`` or ``AVALINT_CACHE_DIR`` put it elsewhere)
 holds one JSON file per file *content* (blake2b of the bytes), so a renamed or
 copied file hits too. Each entry keeps the diagnostics of that content under at
 most ``RESULTS_PER_ENTRY`` run keys; a run key is a hash of the avalint version,
@@ -102,7 +103,8 @@ def settings_key(settings, version: str, fingerprint: str = "") -> str:
     options = [(f.name, repr(getattr(settings.options, f.name))) for f in fields(settings.options)]
     severity = sorted((code, str(level)) for code, level in settings.severity.items())
     material = json.dumps(
-        [FORMAT, version, fingerprint, sorted(settings.selected), severity, options], separators=(",", ":")
+        [FORMAT, version, fingerprint, sorted(settings.selected), severity, options, sorted(settings.unfixable)],
+        separators=(",", ":"),
     )
     return hashlib.blake2b(material.encode(), digest_size=16).hexdigest()
 
@@ -116,11 +118,13 @@ class Cache:
         version: str | None = None,
         fingerprint: str | None = None,
         key: bytes | None = None,
+        directory: str | os.PathLike | None = None,
     ) -> None:
         if version is None:
             from avalint._version import __version__ as version
-        self.root = Path(root)
-        self.directory = self.root / CACHE_DIR
+        self.directory = Path(directory) if directory is not None else Path(root) / CACHE_DIR
+        # The directory is opened from its parent, one level at a time, never through a link.
+        self.root, self.name = self.directory.parent, self.directory.name
         self.version = version
         self.fingerprint = source_fingerprint() if fingerprint is None else fingerprint
         self.key = user_key() if key is None else key
@@ -179,9 +183,9 @@ class Cache:
         opened: list[int] = []
         try:
             opened.append(os.open(self.root, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) | CLOEXEC))
-            for name in (CACHE_DIR, ENTRIES):
+            for name in (self.name, ENTRIES):
                 opened.append(_open_folder(name, opened[-1], create))
-                if create and name == CACHE_DIR and not self._ready:
+                if create and name == self.name and not self._ready:
                     _mark(opened[-1])
             self._ready = self._ready or create
             yield opened[1], opened[2]

@@ -10,7 +10,7 @@ already exceeds it. Nothing here allocates from a declared count.
 
 from __future__ import annotations
 
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
 
 from avalint.model import DECODE_STOPS, Model
 from avalint.options import OPTIONS

@@ -46,31 +46,56 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
 @click.argument("paths", nargs=-1)  # avalint judges the paths (AVA100), not click
 @click.option(
-    "--output-format", "output_format", type=click.Choice(list(FORMATS)), default="text", show_default=True,
-    envvar="AVALINT_OUTPUT_FORMAT", help="How to write the findings.",
+    "--output-format", "output_format", type=click.Choice(list(FORMATS)), default=None,
+    envvar="AVALINT_OUTPUT_FORMAT", help="How to write the findings [default: output-format, else text].",
 )
 @click.option("-o", "--output", "output", metavar="FILE", help="Write the report to FILE instead of standard output.")
 @click.option("--exit-zero", is_flag=True, help="Exit 0 even when findings remain (2 still means avalint failed).")
 @click.option("--statistics", is_flag=True, help="Show the number of findings per code instead of the findings.")
 @click.option("--no-cache", "no_cache", is_flag=True, envvar="AVALINT_NO_CACHE",
               help="Check every file again instead of reusing the results in .avalint_cache/.")
+@click.option("--cache-dir", "cache_dir", metavar="DIR", envvar="AVALINT_CACHE_DIR",
+              help="Keep the cache in DIR [default: .avalint_cache in the project root].")
 @click.option("--html-thumbnails", "html_thumbnails", type=click.IntRange(min=0), default=None, metavar="N",
               help="The html format draws the first N files with findings [default: html-thumbnails, else 200].")
+@click.option("--fix", "fix", is_flag=True, help="Apply the fixes (as `avalint fix`), then report what remains.")
+@click.option("--fix-only", "fix_only", is_flag=True, help="Apply the fixes and report nothing of what remains.")
+@click.option("--show-fixes", "show_fixes", is_flag=True, help="List, per file, what `avalint fix` repairs.")
+@click.option("--show-files", "show_files", is_flag=True, help="List the files the run would check, and stop.")
+@click.option("--show-settings", "show_settings", is_flag=True,
+              help="Show the settings in force for the first file, and where each came from, and stop.")
+@click.option("--watch", "watch", is_flag=True,
+              help="Check again whenever a named file or directory, or the configuration, changes (Ctrl-C stops).")
 @baseline_options(writing=True)
 @shared_options
 @jobs_option
-def check(paths, output_format, output, exit_zero, statistics, no_cache, html_thumbnails, baseline, common):
+def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails,
+          fix, fix_only, show_fixes, show_files, show_settings, watch, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
-    with reporting_errors(common.verbose):
+    given_format = output_format
+
+    def once() -> int:
+        started = now()
+        run = resolve(common)
+        output_format = given_format or run.config.output_format or "text"
+        if show_files or show_settings:
+            from avalint.commands.settings import show
+
+            return show(run, paths or (".",), cache_dir, show_settings, given_format)
+        if fix or fix_only:
+            from avalint.commands.fix import _fix
+
+            if baseline.write or baseline.prune:
+                raise Failure("--fix changes the files; write or prune the baseline in a run of its own")
+            return _fix(paths or (".",), False, False, None, False, False, common,
+                        baseline=baseline, fix_only=fix_only, as_json=output_format == "json")
         if statistics and output_format not in STATISTICS_FORMATS:
             raise Failure(
                 f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
                 f"--output-format {output_format} carries the findings themselves: use one or the other"
             )
-        started = now()
-        run = resolve(common)
         accepted = open_baseline(run, baseline)
-        sources = run.sources(paths or (".",))
+        sources = run.sources(paths or (".",), cache_dir)
         if not sources and common.quiet == 0:
             click.echo("avalint: warning: no .ava files found under the given paths", err=True)
         stdout = sys.stdout
@@ -86,11 +111,11 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
             jobs=worker_count(common.jobs),
             excerpts=output_format in ("text", "html") and not statistics,
             progress=show_progress,
-            cache=None if no_cache else _cache(run),
+            cache=None if no_cache else _cache(run, cache_dir),
         )
         outcome = settle(run, baseline, accepted, sources, reports, paths or (".",))
         if outcome.written:
-            raise click.exceptions.Exit(0)
+            return 0
         if output_format == "html":
             limit = html_thumbnails if html_thumbnails is not None else run.config.html_thumbnails
             _attach_thumbnails(run, sources, reports, HTML_THUMBNAILS if limit is None else limit)
@@ -109,10 +134,37 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, html_th
         else:
             with open_output(output) as stream:
                 stream.write(text)
+        if show_fixes:
+            _show_fixes(report)
         if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
             click.echo(f"avalint: {baseline_note(report)}", err=True)
-        status = run.exit_status(report.new_diagnostics, exit_zero)
+        return run.exit_status(report.new_diagnostics, exit_zero)
+
+    with reporting_errors(common.verbose):
+        if watch:
+            from avalint.commands.watching import watch_and_check
+
+            status = watch_and_check(once, paths or (".",), common)
+        else:
+            status = once()
     raise click.exceptions.Exit(status)
+
+
+def _show_fixes(report) -> None:
+    """``--show-fixes``: per file, the findings ``avalint fix`` would repair, by code (on standard error)."""
+    from collections import Counter
+
+    from avalint.diagnostics import Applicability
+    from avalint.reporters import printable
+
+    for file in report.files:
+        counts = Counter(
+            f"{d.code} {d.rule}" for d in file.diagnostics
+            if d.fix is not None and (d.fix.applicability is Applicability.SAFE or report.unsafe_fixes)
+        )
+        if counts:
+            listed = ", ".join(f"{name} x{count}" if count > 1 else name for name, count in sorted(counts.items()))
+            click.echo(f"Would fix {printable(file.file)}: {listed}", err=True)
 
 
 def _attach_thumbnails(run, sources, reports, limit: int) -> None:
@@ -129,10 +181,10 @@ def _attach_thumbnails(run, sources, reports, limit: int) -> None:
             report.thumbnails = thumbnails_of(data, report.new, limit_pixels)
 
 
-def _cache(run):
+def _cache(run, cache_dir: str | None):
     from avalint.cache import Cache
 
-    return Cache(run.project_root)
+    return Cache(run.project_root, directory=run.cache_directory(cache_dir))
 
 
 def _isatty(stream) -> bool:

@@ -40,6 +40,7 @@ from avalint.config import (
 from avalint.diagnostics import Severity
 
 EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
+CACHE_ENV = "AVALINT_CACHE_DIR"
 COLOR_CHOICES = ("auto", "always", "never")
 LEVELS = tuple(level.value for level in Severity)
 
@@ -141,7 +142,10 @@ _SHARED = (
         help="Apply `exclude` to the paths named on the command line too (as pre-commit names them).",
     ),
     click.option(
-        "--profile", "profile", metavar="NAME", help="Lay this configuration profile over the others (strict is built in)."
+        "--profile",
+        "profile",
+        metavar="NAME",
+        help="Lay this configuration profile over the others (strict is built in).",
     ),
 )
 
@@ -217,6 +221,7 @@ class Run:
     common: CommonOptions
     base: Config = field(default_factory=Config)  # the file's own configuration, no profile laid over it
     command_line: Selection = Selection()
+    unfixable: frozenset[str] = frozenset()  # the codes `fixable`/`unfixable` keep `fix` from repairing
     _settings: dict = field(default_factory=dict, compare=False, repr=False)
     _fail_on_by_file: dict = field(default_factory=dict, compare=False, repr=False)
 
@@ -234,11 +239,32 @@ class Run:
         """
         return self.config.root
 
-    def sources(self, paths: Iterable[str]):
+    def cache_directory(self, given: str | None = None) -> Path:
+        """Where the cache lives: ``--cache-dir``, else ``AVALINT_CACHE_DIR``, else ``.avalint_cache`` in the
+        project root."""
+        from avalint.cache import CACHE_DIR
+
+        chosen = given or os.environ.get(CACHE_ENV)
+        return Path(os.path.abspath(chosen)) if chosen else self.project_root / CACHE_DIR
+
+    def excludes(self, cache_dir: str | None = None) -> tuple[str, ...]:
+        """The globs discovery skips: ``exclude`` (else the defaults), ``extend-exclude`` and the cache directory."""
+        from avalint.discovery import DEFAULT_EXCLUDES
+
+        config = self.config
+        patterns = (*(DEFAULT_EXCLUDES if config.exclude is None else config.exclude), *config.extend_exclude)
+        cache = relative_to_root(self.cache_directory(cache_dir), self.root)
+        return (*patterns, cache if os.path.isabs(cache) else "./" + cache)
+
+    def sources(self, paths: Iterable[str], cache_dir: str | None = None):
         """The inputs named on the command line (``avalint.discovery.Source`` list)."""
         from avalint.discovery import discover
 
-        return discover(paths, self.config.exclude, self.root, self.common.stdin_filename, self.common.force_exclude)
+        force_exclude = self.common.force_exclude or bool(self.config.force_exclude)
+        gitignore = self.config.respect_gitignore is not False
+        return discover(
+            paths, self.excludes(cache_dir), self.root, self.common.stdin_filename, force_exclude, gitignore
+        )
 
     def relative(self, source) -> str | None:
         """The input's path relative to the root, as globs see it (None for unnamed standard input)."""
@@ -273,9 +299,11 @@ class Run:
         if settings is None:
             if config is self.config:
                 selected, severity, options = self.selected, self.severity, self.options
+                unfixable = self.unfixable
             else:
                 selected, severity, options, _, _ = _resolved(config, self.command_line, self.common, self.catalog)
-            settings = Settings(selected - ignored, dict(severity), options)
+                unfixable = _unfixable(config, self.catalog)
+            settings = Settings(selected - ignored, dict(severity), options, unfixable)
             self._settings[(names, ignored)] = settings
         if config is not self.config and self.common.fail_on is None and config.fail_on is not None:
             self._fail_on_by_file[source.display] = config.fail_on
@@ -307,6 +335,11 @@ def _resolved(config: Config, command_line: Selection, common: CommonOptions, co
     fail_on = Severity(common.fail_on) if common.fail_on is not None else config.fail_on or Severity.ERROR
     unsafe_fixes = common.unsafe_fixes if common.unsafe_fixes is not None else bool(config.unsafe_fixes)
     return selected, resolve_severity(config.severity, codes), config.rule_options(), fail_on, unsafe_fixes
+
+
+def _unfixable(config: Config, codes: tuple[str, ...]) -> frozenset[str]:
+    """The codes ``fixable``/``unfixable`` keep ``fix`` from repairing."""
+    return frozenset(code for code in codes if not config.fix_allowed(code))
 
 
 def resolve(common: CommonOptions) -> Run:
@@ -355,6 +388,7 @@ def resolve(common: CommonOptions) -> Run:
         common=common,
         base=base,
         command_line=command_line,
+        unfixable=_unfixable(config, codes),
     )
     if common.verbose:
         where = "none (--isolated)" if common.isolated else (str(config.path) if config.path else "none found")

@@ -3,9 +3,10 @@
 ``summarize`` builds the data (what ``--json`` prints); ``render`` draws it for
 people. ``budgets`` holds each budget of SPEC §2 group 6 (the configuration's,
 with ``--profile`` and ``per-file-profiles``) beside the file's value: pass,
-fail, "not set", or "unknown" where the decoding does not tell the value. The bone tree is walked iteratively (R13: a chain of 100 000 bones must
-not recurse) and drawn to at most ``MAX_DEPTH`` levels and ``MAX_BONE_LINES``
-lines; the JSON keeps every bone as a flat list with parents.
+fail, "not set", or "unknown" where the decoding does not tell the value. The
+bone tree is walked iteratively (R13: a chain of 100 000 bones must not recurse)
+and drawn to at most ``MAX_DEPTH`` levels and ``MAX_BONE_LINES`` lines; the JSON
+keeps every bone as a flat list with parents.
 """
 
 from __future__ import annotations
@@ -62,11 +63,10 @@ def budget_rows(model, options) -> list[dict]:
 
 def summarize(data: bytes, file: str, options=None) -> dict:
     """Everything ``info`` reports, as JSON-ready data (budgets under ``options``, default: none set)."""
-    from avalint.options import Options
-
     import numpy as np
 
     from avalint.codec.decode import loads
+    from avalint.options import Options
 
     model = loads(data)
     vertices = model.vertices

@@ -50,7 +50,8 @@ def test_set_budgets_pass_or_fail_and_name_where_they_were_set(project, invoke):
 
 
 def test_profile_and_per_file_profiles_reach_info(project, invoke):
-    write(project / "avalint.toml", b'[per-file-profiles]\n"mobile/**" = "mobile"\n[profiles.mobile]\nmax-patches = 2\n')
+    config = b'[per-file-profiles]\n"mobile/**" = "mobile"\n[profiles.mobile]\nmax-patches = 2\n'
+    write(project / "avalint.toml", config)
     write(project / "mobile" / "cube.ava", CUBE)
     write(project / "cube.ava", CUBE)
     assert rows(invoke("info", "--json", "mobile/cube.ava"))["max-patches"]["result"] == "fail"
