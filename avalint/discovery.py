@@ -31,6 +31,8 @@ ARCHIVE_SUFFIXES = (".zip", ".tar", ".tar.gz", ".tgz", ".tar.xz", ".txz")
 STDIN = "-"
 # Never walked into: version-control metadata holds old copies, not the project's files.
 ALWAYS_EXCLUDED = (".git", ".hg", ".svn")
+# Skipped unless the configuration's ``exclude`` replaces them (``extend-exclude`` adds to them).
+DEFAULT_EXCLUDES = (".git", ".venv", "venv", "node_modules", "build", "dist", "__pycache__", ".avalint_cache")
 
 
 @dataclass(frozen=True)
@@ -72,18 +74,26 @@ def discover(
     root: Path | None = None,
     stdin_name: str | None = None,
     force_exclude: bool = False,
+    respect_gitignore: bool = False,
 ) -> list[Source]:
-    """The inputs of a run, each once, in a deterministic order."""
+    """The inputs of a run, each once, in a deterministic order.
+
+    With ``respect_gitignore`` the files a directory walk finds (and, with
+    ``force_exclude``, the named ones) that git ignores are left out.
+    """
     root = (root or Path.cwd()).resolve()
     patterns = (*ALWAYS_EXCLUDED, *exclude)
     found: list[Source] = []
     seen: set[str] = set()
+    filtered: list[Source] = []  # the sources .gitignore may take out
 
-    def add(source: Source) -> None:
+    def add(source: Source, walked: bool = True) -> None:
         key = source.display if source.path is None or source.member else os.path.realpath(source.path)
         if key not in seen:
             seen.add(key)
             found.append(source)
+            if source.path is not None and (walked or force_exclude):
+                filtered.append(source)
 
     for given in paths:
         if given == STDIN:
@@ -105,8 +115,44 @@ def discover(
             for source in members(given, _display(given)):
                 add(source)
         else:
-            add(Source(_display(given), given))
+            add(Source(_display(given), given), walked=False)
+    if respect_gitignore and filtered:
+        ignored = git_ignored([source.path for source in filtered], root)
+        found = [source for source in found if source.path not in ignored]
     return found
+
+
+def git_ignored(paths: list[str], root: Path) -> set[str]:
+    """The ``paths`` git ignores, asked of git in one call, in the repository ``root`` is in;
+    nothing outside a repository or without git. Names go to git as bytes, NUL-separated,
+    so any file name (a newline, bytes that are not UTF-8) is asked about as it is."""
+    top = _git(["-C", os.fsencode(root), "rev-parse", "--show-toplevel"], None)
+    if top is None:
+        return set()
+    top = os.path.realpath(os.fsdecode(top.rstrip(b"\n")))
+    # The directory resolved, the name kept: a link is asked about as itself, not as its target.
+    asked = {os.path.join(os.path.realpath(os.path.dirname(os.path.abspath(p))), os.path.basename(p)): p for p in paths}
+    inside = {name: path for name, path in asked.items() if name.startswith(top.rstrip(os.sep) + os.sep)}
+    if not inside:
+        return set()
+    answer = _git(["-C", os.fsencode(top), "check-ignore", "--stdin", "-z"],
+                  b"".join(os.fsencode(name) + b"\0" for name in inside))
+    if answer is None:
+        return set()
+    return {inside[name] for name in map(os.fsdecode, answer.split(b"\0")) if name in inside}
+
+
+def _git(arguments: list, stdin: bytes | None) -> bytes | None:
+    """git's standard output, or None when git is missing or fails (exit 1 of check-ignore: nothing ignored)."""
+    import subprocess
+
+    try:
+        done = subprocess.run([b"git", *arguments], input=stdin, capture_output=True, timeout=120, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if done.returncode == 1 and stdin is not None:
+        return b""
+    return done.stdout if done.returncode == 0 else None
 
 
 def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:

@@ -40,6 +40,7 @@ from avalint.config import (
 from avalint.diagnostics import Severity
 
 EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
+CACHE_ENV = "AVALINT_CACHE_DIR"
 COLOR_CHOICES = ("auto", "always", "never")
 LEVELS = tuple(level.value for level in Severity)
 
@@ -74,6 +75,7 @@ class CommonOptions:
     changed_since: str | None = None
     shard: tuple[int, int] | None = None
     jobs: int = 1
+    profile: str | None = None
 
 
 def _split(values: Iterable[str]) -> tuple[str, ...]:
@@ -163,6 +165,12 @@ _SHARED = (
         callback=lambda ctx, param, value: _shard(value),
         help="Only the K-th of N disjoint shares of the files (CI matrices).",
     ),
+    click.option(
+        "--profile",
+        "profile",
+        metavar="NAME",
+        help="Lay this configuration profile over the others (strict is built in).",
+    ),
 )
 
 _SHARED_NAMES = (
@@ -182,6 +190,7 @@ _SHARED_NAMES = (
     "null",
     "changed_since",
     "shard",
+    "profile",
 )
 
 
@@ -256,7 +265,13 @@ def worker_count(jobs: int) -> int:
 
 @dataclass(frozen=True)
 class Run:
-    """A resolved invocation: what applies to every file, and how to get one file's ``Settings``."""
+    """A resolved invocation: what applies to every file, and how to get one file's ``Settings``.
+
+    ``config`` is the configuration file with the profiles of the whole run laid over
+    it (``profile =``, then ``--profile``); ``selected`` … ``unsafe_fixes`` are what
+    they resolve to with the command line. A file that ``per-file-profiles`` picks
+    profiles for gets them laid between ``profile =`` and ``--profile`` (SPEC §5).
+    """
 
     config: Config
     catalog: tuple[str, ...]
@@ -266,7 +281,11 @@ class Run:
     fail_on: Severity
     unsafe_fixes: bool
     common: CommonOptions
+    base: Config = field(default_factory=Config)  # the file's own configuration, no profile laid over it
+    command_line: Selection = Selection()
+    unfixable: frozenset[str] = frozenset()  # the codes `fixable`/`unfixable` keep `fix` from repairing
     _settings: dict = field(default_factory=dict, compare=False, repr=False)
+    _fail_on_by_file: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def root(self) -> Path:
@@ -282,7 +301,24 @@ class Run:
         """
         return self.config.root
 
-    def sources(self, paths: Iterable[str]):
+    def cache_directory(self, given: str | None = None) -> Path:
+        """Where the cache lives: ``--cache-dir``, else ``AVALINT_CACHE_DIR``, else ``.avalint_cache`` in the
+        project root."""
+        from avalint.cache import CACHE_DIR
+
+        chosen = given or os.environ.get(CACHE_ENV)
+        return Path(os.path.abspath(chosen)) if chosen else self.project_root / CACHE_DIR
+
+    def excludes(self, cache_dir: str | None = None) -> tuple[str, ...]:
+        """The globs discovery skips: ``exclude`` (else the defaults), ``extend-exclude`` and the cache directory."""
+        from avalint.discovery import DEFAULT_EXCLUDES
+
+        config = self.config
+        patterns = (*(DEFAULT_EXCLUDES if config.exclude is None else config.exclude), *config.extend_exclude)
+        cache = relative_to_root(self.cache_directory(cache_dir), self.root)
+        return (*patterns, cache if os.path.isabs(cache) else "./" + cache)
+
+    def sources(self, paths: Iterable[str], cache_dir: str | None = None):
         """The inputs named on the command line (``avalint.discovery.Source`` list), as
         ``--files-from``, ``--changed-since`` and ``--shard`` choose them."""
         from avalint import selection
@@ -292,45 +328,73 @@ class Run:
         try:
             if common.files_from is not None:
                 if common.files_from == "-" and "-" in paths:
-                    raise click.UsageError("--files-from - reads the list from standard input, so - cannot be a path too")
+                    raise click.UsageError(
+                        "--files-from - reads the list from standard input, so - cannot be a path too"
+                    )
                 paths += tuple(selection.read_list(common.files_from, common.null))
             changed = None if common.changed_since is None else selection.changed_files(common.changed_since)
         except selection.SelectionError as error:
             raise Failure(str(error)) from None
+        excludes = self.excludes(cache_dir)
         if changed is not None and common.files_from is None:
-            found = selection.changed_sources(paths, changed, self.config.exclude, self.root, common.stdin_filename)
+            found = selection.changed_sources(paths, changed, excludes, self.root, common.stdin_filename)
         else:
-            found = discover(paths, self.config.exclude, self.root, common.stdin_filename, common.force_exclude)
+            force_exclude = common.force_exclude or bool(self.config.force_exclude)
+            gitignore = self.config.respect_gitignore is not False
+            found = discover(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore)
             found = found if changed is None else selection.keep_changed(found, changed)
         return found if common.shard is None else selection.shard(found, *common.shard, self.project_root)
 
-    def ignored_for(self, source) -> frozenset[str]:
-        """The codes ``per-file-ignores`` turns off for one input."""
-        if not self.config.per_file_ignores:
-            return frozenset()
+    def relative(self, source) -> str | None:
+        """The input's path relative to the root, as globs see it (None for unnamed standard input)."""
         if source.path is None:
             if self.common.stdin_filename is None:
-                return frozenset()
-            relative = relative_to_root(self.common.stdin_filename, self.root)
-        else:
-            relative = relative_to_root(source.path, self.root)
-        return self.config.ignored_for(relative, self.catalog)
+                return None
+            return relative_to_root(self.common.stdin_filename, self.root)
+        return relative_to_root(source.path, self.root)
+
+    def ignored_for(self, source, config: Config | None = None) -> frozenset[str]:
+        """The codes ``per-file-ignores`` turns off for one input."""
+        config = config or self.config
+        relative = self.relative(source) if config.per_file_ignores else None
+        if relative is None:
+            return frozenset()
+        return config.ignored_for(relative, self.catalog)
+
+    def profiles_for(self, source) -> tuple[str, ...]:
+        """Every profile in force for one input, lowest first (SPEC §5 precedence)."""
+        picked = self.base.profiles_for(self.relative(source)) if self.base.per_file_profiles else ()
+        given = (self.base.profile, *picked, self.common.profile)
+        return tuple(name for name in given if name is not None)
 
     def settings_for(self, source):
-        """The engine ``Settings`` for one input (the shared ones, minus its per-file ignores)."""
+        """The engine ``Settings`` for one input: its profiles laid over, minus its per-file ignores."""
         from avalint.engine import Settings
 
-        ignored = self.ignored_for(source)
-        settings = self._settings.get(ignored)
+        names = self.profiles_for(source)
+        config = self.config if names == self.config.in_force else self.base.layered(names)
+        ignored = self.ignored_for(source, config)
+        settings = self._settings.get((names, ignored))
         if settings is None:
-            settings = Settings(self.selected - ignored, dict(self.severity), self.options)
-            self._settings[ignored] = settings
+            if config is self.config:
+                selected, severity, options = self.selected, self.severity, self.options
+                unfixable = self.unfixable
+            else:
+                selected, severity, options, _, _ = _resolved(config, self.command_line, self.common, self.catalog)
+                unfixable = _unfixable(config, self.catalog)
+            settings = Settings(selected - ignored, dict(severity), options, unfixable)
+            self._settings[(names, ignored)] = settings
+        if config is not self.config and self.common.fail_on is None and config.fail_on is not None:
+            self._fail_on_by_file[source.display] = config.fail_on
         return settings
 
     def failing(self, diagnostics) -> list:
-        """The diagnostics at or above ``fail-on`` (info fails only with ``--fail-on info``)."""
-        rank = self.fail_on.rank
-        return [d for d in diagnostics if d.severity.rank >= rank]
+        """The diagnostics at or above ``fail-on`` (info fails only with ``--fail-on info``).
+
+        A file whose per-file profile sets ``fail-on`` is held to that.
+        """
+        by_file = self._fail_on_by_file
+        return [d for d in diagnostics if d.severity.rank >= by_file.get(d.file, self.fail_on).rank]
 
     def exit_status(self, diagnostics, exit_zero: bool = False) -> int:
         if exit_zero:
@@ -341,23 +405,44 @@ class Run:
         return use_color(self.common.color, stream)
 
 
+def _resolved(config: Config, command_line: Selection, common: CommonOptions, codes: tuple[str, ...]):
+    """(selected, severity, options, fail_on, unsafe_fixes) of a layered configuration and the command line."""
+    from avalint.registry import rules
+
+    defaults = frozenset(code for code, entry in rules().items() if entry.rule.default_enabled)
+    selected = select_rules((*config.selections, command_line), defaults, codes)
+    fail_on = Severity(common.fail_on) if common.fail_on is not None else config.fail_on or Severity.ERROR
+    unsafe_fixes = common.unsafe_fixes if common.unsafe_fixes is not None else bool(config.unsafe_fixes)
+    return selected, resolve_severity(config.severity, codes), config.rule_options(), fail_on, unsafe_fixes
+
+
+def _unfixable(config: Config, codes: tuple[str, ...]) -> frozenset[str]:
+    """The codes ``fixable``/``unfixable`` keep ``fix`` from repairing."""
+    return frozenset(code for code in codes if not config.fix_allowed(code))
+
+
 def resolve(common: CommonOptions) -> Run:
     """The configuration in effect with the command line laid over it; ``Failure`` on any error."""
     from avalint.registry import rules
 
-    catalog = rules()
-    codes = tuple(catalog)
+    codes = tuple(rules())
     if common.isolated and common.config:
         raise Failure("--config and --isolated exclude each other: --isolated reads no configuration file")
     try:
         if common.isolated:
-            config = Config(root=Path.cwd().resolve())
+            base = Config(root=Path.cwd().resolve())
         elif common.config:
-            config = load_config(common.config, codes)
+            base = load_config(common.config, codes)
         else:
-            config = discover_config(codes)
+            base = discover_config(codes)
     except ConfigError as error:
         raise Failure(str(error)) from None
+    if common.profile is not None:
+        try:
+            base.named_profile(common.profile)
+        except ConfigError as error:
+            raise Failure(f"--profile: {error}") from None
+    config = base.layered(name for name in (base.profile, common.profile) if name is not None)
 
     def selectors(option: str, values: Iterable[str]) -> tuple[str, ...]:
         def fail(problem: str) -> Failure:
@@ -370,26 +455,26 @@ def resolve(common: CommonOptions) -> Run:
         extend_select=selectors("--extend-select", common.extend_select),
         ignore=selectors("--ignore", common.ignore),
     )
-    defaults = frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled)
-    selected = select_rules((config.selection, command_line), defaults, codes)
-    if common.fail_on is not None:
-        fail_on = Severity(common.fail_on)
-    else:
-        fail_on = config.fail_on or Severity.ERROR
-    unsafe_fixes = common.unsafe_fixes if common.unsafe_fixes is not None else bool(config.unsafe_fixes)
+    selected, severity, options, fail_on, unsafe_fixes = _resolved(config, command_line, common, codes)
     run = Run(
         config=config,
         catalog=codes,
         selected=selected,
-        severity=resolve_severity(config.severity, codes),
-        options=config.rule_options(),
+        severity=severity,
+        options=options,
         fail_on=fail_on,
         unsafe_fixes=unsafe_fixes,
         common=common,
+        base=base,
+        command_line=command_line,
+        unfixable=_unfixable(config, codes),
     )
     if common.verbose:
         where = "none (--isolated)" if common.isolated else (str(config.path) if config.path else "none found")
-        click.echo(f"avalint: configuration: {where}; {len(selected)} of {len(codes)} rules selected", err=True)
+        profiles = f"; profile {', '.join(config.in_force)}" if config.in_force else ""
+        click.echo(
+            f"avalint: configuration: {where}{profiles}; {len(selected)} of {len(codes)} rules selected", err=True
+        )
     return run
 
 
