@@ -3,8 +3,9 @@
 Like glTF-Validator's report, it is what an archive or an asset pipeline
 stores beside the files: the tool and its version, the command line and the
 times, the resolved configuration (rules selected, severities, options, the
-baseline used), and per file its path, size, SHA-256, status (``checked`` or
-``unreadable``; a file served from the cache is ``checked``), the rules that
+baseline used), and per file its path, size, SHA-256, status (``checked``,
+``unreadable``, or why it was not checked: ``timeout``, ``memory``, ``crashed``,
+``error``; a file served from the cache is ``checked``), the rules that
 ran and those skipped with the reason (``needs_whole_file`` after AVA103,
 ``per-file-ignores``, ``unreadable``), its counts by severity, the ``info``
 summary and its diagnostics (SPEC §3 objects; accepted ones only with
@@ -37,12 +38,22 @@ def _file(file: FileReport, report: Report) -> dict:
         "path": report.relative_path(file),
         "size": file.size,
         "sha256": facts.get("sha256"),
-        "status": "checked" if file.size is not None else "unreadable",
+        "status": _status(file),
         "rules": facts.get("rules", {"run": [], "skipped": []}),
         "counts": {level.value: sum(1 for d in new if d.severity is level) for level in LEVELS},
         "info": facts.get("info"),
         "diagnostics": diagnostics,
     }
+
+
+def _status(file: FileReport) -> str:
+    """``checked``, ``unreadable``, or why a file was not checked (``timeout``, ``memory``, ``crashed``, ``error``)."""
+    if file.status is not None:
+        return file.status
+    return "checked" if file.size is not None else "unreadable"
+
+
+NOT_CHECKED = ("timeout", "memory", "crashed", "error")
 
 
 def document(report: Report) -> dict:
@@ -60,6 +71,7 @@ def document(report: Report) -> dict:
             "files": len(files),
             "checked": sum(1 for file in files if file["status"] == "checked"),
             "unreadable": sum(1 for file in files if file["status"] == "unreadable"),
+            "not_checked": sum(1 for file in files if file["status"] in NOT_CHECKED),
             "counts": {level.value: levels[level] for level in LEVELS},
             "accepted": report.accepted,
             "stale": report.stale,

@@ -184,3 +184,20 @@ def test_reports_sent_just_before_a_worker_dies_are_kept():
         assert sorted(got) == list(range(12))
         assert got[7].status == "crashed"
         assert [got[index] for index in range(12) if index != 7] == [f"f{i:02d}" for i in range(12) if i != 7]
+
+
+def test_the_report_format_carries_the_status_and_validates(project):
+    import jsonschema
+
+    from avalint.reporters.report import schema
+
+    models(project, 3)
+    result = run_avalint("check", *ONLY, "--output-format", "report", "--timeout", "1", ".", cwd=project,
+                         env=fault("hang", "m01.ava"), timeout=120)
+    assert result.returncode == 2
+    document = json.loads(result.stdout)
+    jsonschema.validate(document, schema())
+    statuses = {entry["path"]: entry["status"] for entry in document["files"]}
+    assert statuses == {"m00.ava": "checked", "m01.ava": "timeout", "m02.ava": "checked"}
+    assert document["summary"]["not_checked"] == 1
+    assert document["summary"]["checked"] == 2
