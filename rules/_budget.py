@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterator
 
 from avalint.model import DECODE_STOPS, Model
 from avalint.options import OPTIONS
-from avalint.rule import Context
+from avalint.rule import Context, Problem
 
 _VERTEX_COUNT_FIELDS = ("/header/magic", "/header/id", "/header/version", "/vertices")
 
@@ -92,3 +92,21 @@ MEASURES: dict[str, Callable[[Model], int | None]] = {
     "max-file-size": file_size,
 }
 LOWER_BOUNDS = frozenset({"max-texture-side", "max-total-texture-pixels", "max-bones", "max-bone-depth"})
+
+
+def over_budget(
+    ctx: Context,
+    key: str,
+    pointer: str,
+    value_of: Callable[[Model], int | None],
+    said: Callable[[int], str],
+    advice: str,
+) -> Iterator[Problem]:
+    """The one finding of a budget on a single value: ``value_of`` gives it (None: not known), ``said``
+    words it ("the file has 6 patches"), ``advice`` ends the message; nothing is computed when the
+    limit is not set."""
+    budget = limit(ctx, key)
+    value = None if budget is None else value_of(ctx.model)
+    if value is not None and budget is not None and value > budget:
+        yield Problem(pointer, f"{said(value)}, {over(ctx, key)}; {advice}", data={"value": value, "limit": budget})
+

@@ -26,8 +26,8 @@ Options
 from __future__ import annotations
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
-from avalint.rules._budget import file_size, limit, over
+from avalint.rule import Rule
+from avalint.rules._budget import file_size, over_budget
 from avalint.wording import plural
 
 RULE = Rule(
@@ -41,12 +41,9 @@ RULE = Rule(
 
 
 def check(ctx):
-    budget = limit(ctx, "max-file-size")
-    size = None if budget is None else file_size(ctx.model)  # None: a model built in memory
-    if size is not None and size > budget:
-        yield Problem(
-            "",
-            f"the file is {plural(size, 'byte')}, {over(ctx, 'max-file-size')}; reduce the model or its "
-            "textures",
-            data={"value": size, "limit": budget},
-        )
+    # the size is None for a model built in memory
+    return over_budget(
+        ctx, "max-file-size", "", file_size,
+        lambda size: f"the file is {plural(size, 'byte')}",
+        "reduce the model or its textures",
+    )

@@ -26,8 +26,8 @@ Options
 from __future__ import annotations
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
-from avalint.rules._budget import limit, over, patch_count
+from avalint.rule import Rule
+from avalint.rules._budget import over_budget, patch_count
 from avalint.wording import plural
 
 RULE = Rule(
@@ -41,12 +41,8 @@ RULE = Rule(
 
 
 def check(ctx):
-    budget = limit(ctx, "max-patches")
-    count = None if budget is None else patch_count(ctx.model)
-    if count is not None and count > budget:
-        yield Problem(
-            "/patches",
-            f"the file has {plural(count, 'patch', 'patches')}, {over(ctx, 'max-patches')}; simplify the model, "
-            "or check it with a profile that allows more",
-            data={"value": count, "limit": budget},
-        )
+    return over_budget(
+        ctx, "max-patches", "/patches", patch_count,
+        lambda count: f"the file has {plural(count, 'patch', 'patches')}",
+        "simplify the model, or check it with a profile that allows more",
+    )

@@ -28,8 +28,8 @@ Options
 from __future__ import annotations
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
-from avalint.rules._budget import limit, over, vertex_count
+from avalint.rule import Rule
+from avalint.rules._budget import over_budget, vertex_count
 from avalint.wording import plural
 
 RULE = Rule(
@@ -42,12 +42,8 @@ RULE = Rule(
 )
 
 def check(ctx):
-    budget = limit(ctx, "max-vertices")
-    count = None if budget is None else vertex_count(ctx.model)
-    if count is not None and count > budget:
-        yield Problem(
-            "/vertices",
-            f"the file has {plural(count, 'vertex', 'vertices')}, {over(ctx, 'max-vertices')}; reduce the model, "
-            "or check it with a profile that allows more",
-            data={"value": count, "limit": budget},
-        )
+    return over_budget(
+        ctx, "max-vertices", "/vertices", vertex_count,
+        lambda count: f"the file has {plural(count, 'vertex', 'vertices')}",
+        "reduce the model, or check it with a profile that allows more",
+    )
