@@ -2,10 +2,10 @@
 
 ``guarded`` checks one file and turns what escapes (an avalint bug, a
 ``MemoryError``) into a ``FileReport`` with a status instead of findings.
-``Supervisor`` runs batches of files in worker processes it watches: a file that
-runs past ``--timeout`` has its worker killed and is reported with status
-``timeout``; a worker that dies under a file (``--max-memory`` caps each
-worker's address space) reports it ``crashed``. The worker is replaced and the
+``Supervisor`` runs batches of files in worker processes it watches (``-j N``, and
+any run with a limit): a file that runs past ``--timeout`` has its worker killed
+and is reported with status ``timeout``; a worker that dies under a file
+(``--max-memory`` caps each worker's address space) reports it ``crashed``. The worker is replaced and the
 rest of its batch checked by the next one, never lost; workers are also
 recycled after ``RECYCLE_FILES`` files so that a leak cannot grow without bound.
 
@@ -19,10 +19,12 @@ import multiprocessing
 import os
 import signal
 import tempfile
+import threading
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 
@@ -126,11 +128,29 @@ def _serve(connection, max_memory: int | None, check: Callable) -> None:
             connection.send((number, guarded(check, *arguments)))
 
 
+@contextmanager
+def deferred_interrupts() -> Iterator[None]:
+    """Hold Ctrl-C back while a worker starts, then raise it: a worker forked meanwhile inherits a
+    handler that only takes note, never a ``KeyboardInterrupt`` before it ignores the signal."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append(number))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 class _Worker:
     def __init__(self, context, max_memory: int | None, check: Callable) -> None:
         self.connection, child = context.Pipe()
         self.process = context.Process(target=_serve, args=(child, max_memory, check), daemon=True)
-        self.process.start()
+        with deferred_interrupts():
+            self.process.start()
         child.close()
         self.batch: deque = deque()  # (number, arguments) sent and not yet reported
         self.since = time.monotonic()  # when the file now running started

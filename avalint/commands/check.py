@@ -10,11 +10,7 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
 import sys
-import threading
-from collections.abc import Iterator
-from contextlib import contextmanager
 from typing import Any
 
 import click
@@ -41,7 +37,6 @@ from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 # files or bytes on.
 PROGRESS_FILES = 50
 PROGRESS_BYTES = 64 * 1024 * 1024
-STOP_WAIT = 1.0  # seconds a worker gets to end after SIGTERM before SIGKILL
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
@@ -340,16 +335,6 @@ def _check_member(source, settings, excerpts: bool, cache):
     return check_data(data, source.display, None, settings, excerpts, cache)
 
 
-def _task(arguments):
-    from avalint.isolation import guarded
-
-    return guarded(check_source, *arguments)
-
-
-def _batch(tasks):
-    return [_task(arguments) for arguments in tasks]
-
-
 def _batch_size(files: int, jobs: int) -> int:
     """Files sent to a worker at a time: one round trip per small file costs more than checking it,
     while a few batches per worker keep the workers evenly loaded."""
@@ -358,8 +343,16 @@ def _batch_size(files: int, jobs: int) -> int:
 
 def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False, cache=None,
                   limits=None) -> list:
-    """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is; with ``limits``
-    (an ``avalint.isolation.Limits`` with a timeout or a memory cap), in supervised workers."""
+    """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is.
+
+    With ``jobs`` > 1, or ``limits`` (an ``avalint.isolation.Limits`` with a
+    timeout or a memory cap), the files are checked in watched worker processes:
+    a file that kills its worker is reported ``crashed`` and the rest of its
+    batch checked by a fresh one. Otherwise in this process, one after another.
+    """
+    from avalint.isolation import Limits, guarded
+
+    limits = limits or Limits()
     results: list = [None] * len(sources)
     on_disk = []
     for index, source in enumerate(sources):
@@ -371,39 +364,20 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
             on_disk.append((index, (source, settings, excerpts, cache)))
     if progress and not _long(sources):
         progress = False
-    if limits is not None and limits.supervised and on_disk:
+    if on_disk and (limits.supervised or (jobs > 1 and len(on_disk) > 1)):
         _supervised(on_disk, results, jobs, limits, progress)
-    elif jobs > 1 and len(on_disk) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        # Workers ignore Ctrl-C (it reaches the whole process group): the main
-        # process alone stops the run, and ends its workers itself.
-        with ProcessPoolExecutor(max_workers=min(jobs, len(on_disk)), initializer=_ignore_interrupts) as pool:
-            try:
-                # Everything is submitted (the workers start) before the progress bar starts its thread.
-                size = _batch_size(len(on_disk), jobs)
-                batches = [on_disk[start:start + size] for start in range(0, len(on_disk), size)]
-                with _deferred_interrupts():
-                    futures = [(batch, pool.submit(_batch, [task for _, task in batch])) for batch in batches]
-                with _Progress(progress, len(on_disk)) as bar:
-                    for batch, future in futures:
-                        for (index, _), report in zip(batch, future.result(), strict=False):
-                            results[index] = report
-                        bar.advance(len(batch))
-            except BaseException:
-                _stop(pool)
-                raise
     else:
         with _Progress(progress, len(on_disk)) as bar:
             for index, task in on_disk:
-                results[index] = _task(task)
+                results[index] = guarded(check_source, *task)
                 bar.advance()
     return results
 
 
 def _supervised(on_disk: list, results: list, jobs: int, limits, progress: bool) -> None:
-    """Check in watched workers (even with ``-j 1``): a file past the timeout or the memory cap is
-    abandoned with a status, its worker replaced, and the rest of its batch checked by another."""
+    """Check in watched workers (even with ``-j 1``): a file past the timeout or the memory cap, or one
+    that kills its worker, is abandoned with a status, its worker replaced, and the rest of its batch
+    checked by another."""
     from avalint.isolation import Supervisor
 
     size = _batch_size(len(on_disk), jobs)
@@ -415,39 +389,6 @@ def _supervised(on_disk: list, results: list, jobs: int, limits, progress: bool)
             bar.advance()
 
         Supervisor(check_source, jobs, limits).run(batches, report)
-
-
-def _ignore_interrupts() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-@contextmanager
-def _deferred_interrupts() -> Iterator[None]:
-    """Hold Ctrl-C back while workers start, then raise it: a worker forked meanwhile inherits a
-    handler that only takes note, never a ``KeyboardInterrupt`` before it ignores the signal."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append(number))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if caught:
-        raise KeyboardInterrupt
-
-
-def _stop(pool) -> None:
-    """End a pool's workers now (an interrupt or an error): queued work is dropped, running work killed."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        process.terminate()
-    for process in processes:
-        process.join(STOP_WAIT)
-        if process.is_alive():
-            process.kill()
 
 
 def _long(sources) -> bool:

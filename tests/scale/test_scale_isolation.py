@@ -84,9 +84,10 @@ def test_an_internal_error_in_one_file_is_reported_and_exit_zero_does_not_hide_i
     ]
 
 
-def test_a_file_that_kills_its_worker_is_crashed_and_the_rest_checked(project):
+@pytest.mark.parametrize("limits", [["-j", "2", "--timeout", "60"], ["-j", "2"], ["-j", "1", "--timeout", "60"]])
+def test_a_file_that_kills_its_worker_is_crashed_and_the_rest_checked(project, limits):
     names = models(project, 30)
-    result = run_avalint("check", *JSONL, "-j", "2", "--timeout", "60", ".", cwd=project,
+    result = run_avalint("check", *JSONL, *limits, "--exit-zero", ".", cwd=project,
                          env=fault("crash", "m07.ava"), timeout=120)
     assert result.returncode == 2, result.stderr
     assert result.stdout, result.stderr
@@ -142,11 +143,12 @@ def _children(pid: int) -> set[int]:
     return found
 
 
-def test_ctrl_c_while_a_file_hangs_exits_130_without_traceback_or_orphans(project):
+@pytest.mark.parametrize("limits", [["--timeout", "300"], []])
+def test_ctrl_c_while_a_file_hangs_exits_130_without_traceback_or_orphans(project, limits):
     models(project, 8)
     environment = {**os.environ, **fault("hang", "m00.ava")}
     process = subprocess.Popen(
-        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--timeout", "300", "."],
+        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", *limits, "."],
         cwd=project, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
     )
     deadline = time.monotonic() + 60
