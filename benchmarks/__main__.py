@@ -206,9 +206,9 @@ def bench_cli(repeat: int) -> None:
 
 
 def bench_many(repeat: int) -> None:
-    """W3 and W7 (many small files) through the command line with -j 2, beside one file's start-up.
+    """W3 and W4 (many small files) through the command line with -j 2, beside one file's start-up.
 
-    W3 in wall time as users see it; W7's cost per file and core in CPU time
+    W3 in wall time as users see it; W4's cost per file and core in CPU time
     (the command's and its workers'), steady on a shared machine.
     """
     scratch = W.scratch()
@@ -221,13 +221,11 @@ def bench_many(repeat: int) -> None:
     wall = measure.command_wall([*check, str(w3)], repeat, cwd=scratch)
     row("W3 avalint check -j 2, 2 000 files", f"{wall:.2f} s", f"check of a cube {start:.2f} s",
         f"{wall / start:.2f}× start-up", "≤ 2.5×", wall <= 2.5 * start)
-    w7 = scratch / "w7"
-    if not (w7 / f"model_{W.W7_FILES - 1:05d}.ava").exists():
-        W.w7_many_small_files(w7)
+    w4 = W.w4_many_files(scratch / "w4")
     start = measure.command_cpu([*check, str(cube)], repeat, cwd=scratch)
-    cpu = measure.command_cpu([*check, str(w7)], 1, cwd=scratch)  # once: it is the longest figure
-    per_file = (cpu - start) / W.W7_FILES * 1e3
-    row(f"W7 avalint check -j 2, {W.W7_FILES:,} small files, CPU (one run)".replace(",", " "), f"{cpu:.1f} s",
+    cpu = measure.command_cpu([*check, str(w4)], 1, cwd=scratch)  # once: it is the longest figure
+    per_file = (cpu - start) / W.W4_FILES * 1e3
+    row(f"W4 avalint check -j 2, {W.W4_FILES:,} small files, CPU (one run)".replace(",", " "), f"{cpu:.1f} s",
         f"check of a cube {start:.2f} s", f"{per_file:.2f} ms per file per core beyond start-up", "≤ 0.4 ms",
         per_file <= 0.4)
 
@@ -262,11 +260,11 @@ def bench_crowd(repeat: int) -> None:
 
     seconds = {}
     for crowd in (0, 5_700):
-        path = W.cached(f"w4_vertices_{crowd}.ava", lambda crowd=crowd: W.w4_vertices(crowd=crowd))
+        path = W.cached(f"h1_vertices_{crowd}.ava", lambda crowd=crowd: W.h1_vertices(crowd=crowd))
         model = avalint.loads(path.read_bytes())
         seconds[crowd] = measure.median_time(lambda model=model: Facts(model, Options()).coincident_with, repeat)
     row(
-        "W4 AVA206 search, 1 M vertices, crowd of 5 700 identical",
+        "H1 AVA206 search, 1 M vertices, crowd of 5 700 identical",
         f"{seconds[5_700]:.2f} s",
         f"no crowd {seconds[0]:.2f} s",
         f"{seconds[5_700] / seconds[0]:.2f}× no crowd",
@@ -279,14 +277,14 @@ def bench_bones(repeat: int) -> None:
     """Decode and check 100 000 small bones (issue 8, item 14): time and peak memory."""
     from avalint.engine import check_bytes
 
-    path = W.cached("w5_bones.ava", W.w5_bones)
+    path = W.cached("h2_bones.ava", W.h2_bones)
     data = path.read_bytes()
     wall = measure.median_time(lambda: check_bytes(data), repeat)
     anchor = read_speed(path, repeat)
     _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
     _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
     row(
-        f"W5 decode + check 100 000 bones ({len(data) / 1e6:.1f} MB)",
+        f"H2 decode + check 100 000 bones ({len(data) / 1e6:.1f} MB)",
         f"{wall:.2f} s, {(peak - base) / 1e6:.0f} MB over imports",
         f"read {anchor:.0f} MB/s",
         f"{len(data) / wall / 1e6:.1f} MB/s",
@@ -297,14 +295,14 @@ def bench_bones(repeat: int) -> None:
 
 def bench_fix_memory(repeat: int) -> None:
     """Peak memory of `fix` on textures that expand 64 : 1 (issue 8, item 15)."""
-    path = W.cached("w6_expanding_textures.ava", W.w6_expanding_textures)
+    path = W.cached("h3_expanding_textures.ava", W.h3_expanding_textures)
     size = path.stat().st_size
     pixels = 32 * 512 * 512 * 4
     _, base = measure.run_child("import avalint.fixer, avalint.registry; avalint.registry.rules()")
     _, peak = measure.run_child(f"from avalint.fixer import fix_bytes; fix_bytes(open({str(path)!r}, 'rb').read())")
     net = peak - base
     row(
-        f"W6 fix peak memory, 32 textures of 512 × 512 at 64 : 1 ({size / 1e6:.1f} MB file)",
+        f"H3 fix peak memory, 32 textures of 512 × 512 at 64 : 1 ({size / 1e6:.1f} MB file)",
         f"{net / 1e6:.0f} MB over imports",
         f"pixels {pixels / 1e6:.0f} MB",
         f"{net / pixels:.2f}× pixels",

@@ -1,4 +1,9 @@
-"""The benchmark workloads, built with a fixed seed into a scratch directory."""
+"""The benchmark workloads, built with a fixed seed into a scratch directory.
+
+W1–W4 are the speed workloads (one large geometry file, one of large textures, 2 000 and
+20 000 small files); H1–H3 are the hardening ones (a million vertices for AVA206's search,
+100 000 bones, textures that expand 64 : 1).
+"""
 
 from __future__ import annotations
 
@@ -48,8 +53,8 @@ def w3_many_files(directory: Path, count: int = 2000, findings: bool = False) ->
     return directory
 
 
-def w4_vertices(count: int = 1_000_000, crowd: int = 0) -> bytes:
-    """W4: ``count`` vertices at random positions, ``crowd`` of them moved onto vertex 0 (AVA206's search)."""
+def h1_vertices(count: int = 1_000_000, crowd: int = 0) -> bytes:
+    """H1: ``count`` vertices at random positions, ``crowd`` of them moved onto vertex 0 (AVA206's search)."""
     rng = np.random.default_rng(SEED)
     vertices = rng.random((count, 3)).astype(np.float32)
     if crowd:
@@ -57,8 +62,8 @@ def w4_vertices(count: int = 1_000_000, crowd: int = 0) -> bytes:
     return avalint.dumps(avalint.model.Model(vertices=vertices))
 
 
-def w5_bones(count: int = 100_000) -> bytes:
-    """W5: a cube rigged with ``count`` small bones (short names, roots of ten bones each).
+def h2_bones(count: int = 100_000) -> bytes:
+    """H2: a cube rigged with ``count`` small bones (short names, roots of ten bones each).
 
     The first eight skin the cube.
     """
@@ -77,28 +82,14 @@ def w5_bones(count: int = 100_000) -> bytes:
     return bytes(out + model.header_id)
 
 
-def w6_expanding_textures(count: int = 32, side: int = 512) -> bytes:
-    """W6: ``count`` side × side textures of one colour with a no-op each: PackBits' 64 : 1, re-packed by AVA302."""
+def h3_expanding_textures(count: int = 32, side: int = 512) -> bytes:
+    """H3: ``count`` side × side textures of one colour with a no-op each: PackBits' 64 : 1, re-packed by AVA302."""
     model = samples.grid(8, -(-count // 8))
     row = b"\x81\x07" * (side // 128)  # runs of 128: 2 bytes for 128 pixels
     chunk = b"\x80" + row * (4 * side)
     for index in range(count):
         model.patches.textures[index] = avalint.model.Texture(side, side, chunk)
     return avalint.dumps(model)
-
-
-W7_FILES = 20_000
-
-
-def w7_many_small_files(directory: Path, count: int = W7_FILES) -> Path:
-    """W7: ``count`` small valid files (cubes, every 50th with a 16 × 16 texture): the per-file cost."""
-    directory.mkdir(parents=True, exist_ok=True)
-    model = samples.cube()
-    cube = avalint.dumps(model)
-    textured = avalint.dumps(samples.with_textures(model, {0: samples.mixed(16, 16, seed=SEED)}))
-    for index in range(count):
-        (directory / f"model_{index:05d}.ava").write_bytes(textured if index % 50 == 0 else cube)
-    return directory
 
 
 def small_valid() -> bytes:
@@ -135,7 +126,10 @@ def cached(name: str, build) -> Path:
     return path
 
 
-def w4_many_files(directory: Path, count: int = 20_000) -> Path:
+W4_FILES = 20_000
+
+
+def w4_many_files(directory: Path, count: int = W4_FILES) -> Path:
     """W4: ``count`` small files, as W3's (a repository of many assets), built once per scratch directory."""
     if not (directory / f"model_{count - 1:04d}.ava").exists():
         w3_many_files(directory, count)

@@ -22,7 +22,7 @@ COUNT = 5_000
 
 
 def rigged_cube(count: int) -> bytes:
-    """A cube with ``count`` bones in roots of ten; the first eight skin the cube (as benchmarks W5)."""
+    """A cube with ``count`` bones in roots of ten; the first eight skin the cube (as benchmarks H2)."""
     model = samples.cube()
     bones = []
     for index in range(count):
