@@ -31,7 +31,8 @@ from multiprocessing.connection import wait
 RECYCLE_FILES = 500  # files a worker checks before a fresh one takes over
 STOP_WAIT = 1.0  # seconds a worker gets to end after SIGTERM before SIGKILL
 # The test hook: "hang:NAME" blocks in a read of a FIFO nobody writes when NAME is checked,
-# "crash:NAME" kills its worker, "error:NAME" raises, "memory:NAME" allocates without bound.
+# "crash:NAME" kills its worker, "error:NAME" raises, "memory:NAME" allocates without bound; several
+# faults are separated by commas.
 FAULT_HOOK = "AVALINT_TEST_FAULT"
 STATUSES = ("error", "timeout", "memory", "crashed")
 
@@ -77,9 +78,11 @@ def _fault(source) -> None:
     hook = os.environ.get(FAULT_HOOK)
     if not hook:
         return
-    kind, _, name = hook.partition(":")
-    if name != source.display:
+    faults = {name: kind for kind, _, name in (fault.partition(":") for fault in hook.split(","))}
+    kind = faults.get(source.display)
+    if kind is None:
         return
+    name = source.display
     if kind == "hang":
         fifo = os.path.join(tempfile.mkdtemp(), "never-written")
         os.mkfifo(fifo)
@@ -115,6 +118,7 @@ def _mapped_bytes() -> int:
 def _serve(connection, max_memory: int | None, check: Callable) -> None:
     """A worker: batches of ``(number, arguments)`` in, one ``(number, report)`` out per file."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the supervisor's to handle
+    _die_with_parent()
     if max_memory is not None:
         cap_memory(max_memory)
     while True:
@@ -143,6 +147,20 @@ def deferred_interrupts() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
     if caught:
         raise KeyboardInterrupt
+
+
+def _die_with_parent() -> None:
+    """End this process as soon as the process that started it ends, however it ends: a worker hung in
+    a system call never outlives its supervisor (which may be a Dask worker that was killed)."""
+    parent = multiprocessing.parent_process()
+    if parent is None or parent.sentinel is None:
+        return
+
+    def watch() -> None:
+        wait([parent.sentinel])
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 class _Worker:
@@ -193,27 +211,33 @@ class _Worker:
 class Supervisor:
     """Run ``check(*arguments)`` for numbered tasks in ``jobs`` watched workers."""
 
-    def __init__(self, check: Callable, jobs: int, limits: Limits) -> None:
+    def __init__(self, check: Callable, jobs: int, limits: Limits, start_method: str | None = None) -> None:
         self.check = check
         self.jobs = jobs
         self.limits = limits
-        self.context = multiprocessing.get_context()
+        self.context = multiprocessing.get_context(start_method)
         self.workers: list[_Worker] = []
 
-    def run(self, batches: list[list], on_report: Callable[[int, object], None]) -> None:
-        """Every task of ``batches`` reported once through ``on_report(number, report)``."""
+    def run(self, batches: list[list], on_report: Callable[[int, object], None], keep: bool = False) -> None:
+        """Every task of ``batches`` reported once through ``on_report(number, report)``; with ``keep``
+        the workers stay for the next ``run`` (``close`` ends them)."""
         pending = deque(batches)
         try:
-            self.workers = [self._new() for _ in range(min(self.jobs, len(pending)))]
+            self.workers += [self._new() for _ in range(min(self.jobs, len(pending)) - len(self.workers))]
             while pending or any(worker.batch for worker in self.workers):
                 self._hand_out(pending)
                 self._collect(pending, on_report)
         except BaseException:
-            for worker in self.workers:
-                worker.stop(kill=True)
+            self.close(kill=True)
             raise
+        if not keep:
+            self.close()
+
+    def close(self, kill: bool = False) -> None:
+        """End the workers (at once with ``kill``)."""
         for worker in self.workers:
-            worker.stop()
+            worker.stop(kill=kill)
+        self.workers = []
 
     def _new(self) -> _Worker:
         return _Worker(self.context, self.limits.max_memory, self.check)

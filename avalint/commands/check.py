@@ -65,12 +65,15 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
               help="Show the settings in force for the first file, and where each came from, and stop.")
 @click.option("--watch", "watch", is_flag=True,
               help="Check again whenever a named file or directory, or the configuration, changes (Ctrl-C stops).")
+@click.option("--scheduler", "scheduler", metavar="ADDRESS",
+              help="Check on the Dask cluster at ADDRESS (local: a LocalCluster of -j workers); needs avalint[dask].")
 @baseline_options(writing=True)
 @limit_options
 @shared_options
 @jobs_option
 def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails,
-          fix, fix_only, show_fixes, show_files, show_settings, watch, timeout, max_memory, baseline, common):
+          fix, fix_only, show_fixes, show_files, show_settings, watch, scheduler, timeout, max_memory, baseline,
+          common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     given_format = output_format
 
@@ -114,6 +117,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
             progress=show_progress,
             cache=None if no_cache else _cache(run, cache_dir),
             limits=_limits(run, timeout, max_memory),
+            scheduler=scheduler,
         )
         not_checked = _report_statuses(reports, common.verbose)
         outcome = settle(run, baseline, accepted, sources, reports, baseline_scopes(chosen, common))
@@ -342,13 +346,14 @@ def _batch_size(files: int, jobs: int) -> int:
 
 
 def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False, cache=None,
-                  limits=None) -> list:
+                  limits=None, scheduler: str | None = None) -> list:
     """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is.
 
     With ``jobs`` > 1, or ``limits`` (an ``avalint.isolation.Limits`` with a
     timeout or a memory cap), the files are checked in watched worker processes:
     a file that kills its worker is reported ``crashed`` and the rest of its
-    batch checked by a fresh one. Otherwise in this process, one after another.
+    batch checked by a fresh one. With ``scheduler``, on that Dask cluster
+    (``avalint.distributed``). Otherwise in this process, one after another.
     """
     from avalint.isolation import Limits, guarded
 
@@ -364,7 +369,9 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
             on_disk.append((index, (source, settings, excerpts, cache)))
     if progress and not _long(sources):
         progress = False
-    if on_disk and (limits.supervised or (jobs > 1 and len(on_disk) > 1)):
+    if on_disk and scheduler is not None:
+        _on_cluster(on_disk, results, scheduler, jobs, limits, progress)
+    elif on_disk and (limits.supervised or (jobs > 1 and len(on_disk) > 1)):
         _supervised(on_disk, results, jobs, limits, progress)
     else:
         with _Progress(progress, len(on_disk)) as bar:
@@ -372,6 +379,26 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
                 results[index] = guarded(check_source, *task)
                 bar.advance()
     return results
+
+
+def _on_cluster(on_disk: list, results: list, scheduler: str, jobs: int, limits, progress: bool) -> None:
+    """Check on a Dask cluster: the workers read the files (the cache stays on this machine, unused)."""
+    from avalint import distributed
+
+    tasks = [task for _, task in on_disk]
+    try:
+        with distributed.connect(scheduler, worker_count(jobs)) as client, \
+                _Progress(progress, len(on_disk)) as bar:
+            def report(number: int, file_report) -> None:
+                index, (source, *_) = on_disk[number]
+                if file_report.path is not None:  # the worker read it by its absolute path
+                    file_report.path = source.path
+                results[index] = file_report
+                bar.advance()
+
+            distributed.check_batches(client, distributed.batches_of(tasks, client), limits, report)
+    except distributed.SchedulerError as error:
+        raise Failure(str(error)) from None
 
 
 def _supervised(on_disk: list, results: list, jobs: int, limits, progress: bool) -> None:

@@ -1,0 +1,221 @@
+"""Checking on a Dask cluster: ``avalint check --scheduler ADDRESS|local`` and ``check(paths, client)``.
+
+The client sends batches of files to the cluster as names (paths on a file
+system the workers share, or fsspec URLs) with each file's settings; it never
+reads or ships a file's bytes: the workers read the files themselves. A Dask
+task cannot be cancelled, so a worker checks each batch in a child process of
+its own (``avalint.isolation.Supervisor``, kept from batch to batch), which
+enforces ``--timeout`` and ``--max-memory``: a file past a limit, or one that
+kills the child, is reported with its status and the rest of its batch is
+checked by a fresh child, while the Dask worker lives on. A batch whose Dask
+worker dies all the same is retried at most once (``allowed-failures`` of a
+local cluster; a cluster of your own has its own setting), then its files are
+reported ``crashed``. Reports come back as batches finish and are put in the
+files' order, so the reporters write exactly what a local run writes.
+
+Needs the optional extra ``avalint[dask]`` (``dask[distributed]``).
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+import signal
+import threading
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, Unpack
+
+from avalint.discovery import Source
+from avalint.isolation import Limits, Supervisor, not_checked
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+    from avalint.api import RuleOptions, Selectors
+    from avalint.diagnostics import Diagnostic
+    from avalint.reporters import FileReport
+
+LOCAL = "local"  # --scheduler local: a LocalCluster of -j worker processes, closed when the run ends
+CONNECT_TIMEOUT = "10s"
+MAX_BATCH = 128  # files per task: a task costs the scheduler about a millisecond
+INSTALL = "pip install 'avalint[dask]'"
+# What a worker's child imports once, in the fork server, so that each child starts at once.
+PRELOAD = ["avalint.commands.check", "avalint.engine", "avalint.registry", "avalint.reporters"]
+
+_worker = threading.local()  # each Dask worker thread's Supervisor, kept between batches
+
+OnReport = Callable[[int, "FileReport"], None]
+
+
+class SchedulerError(Exception):
+    """No cluster to check on (Dask missing, a scheduler out of reach) or one that cannot check."""
+
+
+@dataclass(frozen=True)
+class FileResult:
+    """One file checked on the cluster: its name as reports show it and its diagnostics, or, when it
+    could not be checked, ``status`` (``timeout``, ``memory``, ``crashed``, ``error``) and why."""
+
+    file: str
+    diagnostics: list[Diagnostic]
+    status: str | None = None
+    detail: str | None = None
+
+
+def check(
+    paths: Iterable[str | os.PathLike[str]],
+    client: Client,
+    *,
+    select: Selectors = None,
+    ignore: Selectors = (),
+    extend_select: Selectors = (),
+    severity: Mapping[str, str] | None = None,
+    config: bool | str | os.PathLike[str] | None = None,
+    timeout: float | None = None,
+    max_memory: int | None = None,
+    **options: Unpack[RuleOptions],
+) -> list[FileResult]:
+    """Check files and directories (``*.ava`` under them, archives, fsspec URLs) on the Dask cluster
+    of ``client``: one ``FileResult`` per file, in the order a local run reports them.
+
+    The workers read the files: name paths on a file system they share, or URLs.
+    Options as for ``avalint.check``; ``timeout`` (seconds per file) and
+    ``max_memory`` (MB per worker child) as ``--timeout`` and ``--max-memory``.
+    An unreadable file is its AVA100 diagnostic, not an exception.
+    """
+    from avalint.api import resolve
+    from avalint.discovery import discover
+
+    sources = discover([os.fspath(path) for path in paths])
+    tasks = []
+    for source in sources:
+        resolved = resolve(path=source.path if source.member is None else None, name=source.display,
+                           select=select, ignore=ignore, extend_select=extend_select, severity=severity,
+                           config=config, options=options)
+        tasks.append((source, resolved.settings, False, None))
+    reports: list[Any] = [None] * len(tasks)
+    check_batches(client, batches_of(tasks, client), Limits(timeout, max_memory), reports.__setitem__)
+    return [FileResult(r.file, r.diagnostics, r.status, r.status_detail) for r in reports]
+
+
+def batches_of(tasks: list, client: Client) -> list[list]:
+    """``tasks`` (``(source, settings, excerpts, cache)``) numbered and cut into batches, a few per
+    thread of the cluster; each file named by its absolute path (a worker's working directory is its
+    own), and no cache (it lives on this machine)."""
+    threads = max(1, sum(client.nthreads().values()))
+    size = max(1, min(MAX_BATCH, len(tasks) // (4 * threads)))
+    numbered = [(number, (_absolute(source), settings, excerpts, None))
+                for number, (source, settings, excerpts, _) in enumerate(tasks)]
+    return [numbered[start:start + size] for start in range(0, len(numbered), size)]
+
+
+def _absolute(source: Source) -> Source:
+    if source.path is None or source.member is not None:
+        return source
+    return replace(source, path=os.path.abspath(source.path))
+
+
+def check_batches(client: Client, batches: list[list], limits: Limits, on_report: OnReport) -> None:
+    """Every task of ``batches`` (``(number, (source, settings, excerpts, cache))``) checked on the
+    cluster and reported once through ``on_report(number, report)``, as its batch comes back."""
+    distributed = _dask()
+    futures = {client.submit(_check_batch, batch, limits, pure=False, retries=0): batch for batch in batches}
+    try:
+        for future in distributed.as_completed(list(futures), loop=client.loop):
+            for number, report in _results(future, futures[future], distributed):
+                on_report(number, report)
+    finally:
+        client.cancel(list(futures))
+
+
+def _results(future: Any, batch: list, distributed: Any) -> list:
+    try:
+        return future.result()
+    except distributed.KilledWorker as error:  # the worker, not its child, died under this batch
+        return [(number, not_checked(arguments[0], "crashed", f"its Dask worker died ({error})"))
+                for number, arguments in batch]
+    except Exception as error:  # noqa: BLE001 - a cluster that cannot run avalint is the run's end, said plainly
+        raise SchedulerError(f"the cluster could not check a batch: {type(error).__name__}: {error}") from None
+
+
+def _check_batch(batch: list, limits: Limits) -> list:
+    """On a Dask worker: ``(number, report)`` for every task of ``batch``, checked in this thread's child."""
+    from avalint.commands.check import check_source
+
+    supervisor = getattr(_worker, "supervisor", None)
+    if supervisor is None or supervisor.limits != limits:
+        if supervisor is not None:
+            supervisor.close()
+        multiprocessing.set_forkserver_preload(PRELOAD)
+        # A fork server, not a fork of this many-threaded process.
+        supervisor = _worker.supervisor = Supervisor(check_source, 1, limits, start_method="forkserver")
+    done: list = []
+    with _children_allowed():
+        supervisor.run([batch], lambda number, report: done.append((number, report)), keep=True)
+    return done
+
+
+@contextmanager
+def _children_allowed() -> Iterator[None]:
+    """Let a daemonic Dask worker start its child: the child ends with it (it is a daemon, and it dies
+    with its parent), so no process is left behind."""
+    config = multiprocessing.current_process()._config  # type: ignore[attr-defined]
+    daemon = config.get("daemon")
+    config["daemon"] = False
+    try:
+        yield
+    finally:
+        config["daemon"] = daemon
+
+
+def _dask() -> Any:
+    try:
+        import distributed
+    except ImportError:
+        raise SchedulerError(f"--scheduler needs Dask: {INSTALL}") from None
+    return distributed
+
+
+@contextmanager
+def connect(address: str, workers: int) -> Iterator[Client]:
+    """A client of the scheduler at ``address``, or of a ``LocalCluster`` of ``workers`` processes for
+    ``local`` (closed, its processes ended, when the block ends, Ctrl-C included)."""
+    distributed = _dask()
+    if address != LOCAL:
+        try:
+            client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as error:
+            raise SchedulerError(f"--scheduler {address}: cannot reach the Dask scheduler: {error}") from None
+        with client:
+            yield client
+        return
+    import dask
+
+    cluster = None
+    try:
+        with dask.config.set({"distributed.scheduler.allowed-failures": 1}), _workers_ignore_interrupts():
+            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                               dashboard_address=None, silence_logs=logging.CRITICAL)
+        with distributed.Client(cluster, set_as_default=False) as client:
+            yield client
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+@contextmanager
+def _workers_ignore_interrupts() -> Iterator[None]:
+    """The worker processes of a local cluster start with Ctrl-C ignored, and keep it so (an ignored signal
+    is inherited): Ctrl-C reaches the whole process group, and it is this process's to handle, by closing
+    the cluster. One pressed in the seconds the cluster takes to start is lost."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

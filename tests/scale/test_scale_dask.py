@@ -1,0 +1,204 @@
+"""Checking on a Dask cluster: a real LocalCluster of 2 worker processes, started once for the module.
+
+Its workers carry the test hook (``AVALINT_TEST_FAULT``): ``crashes.ava`` kills the child that checks
+it, ``hangs.ava`` blocks in a read of a FIFO nobody writes.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
+from scale_helpers import files_of, run_avalint
+
+import avalint
+from avalint import distributed, isolation, reading, sources
+
+distributed_package = pytest.importorskip("distributed")
+
+JSONL = [*ONLY, "--output-format", "json-lines"]
+FAULTS = "crash:crashes.ava,hang:hangs.ava"
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with distributed_package.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                          dashboard_address=None, env={isolation.FAULT_HOOK: FAULTS}) as local:
+        yield local
+
+
+@pytest.fixture
+def address(cluster) -> str:
+    return cluster.scheduler_address
+
+
+def many(project, count: int) -> list[str]:
+    """``count`` files in a few directories, every third one clean."""
+    names = [f"d{index % 4}/m{index:03d}.ava" for index in range(count)]
+    for index, name in enumerate(names):
+        write(project / name, clean_bytes() if index % 3 == 0 else end_id_bytes())
+    return names
+
+
+def _reading_no_model(real):
+    def read(path, *args, **kwargs):
+        assert not os.fspath(path).endswith(".ava"), f"the client read {path}"
+        return real(path, *args, **kwargs)
+
+    return read
+
+
+def test_the_cluster_writes_byte_for_byte_what_j_2_writes_and_the_client_reads_no_file(
+        project, invoke, address, monkeypatch):
+    many(project, 300)
+    local = invoke("check", *JSONL, "-j", "2", ".")
+    assert local.exit_code == 1 and len(local.stdout.splitlines()) == 200
+    # From here on this process cannot read a file: the workers (other processes) must.
+    for name in ("read_regular", "open_regular"):
+        monkeypatch.setattr(reading, name, _reading_no_model(getattr(reading, name)))
+    monkeypatch.setattr(sources, "read_member", _reading_no_model(sources.read_member))
+    on_cluster = invoke("check", *JSONL, "--scheduler", address, ".")
+    assert on_cluster.exit_code == 1, on_cluster.stderr
+    assert on_cluster.stdout == local.stdout
+
+
+def test_every_format_is_the_same_as_a_local_run(project, invoke, address):
+    many(project, 20)
+    for output_format in ("text", "concise", "json", "github"):  # sarif carries the time it ran
+        local = invoke("check", *ONLY, "--output-format", output_format, ".")
+        on_cluster = invoke("check", *ONLY, "--output-format", output_format, "--scheduler", address, ".")
+        assert on_cluster.stdout == local.stdout, output_format
+
+
+def test_a_file_that_kills_its_workers_child_is_crashed_and_the_rest_of_its_batch_checked(
+        project, invoke, address, cluster):
+    names = many(project, 40)
+    write(project / "crashes.ava", end_id_bytes())
+    workers = set(cluster.scheduler_info["workers"])
+    result = invoke("check", *JSONL, "--exit-zero", "--scheduler", address, ".")
+    assert result.exit_code == 2
+    checked = set(files_of(result.stdout))
+    assert checked == {name for index, name in enumerate(names) if index % 3}
+    assert "crashes.ava: not checked (crashed): its worker process died" in result.stderr
+    assert set(cluster.scheduler_info["workers"]) == workers  # no Dask worker went down with it
+
+
+def test_timeout_on_the_cluster_abandons_a_hanging_file(project, invoke, address):
+    names = many(project, 12)
+    write(project / "hangs.ava", end_id_bytes())
+    result = invoke("check", *JSONL, "--timeout", "2", "--scheduler", address, ".")
+    assert result.exit_code == 2
+    assert set(files_of(result.stdout)) == {name for index, name in enumerate(names) if index % 3}
+    assert "hangs.ava: not checked (timeout): still running after 2 s" in result.stderr
+
+
+def test_the_api_checks_on_the_cluster_as_avalint_check_does(project, cluster):
+    names = many(project, 30)
+    with distributed_package.Client(cluster, set_as_default=False) as client:
+        results = distributed.check([project], client, select=["AVA105"])
+    expected = {os.path.join(project, name): avalint.check(project / name, select=["AVA105"])
+                for name in sorted(names)}
+    assert [result.file for result in results] == list(expected)
+    for result in results:
+        assert result.status is None
+        assert [(d.code, d.offset) for d in result.diagnostics] == [(d.code, d.offset) for d in expected[result.file]]
+
+
+def test_the_api_reports_a_crash_as_a_status(project, cluster):
+    write(project / "crashes.ava", end_id_bytes())
+    with distributed_package.Client(cluster, set_as_default=False) as client:
+        [result] = distributed.check(["crashes.ava"], client)  # named as the hook names it
+    assert (result.status, result.diagnostics) == ("crashed", [])
+
+
+def test_an_unreachable_scheduler_is_exit_2_with_a_message(project, invoke, monkeypatch):
+    many(project, 1)
+    monkeypatch.setattr(distributed, "CONNECT_TIMEOUT", "1s")
+    result = invoke("check", *ONLY, "--scheduler", "tcp://127.0.0.1:9", ".")
+    assert result.exit_code == 2
+    assert "--scheduler tcp://127.0.0.1:9: cannot reach the Dask scheduler" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_without_dask_the_scheduler_is_exit_2_saying_what_to_install(project):
+    many(project, 1)
+    program = "import sys; sys.modules['distributed'] = None; from avalint.cli import main; main()"
+    result = subprocess.run([sys.executable, "-c", program, "check", *ONLY, "--scheduler", "local", "."],
+                            cwd=project, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    assert "--scheduler needs Dask: pip install 'avalint[dask]'" in result.stderr
+
+
+def _descendants(pid: int) -> set[int]:
+    children: dict[int, list[int]] = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stat:
+                    parent = int(stat.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                continue
+            children.setdefault(parent, []).append(int(entry))
+    found, stack = set(), [pid]
+    while stack:
+        for child in children.get(stack.pop(), []):
+            found.add(child)
+            stack.append(child)
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
+    names = many(project, 30)
+    local = run_avalint("check", *JSONL, "-j", "2", ".", cwd=project)
+    on_cluster = run_avalint("check", *JSONL, "-j", "2", "--scheduler", "local", ".", cwd=project, timeout=120)
+    assert on_cluster.returncode == 1, on_cluster.stderr
+    assert on_cluster.stdout == local.stdout and len(files_of(local.stdout.decode())) == len(names) * 2 // 3
+    write(project / "hangs.ava", end_id_bytes())
+    environment = {**os.environ, isolation.FAULT_HOOK: "hang:hangs.ava"}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--scheduler", "local", "."],
+        cwd=project, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+    )
+    deadline = time.monotonic() + 90
+    # Two Dask workers, a fork server and the child that hangs, at least.
+    while len(_descendants(process.pid)) < 4 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    time.sleep(2)
+    started = _descendants(process.pid)
+    assert len(started) >= 4
+    os.killpg(process.pid, signal.SIGINT)
+    _, stderr = process.communicate(timeout=90)
+    assert process.returncode == 130
+    assert b"Traceback" not in stderr
+    assert "interrupted" in stderr.decode()
+    deadline = time.monotonic() + 30
+    while any(_alive(pid) for pid in started) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not [pid for pid in started if _alive(pid)]
+
+
+
+def test_the_readme_example_runs(project, address, capsys):
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    section = readme[readme.index("More than one machine, through Dask"):]
+    start = section.index("```python\n") + len("```python\n")
+    example = section[start:section.index("```", start)]
+    names = many(project, 3)
+    exec(example.replace("tcp://scheduler:8786", address).replace("/shared/assets", str(project)), {})
+    printed = capsys.readouterr().out.splitlines()
+    assert printed == [f"{project / name} {['AVA105'] if index % 3 else []}" for index, name in enumerate(names)]
