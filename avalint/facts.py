@@ -272,7 +272,7 @@ class Facts:
         """(P,): all four corners are valid indices."""
         if self.all_corners_valid:
             return np.ones(len(self.corners), bool)
-        return self.corner_valid.all(axis=1)
+        return np.all(self.corner_valid, axis=1)
 
     @cached_property
     def patch_distinct(self) -> np.ndarray:

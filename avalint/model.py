@@ -138,7 +138,7 @@ class Texture:
         if self._chunk is None:
             from avalint.codec import rle
 
-            self._chunk = rle.encode_rows(rle.pixels_to_planes(self._pixels))
+            self._chunk = rle.encode_rows(rle.pixels_to_planes(self.pixels))
         return self._chunk
 
     @property
@@ -168,8 +168,8 @@ class Texture:
             if not self.fillable:
                 raise TextureError(
                     f"a {self.width} x {self.height} texture needs {4 * self.width * self.height} bytes of pixels, "
-                    f"but its {len(self._chunk)} bytes of RLE data can yield at most "
-                    f"{L.RLE_MAX_EXPANSION * len(self._chunk)} (R12); it is not decoded"
+                    f"but its {len(self.chunk)} bytes of RLE data can yield at most "
+                    f"{L.RLE_MAX_EXPANSION * len(self.chunk)} (R12); it is not decoded"
                 )
             from avalint.codec import rle
 
@@ -360,7 +360,7 @@ class Patches(Sequence[Patch]):
     def __len__(self) -> int:
         return len(self.corners)
 
-    def __getitem__(self, index):  # type: ignore[override]
+    def __getitem__(self, index):
         if isinstance(index, slice):
             return [Patch(self, i) for i in range(*index.indices(len(self)))]
         count = len(self)
@@ -436,7 +436,8 @@ def _written_flags(stored: tuple[int, int] | None) -> tuple[int | None, int | No
     from the tree (as is None), only another value is kept (R13), so those compare equal."""
     if stored is None:
         return (None, None)
-    return tuple(None if value in (0, 1) else value for value in stored)
+    first, second = (None if value in (0, 1) else value for value in stored)
+    return first, second
 
 
 @dataclass(eq=False)

@@ -459,8 +459,8 @@ class _Decoder:
         start = self.pos
         pointer = f"/bones/{index}"
         if self.remaining() < L.BONE_FLAGS_SIZE:
-            name, field_offset, length = _BONE_FIELDS[0 if self.remaining() < 4 else 1]
-            self.eof(f"{pointer}/{name}", f"the {name} flag of bone {index}", start + field_offset, length)
+            flag, field_offset, length = _BONE_FIELDS[0 if self.remaining() < 4 else 1]
+            self.eof(f"{pointer}/{flag}", f"the {flag} flag of bone {index}", start + field_offset, length)
         flags = np.frombuffer(self.data, L.BONE_FLAGS_DTYPE, 1, start)[0]
         progeny, sibling = int(flags["progeny"]), int(flags["sibling"])
         self.pos = start + L.BONE_FLAGS_SIZE

@@ -49,6 +49,7 @@ PATCH_DTYPE = np.dtype(
 )
 PATCH_SIZE = PATCH_DTYPE.itemsize  # 232
 assert PATCH_SIZE == 232
+assert PATCH_DTYPE.fields is not None and PATCH_DTYPE.names is not None  # a structured dtype has both
 PATCH_FIELD_OFFSETS = {name: PATCH_DTYPE.fields[name][1] for name in PATCH_DTYPE.names}
 TEXTURE_SIZE_FIELD = 4  # R8: present only when (width, height) != (0, 0)
 

@@ -25,7 +25,7 @@ from collections import Counter
 from html import escape
 
 from avalint.diagnostics import Diagnostic, Severity
-from avalint.reporters import DUMP_ROWS, DUMP_WIDTH, Excerpt, FileReport, Report, plural, printable
+from avalint.reporters import DUMP_ROWS, DUMP_WIDTH, Excerpt, FileReport, Report, Thumbnails, plural, printable
 
 LEVELS = (Severity.ERROR, Severity.WARNING, Severity.INFO)
 
@@ -181,11 +181,10 @@ def _file_section(report: Report, index: int, file: FileReport) -> str:
         return (f'<section class="file" id="file-{index}" data-name="{name}"><details><summary><b>{name}</b> '
                 f'<span class="counts">{summary}{accepted}</span></summary>{note}{table}</details></section>')
     return (f'<section class="file" id="file-{index}" data-name="{name}"><h2>{name} '
-            f'<span class="counts">{summary}{accepted}</span></h2>{_pictures(name, file)}{table}</section>')
+            f'<span class="counts">{summary}{accepted}</span></h2>{_pictures(name, file.thumbnails)}{table}</section>')
 
 
-def _pictures(name: str, file: FileReport) -> str:
-    thumbnails = file.thumbnails
+def _pictures(name: str, thumbnails: Thumbnails) -> str:
     parts = [f'<figure><img src="{_png(thumbnails.model)}" width="320" height="240" alt="{name} with its findings '
              f'marked"><figcaption>{"; ".join(_text(n) for n in thumbnails.notes)}</figcaption></figure>']
     for patch, data in sorted(thumbnails.textures.items()):

@@ -44,19 +44,19 @@ def _result(
     d: Diagnostic, index: int, file: FileReport, artifact: int, rule_index: dict[str, int], report: Report
 ) -> dict:
     uri, relative = report.uri(file)
-    artifact_location = {"uri": uri, "index": artifact}
+    artifact_location: dict[str, object] = {"uri": uri, "index": artifact}
     if relative:
         artifact_location["uriBaseId"] = SRCROOT
-    region = {"startLine": 1}
+    region: dict[str, int] = {"startLine": 1}
     if d.offset is not None:
         region["byteOffset"] = d.offset
         if d.length is not None:
             region["byteLength"] = d.length
-    location = {"physicalLocation": {"artifactLocation": artifact_location, "region": region}}
+    location: dict[str, object] = {"physicalLocation": {"artifactLocation": artifact_location, "region": region}}
     if d.pointer:
         name = d.pointer.rsplit("/", 1)[-1]
         location["logicalLocations"] = [{"name": name, "fullyQualifiedName": d.pointer, "kind": "element"}]
-    result = {
+    result: dict[str, object] = {
         "ruleId": d.code,
         "level": LEVEL[d.severity],
         "message": {"text": d.message},
@@ -73,19 +73,20 @@ def _result(
         result["ruleIndex"] = rule_index[d.code]
     if index in file.accepted:
         # SPEC §8: accepted by the baseline, shown only with --show-accepted.
-        suppression = {"kind": "external", "status": "accepted"}
-        if file.accepted[index]:
-            suppression["justification"] = file.accepted[index]
+        suppression: dict[str, str] = {"kind": "external", "status": "accepted"}
+        justification = file.accepted[index]
+        if justification:
+            suppression["justification"] = justification
         result["suppressions"] = [suppression]
     return result
 
 
 def _artifact(file: FileReport, report: Report) -> dict:
     uri, relative = report.uri(file)
-    location = {"uri": uri}
+    location: dict[str, object] = {"uri": uri}
     if relative:
         location["uriBaseId"] = SRCROOT
-    artifact = {"location": location}
+    artifact: dict[str, object] = {"location": location}
     if file.size is not None:
         artifact["length"] = file.size
     sha256 = (file.facts or {}).get("sha256")
@@ -162,7 +163,7 @@ def document(report: Report) -> dict:
         "results": kept,
         "columnKind": "unicodeCodePoints",
     }
-    properties = {}
+    properties: dict[str, object] = {}
     if report.baseline is not None:
         properties.update(baseline=report.baseline, accepted=report.accepted, stale=report.stale)
     if omitted:
