@@ -178,18 +178,18 @@ def check(
         severity=severity, config=config, options=options,
     )
     if model is not None:
-        current = _current(model)
-        if current is not model:
-            return check_bytes(Contents(current), resolved.settings, file)
+        written = _written(model)
+        if written is not None:
+            return check_bytes(Contents(written), resolved.settings, file)
         return check_model(model, resolved.settings, file)
     return check_bytes(Contents(data), resolved.settings, file)
 
 
-def _current(model: Model) -> Model | bytes:
-    """What a model check reads: the bytes the model writes, or the model itself when
-    its decoding stopped (what it lost is what the check must report)."""
+def _written(model: Model) -> bytes | None:
+    """What a model check reads: the bytes the model writes, or None when its decoding
+    stopped and the model itself is checked (what it lost is what the check must report)."""
     if model.stopped:
-        return model
+        return None
     return dumps(model)
 
 

@@ -21,7 +21,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from types import UnionType
-from typing import Any, Protocol, TypedDict, Union, get_args, get_origin, get_type_hints
+from typing import Any, Protocol, TypedDict, TypeGuard, Union, get_args, get_origin, get_type_hints
 
 from avalint.errors import ArgumentError, ConfigError, ReadError
 
@@ -68,25 +68,25 @@ def _describe(value: object) -> str:
     return f"{type(value).__name__} {value!r}" if isinstance(value, (int, float, str)) else type(value).__name__
 
 
-def is_bytes_like(value: object) -> bool:
+def is_bytes_like(value: object) -> TypeGuard[bytes | bytearray | memoryview]:
     return isinstance(value, (bytes, bytearray, memoryview))
 
 
-def is_path(value: object) -> bool:
+def is_path(value: object) -> TypeGuard[str | os.PathLike]:
     return isinstance(value, (str, os.PathLike))
 
 
 def read_source(source: object, parameter: str = "source") -> tuple[bytes, str | None]:
     """The bytes of a source, and its path when it is one."""
     if is_bytes_like(source):
-        return bytes(source), None  # type: ignore[call-overload]
+        return bytes(source), None
     if isinstance(source, (bool, int)):
         raise ArgumentError(
             f"{parameter}: an int is not a source (a file descriptor would be read and closed); "
             "pass a path, the file's bytes, or a binary file object"
         )
     if is_path(source):
-        path = os.fspath(source)  # type: ignore[call-overload]
+        path = os.fspath(source)
         from avalint.reading import read_regular
 
         try:
@@ -230,7 +230,7 @@ def _config(config: object, path: str | None, codes: tuple[str, ...]):
         start = Path(path).resolve().parent if path is not None else None
         return discover_config(codes, start)
     if is_path(config):
-        return load_config(config, codes)  # type: ignore[arg-type]
+        return load_config(config, codes)
     raise ArgumentError(f"config: expected None, True or a path, not {_describe(config)}")
 
 

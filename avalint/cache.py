@@ -121,7 +121,9 @@ class Cache:
         directory: str | os.PathLike | None = None,
     ) -> None:
         if version is None:
-            from avalint._version import __version__ as version
+            from avalint._version import __version__
+
+            version = __version__
         self.directory = Path(directory) if directory is not None else Path(root) / CACHE_DIR
         # The directory is opened from its parent, one level at a time, never through a link.
         self.root, self.name = self.directory.parent, self.directory.name
@@ -159,7 +161,9 @@ class Cache:
         self._write(digest, [result, *kept])
         return diagnostics
 
-    def _mac(self, digest: str, key: str, records) -> str:
+    def _mac(self, digest: str, key: object, records: object) -> str:
+        """The entry's MAC over what it says (a stored entry's fields are checked by recomputing it)."""
+        assert self.key is not None  # only a cache with a key reads or writes entries (check)
         # JSON keeps the order of keys, so the text is the same when computed again from the entry read.
         material = json.dumps([digest, key, records], separators=(",", ":"))
         return hmac.new(self.key, material.encode(), "sha256").hexdigest()

@@ -85,7 +85,7 @@ def discover(
     patterns = (*ALWAYS_EXCLUDED, *exclude)
     found: list[Source] = []
     seen: set[str] = set()
-    filtered: list[Source] = []  # the sources .gitignore may take out
+    filtered: list[str] = []  # the paths .gitignore may take out
 
     def add(source: Source, walked: bool = True) -> None:
         key = source.display if source.path is None or source.member else os.path.realpath(source.path)
@@ -93,7 +93,7 @@ def discover(
             seen.add(key)
             found.append(source)
             if source.path is not None and (walked or force_exclude):
-                filtered.append(source)
+                filtered.append(source.path)
 
     for given in paths:
         if given == STDIN:
@@ -117,7 +117,7 @@ def discover(
         else:
             add(Source(_display(given), given), walked=False)
     if respect_gitignore and filtered:
-        ignored = git_ignored([source.path for source in filtered], root)
+        ignored = git_ignored(filtered, root)
         found = [source for source in found if source.path not in ignored]
     return found
 
@@ -126,10 +126,10 @@ def git_ignored(paths: list[str], root: Path) -> set[str]:
     """The ``paths`` git ignores, asked of git in one call, in the repository ``root`` is in;
     nothing outside a repository or without git. Names go to git as bytes, NUL-separated,
     so any file name (a newline, bytes that are not UTF-8) is asked about as it is."""
-    top = _git(["-C", os.fsencode(root), "rev-parse", "--show-toplevel"], None)
-    if top is None:
+    toplevel = _git(["-C", os.fsencode(root), "rev-parse", "--show-toplevel"], None)
+    if toplevel is None:
         return set()
-    top = os.path.realpath(os.fsdecode(top.rstrip(b"\n")))
+    top = os.path.realpath(os.fsdecode(toplevel.rstrip(b"\n")))
     # The directory resolved, the name kept: a link is asked about as itself, not as its target.
     asked = {os.path.join(os.path.realpath(os.path.dirname(os.path.abspath(p))), os.path.basename(p)): p for p in paths}
     inside = {name: path for name, path in asked.items() if name.startswith(top.rstrip(os.sep) + os.sep)}

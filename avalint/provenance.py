@@ -50,16 +50,16 @@ def rules_of(selected_for_run: frozenset[str], selected: frozenset[str], stopped
     from avalint.registry import rules
 
     catalog = rules()
-    ran, skipped = [], []
+    ran: list[str] = []
+    skipped: list[dict[str, str]] = []
     for code in sorted(selected_for_run):
         entry = catalog[code]
         if code not in selected:
             skipped.append({"code": code, "reason": PER_FILE_IGNORES})
-        elif not readable:
-            unread = code if code == "AVA100" else {"code": code, "reason": UNREADABLE}
-            (ran if code == "AVA100" else skipped).append(unread)
         elif code == "AVA100":
             ran.append(code)
+        elif not readable:
+            skipped.append({"code": code, "reason": UNREADABLE})
         elif stopped and entry.rule.needs_whole_file:
             skipped.append({"code": code, "reason": NEEDS_WHOLE_FILE})
         else:

@@ -91,12 +91,12 @@ def members(archive: str, display: str) -> list[Source]:
         if not name.lower().endswith(SUFFIX):
             continue
         shown = f"{display}{SEPARATOR}{name}"
-        error = None
+        refused: OSError | None = None
         if link:
-            error = _problem("a link member, not followed")
+            refused = _problem("a link member, not followed")
         elif _unsafe(name):
-            error = _problem("a member named outside the archive, not followed")
-        found.append(Source(shown, archive, error, member=Member(archive, name)))
+            refused = _problem("a member named outside the archive, not followed")
+        found.append(Source(shown, archive, refused, member=Member(archive, name)))
     return found
 
 

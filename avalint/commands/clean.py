@@ -35,7 +35,7 @@ def clean(cache_dir, config, isolated, quiet) -> None:
     common = CommonOptions(config=config, isolated=isolated, quiet=quiet)
     with reporting_errors(common.verbose):
         run = resolve(common)
-        found = [run.cache_directory(cache_dir), *_caches_under(Path.cwd(), CACHE_DIR)]
+        found: list[str | Path] = [run.cache_directory(cache_dir), *_caches_under(Path.cwd(), CACHE_DIR)]
         removed = 0
         for directory in dict.fromkeys(os.path.abspath(d) for d in found):
             if _remove_cache(directory):

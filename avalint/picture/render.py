@@ -13,6 +13,7 @@ writes the PNG, without metadata, so the same input gives the same bytes.
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -82,7 +83,7 @@ def png_bytes(pixels: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
-def render(model: Model, diagnostics: list[Diagnostic] = (), view: View = View()) -> Picture:
+def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = View()) -> Picture:
     """Draw ``model`` with the findings in ``diagnostics`` marked (when ``view.findings``)."""
     from avalint.picture.legend import draw_legend, legend_height
 
@@ -91,8 +92,8 @@ def render(model: Model, diagnostics: list[Diagnostic] = (), view: View = View()
     marks = marks_from(list(diagnostics)) if view.findings else Marks()
     drawable = np.zeros(len(patches), bool)
     drawable[grids.index] = True
-    tinted = [m for m in marks.patches if m.patch < len(patches) and drawable[m.patch]]
-    edges = [m for m in marks.edges if m.patch < len(patches) and drawable[m.patch]]
+    tinted = _on_drawn(marks.patches, drawable)
+    edges = _on_drawn(marks.edges, drawable)
     dots = _drawable_dots(model.vertices, marks.vertices)
     entries = legend_entries([*tinted, *edges, *dots], marks.names)
     notes = _notes(model, grids)
@@ -117,9 +118,16 @@ def render(model: Model, diagnostics: list[Diagnostic] = (), view: View = View()
     return Picture(pixels, len(patches), len(grids.index), grids.left_out, resolution, notes)
 
 
+def _on_drawn(marks: list[Mark], drawable: np.ndarray) -> list[Mark]:
+    """The marks on patches that are drawn."""
+    return [m for m in marks if m.patch is not None and m.patch < len(drawable) and drawable[m.patch]]
+
+
 def _drawable_dots(vertices: np.ndarray, marks: list[Mark]) -> list[Mark]:
     """The vertex marks of existing vertices at finite positions."""
-    return [m for m in marks if m.vertex < len(vertices) and np.isfinite(vertices[m.vertex]).all()]
+    return [
+        m for m in marks if m.vertex is not None and m.vertex < len(vertices) and np.isfinite(vertices[m.vertex]).all()
+    ]
 
 
 def _notes(model: Model, grids: Grids) -> list[str]:
@@ -216,7 +224,7 @@ def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark], view:
     color *= light[:, None]
     worst: dict[int, Severity] = {}
     for mark in tinted:
-        if mark.patch not in worst or worst[mark.patch].rank < mark.severity.rank:
+        if mark.patch is not None and (mark.patch not in worst or worst[mark.patch].rank < mark.severity.rank):
             worst[mark.patch] = mark.severity
     for severity in (Severity.INFO, Severity.WARNING, Severity.ERROR):
         named = [p for p, s in worst.items() if s is severity]
