@@ -9,6 +9,7 @@ whichever way the edge is walked.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from avalint.codec import layout as L
 from avalint.model import Bone, Model, Patches, Texture
@@ -41,7 +42,7 @@ def bilinear_controls(p1: np.ndarray, p4: np.ndarray, p16: np.ndarray, p13: np.n
     return points.astype(np.float32)
 
 
-def patches_for(vertices: np.ndarray, corners: np.ndarray, attributes: np.ndarray | None = None) -> Patches:
+def patches_for(vertices: ArrayLike, corners: ArrayLike, attributes: np.ndarray | None = None) -> Patches:
     """Bilinear patches over ``corners`` (P, 4) indices into ``vertices`` (N, 3)."""
     corners = np.asarray(corners, np.int32).reshape(-1, 4)
     v = np.asarray(vertices, np.float32)

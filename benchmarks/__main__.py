@@ -115,7 +115,7 @@ def _libtiff_packbits(planes: np.ndarray) -> tuple[int, bytes]:
 
 
 def bench_canonical(repeat: int) -> None:
-    from PIL import Image
+    from PIL import Image, TiffImagePlugin
 
     from avalint.codec import rle
 
@@ -125,6 +125,7 @@ def bench_canonical(repeat: int) -> None:
         ours = len(rle.encode_rows(plane))
         _, tiff = _libtiff_packbits(plane)
         image = Image.open(io.BytesIO(tiff))
+        assert isinstance(image, TiffImagePlugin.TiffImageFile)
         theirs = sum(image.tag_v2[279])  # StripByteCounts: the PackBits data alone
         worst = max(worst, ours / theirs)
     t_ours = measure.median_time(lambda: [rle.encode_rows(p) for p in planes], repeat)

@@ -650,7 +650,7 @@ def _vertex_unassigned() -> bytes:
       "at /bones, not one per vertex.")
 def _rig_without_skinning() -> bytes:
     model = skeleton()
-    return avalint.dumps(replace(model, bones=[replace(bone, vertices=[]) for bone in model.bones]))
+    return avalint.dumps(replace(model, bones=[replace(bone, vertices=np.zeros(0, np.int32)) for bone in model.bones]))
 
 
 @case("invalid", "AVA506_bone_name_empty", "The skeleton whose bone 2 has an empty name (a lone NUL).")

@@ -50,6 +50,7 @@ def textured(chunk: bytes, width: int = 4, height: int = 1) -> tuple[bytes, Mode
 
 
 def chunk_start(model: Model, patch: int) -> int:
+    assert model.layout is not None
     return model.layout.texture_size_offsets[patch] + 4
 
 

@@ -78,6 +78,7 @@ def check_invariants(data: bytes, model: Model, anomalies) -> None:
     stops = [a for a in model.decoder_anomalies if a.code in STOPS]
     # Decoding stops once, with the anomaly saying why, exactly when the end id was not reached.
     assert len(stops) <= 1
+    assert model.layout is not None  # a decoded model has its layout
     assert (len(stops) == 1) == (model.layout.end_id_offset is None)
     if not stops:
         assert avalint.dumps(model) == data  # decoded to the end: lossless, whatever it holds
@@ -129,6 +130,7 @@ def deep_chain_cuts(data: bytes) -> list[int]:
     so it is cut everywhere before and inside its first 20 bones, everywhere in its last bone,
     and at 40 places in between (the records in between are alike)."""
     layout = avalint.loads(data).layout
+    assert layout is not None
     first = layout.bones[20].offset
     last = layout.bones[-1].offset
     between = range(first, last, max(1, (last - first) // 40))
@@ -138,6 +140,7 @@ def deep_chain_cuts(data: bytes) -> list[int]:
 def check_truncation(original: Model, full: bytes, cut: int, traced: bool) -> None:
     model = decode(full[:cut], traced)
     layout = original.layout
+    assert layout is not None and layout.end_id_offset is not None and layout.reserved_offset is not None
     stops = [a for a in model.decoder_anomalies if a.code in STOPS]
     end = layout.end_id_offset + L.END_ID_SIZE
     if cut >= end:  # only trailing bytes were cut
@@ -223,6 +226,7 @@ SPLICED = ("valid/textured_cube", "valid/skeleton", "invalid/AVA301_overrun_stre
 def count_fields(model: Model) -> dict[int, str]:
     """Offsets of the count and size fields, by pointer (SPEC §1)."""
     layout = model.layout
+    assert layout is not None and layout.vertex_count_offset is not None and layout.patch_count_offset is not None
     fields = {layout.vertex_count_offset: "/vertices", layout.patch_count_offset: "/patches"}
     for index, offset in layout.texture_size_offsets.items():
         fields[offset] = f"/patches/{index}/texture/size"

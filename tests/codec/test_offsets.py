@@ -46,7 +46,7 @@ def pointer_of(what: str) -> str:
     raise AssertionError(f"unannotated field: {what!r}")
 
 
-def annotations() -> list[tuple[int, bytes, str, str]]:
+def annotated_fields() -> list[tuple[int, bytes, str, str]]:
     rows = []
     for line in (INTEROP / "one_patch.annotated.txt").read_text().splitlines():
         match = LINE.match(line)
@@ -57,7 +57,7 @@ def annotations() -> list[tuple[int, bytes, str, str]]:
 
 DATA = (INTEROP / "one_patch.ava").read_bytes()
 MODEL = avalint.loads(DATA)
-ANNOTATIONS = annotations()
+ANNOTATIONS = annotated_fields()
 
 
 def test_the_annotations_cover_the_file_contiguously():

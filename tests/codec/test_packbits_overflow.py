@@ -50,6 +50,7 @@ print("ok")
 
 @pytest.fixture(scope="module")
 def trapping_build(tmp_path_factory) -> Path:
+    assert COMPILER is not None  # needs_compiler skips the tests otherwise
     directory = tmp_path_factory.mktemp("packbits-ubsan")
     target = directory / f"_packbits{sysconfig.get_config_var('EXT_SUFFIX')}"
     subprocess.run(

@@ -80,7 +80,8 @@ def bone_trees(draw, vertex_count: int) -> list[Bone]:
     # Stored flags as a decoded file would hold them: non-zero exactly where the tree says.
     for bone, wanted in zip(bones, bone_flags(bones), strict=False):
         if draw(st.booleans()):
-            bone.stored_flags = tuple(draw(NONZERO_INT32) if w else 0 for w in wanted)
+            progeny, sibling = (draw(NONZERO_INT32) if w else 0 for w in wanted)
+            bone.stored_flags = (progeny, sibling)
     return bones
 
 

@@ -212,7 +212,7 @@ def surface_colors(text: str) -> set[tuple[int, int, int]]:
         pixels = pixels_of(base64.b64decode(data))
         opaque = pixels[pixels[..., 3] == 255][:, :3]
         values, counts = np.unique(opaque, axis=0, return_counts=True)
-        colors |= {tuple(int(c) for c in v) for v, n in zip(values, counts, strict=True) if n >= 2000}
+        colors |= {(int(r), int(g), int(b)) for (r, g, b), n in zip(values, counts, strict=True) if n >= 2000}
     return colors
 
 

@@ -47,7 +47,8 @@ def bone_trees(draw, vertex_count: int, in_range: bool) -> list[Bone]:
                           np.array(listed, np.int32)))
     for bone, wanted in zip(bones, bone_flags(bones), strict=False):
         if draw(st.booleans()):
-            bone.stored_flags = tuple(draw(st.sampled_from([1, 2, -1])) if w else 0 for w in wanted)
+            progeny, sibling = (draw(st.sampled_from([1, 2, -1])) if w else 0 for w in wanted)
+            bone.stored_flags = (progeny, sibling)
     return bones
 
 

@@ -112,10 +112,10 @@ def assert_keeps(model: Model, salvaged: bytes, kept: Kept) -> None:
         assert (got.width, got.height, got.chunk) == (texture.width, texture.height, texture.chunk)
     assert out.reserved == (model.reserved if kept.reserved else bytes(4))
     assert len(out.bones) == kept.bones
-    for got, bone in zip(out.bones, model.bones[: kept.bones], strict=False):
-        assert (got.name, got.parent) == (bone.name, bone.parent)
+    for got_bone, bone in zip(out.bones, model.bones[: kept.bones], strict=False):
+        assert (got_bone.name, got_bone.parent) == (bone.name, bone.parent)
         for part in ("translate", "rotate", "roll", "vertices"):
-            assert _bits(getattr(got, part)) == _bits(getattr(bone, part))
+            assert _bits(getattr(got_bone, part)) == _bits(getattr(bone, part))
 
 
 def with_i32(data: bytes, offset: int, value: int) -> bytes:

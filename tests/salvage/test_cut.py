@@ -42,7 +42,10 @@ def expectation(model, data: bytes, cut: int):
     # §9: a count too large for the bytes, in a file that still ends on its header id, is taken as the
     # damage (the file is then cut at the count) unless the structure singles out another value.
     untrusted = stop.code == "AVA104" and stop.pointer in ("/vertices", "/patches") and damaged[-4:] == model.header_id
-    return complete_records(model, stop.offset if untrusted else cut)
+    if untrusted:
+        assert stop.offset is not None  # a count's anomaly names the count's bytes
+        return complete_records(model, stop.offset)
+    return complete_records(model, cut)
 
 
 def check_cut(model, data: bytes, cut: int) -> None:
@@ -54,6 +57,7 @@ def check_cut(model, data: bytes, cut: int) -> None:
     if cut < L.HEADER_SIZE:
         assert out is None and report.outcome == "nothing"
         return
+    assert out is not None
     if report.outcome == "restored":  # the cut happened to leave a file with one working count
         assert report.correction is not None
         decoded = avalint.loads(out)

@@ -6,6 +6,7 @@ import io
 import json
 import tarfile
 import zipfile
+from typing import Literal
 
 import pytest
 from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
@@ -21,7 +22,7 @@ def zip_of(path, members: dict[str, bytes]):
     return path
 
 
-def tar_of(path, members: dict[str, bytes], mode: str = "w"):
+def tar_of(path, members: dict[str, bytes], mode: Literal["w", "w:gz", "w:xz"] = "w"):
     with tarfile.open(path, mode) as archive:
         for name, data in members.items():
             info = tarfile.TarInfo(name)

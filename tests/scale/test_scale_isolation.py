@@ -136,7 +136,7 @@ def test_workers_are_recycled_after_a_number_of_files(project, invoke, monkeypat
 
 
 def _children(pid: int) -> set[int]:
-    found = set()
+    found: set[int] = set()
     for task in os.listdir(f"/proc/{pid}/task"):
         with open(f"/proc/{pid}/task/{task}/children") as listing:
             found.update(int(child) for child in listing.read().split())
