@@ -214,8 +214,10 @@ def fix_bytes(
         entry = catalog[code]
         problems = fixable[code]
         ran.add(code)
+        repair = entry.fix_function
+        assert repair is not None  # _fixable keeps only the rules that have a fix
         try:
-            fixed_model = entry.module.fix(model, problems, ctx)
+            fixed_model = repair(model, problems, ctx)
         except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
             raise InternalError(
                 f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"

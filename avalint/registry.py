@@ -4,18 +4,29 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import lru_cache
-from types import ModuleType
+from typing import Protocol
 
 from avalint.errors import RegistryError
-from avalint.rule import Rule
+from avalint.rule import Context, FixFunction, Problem, Rule
+
+
+class RuleModule(Protocol):
+    """What a module of ``avalint.rules`` defines (``avalint.rule``); ``fix`` is optional."""
+
+    __name__: str
+    __doc__: str | None
+    RULE: Rule
+
+    def check(self, ctx: Context, /) -> Iterable[Problem]: ...
 
 
 @dataclass(frozen=True)
 class RuleEntry:
     rule: Rule
-    module: ModuleType
+    module: RuleModule
 
     @property
     def code(self) -> str:
@@ -27,7 +38,12 @@ class RuleEntry:
 
     @property
     def has_fix(self) -> bool:
-        return hasattr(self.module, "fix")
+        return self.fix_function is not None
+
+    @property
+    def fix_function(self) -> FixFunction | None:
+        """The module's ``fix(model, problems, ctx)``, when it has one."""
+        return getattr(self.module, "fix", None)
 
 
 @lru_cache(maxsize=1)

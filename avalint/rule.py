@@ -20,15 +20,21 @@ The module docstring is the rule's documentation, with the sections
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from avalint.diagnostics import Applicability, Severity
+from avalint.model import Anomaly, Model
 from avalint.options import OPTIONS, Options
 
-__all__ = ["DOC_SECTIONS", "Context", "Options", "Problem", "Rule", "problems_from_anomalies"]
+if TYPE_CHECKING:
+    from avalint.facts import Facts
+
+__all__ = [
+    "DOC_SECTIONS", "Check", "Context", "FixFunction", "Options", "Problem", "Rule", "problems_from_anomalies",
+]
 
 DOC_SECTIONS = ("What it checks", "Why it matters", "Example", "Fix", "Options")
 
@@ -75,7 +81,7 @@ class Problem:
     offset: int | None = None
     length: int | None = None
     fixable: bool = True
-    data: dict = field(default_factory=dict)
+    data: dict[str, Any] = field(default_factory=dict)
     # Tells apart findings of one rule at the same pointer (SPEC §8 fingerprints).
     key: str = ""
 
@@ -84,22 +90,29 @@ class Context:
     """What a rule is given: the model, the options, and shared analyses (``facts``)
     computed once per file however many rules use them."""
 
-    def __init__(self, model, options: Options | None = None) -> None:
+    def __init__(self, model: Model, options: Options | None = None) -> None:
         self.model = model
         self.options = options or Options()
 
     @cached_property
-    def facts(self):
+    def facts(self) -> Facts:
         from avalint.facts import Facts
 
         return Facts(self.model, self.options)
 
-    def anomalies(self, code: str) -> Iterator:
+    def anomalies(self, code: str) -> Iterator[Anomaly]:
         """The decoder's anomalies of one code, in file order."""
         return (a for a in self.model.anomalies if a.code == code)
 
 
-def problems_from_anomalies(ctx: Context, code: str, fixable=True, advice: str = "") -> Iterable[Problem]:
+# A rule module's two functions (see the module docstring).
+Check = Callable[[Context], Iterable[Problem]]
+FixFunction = Callable[[Model, list[Problem], Context], Model]
+
+
+def problems_from_anomalies(
+    ctx: Context, code: str, fixable: bool | Callable[[Anomaly], bool] = True, advice: str = ""
+) -> Iterator[Problem]:
     """The problems of a rule that reports what the decoder recorded.
 
     ``fixable`` is a bool, or a function of the anomaly deciding per instance;
