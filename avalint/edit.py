@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from avalint.facts import EDGE_INTERIOR
 from avalint.model import Model, Patches
@@ -114,11 +115,11 @@ def resolve_chains(into: np.ndarray) -> np.ndarray:
 
 def snap_edges(
     model: Model,
-    first: np.ndarray,
-    first_side: np.ndarray,
-    second: np.ndarray,
-    second_side: np.ndarray,
-    same_direction: np.ndarray,
+    first: ArrayLike,
+    first_side: ArrayLike,
+    second: ArrayLike,
+    second_side: ArrayLike,
+    same_direction: ArrayLike,
 ) -> Model:
     """Both edges of each shared pair given their mean interior points (R9).
 

@@ -22,8 +22,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from avalint.diagnostics import Severity
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA101",
@@ -34,7 +36,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return problems_from_anomalies(
         ctx, RULE.code, fixable=False, advice="check that this is an AVA file, or restore it from a good copy"
     )

@@ -29,8 +29,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules._budget import at_least, deepest_bone, limit, over
 from avalint.wording import plural
 
@@ -44,7 +46,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
     count_limit = limit(ctx, "max-bones")
     if count_limit is not None and len(model.bones) > count_limit:

@@ -24,10 +24,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import replace
 
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA501",
@@ -39,11 +41,11 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return problems_from_anomalies(ctx, "AVA501", advice="run `avalint fix` to write 1")
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     # Without stored flags the encoder writes 0/1 from the tree, which a decoded
     # model's stored flags agree with (non-zero exactly where a child or sibling follows).
     indices = {problem.data["bone"] for problem in problems}

@@ -22,8 +22,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules.bone_name_encoding import display_name, name_span
 
 RULE = Rule(
@@ -35,7 +37,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     first: dict[bytes, int] = {}
     repeats: list[tuple[int, int]] = []
     for index, bone in enumerate(ctx.model.bones):
@@ -45,10 +47,12 @@ def check(ctx):
         if earlier != index:
             repeats.append((index, earlier))
     for index, earlier in repeats:
+        offset, length = name_span(ctx.model, index)
         yield Problem(
             f"/bones/{index}/name",
             f"bone {index} is named {display_name(ctx.model.bones[index].name)}, like bone {earlier}; "
             "rename one of them so each bone can be found by name",
-            *name_span(ctx.model, index),
+            offset,
+            length,
             data={"bone": index, "first": earlier},
         )

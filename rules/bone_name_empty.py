@@ -22,8 +22,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules.bone_name_encoding import name_span
 from avalint.wording import plural
 
@@ -36,15 +38,17 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     bones = ctx.model.bones
     for index in [i for i, bone in enumerate(bones) if not bone.name]:
         parent = bones[index].parent
         where = "a root" if parent is None else f"a child of bone {parent}"
+        offset, length = name_span(ctx.model, index)
         yield Problem(
             f"/bones/{index}/name",
             f"bone {index} ({where}, {plural(len(bones[index].vertices), 'vertex', 'vertices')}) has an empty name; "
             "give it a unique name",
-            *name_span(ctx.model, index),
+            offset,
+            length,
             data={"bone": index},
         )

@@ -25,9 +25,10 @@ Options
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.wording import plural
 
 RULE = Rule(
@@ -62,7 +63,7 @@ def name_span(model, index: int) -> tuple[int | None, int | None]:
     return bone.name_offset, bone.name_length
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     for index, bone in enumerate(ctx.model.bones):
         found = _NOT_PRINTABLE.search(bone.name)
         if found is None:

@@ -23,10 +23,13 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 RULE = Rule(
@@ -39,7 +42,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
     table = ctx.facts.bone_vertices
     rows = np.flatnonzero(table.valid)
@@ -65,5 +68,5 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return without_positions(model, problems)

@@ -24,12 +24,14 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import replace
 
 import numpy as np
 
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 from avalint.rules.bone_name_encoding import display_name
 from avalint.wording import plural
 
@@ -65,7 +67,7 @@ def without_positions(model, problems):
     return replace(model, bones=bones, layout=None, decoder_anomalies=[])
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
     table = ctx.facts.bone_vertices
     count = len(model.vertices)
@@ -80,5 +82,5 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return without_positions(model, problems)

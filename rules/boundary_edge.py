@@ -27,8 +27,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA214",
@@ -41,7 +43,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     table = ctx.facts.edges
     for entry in table.boundary.tolist():
         patch, side = int(table.patch[entry]), int(table.side[entry])

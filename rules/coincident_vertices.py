@@ -31,12 +31,15 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.facts import format_number, format_point
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA206",
@@ -49,7 +52,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     vertices = ctx.model.vertices
     lowest = facts.coincident_with
@@ -74,7 +77,7 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     into = np.arange(len(model.vertices), dtype=np.int64)
     into[[p.data["vertex"] for p in problems]] = [p.data["into"] for p in problems]
     return edit.weld_vertices(model, edit.resolve_chains(into))

@@ -27,14 +27,15 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import replace
 
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Patches
-from avalint.rule import Problem, Rule
+from avalint.model import Model, Patches
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA402",
@@ -67,7 +68,7 @@ def f32_bounds(color_range) -> tuple[np.float32, np.float32]:
         return np.float32(low), np.float32(high)
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     low, high = f32_bounds(ctx.options.color_range)
     if ctx.facts.attributes_finite:
         lowest, highest = ctx.facts.attribute_range
@@ -99,6 +100,6 @@ def with_clamped_attributes(model, problems, low, high):
     return replace(model, patches=patches, layout=None, decoder_anomalies=[])
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     low, high = f32_bounds(ctx.options.color_range)
     return with_clamped_attributes(model, problems, low, high)

@@ -22,11 +22,14 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 from avalint.wording import plural
 
 RULE = Rule(
@@ -39,7 +42,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     count = facts.vertex_count
     for patch, corner in np.argwhere(~facts.corner_valid).tolist():
@@ -55,7 +58,7 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     drop = np.zeros(len(model.patches), bool)
     drop[[p.data["patch"] for p in problems]] = True
     return edit.drop_patches(model, drop)

@@ -23,10 +23,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA203",
@@ -37,7 +39,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     corners = ctx.facts.corners
     for patch in np.flatnonzero(~ctx.facts.patch_distinct).tolist():
         cycle = corners[patch].tolist()

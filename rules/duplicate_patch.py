@@ -26,11 +26,14 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA204",
@@ -87,7 +90,7 @@ def _corner_set_hash(corners: np.ndarray) -> np.ndarray:
     return x.sum(axis=1, dtype=np.uint64)
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     patches = np.flatnonzero(facts.patch_valid)
     # One cheap sort of order-free hashes finds the candidates; only patches whose
@@ -125,7 +128,7 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     drop = np.zeros(len(model.patches), bool)
     drop[[p.data["patch"] for p in problems]] = True
     return edit.drop_patches(model, drop)

@@ -30,13 +30,16 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint import edit
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
 from avalint.facts import EDGE_INTERIOR, format_number, format_point
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA211",
@@ -49,15 +52,15 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     shared = facts.shared
     tolerance = facts.edge_tolerance
     with np.errstate(invalid="ignore"):
         # Two columns: elementwise on them is much faster than a reduction along axis 1.
-        first, second = shared.distance[:, 0], shared.distance[:, 1]
-        finite = np.isfinite(first) & np.isfinite(second)
-        cracked = finite & (np.maximum(first, second) > tolerance)
+        first_gap, second_gap = shared.distance[:, 0], shared.distance[:, 1]
+        finite = np.isfinite(first_gap) & np.isfinite(second_gap)
+        cracked = finite & (np.maximum(first_gap, second_gap) > tolerance)
     controls = ctx.model.patches.controls
     for pair in np.flatnonzero(cracked).tolist():
         first, second = int(shared.first[pair]), int(shared.second[pair])
@@ -85,7 +88,7 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     columns = {
         key: [p.data[key] for p in problems]
         for key in ("first", "first_side", "second", "second_side", "same_direction")

@@ -20,10 +20,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import replace
 
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA105",
@@ -35,9 +37,9 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return problems_from_anomalies(ctx, "AVA105", advice="run `avalint fix` to rewrite the end id")
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return replace(model, end_id=model.header_id, decoder_anomalies=[], layout=None)

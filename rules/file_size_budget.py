@@ -25,8 +25,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from avalint.diagnostics import Severity
-from avalint.rule import Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules._budget import file_size, over_budget
 from avalint.wording import plural
 
@@ -40,7 +42,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     # the size is None for a model built in memory
     return over_budget(
         ctx, "max-file-size", "", file_size,

@@ -24,10 +24,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA213",
@@ -38,7 +40,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     shared = ctx.facts.shared
     for pair in np.flatnonzero(shared.same_direction).tolist():
         first, second = int(shared.first[pair]), int(shared.second[pair])

@@ -25,11 +25,14 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 from avalint.rules.color_out_of_range import with_clamped_attributes
 
 RULE = Rule(
@@ -47,7 +50,7 @@ MAGNITUDE_ATTRIBUTES = (
 _COLUMNS = np.array([L.ATTRIBUTE_INDEX[name] for name in MAGNITUDE_ATTRIBUTES], np.intp)
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     if ctx.facts.attributes_finite and ctx.facts.attribute_range[0][_COLUMNS].min(initial=0.0) >= 0:
         return  # the common case, from the per-attribute minimums alone
     values = ctx.model.patches.attributes[:, _COLUMNS]
@@ -63,5 +66,5 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return with_clamped_attributes(model, problems, np.float32(0.0), np.float32(np.inf))

@@ -24,11 +24,13 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA401",
@@ -39,7 +41,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     if ctx.facts.attributes_finite:
         return
     attributes = ctx.model.patches.attributes

@@ -23,10 +23,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA509",
@@ -48,7 +50,7 @@ def _transforms(bones) -> np.ndarray:
     return np.array([(bone.translate, bone.rotate, bone.roll) for bone in bones], np.float32)
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     bones = ctx.model.bones
     if not bones:
         return

@@ -24,12 +24,14 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Severity
 from avalint.facts import all_finite, format_point
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA202",
@@ -40,7 +42,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     vertices = ctx.model.vertices
     for vertex in np.flatnonzero(~ctx.facts.vertex_finite).tolist():
         yield Problem(

@@ -25,8 +25,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA212",
@@ -37,7 +39,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     table = ctx.facts.edges
     for group in table.non_manifold.tolist():
         start = int(table.group_start[group])

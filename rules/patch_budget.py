@@ -25,8 +25,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from avalint.diagnostics import Severity
-from avalint.rule import Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules._budget import over_budget, patch_count
 from avalint.wording import plural
 
@@ -40,7 +42,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return over_budget(
         ctx, "max-patches", "/patches", patch_count,
         lambda count: f"the file has {plural(count, 'patch', 'patches')}",

@@ -29,10 +29,13 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.facts import repack_losses
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA302",
@@ -44,7 +47,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     textures = ctx.model.patches.textures
     for problem in problems_from_anomalies(ctx, RULE.code):
         if repack_losses(textures[problem.data["patch"]]):
@@ -56,5 +59,5 @@ def check(ctx):
         yield problem
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return edit.repack_textures(model, {problem.data["patch"] for problem in problems})

@@ -26,10 +26,13 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint import edit
 from avalint.codec import rle
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 from avalint.wording import plural
 
 RULE = Rule(
@@ -47,7 +50,7 @@ def _shortest_possible(width: int, height: int) -> int:
     return 4 * height * 2 * -(-width // rle.MAX_PACKET)
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     layout = ctx.model.layout
     for index, texture in sorted(ctx.model.patches.textures.items()):
         if not texture.stored or not texture.decodable:
@@ -77,5 +80,5 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return edit.repack_textures(model, {problem.data["patch"] for problem in problems})

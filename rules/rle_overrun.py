@@ -30,9 +30,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA301",
@@ -48,7 +51,7 @@ def _stream_exact(anomaly) -> bool:
     return bool(anomaly.details.get("stream_exact"))
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     for problem in problems_from_anomalies(ctx, RULE.code, fixable=_stream_exact):
         if problem.fixable:
             problem.message += (
@@ -63,7 +66,7 @@ def check(ctx):
         yield problem
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     # Texture.pixels decodes a stream-exact chunk by its continuous-stream reading;
     # a texture whose scan does not say stream-exact is never touched (safe fix).
     textures = model.patches.textures

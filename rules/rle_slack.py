@@ -26,10 +26,13 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.facts import repack_losses
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA304",
@@ -41,7 +44,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     textures = ctx.model.patches.textures
     for problem in problems_from_anomalies(ctx, RULE.code):
         if "AVA301" in repack_losses(textures[problem.data["patch"]]):
@@ -53,5 +56,5 @@ def check(ctx):
         yield problem
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return edit.repack_textures(model, {problem.data["patch"] for problem in problems})

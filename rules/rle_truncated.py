@@ -31,10 +31,13 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.facts import repack_losses
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 from avalint.wording import plural
 
 RULE = Rule(
@@ -47,7 +50,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     textures = ctx.model.patches.textures
     for problem in problems_from_anomalies(ctx, RULE.code):
         texture = textures[problem.data["patch"]]
@@ -78,6 +81,6 @@ def check(ctx):
         yield problem
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     # Texture.pixels zero-fills what the rows do not reach.
     return edit.repack_textures(model, {problem.data["patch"] for problem in problems})

@@ -31,8 +31,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules._budget import at_least, limit, over, texture_sizes, total_pixels
 from avalint.wording import plural
 
@@ -47,7 +49,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     side = limit(ctx, "max-texture-side")
     if side is not None:
         for index, width, height in texture_sizes(ctx.model):

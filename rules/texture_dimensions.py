@@ -26,11 +26,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import replace
 
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Patches
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model, Patches
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA305",
@@ -42,13 +43,13 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return problems_from_anomalies(
         ctx, RULE.code, advice="re-export the texture, or run `avalint fix --unsafe-fixes` to drop it"
     )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     dropped = {problem.data["patch"] for problem in problems}
     textures = {index: texture for index, texture in model.patches.textures.items() if index not in dropped}
     patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)

@@ -25,8 +25,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules._budget import texture_sizes
 
 RULE = Rule(
@@ -43,7 +45,7 @@ def _power_of_two(value: int) -> bool:
     return value & (value - 1) == 0
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     for index, width, height in texture_sizes(ctx.model):
         sides = [
             f"{name} {value}" for name, value in (("width", width), ("height", height)) if not _power_of_two(value)

@@ -24,9 +24,11 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.codec import layout as L
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule, problems_from_anomalies
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA306",
@@ -40,7 +42,7 @@ RULE = Rule(
 _ADVICE = "; shrink the texture, or raise max-texture-pixels if it is meant to be this large"
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     # The engine decodes with ctx.options.max_texture_pixels, so the decoder's
     # anomalies are the findings; a model decoded with a higher limit is also
     # held to the limit in force now.

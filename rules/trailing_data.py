@@ -26,10 +26,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import replace
 
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA106",
@@ -41,9 +43,9 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return problems_from_anomalies(ctx, RULE.code, advice="run `avalint fix --unsafe-fixes` to drop them")
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     return replace(model, trailing=b"", decoder_anomalies=[], layout=None)

@@ -24,8 +24,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from avalint.diagnostics import Severity
-from avalint.rule import Rule
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA100",
@@ -37,6 +39,6 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     """Reading happens before decoding: the engine reports AVA100 itself."""
     return ()

@@ -21,8 +21,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from avalint.diagnostics import Severity
-from avalint.rule import Rule, problems_from_anomalies
+from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
     code="AVA102",
@@ -33,7 +35,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return problems_from_anomalies(
         ctx, RULE.code, fixable=False, advice="findings after the header may come from reading the wrong layout"
     )

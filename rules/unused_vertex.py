@@ -26,12 +26,15 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.facts import format_point
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA205",
@@ -44,7 +47,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     vertices = ctx.model.vertices
     for vertex in np.flatnonzero(~ctx.facts.vertex_used).tolist():
         yield Problem(
@@ -55,7 +58,7 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     remove = np.zeros(len(model.vertices), bool)
     remove[[p.data["vertex"] for p in problems]] = True
     return edit.remove_vertices(model, remove)

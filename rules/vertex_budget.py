@@ -27,8 +27,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 from avalint.diagnostics import Severity
-from avalint.rule import Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.rules._budget import over_budget, vertex_count
 from avalint.wording import plural
 
@@ -41,7 +43,7 @@ RULE = Rule(
     options=("max-vertices",),
 )
 
-def check(ctx):
+def check(ctx: Context) -> Iterable[Problem]:
     return over_budget(
         ctx, "max-vertices", "/vertices", vertex_count,
         lambda count: f"the file has {plural(count, 'vertex', 'vertices')}",

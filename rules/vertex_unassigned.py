@@ -30,10 +30,12 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.wording import plural
 
 RULE = Rule(
@@ -47,7 +49,7 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
     if not model.bones:
         return
