@@ -36,6 +36,8 @@ def complete_before(data: bytes, cut: int) -> int:
     """Records (vertices, patches whose corners index kept vertices, bones) wholly before ``cut``."""
     model = avalint.loads(data)
     layout = model.layout
+    # A whole file: every offset is known.
+    assert layout is not None and layout.vertices_offset is not None and layout.reserved_offset is not None
     vertices = max(0, min(len(model.vertices), (cut - layout.vertices_offset) // L.VERTEX_SIZE))
     if cut < layout.vertices_offset:
         vertices = 0
@@ -72,6 +74,7 @@ def cut_files(seed: int = 1997) -> dict:
 
 def count_fields(data: bytes) -> list[int]:
     layout = avalint.loads(data).layout
+    assert layout is not None and layout.patch_count_offset is not None  # a whole file
     return [L.HEADER_SIZE, layout.patch_count_offset, *layout.texture_size_offsets.values(),
             *(bone.count_offset for bone in layout.bones)]
 
