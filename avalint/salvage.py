@@ -28,6 +28,7 @@ input's, byte for byte (``VerificationError`` otherwise).
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
@@ -242,6 +243,7 @@ class _Structure:
         self.u8 = np.frombuffer(data, np.uint8)
         self.walked = 0
         self.chains: dict[int, _Chain] = {}
+        self._records: dict[int, _Records] = {}
 
     def i32_at(self, positions: np.ndarray) -> np.ndarray:
         """The i32 at each byte position (each with 4 bytes after it)."""
@@ -325,31 +327,16 @@ class _Structure:
         empty = bones == self.size - L.END_ID_SIZE
         return empty | self.bones_fit(bones, np.ones(len(bones), np.int64))
 
-    # -- the walk: a few records, read as the decoder reads them ---------------------
-    def walk(self, pos: int, patches: int, reserved: bool, pending: int | None, vertex_count: int) -> bool | None:
-        """Read what must follow ``pos``: ``patches`` patch records, the reserved field if ``reserved``,
+    # -- the walk: the records that must follow, read as the decoder reads them --------
+    def walk(self, start: _Start, reserved: bool, pending: int | None, budget: int) -> bool | None:
+        """Read what must follow a candidate: its patch records, the reserved field if ``reserved``,
         then a whole bone tree (``pending`` None) or ``pending`` more subtrees, then the end id at the
-        end of the file. False when that cannot be, True when it is exactly so, None when the budget
-        ran out first (the decoder decides)."""
-        data, size = self.data, self.size
-        budget = WALK_BUDGET
-        for _ in range(patches):
-            if budget == 0:
-                return None
-            budget -= 1
-            self.walked += 1
-            if pos + L.PATCH_SIZE > size:
-                return False
-            corners = np.frombuffer(data, "<i4", 4, pos)
-            if corners.min() < 0 or corners.max() >= vertex_count:
-                return False
-            width, height = _i32(data, pos + 224), _i32(data, pos + 228)
-            pos += L.PATCH_SIZE
-            if (width, height) != (0, 0):
-                chunk = _i32(data, pos) if pos + 4 <= size else -1
-                if chunk < 0 or pos + 4 + chunk > size:
-                    return False
-                pos += 4 + chunk
+        end of the file. False when that cannot be, True when it is exactly so, None when the bound
+        was reached first (the decoder decides). ``budget``: patch records this walk may read anew."""
+        pos = self.records(start.vertex_count).land(start.position, start.patches, budget)
+        if pos is None or pos < 0:
+            return None if pos is None else False
+        size = self.size
         if reserved:
             pos += L.RESERVED_SIZE
             if size - pos <= L.END_ID_SIZE:  # R13: an empty tree leaves exactly the end id
@@ -366,8 +353,32 @@ class _Structure:
             and pending + chain.total == 0
             and pending + chain.lowest > 0
             and chain.low >= 0
-            and chain.high < vertex_count
+            and chain.high < start.vertex_count
         )
+
+    def records(self, vertex_count: int) -> _Records:
+        """The patch records read so far for candidates with ``vertex_count`` vertices."""
+        if vertex_count not in self._records:
+            self._records[vertex_count] = _Records(self, vertex_count)
+        return self._records[vertex_count]
+
+    def next_record(self, pos: int, vertex_count: int) -> int:
+        """R8: where the patch record at ``pos`` ends, texture chunk included, or -1 when no record whose
+        corners index existing vertices can stand there."""
+        data, size = self.data, self.size
+        if pos + L.PATCH_SIZE > size:
+            return -1
+        corners = struct.unpack_from("<4i", data, pos)
+        if min(corners) < 0 or max(corners) >= vertex_count:
+            return -1
+        width, height = struct.unpack_from("<ii", data, pos + L.PATCH_FIELD_OFFSETS["width"])
+        pos += L.PATCH_SIZE
+        if (width, height) == (0, 0):
+            return pos
+        chunk = _i32(data, pos) if pos + L.TEXTURE_SIZE_FIELD <= size else -1
+        if chunk < 0 or pos + L.TEXTURE_SIZE_FIELD + chunk > size:
+            return -1
+        return pos + L.TEXTURE_SIZE_FIELD + chunk
 
     def _bone(self, pos: int) -> tuple[int, int, int, int] | None:
         """(flags - 1, end, lowest, highest vertex index) of the bone record at ``pos``, or None."""
@@ -435,6 +446,89 @@ _EMPTY = _Chain(True)
 _BROKEN = _Chain(False)
 
 
+@dataclass(eq=False)
+class _Run:
+    """Positions reached by reading patch records one after the other from ``positions[0]``.
+
+    Past its last position a run goes on in ``link`` (the run and index the
+    next record leads to), or ends there (``ended``: no record can be read at
+    its last position), or is still ``open`` (not read further yet).
+    """
+
+    positions: list[int]
+    link: tuple[_Run, int] | None = None
+    ended: bool = False
+
+    @property
+    def open(self) -> bool:
+        return self.link is None and not self.ended
+
+
+class _Records:
+    """Patch records read from any position at most once, for every candidate of one vertex count.
+
+    A wrong candidate often falls into step with the true records (it starts at
+    a later record of the file): it then reads the positions an earlier
+    candidate read, and lands ``count`` records on in one lookup instead of a
+    walk of its own.
+    """
+
+    def __init__(self, structure: _Structure, vertex_count: int) -> None:
+        self.structure = structure
+        self.vertex_count = vertex_count
+        self.at: dict[int, tuple[_Run, int]] = {}
+
+    def land(self, pos: int, count: int, budget: int) -> int | None:
+        """The position after ``count`` records from ``pos``; -1 when they cannot all be read; None when
+        ``budget`` new records (or the bound of all walks) were read first."""
+        if pos not in self.at:
+            self.at[pos] = (_Run([pos]), 0)
+        run, target = self.at[pos]
+        target += count
+        s = self.structure
+        while target >= len(run.positions):
+            if run.ended:
+                return -1
+            if s.walked >= MAX_WALKED or (run.open and budget <= 0):
+                return None
+            if run.link is not None:
+                s.walked += 1  # a hop counts as a record read: the bound holds however runs link
+                target += run.link[1] - len(run.positions)
+                run = run.link[0]
+            else:
+                budget -= self._extend(run, min(target + 1 - len(run.positions), budget))
+        return run.positions[target]
+
+    def _extend(self, run: _Run, most: int) -> int:
+        """Read up to ``most`` records past the end of an open run: how many were read."""
+        s = self.structure
+        for done in range(most):
+            if s.walked >= MAX_WALKED:
+                return done
+            s.walked += 1
+            following = s.next_record(run.positions[-1], self.vertex_count)
+            if following < 0:
+                run.ended = True
+            elif following in self.at:
+                run.link = self.at[following]
+            else:
+                self.at[following] = (run, len(run.positions))
+                run.positions.append(following)
+                continue
+            return done + 1
+        return most
+
+
+@dataclass(frozen=True)
+class _Start:
+    """Where a candidate's walk starts: ``patches`` patch records at ``position``, ``vertex_count`` vertices."""
+
+    value: int
+    position: int
+    patches: int
+    vertex_count: int
+
+
 # -- the count search -----------------------------------------------------------------
 
 
@@ -456,11 +550,12 @@ class _Candidates:
         self.patches.append(np.broadcast_to(np.asarray(patches, np.int64), np.shape(values)))
         self.vertex_counts.append(np.broadcast_to(np.asarray(vertex_counts, np.int64), np.shape(values)))
 
-    def rows(self):
+    def rows(self) -> Iterator[_Start]:
         for values, starts, patches, counts in zip(
-            self.values, self.starts, self.patches, self.vertex_counts, strict=False
+            self.values, self.starts, self.patches, self.vertex_counts, strict=True
         ):
-            yield from zip(values.tolist(), starts.tolist(), patches.tolist(), counts.tolist(), strict=False)
+            for row in zip(values.tolist(), starts.tolist(), patches.tolist(), counts.tolist(), strict=True):
+                yield _Start(*row)
 
 
 def _vertex_candidates(s: _Structure, count_offset: int) -> _Candidates:
@@ -589,43 +684,95 @@ def _with_i32(data: bytes, offset: int, value: int) -> bytes:
     return bytes(out)
 
 
+def _candidates(s: _Structure, model: Model, stop: Anomaly) -> _Candidates:
+    """The values of the count at ``stop`` that pass the numpy sieve, by the field it is."""
+    pointer, offset = stop.pointer, _offset(stop)
+    if pointer == "/vertices":
+        return _vertex_candidates(s, offset)
+    if pointer == "/patches":
+        return _patch_candidates(s, offset, len(model.vertices))
+    if pointer.endswith("/texture/size"):
+        return _texture_candidates(s, model, offset, _index(pointer))
+    return _bone_candidates(s, model, offset, _index(pointer))
+
+
+def _sieve(s: _Structure, found: _Candidates) -> tuple[list[_Start], str | None]:
+    """The candidates whose walk does not rule them out, those the walk confirms first; and why the
+    sieve stopped before the last candidate, if it did.
+
+    Each walk first reads at most ``WALK_BUDGET`` patch records anew, so no candidate spends the
+    bound of all walks alone; the candidates left undecided then walk again in order, sharing what
+    is left of the bound (the first of them usually reads the true records to their end, and the
+    others, in step with them, are then decided by a lookup).
+    """
+    sure: list[_Start] = []
+    unsure: list[_Start] = []
+    verdict = None
+    for start in found.rows():
+        if s.walked >= MAX_WALKED:
+            verdict = f"the walks reached their bound of {MAX_WALKED} records before the candidates ran out"
+            break
+        result = s.walk(start, found.reserved, found.pending, WALK_BUDGET)
+        if result is not False:
+            (sure if result else unsure).append(start)
+        if len(sure) > MAX_DECODED:
+            verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
+            break
+    undecided = []
+    for start in unsure:
+        result = s.walk(start, found.reserved, found.pending, MAX_WALKED)
+        if result is not False:
+            (sure if result else undecided).append(start)
+    if verdict is None and len(sure) + len(undecided) > MAX_DECODED:
+        verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
+    return sure + undecided, verdict
+
+
+def _decide(data: bytes, model: Model, stop: Anomaly, survivors: list[_Start], sieved: str | None,
+            max_pixels: int) -> tuple[list[int], int, str]:
+    """Decode the survivors (§9: at most ``MAX_DECODED``): the values that work, how many were decoded,
+    and the verdict.
+
+    When the sieve could not rule out all but ``MAX_DECODED``, no value can be shown to be the only
+    one; the first survivors are still decoded until two work, to tell an ambiguous count from one
+    the bounds left undecided.
+    """
+    header_faults = {a.code for a in model.decoder_anomalies} & {"AVA101", "AVA102"}
+    working: list[int] = []
+    decoded = 0
+    for start in survivors[:MAX_DECODED]:
+        if sieved is not None and len(working) == 2:
+            break
+        decoded += 1
+        candidate = loads(_with_i32(data, _offset(stop), start.value), max_texture_pixels=max_pixels)
+        if _works(candidate, header_faults):
+            working.append(start.value)
+    listed = ", ".join(map(str, working[:8]))
+    if sieved is not None:
+        shown = f" ({listed}): ambiguous" if len(working) > 1 else ""
+        return working, decoded, f"{sieved}; {len(working)} of the {decoded} decoded work{shown}"
+    verdict = {0: "no candidate works", 1: "exactly one candidate works"}.get(
+        len(working), f"{len(working)} candidates work ({listed}): ambiguous"
+    )
+    return working, decoded, verdict
+
+
 def _search(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[int | None, Search]:
     """The one value of the count at ``stop`` that the structure singles out, if there is one."""
     pointer = stop.pointer
     s = _Structure(data, len(data) // L.VERTEX_SIZE + 1 if pointer == "/vertices" else len(model.vertices))
-    if pointer == "/vertices":
-        found = _vertex_candidates(s, stop.offset)
-    elif pointer == "/patches":
-        found = _patch_candidates(s, stop.offset, len(model.vertices))
-    elif pointer.endswith("/texture/size"):
-        found = _texture_candidates(s, model, stop.offset, _index(pointer))
-    else:
-        found = _bone_candidates(s, model, stop.offset, _index(pointer))
-    survivors: list[int] = []
-    verdict = None
-    for value, start, patches, vertex_count in found.rows():
-        if s.walked >= MAX_WALKED:
-            verdict = f"the walks reached their bound of {MAX_WALKED} records before the candidates ran out"
-            break
-        if s.walk(start, patches, found.reserved, found.pending, vertex_count) is False:
-            continue
-        survivors.append(value)
-        if len(survivors) > MAX_DECODED:
-            verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
-            break
-    header_faults = {a.code for a in model.decoder_anomalies} & {"AVA101", "AVA102"}
-    working: list[int] = []
-    decoded = 0
-    if verdict is None:
-        for value in survivors:
-            decoded += 1
-            if _works(loads(_with_i32(data, stop.offset, value), max_texture_pixels=max_pixels), header_faults):
-                working.append(value)
-        verdict = {0: "no candidate works", 1: "exactly one candidate works"}.get(
-            len(working), f"{len(working)} candidates work ({', '.join(map(str, working[:8]))}): ambiguous"
-        )
+    found = _candidates(s, model, stop)
+    survivors, sieved = _sieve(s, found)
+    working, decoded, verdict = _decide(data, model, stop, survivors, sieved, max_pixels)
     report = Search(pointer, found.considered, s.walked, decoded, len(working), verdict)
-    return (working[0] if len(working) == 1 else None), report
+    return (working[0] if len(working) == 1 and sieved is None else None), report
+
+
+def _offset(anomaly: Anomaly) -> int:
+    """The offset of a stop that names a field (every AVA104 does)."""
+    if anomaly.offset is None:
+        raise ValueError(f"{anomaly.code} at {anomaly.pointer} has no offset")
+    return anomaly.offset
 
 
 # -- salvage ----------------------------------------------------------------------------

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import struct
 
+import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from models import models
@@ -102,9 +103,9 @@ def test_a_repeating_bone_pattern_cannot_make_the_search_decode_more_than_64():
     raw = avalint.dumps(model)
     damaged = with_i32(raw, Layout.of(model).texture_size_fields[5], -1)
     out, report = salvage_bytes(damaged)
-    assert report.search.decoded == 0 and report.correction is None
-    assert "more than 64" in report.search.verdict
-    assert report.search.walked <= MAX_WALKED + WALK_BUDGET
+    assert report.search.decoded <= MAX_DECODED and report.correction is None
+    assert "more than 64" in report.search.verdict and report.search.working == 2  # decoded until shown ambiguous
+    assert report.search.walked <= MAX_WALKED
     assert_keeps(model, out, complete_records(model, Layout.of(model).texture_size_fields[5]))
 
 
@@ -113,7 +114,7 @@ def test_all_zero_bytes_after_a_bad_count_are_searched_within_the_bounds():
         damaged = b"B" + bytes(4) + struct.pack("<ii", 1, -1) + body + bytes(4)
         out, report = salvage_bytes(damaged)
         assert report.search.decoded <= MAX_DECODED
-        assert report.search.walked <= MAX_WALKED + WALK_BUDGET
+        assert report.search.walked <= MAX_WALKED
         assert avalint.loads(out).complete
 
 
@@ -123,3 +124,32 @@ def test_a_negative_count_in_a_file_cut_short_is_cut_at_the_count():
     out, report = salvage_bytes(raw)
     assert report.search is None and "no cut can make" in report.notes[0]
     assert_keeps(model, out, complete_records(model, Layout.of(model).patch_count))
+
+
+def test_a_texture_size_with_more_records_after_it_than_a_walk_reads_is_restored():
+    # 250 patch records, half of them textured, follow the damaged chunk: more than one walk reads anew
+    # (WALK_BUDGET), and the chunks leave room for far more than 64 later record starts to be candidates.
+    # Those are in step with the true records: the records the true candidate read decide them, so
+    # few survive to be decoded and the one that works is found.
+    textures = {index: samples.mixed(12, 6, seed=index) for index in range(1, 256, 2)}
+    model = samples.with_textures(samples.grid(16, 16), textures)
+    model.bones = samples.bones_covering(len(model.vertices), 1)
+    raw = avalint.dumps(model)
+    assert len(model.patches) - 6 > WALK_BUDGET
+    offset = Layout.of(model).texture_size_fields[5]
+    result = avalint.fix(with_i32(raw, offset, -7), salvage=True)
+    assert result.data == raw and result.salvage.exit_status == 0
+    assert result.salvage.correction.corrected == struct.unpack_from("<i", raw, offset)[0]
+    assert result.salvage.search.decoded <= MAX_DECODED
+
+
+@pytest.mark.parametrize("body", [bytes(200_000), (bytes(232) + struct.pack("<ii", 1, 1)) * 800],
+                         ids=["zeros", "textured-records"])
+def test_crafted_bytes_after_a_bad_texture_size_are_searched_within_the_bounds(body):
+    # Every offset of the body is a candidate chunk end, and every record read there fits.
+    head = b"B" + bytes(4) + struct.pack("<ii", 1, 1) + bytes(12) + struct.pack("<i", 3)
+    damaged = head + bytes(224) + struct.pack("<iii", 1, 1, -1) + body + bytes(4)
+    out, report = salvage_bytes(damaged)
+    assert report.search.considered > 100_000
+    assert report.search.decoded <= MAX_DECODED and report.search.walked <= MAX_WALKED
+    assert avalint.loads(out).complete
