@@ -30,13 +30,18 @@ from __future__ import annotations
 import struct
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.codec.decode import loads
 from avalint.errors import VerificationError
-from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Model
+from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Bone, Layout, Model
+
+if TYPE_CHECKING:
+    from avalint.engine import Settings
+    from avalint.fixer import FixResult
 
 MAX_DECODED = 64  # §9: at most 64 candidates decoded in all
 WALK_BUDGET = 128  # records a cheap walk reads for one candidate before it is left to the decoder
@@ -129,7 +134,7 @@ class SalvageReport:
         """§9: 0 when the file was restored whole, 1 when records were dropped or nothing was kept."""
         return 0 if self.outcome == "restored" else 1
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def lines(self) -> list[str]:
@@ -189,13 +194,34 @@ def _index(pointer: str) -> int:
     return int(pointer.split("/")[2])
 
 
+def _layout(model: Model) -> Layout:
+    """The layout of a decoded model (salvage reads only what ``loads`` returns)."""
+    if model.layout is None:
+        raise ValueError("salvage reads decoded models only")
+    return model.layout
+
+
+def _known(offset: int | None) -> int:
+    """A layout offset the decoder reached (it reads the fields in file order)."""
+    if offset is None:
+        raise ValueError("salvage asked for the offset of a field the decoder did not reach")
+    return offset
+
+
+def _stored_flags(bone: Bone) -> tuple[int, int]:
+    """R13: the flags as the file stores them (a decoded bone keeps them)."""
+    if bone.stored_flags is None:
+        raise ValueError("salvage reads decoded bones only")
+    return bone.stored_flags
+
+
 def _stop(model: Model) -> Anomaly | None:
     return next((a for a in reversed(model.decoder_anomalies) if a.code in DECODE_STOPS), None)
 
 
 def _record_ends(model: Model) -> list[tuple[int, int]]:
     """(start, end) of every patch record the decoder read, texture chunk included (R8)."""
-    layout, textures = model.layout, model.patches.textures
+    layout, textures = _layout(model), model.patches.textures
     spans = []
     for index, start in enumerate(layout.patch_offsets.tolist()):
         end = start + L.PATCH_SIZE
@@ -209,7 +235,7 @@ def _pending_after(model: Model, bones: int) -> int:
     """R13: subtrees still to read after the first ``bones`` records (1 before any)."""
     pending = 1
     for bone in model.bones[:bones]:
-        progeny, sibling = bone.stored_flags
+        progeny, sibling = _stored_flags(bone)
         pending += (progeny != 0) + (sibling != 0) - 1
     return pending
 
@@ -223,11 +249,16 @@ def _closing_flags(model: Model, kept: int) -> list[tuple[int, int]]:
     from avalint.codec.encode import bone_flags
 
     bones = model.bones[:kept]
-    flags = []
-    for bone, wanted in zip(bones, bone_flags(bones), strict=False):
-        pairs = zip(bone.stored_flags, wanted, strict=False)
-        flags.append(tuple(stored if (stored != 0) == w else int(w) for stored, w in pairs))
-    return flags
+    return [
+        (_closing_flag(progeny, has_child), _closing_flag(sibling, has_sibling))
+        for (progeny, sibling), (has_child, has_sibling) in zip(
+            map(_stored_flags, bones), bone_flags(bones), strict=True
+        )
+    ]
+
+
+def _closing_flag(stored: int, wanted: bool) -> int:
+    return stored if (stored != 0) == wanted else int(wanted)
 
 
 # -- cheap rejection ------------------------------------------------------------------
@@ -253,7 +284,7 @@ class _Structure:
             value |= u8[positions + shift].astype(np.uint32) << np.uint32(8 * shift)
         return value.view(np.int32)
 
-    def corners_fit(self, positions: np.ndarray, vertex_count) -> np.ndarray:
+    def corners_fit(self, positions: np.ndarray, vertex_count: int | np.ndarray) -> np.ndarray:
         """A patch record fits at each position and its four corners index existing vertices."""
         ok = positions + L.PATCH_SIZE <= self.size
         inside = np.flatnonzero(ok)
@@ -532,6 +563,9 @@ class _Start:
 # -- the count search -----------------------------------------------------------------
 
 
+_Ints = np.ndarray | list[int]  # candidate values, or where their walks start, in the order they were found
+
+
 @dataclass
 class _Candidates:
     """Candidate values of one count that passed the numpy sieve, with where their walk starts."""
@@ -544,7 +578,7 @@ class _Candidates:
     reserved: bool = True  # the walk reads the reserved field and a whole bone tree
     pending: int | None = None  # or, without it, this many bone subtrees
 
-    def add(self, values, starts, patches, vertex_counts) -> None:
+    def add(self, values: _Ints, starts: _Ints, patches: _Ints | int, vertex_counts: _Ints | int) -> None:
         self.values.append(np.asarray(values, np.int64))
         self.starts.append(np.asarray(starts, np.int64))
         self.patches.append(np.broadcast_to(np.asarray(patches, np.int64), np.shape(values)))
@@ -588,7 +622,7 @@ def _run_ends(s: _Structure, start: int, vertex_count: int) -> np.ndarray:
         fit = min((size - pos) // L.PATCH_SIZE, probe)
         view = np.frombuffer(data, L.PATCH_DTYPE, fit, pos)
         corners = view["corners"]
-        bad = (corners < 0).any(axis=1) | (corners >= vertex_count).any(axis=1)
+        bad = np.asarray((corners < 0).any(axis=1) | (corners >= vertex_count).any(axis=1))
         textured = (view["width"] != 0) | (view["height"] != 0)
         stop = np.flatnonzero(bad | textured)
         run = int(stop[0]) if len(stop) else fit
@@ -629,7 +663,7 @@ def _offset_candidates(s: _Structure, first: int, last: int, patches: int, verte
 
 def _texture_candidates(s: _Structure, model: Model, size_offset: int, index: int) -> _Candidates:
     found = _Candidates()
-    declared = _i32(s.data, model.layout.patch_count_offset)
+    declared = _i32(s.data, _known(_layout(model).patch_count_offset))
     after = declared - index - 1
     first = size_offset + L.TEXTURE_SIZE_FIELD
     last = s.size - L.PATCH_SIZE * after - L.RESERVED_SIZE - L.END_ID_SIZE
@@ -652,9 +686,9 @@ def _bone_candidates(s: _Structure, model: Model, count_offset: int, index: int)
     most = int(bad[0]) if len(bad) else room  # every listed index must be in range
     found.considered = most + 1
     if pending == 0:  # the tree closes after this bone: the list runs up to the end id
-        k = (s.size - L.END_ID_SIZE - first) // 4
-        if k <= most and first + 4 * k == s.size - L.END_ID_SIZE:
-            found.add([k], [first + 4 * k], 0, vertex_count)
+        whole = (s.size - L.END_ID_SIZE - first) // 4
+        if whole <= most and first + 4 * whole == s.size - L.END_ID_SIZE:
+            found.add([whole], [first + 4 * whole], 0, vertex_count)
         return found
     for low in range(0, most + 1, _BLOCK):
         k = np.arange(low, min(low + _BLOCK, most + 1), dtype=np.int64)
@@ -718,7 +752,7 @@ def _sieve(s: _Structure, found: _Candidates) -> tuple[list[_Start], str | None]
         if len(sure) > MAX_DECODED:
             verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
             break
-    undecided = []
+    undecided: list[_Start] = []
     for start in unsure:
         result = s.walk(start, found.reserved, found.pending, MAX_WALKED)
         if result is not False:
@@ -790,7 +824,7 @@ def _is_count(pointer: str) -> bool:
 def _decoded(model: Model, stop: Anomaly | None) -> Counts:
     """What the decoder read completely, and where it stopped."""
     partial_bone = stop is not None and stop.code == "AVA104" and stop.pointer.startswith("/bones/")
-    where = model.layout.size if stop is None or stop.offset is None else stop.offset
+    where = _layout(model).size if stop is None or stop.offset is None else stop.offset
     return Counts(
         len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones) - partial_bone, where
     )
@@ -798,7 +832,7 @@ def _decoded(model: Model, stop: Anomaly | None) -> Counts:
 
 def _header(data: bytes, model: Model) -> tuple[bytes, list[str]]:
     """The bytes with magic ``B`` and version 1 (AVA101, AVA102), and what was rewritten."""
-    rewritten = []
+    rewritten: list[str] = []
     if model.magic != L.MAGIC:
         data = L.MAGIC + data[1:]
         rewritten.append(f"/header/magic: {model.magic.hex()} -> 42 ('B')")
@@ -808,12 +842,28 @@ def _header(data: bytes, model: Model) -> tuple[bytes, list[str]]:
     return data, rewritten
 
 
+def _stored_value(stop: Anomaly) -> int:
+    """The value an AVA104 count field holds, as the decoder read it."""
+    return int(stop.details["value"])
+
+
 def _restored(
-    data: bytes, out: bytes, decoded: Counts, max_pixels: int, changed: tuple[int, ...], **fields
+    data: bytes,
+    out: bytes,
+    decoded: Counts,
+    max_pixels: int,
+    changed: tuple[int, ...],
+    damage: tuple[Damage, ...],
+    rewritten: list[str],
+    search: tuple[Correction, Search] | None = None,
 ) -> tuple[bytes, SalvageReport]:
+    """A file made whole (the header rewritten, a count corrected), verified."""
     model = _verify_restored(out, data, max_pixels, changed)
     kept = Counts(len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones), len(data))
-    return out, SalvageReport("restored", decoded=decoded, kept=kept, dropped=Counts(), written=len(out), **fields)
+    correction, found = search if search is not None else (None, None)
+    return out, SalvageReport(
+        "restored", damage, decoded, kept, Counts(), len(out), correction, found, rewritten=tuple(rewritten)
+    )
 
 
 def salvage_bytes(
@@ -832,74 +882,61 @@ def salvage_bytes(
     stop = _stop(model)
     decoded = _decoded(model, stop)
     if len(data) < L.HEADER_SIZE:
-        return None, SalvageReport(
-            "nothing",
-            damage,
-            decoded,
-            Counts(),
-            Counts(None, None, None, None, len(data)),
-            0,
-            notes=("the file ends inside its header: there is nothing to keep",),
-        )
+        nothing = Counts(None, None, None, None, len(data))
+        note = "the file ends inside its header: there is nothing to keep"
+        return None, SalvageReport("nothing", damage, decoded, Counts(), nothing, 0, notes=(note,))
     fixed, rewritten = _header(data, model)
     if stop is None:
-        return _restored(data, fixed, decoded, max_texture_pixels, (), damage=damage, rewritten=tuple(rewritten))
+        return _restored(data, fixed, decoded, max_texture_pixels, (), damage, rewritten)
     notes: list[str] = []
     search = None
-    at_count = stop.code == "AVA104" and stop.details.get("value", 0) < 0
+    at_count = stop.code == "AVA104" and _stored_value(stop) < 0
     if stop.code == "AVA104" and _is_count(stop.pointer):
-        stored = stop.details["value"]
         if data[-L.END_ID_SIZE :] == model.header_id:
             value, search = _search(data, model, stop, max_texture_pixels)
             if value is not None:
-                correction = Correction(
-                    stop.pointer,
-                    stop.offset,
-                    stored,
-                    value,
-                    f"{search.verdict} of {search.considered} considered: with {value} the "
-                    "file decodes completely, every index in range, closed by its header id",
-                )
-                return _restored(
-                    data,
-                    _with_i32(fixed, stop.offset, value),
-                    decoded,
-                    max_texture_pixels,
-                    (stop.offset,),
-                    damage=damage,
-                    correction=correction,
-                    search=search,
-                    rewritten=tuple(rewritten),
-                )
+                offset = _offset(stop)
+                found = (_correction(stop, value, search), search)
+                out = _with_i32(fixed, offset, value)
+                return _restored(data, out, decoded, max_texture_pixels, (offset,), damage, rewritten, found)
             at_count = True
-            notes.append(
-                f"{stop.pointer} is {stored} and the file still ends on its header id, so the count is "
-                f"wrong; {search.verdict}: the file is treated as cut at the count"
-            )
-        elif at_count:
-            notes.append(f"{stop.pointer} is {stored}, which no cut can make: the file is treated as cut at the count")
-        else:
-            notes.append(
-                f"{stop.pointer} is {stored} and the file does not end on its header id: it was cut, "
-                "and the records that fit are kept"
-            )
+        notes.append(_count_note(stop, search, at_count))
     plan, lost, cut = _cut(data, model, stop, at_count, max_texture_pixels)
     if lost.bytes:
         notes.append("complete patch records were dropped: their corners index vertices the file does not keep")
     out = plan.encode(data)
     _verify_cut(out, data, plan, max_texture_pixels)
     kept_bytes = cut - lost.bytes
-    kept = Counts(
-        plan.vertex_count,
-        len(plan.patches),
-        sum(_textured(data, start) for start, _ in plan.patches),
-        len(plan.bones),
-        kept_bytes,
-    )
+    textures = sum(_textured(data, start) for start, _ in plan.patches)
+    kept = Counts(plan.vertex_count, len(plan.patches), textures, len(plan.bones), kept_bytes)
     dropped = replace(lost, bytes=len(data) - kept_bytes)
     rewritten += _cut_rewrites(data, model, plan)
     return out, SalvageReport(
         "cut", damage, decoded, kept, dropped, len(out), search=search, rewritten=tuple(rewritten), notes=tuple(notes)
+    )
+
+
+def _correction(stop: Anomaly, value: int, search: Search) -> Correction:
+    reason = (
+        f"{search.verdict} of {search.considered} considered: with {value} the "
+        "file decodes completely, every index in range, closed by its header id"
+    )
+    return Correction(stop.pointer, _offset(stop), _stored_value(stop), value, reason)
+
+
+def _count_note(stop: Anomaly, search: Search | None, at_count: bool) -> str:
+    """Why a count the decoder stopped at was not corrected, and how the file is cut."""
+    stored = _stored_value(stop)
+    if search is not None:
+        return (
+            f"{stop.pointer} is {stored} and the file still ends on its header id, so the count is "
+            f"wrong; {search.verdict}: the file is treated as cut at the count"
+        )
+    if at_count:
+        return f"{stop.pointer} is {stored}, which no cut can make: the file is treated as cut at the count"
+    return (
+        f"{stop.pointer} is {stored} and the file does not end on its header id: it was cut, "
+        "and the records that fit are kept"
     )
 
 
@@ -928,52 +965,64 @@ def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: i
     at it; otherwise the records that fit before the end are kept.
     """
     plan = _Plan(model.header_id)
-    pointer, layout = stop.pointer, model.layout
+    pointer = stop.pointer
     trusted = stop.code == "AVA104" and not at_count  # a cut file: the count is right, the bytes ran out
     if pointer == "/vertices":
-        if not trusted:
-            return plan, Counts(None, None, None, None), L.HEADER_SIZE
-        plan.vertex_count = (len(data) - plan.vertices_offset) // L.VERTEX_SIZE
-        return (
-            plan,
-            Counts(stop.details["value"] - plan.vertex_count, None, None, None),
-            plan.vertices_offset + L.VERTEX_SIZE * plan.vertex_count,
-        )
+        return _cut_in_vertices(data, plan, stop, trusted)
     plan.vertex_count = len(model.vertices)
-    declared: int | None = None
-    spans: list[tuple[int, int]] = []
-    in_patches = pointer.startswith("/patches")
-    if pointer == "/patches":
-        cut = stop.offset
-        if trusted:
-            declared = stop.details["value"]
-            spans, cut = _fitting_records(data, stop.offset, max_pixels)
-    else:
-        declared = _i32(data, layout.patch_count_offset)
-        spans = _record_ends(model)
-        cut = spans[-1][1] if spans else layout.patch_count_offset + L.COUNT_SIZE
+    spans, declared, cut = _patch_spans(data, model, stop, trusted, max_pixels)
     inside = [_corners_inside(data, start, plan.vertex_count) for start, _ in spans]
-    plan.patches = [span for span, ok in zip(spans, inside, strict=False) if ok]
-    lost = [span for span, ok in zip(spans, inside, strict=False) if not ok]
+    plan.patches = [span for span, ok in zip(spans, inside, strict=True) if ok]
+    lost = [span for span, ok in zip(spans, inside, strict=True) if not ok]
     lost_bytes = sum(end - start for start, end in lost)
     lost_textures = sum(_textured(data, start) for start, _ in lost)
-    if in_patches:
+    if pointer.startswith("/patches"):
         patches = None if declared is None else declared - len(spans) + len(lost)
         textures = lost_textures + pointer.endswith("/texture/size")
         return plan, Counts(0, patches, textures, None, lost_bytes), cut
     if pointer == "/reserved":
-        return plan, Counts(0, len(lost), lost_textures, None, lost_bytes), stop.offset
+        return plan, Counts(0, len(lost), lost_textures, None, lost_bytes), _offset(stop)
+    cut = _keep_bones(model, plan, stop)
+    return plan, Counts(0, len(lost), lost_textures, int(pointer != "/end_id"), lost_bytes), cut
+
+
+def _cut_in_vertices(data: bytes, plan: _Plan, stop: Anomaly, trusted: bool) -> tuple[_Plan, Counts, int]:
+    """A file cut in its vertices keeps those read whole; a vertex count it contradicts keeps none."""
+    if not trusted:
+        return plan, Counts(None, None, None, None), L.HEADER_SIZE
+    plan.vertex_count = (len(data) - plan.vertices_offset) // L.VERTEX_SIZE
+    dropped = Counts(_stored_value(stop) - plan.vertex_count, None, None, None)
+    return plan, dropped, plan.vertices_offset + L.VERTEX_SIZE * plan.vertex_count
+
+
+def _patch_spans(
+    data: bytes, model: Model, stop: Anomaly, trusted: bool, max_pixels: int
+) -> tuple[list[tuple[int, int]], int | None, int]:
+    """The complete patch records of a cut file, the patch count it declares (None when not trusted),
+    and where the records end."""
+    layout = _layout(model)
+    if stop.pointer == "/patches":
+        if not trusted:
+            return [], None, _offset(stop)
+        spans, cut = _fitting_records(data, _offset(stop), max_pixels)
+        return spans, _stored_value(stop), cut
+    count_offset = _known(layout.patch_count_offset)
+    spans = _record_ends(model)
+    return spans, _i32(data, count_offset), spans[-1][1] if spans else count_offset + L.COUNT_SIZE
+
+
+def _keep_bones(model: Model, plan: _Plan, stop: Anomaly) -> int:
+    """Keep the reserved field and the bones read whole, the tree closed after them: where they end."""
+    layout, pointer = _layout(model), stop.pointer
     plan.reserved = model.reserved
     kept = _index(pointer) if pointer.startswith("/bones/") else len(model.bones)
     plan.bones = [(bone.offset, bone.end) for bone in layout.bones[:kept]]
     plan.flags = _closing_flags(model, kept)
     if pointer == "/end_id":
-        cut = stop.offset
-    elif kept < len(layout.bones):
-        cut = layout.bones[kept].offset
-    else:
-        cut = plan.bones[-1][1] if plan.bones else layout.reserved_offset + L.RESERVED_SIZE
-    return plan, Counts(0, len(lost), lost_textures, int(pointer != "/end_id"), lost_bytes), cut
+        return _offset(stop)
+    if kept < len(layout.bones):
+        return layout.bones[kept].offset
+    return plan.bones[-1][1] if plan.bones else _known(layout.reserved_offset) + L.RESERVED_SIZE
 
 
 def _corners_inside(data: bytes, record: int, vertex_count: int) -> bool:
@@ -1021,7 +1070,7 @@ def _verify_restored(out: bytes, data: bytes, max_pixels: int, count_offsets: tu
 def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
     """The output decodes fully and holds every kept record as the input holds it."""
     model = _decoded_fully(out, max_pixels)
-    layout = model.layout
+    layout = _layout(model)
     start, length = plan.vertices_offset, L.VERTEX_SIZE * plan.vertex_count
     if len(model.vertices) != plan.vertex_count or out[start : start + length] != data[start : start + length]:
         raise VerificationError("salvage", "salvage did not keep the vertices byte for byte")
@@ -1042,7 +1091,9 @@ def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
 # -- as a fix -----------------------------------------------------------------------------
 
 
-def salvage_fix(data: bytes, settings=None, *, unsafe: bool = False, file: str = "-", explain: bool = False):
+def salvage_fix(
+    data: bytes, settings: Settings | None = None, *, unsafe: bool = False, file: str = "-", explain: bool = False
+) -> FixResult:
     """``fix --salvage`` of one file's bytes: a ``FixResult``; nothing is written.
 
     A file that ``fix`` does not refuse gets the ordinary fixes (``salvage`` is
