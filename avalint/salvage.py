@@ -28,14 +28,20 @@ input's, byte for byte (``VerificationError`` otherwise).
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.codec.decode import loads
 from avalint.errors import VerificationError
-from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Model
+from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Bone, Layout, Model
+
+if TYPE_CHECKING:
+    from avalint.engine import Settings
+    from avalint.fixer import FixResult
 
 MAX_DECODED = 64  # §9: at most 64 candidates decoded in all
 WALK_BUDGET = 128  # records a cheap walk reads for one candidate before it is left to the decoder
@@ -128,7 +134,7 @@ class SalvageReport:
         """§9: 0 when the file was restored whole, 1 when records were dropped or nothing was kept."""
         return 0 if self.outcome == "restored" else 1
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def lines(self) -> list[str]:
@@ -188,13 +194,34 @@ def _index(pointer: str) -> int:
     return int(pointer.split("/")[2])
 
 
+def _layout(model: Model) -> Layout:
+    """The layout of a decoded model (salvage reads only what ``loads`` returns)."""
+    if model.layout is None:
+        raise ValueError("salvage reads decoded models only")
+    return model.layout
+
+
+def _known(offset: int | None) -> int:
+    """A layout offset the decoder reached (it reads the fields in file order)."""
+    if offset is None:
+        raise ValueError("salvage asked for the offset of a field the decoder did not reach")
+    return offset
+
+
+def _stored_flags(bone: Bone) -> tuple[int, int]:
+    """R13: the flags as the file stores them (a decoded bone keeps them)."""
+    if bone.stored_flags is None:
+        raise ValueError("salvage reads decoded bones only")
+    return bone.stored_flags
+
+
 def _stop(model: Model) -> Anomaly | None:
     return next((a for a in reversed(model.decoder_anomalies) if a.code in DECODE_STOPS), None)
 
 
 def _record_ends(model: Model) -> list[tuple[int, int]]:
     """(start, end) of every patch record the decoder read, texture chunk included (R8)."""
-    layout, textures = model.layout, model.patches.textures
+    layout, textures = _layout(model), model.patches.textures
     spans = []
     for index, start in enumerate(layout.patch_offsets.tolist()):
         end = start + L.PATCH_SIZE
@@ -208,7 +235,7 @@ def _pending_after(model: Model, bones: int) -> int:
     """R13: subtrees still to read after the first ``bones`` records (1 before any)."""
     pending = 1
     for bone in model.bones[:bones]:
-        progeny, sibling = bone.stored_flags
+        progeny, sibling = _stored_flags(bone)
         pending += (progeny != 0) + (sibling != 0) - 1
     return pending
 
@@ -222,11 +249,16 @@ def _closing_flags(model: Model, kept: int) -> list[tuple[int, int]]:
     from avalint.codec.encode import bone_flags
 
     bones = model.bones[:kept]
-    flags = []
-    for bone, wanted in zip(bones, bone_flags(bones), strict=False):
-        pairs = zip(bone.stored_flags, wanted, strict=False)
-        flags.append(tuple(stored if (stored != 0) == w else int(w) for stored, w in pairs))
-    return flags
+    return [
+        (_closing_flag(progeny, has_child), _closing_flag(sibling, has_sibling))
+        for (progeny, sibling), (has_child, has_sibling) in zip(
+            map(_stored_flags, bones), bone_flags(bones), strict=True
+        )
+    ]
+
+
+def _closing_flag(stored: int, wanted: bool) -> int:
+    return stored if (stored != 0) == wanted else int(wanted)
 
 
 # -- cheap rejection ------------------------------------------------------------------
@@ -242,6 +274,7 @@ class _Structure:
         self.u8 = np.frombuffer(data, np.uint8)
         self.walked = 0
         self.chains: dict[int, _Chain] = {}
+        self._records: dict[int, _Records] = {}
 
     def i32_at(self, positions: np.ndarray) -> np.ndarray:
         """The i32 at each byte position (each with 4 bytes after it)."""
@@ -251,7 +284,7 @@ class _Structure:
             value |= u8[positions + shift].astype(np.uint32) << np.uint32(8 * shift)
         return value.view(np.int32)
 
-    def corners_fit(self, positions: np.ndarray, vertex_count) -> np.ndarray:
+    def corners_fit(self, positions: np.ndarray, vertex_count: int | np.ndarray) -> np.ndarray:
         """A patch record fits at each position and its four corners index existing vertices."""
         ok = positions + L.PATCH_SIZE <= self.size
         inside = np.flatnonzero(ok)
@@ -325,31 +358,16 @@ class _Structure:
         empty = bones == self.size - L.END_ID_SIZE
         return empty | self.bones_fit(bones, np.ones(len(bones), np.int64))
 
-    # -- the walk: a few records, read as the decoder reads them ---------------------
-    def walk(self, pos: int, patches: int, reserved: bool, pending: int | None, vertex_count: int) -> bool | None:
-        """Read what must follow ``pos``: ``patches`` patch records, the reserved field if ``reserved``,
+    # -- the walk: the records that must follow, read as the decoder reads them --------
+    def walk(self, start: _Start, reserved: bool, pending: int | None, budget: int) -> bool | None:
+        """Read what must follow a candidate: its patch records, the reserved field if ``reserved``,
         then a whole bone tree (``pending`` None) or ``pending`` more subtrees, then the end id at the
-        end of the file. False when that cannot be, True when it is exactly so, None when the budget
-        ran out first (the decoder decides)."""
-        data, size = self.data, self.size
-        budget = WALK_BUDGET
-        for _ in range(patches):
-            if budget == 0:
-                return None
-            budget -= 1
-            self.walked += 1
-            if pos + L.PATCH_SIZE > size:
-                return False
-            corners = np.frombuffer(data, "<i4", 4, pos)
-            if corners.min() < 0 or corners.max() >= vertex_count:
-                return False
-            width, height = _i32(data, pos + 224), _i32(data, pos + 228)
-            pos += L.PATCH_SIZE
-            if (width, height) != (0, 0):
-                chunk = _i32(data, pos) if pos + 4 <= size else -1
-                if chunk < 0 or pos + 4 + chunk > size:
-                    return False
-                pos += 4 + chunk
+        end of the file. False when that cannot be, True when it is exactly so, None when the bound
+        was reached first (the decoder decides). ``budget``: patch records this walk may read anew."""
+        pos = self.records(start.vertex_count).land(start.position, start.patches, budget)
+        if pos is None or pos < 0:
+            return None if pos is None else False
+        size = self.size
         if reserved:
             pos += L.RESERVED_SIZE
             if size - pos <= L.END_ID_SIZE:  # R13: an empty tree leaves exactly the end id
@@ -366,8 +384,32 @@ class _Structure:
             and pending + chain.total == 0
             and pending + chain.lowest > 0
             and chain.low >= 0
-            and chain.high < vertex_count
+            and chain.high < start.vertex_count
         )
+
+    def records(self, vertex_count: int) -> _Records:
+        """The patch records read so far for candidates with ``vertex_count`` vertices."""
+        if vertex_count not in self._records:
+            self._records[vertex_count] = _Records(self, vertex_count)
+        return self._records[vertex_count]
+
+    def next_record(self, pos: int, vertex_count: int) -> int:
+        """R8: where the patch record at ``pos`` ends, texture chunk included, or -1 when no record whose
+        corners index existing vertices can stand there."""
+        data, size = self.data, self.size
+        if pos + L.PATCH_SIZE > size:
+            return -1
+        corners = struct.unpack_from("<4i", data, pos)
+        if min(corners) < 0 or max(corners) >= vertex_count:
+            return -1
+        width, height = struct.unpack_from("<ii", data, pos + L.PATCH_FIELD_OFFSETS["width"])
+        pos += L.PATCH_SIZE
+        if (width, height) == (0, 0):
+            return pos
+        chunk = _i32(data, pos) if pos + L.TEXTURE_SIZE_FIELD <= size else -1
+        if chunk < 0 or pos + L.TEXTURE_SIZE_FIELD + chunk > size:
+            return -1
+        return pos + L.TEXTURE_SIZE_FIELD + chunk
 
     def _bone(self, pos: int) -> tuple[int, int, int, int] | None:
         """(flags - 1, end, lowest, highest vertex index) of the bone record at ``pos``, or None."""
@@ -435,7 +477,93 @@ _EMPTY = _Chain(True)
 _BROKEN = _Chain(False)
 
 
+@dataclass(eq=False)
+class _Run:
+    """Positions reached by reading patch records one after the other from ``positions[0]``.
+
+    Past its last position a run goes on in ``link`` (the run and index the
+    next record leads to), or ends there (``ended``: no record can be read at
+    its last position), or is still ``open`` (not read further yet).
+    """
+
+    positions: list[int]
+    link: tuple[_Run, int] | None = None
+    ended: bool = False
+
+    @property
+    def open(self) -> bool:
+        return self.link is None and not self.ended
+
+
+class _Records:
+    """Patch records read from any position at most once, for every candidate of one vertex count.
+
+    A wrong candidate often falls into step with the true records (it starts at
+    a later record of the file): it then reads the positions an earlier
+    candidate read, and lands ``count`` records on in one lookup instead of a
+    walk of its own.
+    """
+
+    def __init__(self, structure: _Structure, vertex_count: int) -> None:
+        self.structure = structure
+        self.vertex_count = vertex_count
+        self.at: dict[int, tuple[_Run, int]] = {}
+
+    def land(self, pos: int, count: int, budget: int) -> int | None:
+        """The position after ``count`` records from ``pos``; -1 when they cannot all be read; None when
+        ``budget`` new records (or the bound of all walks) were read first."""
+        if pos not in self.at:
+            self.at[pos] = (_Run([pos]), 0)
+        run, target = self.at[pos]
+        target += count
+        s = self.structure
+        while target >= len(run.positions):
+            if run.ended:
+                return -1
+            if s.walked >= MAX_WALKED or (run.open and budget <= 0):
+                return None
+            if run.link is not None:
+                s.walked += 1  # a hop counts as a record read: the bound holds however runs link
+                target += run.link[1] - len(run.positions)
+                run = run.link[0]
+            else:
+                budget -= self._extend(run, min(target + 1 - len(run.positions), budget))
+        return run.positions[target]
+
+    def _extend(self, run: _Run, most: int) -> int:
+        """Read up to ``most`` records past the end of an open run: how many were read."""
+        s = self.structure
+        for done in range(most):
+            if s.walked >= MAX_WALKED:
+                return done
+            s.walked += 1
+            following = s.next_record(run.positions[-1], self.vertex_count)
+            if following < 0:
+                run.ended = True
+            elif following in self.at:
+                run.link = self.at[following]
+            else:
+                self.at[following] = (run, len(run.positions))
+                run.positions.append(following)
+                continue
+            return done + 1
+        return most
+
+
+@dataclass(frozen=True)
+class _Start:
+    """Where a candidate's walk starts: ``patches`` patch records at ``position``, ``vertex_count`` vertices."""
+
+    value: int
+    position: int
+    patches: int
+    vertex_count: int
+
+
 # -- the count search -----------------------------------------------------------------
+
+
+_Ints = np.ndarray | list[int]  # candidate values, or where their walks start, in the order they were found
 
 
 @dataclass
@@ -450,17 +578,18 @@ class _Candidates:
     reserved: bool = True  # the walk reads the reserved field and a whole bone tree
     pending: int | None = None  # or, without it, this many bone subtrees
 
-    def add(self, values, starts, patches, vertex_counts) -> None:
+    def add(self, values: _Ints, starts: _Ints, patches: _Ints | int, vertex_counts: _Ints | int) -> None:
         self.values.append(np.asarray(values, np.int64))
         self.starts.append(np.asarray(starts, np.int64))
         self.patches.append(np.broadcast_to(np.asarray(patches, np.int64), np.shape(values)))
         self.vertex_counts.append(np.broadcast_to(np.asarray(vertex_counts, np.int64), np.shape(values)))
 
-    def rows(self):
+    def rows(self) -> Iterator[_Start]:
         for values, starts, patches, counts in zip(
-            self.values, self.starts, self.patches, self.vertex_counts, strict=False
+            self.values, self.starts, self.patches, self.vertex_counts, strict=True
         ):
-            yield from zip(values.tolist(), starts.tolist(), patches.tolist(), counts.tolist(), strict=False)
+            for row in zip(values.tolist(), starts.tolist(), patches.tolist(), counts.tolist(), strict=True):
+                yield _Start(*row)
 
 
 def _vertex_candidates(s: _Structure, count_offset: int) -> _Candidates:
@@ -493,7 +622,7 @@ def _run_ends(s: _Structure, start: int, vertex_count: int) -> np.ndarray:
         fit = min((size - pos) // L.PATCH_SIZE, probe)
         view = np.frombuffer(data, L.PATCH_DTYPE, fit, pos)
         corners = view["corners"]
-        bad = (corners < 0).any(axis=1) | (corners >= vertex_count).any(axis=1)
+        bad = np.asarray((corners < 0).any(axis=1) | (corners >= vertex_count).any(axis=1))
         textured = (view["width"] != 0) | (view["height"] != 0)
         stop = np.flatnonzero(bad | textured)
         run = int(stop[0]) if len(stop) else fit
@@ -534,7 +663,7 @@ def _offset_candidates(s: _Structure, first: int, last: int, patches: int, verte
 
 def _texture_candidates(s: _Structure, model: Model, size_offset: int, index: int) -> _Candidates:
     found = _Candidates()
-    declared = _i32(s.data, model.layout.patch_count_offset)
+    declared = _i32(s.data, _known(_layout(model).patch_count_offset))
     after = declared - index - 1
     first = size_offset + L.TEXTURE_SIZE_FIELD
     last = s.size - L.PATCH_SIZE * after - L.RESERVED_SIZE - L.END_ID_SIZE
@@ -557,9 +686,9 @@ def _bone_candidates(s: _Structure, model: Model, count_offset: int, index: int)
     most = int(bad[0]) if len(bad) else room  # every listed index must be in range
     found.considered = most + 1
     if pending == 0:  # the tree closes after this bone: the list runs up to the end id
-        k = (s.size - L.END_ID_SIZE - first) // 4
-        if k <= most and first + 4 * k == s.size - L.END_ID_SIZE:
-            found.add([k], [first + 4 * k], 0, vertex_count)
+        whole = (s.size - L.END_ID_SIZE - first) // 4
+        if whole <= most and first + 4 * whole == s.size - L.END_ID_SIZE:
+            found.add([whole], [first + 4 * whole], 0, vertex_count)
         return found
     for low in range(0, most + 1, _BLOCK):
         k = np.arange(low, min(low + _BLOCK, most + 1), dtype=np.int64)
@@ -589,43 +718,95 @@ def _with_i32(data: bytes, offset: int, value: int) -> bytes:
     return bytes(out)
 
 
+def _candidates(s: _Structure, model: Model, stop: Anomaly) -> _Candidates:
+    """The values of the count at ``stop`` that pass the numpy sieve, by the field it is."""
+    pointer, offset = stop.pointer, _offset(stop)
+    if pointer == "/vertices":
+        return _vertex_candidates(s, offset)
+    if pointer == "/patches":
+        return _patch_candidates(s, offset, len(model.vertices))
+    if pointer.endswith("/texture/size"):
+        return _texture_candidates(s, model, offset, _index(pointer))
+    return _bone_candidates(s, model, offset, _index(pointer))
+
+
+def _sieve(s: _Structure, found: _Candidates) -> tuple[list[_Start], str | None]:
+    """The candidates whose walk does not rule them out, those the walk confirms first; and why the
+    sieve stopped before the last candidate, if it did.
+
+    Each walk first reads at most ``WALK_BUDGET`` patch records anew, so no candidate spends the
+    bound of all walks alone; the candidates left undecided then walk again in order, sharing what
+    is left of the bound (the first of them usually reads the true records to their end, and the
+    others, in step with them, are then decided by a lookup).
+    """
+    sure: list[_Start] = []
+    unsure: list[_Start] = []
+    verdict = None
+    for start in found.rows():
+        if s.walked >= MAX_WALKED:
+            verdict = f"the walks reached their bound of {MAX_WALKED} records before the candidates ran out"
+            break
+        result = s.walk(start, found.reserved, found.pending, WALK_BUDGET)
+        if result is not False:
+            (sure if result else unsure).append(start)
+        if len(sure) > MAX_DECODED:
+            verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
+            break
+    undecided: list[_Start] = []
+    for start in unsure:
+        result = s.walk(start, found.reserved, found.pending, MAX_WALKED)
+        if result is not False:
+            (sure if result else undecided).append(start)
+    if verdict is None and len(sure) + len(undecided) > MAX_DECODED:
+        verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
+    return sure + undecided, verdict
+
+
+def _decide(data: bytes, model: Model, stop: Anomaly, survivors: list[_Start], sieved: str | None,
+            max_pixels: int) -> tuple[list[int], int, str]:
+    """Decode the survivors (§9: at most ``MAX_DECODED``): the values that work, how many were decoded,
+    and the verdict.
+
+    When the sieve could not rule out all but ``MAX_DECODED``, no value can be shown to be the only
+    one; the first survivors are still decoded until two work, to tell an ambiguous count from one
+    the bounds left undecided.
+    """
+    header_faults = {a.code for a in model.decoder_anomalies} & {"AVA101", "AVA102"}
+    working: list[int] = []
+    decoded = 0
+    for start in survivors[:MAX_DECODED]:
+        if sieved is not None and len(working) == 2:
+            break
+        decoded += 1
+        candidate = loads(_with_i32(data, _offset(stop), start.value), max_texture_pixels=max_pixels)
+        if _works(candidate, header_faults):
+            working.append(start.value)
+    listed = ", ".join(map(str, working[:8]))
+    if sieved is not None:
+        shown = f" ({listed}): ambiguous" if len(working) > 1 else ""
+        return working, decoded, f"{sieved}; {len(working)} of the {decoded} decoded work{shown}"
+    verdict = {0: "no candidate works", 1: "exactly one candidate works"}.get(
+        len(working), f"{len(working)} candidates work ({listed}): ambiguous"
+    )
+    return working, decoded, verdict
+
+
 def _search(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[int | None, Search]:
     """The one value of the count at ``stop`` that the structure singles out, if there is one."""
     pointer = stop.pointer
     s = _Structure(data, len(data) // L.VERTEX_SIZE + 1 if pointer == "/vertices" else len(model.vertices))
-    if pointer == "/vertices":
-        found = _vertex_candidates(s, stop.offset)
-    elif pointer == "/patches":
-        found = _patch_candidates(s, stop.offset, len(model.vertices))
-    elif pointer.endswith("/texture/size"):
-        found = _texture_candidates(s, model, stop.offset, _index(pointer))
-    else:
-        found = _bone_candidates(s, model, stop.offset, _index(pointer))
-    survivors: list[int] = []
-    verdict = None
-    for value, start, patches, vertex_count in found.rows():
-        if s.walked >= MAX_WALKED:
-            verdict = f"the walks reached their bound of {MAX_WALKED} records before the candidates ran out"
-            break
-        if s.walk(start, patches, found.reserved, found.pending, vertex_count) is False:
-            continue
-        survivors.append(value)
-        if len(survivors) > MAX_DECODED:
-            verdict = f"more than {MAX_DECODED} candidates survive the cheap checks"
-            break
-    header_faults = {a.code for a in model.decoder_anomalies} & {"AVA101", "AVA102"}
-    working: list[int] = []
-    decoded = 0
-    if verdict is None:
-        for value in survivors:
-            decoded += 1
-            if _works(loads(_with_i32(data, stop.offset, value), max_texture_pixels=max_pixels), header_faults):
-                working.append(value)
-        verdict = {0: "no candidate works", 1: "exactly one candidate works"}.get(
-            len(working), f"{len(working)} candidates work ({', '.join(map(str, working[:8]))}): ambiguous"
-        )
+    found = _candidates(s, model, stop)
+    survivors, sieved = _sieve(s, found)
+    working, decoded, verdict = _decide(data, model, stop, survivors, sieved, max_pixels)
     report = Search(pointer, found.considered, s.walked, decoded, len(working), verdict)
-    return (working[0] if len(working) == 1 else None), report
+    return (working[0] if len(working) == 1 and sieved is None else None), report
+
+
+def _offset(anomaly: Anomaly) -> int:
+    """The offset of a stop that names a field (every AVA104 does)."""
+    if anomaly.offset is None:
+        raise ValueError(f"{anomaly.code} at {anomaly.pointer} has no offset")
+    return anomaly.offset
 
 
 # -- salvage ----------------------------------------------------------------------------
@@ -643,7 +824,7 @@ def _is_count(pointer: str) -> bool:
 def _decoded(model: Model, stop: Anomaly | None) -> Counts:
     """What the decoder read completely, and where it stopped."""
     partial_bone = stop is not None and stop.code == "AVA104" and stop.pointer.startswith("/bones/")
-    where = model.layout.size if stop is None or stop.offset is None else stop.offset
+    where = _layout(model).size if stop is None or stop.offset is None else stop.offset
     return Counts(
         len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones) - partial_bone, where
     )
@@ -651,7 +832,7 @@ def _decoded(model: Model, stop: Anomaly | None) -> Counts:
 
 def _header(data: bytes, model: Model) -> tuple[bytes, list[str]]:
     """The bytes with magic ``B`` and version 1 (AVA101, AVA102), and what was rewritten."""
-    rewritten = []
+    rewritten: list[str] = []
     if model.magic != L.MAGIC:
         data = L.MAGIC + data[1:]
         rewritten.append(f"/header/magic: {model.magic.hex()} -> 42 ('B')")
@@ -661,12 +842,28 @@ def _header(data: bytes, model: Model) -> tuple[bytes, list[str]]:
     return data, rewritten
 
 
+def _stored_value(stop: Anomaly) -> int:
+    """The value an AVA104 count field holds, as the decoder read it."""
+    return int(stop.details["value"])
+
+
 def _restored(
-    data: bytes, out: bytes, decoded: Counts, max_pixels: int, changed: tuple[int, ...], **fields
+    data: bytes,
+    out: bytes,
+    decoded: Counts,
+    max_pixels: int,
+    changed: tuple[int, ...],
+    damage: tuple[Damage, ...],
+    rewritten: list[str],
+    search: tuple[Correction, Search] | None = None,
 ) -> tuple[bytes, SalvageReport]:
+    """A file made whole (the header rewritten, a count corrected), verified."""
     model = _verify_restored(out, data, max_pixels, changed)
     kept = Counts(len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones), len(data))
-    return out, SalvageReport("restored", decoded=decoded, kept=kept, dropped=Counts(), written=len(out), **fields)
+    correction, found = search if search is not None else (None, None)
+    return out, SalvageReport(
+        "restored", damage, decoded, kept, Counts(), len(out), correction, found, rewritten=tuple(rewritten)
+    )
 
 
 def salvage_bytes(
@@ -685,74 +882,61 @@ def salvage_bytes(
     stop = _stop(model)
     decoded = _decoded(model, stop)
     if len(data) < L.HEADER_SIZE:
-        return None, SalvageReport(
-            "nothing",
-            damage,
-            decoded,
-            Counts(),
-            Counts(None, None, None, None, len(data)),
-            0,
-            notes=("the file ends inside its header: there is nothing to keep",),
-        )
+        nothing = Counts(None, None, None, None, len(data))
+        note = "the file ends inside its header: there is nothing to keep"
+        return None, SalvageReport("nothing", damage, decoded, Counts(), nothing, 0, notes=(note,))
     fixed, rewritten = _header(data, model)
     if stop is None:
-        return _restored(data, fixed, decoded, max_texture_pixels, (), damage=damage, rewritten=tuple(rewritten))
+        return _restored(data, fixed, decoded, max_texture_pixels, (), damage, rewritten)
     notes: list[str] = []
     search = None
-    at_count = stop.code == "AVA104" and stop.details.get("value", 0) < 0
+    at_count = stop.code == "AVA104" and _stored_value(stop) < 0
     if stop.code == "AVA104" and _is_count(stop.pointer):
-        stored = stop.details["value"]
         if data[-L.END_ID_SIZE :] == model.header_id:
             value, search = _search(data, model, stop, max_texture_pixels)
             if value is not None:
-                correction = Correction(
-                    stop.pointer,
-                    stop.offset,
-                    stored,
-                    value,
-                    f"{search.verdict} of {search.considered} considered: with {value} the "
-                    "file decodes completely, every index in range, closed by its header id",
-                )
-                return _restored(
-                    data,
-                    _with_i32(fixed, stop.offset, value),
-                    decoded,
-                    max_texture_pixels,
-                    (stop.offset,),
-                    damage=damage,
-                    correction=correction,
-                    search=search,
-                    rewritten=tuple(rewritten),
-                )
+                offset = _offset(stop)
+                found = (_correction(stop, value, search), search)
+                out = _with_i32(fixed, offset, value)
+                return _restored(data, out, decoded, max_texture_pixels, (offset,), damage, rewritten, found)
             at_count = True
-            notes.append(
-                f"{stop.pointer} is {stored} and the file still ends on its header id, so the count is "
-                f"wrong; {search.verdict}: the file is treated as cut at the count"
-            )
-        elif at_count:
-            notes.append(f"{stop.pointer} is {stored}, which no cut can make: the file is treated as cut at the count")
-        else:
-            notes.append(
-                f"{stop.pointer} is {stored} and the file does not end on its header id: it was cut, "
-                "and the records that fit are kept"
-            )
+        notes.append(_count_note(stop, search, at_count))
     plan, lost, cut = _cut(data, model, stop, at_count, max_texture_pixels)
     if lost.bytes:
         notes.append("complete patch records were dropped: their corners index vertices the file does not keep")
     out = plan.encode(data)
     _verify_cut(out, data, plan, max_texture_pixels)
     kept_bytes = cut - lost.bytes
-    kept = Counts(
-        plan.vertex_count,
-        len(plan.patches),
-        sum(_textured(data, start) for start, _ in plan.patches),
-        len(plan.bones),
-        kept_bytes,
-    )
+    textures = sum(_textured(data, start) for start, _ in plan.patches)
+    kept = Counts(plan.vertex_count, len(plan.patches), textures, len(plan.bones), kept_bytes)
     dropped = replace(lost, bytes=len(data) - kept_bytes)
     rewritten += _cut_rewrites(data, model, plan)
     return out, SalvageReport(
         "cut", damage, decoded, kept, dropped, len(out), search=search, rewritten=tuple(rewritten), notes=tuple(notes)
+    )
+
+
+def _correction(stop: Anomaly, value: int, search: Search) -> Correction:
+    reason = (
+        f"{search.verdict} of {search.considered} considered: with {value} the "
+        "file decodes completely, every index in range, closed by its header id"
+    )
+    return Correction(stop.pointer, _offset(stop), _stored_value(stop), value, reason)
+
+
+def _count_note(stop: Anomaly, search: Search | None, at_count: bool) -> str:
+    """Why a count the decoder stopped at was not corrected, and how the file is cut."""
+    stored = _stored_value(stop)
+    if search is not None:
+        return (
+            f"{stop.pointer} is {stored} and the file still ends on its header id, so the count is "
+            f"wrong; {search.verdict}: the file is treated as cut at the count"
+        )
+    if at_count:
+        return f"{stop.pointer} is {stored}, which no cut can make: the file is treated as cut at the count"
+    return (
+        f"{stop.pointer} is {stored} and the file does not end on its header id: it was cut, "
+        "and the records that fit are kept"
     )
 
 
@@ -781,52 +965,64 @@ def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: i
     at it; otherwise the records that fit before the end are kept.
     """
     plan = _Plan(model.header_id)
-    pointer, layout = stop.pointer, model.layout
+    pointer = stop.pointer
     trusted = stop.code == "AVA104" and not at_count  # a cut file: the count is right, the bytes ran out
     if pointer == "/vertices":
-        if not trusted:
-            return plan, Counts(None, None, None, None), L.HEADER_SIZE
-        plan.vertex_count = (len(data) - plan.vertices_offset) // L.VERTEX_SIZE
-        return (
-            plan,
-            Counts(stop.details["value"] - plan.vertex_count, None, None, None),
-            plan.vertices_offset + L.VERTEX_SIZE * plan.vertex_count,
-        )
+        return _cut_in_vertices(data, plan, stop, trusted)
     plan.vertex_count = len(model.vertices)
-    declared: int | None = None
-    spans: list[tuple[int, int]] = []
-    in_patches = pointer.startswith("/patches")
-    if pointer == "/patches":
-        cut = stop.offset
-        if trusted:
-            declared = stop.details["value"]
-            spans, cut = _fitting_records(data, stop.offset, max_pixels)
-    else:
-        declared = _i32(data, layout.patch_count_offset)
-        spans = _record_ends(model)
-        cut = spans[-1][1] if spans else layout.patch_count_offset + L.COUNT_SIZE
+    spans, declared, cut = _patch_spans(data, model, stop, trusted, max_pixels)
     inside = [_corners_inside(data, start, plan.vertex_count) for start, _ in spans]
-    plan.patches = [span for span, ok in zip(spans, inside, strict=False) if ok]
-    lost = [span for span, ok in zip(spans, inside, strict=False) if not ok]
+    plan.patches = [span for span, ok in zip(spans, inside, strict=True) if ok]
+    lost = [span for span, ok in zip(spans, inside, strict=True) if not ok]
     lost_bytes = sum(end - start for start, end in lost)
     lost_textures = sum(_textured(data, start) for start, _ in lost)
-    if in_patches:
+    if pointer.startswith("/patches"):
         patches = None if declared is None else declared - len(spans) + len(lost)
         textures = lost_textures + pointer.endswith("/texture/size")
         return plan, Counts(0, patches, textures, None, lost_bytes), cut
     if pointer == "/reserved":
-        return plan, Counts(0, len(lost), lost_textures, None, lost_bytes), stop.offset
+        return plan, Counts(0, len(lost), lost_textures, None, lost_bytes), _offset(stop)
+    cut = _keep_bones(model, plan, stop)
+    return plan, Counts(0, len(lost), lost_textures, int(pointer != "/end_id"), lost_bytes), cut
+
+
+def _cut_in_vertices(data: bytes, plan: _Plan, stop: Anomaly, trusted: bool) -> tuple[_Plan, Counts, int]:
+    """A file cut in its vertices keeps those read whole; a vertex count it contradicts keeps none."""
+    if not trusted:
+        return plan, Counts(None, None, None, None), L.HEADER_SIZE
+    plan.vertex_count = (len(data) - plan.vertices_offset) // L.VERTEX_SIZE
+    dropped = Counts(_stored_value(stop) - plan.vertex_count, None, None, None)
+    return plan, dropped, plan.vertices_offset + L.VERTEX_SIZE * plan.vertex_count
+
+
+def _patch_spans(
+    data: bytes, model: Model, stop: Anomaly, trusted: bool, max_pixels: int
+) -> tuple[list[tuple[int, int]], int | None, int]:
+    """The complete patch records of a cut file, the patch count it declares (None when not trusted),
+    and where the records end."""
+    layout = _layout(model)
+    if stop.pointer == "/patches":
+        if not trusted:
+            return [], None, _offset(stop)
+        spans, cut = _fitting_records(data, _offset(stop), max_pixels)
+        return spans, _stored_value(stop), cut
+    count_offset = _known(layout.patch_count_offset)
+    spans = _record_ends(model)
+    return spans, _i32(data, count_offset), spans[-1][1] if spans else count_offset + L.COUNT_SIZE
+
+
+def _keep_bones(model: Model, plan: _Plan, stop: Anomaly) -> int:
+    """Keep the reserved field and the bones read whole, the tree closed after them: where they end."""
+    layout, pointer = _layout(model), stop.pointer
     plan.reserved = model.reserved
     kept = _index(pointer) if pointer.startswith("/bones/") else len(model.bones)
     plan.bones = [(bone.offset, bone.end) for bone in layout.bones[:kept]]
     plan.flags = _closing_flags(model, kept)
     if pointer == "/end_id":
-        cut = stop.offset
-    elif kept < len(layout.bones):
-        cut = layout.bones[kept].offset
-    else:
-        cut = plan.bones[-1][1] if plan.bones else layout.reserved_offset + L.RESERVED_SIZE
-    return plan, Counts(0, len(lost), lost_textures, int(pointer != "/end_id"), lost_bytes), cut
+        return _offset(stop)
+    if kept < len(layout.bones):
+        return layout.bones[kept].offset
+    return plan.bones[-1][1] if plan.bones else _known(layout.reserved_offset) + L.RESERVED_SIZE
 
 
 def _corners_inside(data: bytes, record: int, vertex_count: int) -> bool:
@@ -874,7 +1070,7 @@ def _verify_restored(out: bytes, data: bytes, max_pixels: int, count_offsets: tu
 def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
     """The output decodes fully and holds every kept record as the input holds it."""
     model = _decoded_fully(out, max_pixels)
-    layout = model.layout
+    layout = _layout(model)
     start, length = plan.vertices_offset, L.VERTEX_SIZE * plan.vertex_count
     if len(model.vertices) != plan.vertex_count or out[start : start + length] != data[start : start + length]:
         raise VerificationError("salvage", "salvage did not keep the vertices byte for byte")
@@ -895,7 +1091,9 @@ def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
 # -- as a fix -----------------------------------------------------------------------------
 
 
-def salvage_fix(data: bytes, settings=None, *, unsafe: bool = False, file: str = "-", explain: bool = False):
+def salvage_fix(
+    data: bytes, settings: Settings | None = None, *, unsafe: bool = False, file: str = "-", explain: bool = False
+) -> FixResult:
     """``fix --salvage`` of one file's bytes: a ``FixResult``; nothing is written.
 
     A file that ``fix`` does not refuse gets the ordinary fixes (``salvage`` is
