@@ -19,7 +19,7 @@ command line is the user's choice and is followed wherever it leads.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -68,58 +68,71 @@ def excluded(path: str, patterns: Iterable[str], root: Path, top: str | None = N
     return any(glob_matches(pattern, relative, skip) for pattern in patterns)
 
 
-def discover(
+def iter_sources(
     paths: Iterable[str],
     exclude: Iterable[str] = (),
     root: Path | None = None,
     stdin_name: str | None = None,
     force_exclude: bool = False,
     respect_gitignore: bool = False,
-) -> list[Source]:
-    """The inputs of a run, each once, in a deterministic order.
+) -> Iterator[Source]:
+    """The inputs of a run, each once, in a deterministic order, one at a time: a URL's files as its
+    listing finds them (checking starts before the listing ends), the local ones a run of named
+    paths at a time.
 
     With ``respect_gitignore`` the files a directory walk finds (and, with
-    ``force_exclude``, the named ones) that git ignores are left out.
+    ``force_exclude``, the named ones) that git ignores are left out, git asked
+    once for each run of local paths.
     """
     root = (root or Path.cwd()).resolve()
     patterns = (*ALWAYS_EXCLUDED, *exclude)
-    found: list[Source] = []
     seen: set[str] = set()
-    filtered: list[str] = []  # the paths .gitignore may take out
+    local: list[tuple[Source, bool]] = []  # found on disk, and whether .gitignore may take it out
 
-    def add(source: Source, walked: bool = True) -> None:
+    def new(source: Source) -> bool:
         key = source.display if source.path is None or source.member else os.path.realpath(source.path)
-        if key not in seen:
-            seen.add(key)
-            found.append(source)
-            if source.path is not None and (walked or force_exclude):
-                filtered.append(source.path)
+        fresh = key not in seen
+        seen.add(key)
+        return fresh
 
     for given in paths:
-        if given == STDIN:
-            if not (force_exclude and stdin_name and excluded(stdin_name, patterns, root)):
-                add(Source(stdin_name or STDIN, None))
-        elif force_exclude and excluded(given, patterns, root):
-            continue
-        elif os.path.isdir(given):
-            for source in _walk(given, patterns, root):
-                add(source)
-        elif "://" in given and not os.path.exists(given):
+        if "://" in given and not os.path.exists(given):
+            if force_exclude and excluded(given, patterns, root):
+                continue
+            yield from _unignored(local, root, respect_gitignore)
+            local = []
             from avalint.sources import remote_sources
 
-            for source in remote_sources(given):
-                add(source)
-        elif given.lower().endswith(ARCHIVE_SUFFIXES) and os.path.isfile(given):
-            from avalint.sources import members
-
-            for source in members(given, _display(given)):
-                add(source)
+            yield from (source for source in remote_sources(given) if new(source))
         else:
-            add(Source(_display(given), given), walked=False)
-    if respect_gitignore and filtered:
-        ignored = git_ignored(filtered, root)
-        found = [source for source in found if source.path not in ignored]
-    return found
+            local += [(source, walked or force_exclude) for source, walked in
+                      _named(given, patterns, root, stdin_name, force_exclude) if new(source)]
+    yield from _unignored(local, root, respect_gitignore)
+
+
+def _named(given: str, patterns: tuple[str, ...], root: Path, stdin_name: str | None,
+           force_exclude: bool) -> Iterator[tuple[Source, bool]]:
+    """The sources of one named local path, each with whether a directory walk found it."""
+    if given == STDIN:
+        if not (force_exclude and stdin_name and excluded(stdin_name, patterns, root)):
+            yield Source(stdin_name or STDIN, None), False
+    elif force_exclude and excluded(given, patterns, root):
+        return
+    elif os.path.isdir(given):
+        yield from ((source, True) for source in _walk(given, patterns, root))
+    elif given.lower().endswith(ARCHIVE_SUFFIXES) and os.path.isfile(given):
+        from avalint.sources import members
+
+        yield from ((source, True) for source in members(given, _display(given)))
+    else:
+        yield Source(_display(given), given), False
+
+
+def _unignored(found: list[tuple[Source, bool]], root: Path, respect_gitignore: bool) -> Iterator[Source]:
+    """``found`` without what git ignores of the sources it may take out (asked in one call)."""
+    asked = [source.path for source, filtered in found if filtered and source.path is not None]
+    ignored = git_ignored(asked, root) if respect_gitignore and asked else set()
+    return (source for source, filtered in found if not (filtered and source.path in ignored))
 
 
 def git_ignored(paths: list[str], root: Path) -> set[str]:

@@ -87,9 +87,9 @@ def check(
     An unreadable file is its AVA100 diagnostic, not an exception.
     """
     from avalint.api import resolve
-    from avalint.discovery import discover
+    from avalint.discovery import iter_sources
 
-    sources = discover([os.fspath(path) for path in paths])
+    sources = list(iter_sources([os.fspath(path) for path in paths]))
     tasks = []
     for source in sources:
         resolved = resolve(path=source.path if source.member is None else None, name=source.display,

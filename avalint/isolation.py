@@ -23,9 +23,10 @@ import threading
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from itertools import islice
 from multiprocessing.connection import wait
 
 RECYCLE_FILES = 500  # files a worker checks before a fresh one takes over
@@ -208,6 +209,26 @@ class _Worker:
         self.connection.close()
 
 
+class _Pending:
+    """The batches still to hand out: those given back (the rest of a lost worker's batch) first, then
+    the ones not yet taken from ``batches``; true while there is one."""
+
+    def __init__(self, batches: Iterable[list]) -> None:
+        self.back: deque[list] = deque()
+        self.ahead = iter(batches)
+
+    def __bool__(self) -> bool:
+        if not self.back:
+            self.back.extend(islice(self.ahead, 1))
+        return bool(self.back)
+
+    def popleft(self) -> list:
+        return self.back.popleft()
+
+    def appendleft(self, batch: list) -> None:
+        self.back.appendleft(batch)
+
+
 class Supervisor:
     """Run ``check(*arguments)`` for numbered tasks in ``jobs`` watched workers."""
 
@@ -218,12 +239,12 @@ class Supervisor:
         self.context = multiprocessing.get_context(start_method)
         self.workers: list[_Worker] = []
 
-    def run(self, batches: list[list], on_report: Callable[[int, object], None], keep: bool = False) -> None:
+    def run(self, batches: Iterable[list], on_report: Callable[[int, object], None], keep: bool = False) -> None:
         """Every task of ``batches`` reported once through ``on_report(number, report)``; with ``keep``
-        the workers stay for the next ``run`` (``close`` ends them)."""
-        pending = deque(batches)
+        the workers stay for the next ``run`` (``close`` ends them). ``batches`` may be a generator: each
+        is taken when a worker is free for it, so checking starts before the last batch is made."""
+        pending = _Pending(batches)
         try:
-            self.workers += [self._new() for _ in range(min(self.jobs, len(pending)) - len(self.workers))]
             while pending or any(worker.batch for worker in self.workers):
                 self._hand_out(pending)
                 self._collect(pending, on_report)
@@ -247,15 +268,19 @@ class Supervisor:
         fresh = self.workers[self.workers.index(worker)] = self._new()
         return fresh
 
-    def _hand_out(self, pending: deque) -> None:
+    def _hand_out(self, pending: _Pending) -> None:
         for worker in list(self.workers):
             if worker.batch or not pending:
                 continue
             if worker.files >= RECYCLE_FILES:
                 worker = self._replace(worker, kill=False)
             worker.give(pending.popleft())
+        while pending and len(self.workers) < self.jobs:
+            worker = self._new()
+            self.workers.append(worker)
+            worker.give(pending.popleft())
 
-    def _collect(self, pending: deque, on_report) -> None:
+    def _collect(self, pending: _Pending, on_report) -> None:
         busy = [worker for worker in self.workers if worker.batch]
         waiting = [worker.connection for worker in busy] + [worker.process.sentinel for worker in busy]
         ready = set(wait(waiting, self._wait_time(busy)))
@@ -274,7 +299,7 @@ class Supervisor:
             return None
         return max(0.0, min(worker.since for worker in busy) + self.limits.timeout - time.monotonic())
 
-    def _lost(self, worker: _Worker, pending: deque, on_report, status: str, detail: str) -> None:
+    def _lost(self, worker: _Worker, pending: _Pending, on_report, status: str, detail: str) -> None:
         """The file running in ``worker`` is reported with ``status``; the rest of its batch goes back."""
         number, arguments = worker.batch.popleft()
         on_report(number, not_checked(arguments[0], status, detail))

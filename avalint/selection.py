@@ -15,7 +15,7 @@ import hashlib
 import os
 import subprocess
 import sys
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from avalint.config import relative_to_root
@@ -110,10 +110,10 @@ def _under(path: str, tops: Iterable[str]) -> bool:
     return any(real == top or real.startswith(top.rstrip(os.sep) + os.sep) for top in tops)
 
 
-def keep_changed(sources: list[Source], changed: list[str]) -> list[Source]:
-    """The sources git lists as changed (standard input stays)."""
+def keep_changed(sources: Iterable[Source], changed: list[str]) -> Iterator[Source]:
+    """The sources git lists as changed (standard input stays), as they come."""
     wanted = {os.path.realpath(path) for path in changed}
-    return [s for s in sources if s.path is None or os.path.realpath(s.path) in wanted]
+    return (s for s in sources if s.path is None or os.path.realpath(s.path) in wanted)
 
 
 def changed_sources(
@@ -130,5 +130,6 @@ def changed_sources(
     return sources
 
 
-def shard(sources: list[Source], k: int, n: int, root: Path) -> list[Source]:
-    return [source for source in sources if in_shard(shard_key(source, root), k, n)]
+def shard(sources: Iterable[Source], k: int, n: int, root: Path) -> Iterator[Source]:
+    """The sources of shard ``k`` of ``n``, as they come."""
+    return (source for source in sources if in_shard(shard_key(source, root), k, n))

@@ -22,6 +22,7 @@ import os
 import stat
 import tarfile
 import zipfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import PurePosixPath
@@ -48,26 +49,27 @@ class Remote:
     url: str
 
 
-def remote_sources(url: str) -> list[Source]:
-    """The file at ``url``, or the ``.ava`` files under it, each named by its URL."""
+def remote_sources(url: str) -> Iterator[Source]:
+    """The file at ``url``, or the ``.ava`` files under it, each named by its URL, as the listing finds
+    them: one directory listed at a time, so that checking starts before the listing ends."""
     try:
         import fsspec
     except ImportError:
-        return [Source(url, url, _problem("URLs need fsspec: pip install 'avalint[remote]'"))]
+        yield Source(url, url, _problem("URLs need fsspec: pip install 'avalint[remote]'"))
+        return
     try:
         fs, root = fsspec.core.url_to_fs(url)
         if not fs.isdir(root):  # a file, or nothing there: reading it says which
-            return [Source(url, url, member=Remote(url))]
-        found = []
+            yield Source(url, url, member=Remote(url))
+            return
         for directory, subdirectories, files in fs.walk(root):
             subdirectories.sort()  # walked in name order, as a local directory is
             for name in sorted(files):
                 if name.lower().endswith(SUFFIX):
                     shown = fs.unstrip_protocol(f"{directory.rstrip('/')}/{name}")
-                    found.append(Source(shown, shown, member=Remote(shown)))
-        return found
+                    yield Source(shown, shown, member=Remote(shown))
     except (OSError, ValueError, ImportError) as error:
-        return [Source(url, url, _problem(f"cannot list it: {error}"))]
+        yield Source(url, url, _problem(f"cannot list it: {error}"))
 
 
 def _problem(text: str) -> OSError:

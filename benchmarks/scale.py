@@ -1,4 +1,5 @@
-"""The scale figures: choosing W4's files (a list, --changed-since), W4 from a tar archive, a hung file."""
+"""The scale figures: choosing W4's files (a list, --changed-since), W4 on a local Dask cluster, from a tar
+archive and from memory://, a hung file."""
 
 from __future__ import annotations
 
@@ -58,6 +59,41 @@ def hung_directory() -> Path:
     return W.w3_many_files(W.scratch() / "hung", HUNG, findings=True)
 
 
+# W4 put in fsspec's memory file system, then checked from there or from disk, timed in the same process:
+# memory:// lives in one process (and the workers forked from it).
+IN_MEMORY = """
+import os, sys, time
+import fsspec
+from avalint.cli import main
+directory, where, jobs = sys.argv[1:4]
+if where == "memory":
+    fs = fsspec.filesystem("memory")
+    for name in sorted(os.listdir(directory)):
+        with open(os.path.join(directory, name), "rb") as handle:
+            fs.pipe(f"/w4/{name}", handle.read())
+    directory = "memory://w4/"
+sys.argv = ["avalint", "check", "--isolated", "-q", "--no-cache", "-j", jobs, directory]
+start = time.perf_counter()
+try:
+    main()
+except SystemExit as done:
+    assert done.code in (0, 1, None), done.code
+print(time.perf_counter() - start)
+"""
+
+
+def in_process(directory: Path, where: str, repeat: int) -> float:
+    """Median seconds of checking W4 with -j 2 ``where`` ("disk" or "memory"), timed inside the process."""
+    import statistics
+
+    times = []
+    for _ in range(repeat):
+        out = subprocess.run([sys.executable, "-c", IN_MEMORY, str(directory), where, "2"],
+                             capture_output=True, text=True, check=True)
+        times.append(float(out.stdout.split()[-1]))
+    return statistics.median(times)
+
+
 def checked_files(arguments: list[str], cwd: Path, env: dict | None = None) -> tuple[float, int, int]:
     """(wall seconds, files reported, exit status) of one json-lines run that selects AVA105 only."""
     import json
@@ -83,9 +119,15 @@ def run(repeat: int, row) -> None:
     changed = measure.command_wall(_avalint("--changed-since", "HEAD"), repeat, cwd=directory)
     row("W4 --changed-since, 20 changed of 20 010 files (git)", f"{changed:.2f} s", f"check of a cube {one:.2f} s",
         f"{changed - one:.2f} s beyond one file", "selection ≪ checking all", changed <= walk / 4)
+    dask = measure.command_wall(_avalint("-j", "2", "--scheduler", "local", "w4"), repeat, cwd=scratch)
+    row("W4 --scheduler local, 2 workers (cluster start included)", f"{dask:.2f} s", f"-j 2 {walk:.2f} s",
+        f"{dask / walk:.2f}×", "≤ 1.5×", dask <= 1.5 * walk)
     tar = measure.command_wall(_avalint("-j", "2", str(archive(directory))), repeat, cwd=scratch)
     row("W4 check -j 2 from a tar archive", f"{tar:.2f} s", f"on disk {walk:.2f} s", f"{tar / walk:.2f}×",
         "≤ 1.3×", tar <= 1.3 * walk)
+    disk, memory = in_process(directory, "disk", repeat), in_process(directory, "memory", repeat)
+    row("W4 check -j 2 from memory:// (timed in-process)", f"{memory:.2f} s", f"on disk {disk:.2f} s",
+        f"{memory / disk:.2f}×", "≤ 1.3×", memory <= 1.3 * disk)
     hung = hung_directory()
     arguments = _avalint("--select", "AVA105", "--output-format", "json-lines", "--timeout", "2", "-j", "2", str(hung))
     wall, files, status = checked_files(arguments, scratch, {"AVALINT_TEST_FAULT": f"hang:{hung}/model_0003.ava"})

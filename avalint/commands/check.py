@@ -11,6 +11,8 @@ from __future__ import annotations
 import os
 import shutil
 import sys
+from collections.abc import Iterable, Iterator
+from itertools import islice
 from typing import Any
 
 import click
@@ -39,6 +41,7 @@ PROGRESS_FILES = 50
 PROGRESS_BYTES = 64 * 1024 * 1024
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
+STREAM_BATCH = 8  # files per batch when how many there are is not known yet (a URL being listed)
 HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
 
 
@@ -99,9 +102,10 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
             )
         accepted = open_baseline(run, baseline)
         chosen = default_paths(paths, common)
-        sources = run.sources(chosen, cache_dir)
-        if not sources and common.quiet == 0:
-            click.echo("avalint: warning: no .ava files found under the given paths", err=True)
+        found = run.iter_sources(chosen, cache_dir)
+        # A URL's files are checked as its listing finds them; the others are all known first.
+        streamed = any("://" in path for path in chosen)
+        sources = [] if streamed else list(found)
         stdout = sys.stdout
         to_terminal = output in (None, "-") and _isatty(stdout)
         show_progress = (
@@ -111,7 +115,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         )
         reports = check_sources(
             run,
-            sources,
+            _kept(found, sources) if streamed else sources,
             jobs=worker_count(common.jobs),
             excerpts=output_format in ("text", "html") and not statistics,
             progress=show_progress,
@@ -119,6 +123,8 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
             limits=_limits(run, timeout, max_memory),
             scheduler=scheduler,
         )
+        if not sources and common.quiet == 0:
+            click.echo("avalint: warning: no .ava files found under the given paths", err=True)
         not_checked = _report_statuses(reports, common.verbose)
         outcome = settle(run, baseline, accepted, sources, reports, baseline_scopes(chosen, common))
         if outcome.written:
@@ -345,8 +351,8 @@ def _batch_size(files: int, jobs: int) -> int:
     return max(1, min(32, files // (4 * jobs)))
 
 
-def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progress: bool = False, cache=None,
-                  limits=None, scheduler: str | None = None) -> list:
+def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = False, progress: bool = False,
+                  cache=None, limits=None, scheduler: str | None = None) -> list:
     """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is.
 
     With ``jobs`` > 1, or ``limits`` (an ``avalint.isolation.Limits`` with a
@@ -354,34 +360,55 @@ def check_sources(run, sources, *, jobs: int = 1, excerpts: bool = False, progre
     a file that kills its worker is reported ``crashed`` and the rest of its
     batch checked by a fresh one. With ``scheduler``, on that Dask cluster
     (``avalint.distributed``). Otherwise in this process, one after another.
+    ``sources`` that is not a list is checked as it comes (a URL's listing).
     """
     from avalint.isolation import Limits, guarded
 
     limits = limits or Limits()
-    results: list = [None] * len(sources)
-    on_disk = []
+    listed = sources if isinstance(sources, list) else None
+    results: dict[int, Any] = {}
+    tasks = _tasks(run, sources, results, excerpts, cache)
+    total = None if listed is None else sum(not source.is_stdin for source in listed)
+    progress = progress and listed is not None and _long(listed)
+    if scheduler is not None:
+        on_disk = list(tasks)
+        if on_disk:
+            _on_cluster(on_disk, results, scheduler, jobs, limits, progress)
+    elif limits.supervised or (jobs > 1 and (total is None or total > 1)):
+        _supervised(tasks, total, results, jobs, limits, progress)
+    else:
+        with _Progress(progress, total or 0) as bar:
+            for index, task in tasks:
+                results[index] = guarded(check_source, *task)
+                bar.advance()
+    return [results[index] for index in range(len(results))]
+
+
+def _tasks(run, sources: Iterable, results: dict, excerpts: bool, cache) -> Iterator[tuple[int, tuple]]:
+    """``(index, (source, settings, excerpts, cache))`` per file to read, as ``sources`` come;
+    standard input is read and checked here, its report put in ``results``."""
     for index, source in enumerate(sources):
         settings = run.settings_for(source)
         if source.is_stdin:
-            data = sys.stdin.buffer.read()
-            results[index] = check_data(data, source.display, None, settings, excerpts, cache)
+            results[index] = check_data(sys.stdin.buffer.read(), source.display, None, settings, excerpts, cache)
         else:
-            on_disk.append((index, (source, settings, excerpts, cache)))
-    if progress and not _long(sources):
-        progress = False
-    if on_disk and scheduler is not None:
-        _on_cluster(on_disk, results, scheduler, jobs, limits, progress)
-    elif on_disk and (limits.supervised or (jobs > 1 and len(on_disk) > 1)):
-        _supervised(on_disk, results, jobs, limits, progress)
-    else:
-        with _Progress(progress, len(on_disk)) as bar:
-            for index, task in on_disk:
-                results[index] = guarded(check_source, *task)
-                bar.advance()
-    return results
+            yield index, (source, settings, excerpts, cache)
 
 
-def _on_cluster(on_disk: list, results: list, scheduler: str, jobs: int, limits, progress: bool) -> None:
+def _kept(sources: Iterable, into: list) -> Iterator:
+    """``sources`` as they come, each also appended to ``into``."""
+    for source in sources:
+        into.append(source)
+        yield source
+
+
+def _batched(tasks: Iterable, size: int) -> Iterator[list]:
+    iterator = iter(tasks)
+    while batch := list(islice(iterator, size)):
+        yield batch
+
+
+def _on_cluster(on_disk: list, results: dict, scheduler: str, jobs: int, limits, progress: bool) -> None:
     """Check on a Dask cluster: the workers read the files (the cache stays on this machine, unused)."""
     from avalint import distributed
 
@@ -401,21 +428,20 @@ def _on_cluster(on_disk: list, results: list, scheduler: str, jobs: int, limits,
         raise Failure(str(error)) from None
 
 
-def _supervised(on_disk: list, results: list, jobs: int, limits, progress: bool) -> None:
+def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, limits, progress: bool) -> None:
     """Check in watched workers (even with ``-j 1``): a file past the timeout or the memory cap, or one
     that kills its worker, is abandoned with a status, its worker replaced, and the rest of its batch
-    checked by another."""
+    checked by another. Batches are made as workers take them, so a stream of tasks is checked as it
+    comes."""
     from avalint.isolation import Supervisor
 
-    size = _batch_size(len(on_disk), jobs)
-    numbered = list(enumerate(task for _, task in on_disk))
-    batches = [numbered[start:start + size] for start in range(0, len(numbered), size)]
-    with _Progress(progress, len(on_disk)) as bar:
-        def report(number: int, file_report) -> None:
-            results[on_disk[number][0]] = file_report
+    size = STREAM_BATCH if total is None else _batch_size(total, jobs)
+    with _Progress(progress, total or 0) as bar:
+        def report(index: int, file_report) -> None:
+            results[index] = file_report
             bar.advance()
 
-        Supervisor(check_source, jobs, limits).run(batches, report)
+        Supervisor(check_source, jobs, limits).run(_batched(tasks, size), report)
 
 
 def _long(sources) -> bool:

@@ -23,6 +23,7 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
@@ -38,6 +39,9 @@ from avalint.config import (
     select_rules,
 )
 from avalint.diagnostics import Severity
+
+if TYPE_CHECKING:
+    from avalint.discovery import Source
 
 EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
 CACHE_ENV = "AVALINT_CACHE_DIR"
@@ -318,11 +322,16 @@ class Run:
         cache = relative_to_root(self.cache_directory(cache_dir), self.root)
         return (*patterns, cache if os.path.isabs(cache) else "./" + cache)
 
-    def sources(self, paths: Iterable[str], cache_dir: str | None = None):
+    def sources(self, paths: Iterable[str], cache_dir: str | None = None) -> list:
         """The inputs named on the command line (``avalint.discovery.Source`` list), as
         ``--files-from``, ``--changed-since`` and ``--shard`` choose them."""
+        return list(self.iter_sources(paths, cache_dir))
+
+    def iter_sources(self, paths: Iterable[str], cache_dir: str | None = None) -> Iterator[Source]:
+        """``sources`` one at a time, a URL's as its listing finds them (the rest is chosen first:
+        a list, the changed files, a usage error end the run before anything is checked)."""
         from avalint import selection
-        from avalint.discovery import discover
+        from avalint.discovery import iter_sources
 
         common, paths = self.common, tuple(paths)
         try:
@@ -336,14 +345,15 @@ class Run:
         except selection.SelectionError as error:
             raise Failure(str(error)) from None
         excludes = self.excludes(cache_dir)
+        found: Iterable[Source]
         if changed is not None and common.files_from is None:
             found = selection.changed_sources(paths, changed, excludes, self.root, common.stdin_filename)
         else:
             force_exclude = common.force_exclude or bool(self.config.force_exclude)
             gitignore = self.config.respect_gitignore is not False
-            found = discover(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore)
+            found = iter_sources(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore)
             found = found if changed is None else selection.keep_changed(found, changed)
-        return found if common.shard is None else selection.shard(found, *common.shard, self.project_root)
+        return iter(found) if common.shard is None else selection.shard(found, *common.shard, self.project_root)
 
     def relative(self, source) -> str | None:
         """The input's path relative to the root, as globs see it (None for unnamed standard input)."""

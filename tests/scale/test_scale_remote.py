@@ -7,6 +7,7 @@ import json
 import fsspec
 import pytest
 from cli_helpers import ONLY, end_id_bytes, write
+from fsspec.implementations.memory import MemoryFileSystem
 from scale_helpers import files_of
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
@@ -64,3 +65,67 @@ def test_fix_refuses_urls(project, invoke, memory):
     assert result.exit_code == 2
     assert "memory://bucket/a.ava" in result.stderr
     assert memory.cat("/bucket/a.ava") == end_id_bytes()
+
+
+class Instrumented(MemoryFileSystem):
+    """fsspec's memory file system, noting each directory it lists and each file it opens."""
+
+    protocol = "instrumented"
+    events: list[tuple[str, str]] = []
+
+    @classmethod
+    def _strip_protocol(cls, path):
+        return super()._strip_protocol(path.replace("instrumented://", "memory://", 1))
+
+    def ls(self, path, detail=True, **kwargs):
+        self.events.append(("list", self._strip_protocol(path)))
+        return super().ls(path, detail=detail, **kwargs)
+
+    def _open(self, path, mode="rb", **kwargs):
+        self.events.append(("read", self._strip_protocol(path)))
+        return super()._open(path, mode, **kwargs)
+
+
+@pytest.fixture
+def instrumented():
+    fsspec.register_implementation("instrumented", Instrumented, clobber=True)
+    fs = Instrumented()
+    for directory in range(5):
+        for index in range(3):
+            fs.pipe(f"/tree/d{directory}/m{index}.ava", end_id_bytes())
+    Instrumented.events.clear()
+    yield Instrumented.events
+    fs.rm("/tree", recursive=True)
+
+
+def _first(events: list[tuple[str, str]], kind: str) -> int:
+    return min(index for index, (seen, _) in enumerate(events) if seen == kind)
+
+
+def _last(events: list[tuple[str, str]], kind: str) -> int:
+    return max(index for index, (seen, _) in enumerate(events) if seen == kind)
+
+
+def test_checking_starts_before_the_listing_ends_and_each_directory_is_listed_once(project, invoke, instrumented):
+    result = invoke("check", *JSONL, "instrumented://tree/")
+    assert files_of(result.stdout) == [f"instrumented:///tree/d{d}/m{i}.ava" for d in range(5) for i in range(3)]
+    listed = [path for kind, path in instrumented if kind == "list" and path.startswith("/tree/")]
+    assert listed == [f"/tree/d{d}" for d in range(5)]  # one directory at a time, each once
+    assert _first(instrumented, "read") < _last(instrumented, "list")
+    # d0's files were read before d1 was listed.
+    assert instrumented.index(("read", "/tree/d0/m2.ava")) < instrumented.index(("list", "/tree/d1"))
+
+
+def test_workers_get_batches_before_the_listing_ends(project, invoke, instrumented, monkeypatch):
+    from avalint import isolation
+
+    real = isolation._Worker.give
+
+    def give(self, batch):
+        instrumented.append(("give", batch[0][1][0].display))
+        real(self, batch)
+
+    monkeypatch.setattr(isolation._Worker, "give", give)
+    result = invoke("check", *JSONL, "-j", "2", "instrumented://tree/")
+    assert len(files_of(result.stdout)) == 15
+    assert _first(instrumented, "give") < _last(instrumented, "list")
