@@ -99,7 +99,8 @@ class Correction:
 
 @dataclass(frozen=True)
 class Search:
-    """The candidates tried for a corrupted count: how many were considered, walked, decoded and worked."""
+    """The candidates tried for a corrupted count: how many were considered, walked, decoded and worked
+    (``values``: those that work)."""
 
     pointer: str
     considered: int
@@ -107,6 +108,7 @@ class Search:
     decoded: int
     working: int
     verdict: str
+    values: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -798,7 +800,7 @@ def _search(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[
     found = _candidates(s, model, stop)
     survivors, sieved = _sieve(s, found)
     working, decoded, verdict = _decide(data, model, stop, survivors, sieved, max_pixels)
-    report = Search(pointer, found.considered, s.walked, decoded, len(working), verdict)
+    report = Search(pointer, found.considered, s.walked, decoded, len(working), verdict, tuple(working))
     return (working[0] if len(working) == 1 and sieved is None else None), report
 
 

@@ -328,58 +328,8 @@ def bench_startup(repeat: int) -> None:
 def bench_salvage(repeat: int) -> None:
     from benchmarks import salvage
 
-    cut = salvage.cut_files()
-    row(
-        f"salvage of {salvage.MODELS} models cut at a random offset: complete records kept",
-        f"{cut['recovered']:.2%}",
-        "records complete before the cut",
-        "-",
-        "100 %",
-        cut["recovered"] >= 1.0,
-    )
-    row(
-        f"salvage of {salvage.MODELS} cut models: outputs that decode fully",
-        f"{cut['decodes']:.2%}",
-        f"{cut['written']} written (the rest cut in the header)",
-        "-",
-        "100 %",
-        cut["decodes"] >= 1.0,
-    )
-    counts = salvage.corrupted_counts()
-    row(
-        f"salvage of {salvage.MODELS} models with one count corrupted: restored exactly",
-        f"{counts['restored']:.2%}",
-        ", ".join(f"{kind} {share:.0%} of {n}" for kind, (share, n) in counts["by_field"].items()),
-        "-",
-        "≥ 95 %",
-        counts["restored"] >= 0.95,
-    )
-    row(
-        "salvage time per MB (corrupted counts)",
-        f"{counts['salvage_s_per_mb'] * 1e3:.0f} ms/MB",
-        f"check {counts['check_s_per_mb'] * 1e3:.0f} ms/MB",
-        f"{counts['salvage_s_per_mb'] / counts['check_s_per_mb']:.2f}× check",
-        "(figure only)",
-        None,
-    )
-    data = W.cached("w1_geometry.ava", W.w1_geometry).read_bytes()
-    large = salvage.large_file(data)
-    row(
-        f"salvage W1 ({len(data) / 1e6:.0f} MB), vertex count -1",
-        f"{large['count_s']:.1f} s",
-        f"restored exactly: {large['count_restored']}",
-        "-",
-        "seconds",
-        large["count_restored"] and large["count_s"] < 10,
-    )
-    row(
-        f"salvage W1 ({len(data) / 1e6:.0f} MB) cut in half",
-        f"{large['cut_s']:.1f} s",
-        "-",
-        "-",
-        "seconds",
-        large["cut_s"] < 10,
-    )
+    salvage.run(row)
+    salvage.large_file(row, W.cached("w1_geometry.ava", W.w1_geometry).read_bytes())
 
 
 def bench_render(repeat: int) -> None:

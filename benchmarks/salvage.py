@@ -1,18 +1,30 @@
-"""Salvage figures (SPEC §9): cut files and corrupted counts over 1 000 varied models each."""
+"""Salvage figures (SPEC §9): cut files and corrupted counts over 1 000 varied models each.
+
+``python -m benchmarks salvage`` prints them with the large-file figures;
+``python -m benchmarks.salvage --models 200`` prints the two sets alone, on
+fewer models, with every miss of the corrupted counts classified.
+"""
 
 from __future__ import annotations
 
+import argparse
 import struct
 import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
 import avalint
 from avalint import samples
 from avalint.codec import layout as L
-from avalint.salvage import salvage_bytes
+from avalint.model import Layout
+from avalint.salvage import SalvageReport, salvage_bytes
+from avalint.wording import plural
 
 MODELS = 1000
+Row = Callable[[str, str, str, str, str, "bool | None"], None]
 
 
 def varied_model(rng: np.random.Generator) -> bytes:
@@ -32,17 +44,23 @@ def varied_model(rng: np.random.Generator) -> bytes:
     return avalint.dumps(model)
 
 
+def layout_of(data: bytes) -> Layout:
+    layout = avalint.loads(data).layout
+    assert layout is not None  # a decoded model has one
+    return layout
+
+
 def complete_before(data: bytes, cut: int) -> int:
     """Records (vertices, patches whose corners index kept vertices, bones) wholly before ``cut``."""
     model = avalint.loads(data)
-    layout = model.layout
-    vertices = max(0, min(len(model.vertices), (cut - layout.vertices_offset) // L.VERTEX_SIZE))
-    if cut < layout.vertices_offset:
-        vertices = 0
+    layout = layout_of(data)
+    first = L.HEADER_SIZE + L.COUNT_SIZE  # the first vertex
+    vertices = max(0, min(len(model.vertices), (cut - first) // L.VERTEX_SIZE))
     ends = [start + L.PATCH_SIZE + (L.TEXTURE_SIZE_FIELD + len(model.patches.textures[i].chunk)
                                     if i in model.patches.textures else 0)
             for i, start in enumerate(layout.patch_offsets.tolist())]
     patches = sum(end <= cut for end in ends) if vertices == len(model.vertices) else 0
+    assert layout.reserved_offset is not None
     reserved = cut >= layout.reserved_offset + L.RESERVED_SIZE
     bones = sum(bone.end <= cut for bone in layout.bones) if reserved else 0
     return vertices + patches + bones
@@ -55,10 +73,10 @@ def kept_records(out: bytes | None) -> tuple[int, bool]:
     return len(model.vertices) + len(model.patches) + len(model.bones), model.complete
 
 
-def cut_files(seed: int = 1997) -> dict:
+def cut_files(seed: int = 1997, models: int = MODELS) -> dict[str, float]:
     rng = np.random.default_rng(seed)
     complete = kept = whole = written = 0
-    for _ in range(MODELS):
+    for _ in range(models):
         data = varied_model(rng)
         cut = int(rng.integers(0, len(data)))
         out, _ = salvage_bytes(data[:cut])
@@ -70,47 +88,96 @@ def cut_files(seed: int = 1997) -> dict:
     return {"recovered": kept / complete, "decodes": whole / written, "written": written}
 
 
-def count_fields(data: bytes) -> list[int]:
-    layout = avalint.loads(data).layout
-    return [L.HEADER_SIZE, layout.patch_count_offset, *layout.texture_size_offsets.values(),
-            *(bone.count_offset for bone in layout.bones)]
+def count_fields(data: bytes) -> list[tuple[str, int]]:
+    """Every count field of a valid file: (kind, offset)."""
+    layout = layout_of(data)
+    assert layout.patch_count_offset is not None
+    return [("vertices", L.HEADER_SIZE), ("patches", layout.patch_count_offset),
+            *(("texture size", offset) for offset in layout.texture_size_offsets.values()),
+            *(("bone vertices", bone.count_offset) for bone in layout.bones)]
 
 
-def corrupted_counts(seed: int = 1998) -> dict:
+def miss(report: SalvageReport, original: int) -> str:
+    """Why salvage did not give the original back.
+
+    ``ambiguous``: two values or more were decoded and work (§9 then takes none);
+    ``wrong value``: one value other than the original was taken; ``undecided``:
+    the original works but the bounds left others undecided; ``original not
+    found``: the original, which works, was ruled out by the cheap checks or not
+    decoded; ``no search``: the count was not searched.
+    """
+    search = report.search
+    if search is None:
+        return "no search"
+    if search.working >= 2:
+        return "ambiguous"
+    if report.correction is not None:
+        return "wrong value"
+    return "undecided" if original in search.values else "original not found"
+
+
+@dataclass
+class Counted:
+    """The corrupted-count run: trials and misses by field, times."""
+
+    trials: Counter[str] = field(default_factory=Counter)
+    restored: Counter[str] = field(default_factory=Counter)
+    misses: Counter[tuple[str, str]] = field(default_factory=Counter)
+    alternatives: Counter[str] = field(default_factory=Counter)  # what the other working readings show
+    megabytes: float = 0.0
+    salvage_s: float = 0.0
+    check_s: float = 0.0
+
+    @property
+    def share(self) -> float:
+        return sum(self.restored.values()) / sum(self.trials.values())
+
+
+def other_readings(damaged: bytes, offset: int, original: int, report: SalvageReport) -> str:
+    """The decoder's findings that tell the other working values of an ambiguous count from the
+    original: AVA501 (a flag other than 0 or 1) or nothing at all."""
+    assert report.search is not None
+    codes: set[str] = set()
+    for value in report.search.values:
+        if value != original:
+            candidate = bytearray(damaged)
+            struct.pack_into("<i", candidate, offset, value)
+            codes |= {a.code for a in avalint.loads(bytes(candidate)).decoder_anomalies}
+    return ", ".join(sorted(codes)) or "no finding"
+
+
+def corrupted_counts(seed: int = 1998, models: int = MODELS) -> Counted:
     from avalint.engine import check_bytes
 
     rng = np.random.default_rng(seed)
-    restored = 0
-    megabytes = salvage_time = check_time = 0.0
-    kinds: dict[str, list[int]] = {}
-    for _ in range(MODELS):
+    counted = Counted()
+    for _ in range(models):
         data = varied_model(rng)
-        offset = int(rng.choice(count_fields(data)))
+        fields = count_fields(data)
+        kind, offset = fields[int(rng.integers(len(fields)))]
         bad = int(rng.integers(-(2**31), -1)) if rng.integers(2) else int(rng.integers(len(data), 2**31 - 1))
         damaged = bytearray(data)
         struct.pack_into("<i", damaged, offset, bad)
         start = time.perf_counter()
         out, report = salvage_bytes(bytes(damaged))
-        salvage_time += time.perf_counter() - start
+        counted.salvage_s += time.perf_counter() - start
         start = time.perf_counter()
         check_bytes(data)
-        check_time += time.perf_counter() - start
-        megabytes += len(data) / 1e6
-        ok = out == data
-        restored += ok
-        pointer = report.damage[-1].pointer
-        kind = "bone vertices" if pointer.startswith("/bones/") else pointer.split("/")[-1]
-        kinds.setdefault(kind, []).append(ok)
-    return {
-        "restored": restored / MODELS,
-        "salvage_s_per_mb": salvage_time / megabytes,
-        "check_s_per_mb": check_time / megabytes,
-        "by_field": {kind: (sum(oks) / len(oks), len(oks)) for kind, oks in sorted(kinds.items())},
-        "megabytes": megabytes,
-    }
+        counted.check_s += time.perf_counter() - start
+        counted.megabytes += len(data) / 1e6
+        counted.trials[kind] += 1
+        if out == data:
+            counted.restored[kind] += 1
+            continue
+        original = struct.unpack_from("<i", data, offset)[0]
+        why = miss(report, original)
+        counted.misses[kind, why] += 1
+        if why == "ambiguous":
+            counted.alternatives[f"{kind}: {other_readings(bytes(damaged), offset, original, report)}"] += 1
+    return counted
 
 
-def large_file(data: bytes) -> dict:
+def large_file(row: Row, data: bytes) -> None:
     """Seconds to salvage a large file with its vertex count corrupted, and cut in half."""
     damaged = bytearray(data)
     struct.pack_into("<i", damaged, L.HEADER_SIZE, -1)
@@ -120,4 +187,45 @@ def large_file(data: bytes) -> dict:
     start = time.perf_counter()
     salvage_bytes(data[: len(data) // 2])
     cut = time.perf_counter() - start
-    return {"count_s": count, "count_restored": out == data, "cut_s": cut}
+    megabytes = f"{len(data) / 1e6:.0f} MB"
+    row(f"salvage W1 ({megabytes}), vertex count -1", f"{count:.1f} s", f"restored exactly: {out == data}", "-",
+        "seconds", out == data and count < 10)
+    row(f"salvage W1 ({megabytes}) cut in half", f"{cut:.1f} s", "-", "-", "seconds", cut < 10)
+
+
+def run(row: Row, models: int = MODELS) -> Counted:
+    """The cut-file and corrupted-count figures, one ``row`` each (figure, ours, anchor, ratio, target, met)."""
+    cut = cut_files(models=models)
+    row(f"salvage of {models} models cut at a random offset: complete records kept", f"{cut['recovered']:.2%}",
+        "records complete before the cut", "-", "100 %", cut["recovered"] >= 1.0)
+    row(f"salvage of {models} cut models: outputs that decode fully", f"{cut['decodes']:.2%}",
+        f"{cut['written']} written (the rest cut in the header)", "-", "100 %", cut["decodes"] >= 1.0)
+    counted = corrupted_counts(models=models)
+    trials = sorted(counted.trials.items())
+    by_field = ", ".join(f"{kind} {counted.restored[kind] / n:.0%} of {n}" for kind, n in trials)
+    row(f"salvage of {models} models with one count corrupted: restored exactly", f"{counted.share:.2%}",
+        by_field, "-", "≥ 95 % (issue 15)", counted.share >= 0.95)
+    misses = sum(counted.misses.values())
+    causes = Counter(why for _, why in counted.misses.elements())
+    defects = misses - causes["ambiguous"]
+    row("  misses that §9 itself leaves ambiguous (two values or more decode and work)",
+        f"{causes['ambiguous']} of {misses}", ", ".join(f"{why} {n}" for why, n in sorted(causes.items())) or "-",
+        "-", "every miss ambiguous", defects == 0)
+    for reading, n in sorted(counted.alternatives.items()):
+        row(f"    ambiguous {reading.split(':')[0]}: the other readings' decoder findings", reading.split(': ')[1],
+            plural(n, "file"), "-", "(figure only)", None)
+    row("salvage time per MB (corrupted counts)", f"{counted.salvage_s / counted.megabytes * 1e3:.0f} ms/MB",
+        f"check {counted.check_s / counted.megabytes * 1e3:.0f} ms/MB",
+        f"{counted.salvage_s / counted.check_s:.2f}× check", "(figure only)", None)
+    return counted
+
+
+def print_row(figure: str, ours: str, anchor: str, ratio: str, target: str, met: bool | None) -> None:
+    verdict = "n/a" if met is None else ("met" if met else "MISSED")
+    print(f"{figure}: {ours} | {anchor} | {ratio} | target {target}: {verdict}", flush=True)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.salvage", description=__doc__)
+    parser.add_argument("--models", type=int, default=MODELS, help="models in each set (default: %(default)s)")
+    run(print_row, parser.parse_args().models)
