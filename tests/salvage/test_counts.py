@@ -83,6 +83,7 @@ def test_two_working_vertex_counts_are_ambiguous_and_the_file_is_cut_at_the_coun
     raw = avalint.dumps(samples.cube())
     out, report = salvage_bytes(with_i32(raw, L.HEADER_SIZE, -1))
     assert report.search.working == 2 and report.correction is None
+    assert report.search.values == (8, 8 + 1392 // L.VERTEX_SIZE)  # the true count, then patches read as vertices
     assert_keeps(samples.cube(), out, complete_records(samples.cube(), L.HEADER_SIZE, vertices_fit=False))
 
 
