@@ -105,6 +105,26 @@ def _take_points(records: np.ndarray, rows: np.ndarray, dtype) -> np.ndarray:
     return np.take(records, rows).view(dtype).reshape(*rows.shape, 3)
 
 
+def column_extremes(array: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(minimum, maximum) of each column of a non-empty 2-D array, NaN where a column holds one.
+
+    The same as ``min(axis=0)``/``max(axis=0)``, several times faster on narrow
+    columns: those reduce a few values per row, these whole blocks of rows at once.
+    """
+    rows, width = array.shape
+    group = max(1, _BLOCK // width)  # rows reduced together, as one wide row
+    whole = rows - rows % group
+    blocks = array[:whole].reshape(-1, group * width)
+    extremes = []
+    for reduce in (np.minimum, np.maximum):
+        partial = reduce.reduce(blocks, axis=0).reshape(group, width) if whole else array[:0]
+        extremes.append(reduce.reduce(np.concatenate([partial, array[whole:]]), axis=0))
+    return extremes[0], extremes[1]
+
+
+_BLOCK = 256  # values per wide row in column_extremes
+
+
 def _tolerance(relative: float, diagonal: float) -> float:
     relative = float(relative)
     if not np.isfinite(relative) or relative <= 0.0:
@@ -219,6 +239,23 @@ def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> 
     if keep.all():
         return None  # a crowd of distinct positions: the pair budget bounds it
     return np.flatnonzero(keep), (np.cumsum(keep) - 1)[representative]
+
+
+# Up to this many finite vertices, AVA206 compares every pair (the grids cost more).
+ALL_PAIRS = 64
+
+
+def _all_pairs_lowest(points: np.ndarray, index: np.ndarray, tolerance: float) -> np.ndarray:
+    """For each of a few points, the lowest of ``index`` among the points within tolerance of it."""
+    difference = points[:, None, :] - points[None, :, :]
+    near = np.sqrt(np.einsum("ijk,ijk->ij", difference, difference)) <= tolerance
+    return index[np.argmax(near, axis=0)]  # near[j, j]: the first True is the lowest
+
+
+def _distinct(key: np.ndarray) -> bool:
+    """No two equal values in ``key`` (a plain sort: several times faster than the stable argsort)."""
+    ordered = np.sort(key)
+    return not bool((ordered[1:] == ordered[:-1]).any())
 
 
 @dataclass(frozen=True)
@@ -341,7 +378,7 @@ class Facts:
         if not len(attributes):
             empty = np.zeros(attributes.shape[1], attributes.dtype)
             return empty, empty
-        return attributes.min(axis=0), attributes.max(axis=0)
+        return column_extremes(attributes)
 
     # -- extent and tolerances -------------------------------------------------
     @cached_property
@@ -353,7 +390,8 @@ class Facts:
         finite = vertices if self.vertex_finite.all() else vertices[self.vertex_finite]
         if not len(finite):
             return None
-        return finite.min(axis=0).astype(np.float64), finite.max(axis=0).astype(np.float64)
+        low, high = column_extremes(finite)
+        return low.astype(np.float64), high.astype(np.float64)
 
     @cached_property
     def diagonal(self) -> float:
@@ -377,11 +415,12 @@ class Facts:
     @cached_property
     def patch_in_edges(self) -> np.ndarray:
         """(P,): the patch takes part in edge analysis (see the module docstring)."""
-        start = self.corners[:, _EDGE_START]
-        end = self.corners[:, _EDGE_END]
         # Four distinct corners make four distinct edges: only the others can repeat a pair.
         suspect = np.flatnonzero(~self.patch_distinct)
-        start, end = start[suspect], end[suspect]
+        if not len(suspect):
+            return self.patch_valid
+        corners = self.corners[suspect]
+        start, end = corners[:, _EDGE_START], corners[:, _EDGE_END]
         low, high = np.minimum(start, end), np.maximum(start, end)
         collapsed = start == end
         twice = np.zeros(len(start), bool)
@@ -484,7 +523,8 @@ class Facts:
             lowest[finite] = finite[0]
             return lowest
         points = np.asarray(self.model.vertices[finite], np.float64) + 0.0  # -0.0 -> 0.0
-        lowest[finite] = self._near_lowest(points, finite, tolerance)
+        search = _all_pairs_lowest if len(finite) <= ALL_PAIRS else self._near_lowest
+        lowest[finite] = search(points, finite, tolerance)
         return lowest
 
     def _near_lowest(
@@ -507,7 +547,7 @@ class Facts:
         crowd of distinct positions in one cell reaches the bound, and its
         vertices then map to the lowest among those compared.
         """
-        low = points.min(axis=0)
+        low = column_extremes(points)[0]
         step = max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
         scaled = (points - low) / step
         result = index.astype(np.int64)
@@ -521,14 +561,14 @@ class Facts:
         for shift in range(_SHIFTS):
             cells = np.floor((scaled + shift) / _SHIFTS).astype(np.int64)
             key = (cells[:, 0] << (2 * (_CELL_BITS + 1))) | (cells[:, 1] << (_CELL_BITS + 1)) | cells[:, 2]
+            if _distinct(key):
+                continue  # every cell holds one point
             # Stable: within a cell the points stay in ascending index, so the
             # earlier point of a pair is always the lower vertex.
             order = np.argsort(key, kind="stable")
             key = key[order]
             starts = np.ones(len(key), bool)
             starts[1:] = key[1:] != key[:-1]
-            if starts.all():
-                continue  # every cell holds one point
             if not merged:
                 # Identical positions share a cell in every grid: merged once, here, they cost nothing later.
                 kept = _merge_crowds(points, order, starts)

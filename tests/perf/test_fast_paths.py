@@ -1,0 +1,51 @@
+"""The fast paths of the shared analyses give the answers of the general ones."""
+
+from __future__ import annotations
+
+from unittest import mock
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from avalint import facts as facts_module
+from avalint.facts import Facts, column_extremes
+from avalint.model import Model
+from avalint.rule import Options
+
+# Lattice coordinates, as in the AVA206 grid-search property: few distinct positions, many ties.
+LATTICE = arrays(np.int8, st.tuples(st.integers(2, 60), st.just(3)), elements=st.integers(-6, 6))
+TOLERANCES = st.sampled_from([0.0, 0.02, 0.05, 0.1, 0.3])
+
+
+def _coincident(points: np.ndarray, relative: float) -> list[int]:
+    return Facts(Model(vertices=points), Options(coincident_tolerance=relative)).coincident_with.tolist()
+
+
+@settings(max_examples=60)
+@given(LATTICE, TOLERANCES, st.integers(0, 3))
+def test_comparing_all_pairs_of_a_small_model_agrees_with_the_grid_search(steps, relative, nans):
+    points = (steps.astype(np.float64) * 0.05).astype(np.float32)
+    points[:nans, 1] = np.nan
+    assert len(points) <= facts_module.ALL_PAIRS  # the small-model path
+    with mock.patch.object(facts_module, "ALL_PAIRS", 0):  # the grids, whatever the size
+        grid = _coincident(points, relative)
+    assert _coincident(points, relative) == grid
+
+
+@settings(max_examples=60)
+@given(
+    st.integers(1, 700),
+    st.sampled_from([1, 2, 3, 16, 85, 86, 300]),
+    st.integers(0, 2**32 - 1),
+    st.booleans(),
+)
+def test_column_extremes_are_the_minimum_and_maximum_of_each_column(rows, width, seed, nan):
+    values = np.random.default_rng(seed).standard_normal((rows, width)).astype(np.float32)
+    if nan:
+        values[seed % rows, seed % width] = np.nan
+    low, high = column_extremes(values)
+    assert low.dtype == values.dtype and low.shape == (width,)
+    assert np.array_equal(low, values.min(axis=0), equal_nan=True)
+    assert np.array_equal(high, values.max(axis=0), equal_nan=True)
