@@ -31,6 +31,7 @@ from avalint.codec import layout as L
 _EDGE_START = np.array([a for a, _ in L.EDGE_CORNERS])
 _EDGE_END = np.array([b for _, b in L.EDGE_CORNERS])
 EDGE_INTERIOR = np.array(L.EDGE_INTERIOR)  # (4, 2) control indices, in walking order (R9)
+_INTERIOR32 = EDGE_INTERIOR.astype(np.int32)
 
 # Cells of the coincidence grid are never finer than 2**-20 of the diagonal,
 # so three cell coordinates (21 bits each) pack into one int64 key.
@@ -90,7 +91,7 @@ def repack_losses(texture) -> frozenset[str]:
 
 
 # Shared edges compared per slice (SharedEdges.distance), to bound temporaries.
-_PAIRS_AT_ONCE = 1 << 16
+_PAIRS_AT_ONCE = 1 << 14
 
 
 def _point_records(points: np.ndarray) -> np.ndarray:
@@ -462,9 +463,13 @@ class Facts:
             group_size=group_size,
         )
 
-    def interior_rows(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
-        """(M, 2) rows of the flattened (P·12, 3) control array: the edges' interior points in walking order."""
-        return patch.astype(np.int64)[:, None] * len(L.CONTROL_NAMES) + EDGE_INTERIOR[side]
+    def interior_rows(self) -> np.ndarray:
+        """(4·P,) int64 records of two int32 rows of the flattened (P·12, 3) control array, by
+        edge id: the edge's interior points in walking order (R9). One table, gathered per pair."""
+        patches = len(self.model.patches.corners)
+        # int32: P·12 < 2**31 for any file under 40 GB.
+        rows = (np.arange(patches, dtype=np.int32) * len(L.CONTROL_NAMES))[:, None, None] + _INTERIOR32[None]
+        return rows.reshape(-1).view(np.int64)
 
     @cached_property
     def shared(self) -> SharedEdges:
@@ -474,25 +479,29 @@ class Facts:
         first_edge, second_edge = table.entry[a], table.entry[b]
         start = table.edge_start[first_edge]
         same = start == table.edge_start[second_edge]
-        first_patch, first_side = first_edge >> 2, (first_edge & 3).astype(np.int8)
-        second_patch, second_side = second_edge >> 2, (second_edge & 3).astype(np.int8)
         flat = self.model.patches.controls.reshape(-1, 3)
         records = _point_records(flat)
+        rows = self.interior_rows()
         distance = np.empty((len(first_edge), 2), np.float64)
         # In slices of _PAIRS_AT_ONCE edges: the temporaries (rows, points, differences)
         # stay a few MB instead of several times the size of the control array.
         for begin in range(0, len(distance), _PAIRS_AT_ONCE):
             part = slice(begin, begin + _PAIRS_AT_ONCE)
-            first_rows = self.interior_rows(first_patch[part], first_side[part])
-            second_rows = self.interior_rows(second_patch[part], second_side[part])
+            first_rows = np.take(rows, first_edge[part]).view(np.int32).reshape(-1, 2)
+            second_rows = np.take(rows, second_edge[part]).view(np.int32).reshape(-1, 2)
             # R9: opposite walking directions match in reverse order, the same direction in the same order.
             second_rows = np.where(same[part, None], second_rows, second_rows[:, ::-1])
             with np.errstate(invalid="ignore", over="ignore"):
                 # In float64: the float32 difference of ±3e38 overflows to inf, which
                 # would read as non-finite and hide the widest crack of all.
-                difference = _take_points(records, first_rows, flat.dtype).astype(np.float64)
-                difference -= _take_points(records, second_rows, flat.dtype)
+                difference = np.subtract(
+                    _take_points(records, first_rows, flat.dtype),
+                    _take_points(records, second_rows, flat.dtype),
+                    dtype=np.float64,
+                )
                 distance[part] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
+        first_patch, first_side = first_edge >> 2, (first_edge & 3).astype(np.int8)
+        second_patch, second_side = second_edge >> 2, (second_edge & 3).astype(np.int8)
         return SharedEdges(
             first=first_patch,
             first_side=first_side,
