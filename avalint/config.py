@@ -570,6 +570,17 @@ def _glob_regex(pattern: str) -> re.Pattern:
     return re.compile("".join(out) + r"\Z")
 
 
+@lru_cache(maxsize=256)
+def _glob(pattern: str) -> tuple[bool, re.Pattern | None]:
+    """(anchored, regex) of an ``exclude``/``per-file-ignores`` pattern; no regex for an empty one."""
+    pattern = pattern.strip()
+    anchored = "/" in pattern.rstrip("/")
+    pattern = pattern.strip("/") if anchored else pattern.rstrip("/")
+    if pattern.startswith("./"):
+        pattern = pattern[2:]
+    return anchored, _glob_regex(pattern) if pattern else None
+
+
 def glob_matches(pattern: str, relative_path: str, skip: int = 0) -> bool:
     """True when ``pattern`` names the path or a directory it is in.
 
@@ -578,14 +589,9 @@ def glob_matches(pattern: str, relative_path: str, skip: int = 0) -> bool:
     ``**/generated``). ``relative_path`` uses ``/``; its first ``skip`` components
     (a directory named on the command line and those above it) are not tested.
     """
-    pattern = pattern.strip()
-    anchored = "/" in pattern.rstrip("/")
-    pattern = pattern.strip("/") if anchored else pattern.rstrip("/")
-    if pattern.startswith("./"):
-        pattern = pattern[2:]
-    if not pattern:
+    anchored, regex = _glob(pattern)
+    if regex is None:
         return False
-    regex = _glob_regex(pattern)
     parts = [part for part in relative_path.split("/") if part not in ("", ".")]
     if not anchored:
         return any(regex.match(part) for part in parts[skip:])
@@ -594,8 +600,14 @@ def glob_matches(pattern: str, relative_path: str, skip: int = 0) -> bool:
 
 def relative_to_root(path: str | os.PathLike, root: Path) -> str:
     """``path`` relative to ``root`` with ``/`` (its absolute path when outside ``root``)."""
-    absolute = Path(os.path.abspath(path))
-    try:
-        return absolute.relative_to(root).as_posix()
-    except ValueError:
-        return absolute.as_posix()
+    absolute, top = os.path.abspath(path), str(root)
+    if absolute.startswith("//") or not top.startswith("/") or top.startswith("//"):
+        try:  # POSIX's implementation-defined "//" root, or a relative root: as pathlib says
+            return Path(absolute).relative_to(root).as_posix()
+        except ValueError:
+            return Path(absolute).as_posix()
+    # The same on strings, for the usual paths: this runs for every file of a run.
+    if absolute == top:
+        return "."
+    prefix = top if top.endswith("/") else top + "/"
+    return absolute[len(prefix):] if absolute.startswith(prefix) else absolute

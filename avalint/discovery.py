@@ -181,7 +181,9 @@ def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
             except OSError as error:
                 yield Source(_display(path), path, error, tree)
                 continue
-            if excluded(path, patterns, root, top):
+            # Only the entry itself is tested: the directories above it, down from
+            # ``top``, were tested (with these patterns) before the walk entered them.
+            if excluded(path, patterns, root, directory):
                 continue
             if is_dir:
                 subdirectories.append(path)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from unittest import mock
 
 import numpy as np
@@ -10,6 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from avalint import facts as facts_module
+from avalint.config import relative_to_root
 from avalint.facts import Facts, column_extremes
 from avalint.model import Model
 from avalint.rule import Options
@@ -49,3 +52,24 @@ def test_column_extremes_are_the_minimum_and_maximum_of_each_column(rows, width,
     assert low.dtype == values.dtype and low.shape == (width,)
     assert np.array_equal(low, values.min(axis=0), equal_nan=True)
     assert np.array_equal(high, values.max(axis=0), equal_nan=True)
+
+
+def _pathlib_relative(path: str, root: Path) -> str:
+    absolute = Path(os.path.abspath(path))
+    try:
+        return absolute.relative_to(root).as_posix()
+    except ValueError:
+        return absolute.as_posix()
+
+
+PARTS = st.sampled_from(["", ".", "..", "a", "b", "a b", "ab", "x.ava"])
+PATHS = st.builds(lambda lead, parts: lead + "/".join(parts), st.sampled_from(["", "/", "//", "///"]),
+                  st.lists(PARTS, max_size=4))
+
+
+@settings(max_examples=200)
+@given(PATHS, PATHS)
+def test_paths_relative_to_the_root_are_pathlibs(path, root):
+    if not path:
+        path = "."
+    assert relative_to_root(path, Path(root or ".")) == _pathlib_relative(path, Path(root or "."))
