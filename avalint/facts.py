@@ -115,11 +115,13 @@ def column_extremes(array: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     rows, width = array.shape
     group = max(1, _BLOCK // width)  # rows reduced together, as one wide row
     whole = rows - rows % group
-    blocks = array[:whole].reshape(-1, group * width)
+    if not whole:
+        return array.min(axis=0), array.max(axis=0)
+    blocks, rest = array[:whole].reshape(-1, group * width), array[whole:]
     extremes = []
     for reduce in (np.minimum, np.maximum):
-        partial = reduce.reduce(blocks, axis=0).reshape(group, width) if whole else array[:0]
-        extremes.append(reduce.reduce(np.concatenate([partial, array[whole:]]), axis=0))
+        extreme = reduce.reduce(reduce.reduce(blocks, axis=0).reshape(group, width), axis=0)
+        extremes.append(reduce(extreme, reduce.reduce(rest, axis=0)) if len(rest) else extreme)
     return extremes[0], extremes[1]
 
 
