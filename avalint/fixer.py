@@ -183,7 +183,7 @@ def fix_bytes(
     data = bytes(data)
     max_pixels = settings.options.max_texture_pixels
     model = loads(data, max_texture_pixels=max_pixels)
-    ctx, found = _check(model, settings, catalog)
+    found = _check(model, settings, catalog)
 
     def result(model: Model, found: dict[str, list[Problem]], **fields) -> FixResult:
         remaining = sorted(
@@ -215,7 +215,8 @@ def fix_bytes(
         problems = fixable[code]
         ran.add(code)
         try:
-            fixed_model = entry.module.fix(model, problems, ctx)
+            # A fresh context: the analyses of the check are not kept through the round.
+            fixed_model = entry.module.fix(model, problems, Context(model, settings.options))
         except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
             raise InternalError(
                 f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
@@ -233,9 +234,14 @@ def fix_bytes(
             _verify_repaired(code, entry.rule, found, settings, catalog, unsafe, file)
             continue
         new_model = loads(new_data, max_texture_pixels=max_pixels)
-        new_ctx, new_found = _check(new_model, settings, catalog)
-        _verify(code, entry.rule, model, found, new_model, new_found, settings, catalog, unsafe, file)
+        # What needs the model from before the fix is taken now: the two models (and their
+        # pixel arrays) are not both held while the new one is checked.
+        safe = entry.rule.fix is Applicability.SAFE and new_model.complete
+        difference = content_difference(model, new_model) if safe else None
         changes, omitted = describe(model, new_model) if explain else ((), 0)
+        del model, fixed_model
+        new_found = _check(new_model, settings, catalog)
+        _verify(code, entry.rule, found, new_model, new_found, settings, catalog, unsafe, file, difference)
         problems = [*problems, *_carried(code, found, new_found, settings)]
         assert entry.rule.fix is not None  # only a rule with a fix has fix() (tests/test_registry.py)
         applied.append(
@@ -252,7 +258,7 @@ def fix_bytes(
                 changes_omitted=omitted,
             )
         )
-        model, ctx, found, current = new_model, new_ctx, new_found, new_data
+        model, found, current = new_model, new_found, new_data
         # A new file: every rule may have new findings, its own included (SPEC §7: one call reaches
         # the fixed point, so a second `fix` changes nothing).
         ran.clear()
@@ -280,14 +286,15 @@ def _carried(code: str, found, new_found, settings: Settings) -> list[Problem]:
     ]
 
 
-def _check(model: Model, settings: Settings, catalog) -> tuple[Context, dict[str, list[Problem]]]:
+def _check(model: Model, settings: Settings, catalog) -> dict[str, list[Problem]]:
     """The problems of the selected rules (fixed and reported), and those watched: every error
     rule (no fix may add an error) and every rule with a fix (a finding may be handed over to it)."""
-    ctx = Context(model, settings.options)
     watched = settings.selected | {
         code for code, entry in catalog.items() if _is_error(code, settings, catalog) or entry.has_fix
     }
-    return ctx, run_rules(ctx, watched)
+    # The context, and with it the analyses of this check (edge tables and the like, about the
+    # size of the model), goes once the rules have run: it does not live through the round.
+    return run_rules(Context(model, settings.options), watched)
 
 
 def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) -> dict[str, list[Problem]]:
@@ -359,8 +366,11 @@ def _verify_repaired(code, rule, found, settings, catalog, unsafe, file) -> None
         )
 
 
-def _verify(code, rule, model, found, new_model, new_found, settings, catalog, unsafe, file) -> None:
-    """SPEC §7: the output is what the fix meant to write, or nothing is written."""
+def _verify(code, rule, found, new_model, new_found, settings, catalog, unsafe, file, difference) -> None:
+    """SPEC §7: the output is what the fix meant to write, or nothing is written.
+
+    ``difference`` is ``content_difference`` of the model before the fix and ``new_model``
+    (None when the content is the same, or the fix is not a safe one)."""
     name = f"{file}: the fix of {code} ({rule.name})"
     if not new_model.complete:
         failure = next(a for a in new_model.decoder_anomalies if a.code in DECODE_FAILURES)
@@ -376,7 +386,7 @@ def _verify(code, rule, model, found, new_model, new_found, settings, catalog, u
         example = next(error for error in after if error[0] == new_code)
         raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
     if rule.fix is Applicability.SAFE:
-        difference = content_difference(model, new_model) or _unsafe_vanished(code, found, new_found, catalog)
+        difference = difference or _unsafe_vanished(code, found, new_found, catalog)
         if difference is not None:
             raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
 
@@ -417,8 +427,24 @@ def _refusal(model: Model) -> str:
 # -- content -------------------------------------------------------------------
 
 
+_BITS_AT_ONCE = 1 << 20  # bytes compared at a time by _bits
+
+
 def _bits(a: np.ndarray, b: np.ndarray) -> bool:
-    return a.shape == b.shape and a.tobytes() == b.tobytes()
+    """Same shape and the same bytes (NaN payloads and signed zeros included), compared a slice at a
+    time: two copies of a large array's bytes would double a round's memory."""
+    if a.shape != b.shape or a.dtype.itemsize != b.dtype.itemsize:
+        return a.shape == b.shape and a.tobytes() == b.tobytes()
+    x, y = _raw(a), _raw(b)
+    return all(
+        np.array_equal(x[start:start + _BITS_AT_ONCE], y[start:start + _BITS_AT_ONCE])
+        for start in range(0, len(x), _BITS_AT_ONCE)
+    )
+
+
+def _raw(array: np.ndarray) -> np.ndarray:
+    """The array's bytes in C order, as a flat uint8 view (a copy only if it is not contiguous)."""
+    return np.ascontiguousarray(array).reshape(-1).view(np.uint8)
 
 
 def _texture_difference(index: int, a, b) -> str | None:

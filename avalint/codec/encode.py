@@ -67,7 +67,7 @@ def _flag(stored: int | None, wanted: bool) -> int:
     return int(wanted)
 
 
-def _patches(model: Model, out: list[bytes]) -> None:
+def _patches(model: Model, out: list[bytes | memoryview]) -> None:
     patches = model.patches
     count = len(patches)
     out.append(struct.pack("<i", count))
@@ -80,7 +80,7 @@ def _patches(model: Model, out: list[bytes]) -> None:
         texture = patches.textures[index]
         records["width"][index] = texture.width
         records["height"][index] = texture.height
-    blob = records.tobytes()
+    blob = records.view(np.uint8).data  # a memoryview: its slices are joined without a copy each
     start = 0
     for index in textured:
         texture = patches.textures[index]
@@ -95,7 +95,7 @@ def _patches(model: Model, out: list[bytes]) -> None:
     out.append(blob[start:])
 
 
-def _bones(model: Model, out: list[bytes]) -> None:
+def _bones(model: Model, out: list[bytes | memoryview]) -> None:
     for bone, (progeny, sibling) in zip(model.bones, bone_flags(model.bones), strict=False):
         stored = bone.stored_flags or (None, None)
         out.append(struct.pack("<ii", _flag(stored[0], progeny), _flag(stored[1], sibling)))
@@ -109,10 +109,10 @@ def _bones(model: Model, out: list[bytes]) -> None:
 
 def dumps(model: Model) -> bytes:
     """Encode a model as AVA v1 bytes (SPEC §1)."""
-    out: list[bytes] = [model.magic, model.header_id, struct.pack("<i", model.version)]
+    out: list[bytes | memoryview] = [model.magic, model.header_id, struct.pack("<i", model.version)]
     vertices = np.ascontiguousarray(model.vertices, "<f4")
     out.append(struct.pack("<i", len(vertices)))
-    out.append(vertices.tobytes())
+    out.append(vertices.reshape(-1).view(np.uint8).data)  # joined below: no copy before that
     _patches(model, out)
     out.append(model.reserved)
     _bones(model, out)

@@ -63,3 +63,21 @@ def test_the_diff_of_such_a_fix_never_holds_all_their_pixels(tmp_path):
     runner = CliRunner()
     peak = peak_of(lambda: runner.invoke(cli, ["fix", "--isolated", "--diff", str(path)], catch_exceptions=False))
     assert peak < PIXEL_BYTES, f"peak {peak} bytes for {PIXEL_BYTES} bytes of pixels"
+
+
+def test_a_safe_round_on_large_geometry_holds_one_model_at_a_time():
+    # One safe fix (the end id) on 40 000 patches: the round encodes, decodes and checks the
+    # new bytes. Holding the model from before the fix, its analyses and copies of its arrays
+    # through that took about six times the file; one model at a time, about three.
+    model = samples.grid(200, 200)
+    model.end_id = b"XXXX"
+    data = dumps(model)
+    result = None
+
+    def run():
+        nonlocal result
+        result = fix_bytes(data)
+
+    peak = peak_of(run)
+    assert [fix.code for fix in result.applied] == ["AVA105"]
+    assert peak < 4.5 * len(data), f"peak {peak / len(data):.2f} times the file's {len(data)} bytes"
