@@ -140,6 +140,12 @@ def _avalint(*args: str) -> list[str]:
     return [sys.executable, "-m", "avalint", *args]
 
 
+def _check(*args: str) -> list[str]:
+    """``avalint check`` with the benchmarks' configuration (``W.config``), run in the scratch directory:
+    the project root, where the cache goes, is then the scratch directory, never the repository."""
+    return _avalint("check", "--config", str(W.config()), *args)
+
+
 def bench_w3(repeat: int) -> None:
     # Run in the scratch directory with --isolated: the project root, where the
     # cache goes, is then the scratch directory, never the repository.
@@ -151,7 +157,7 @@ def bench_w3(repeat: int) -> None:
     cache = scratch / ".avalint_cache"
     if cache.exists():
         shutil.rmtree(cache)
-    check = _avalint("check", "--isolated", "-j", "2", "-q")
+    check = _check("-j", "2", "-q")
     start = measure.command_wall([*check, "--no-cache", str(cube)], repeat, cwd=scratch)
     wall = measure.command_wall([*check, "--no-cache", str(directory)], repeat, cwd=scratch)
     row("W3 avalint check -j 2, 2 000 files, no cache", f"{wall:.2f} s", f"check of a cube {start:.2f} s",
@@ -184,7 +190,7 @@ def bench_cli(repeat: int) -> None:
     import avalint
 
     scratch = W.scratch()
-    check = _avalint("check", "--isolated", "--no-cache", "--output-format", "json", "-o", str(scratch / "cli.json"))
+    check = _check("--no-cache", "--output-format", "json", "-o", str(scratch / "cli.json"))
     start = measure.command_cpu([*check, str(W.cached("cube.ava", W.small_valid))], repeat, cwd=scratch)
     row("check of a cube (start-up of the command line), CPU", f"{start:.2f} s", "-", "-", "(figure only)", None)
     for name, build in (("w1_geometry.ava", W.w1_geometry), ("w2_textures.ava", W.w2_textures)):
@@ -214,7 +220,7 @@ def bench_many(repeat: int) -> None:
     """
     scratch = W.scratch()
     cube = W.cached("cube.ava", W.small_valid)
-    check = _avalint("check", "--isolated", "--no-cache", "-j", "2", "-q")
+    check = _check("--no-cache", "-j", "2", "-q")
     start = measure.command_wall([*check, str(cube)], repeat, cwd=scratch)
     w3 = scratch / "w3"
     if not (w3 / "model_1999.ava").exists():
@@ -229,6 +235,23 @@ def bench_many(repeat: int) -> None:
     row(f"W4 avalint check -j 2, {W.W4_FILES:,} small files, CPU (one run)".replace(",", " "), f"{cpu:.1f} s",
         f"check of a cube {start:.2f} s", f"{per_file:.2f} ms per file per core beyond start-up", "≤ 0.4 ms",
         per_file <= 0.4)
+
+
+def bench_fix(repeat: int) -> None:
+    """``avalint fix`` on W1 with one safe fix (a wrong end id): peak memory and CPU beside ``check``'s."""
+    scratch = W.scratch()
+    path = W.cached("w1_end_id.ava", W.w1_wrong_end_id)
+    size = path.stat().st_size
+    out = scratch / "w1_fixed.ava"
+    fix = _avalint("fix", "--isolated", "-q", str(path), "-o", str(out))
+    command = f"import sys\nfrom avalint.cli import cli\ntry:\n    cli({fix[3:]!r})\nexcept SystemExit:\n    pass"
+    _, peak = measure.run_child(command)
+    row("W1 avalint fix, one safe fix (end id), peak memory", f"{peak / 1e6:.0f} MB", f"file {size / 1e6:.0f} MB",
+        f"{peak / size:.2f}× file", "≤ 3× file", peak <= 3 * size)
+    fixing = measure.command_cpu(fix, repeat, cwd=scratch)
+    checking = measure.command_cpu(_check("--no-cache", "-q", str(path)), repeat, cwd=scratch)
+    row("W1 avalint fix, one safe fix (end id), CPU", f"{fixing:.2f} s", f"avalint check {checking:.2f} s",
+        f"{fixing / checking:.2f}× check", "≤ 2× check", fixing <= 2 * checking)
 
 
 def bench_hostile(repeat: int) -> None:
@@ -387,7 +410,7 @@ def bench_render(repeat: int) -> None:
     scratch = W.scratch()
     path = W.cached("w1_geometry.ava", W.w1_geometry)
     out = scratch / "w1.png"
-    check = measure.command_wall(_avalint("check", "--isolated", "--no-cache", "-q", str(path)), repeat, cwd=scratch)
+    check = measure.command_wall(_check("--no-cache", "-q", str(path)), repeat, cwd=scratch)
     render = measure.command_wall(_avalint("render", "--isolated", str(path), "-o", str(out)), repeat, cwd=scratch)
     row(
         "W1 avalint render, 800 × 800 (250 000 patches)",
@@ -426,7 +449,7 @@ def bench_html(repeat: int) -> None:
     scratch = W.scratch()
     report = scratch / "corpus-report.html"
     files = len(list(corpus.rglob("*.ava")))
-    check = [*_avalint("check", "--isolated", "--no-cache", "-q", str(corpus)), "--output-format"]
+    check = [*_check("--no-cache", "-q", str(corpus)), "--output-format"]
     html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
     text = measure.command_wall([*check, "text", "-o", str(scratch / "corpus-report.txt")], repeat, cwd=scratch)
     row(
@@ -441,7 +464,7 @@ def bench_html(repeat: int) -> None:
     many = scratch / "w3-findings"
     if not (many / "model_1999.ava").exists():
         W.w3_many_files(many, findings=True)
-    check = [*_avalint("check", "--isolated", "--no-cache", "-q", "-j", "2", str(many)), "--output-format"]
+    check = [*_check("--no-cache", "-q", "-j", "2", str(many)), "--output-format"]
     html = measure.command_wall([*check, "html", "-o", str(report)], repeat, cwd=scratch)
     text = measure.command_wall([*check, "text", "-o", str(scratch / "many-report.txt")], repeat, cwd=scratch)
     row(
@@ -474,6 +497,7 @@ BENCHES = {
     "crowd": bench_crowd,
     "bones": bench_bones,
     "fixmem": bench_fix_memory,
+    "fix": bench_fix,
     "render": bench_render,
     "textures": bench_textures,
     "html": bench_html,
@@ -481,10 +505,31 @@ BENCHES = {
 }
 
 
+README = Path(__file__).resolve().parent.parent / "README.md"
+TABLE_START, TABLE_END = "<!-- benchmarks:table -->", "<!-- /benchmarks:table -->"
+
+
+def markdown(rows: list[tuple[str, str, str, str, str, str]]) -> str:
+    """The figures of this run as the README's table: each target beside its anchor, met or missed."""
+    lines = ["| Figure | avalint | Anchor (same run) | Ratio | Target | |", "|---|---|---|---|---|---|"]
+    lines += ["| " + " | ".join(cell.replace("|", "\\|") for cell in cells) + " |" for cells in rows]
+    return "\n".join(lines) + "\n"
+
+
+def update_readme(table: str, readme: Path = README) -> None:
+    """Replace the table between the README's benchmark markers with ``table``."""
+    text = readme.read_text(encoding="utf-8")
+    start, end = text.index(TABLE_START) + len(TABLE_START), text.index(TABLE_END)
+    readme.write_text(text[:start] + "\n" + table + text[end:], encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
     parser.add_argument("only", nargs="*", choices=[*BENCHES, []], help="figures to measure (default: all)")
     parser.add_argument("--repeat", type=int, default=5, help="runs per figure; the median is printed")
+    parser.add_argument("--markdown", metavar="FILE", type=Path, help="also write the figures as a Markdown table")
+    parser.add_argument("--update-readme", action="store_true",
+                        help="replace README.md's performance table with this run's figures")
     args = parser.parse_args(argv)
     started = time.perf_counter()
     for name in args.only or BENCHES:
@@ -497,6 +542,11 @@ def main(argv: list[str] | None = None) -> int:
     for figure, ours, anchor, ratio, target, verdict in ROWS:
         print(f"{figure:<62} {ours:<34} {anchor:<26} {ratio:<24} {target:<22} {verdict}")
     print(f"\n({time.perf_counter() - started:.0f} s; cpu count {os.cpu_count()})")
+    table = markdown(ROWS)
+    if args.markdown is not None:
+        args.markdown.write_text(table, encoding="utf-8")
+    if args.update_readme:
+        update_readme(table)
     return 0
 
 

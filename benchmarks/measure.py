@@ -10,6 +10,12 @@ import sys
 import time
 
 
+def environment() -> dict[str, str]:
+    """The environment of the commands measured: this one, but Python may write its bytecode
+    caches (as an installed package has them), so a start-up is not a compile of every module."""
+    return {name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"}
+
+
 def median_time(fn, repeat: int) -> float:
     times = []
     for _ in range(repeat):
@@ -30,7 +36,7 @@ def run_child(code: str) -> tuple[float, int]:
         [sys.executable, "-c", code + "\nimport re, sys\n"
          "hwm = int(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read()).group(1))\n"
          "sys.stderr.write('\\nPEAK %d\\n' % hwm)"],
-        capture_output=True, text=True,
+        capture_output=True, text=True, env=environment(),
     )
     wall = time.perf_counter() - start
     peak = next((int(line.split()[1]) * 1024 for line in out.stderr.splitlines() if line.startswith("PEAK ")), -1)
@@ -44,7 +50,7 @@ def command_wall(args: list[str], repeat: int, env: dict | None = None, cwd=None
 
     def run():
         out = subprocess.run(
-            args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env or os.environ.copy(), cwd=cwd
+            args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env or environment(), cwd=cwd
         )
         if out.returncode not in (0, 1):
             message = out.stderr.decode(errors="replace").strip()[-300:]

@@ -92,6 +92,12 @@ def h3_expanding_textures(count: int = 32, side: int = 512) -> bytes:
     return avalint.dumps(model)
 
 
+def w1_wrong_end_id() -> bytes:
+    """W1 with one safe fix to make: its end id differs from its header id (AVA105)."""
+    data = w1_geometry()
+    return data[:-4] + b"XXXX"  # W1 has no trailing data: the end id is its last four bytes
+
+
 def small_valid() -> bytes:
     """The smallest workload: one valid cube (start-up of a check, nothing else)."""
     return avalint.dumps(samples.cube())
@@ -113,6 +119,19 @@ def hostile_texture() -> bytes:
 def scratch() -> Path:
     path = Path(os.environ.get("AVALINT_BENCH_DIR", Path(__file__).resolve().parent / ".data"))
     path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def config() -> Path:
+    """The configuration the benchmarks check with: the defaults, but files git ignores are checked too.
+
+    The scratch directory is usually ``benchmarks/.data/``, which the repository's
+    ``.gitignore`` names: with the default ``respect-gitignore``, a directory walk
+    there would find no file at all.
+    """
+    path = scratch() / "avalint.toml"
+    if not path.exists():
+        path.write_text("respect-gitignore = false\n", encoding="utf-8")
     return path
 
 
