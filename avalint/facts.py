@@ -31,6 +31,7 @@ from avalint.codec import layout as L
 _EDGE_START = np.array([a for a, _ in L.EDGE_CORNERS])
 _EDGE_END = np.array([b for _, b in L.EDGE_CORNERS])
 EDGE_INTERIOR = np.array(L.EDGE_INTERIOR)  # (4, 2) control indices, in walking order (R9)
+_INTERIOR32 = EDGE_INTERIOR.astype(np.int32)
 
 # Cells of the coincidence grid are never finer than 2**-20 of the diagonal,
 # so three cell coordinates (21 bits each) pack into one int64 key.
@@ -90,7 +91,7 @@ def repack_losses(texture) -> frozenset[str]:
 
 
 # Shared edges compared per slice (SharedEdges.distance), to bound temporaries.
-_PAIRS_AT_ONCE = 1 << 16
+_PAIRS_AT_ONCE = 1 << 14
 
 
 def _point_records(points: np.ndarray) -> np.ndarray:
@@ -103,6 +104,28 @@ def _take_points(records: np.ndarray, rows: np.ndarray, dtype) -> np.ndarray:
     """``points[rows]`` (shape ``rows.shape + (3,)``): one record a point is about twice
     as fast as numpy's fancy indexing of rows."""
     return np.take(records, rows).view(dtype).reshape(*rows.shape, 3)
+
+
+def column_extremes(array: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(minimum, maximum) of each column of a non-empty 2-D array, NaN where a column holds one.
+
+    The same as ``min(axis=0)``/``max(axis=0)``, several times faster on narrow
+    columns: those reduce a few values per row, these whole blocks of rows at once.
+    """
+    rows, width = array.shape
+    group = max(1, _BLOCK // width)  # rows reduced together, as one wide row
+    whole = rows - rows % group
+    if not whole:
+        return array.min(axis=0), array.max(axis=0)
+    blocks, rest = array[:whole].reshape(-1, group * width), array[whole:]
+    extremes = []
+    for reduce in (np.minimum, np.maximum):
+        extreme = reduce.reduce(reduce.reduce(blocks, axis=0).reshape(group, width), axis=0)
+        extremes.append(reduce(extreme, reduce.reduce(rest, axis=0)) if len(rest) else extreme)
+    return extremes[0], extremes[1]
+
+
+_BLOCK = 256  # values per wide row in column_extremes
 
 
 def _tolerance(relative: float, diagonal: float) -> float:
@@ -219,6 +242,23 @@ def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> 
     if keep.all():
         return None  # a crowd of distinct positions: the pair budget bounds it
     return np.flatnonzero(keep), (np.cumsum(keep) - 1)[representative]
+
+
+# Up to this many finite vertices, AVA206 compares every pair (the grids cost more).
+ALL_PAIRS = 64
+
+
+def _all_pairs_lowest(points: np.ndarray, index: np.ndarray, tolerance: float) -> np.ndarray:
+    """For each of a few points, the lowest of ``index`` among the points within tolerance of it."""
+    difference = points[:, None, :] - points[None, :, :]
+    near = np.sqrt(np.einsum("ijk,ijk->ij", difference, difference)) <= tolerance
+    return index[np.argmax(near, axis=0)]  # near[j, j]: the first True is the lowest
+
+
+def _distinct(key: np.ndarray) -> bool:
+    """No two equal values in ``key`` (a plain sort: several times faster than the stable argsort)."""
+    ordered = np.sort(key)
+    return not bool((ordered[1:] == ordered[:-1]).any())
 
 
 @dataclass(frozen=True)
@@ -341,7 +381,7 @@ class Facts:
         if not len(attributes):
             empty = np.zeros(attributes.shape[1], attributes.dtype)
             return empty, empty
-        return attributes.min(axis=0), attributes.max(axis=0)
+        return column_extremes(attributes)
 
     # -- extent and tolerances -------------------------------------------------
     @cached_property
@@ -353,7 +393,8 @@ class Facts:
         finite = vertices if self.vertex_finite.all() else vertices[self.vertex_finite]
         if not len(finite):
             return None
-        return finite.min(axis=0).astype(np.float64), finite.max(axis=0).astype(np.float64)
+        low, high = column_extremes(finite)
+        return low.astype(np.float64), high.astype(np.float64)
 
     @cached_property
     def diagonal(self) -> float:
@@ -377,11 +418,12 @@ class Facts:
     @cached_property
     def patch_in_edges(self) -> np.ndarray:
         """(P,): the patch takes part in edge analysis (see the module docstring)."""
-        start = self.corners[:, _EDGE_START]
-        end = self.corners[:, _EDGE_END]
         # Four distinct corners make four distinct edges: only the others can repeat a pair.
         suspect = np.flatnonzero(~self.patch_distinct)
-        start, end = start[suspect], end[suspect]
+        if not len(suspect):
+            return self.patch_valid
+        corners = self.corners[suspect]
+        start, end = corners[:, _EDGE_START], corners[:, _EDGE_END]
         low, high = np.minimum(start, end), np.maximum(start, end)
         collapsed = start == end
         twice = np.zeros(len(start), bool)
@@ -423,9 +465,13 @@ class Facts:
             group_size=group_size,
         )
 
-    def interior_rows(self, patch: np.ndarray, side: np.ndarray) -> np.ndarray:
-        """(M, 2) rows of the flattened (P·12, 3) control array: the edges' interior points in walking order."""
-        return patch.astype(np.int64)[:, None] * len(L.CONTROL_NAMES) + EDGE_INTERIOR[side]
+    def interior_rows(self) -> np.ndarray:
+        """(4·P,) int64 records of two int32 rows of the flattened (P·12, 3) control array, by
+        edge id: the edge's interior points in walking order (R9). One table, gathered per pair."""
+        patches = len(self.model.patches.corners)
+        # int32: P·12 < 2**31 for any file under 40 GB.
+        rows = (np.arange(patches, dtype=np.int32) * len(L.CONTROL_NAMES))[:, None, None] + _INTERIOR32[None]
+        return rows.reshape(-1).view(np.int64)
 
     @cached_property
     def shared(self) -> SharedEdges:
@@ -435,25 +481,29 @@ class Facts:
         first_edge, second_edge = table.entry[a], table.entry[b]
         start = table.edge_start[first_edge]
         same = start == table.edge_start[second_edge]
-        first_patch, first_side = first_edge >> 2, (first_edge & 3).astype(np.int8)
-        second_patch, second_side = second_edge >> 2, (second_edge & 3).astype(np.int8)
         flat = self.model.patches.controls.reshape(-1, 3)
         records = _point_records(flat)
+        rows = self.interior_rows()
         distance = np.empty((len(first_edge), 2), np.float64)
         # In slices of _PAIRS_AT_ONCE edges: the temporaries (rows, points, differences)
         # stay a few MB instead of several times the size of the control array.
         for begin in range(0, len(distance), _PAIRS_AT_ONCE):
             part = slice(begin, begin + _PAIRS_AT_ONCE)
-            first_rows = self.interior_rows(first_patch[part], first_side[part])
-            second_rows = self.interior_rows(second_patch[part], second_side[part])
+            first_rows = np.take(rows, first_edge[part]).view(np.int32).reshape(-1, 2)
+            second_rows = np.take(rows, second_edge[part]).view(np.int32).reshape(-1, 2)
             # R9: opposite walking directions match in reverse order, the same direction in the same order.
             second_rows = np.where(same[part, None], second_rows, second_rows[:, ::-1])
             with np.errstate(invalid="ignore", over="ignore"):
                 # In float64: the float32 difference of ±3e38 overflows to inf, which
                 # would read as non-finite and hide the widest crack of all.
-                difference = _take_points(records, first_rows, flat.dtype).astype(np.float64)
-                difference -= _take_points(records, second_rows, flat.dtype)
+                difference = np.subtract(
+                    _take_points(records, first_rows, flat.dtype),
+                    _take_points(records, second_rows, flat.dtype),
+                    dtype=np.float64,
+                )
                 distance[part] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
+        first_patch, first_side = first_edge >> 2, (first_edge & 3).astype(np.int8)
+        second_patch, second_side = second_edge >> 2, (second_edge & 3).astype(np.int8)
         return SharedEdges(
             first=first_patch,
             first_side=first_side,
@@ -484,7 +534,8 @@ class Facts:
             lowest[finite] = finite[0]
             return lowest
         points = np.asarray(self.model.vertices[finite], np.float64) + 0.0  # -0.0 -> 0.0
-        lowest[finite] = self._near_lowest(points, finite, tolerance)
+        search = _all_pairs_lowest if len(finite) <= ALL_PAIRS else self._near_lowest
+        lowest[finite] = search(points, finite, tolerance)
         return lowest
 
     def _near_lowest(
@@ -507,7 +558,7 @@ class Facts:
         crowd of distinct positions in one cell reaches the bound, and its
         vertices then map to the lowest among those compared.
         """
-        low = points.min(axis=0)
+        low = column_extremes(points)[0]
         step = max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
         scaled = (points - low) / step
         result = index.astype(np.int64)
@@ -521,14 +572,14 @@ class Facts:
         for shift in range(_SHIFTS):
             cells = np.floor((scaled + shift) / _SHIFTS).astype(np.int64)
             key = (cells[:, 0] << (2 * (_CELL_BITS + 1))) | (cells[:, 1] << (_CELL_BITS + 1)) | cells[:, 2]
+            if _distinct(key):
+                continue  # every cell holds one point
             # Stable: within a cell the points stay in ascending index, so the
             # earlier point of a pair is always the lower vertex.
             order = np.argsort(key, kind="stable")
             key = key[order]
             starts = np.ones(len(key), bool)
             starts[1:] = key[1:] != key[:-1]
-            if starts.all():
-                continue  # every cell holds one point
             if not merged:
                 # Identical positions share a cell in every grid: merged once, here, they cost nothing later.
                 kept = _merge_crowds(points, order, starts)
