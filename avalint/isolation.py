@@ -8,6 +8,7 @@ and is reported with status ``timeout``; a worker that dies under a file
 (``--max-memory`` caps each worker's address space) reports it ``crashed``. The worker is replaced and the
 rest of its batch checked by the next one, never lost; workers are also
 recycled after ``RECYCLE_FILES`` files so that a leak cannot grow without bound.
+Without a timeout a worker sends its reports a batch at a time (``Supervisor.bulk``).
 
 A status means "not checked": standard error names the file, every format says
 so, and the run exits 2 (SPEC §4), ``--exit-zero`` or not.
@@ -115,8 +116,9 @@ def _mapped_bytes() -> int:
         return 0
 
 
-def _serve(connection, max_memory: int | None, check: Callable) -> None:
-    """A worker: batches of ``(number, arguments)`` in, one ``(number, report)`` out per file."""
+def _serve(connection, max_memory: int | None, check: Callable, bulk: bool = False) -> None:
+    """A worker: batches of ``(number, arguments)`` in, one ``(number, report)`` out per file; with
+    ``bulk``, one list of them per batch (one message where there were as many as files)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the supervisor's to handle
     _die_with_parent()
     if max_memory is not None:
@@ -128,6 +130,9 @@ def _serve(connection, max_memory: int | None, check: Callable) -> None:
             return
         if batch is None:
             return
+        if bulk:
+            connection.send([(number, guarded(check, *arguments)) for number, arguments in batch])
+            continue
         for number, arguments in batch:
             connection.send((number, guarded(check, *arguments)))
 
@@ -164,9 +169,9 @@ def _die_with_parent() -> None:
 
 
 class _Worker:
-    def __init__(self, context, max_memory: int | None, check: Callable) -> None:
+    def __init__(self, context, max_memory: int | None, check: Callable, bulk: bool = False) -> None:
         self.connection, child = context.Pipe()
-        self.process = context.Process(target=_serve, args=(child, max_memory, check), daemon=True)
+        self.process = context.Process(target=_serve, args=(child, max_memory, check, bulk), daemon=True)
         with deferred_interrupts():
             self.process.start()
         child.close()
@@ -184,12 +189,14 @@ class _Worker:
         received = []
         while self.batch and self.connection.poll():
             try:
-                number, report = self.connection.recv()
+                message = self.connection.recv()
             except (EOFError, OSError):
                 break
-            self.batch.popleft()
-            received.append((number, report))
-            self.files += 1
+            reports = message if isinstance(message, list) else [message]  # a bulk batch, or one file
+            for _ in reports:
+                self.batch.popleft()
+            received.extend(reports)
+            self.files += len(reports)
             self.since = time.monotonic()
         return received
 
@@ -239,8 +246,14 @@ class Supervisor:
             worker.stop(kill=kill)
         self.workers = []
 
+    @property
+    def bulk(self) -> bool:
+        """Reports come back a batch at a time: without a timeout, nothing needs to know when each
+        file started, and one message a file costs about as much as checking a small one."""
+        return self.limits.timeout is None
+
     def _new(self) -> _Worker:
-        return _Worker(self.context, self.limits.max_memory, self.check)
+        return _Worker(self.context, self.limits.max_memory, self.check, self.bulk)
 
     def _replace(self, worker: _Worker, kill: bool) -> _Worker:
         worker.stop(kill=kill)
@@ -275,7 +288,16 @@ class Supervisor:
         return max(0.0, min(worker.since for worker in busy) + self.limits.timeout - time.monotonic())
 
     def _lost(self, worker: _Worker, pending: deque, on_report, status: str, detail: str) -> None:
-        """The file running in ``worker`` is reported with ``status``; the rest of its batch goes back."""
+        """The file running in ``worker`` is reported with ``status``; the rest of its batch goes back.
+
+        A bulk worker's batch dies whole, without saying under which file: its files go back one a
+        batch, so that the one that kills its worker does so alone and the others are checked."""
+        if self.bulk and len(worker.batch) > 1:
+            alone = [[task] for task in worker.batch]
+            worker.batch.clear()
+            self._replace(worker, kill=True)
+            pending.extendleft(reversed(alone))
+            return
         number, arguments = worker.batch.popleft()
         on_report(number, not_checked(arguments[0], status, detail))
         rest = list(worker.batch)
