@@ -36,10 +36,10 @@ def _diagnostic(entry, problem: Problem, model: Model | None, file: str, setting
         offset, length = locate(model, problem.pointer)
     fix = None
     # `fix` refuses a file that does not decode fully (SPEC §7): offer nothing there.
-    if rule.fix is not None and problem.fixable and rule.code not in settings.unfixable and (
+    if rule.fix_applicability is not None and problem.fixable and rule.code not in settings.unfixable and (
         model is None or model.complete
     ):
-        fix = _repairing_fix(problem, settings) or Fix(rule.fix, rule.fix_summary or rule.summary)
+        fix = _repairing_fix(problem, settings) or Fix(rule.fix_applicability, rule.fix_summary or rule.summary)
     return Diagnostic(
         file=file,
         code=rule.code,
@@ -82,7 +82,7 @@ def _repairing_fix(problem: Problem, settings: Settings) -> Fix | None:
     if code not in settings.selected:
         return None
     rule = rules()[code].rule
-    if rule.fix is not Applicability.SAFE:
+    if rule.fix_applicability is not Applicability.SAFE:
         return None
     return Fix(
         Applicability.SAFE, f"repaired by the safe fix of {code} ({rule.name}): {rule.fix_summary or rule.summary}"

@@ -239,12 +239,12 @@ def fix_bytes(
         _verify(code, entry.rule, model, found, new_model, new_found, settings, catalog, unsafe, file)
         changes, omitted = describe(model, new_model) if explain else ((), 0)
         problems = [*problems, *_carried(code, found, new_found, settings)]
-        assert entry.rule.fix is not None  # only a rule with a fix has fix() (tests/test_registry.py)
+        assert entry.rule.fix_applicability is not None  # only a rule with a fix has fix() (tests/test_registry.py)
         applied.append(
             AppliedFix(
                 code=code,
                 rule=entry.rule.name,
-                applicability=entry.rule.fix,
+                applicability=entry.rule.fix_applicability,
                 count=len(problems),
                 description=entry.rule.fix_summary or entry.rule.summary,
                 size_before=len(current),
@@ -264,7 +264,7 @@ def fix_bytes(
         unsafe_available = sum(
             len(problems)
             for code, problems in _fixable(found, settings, catalog, True).items()
-            if catalog[code].rule.fix is Applicability.UNSAFE
+            if catalog[code].rule.fix_applicability is Applicability.UNSAFE
         )
     return result(model, found, data=current, applied=tuple(applied), unsafe_available=unsafe_available)
 
@@ -302,9 +302,11 @@ def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) 
     out: dict[str, list[Problem]] = {}
     for code, problems in found.items():
         entry = catalog[code]
-        if code not in settings.selected or code in settings.unfixable or entry.rule.fix is None or not entry.has_fix:
+        if code not in settings.selected or code in settings.unfixable:
             continue
-        if entry.rule.fix is Applicability.UNSAFE and not unsafe:
+        if entry.rule.fix_applicability is None or not entry.has_fix:
+            continue
+        if entry.rule.fix_applicability is Applicability.UNSAFE and not unsafe:
             continue
         fixable = [problem for problem in problems if problem.fixable]
         if code in ran:
@@ -324,7 +326,7 @@ def _handed_over(code: str, found, catalog) -> set[str]:
     return {
         problem.pointer
         for other, problems in found.items()
-        if other != code and catalog[other].rule.fix is not None and catalog[other].has_fix
+        if other != code and catalog[other].rule.fix_applicability is not None and catalog[other].has_fix
         for problem in problems
         if problem.fixable
     }
@@ -377,7 +379,7 @@ def _verify(code, rule, model, found, new_model, new_found, settings, catalog, u
         new_code = next(iter(grown))
         example = next(error for error in after if error[0] == new_code)
         raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
-    if rule.fix is Applicability.SAFE:
+    if rule.fix_applicability is Applicability.SAFE:
         difference = content_difference(model, new_model) or _unsafe_vanished(code, found, new_found, catalog)
         if difference is not None:
             raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
@@ -394,7 +396,7 @@ def _unsafe_vanished(code: str, found, new_found, catalog) -> str | None:
         other
         for other, problems in found.items()
         for problem in problems
-        if (catalog[other].rule.fix is not Applicability.SAFE or not problem.fixable)
+        if (catalog[other].rule.fix_applicability is not Applicability.SAFE or not problem.fixable)
         and problem.data.get("repaired_by") != code
     )
     after = Counter({other: len(problems) for other, problems in new_found.items()})

@@ -11,7 +11,7 @@ A rule module defines:
     print, or mutate the model or shared state; the engine stamps file, code,
     name and severity on what they yield.
 ``fix(model: Model, problems: list[Problem], ctx: Context) -> Model``
-    optional, present exactly when ``RULE.fix`` is set: returns a *new* model in
+    optional, present exactly when ``RULE.fix_applicability`` is set: returns a *new* model in
     which the given (fixable) problems are repaired; its input is left untouched.
 
 The module docstring is the rule's documentation, with the sections
@@ -44,7 +44,7 @@ class Rule:
     code: str
     name: str
     severity: Severity
-    fix: Applicability | None
+    fix_applicability: Applicability | None  # the kind of its fix (SPEC §2), None when it has none
     summary: str
     fix_summary: str | None = None
     options: tuple[str, ...] = ()  # the keys of the options it reads (avalint.options)

@@ -29,7 +29,7 @@ prints the same text). SPEC §2 is the normative catalog.
 
 def _row(entry: RuleEntry) -> str:
     rule = entry.rule
-    fix = "none" if rule.fix is None else rule.fix.value
+    fix = "none" if rule.fix_applicability is None else rule.fix_applicability.value
     default = "on" if rule.default_enabled else "off"
     link = f"[{rule.code}](#{rule.code.lower()})"
     return f"| {link} | {rule.name} | {rule.severity.value} | {fix} | {default} | {rule.summary} |"

@@ -31,7 +31,7 @@ RULE = Rule(
     code="AVA101",
     name="bad-magic",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="the first byte is not `B`; decoding goes on as if it were",
 )
 

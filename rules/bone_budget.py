@@ -40,7 +40,7 @@ RULE = Rule(
     code="AVA605",
     name="bone-budget",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="more bones than `max-bones`, or a bone tree deeper than `max-bone-depth`",
     options=("max-bones", "max-bone-depth"),
 )

@@ -35,7 +35,7 @@ RULE = Rule(
     code="AVA501",
     name="bone-flag-value",
     severity=Severity.ERROR,
-    fix=Applicability.SAFE,
+    fix_applicability=Applicability.SAFE,
     summary="a progeny or sibling flag other than 0 or 1",
     fix_summary="write the flag as 1",
 )

@@ -32,7 +32,7 @@ RULE = Rule(
     code="AVA507",
     name="bone-name-duplicate",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="two bones share a name",
 )
 

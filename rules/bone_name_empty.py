@@ -33,7 +33,7 @@ RULE = Rule(
     code="AVA506",
     name="bone-name-empty",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="a bone's name is empty",
 )
 

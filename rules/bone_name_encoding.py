@@ -35,7 +35,7 @@ RULE = Rule(
     code="AVA508",
     name="bone-name-encoding",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="a bone name holds bytes other than printable ASCII",
 )
 

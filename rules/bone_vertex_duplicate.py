@@ -36,7 +36,7 @@ RULE = Rule(
     code="AVA503",
     name="bone-vertex-duplicate",
     severity=Severity.WARNING,
-    fix=Applicability.SAFE,
+    fix_applicability=Applicability.SAFE,
     summary="a bone lists the same vertex twice",
     fix_summary="keep the first listing of the vertex and drop the others",
 )

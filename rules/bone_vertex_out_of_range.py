@@ -39,7 +39,7 @@ RULE = Rule(
     code="AVA502",
     name="bone-vertex-out-of-range",
     severity=Severity.ERROR,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="a bone vertex index < 0 or ≥ the vertex count",
     fix_summary="drop the index from the bone",
 )

@@ -36,7 +36,7 @@ RULE = Rule(
     code="AVA201",
     name="corner-index-out-of-range",
     severity=Severity.ERROR,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="a patch corner index is < 0 or >= the vertex count",
     fix_summary="drop the patch",
 )

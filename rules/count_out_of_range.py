@@ -33,7 +33,7 @@ RULE = Rule(
     code="AVA104",
     name="count-out-of-range",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="a count or size is negative or needs more bytes than remain; decoding stops there",
 )
 

@@ -34,7 +34,7 @@ RULE = Rule(
     code="AVA203",
     name="degenerate-patch",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="a patch's four corners are not four distinct vertices",
 )
 

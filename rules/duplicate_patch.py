@@ -39,7 +39,7 @@ RULE = Rule(
     code="AVA204",
     name="duplicate-patch",
     severity=Severity.WARNING,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="two patches have the same corner cycle, in any rotation or direction",
     fix_summary="drop the later patch",
 )

@@ -31,7 +31,7 @@ RULE = Rule(
     code="AVA105",
     name="end-id-mismatch",
     severity=Severity.ERROR,
-    fix=Applicability.SAFE,
+    fix_applicability=Applicability.SAFE,
     summary="the end id differs from the header id",
     fix_summary="rewrite the end id to equal the header id",
 )

@@ -36,7 +36,7 @@ RULE = Rule(
     code="AVA606",
     name="file-size-budget",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="the file is larger than `max-file-size` bytes",
     options=("max-file-size",),
 )

@@ -35,7 +35,7 @@ RULE = Rule(
     code="AVA213",
     name="inconsistent-orientation",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="two patches walk a shared edge in the same direction",
 )
 

@@ -39,7 +39,7 @@ RULE = Rule(
     code="AVA403",
     name="negative-attribute",
     severity=Severity.WARNING,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="ambiance, roughness, roughness scale, reflectivity, refraction, specular size or intensity below 0",
     fix_summary="clamp the attribute to 0",
 )

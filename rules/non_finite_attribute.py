@@ -36,7 +36,7 @@ RULE = Rule(
     code="AVA401",
     name="non-finite-attribute",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="NaN or ±Inf in a material attribute",
 )
 

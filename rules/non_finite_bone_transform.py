@@ -34,7 +34,7 @@ RULE = Rule(
     code="AVA509",
     name="non-finite-bone-transform",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="NaN or ±Inf in a bone's translate, rotate or roll handle",
 )
 

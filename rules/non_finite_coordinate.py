@@ -37,7 +37,7 @@ RULE = Rule(
     code="AVA202",
     name="non-finite-coordinate",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="NaN or Inf in a vertex or control point",
 )
 

@@ -34,7 +34,7 @@ RULE = Rule(
     code="AVA212",
     name="non-manifold-edge",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="an edge used by more than two patches",
 )
 

@@ -36,7 +36,7 @@ RULE = Rule(
     code="AVA602",
     name="patch-budget",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="more patches than `max-patches`",
     options=("max-patches",),
 )

@@ -41,7 +41,7 @@ RULE = Rule(
     code="AVA302",
     name="rle-noop",
     severity=Severity.WARNING,
-    fix=Applicability.SAFE,
+    fix_applicability=Applicability.SAFE,
     summary="the −128 no-op control byte is used",
     fix_summary="re-pack the texture without no-ops",
 )

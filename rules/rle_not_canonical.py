@@ -39,7 +39,7 @@ RULE = Rule(
     code="AVA307",
     name="rle-not-canonical",
     severity=Severity.INFO,
-    fix=Applicability.SAFE,
+    fix_applicability=Applicability.SAFE,
     summary="the packing is valid but longer than the canonical one",
     fix_summary="re-pack the texture canonically",
 )

@@ -41,7 +41,7 @@ RULE = Rule(
     code="AVA301",
     name="rle-overrun",
     severity=Severity.ERROR,
-    fix=Applicability.SAFE,
+    fix_applicability=Applicability.SAFE,
     summary="a packet runs past its channel row",
     fix_summary="re-pack the texture row by row from its continuous-stream reading",
 )

@@ -38,7 +38,7 @@ RULE = Rule(
     code="AVA304",
     name="rle-slack",
     severity=Severity.WARNING,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="bytes are left in the chunk after the last channel row",
     fix_summary="drop the slack and re-pack the texture",
 )

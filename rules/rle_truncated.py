@@ -44,7 +44,7 @@ RULE = Rule(
     code="AVA303",
     name="rle-truncated",
     severity=Severity.ERROR,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="the data ends before every channel row is complete",
     fix_summary="pad the missing pixels with zero and re-pack the texture",
 )

@@ -42,7 +42,7 @@ RULE = Rule(
     code="AVA603",
     name="texture-budget",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="a texture wider or taller than `max-texture-side`, or the file's textures together hold more pixels "
     "than `max-total-texture-pixels`",
     options=("max-texture-side", "max-total-texture-pixels"),

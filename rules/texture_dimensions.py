@@ -37,7 +37,7 @@ RULE = Rule(
     code="AVA305",
     name="texture-dimensions",
     severity=Severity.ERROR,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="width or height negative, or exactly one of them zero",
     fix_summary="drop the texture (the patch becomes untextured)",
 )

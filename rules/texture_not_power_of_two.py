@@ -35,7 +35,7 @@ RULE = Rule(
     code="AVA604",
     name="texture-not-power-of-two",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="a texture width or height that is not a power of two",
     default_enabled=False,
 )

@@ -34,7 +34,7 @@ RULE = Rule(
     code="AVA306",
     name="texture-too-large",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="width × height exceeds `max-texture-pixels`; the chunk is skipped undecoded",
     options=("max-texture-pixels",),
 )

@@ -37,7 +37,7 @@ RULE = Rule(
     code="AVA106",
     name="trailing-data",
     severity=Severity.WARNING,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="bytes after the end id",
     fix_summary="drop the bytes after the end id",
 )

@@ -34,7 +34,7 @@ RULE = Rule(
     code="AVA103",
     name="unexpected-eof",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="the file ends inside a field; names the field and the missing byte count",
 )
 

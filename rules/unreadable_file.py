@@ -33,7 +33,7 @@ RULE = Rule(
     code="AVA100",
     name="unreadable-file",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="the path could not be read (missing, a directory, no permission)",
     options=("max-archive-member",),
 )

@@ -30,7 +30,7 @@ RULE = Rule(
     code="AVA102",
     name="unsupported-version",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="version ≠ 1; decoding goes on with the v1 layout",
 )
 

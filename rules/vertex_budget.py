@@ -38,7 +38,7 @@ RULE = Rule(
     code="AVA601",
     name="vertex-budget",
     severity=Severity.ERROR,
-    fix=None,
+    fix_applicability=None,
     summary="more vertices than `max-vertices`",
     options=("max-vertices",),
 )

@@ -38,7 +38,7 @@ RULE = Rule(
     code="AVA504",
     name="vertex-multiple-bones",
     severity=Severity.WARNING,
-    fix=Applicability.UNSAFE,
+    fix_applicability=Applicability.UNSAFE,
     summary="a vertex is listed by more than one bone",
     fix_summary="keep the first bone's claim and drop the vertex from later bones",
 )

@@ -42,7 +42,7 @@ RULE = Rule(
     code="AVA505",
     name="vertex-unassigned",
     severity=Severity.WARNING,
-    fix=None,
+    fix_applicability=None,
     summary="the model has bones, but a vertex used by a patch belongs to none; a rig without skinning is one "
     "finding at `/bones`",
     needs_whole_file=True,

@@ -60,14 +60,14 @@ def test_rule_declaration(entry):
     rule = entry.rule
     assert isinstance(rule, Rule)
     assert isinstance(rule.severity, Severity)
-    assert rule.fix is None or isinstance(rule.fix, Applicability)
+    assert rule.fix_applicability is None or isinstance(rule.fix_applicability, Applicability)
     assert rule.summary.strip()
     assert set(rule.options) <= set(OPTIONS)
 
 
 @pytest.mark.parametrize("entry", ENTRIES, ids=IDS)
 def test_fix_present_exactly_when_declared(entry):
-    assert entry.has_fix == (entry.rule.fix is not None)
+    assert entry.has_fix == (entry.rule.fix_applicability is not None)
     if entry.has_fix:
         assert callable(entry.module.fix)
 

@@ -49,5 +49,5 @@ def test_spec_table_agrees_with_each_declaration():
     table = _spec_table()
     for code, entry in rules().items():
         rule = entry.rule
-        fix = "none" if rule.fix is None else rule.fix.value
+        fix = "none" if rule.fix_applicability is None else rule.fix_applicability.value
         assert table[code] == (rule.name, rule.severity.value, fix), code

@@ -227,7 +227,7 @@ def rule_infos() -> dict:
             code=code,
             name=entry.rule.name,
             severity=entry.rule.severity,
-            fix=None if entry.rule.fix is None else entry.rule.fix.value,
+            fix=None if entry.rule.fix_applicability is None else entry.rule.fix_applicability.value,
             summary=entry.rule.summary,
             doc=entry.doc,
             fix_summary=entry.rule.fix_summary,

@@ -18,10 +18,10 @@ def rule_rows() -> list[dict]:
             "code": code,
             "name": entry.rule.name,
             "severity": entry.rule.severity.value,
-            "fix": None if entry.rule.fix is None else entry.rule.fix.value,
+            "fix": None if entry.rule.fix_applicability is None else entry.rule.fix_applicability.value,
             "default_enabled": entry.rule.default_enabled,
             "summary": entry.rule.summary,
-            "fix_summary": entry.rule.fix_summary if entry.rule.fix is not None else None,
+            "fix_summary": entry.rule.fix_summary if entry.rule.fix_applicability is not None else None,
             "options": entry.rule.option_defaults(),
         }
         for code, entry in registry().items()
@@ -82,7 +82,7 @@ def rule(code: str, verbose: bool) -> None:
         body = doc.split("\n", 1)[1].lstrip("\n") if doc.startswith(header) else doc
         facts = [
             f"severity: {entry.rule.severity.value}",
-            f"fix: {entry.rule.fix.value if entry.rule.fix else 'none'}",
+            f"fix: {entry.rule.fix_applicability.value if entry.rule.fix_applicability else 'none'}",
             f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
         ]
         echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")

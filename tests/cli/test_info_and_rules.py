@@ -103,7 +103,7 @@ def test_rules_json_lists_the_registry(invoke):
             rule.severity.value,
             rule.default_enabled,
         )
-        assert row["fix"] == (None if rule.fix is None else rule.fix.value)
+        assert row["fix"] == (None if rule.fix_applicability is None else rule.fix_applicability.value)
 
 
 def test_rules_table_has_a_line_per_rule(invoke):

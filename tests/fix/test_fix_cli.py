@@ -308,7 +308,9 @@ def test_a_fix_that_fails_verification_exits_2_naming_the_rule(here, monkeypatch
     def fix(model, problems, ctx):
         return replace(model, vertices=model.vertices + 1, layout=None, decoder_anomalies=[])
 
-    rule = Rule(code="AVA198", name="fake-rule", severity=Severity.WARNING, fix=Applicability.SAFE, summary="fake")
+    rule = Rule(
+        code="AVA198", name="fake-rule", severity=Severity.WARNING, fix_applicability=Applicability.SAFE, summary="fake"
+    )
     entry = RuleEntry(rule, types.SimpleNamespace(__name__="fake", __doc__="", RULE=rule, check=check, fix=fix))
     catalog = {**rules(), "AVA198": entry}
     monkeypatch.setattr("avalint.registry.rules", lambda: catalog)

@@ -42,7 +42,7 @@ def test_every_fixable_rule_has_a_corpus_file_to_fix():
     from avalint.registry import rules
 
     named = {case.values[0].name[:6] for case in CASES}
-    assert {code for code, entry in rules().items() if entry.rule.fix is not None} <= named
+    assert {code for code, entry in rules().items() if entry.rule.fix_applicability is not None} <= named
 
 
 def errors(data: bytes) -> Counter:

@@ -32,10 +32,10 @@ def errors(data: bytes) -> list[tuple[str, str]]:
 
 
 def test_every_fixable_code_of_the_catalog_has_a_defect_here():
-    catalog = {code for code, entry in rules().items() if entry.rule.fix is not None}
+    catalog = {code for code, entry in rules().items() if entry.rule.fix_applicability is not None}
     assert catalog == set(DEFECTS)
     for code, (_, applicability) in DEFECTS.items():
-        assert rules()[code].rule.fix.value == applicability
+        assert rules()[code].rule.fix_applicability.value == applicability
 
 
 @pytest.mark.parametrize("code", sorted(DEFECTS))
@@ -164,7 +164,7 @@ def test_the_api_selects_like_the_command_line():
 
 
 def _fake(code: str, check, fix, *, applicability=Applicability.SAFE, severity=Severity.WARNING):
-    rule = Rule(code=code, name="fake-rule", severity=severity, fix=applicability, summary="a fake rule")
+    rule = Rule(code=code, name="fake-rule", severity=severity, fix_applicability=applicability, summary="a fake rule")
     return RuleEntry(rule, types.SimpleNamespace(__name__=f"fake_{code}", __doc__="", RULE=rule, check=check, fix=fix))
 
 

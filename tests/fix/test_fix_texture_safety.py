@@ -132,7 +132,9 @@ def test_verification_refuses_a_safe_round_after_which_an_unsafe_finding_is_gone
         bones = [replace(model.bones[0], vertices=model.bones[0].vertices[:1]), *model.bones[1:]]
         return rebuilt(model, bones=bones)
 
-    rule = Rule(code="AVA198", name="fake-rule", severity=Severity.WARNING, fix=Applicability.SAFE, summary="fake")
+    rule = Rule(
+        code="AVA198", name="fake-rule", severity=Severity.WARNING, fix_applicability=Applicability.SAFE, summary="fake"
+    )
     module = types.SimpleNamespace(__name__="fake", __doc__="", RULE=rule, check=check, fix=fix)
     catalog = {**rules(), "AVA198": RuleEntry(rule, module)}
     monkeypatch.setattr("avalint.registry.rules", lambda: catalog)

@@ -62,7 +62,7 @@ def _unsafe_counts(data: bytes, settings: Settings) -> Counter:
         code
         for code, problems in found.items()
         for problem in problems
-        if (catalog[code].rule.fix is not Applicability.SAFE or not problem.fixable)
+        if (catalog[code].rule.fix_applicability is not Applicability.SAFE or not problem.fixable)
         and "repaired_by" not in problem.data
     )
 

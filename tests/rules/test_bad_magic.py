@@ -36,6 +36,6 @@ def test_an_empty_file_is_cut_short_not_a_bad_magic():
 
 
 def test_no_fix_is_offered():
-    assert bad_magic.RULE.fix is None and not hasattr(bad_magic, "fix")
+    assert bad_magic.RULE.fix_applicability is None and not hasattr(bad_magic, "fix")
     (diagnostic,) = check_bytes(b"C" + VALID[1:], Settings(frozenset({"AVA101"})))
     assert diagnostic.fix is None

@@ -82,6 +82,6 @@ def test_counts_that_exactly_fit_do_not_fire():
 
 
 def test_no_fix_is_offered():
-    assert count_out_of_range.RULE.fix is None
+    assert count_out_of_range.RULE.fix_applicability is None
     (diagnostic,) = check_bytes(patched(VERTEX_COUNT, -1), Settings(frozenset({"AVA104"})))
     assert diagnostic.fix is None

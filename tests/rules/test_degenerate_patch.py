@@ -58,4 +58,4 @@ def test_a_folded_patch_creates_no_edge_findings(corners):
 
 
 def test_no_fix_is_offered():
-    assert rule.RULE.fix is None and not hasattr(rule, "fix")
+    assert rule.RULE.fix_applicability is None and not hasattr(rule, "fix")

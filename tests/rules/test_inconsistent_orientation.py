@@ -52,4 +52,4 @@ def test_the_middle_of_a_grid_flipped_fires_on_its_four_edges():
 
 
 def test_no_fix_is_offered():
-    assert rule.RULE.fix is None and not hasattr(rule, "fix")
+    assert rule.RULE.fix_applicability is None and not hasattr(rule, "fix")

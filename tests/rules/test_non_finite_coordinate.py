@@ -52,4 +52,4 @@ def test_one_finding_per_point_however_many_coordinates():
 
 
 def test_no_fix_is_offered():
-    assert rule.RULE.fix is None and not hasattr(rule, "fix")
+    assert rule.RULE.fix_applicability is None and not hasattr(rule, "fix")

@@ -51,4 +51,4 @@ def test_each_non_manifold_edge_is_reported():
 
 
 def test_no_fix_is_offered():
-    assert rule.RULE.fix is None and not hasattr(rule, "fix")
+    assert rule.RULE.fix_applicability is None and not hasattr(rule, "fix")

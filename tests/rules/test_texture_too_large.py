@@ -66,6 +66,6 @@ def test_a_model_decoded_with_a_higher_limit_is_held_to_the_limit_in_force():
 
 
 def test_no_fix_is_offered():
-    assert texture_too_large.RULE.fix is None and not hasattr(texture_too_large, "fix")
+    assert texture_too_large.RULE.fix_applicability is None and not hasattr(texture_too_large, "fix")
     problems = list(texture_too_large.check(Context(loads(VALID, max_texture_pixels=4), Options(max_texture_pixels=4))))
     assert len(problems) == 2 and not any(p.fixable for p in problems)

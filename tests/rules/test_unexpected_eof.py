@@ -79,6 +79,6 @@ def test_a_cut_leaving_exactly_four_bytes_after_the_reserved_field_reads_them_as
 
 
 def test_no_fix_is_offered():
-    assert unexpected_eof.RULE.fix is None
+    assert unexpected_eof.RULE.fix_applicability is None
     (diagnostic,) = check_bytes(BONED_BYTES[:-2], Settings(frozenset({"AVA103"})))
     assert diagnostic.fix is None

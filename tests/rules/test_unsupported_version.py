@@ -42,6 +42,6 @@ def test_decoding_goes_on_with_the_v1_layout():
 
 
 def test_no_fix_is_offered():
-    assert unsupported_version.RULE.fix is None
+    assert unsupported_version.RULE.fix_applicability is None
     (diagnostic,) = check_bytes(with_version(3), Settings(frozenset({"AVA102"})))
     assert diagnostic.fix is None
