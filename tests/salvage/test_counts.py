@@ -154,3 +154,19 @@ def test_crafted_bytes_after_a_bad_texture_size_are_searched_within_the_bounds(b
     assert report.search.considered > 100_000
     assert report.search.decoded <= MAX_DECODED and report.search.walked <= MAX_WALKED
     assert avalint.loads(out).complete
+
+
+EMPTY_BONE = struct.pack("<ii", 0, 1) + b"\0" + bytes(40)  # no child, a next sibling, no name, no vertices
+ONE_VERTEX = b"B" + bytes(4) + struct.pack("<ii", 1, 1) + bytes(12)
+BEFORE_COUNT = {"/patches": ONE_VERTEX, "/bones/0/vertices": ONE_VERTEX + bytes(8) + EMPTY_BONE[:-4]}
+
+
+@pytest.mark.parametrize("pointer", list(BEFORE_COUNT))
+@pytest.mark.parametrize("body", [bytes(200_000), EMPTY_BONE * 4000 + struct.pack("<ii", 0, 0) + b"\0" + bytes(40)],
+                         ids=["zeros", "sibling-bones"])
+def test_crafted_bytes_after_a_bad_patch_or_bone_count_are_searched_within_the_bounds(pointer, body):
+    damaged = BEFORE_COUNT[pointer] + struct.pack("<i", -1) + body + bytes(4)
+    out, report = salvage_bytes(damaged)
+    assert report.search.pointer == pointer
+    assert report.search.decoded <= MAX_DECODED and report.search.walked <= MAX_WALKED
+    assert avalint.loads(out).complete
