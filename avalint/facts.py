@@ -359,6 +359,14 @@ class Facts:
         return BoneVertices(bone, position, vertex, valid)
 
     @cached_property
+    def bone_vertex_repeated(self) -> bool:
+        """Some vertex index is listed more than once by the bones, twice by one or by several
+        (AVA503, AVA504): one count per vertex, instead of sorting every listing."""
+        table = self.bone_vertices
+        listed = table.vertex[table.valid]
+        return len(listed) > 1 and int(np.bincount(listed).max()) > 1
+
+    @cached_property
     def vertex_referenced(self) -> np.ndarray:
         """(N,): a valid patch corner or bone vertex index names this vertex."""
         table = self.bone_vertices

@@ -44,10 +44,10 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
+    if not ctx.facts.bone_vertex_repeated:
+        return  # the common case: every listed vertex is listed once
     table = ctx.facts.bone_vertices
     rows = np.flatnonzero(table.valid)
-    if len(rows) < 2:
-        return
     rows = rows[np.lexsort((table.position[rows], table.vertex[rows], table.bone[rows]))]
     bone, vertex = table.bone[rows], table.vertex[rows]
     repeat = np.zeros(len(rows), bool)

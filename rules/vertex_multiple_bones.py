@@ -46,10 +46,10 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
+    if not ctx.facts.bone_vertex_repeated:
+        return  # the common case: every listed vertex is listed once
     table = ctx.facts.bone_vertices
     rows = np.flatnonzero(table.valid)
-    if len(rows) < 2:
-        return
     # Sorted by vertex, then bone (file order), then position: each vertex's first row is its first claim.
     rows = rows[np.lexsort((table.position[rows], table.bone[rows], table.vertex[rows]))]
     bone, vertex = table.bone[rows], table.vertex[rows]

@@ -54,16 +54,14 @@ def check(ctx: Context) -> Iterator[Problem]:
     if not model.bones:
         return
     count = len(model.vertices)
-    corners = model.patches.corners.reshape(-1).astype(np.int64)
-    valid_corners = (corners >= 0) & (corners < count)
-    used = np.zeros(count, bool)
-    used[corners[valid_corners]] = True
     table = ctx.facts.bone_vertices
     owned = np.zeros(count, bool)
     owned[table.vertex[table.valid]] = True
-    unassigned = np.flatnonzero(used & ~owned)
+    unassigned = np.flatnonzero(ctx.facts.vertex_used & ~owned)
     if not len(unassigned):
         return
+    corners = model.patches.corners.reshape(-1).astype(np.int64)
+    valid_corners = (corners >= 0) & (corners < count)
     if not any(len(bone.vertices) for bone in model.bones):
         yield _no_skinning(model, len(unassigned))
         return

@@ -73,3 +73,21 @@ def test_paths_relative_to_the_root_are_pathlibs(path, root):
     if not path:
         path = "."
     assert relative_to_root(path, Path(root or ".")) == _pathlib_relative(path, Path(root or "."))
+
+
+def test_bones_listing_each_vertex_once_are_not_sorted(monkeypatch):
+    from avalint import samples
+    from avalint.codec.encode import dumps
+    from avalint.engine import check_bytes
+
+    model = samples.grid(6, 6)
+    model.bones = samples.bones_covering(len(model.vertices), 5)
+    data = dumps(model)
+    sorts: list[int] = []
+    real = np.lexsort
+    monkeypatch.setattr(np, "lexsort", lambda *args, **kwargs: sorts.append(1) or real(*args, **kwargs))
+    assert check_bytes(data) == []
+    assert sorts == []  # AVA503 and AVA504 sorted every listing, twice, to find no repeat
+    model.bones[1].vertices = np.append(model.bones[1].vertices, model.bones[0].vertices[0]).astype(np.int32)
+    codes = [d.code for d in check_bytes(dumps(model))]
+    assert codes == ["AVA504"] and sorts  # a vertex in two bones: the sorting search runs and finds it
