@@ -541,7 +541,8 @@ class Facts:
             # No two finite vertices are farther apart than the diagonal: all of them coincide.
             lowest[finite] = finite[0]
             return lowest
-        points = np.asarray(self.model.vertices[finite], np.float64) + 0.0  # -0.0 -> 0.0
+        vertices = self.model.vertices if len(finite) == n else self.model.vertices[finite]
+        points = np.asarray(vertices, np.float64) + 0.0  # -0.0 -> 0.0
         search = _all_pairs_lowest if len(finite) <= ALL_PAIRS else self._near_lowest
         lowest[finite] = search(points, finite, tolerance)
         return lowest
@@ -568,7 +569,8 @@ class Facts:
         """
         low = column_extremes(points)[0]
         step = max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
-        scaled = (points - low) / step
+        # Cells of side s (all coordinates >= 0): the grid shifted by k·s has cells (fine + k) // 4.
+        fine = np.floor((points - low) / step).astype(np.int64)
         result = index.astype(np.int64)
         budget = PAIRS_PER_VERTEX * len(points) + PAIRS_CONSTANT
 
@@ -578,7 +580,7 @@ class Facts:
             np.minimum.at(result, j[near], index[i[near]])
 
         for shift in range(_SHIFTS):
-            cells = np.floor((scaled + shift) / _SHIFTS).astype(np.int64)
+            cells = (fine + shift) // _SHIFTS
             key = (cells[:, 0] << (2 * (_CELL_BITS + 1))) | (cells[:, 1] << (_CELL_BITS + 1)) | cells[:, 2]
             if _distinct(key):
                 continue  # every cell holds one point
