@@ -8,11 +8,13 @@ says where it stopped and why; salvage works on the bytes from there:
   header id. Candidate values come from the structure that must follow the
   count, and go through three sieves, cheapest first: numpy filters over every
   candidate at once (corners in range, a bone record that fits and closes the
-  tree), then a walk of at most ``WALK_BUDGET`` records each (at most
-  ``MAX_WALKED`` records in all), then a full decode of at most
-  ``MAX_DECODED``. Exactly one candidate that decodes completely, with every
-  index in range, the end id equal to the header id and nothing after it, is
-  taken; otherwise the file is treated as cut at the count.
+  tree), then a walk of the records that must follow (each patch record read
+  once for all the candidates that fall into step with it; at first at most
+  ``WALK_BUDGET`` new records a candidate, then what is left of ``MAX_WALKED``
+  records in all), then a full decode of at most ``MAX_DECODED``. Exactly one
+  candidate that decodes completely, with every index in range, the end id
+  equal to the header id and nothing after it, is taken; otherwise the file is
+  treated as cut at the count.
 - **Cut files** keep every record that is complete (and whose corners index
   kept vertices), byte for byte, drop the partial record and what follows,
   close the bone tree, and write the reserved field (zeros if it was lost) and
@@ -44,7 +46,7 @@ if TYPE_CHECKING:
     from avalint.fixer import FixResult
 
 MAX_DECODED = 64  # §9: at most 64 candidates decoded in all
-WALK_BUDGET = 128  # records a cheap walk reads for one candidate before it is left to the decoder
+WALK_BUDGET = 128  # new patch records one candidate's first walk may read
 MAX_WALKED = 1 << 17  # records all cheap walks of one file read together
 _BLOCK = 1 << 18  # candidates filtered by one numpy pass (its arrays stay a few MB)
 _NUL_WINDOW = 1 << 16  # bytes scanned at once for bone-name terminators
