@@ -198,7 +198,7 @@ def connect(address: str, workers: int) -> Iterator[Client]:
     try:
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}), _workers_ignore_interrupts():
             cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=None, silence_logs=logging.CRITICAL)
+                                               dashboard_address=":0", silence_logs=logging.CRITICAL)
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client
     finally:

@@ -36,7 +36,7 @@ RULE = Rule(
     code="AVA503",
     name="bone-vertex-duplicate",
     severity=Severity.WARNING,
-    fix=Applicability.SAFE,
+    fix_applicability=Applicability.SAFE,
     summary="a bone lists the same vertex twice",
     fix_summary="keep the first listing of the vertex and drop the others",
 )
@@ -44,10 +44,10 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
+    if not ctx.facts.bone_vertex_repeated:
+        return  # the common case: every listed vertex is listed once
     table = ctx.facts.bone_vertices
     rows = np.flatnonzero(table.valid)
-    if len(rows) < 2:
-        return
     rows = rows[np.lexsort((table.position[rows], table.vertex[rows], table.bone[rows]))]
     bone, vertex = table.bone[rows], table.vertex[rows]
     repeat = np.zeros(len(rows), bool)
