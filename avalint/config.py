@@ -164,11 +164,14 @@ BUILTIN_PROFILES = ("strict",)
 
 
 def _load_toml(path: Path) -> dict:
+    """The TOML document in ``path``, read through ``avalint.reading`` (a FIFO, a device or a
+    directory is refused, never read or waited on)."""
     import tomllib
 
+    from avalint.reading import read_regular
+
     try:
-        with open(path, "rb") as handle:
-            return tomllib.load(handle)
+        return tomllib.loads(read_regular(path)[0].decode("utf-8"))
     except OSError as error:
         raise ConfigError(f"{path}: cannot read the configuration: {error.strerror or error}") from error
     except tomllib.TOMLDecodeError as error:
@@ -194,7 +197,7 @@ def find_config(start: Path | None = None) -> Path | None:
     for folder in (directory, *directory.parents):
         for name in CONFIG_NAMES:
             candidate = folder / name
-            if not candidate.is_file():
+            if not candidate.exists() or candidate.is_dir():  # a FIFO there is an error, not skipped
                 continue
             if name == "pyproject.toml" and _avalint_table(candidate, _load_toml(candidate)) is None:
                 continue
@@ -205,7 +208,7 @@ def find_config(start: Path | None = None) -> Path | None:
 def load_config(path: str | os.PathLike, catalog: Iterable[str] | None = None) -> Config:
     """Read and validate one configuration file (``--config PATH`` or the one found)."""
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise ConfigError(f"{path}: no such configuration file")
     table = _avalint_table(path, _load_toml(path))
     if table is None:

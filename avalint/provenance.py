@@ -20,9 +20,10 @@ UNREADABLE = "unreadable"
 
 def digest(path: str, size: int | None) -> tuple[str | None, bytes | None]:
     """SHA-256 of the file as it is now, and its bytes; (None, None) when it is gone or changed size."""
+    from avalint.reading import read_regular
+
     try:
-        with open(path, "rb") as handle:
-            data = handle.read()
+        data = read_regular(path)[0]  # a FIFO or a device swapped in since the check is not read
     except OSError:
         return None, None
     if size is not None and len(data) != size:

@@ -58,12 +58,31 @@ def read_list(name: str, null: bool) -> list[str]:
         if name == STDIN:
             data = sys.stdin.buffer.read()
         else:
-            with open(name, "rb") as handle:
-                data = handle.read()
+            data = _read_list_file(name)
     except OSError as error:
         raise SelectionError(f"--files-from {name}: cannot read it: {error.strerror or error}") from None
     parts = data.split(b"\0") if null else data.splitlines()
     return [os.fsdecode(part) for part in parts if part.strip()]
+
+
+def _read_list_file(name: str) -> bytes:
+    """A regular file, or a pipe (``--files-from <(git ls-files)``) read to its end; a device or a
+    directory is refused (``reading.NotRegularFile``), never read until memory runs out."""
+    import stat
+
+    from avalint.reading import NotRegularFile, kind_of, read_fd
+
+    fd = os.open(name, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOCTTY", 0))
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISREG(info.st_mode):
+            return read_fd(fd, info.st_size)
+        if not stat.S_ISFIFO(info.st_mode):
+            raise NotRegularFile(name, kind_of(info.st_mode))
+        with os.fdopen(fd, "rb", closefd=False) as pipe:  # the user's own pipe: it ends when its writer does
+            return pipe.read()
+    finally:
+        os.close(fd)
 
 
 def _git(arguments: list[str], cwd: str) -> subprocess.CompletedProcess:

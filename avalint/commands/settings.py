@@ -56,12 +56,12 @@ def settings_rows(run, source, cache_dir: str | None, output_format: str | None)
     def origin(given_on_command_line: bool, in_file: bool) -> str:
         return COMMAND_LINE if given_on_command_line else (here if in_file else DEFAULT)
 
-    in_force = tuple(getattr(config, "in_force", ()))
+    in_force = run.profiles_for(source) if source is not None else config.in_force
     rows: list[tuple[str, object, str]] = [
         ("file", None if source is None else source.display, COMMAND_LINE),
         ("configuration", None if config.path is None else str(config.path),
          "--isolated" if common.isolated else (COMMAND_LINE if common.config else "found")),
-        ("profile", list(in_force) or None, here if in_force else DEFAULT),
+        ("profile", list(in_force) or None, _profile_origin(in_force, common.profile, here)),
         ("project-root", str(run.project_root), here if config.path else "working directory"),
     ]
     settings = run.settings_for(source) if source is not None else None
@@ -92,6 +92,13 @@ def settings_rows(run, source, cache_dir: str | None, output_format: str | None)
         value = getattr(options, declared.attribute)
         rows.append((key, None if value is None else toml_value(value), options.source(key) or DEFAULT))
     return rows
+
+
+def _profile_origin(in_force: tuple[str, ...], given: str | None, here: str) -> str:
+    """Where the profiles in force come from: the file, the command line (``--profile``), or both."""
+    from_file = len(in_force) > (given is not None)
+    origins = [here] * from_file + [COMMAND_LINE] * (given is not None)
+    return ", ".join(origins) or DEFAULT
 
 
 def _selection_given(config) -> bool:

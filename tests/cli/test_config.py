@@ -295,3 +295,57 @@ def test_resolve_raises_failure(project):
 )
 def test_glob_matches(pattern, path, matches):
     assert glob_matches(pattern, path) is matches
+
+
+# -- user-named files are opened safely ---------------------------------------------------
+
+
+@pytest.mark.parametrize(("kind", "words"), [("fifo", "a FIFO"), ("device", "a character device")])
+def test_a_config_that_is_not_a_regular_file_is_exit_2_naming_it(project, kind, words):
+    write(project / "bad.ava", end_id_bytes())
+    target = project / "config.toml" if kind == "fifo" else "/dev/zero"
+    if kind == "fifo":
+        os.mkfifo(target)  # nobody writes it: reading it would wait for ever
+    result = avalint("check", "--config", target, "bad.ava", cwd=project)
+    assert result.returncode == 2, result.stderr
+    assert f"{target}: cannot read the configuration: not a regular file ({words})" in result.stderr.decode()
+
+
+def test_a_fifo_named_like_a_configuration_file_is_an_error_not_skipped(project):
+    write(project / "bad.ava", end_id_bytes())
+    os.mkfifo(project / ".avalint.toml")
+    write(project / "avalint.toml", b'ignore = ["AVA105"]\n')
+    result = avalint("check", "bad.ava", cwd=project)
+    assert result.returncode == 2
+    assert "not a regular file (a FIFO)" in result.stderr.decode()
+
+
+def test_files_from_a_device_is_refused_and_a_pipe_is_read(project):
+    write(project / "bad.ava", end_id_bytes())
+    result = avalint("check", "--isolated", "--select", "AVA105", "--files-from", "/dev/zero", cwd=project)
+    assert result.returncode == 2 and b"not a regular file (a character device)" in result.stderr
+    os.mkfifo(project / "list")
+    import subprocess
+    import sys
+
+    writer = subprocess.Popen([sys.executable, "-c", "open('list', 'w').write('bad.ava\\n')"], cwd=project)
+    try:
+        result = avalint("check", "--isolated", "--select", "AVA105", "--files-from", "list",
+                         "--output-format", "json", cwd=project)
+    finally:
+        writer.wait(timeout=60)
+    assert result.returncode == 1 and codes(result) == ["AVA105"]
+
+
+def test_show_settings_names_a_profile_given_on_the_command_line_as_such(project, invoke):
+    write(project / "x.ava", end_id_bytes())
+    write(project / "avalint.toml", b'[profiles.mobile]\nmax-vertices = 10\n')
+    rows = json.loads(invoke("check", "--show-settings", "--output-format", "json", "--profile", "mobile", "x.ava")
+                      .stdout)
+    assert rows["profile"] == {"value": ["mobile"], "source": "command line"}
+    write(project / "avalint.toml", b'profile = "mobile"\n[profiles.mobile]\nmax-vertices = 10\n')
+    rows = json.loads(invoke("check", "--show-settings", "--output-format", "json", "--profile", "strict", "x.ava")
+                      .stdout)
+    assert rows["profile"] == {"value": ["mobile", "strict"], "source": "avalint.toml, command line"}
+    rows = json.loads(invoke("check", "--show-settings", "--output-format", "json", "x.ava").stdout)
+    assert rows["profile"] == {"value": ["mobile"], "source": "avalint.toml"}
