@@ -191,18 +191,51 @@ def _avalint_table(path: Path, document: dict) -> dict | None:
     return table
 
 
+def config_in(folder: Path) -> Path | None:
+    """The configuration file of one directory, if it has one (``CONFIG_NAMES`` order)."""
+    for name in CONFIG_NAMES:
+        candidate = folder / name
+        if not candidate.exists() or candidate.is_dir():  # a FIFO there is an error, not skipped
+            continue
+        if name == "pyproject.toml" and _avalint_table(candidate, _load_toml(candidate)) is None:
+            continue
+        return candidate
+    return None
+
+
 def find_config(start: Path | None = None) -> Path | None:
     """The closest configuration file at or above ``start`` (default: the working directory)."""
     directory = (start or Path.cwd()).resolve()
     for folder in (directory, *directory.parents):
-        for name in CONFIG_NAMES:
-            candidate = folder / name
-            if not candidate.exists() or candidate.is_dir():  # a FIFO there is an error, not skipped
-                continue
-            if name == "pyproject.toml" and _avalint_table(candidate, _load_toml(candidate)) is None:
-                continue
-            return candidate
+        found = config_in(folder)
+        if found is not None:
+            return found
     return None
+
+
+class ConfigFinder:
+    """The closest configuration file at or above each directory asked about, each directory
+    looked at once however many files a run finds in it or below it (SPEC §5: hierarchy)."""
+
+    def __init__(self) -> None:
+        self._known: dict[Path, Path | None] = {}
+
+    def closest(self, directory: str | os.PathLike) -> Path | None:
+        folder = Path(os.path.abspath(directory)).resolve()
+        walked: list[Path] = []
+        found: Path | None = None
+        while True:
+            if folder in self._known:
+                found = self._known[folder]
+                break
+            walked.append(folder)
+            found = config_in(folder)
+            if found is not None or folder.parent == folder:
+                break
+            folder = folder.parent
+        for seen in walked:
+            self._known[seen] = found
+        return found
 
 
 def load_config(path: str | os.PathLike, catalog: Iterable[str] | None = None) -> Config:

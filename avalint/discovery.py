@@ -19,7 +19,7 @@ command line is the user's choice and is followed wherever it leads.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,10 +61,19 @@ def _depth(relative: str) -> int:
     return len([part for part in relative.split("/") if part not in ("", ".")])
 
 
+# The exclude globs in force in a directory and the directory they are relative to: the
+# closest configuration's (SPEC §5 hierarchy, ``Run.exclusion``).
+Scope = Callable[[str], tuple[tuple[str, ...], Path]]
+
+
 def excluded(path: str, patterns: Iterable[str], root: Path, top: str | None = None) -> bool:
     """True when ``exclude`` names ``path`` or a directory between ``top`` and it."""
     relative = relative_to_root(path, root)
-    skip = _depth(relative_to_root(top, root)) if top is not None else 0
+    skip = 0
+    if top is not None:
+        above = relative_to_root(top, root)
+        # A walk that started above the configuration's directory tests every component below it.
+        skip = 0 if os.path.isabs(above) and not os.path.isabs(relative) else _depth(above)
     return any(glob_matches(pattern, relative, skip) for pattern in patterns)
 
 
@@ -75,14 +84,27 @@ def discover(
     stdin_name: str | None = None,
     force_exclude: bool = False,
     respect_gitignore: bool = False,
+    scope: Scope | None = None,
 ) -> list[Source]:
     """The inputs of a run, each once, in a deterministic order.
 
     With ``respect_gitignore`` the files a directory walk finds (and, with
-    ``force_exclude``, the named ones) that git ignores are left out.
+    ``force_exclude``, the named ones) that git ignores are left out. With ``scope``
+    each directory's entries are tested against the globs it gives for that directory
+    (else ``exclude``, relative to ``root``).
     """
     root = (root or Path.cwd()).resolve()
     patterns = (*ALWAYS_EXCLUDED, *exclude)
+    fixed: tuple[tuple[str, ...], Path] = (patterns, root)
+
+    def rules(directory: str) -> tuple[tuple[str, ...], Path]:
+        if scope is None:
+            return fixed
+        globs, base = scope(directory)
+        return (*ALWAYS_EXCLUDED, *globs), base
+
+    def named_excluded(path: str) -> bool:
+        return excluded(path, *rules(os.path.dirname(os.path.abspath(path))))
     found: list[Source] = []
     seen: set[str] = set()
     filtered: list[str] = []  # the paths .gitignore may take out
@@ -97,12 +119,12 @@ def discover(
 
     for given in paths:
         if given == STDIN:
-            if not (force_exclude and stdin_name and excluded(stdin_name, patterns, root)):
+            if not (force_exclude and stdin_name and named_excluded(stdin_name)):
                 add(Source(stdin_name or STDIN, None))
-        elif force_exclude and excluded(given, patterns, root):
+        elif force_exclude and named_excluded(given):
             continue
         elif os.path.isdir(given):
-            for source in _walk(given, patterns, root):
+            for source in _walk(given, rules):
                 add(source)
         elif "://" in given and not os.path.exists(given):
             from avalint.sources import remote_sources
@@ -155,14 +177,16 @@ def _git(arguments: list, stdin: bytes | None) -> bytes | None:
     return done.stdout if done.returncode == 0 else None
 
 
-def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
-    """``*.ava`` files under ``top``, sorted, without following directory links or links out of ``top``."""
+def _walk(top: str, rules: Scope) -> Iterable[Source]:
+    """``*.ava`` files under ``top``, sorted, without following directory links or links out of ``top``;
+    each directory's entries tested against the exclude globs ``rules`` gives for it."""
     from avalint.reading import inside
 
     tree = os.path.realpath(top)
     stack = [top]
     while stack:
         directory = stack.pop()
+        patterns, root = rules(directory)
         try:
             with os.scandir(directory) as listing:
                 entries = sorted(listing, key=lambda entry: entry.name)

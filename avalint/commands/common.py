@@ -23,12 +23,14 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from avalint.config import (
     Config,
     ConfigError,
+    ConfigFinder,
     Selection,
     check_selector,
     discover_config,
@@ -38,6 +40,10 @@ from avalint.config import (
     select_rules,
 )
 from avalint.diagnostics import Severity
+
+if TYPE_CHECKING:
+    from avalint.discovery import Source
+    from avalint.engine import Settings
 
 EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
 CACHE_ENV = "AVALINT_CACHE_DIR"
@@ -284,8 +290,15 @@ class Run:
     base: Config = field(default_factory=Config)  # the file's own configuration, no profile laid over it
     command_line: Selection = Selection()
     unfixable: frozenset[str] = frozenset()  # the codes `fixable`/`unfixable` keep `fix` from repairing
+    # Hierarchy (SPEC §5): each input gets the run of the configuration closest to its own
+    # directory (``for_source``); off with --config and --isolated. A nested run keeps the
+    # project root of the run it belongs to.
+    hierarchical: bool = False
+    project: Path | None = None
     _settings: dict = field(default_factory=dict, compare=False, repr=False)
     _fail_on_by_file: dict = field(default_factory=dict, compare=False, repr=False)
+    _nested: dict = field(default_factory=dict, compare=False, repr=False)  # config path -> its Run
+    _finder: ConfigFinder = field(default_factory=ConfigFinder, compare=False, repr=False)
 
     @property
     def root(self) -> Path:
@@ -299,7 +312,33 @@ class Run:
         The directory of the configuration file found from the working directory
         (or named by ``--config``), else the working directory.
         """
-        return self.config.root
+        return self.project or self.config.root
+
+    def for_directory(self, directory: str | None) -> Run:
+        """The run of the configuration closest to ``directory`` (this one without a closer one)."""
+        if not self.hierarchical or directory is None:
+            return self
+        path = self._finder.closest(directory)
+        if path is None or path == self.config.path:
+            return self
+        nested = self._nested.get(path)
+        if nested is None:
+            try:
+                base = load_config(path, self.catalog)
+            except ConfigError as error:
+                raise Failure(str(error)) from None
+            nested = _run_of(base, self.common, self.catalog, self.command_line, project=self.project_root)
+            self._nested[path] = nested
+        return nested
+
+    def for_source(self, source: Source) -> Run:
+        """The run whose configuration applies to one input: the closest at or above its own directory."""
+        return self.for_directory(_directory_of(source, self.common.stdin_filename))
+
+    def configurations(self) -> list[Path]:
+        """The configuration files this run has used so far: its own, then the nested ones."""
+        own = [] if self.config.path is None else [self.config.path]
+        return own + list(self._nested)
 
     def cache_directory(self, given: str | None = None) -> Path:
         """Where the cache lives: ``--cache-dir``, else ``AVALINT_CACHE_DIR``, else ``.avalint_cache`` in the
@@ -308,6 +347,15 @@ class Run:
 
         chosen = given or os.environ.get(CACHE_ENV)
         return Path(os.path.abspath(chosen)) if chosen else self.project_root / CACHE_DIR
+
+    def unsafe_fixes_for(self, source: Source) -> bool:
+        """Whether ``fix`` applies unsafe fixes to one input (its configuration's ``unsafe-fixes``)."""
+        return self.for_source(source).unsafe_fixes
+
+    def exclusion(self, directory: str, cache_dir: str | None = None) -> tuple[tuple[str, ...], Path]:
+        """The exclude globs in force in ``directory`` and the directory they are relative to."""
+        own = self.for_directory(directory)
+        return own.excludes(cache_dir), own.root
 
     def excludes(self, cache_dir: str | None = None) -> tuple[str, ...]:
         """The globs discovery skips: ``exclude`` (else the defaults), ``extend-exclude`` and the cache directory."""
@@ -341,7 +389,8 @@ class Run:
         else:
             force_exclude = common.force_exclude or bool(self.config.force_exclude)
             gitignore = self.config.respect_gitignore is not False
-            found = discover(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore)
+            scope = functools.partial(self.exclusion, cache_dir=cache_dir) if self.hierarchical else None
+            found = discover(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore, scope)
             found = found if changed is None else selection.keep_changed(found, changed)
         return found if common.shard is None else selection.shard(found, *common.shard, self.project_root)
 
@@ -367,8 +416,19 @@ class Run:
         given = (self.base.profile, *picked, self.common.profile)
         return tuple(name for name in given if name is not None)
 
-    def settings_for(self, source):
-        """The engine ``Settings`` for one input: its profiles laid over, minus its per-file ignores."""
+    def settings_for(self, source: Source) -> Settings:
+        """The engine ``Settings`` for one input: those of its closest configuration (hierarchy),
+        its profiles laid over, minus its per-file ignores."""
+        own = self.for_source(source)
+        if own is not self:
+            settings = own.settings_for(source)
+            fail_on = own._fail_on_by_file.get(source.display, own.fail_on)
+            if fail_on is not self.fail_on:
+                self._fail_on_by_file[source.display] = fail_on
+            return settings
+        return self._own_settings(source)
+
+    def _own_settings(self, source: Source) -> Settings:
         from avalint.engine import Settings
 
         names = self.profiles_for(source)
@@ -422,27 +482,43 @@ def _unfixable(config: Config, codes: tuple[str, ...]) -> frozenset[str]:
 
 
 def resolve(common: CommonOptions) -> Run:
-    """The configuration in effect with the command line laid over it; ``Failure`` on any error."""
+    """The configuration in effect with the command line laid over it; ``Failure`` on any error.
+
+    The run's own configuration is the project's (``--config``, else the one found from
+    the working directory); without ``--config`` and ``--isolated`` each input then gets
+    the one closest to its own directory (``Run.for_source``).
+    """
     from avalint.registry import rules
 
     codes = tuple(rules())
+    base = _project_config(common, codes)
+    hierarchical = not (common.isolated or common.config)
+    run = _run_of(base, common, codes, _command_line(common, codes), hierarchical=hierarchical)
+    if common.verbose:
+        where = "none (--isolated)" if common.isolated else (str(run.config.path) if run.config.path else "none found")
+        profiles = f"; profile {', '.join(run.config.in_force)}" if run.config.in_force else ""
+        click.echo(
+            f"avalint: configuration: {where}{profiles}; {len(run.selected)} of {len(codes)} rules selected", err=True
+        )
+    return run
+
+
+def _project_config(common: CommonOptions, codes: tuple[str, ...]) -> Config:
+    """The project's configuration: none with ``--isolated``, ``--config``'s, else the one found."""
     if common.isolated and common.config:
         raise Failure("--config and --isolated exclude each other: --isolated reads no configuration file")
     try:
         if common.isolated:
-            base = Config(root=Path.cwd().resolve())
-        elif common.config:
-            base = load_config(common.config, codes)
-        else:
-            base = discover_config(codes)
+            return Config(root=Path.cwd().resolve())
+        if common.config:
+            return load_config(common.config, codes)
+        return discover_config(codes)
     except ConfigError as error:
         raise Failure(str(error)) from None
-    if common.profile is not None:
-        try:
-            base.named_profile(common.profile)
-        except ConfigError as error:
-            raise Failure(f"--profile: {error}") from None
-    config = base.layered(name for name in (base.profile, common.profile) if name is not None)
+
+
+def _command_line(common: CommonOptions, codes: tuple[str, ...]) -> Selection:
+    """The selection layer of ``--select``, ``--extend-select`` and ``--ignore``, validated."""
 
     def selectors(option: str, values: Iterable[str]) -> tuple[str, ...]:
         def fail(problem: str) -> Failure:
@@ -450,13 +526,33 @@ def resolve(common: CommonOptions) -> Run:
 
         return tuple(check_selector(value, codes, fail) for value in values)
 
-    command_line = Selection(
+    return Selection(
         select=None if common.select is None else selectors("--select", common.select),
         extend_select=selectors("--extend-select", common.extend_select),
         ignore=selectors("--ignore", common.ignore),
     )
+
+
+def _run_of(
+    base: Config,
+    common: CommonOptions,
+    codes: tuple[str, ...],
+    command_line: Selection,
+    project: Path | None = None,
+    hierarchical: bool = False,
+) -> Run:
+    """The run of one configuration file with its profiles (``profile =``, ``--profile``) and the command line."""
+    if common.profile is not None:
+        try:
+            base.named_profile(common.profile)
+        except ConfigError as error:
+            where = "" if base.path is None or str(error).startswith(str(base.path)) else f"{base.path}: "
+            raise Failure(f"--profile: {where}{error}") from None
+    config = base.layered(name for name in (base.profile, common.profile) if name is not None)
     selected, severity, options, fail_on, unsafe_fixes = _resolved(config, command_line, common, codes)
-    run = Run(
+    if project is not None and common.verbose:
+        click.echo(f"avalint: configuration: {config.path} for the files below {config.root}", err=True)
+    return Run(
         config=config,
         catalog=codes,
         selected=selected,
@@ -468,14 +564,22 @@ def resolve(common: CommonOptions) -> Run:
         base=base,
         command_line=command_line,
         unfixable=_unfixable(config, codes),
+        hierarchical=hierarchical,
+        project=project,
     )
-    if common.verbose:
-        where = "none (--isolated)" if common.isolated else (str(config.path) if config.path else "none found")
-        profiles = f"; profile {', '.join(config.in_force)}" if config.in_force else ""
-        click.echo(
-            f"avalint: configuration: {where}{profiles}; {len(selected)} of {len(codes)} rules selected", err=True
-        )
-    return run
+
+
+def _directory_of(source: Source, stdin_filename: str | None) -> str | None:
+    """The directory whose configuration applies to an input (None: the project's).
+
+    A file's own; an archive member's archive's; standard input's ``--stdin-filename``'s;
+    a URL has none.
+    """
+    if source.path is None:
+        return None if stdin_filename is None else os.path.dirname(os.path.abspath(stdin_filename))
+    if "://" in source.path and not os.path.exists(source.path):
+        return None
+    return os.path.dirname(os.path.abspath(source.path))
 
 
 def use_color(choice: str, stream) -> bool:

@@ -170,7 +170,7 @@ def _fix(
             continue
         try:
             fixer = salvage_fix if salvage else fix_bytes
-            result = fixer(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
+            result = fixer(data, settings, unsafe=run.unsafe_fixes_for(source), file=name, explain=diff)
         except InternalError as error:
             if common.verbose:
                 traceback.print_exception(error, file=sys.stderr)

@@ -9,16 +9,22 @@ it, with its profile) or ``command line``. Neither checks anything; exit 0.
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 from avalint.commands.common import EXIT_OK, echo
-from avalint.config import source_label
+from avalint.config import Config, source_label
 from avalint.options import OPTIONS, toml_value
 from avalint.reporters import printable
+
+if TYPE_CHECKING:
+    from avalint.commands.common import Run
+    from avalint.discovery import Source
+    from avalint.engine import Settings
 
 DEFAULT, COMMAND_LINE = "default", "command line"
 
 
-def show(run, paths, cache_dir: str | None, settings: bool, output_format: str | None) -> int:
+def show(run: Run, paths: tuple[str, ...], cache_dir: str | None, settings: bool, output_format: str | None) -> int:
     """Print the files (``settings`` False) or the first file's settings; the exit status."""
     sources = run.sources(paths, cache_dir)
     if not settings:
@@ -46,52 +52,89 @@ def _text(value) -> str:
     return printable(str(value))
 
 
-def settings_rows(run, source, cache_dir: str | None, output_format: str | None) -> list[tuple[str, object, str]]:
-    """(key, value, where it came from) for everything that decides the findings of ``source``."""
-    from avalint.baseline import locate
+Row = tuple[str, object, str]  # key, value, where it came from
 
-    config, common = run.config, run.common
-    here = _label(run)
 
-    def origin(given_on_command_line: bool, in_file: bool) -> str:
-        return COMMAND_LINE if given_on_command_line else (here if in_file else DEFAULT)
+def settings_rows(run: Run, source: Source | None, cache_dir: str | None, output_format: str | None) -> list[Row]:
+    """(key, value, where it came from) for everything that decides the findings of ``source``:
+    its own configuration's keys (the closest file, SPEC §5), then those of the whole run."""
+    own = run.for_source(source) if source is not None else run
+    settings = own.settings_for(source) if source is not None else None
+    return [
+        *_where_rows(run, own, source),
+        *_rule_rows(own, settings),
+        *_run_wide_rows(run, output_format, cache_dir),
+        ("exclude", list(own.excludes(cache_dir)), _origin(own, False, _excludes_given(own.config))),
+        *_option_rows(own, settings),
+    ]
 
-    in_force = run.profiles_for(source) if source is not None else config.in_force
-    rows: list[tuple[str, object, str]] = [
+
+def _origin(run: Run, given_on_command_line: bool, in_file: bool) -> str:
+    return COMMAND_LINE if given_on_command_line else (_label(run) if in_file else DEFAULT)
+
+
+def _where_rows(project: Run, own: Run, source: Source | None) -> list[Row]:
+    """The file, its configuration and profiles, and the project root."""
+    config, common = own.config, own.common
+    in_force = own.profiles_for(source) if source is not None else config.in_force
+    found = "closest to the file" if own is not project else "found"
+    return [
         ("file", None if source is None else source.display, COMMAND_LINE),
         ("configuration", None if config.path is None else str(config.path),
-         "--isolated" if common.isolated else (COMMAND_LINE if common.config else "found")),
-        ("profile", list(in_force) or None, _profile_origin(in_force, common.profile, here)),
-        ("project-root", str(run.project_root), here if config.path else "working directory"),
+         "--isolated" if common.isolated else (COMMAND_LINE if common.config else found)),
+        ("profile", list(in_force) or None, _profile_origin(in_force, common.profile, _label(own))),
+        ("project-root", str(project.project_root), _label(project) if project.config.path else "working directory"),
     ]
-    settings = run.settings_for(source) if source is not None else None
+
+
+def _rule_rows(run: Run, settings: Settings | None) -> list[Row]:
+    """Which rules run, at which level, what fails and what ``fix`` may do."""
+    config, common, here = run.config, run.common, _label(run)
     selected = sorted(settings.selected if settings is not None else run.selected)
     command_selection = common.select is not None or bool(common.extend_select or common.ignore)
-    rows.append(("select", selected, origin(command_selection, _selection_given(config))))
     ignored = sorted(set(run.selected) - set(selected))
-    rows.append(("per-file-ignores", ignored, here if ignored else DEFAULT))
-    rows.append(("severity", {code: level.value for code, level in sorted(run.severity.items())} or None,
-                 here if config.severity else DEFAULT))
-    rows.append(("fail-on", run.fail_on.value, origin(common.fail_on is not None, config.fail_on is not None)))
-    rows.append(("unsafe-fixes", run.unsafe_fixes,
-                 origin(common.unsafe_fixes is not None, config.unsafe_fixes is not None)))
-    rows.append(("unfixable", sorted(run.unfixable), here if run.unfixable else DEFAULT))
-    rows.append(("output-format", output_format or config.output_format or "text",
-                 origin(output_format is not None, config.output_format is not None)))
-    excludes_given = config.exclude is not None or bool(config.extend_exclude)
-    rows.append(("exclude", list(run.excludes(cache_dir)), here if excludes_given else DEFAULT))
-    rows.append(("force-exclude", common.force_exclude or bool(config.force_exclude),
-                 origin(common.force_exclude, config.force_exclude is not None)))
-    rows.append(("respect-gitignore", config.respect_gitignore is not False,
-                 here if config.respect_gitignore is not None else DEFAULT))
-    rows.append(("cache-dir", str(run.cache_directory(cache_dir)), COMMAND_LINE if cache_dir else DEFAULT))
-    baseline, named = locate(None, config.baseline, run.project_root)
-    rows.append(("baseline", str(baseline), here if named else DEFAULT))
+    return [
+        ("select", selected, _origin(run, command_selection, _selection_given(config))),
+        ("per-file-ignores", ignored, here if ignored else DEFAULT),
+        ("severity", {code: level.value for code, level in sorted(run.severity.items())} or None,
+         here if config.severity else DEFAULT),
+        ("fail-on", run.fail_on.value, _origin(run, common.fail_on is not None, config.fail_on is not None)),
+        ("unsafe-fixes", run.unsafe_fixes,
+         _origin(run, common.unsafe_fixes is not None, config.unsafe_fixes is not None)),
+        ("unfixable", sorted(run.unfixable), here if run.unfixable else DEFAULT),
+    ]
+
+
+def _run_wide_rows(project: Run, output_format: str | None, cache_dir: str | None) -> list[Row]:
+    """The keys of the whole run, from the project's configuration (SPEC §5), not the file's."""
+    from avalint.baseline import locate
+
+    config, common = project.config, project.common
+    baseline, named = locate(None, config.baseline, project.project_root)
+    return [
+        ("output-format", output_format or config.output_format or "text",
+         _origin(project, output_format is not None, config.output_format is not None)),
+        ("force-exclude", common.force_exclude or bool(config.force_exclude),
+         _origin(project, common.force_exclude, config.force_exclude is not None)),
+        ("respect-gitignore", config.respect_gitignore is not False,
+         _origin(project, False, config.respect_gitignore is not None)),
+        ("cache-dir", str(project.cache_directory(cache_dir)), COMMAND_LINE if cache_dir else DEFAULT),
+        ("baseline", str(baseline), _label(project) if named else DEFAULT),
+    ]
+
+
+def _option_rows(run: Run, settings: Settings | None) -> list[Row]:
+    """Each rule option (SPEC §2), with the file or profile that set it."""
     options = settings.options if settings is not None else run.options
+    rows: list[Row] = []
     for key, declared in OPTIONS.items():
         value = getattr(options, declared.attribute)
         rows.append((key, None if value is None else toml_value(value), options.source(key) or DEFAULT))
     return rows
+
+
+def _excludes_given(config: Config) -> bool:
+    return config.exclude is not None or bool(config.extend_exclude)
 
 
 def _profile_origin(in_force: tuple[str, ...], given: str | None, here: str) -> str:
@@ -101,10 +144,10 @@ def _profile_origin(in_force: tuple[str, ...], given: str | None, here: str) -> 
     return ", ".join(origins) or DEFAULT
 
 
-def _selection_given(config) -> bool:
+def _selection_given(config: Config) -> bool:
     selection = config.selection
     return selection.select is not None or bool(selection.extend_select or selection.ignore)
 
 
-def _label(run) -> str:
+def _label(run: Run) -> str:
     return DEFAULT if run.config.path is None else source_label(run.config.path)

@@ -62,7 +62,7 @@ def test_lowercase_and_comma_lists_on_the_command_line(project, invoke):
 # -- which file wins --------------------------------------------------------------------------
 
 
-def test_closest_config_above_the_working_directory_wins(project, monkeypatch, invoke):
+def test_closest_config_above_the_files_directory_wins(project, monkeypatch, invoke):
     write(project / "bad.ava", end_id_bytes())
     write(project / "pyproject.toml", b'[tool.avalint]\nselect = ["AVA105"]\n')
     inner = project / "a" / "b"
@@ -70,9 +70,12 @@ def test_closest_config_above_the_working_directory_wins(project, monkeypatch, i
     write(project / "a" / "avalint.toml", b'select = ["AVA100"]\n')
     # a pyproject.toml without [tool.avalint] does not count
     write(inner / "pyproject.toml", b'[project]\nname = "x"\n')
+    write(inner / "bad.ava", end_id_bytes())
 
     monkeypatch.chdir(inner)
-    assert invoke("check", "--output-format", "json", "../../bad.ava").exit_code == 0
+    assert invoke("check", "--output-format", "json", "bad.ava").exit_code == 0
+    # SPEC §5: a file's own directory decides, wherever the run starts
+    assert codes(invoke("check", "--output-format", "json", "../../bad.ava")) == ["AVA105"]
     monkeypatch.chdir(project)
     assert codes(invoke("check", "--output-format", "json", "bad.ava")) == ["AVA105"]
 
