@@ -81,7 +81,7 @@ def test_sibling_trees_in_one_run_and_the_cache_keep_each_budget_message_its_own
     for tree in ("a", "b"):
         write(project / tree / "avalint.toml", b'select = ["AVA601"]\nmax-vertices = 4\n')
         write(project / tree / "cube.ava", cube)
-    for attempt in range(2):  # the second run is served from the cache
+    for _attempt in range(2):  # the second run is served from the cache
         result = invoke("check", "--output-format", "json", "a", "b")
         messages = {Path(d["file"]).as_posix(): d["message"] for d in json.loads(result.stdout)}
         assert "a/avalint.toml" in messages["a/cube.ava"] and "b/avalint.toml" not in messages["a/cube.ava"]
