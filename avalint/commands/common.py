@@ -44,6 +44,7 @@ from avalint.diagnostics import Severity
 if TYPE_CHECKING:
     from avalint.discovery import Source
     from avalint.engine import Settings
+    from avalint.options import Options
 
 EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
 CACHE_ENV = "AVALINT_CACHE_DIR"
@@ -283,7 +284,7 @@ class Run:
     catalog: tuple[str, ...]
     selected: frozenset[str]
     severity: dict[str, Severity]
-    options: object  # avalint.rule.Options
+    options: Options
     fail_on: Severity
     unsafe_fixes: bool
     common: CommonOptions
