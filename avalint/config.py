@@ -20,6 +20,7 @@ The built-in ``strict`` profile is made from the configuration it is laid over.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 from collections.abc import Callable, Iterable, Mapping
@@ -82,12 +83,14 @@ class Config:
     profiles: Mapping[str, Config] = field(default_factory=dict)
     per_file_profiles: tuple[tuple[str, str], ...] = ()
     later_selections: tuple[Selection, ...] = ()  # those of the profiles laid over this one
+    earlier_selections: tuple[Selection, ...] = ()  # those of the files this one extends, farthest first
     in_force: tuple[str, ...] = ()  # the profiles laid over the base, lowest first
 
     @property
     def selections(self) -> tuple[Selection, ...]:
-        """The selection layers, lowest first: the file's, then its profiles' in the order laid over."""
-        return (self.selection, *self.later_selections)
+        """The selection layers, lowest first: the files it extends', the file's, then its profiles'
+        in the order laid over."""
+        return (*self.earlier_selections, self.selection, *self.later_selections)
 
     def ignored_for(self, relative_path: str, catalog: Iterable[str]) -> frozenset[str]:
         """The codes ``per-file-ignores`` turns off for a path relative to ``root``."""
@@ -239,14 +242,20 @@ class ConfigFinder:
 
 
 def load_config(path: str | os.PathLike, catalog: Iterable[str] | None = None) -> Config:
-    """Read and validate one configuration file (``--config PATH`` or the one found)."""
-    path = Path(path)
+    """Read and validate one configuration file (``--config PATH`` or the one found), with the
+    files it extends (``extend = "…"``, relative to it)."""
+    return _load(Path(path), catalog, ())
+
+
+def _load(path: Path, catalog: Iterable[str] | None, chain: tuple[Path, ...]) -> Config:
     if not path.exists():
+        if chain:
+            raise ConfigError(f"{chain[-1]}: extend: no such configuration file {path}")
         raise ConfigError(f"{path}: no such configuration file")
     table = _avalint_table(path, _load_toml(path))
     if table is None:
         raise ConfigError(f"{path}: has no [tool.avalint] table")
-    return parse_config(table, path, catalog)
+    return parse_config(table, path, catalog, chain)
 
 
 def discover_config(catalog: Iterable[str] | None = None, start: Path | None = None) -> Config:
@@ -368,26 +377,106 @@ def parse_table(table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], ke
     return {key: KEY_PARSERS[key](key, value, fail, codes) for key, value in table.items()}
 
 
-def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | None = None) -> Config:
-    """Validate the keys of one file; every error names the key and the file."""
+def parse_config(
+    table: Mapping[str, Any], path: Path, catalog: Iterable[str] | None = None, chain: tuple[Path, ...] = ()
+) -> Config:
+    """Validate the keys of one file; every error names the key and the file.
+
+    The steps: the file's own keys, its profiles, the file it extends (laid under it),
+    then the profiles it picks (which may be those of the file it extends).
+    ``chain``: the files that extend this one, outermost first (a cycle is an error).
+    """
     codes = tuple(catalog) if catalog is not None else _catalog()
+    fail = _failing(path)
+    own = {key: value for key, value in table.items() if key not in NOT_IN_PROFILES}
+    config = _config(parse_table(own, fail, codes, (*KEYS, *NOT_IN_PROFILES)), path)
+    config = replace(config, profiles=_profiles(table.get("profiles", {}), fail, codes, path))
+    if "extend" in table:
+        parent = _load(_extend_target(table["extend"], path, fail, chain), codes, (*chain, path.resolve()))
+        config = inherit(parent, config, frozenset(table))
+    return _with_profile_choice(config, table, fail)
+
+
+def _failing(path: Path) -> Fail:
+    """The ``fail(key, problem)`` of one file: the error names the file and the key (as written in it)."""
     prefix = "tool.avalint." if path.name == "pyproject.toml" else ""
 
     def fail(key: str, problem: str) -> ConfigError:
         return ConfigError(f"{path}: {prefix}{key}: {problem}")
 
-    keys = (*KEYS, *PROFILE_KEYS)
-    own = {key: value for key, value in table.items() if key not in PROFILE_KEYS}
-    config = _config(parse_table(own, fail, codes, keys), path)
-    profiles = _profiles(table.get("profiles", {}), fail, codes, path)
-    config = replace(config, profiles=profiles)
-    per_file: tuple[tuple[str, str], ...] = ()
+    return fail
+
+
+def _with_profile_choice(config: Config, table: Mapping[str, Any], fail: Fail) -> Config:
+    """``per-file-profiles`` and ``profile``, checked against the profiles there are."""
+    per_file = config.per_file_profiles
     if "per-file-profiles" in table:
         per_file = _per_file_profiles(table["per-file-profiles"], fail, config)
-    profile = None
+    profile = config.profile
     if "profile" in table:
         profile = _profile_name("profile", table["profile"], fail, config)
     return replace(config, profile=profile, per_file_profiles=per_file)
+
+
+def _extend_target(value: Any, path: Path, fail: Fail, chain: tuple[Path, ...]) -> Path:
+    """The file ``extend`` names, relative to ``path``'s directory; a cycle is an error naming the files."""
+    target = (path.resolve().parent / _path("extend", value, fail, ())).resolve()
+    if target in (*chain, path.resolve()):
+        cycle = " -> ".join(source_label(link) for link in (*chain, path.resolve(), target))
+        raise fail("extend", f"the files extend each other in a cycle: {cycle}")
+    return target
+
+
+def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
+    """``child`` (whose table has the keys ``given``) laid over ``parent``, the file it extends
+    (ruff's ``extend``), the parent's globs re-anchored at the child's directory.
+
+    A key the child sets replaces the parent's (``exclude``, ``per-file-ignores``,
+    ``per-file-profiles``, ``profile``, ``fail-on`` …); the ``extend-…`` keys,
+    ``unfixable``, ``severity``, the options and the profiles add to the parent's;
+    the parent's selection is a layer below the child's.
+    """
+    rebase = functools.partial(_rebase, start=parent.root, end=child.root)
+
+    def chosen(key: str, own: Any, inherited: Any) -> Any:
+        return own if key in given else inherited
+
+    return replace(
+        child,
+        earlier_selections=(*parent.earlier_selections, parent.selection),
+        per_file_ignores=(
+            *chosen("per-file-ignores", (), tuple((rebase(g), codes) for g, codes in parent.per_file_ignores)),
+            *child.per_file_ignores,
+        ),
+        severity=parent.severity + child.severity,  # the child's win ties (resolve_severity)
+        exclude=chosen("exclude", child.exclude, parent.exclude and tuple(map(rebase, parent.exclude))),
+        extend_exclude=(*map(rebase, parent.extend_exclude), *child.extend_exclude),
+        options={**parent.options, **child.options},
+        option_sources={**parent.option_sources, **child.option_sources},
+        unfixable=(*parent.unfixable, *child.unfixable),
+        profiles={**parent.profiles, **child.profiles},
+        per_file_profiles=tuple((rebase(g), name) for g, name in parent.per_file_profiles),
+        profile=parent.profile,
+        **{
+            name: getattr(parent, name) if getattr(child, name) is None else getattr(child, name)
+            for name in _REPLACED
+        },
+    )
+
+
+_REPLACED = (
+    "fail_on", "unsafe_fixes", "force_exclude", "respect_gitignore", "output_format", "fixable", "baseline",
+    "html_thumbnails", "timeout",
+)
+
+
+def _rebase(pattern: str, start: Path, end: Path) -> str:
+    """A glob anchored at ``start`` as one anchored at ``end`` (a name-only glob matches anywhere)."""
+    stripped = pattern.strip()
+    if "/" not in stripped.rstrip("/") or start == end:
+        return pattern
+    stripped = stripped.strip("/").removeprefix("./")
+    return f"{Path(os.path.relpath(start, end)).as_posix()}/{stripped}"
 
 
 def _profiles(value: Any, fail: Fail, codes: tuple[str, ...], path: Path) -> dict[str, Config]:

@@ -133,3 +133,75 @@ def test_a_broken_nested_configuration_is_exit_2_naming_it(project):
     result = avalint("check", ".", cwd=project)
     assert result.returncode == 2
     assert "sub/avalint.toml: selcet: unknown key (did you mean 'select'?)" in result.stderr.decode()
+
+
+# -- extend ------------------------------------------------------------------------------------
+
+
+def settings(invoke, *args) -> dict:
+    result = invoke("check", "--show-settings", "--output-format", "json", *args)
+    assert result.exit_code == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+def test_extend_inherits_and_the_file_that_extends_wins(project, invoke):
+    write(project / "base.toml", b'select = ["AVA1"]\nfail-on = "warning"\nmax-vertices = 4\nmax-bones = 9\n'
+                                 b'severity = {AVA105 = "warning", AVA106 = "info"}\n')
+    write(project / "game" / "avalint.toml", b'extend = "../base.toml"\nfail-on = "info"\nmax-bones = 3\n'
+                                             b'extend-ignore = ["AVA106"]\nseverity = {AVA105 = "info"}\n')
+    write(project / "game" / "x.ava", BAD)
+    document = settings(invoke, "game/x.ava")
+    assert document["fail-on"] == {"value": "info", "source": "game/avalint.toml"}
+    assert document["max-vertices"] == {"value": "4", "source": "base.toml"}
+    assert document["max-bones"] == {"value": "3", "source": "game/avalint.toml"}
+    assert "AVA105" in document["select"]["value"] and "AVA106" not in document["select"]["value"]
+    assert "AVA301" not in document["select"]["value"]
+    assert document["severity"]["value"] == {"AVA105": "info", "AVA106": "info"}
+
+
+def test_extend_lays_the_selection_of_the_file_extended_under_its_own(project, invoke):
+    # in one layer the more specific ignore would win; the file's own select comes later and wins
+    write(project / "base.toml", b'ignore = ["AVA105"]\n')
+    write(project / "avalint.toml", b'extend = "base.toml"\nselect = ["AVA1"]\n')
+    write(project / "x.ava", BAD)
+    result = invoke("check", "--output-format", "json", "x.ava")
+    assert findings(result) == [("x.ava", "AVA105")]
+
+
+def test_paths_in_an_extended_file_are_relative_to_that_file(project, invoke):
+    write(project / "shared" / "base.toml", b'select = ["AVA105"]\nbaseline = "accepted.json"\n'
+                                            b'per-file-ignores = {"models/*.ava" = ["AVA105"]}\n')
+    write(project / "avalint.toml", b'extend = "shared/base.toml"\n')
+    for name in ("models/x.ava", "shared/models/x.ava"):
+        write(project / name, BAD)
+    assert findings(invoke("check", "--output-format", "json", ".")) == [("models/x.ava", "AVA105")]
+    assert settings(invoke)["baseline"]["value"] == str((project / "shared" / "accepted.json").resolve())
+    assert invoke("check", "--write-baseline", ".").exit_code == 0
+    assert (project / "shared" / "accepted.json").is_file()
+
+
+def test_extend_chains(project, invoke):
+    write(project / "c.toml", b'max-vertices = 7\n')
+    write(project / "b.toml", b'extend = "c.toml"\nmax-bones = 2\n')
+    write(project / "pyproject.toml", b'[tool.avalint]\nextend = "b.toml"\n')
+    document = settings(invoke)
+    assert document["max-vertices"] == {"value": "7", "source": "c.toml"}
+    assert document["max-bones"] == {"value": "2", "source": "b.toml"}
+
+
+def test_an_extend_cycle_or_a_missing_file_is_exit_2_naming_the_files(project):
+    write(project / "x.ava", BAD)
+    write(project / "a.toml", b'extend = "b.toml"\n')
+    write(project / "b.toml", b'extend = "a.toml"\n')
+    write(project / "avalint.toml", b'extend = "a.toml"\n')
+    result = avalint("check", "x.ava", cwd=project)
+    assert result.returncode == 2
+    assert ("b.toml: extend: the files extend each other in a cycle: "
+            "avalint.toml -> a.toml -> b.toml -> a.toml") in result.stderr.decode()
+    write(project / "b.toml", b'extend = "gone.toml"\n')
+    result = avalint("check", "x.ava", cwd=project)
+    assert result.returncode == 2
+    assert f"b.toml: extend: no such configuration file {(project / 'gone.toml').resolve()}" in result.stderr.decode()
+    write(project / "avalint.toml", b'[profiles.p]\nextend = "a.toml"\n')
+    result = avalint("check", "x.ava", cwd=project)
+    assert result.returncode == 2 and b"profiles.p.extend: a profile cannot hold this key" in result.stderr
