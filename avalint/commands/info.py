@@ -1,8 +1,11 @@
-"""``avalint info FILE``: what a file holds (counts, bounding box, textures, the bone tree, anomalies).
+"""``avalint info PATH…``: what a file holds (counts, bounding box, textures, the bone tree, anomalies).
 
-``summarize`` builds the data (what ``--json`` prints); ``render`` draws it for
-people. ``budgets`` holds each budget of SPEC §2 group 6 (the configuration's,
-with ``--profile`` and ``per-file-profiles``) beside the file's value: pass,
+Paths are found as ``check`` finds them (directories walked, the same excludes),
+each file summarized with its own configuration (the closest, ``--config``,
+``--isolated``, ``--profile``). ``summarize`` builds the data (what ``--json``
+prints, one object a line per file: JSON Lines); ``render`` draws it for people.
+``budgets`` holds each budget of SPEC §2 group 6 (the configuration's, with
+``--profile`` and ``per-file-profiles``) beside the file's value: pass,
 fail, "not set", or "unknown" where the decoding does not tell the value. The
 bone tree is walked iteratively (R13: a chain of 100 000 bones must not recurse)
 and drawn to at most ``MAX_DEPTH`` levels and ``MAX_BONE_LINES`` lines; the JSON
@@ -13,12 +16,20 @@ from __future__ import annotations
 
 import json
 import sys
+from typing import TYPE_CHECKING, Any, cast
 
 import click
 
-from avalint.commands.common import Failure, echo, reporting_errors
-from avalint.options import OPTIONS
+from avalint.commands.common import EXIT_FAILURE, CommonOptions, echo, reporting_errors, resolve
+from avalint.commands.pictures import configuration_options
+from avalint.options import OPTIONS, Options
 from avalint.wording import plural
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from avalint.discovery import Source
+    from avalint.model import Model
 
 MAX_DEPTH = 16
 MAX_BONE_LINES = 200
@@ -61,49 +72,12 @@ def budget_rows(model, options) -> list[dict]:
     return rows
 
 
-def summarize(data: bytes, file: str, options=None) -> dict:
+def summarize(data: bytes, file: str, options: Options | None = None) -> dict[str, Any]:
     """Everything ``info`` reports, as JSON-ready data (budgets under ``options``, default: none set)."""
-    import numpy as np
-
     from avalint.codec.decode import loads
-    from avalint.options import Options
 
     model = loads(data)
-    vertices = model.vertices
-    finite = np.isfinite(vertices).all(axis=1) if len(vertices) else np.zeros(0, bool)
-    box = None
-    if finite.any():
-        low, high = vertices[finite].min(axis=0), vertices[finite].max(axis=0)
-        box = {
-            "min": [float(x) for x in low],
-            "max": [float(x) for x in high],
-            "diagonal": _float(np.linalg.norm(high.astype(np.float64) - low.astype(np.float64))),
-            "non_finite_vertices": int(len(vertices) - finite.sum()),
-        }
-    textures = []
-    for index in sorted(model.patches.textures):
-        texture = model.patches.textures[index]
-        textures.append({
-            "patch": index,
-            "width": texture.width,
-            "height": texture.height,
-            "pixels": texture.width * texture.height if texture.dimensions_valid else None,
-            "size": len(texture.chunk) if texture.stored else None,
-            "decodable": texture.decodable,
-        })
-    bones = [
-        {
-            "index": index,
-            "name": _name(bone.name),
-            "parent": bone.parent,
-            "vertices": int(len(bone.vertices)),
-        }
-        for index, bone in enumerate(model.bones)
-    ]
-    anomalies = [
-        {"code": a.code, "pointer": a.pointer, "offset": a.offset, "length": a.length, "message": a.message}
-        for a in model.anomalies
-    ]
+    textures, bones, anomalies = _textures(model), _bones(model), _anomalies(model)
     return {
         "file": file,
         "size": len(data),
@@ -115,7 +89,7 @@ def summarize(data: bytes, file: str, options=None) -> dict:
             "version": model.version,
         },
         "counts": {
-            "vertices": int(len(vertices)),
+            "vertices": int(len(model.vertices)),
             "patches": int(len(model.patches)),
             "textures": len(textures),
             "bones": len(bones),
@@ -124,12 +98,59 @@ def summarize(data: bytes, file: str, options=None) -> dict:
             "anomalies": len(anomalies),
         },
         "end_id": None if model.end_id is None else model.end_id.hex(),
-        "bounding_box": box,
+        "bounding_box": _bounding_box(model.vertices),
         "textures": textures,
         "bones": bones,
         "anomalies": anomalies,
         "budgets": budget_rows(model, options or Options()),
     }
+
+
+def _bounding_box(vertices: np.ndarray) -> dict[str, Any] | None:
+    """The box of the finite vertices and its diagonal (None when no vertex is finite)."""
+    import numpy as np
+
+    finite = np.isfinite(vertices).all(axis=1) if len(vertices) else np.zeros(0, bool)
+    if not finite.any():
+        return None
+    low, high = vertices[finite].min(axis=0), vertices[finite].max(axis=0)
+    return {
+        "min": [float(x) for x in low],
+        "max": [float(x) for x in high],
+        "diagonal": _float(np.linalg.norm(high.astype(np.float64) - low.astype(np.float64))),
+        "non_finite_vertices": int(len(vertices) - finite.sum()),
+    }
+
+
+def _textures(model: Model) -> list[dict[str, Any]]:
+    """Each texture by patch: its size, its pixel count when valid, its chunk size, whether it decodes."""
+    found = []
+    for index in sorted(model.patches.textures):
+        texture = model.patches.textures[index]
+        found.append({
+            "patch": index,
+            "width": texture.width,
+            "height": texture.height,
+            "pixels": texture.width * texture.height if texture.dimensions_valid else None,
+            "size": len(texture.chunk) if texture.stored else None,
+            "decodable": texture.decodable,
+        })
+    return found
+
+
+def _bones(model: Model) -> list[dict[str, Any]]:
+    """Every bone, flat, with its parent (the tree is drawn from this)."""
+    return [
+        {"index": index, "name": _name(bone.name), "parent": bone.parent, "vertices": int(len(bone.vertices))}
+        for index, bone in enumerate(model.bones)
+    ]
+
+
+def _anomalies(model: Model) -> list[dict[str, Any]]:
+    return [
+        {"code": a.code, "pointer": a.pointer, "offset": a.offset, "length": a.length, "message": a.message}
+        for a in model.anomalies
+    ]
 
 
 def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: int = MAX_BONE_LINES) -> list[str]:
@@ -235,29 +256,48 @@ def render(summary: dict) -> str:
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
-@click.argument("file")
-@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
-@click.option("--config", "config", metavar="PATH", type=click.Path(dir_okay=False),
-              help="Use this configuration file (its budgets) instead of looking for one.")
-@click.option("--isolated", is_flag=True, help="Ignore every configuration file.")
-@click.option("--profile", "profile", metavar="NAME", help="Lay this configuration profile over the others.")
-@click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
-def info(file: str, as_json: bool, config: str | None, isolated: bool, profile: str | None, verbose: bool) -> None:
-    """Summarize an AVA file: counts, bounding box, textures, the bone tree, anomalies, budgets (- reads stdin)."""
-    with reporting_errors(verbose):
-        from avalint.commands.common import CommonOptions, resolve
-        from avalint.discovery import Source
+@click.argument("paths", nargs=-1, required=True)
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object per file, one a line (JSON Lines).")
+@configuration_options
+def info(paths: tuple[str, ...], as_json: bool, common: CommonOptions) -> None:
+    """Summarize AVA files: counts, bounding box, textures, the bone tree, anomalies, budgets.
 
-        run = resolve(CommonOptions(config=config, isolated=isolated, profile=profile))
-        options = run.settings_for(Source(file, None if file == "-" else file)).options
-        if file == "-":
-            data = sys.stdin.buffer.read()
-        else:
-            from avalint.reading import read_regular
+    Directories are searched for *.ava as check does (the same excludes); - reads standard input.
+    """
+    with reporting_errors(common.verbose):
+        run = resolve(common)
+        sources = run.sources(paths)
+        if not sources:
+            click.echo("avalint: warning: no .ava files found under the given paths", err=True)
+        failed = 0
+        for number, source in enumerate(sources):
+            data = _read(source, run.settings_for(source).options)
+            if data is None:
+                failed += 1
+                continue
+            summary = summarize(data, source.display, run.settings_for(source).options)
+            if as_json:
+                echo(json.dumps(summary, ensure_ascii=False))
+            else:
+                echo(("\n" if number else "") + render(summary), nl=False)
+    raise click.exceptions.Exit(EXIT_FAILURE if failed else 0)
 
-            try:
-                data, _ = read_regular(file)
-            except OSError as error:
-                raise Failure(f"cannot read {file}: {error.strerror or error}") from None
-        summary = summarize(data, file, options)
-        echo(json.dumps(summary, indent=2) if as_json else render(summary), nl=as_json)
+
+def _read(source: Source, options: Options) -> bytes | None:
+    """The bytes of one input; None (the reason on standard error) when it cannot be read."""
+    from avalint.reading import read_regular
+    from avalint.reporters import printable
+
+    try:
+        if source.error is not None:
+            raise source.error
+        if source.path is None:
+            return sys.stdin.buffer.read()
+        if source.member is not None:
+            from avalint.sources import Member, Remote, read_member
+
+            return read_member(cast("Member | Remote", source.member), options.max_archive_member)
+        return read_regular(source.path, tree=source.tree)[0]
+    except OSError as error:
+        click.echo(f"avalint: error: cannot read {printable(source.display)}: {error.strerror or error}", err=True)
+        return None

@@ -1,7 +1,7 @@
 """What ``avalint render`` and ``avalint textures`` share: one input, decoded and checked, and PNG output.
 
 The findings come from the configuration in effect for the file, as ``check``
-would report them (``--config``, ``--isolated``). Exit status: 0 when the
+would report them (the closest configuration, ``--config``, ``--isolated``, ``--profile``). Exit status: 0 when the
 pictures were written, whatever the findings; 2 when they could not be.
 """
 
@@ -10,7 +10,9 @@ from __future__ import annotations
 import functools
 import os
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import click
 
@@ -21,28 +23,43 @@ _SELECTION = (
     ("--extend-select", "Rules to mark in addition to the configured set."),
     ("--ignore", "Rules not to mark."),
 )
-_OPTIONS = (
-    *(click.option(flag, flag[2:].replace("-", "_"), multiple=True, metavar="CODES", help=text)
-      for flag, text in _SELECTION),
+_CONFIGURATION = (
     click.option("--config", "config", metavar="PATH", type=click.Path(dir_okay=False),
-                 help="Use this configuration file for the findings instead of looking for one."),
+                 help="Use this configuration file instead of looking for the one closest to the file."),
     click.option("--isolated", is_flag=True, help="Ignore every configuration file."),
+    click.option("--profile", "profile", metavar="NAME",
+                 help="Lay this configuration profile over the others (strict is built in)."),
     click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors."),
+)
+_SELECTION_OPTIONS = tuple(
+    click.option(flag, flag[2:].replace("-", "_"), multiple=True, metavar="CODES", help=text)
+    for flag, text in _SELECTION
 )
 
 
-def input_options(command):
-    """The rule selection, ``--config``, ``--isolated`` and ``--verbose``, handed to the command as one ``common``."""
+def configuration_options(command: Callable[..., Any]) -> Callable[..., Any]:
+    """``--config``, ``--isolated``, ``--profile`` and ``--verbose``, handed to the command as one ``common``."""
 
     @functools.wraps(command)
-    def wrapper(*args, select, extend_select, ignore, config, isolated, verbose, **kwargs):
+    def wrapper(*args: Any, config: str | None, isolated: bool, profile: str | None, verbose: bool,
+                **kwargs: Any) -> Any:
+        select, extend_select, ignore = (kwargs.pop(name, ()) for name in ("select", "extend_select", "ignore"))
         common = CommonOptions(
             select=_split(select) if select else None, extend_select=_split(extend_select), ignore=_split(ignore),
-            config=config, isolated=isolated, verbose=verbose,
+            config=config, isolated=isolated, profile=profile, verbose=verbose,
         )
         return command(*args, common=common, **kwargs)
 
-    for option in reversed(_OPTIONS):
+    for option in reversed(_CONFIGURATION):
+        wrapper = option(wrapper)
+    return wrapper
+
+
+def input_options(command: Callable[..., Any]) -> Callable[..., Any]:
+    """The rule selection and ``configuration_options``: the findings a picture marks are those
+    ``check`` reports for the file."""
+    wrapper = configuration_options(command)
+    for option in reversed(_SELECTION_OPTIONS):
         wrapper = option(wrapper)
     return wrapper
 

@@ -202,3 +202,17 @@ def test_a_degenerate_corner_is_lit_like_the_rest_of_its_flat_patch(invoke, proj
                     "--no-findings")
     lit = pixels[pixels[..., 3] == 255][:, 0].astype(int)
     assert lit.size > 1000 and np.ptp(lit) <= 2
+
+
+def test_a_profile_decides_the_findings_marked(invoke, project):
+    model = strip(2)
+    model.patches.attributes[1, L.ATTRIBUTE_INDEX["roughness"]] = np.nan  # AVA401 on patch 1 (an error)
+    (project / "avalint.toml").write_bytes(b'[profiles.shading]\nignore = ["AVA401"]\n')
+    (project / "model.ava").write_bytes(ava(model))
+    args = ("render", "model.ava", "--view", "front", "--size", str(SIZE))
+    assert invoke(*args, "-o", "marked.png").exit_code == 0
+    assert dominant(pixels_of((project / "marked.png").read_bytes())[50, 75]) == "r"
+    assert invoke(*args, "-o", "profiled.png", "--profile", "shading").exit_code == 0
+    assert dominant(pixels_of((project / "profiled.png").read_bytes())[50, 75]) == "grey"
+    unknown = invoke(*args, "-o", "x.png", "--profile", "nope")
+    assert unknown.exit_code == 2 and "unknown profile 'nope'" in unknown.stderr
