@@ -16,14 +16,14 @@ or standard input, as reports show it); ``fingerprint`` is the one SARIF
 carries (``avalint.fingerprint``, scheme ``avalint/v2`` for format 1);
 ``reason`` is written by a person and survives every rewrite.
 
-Matching is per file and code, the entries a multiset: a finding whose
-fingerprint matches an unused entry is accepted; the findings left over are
-accepted in file order up to the number of entries left over (a fix elsewhere
-in the file renumbered them), when the file shows a fix at all (some code has
-entries left over beyond its findings left over: only a fix renumbers); the
-rest are new. So a finding that replaces a fixed one of the same code one for
-one is new, while welding vertices keeps the file's other findings accepted. Entries that matched nothing
-are stale. Only the (file, code) pairs a run checked take part: a run over some
+Matching is per file and code, the entries a multiset (SPEC §8, as ESLint's bulk
+suppressions count per file and rule): a finding whose fingerprint matches an
+unused entry is accepted; the findings left over are accepted in file order up
+to the number of entries left over (a fix elsewhere in the file renumbered
+them); the rest are new. So welding vertices keeps the file's other findings
+accepted, and a file gains a new finding of a code only beyond the entries of
+that code (a finding that takes the place of a fixed one of its code, one for
+one, is accepted in its place). Entries that matched nothing are stale. Only the (file, code) pairs a run checked take part: a run over some
 files or some rules leaves every other entry as it is.
 
 Data in, data out: nothing here prints or reads options; a file that is not a
@@ -238,18 +238,15 @@ def match(baseline: Baseline, checked: Sequence[Checked]) -> Match:
     for file in checked:
         prints = fingerprints(file.diagnostics)
         accepted: dict[int, Entry] = {}
-        leftovers = {}
+        leftovers: dict[str, tuple[list[int], list[Entry]]] = {}
         for code in sorted(file.codes):
             entries = pairs.get((file.key, code))
             if entries:
                 seen.add((file.key, code))
                 leftovers[code] = _by_fingerprint(file.diagnostics, prints, code, entries, accepted)
-        # Then by count, in file order, where the file shows a fix (a code with fewer findings
-        # than entries): only a fix renumbers what the pointers name. A finding that takes the
-        # place of a fixed one of its code, one for one, is new.
-        renumbered = any(len(spare) > len(left) for left, spare in leftovers.values())
+        # Then by count, per code, in file order (SPEC §8): a fix elsewhere in the file renumbered them.
         for left, spare in leftovers.values():
-            paired = min(len(left), len(spare)) if renumbered else 0
+            paired = min(len(left), len(spare))
             accepted.update(zip(left[:paired], spare[:paired], strict=False))
             stale.extend(spare[paired:])
         files.append(FileMatch(prints, accepted))
@@ -257,7 +254,10 @@ def match(baseline: Baseline, checked: Sequence[Checked]) -> Match:
     return Match(files, sorted(stale, key=_sort_key), untouched)
 
 
-def _by_fingerprint(diagnostics, prints, code: str, entries: list[Entry], accepted: dict[int, Entry]):
+def _by_fingerprint(
+    diagnostics: Sequence[Diagnostic], prints: Sequence[str], code: str, entries: list[Entry],
+    accepted: dict[int, Entry],
+) -> tuple[list[int], list[Entry]]:
     """Accept one code's findings of a file whose fingerprint has an unused entry.
 
     Returns the findings left over (indices, in file order) and the entries left over (in
