@@ -23,8 +23,9 @@ to the number of entries left over (a fix elsewhere in the file renumbered
 them); the rest are new. So welding vertices keeps the file's other findings
 accepted, and a file gains a new finding of a code only beyond the entries of
 that code (a finding that takes the place of a fixed one of its code, one for
-one, is accepted in its place). Entries that matched nothing are stale. Only the (file, code) pairs a run checked take part: a run over some
-files or some rules leaves every other entry as it is.
+one, is accepted in its place). Entries that matched nothing are stale. Only
+the (file, code) pairs a run checked take part: a run over some files or some
+rules leaves every other entry as it is.
 
 Data in, data out: nothing here prints or reads options; a file that is not a
 valid baseline is a ``BaselineError`` naming the file and the entry.
