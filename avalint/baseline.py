@@ -40,10 +40,15 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from avalint.diagnostics import Diagnostic
 from avalint.errors import Error
 from avalint.fingerprint import fingerprints
+
+if TYPE_CHECKING:
+    from avalint.commands.common import Run
+    from avalint.reporters import FileReport
 
 FORMAT = 1
 NAME = "avalint-baseline.json"
@@ -312,7 +317,7 @@ class Choice:
     show_accepted: bool = False
 
 
-def open_for(run, choice: Choice) -> Baseline | None:
+def open_for(run: Run, choice: Choice) -> Baseline | None:
     """The baseline a run uses (None with ``--no-baseline``); ``BaselineError`` when it is not valid.
 
     The configured file counts only when it exists (a configuration may name it
@@ -332,7 +337,7 @@ def open_for(run, choice: Choice) -> Baseline | None:
     return load(path, required=named and not choice.write)
 
 
-def checked_codes(report, selected: frozenset[str]) -> frozenset[str]:
+def checked_codes(report: FileReport, selected: frozenset[str]) -> frozenset[str]:
     """The codes a run really checked in one file (``avalint.reporters.FileReport``).
 
     An unreadable file was checked for AVA100 only, unless it no longer exists
@@ -350,7 +355,10 @@ def checked_codes(report, selected: frozenset[str]) -> frozenset[str]:
     return frozenset(code for code in selected if not rules()[code].rule.needs_whole_file)
 
 
-def checked_files(baseline: Baseline, reports, selections, scopes, selected: frozenset[str]) -> list[Checked]:
+def checked_files(
+    baseline: Baseline, reports: Sequence[FileReport], selections: Sequence[frozenset[str]], scopes: Iterable[str],
+    selected: frozenset[str],
+) -> list[Checked]:
     """A ``Checked`` per report (in order), then one per vanished file the baseline names."""
     checked = [
         Checked(baseline.file_key(report.file, report.path), report.diagnostics, checked_codes(report, codes))
@@ -359,7 +367,7 @@ def checked_files(baseline: Baseline, reports, selections, scopes, selected: fro
     return checked + vanished(baseline, {file.key for file in checked}, scopes, selected)
 
 
-def apply(reports, outcome: Match, show_accepted: bool) -> None:
+def apply(reports: Sequence[FileReport], outcome: Match, show_accepted: bool) -> None:
     """Leave the accepted findings out of the reports (or mark them, ``--show-accepted``)."""
     for report, file in zip(reports, outcome.files, strict=False):
         keep = [i for i in range(len(report.diagnostics)) if show_accepted or i not in file.accepted]

@@ -269,6 +269,7 @@ def discover_config(catalog: Iterable[str] | None = None, start: Path | None = N
 # -- validation -------------------------------------------------------------------
 
 Fail = Callable[[str, str], ConfigError]  # fail(key, problem): the error naming the key and the file
+Problem = Callable[[str], Exception]  # fail(problem): the error to raise, naming what is wrong where
 
 
 def _selectors(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[str, ...]:
@@ -276,20 +277,21 @@ def _selectors(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tupl
     return tuple(check_selector(item, codes, lambda problem: fail(key, problem)) for item in listed)
 
 
-def _per_file_ignores(key: str, value: Any, fail: Fail, codes: tuple[str, ...]):
+def _per_file_ignores(
+    key: str, value: Any, fail: Fail, codes: tuple[str, ...]
+) -> tuple[tuple[str, tuple[str, ...]], ...]:
     if not isinstance(value, dict):
         raise fail(key, f"must be a table of glob = [codes], not {_describe(value)}")
     return tuple((glob, _selectors(f"{key}.{_quote_key(glob)}", items, fail, codes)) for glob, items in value.items())
 
 
-def _severity(key: str, value: Any, fail: Fail, codes: tuple[str, ...]):
+def _severity(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[tuple[str, Severity], ...]:
     if not isinstance(value, dict):
         raise fail(key, f"must be a table of code = level, not {_describe(value)}")
     found = []
     for code, level in value.items():
-        entry = f"{key}.{_quote_key(code)}"
-        selector = check_selector(code, codes, lambda problem, entry=entry: fail(entry, problem))
-        found.append((selector, _level(level, lambda problem, entry=entry: fail(entry, problem))))
+        problem = functools.partial(fail, f"{key}.{_quote_key(code)}")
+        found.append((check_selector(code, codes, problem), _level(level, problem)))
     return tuple(found)
 
 
@@ -368,7 +370,9 @@ PROFILE_KEYS = ("profile", "profiles", "per-file-profiles")
 NOT_IN_PROFILES = ("extend", *PROFILE_KEYS)
 
 
-def parse_table(table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], keys: Iterable[str] = KEYS) -> dict:
+def parse_table(
+    table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], keys: Iterable[str] = KEYS
+) -> dict[str, Any]:
     """key -> checked value for every key of ``table``; an unknown key is an error listing ``keys``."""
     keys = tuple(keys)
     for key in table:
@@ -556,7 +560,7 @@ def _config(values: Mapping[str, Any], path: Path, source: str | None = None) ->
     )
 
 
-def check_option(key: str, value: Any, fail) -> Any:
+def check_option(key: str, value: Any, fail: Problem) -> Any:
     """One rule option (SPEC §2), validated and normalized by its declaration; ``fail(problem)`` builds the error."""
     try:
         return OPTIONS[key].parse(value)
@@ -564,13 +568,13 @@ def check_option(key: str, value: Any, fail) -> Any:
         raise fail(str(error)) from None
 
 
-def _string_list(value: Any, fail) -> tuple[str, ...]:
+def _string_list(value: Any, fail: Problem) -> tuple[str, ...]:
     if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
         raise fail(f"must be a list of strings, not {_describe(value)}")
     return tuple(value)
 
 
-def _level(value: Any, fail) -> Severity:
+def _level(value: Any, fail: Problem) -> Severity:
     if value not in LEVELS:
         raise fail(f"must be one of {', '.join(LEVELS)}, not {_describe(value)}")
     return Severity(value)
@@ -596,7 +600,7 @@ def _catalog() -> tuple[str, ...]:
     return tuple(rules())
 
 
-def check_selector(selector: str, catalog: Iterable[str], fail) -> str:
+def check_selector(selector: str, catalog: Iterable[str], fail: Problem) -> str:
     """A code, a prefix of codes or ``ALL``, normalized; unknown ones are errors naming it."""
     text = selector.strip().upper()
     if text == "ALL":
