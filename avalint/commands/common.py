@@ -336,11 +336,6 @@ class Run:
         """The run whose configuration applies to one input: the closest at or above its own directory."""
         return self.for_directory(_directory_of(source, self.common.stdin_filename))
 
-    def configurations(self) -> list[Path]:
-        """The configuration files this run has used so far: its own, then the nested ones."""
-        own = [] if self.config.path is None else [self.config.path]
-        return own + list(self._nested)
-
     def cache_directory(self, given: str | None = None) -> Path:
         """Where the cache lives: ``--cache-dir``, else ``AVALINT_CACHE_DIR``, else ``.avalint_cache`` in the
         project root."""
