@@ -74,6 +74,10 @@ def test_a_nested_configuration_excludes_below_itself(project, invoke):
     assert sorted(Path(name).as_posix() for name in listed) == ["game/build/x.ava", "generated/x.ava"]
     listed = invoke("check", "--show-files", "game").stdout.split()
     assert sorted(Path(name).as_posix() for name in listed) == ["game/build/x.ava"]
+    # --force-exclude tests a named file against its own directory's configuration
+    named = ("generated/x.ava", "game/generated/x.ava", "game/build/x.ava")
+    listed = invoke("check", "--show-files", "--force-exclude", *named).stdout.split()
+    assert sorted(Path(name).as_posix() for name in listed) == ["game/build/x.ava", "generated/x.ava"]
 
 
 def test_sibling_trees_in_one_run_and_the_cache_keep_each_budget_message_its_own_file(project, invoke):
