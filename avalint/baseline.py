@@ -297,8 +297,6 @@ def _below(path: Path, root: Path) -> bool:
 
 # -- a run's use of the baseline ----------------------------------------------------
 
-DECODING_STOPPED = frozenset({"AVA103", "AVA104"})
-
 
 @dataclass(frozen=True)
 class Choice:
@@ -341,10 +339,13 @@ def checked_codes(report, selected: frozenset[str]) -> frozenset[str]:
     if report.size is None:
         if report.path is not None and not os.path.lexists(report.path):
             return selected
-        return selected & {"AVA100"}
-    if DECODING_STOPPED.isdisjoint(d.code for d in report.diagnostics):
+        from avalint.registry import unreadable_rule
+
+        return selected & {unreadable_rule().code}
+    from avalint.registry import decode_stops, rules
+
+    if decode_stops().isdisjoint(d.code for d in report.diagnostics):
         return selected
-    from avalint.registry import rules
 
     return frozenset(code for code in selected if not rules()[code].rule.needs_whole_file)
 

@@ -96,7 +96,7 @@ def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
     found: dict[str, list[Problem]] = {}
     stopped = ctx.model.stopped
     for code, entry in rules().items():
-        if code not in selected or code == "AVA100" or (stopped and entry.rule.needs_whole_file):
+        if code not in selected or entry.rule.reports_unreadable or (stopped and entry.rule.needs_whole_file):
             continue
         try:
             problems = list(entry.module.check(ctx))
@@ -163,15 +163,16 @@ def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: 
 
 
 def unreadable(file: str, error: OSError, settings: Settings | None = None) -> list[Diagnostic]:
-    """AVA100 for a path that could not be read, when it is selected."""
-    from avalint.registry import rules
+    """The finding of the rule that reports unreadable paths (AVA100), when it is selected."""
+    from avalint.registry import unreadable_rule
 
     settings = settings or Settings.default()
-    if "AVA100" not in settings.selected:
+    entry = unreadable_rule()
+    if entry.code not in settings.selected:
         return []
     reason = error.strerror or type(error).__name__
     problem = Problem("", f"{file} could not be read: {reason}")
-    return [_diagnostic(rules()["AVA100"], problem, None, file, settings)]
+    return [_diagnostic(entry, problem, None, file, settings)]
 
 
 def check_file(path: str | os.PathLike, settings: Settings | None = None, file: str | None = None) -> list[Diagnostic]:

@@ -33,21 +33,15 @@ from avalint.diagnostics import Applicability, Diagnostic, Severity, json_ready
 from avalint.engine import Settings, _diagnostic, run_rules
 from avalint.errors import InternalError, VerificationError
 from avalint.facts import repack_losses
-from avalint.model import DECODE_FAILURES, Model
+from avalint.model import Model
 from avalint.rule import Context, Problem
 from avalint.wording import plural
 
 if TYPE_CHECKING:
+    from avalint.registry import RuleEntry
     from avalint.salvage import SalvageReport
 
 MAX_ROUNDS = 64
-
-# Fixes that renumber or drop patches, vertices or bone indices: they move the
-# pointers of other findings, so they run after the fixes that keep indices, in
-# this order: a weld (AVA206) can make patches duplicates and leaves vertices
-# unused, dropping patches (AVA201, AVA204) leaves vertices unused, and AVA205
-# removes the unused ones last, in one round.
-RENUMBERING = ("AVA201", "AVA206", "AVA204", "AVA205", "AVA502", "AVA504")
 
 
 @dataclass(frozen=True)
@@ -210,7 +204,7 @@ def fix_bytes(
         if round_number == max_rounds:
             still = ", ".join(f"{code} ({catalog[code].rule.name})" for code in fixable)
             raise InternalError(f"{file}: fixing did not settle after {max_rounds} rounds; still fixing: {still}")
-        code = _next_rule(fixable)
+        code = _next_rule(fixable, catalog)
         entry = catalog[code]
         problems = fixable[code]
         ran.add(code)
@@ -339,10 +333,18 @@ def _handed_over(code: str, found, catalog) -> set[str]:
     }
 
 
-def _next_rule(fixable: dict[str, list[Problem]]) -> str:
+def _next_rule(fixable: dict[str, list[Problem]], catalog: dict[str, RuleEntry]) -> str:
     """Fixes that keep every index first (their findings still point where the file does), in code
-    order; then the renumbering ones in ``RENUMBERING`` order."""
-    return min(fixable, key=lambda code: (RENUMBERING.index(code) if code in RENUMBERING else -1, code))
+    order; then the fixes that renumber or drop patches, vertices or bone indices, which move the
+    pointers of other findings, in the order of their ``Rule.renumbering``: a weld (AVA206) can make
+    patches duplicates and leaves vertices unused, dropping patches (AVA201, AVA204) leaves vertices
+    unused, and AVA205 removes the unused ones last, in one round."""
+
+    def order(code: str) -> tuple[int, str]:
+        renumbering = catalog[code].rule.renumbering
+        return (0 if renumbering is None else renumbering, code)
+
+    return min(fixable, key=order)
 
 
 def _is_error(code: str, settings: Settings, catalog) -> bool:
@@ -377,7 +379,7 @@ def _verify(code, rule, found, new_model, new_found, settings, catalog, unsafe, 
     (None when the content is the same, or the fix is not a safe one)."""
     name = f"{file}: the fix of {code} ({rule.name})"
     if not new_model.complete:
-        failure = next(a for a in new_model.decoder_anomalies if a.code in DECODE_FAILURES)
+        failure = new_model.decode_failures[0]
         raise VerificationError(code, f"{name} wrote bytes that do not decode: {failure.code} {failure.message}")
     _verify_repaired(code, rule, new_found, settings, catalog, unsafe, file)
     # Errors are compared by count per code: a fix that drops a record or a
@@ -419,7 +421,7 @@ def _unsafe_vanished(code: str, found, new_found, catalog) -> str | None:
 
 
 def _refusal(model: Model) -> str:
-    failures = [a for a in model.decoder_anomalies if a.code in DECODE_FAILURES]
+    failures = model.decode_failures
     first = failures[0]
     where = "" if first.offset is None else f" at 0x{first.offset:x}"
     return (

@@ -603,12 +603,26 @@ class Model:
     @property
     def complete(self) -> bool:
         """False when decoding stopped or the header was wrong (AVA101–AVA104)."""
-        return not any(a.code in DECODE_FAILURES for a in self.decoder_anomalies)
+        from avalint.registry import decode_failures
+
+        failures = decode_failures()
+        return not any(a.code in failures for a in self.decoder_anomalies)
 
     @property
     def stopped(self) -> bool:
         """Decoding stopped before the end of the file (AVA103, AVA104)."""
-        return any(a.code in DECODE_STOPS for a in self.decoder_anomalies)
+        from avalint.registry import decode_stops
+
+        stops = decode_stops()
+        return any(a.code in stops for a in self.decoder_anomalies)
+
+    @property
+    def decode_failures(self) -> list[Anomaly]:
+        """The decoder's anomalies that say the file does not decode fully (AVA101–AVA104), in file order."""
+        from avalint.registry import decode_failures
+
+        failures = decode_failures()
+        return [a for a in self.decoder_anomalies if a.code in failures]
 
     @property
     def texture_anomalies(self) -> list[Anomaly]:
@@ -665,5 +679,3 @@ def _same_textures(a: tuple[tuple[int, Texture], ...], b: tuple[tuple[int, Textu
     return len(a) == len(b) and all(i == j and s is t for (i, s), (j, t) in zip(a, b, strict=False))
 
 
-DECODE_FAILURES = frozenset({"AVA101", "AVA102", "AVA103", "AVA104"})
-DECODE_STOPS = frozenset({"AVA103", "AVA104"})

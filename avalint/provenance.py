@@ -56,7 +56,7 @@ def rules_of(selected_for_run: frozenset[str], selected: frozenset[str], stopped
         entry = catalog[code]
         if code not in selected:
             skipped.append({"code": code, "reason": PER_FILE_IGNORES})
-        elif code == "AVA100":
+        elif entry.rule.reports_unreadable:
             ran.append(code)
         elif not readable:
             skipped.append({"code": code, "reason": UNREADABLE})

@@ -67,5 +67,22 @@ def rules() -> dict[str, RuleEntry]:
     return dict(sorted(found.items()))
 
 
+@lru_cache(maxsize=1)
+def decode_failures() -> frozenset[str]:
+    """The codes whose finding means a file does not decode fully (``Rule.partial_decoding``)."""
+    return frozenset(code for code, entry in rules().items() if entry.rule.partial_decoding)
+
+
+@lru_cache(maxsize=1)
+def decode_stops() -> frozenset[str]:
+    """The codes at whose finding decoding stops (``Rule.stops_decoding``)."""
+    return frozenset(code for code, entry in rules().items() if entry.rule.stops_decoding)
+
+
+def unreadable_rule() -> RuleEntry:
+    """The rule that reports a path that could not be read (``Rule.reports_unreadable``)."""
+    return next(entry for entry in rules().values() if entry.rule.reports_unreadable)
+
+
 def by_name() -> dict[str, RuleEntry]:
     return {entry.rule.name: entry for entry in rules().values()}

@@ -53,11 +53,26 @@ class Rule:
     # no neighbour shares an edge) cannot judge a file whose decoding stopped
     # early (AVA103, AVA104): what it looks for may stand in the unread part.
     needs_whole_file: bool = False
+    # A finding of it means the file does not decode fully (AVA101–AVA104): the model is not
+    # complete, and `fix` refuses the file (SPEC §7).
+    partial_decoding: bool = False
+    # Decoding stops at its finding (AVA103, AVA104): what follows in the file is not read.
+    stops_decoding: bool = False
+    # It reports a path that could not be read (AVA100): the engine reports it before any
+    # decoding (``engine.unreadable``) and never runs its check on a model.
+    reports_unreadable: bool = False
+    # Its fix removes or reorders vertices or patches, so the indices other fixes hold move:
+    # it runs after every fix that keeps them, the renumbering fixes in the order of this number.
+    renumbering: int | None = None
 
     def __post_init__(self) -> None:
         unknown = [key for key in self.options if key not in OPTIONS]
         if unknown:
             raise ValueError(f"{self.code} names unknown options {unknown}; avalint.options declares them")
+        if self.stops_decoding and not self.partial_decoding:
+            raise ValueError(f"{self.code} stops decoding, so the file does not decode fully: set partial_decoding")
+        if self.renumbering is not None and self.fix_applicability is None:
+            raise ValueError(f"{self.code} has no fix, so its fix cannot renumber")
 
     def option_defaults(self) -> dict[str, Any]:
         """The defaults of the options this rule reads, by key."""

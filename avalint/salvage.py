@@ -37,7 +37,8 @@ import numpy as np
 from avalint.codec import layout as L
 from avalint.codec.decode import loads
 from avalint.errors import VerificationError
-from avalint.model import DECODE_FAILURES, DECODE_STOPS, Anomaly, Bone, Layout, Model
+from avalint.model import Anomaly, Bone, Layout, Model
+from avalint.registry import decode_failures, decode_stops
 
 if TYPE_CHECKING:
     from avalint.engine import Settings
@@ -218,7 +219,8 @@ def _stored_flags(bone: Bone) -> tuple[int, int]:
 
 
 def _stop(model: Model) -> Anomaly | None:
-    return next((a for a in reversed(model.decoder_anomalies) if a.code in DECODE_STOPS), None)
+    stops = decode_stops()
+    return next((a for a in reversed(model.decoder_anomalies) if a.code in stops), None)
 
 
 def _record_ends(model: Model) -> list[tuple[int, int]]:
@@ -703,7 +705,7 @@ def _bone_candidates(s: _Structure, model: Model, count_offset: int, index: int)
 def _works(candidate: Model, header_faults: set[str]) -> bool:
     """§9: decodes completely, every index in range, the end id the header id, nothing after it."""
     codes = {a.code for a in candidate.decoder_anomalies}
-    if codes & DECODE_STOPS or (codes & DECODE_FAILURES) - header_faults:
+    if codes & decode_stops() or (codes & decode_failures()) - header_faults:
         return False
     if candidate.trailing or candidate.effective_end_id != candidate.header_id:
         return False
@@ -879,7 +881,7 @@ def salvage_bytes(
     data = bytes(data)
     model = loads(data, max_texture_pixels=max_texture_pixels)
     damage = tuple(
-        Damage(a.code, a.pointer, a.offset, a.message) for a in model.decoder_anomalies if a.code in DECODE_FAILURES
+        Damage(a.code, a.pointer, a.offset, a.message) for a in model.decode_failures
     )
     stop = _stop(model)
     decoded = _decoded(model, stop)
@@ -1046,7 +1048,7 @@ def _fitting_records(data: bytes, count_offset: int, max_pixels: int) -> tuple[l
 
 def _decoded_fully(out: bytes, max_pixels: int) -> Model:
     model = loads(out, max_texture_pixels=max_pixels)
-    failures = [a for a in model.decoder_anomalies if a.code in DECODE_FAILURES]
+    failures = model.decode_failures
     if failures:
         raise VerificationError(
             "salvage", f"salvage wrote bytes that do not decode: {failures[0].code} {failures[0].message}"

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
-from avalint.model import DECODE_STOPS, Model
+from avalint.model import Model
 from avalint.options import OPTIONS
+from avalint.registry import decode_stops
 from avalint.rule import Context, Problem
 
 _VERTEX_COUNT_FIELDS = ("/header/magic", "/header/id", "/header/version", "/vertices")
@@ -43,7 +44,8 @@ def texture_sizes(model: Model) -> Iterator[tuple[int, int, int]]:
 
 def vertex_count(model: Model) -> int | None:
     """The vertex count, when it decoded (a count the bytes cannot hold is not known)."""
-    stopped = any(a.code in DECODE_STOPS and a.pointer in _VERTEX_COUNT_FIELDS for a in model.decoder_anomalies)
+    stops = decode_stops()
+    stopped = any(a.code in stops and a.pointer in _VERTEX_COUNT_FIELDS for a in model.decoder_anomalies)
     return None if stopped else len(model.vertices)
 
 

@@ -33,6 +33,7 @@ RULE = Rule(
     severity=Severity.ERROR,
     fix_applicability=None,
     summary="the first byte is not `B`; decoding goes on as if it were",
+    partial_decoding=True,
 )
 
 

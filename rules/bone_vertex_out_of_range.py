@@ -42,6 +42,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="a bone vertex index < 0 or ≥ the vertex count",
     fix_summary="drop the index from the bone",
+    renumbering=5,
 )
 
 

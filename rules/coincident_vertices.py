@@ -49,6 +49,7 @@ RULE = Rule(
     summary="distinct vertices at the same position within tolerance",
     fix_summary="weld each vertex into the lowest-indexed one at its position",
     options=("coincident-tolerance",),
+    renumbering=2,
 )
 
 

@@ -39,6 +39,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="a patch corner index is < 0 or >= the vertex count",
     fix_summary="drop the patch",
+    renumbering=1,
 )
 
 

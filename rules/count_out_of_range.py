@@ -35,6 +35,8 @@ RULE = Rule(
     severity=Severity.ERROR,
     fix_applicability=None,
     summary="a count or size is negative or needs more bytes than remain; decoding stops there",
+    partial_decoding=True,
+    stops_decoding=True,
 )
 
 

@@ -42,6 +42,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="two patches have the same corner cycle, in any rotation or direction",
     fix_summary="drop the later patch",
+    renumbering=3,
 )
 
 # The 8 ways to read one cycle: 4 rotations, each forwards and backwards.

@@ -36,6 +36,8 @@ RULE = Rule(
     severity=Severity.ERROR,
     fix_applicability=None,
     summary="the file ends inside a field; names the field and the missing byte count",
+    partial_decoding=True,
+    stops_decoding=True,
 )
 
 

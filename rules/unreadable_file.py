@@ -36,6 +36,7 @@ RULE = Rule(
     fix_applicability=None,
     summary="the path could not be read (missing, a directory, no permission)",
     options=("max-archive-member",),
+    reports_unreadable=True,
 )
 
 

@@ -32,6 +32,7 @@ RULE = Rule(
     severity=Severity.ERROR,
     fix_applicability=None,
     summary="version ≠ 1; decoding goes on with the v1 layout",
+    partial_decoding=True,
 )
 
 

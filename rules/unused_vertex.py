@@ -44,6 +44,7 @@ RULE = Rule(
     summary="a vertex no patch corner uses",
     fix_summary="remove the vertex and renumber every index",
     needs_whole_file=True,
+    renumbering=4,
 )
 
 

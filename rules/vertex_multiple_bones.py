@@ -41,6 +41,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="a vertex is listed by more than one bone",
     fix_summary="keep the first bone's claim and drop the vertex from later bones",
+    renumbering=6,
 )
 
 

@@ -9,7 +9,9 @@ import tomllib
 import pytest
 
 import avalint.rules as package
+from avalint import samples
 from avalint.diagnostics import Applicability, Severity
+from avalint.engine import Settings, check_file, check_model
 from avalint.options import OPTIONS, Options
 from avalint.registry import rules
 from avalint.rule import DOC_SECTIONS, Rule
@@ -121,6 +123,36 @@ def test_every_option_is_read_by_a_rule_and_parses_its_default():
 def test_an_undeclared_option_is_refused_by_the_rule_declaration():
     with pytest.raises(ValueError, match="max-vertexes"):
         Rule("AVA999", "x", Severity.ERROR, None, "x", options=("max-vertexes",))
+
+
+def test_a_rule_that_stops_decoding_leaves_the_file_not_fully_decoded():
+    with pytest.raises(ValueError, match="partial_decoding"):
+        Rule("AVA999", "x", Severity.ERROR, None, "x", stops_decoding=True)
+
+
+def test_only_a_rule_with_a_fix_renumbers():
+    with pytest.raises(ValueError, match="no fix"):
+        Rule("AVA999", "x", Severity.ERROR, None, "x", renumbering=1)
+
+
+def test_the_renumbering_fixes_have_one_order():
+    numbers = [entry.rule.renumbering for entry in ENTRIES if entry.rule.renumbering is not None]
+    assert numbers and len(set(numbers)) == len(numbers)
+
+
+def test_one_rule_reports_unreadable_paths_and_the_engine_runs_no_check_of_it(tmp_path, monkeypatch):
+    (entry,) = [entry for entry in ENTRIES if entry.rule.reports_unreadable]
+    assert entry.rule.name == "unreadable-file"
+    missing = tmp_path / "missing.ava"
+    found = check_file(missing, Settings(frozenset(CATALOG)))
+    message = f"{missing} could not be read: No such file or directory"
+    assert [(d.code, d.message) for d in found] == [(entry.code, message)]
+
+    def never(ctx):
+        raise AssertionError("the check of the unreadable-path rule ran on a model")
+
+    monkeypatch.setattr(entry.module, "check", never)
+    assert check_model(samples.cube(), Settings(frozenset({entry.code}))) == []
 
 
 def test_default_selection_leaves_out_boundary_edges_and_power_of_two():

@@ -229,12 +229,13 @@ def validate(model: Model, *, partial: bool = False) -> None:
     file was read to its end and is written back as it was.) The error names
     the field and its RFC 6901 pointer.
     """
-    from avalint.model import DECODE_STOPS
+    from avalint.registry import decode_stops
 
     if not isinstance(model, Model):
         raise _refuse("", "model", f"expected a Model, not {type(model).__name__}")
     if not partial and model.stopped:
-        failure = next(a for a in model.decoder_anomalies if a.code in DECODE_STOPS)
+        stops = decode_stops()
+        failure = next(a for a in model.decoder_anomalies if a.code in stops)
         raise _refuse(
             failure.pointer,
             "complete",

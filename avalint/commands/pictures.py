@@ -76,9 +76,7 @@ def load(file: str, common: CommonOptions, findings: bool = True) -> Loaded:
     model = loads(data, max_texture_pixels=settings.options.max_texture_pixels)
     diagnostics = check_model(model, settings, source.display) if findings else []
     if not model.complete:
-        from avalint.model import DECODE_FAILURES
-
-        stopped = ", ".join(sorted({a.code for a in model.decoder_anomalies if a.code in DECODE_FAILURES}))
+        stopped = ", ".join(sorted({a.code for a in model.decode_failures}))
         click.echo(f"avalint: warning: {source.display} is not fully decoded ({stopped}); "
                    "the picture shows what was read", err=True)
     return Loaded(source.display, model, diagnostics)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from avalint.diagnostics import Diagnostic, Severity
-from avalint.model import DECODE_FAILURES, Model, TextureError
+from avalint.model import Model, TextureError
 from avalint.picture.marks import COLORS, Mark, Marks, legend_entries, marks_from
 from avalint.picture.raster import Camera, Frame, Viewport
 from avalint.picture.tessellate import Grids, control_grids, edge_curves, resolution_for, surface
@@ -132,7 +132,7 @@ def _drawable_dots(vertices: np.ndarray, marks: list[Mark]) -> list[Mark]:
 
 def _notes(model: Model, grids: Grids) -> list[str]:
     notes = []
-    stopped = sorted({a.code for a in model.decoder_anomalies if a.code in DECODE_FAILURES})
+    stopped = sorted({a.code for a in model.decode_failures})
     if stopped:
         notes.append(f"not fully decoded ({', '.join(stopped)}): showing what was read")
     if grids.left_out:
