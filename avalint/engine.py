@@ -95,15 +95,18 @@ def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
 
     found: dict[str, list[Problem]] = {}
     stopped = ctx.model.stopped
-    for code, entry in rules().items():
-        if code not in selected or code == "AVA100" or (stopped and entry.rule.needs_whole_file):
-            continue
-        try:
-            problems = list(entry.module.check(ctx))
-        except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
-            raise InternalError(f"rule {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}") from error
-        if problems:
-            found[code] = problems
+    with ctx.rules_running():
+        for code, entry in rules().items():
+            if code not in selected or code == "AVA100" or (stopped and entry.rule.needs_whole_file):
+                continue
+            try:
+                problems = list(entry.module.check(ctx))
+            except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
+                raise InternalError(
+                    f"rule {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
+                ) from error
+            if problems:
+                found[code] = problems
     return found
 
 

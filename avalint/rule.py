@@ -21,6 +21,7 @@ The module docstring is the rule's documentation, with the sections
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
@@ -93,6 +94,7 @@ class Context:
     def __init__(self, model: Model, options: Options | None = None) -> None:
         self.model = model
         self.options = options or Options()
+        self._by_code: dict[str, list[Anomaly]] | None = None  # while the rules run (``rules_running``)
 
     @cached_property
     def facts(self) -> Facts:
@@ -102,7 +104,22 @@ class Context:
 
     def anomalies(self, code: str) -> Iterator[Anomaly]:
         """The decoder's anomalies of one code, in file order."""
+        if self._by_code is not None:
+            return iter(self._by_code.get(code, ()))
         return (a for a in self.model.anomalies if a.code == code)
+
+    @contextmanager
+    def rules_running(self) -> Iterator[None]:
+        """While the rules of one check run (none changes the model), the anomalies are grouped by
+        code once: a dozen rules each asking for theirs would otherwise each gather them all."""
+        by_code: dict[str, list[Anomaly]] = {}
+        for anomaly in self.model.anomalies:
+            by_code.setdefault(anomaly.code, []).append(anomaly)
+        self._by_code = by_code
+        try:
+            yield
+        finally:
+            self._by_code = None
 
 
 # A rule module's two functions (see the module docstring).

@@ -91,3 +91,23 @@ def test_bones_listing_each_vertex_once_are_not_sorted(monkeypatch):
     model.bones[1].vertices = np.append(model.bones[1].vertices, model.bones[0].vertices[0]).astype(np.int32)
     codes = [d.code for d in check_bytes(dumps(model))]
     assert codes == ["AVA504"] and sorts  # a vertex in two bones: the sorting search runs and finds it
+
+
+def test_a_check_gathers_the_decoders_anomalies_once(monkeypatch):
+    from avalint import samples
+    from avalint.codec.encode import dumps
+    from avalint.engine import check_bytes
+    from avalint.model import Model as ModelClass
+
+    reads: list[int] = []
+    real = ModelClass.anomalies
+
+    def counting(self: ModelClass) -> list:
+        reads.append(1)
+        return real.fget(self)
+
+    monkeypatch.setattr(ModelClass, "anomalies", property(counting))
+    model = samples.with_textures(samples.cube(), {0: samples.mixed(16, 16, seed=1)})
+    model.end_id = b"XXXX"
+    assert [d.code for d in check_bytes(dumps(model))] == ["AVA105"]
+    assert len(reads) == 1  # once for the dozen rules that report the decoder's anomalies
