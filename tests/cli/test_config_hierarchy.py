@@ -209,3 +209,13 @@ def test_an_extend_cycle_or_a_missing_file_is_exit_2_naming_the_files(project):
     write(project / "avalint.toml", b'[profiles.p]\nextend = "a.toml"\n')
     result = avalint("check", "x.ava", cwd=project)
     assert result.returncode == 2 and b"profiles.p.extend: a profile cannot hold this key" in result.stderr
+
+
+def test_fix_repairs_each_file_as_its_own_configuration_allows(project, invoke):
+    write(project / "avalint.toml", b'select = ["AVA105"]\n')
+    write(project / "frozen" / "avalint.toml", b'select = ["AVA105"]\nunfixable = ["AVA105"]\n')
+    write(project / "x.ava", BAD)
+    write(project / "frozen" / "x.ava", BAD)
+    result = invoke("fix", ".")
+    assert result.exit_code == 1, result.output  # the frozen file's finding remains
+    assert (project / "x.ava").read_bytes() != BAD and (project / "frozen" / "x.ava").read_bytes() == BAD
