@@ -598,6 +598,23 @@ def glob_matches(pattern: str, relative_path: str, skip: int = 0) -> bool:
     return any(regex.match("/".join(parts[: k + 1])) for k in range(skip, len(parts)))
 
 
+def components(relative_path: str) -> str:
+    """A relative path as ``glob_matches`` reads it: its components joined by ``/``, without ``.``."""
+    return "/".join(part for part in relative_path.split("/") if part not in ("", "."))
+
+
+def entry_excluded(patterns: Iterable[str], directory: str, name: str) -> bool:
+    """Whether a pattern names the entry ``name`` of ``directory`` (given by ``components``), testing
+    the entry alone: ``glob_matches`` with ``skip`` the depth of ``directory``, whose components
+    were tested already, for each pattern."""
+    path = f"{directory}/{name}" if directory else name
+    for pattern in patterns:
+        anchored, regex = _glob(pattern)
+        if regex is not None and regex.match(path if anchored else name):
+            return True
+    return False
+
+
 def relative_to_root(path: str | os.PathLike, root: Path) -> str:
     """``path`` relative to ``root`` with ``/`` (its absolute path when outside ``root``)."""
     absolute, top = os.path.abspath(path), str(root)

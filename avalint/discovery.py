@@ -23,7 +23,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from avalint.config import glob_matches, relative_to_root
+from avalint.config import components, entry_excluded, glob_matches, relative_to_root
 
 SUFFIX = ".ava"
 # Named on the command line, these are read as archives of .ava members (avalint.sources).
@@ -170,6 +170,7 @@ def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
             yield Source(_display(directory), directory, error)
             continue
         subdirectories = []
+        within = components(relative_to_root(directory, root))  # once a directory, not once a file
         for entry in entries:
             path = os.path.join(directory, entry.name)
             try:
@@ -183,7 +184,7 @@ def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
                 continue
             # Only the entry itself is tested: the directories above it, down from
             # ``top``, were tested (with these patterns) before the walk entered them.
-            if excluded(path, patterns, root, directory):
+            if entry_excluded(patterns, within, entry.name):
                 continue
             if is_dir:
                 subdirectories.append(path)

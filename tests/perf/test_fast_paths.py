@@ -111,3 +111,16 @@ def test_a_check_gathers_the_decoders_anomalies_once(monkeypatch):
     model.end_id = b"XXXX"
     assert [d.code for d in check_bytes(dumps(model))] == ["AVA105"]
     assert len(reads) == 1  # once for the dozen rules that report the decoder's anomalies
+
+
+GLOBS = st.sampled_from(["build", "*.bak.ava", "a", "a/b", "**/b", "a/**", "a/*.ava", "/a", "b/", "x*", "?", "", "a b"])
+
+
+@settings(max_examples=200)
+@given(st.lists(GLOBS, max_size=4), PATHS, st.sampled_from(["b", "x.ava", "a", "a b", "build", "q.bak.ava"]))
+def test_a_walked_entry_is_excluded_as_its_whole_path_would_be_past_its_directory(patterns, directory, name):
+    from avalint.config import components, entry_excluded, glob_matches
+
+    skip = len(components(directory).split("/")) if components(directory) else 0
+    whole = any(glob_matches(pattern, f"{directory}/{name}", skip) for pattern in patterns)
+    assert entry_excluded(patterns, components(directory), name) == whole
