@@ -19,11 +19,11 @@ command line is the user's choice and is followed wherever it leads.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from avalint.config import glob_matches, relative_to_root
+from avalint.config import components, entry_excluded, glob_matches, relative_to_root
 
 SUFFIX = ".ava"
 # Named on the command line, these are read as archives of .ava members (avalint.sources).
@@ -61,10 +61,19 @@ def _depth(relative: str) -> int:
     return len([part for part in relative.split("/") if part not in ("", ".")])
 
 
+# The exclude globs in force in a directory and the directory they are relative to: the
+# closest configuration's (SPEC §5 hierarchy, ``Run.exclusion``).
+Scope = Callable[[str], tuple[tuple[str, ...], Path]]
+
+
 def excluded(path: str, patterns: Iterable[str], root: Path, top: str | None = None) -> bool:
     """True when ``exclude`` names ``path`` or a directory between ``top`` and it."""
     relative = relative_to_root(path, root)
-    skip = _depth(relative_to_root(top, root)) if top is not None else 0
+    skip = 0
+    if top is not None:
+        above = relative_to_root(top, root)
+        # A walk that started above the configuration's directory tests every component below it.
+        skip = 0 if os.path.isabs(above) and not os.path.isabs(relative) else _depth(above)
     return any(glob_matches(pattern, relative, skip) for pattern in patterns)
 
 
@@ -75,6 +84,7 @@ def iter_sources(
     stdin_name: str | None = None,
     force_exclude: bool = False,
     respect_gitignore: bool = False,
+    scope: Scope | None = None,
 ) -> Iterator[Source]:
     """The inputs of a run, each once, in a deterministic order, one at a time: a URL's files as its
     listing finds them (checking starts before the listing ends), the local ones a run of named
@@ -82,10 +92,20 @@ def iter_sources(
 
     With ``respect_gitignore`` the files a directory walk finds (and, with
     ``force_exclude``, the named ones) that git ignores are left out, git asked
-    once for each run of local paths.
+    once for each run of local paths. With ``scope`` each directory's entries are
+    tested against the globs it gives for that directory (else ``exclude``,
+    relative to ``root``).
     """
     root = (root or Path.cwd()).resolve()
     patterns = (*ALWAYS_EXCLUDED, *exclude)
+    fixed: tuple[tuple[str, ...], Path] = (patterns, root)
+
+    def rules(directory: str) -> tuple[tuple[str, ...], Path]:
+        if scope is None:
+            return fixed
+        globs, base = scope(directory)
+        return (*ALWAYS_EXCLUDED, *globs), base
+
     seen: set[str] = set()
     local: list[tuple[Source, bool]] = []  # found on disk, and whether .gitignore may take it out
 
@@ -97,7 +117,7 @@ def iter_sources(
 
     for given in paths:
         if "://" in given and not os.path.exists(given):
-            if force_exclude and excluded(given, patterns, root):
+            if force_exclude and _named_excluded(given, rules):
                 continue
             yield from _unignored(local, root, respect_gitignore)
             local = []
@@ -106,20 +126,23 @@ def iter_sources(
             yield from (source for source in remote_sources(given) if new(source))
         else:
             local += [(source, walked or force_exclude) for source, walked in
-                      _named(given, patterns, root, stdin_name, force_exclude) if new(source)]
+                      _named(given, rules, stdin_name, force_exclude) if new(source)]
     yield from _unignored(local, root, respect_gitignore)
 
 
-def _named(given: str, patterns: tuple[str, ...], root: Path, stdin_name: str | None,
-           force_exclude: bool) -> Iterator[tuple[Source, bool]]:
+def _named_excluded(path: str, rules: Scope) -> bool:
+    return excluded(path, *rules(os.path.dirname(os.path.abspath(path))))
+
+
+def _named(given: str, rules: Scope, stdin_name: str | None, force_exclude: bool) -> Iterator[tuple[Source, bool]]:
     """The sources of one named local path, each with whether a directory walk found it."""
     if given == STDIN:
-        if not (force_exclude and stdin_name and excluded(stdin_name, patterns, root)):
+        if not (force_exclude and stdin_name and _named_excluded(stdin_name, rules)):
             yield Source(stdin_name or STDIN, None), False
-    elif force_exclude and excluded(given, patterns, root):
+    elif force_exclude and _named_excluded(given, rules):
         return
     elif os.path.isdir(given):
-        yield from ((source, True) for source in _walk(given, patterns, root))
+        yield from ((source, True) for source in _walk(given, rules))
     elif given.lower().endswith(ARCHIVE_SUFFIXES) and os.path.isfile(given):
         from avalint.sources import members
 
@@ -168,14 +191,16 @@ def _git(arguments: list, stdin: bytes | None) -> bytes | None:
     return done.stdout if done.returncode == 0 else None
 
 
-def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
-    """``*.ava`` files under ``top``, sorted, without following directory links or links out of ``top``."""
+def _walk(top: str, rules: Scope) -> Iterable[Source]:
+    """``*.ava`` files under ``top``, sorted, without following directory links or links out of ``top``;
+    each directory's entries tested against the exclude globs ``rules`` gives for it."""
     from avalint.reading import inside
 
     tree = os.path.realpath(top)
     stack = [top]
     while stack:
         directory = stack.pop()
+        patterns, root = rules(directory)
         try:
             with os.scandir(directory) as listing:
                 entries = sorted(listing, key=lambda entry: entry.name)
@@ -183,6 +208,7 @@ def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
             yield Source(_display(directory), directory, error)
             continue
         subdirectories = []
+        within = components(relative_to_root(directory, root))  # once a directory, not once a file
         for entry in entries:
             path = os.path.join(directory, entry.name)
             try:
@@ -196,7 +222,7 @@ def _walk(top: str, patterns: tuple[str, ...], root: Path) -> Iterable[Source]:
                 continue
             # Only the entry itself is tested: the directories above it, down from
             # ``top``, were tested (with these patterns) before the walk entered them.
-            if excluded(path, patterns, root, directory):
+            if entry_excluded(patterns, within, entry.name):
                 continue
             if is_dir:
                 subdirectories.append(path)

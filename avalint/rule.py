@@ -21,6 +21,7 @@ The module docstring is the rule's documentation, with the sections
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
@@ -53,11 +54,26 @@ class Rule:
     # no neighbour shares an edge) cannot judge a file whose decoding stopped
     # early (AVA103, AVA104): what it looks for may stand in the unread part.
     needs_whole_file: bool = False
+    # A finding of it means the file does not decode fully (AVA101–AVA104): the model is not
+    # complete, and `fix` refuses the file (SPEC §7).
+    partial_decoding: bool = False
+    # Decoding stops at its finding (AVA103, AVA104): what follows in the file is not read.
+    stops_decoding: bool = False
+    # It reports a path that could not be read (AVA100): the engine reports it before any
+    # decoding (``engine.unreadable``) and never runs its check on a model.
+    reports_unreadable: bool = False
+    # Its fix removes or reorders vertices or patches, so the indices other fixes hold move:
+    # it runs after every fix that keeps them, the renumbering fixes in the order of this number.
+    renumbering: int | None = None
 
     def __post_init__(self) -> None:
         unknown = [key for key in self.options if key not in OPTIONS]
         if unknown:
             raise ValueError(f"{self.code} names unknown options {unknown}; avalint.options declares them")
+        if self.stops_decoding and not self.partial_decoding:
+            raise ValueError(f"{self.code} stops decoding, so the file does not decode fully: set partial_decoding")
+        if self.renumbering is not None and self.fix_applicability is None:
+            raise ValueError(f"{self.code} has no fix, so its fix cannot renumber")
 
     def option_defaults(self) -> dict[str, Any]:
         """The defaults of the options this rule reads, by key."""
@@ -93,6 +109,7 @@ class Context:
     def __init__(self, model: Model, options: Options | None = None) -> None:
         self.model = model
         self.options = options or Options()
+        self._by_code: dict[str, list[Anomaly]] | None = None  # while the rules run (``rules_running``)
 
     @cached_property
     def facts(self) -> Facts:
@@ -102,7 +119,22 @@ class Context:
 
     def anomalies(self, code: str) -> Iterator[Anomaly]:
         """The decoder's anomalies of one code, in file order."""
+        if self._by_code is not None:
+            return iter(self._by_code.get(code, ()))
         return (a for a in self.model.anomalies if a.code == code)
+
+    @contextmanager
+    def rules_running(self) -> Iterator[None]:
+        """While the rules of one check run (none changes the model), the anomalies are grouped by
+        code once: a dozen rules each asking for theirs would otherwise each gather them all."""
+        by_code: dict[str, list[Anomaly]] = {}
+        for anomaly in self.model.anomalies:
+            by_code.setdefault(anomaly.code, []).append(anomaly)
+        self._by_code = by_code
+        try:
+            yield
+        finally:
+            self._by_code = None
 
 
 # A rule module's two functions (see the module docstring).
