@@ -54,6 +54,7 @@ _BONE_LEVELS = 6  # bone records the numpy sieve reads after a candidate
 _NO_INDEX = 2**31  # the lowest vertex index of a bone that lists none
 _INDEX_PROBE = 64  # bone vertex indices checked before all of them are
 _NAME_PROBE = 16  # bytes searched for a name's NUL at once, before a wider search
+_PROBE = 64  # patch records read by the first numpy pass of a stretch; each full pass reads 4 times more
 
 # -- the report -------------------------------------------------------------------
 
@@ -397,6 +398,24 @@ class _Structure:
             self._records[vertex_count] = _Records(self, vertex_count)
         return self._records[vertex_count]
 
+    def stretch(self, pos: int, most: int, vertex_count: int) -> np.ndarray:
+        """The ends of up to ``most`` untextured patch records read one after the other from ``pos``,
+        whose corners index existing vertices: fewer when the file ends, or the next record is textured
+        or has a corner out of range."""
+        fit = max(0, min((self.size - pos) // L.PATCH_SIZE, most))
+        view = np.frombuffer(self.data, L.PATCH_DTYPE, fit, pos)
+        corners = view["corners"]
+        bad = (corners < 0).any(axis=1) | (corners >= vertex_count).any(axis=1)
+        stop = np.flatnonzero(bad | (view["width"] != 0) | (view["height"] != 0))
+        run = int(stop[0]) if len(stop) else fit
+        return pos + L.PATCH_SIZE * np.arange(1, run + 1, dtype=np.int64)
+
+    def untextured(self, pos: int) -> bool:
+        """R8: a whole patch record at ``pos`` says (width, height) = (0, 0): it has no texture chunk."""
+        return pos + L.PATCH_SIZE <= self.size and not any(
+            struct.unpack_from("<ii", self.data, pos + L.PATCH_FIELD_OFFSETS["width"])
+        )
+
     def next_record(self, pos: int, vertex_count: int) -> int:
         """R8: where the patch record at ``pos`` ends, texture chunk included, or -1 when no record whose
         corners index existing vertices can stand there."""
@@ -536,22 +555,30 @@ class _Records:
 
     def _extend(self, run: _Run, most: int) -> int:
         """Read up to ``most`` records past the end of an open run: how many were read."""
-        s = self.structure
-        for done in range(most):
-            if s.walked >= MAX_WALKED:
-                return done
-            s.walked += 1
-            following = s.next_record(run.positions[-1], self.vertex_count)
-            if following < 0:
-                run.ended = True
-            elif following in self.at:
-                run.link = self.at[following]
+        s, read, probe = self.structure, 0, _PROBE
+        while read < most and s.walked < MAX_WALKED:
+            pos, wanted = run.positions[-1], min(most - read, MAX_WALKED - s.walked, probe)
+            if wanted < _PROBE or not s.untextured(pos):  # a few records, or a textured one: one by one
+                ends = [s.next_record(pos, self.vertex_count)]
             else:
-                self.at[following] = (run, len(run.positions))
-                run.positions.append(following)
-                continue
-            return done + 1
-        return most
+                ends = s.stretch(pos, wanted, self.vertex_count).tolist()
+                if len(ends) == wanted:
+                    probe *= 4  # geometric probes: long untextured stretches cost few numpy passes
+                else:  # the record the stretch stopped at: textured, or not a record at all
+                    ends.append(s.next_record(ends[-1] if ends else pos, self.vertex_count))
+            for end in ends:
+                read += 1
+                s.walked += 1
+                if end < 0:
+                    run.ended = True
+                elif end in self.at:
+                    run.link = self.at[end]
+                else:
+                    self.at[end] = (run, len(run.positions))
+                    run.positions.append(end)
+                    continue
+                return read
+        return read
 
 
 @dataclass(frozen=True)
@@ -620,29 +647,20 @@ def _run_ends(s: _Structure, start: int, vertex_count: int) -> np.ndarray:
     """The ends of consecutive patch records from ``start`` whose corners index existing vertices
     (``start`` itself first): where a count of 0, 1, 2 … records would leave the reserved field."""
     ends = [np.array([start], np.int64)]
-    pos, probe = start, 64
-    data, size = s.data, s.size
-    while pos + L.PATCH_SIZE <= size:
-        fit = min((size - pos) // L.PATCH_SIZE, probe)
-        view = np.frombuffer(data, L.PATCH_DTYPE, fit, pos)
-        corners = view["corners"]
-        bad = np.asarray((corners < 0).any(axis=1) | (corners >= vertex_count).any(axis=1))
-        textured = (view["width"] != 0) | (view["height"] != 0)
-        stop = np.flatnonzero(bad | textured)
-        run = int(stop[0]) if len(stop) else fit
-        ends.append(pos + L.PATCH_SIZE * np.arange(1, run + 1, dtype=np.int64))
-        pos += L.PATCH_SIZE * run
-        if run == fit:
+    pos, probe = start, _PROBE
+    while pos + L.PATCH_SIZE <= s.size:
+        wanted = min((s.size - pos) // L.PATCH_SIZE, probe)
+        stretch = s.stretch(pos, wanted, vertex_count)
+        ends.append(stretch)
+        pos = int(stretch[-1]) if len(stretch) else pos
+        if len(stretch) == wanted:
             probe *= 4
             continue
-        if bad[run]:
+        pos = s.next_record(pos, vertex_count)  # textured, or not a record at all
+        if pos < 0:
             break
-        chunk = _i32(data, pos + L.PATCH_SIZE) if pos + L.PATCH_SIZE + 4 <= size else -1
-        if chunk < 0 or pos + L.PATCH_SIZE + 4 + chunk > size:
-            break
-        pos += L.PATCH_SIZE + 4 + chunk
         ends.append(np.array([pos], np.int64))
-        probe = 64
+        probe = _PROBE
     return np.concatenate(ends)
 
 

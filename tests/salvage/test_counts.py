@@ -127,12 +127,13 @@ def test_a_negative_count_in_a_file_cut_short_is_cut_at_the_count():
     assert_keeps(model, out, complete_records(model, Layout.of(model).patch_count))
 
 
-def test_a_texture_size_with_more_records_after_it_than_a_walk_reads_is_restored():
-    # 250 patch records, half of them textured, follow the damaged chunk: more than one walk reads anew
-    # (WALK_BUDGET), and the chunks leave room for far more than 64 later record starts to be candidates.
-    # Those are in step with the true records: the records the true candidate read decide them, so
-    # few survive to be decoded and the one that works is found.
-    textures = {index: samples.mixed(12, 6, seed=index) for index in range(1, 256, 2)}
+@pytest.mark.parametrize("textured", [range(1, 256, 2), range(5, 60)], ids=["every-other", "then-untextured"])
+def test_a_texture_size_with_more_records_after_it_than_a_walk_reads_is_restored(textured):
+    # 250 patch records follow the damaged chunk (every other one textured, or the first 54 and then
+    # none): more than one walk reads anew (WALK_BUDGET), and the chunks leave room for far more than 64
+    # later record starts to be candidates. Those are in step with the true records: the records the
+    # true candidate read decide them, so few survive to be decoded and the one that works is found.
+    textures = {index: samples.mixed(12, 6, seed=index) for index in textured}
     model = samples.with_textures(samples.grid(16, 16), textures)
     model.bones = samples.bones_covering(len(model.vertices), 1)
     raw = avalint.dumps(model)
