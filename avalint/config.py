@@ -20,6 +20,7 @@ The built-in ``strict`` profile is made from the configuration it is laid over.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 from collections.abc import Callable, Iterable, Mapping
@@ -82,12 +83,14 @@ class Config:
     profiles: Mapping[str, Config] = field(default_factory=dict)
     per_file_profiles: tuple[tuple[str, str], ...] = ()
     later_selections: tuple[Selection, ...] = ()  # those of the profiles laid over this one
+    earlier_selections: tuple[Selection, ...] = ()  # those of the files this one extends, farthest first
     in_force: tuple[str, ...] = ()  # the profiles laid over the base, lowest first
 
     @property
     def selections(self) -> tuple[Selection, ...]:
-        """The selection layers, lowest first: the file's, then its profiles' in the order laid over."""
-        return (self.selection, *self.later_selections)
+        """The selection layers, lowest first: the files it extends', the file's, then its profiles'
+        in the order laid over."""
+        return (*self.earlier_selections, self.selection, *self.later_selections)
 
     def ignored_for(self, relative_path: str, catalog: Iterable[str]) -> frozenset[str]:
         """The codes ``per-file-ignores`` turns off for a path relative to ``root``."""
@@ -164,11 +167,14 @@ BUILTIN_PROFILES = ("strict",)
 
 
 def _load_toml(path: Path) -> dict:
+    """The TOML document in ``path``, read through ``avalint.reading`` (a FIFO, a device or a
+    directory is refused, never read or waited on)."""
     import tomllib
 
+    from avalint.reading import read_regular
+
     try:
-        with open(path, "rb") as handle:
-            return tomllib.load(handle)
+        return tomllib.loads(read_regular(path)[0].decode("utf-8"))
     except OSError as error:
         raise ConfigError(f"{path}: cannot read the configuration: {error.strerror or error}") from error
     except tomllib.TOMLDecodeError as error:
@@ -188,29 +194,68 @@ def _avalint_table(path: Path, document: dict) -> dict | None:
     return table
 
 
+def config_in(folder: Path) -> Path | None:
+    """The configuration file of one directory, if it has one (``CONFIG_NAMES`` order)."""
+    for name in CONFIG_NAMES:
+        candidate = folder / name
+        if not candidate.exists() or candidate.is_dir():  # a FIFO there is an error, not skipped
+            continue
+        if name == "pyproject.toml" and _avalint_table(candidate, _load_toml(candidate)) is None:
+            continue
+        return candidate
+    return None
+
+
 def find_config(start: Path | None = None) -> Path | None:
     """The closest configuration file at or above ``start`` (default: the working directory)."""
     directory = (start or Path.cwd()).resolve()
     for folder in (directory, *directory.parents):
-        for name in CONFIG_NAMES:
-            candidate = folder / name
-            if not candidate.is_file():
-                continue
-            if name == "pyproject.toml" and _avalint_table(candidate, _load_toml(candidate)) is None:
-                continue
-            return candidate
+        found = config_in(folder)
+        if found is not None:
+            return found
     return None
 
 
+class ConfigFinder:
+    """The closest configuration file at or above each directory asked about, each directory
+    looked at once however many files a run finds in it or below it (SPEC §5: hierarchy)."""
+
+    def __init__(self) -> None:
+        self._known: dict[Path, Path | None] = {}
+
+    def closest(self, directory: str | os.PathLike) -> Path | None:
+        folder = Path(os.path.abspath(directory)).resolve()
+        walked: list[Path] = []
+        found: Path | None = None
+        while True:
+            if folder in self._known:
+                found = self._known[folder]
+                break
+            walked.append(folder)
+            found = config_in(folder)
+            if found is not None or folder.parent == folder:
+                break
+            folder = folder.parent
+        for seen in walked:
+            self._known[seen] = found
+        return found
+
+
 def load_config(path: str | os.PathLike, catalog: Iterable[str] | None = None) -> Config:
-    """Read and validate one configuration file (``--config PATH`` or the one found)."""
-    path = Path(path)
-    if not path.is_file():
+    """Read and validate one configuration file (``--config PATH`` or the one found), with the
+    files it extends (``extend = "…"``, relative to it)."""
+    return _load(Path(path), catalog, ())
+
+
+def _load(path: Path, catalog: Iterable[str] | None, chain: tuple[Path, ...]) -> Config:
+    if not path.exists():
+        if chain:
+            raise ConfigError(f"{chain[-1]}: extend: no such configuration file {path}")
         raise ConfigError(f"{path}: no such configuration file")
     table = _avalint_table(path, _load_toml(path))
     if table is None:
         raise ConfigError(f"{path}: has no [tool.avalint] table")
-    return parse_config(table, path, catalog)
+    return parse_config(table, path, catalog, chain)
 
 
 def discover_config(catalog: Iterable[str] | None = None, start: Path | None = None) -> Config:
@@ -224,6 +269,7 @@ def discover_config(catalog: Iterable[str] | None = None, start: Path | None = N
 # -- validation -------------------------------------------------------------------
 
 Fail = Callable[[str, str], ConfigError]  # fail(key, problem): the error naming the key and the file
+Problem = Callable[[str], Exception]  # fail(problem): the error to raise, naming what is wrong where
 
 
 def _selectors(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[str, ...]:
@@ -231,20 +277,21 @@ def _selectors(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tupl
     return tuple(check_selector(item, codes, lambda problem: fail(key, problem)) for item in listed)
 
 
-def _per_file_ignores(key: str, value: Any, fail: Fail, codes: tuple[str, ...]):
+def _per_file_ignores(
+    key: str, value: Any, fail: Fail, codes: tuple[str, ...]
+) -> tuple[tuple[str, tuple[str, ...]], ...]:
     if not isinstance(value, dict):
         raise fail(key, f"must be a table of glob = [codes], not {_describe(value)}")
     return tuple((glob, _selectors(f"{key}.{_quote_key(glob)}", items, fail, codes)) for glob, items in value.items())
 
 
-def _severity(key: str, value: Any, fail: Fail, codes: tuple[str, ...]):
+def _severity(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[tuple[str, Severity], ...]:
     if not isinstance(value, dict):
         raise fail(key, f"must be a table of code = level, not {_describe(value)}")
     found = []
     for code, level in value.items():
-        entry = f"{key}.{_quote_key(code)}"
-        selector = check_selector(code, codes, lambda problem, entry=entry: fail(entry, problem))
-        found.append((selector, _level(level, lambda problem, entry=entry: fail(entry, problem))))
+        problem = functools.partial(fail, f"{key}.{_quote_key(code)}")
+        found.append((check_selector(code, codes, problem), _level(level, problem)))
     return tuple(found)
 
 
@@ -323,7 +370,9 @@ PROFILE_KEYS = ("profile", "profiles", "per-file-profiles")
 NOT_IN_PROFILES = ("extend", *PROFILE_KEYS)
 
 
-def parse_table(table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], keys: Iterable[str] = KEYS) -> dict:
+def parse_table(
+    table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], keys: Iterable[str] = KEYS
+) -> dict[str, Any]:
     """key -> checked value for every key of ``table``; an unknown key is an error listing ``keys``."""
     keys = tuple(keys)
     for key in table:
@@ -332,26 +381,106 @@ def parse_table(table: Mapping[str, Any], fail: Fail, codes: tuple[str, ...], ke
     return {key: KEY_PARSERS[key](key, value, fail, codes) for key, value in table.items()}
 
 
-def parse_config(table: Mapping[str, Any], path: Path, catalog: Iterable[str] | None = None) -> Config:
-    """Validate the keys of one file; every error names the key and the file."""
+def parse_config(
+    table: Mapping[str, Any], path: Path, catalog: Iterable[str] | None = None, chain: tuple[Path, ...] = ()
+) -> Config:
+    """Validate the keys of one file; every error names the key and the file.
+
+    The steps: the file's own keys, its profiles, the file it extends (laid under it),
+    then the profiles it picks (which may be those of the file it extends).
+    ``chain``: the files that extend this one, outermost first (a cycle is an error).
+    """
     codes = tuple(catalog) if catalog is not None else _catalog()
+    fail = _failing(path)
+    own = {key: value for key, value in table.items() if key not in NOT_IN_PROFILES}
+    config = _config(parse_table(own, fail, codes, (*KEYS, *NOT_IN_PROFILES)), path)
+    config = replace(config, profiles=_profiles(table.get("profiles", {}), fail, codes, path))
+    if "extend" in table:
+        parent = _load(_extend_target(table["extend"], path, fail, chain), codes, (*chain, path.resolve()))
+        config = inherit(parent, config, frozenset(table))
+    return _with_profile_choice(config, table, fail)
+
+
+def _failing(path: Path) -> Fail:
+    """The ``fail(key, problem)`` of one file: the error names the file and the key (as written in it)."""
     prefix = "tool.avalint." if path.name == "pyproject.toml" else ""
 
     def fail(key: str, problem: str) -> ConfigError:
         return ConfigError(f"{path}: {prefix}{key}: {problem}")
 
-    keys = (*KEYS, *PROFILE_KEYS)
-    own = {key: value for key, value in table.items() if key not in PROFILE_KEYS}
-    config = _config(parse_table(own, fail, codes, keys), path)
-    profiles = _profiles(table.get("profiles", {}), fail, codes, path)
-    config = replace(config, profiles=profiles)
-    per_file: tuple[tuple[str, str], ...] = ()
+    return fail
+
+
+def _with_profile_choice(config: Config, table: Mapping[str, Any], fail: Fail) -> Config:
+    """``per-file-profiles`` and ``profile``, checked against the profiles there are."""
+    per_file = config.per_file_profiles
     if "per-file-profiles" in table:
         per_file = _per_file_profiles(table["per-file-profiles"], fail, config)
-    profile = None
+    profile = config.profile
     if "profile" in table:
         profile = _profile_name("profile", table["profile"], fail, config)
     return replace(config, profile=profile, per_file_profiles=per_file)
+
+
+def _extend_target(value: Any, path: Path, fail: Fail, chain: tuple[Path, ...]) -> Path:
+    """The file ``extend`` names, relative to ``path``'s directory; a cycle is an error naming the files."""
+    target = (path.resolve().parent / _path("extend", value, fail, ())).resolve()
+    if target in (*chain, path.resolve()):
+        cycle = " -> ".join(source_label(link) for link in (*chain, path.resolve(), target))
+        raise fail("extend", f"the files extend each other in a cycle: {cycle}")
+    return target
+
+
+def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
+    """``child`` (whose table has the keys ``given``) laid over ``parent``, the file it extends
+    (ruff's ``extend``), the parent's globs re-anchored at the child's directory.
+
+    A key the child sets replaces the parent's (``exclude``, ``per-file-ignores``,
+    ``per-file-profiles``, ``profile``, ``fail-on`` …); the ``extend-…`` keys,
+    ``unfixable``, ``severity``, the options and the profiles add to the parent's;
+    the parent's selection is a layer below the child's.
+    """
+    rebase = functools.partial(_rebase, start=parent.root, end=child.root)
+
+    def chosen(key: str, own: Any, inherited: Any) -> Any:
+        return own if key in given else inherited
+
+    return replace(
+        child,
+        earlier_selections=(*parent.earlier_selections, parent.selection),
+        per_file_ignores=(
+            *chosen("per-file-ignores", (), tuple((rebase(g), codes) for g, codes in parent.per_file_ignores)),
+            *child.per_file_ignores,
+        ),
+        severity=parent.severity + child.severity,  # the child's win ties (resolve_severity)
+        exclude=chosen("exclude", child.exclude, parent.exclude and tuple(map(rebase, parent.exclude))),
+        extend_exclude=(*map(rebase, parent.extend_exclude), *child.extend_exclude),
+        options={**parent.options, **child.options},
+        option_sources={**parent.option_sources, **child.option_sources},
+        unfixable=(*parent.unfixable, *child.unfixable),
+        profiles={**parent.profiles, **child.profiles},
+        per_file_profiles=tuple((rebase(g), name) for g, name in parent.per_file_profiles),
+        profile=parent.profile,
+        **{
+            name: getattr(parent, name) if getattr(child, name) is None else getattr(child, name)
+            for name in _REPLACED
+        },
+    )
+
+
+_REPLACED = (
+    "fail_on", "unsafe_fixes", "force_exclude", "respect_gitignore", "output_format", "fixable", "baseline",
+    "html_thumbnails", "timeout",
+)
+
+
+def _rebase(pattern: str, start: Path, end: Path) -> str:
+    """A glob anchored at ``start`` as one anchored at ``end`` (a name-only glob matches anywhere)."""
+    stripped = pattern.strip()
+    if "/" not in stripped.rstrip("/") or start == end:
+        return pattern
+    stripped = stripped.strip("/").removeprefix("./")
+    return f"{Path(os.path.relpath(start, end)).as_posix()}/{stripped}"
 
 
 def _profiles(value: Any, fail: Fail, codes: tuple[str, ...], path: Path) -> dict[str, Config]:
@@ -431,7 +560,7 @@ def _config(values: Mapping[str, Any], path: Path, source: str | None = None) ->
     )
 
 
-def check_option(key: str, value: Any, fail) -> Any:
+def check_option(key: str, value: Any, fail: Problem) -> Any:
     """One rule option (SPEC §2), validated and normalized by its declaration; ``fail(problem)`` builds the error."""
     try:
         return OPTIONS[key].parse(value)
@@ -439,13 +568,13 @@ def check_option(key: str, value: Any, fail) -> Any:
         raise fail(str(error)) from None
 
 
-def _string_list(value: Any, fail) -> tuple[str, ...]:
+def _string_list(value: Any, fail: Problem) -> tuple[str, ...]:
     if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
         raise fail(f"must be a list of strings, not {_describe(value)}")
     return tuple(value)
 
 
-def _level(value: Any, fail) -> Severity:
+def _level(value: Any, fail: Problem) -> Severity:
     if value not in LEVELS:
         raise fail(f"must be one of {', '.join(LEVELS)}, not {_describe(value)}")
     return Severity(value)
@@ -471,7 +600,7 @@ def _catalog() -> tuple[str, ...]:
     return tuple(rules())
 
 
-def check_selector(selector: str, catalog: Iterable[str], fail) -> str:
+def check_selector(selector: str, catalog: Iterable[str], fail: Problem) -> str:
     """A code, a prefix of codes or ``ALL``, normalized; unknown ones are errors naming it."""
     text = selector.strip().upper()
     if text == "ALL":
@@ -596,6 +725,23 @@ def glob_matches(pattern: str, relative_path: str, skip: int = 0) -> bool:
     if not anchored:
         return any(regex.match(part) for part in parts[skip:])
     return any(regex.match("/".join(parts[: k + 1])) for k in range(skip, len(parts)))
+
+
+def components(relative_path: str) -> str:
+    """A relative path as ``glob_matches`` reads it: its components joined by ``/``, without ``.``."""
+    return "/".join(part for part in relative_path.split("/") if part not in ("", "."))
+
+
+def entry_excluded(patterns: Iterable[str], directory: str, name: str) -> bool:
+    """Whether a pattern names the entry ``name`` of ``directory`` (given by ``components``), testing
+    the entry alone: ``glob_matches`` with ``skip`` the depth of ``directory``, whose components
+    were tested already, for each pattern."""
+    path = f"{directory}/{name}" if directory else name
+    for pattern in patterns:
+        anchored, regex = _glob(pattern)
+        if regex is not None and regex.match(path if anchored else name):
+            return True
+    return False
 
 
 def relative_to_root(path: str | os.PathLike, root: Path) -> str:

@@ -20,9 +20,10 @@ UNREADABLE = "unreadable"
 
 def digest(path: str, size: int | None) -> tuple[str | None, bytes | None]:
     """SHA-256 of the file as it is now, and its bytes; (None, None) when it is gone or changed size."""
+    from avalint.reading import read_regular
+
     try:
-        with open(path, "rb") as handle:
-            data = handle.read()
+        data = read_regular(path)[0]  # a FIFO or a device swapped in since the check is not read
     except OSError:
         return None, None
     if size is not None and len(data) != size:
@@ -56,7 +57,7 @@ def rules_of(selected_for_run: frozenset[str], selected: frozenset[str], stopped
         entry = catalog[code]
         if code not in selected:
             skipped.append({"code": code, "reason": PER_FILE_IGNORES})
-        elif code == "AVA100":
+        elif entry.rule.reports_unreadable:
             ran.append(code)
         elif not readable:
             skipped.append({"code": code, "reason": UNREADABLE})
