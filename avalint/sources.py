@@ -18,6 +18,7 @@ its ``.ava`` files, each named by its URL.
 from __future__ import annotations
 
 import errno
+import io
 import os
 import stat
 import tarfile
@@ -40,6 +41,9 @@ class Member:
 
     archive: str
     name: str
+    # In an uncompressed tar: (the archive's identity when listed, where the bytes start, how many), so
+    # that a worker reads them at once instead of scanning every header of the archive first.
+    span: tuple[tuple[int, int, int], int, int] | None = None
 
 
 @dataclass(frozen=True)
@@ -89,7 +93,7 @@ def members(archive: str, display: str) -> list[Source]:
         reason = getattr(error, "strerror", None) or str(error) or type(error).__name__
         return [Source(display, archive, _problem(f"not a readable archive: {reason}"))]
     found = []
-    for name, link in entries:
+    for name, link, span in entries:
         if not name.lower().endswith(SUFFIX):
             continue
         shown = f"{display}{SEPARATOR}{name}"
@@ -98,28 +102,37 @@ def members(archive: str, display: str) -> list[Source]:
             refused = _problem("a link member, not followed")
         elif _unsafe(name):
             refused = _problem("a member named outside the archive, not followed")
-        found.append(Source(shown, archive, refused, member=Member(archive, name)))
+        found.append(Source(shown, archive, refused, member=Member(archive, name, span)))
     return found
 
 
-def _zip_entries(archive: str) -> list[tuple[str, bool]]:
+Entry = tuple[str, bool, tuple[tuple[int, int, int], int, int] | None]  # name, a link?, Member.span
+
+
+def _zip_entries(archive: str) -> list[Entry]:
     with zipfile.ZipFile(archive) as opened:
         return [
-            (info.filename, stat.S_ISLNK(info.external_attr >> 16))
+            (info.filename, stat.S_ISLNK(info.external_attr >> 16), None)
             for info in opened.infolist()
             if not info.is_dir()
         ]
 
 
-def _tar_entries(archive: str) -> list[tuple[str, bool]]:
+def _tar_entries(archive: str) -> list[Entry]:
+    identity = _identity(archive)
     with tarfile.open(archive) as opened:
-        return [(info.name, info.issym() or info.islnk()) for info in opened.getmembers() if not info.isdir()]
+        plain = isinstance(opened.fileobj, io.BufferedReader)  # not decompressed: its bytes lie in place
+        return [
+            (info.name, info.issym() or info.islnk(),
+             (identity, info.offset_data, info.size) if plain and info.isreg() else None)
+            for info in opened.getmembers() if not info.isdir()
+        ]
 
 
 def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> bytes:
     """A member's bytes, at most ``limit`` of them (counted as read); ``OSError`` otherwise."""
     try:
-        with _open_member(member) as stream:
+        with _open_member(member, limit) as stream:
             data = bytearray()
             while len(data) <= limit:
                 chunk = stream.read(min(CHUNK, limit + 1 - len(data)))
@@ -133,26 +146,54 @@ def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> byt
     raise _problem(f"member too large (over {limit} bytes, max-archive-member)")
 
 
-def _open_member(member: Member | Remote):
+def _open_member(member: Member | Remote, limit: int):
     if isinstance(member, Remote):
         import fsspec
 
         return fsspec.open(member.url, "rb").open()
+    if member.span is not None and member.span[0] == _identity(member.archive):
+        return _span(member.archive, *member.span[1:], limit)
     if member.archive.lower().endswith(".zip"):
         return _zip(member.archive).open(member.name)
-    opened = _tar(member.archive)
-    stream = opened.extractfile(opened.getmember(member.name))
+    opened, index = _tar(member.archive)
+    stream = opened.extractfile(index[member.name])
     if stream is None:
         raise _problem("not a regular member")
     return stream
+
+
+def _span(archive: str, start: int, size: int, limit: int) -> io.BytesIO:
+    """``size`` bytes of ``archive`` from ``start`` (no more than ``limit`` + 1 of them are read)."""
+    from avalint.reading import open_regular
+
+    wanted = min(size, limit + 1)
+    fd, _ = open_regular(archive)
+    try:
+        parts, done = [], 0
+        while done < wanted:
+            part = os.pread(fd, min(wanted - done, CHUNK * 64), start + done)
+            if not part:
+                raise _problem("it could not be read: the archive ends inside it")
+            parts.append(part)
+            done += len(part)
+    finally:
+        os.close(fd)
+    return io.BytesIO(b"".join(parts))
 
 
 def _zip(archive: str) -> zipfile.ZipFile:
     return _opened(archive, _identity(archive), zipfile.ZipFile)
 
 
-def _tar(archive: str) -> tarfile.TarFile:
-    return _opened(archive, _identity(archive), tarfile.open)
+def _tar(archive: str) -> tuple[tarfile.TarFile, dict[str, tarfile.TarInfo]]:
+    """The open archive and its members by name (the last of a name, as ``getmember``): ``getmember``
+    itself scans every member, once per member read."""
+    return _opened(archive, _identity(archive), _indexed_tar)
+
+
+def _indexed_tar(archive: str) -> tuple[tarfile.TarFile, dict[str, tarfile.TarInfo]]:
+    opened = tarfile.open(archive)
+    return opened, {info.name: info for info in opened.getmembers()}
 
 
 def _identity(archive: str) -> tuple[int, int, int]:

@@ -130,3 +130,32 @@ def test_fix_refuses_archives(project, invoke):
     assert result.exit_code == 2
     assert "never into an archive or a URL (a.zip)" in result.stderr
     assert path.read_bytes() == before
+
+
+def test_a_plain_tar_member_is_read_in_place_without_scanning_the_archive_again(project, invoke, monkeypatch):
+    from avalint import sources
+
+    members = {f"m{index}.ava": end_id_bytes() for index in range(3)}
+    tar_of(project / "plain.tar", members)
+    tar_of(project / "packed.tar.gz", members, "w:gz")
+    scans: list[str] = []
+    real = sources._indexed_tar
+    monkeypatch.setattr(sources, "_indexed_tar", lambda archive: scans.append(archive) or real(archive))
+    plain = invoke("check", *JSONL, "plain.tar")
+    assert files_of(plain.stdout) == [f"plain.tar!{name}" for name in members] and scans == []
+    packed = invoke("check", *JSONL, "packed.tar.gz")
+    assert files_of(packed.stdout) == [f"packed.tar.gz!{name}" for name in members] and scans == ["packed.tar.gz"]
+
+
+def test_a_plain_tar_member_over_the_limit_or_cut_short_is_ava100(project, invoke):
+    tar_of(project / "big.tar", {"big.ava": b"\1" * 300_000, "ok.ava": end_id_bytes()})
+    (project / "avalint.toml").write_text('select = ["AVA100", "AVA105"]\nmax-archive-member = 100000\n')
+    result = invoke("check", "--output-format", "json-lines", "big.tar")
+    assert [(file, code) for file, code, _ in findings(result)] == [("big.tar!big.ava", "AVA100"),
+                                                                    ("big.tar!ok.ava", "AVA105")]
+    assert "member too large (over 100000 bytes" in findings(result)[0][2]
+    (project / "avalint.toml").write_text('select = ["AVA100", "AVA105"]\n')
+    data = (project / "big.tar").read_bytes()
+    (project / "big.tar").write_bytes(data[:100_000])  # the first member's header claims more than is left
+    cut = invoke("check", "--output-format", "json-lines", "big.tar")
+    assert [code for _, code, _ in findings(cut)][:1] == ["AVA100"]
