@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Unpack
 
 from avalint._version import __version__
+from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS as _MAX_TEXTURE_PIXELS
 
 if TYPE_CHECKING:
     from avalint.api import BytesLike, RuleOptions, Selectors, Source, Writable
@@ -72,7 +73,7 @@ def __dir__() -> list[str]:
     return sorted({*globals(), *_HOME})
 
 
-def loads(data: BytesLike, *, max_texture_pixels: int = 16_777_216) -> Model:
+def loads(data: BytesLike, *, max_texture_pixels: int = _MAX_TEXTURE_PIXELS) -> Model:
     """Decode a file's bytes into a ``Model``.
 
     Nothing in the bytes raises: what the decoder noticed is in
@@ -88,7 +89,7 @@ def loads(data: BytesLike, *, max_texture_pixels: int = 16_777_216) -> Model:
     return _loads(data, max_texture_pixels=check_int("max_texture_pixels", max_texture_pixels))
 
 
-def load(source: Source, *, max_texture_pixels: int = 16_777_216) -> Model:
+def load(source: Source, *, max_texture_pixels: int = _MAX_TEXTURE_PIXELS) -> Model:
     """Read and decode a file: a path, a binary file object (read, not closed) or its bytes.
 
     A path that cannot be read raises ``avalint.ReadError`` (an ``OSError``).

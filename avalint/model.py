@@ -514,7 +514,7 @@ class BoneLayout:
 
     @property
     def count_offset(self) -> int:
-        return self.transform_offset + 36
+        return self.transform_offset + L.BONE_TRANSFORM_OFFSETS["count"]
 
     @property
     def vertices_offset(self) -> int:

@@ -23,6 +23,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS
 from avalint.errors import ConfigError
 
 
@@ -99,7 +100,7 @@ class Options:
         "the lowest and highest allowed color, transparency and specular color component, both inclusive.",
     )
     max_texture_pixels: int = option(
-        16_777_216, whole("pixels", 1),
+        DEFAULT_MAX_TEXTURE_PIXELS, whole("pixels", 1),
         "the most pixels (width × height) a texture may have before it is reported and left undecoded.",
     )
     max_archive_member: int = option(

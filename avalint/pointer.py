@@ -5,7 +5,10 @@ from __future__ import annotations
 from avalint.codec import layout as L
 from avalint.model import Model
 
-_GROUP = {"translate": 0, "rotate": 12, "roll": 24}
+_GROUP = {name: L.BONE_TRANSFORM_OFFSETS[name] for name in ("translate", "rotate", "roll")}
+_AT = L.PATCH_FIELD_OFFSETS
+# A patch's array fields: their elements by name (R6, R7), or None for the corners (by number, R5).
+_ELEMENT_INDEX = {"corners": None, "controls": L.CONTROL_INDEX, "attributes": L.ATTRIBUTE_INDEX}
 
 
 def locate(model: Model, pointer: str) -> tuple[int | None, int | None]:
@@ -61,30 +64,23 @@ def _locate_patch(model, layout, index, rest):
     if not rest:
         return base, record
     field = rest[0]
-    if field == "corners":
+    if field in _ELEMENT_INDEX:
+        start, whole = base + _AT[field], L.PATCH_FIELD_SIZES[field]
         if len(rest) == 1:
-            return base, 16
-        return base + 4 * int(rest[1]), 4
-    if field == "controls":
-        if len(rest) == 1:
-            return base + 16, 144
-        return base + 16 + 12 * L.CONTROL_INDEX[rest[1]], 12
-    if field == "attributes":
-        if len(rest) == 1:
-            return base + 160, 64
-        return base + 160 + 4 * L.ATTRIBUTE_INDEX[rest[1]], 4
+            return start, whole
+        names = _ELEMENT_INDEX[field]
+        size = whole // (4 if names is None else len(names))
+        return start + size * (int(rest[1]) if names is None else names[rest[1]]), size
     if field == "texture":
         sub = rest[1] if len(rest) > 1 else None
         size_offset = layout.texture_size_offsets.get(index)
-        if sub == "width":
-            return base + 224, 4
-        if sub == "height":
-            return base + 228, 4
+        if sub in ("width", "height"):
+            return base + _AT[sub], 4
         if size_offset is None:
-            return (base + 224, 8) if sub is None else (None, None)
+            return (base + _AT["width"], 8) if sub is None else (None, None)
         chunk = len(texture.chunk)
         if sub is None:
-            return base + 224, 12 + chunk
+            return base + _AT["width"], 12 + chunk
         if sub == "size":
             return size_offset, 4
         if sub == "rows" and len(rest) > 2:

@@ -13,6 +13,7 @@ import struct
 import numpy as np
 
 from avalint.codec import layout as L
+from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS
 from avalint.model import Anomaly, Bone, BoneLayout, Layout, Model, Patches, Texture
 from avalint.wording import plural
 
@@ -29,32 +30,36 @@ class _Stop(Exception):
     """Decoding cannot go on; the anomaly saying why is already recorded."""
 
 
+# The fields of a patch record in file order: field, pointer prefix, element names (R5–R8).
+_PATCH_POINTERS = (
+    ("corners", "corners", ("0", "1", "2", "3")),
+    ("controls", "controls", L.CONTROL_NAMES),
+    ("attributes", "attributes", L.ATTRIBUTE_NAMES),
+    ("width", "texture", ("width",)),
+    ("height", "texture", ("height",)),
+)
 
 
 def _patch_field(offset_in_record: int) -> tuple[str, int, int]:
     """(pointer suffix, field start, field length) of a byte inside a patch record."""
-    if offset_in_record < 16:
-        k = offset_in_record // 4
-        return f"corners/{k}", 4 * k, 4
-    if offset_in_record < 160:
-        k = (offset_in_record - 16) // 12
-        return f"controls/{L.CONTROL_NAMES[k]}", 16 + 12 * k, 12
-    if offset_in_record < 224:
-        k = (offset_in_record - 160) // 4
-        return f"attributes/{L.ATTRIBUTE_NAMES[k]}", 160 + 4 * k, 4
-    if offset_in_record < 228:
-        return "texture/width", 224, 4
-    return "texture/height", 228, 4
+    for field, prefix, elements in reversed(_PATCH_POINTERS):
+        start = L.PATCH_FIELD_OFFSETS[field]
+        if offset_in_record >= start:
+            size = L.PATCH_FIELD_SIZES[field] // len(elements)
+            k = (offset_in_record - start) // size
+            return f"{prefix}/{elements[k]}", start + size * k, size
+    raise ValueError(offset_in_record)  # unreachable: the first field starts at 0
 
 
 _BONE_FIELDS = (
     ("progeny", 0, 4), ("sibling", 4, 4),
 )
+_COUNT_AT = L.BONE_TRANSFORM_OFFSETS["count"]  # 36: the vertex count after the 9 transform floats (R13)
 _TRANSFORM_FIELDS = tuple(
-    (f"{group}/{axis}", 12 * g + 4 * a, 4)
-    for g, group in enumerate(("translate", "rotate", "roll"))
+    (f"{group}/{axis}", L.BONE_TRANSFORM_OFFSETS[group] + 4 * a, 4)
+    for group in ("translate", "rotate", "roll")
     for a, axis in enumerate("xyz")
-) + (("vertices", 36, 4),)
+) + (("vertices", _COUNT_AT, 4),)
 
 
 class _PatchColumns:
@@ -88,7 +93,7 @@ def _built_bones(data: bytes, records: list) -> tuple[list[Bone], list[BoneLayou
     raw = np.frombuffer(data, np.uint8)
     transform_at = np.array(name_ends, np.int64) + 1
     # Gathered copies: views of the file would keep all of its bytes alive with the model.
-    transforms = raw[transform_at[:, None] + np.arange(36)].view("<f4").astype(np.float32).reshape(-1, 3, 3)
+    transforms = raw[transform_at[:, None] + np.arange(_COUNT_AT)].view("<f4").astype(np.float32).reshape(-1, 3, 3)
     count = np.array(counts, np.int64)
     ends = np.cumsum(count)
     within = np.arange(int(ends[-1]), dtype=np.int64) - np.repeat(ends - count, count)
@@ -182,7 +187,6 @@ class _Decoder:
                 fit=fit,
                 missing=value * record_size - left,
             )
-            return value, offset
         return value, offset
 
     # -- sections ----------------------------------------------------------------
@@ -420,7 +424,7 @@ class _Decoder:
         try:
             while pending:
                 name_end = find(b"\0", pos + L.BONE_FLAGS_SIZE) if pos + L.BONE_FLAGS_SIZE <= size else -1
-                count_offset = name_end + 1 + 36
+                count_offset = name_end + 1 + _COUNT_AT
                 if name_end < 0 or count_offset + 4 > size:
                     return
                 (count,) = count_at(data, count_offset)
@@ -477,7 +481,7 @@ class _Decoder:
         transform = np.frombuffer(self.data, L.BONE_TRANSFORM_DTYPE, 1, transform_offset)[0]
         self.pos = transform_offset + L.BONE_TRANSFORM_SIZE
         count = int(transform["count"])
-        count_offset = transform_offset + 36
+        count_offset = transform_offset + _COUNT_AT
         left = self.remaining()
         # Copies: a view would keep the whole file's bytes alive as long as the model.
         bone = Bone(
@@ -545,7 +549,7 @@ class _Decoder:
             self.pos = self.size
 
 
-def loads(data: bytes | bytearray | memoryview, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS) -> Model:
+def loads(data: bytes | bytearray | memoryview, *, max_texture_pixels: int = DEFAULT_MAX_TEXTURE_PIXELS) -> Model:
     """Decode AVA v1 bytes into a ``Model``; anomalies are recorded, never raised."""
     if isinstance(data, (bytearray, memoryview)):
         data = bytes(data)

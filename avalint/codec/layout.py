@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS as DEFAULT_MAX_TEXTURE_PIXELS
+from avalint.codec.limits import RLE_MAX_EXPANSION as RLE_MAX_EXPANSION
+
 MAGIC = b"B"
 VERSION = 1
 
@@ -49,7 +52,8 @@ PATCH_DTYPE = np.dtype(
 )
 PATCH_SIZE = PATCH_DTYPE.itemsize  # 232
 assert PATCH_SIZE == 232
-PATCH_FIELD_OFFSETS = {name: PATCH_DTYPE.fields[name][1] for name in PATCH_DTYPE.names}
+PATCH_FIELD_OFFSETS = {name: PATCH_DTYPE.fields[name][1] for name in PATCH_DTYPE.names}  # 0, 16, 160, 224, 228
+PATCH_FIELD_SIZES = {name: PATCH_DTYPE.fields[name][0].itemsize for name in PATCH_DTYPE.names}  # 16, 144, 64, 4, 4
 TEXTURE_SIZE_FIELD = 4  # R8: present only when (width, height) != (0, 0)
 
 # Grid positions (row-major p1..p16, 0-based) of the stored points.
@@ -73,7 +77,7 @@ BONE_TRANSFORM_DTYPE = np.dtype(
 )
 BONE_FLAGS_SIZE = BONE_FLAGS_DTYPE.itemsize  # 8
 BONE_TRANSFORM_SIZE = BONE_TRANSFORM_DTYPE.itemsize  # 40
+# translate 0, rotate 12, roll 24, count 36: from the start of the transform (the byte after the name's NUL).
+BONE_TRANSFORM_OFFSETS = {name: BONE_TRANSFORM_DTYPE.fields[name][1] for name in BONE_TRANSFORM_DTYPE.names}
 BONE_MIN_SIZE = BONE_FLAGS_SIZE + 1 + BONE_TRANSFORM_SIZE  # empty name: 49 bytes
 
-DEFAULT_MAX_TEXTURE_PIXELS = 16_777_216
-RLE_MAX_EXPANSION = 64  # R12: a 2-byte packet yields at most 128 bytes
