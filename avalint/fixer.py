@@ -32,8 +32,8 @@ from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Diagnostic, Severity, json_ready
 from avalint.engine import Settings, _diagnostic, run_rules
 from avalint.errors import InternalError, VerificationError
-from avalint.facts import repack_losses
-from avalint.model import DECODE_FAILURES, Model
+from avalint.facts import format_number, format_point, repack_losses
+from avalint.model import DECODE_FAILURES, Model, same_bits
 from avalint.rule import Context, Problem
 from avalint.wording import plural
 
@@ -230,7 +230,7 @@ def fix_bytes(
             ) from error
         if new_data == current:
             # Acceptable only when every finding given is one another rule's fix repairs.
-            _verify_repaired(code, entry.rule, found, settings, catalog, unsafe, file)
+            _verify_repaired(code, entry.rule, found, catalog, file)
             continue
         new_model = loads(new_data, max_texture_pixels=max_pixels)
         new_ctx, new_found = _check(new_model, settings, catalog)
@@ -348,7 +348,7 @@ def _errors(found, settings: Settings, catalog) -> list[tuple[str, str, str]]:
     ]
 
 
-def _verify_repaired(code, rule, found, settings, catalog, unsafe, file) -> None:
+def _verify_repaired(code, rule, found, catalog, file) -> None:
     """After the fix of ``code``, each of its fixable findings is gone or handed over to another rule."""
     left = [problem for problem in found.get(code, []) if problem.fixable]
     handed = _handed_over(code, found, catalog)
@@ -365,7 +365,7 @@ def _verify(code, rule, model, found, new_model, new_found, settings, catalog, u
     if not new_model.complete:
         failure = next(a for a in new_model.decoder_anomalies if a.code in DECODE_FAILURES)
         raise VerificationError(code, f"{name} wrote bytes that do not decode: {failure.code} {failure.message}")
-    _verify_repaired(code, rule, new_found, settings, catalog, unsafe, file)
+    _verify_repaired(code, rule, new_found, catalog, file)
     # Errors are compared by count per code: a fix that drops a record or a
     # repeated index moves the pointers of the findings after it.
     before = Counter(error[0] for error in _errors(found, settings, catalog))
@@ -417,10 +417,6 @@ def _refusal(model: Model) -> str:
 # -- content -------------------------------------------------------------------
 
 
-def _bits(a: np.ndarray, b: np.ndarray) -> bool:
-    return a.shape == b.shape and a.tobytes() == b.tobytes()
-
-
 def _texture_difference(index: int, a, b) -> str | None:
     pointer = f"/patches/{index}/texture"
     if (a.width, a.height) != (b.width, b.height):
@@ -454,13 +450,13 @@ def content_difference(a: Model, b: Model) -> str | None:
     for name in ("magic", "header_id", "version", "reserved", "trailing"):
         if getattr(a, name) != getattr(b, name):
             return f"the {name.replace('_', ' ')} changed"
-    if not _bits(a.vertices, b.vertices):
+    if not same_bits(a.vertices, b.vertices):
         return f"the vertices changed ({len(a.vertices)} -> {len(b.vertices)} vertices)"
     pa, pb = a.patches, b.patches
     if len(pa) != len(pb):
         return f"the patch count changed ({len(pa)} -> {len(pb)})"
     for part in ("corners", "controls", "attributes"):
-        if not _bits(getattr(pa, part), getattr(pb, part)):
+        if not same_bits(getattr(pa, part), getattr(pb, part)):
             return f"the patches' {part} changed"
     if pa.textures.keys() != pb.textures.keys():
         return "the set of textured patches changed"
@@ -478,7 +474,7 @@ def content_difference(a: Model, b: Model) -> str | None:
         if x.name != y.name or x.parent != y.parent:
             return f"/bones/{index}: name or parent changed"
         for part in ("translate", "rotate", "roll"):
-            if not _bits(getattr(x, part), getattr(y, part)):
+            if not same_bits(getattr(x, part), getattr(y, part)):
                 return f"/bones/{index}/{part} changed"
         if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
             return f"/bones/{index}/vertices: the set of vertices changed"
@@ -488,14 +484,6 @@ def content_difference(a: Model, b: Model) -> str | None:
 # -- describing what changed (--diff) -----------------------------------------
 
 CHANGES_PER_SECTION = 12
-
-
-def _num(value) -> str:
-    return f"{float(value):.9g}"
-
-
-def _vec(values) -> str:
-    return "(" + ", ".join(_num(v) for v in values) + ")"
 
 
 def _ints(values, limit: int = 16) -> str:
@@ -590,7 +578,7 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
         )
     else:
         for i in _differing_rows(a.vertices, b.vertices).tolist():
-            out.add(f"/vertices/{i}", _vec(a.vertices[i]), _vec(b.vertices[i]))
+            out.add(f"/vertices/{i}", format_point(a.vertices[i]), format_point(b.vertices[i]))
 
     pa, pb = a.patches, b.patches
     out.section()
@@ -602,14 +590,18 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
         out.section()
         for i in _differing_rows(pa.controls, pb.controls).tolist():
             for k in _differing_rows(pa.controls[i], pb.controls[i]).tolist():
-                out.add(f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}", _vec(pa.controls[i, k]), _vec(pb.controls[i, k]))
+                out.add(
+                    f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}",
+                    format_point(pa.controls[i, k]),
+                    format_point(pb.controls[i, k]),
+                )
         out.section()
         for i in _differing_rows(pa.attributes, pb.attributes).tolist():
             for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
                 out.add(
                     f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
-                    _num(pa.attributes[i, k]),
-                    _num(pb.attributes[i, k]),
+                    format_number(pa.attributes[i, k]),
+                    format_number(pb.attributes[i, k]),
                 )
         out.section()
         for i in sorted(pa.textures.keys() | pb.textures.keys()):
@@ -633,9 +625,9 @@ def describe(a: Model, b: Model) -> tuple[list[Change], int]:
             if x.parent != y.parent:
                 out.add(f"/bones/{j}/parent", str(x.parent), str(y.parent))
             for part in ("translate", "rotate", "roll"):
-                if not _bits(getattr(x, part), getattr(y, part)):
-                    out.add(f"/bones/{j}/{part}", _vec(getattr(x, part)), _vec(getattr(y, part)))
-            if not _bits(x.vertices, y.vertices):
+                if not same_bits(getattr(x, part), getattr(y, part)):
+                    out.add(f"/bones/{j}/{part}", format_point(getattr(x, part)), format_point(getattr(y, part)))
+            if not same_bits(x.vertices, y.vertices):
                 out.add(f"/bones/{j}/vertices", _ints(x.vertices), _ints(y.vertices))
 
     out.section()

@@ -310,9 +310,9 @@ class Patch:
         if not isinstance(other, Patch):
             return NotImplemented
         return (
-            _same_bits(self.corners, other.corners)
-            and _same_bits(self.controls, other.controls)
-            and _same_bits(self._patches.attributes[self.index], other._patches.attributes[other.index])
+            same_bits(self.corners, other.corners)
+            and same_bits(self.controls, other.controls)
+            and same_bits(self._patches.attributes[self.index], other._patches.attributes[other.index])
             and self.texture == other.texture
         )
 
@@ -391,9 +391,9 @@ class Patches(Sequence[Patch]):
         if not isinstance(other, Patches):
             return NotImplemented
         return (
-            _same_bits(self.corners, other.corners)
-            and _same_bits(self.controls, other.controls)
-            and _same_bits(self.attributes, other.attributes)
+            same_bits(self.corners, other.corners)
+            and same_bits(self.controls, other.controls)
+            and same_bits(self.attributes, other.attributes)
             and self.textures.keys() == other.textures.keys()
             and all(self.textures[i] == other.textures[i] for i in self.textures)
         )
@@ -404,7 +404,7 @@ class Patches(Sequence[Patch]):
         return f"Patches({len(self)}, {len(self.textures)} textured)"
 
 
-def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
     """Bit-exact equality (NaN payloads included), as a round trip needs."""
     return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
@@ -483,10 +483,10 @@ class Bone:
         return (
             self.name == other.name
             and self.parent == other.parent
-            and _same_bits(self.translate, other.translate)
-            and _same_bits(self.rotate, other.rotate)
-            and _same_bits(self.roll, other.roll)
-            and _same_bits(self.vertices, other.vertices)
+            and same_bits(self.translate, other.translate)
+            and same_bits(self.rotate, other.rotate)
+            and same_bits(self.roll, other.roll)
+            and same_bits(self.vertices, other.vertices)
             and _written_flags(self.stored_flags) == _written_flags(other.stored_flags)
         )
 
@@ -640,7 +640,7 @@ class Model:
         if not isinstance(other, Model):
             return NotImplemented
         return (
-            _same_bits(self.vertices, other.vertices)
+            same_bits(self.vertices, other.vertices)
             and self.patches == other.patches
             and self.bones == other.bones
             and self.header_id == other.header_id

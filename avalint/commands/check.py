@@ -227,18 +227,7 @@ def rule_infos() -> dict:
     from avalint.registry import rules
     from avalint.reporters import RuleInfo
 
-    return {
-        code: RuleInfo(
-            code=code,
-            name=entry.rule.name,
-            severity=entry.rule.severity,
-            fix=None if entry.rule.fix is None else entry.rule.fix.value,
-            summary=entry.rule.summary,
-            doc=entry.doc,
-            fix_summary=entry.rule.fix_summary,
-        )
-        for code, entry in rules().items()
-    }
+    return {code: RuleInfo.of(entry) for code, entry in rules().items()}
 
 
 def build_report(run, reports, output_format, output, statistics, to_terminal):

@@ -12,20 +12,9 @@ from avalint.commands.common import Failure, echo, reporting_errors
 def rule_rows() -> list[dict]:
     """Every rule as data: what ``rules --json`` prints."""
     from avalint.registry import rules as registry
+    from avalint.reporters import RuleInfo
 
-    return [
-        {
-            "code": code,
-            "name": entry.rule.name,
-            "severity": entry.rule.severity.value,
-            "fix": None if entry.rule.fix is None else entry.rule.fix.value,
-            "default_enabled": entry.rule.default_enabled,
-            "summary": entry.rule.summary,
-            "fix_summary": entry.rule.fix_summary if entry.rule.fix is not None else None,
-            "options": entry.rule.option_defaults(),
-        }
-        for code, entry in registry().items()
-    ]
+    return [RuleInfo.of(entry).to_dict() for entry in registry().values()]
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})

@@ -16,9 +16,13 @@ from collections import Counter
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
+from typing import TYPE_CHECKING, Any
 
 from avalint.diagnostics import Diagnostic, Severity
 from avalint.wording import plural
+
+if TYPE_CHECKING:
+    from avalint.registry import RuleEntry
 
 # output format -> (module, function)
 FORMATS = {
@@ -65,6 +69,37 @@ class RuleInfo:
     summary: str
     doc: str = ""
     fix_summary: str | None = None
+    default_enabled: bool = True
+    options: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    @classmethod
+    def of(cls, entry: RuleEntry) -> RuleInfo:
+        """The metadata of a registry entry."""
+        rule = entry.rule
+        return cls(
+            code=rule.code,
+            name=rule.name,
+            severity=rule.severity,
+            fix=None if rule.fix is None else rule.fix.value,
+            summary=rule.summary,
+            doc=entry.doc,
+            fix_summary=rule.fix_summary,
+            default_enabled=rule.default_enabled,
+            options=rule.option_defaults(),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The rule as data: a row of ``rules --json``."""
+        return {
+            "code": self.code,
+            "name": self.name,
+            "severity": self.severity.value,
+            "fix": self.fix,
+            "default_enabled": self.default_enabled,
+            "summary": self.summary,
+            "fix_summary": self.fix_summary if self.fix is not None else None,
+            "options": self.options,
+        }
 
     @property
     def description(self) -> str:
@@ -198,10 +233,9 @@ class Report:
 
         if file.path is None:
             return quote(os.fsencode(file.file.replace(os.sep, "/"))), True
-        absolute = os.path.abspath(file.path)
-        relative = os.path.relpath(absolute, self.cwd) if _same_drive(absolute, self.cwd) else None
-        if relative is None or relative == ".." or relative.startswith(".." + os.sep):
-            return Path(absolute).as_uri(), False
+        relative = self._below_cwd(file.path)
+        if relative is None:
+            return Path(os.path.abspath(file.path)).as_uri(), False
         # The name's bytes, percent-encoded: lossless whatever they are (Path.as_uri does the same).
         return quote(os.fsencode(PurePosixPath(*Path(relative).parts).as_posix())), True
 
@@ -209,12 +243,18 @@ class Report:
         """The file's path as ``/``-separated text relative to the working directory, when it can be."""
         if file.path is None:
             return file.file
-        absolute = os.path.abspath(file.path)
-        if _same_drive(absolute, self.cwd):
-            relative = os.path.relpath(absolute, self.cwd)
-            if relative != ".." and not relative.startswith(".." + os.sep):
-                return Path(relative).as_posix()
-        return Path(absolute).as_posix()
+        relative = self._below_cwd(file.path)
+        return Path(os.path.abspath(file.path) if relative is None else relative).as_posix()
+
+    def _below_cwd(self, path: str) -> str | None:
+        """``path`` relative to the working directory when it lies below it, else None."""
+        absolute = os.path.abspath(path)
+        if not _same_drive(absolute, self.cwd):
+            return None
+        relative = os.path.relpath(absolute, self.cwd)
+        if relative == ".." or relative.startswith(".." + os.sep):
+            return None
+        return relative
 
 
 def _same_drive(a: str, b: str) -> bool:
