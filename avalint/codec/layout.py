@@ -52,8 +52,16 @@ PATCH_DTYPE = np.dtype(
 )
 PATCH_SIZE = PATCH_DTYPE.itemsize  # 232
 assert PATCH_SIZE == 232
-PATCH_FIELD_OFFSETS = {name: PATCH_DTYPE.fields[name][1] for name in PATCH_DTYPE.names}  # 0, 16, 160, 224, 228
-PATCH_FIELD_SIZES = {name: PATCH_DTYPE.fields[name][0].itemsize for name in PATCH_DTYPE.names}  # 16, 144, 64, 4, 4
+
+
+def _fields(dtype: np.dtype) -> dict[str, tuple[int, int]]:
+    """(offset, size) of each field of a structured dtype, in record order."""
+    assert dtype.fields is not None
+    return {name: (int(spec[1]), spec[0].itemsize) for name, spec in dtype.fields.items()}
+
+
+PATCH_FIELD_OFFSETS = {name: at for name, (at, _) in _fields(PATCH_DTYPE).items()}  # 0, 16, 160, 224, 228
+PATCH_FIELD_SIZES = {name: size for name, (_, size) in _fields(PATCH_DTYPE).items()}  # 16, 144, 64, 4, 4
 TEXTURE_SIZE_FIELD = 4  # R8: present only when (width, height) != (0, 0)
 
 # Grid positions (row-major p1..p16, 0-based) of the stored points.
@@ -78,6 +86,6 @@ BONE_TRANSFORM_DTYPE = np.dtype(
 BONE_FLAGS_SIZE = BONE_FLAGS_DTYPE.itemsize  # 8
 BONE_TRANSFORM_SIZE = BONE_TRANSFORM_DTYPE.itemsize  # 40
 # translate 0, rotate 12, roll 24, count 36: from the start of the transform (the byte after the name's NUL).
-BONE_TRANSFORM_OFFSETS = {name: BONE_TRANSFORM_DTYPE.fields[name][1] for name in BONE_TRANSFORM_DTYPE.names}
+BONE_TRANSFORM_OFFSETS = {name: at for name, (at, _) in _fields(BONE_TRANSFORM_DTYPE).items()}
 BONE_MIN_SIZE = BONE_FLAGS_SIZE + 1 + BONE_TRANSFORM_SIZE  # empty name: 49 bytes
 
