@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Unpack
 
 from avalint._version import __version__
-from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS as _MAX_TEXTURE_PIXELS
+from avalint.limits import DEFAULT_MAX_TEXTURE_PIXELS as _MAX_TEXTURE_PIXELS
 
 if TYPE_CHECKING:
     from avalint.api import BytesLike, RuleOptions, Selectors, Source, Writable

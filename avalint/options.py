@@ -23,8 +23,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS
 from avalint.errors import ConfigError
+from avalint.limits import DEFAULT_MAX_TEXTURE_PIXELS
 
 
 class InvalidOption(ConfigError):

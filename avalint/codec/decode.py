@@ -13,7 +13,7 @@ import struct
 import numpy as np
 
 from avalint.codec import layout as L
-from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS
+from avalint.limits import DEFAULT_MAX_TEXTURE_PIXELS
 from avalint.model import Anomaly, Bone, BoneLayout, Layout, Model, Patches, Texture
 from avalint.wording import plural
 

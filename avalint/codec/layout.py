@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from avalint.codec.limits import DEFAULT_MAX_TEXTURE_PIXELS as DEFAULT_MAX_TEXTURE_PIXELS
-from avalint.codec.limits import RLE_MAX_EXPANSION as RLE_MAX_EXPANSION
+from avalint.limits import DEFAULT_MAX_TEXTURE_PIXELS as DEFAULT_MAX_TEXTURE_PIXELS
+from avalint.limits import RLE_MAX_EXPANSION as RLE_MAX_EXPANSION
 
 MAGIC = b"B"
 VERSION = 1

@@ -1,4 +1,5 @@
-"""The numeric bounds of decoding, without numpy: ``import avalint`` reads them for its signatures."""
+"""The numeric bounds of decoding, in a module of their own: `import avalint` reads them for its signatures
+without loading numpy or the codec."""
 
 from __future__ import annotations
 
