@@ -17,37 +17,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from avalint.codec import layout as L
+from avalint.codec.anomaly import Anomaly as Anomaly
 from avalint.errors import ModelError, TextureError, UnknownNameError
-
-
-@dataclass(frozen=True)
-class Anomaly:
-    """Something the decoder noticed in the bytes, recorded instead of raised.
-
-    ``code`` is the catalog code of the rule that reports it; ``offset`` and
-    ``length`` are absolute byte positions in the file; ``details`` carries the
-    numbers a message or a fix needs.
-    """
-
-    code: str
-    pointer: str
-    offset: int | None
-    length: int | None
-    message: str
-    details: dict = field(default_factory=dict, compare=False)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: code, pointer, offset, length, message and details."""
-        from avalint.diagnostics import json_ready
-
-        return {
-            "code": self.code,
-            "pointer": self.pointer,
-            "offset": self.offset,
-            "length": self.length,
-            "message": self.message,
-            "details": json_ready(self.details),
-        }
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -171,15 +142,9 @@ class Texture:
                     f"but its {len(self._chunk)} bytes of RLE data can yield at most "
                     f"{L.RLE_MAX_EXPANSION * len(self._chunk)} (R12); it is not decoded"
                 )
-            from avalint.codec import rle
+            from avalint.codec.texture import decode_pixels
 
-            scan = self.scan
-            planes = None
-            if len(scan.overruns) and scan.stream_exact:
-                planes = rle.decode_stream(self._chunk, self.width, self.height)
-            if planes is None:
-                planes = rle.decode_rows(self._chunk, self.width, self.height)
-            self._pixels = _frozen(rle.planes_to_pixels(planes, self.width, self.height))
+            self._pixels = _frozen(decode_pixels(self._chunk, self.width, self.height, self.scan))
         return self._pixels
 
     def release_pixels(self) -> None:
@@ -616,12 +581,13 @@ class Model:
         Recomputed when a texture is replaced or removed (a repacked texture
         has no stored chunk, hence none of its old findings).
         """
-        from avalint.codec.decode import texture_anomalies
+        from avalint.codec.texture import texture_anomalies
 
         textures = tuple(self.patches.textures.items())
         cached = self.__dict__.get("_texture_anomalies")
         if cached is None or not _same_textures(cached[0], textures):
-            cached = (textures, texture_anomalies(self))
+            offsets = None if self.layout is None else self.layout.texture_size_offsets
+            cached = (textures, texture_anomalies(self.patches.textures, offsets))
             self.__dict__["_texture_anomalies"] = cached
         return cached[1]
 

@@ -26,3 +26,28 @@ def test_a_texture_needs_pixels_or_a_chunk_and_pixels_of_the_right_shape():
 def test_patch_arrays_must_agree():
     with pytest.raises(ValueError):
         Patches(np.zeros((2, 4), np.int32), np.zeros((3, 12, 3), np.float32))
+
+
+def test_the_model_holds_data_and_never_reaches_back_into_the_decoder():
+    """bytes -> decode -> model: decoding a texture and scanning it are the codec's (STYLE, data flows one way)."""
+    import ast
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import avalint.model
+
+    tree = ast.parse(Path(avalint.model.__file__).read_text(encoding="utf-8"))
+    imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
+    assert "avalint.codec.decode" not in imported
+    # A 1 x 1 texture with two bytes of slack after its last channel row (AVA304): its pixels and findings.
+    code = (
+        "import sys\n"
+        "import avalint.model as m\n"
+        "texture = m.Texture(1, 1, b'\\x00\\x01\\x00\\x02\\x00\\x03\\x00\\x04\\x00\\x05')\n"
+        "model = m.Model([(0, 0, 0)] * 4, m.Patches([[0, 1, 2, 3]], textures={0: texture}))\n"
+        "print(texture.pixels.tolist(), [a.code for a in model.anomalies], 'avalint.codec.decode' in sys.modules)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.stdout.split() == ["[[[1,", "2,", "3,", "4]]]", "['AVA304']", "False"], result.stderr

@@ -13,8 +13,9 @@ import struct
 import numpy as np
 
 from avalint.codec import layout as L
+from avalint.codec.anomaly import Anomaly
 from avalint.limits import DEFAULT_MAX_TEXTURE_PIXELS
-from avalint.model import Anomaly, Bone, BoneLayout, Layout, Model, Patches, Texture
+from avalint.model import Bone, BoneLayout, Layout, Model, Patches, Texture
 from avalint.wording import plural
 
 
@@ -556,90 +557,3 @@ def loads(data: bytes | bytearray | memoryview, *, max_texture_pixels: int = DEF
     elif not isinstance(data, bytes):
         raise TypeError(f"loads() takes bytes, not {type(data).__name__}")
     return _Decoder(data, max_texture_pixels).run()
-
-
-def texture_anomalies(model: Model) -> list[Anomaly]:
-    """AVA301–AVA304 of every stored, decodable texture, from its scan."""
-    from avalint.codec.rle import CHANNELS
-
-    found: list[Anomaly] = []
-    layout = model.layout
-    for index in sorted(model.patches.textures):
-        texture = model.patches.textures[index]
-        scan = texture.scan
-        if scan is None or scan.ok:
-            continue
-        base = None
-        if layout is not None and index in layout.texture_size_offsets:
-            base = layout.texture_size_offsets[index] + 4
-
-        def at(rel: int, base: int | None = base) -> int | None:
-            return None if base is None else base + int(rel)
-
-        pointer = f"/patches/{index}/texture"
-        chunk = texture.chunk
-        for row, packet, excess in scan.overruns.tolist():
-            y, channel = divmod(row, 4)
-            # The whole packet: a run is 2 bytes, a literal n + 2 (R11).
-            control = chunk[packet]
-            length = 2 if control > 0x80 else min(control + 2, len(chunk) - packet)
-            found.append(
-                Anomaly(
-                    "AVA301",
-                    f"{pointer}/rows/{y}/{CHANNELS[channel]}",
-                    at(packet),
-                    length,
-                    f"a packet at chunk offset {packet} of the texture of patch {index} runs "
-                    f"{plural(excess, 'byte')} past the end "
-                    f"of its {CHANNELS[channel]} channel row (pixel row {y}, {plural(texture.width, 'byte')})",
-                    {
-                        "row": row,
-                        "y": y,
-                        "channel": CHANNELS[channel],
-                        "excess": excess,
-                        "patch": index,
-                        "stream_exact": scan.stream_exact,
-                    },
-                )
-            )
-        if len(scan.noops):
-            first = int(scan.noops[0])
-            found.append(
-                Anomaly(
-                    "AVA302",
-                    pointer,
-                    at(first),
-                    1,
-                    f"the texture of patch {index} uses the -128 no-op control byte {plural(len(scan.noops), 'time')}, "
-                    f"first at chunk offset {first}; conforming writers never emit it",
-                    {"count": len(scan.noops), "first": first, "patch": index},
-                )
-            )
-        if scan.truncated_offset is not None:
-            row = scan.rows_complete
-            y, channel = divmod(row, 4)
-            found.append(
-                Anomaly(
-                    "AVA303",
-                    f"{pointer}/rows/{y}/{CHANNELS[channel]}",
-                    at(scan.truncated_offset),
-                    scan.size - scan.truncated_offset or None,
-                    f"the texture data of patch {index} ends in channel row {row} ({CHANNELS[channel]}, pixel row {y}) "
-                    f"after {scan.rows_complete} of {4 * texture.height} rows: "
-                    f"{plural(scan.missing, 'pixel byte')} {_are(scan.missing)} missing",
-                    {"rows_complete": scan.rows_complete, "missing": scan.missing, "patch": index},
-                )
-            )
-        if scan.slack:
-            found.append(
-                Anomaly(
-                    "AVA304",
-                    pointer,
-                    at(scan.consumed),
-                    scan.slack,
-                    f"{plural(scan.slack, 'byte')} {_are(scan.slack)} left in the texture chunk of patch {index} "
-                    "after its last channel row",
-                    {"slack": scan.slack, "patch": index},
-                )
-            )
-    return found
