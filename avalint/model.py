@@ -131,6 +131,8 @@ class Texture:
         an overrunning packet clipped at its row's end and missing bytes zero.
         """
         if self._pixels is None:
+            chunk = self._chunk
+            assert chunk is not None  # a texture without pixels has its chunk (__init__)
             if not self.decodable:
                 raise TextureError(
                     f"a {self.width} x {self.height} texture cannot be decoded"
@@ -139,12 +141,12 @@ class Texture:
             if not self.fillable:
                 raise TextureError(
                     f"a {self.width} x {self.height} texture needs {4 * self.width * self.height} bytes of pixels, "
-                    f"but its {len(self._chunk)} bytes of RLE data can yield at most "
-                    f"{L.RLE_MAX_EXPANSION * len(self._chunk)} (R12); it is not decoded"
+                    f"but its {len(chunk)} bytes of RLE data can yield at most "
+                    f"{L.RLE_MAX_EXPANSION * len(chunk)} (R12); it is not decoded"
                 )
             from avalint.codec.texture import decode_pixels
 
-            self._pixels = _frozen(decode_pixels(self._chunk, self.width, self.height, self.scan))
+            self._pixels = _frozen(decode_pixels(chunk, self.width, self.height, self.scan))
         return self._pixels
 
     def release_pixels(self) -> None:

@@ -16,15 +16,6 @@ from avalint.codec import layout as L
 from avalint.codec.anomaly import Anomaly
 from avalint.limits import DEFAULT_MAX_TEXTURE_PIXELS
 from avalint.model import Bone, BoneLayout, Layout, Model, Patches, Texture
-from avalint.wording import plural
-
-
-def _are(count: int) -> str:
-    return "is" if count == 1 else "are"
-
-
-def _remain(count: int) -> str:
-    return "remains" if count == 1 else "remain"
 
 
 class _Stop(Exception):
@@ -133,42 +124,43 @@ class _Decoder:
         self.model = Model(decoder_anomalies=self.anomalies, layout=self.layout)
 
     # -- recording -------------------------------------------------------------
-    def note(self, code, pointer, offset, length, message, **details) -> None:
-        self.anomalies.append(Anomaly(code, pointer, offset, length, message, details))
+    def note(
+        self, code: str, pointer: str, offset: int, length: int | None, context: dict | None = None, **details
+    ) -> None:
+        """Record what was seen: the numbers, which ``avalint.messages`` words."""
+        self.anomalies.append(Anomaly(code, pointer, offset, length, details, context or {}))
 
     def remaining(self) -> int:
         return self.size - self.pos
 
-    def eof(self, pointer: str, what: str, field_offset: int, field_length: int) -> None:
-        """AVA103 for a field at ``field_offset`` that the file cuts short, then stop."""
+    def eof(self, pointer: str, field_offset: int, field_length: int) -> None:
+        """AVA103 for the field at ``pointer`` (at ``field_offset``) that the file cuts short, then stop."""
         have = max(0, self.size - field_offset)
         missing = field_length - have
         self.note(
             "AVA103", pointer, field_offset, have or None,
-            f"the file ends inside {what} at 0x{field_offset:x}: it needs {plural(field_length, 'byte')}, "
-            f"{have} {_remain(have)} ({missing} missing)",
             field=pointer, needed=field_length, available=have, missing=missing,
         )
         raise _Stop
 
-    def need(self, length: int, pointer: str, what: str) -> int:
+    def need(self, length: int, pointer: str) -> int:
         """Check that a fixed-size field fits; return its offset and advance."""
         offset = self.pos
         if self.size - offset < length:
-            self.eof(pointer, what, offset, length)
+            self.eof(pointer, offset, length)
         self.pos = offset + length
         return offset
 
-    def i32(self, pointer: str, what: str) -> tuple[int, int]:
-        offset = self.need(4, pointer, what)
+    def i32(self, pointer: str) -> tuple[int, int]:
+        offset = self.need(4, pointer)
         return int.from_bytes(self.data[offset:offset + 4], "little", signed=True), offset
 
-    def count(self, pointer: str, what: str, record_size: int, record: str, records: str) -> tuple[int, int]:
+    def count(self, pointer: str, record_size: int) -> tuple[int, int]:
         """A count field, checked against the bytes that remain (AVA104)."""
-        value, offset = self.i32(pointer, what)
+        value, offset = self.i32(pointer)
         left = self.remaining()
         if value < 0:
-            self.note("AVA104", pointer, offset, 4, f"{what} is {value}; a count cannot be negative", value=value)
+            self.note("AVA104", pointer, offset, 4, value=value)
             raise _Stop
         if value * record_size > left:
             fit = left // record_size
@@ -177,11 +169,6 @@ class _Decoder:
                 pointer,
                 offset,
                 4,
-                f"{what} is {value}, which needs at least {plural(value * record_size, 'byte')}, "
-                f"but only {left} {_remain(left)} "
-                f"(room for {plural(fit, record, records)}; {value * record_size - left} missing): the file is "
-                "cut short "
-                "or the count is wrong",
                 value=value,
                 needed=value * record_size,
                 available=left,
@@ -204,7 +191,7 @@ class _Decoder:
         return self.model
 
     def header(self) -> None:
-        offset = self.need(1, "/header/magic", "the magic byte")
+        offset = self.need(1, "/header/magic")
         magic = self.data[offset : offset + 1]
         self.model.magic = magic
         if magic != L.MAGIC:
@@ -213,12 +200,11 @@ class _Decoder:
                 "/header/magic",
                 offset,
                 1,
-                f"the first byte is 0x{magic[0]:02x}, not 0x42 ('B'): this is not an AVA file, or a damaged one",
                 value=magic[0],
             )
-        offset = self.need(4, "/header/id", "the header id")
+        offset = self.need(4, "/header/id")
         self.model.header_id = self.data[offset : offset + 4]
-        version, offset = self.i32("/header/version", "the version")
+        version, offset = self.i32("/header/version")
         self.model.version = version
         if version != L.VERSION:
             self.note(
@@ -226,12 +212,11 @@ class _Decoder:
                 "/header/version",
                 offset,
                 4,
-                f"the version is {version}; only version 1 is defined (read on as version 1)",
                 value=version,
             )
 
     def vertices(self) -> None:
-        count, offset = self.count("/vertices", "the vertex count", L.VERTEX_SIZE, "vertex", "vertices")
+        count, offset = self.count("/vertices", L.VERTEX_SIZE)
         self.layout.vertex_count_offset = offset
         self.layout.vertices_offset = self.pos
         if count * L.VERTEX_SIZE > self.remaining():
@@ -243,7 +228,7 @@ class _Decoder:
         self.pos += count * L.VERTEX_SIZE
 
     def patches(self) -> None:
-        count, offset = self.count("/patches", "the patch count", L.PATCH_SIZE, "patch record", "patch records")
+        count, offset = self.count("/patches", L.PATCH_SIZE)
         self.layout.patch_count_offset = offset
         if count * L.PATCH_SIZE > self.remaining():
             raise _Stop  # AVA104 recorded: decoding stops at the count, as for the vertices
@@ -285,7 +270,7 @@ class _Decoder:
         """AVA103 for a patch record that the file cuts short."""
         inside = self.remaining()
         suffix, start, length = _patch_field(inside)
-        self.eof(f"/patches/{index}/{suffix}", f"patch {index}", self.pos + start, length)
+        self.eof(f"/patches/{index}/{suffix}", self.pos + start, length)
 
     def _textured_patch(self, columns: _PatchColumns, index: int, textures: dict[int, Texture]) -> int:
         """Read patch ``index``, whose (width, height) is not (0, 0), with its chunk (R8)."""
@@ -297,7 +282,7 @@ class _Decoder:
         size_offset = record_offset + L.PATCH_SIZE
         self.pos = size_offset
         pointer = f"/patches/{index}/texture"
-        size, _ = self.i32(f"{pointer}/size", f"the texture size of patch {index}")
+        size, _ = self.i32(f"{pointer}/size")
         left = self.remaining()
         if size < 0 or size > left:
             self.note(
@@ -305,8 +290,6 @@ class _Decoder:
                 f"{pointer}/size",
                 size_offset,
                 4,
-                f"the texture of patch {index} declares {plural(size, 'byte')} of RLE data, but "
-                + ("a size cannot be negative" if size < 0 else f"only {plural(left, 'byte')} {_remain(left)}"),
                 value=size,
                 available=left,
                 missing=max(size - left, 0),
@@ -325,8 +308,6 @@ class _Decoder:
                 f"{pointer}/width",
                 dims_offset,
                 8,
-                f"the texture of patch {index} is {width} x {height}: dimensions must both be positive "
-                f"(or both 0 for no texture); its {plural(size, 'byte')} of data {_are(size)} skipped",
                 width=width,
                 height=height,
                 size=size,
@@ -338,9 +319,6 @@ class _Decoder:
                 f"{pointer}/width",
                 dims_offset,
                 8,
-                f"the texture of patch {index} is {width} x {height} = {width * height} pixels, over the "
-                f"limit of {self.max_texture_pixels} (max-texture-pixels); "
-                f"its {plural(size, 'byte')} {_are(size)} skipped undecoded",
                 width=width,
                 height=height,
                 size=size,
@@ -350,7 +328,7 @@ class _Decoder:
         return index + 1
 
     def reserved(self) -> None:
-        offset = self.need(L.RESERVED_SIZE, "/reserved", "the reserved field")
+        offset = self.need(L.RESERVED_SIZE, "/reserved")
         self.layout.reserved_offset = offset
         self.model.reserved = self.data[offset : offset + 4]
 
@@ -454,7 +432,6 @@ class _Decoder:
                     f"/bones/{index}/{flag_name}",
                     field_offset,
                     4,
-                    f"the {flag_name} flag of bone {index} is {value}; flags are 0 or 1 (read as 1)",
                     flag=flag_name,
                     value=value,
                     bone=index,
@@ -465,20 +442,20 @@ class _Decoder:
         pointer = f"/bones/{index}"
         if self.remaining() < L.BONE_FLAGS_SIZE:
             name, field_offset, length = _BONE_FIELDS[0 if self.remaining() < 4 else 1]
-            self.eof(f"{pointer}/{name}", f"the {name} flag of bone {index}", start + field_offset, length)
+            self.eof(f"{pointer}/{name}", start + field_offset, length)
         flags = np.frombuffer(self.data, L.BONE_FLAGS_DTYPE, 1, start)[0]
         progeny, sibling = int(flags["progeny"]), int(flags["sibling"])
         self.pos = start + L.BONE_FLAGS_SIZE
         name_end = self.data.find(b"\0", self.pos)
         if name_end < 0:
-            self.eof(f"{pointer}/name", f"the name of bone {index} (no NUL terminator)", self.pos, self.remaining() + 1)
+            self.eof(f"{pointer}/name", self.pos, self.remaining() + 1)
         name = self.data[self.pos : name_end]
         self.pos = name_end + 1
         transform_offset = self.pos
         if self.remaining() < L.BONE_TRANSFORM_SIZE:
             inside = self.remaining()
             name_, field_offset, length = next(f for f in _TRANSFORM_FIELDS if f[1] + f[2] > inside)
-            self.eof(f"{pointer}/{name_}", f"bone {index}", transform_offset + field_offset, length)
+            self.eof(f"{pointer}/{name_}", transform_offset + field_offset, length)
         transform = np.frombuffer(self.data, L.BONE_TRANSFORM_DTYPE, 1, transform_offset)[0]
         self.pos = transform_offset + L.BONE_TRANSFORM_SIZE
         count = int(transform["count"])
@@ -502,12 +479,6 @@ class _Decoder:
                 f"{pointer}/vertices",
                 count_offset,
                 4,
-                f"bone {index} lists {plural(count, 'vertex', 'vertices')}, but "
-                + (
-                    "a count cannot be negative"
-                    if count < 0
-                    else f"that needs {4 * count} bytes and only {left} {_remain(left)}"
-                ),
                 value=count,
                 available=left,
                 missing=max(4 * count - left, 0),
@@ -520,7 +491,7 @@ class _Decoder:
         return progeny, sibling
 
     def end(self) -> None:
-        offset = self.need(L.END_ID_SIZE, "/end_id", "the end id")
+        offset = self.need(L.END_ID_SIZE, "/end_id")
         self.layout.end_id_offset = offset
         end_id = self.data[offset : offset + 4]
         self.model.end_id = end_id
@@ -530,7 +501,6 @@ class _Decoder:
                 "/end_id",
                 offset,
                 4,
-                f"the end id is {end_id.hex()}, but the header id is {self.model.header_id.hex()}; they must match",
                 end_id=end_id.hex(),
                 header_id=self.model.header_id.hex(),
             )
@@ -542,9 +512,6 @@ class _Decoder:
                 "/trailing",
                 self.pos,
                 self.size - self.pos,
-                f"{plural(self.size - self.pos, 'byte')} {'follows' if self.size - self.pos == 1 else 'follow'} "
-                "the end id; "
-                "nothing may follow it",
                 count=self.size - self.pos,
             )
             self.pos = self.size
