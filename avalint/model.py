@@ -109,7 +109,7 @@ class Texture:
         if self._chunk is None:
             from avalint.codec import rle
 
-            self._chunk = rle.encode_rows(rle.pixels_to_planes(self._pixels))
+            self._chunk = rle.encode_rows(rle.pixels_to_planes(self.pixels))
         return self._chunk
 
     @property
@@ -327,7 +327,7 @@ class Patches(Sequence[Patch]):
     def __len__(self) -> int:
         return len(self.corners)
 
-    def __getitem__(self, index):  # type: ignore[override]
+    def __getitem__(self, index):
         if isinstance(index, slice):
             return [Patch(self, i) for i in range(*index.indices(len(self)))]
         count = len(self)
@@ -403,7 +403,8 @@ def _written_flags(stored: tuple[int, int] | None) -> tuple[int | None, int | No
     from the tree (as is None), only another value is kept (R13), so those compare equal."""
     if stored is None:
         return (None, None)
-    return tuple(None if value in (0, 1) else value for value in stored)
+    first, second = (None if value in (0, 1) else value for value in stored)
+    return first, second
 
 
 @dataclass(eq=False)
