@@ -11,12 +11,18 @@ as it is (still out of range in the smaller list, for AVA201/AVA502 to report).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from avalint.codec import layout as L
 from avalint.facts import EDGE_INTERIOR
 from avalint.model import Model, Patches
+
+if TYPE_CHECKING:
+    from avalint.rule import Problem
 
 
 def rebuilt(model: Model, **changes) -> Model:
@@ -161,4 +167,34 @@ def repack_textures(model: Model, indices) -> Model:
         textures[index].release_pixels()
         textures[index] = repacked
     patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
+    return rebuilt(model, patches=patches)
+
+
+def without_positions(model: Model, problems: Iterable[Problem]) -> Model:
+    """The model whose bones no longer list the entries named by ``problems``.
+
+    Each problem's ``data`` has ``bone`` and ``positions`` (places in that
+    bone's vertex list); every other bone is kept as it is.
+    """
+    dropped: dict[int, list[int]] = {}
+    for problem in problems:
+        dropped.setdefault(problem.data["bone"], []).extend(problem.data["positions"])
+    bones = list(model.bones)
+    for index, positions in dropped.items():
+        bone = bones[index]
+        keep = np.ones(len(bone.vertices), bool)
+        keep[np.array(positions, np.intp)] = False
+        bones[index] = replace(bone, vertices=bone.vertices[keep])
+    return rebuilt(model, bones=bones)
+
+
+def with_clamped_attributes(model: Model, problems: Sequence[Problem], low: np.float32, high: np.float32) -> Model:
+    """The model whose attributes named by ``problems`` (``data``: ``patch``, ``attribute``) are clamped to
+    [low, high]."""
+    attributes = model.patches.attributes.copy()
+    if problems:
+        rows = np.array([p.data["patch"] for p in problems], np.intp)
+        columns = np.array([L.ATTRIBUTE_INDEX[p.data["attribute"]] for p in problems], np.intp)
+        attributes[rows, columns] = np.clip(attributes[rows, columns], low, high)
+    patches = Patches(model.patches.corners, model.patches.controls, attributes, model.patches.textures)
     return rebuilt(model, patches=patches)

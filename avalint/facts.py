@@ -27,6 +27,7 @@ from functools import cached_property
 import numpy as np
 
 from avalint.codec import layout as L
+from avalint.wording import quoted_name
 
 _EDGE_START = np.array([a for a, _ in L.EDGE_CORNERS])
 _EDGE_END = np.array([b for _, b in L.EDGE_CORNERS])
@@ -317,6 +318,19 @@ class Facts:
         position = np.arange(total, dtype=np.int64) - np.repeat(starts, counts)
         valid = (vertex >= 0) & (vertex < self.vertex_count)
         return BoneVertices(bone, position, vertex, valid)
+
+    def bone_label(self, index: int) -> str:
+        """``bone 4 "arm"``: how a message names a bone (its name quoted, see ``quoted_name``)."""
+        return f"bone {index} {quoted_name(self.model.bones[index].name)}"
+
+    def bone_name_span(self, index: int) -> tuple[int | None, int | None]:
+        """(offset, length) of bone ``index``'s name with its NUL, straight from the layout: a rule reporting
+        100 000 names gives them their bytes without a pointer lookup each (None, None when not decoded)."""
+        layout = self.model.layout
+        if layout is None or index >= len(layout.bones):
+            return None, None
+        bone = layout.bones[index]
+        return bone.name_offset, bone.name_length
 
     @cached_property
     def vertex_referenced(self) -> np.ndarray:

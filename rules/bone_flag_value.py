@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Rule, problems_from_anomalies
 
@@ -48,4 +49,4 @@ def fix(model, problems, ctx):
     # model's stored flags agree with (non-zero exactly where a child or sibling follows).
     indices = {problem.data["bone"] for problem in problems}
     bones = [replace(bone, stored_flags=None) if i in indices else bone for i, bone in enumerate(model.bones)]
-    return replace(model, bones=bones, layout=None, decoder_anomalies=[])
+    return edit.rebuilt(model, bones=bones)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_name_encoding import display_name, name_span
+from avalint.wording import quoted_name
 
 RULE = Rule(
     code="AVA507",
@@ -47,8 +47,8 @@ def check(ctx):
     for index, earlier in repeats:
         yield Problem(
             f"/bones/{index}/name",
-            f"bone {index} is named {display_name(ctx.model.bones[index].name)}, like bone {earlier}; "
+            f"bone {index} is named {quoted_name(ctx.model.bones[index].name)}, like bone {earlier}; "
             "rename one of them so each bone can be found by name",
-            *name_span(ctx.model, index),
+            *ctx.facts.bone_name_span(index),
             data={"bone": index, "first": earlier},
         )

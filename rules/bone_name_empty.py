@@ -24,7 +24,6 @@ from __future__ import annotations
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_name_encoding import name_span
 from avalint.wording import plural
 
 RULE = Rule(
@@ -45,6 +44,6 @@ def check(ctx):
             f"/bones/{index}/name",
             f"bone {index} ({where}, {plural(len(bones[index].vertices), 'vertex', 'vertices')}) has an empty name; "
             "give it a unique name",
-            *name_span(ctx.model, index),
+            *ctx.facts.bone_name_span(index),
             data={"bone": index},
         )

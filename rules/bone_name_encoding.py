@@ -28,7 +28,7 @@ import re
 
 from avalint.diagnostics import Severity
 from avalint.rule import Problem, Rule
-from avalint.wording import plural
+from avalint.wording import plural, quoted_name
 
 RULE = Rule(
     code="AVA508",
@@ -39,27 +39,6 @@ RULE = Rule(
 )
 
 _NOT_PRINTABLE = re.compile(rb"[^\x20-\x7e]")
-_SHOWN = 60  # name bytes quoted in a message; longer names are cut with "..."
-
-
-def display_name(name: bytes) -> str:
-    """The name in double quotes, printable ASCII as is, every other byte (and ``\\``, ``"``) escaped."""
-    shown = name[:_SHOWN]
-    text = "".join(
-        "\\\\" if byte == 0x5C else '\\"' if byte == 0x22 else chr(byte) if 0x20 <= byte <= 0x7E else f"\\x{byte:02x}"
-        for byte in shown
-    )
-    return f'"{text}"' + ("..." if len(name) > _SHOWN else "")
-
-
-def name_span(model, index: int) -> tuple[int | None, int | None]:
-    """(offset, length) of bone ``index``'s name with its NUL, straight from the layout: a rule reporting
-    100 000 names gives them their bytes without a pointer lookup each (None, None when not decoded)."""
-    layout = model.layout
-    if layout is None or index >= len(layout.bones):
-        return None, None
-    bone = layout.bones[index]
-    return bone.name_offset, bone.name_length
 
 
 def check(ctx):
@@ -72,7 +51,7 @@ def check(ctx):
         count = len(_NOT_PRINTABLE.findall(bone.name))
         yield Problem(
             f"/bones/{index}/name",
-            f"the name of bone {index} is {display_name(bone.name)}: "
+            f"the name of bone {index} is {quoted_name(bone.name)}: "
             f"{plural(count, 'byte')} {'is' if count == 1 else 'are'} not printable ASCII, "
             f"the first is 0x{byte:02x} at byte {position}; rename the bone in printable ASCII (0x20-0x7e)",
             data={"bone": index, "position": position, "byte": byte, "count": count},

@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 RULE = Rule(
     code="AVA503",
@@ -40,7 +40,6 @@ RULE = Rule(
 
 
 def check(ctx):
-    model = ctx.model
     table = ctx.facts.bone_vertices
     rows = np.flatnonzero(table.valid)
     if len(rows) < 2:
@@ -59,11 +58,11 @@ def check(ctx):
         position, first = int(table.position[rows[k]]), int(first_position[k])
         yield Problem(
             f"/bones/{owner}/vertices/{position}",
-            f"{bone_label(model, owner)} lists vertex {listed} again at entry {position}, "
+            f"{ctx.facts.bone_label(owner)} lists vertex {listed} again at entry {position}, "
             f"after entry {first}; list each vertex once",
             data={"bone": owner, "positions": [position], "vertex": listed, "first": first},
         )
 
 
 def fix(model, problems, ctx):
-    return without_positions(model, problems)
+    return edit.without_positions(model, problems)

@@ -24,13 +24,11 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_name_encoding import display_name
 from avalint.wording import plural
 
 RULE = Rule(
@@ -43,28 +41,6 @@ RULE = Rule(
 )
 
 
-def bone_label(model, index: int) -> str:
-    return f"bone {index} {display_name(model.bones[index].name)}"
-
-
-def without_positions(model, problems):
-    """A copy of ``model`` whose bones no longer list the entries named by ``problems``.
-
-    Each problem's ``data`` has ``bone`` and ``positions`` (places in that
-    bone's vertex list); every other bone is kept as it is.
-    """
-    dropped: dict[int, list[int]] = {}
-    for problem in problems:
-        dropped.setdefault(problem.data["bone"], []).extend(problem.data["positions"])
-    bones = list(model.bones)
-    for index, positions in dropped.items():
-        bone = bones[index]
-        keep = np.ones(len(bone.vertices), bool)
-        keep[np.array(positions, np.intp)] = False
-        bones[index] = replace(bone, vertices=bone.vertices[keep])
-    return replace(model, bones=bones, layout=None, decoder_anomalies=[])
-
-
 def check(ctx):
     model = ctx.model
     table = ctx.facts.bone_vertices
@@ -74,11 +50,11 @@ def check(ctx):
         reason = "an index cannot be negative" if vertex < 0 else f"the file has {plural(count, 'vertex', 'vertices')}"
         yield Problem(
             f"/bones/{bone}/vertices/{position}",
-            f"entry {position} of {bone_label(model, bone)} is vertex {vertex}, but {reason}; "
+            f"entry {position} of {ctx.facts.bone_label(bone)} is vertex {vertex}, but {reason}; "
             "remove the index or assign the vertex it meant",
             data={"bone": bone, "positions": [position], "vertex": vertex},
         )
 
 
 def fix(model, problems, ctx):
-    return without_positions(model, problems)
+    return edit.without_positions(model, problems)

@@ -27,13 +27,11 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
+from avalint import edit
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Patches
 from avalint.rule import Problem, Rule
 
 RULE = Rule(
@@ -88,17 +86,6 @@ def check(ctx):
         )
 
 
-def with_clamped_attributes(model, problems, low, high):
-    """A copy of ``model`` whose attributes named by ``problems`` are clamped to [low, high]."""
-    attributes = model.patches.attributes.copy()
-    if problems:
-        rows = np.array([p.data["patch"] for p in problems], np.intp)
-        columns = np.array([L.ATTRIBUTE_INDEX[p.data["attribute"]] for p in problems], np.intp)
-        attributes[rows, columns] = np.clip(attributes[rows, columns], low, high)
-    patches = Patches(model.patches.corners, model.patches.controls, attributes, model.patches.textures)
-    return replace(model, patches=patches, layout=None, decoder_anomalies=[])
-
-
 def fix(model, problems, ctx):
     low, high = f32_bounds(ctx.options.color_range)
-    return with_clamped_attributes(model, problems, low, high)
+    return edit.with_clamped_attributes(model, problems, low, high)

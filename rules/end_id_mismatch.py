@@ -20,8 +20,7 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
-
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Rule, problems_from_anomalies
 
@@ -40,4 +39,4 @@ def check(ctx):
 
 
 def fix(model, problems, ctx):
-    return replace(model, end_id=model.header_id, decoder_anomalies=[], layout=None)
+    return edit.rebuilt(model, end_id=model.header_id)

@@ -27,10 +27,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from avalint import edit
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.color_out_of_range import with_clamped_attributes
 
 RULE = Rule(
     code="AVA403",
@@ -64,4 +64,4 @@ def check(ctx):
 
 
 def fix(model, problems, ctx):
-    return with_clamped_attributes(model, problems, np.float32(0.0), np.float32(np.inf))
+    return edit.with_clamped_attributes(model, problems, np.float32(0.0), np.float32(np.inf))

@@ -26,8 +26,7 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
-
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Patches
 from avalint.rule import Rule, problems_from_anomalies
@@ -52,4 +51,4 @@ def fix(model, problems, ctx):
     dropped = {problem.data["patch"] for problem in problems}
     textures = {index: texture for index, texture in model.patches.textures.items() if index not in dropped}
     patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
-    return replace(model, patches=patches, decoder_anomalies=[], layout=None)
+    return edit.rebuilt(model, patches=patches)

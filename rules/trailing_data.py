@@ -26,8 +26,7 @@ Options
 
 from __future__ import annotations
 
-from dataclasses import replace
-
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Rule, problems_from_anomalies
 
@@ -46,4 +45,4 @@ def check(ctx):
 
 
 def fix(model, problems, ctx):
-    return replace(model, trailing=b"", decoder_anomalies=[], layout=None)
+    return edit.rebuilt(model, trailing=b"")

@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.rule import Problem, Rule
-from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 RULE = Rule(
     code="AVA504",
@@ -42,7 +42,6 @@ RULE = Rule(
 
 
 def check(ctx):
-    model = ctx.model
     table = ctx.facts.bone_vertices
     rows = np.flatnonzero(table.valid)
     if len(rows) < 2:
@@ -67,11 +66,11 @@ def check(ctx):
         positions = table.position[rows[claim]].tolist()
         yield Problem(
             f"/bones/{owner}/vertices/{positions[0]}",
-            f"vertex {listed} is listed by {bone_label(model, owner)} at entry {positions[0]}, but already by "
-            f"{bone_label(model, keeper)}; a vertex belongs to one bone, so list it only in the one that moves it",
+            f"vertex {listed} is listed by {ctx.facts.bone_label(owner)} at entry {positions[0]}, but already by "
+            f"{ctx.facts.bone_label(keeper)}; a vertex belongs to one bone, so list it only in the one that moves it",
             data={"bone": owner, "positions": positions, "vertex": listed, "first_bone": keeper},
         )
 
 
 def fix(model, problems, ctx):
-    return without_positions(model, problems)
+    return edit.without_positions(model, problems)

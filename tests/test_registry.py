@@ -126,3 +126,16 @@ def test_an_undeclared_option_is_refused_by_the_rule_declaration():
 def test_default_selection_leaves_out_boundary_edges_and_power_of_two():
     # SPEC §2: AVA214 and AVA604 are off by default; every other rule of the catalog is on.
     assert [entry.code for entry in ENTRIES if not entry.rule.default_enabled] == ["AVA214", "AVA604"]
+
+
+@pytest.mark.parametrize("entry", ENTRIES, ids=IDS)
+def test_a_rule_module_imports_no_other_rule(entry):
+    """Code two rules share lives in avalint (facts, edit, wording) or a private rules/_x.py, never in a rule."""
+    import ast
+    from pathlib import Path
+
+    tree = ast.parse(Path(entry.module.__file__).read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        module = node.module if isinstance(node, ast.ImportFrom) else None
+        if module and module.startswith("avalint.rules."):
+            assert module.split(".")[2].startswith("_"), f"{entry.code} imports {module}"

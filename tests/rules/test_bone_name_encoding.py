@@ -9,6 +9,7 @@ from avalint.engine import Settings, check_bytes
 from avalint.model import Bone
 from avalint.rule import Context
 from avalint.rules import bone_name_encoding as rule
+from avalint.wording import quoted_name
 
 
 def found(data):
@@ -59,5 +60,5 @@ def test_offset_is_the_name_field():
         (b"x" * 61, '"' + "x" * 60 + '"...'),
     ],
 )
-def test_display_name_escapes_what_is_not_printable(name, shown):
-    assert rule.display_name(name) == shown
+def test_quoted_name_escapes_what_is_not_printable(name, shown):
+    assert quoted_name(name) == shown
