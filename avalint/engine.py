@@ -109,14 +109,21 @@ def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
 
 def check_model(model: Model, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
     """The diagnostics of a decoded model, sorted by offset."""
+    settings = settings or Settings.default()
+    return diagnostics_of(run_rules(Context(model, settings.options), settings.selected), model, file, settings)
+
+
+def diagnostics_of(
+    found: dict[str, list[Problem]], model: Model | None, file: str, settings: Settings
+) -> list[Diagnostic]:
+    """The diagnostics of the problems ``found`` by the selected rules, sorted by offset."""
     from avalint.registry import rules
 
-    settings = settings or Settings.default()
-    ctx = Context(model, settings.options)
     catalog = rules()
     diagnostics = [
         _diagnostic(catalog[code], problem, model, file, settings)
-        for code, problems in run_rules(ctx, settings.selected).items()
+        for code, problems in found.items()
+        if code in settings.selected
         for problem in problems
     ]
     diagnostics.sort(key=Diagnostic.sort_key)

@@ -30,7 +30,7 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Diagnostic, Severity, json_ready
-from avalint.engine import Settings, _diagnostic, run_rules
+from avalint.engine import Settings, diagnostics_of, run_rules
 from avalint.errors import InternalError, VerificationError
 from avalint.facts import format_number, format_point, repack_losses
 from avalint.model import DECODE_FAILURES, Model, same_bits
@@ -38,6 +38,7 @@ from avalint.rule import Context, Problem
 from avalint.wording import plural
 
 if TYPE_CHECKING:
+    from avalint.registry import RuleEntry
     from avalint.salvage import SalvageReport
 
 MAX_ROUNDS = 64
@@ -158,6 +159,37 @@ class FixResult:
         return sum(applied.count for applied in self.applied)
 
 
+@dataclass(frozen=True)
+class _Job:
+    """What stays the same over the rounds of fixing one file."""
+
+    settings: Settings
+    catalog: dict[str, RuleEntry]
+    unsafe: bool
+    file: str
+
+    def state(self, data: bytes) -> _State:
+        """``data`` decoded and checked."""
+        from avalint.codec.decode import loads
+
+        model = loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
+        ctx, found = _check(model, self.settings, self.catalog)
+        return _State(data, model, ctx, found)
+
+    def fix_name(self, code: str) -> str:
+        return f"{self.file}: the fix of {code} ({self.catalog[code].rule.name})"
+
+
+@dataclass(frozen=True)
+class _State:
+    """One version of the file: its bytes, decoded, and what the rules found in them."""
+
+    data: bytes
+    model: Model
+    ctx: Context
+    found: dict[str, list[Problem]]
+
+
 def fix_bytes(
     data: bytes,
     settings: Settings | None = None,
@@ -174,97 +206,102 @@ def fix_bytes(
     each round (for ``--diff``). Raises ``InternalError`` for a fix that
     fails, breaks its contract, or does not settle within ``max_rounds``.
     """
-    from avalint.codec.decode import loads
-    from avalint.codec.encode import dumps
     from avalint.registry import rules
 
-    settings = settings or Settings.default()
-    catalog = rules()
-    data = bytes(data)
-    max_pixels = settings.options.max_texture_pixels
-    model = loads(data, max_texture_pixels=max_pixels)
-    ctx, found = _check(model, settings, catalog)
-
-    def result(model: Model, found: dict[str, list[Problem]], **fields) -> FixResult:
-        remaining = sorted(
-            (
-                _diagnostic(catalog[code], problem, model, file, settings)
-                for code, problems in found.items()
-                if code in settings.selected
-                for problem in problems
-            ),
-            key=Diagnostic.sort_key,
-        )
-        return FixResult(file=file, original=data, remaining=tuple(remaining), **fields)
-
-    if not model.complete:
-        return result(model, found, data=data, refused=_refusal(model))
-
+    job = _Job(settings or Settings.default(), rules(), unsafe, file)
+    state = original = job.state(bytes(data))
+    if not state.model.complete:
+        return _result(job, original.data, state, refused=_refusal(state.model))
     applied: list[AppliedFix] = []
     ran: set[str] = set()
-    current = data
     for round_number in range(max_rounds + 1):
-        fixable = _fixable(found, settings, catalog, unsafe, ran)
+        fixable = _fixable(state.found, job.settings, job.catalog, unsafe, ran)
         if not fixable:
             break
         if round_number == max_rounds:
-            still = ", ".join(f"{code} ({catalog[code].rule.name})" for code in fixable)
+            still = ", ".join(f"{code} ({job.catalog[code].rule.name})" for code in fixable)
             raise InternalError(f"{file}: fixing did not settle after {max_rounds} rounds; still fixing: {still}")
         code = _next_rule(fixable)
-        entry = catalog[code]
-        problems = fixable[code]
         ran.add(code)
-        try:
-            fixed_model = entry.module.fix(model, problems, ctx)
-        except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
-            raise InternalError(
-                f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
-            ) from error
-        if not isinstance(fixed_model, Model) or fixed_model is model:
-            raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) did not return a new Model")
-        try:
-            new_data = dumps(fixed_model)
-        except Exception as error:  # noqa: BLE001
-            raise InternalError(
-                f"{file}: the model from the fix of {code} ({entry.rule.name}) cannot be encoded: {error}"
-            ) from error
-        if new_data == current:
-            # Acceptable only when every finding given is one another rule's fix repairs.
-            _verify_repaired(code, entry.rule, found, catalog, file)
+        new = _round(job, state, code, fixable[code])
+        if new is None:
             continue
-        new_model = loads(new_data, max_texture_pixels=max_pixels)
-        new_ctx, new_found = _check(new_model, settings, catalog)
-        _verify(code, entry.rule, model, found, new_model, new_found, settings, catalog, unsafe, file)
-        changes, omitted = describe(model, new_model) if explain else ((), 0)
-        problems = [*problems, *_carried(code, found, new_found, settings)]
-        assert entry.rule.fix is not None  # only a rule with a fix has fix() (tests/test_registry.py)
-        applied.append(
-            AppliedFix(
-                code=code,
-                rule=entry.rule.name,
-                applicability=entry.rule.fix,
-                count=len(problems),
-                description=entry.rule.fix_summary or entry.rule.summary,
-                size_before=len(current),
-                size_after=len(new_data),
-                findings=tuple((problem.pointer, problem.message) for problem in problems),
-                changes=tuple(changes),
-                changes_omitted=omitted,
-            )
-        )
-        model, ctx, found, current = new_model, new_ctx, new_found, new_data
+        applied.append(_applied(job, code, fixable[code], state, new, explain))
+        state = new
         # A new file: every rule may have new findings, its own included (SPEC §7: one call reaches
         # the fixed point, so a second `fix` changes nothing).
         ran.clear()
+    return _result(job, original.data, state, applied=tuple(applied), unsafe_available=_unsafe_held_back(job, state))
 
-    unsafe_available = 0
-    if not unsafe:
-        unsafe_available = sum(
-            len(problems)
-            for code, problems in _fixable(found, settings, catalog, True).items()
-            if catalog[code].rule.fix is Applicability.UNSAFE
-        )
-    return result(model, found, data=current, applied=tuple(applied), unsafe_available=unsafe_available)
+
+def _round(job: _Job, state: _State, code: str, problems: list[Problem]) -> _State | None:
+    """The file after the fix of ``code``, verified; None when the fix left the bytes as they were
+    (then each finding it was given must be one another rule's fix repairs)."""
+    new_data = _encoded(job, code, _fixed_model(job, code, state, problems))
+    if new_data == state.data:
+        _verify_repaired(job, code, state.found)
+        return None
+    new = job.state(new_data)
+    _verify(job, code, state, new)
+    return new
+
+
+def _fixed_model(job: _Job, code: str, state: _State, problems: list[Problem]) -> Model:
+    """The model the fix of ``code`` returns; a fix that raises or returns anything else is an avalint bug."""
+    try:
+        fixed = job.catalog[code].module.fix(state.model, problems, state.ctx)
+    except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
+        raise InternalError(f"{job.fix_name(code)} failed: {type(error).__name__}: {error}") from error
+    if not isinstance(fixed, Model) or fixed is state.model:
+        raise InternalError(f"{job.fix_name(code)} did not return a new Model")
+    return fixed
+
+
+def _encoded(job: _Job, code: str, model: Model) -> bytes:
+    from avalint.codec.encode import dumps
+
+    try:
+        return dumps(model)
+    except Exception as error:  # noqa: BLE001
+        name = f"{job.file}: the model from the fix of {code} ({job.catalog[code].rule.name})"
+        raise InternalError(f"{name} cannot be encoded: {error}") from error
+
+
+def _applied(job: _Job, code: str, problems: list[Problem], before: _State, after: _State, explain: bool) -> AppliedFix:
+    """What the round of ``code`` repaired (its findings, and those it repaired for other rules)."""
+    changes, omitted = describe(before.model, after.model) if explain else ((), 0)
+    problems = [*problems, *_carried(code, before.found, after.found, job.settings)]
+    rule = job.catalog[code].rule
+    assert rule.fix is not None  # only a rule with a fix has fix() (tests/test_registry.py)
+    return AppliedFix(
+        code=code,
+        rule=rule.name,
+        applicability=rule.fix,
+        count=len(problems),
+        description=rule.fix_summary or rule.summary,
+        size_before=len(before.data),
+        size_after=len(after.data),
+        findings=tuple((problem.pointer, problem.message) for problem in problems),
+        changes=tuple(changes),
+        changes_omitted=omitted,
+    )
+
+
+def _unsafe_held_back(job: _Job, state: _State) -> int:
+    """How many findings left an unsafe fix would repair (0 when unsafe fixes ran)."""
+    if job.unsafe:
+        return 0
+    return sum(
+        len(problems)
+        for code, problems in _fixable(state.found, job.settings, job.catalog, True).items()
+        if job.catalog[code].rule.fix is Applicability.UNSAFE
+    )
+
+
+def _result(job: _Job, original: bytes, state: _State, **fields: Any) -> FixResult:
+    """The outcome: ``state``'s bytes and the diagnostics of the selected rules in them."""
+    remaining = diagnostics_of(state.found, state.model, job.file, job.settings)
+    return FixResult(file=job.file, original=original, data=state.data, remaining=tuple(remaining), **fields)
 
 
 def _carried(code: str, found, new_found, settings: Settings) -> list[Problem]:
@@ -348,35 +385,36 @@ def _errors(found, settings: Settings, catalog) -> list[tuple[str, str, str]]:
     ]
 
 
-def _verify_repaired(code, rule, found, catalog, file) -> None:
+def _verify_repaired(job: _Job, code: str, found: dict[str, list[Problem]]) -> None:
     """After the fix of ``code``, each of its fixable findings is gone or handed over to another rule."""
     left = [problem for problem in found.get(code, []) if problem.fixable]
-    handed = _handed_over(code, found, catalog)
+    handed = _handed_over(code, found, job.catalog)
     still = [problem for problem in left if problem.pointer not in handed]
     if still:
-        raise VerificationError(
-            code, f"{file}: the fix of {code} ({rule.name}) did not repair {still[0].pointer}: {still[0].message}"
-        )
+        raise VerificationError(code, f"{job.fix_name(code)} did not repair {still[0].pointer}: {still[0].message}")
 
 
-def _verify(code, rule, model, found, new_model, new_found, settings, catalog, unsafe, file) -> None:
+def _verify(job: _Job, code: str, before: _State, after: _State) -> None:
     """SPEC §7: the output is what the fix meant to write, or nothing is written."""
-    name = f"{file}: the fix of {code} ({rule.name})"
-    if not new_model.complete:
-        failure = next(a for a in new_model.decoder_anomalies if a.code in DECODE_FAILURES)
+    name = job.fix_name(code)
+    if not after.model.complete:
+        failure = next(a for a in after.model.decoder_anomalies if a.code in DECODE_FAILURES)
         raise VerificationError(code, f"{name} wrote bytes that do not decode: {failure.code} {failure.message}")
-    _verify_repaired(code, rule, new_found, catalog, file)
+    _verify_repaired(job, code, after.found)
     # Errors are compared by count per code: a fix that drops a record or a
     # repeated index moves the pointers of the findings after it.
-    before = Counter(error[0] for error in _errors(found, settings, catalog))
-    after = _errors(new_found, settings, catalog)
-    grown = Counter(error[0] for error in after) - before
+    settings, catalog = job.settings, job.catalog
+    errors_before = Counter(error[0] for error in _errors(before.found, settings, catalog))
+    errors_after = _errors(after.found, settings, catalog)
+    grown = Counter(error[0] for error in errors_after) - errors_before
     if grown:
         new_code = next(iter(grown))
-        example = next(error for error in after if error[0] == new_code)
+        example = next(error for error in errors_after if error[0] == new_code)
         raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
-    if rule.fix is Applicability.SAFE:
-        difference = content_difference(model, new_model) or _unsafe_vanished(code, found, new_found, catalog)
+    if catalog[code].rule.fix is Applicability.SAFE:
+        difference = content_difference(before.model, after.model) or _unsafe_vanished(
+            code, before.found, after.found, catalog
+        )
         if difference is not None:
             raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
 
@@ -565,74 +603,85 @@ def _repairs(texture) -> list[str]:
 def describe(a: Model, b: Model) -> tuple[list[Change], int]:
     """The fields that differ from ``a`` to ``b`` (both decoded), and how many more were left out."""
     out = _Collector()
+    for section in (_describe_header, _describe_vertices, _describe_patches, _describe_bones, _describe_end):
+        out.section()
+        section(out, a, b)
+    return out.changes, out.omitted
+
+
+def _describe_header(out: _Collector, a: Model, b: Model) -> None:
     for name, pointer in (("magic", "/header/magic"), ("header_id", "/header/id"), ("reserved", "/reserved")):
         if getattr(a, name) != getattr(b, name):
             out.add(pointer, getattr(a, name).hex(), getattr(b, name).hex())
     if a.version != b.version:
         out.add("/header/version", str(a.version), str(b.version))
 
-    out.section()
+
+def _describe_vertices(out: _Collector, a: Model, b: Model) -> None:
     if len(a.vertices) != len(b.vertices):
         out.add(
             "/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices")
         )
-    else:
-        for i in _differing_rows(a.vertices, b.vertices).tolist():
-            out.add(f"/vertices/{i}", format_point(a.vertices[i]), format_point(b.vertices[i]))
+        return
+    for i in _differing_rows(a.vertices, b.vertices).tolist():
+        out.add(f"/vertices/{i}", format_point(a.vertices[i]), format_point(b.vertices[i]))
 
+
+def _describe_patches(out: _Collector, a: Model, b: Model) -> None:
+    """The corners, controls, attributes and textures, a section each (the patch count alone when it changed)."""
     pa, pb = a.patches, b.patches
-    out.section()
     if len(pa) != len(pb):
         out.add("/patches", plural(len(pa), "patch", "patches"), plural(len(pb), "patch", "patches"))
-    if len(pa) == len(pb):
-        for i in _differing_rows(pa.corners, pb.corners).tolist():
-            out.add(f"/patches/{i}/corners", _ints(pa.corners[i]), _ints(pb.corners[i]))
-        out.section()
-        for i in _differing_rows(pa.controls, pb.controls).tolist():
-            for k in _differing_rows(pa.controls[i], pb.controls[i]).tolist():
-                out.add(
-                    f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}",
-                    format_point(pa.controls[i, k]),
-                    format_point(pb.controls[i, k]),
-                )
-        out.section()
-        for i in _differing_rows(pa.attributes, pb.attributes).tolist():
-            for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
-                out.add(
-                    f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
-                    format_number(pa.attributes[i, k]),
-                    format_number(pb.attributes[i, k]),
-                )
-        out.section()
-        for i in sorted(pa.textures.keys() | pb.textures.keys()):
-            _describe_texture(out, i, pa.textures.get(i), pb.textures.get(i))
-            for texture in (pa.textures.get(i), pb.textures.get(i)):
-                if texture is not None:
-                    texture.release_pixels()
-
+        return
+    for i in _differing_rows(pa.corners, pb.corners).tolist():
+        out.add(f"/patches/{i}/corners", _ints(pa.corners[i]), _ints(pb.corners[i]))
     out.section()
+    for i in _differing_rows(pa.controls, pb.controls).tolist():
+        for k in _differing_rows(pa.controls[i], pb.controls[i]).tolist():
+            out.add(
+                f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}",
+                format_point(pa.controls[i, k]),
+                format_point(pb.controls[i, k]),
+            )
+    out.section()
+    for i in _differing_rows(pa.attributes, pb.attributes).tolist():
+        for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
+            out.add(
+                f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
+                format_number(pa.attributes[i, k]),
+                format_number(pb.attributes[i, k]),
+            )
+    out.section()
+    for i in sorted(pa.textures.keys() | pb.textures.keys()):
+        _describe_texture(out, i, pa.textures.get(i), pb.textures.get(i))
+        for texture in (pa.textures.get(i), pb.textures.get(i)):
+            if texture is not None:
+                texture.release_pixels()
+
+
+def _describe_bones(out: _Collector, a: Model, b: Model) -> None:
     if len(a.bones) != len(b.bones):
         out.add("/bones", plural(len(a.bones), "bone"), plural(len(b.bones), "bone"))
-    else:
-        for j, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
-            for flag, (old, new) in zip(
-                ("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or (), strict=False), strict=False
-            ):
-                if old != new:
-                    out.add(f"/bones/{j}/{flag}", str(old), str(new))
-            if x.name != y.name:
-                out.add(f"/bones/{j}/name", repr(x.name), repr(y.name))
-            if x.parent != y.parent:
-                out.add(f"/bones/{j}/parent", str(x.parent), str(y.parent))
-            for part in ("translate", "rotate", "roll"):
-                if not same_bits(getattr(x, part), getattr(y, part)):
-                    out.add(f"/bones/{j}/{part}", format_point(getattr(x, part)), format_point(getattr(y, part)))
-            if not same_bits(x.vertices, y.vertices):
-                out.add(f"/bones/{j}/vertices", _ints(x.vertices), _ints(y.vertices))
+        return
+    for j, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
+        for flag, (old, new) in zip(
+            ("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or (), strict=False), strict=False
+        ):
+            if old != new:
+                out.add(f"/bones/{j}/{flag}", str(old), str(new))
+        if x.name != y.name:
+            out.add(f"/bones/{j}/name", repr(x.name), repr(y.name))
+        if x.parent != y.parent:
+            out.add(f"/bones/{j}/parent", str(x.parent), str(y.parent))
+        for part in ("translate", "rotate", "roll"):
+            if not same_bits(getattr(x, part), getattr(y, part)):
+                out.add(f"/bones/{j}/{part}", format_point(getattr(x, part)), format_point(getattr(y, part)))
+        if not same_bits(x.vertices, y.vertices):
+            out.add(f"/bones/{j}/vertices", _ints(x.vertices), _ints(y.vertices))
 
-    out.section()
+
+def _describe_end(out: _Collector, a: Model, b: Model) -> None:
     if a.effective_end_id != b.effective_end_id:
         out.add("/end_id", a.effective_end_id.hex(), b.effective_end_id.hex())
     if a.trailing != b.trailing:
         out.add("/trailing", plural(len(a.trailing), "byte"), plural(len(b.trailing), "byte"))
-    return out.changes, out.omitted

@@ -30,6 +30,7 @@ from avalint.commands.common import (
     resolve,
     shared_options,
 )
+from avalint.reporters import printable
 from avalint.wording import plural
 
 
@@ -91,13 +92,23 @@ def _fix(
 ) -> int:
     """Fix the files; ``fix_only`` (``check --fix-only``) reports nothing of what remains, and exits 0;
     ``as_json`` (``--output-format json``) reports per file on standard output."""
-    from avalint.engine import InternalError, unreadable
-    from avalint.fixer import fix_bytes
-    from avalint.reading import read_regular
-    from avalint.reporters import printable
-    from avalint.salvage import salvage_fix
-    from avalint.writing import WriteError, snapshot
+    _refuse_options(output, diff, check_only, backup, salvage, in_place)
+    run = resolve(common)
+    if baseline is None:
+        from avalint.baseline import Choice
 
+        baseline = Choice()
+    accepted = open_baseline(run, baseline)
+    sources = run.sources(paths)
+    _refuse_sources(sources, output, backup)
+    fixing = _Fixing(run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json)
+    for source in sources:
+        fixing.fix(source)
+    return fixing.finish(baseline, accepted, fix_only, exit_non_zero_on_fix)
+
+
+def _refuse_options(output, diff: bool, check_only: bool, backup: bool, salvage: bool, in_place: bool) -> None:
+    """``Failure`` for options that ask for opposite things."""
     if output is not None and (diff or check_only):
         raise Failure(
             f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other"
@@ -108,13 +119,11 @@ def _fix(
         raise Failure(
             "--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check"
         )
-    run = resolve(common)
-    if baseline is None:
-        from avalint.baseline import Choice
 
-        baseline = Choice()
-    accepted = open_baseline(run, baseline)
-    sources = run.sources(paths)
+
+def _refuse_sources(sources, output, backup: bool) -> None:
+    """``Failure`` for inputs ``fix`` cannot write back: archive members and URLs, several for one ``-o``,
+    standard input with ``--backup``."""
     archived = next((source for source in sources if source.member is not None), None)
     if archived is not None:
         where = getattr(archived.member, "archive", None) or archived.display
@@ -125,128 +134,185 @@ def _fix(
     if backup and any(source.is_stdin for source in sources):
         raise Failure("--backup keeps the original of a file fixed in place; standard input has none")
 
-    quiet = common.quiet
-    excluded_stdin = "-" in paths and not any(source.is_stdin for source in sources)  # --force-exclude
-    writes_data = not (diff or check_only) and (
-        output == "-" or (output is None and (excluded_stdin or any(source.is_stdin for source in sources)))
-    )
-    # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
-    findings_to_stderr = writes_data or diff
-    if as_json and findings_to_stderr:
-        raise Failure("--output-format json writes to standard output, which here carries the "
-                      + ("diff" if diff else "fixed bytes"))
-    applied: dict[str, list] = {}  # display -> the fixes applied (or that would be), for --output-format json
-    stdout = sys.stdout.buffer
 
-    def to_stdout(source) -> bool:
-        return output == "-" or (output is None and source.is_stdin)
+class _Fixing:
+    """One ``fix`` run over its files: each fixed and written (or shown), then the totals and the status."""
 
-    def note(message: str) -> None:
-        if quiet == 0:
+    def __init__(self, run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json) -> None:
+        self.run, self.paths = run, paths
+        self.diff, self.check_only, self.output, self.backup = diff, check_only, output, backup
+        self.salvage, self.in_place, self.as_json = salvage, in_place, as_json
+        excluded_stdin = "-" in paths and not any(source.is_stdin for source in sources)  # --force-exclude
+        writes_data = not (diff or check_only) and (
+            output == "-" or (output is None and (excluded_stdin or any(source.is_stdin for source in sources)))
+        )
+        # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
+        self.findings_to_stderr = writes_data or diff
+        if as_json and self.findings_to_stderr:
+            raise Failure("--output-format json writes to standard output, which here carries the "
+                          + ("diff" if diff else "fixed bytes"))
+        self.applied: dict[str, list] = {}  # display -> the fixes applied (or that would be), for --output-format json
+        self.left: list[tuple] = []  # (source, FileReport of the findings that remain)
+        self.failed = self.changed_files = self.fixed_total = self.unsafe_total = 0
+        self.salvage_status = self.salvaged = 0
+        self.stdout = sys.stdout.buffer
+        self.tree = os.path.realpath(run.root)
+        if writes_data and excluded_stdin:
+            _pass_through(sys.stdin.buffer.read(), self.stdout)  # a filter passes on what it was told to leave alone
+
+    @property
+    def dry(self) -> bool:
+        """--diff or --check: nothing is written."""
+        return self.diff or self.check_only
+
+    def to_stdout(self, source) -> bool:
+        return self.output == "-" or (self.output is None and source.is_stdin)
+
+    def note(self, message: str) -> None:
+        if self.run.common.quiet == 0:
             click.echo(message, err=True)
 
-    from avalint.reporters import FileReport
+    def fix(self, source) -> None:
+        """Fix one file: read it, fix its bytes, then salvage, show or write what came out."""
+        from avalint.engine import unreadable
+        from avalint.reporters import FileReport
 
-    left: list[tuple] = []  # (source, FileReport of the findings that remain)
-    failed = changed_files = fixed_total = unsafe_total = salvage_status = salvaged = 0
-    if writes_data and excluded_stdin:
-        _pass_through(sys.stdin.buffer.read(), stdout)  # a filter passes on what it was told to leave alone
-    tree = os.path.realpath(run.root)
-    for source in sources:
-        name = source.display
-        settings = run.settings_for(source)
+        settings = self.run.settings_for(source)
         if source.error is not None:
-            left.append((source, FileReport(name, source.path, None, unreadable(name, source.error, settings))))
-            continue
-        before = None
-        try:
-            if source.is_stdin:
-                data = sys.stdin.buffer.read()
-            else:
-                data, info = read_regular(source.path, tree=source.tree)
-                before = snapshot(source.path, data, info)
-        except OSError as error:
-            left.append((source, FileReport(name, source.path, None, unreadable(name, error, settings))))
-            continue
-        try:
-            fixer = salvage_fix if salvage else fix_bytes
-            result = fixer(data, settings, unsafe=run.unsafe_fixes, file=name, explain=diff)
-        except InternalError as error:
-            if common.verbose:
-                traceback.print_exception(error, file=sys.stderr)
-            click.echo(f"avalint: error: {printable(str(error))}; {printable(name)} was not written", err=True)
-            failed += 1
-            if to_stdout(source):
-                _pass_through(data, stdout)
-            continue
-        left.append((source, FileReport(name, source.path, len(result.data), list(result.remaining))))
-        unsafe_total += result.unsafe_available
+            self.left.append((source, FileReport(source.display, source.path, None,
+                                                 unreadable(source.display, source.error, settings))))
+            return
+        read = self._read(source, settings)
+        if read is None:
+            return
+        data, before = read
+        result = self._fixed(source, data, settings)
+        if result is None:
+            return
+        self.left.append((source, FileReport(source.display, source.path, len(result.data), list(result.remaining))))
+        self.unsafe_total += result.unsafe_available
         if result.salvage is not None:
-            salvage_status = max(salvage_status, result.salvage.exit_status)
-            try:
-                written = _salvaged(
-                    source, result, before, output, (diff, check_only), in_place, backup, note, source.tree or tree
-                )
-            except WriteError as error:
-                click.echo(f"avalint: error: {printable(str(error))}", err=True)
-                failed += 1
-                left[-1] = _unwritten(source, data, settings)
-                continue
-            salvaged += written
-            continue
+            self._salvaged(source, result, data, before, settings)
+            return
         if result.refused:
-            click.echo(f"{printable(name)}: {result.refused}", err=True)
+            click.echo(f"{printable(source.display)}: {result.refused}", err=True)
         if result.changed:
-            applied[name] = list(result.applied)
-        if diff or check_only:
-            if result.changed:
-                changed_files += 1
-                fixed_total += result.fixed
-                if diff:
-                    echo(render_diff(result))
-                else:
-                    note(f"Would fix {printable(name)}: {_summary(result)}")
-            continue
-        if result.refused:
+            self.applied[source.display] = list(result.applied)
+        if self.dry:
+            self._dry(result)
+        elif result.refused:
             # Nothing is written to a file avalint cannot read to the end, not even a copy;
             # a filter (to standard output) passes it through unchanged.
-            if to_stdout(source):
-                _pass_through(data, stdout)
-            continue
-        try:
-            if to_stdout(source):
-                _pass_through(result.data, stdout)
-            elif output is not None or result.changed:
-                _write(source, result.data, data, before, output, backup, source.tree or tree)
-        except WriteError as error:
-            click.echo(f"avalint: error: {printable(str(error))}", err=True)
-            failed += 1
-            left[-1] = _unwritten(source, data, settings)
-            continue
-        if result.changed:
-            changed_files += 1
-            fixed_total += result.fixed
-            note(f"Fixed {printable(name)}: {_summary(result)}")
+            if self.to_stdout(source):
+                _pass_through(data, self.stdout)
+        else:
+            self._written(source, result, data, before, settings)
 
-    # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
-    scopes = baseline_scopes(paths, common)
-    outcome = settle(run, baseline, accepted, [s for s, _ in left], [r for _, r in left], scopes)
-    remaining = [] if fix_only else [d for _, report in left for d in report.new]
-    if as_json:
-        echo(json.dumps(_fix_document(left, applied, check_only), indent=2, ensure_ascii=False))
-    else:
-        _print_findings(remaining, run, findings_to_stderr)
-    if quiet == 0:
-        _print_totals(remaining, fixed_total, changed_files, unsafe_total, check_only or diff, outcome.accepted)
-        if salvaged:
-            verb = "would be salvaged" if check_only or diff else "salvaged"
-            click.echo(f"{salvaged} damaged file{'s' if salvaged != 1 else ''} {verb}.", err=True)
-    if failed:
-        return EXIT_FAILURE
-    status = max(run.exit_status(remaining), salvage_status)  # §9: 1 when records were dropped
-    if (changed_files or salvaged) and (check_only or diff or exit_non_zero_on_fix):
-        status = EXIT_FINDINGS
-    return status
+    def _read(self, source, settings):
+        """(bytes, snapshot of the file or None for standard input), or None when it cannot be read."""
+        from avalint.engine import unreadable
+        from avalint.reading import read_regular
+        from avalint.reporters import FileReport
+        from avalint.writing import snapshot
+
+        try:
+            if source.is_stdin:
+                return sys.stdin.buffer.read(), None
+            data, info = read_regular(source.path, tree=source.tree)
+            return data, snapshot(source.path, data, info)
+        except OSError as error:
+            self.left.append((source, FileReport(source.display, source.path, None,
+                                                 unreadable(source.display, error, settings))))
+            return None
+
+    def _fixed(self, source, data: bytes, settings):
+        """The ``FixResult`` of the file's bytes, or None after a fix failed (reported, nothing written)."""
+        from avalint.engine import InternalError
+        from avalint.fixer import fix_bytes
+        from avalint.salvage import salvage_fix
+
+        try:
+            fixer = salvage_fix if self.salvage else fix_bytes
+            return fixer(data, settings, unsafe=self.run.unsafe_fixes, file=source.display, explain=self.diff)
+        except InternalError as error:
+            if self.run.common.verbose:
+                traceback.print_exception(error, file=sys.stderr)
+            click.echo(f"avalint: error: {printable(str(error))}; {printable(source.display)} was not written",
+                       err=True)
+            self.failed += 1
+            if self.to_stdout(source):
+                _pass_through(data, self.stdout)
+            return None
+
+    def _salvaged(self, source, result, data: bytes, before, settings) -> None:
+        from avalint.writing import WriteError
+
+        self.salvage_status = max(self.salvage_status, result.salvage.exit_status)
+        try:
+            self.salvaged += _salvaged(
+                source, result, before, self.output, (self.diff, self.check_only), self.in_place, self.backup,
+                self.note, source.tree or self.tree,
+            )
+        except WriteError as error:
+            self._unwritten(source, data, settings, error)
+
+    def _dry(self, result) -> None:
+        """--diff shows what would change, --check says which file would."""
+        if not result.changed:
+            return
+        self.changed_files += 1
+        self.fixed_total += result.fixed
+        if self.diff:
+            echo(render_diff(result))
+        else:
+            self.note(f"Would fix {printable(result.file)}: {_summary(result)}")
+
+    def _written(self, source, result, data: bytes, before, settings) -> None:
+        """The fixed bytes to standard output, -o or the file itself (only when they changed)."""
+        from avalint.writing import WriteError
+
+        try:
+            if self.to_stdout(source):
+                _pass_through(result.data, self.stdout)
+            elif self.output is not None or result.changed:
+                _write(source, result.data, data, before, self.output, self.backup, source.tree or self.tree)
+        except WriteError as error:
+            self._unwritten(source, data, settings, error)
+            return
+        if result.changed:
+            self.changed_files += 1
+            self.fixed_total += result.fixed
+            self.note(f"Fixed {printable(source.display)}: {_summary(result)}")
+
+    def _unwritten(self, source, data: bytes, settings, error: Exception) -> None:
+        click.echo(f"avalint: error: {printable(str(error))}", err=True)
+        self.failed += 1
+        self.left[-1] = _unwritten(source, data, settings)
+
+    def finish(self, baseline, accepted, fix_only: bool, exit_non_zero_on_fix: bool) -> int:
+        """What remains, the totals, and the exit status."""
+        run, common = self.run, self.run.common
+        # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
+        scopes = baseline_scopes(self.paths, common)
+        outcome = settle(run, baseline, accepted, [s for s, _ in self.left], [r for _, r in self.left], scopes)
+        remaining = [] if fix_only else [d for _, report in self.left for d in report.new]
+        if self.as_json:
+            echo(json.dumps(_fix_document(self.left, self.applied, self.check_only), indent=2, ensure_ascii=False))
+        else:
+            _print_findings(remaining, run, self.findings_to_stderr)
+        if common.quiet == 0:
+            _print_totals(
+                remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, outcome.accepted
+            )
+            if self.salvaged:
+                verb = "would be salvaged" if self.dry else "salvaged"
+                click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
+        if self.failed:
+            return EXIT_FAILURE
+        status = max(run.exit_status(remaining), self.salvage_status)  # §9: 1 when records were dropped
+        if (self.changed_files or self.salvaged) and (self.dry or exit_non_zero_on_fix):
+            status = EXIT_FINDINGS
+        return status
 
 
 def _fix_document(left, applied: dict[str, list], dry: bool) -> dict:
