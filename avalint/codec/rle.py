@@ -301,16 +301,7 @@ class _PythonKernels:
             data, width, 4 * height, None, row_offsets, overruns, noops
         )
         stream_exact = bool(overruns) and _read_stream(data, 4 * width * height, None)
-        return (
-            row_offsets,
-            overruns,
-            noops,
-            consumed,
-            rows_complete,
-            truncated_offset,
-            produced,
-            stream_exact,
-        )
+        return row_offsets, overruns, noops, consumed, rows_complete, truncated_offset, produced, stream_exact
 
     @staticmethod
     def decode_rows(data, width, height, out):
@@ -424,16 +415,8 @@ class Backend:
     def scan(self, data, width: int, height: int) -> TextureScan:
         width, height = _check_dims(width, height, allocating=False)
         chunk = _chunk_array(data)
-        (
-            row_offsets,
-            overruns,
-            noops,
-            consumed,
-            rows_complete,
-            truncated_offset,
-            produced,
-            stream_exact,
-        ) = self._kernels.scan(chunk, width, height)
+        scanned = self._kernels.scan(chunk, width, height)
+        row_offsets, overruns, noops, consumed, rows_complete, truncated_offset, produced, stream_exact = scanned
         truncated = truncated_offset is not None
         return TextureScan(
             width=width,

@@ -23,11 +23,9 @@ CLEAN = dumps(boned_cube())
 
 
 @pytest.fixture
-def here(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    for name in ("NO_COLOR", "FORCE_COLOR"):
-        monkeypatch.delenv(name, raising=False)
-    return tmp_path
+def here(project):
+    """The clean working directory of tests/conftest.py."""
+    return project
 
 
 def run_fix(*args, input=None):

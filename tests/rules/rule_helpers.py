@@ -40,3 +40,37 @@ def message_through_the_command_line(tmp_path, monkeypatch, data, config: str, c
     messages = [d["message"] for d in json.loads(result.stdout) if d["code"] == code]
     assert len(messages) == 1, result.stdout
     return messages[0]
+
+
+def fixed_by(rule, model, *, only_fixable: bool = False):
+    """``model`` written and decoded, fixed by ``rule`` for what it finds (its fixable findings alone when
+    ``only_fixable``), then written and decoded again: what ``fix`` would keep."""
+    from avalint.codec.decode import loads
+    from avalint.codec.encode import dumps
+    from avalint.rule import Context
+
+    decoded = loads(dumps(model))
+    ctx = Context(decoded)
+    problems = [p for p in rule.check(ctx) if p.fixable or not only_fixable]
+    return loads(dumps(rule.fix(decoded, problems, ctx)))
+
+
+def skinned(*, below: int = 2, above: int = 1, list_size: int = 6, bones: int = 5):
+    """Models of up to 8 vertices whose corners and bone vertex lists hold indices from ``-below`` to
+    ``count + above`` (so some are out of range): a Hypothesis strategy."""
+    import numpy as np
+    from hypothesis import strategies as st
+
+    from avalint.model import Bone, Model, Patches
+
+    @st.composite
+    def models(draw):
+        count = draw(st.integers(0, 8))
+        index = st.integers(-below, count + above)
+        corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
+        lists = draw(st.lists(st.lists(index, max_size=list_size), max_size=bones))
+        skin = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
+        patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
+        return Model(vertices=np.zeros((count, 3)), patches=patches, bones=skin)
+
+    return models()

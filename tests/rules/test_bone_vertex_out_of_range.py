@@ -3,14 +3,13 @@
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
-from rule_helpers import errors
+from rule_helpers import errors, skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
-from avalint.model import Bone, Model, Patches
+from avalint.model import Bone, Model
 from avalint.rule import Context
 from avalint.rules import bone_vertex_out_of_range as rule
 
@@ -81,19 +80,8 @@ def test_fix_drops_only_the_bad_indices():
     assert [b.parent for b in repaired.bones] == [b.parent for b in before.bones]
 
 
-@st.composite
-def skinned(draw):
-    count = draw(st.integers(0, 8))
-    index = st.integers(-3, count + 2)
-    corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
-    lists = draw(st.lists(st.lists(index, max_size=6), max_size=5))
-    bones = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
-    patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
-    return Model(vertices=np.zeros((count, 3)), patches=patches, bones=bones)
-
-
 @settings(max_examples=80)
-@given(skinned())
+@given(skinned(below=3, above=2))
 def test_matches_a_direct_reading_and_the_fix_keeps_valid_indices(model):
     count = len(model.vertices)
     expected = {

@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from rule_helpers import fixed_by
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -23,12 +24,6 @@ GRID_DIAGONAL = float(np.sqrt(8.0))  # grid(2, 2) spans (0, 0, 0) .. (2, 2, 0)
 def found(model, options=None, codes=("AVA206",)):
     selected = Settings(frozenset(codes), options=options or Options())
     return [(d.code, d.pointer) for d in check_bytes(dumps(model), selected)]
-
-
-def fixed(model):
-    decoded = loads(dumps(model))
-    ctx = Context(decoded)
-    return loads(dumps(rule.fix(decoded, list(rule.check(ctx)), ctx)))
 
 
 def with_vertices(model, *positions):
@@ -119,7 +114,7 @@ def test_fix_welds_a_seam_and_leaves_the_spare_vertices_for_ava205():
     model.bones = [Bone(name=b"b", vertices=[4, 6, 7])]
     assert found(model) == [("AVA206", "/vertices/4"), ("AVA206", "/vertices/6")]
     assert len(found(model, codes=("AVA214",))) == 8
-    after = fixed(model)
+    after = fixed_by(rule, model)
     assert after.patches.corners.tolist() == [[0, 1, 3, 2], [1, 5, 7, 3]]
     assert after.bones[0].vertices.tolist() == [1, 3, 7]
     assert np.array_equal(after.vertices, vertices)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from rule_helpers import fixed_by
 
 from avalint import samples
 from avalint.codec import layout as L
@@ -15,12 +16,6 @@ from avalint.rules import corner_index_out_of_range as rule
 
 def found(model, codes=("AVA201",)):
     return [(d.code, d.pointer) for d in check_bytes(dumps(model), Settings(frozenset(codes)))]
-
-
-def fixed(model):
-    decoded = loads(dumps(model))
-    ctx = Context(decoded)
-    return loads(dumps(rule.fix(decoded, [p for p in rule.check(ctx) if p.fixable], ctx)))
 
 
 def with_corner(model, patch, corner, vertex):
@@ -63,7 +58,7 @@ def test_fix_drops_the_patch_once_and_keeps_other_textures_attached():
     red, blue = np.full((2, 3, 4), 200, np.uint8), np.full((4, 1, 4), 7, np.uint8)
     model = samples.with_textures(samples.grid(3, 3), {2: red, 8: blue})
     model = with_corner(with_corner(model, 5, 0, 99), 5, 1, -1)
-    after = fixed(model)
+    after = fixed_by(rule, model, only_fixable=True)
     assert len(after.patches) == 8
     keep = [i for i in range(9) if i != 5]
     assert np.array_equal(after.patches.corners, samples.grid(3, 3).patches.corners[keep])

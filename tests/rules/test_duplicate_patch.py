@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from rule_helpers import fixed_by
 
 from avalint import samples
-from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
 from avalint.model import Model
@@ -23,12 +23,6 @@ def found(model):
 def with_patches(model, *extra):
     corners = np.vstack([model.patches.corners, np.asarray(extra, np.int32).reshape(-1, 4)])
     return Model(vertices=model.vertices, patches=samples.patches_for(model.vertices, corners))
-
-
-def fixed(model):
-    decoded = loads(dumps(model))
-    ctx = Context(decoded)
-    return loads(dumps(rule.fix(decoded, list(rule.check(ctx)), ctx)))
 
 
 def test_clean_grid_and_cube_have_no_finding():
@@ -69,7 +63,7 @@ def test_canonical_cycles_agree_for_all_variants():
 def test_fix_drops_the_later_copies_and_keeps_textures_attached():
     texture = samples.gradient(3, 2)
     model = samples.with_textures(with_patches(samples.grid(3, 3), VARIANTS[5], [0, 5, 10, 15]), {10: texture})
-    after = fixed(model)
+    after = fixed_by(rule, model)
     assert len(after.patches) == 10
     assert after.patches.corners[:9].tolist() == samples.grid(3, 3).patches.corners.tolist()
     assert after.patches.corners[9].tolist() == [0, 5, 10, 15]

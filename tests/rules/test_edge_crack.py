@@ -2,14 +2,14 @@
 
 import numpy as np
 import pytest
+from rule_helpers import fixed_by
 
 from avalint import samples
 from avalint.codec import layout as L
-from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
 from avalint.model import Model
-from avalint.rule import Context, Options
+from avalint.rule import Options
 from avalint.rules import edge_crack as rule
 
 # grid(2, 1): patch 0 is [0, 1, 4, 3], patch 1 is [1, 2, 5, 4]. Patch 0's edge 1 (1 -> 4, interior p8, p12)
@@ -21,12 +21,6 @@ OPPOSITE = {"p8": "p5", "p12": "p9"}
 def found(model, options=None, codes=("AVA211",)):
     selected = Settings(frozenset(codes), options=options or Options())
     return [(d.code, d.pointer) for d in check_bytes(dumps(model), selected)]
-
-
-def fixed(model):
-    decoded = loads(dumps(model))
-    ctx = Context(decoded)
-    return loads(dumps(rule.fix(decoded, list(rule.check(ctx)), ctx)))
 
 
 def moved(model, patch, name, delta):
@@ -97,7 +91,7 @@ def test_every_cracked_edge_is_reported():
 def test_fix_snaps_both_edges_to_their_mean():
     model = moved(moved(samples.grid(2, 1), 0, "p8", (0, 0, 0.25)), 0, "p12", (0, 0, -0.5))
     before = model.patches.controls.copy()
-    after = fixed(model)
+    after = fixed_by(rule, model)
     controls = after.patches.controls
     index = L.CONTROL_INDEX
     for mine, theirs in OPPOSITE.items():
@@ -113,7 +107,7 @@ def test_fix_of_many_cracks_on_one_patch():
     model = samples.grid(3, 3)
     model.patches.controls[4, :, 2] += 0.1  # the middle patch lifted: four cracks
     assert len(found(model)) == 4
-    assert found(fixed(model)) == []
+    assert found(fixed_by(rule, model)) == []
 
 
 def test_a_crack_whose_float32_difference_overflows_is_found_and_snapped():
@@ -122,7 +116,7 @@ def test_a_crack_whose_float32_difference_overflows_is_found_and_snapped():
     model.patches.controls[0, L.CONTROL_INDEX["p8"]] = (1, 1 / 3, 3e38)
     model.patches.controls[1, L.CONTROL_INDEX["p5"]] = (1, 1 / 3, -3e38)
     assert found(model) == [("AVA211", "/patches/1/controls/p5")]
-    snapped = fixed(model)
+    snapped = fixed_by(rule, model)
     assert found(snapped) == []
     controls = snapped.patches.controls
     assert controls[0, L.CONTROL_INDEX["p8"], 2] == controls[1, L.CONTROL_INDEX["p5"], 2] == 0

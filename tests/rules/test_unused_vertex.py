@@ -2,24 +2,17 @@
 
 import numpy as np
 import pytest
+from rule_helpers import fixed_by
 
 from avalint import samples
-from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
 from avalint.model import Bone, Model, Patches
-from avalint.rule import Context
 from avalint.rules import unused_vertex as rule
 
 
 def found(model):
     return [(d.code, d.pointer) for d in check_bytes(dumps(model), Settings(frozenset({"AVA205"})))]
-
-
-def fixed(model):
-    decoded = loads(dumps(model))
-    ctx = Context(decoded)
-    return loads(dumps(rule.fix(decoded, list(rule.check(ctx)), ctx)))
 
 
 def with_extra_vertex(model, at, position=(7.0, 7.0, 7.0)):
@@ -65,7 +58,7 @@ def test_fix_renumbers_every_corner_and_bone_index():
         Bone(name=b"root", vertices=[0, 1, 8, 999]),
         Bone(name=b"arm", parent=0, vertices=[7, -3, 17]),
     ]
-    after = fixed(model)
+    after = fixed_by(rule, model)
     assert np.array_equal(after.vertices, base.vertices)
     assert np.array_equal(after.patches.corners, base.patches.corners)
     assert np.array_equal(after.patches.controls, base.patches.controls)
@@ -77,5 +70,5 @@ def test_fix_renumbers_every_corner_and_bone_index():
 
 def test_fix_keeps_every_corner_position():
     model = with_extra_vertex(with_extra_vertex(samples.cube(), 3, (5, 5, 5)), 0, (6, 6, 6))
-    after = fixed(model)
+    after = fixed_by(rule, model)
     assert np.array_equal(after.vertices[after.patches.corners], model.vertices[model.patches.corners])

@@ -2,14 +2,13 @@
 
 import numpy as np
 from hypothesis import given, settings
-from hypothesis import strategies as st
-from rule_helpers import errors
+from rule_helpers import errors, skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
-from avalint.model import Bone, Model, Patches
+from avalint.model import Bone
 from avalint.rule import Context
 from avalint.rules import vertex_multiple_bones as rule
 
@@ -95,17 +94,6 @@ def test_fix_keeps_the_first_claim():
     assert errors(after) <= errors(data)
     repaired = loads(after)
     assert [b.vertices.tolist() for b in repaired.bones] == [list(range(6)), [6, 7], [8]]
-
-
-@st.composite
-def skinned(draw):
-    count = draw(st.integers(0, 8))
-    index = st.integers(-2, count + 1)
-    corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
-    lists = draw(st.lists(st.lists(index, max_size=6), max_size=5))
-    bones = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
-    patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
-    return Model(vertices=np.zeros((count, 3)), patches=patches, bones=bones)
 
 
 def owners(model):

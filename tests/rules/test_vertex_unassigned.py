@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
+from rule_helpers import skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
-from avalint.model import Bone, Model, Patches
+from avalint.model import Bone, Model
 from avalint.rule import Context
 from avalint.rules import vertex_unassigned as rule
 
@@ -91,19 +91,8 @@ def test_a_deep_chain_covering_all_but_one_vertex():
     assert found(dumps(model), COVERAGE) == [("AVA505", "/vertices/12")]
 
 
-@st.composite
-def skinned(draw):
-    count = draw(st.integers(0, 8))
-    index = st.integers(-2, count + 1)
-    corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
-    lists = draw(st.lists(st.lists(index, max_size=6), max_size=4))
-    bones = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
-    patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
-    return Model(vertices=np.zeros((count, 3)), patches=patches, bones=bones)
-
-
 @settings(max_examples=80)
-@given(skinned())
+@given(skinned(bones=4))
 def test_matches_a_direct_reading(model):
     count = len(model.vertices)
     used = {v for v in model.patches.corners.ravel().tolist() if 0 <= v < count}

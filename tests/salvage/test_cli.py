@@ -19,11 +19,9 @@ CUT = CUBE[:700]  # inside patch 2: records dropped, exit 1
 
 
 @pytest.fixture
-def here(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    for name in ("NO_COLOR", "FORCE_COLOR"):
-        monkeypatch.delenv(name, raising=False)
-    return tmp_path
+def here(project):
+    """The clean working directory of tests/conftest.py."""
+    return project
 
 
 def salvage(*args, input=None):
