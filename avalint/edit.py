@@ -16,6 +16,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from avalint.codec import layout as L
 from avalint.facts import EDGE_INTERIOR
@@ -120,11 +121,11 @@ def resolve_chains(into: np.ndarray) -> np.ndarray:
 
 def snap_edges(
     model: Model,
-    first: np.ndarray,
-    first_side: np.ndarray,
-    second: np.ndarray,
-    second_side: np.ndarray,
-    same_direction: np.ndarray,
+    first: ArrayLike,
+    first_side: ArrayLike,
+    second: ArrayLike,
+    second_side: ArrayLike,
+    same_direction: ArrayLike,
 ) -> Model:
     """Both edges of each shared pair given their mean interior points (R9).
 

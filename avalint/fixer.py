@@ -248,8 +248,10 @@ def _round(job: _Job, state: _State, code: str, problems: list[Problem]) -> _Sta
 
 def _fixed_model(job: _Job, code: str, state: _State, problems: list[Problem]) -> Model:
     """The model the fix of ``code`` returns; a fix that raises or returns anything else is an avalint bug."""
+    repair = job.catalog[code].fix_function
+    assert repair is not None  # _fixable keeps only the rules that have a fix
     try:
-        fixed = job.catalog[code].module.fix(state.model, problems, state.ctx)
+        fixed = repair(state.model, problems, state.ctx)
     except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
         raise InternalError(f"{job.fix_name(code)} failed: {type(error).__name__}: {error}") from error
     if not isinstance(fixed, Model) or fixed is state.model:

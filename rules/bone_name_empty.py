@@ -22,8 +22,10 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.wording import plural
 
 RULE = Rule(
@@ -35,15 +37,17 @@ RULE = Rule(
 )
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     bones = ctx.model.bones
     for index in [i for i, bone in enumerate(bones) if not bone.name]:
         parent = bones[index].parent
         where = "a root" if parent is None else f"a child of bone {parent}"
+        offset, length = ctx.facts.bone_name_span(index)
         yield Problem(
             f"/bones/{index}/name",
             f"bone {index} ({where}, {plural(len(bones[index].vertices), 'vertex', 'vertices')}) has an empty name; "
             "give it a unique name",
-            *ctx.facts.bone_name_span(index),
+            offset,
+            length,
             data={"bone": index},
         )

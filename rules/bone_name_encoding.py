@@ -25,9 +25,10 @@ Options
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 
 from avalint.diagnostics import Severity
-from avalint.rule import Problem, Rule
+from avalint.rule import Context, Problem, Rule
 from avalint.wording import plural, quoted_name
 
 RULE = Rule(
@@ -41,7 +42,7 @@ RULE = Rule(
 _NOT_PRINTABLE = re.compile(rb"[^\x20-\x7e]")
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     for index, bone in enumerate(ctx.model.bones):
         found = _NOT_PRINTABLE.search(bone.name)
         if found is None:

@@ -27,12 +27,15 @@ Options
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from avalint import edit
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
-from avalint.rule import Problem, Rule
+from avalint.model import Model
+from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
     code="AVA402",
@@ -65,7 +68,7 @@ def f32_bounds(color_range) -> tuple[np.float32, np.float32]:
         return np.float32(low), np.float32(high)
 
 
-def check(ctx):
+def check(ctx: Context) -> Iterator[Problem]:
     low, high = f32_bounds(ctx.options.color_range)
     if ctx.facts.attributes_finite:
         lowest, highest = ctx.facts.attribute_range
@@ -86,6 +89,6 @@ def check(ctx):
         )
 
 
-def fix(model, problems, ctx):
+def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     low, high = f32_bounds(ctx.options.color_range)
     return edit.with_clamped_attributes(model, problems, low, high)
