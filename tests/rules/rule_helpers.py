@@ -74,3 +74,31 @@ def skinned(*, below: int = 2, above: int = 1, list_size: int = 6, bones: int = 
         return Model(vertices=np.zeros((count, 3)), patches=patches, bones=skin)
 
     return models()
+
+
+def fix_checked(rule, model, expected: set[str]):
+    """``rule`` finds exactly the ``expected`` pointers in ``model`` and its fix leaves none: the repaired model."""
+    from avalint.rule import Context
+
+    ctx = Context(model)
+    problems = list(rule.check(ctx))
+    assert {p.pointer for p in problems} == expected
+    repaired = rule.fix(model, problems, ctx)
+    assert list(rule.check(Context(repaired))) == []
+    return repaired
+
+
+def fix_bytes_checked(rule, data: bytes, coverage: tuple[str, ...]) -> bytes:
+    """``rule``'s fix of every finding in ``data``: the input model untouched, no finding of ``coverage``
+    left and no error added. The fixed bytes."""
+    from avalint.codec.decode import loads
+    from avalint.codec.encode import dumps
+    from avalint.rule import Context
+
+    model = loads(data)
+    ctx = Context(model)
+    after = dumps(rule.fix(model, list(rule.check(ctx)), ctx))
+    assert dumps(model) == data
+    assert found(after, coverage) == []
+    assert errors(after) <= errors(data)
+    return after

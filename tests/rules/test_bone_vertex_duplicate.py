@@ -2,7 +2,7 @@
 
 import numpy as np
 from hypothesis import given, settings
-from rule_helpers import errors, skinned
+from rule_helpers import fix_bytes_checked, fix_checked, skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -82,11 +82,7 @@ def test_duplicates_are_found_in_every_bone_of_a_deep_chain():
 def test_fix_keeps_the_first_listing_and_every_bone_owns_the_same_vertices():
     data = dumps(rigged([8, 6, 8, 6, 8], [7, 7], []))
     model = loads(data)
-    ctx = Context(model)
-    after = dumps(rule.fix(model, list(rule.check(ctx)), ctx))
-    assert dumps(model) == data
-    assert found(after, COVERAGE) == []
-    assert errors(after) <= errors(data)
+    after = fix_bytes_checked(rule, data, COVERAGE)
     repaired = loads(after)
     assert repaired.bones[1].vertices.tolist() == [8, 6]
     assert repaired.bones[2].vertices.tolist() == [7]
@@ -105,11 +101,7 @@ def test_matches_a_direct_reading_and_the_fix_keeps_content(model):
             if 0 <= v < count and v in seen:
                 expected.add(f"/bones/{b}/vertices/{k}")
             seen.add(v)
-    ctx = Context(model)
-    problems = list(rule.check(ctx))
-    assert {p.pointer for p in problems} == expected
-    repaired = rule.fix(model, problems, ctx)
-    assert list(rule.check(Context(repaired))) == []
+    repaired = fix_checked(rule, model, expected)
     for old, new in zip(model.bones, repaired.bones, strict=False):
         assert set(new.vertices.tolist()) == set(old.vertices.tolist())
         valid = [v for v in new.vertices.tolist() if 0 <= v < count]

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from rule_helpers import errors, skinned
+from rule_helpers import errors, fix_checked, skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -90,10 +90,6 @@ def test_matches_a_direct_reading_and_the_fix_keeps_valid_indices(model):
         for k, v in enumerate(bone.vertices.tolist())
         if not 0 <= v < count
     }
-    ctx = Context(model)
-    problems = list(rule.check(ctx))
-    assert {p.pointer for p in problems} == expected
-    repaired = rule.fix(model, problems, ctx)
-    assert list(rule.check(Context(repaired))) == []
+    repaired = fix_checked(rule, model, expected)
     for old, new in zip(model.bones, repaired.bones, strict=False):
         assert new.vertices.tolist() == [v for v in old.vertices.tolist() if 0 <= v < count]

@@ -2,7 +2,7 @@
 
 import numpy as np
 from hypothesis import given, settings
-from rule_helpers import errors, skinned
+from rule_helpers import fix_bytes_checked, fix_checked, skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
@@ -86,12 +86,7 @@ def test_a_deep_chain_of_bones():
 
 def test_fix_keeps_the_first_claim():
     data = dumps(rigged(range(6), [6, 2, 7, 2], [8, 2, 0]))
-    model = loads(data)
-    ctx = Context(model)
-    after = dumps(rule.fix(model, list(rule.check(ctx)), ctx))
-    assert dumps(model) == data
-    assert found(after, COVERAGE) == []
-    assert errors(after) <= errors(data)
+    after = fix_bytes_checked(rule, data, COVERAGE)
     repaired = loads(after)
     assert [b.vertices.tolist() for b in repaired.bones] == [list(range(6)), [6, 7], [8]]
 
@@ -114,9 +109,5 @@ def test_matches_a_direct_reading_and_the_fix_keeps_coverage(model):
         for b in bones[1:]:
             k = model.bones[b].vertices.tolist().index(v)
             expected.add(f"/bones/{b}/vertices/{k}")
-    ctx = Context(model)
-    problems = list(rule.check(ctx))
-    assert {p.pointer for p in problems} == expected
-    repaired = rule.fix(model, problems, ctx)
-    assert list(rule.check(Context(repaired))) == []
+    repaired = fix_checked(rule, model, expected)
     assert {v: b[:1] for v, b in owners(model).items()} == owners(repaired)
