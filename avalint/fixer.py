@@ -159,22 +159,29 @@ class FixResult:
         return sum(applied.count for applied in self.applied)
 
 
-@dataclass(frozen=True)
-class _Job:
-    """What stays the same over the rounds of fixing one file."""
+class _Fixing:
+    """One file being fixed: what stays the same over the rounds, and the current version of the file.
 
-    settings: Settings
-    catalog: dict[str, RuleEntry]
-    unsafe: bool
-    file: str
+    ``state`` is the only reference to the current version, so that a round can let the
+    model from before its fix go before it checks the new one (two models and their pixel
+    arrays are never held while the rules run).
+    """
 
-    def state(self, data: bytes) -> _State:
-        """``data`` decoded and checked."""
+    def __init__(self, settings: Settings, catalog: dict[str, RuleEntry], unsafe: bool, file: str) -> None:
+        self.settings, self.catalog, self.unsafe, self.file = settings, catalog, unsafe, file
+        self.state: _State | None = None
+
+    def decode(self, data: bytes) -> Model:
         from avalint.codec.decode import loads
 
-        model = loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
-        ctx, found = _check(model, self.settings, self.catalog)
-        return _State(data, model, ctx, found)
+        return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
+
+    def check(self, model: Model) -> dict[str, list[Problem]]:
+        return _check(model, self.settings, self.catalog)
+
+    def current(self) -> _State:
+        assert self.state is not None  # set by fix_bytes before the first round
+        return self.state
 
     def fix_name(self, code: str) -> str:
         return f"{self.file}: the fix of {code} ({self.catalog[code].rule.name})"
@@ -186,7 +193,6 @@ class _State:
 
     data: bytes
     model: Model
-    ctx: Context
     found: dict[str, list[Problem]]
 
 
@@ -208,14 +214,17 @@ def fix_bytes(
     """
     from avalint.registry import rules
 
-    job = _Job(settings or Settings.default(), rules(), unsafe, file)
-    state = original = job.state(bytes(data))
-    if not state.model.complete:
-        return _result(job, original.data, state, refused=_refusal(state.model))
+    job = _Fixing(settings or Settings.default(), rules(), unsafe, file)
+    original = bytes(data)
+    model = job.decode(original)
+    job.state = _State(original, model, job.check(model))
+    del model
+    if not job.current().model.complete:
+        return _result(job, original, refused=_refusal(job.current().model))
     applied: list[AppliedFix] = []
     ran: set[str] = set()
     for round_number in range(max_rounds + 1):
-        fixable = _fixable(state.found, job.settings, job.catalog, unsafe, ran)
+        fixable = _fixable(job.current().found, job.settings, job.catalog, unsafe, ran)
         if not fixable:
             break
         if round_number == max_rounds:
@@ -223,43 +232,55 @@ def fix_bytes(
             raise InternalError(f"{file}: fixing did not settle after {max_rounds} rounds; still fixing: {still}")
         code = _next_rule(fixable)
         ran.add(code)
-        new = _round(job, state, code, fixable[code])
-        if new is None:
+        done = _round(job, code, fixable[code], explain)
+        if done is None:
             continue
-        applied.append(_applied(job, code, fixable[code], state, new, explain))
-        state = new
+        applied.append(done)
         # A new file: every rule may have new findings, its own included (SPEC §7: one call reaches
         # the fixed point, so a second `fix` changes nothing).
         ran.clear()
-    return _result(job, original.data, state, applied=tuple(applied), unsafe_available=_unsafe_held_back(job, state))
+    return _result(job, original, applied=tuple(applied), unsafe_available=_unsafe_held_back(job))
 
 
-def _round(job: _Job, state: _State, code: str, problems: list[Problem]) -> _State | None:
-    """The file after the fix of ``code``, verified; None when the fix left the bytes as they were
-    (then each finding it was given must be one another rule's fix repairs)."""
-    new_data = _encoded(job, code, _fixed_model(job, code, state, problems))
-    if new_data == state.data:
-        _verify_repaired(job, code, state.found)
+def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> AppliedFix | None:
+    """The fix of ``code`` applied and verified, ``job.state`` the file it wrote; None when the fix left
+    the bytes as they were (then each finding it was given must be one another rule's fix repairs)."""
+    before = job.current()
+    new_data = _encoded(job, code, _fixed_model(job, code, before.model, problems))
+    if new_data == before.data:
+        _verify_repaired(job, code, before.found)
         return None
-    new = job.state(new_data)
-    _verify(job, code, state, new)
-    return new
+    new_model = job.decode(new_data)
+    # What needs the model from before the fix is taken now: the two models (and their
+    # pixel arrays) are not both held while the new one is checked.
+    safe = job.catalog[code].rule.fix_applicability is Applicability.SAFE and new_model.complete
+    difference = content_difference(before.model, new_model) if safe else None
+    changes, omitted = describe(before.model, new_model) if explain else ((), 0)
+    found, size_before = before.found, len(before.data)
+    del before
+    job.state = None  # the model from before the fix goes here
+    after = _State(new_data, new_model, job.check(new_model))
+    _verify(job, code, found, after, difference)
+    job.state = after
+    return _applied(job, code, [*problems, *_carried(code, found, after.found, job.settings)], size_before,
+                    len(new_data), (tuple(changes), omitted))
 
 
-def _fixed_model(job: _Job, code: str, state: _State, problems: list[Problem]) -> Model:
+def _fixed_model(job: _Fixing, code: str, model: Model, problems: list[Problem]) -> Model:
     """The model the fix of ``code`` returns; a fix that raises or returns anything else is an avalint bug."""
     repair = job.catalog[code].fix_function
     assert repair is not None  # _fixable keeps only the rules that have a fix
     try:
-        fixed = repair(state.model, problems, state.ctx)
+        # A fresh context: the analyses of the check are not kept through the round.
+        fixed = repair(model, problems, Context(model, job.settings.options))
     except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
         raise InternalError(f"{job.fix_name(code)} failed: {type(error).__name__}: {error}") from error
-    if not isinstance(fixed, Model) or fixed is state.model:
+    if not isinstance(fixed, Model) or fixed is model:
         raise InternalError(f"{job.fix_name(code)} did not return a new Model")
     return fixed
 
 
-def _encoded(job: _Job, code: str, model: Model) -> bytes:
+def _encoded(job: _Fixing, code: str, model: Model) -> bytes:
     from avalint.codec.encode import dumps
 
     try:
@@ -269,39 +290,41 @@ def _encoded(job: _Job, code: str, model: Model) -> bytes:
         raise InternalError(f"{name} cannot be encoded: {error}") from error
 
 
-def _applied(job: _Job, code: str, problems: list[Problem], before: _State, after: _State, explain: bool) -> AppliedFix:
-    """What the round of ``code`` repaired (its findings, and those it repaired for other rules)."""
-    changes, omitted = describe(before.model, after.model) if explain else ((), 0)
-    problems = [*problems, *_carried(code, before.found, after.found, job.settings)]
+def _applied(
+    job: _Fixing, code: str, problems: list[Problem], size_before: int, size_after: int,
+    changes: tuple[tuple[Change, ...], int],
+) -> AppliedFix:
+    """What the round of ``code`` repaired: its findings and those it repaired for other rules."""
     rule = job.catalog[code].rule
-    assert rule.fix is not None  # only a rule with a fix has fix() (tests/test_registry.py)
+    assert rule.fix_applicability is not None  # only a rule with a fix has fix() (tests/test_registry.py)
     return AppliedFix(
         code=code,
         rule=rule.name,
-        applicability=rule.fix,
+        applicability=rule.fix_applicability,
         count=len(problems),
         description=rule.fix_summary or rule.summary,
-        size_before=len(before.data),
-        size_after=len(after.data),
+        size_before=size_before,
+        size_after=size_after,
         findings=tuple((problem.pointer, problem.message) for problem in problems),
-        changes=tuple(changes),
-        changes_omitted=omitted,
+        changes=changes[0],
+        changes_omitted=changes[1],
     )
 
 
-def _unsafe_held_back(job: _Job, state: _State) -> int:
+def _unsafe_held_back(job: _Fixing) -> int:
     """How many findings left an unsafe fix would repair (0 when unsafe fixes ran)."""
     if job.unsafe:
         return 0
     return sum(
         len(problems)
-        for code, problems in _fixable(state.found, job.settings, job.catalog, True).items()
-        if job.catalog[code].rule.fix is Applicability.UNSAFE
+        for code, problems in _fixable(job.current().found, job.settings, job.catalog, True).items()
+        if job.catalog[code].rule.fix_applicability is Applicability.UNSAFE
     )
 
 
-def _result(job: _Job, original: bytes, state: _State, **fields: Any) -> FixResult:
-    """The outcome: ``state``'s bytes and the diagnostics of the selected rules in them."""
+def _result(job: _Fixing, original: bytes, **fields: Any) -> FixResult:
+    """The outcome: the current bytes and the diagnostics of the selected rules in them."""
+    state = job.current()
     remaining = diagnostics_of(state.found, state.model, job.file, job.settings)
     return FixResult(file=job.file, original=original, data=state.data, remaining=tuple(remaining), **fields)
 
@@ -319,14 +342,15 @@ def _carried(code: str, found, new_found, settings: Settings) -> list[Problem]:
     ]
 
 
-def _check(model: Model, settings: Settings, catalog) -> tuple[Context, dict[str, list[Problem]]]:
+def _check(model: Model, settings: Settings, catalog) -> dict[str, list[Problem]]:
     """The problems of the selected rules (fixed and reported), and those watched: every error
     rule (no fix may add an error) and every rule with a fix (a finding may be handed over to it)."""
-    ctx = Context(model, settings.options)
     watched = settings.selected | {
         code for code, entry in catalog.items() if _is_error(code, settings, catalog) or entry.has_fix
     }
-    return ctx, run_rules(ctx, watched)
+    # The context, and with it the analyses of this check (edge tables and the like, about the
+    # size of the model), goes once the rules have run: it does not live through the round.
+    return run_rules(Context(model, settings.options), watched)
 
 
 def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) -> dict[str, list[Problem]]:
@@ -339,9 +363,11 @@ def _fixable(found, settings: Settings, catalog, unsafe: bool, ran=frozenset()) 
     out: dict[str, list[Problem]] = {}
     for code, problems in found.items():
         entry = catalog[code]
-        if code not in settings.selected or code in settings.unfixable or entry.rule.fix is None or not entry.has_fix:
+        if code not in settings.selected or code in settings.unfixable:
             continue
-        if entry.rule.fix is Applicability.UNSAFE and not unsafe:
+        if entry.rule.fix_applicability is None or not entry.has_fix:
+            continue
+        if entry.rule.fix_applicability is Applicability.UNSAFE and not unsafe:
             continue
         fixable = [problem for problem in problems if problem.fixable]
         if code in ran:
@@ -361,7 +387,7 @@ def _handed_over(code: str, found, catalog) -> set[str]:
     return {
         problem.pointer
         for other, problems in found.items()
-        if other != code and catalog[other].rule.fix is not None and catalog[other].has_fix
+        if other != code and catalog[other].rule.fix_applicability is not None and catalog[other].has_fix
         for problem in problems
         if problem.fixable
     }
@@ -387,7 +413,7 @@ def _errors(found, settings: Settings, catalog) -> list[tuple[str, str, str]]:
     ]
 
 
-def _verify_repaired(job: _Job, code: str, found: dict[str, list[Problem]]) -> None:
+def _verify_repaired(job: _Fixing, code: str, found: dict[str, list[Problem]]) -> None:
     """After the fix of ``code``, each of its fixable findings is gone or handed over to another rule."""
     left = [problem for problem in found.get(code, []) if problem.fixable]
     handed = _handed_over(code, found, job.catalog)
@@ -396,8 +422,14 @@ def _verify_repaired(job: _Job, code: str, found: dict[str, list[Problem]]) -> N
         raise VerificationError(code, f"{job.fix_name(code)} did not repair {still[0].pointer}: {still[0].message}")
 
 
-def _verify(job: _Job, code: str, before: _State, after: _State) -> None:
-    """SPEC §7: the output is what the fix meant to write, or nothing is written."""
+def _verify(
+    job: _Fixing, code: str, found: dict[str, list[Problem]], after: _State, difference: str | None
+) -> None:
+    """SPEC §7: the output is what the fix meant to write, or nothing is written.
+
+    ``found`` is what the rules found before the fix; ``difference`` is ``content_difference`` of
+    the model before the fix and after it (None when the content is the same, or the fix is not
+    a safe one)."""
     name = job.fix_name(code)
     if not after.model.complete:
         failure = next(a for a in after.model.decoder_anomalies if a.code in DECODE_FAILURES)
@@ -406,17 +438,15 @@ def _verify(job: _Job, code: str, before: _State, after: _State) -> None:
     # Errors are compared by count per code: a fix that drops a record or a
     # repeated index moves the pointers of the findings after it.
     settings, catalog = job.settings, job.catalog
-    errors_before = Counter(error[0] for error in _errors(before.found, settings, catalog))
+    errors_before = Counter(error[0] for error in _errors(found, settings, catalog))
     errors_after = _errors(after.found, settings, catalog)
     grown = Counter(error[0] for error in errors_after) - errors_before
     if grown:
         new_code = next(iter(grown))
         example = next(error for error in errors_after if error[0] == new_code)
         raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
-    if catalog[code].rule.fix is Applicability.SAFE:
-        difference = content_difference(before.model, after.model) or _unsafe_vanished(
-            code, before.found, after.found, catalog
-        )
+    if catalog[code].rule.fix_applicability is Applicability.SAFE:
+        difference = difference or _unsafe_vanished(code, found, after.found, catalog)
         if difference is not None:
             raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
 
@@ -432,7 +462,7 @@ def _unsafe_vanished(code: str, found, new_found, catalog) -> str | None:
         other
         for other, problems in found.items()
         for problem in problems
-        if (catalog[other].rule.fix is not Applicability.SAFE or not problem.fixable)
+        if (catalog[other].rule.fix_applicability is not Applicability.SAFE or not problem.fixable)
         and problem.data.get("repaired_by") != code
     )
     after = Counter({other: len(problems) for other, problems in new_found.items()})

@@ -371,9 +371,27 @@ class Patches(Sequence[Patch]):
         return f"Patches({len(self)}, {len(self.textures)} textured)"
 
 
+_BITS_AT_ONCE = 1 << 20  # bytes compared at a time by same_bits
+
+
 def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
-    """Bit-exact equality (NaN payloads included), as a round trip needs."""
-    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+    """Bit-exact equality (NaN payloads and signed zeros included), as a round trip needs.
+
+    Compared a slice at a time: two copies of a large array's bytes would double a fix
+    round's memory.
+    """
+    if a.shape != b.shape or a.dtype != b.dtype:
+        return False
+    x, y = _raw(a), _raw(b)
+    return all(
+        np.array_equal(x[start:start + _BITS_AT_ONCE], y[start:start + _BITS_AT_ONCE])
+        for start in range(0, len(x), _BITS_AT_ONCE)
+    )
+
+
+def _raw(array: np.ndarray) -> np.ndarray:
+    """The array's bytes in C order, as a flat uint8 view (a copy only if it is not contiguous)."""
+    return np.ascontiguousarray(array).reshape(-1).view(np.uint8)
 
 
 def _bone_name(name: object) -> bytes:

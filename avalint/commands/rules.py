@@ -71,7 +71,7 @@ def rule(code: str, verbose: bool) -> None:
         body = doc.split("\n", 1)[1].lstrip("\n") if doc.startswith(header) else doc
         facts = [
             f"severity: {entry.rule.severity.value}",
-            f"fix: {entry.rule.fix.value if entry.rule.fix else 'none'}",
+            f"fix: {entry.rule.fix_applicability.value if entry.rule.fix_applicability else 'none'}",
             f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
         ]
         echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")

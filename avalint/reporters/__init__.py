@@ -80,7 +80,7 @@ class RuleInfo:
             code=rule.code,
             name=rule.name,
             severity=rule.severity,
-            fix=None if rule.fix is None else rule.fix.value,
+            fix=None if rule.fix_applicability is None else rule.fix_applicability.value,
             summary=rule.summary,
             doc=entry.doc,
             fix_summary=rule.fix_summary,
