@@ -233,7 +233,8 @@ class _Fixing:
 
         try:
             fixer = salvage_fix if self.salvage else fix_bytes
-            return fixer(data, settings, unsafe=self.run.unsafe_fixes, file=source.display, explain=self.diff)
+            return fixer(data, settings, unsafe=self.run.unsafe_fixes_for(source), file=source.display,
+                         explain=self.diff)
         except InternalError as error:
             if self.run.common.verbose:
                 traceback.print_exception(error, file=sys.stderr)
