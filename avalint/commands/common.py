@@ -362,11 +362,16 @@ class Run:
         cache = relative_to_root(self.cache_directory(cache_dir), self.root)
         return (*patterns, cache if os.path.isabs(cache) else "./" + cache)
 
-    def sources(self, paths: Iterable[str], cache_dir: str | None = None):
+    def sources(self, paths: Iterable[str], cache_dir: str | None = None) -> list:
         """The inputs named on the command line (``avalint.discovery.Source`` list), as
         ``--files-from``, ``--changed-since`` and ``--shard`` choose them."""
+        return list(self.iter_sources(paths, cache_dir))
+
+    def iter_sources(self, paths: Iterable[str], cache_dir: str | None = None) -> Iterator[Source]:
+        """``sources`` one at a time, a URL's as its listing finds them (the rest is chosen first:
+        a list, the changed files, a usage error end the run before anything is checked)."""
         from avalint import selection
-        from avalint.discovery import discover
+        from avalint.discovery import iter_sources
 
         common, paths = self.common, tuple(paths)
         try:
@@ -380,15 +385,16 @@ class Run:
         except selection.SelectionError as error:
             raise Failure(str(error)) from None
         excludes = self.excludes(cache_dir)
+        found: Iterable[Source]
         if changed is not None and common.files_from is None:
             found = selection.changed_sources(paths, changed, excludes, self.root, common.stdin_filename)
         else:
             force_exclude = common.force_exclude or bool(self.config.force_exclude)
             gitignore = self.config.respect_gitignore is not False
             scope = functools.partial(self.exclusion, cache_dir=cache_dir) if self.hierarchical else None
-            found = discover(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore, scope)
+            found = iter_sources(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore, scope)
             found = found if changed is None else selection.keep_changed(found, changed)
-        return found if common.shard is None else selection.shard(found, *common.shard, self.project_root)
+        return iter(found) if common.shard is None else selection.shard(found, *common.shard, self.project_root)
 
     def relative(self, source) -> str | None:
         """The input's path relative to the root, as globs see it (None for unnamed standard input)."""
