@@ -30,10 +30,10 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Diagnostic, Severity, json_ready
-from avalint.engine import Settings, _diagnostic, run_rules
+from avalint.engine import Settings, diagnostics_of, run_rules
 from avalint.errors import InternalError, VerificationError
-from avalint.facts import repack_losses
-from avalint.model import Model
+from avalint.facts import format_number, format_point, repack_losses
+from avalint.model import Model, same_bits
 from avalint.rule import Context, Problem
 from avalint.wording import plural
 
@@ -152,6 +152,43 @@ class FixResult:
         return sum(applied.count for applied in self.applied)
 
 
+class _Fixing:
+    """One file being fixed: what stays the same over the rounds, and the current version of the file.
+
+    ``state`` is the only reference to the current version, so that a round can let the
+    model from before its fix go before it checks the new one (two models and their pixel
+    arrays are never held while the rules run).
+    """
+
+    def __init__(self, settings: Settings, catalog: dict[str, RuleEntry], unsafe: bool, file: str) -> None:
+        self.settings, self.catalog, self.unsafe, self.file = settings, catalog, unsafe, file
+        self.state: _State | None = None
+
+    def decode(self, data: bytes) -> Model:
+        from avalint.codec.decode import loads
+
+        return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
+
+    def check(self, model: Model) -> dict[str, list[Problem]]:
+        return _check(model, self.settings, self.catalog)
+
+    def current(self) -> _State:
+        assert self.state is not None  # set by fix_bytes before the first round
+        return self.state
+
+    def fix_name(self, code: str) -> str:
+        return f"{self.file}: the fix of {code} ({self.catalog[code].rule.name})"
+
+
+@dataclass(frozen=True)
+class _State:
+    """One version of the file: its bytes, decoded, and what the rules found in them."""
+
+    data: bytes
+    model: Model
+    found: dict[str, list[Problem]]
+
+
 def fix_bytes(
     data: bytes,
     settings: Settings | None = None,
@@ -168,105 +205,121 @@ def fix_bytes(
     each round (for ``--diff``). Raises ``InternalError`` for a fix that
     fails, breaks its contract, or does not settle within ``max_rounds``.
     """
-    from avalint.codec.decode import loads
-    from avalint.codec.encode import dumps
     from avalint.registry import rules
 
-    settings = settings or Settings.default()
-    catalog = rules()
-    data = bytes(data)
-    max_pixels = settings.options.max_texture_pixels
-    model = loads(data, max_texture_pixels=max_pixels)
-    found = _check(model, settings, catalog)
-
-    def result(model: Model, found: dict[str, list[Problem]], **fields) -> FixResult:
-        remaining = sorted(
-            (
-                _diagnostic(catalog[code], problem, model, file, settings)
-                for code, problems in found.items()
-                if code in settings.selected
-                for problem in problems
-            ),
-            key=Diagnostic.sort_key,
-        )
-        return FixResult(file=file, original=data, remaining=tuple(remaining), **fields)
-
-    if not model.complete:
-        return result(model, found, data=data, refused=_refusal(model))
-
+    job = _Fixing(settings or Settings.default(), rules(), unsafe, file)
+    original = bytes(data)
+    model = job.decode(original)
+    job.state = _State(original, model, job.check(model))
+    del model
+    if not job.current().model.complete:
+        return _result(job, original, refused=_refusal(job.current().model))
     applied: list[AppliedFix] = []
     ran: set[str] = set()
-    current = data
     for round_number in range(max_rounds + 1):
-        fixable = _fixable(found, settings, catalog, unsafe, ran)
+        fixable = _fixable(job.current().found, job.settings, job.catalog, unsafe, ran)
         if not fixable:
             break
         if round_number == max_rounds:
-            still = ", ".join(f"{code} ({catalog[code].rule.name})" for code in fixable)
+            still = ", ".join(f"{code} ({job.catalog[code].rule.name})" for code in fixable)
             raise InternalError(f"{file}: fixing did not settle after {max_rounds} rounds; still fixing: {still}")
-        code = _next_rule(fixable, catalog)
-        entry = catalog[code]
-        problems = fixable[code]
+        code = _next_rule(fixable, job.catalog)
         ran.add(code)
-        repair = entry.fix_function
-        assert repair is not None  # _fixable keeps only the rules that have a fix
-        try:
-            # A fresh context: the analyses of the check are not kept through the round.
-            fixed_model = repair(model, problems, Context(model, settings.options))
-        except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
-            raise InternalError(
-                f"{file}: the fix of {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
-            ) from error
-        if not isinstance(fixed_model, Model) or fixed_model is model:
-            raise InternalError(f"{file}: the fix of {code} ({entry.rule.name}) did not return a new Model")
-        try:
-            new_data = dumps(fixed_model)
-        except Exception as error:  # noqa: BLE001
-            raise InternalError(
-                f"{file}: the model from the fix of {code} ({entry.rule.name}) cannot be encoded: {error}"
-            ) from error
-        if new_data == current:
-            # Acceptable only when every finding given is one another rule's fix repairs.
-            _verify_repaired(code, entry.rule, found, settings, catalog, unsafe, file)
+        done = _round(job, code, fixable[code], explain)
+        if done is None:
             continue
-        new_model = loads(new_data, max_texture_pixels=max_pixels)
-        # What needs the model from before the fix is taken now: the two models (and their
-        # pixel arrays) are not both held while the new one is checked.
-        safe = entry.rule.fix_applicability is Applicability.SAFE and new_model.complete
-        difference = content_difference(model, new_model) if safe else None
-        changes, omitted = describe(model, new_model) if explain else ((), 0)
-        del model, fixed_model
-        new_found = _check(new_model, settings, catalog)
-        _verify(code, entry.rule, found, new_model, new_found, settings, catalog, unsafe, file, difference)
-        problems = [*problems, *_carried(code, found, new_found, settings)]
-        assert entry.rule.fix_applicability is not None  # only a rule with a fix has fix() (tests/test_registry.py)
-        applied.append(
-            AppliedFix(
-                code=code,
-                rule=entry.rule.name,
-                applicability=entry.rule.fix_applicability,
-                count=len(problems),
-                description=entry.rule.fix_summary or entry.rule.summary,
-                size_before=len(current),
-                size_after=len(new_data),
-                findings=tuple((problem.pointer, problem.message) for problem in problems),
-                changes=tuple(changes),
-                changes_omitted=omitted,
-            )
-        )
-        model, found, current = new_model, new_found, new_data
+        applied.append(done)
         # A new file: every rule may have new findings, its own included (SPEC §7: one call reaches
         # the fixed point, so a second `fix` changes nothing).
         ran.clear()
+    return _result(job, original, applied=tuple(applied), unsafe_available=_unsafe_held_back(job))
 
-    unsafe_available = 0
-    if not unsafe:
-        unsafe_available = sum(
-            len(problems)
-            for code, problems in _fixable(found, settings, catalog, True).items()
-            if catalog[code].rule.fix_applicability is Applicability.UNSAFE
-        )
-    return result(model, found, data=current, applied=tuple(applied), unsafe_available=unsafe_available)
+
+def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> AppliedFix | None:
+    """The fix of ``code`` applied and verified, ``job.state`` the file it wrote; None when the fix left
+    the bytes as they were (then each finding it was given must be one another rule's fix repairs)."""
+    before = job.current()
+    new_data = _encoded(job, code, _fixed_model(job, code, before.model, problems))
+    if new_data == before.data:
+        _verify_repaired(job, code, before.found)
+        return None
+    new_model = job.decode(new_data)
+    # What needs the model from before the fix is taken now: the two models (and their
+    # pixel arrays) are not both held while the new one is checked.
+    safe = job.catalog[code].rule.fix_applicability is Applicability.SAFE and new_model.complete
+    difference = content_difference(before.model, new_model) if safe else None
+    changes, omitted = describe(before.model, new_model) if explain else ((), 0)
+    found, size_before = before.found, len(before.data)
+    del before
+    job.state = None  # the model from before the fix goes here
+    after = _State(new_data, new_model, job.check(new_model))
+    _verify(job, code, found, after, difference)
+    job.state = after
+    return _applied(job, code, [*problems, *_carried(code, found, after.found, job.settings)], size_before,
+                    len(new_data), (tuple(changes), omitted))
+
+
+def _fixed_model(job: _Fixing, code: str, model: Model, problems: list[Problem]) -> Model:
+    """The model the fix of ``code`` returns; a fix that raises or returns anything else is an avalint bug."""
+    repair = job.catalog[code].fix_function
+    assert repair is not None  # _fixable keeps only the rules that have a fix
+    try:
+        # A fresh context: the analyses of the check are not kept through the round.
+        fixed = repair(model, problems, Context(model, job.settings.options))
+    except Exception as error:  # noqa: BLE001 - a fix that raises is an avalint bug: exit status 2
+        raise InternalError(f"{job.fix_name(code)} failed: {type(error).__name__}: {error}") from error
+    if not isinstance(fixed, Model) or fixed is model:
+        raise InternalError(f"{job.fix_name(code)} did not return a new Model")
+    return fixed
+
+
+def _encoded(job: _Fixing, code: str, model: Model) -> bytes:
+    from avalint.codec.encode import dumps
+
+    try:
+        return dumps(model)
+    except Exception as error:  # noqa: BLE001
+        name = f"{job.file}: the model from the fix of {code} ({job.catalog[code].rule.name})"
+        raise InternalError(f"{name} cannot be encoded: {error}") from error
+
+
+def _applied(
+    job: _Fixing, code: str, problems: list[Problem], size_before: int, size_after: int,
+    changes: tuple[tuple[Change, ...], int],
+) -> AppliedFix:
+    """What the round of ``code`` repaired: its findings and those it repaired for other rules."""
+    rule = job.catalog[code].rule
+    assert rule.fix_applicability is not None  # only a rule with a fix has fix() (tests/test_registry.py)
+    return AppliedFix(
+        code=code,
+        rule=rule.name,
+        applicability=rule.fix_applicability,
+        count=len(problems),
+        description=rule.fix_summary or rule.summary,
+        size_before=size_before,
+        size_after=size_after,
+        findings=tuple((problem.pointer, problem.message) for problem in problems),
+        changes=changes[0],
+        changes_omitted=changes[1],
+    )
+
+
+def _unsafe_held_back(job: _Fixing) -> int:
+    """How many findings left an unsafe fix would repair (0 when unsafe fixes ran)."""
+    if job.unsafe:
+        return 0
+    return sum(
+        len(problems)
+        for code, problems in _fixable(job.current().found, job.settings, job.catalog, True).items()
+        if job.catalog[code].rule.fix_applicability is Applicability.UNSAFE
+    )
+
+
+def _result(job: _Fixing, original: bytes, **fields: Any) -> FixResult:
+    """The outcome: the current bytes and the diagnostics of the selected rules in them."""
+    state = job.current()
+    remaining = diagnostics_of(state.found, state.model, job.file, job.settings)
+    return FixResult(file=job.file, original=original, data=state.data, remaining=tuple(remaining), **fields)
 
 
 def _carried(code: str, found, new_found, settings: Settings) -> list[Problem]:
@@ -361,38 +414,40 @@ def _errors(found, settings: Settings, catalog) -> list[tuple[str, str, str]]:
     ]
 
 
-def _verify_repaired(code, rule, found, settings, catalog, unsafe, file) -> None:
+def _verify_repaired(job: _Fixing, code: str, found: dict[str, list[Problem]]) -> None:
     """After the fix of ``code``, each of its fixable findings is gone or handed over to another rule."""
     left = [problem for problem in found.get(code, []) if problem.fixable]
-    handed = _handed_over(code, found, catalog)
+    handed = _handed_over(code, found, job.catalog)
     still = [problem for problem in left if problem.pointer not in handed]
     if still:
-        raise VerificationError(
-            code, f"{file}: the fix of {code} ({rule.name}) did not repair {still[0].pointer}: {still[0].message}"
-        )
+        raise VerificationError(code, f"{job.fix_name(code)} did not repair {still[0].pointer}: {still[0].message}")
 
 
-def _verify(code, rule, found, new_model, new_found, settings, catalog, unsafe, file, difference) -> None:
+def _verify(
+    job: _Fixing, code: str, found: dict[str, list[Problem]], after: _State, difference: str | None
+) -> None:
     """SPEC §7: the output is what the fix meant to write, or nothing is written.
 
-    ``difference`` is ``content_difference`` of the model before the fix and ``new_model``
-    (None when the content is the same, or the fix is not a safe one)."""
-    name = f"{file}: the fix of {code} ({rule.name})"
-    if not new_model.complete:
-        failure = new_model.decode_failures[0]
+    ``found`` is what the rules found before the fix; ``difference`` is ``content_difference`` of
+    the model before the fix and after it (None when the content is the same, or the fix is not
+    a safe one)."""
+    name = job.fix_name(code)
+    if not after.model.complete:
+        failure = after.model.decode_failures[0]
         raise VerificationError(code, f"{name} wrote bytes that do not decode: {failure.code} {failure.message}")
-    _verify_repaired(code, rule, new_found, settings, catalog, unsafe, file)
+    _verify_repaired(job, code, after.found)
     # Errors are compared by count per code: a fix that drops a record or a
     # repeated index moves the pointers of the findings after it.
-    before = Counter(error[0] for error in _errors(found, settings, catalog))
-    after = _errors(new_found, settings, catalog)
-    grown = Counter(error[0] for error in after) - before
+    settings, catalog = job.settings, job.catalog
+    errors_before = Counter(error[0] for error in _errors(found, settings, catalog))
+    errors_after = _errors(after.found, settings, catalog)
+    grown = Counter(error[0] for error in errors_after) - errors_before
     if grown:
         new_code = next(iter(grown))
-        example = next(error for error in after if error[0] == new_code)
+        example = next(error for error in errors_after if error[0] == new_code)
         raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
-    if rule.fix_applicability is Applicability.SAFE:
-        difference = difference or _unsafe_vanished(code, found, new_found, catalog)
+    if catalog[code].rule.fix_applicability is Applicability.SAFE:
+        difference = difference or _unsafe_vanished(code, found, after.found, catalog)
         if difference is not None:
             raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
 
@@ -433,26 +488,6 @@ def _refusal(model: Model) -> str:
 # -- content -------------------------------------------------------------------
 
 
-_BITS_AT_ONCE = 1 << 20  # bytes compared at a time by _bits
-
-
-def _bits(a: np.ndarray, b: np.ndarray) -> bool:
-    """Same shape and the same bytes (NaN payloads and signed zeros included), compared a slice at a
-    time: two copies of a large array's bytes would double a round's memory."""
-    if a.shape != b.shape or a.dtype.itemsize != b.dtype.itemsize:
-        return a.shape == b.shape and a.tobytes() == b.tobytes()
-    x, y = _raw(a), _raw(b)
-    return all(
-        np.array_equal(x[start:start + _BITS_AT_ONCE], y[start:start + _BITS_AT_ONCE])
-        for start in range(0, len(x), _BITS_AT_ONCE)
-    )
-
-
-def _raw(array: np.ndarray) -> np.ndarray:
-    """The array's bytes in C order, as a flat uint8 view (a copy only if it is not contiguous)."""
-    return np.ascontiguousarray(array).reshape(-1).view(np.uint8)
-
-
 def _texture_difference(index: int, a, b) -> str | None:
     pointer = f"/patches/{index}/texture"
     if (a.width, a.height) != (b.width, b.height):
@@ -486,13 +521,13 @@ def content_difference(a: Model, b: Model) -> str | None:
     for name in ("magic", "header_id", "version", "reserved", "trailing"):
         if getattr(a, name) != getattr(b, name):
             return f"the {name.replace('_', ' ')} changed"
-    if not _bits(a.vertices, b.vertices):
+    if not same_bits(a.vertices, b.vertices):
         return f"the vertices changed ({len(a.vertices)} -> {len(b.vertices)} vertices)"
     pa, pb = a.patches, b.patches
     if len(pa) != len(pb):
         return f"the patch count changed ({len(pa)} -> {len(pb)})"
     for part in ("corners", "controls", "attributes"):
-        if not _bits(getattr(pa, part), getattr(pb, part)):
+        if not same_bits(getattr(pa, part), getattr(pb, part)):
             return f"the patches' {part} changed"
     if pa.textures.keys() != pb.textures.keys():
         return "the set of textured patches changed"
@@ -510,7 +545,7 @@ def content_difference(a: Model, b: Model) -> str | None:
         if x.name != y.name or x.parent != y.parent:
             return f"/bones/{index}: name or parent changed"
         for part in ("translate", "rotate", "roll"):
-            if not _bits(getattr(x, part), getattr(y, part)):
+            if not same_bits(getattr(x, part), getattr(y, part)):
                 return f"/bones/{index}/{part} changed"
         if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
             return f"/bones/{index}/vertices: the set of vertices changed"
@@ -520,14 +555,6 @@ def content_difference(a: Model, b: Model) -> str | None:
 # -- describing what changed (--diff) -----------------------------------------
 
 CHANGES_PER_SECTION = 12
-
-
-def _num(value) -> str:
-    return f"{float(value):.9g}"
-
-
-def _vec(values) -> str:
-    return "(" + ", ".join(_num(v) for v in values) + ")"
 
 
 def _ints(values, limit: int = 16) -> str:
@@ -609,70 +636,85 @@ def _repairs(texture) -> list[str]:
 def describe(a: Model, b: Model) -> tuple[list[Change], int]:
     """The fields that differ from ``a`` to ``b`` (both decoded), and how many more were left out."""
     out = _Collector()
+    for section in (_describe_header, _describe_vertices, _describe_patches, _describe_bones, _describe_end):
+        out.section()
+        section(out, a, b)
+    return out.changes, out.omitted
+
+
+def _describe_header(out: _Collector, a: Model, b: Model) -> None:
     for name, pointer in (("magic", "/header/magic"), ("header_id", "/header/id"), ("reserved", "/reserved")):
         if getattr(a, name) != getattr(b, name):
             out.add(pointer, getattr(a, name).hex(), getattr(b, name).hex())
     if a.version != b.version:
         out.add("/header/version", str(a.version), str(b.version))
 
-    out.section()
+
+def _describe_vertices(out: _Collector, a: Model, b: Model) -> None:
     if len(a.vertices) != len(b.vertices):
         out.add(
             "/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices")
         )
-    else:
-        for i in _differing_rows(a.vertices, b.vertices).tolist():
-            out.add(f"/vertices/{i}", _vec(a.vertices[i]), _vec(b.vertices[i]))
+        return
+    for i in _differing_rows(a.vertices, b.vertices).tolist():
+        out.add(f"/vertices/{i}", format_point(a.vertices[i]), format_point(b.vertices[i]))
 
+
+def _describe_patches(out: _Collector, a: Model, b: Model) -> None:
+    """The corners, controls, attributes and textures, a section each (the patch count alone when it changed)."""
     pa, pb = a.patches, b.patches
-    out.section()
     if len(pa) != len(pb):
         out.add("/patches", plural(len(pa), "patch", "patches"), plural(len(pb), "patch", "patches"))
-    if len(pa) == len(pb):
-        for i in _differing_rows(pa.corners, pb.corners).tolist():
-            out.add(f"/patches/{i}/corners", _ints(pa.corners[i]), _ints(pb.corners[i]))
-        out.section()
-        for i in _differing_rows(pa.controls, pb.controls).tolist():
-            for k in _differing_rows(pa.controls[i], pb.controls[i]).tolist():
-                out.add(f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}", _vec(pa.controls[i, k]), _vec(pb.controls[i, k]))
-        out.section()
-        for i in _differing_rows(pa.attributes, pb.attributes).tolist():
-            for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
-                out.add(
-                    f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
-                    _num(pa.attributes[i, k]),
-                    _num(pb.attributes[i, k]),
-                )
-        out.section()
-        for i in sorted(pa.textures.keys() | pb.textures.keys()):
-            _describe_texture(out, i, pa.textures.get(i), pb.textures.get(i))
-            for texture in (pa.textures.get(i), pb.textures.get(i)):
-                if texture is not None:
-                    texture.release_pixels()
-
+        return
+    for i in _differing_rows(pa.corners, pb.corners).tolist():
+        out.add(f"/patches/{i}/corners", _ints(pa.corners[i]), _ints(pb.corners[i]))
     out.section()
+    for i in _differing_rows(pa.controls, pb.controls).tolist():
+        for k in _differing_rows(pa.controls[i], pb.controls[i]).tolist():
+            out.add(
+                f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}",
+                format_point(pa.controls[i, k]),
+                format_point(pb.controls[i, k]),
+            )
+    out.section()
+    for i in _differing_rows(pa.attributes, pb.attributes).tolist():
+        for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
+            out.add(
+                f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
+                format_number(pa.attributes[i, k]),
+                format_number(pb.attributes[i, k]),
+            )
+    out.section()
+    for i in sorted(pa.textures.keys() | pb.textures.keys()):
+        _describe_texture(out, i, pa.textures.get(i), pb.textures.get(i))
+        for texture in (pa.textures.get(i), pb.textures.get(i)):
+            if texture is not None:
+                texture.release_pixels()
+
+
+def _describe_bones(out: _Collector, a: Model, b: Model) -> None:
     if len(a.bones) != len(b.bones):
         out.add("/bones", plural(len(a.bones), "bone"), plural(len(b.bones), "bone"))
-    else:
-        for j, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
-            for flag, (old, new) in zip(
-                ("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or (), strict=False), strict=False
-            ):
-                if old != new:
-                    out.add(f"/bones/{j}/{flag}", str(old), str(new))
-            if x.name != y.name:
-                out.add(f"/bones/{j}/name", repr(x.name), repr(y.name))
-            if x.parent != y.parent:
-                out.add(f"/bones/{j}/parent", str(x.parent), str(y.parent))
-            for part in ("translate", "rotate", "roll"):
-                if not _bits(getattr(x, part), getattr(y, part)):
-                    out.add(f"/bones/{j}/{part}", _vec(getattr(x, part)), _vec(getattr(y, part)))
-            if not _bits(x.vertices, y.vertices):
-                out.add(f"/bones/{j}/vertices", _ints(x.vertices), _ints(y.vertices))
+        return
+    for j, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
+        for flag, (old, new) in zip(
+            ("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or (), strict=False), strict=False
+        ):
+            if old != new:
+                out.add(f"/bones/{j}/{flag}", str(old), str(new))
+        if x.name != y.name:
+            out.add(f"/bones/{j}/name", repr(x.name), repr(y.name))
+        if x.parent != y.parent:
+            out.add(f"/bones/{j}/parent", str(x.parent), str(y.parent))
+        for part in ("translate", "rotate", "roll"):
+            if not same_bits(getattr(x, part), getattr(y, part)):
+                out.add(f"/bones/{j}/{part}", format_point(getattr(x, part)), format_point(getattr(y, part)))
+        if not same_bits(x.vertices, y.vertices):
+            out.add(f"/bones/{j}/vertices", _ints(x.vertices), _ints(y.vertices))
 
-    out.section()
+
+def _describe_end(out: _Collector, a: Model, b: Model) -> None:
     if a.effective_end_id != b.effective_end_id:
         out.add("/end_id", a.effective_end_id.hex(), b.effective_end_id.hex())
     if a.trailing != b.trailing:
         out.add("/trailing", plural(len(a.trailing), "byte"), plural(len(b.trailing), "byte"))
-    return out.changes, out.omitted

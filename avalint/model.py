@@ -17,37 +17,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from avalint.codec import layout as L
+from avalint.codec.anomaly import Anomaly as Anomaly
 from avalint.errors import ModelError, TextureError, UnknownNameError
-
-
-@dataclass(frozen=True)
-class Anomaly:
-    """Something the decoder noticed in the bytes, recorded instead of raised.
-
-    ``code`` is the catalog code of the rule that reports it; ``offset`` and
-    ``length`` are absolute byte positions in the file; ``details`` carries the
-    numbers a message or a fix needs.
-    """
-
-    code: str
-    pointer: str
-    offset: int | None
-    length: int | None
-    message: str
-    details: dict = field(default_factory=dict, compare=False)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: code, pointer, offset, length, message and details."""
-        from avalint.diagnostics import json_ready
-
-        return {
-            "code": self.code,
-            "pointer": self.pointer,
-            "offset": self.offset,
-            "length": self.length,
-            "message": self.message,
-            "details": json_ready(self.details),
-        }
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -160,6 +131,8 @@ class Texture:
         an overrunning packet clipped at its row's end and missing bytes zero.
         """
         if self._pixels is None:
+            chunk = self._chunk
+            assert chunk is not None  # a texture without pixels has its chunk (__init__)
             if not self.decodable:
                 raise TextureError(
                     f"a {self.width} x {self.height} texture cannot be decoded"
@@ -168,18 +141,12 @@ class Texture:
             if not self.fillable:
                 raise TextureError(
                     f"a {self.width} x {self.height} texture needs {4 * self.width * self.height} bytes of pixels, "
-                    f"but its {len(self.chunk)} bytes of RLE data can yield at most "
-                    f"{L.RLE_MAX_EXPANSION * len(self.chunk)} (R12); it is not decoded"
+                    f"but its {len(chunk)} bytes of RLE data can yield at most "
+                    f"{L.RLE_MAX_EXPANSION * len(chunk)} (R12); it is not decoded"
                 )
-            from avalint.codec import rle
+            from avalint.codec.texture import decode_pixels
 
-            scan = self.scan
-            planes = None
-            if len(scan.overruns) and scan.stream_exact:
-                planes = rle.decode_stream(self._chunk, self.width, self.height)
-            if planes is None:
-                planes = rle.decode_rows(self._chunk, self.width, self.height)
-            self._pixels = _frozen(rle.planes_to_pixels(planes, self.width, self.height))
+            self._pixels = _frozen(decode_pixels(chunk, self.width, self.height, self.scan))
         return self._pixels
 
     def release_pixels(self) -> None:
@@ -310,9 +277,9 @@ class Patch:
         if not isinstance(other, Patch):
             return NotImplemented
         return (
-            _same_bits(self.corners, other.corners)
-            and _same_bits(self.controls, other.controls)
-            and _same_bits(self._patches.attributes[self.index], other._patches.attributes[other.index])
+            same_bits(self.corners, other.corners)
+            and same_bits(self.controls, other.controls)
+            and same_bits(self._patches.attributes[self.index], other._patches.attributes[other.index])
             and self.texture == other.texture
         )
 
@@ -391,9 +358,9 @@ class Patches(Sequence[Patch]):
         if not isinstance(other, Patches):
             return NotImplemented
         return (
-            _same_bits(self.corners, other.corners)
-            and _same_bits(self.controls, other.controls)
-            and _same_bits(self.attributes, other.attributes)
+            same_bits(self.corners, other.corners)
+            and same_bits(self.controls, other.controls)
+            and same_bits(self.attributes, other.attributes)
             and self.textures.keys() == other.textures.keys()
             and all(self.textures[i] == other.textures[i] for i in self.textures)
         )
@@ -404,9 +371,27 @@ class Patches(Sequence[Patch]):
         return f"Patches({len(self)}, {len(self.textures)} textured)"
 
 
-def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
-    """Bit-exact equality (NaN payloads included), as a round trip needs."""
-    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+_BITS_AT_ONCE = 1 << 20  # bytes compared at a time by same_bits
+
+
+def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Bit-exact equality (NaN payloads and signed zeros included), as a round trip needs.
+
+    Compared a slice at a time: two copies of a large array's bytes would double a fix
+    round's memory.
+    """
+    if a.shape != b.shape or a.dtype != b.dtype:
+        return False
+    x, y = _raw(a), _raw(b)
+    return all(
+        np.array_equal(x[start:start + _BITS_AT_ONCE], y[start:start + _BITS_AT_ONCE])
+        for start in range(0, len(x), _BITS_AT_ONCE)
+    )
+
+
+def _raw(array: np.ndarray) -> np.ndarray:
+    """The array's bytes in C order, as a flat uint8 view (a copy only if it is not contiguous)."""
+    return np.ascontiguousarray(array).reshape(-1).view(np.uint8)
 
 
 def _bone_name(name: object) -> bytes:
@@ -484,10 +469,10 @@ class Bone:
         return (
             self.name == other.name
             and self.parent == other.parent
-            and _same_bits(self.translate, other.translate)
-            and _same_bits(self.rotate, other.rotate)
-            and _same_bits(self.roll, other.roll)
-            and _same_bits(self.vertices, other.vertices)
+            and same_bits(self.translate, other.translate)
+            and same_bits(self.rotate, other.rotate)
+            and same_bits(self.roll, other.roll)
+            and same_bits(self.vertices, other.vertices)
             and _written_flags(self.stored_flags) == _written_flags(other.stored_flags)
         )
 
@@ -515,7 +500,7 @@ class BoneLayout:
 
     @property
     def count_offset(self) -> int:
-        return self.transform_offset + 36
+        return self.transform_offset + L.BONE_TRANSFORM_OFFSETS["count"]
 
     @property
     def vertices_offset(self) -> int:
@@ -631,12 +616,13 @@ class Model:
         Recomputed when a texture is replaced or removed (a repacked texture
         has no stored chunk, hence none of its old findings).
         """
-        from avalint.codec.decode import texture_anomalies
+        from avalint.codec.texture import texture_anomalies
 
         textures = tuple(self.patches.textures.items())
         cached = self.__dict__.get("_texture_anomalies")
         if cached is None or not _same_textures(cached[0], textures):
-            cached = (textures, texture_anomalies(self))
+            offsets = None if self.layout is None else self.layout.texture_size_offsets
+            cached = (textures, texture_anomalies(self.patches.textures, offsets))
             self.__dict__["_texture_anomalies"] = cached
         return cached[1]
 
@@ -655,7 +641,7 @@ class Model:
         if not isinstance(other, Model):
             return NotImplemented
         return (
-            _same_bits(self.vertices, other.vertices)
+            same_bits(self.vertices, other.vertices)
             and self.patches == other.patches
             and self.bones == other.bones
             and self.header_id == other.header_id

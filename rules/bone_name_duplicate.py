@@ -26,7 +26,7 @@ from collections.abc import Iterator
 
 from avalint.diagnostics import Severity
 from avalint.rule import Context, Problem, Rule
-from avalint.rules.bone_name_encoding import display_name, name_span
+from avalint.wording import quoted_name
 
 RULE = Rule(
     code="AVA507",
@@ -47,10 +47,10 @@ def check(ctx: Context) -> Iterator[Problem]:
         if earlier != index:
             repeats.append((index, earlier))
     for index, earlier in repeats:
-        offset, length = name_span(ctx.model, index)
+        offset, length = ctx.facts.bone_name_span(index)
         yield Problem(
             f"/bones/{index}/name",
-            f"bone {index} is named {display_name(ctx.model.bones[index].name)}, like bone {earlier}; "
+            f"bone {index} is named {quoted_name(ctx.model.bones[index].name)}, like bone {earlier}; "
             "rename one of them so each bone can be found by name",
             offset,
             length,

@@ -27,10 +27,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
-from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 RULE = Rule(
     code="AVA503",
@@ -43,7 +43,6 @@ RULE = Rule(
 
 
 def check(ctx: Context) -> Iterator[Problem]:
-    model = ctx.model
     if not ctx.facts.bone_vertex_repeated:
         return  # the common case: every listed vertex is listed once
     table = ctx.facts.bone_vertices
@@ -62,11 +61,11 @@ def check(ctx: Context) -> Iterator[Problem]:
         position, first = int(table.position[rows[k]]), int(first_position[k])
         yield Problem(
             f"/bones/{owner}/vertices/{position}",
-            f"{bone_label(model, owner)} lists vertex {listed} again at entry {position}, "
+            f"{ctx.facts.bone_label(owner)} lists vertex {listed} again at entry {position}, "
             f"after entry {first}; list each vertex once",
             data={"bone": owner, "positions": [position], "vertex": listed, "first": first},
         )
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
-    return without_positions(model, problems)
+    return edit.without_positions(model, problems)

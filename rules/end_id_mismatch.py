@@ -21,8 +21,8 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import replace
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule, problems_from_anomalies
@@ -42,4 +42,4 @@ def check(ctx: Context) -> Iterable[Problem]:
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
-    return replace(model, end_id=model.header_id, decoder_anomalies=[], layout=None)
+    return edit.rebuilt(model, end_id=model.header_id)
