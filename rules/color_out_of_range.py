@@ -32,10 +32,10 @@ from collections.abc import Iterator
 import numpy as np
 
 from avalint import edit
-from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
+from avalint.rules._attributes import outside
 
 RULE = Rule(
     code="AVA402",
@@ -58,7 +58,6 @@ COLOR_ATTRIBUTES = (
     "spec_g",
     "spec_r",
 )
-_COLUMNS = np.array([L.ATTRIBUTE_INDEX[name] for name in COLOR_ATTRIBUTES], np.intp)
 
 
 def f32_bounds(color_range) -> tuple[np.float32, np.float32]:
@@ -70,17 +69,7 @@ def f32_bounds(color_range) -> tuple[np.float32, np.float32]:
 
 def check(ctx: Context) -> Iterator[Problem]:
     low, high = f32_bounds(ctx.options.color_range)
-    if ctx.facts.attributes_finite:
-        lowest, highest = ctx.facts.attribute_range
-        if lowest[_COLUMNS].min(initial=low) >= low and highest[_COLUMNS].max(initial=high) <= high:
-            return  # the common case, from the per-attribute extremes alone
-    values = ctx.model.patches.attributes[:, _COLUMNS]
-    # Comparisons with NaN are false, so only finite and infinite values can be outside; ±Inf is AVA401's.
-    outside = np.isfinite(values) & ((values < low) | (values > high))
-    patches, columns = np.nonzero(outside)
-    for patch, column in zip(patches.tolist(), columns.tolist(), strict=False):
-        name = COLOR_ATTRIBUTES[column]
-        value = float(values[patch, column])
+    for patch, name, value in outside(ctx, COLOR_ATTRIBUTES, low, high):
         yield Problem(
             f"/patches/{patch}/attributes/{name}",
             f"attribute {name} of patch {patch} is {value!r}, outside color-range [{float(low)!r}, {float(high)!r}]; "

@@ -30,10 +30,10 @@ from collections.abc import Iterator
 import numpy as np
 
 from avalint import edit
-from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
+from avalint.rules._attributes import outside
 
 RULE = Rule(
     code="AVA403",
@@ -47,17 +47,10 @@ RULE = Rule(
 MAGNITUDE_ATTRIBUTES = (
     "ambiance", "roughness", "roughness_scale", "reflectivity", "refraction", "spec_size", "spec_intensity",
 )
-_COLUMNS = np.array([L.ATTRIBUTE_INDEX[name] for name in MAGNITUDE_ATTRIBUTES], np.intp)
 
 
 def check(ctx: Context) -> Iterator[Problem]:
-    if ctx.facts.attributes_finite and ctx.facts.attribute_range[0][_COLUMNS].min(initial=0.0) >= 0:
-        return  # the common case, from the per-attribute minimums alone
-    values = ctx.model.patches.attributes[:, _COLUMNS]
-    patches, columns = np.nonzero(np.isfinite(values) & (values < 0))
-    for patch, column in zip(patches.tolist(), columns.tolist(), strict=False):
-        name = MAGNITUDE_ATTRIBUTES[column]
-        value = float(values[patch, column])
+    for patch, name, value in outside(ctx, MAGNITUDE_ATTRIBUTES, np.float32(0.0), np.float32(np.inf)):
         yield Problem(
             f"/patches/{patch}/attributes/{name}",
             f"attribute {name} of patch {patch} is {value!r}, but it is a magnitude and cannot be below 0; "
