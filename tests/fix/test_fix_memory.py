@@ -72,12 +72,7 @@ def test_a_safe_round_on_large_geometry_holds_one_model_at_a_time():
     model = samples.grid(200, 200)
     model.end_id = b"XXXX"
     data = dumps(model)
-    result = None
-
-    def run():
-        nonlocal result
-        result = fix_bytes(data)
-
-    peak = peak_of(run)
-    assert [fix.code for fix in result.applied] == ["AVA105"]
+    results = []
+    peak = peak_of(lambda: results.append(fix_bytes(data)))
+    assert [fix.code for fix in results[-1].applied] == ["AVA105"]
     assert peak < 4.5 * len(data), f"peak {peak / len(data):.2f} times the file's {len(data)} bytes"
