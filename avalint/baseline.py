@@ -16,15 +16,16 @@ or standard input, as reports show it); ``fingerprint`` is the one SARIF
 carries (``avalint.fingerprint``, scheme ``avalint/v2`` for format 1);
 ``reason`` is written by a person and survives every rewrite.
 
-Matching is per file and code, the entries a multiset: a finding whose
-fingerprint matches an unused entry is accepted; the findings left over are
-accepted in file order up to the number of entries left over (a fix elsewhere
-in the file renumbered them), when the file shows a fix at all (some code has
-entries left over beyond its findings left over: only a fix renumbers); the
-rest are new. So a finding that replaces a fixed one of the same code one for
-one is new, while welding vertices keeps the file's other findings accepted. Entries that matched nothing
-are stale. Only the (file, code) pairs a run checked take part: a run over some
-files or some rules leaves every other entry as it is.
+Matching is per file and code, the entries a multiset (SPEC §8, as ESLint's bulk
+suppressions count per file and rule): a finding whose fingerprint matches an
+unused entry is accepted; the findings left over are accepted in file order up
+to the number of entries left over (a fix elsewhere in the file renumbered
+them); the rest are new. So welding vertices keeps the file's other findings
+accepted, and a file gains a new finding of a code only beyond the entries of
+that code (a finding that takes the place of a fixed one of its code, one for
+one, is accepted in its place). Entries that matched nothing are stale. Only
+the (file, code) pairs a run checked take part: a run over some files or some
+rules leaves every other entry as it is.
 
 Data in, data out: nothing here prints or reads options; a file that is not a
 valid baseline is a ``BaselineError`` naming the file and the entry.
@@ -39,10 +40,15 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from avalint.diagnostics import Diagnostic
 from avalint.errors import Error
 from avalint.fingerprint import fingerprints
+
+if TYPE_CHECKING:
+    from avalint.commands.common import Run
+    from avalint.reporters import FileReport
 
 FORMAT = 1
 NAME = "avalint-baseline.json"
@@ -238,18 +244,15 @@ def match(baseline: Baseline, checked: Sequence[Checked]) -> Match:
     for file in checked:
         prints = fingerprints(file.diagnostics)
         accepted: dict[int, Entry] = {}
-        leftovers = {}
+        leftovers: dict[str, tuple[list[int], list[Entry]]] = {}
         for code in sorted(file.codes):
             entries = pairs.get((file.key, code))
             if entries:
                 seen.add((file.key, code))
                 leftovers[code] = _by_fingerprint(file.diagnostics, prints, code, entries, accepted)
-        # Then by count, in file order, where the file shows a fix (a code with fewer findings
-        # than entries): only a fix renumbers what the pointers name. A finding that takes the
-        # place of a fixed one of its code, one for one, is new.
-        renumbered = any(len(spare) > len(left) for left, spare in leftovers.values())
+        # Then by count, per code, in file order (SPEC §8): a fix elsewhere in the file renumbered them.
         for left, spare in leftovers.values():
-            paired = min(len(left), len(spare)) if renumbered else 0
+            paired = min(len(left), len(spare))
             accepted.update(zip(left[:paired], spare[:paired], strict=False))
             stale.extend(spare[paired:])
         files.append(FileMatch(prints, accepted))
@@ -257,7 +260,10 @@ def match(baseline: Baseline, checked: Sequence[Checked]) -> Match:
     return Match(files, sorted(stale, key=_sort_key), untouched)
 
 
-def _by_fingerprint(diagnostics, prints, code: str, entries: list[Entry], accepted: dict[int, Entry]):
+def _by_fingerprint(
+    diagnostics: Sequence[Diagnostic], prints: Sequence[str], code: str, entries: list[Entry],
+    accepted: dict[int, Entry],
+) -> tuple[list[int], list[Entry]]:
     """Accept one code's findings of a file whose fingerprint has an unused entry.
 
     Returns the findings left over (indices, in file order) and the entries left over (in
@@ -309,7 +315,7 @@ class Choice:
     show_accepted: bool = False
 
 
-def open_for(run, choice: Choice) -> Baseline | None:
+def open_for(run: Run, choice: Choice) -> Baseline | None:
     """The baseline a run uses (None with ``--no-baseline``); ``BaselineError`` when it is not valid.
 
     The configured file counts only when it exists (a configuration may name it
@@ -329,7 +335,7 @@ def open_for(run, choice: Choice) -> Baseline | None:
     return load(path, required=named and not choice.write)
 
 
-def checked_codes(report, selected: frozenset[str]) -> frozenset[str]:
+def checked_codes(report: FileReport, selected: frozenset[str]) -> frozenset[str]:
     """The codes a run really checked in one file (``avalint.reporters.FileReport``).
 
     An unreadable file was checked for AVA100 only, unless it no longer exists
@@ -350,7 +356,10 @@ def checked_codes(report, selected: frozenset[str]) -> frozenset[str]:
     return frozenset(code for code in selected if not rules()[code].rule.needs_whole_file)
 
 
-def checked_files(baseline: Baseline, reports, selections, scopes, selected: frozenset[str]) -> list[Checked]:
+def checked_files(
+    baseline: Baseline, reports: Sequence[FileReport], selections: Sequence[frozenset[str]], scopes: Iterable[str],
+    selected: frozenset[str],
+) -> list[Checked]:
     """A ``Checked`` per report (in order), then one per vanished file the baseline names."""
     checked = [
         Checked(baseline.file_key(report.file, report.path), report.diagnostics, checked_codes(report, codes))
@@ -359,7 +368,7 @@ def checked_files(baseline: Baseline, reports, selections, scopes, selected: fro
     return checked + vanished(baseline, {file.key for file in checked}, scopes, selected)
 
 
-def apply(reports, outcome: Match, show_accepted: bool) -> None:
+def apply(reports: Sequence[FileReport], outcome: Match, show_accepted: bool) -> None:
     """Leave the accepted findings out of the reports (or mark them, ``--show-accepted``)."""
     for report, file in zip(reports, outcome.files, strict=False):
         keep = [i for i in range(len(report.diagnostics)) if show_accepted or i not in file.accepted]

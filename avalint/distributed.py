@@ -87,9 +87,9 @@ def check(
     An unreadable file is its AVA100 diagnostic, not an exception.
     """
     from avalint.api import resolve
-    from avalint.discovery import discover
+    from avalint.discovery import iter_sources
 
-    sources = discover([os.fspath(path) for path in paths])
+    sources = list(iter_sources([os.fspath(path) for path in paths]))
     tasks = []
     for source in sources:
         resolved = resolve(path=source.path if source.member is None else None, name=source.display,
@@ -198,7 +198,7 @@ def connect(address: str, workers: int) -> Iterator[Client]:
     try:
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}), _workers_ignore_interrupts():
             cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=None, silence_logs=logging.CRITICAL)
+                                               dashboard_address=":0", silence_logs=logging.CRITICAL)
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client
     finally:

@@ -15,7 +15,7 @@ import hashlib
 import os
 import subprocess
 import sys
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 
 from avalint.config import relative_to_root
@@ -58,12 +58,31 @@ def read_list(name: str, null: bool) -> list[str]:
         if name == STDIN:
             data = sys.stdin.buffer.read()
         else:
-            with open(name, "rb") as handle:
-                data = handle.read()
+            data = _read_list_file(name)
     except OSError as error:
         raise SelectionError(f"--files-from {name}: cannot read it: {error.strerror or error}") from None
     parts = data.split(b"\0") if null else data.splitlines()
     return [os.fsdecode(part) for part in parts if part.strip()]
+
+
+def _read_list_file(name: str) -> bytes:
+    """A regular file, or a pipe (``--files-from <(git ls-files)``) read to its end; a device or a
+    directory is refused (``reading.NotRegularFile``), never read until memory runs out."""
+    import stat
+
+    from avalint.reading import NotRegularFile, kind_of, read_fd
+
+    fd = os.open(name, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOCTTY", 0))
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISREG(info.st_mode):
+            return read_fd(fd, info.st_size)
+        if not stat.S_ISFIFO(info.st_mode):
+            raise NotRegularFile(name, kind_of(info.st_mode))
+        with os.fdopen(fd, "rb", closefd=False) as pipe:  # the user's own pipe: it ends when its writer does
+            return pipe.read()
+    finally:
+        os.close(fd)
 
 
 def _git(arguments: list[str], cwd: str) -> subprocess.CompletedProcess:
@@ -110,10 +129,10 @@ def _under(path: str, tops: Iterable[str]) -> bool:
     return any(real == top or real.startswith(top.rstrip(os.sep) + os.sep) for top in tops)
 
 
-def keep_changed(sources: list[Source], changed: list[str]) -> list[Source]:
-    """The sources git lists as changed (standard input stays)."""
+def keep_changed(sources: Iterable[Source], changed: list[str]) -> Iterator[Source]:
+    """The sources git lists as changed (standard input stays), as they come."""
     wanted = {os.path.realpath(path) for path in changed}
-    return [s for s in sources if s.path is None or os.path.realpath(s.path) in wanted]
+    return (s for s in sources if s.path is None or os.path.realpath(s.path) in wanted)
 
 
 def changed_sources(
@@ -130,5 +149,6 @@ def changed_sources(
     return sources
 
 
-def shard(sources: list[Source], k: int, n: int, root: Path) -> list[Source]:
-    return [source for source in sources if in_shard(shard_key(source, root), k, n)]
+def shard(sources: Iterable[Source], k: int, n: int, root: Path) -> Iterator[Source]:
+    """The sources of shard ``k`` of ``n``, as they come."""
+    return (source for source in sources if in_shard(shard_key(source, root), k, n))

@@ -29,11 +29,11 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from avalint import edit
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
-from avalint.rules.color_out_of_range import with_clamped_attributes
 
 RULE = Rule(
     code="AVA403",
@@ -67,4 +67,4 @@ def check(ctx: Context) -> Iterator[Problem]:
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
-    return with_clamped_attributes(model, problems, np.float32(0.0), np.float32(np.inf))
+    return edit.with_clamped_attributes(model, problems, np.float32(0.0), np.float32(np.inf))

@@ -2,14 +2,13 @@
 
 import numpy as np
 from hypothesis import given, settings
-from hypothesis import strategies as st
-from rule_helpers import errors
+from rule_helpers import fix_bytes_checked, fix_checked, skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
-from avalint.model import Bone, Model, Patches
+from avalint.model import Bone
 from avalint.rule import Context
 from avalint.rules import bone_vertex_duplicate as rule
 
@@ -83,11 +82,7 @@ def test_duplicates_are_found_in_every_bone_of_a_deep_chain():
 def test_fix_keeps_the_first_listing_and_every_bone_owns_the_same_vertices():
     data = dumps(rigged([8, 6, 8, 6, 8], [7, 7], []))
     model = loads(data)
-    ctx = Context(model)
-    after = dumps(rule.fix(model, list(rule.check(ctx)), ctx))
-    assert dumps(model) == data
-    assert found(after, COVERAGE) == []
-    assert errors(after) <= errors(data)
+    after = fix_bytes_checked(rule, data, COVERAGE)
     repaired = loads(after)
     assert repaired.bones[1].vertices.tolist() == [8, 6]
     assert repaired.bones[2].vertices.tolist() == [7]
@@ -95,19 +90,8 @@ def test_fix_keeps_the_first_listing_and_every_bone_owns_the_same_vertices():
     assert [b.parent for b in repaired.bones] == [b.parent for b in model.bones]
 
 
-@st.composite
-def skinned(draw):
-    count = draw(st.integers(0, 8))
-    index = st.integers(-2, count + 1)
-    corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
-    lists = draw(st.lists(st.lists(index, max_size=7), max_size=5))
-    bones = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
-    patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
-    return Model(vertices=np.zeros((count, 3)), patches=patches, bones=bones)
-
-
 @settings(max_examples=80)
-@given(skinned())
+@given(skinned(list_size=7))
 def test_matches_a_direct_reading_and_the_fix_keeps_content(model):
     count = len(model.vertices)
     expected = set()
@@ -117,11 +101,7 @@ def test_matches_a_direct_reading_and_the_fix_keeps_content(model):
             if 0 <= v < count and v in seen:
                 expected.add(f"/bones/{b}/vertices/{k}")
             seen.add(v)
-    ctx = Context(model)
-    problems = list(rule.check(ctx))
-    assert {p.pointer for p in problems} == expected
-    repaired = rule.fix(model, problems, ctx)
-    assert list(rule.check(Context(repaired))) == []
+    repaired = fix_checked(rule, model, expected)
     for old, new in zip(model.bones, repaired.bones, strict=False):
         assert set(new.vertices.tolist()) == set(old.vertices.tolist())
         valid = [v for v in new.vertices.tolist() if 0 <= v < count]

@@ -2,14 +2,13 @@
 
 import numpy as np
 from hypothesis import given, settings
-from hypothesis import strategies as st
-from rule_helpers import errors
+from rule_helpers import fix_bytes_checked, fix_checked, skinned
 
 from avalint import samples
 from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
 from avalint.engine import Settings, check_bytes
-from avalint.model import Bone, Model, Patches
+from avalint.model import Bone
 from avalint.rule import Context
 from avalint.rules import vertex_multiple_bones as rule
 
@@ -87,25 +86,9 @@ def test_a_deep_chain_of_bones():
 
 def test_fix_keeps_the_first_claim():
     data = dumps(rigged(range(6), [6, 2, 7, 2], [8, 2, 0]))
-    model = loads(data)
-    ctx = Context(model)
-    after = dumps(rule.fix(model, list(rule.check(ctx)), ctx))
-    assert dumps(model) == data
-    assert found(after, COVERAGE) == []
-    assert errors(after) <= errors(data)
+    after = fix_bytes_checked(rule, data, COVERAGE)
     repaired = loads(after)
     assert [b.vertices.tolist() for b in repaired.bones] == [list(range(6)), [6, 7], [8]]
-
-
-@st.composite
-def skinned(draw):
-    count = draw(st.integers(0, 8))
-    index = st.integers(-2, count + 1)
-    corners = draw(st.lists(st.lists(index, min_size=4, max_size=4), max_size=4))
-    lists = draw(st.lists(st.lists(index, max_size=6), max_size=5))
-    bones = [Bone(name=b"b%d" % i, vertices=v) for i, v in enumerate(lists)]
-    patches = Patches(np.array(corners, np.int32).reshape(-1, 4))
-    return Model(vertices=np.zeros((count, 3)), patches=patches, bones=bones)
 
 
 def owners(model):
@@ -126,9 +109,5 @@ def test_matches_a_direct_reading_and_the_fix_keeps_coverage(model):
         for b in bones[1:]:
             k = model.bones[b].vertices.tolist().index(v)
             expected.add(f"/bones/{b}/vertices/{k}")
-    ctx = Context(model)
-    problems = list(rule.check(ctx))
-    assert {p.pointer for p in problems} == expected
-    repaired = rule.fix(model, problems, ctx)
-    assert list(rule.check(Context(repaired))) == []
+    repaired = fix_checked(rule, model, expected)
     assert {v: b[:1] for v, b in owners(model).items()} == owners(repaired)
