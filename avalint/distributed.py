@@ -42,7 +42,8 @@ LOCAL = "local"  # --scheduler local: a LocalCluster of -j worker processes, clo
 CONNECT_TIMEOUT = "10s"
 MAX_BATCH = 128  # files per task: a task costs the scheduler about a millisecond
 INSTALL = "pip install 'avalint[dask]'"
-# What a worker's child imports once, in the fork server, so that each child starts at once.
+# What a worker's child imports once, in the fork server, so that each child starts at once (the rule
+# modules too: ``_preload``).
 PRELOAD = ["avalint.commands.check", "avalint.engine", "avalint.registry", "avalint.reporters"]
 
 _worker = threading.local()  # each Dask worker thread's Supervisor, kept between batches
@@ -149,13 +150,19 @@ def _check_batch(batch: list, limits: Limits) -> list:
     if supervisor is None or supervisor.limits != limits:
         if supervisor is not None:
             supervisor.close()
-        multiprocessing.set_forkserver_preload(PRELOAD)
+        multiprocessing.set_forkserver_preload(_preload())
         # A fork server, not a fork of this many-threaded process.
         supervisor = _worker.supervisor = Supervisor(check_source, 1, limits, start_method="forkserver")
     done: list = []
     with _children_allowed():
         supervisor.run([batch], lambda number, report: done.append((number, report)), keep=True)
     return done
+
+
+def _preload() -> list[str]:
+    from avalint.registry import rules
+
+    return [*PRELOAD, *(entry.module.__name__ for entry in rules().values())]
 
 
 @contextmanager

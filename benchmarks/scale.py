@@ -68,7 +68,7 @@ from avalint.cli import main
 directory, where, jobs = sys.argv[1:4]
 if where == "memory":
     fs = fsspec.filesystem("memory")
-    for name in sorted(os.listdir(directory)):
+    for name in sorted(name for name in os.listdir(directory) if name.endswith(".ava")):
         with open(os.path.join(directory, name), "rb") as handle:
             fs.pipe(f"/w4/{name}", handle.read())
     directory = "memory://w4/"

@@ -423,7 +423,9 @@ def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, li
     checked by another. Batches are made as workers take them, so a stream of tasks is checked as it
     comes."""
     from avalint.isolation import Supervisor
+    from avalint.registry import rules
 
+    rules()  # loaded here once: every worker forked (a fresh one each RECYCLE_FILES files) starts with them
     size = STREAM_BATCH if total is None else _batch_size(total, jobs)
     with _Progress(progress, total or 0) as bar:
         def report(index: int, file_report) -> None:
