@@ -94,16 +94,15 @@ def in_process(directory: Path, where: str, repeat: int) -> float:
     return statistics.median(times)
 
 
-def checked_files(arguments: list[str], cwd: Path, env: dict | None = None) -> tuple[float, int, int]:
-    """(wall seconds, files reported, exit status) of one json-lines run that selects AVA105 only."""
+def checked_files(arguments: list[str], cwd: Path, env: dict | None = None) -> tuple[float, set[str], int]:
+    """(wall seconds, the files with findings, exit status) of one json-lines run."""
     import json
     import time
 
     start = time.perf_counter()
     out = subprocess.run(arguments, cwd=cwd, capture_output=True, text=True, env={**os.environ, **(env or {})})
     wall = time.perf_counter() - start
-    files = {json.loads(line)["file"] for line in out.stdout.splitlines()}
-    return wall, len(files), out.returncode
+    return wall, {json.loads(line)["file"] for line in out.stdout.splitlines()}, out.returncode
 
 
 def run(repeat: int, row) -> None:
@@ -130,7 +129,9 @@ def run(repeat: int, row) -> None:
         f"{memory / disk:.2f}×", "≤ 1.3×", memory <= 1.3 * disk)
     hung = hung_directory()
     arguments = _avalint("--select", "AVA105", "--output-format", "json-lines", "--timeout", "2", "-j", "2", str(hung))
-    wall, files, status = checked_files(arguments, scratch, {"AVALINT_TEST_FAULT": f"hang:{hung}/model_0003.ava"})
+    hanging = f"{hung}/model_0003.ava"
+    _, expected, _ = checked_files(arguments, scratch)  # the files with findings (AVA105), none hanging
+    wall, files, status = checked_files(arguments, scratch, {"AVALINT_TEST_FAULT": f"hang:{hanging}"})
     row(f"{HUNG} files, one hanging in a read, --timeout 2", f"{wall:.2f} s, exit {status}",
-        f"{HUNG - 1} other files", f"{files} checked", f"{HUNG - 1} checked, exit 2",
-        files == HUNG - 1 and status == 2)
+        f"{len(expected) - 1} other files with findings", f"{len(files & expected)} of them reported",
+        "every other one, exit 2", files == expected - {hanging} and status == 2)
