@@ -285,15 +285,8 @@ class _Decoder:
         size, _ = self.i32(f"{pointer}/size")
         left = self.remaining()
         if size < 0 or size > left:
-            self.note(
-                "AVA104",
-                f"{pointer}/size",
-                size_offset,
-                4,
-                value=size,
-                available=left,
-                missing=max(size - left, 0),
-            )
+            missing = max(size - left, 0)
+            self.note("AVA104", f"{pointer}/size", size_offset, 4, value=size, available=left, missing=missing)
             raise _Stop
         columns.store(index, np.frombuffer(self.data, L.PATCH_DTYPE, 1, record_offset), record_offset)
         self.layout.texture_size_offsets[index] = size_offset
@@ -301,31 +294,17 @@ class _Decoder:
         self.pos += size
         texture = Texture(width, height, chunk, max_pixels=self.max_texture_pixels)
         textures[index] = texture
-        dims_offset = record_offset + L.PATCH_FIELD_OFFSETS["width"]
-        if not texture.dimensions_valid:
-            self.note(
-                "AVA305",
-                f"{pointer}/width",
-                dims_offset,
-                8,
-                width=width,
-                height=height,
-                size=size,
-                patch=index,
-            )
-        elif width * height > self.max_texture_pixels:
-            self.note(
-                "AVA306",
-                f"{pointer}/width",
-                dims_offset,
-                8,
-                width=width,
-                height=height,
-                size=size,
-                limit=self.max_texture_pixels,
-                patch=index,
-            )
+        self._dimension_notes(index, record_offset, texture, size)
         return index + 1
+
+    def _dimension_notes(self, index: int, record_offset: int, texture: Texture, size: int) -> None:
+        """AVA305 for malformed dimensions, AVA306 for a texture over max-texture-pixels (R8)."""
+        pointer, at = f"/patches/{index}/texture/width", record_offset + L.PATCH_FIELD_OFFSETS["width"]
+        width, height, limit = texture.width, texture.height, self.max_texture_pixels
+        if not texture.dimensions_valid:
+            self.note("AVA305", pointer, at, 8, width=width, height=height, size=size, patch=index)
+        elif width * height > limit:
+            self.note("AVA306", pointer, at, 8, width=width, height=height, size=size, limit=limit, patch=index)
 
     def reserved(self) -> None:
         offset = self.need(L.RESERVED_SIZE, "/reserved")
@@ -474,15 +453,8 @@ class _Decoder:
         layout = BoneLayout(start, len(name) + 1, 0)
         self.layout.bones.append(layout)
         if count < 0 or 4 * count > left:
-            self.note(
-                "AVA104",
-                f"{pointer}/vertices",
-                count_offset,
-                4,
-                value=count,
-                available=left,
-                missing=max(4 * count - left, 0),
-            )
+            missing = max(4 * count - left, 0)
+            self.note("AVA104", f"{pointer}/vertices", count_offset, 4, value=count, available=left, missing=missing)
             raise _Stop
         bone.vertices = np.frombuffer(self.data, "<i4", count, self.pos).astype(np.int32)
         layout.vertex_count = count
