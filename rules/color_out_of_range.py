@@ -60,7 +60,7 @@ COLOR_ATTRIBUTES = (
 )
 
 
-def f32_bounds(color_range) -> tuple[np.float32, np.float32]:
+def f32_bounds(color_range: tuple[float, float]) -> tuple[np.float32, np.float32]:
     """The configured range as the f32 values the file's attributes are compared with."""
     low, high = color_range
     with np.errstate(over="ignore"):

@@ -28,6 +28,7 @@ from collections.abc import Iterator
 import numpy as np
 
 from avalint.diagnostics import Severity
+from avalint.model import Bone
 from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
@@ -41,7 +42,7 @@ RULE = Rule(
 TRANSFORM_FIELDS = ("translate", "rotate", "roll")
 
 
-def _transforms(bones) -> np.ndarray:
+def _transforms(bones: list[Bone]) -> np.ndarray:
     """(B, 3, 3) float32: bone, field, axis; one cheap pass over the bones, then whole-array tests."""
     raw = b"".join(bone.translate.tobytes() + bone.rotate.tobytes() + bone.roll.tobytes() for bone in bones)
     if len(raw) == 36 * len(bones):

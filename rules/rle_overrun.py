@@ -34,7 +34,7 @@ from collections.abc import Iterator
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Model
+from avalint.model import Anomaly, Model
 from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
@@ -47,7 +47,7 @@ RULE = Rule(
 )
 
 
-def _stream_exact(anomaly) -> bool:
+def _stream_exact(anomaly: Anomaly) -> bool:
     return bool(anomaly.details.get("stream_exact"))
 
 

@@ -35,6 +35,7 @@ from collections.abc import Iterator
 import numpy as np
 
 from avalint.diagnostics import Severity
+from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
 from avalint.wording import plural
 
@@ -81,7 +82,7 @@ def check(ctx: Context) -> Iterator[Problem]:
         )
 
 
-def _no_skinning(model, unassigned: int) -> Problem:
+def _no_skinning(model: Model, unassigned: int) -> Problem:
     """One finding for a rig whose bones list no vertex at all, instead of one per vertex."""
     count = len(model.bones)
     layout = model.layout
