@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 import avalint
 from avalint import samples
 from avalint.engine import Settings, check_bytes
@@ -46,3 +48,24 @@ def test_no_fix_is_offered_in_a_file_that_fix_refuses():
     data[0:1] = b"b"  # AVA101: fix refuses the file, so nothing in it is "fixable"
     refused = check_bytes(bytes(data))
     assert [(d.code, d.fix) for d in refused] == [("AVA101", None), ("AVA105", None)]
+
+
+def test_the_bone_table_is_built_once_per_file_whatever_the_rules_reading_it(monkeypatch):
+    """AVA206 and AVA502-AVA505 read the bones' vertex lists from one cached fact (facts.BoneVertices)."""
+    from avalint import facts
+
+    built = []
+    original = facts.BoneVertices
+
+    def counted(*fields):
+        built.append(1)
+        return original(*fields)
+
+    monkeypatch.setattr(facts, "BoneVertices", counted)
+    model = samples.grid(3, 3)
+    model.bones = samples.bones_covering(len(model.vertices), 3)
+    # A second claim of vertex 0 and an index out of range.
+    model.bones[1].vertices = np.array([*model.bones[1].vertices.tolist(), 0, 99], np.int32)
+    found = avalint.check(avalint.dumps(model), select=["AVA206", "AVA5"])
+    assert {d.code for d in found} >= {"AVA502", "AVA504"}
+    assert len(built) == 1
