@@ -465,12 +465,13 @@ class Facts:
         corners = self.model.patches.corners
         edge_start = np.take(corners, _EDGE_START, axis=1).reshape(-1)
         edge_end = np.take(corners, _EDGE_END, axis=1).reshape(-1)
-        take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
-        entries = None if take.all() else np.flatnonzero(take)
+        entries = None if self._every_edge_taken else self._taken_edges(edge_start, edge_end)
         start = edge_start if entries is None else edge_start[entries]
         end = edge_end if entries is None else edge_end[entries]
         # N < 2**31, so low * N + high fits in int64.
-        key = np.minimum(start, end).astype(np.int64) * max(self.vertex_count, 1) + np.maximum(start, end)
+        key = np.minimum(start, end).astype(np.int64)
+        key *= max(self.vertex_count, 1)
+        key += np.maximum(start, end)
         # Stable: ascending edge id within a pair. 4·P < 2**31 for any file under 100 GB.
         order = np.argsort(key, kind="stable").astype(np.int32)
         key = key[order]
@@ -478,7 +479,9 @@ class Facts:
         boundary[:1] = True
         np.not_equal(key[1:], key[:-1], out=boundary[1:])
         group_start = np.flatnonzero(boundary).astype(np.int32)
-        group_size = np.diff(group_start, append=len(key)).astype(np.int32)
+        group_size = np.empty(len(group_start), np.int32)
+        np.subtract(group_start[1:], group_start[:-1], out=group_size[:-1])
+        group_size[-1:] = len(key) - group_start[-1:]
         return EdgeTable(
             entry=order if entries is None else entries[order],
             edge_start=edge_start,
@@ -486,6 +489,17 @@ class Facts:
             group_start=group_start,
             group_size=group_size,
         )
+
+    @property
+    def _every_edge_taken(self) -> bool:
+        """Every patch has four valid, distinct corners: all its edges are in the edge analysis and
+        none is collapsed (the common case, known without a pass over the edges)."""
+        return self.all_corners_valid and self.patch_in_edges is self.patch_valid
+
+    def _taken_edges(self, edge_start: np.ndarray, edge_end: np.ndarray) -> np.ndarray | None:
+        """The edge ids in edge analysis (None: all of them)."""
+        take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
+        return None if take.all() else np.flatnonzero(take)
 
     def interior_rows(self) -> np.ndarray:
         """(4·P,) int64 records of two int32 rows of the flattened (P·12, 3) control array, by
