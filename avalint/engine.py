@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
 from avalint.errors import InternalError
 from avalint.model import Model
 from avalint.rule import Context, Options, Problem
+
+if TYPE_CHECKING:
+    from avalint.registry import RuleEntry
 
 
 @dataclass(frozen=True)
@@ -94,11 +98,8 @@ def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
     from avalint.registry import rules
 
     found: dict[str, list[Problem]] = {}
-    stopped = ctx.model.stopped
     with ctx.rules_running():
-        for code, entry in rules().items():
-            if code not in selected or entry.rule.reports_unreadable or (stopped and entry.rule.needs_whole_file):
-                continue
+        for code, entry in _runnable(rules(), frozenset(selected), ctx.model.stopped):
             try:
                 problems = list(entry.module.check(ctx))
             except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
@@ -108,6 +109,31 @@ def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
             if problems:
                 found[code] = problems
     return found
+
+
+# The rules to run, by (catalog, selection, decoding stopped): worked out once, not per file and rule.
+# Each value holds its catalog, so the id in its key names no other one while it is kept.
+_PLANS: dict[tuple[int, frozenset[str], bool], tuple[dict[str, RuleEntry], tuple[tuple[str, RuleEntry], ...]]] = {}
+_PLANS_KEPT = 64
+
+
+def _runnable(
+    catalog: dict[str, RuleEntry], selected: frozenset[str], stopped: bool
+) -> tuple[tuple[str, RuleEntry], ...]:
+    """``(code, entry)`` of the rules that run on a model: selected, not AVA100's kind, and not needing
+    the whole file when decoding stopped early; in code order."""
+    key = (id(catalog), selected, stopped)
+    held = _PLANS.get(key)
+    if held is None or held[0] is not catalog:
+        if len(_PLANS) >= _PLANS_KEPT:
+            _PLANS.clear()
+        plan = tuple(
+            (code, entry) for code, entry in catalog.items()
+            if code in selected and not entry.rule.reports_unreadable
+            and not (stopped and entry.rule.needs_whole_file)
+        )
+        held = _PLANS[key] = (catalog, plan)
+    return held[1]
 
 
 def check_model(model: Model, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
