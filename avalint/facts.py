@@ -21,6 +21,7 @@ Decisions the rules rely on (SPEC §2 is silent on them):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -57,10 +58,16 @@ def all_finite(array: np.ndarray) -> bool:
     """No NaN or infinity anywhere in a float32 array, in one pass.
 
     The float64 sum of finite float32 values cannot overflow, so it is finite
-    exactly when every value is.
+    exactly when every value is. A small array is tested value by value: there
+    the error-state switch costs more than the boolean temporary.
     """
+    if array.size <= _SMALL:
+        return bool(np.isfinite(array).all())
     with np.errstate(invalid="ignore", over="ignore"):  # inf + -inf is NaN: not finite, as meant
         return bool(np.isfinite(np.sum(array, dtype=np.float64)))
+
+
+_SMALL = 4096  # values: up to this many, all_finite tests them one by one
 
 
 def repack_losses(texture) -> frozenset[str]:
@@ -131,7 +138,7 @@ _BLOCK = 256  # values per wide row in column_extremes
 
 def _tolerance(relative: float, diagonal: float) -> float:
     relative = float(relative)
-    if not np.isfinite(relative) or relative <= 0.0:
+    if not math.isfinite(relative) or relative <= 0.0:
         return 0.0
     return relative * diagonal
 
@@ -326,10 +333,15 @@ class Facts:
         return ~same
 
     @cached_property
+    def vertices_finite(self) -> bool:
+        """Every coordinate of every vertex is finite (the common case, checked in one pass)."""
+        return all_finite(self.model.vertices)
+
+    @cached_property
     def vertex_finite(self) -> np.ndarray:
         """(N,): all three coordinates are finite."""
         vertices = self.model.vertices
-        if all_finite(vertices):
+        if self.vertices_finite:
             return np.ones(len(vertices), bool)
         return np.isfinite(vertices).all(axis=1)
 
@@ -347,9 +359,9 @@ class Facts:
     def bone_vertices(self) -> BoneVertices:
         """The bones' vertex lists as one table (AVA502–AVA505 and the weld of AVA206 read it)."""
         bones = self.model.bones
-        counts = np.fromiter((len(bone.vertices) for bone in bones), np.int64, len(bones))
-        total = int(counts.sum())
-        if total == 0:
+        counts = np.fromiter((len(bone.vertices) for bone in bones), np.int64, len(bones)) if bones else None
+        total = 0 if counts is None else int(counts.sum())
+        if counts is None or total == 0:
             empty = np.zeros(0, np.int64)
             return BoneVertices(empty, empty, empty, np.zeros(0, bool))
         vertex = np.concatenate([bone.vertices for bone in bones]).astype(np.int64)
@@ -412,7 +424,7 @@ class Facts:
         vertices = self.model.vertices
         # float32 -> float64 is exact, so min/max can be taken before converting;
         # the masked copy is only needed when some vertex is not finite.
-        finite = vertices if self.vertex_finite.all() else vertices[self.vertex_finite]
+        finite = vertices if self.vertices_finite else vertices[self.vertex_finite]
         if not len(finite):
             return None
         low, high = column_extremes(finite)

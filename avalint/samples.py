@@ -44,7 +44,7 @@ def bilinear_controls(p1: np.ndarray, p4: np.ndarray, p16: np.ndarray, p13: np.n
 
 def patches_for(vertices: ArrayLike, corners: ArrayLike, attributes: np.ndarray | None = None) -> Patches:
     """Bilinear patches over ``corners`` (P, 4) indices into ``vertices`` (N, 3)."""
-    corners = np.asarray(corners, np.int32).reshape(-1, 4)
+    corners = np.array(corners, np.int32).reshape(-1, 4)  # a copy: a model's corners are its own
     v = np.asarray(vertices, np.float32)
     controls = bilinear_controls(v[corners[:, 0]], v[corners[:, 1]], v[corners[:, 2]], v[corners[:, 3]])
     if attributes is None:

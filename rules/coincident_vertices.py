@@ -57,8 +57,10 @@ def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     vertices = ctx.model.vertices
     lowest = facts.coincident_with
-    tolerance = format_number(facts.coincident_tolerance)
     coincident = np.flatnonzero(lowest < np.arange(len(lowest)))
+    if not len(coincident):
+        return  # what refers to the vertices matters only to a finding
+    tolerance = format_number(facts.coincident_tolerance)
     referenced = facts.vertex_referenced[coincident].tolist()
     for vertex, weldable in zip(coincident.tolist(), referenced, strict=True):
         into = int(lowest[vertex])

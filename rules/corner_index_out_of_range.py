@@ -45,6 +45,8 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
+    if facts.all_corners_valid:
+        return  # the common case, from the smallest and the largest corner alone
     count = facts.vertex_count
     for patch, corner in np.argwhere(~facts.corner_valid).tolist():
         vertex = int(facts.corners[patch, corner])

@@ -44,7 +44,8 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     vertices = ctx.model.vertices
-    for vertex in np.flatnonzero(~ctx.facts.vertex_finite).tolist():
+    bad_vertices = [] if ctx.facts.vertices_finite else np.flatnonzero(~ctx.facts.vertex_finite).tolist()
+    for vertex in bad_vertices:
         yield Problem(
             f"/vertices/{vertex}",
             f"vertex {vertex} is {format_point(vertices[vertex])}: every coordinate must be a finite number; "

@@ -300,6 +300,7 @@ class Run:
     _fail_on_by_file: dict = field(default_factory=dict, compare=False, repr=False)
     _nested: dict = field(default_factory=dict, compare=False, repr=False)  # config path -> its Run
     _finder: ConfigFinder = field(default_factory=ConfigFinder, compare=False, repr=False)
+    _by_directory: dict = field(default_factory=dict, compare=False, repr=False)  # directory -> its Run
 
     @property
     def root(self) -> Path:
@@ -319,6 +320,12 @@ class Run:
         """The run of the configuration closest to ``directory`` (this one without a closer one)."""
         if not self.hierarchical or directory is None:
             return self
+        known = self._by_directory.get(directory)
+        if known is None:  # once per directory, however many files it holds
+            known = self._by_directory[directory] = self._closest_run(directory)
+        return known
+
+    def _closest_run(self, directory: str) -> Run:
         path = self._finder.closest(directory)
         if path is None or path == self.config.path:
             return self
