@@ -1,11 +1,14 @@
 """Configuration files and rule selection (SPEC §5).
 
 A configuration is ``[tool.avalint]`` in ``pyproject.toml`` or the same keys at
-the top of ``avalint.toml`` / ``.avalint.toml``. The closest such file at or above
-the working directory wins; in one directory ``.avalint.toml`` comes first, then
-``avalint.toml``, then ``pyproject.toml`` (which counts only when it has a
-``[tool.avalint]`` table). Everything here is data in, data out: no printing, and
-every problem is a ``ConfigError`` that names the key and the file.
+the top of ``avalint.toml`` / ``.avalint.toml``. In one directory ``.avalint.toml``
+comes first, then ``avalint.toml``, then ``pyproject.toml`` (which counts only when
+it has a ``[tool.avalint]`` table). A file is checked with the closest one at or
+above its own directory (``ConfigFinder``; the project's is the one found from the
+working directory). ``extend = "path"`` lays a file over another one (``inherit``),
+the paths of each relative to its own directory. Everything here is data in, data
+out: no printing, and every problem is a ``ConfigError`` that names the key and the
+file.
 
 Selection follows ruff: ``select`` replaces the set, ``extend-select`` adds to
 it, ``ignore`` removes from it; codes and prefixes (``AVA3``, ``AVA30``,
