@@ -4,7 +4,11 @@ A command stacks ``@shared_options`` (and ``@jobs_option`` if it runs files in
 parallel) and receives one ``common: CommonOptions`` argument. ``resolve(common)``
 turns it into a ``Run``: the configuration file in effect, the rules selected,
 severities, rule options, ``fail-on`` and ``unsafe-fixes``, each with the command
-line overriding the file (SPEC §5). Everything that goes wrong while resolving or
+line overriding the file (SPEC §5). That is the project's run (its configuration
+found from the working directory, or ``--config``); each input then gets the run of
+the configuration closest to its own directory (``Run.for_source``, the hierarchy of
+SPEC §5; ``--config`` and ``--isolated`` turn it off), which keeps the project root
+for the cache and the baseline. Everything that goes wrong while resolving or
 running is raised as ``Failure`` (exit status 2, one line on stderr) by
 ``reporting_errors``; a traceback is printed only with ``--verbose``.
 
