@@ -2,7 +2,8 @@
 
 Changes are reported by ``watchfiles`` (the optional extra ``avalint[watch]``):
 an ``.ava`` file (any case) under the named paths, a configuration file there,
-or the configuration file in use wherever it is. Each run resolves the
+or a configuration file in use wherever it is (the project's, and the one closest
+to each named path). Each run resolves the
 configuration afresh, so an edited configuration applies at once; a run that
 fails (say, an invalid configuration) is reported and the watch goes on.
 Ctrl-C ends it cleanly, with the status of the last run.
@@ -17,7 +18,7 @@ from collections.abc import Callable, Iterable
 import click
 
 from avalint.commands.common import EXIT_FAILURE, CommonOptions, Failure
-from avalint.config import CONFIG_NAMES, ConfigError, find_config
+from avalint.config import CONFIG_NAMES, ConfigError, ConfigFinder
 from avalint.discovery import SUFFIX
 
 
@@ -43,17 +44,28 @@ def watch_and_check(once: Callable[[], int], paths: Iterable[str], common: Commo
 
 def _targets(paths: Iterable[str], common: CommonOptions) -> list[str]:
     """What to watch: the named paths that exist (``-`` is not watched) and the configuration file."""
-    targets = [path for path in paths if path != "-" and os.path.exists(path)]
-    if not common.isolated:
-        try:
-            config = common.config or find_config()
-        except ConfigError:
-            config = None
-        if config is not None and os.path.exists(config):
-            targets.append(str(config))
+    named = [path for path in paths if path != "-" and os.path.exists(path)]
+    targets = list(dict.fromkeys([*named, *([] if common.isolated else _configurations(named, common))]))
     if not targets:
         raise Failure("--watch: none of the named paths exists")
     return targets
+
+
+def _configurations(named: list[str], common: CommonOptions) -> list[str]:
+    """The configuration files a run uses wherever they are: ``--config``'s, else the project's
+    and the one closest to each named path (SPEC §5 hierarchy; those below it are watched with it)."""
+    if common.config:
+        return [common.config] if os.path.exists(common.config) else []
+    finder = ConfigFinder()
+    found: list[str] = []
+    for start in (".", *named):
+        try:
+            config = finder.closest(start if os.path.isdir(start) else os.path.dirname(os.path.abspath(start)))
+        except ConfigError:
+            continue
+        if config is not None:
+            found.append(str(config))
+    return found
 
 
 def _relevant(change, path: str) -> bool:

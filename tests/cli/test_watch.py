@@ -39,32 +39,64 @@ def _wait_for(lines: queue.Queue, text: str, seen: list[str]) -> None:
     raise AssertionError(f"{text!r} never came; got {''.join(seen)!r}")
 
 
+class Watching:
+    """``avalint check --watch ARGS`` running in ``cwd``, its two streams read line by line."""
+
+    def __init__(self, cwd, *args: str) -> None:
+        environment = {k: v for k, v in os.environ.items() if k not in ENVIRONMENT}
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "avalint", "check", "--watch", *args],
+            cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=environment,
+        )
+        self.out: queue.Queue = queue.Queue()
+        self.err: queue.Queue = queue.Queue()
+        for stream, into in ((self.process.stdout, self.out), (self.process.stderr, self.err)):
+            threading.Thread(target=_lines, args=(stream, into), daemon=True).start()
+        self.seen_out: list[str] = []
+        self.seen_err: list[str] = []
+
+    def stdout(self, text: str) -> None:
+        _wait_for(self.out, text, self.seen_out)
+
+    def stderr(self, text: str) -> None:
+        _wait_for(self.err, text, self.seen_err)
+
+    def interrupt(self) -> int:
+        self.process.send_signal(signal.SIGINT)
+        return self.process.wait(timeout=TIMEOUT)
+
+    def __enter__(self) -> Watching:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait()
+
+
 def test_watch_checks_again_on_a_change_and_stops_on_ctrl_c(tmp_path):
     write(tmp_path / "models" / "a.ava", clean_bytes())
-    environment = {k: v for k, v in os.environ.items() if k not in ENVIRONMENT}
-    process = subprocess.Popen(
-        [sys.executable, "-m", "avalint", "check", "--watch", "--isolated", "--no-cache", "--select",
-         "AVA100,AVA105", "--output-format", "concise", "models"],
-        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=environment,
-    )
-    out: queue.Queue = queue.Queue()
-    err: queue.Queue = queue.Queue()
-    for stream, into in ((process.stdout, out), (process.stderr, err)):
-        threading.Thread(target=_lines, args=(stream, into), daemon=True).start()
-    seen_out: list[str] = []
-    seen_err: list[str] = []
-    try:
-        _wait_for(out, "All checks passed", seen_out)
-        _wait_for(err, "watching for changes", seen_err)
+    args = ("--isolated", "--no-cache", "--select", "AVA100,AVA105", "--output-format", "concise", "models")
+    with Watching(tmp_path, *args) as watching:
+        watching.stdout("All checks passed")
+        watching.stderr("watching for changes")
         time.sleep(0.5)  # let the watcher settle before the change it must see
         write(tmp_path / "models" / "a.ava", end_id_bytes())
-        _wait_for(out, "models/a.ava:0x421: AVA105", seen_out)
-        _wait_for(err, "watching for changes", seen_err)
-        process.send_signal(signal.SIGINT)
-        assert process.wait(timeout=TIMEOUT) == 1  # the status of the last run
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-    _wait_for(err, "stopped watching", seen_err)
-    assert "Traceback" not in "".join(seen_err)
+        watching.stdout("models/a.ava:0x421: AVA105")
+        watching.stderr("watching for changes")
+        assert watching.interrupt() == 1  # the status of the last run
+    watching.stderr("stopped watching")
+    assert "Traceback" not in "".join(watching.seen_err)
+
+
+def test_watch_sees_the_configuration_of_a_named_path_outside_it(tmp_path):
+    """`check --watch proj/models` from outside proj uses, and so watches, proj/pyproject.toml."""
+    write(tmp_path / "proj" / "models" / "a.ava", end_id_bytes())
+    write(tmp_path / "proj" / "pyproject.toml", b'[tool.avalint]\nselect = ["AVA100"]\n')
+    with Watching(tmp_path, "--no-cache", "--output-format", "concise", "proj/models") as watching:
+        watching.stdout("All checks passed")
+        watching.stderr("watching for changes")
+        time.sleep(0.5)  # let the watcher settle before the change it must see
+        write(tmp_path / "proj" / "pyproject.toml", b'[tool.avalint]\nselect = ["AVA105"]\n')
+        watching.stdout("proj/models/a.ava:0x421: AVA105")
+        assert watching.interrupt() == 1
