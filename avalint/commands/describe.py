@@ -32,7 +32,8 @@ def describe(run, sources, reports, report, started: datetime, baseline_path, su
 
     limit = run.options.max_texture_pixels
     for source, file in zip(sources, reports, strict=False):
-        facts: dict = {"sha256": None, "info": None}
+        own = run.for_source(source).config.path  # the configuration closest to the file (SPEC §5)
+        facts: dict = {"sha256": None, "info": None, "configuration": None if own is None else str(own)}
         stopped = False
         if file.path is not None and file.size is not None:
             facts["sha256"], data = provenance.digest(file.path, file.size)

@@ -36,6 +36,7 @@ def _file(file: FileReport, report: Report) -> dict:
     new = file.new
     return {
         "path": report.relative_path(file),
+        "configuration": facts.get("configuration"),  # the file's own (SPEC §5 hierarchy)
         "size": file.size,
         "sha256": facts.get("sha256"),
         "status": _status(file),

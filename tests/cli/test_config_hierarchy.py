@@ -219,3 +219,17 @@ def test_fix_repairs_each_file_as_its_own_configuration_allows(project, invoke):
     result = invoke("fix", ".")
     assert result.exit_code == 1, result.output  # the frozen file's finding remains
     assert (project / "x.ava").read_bytes() != BAD and (project / "frozen" / "x.ava").read_bytes() == BAD
+
+
+def test_the_report_names_each_files_configuration(project, invoke):
+    import jsonschema
+
+    from avalint.reporters.report import schema
+
+    nested(project)
+    document = json.loads(invoke("check", "--output-format", "report", "proj").stdout)
+    jsonschema.validate(document, schema())
+    used = {Path(file["path"]).as_posix(): file["configuration"] for file in document["files"]}
+    assert used["proj/sub/b.ava"] == str((project / "proj" / "sub" / "avalint.toml").resolve())
+    assert used["proj/a.ava"] == str((project / "proj" / "pyproject.toml").resolve())
+    assert document["configuration"]["file"] is None  # the project's: none above the working directory
