@@ -28,7 +28,7 @@ FAULTS = "crash:crashes.ava,hang:hangs.ava"
 @pytest.fixture(scope="module")
 def cluster():
     with distributed_package.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                          dashboard_address=None, env={isolation.FAULT_HOOK: FAULTS}) as local:
+                                          dashboard_address=":0", env={isolation.FAULT_HOOK: FAULTS}) as local:
         yield local
 
 
