@@ -26,7 +26,6 @@ from collections.abc import Iterator
 
 from avalint.diagnostics import Severity
 from avalint.rule import Context, Problem, Rule
-from avalint.rules.bone_name_encoding import name_span
 from avalint.wording import plural
 
 RULE = Rule(
@@ -43,7 +42,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     for index in [i for i, bone in enumerate(bones) if not bone.name]:
         parent = bones[index].parent
         where = "a root" if parent is None else f"a child of bone {parent}"
-        offset, length = name_span(ctx.model, index)
+        offset, length = ctx.facts.bone_name_span(index)
         yield Problem(
             f"/bones/{index}/name",
             f"bone {index} ({where}, {plural(len(bones[index].vertices), 'vertex', 'vertices')}) has an empty name; "

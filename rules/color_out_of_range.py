@@ -28,13 +28,13 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import replace
 
 import numpy as np
 
+from avalint import edit
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Model, Patches
+from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
@@ -89,17 +89,6 @@ def check(ctx: Context) -> Iterator[Problem]:
         )
 
 
-def with_clamped_attributes(model, problems, low, high):
-    """A copy of ``model`` whose attributes named by ``problems`` are clamped to [low, high]."""
-    attributes = model.patches.attributes.copy()
-    if problems:
-        rows = np.array([p.data["patch"] for p in problems], np.intp)
-        columns = np.array([L.ATTRIBUTE_INDEX[p.data["attribute"]] for p in problems], np.intp)
-        attributes[rows, columns] = np.clip(attributes[rows, columns], low, high)
-    patches = Patches(model.patches.corners, model.patches.controls, attributes, model.patches.textures)
-    return replace(model, patches=patches, layout=None, decoder_anomalies=[])
-
-
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     low, high = f32_bounds(ctx.options.color_range)
-    return with_clamped_attributes(model, problems, low, high)
+    return edit.with_clamped_attributes(model, problems, low, high)

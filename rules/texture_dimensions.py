@@ -27,8 +27,8 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import replace
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model, Patches
 from avalint.rule import Context, Problem, Rule, problems_from_anomalies
@@ -53,4 +53,4 @@ def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     dropped = {problem.data["patch"] for problem in problems}
     textures = {index: texture for index, texture in model.patches.textures.items() if index not in dropped}
     patches = Patches(model.patches.corners, model.patches.controls, model.patches.attributes, textures)
-    return replace(model, patches=patches, decoder_anomalies=[], layout=None)
+    return edit.rebuilt(model, patches=patches)

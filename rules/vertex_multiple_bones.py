@@ -29,10 +29,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
-from avalint.rules.bone_vertex_out_of_range import bone_label, without_positions
 
 RULE = Rule(
     code="AVA504",
@@ -46,7 +46,6 @@ RULE = Rule(
 
 
 def check(ctx: Context) -> Iterator[Problem]:
-    model = ctx.model
     if not ctx.facts.bone_vertex_repeated:
         return  # the common case: every listed vertex is listed once
     table = ctx.facts.bone_vertices
@@ -71,11 +70,11 @@ def check(ctx: Context) -> Iterator[Problem]:
         positions = table.position[rows[claim]].tolist()
         yield Problem(
             f"/bones/{owner}/vertices/{positions[0]}",
-            f"vertex {listed} is listed by {bone_label(model, owner)} at entry {positions[0]}, but already by "
-            f"{bone_label(model, keeper)}; a vertex belongs to one bone, so list it only in the one that moves it",
+            f"vertex {listed} is listed by {ctx.facts.bone_label(owner)} at entry {positions[0]}, but already by "
+            f"{ctx.facts.bone_label(keeper)}; a vertex belongs to one bone, so list it only in the one that moves it",
             data={"bone": owner, "positions": positions, "vertex": listed, "first_bone": keeper},
         )
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
-    return without_positions(model, problems)
+    return edit.without_positions(model, problems)
