@@ -461,7 +461,8 @@ def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
         options={**parent.options, **child.options},
         option_sources={**parent.option_sources, **child.option_sources},
         unfixable=(*parent.unfixable, *child.unfixable),
-        profiles={**parent.profiles, **child.profiles},
+        profiles={**{name: _rebased(profile, child.root) for name, profile in parent.profiles.items()},
+                  **child.profiles},
         per_file_profiles=tuple((rebase(g), name) for g, name in parent.per_file_profiles),
         profile=parent.profile,
         **{
@@ -475,6 +476,17 @@ _REPLACED = (
     "fail_on", "unsafe_fixes", "force_exclude", "respect_gitignore", "output_format", "fixable", "baseline",
     "html_thumbnails", "timeout",
 )
+
+
+def _rebased(profile: Config, root: Path) -> Config:
+    """A profile of an extended file, its globs re-anchored at ``root`` (the file that extends it)."""
+    rebase = functools.partial(_rebase, start=profile.root, end=root)
+    return replace(
+        profile,
+        root=root,
+        per_file_ignores=tuple((rebase(glob), codes) for glob, codes in profile.per_file_ignores),
+        exclude=profile.exclude and tuple(map(rebase, profile.exclude)),
+    )
 
 
 def _rebase(pattern: str, start: Path, end: Path) -> str:

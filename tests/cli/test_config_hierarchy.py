@@ -233,3 +233,12 @@ def test_the_report_names_each_files_configuration(project, invoke):
     assert used["proj/sub/b.ava"] == str((project / "proj" / "sub" / "avalint.toml").resolve())
     assert used["proj/a.ava"] == str((project / "proj" / "pyproject.toml").resolve())
     assert document["configuration"]["file"] is None  # the project's: none above the working directory
+
+
+def test_the_profiles_of_an_extended_file_keep_their_globs_relative_to_it(project, invoke):
+    write(project / "shared" / "base.toml", b'select = ["AVA105"]\n[profiles.legacy]\n'
+                                            b'per-file-ignores = {"models/*.ava" = ["AVA105"]}\n')
+    write(project / "avalint.toml", b'extend = "shared/base.toml"\nprofile = "legacy"\n')
+    for name in ("models/x.ava", "shared/models/x.ava"):
+        write(project / name, BAD)
+    assert findings(invoke("check", "--output-format", "json", ".")) == [("models/x.ava", "AVA105")]
