@@ -224,10 +224,16 @@ class ConfigFinder:
     looked at once however many files a run finds in it or below it (SPEC §5: hierarchy)."""
 
     def __init__(self) -> None:
-        self._known: dict[Path, Path | None] = {}
+        self._known: dict[Path, Path | None] = {}  # by resolved directory
+        self._asked: dict[str, Path | None] = {}  # by directory as asked (no resolving again)
 
     def closest(self, directory: str | os.PathLike) -> Path | None:
-        folder = Path(os.path.abspath(directory)).resolve()
+        asked = os.path.abspath(directory)
+        if asked not in self._asked:
+            self._asked[asked] = self._closest(Path(asked).resolve())
+        return self._asked[asked]
+
+    def _closest(self, folder: Path) -> Path | None:
         walked: list[Path] = []
         found: Path | None = None
         while True:
