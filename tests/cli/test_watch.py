@@ -99,4 +99,5 @@ def test_watch_sees_the_configuration_of_a_named_path_outside_it(tmp_path):
         time.sleep(0.5)  # let the watcher settle before the change it must see
         write(tmp_path / "proj" / "pyproject.toml", b'[tool.avalint]\nselect = ["AVA105"]\n')
         watching.stdout("proj/models/a.ava:0x421: AVA105")
+        watching.stderr("watching for changes")  # that run is over: its status is the one returned
         assert watching.interrupt() == 1
