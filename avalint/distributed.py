@@ -102,13 +102,13 @@ def check(
 
 
 def batches_of(tasks: list, client: Client) -> list[list]:
-    """``tasks`` (``(source, settings, excerpts, cache)``) numbered and cut into batches, a few per
+    """``tasks`` (``(source, settings, excerpts, cache[, hashed])``) numbered and cut into batches, a few per
     thread of the cluster; each file named by its absolute path (a worker's working directory is its
     own), and no cache (it lives on this machine)."""
     threads = max(1, sum(client.nthreads().values()))
     size = max(1, min(MAX_BATCH, len(tasks) // (4 * threads)))
-    numbered = [(number, (_absolute(source), settings, excerpts, None))
-                for number, (source, settings, excerpts, _) in enumerate(tasks)]
+    numbered = [(number, (_absolute(source), settings, excerpts, None, *more))
+                for number, (source, settings, excerpts, _, *more) in enumerate(tasks)]
     return [numbered[start:start + size] for start in range(0, len(numbered), size)]
 
 

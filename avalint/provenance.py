@@ -1,7 +1,8 @@
 """What a run checked and how: the provenance the ``report`` and ``sarif`` formats carry.
 
-For each file: its SHA-256 (of the bytes read again after the check; a file
-that changed meanwhile says so), a short ``info`` summary, the rules that ran
+For each file: its SHA-256 (of the bytes checked, taken as they were read), a
+short ``info`` summary (of the file read again, when it still has that SHA-256;
+a file that changed meanwhile says so), the rules that ran
 and those that did not with the reason; for the run: the command line, start
 and end times, and the resolved configuration. Data only: ``avalint.commands``
 gathers it, the reporters write it.
@@ -9,26 +10,12 @@ gathers it, the reporters write it.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import fields
 
 # Why a selected rule did not run on a file.
 PER_FILE_IGNORES = "per-file-ignores"
 NEEDS_WHOLE_FILE = "needs_whole_file"
 UNREADABLE = "unreadable"
-
-
-def digest(path: str, size: int | None) -> tuple[str | None, bytes | None]:
-    """SHA-256 of the file as it is now, and its bytes; (None, None) when it is gone or changed size."""
-    from avalint.reading import read_regular
-
-    try:
-        data = read_regular(path)[0]  # a FIFO or a device swapped in since the check is not read
-    except OSError:
-        return None, None
-    if size is not None and len(data) != size:
-        return None, None
-    return hashlib.sha256(data).hexdigest(), data
 
 
 def summary(data: bytes, max_texture_pixels: int) -> tuple[dict, bool]:

@@ -11,6 +11,7 @@ size ``fstat`` reported, whatever the file does meanwhile.
 from __future__ import annotations
 
 import errno
+import hashlib
 import os
 import stat
 
@@ -112,6 +113,22 @@ def read_regular(
         return read_fd(fd, info.st_size), info
     finally:
         os.close(fd)
+
+
+def sha256_of(data: bytes) -> str:
+    """The SHA-256 of ``data`` (hex): what the ``report`` and ``sarif`` formats give for a file, and how a
+    file read again is known to be the one checked."""
+    return hashlib.sha256(data).hexdigest()
+
+
+def read_again(path: str, size: int, sha256: str) -> bytes | None:
+    """The file's bytes read again after its check, or None when they are not the ones checked (another
+    size or SHA-256), or when it cannot be read any more: nothing is ever shown of bytes never checked."""
+    try:
+        data = read_regular(path, limit=size)[0]  # a FIFO or a device swapped in since is not read
+    except OSError:
+        return None
+    return data if len(data) == size and sha256_of(data) == sha256 else None
 
 
 def _check_inside(path: str | os.PathLike, tree: str, opened: os.stat_result) -> None:

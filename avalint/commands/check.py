@@ -118,6 +118,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
             _kept(found, sources) if streamed else sources,
             jobs=worker_count(common.jobs),
             excerpts=output_format in ("text", "html") and not statistics,
+            hashed=output_format in (*PROVENANCE_FORMATS, "html"),
             progress=show_progress,
             cache=None if no_cache else _cache(run, cache_dir),
             limits=_limits(run, timeout, max_memory),
@@ -202,14 +203,19 @@ def _report_statuses(reports, verbose: bool) -> int:
 
 def _attach_thumbnails(run, sources, reports, limit: int) -> None:
     """Pictures of the first ``limit`` files with findings, for the html format; a file is read again
-    (its bytes were let go once decoded), and one that changed meanwhile, or standard input, gets none."""
+    (its bytes were let go once decoded), and one whose bytes are no longer those checked (by SHA-256),
+    or standard input, gets none."""
     from avalint.picture.thumbnails import thumbnails_of
+    from avalint.reading import read_again
 
     wanted = [(s, r) for s, r in zip(sources, reports, strict=True) if r.new and r.size is not None][:limit]
-    wanted = [(s, r) for s, r in wanted if not r.changed]  # its bytes are no longer those checked
     for source, report in wanted:
-        data = None if report.path is None else _reread(report.path, report.size)
-        if data is not None:
+        if report.path is None or report.sha256 is None or report.changed:
+            continue
+        data = read_again(report.path, report.size, report.sha256)
+        if data is None:
+            report.changed = True
+        else:
             limit_pixels = run.settings_for(source).options.max_texture_pixels
             report.thumbnails = thumbnails_of(data, report.new, limit_pixels)
 
@@ -256,26 +262,31 @@ def build_report(run, reports, output_format, output, statistics, to_terminal):
     )
 
 
-def check_data(data, display: str, path: str | None, settings, excerpts: bool, cache=None):
+def check_data(data, display: str, path: str | None, settings, excerpts: bool, cache=None, hashed: bool = False):
     """The ``FileReport`` of bytes already read (through ``cache``, an ``avalint.cache.Cache``, if given).
 
     ``data`` is ``bytes`` (standard input, kept for the excerpts) or an
     ``engine.Contents`` of the file at ``path``, let go once decoded so a large
     file is not held twice while the rules run. Its excerpts are then read
     again, and dumped only when those bytes hash as the checked ones did: a
-    dump never shows bytes other than those its findings are about.
+    dump never shows bytes other than those its findings are about. The
+    SHA-256 of the bytes checked (with ``excerpts`` or ``hashed``: the formats
+    that read the file again or give its hash) is the report's ``sha256``;
+    whatever reads the file again later compares with it.
     """
     from avalint.engine import Contents, check_bytes
+    from avalint.reading import read_again, sha256_of
     from avalint.reporters import FileReport, excerpts_for
 
     size = data.size if isinstance(data, Contents) else len(data)
-    digest = _digest(data.peek() if isinstance(data, Contents) else data) if excerpts else None
+    # Before the check, which takes the bytes; a cache hit's bytes are those its key was made of.
+    sha256 = sha256_of(data.peek() if isinstance(data, Contents) else data) if excerpts or hashed else None
     diagnostics = cache.check(data, settings, display) if cache is not None else check_bytes(data, settings, display)
-    report = FileReport(display, path, size, diagnostics)
-    if excerpts and diagnostics:
+    report = FileReport(display, path, size, diagnostics, sha256=sha256)
+    if excerpts and diagnostics and sha256 is not None:
         if isinstance(data, Contents):
             # A cache hit leaves the bytes in place; a check took them.
-            data = data.peek() if data.held else _reread(path, size, digest) if path is not None else None
+            data = data.peek() if data.held else read_again(path, size, sha256) if path is not None else None
         if data is None:
             report.changed = True
         else:
@@ -283,27 +294,7 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     return report
 
 
-def _digest(data: bytes) -> bytes:
-    import hashlib
-
-    return hashlib.blake2b(data, digest_size=20).digest()
-
-
-def _reread(path: str, size: int, digest: bytes | None = None) -> bytes | None:
-    """The file's bytes again; None unless they are the bytes that were checked (by size, and by
-    ``digest`` when given), or if the file went away meanwhile."""
-    from avalint.reading import read_regular
-
-    try:
-        data, _ = read_regular(path, limit=size)
-    except OSError:
-        return None
-    if len(data) != size or (digest is not None and _digest(data) != digest):
-        return None
-    return data
-
-
-def check_source(source, settings, excerpts: bool = False, cache=None):
+def check_source(source, settings, excerpts: bool = False, cache=None, hashed: bool = False):
     """Read and check one file on disk; an unreadable one is AVA100 (when selected), not an exception."""
     from avalint.engine import Contents, unreadable
     from avalint.reporters import FileReport
@@ -311,17 +302,17 @@ def check_source(source, settings, excerpts: bool = False, cache=None):
     if source.error is not None:
         return FileReport(source.display, source.path, None, unreadable(source.display, source.error, settings))
     if source.member is not None:
-        return _check_member(source, settings, excerpts, cache)
+        return _check_member(source, settings, excerpts, cache, hashed)
     from avalint.reading import read_regular
 
     try:
         contents = Contents(read_regular(source.path, tree=source.tree)[0])
     except OSError as error:
         return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
-    return check_data(contents, source.display, source.path, settings, excerpts, cache)
+    return check_data(contents, source.display, source.path, settings, excerpts, cache, hashed)
 
 
-def _check_member(source, settings, excerpts: bool, cache):
+def _check_member(source, settings, excerpts: bool, cache, hashed: bool):
     """An archive member, read into memory (never extracted), its size counted as read."""
     from avalint.engine import unreadable
     from avalint.reporters import FileReport
@@ -331,7 +322,7 @@ def _check_member(source, settings, excerpts: bool, cache):
         data = read_member(source.member, settings.options.max_archive_member)
     except OSError as error:
         return FileReport(source.display, None, None, unreadable(source.display, error, settings))
-    return check_data(data, source.display, None, settings, excerpts, cache)
+    return check_data(data, source.display, None, settings, excerpts, cache, hashed)
 
 
 def _batch_size(files: int, jobs: int) -> int:
@@ -341,7 +332,7 @@ def _batch_size(files: int, jobs: int) -> int:
 
 
 def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = False, progress: bool = False,
-                  cache=None, limits=None, scheduler: str | None = None) -> list:
+                  cache=None, limits=None, scheduler: str | None = None, hashed: bool = False) -> list:
     """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is.
 
     With ``jobs`` > 1, or ``limits`` (an ``avalint.isolation.Limits`` with a
@@ -356,7 +347,7 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     limits = limits or Limits()
     listed = sources if isinstance(sources, list) else None
     results: dict[int, Any] = {}
-    tasks = _tasks(run, sources, results, excerpts, cache)
+    tasks = _tasks(run, sources, results, (excerpts, cache, hashed))
     total = None if listed is None else sum(not source.is_stdin for source in listed)
     progress = progress and listed is not None and _long(listed)
     if scheduler is not None:
@@ -373,15 +364,16 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     return [results[index] for index in range(len(results))]
 
 
-def _tasks(run, sources: Iterable, results: dict, excerpts: bool, cache) -> Iterator[tuple[int, tuple]]:
-    """``(index, (source, settings, excerpts, cache))`` per file to read, as ``sources`` come;
-    standard input is read and checked here, its report put in ``results``."""
+def _tasks(run, sources: Iterable, results: dict, wanted: tuple) -> Iterator[tuple[int, tuple]]:
+    """``(index, (source, settings, excerpts, cache, hashed))`` per file to read, as ``sources`` come
+    (``wanted`` is ``(excerpts, cache, hashed)``); standard input is read and checked here, its report
+    put in ``results``."""
     for index, source in enumerate(sources):
         settings = run.settings_for(source)
         if source.is_stdin:
-            results[index] = check_data(sys.stdin.buffer.read(), source.display, None, settings, excerpts, cache)
+            results[index] = check_data(sys.stdin.buffer.read(), source.display, None, settings, *wanted)
         else:
-            yield index, (source, settings, excerpts, cache)
+            yield index, (source, settings, *wanted)
 
 
 def _kept(sources: Iterable, into: list) -> Iterator:

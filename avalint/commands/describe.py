@@ -1,7 +1,8 @@
 """Gather the provenance of a ``check`` run for the ``report`` and ``sarif`` formats.
 
-``describe`` reads every checked file again for its SHA-256 and ``info``
-summary (only for these formats: the check itself never hashes) and records
+The SHA-256 of each file is taken by the check as it reads the bytes (only for
+these formats and those that read the file again); ``describe`` reads a file
+again for its ``info`` summary only when it still has that SHA-256, and records
 the command line, the times and the resolved configuration on the ``Report``.
 """
 
@@ -29,14 +30,17 @@ def describe(run, sources, reports, report, started: datetime, baseline_path, su
     """Fill ``report.provenance`` and each ``FileReport.facts`` (with ``summaries``, the
     ``info`` counts and the rules run, which mean decoding each file again)."""
     from avalint import provenance
+    from avalint.reading import read_again
 
     limit = run.options.max_texture_pixels
     for source, file in zip(sources, reports, strict=False):
-        facts: dict = {"sha256": None, "info": None}
+        facts: dict = {"sha256": file.sha256, "info": None}
         stopped = False
-        if file.path is not None and file.size is not None:
-            facts["sha256"], data = provenance.digest(file.path, file.size)
-            if data is not None and summaries:
+        if summaries and file.path is not None and file.size is not None and file.sha256 is not None:
+            data = read_again(file.path, file.size, file.sha256)
+            if data is None:
+                file.changed = True  # its summary would be of bytes never checked
+            else:
                 facts["info"], stopped = provenance.summary(data, limit)
         if summaries:
             selected = run.settings_for(source).selected

@@ -146,6 +146,9 @@ class FileReport:
     status_detail: str = ""
     status_traceback: str = ""  # for --verbose, when the status is an internal error
     changed: bool = False  # the file's bytes changed after the check: no excerpts, rather than other bytes
+    # The SHA-256 of the bytes checked, taken as they were read (for the formats that read the file again
+    # or give its hash); a later reading of the file is used only when it hashes the same.
+    sha256: str | None = None
 
     def fingerprint_list(self) -> list[str]:
         """Each finding's fingerprint (SPEC §8), unique within the file."""

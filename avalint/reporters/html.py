@@ -177,7 +177,8 @@ def _file_section(report: Report, index: int, file: FileReport) -> str:
     name = _text(report.relative_path(file))
     table = _findings_table(file)
     if file.thumbnails is None:
-        note = "" if file.path is not None else "<p>(standard input: no picture)</p>"
+        note = ("<p>(standard input: no picture)</p>" if file.path is None
+                else "<p>(no picture: the file changed after it was checked)</p>" if file.changed else "")
         return (f'<section class="file" id="file-{index}" data-name="{name}"><details><summary><b>{name}</b> '
                 f'<span class="counts">{summary}{accepted}</span></summary>{note}{table}</details></section>')
     return (f'<section class="file" id="file-{index}" data-name="{name}"><h2>{name} '

@@ -8,7 +8,8 @@ baseline used), and per file its path, size, SHA-256, status (``checked``,
 ``error``; a file served from the cache is ``checked``), the rules that
 ran and those skipped with the reason (``needs_whole_file`` after AVA103,
 ``per-file-ignores``, ``unreadable``), its counts by severity, the ``info``
-summary and its diagnostics (SPEC §3 objects; accepted ones only with
+summary (null, with ``"changed": true``, when the file no longer has the
+SHA-256 of the bytes checked) and its diagnostics (SPEC §3 objects; accepted ones only with
 ``--show-accepted``, marked ``"accepted": true``).
 ``avalint/reporters/report.schema.json`` (shipped in the package; ``schema()``
 reads it) describes it (JSON Schema, draft 2020-12).
@@ -42,6 +43,7 @@ def _file(file: FileReport, report: Report) -> dict:
         "rules": facts.get("rules", {"run": [], "skipped": []}),
         "counts": {level.value: sum(1 for d in new if d.severity is level) for level in LEVELS},
         "info": facts.get("info"),
+        "changed": file.changed,  # since its check: no info summary rather than one of other bytes
         "diagnostics": diagnostics,
     }
 
