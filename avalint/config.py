@@ -1,11 +1,14 @@
 """Configuration files and rule selection (SPEC §5).
 
 A configuration is ``[tool.avalint]`` in ``pyproject.toml`` or the same keys at
-the top of ``avalint.toml`` / ``.avalint.toml``. The closest such file at or above
-the working directory wins; in one directory ``.avalint.toml`` comes first, then
-``avalint.toml``, then ``pyproject.toml`` (which counts only when it has a
-``[tool.avalint]`` table). Everything here is data in, data out: no printing, and
-every problem is a ``ConfigError`` that names the key and the file.
+the top of ``avalint.toml`` / ``.avalint.toml``. In one directory ``.avalint.toml``
+comes first, then ``avalint.toml``, then ``pyproject.toml`` (which counts only when
+it has a ``[tool.avalint]`` table). A file is checked with the closest one at or
+above its own directory (``ConfigFinder``; the project's is the one found from the
+working directory). ``extend = "path"`` lays a file over another one (``inherit``),
+the paths of each relative to its own directory. Everything here is data in, data
+out: no printing, and every problem is a ``ConfigError`` that names the key and the
+file.
 
 Selection follows ruff: ``select`` replaces the set, ``extend-select`` adds to
 it, ``ignore`` removes from it; codes and prefixes (``AVA3``, ``AVA30``,
@@ -221,10 +224,16 @@ class ConfigFinder:
     looked at once however many files a run finds in it or below it (SPEC §5: hierarchy)."""
 
     def __init__(self) -> None:
-        self._known: dict[Path, Path | None] = {}
+        self._known: dict[Path, Path | None] = {}  # by resolved directory
+        self._asked: dict[str, Path | None] = {}  # by directory as asked (no resolving again)
 
     def closest(self, directory: str | os.PathLike) -> Path | None:
-        folder = Path(os.path.abspath(directory)).resolve()
+        asked = os.path.abspath(directory)
+        if asked not in self._asked:
+            self._asked[asked] = self._closest(Path(asked).resolve())
+        return self._asked[asked]
+
+    def _closest(self, folder: Path) -> Path | None:
         walked: list[Path] = []
         found: Path | None = None
         while True:
@@ -458,7 +467,8 @@ def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
         options={**parent.options, **child.options},
         option_sources={**parent.option_sources, **child.option_sources},
         unfixable=(*parent.unfixable, *child.unfixable),
-        profiles={**parent.profiles, **child.profiles},
+        profiles={**{name: _rebased(profile, child.root) for name, profile in parent.profiles.items()},
+                  **child.profiles},
         per_file_profiles=tuple((rebase(g), name) for g, name in parent.per_file_profiles),
         profile=parent.profile,
         **{
@@ -472,6 +482,17 @@ _REPLACED = (
     "fail_on", "unsafe_fixes", "force_exclude", "respect_gitignore", "output_format", "fixable", "baseline",
     "html_thumbnails", "timeout",
 )
+
+
+def _rebased(profile: Config, root: Path) -> Config:
+    """A profile of an extended file, its globs re-anchored at ``root`` (the file that extends it)."""
+    rebase = functools.partial(_rebase, start=profile.root, end=root)
+    return replace(
+        profile,
+        root=root,
+        per_file_ignores=tuple((rebase(glob), codes) for glob, codes in profile.per_file_ignores),
+        exclude=profile.exclude and tuple(map(rebase, profile.exclude)),
+    )
 
 
 def _rebase(pattern: str, start: Path, end: Path) -> str:
