@@ -16,16 +16,15 @@ or standard input, as reports show it); ``fingerprint`` is the one SARIF
 carries (``avalint.fingerprint``, scheme ``avalint/v2`` for format 1);
 ``reason`` is written by a person and survives every rewrite.
 
-Matching is per file and code, the entries a multiset (SPEC §8, as ESLint's bulk
-suppressions count per file and rule): a finding whose fingerprint matches an
-unused entry is accepted; the findings left over are accepted in file order up
-to the number of entries left over (a fix elsewhere in the file renumbered
-them); the rest are new. So welding vertices keeps the file's other findings
-accepted, and a file gains a new finding of a code only beyond the entries of
-that code (a finding that takes the place of a fixed one of its code, one for
-one, is accepted in its place). Entries that matched nothing are stale. Only
-the (file, code) pairs a run checked take part: a run over some files or some
-rules leaves every other entry as it is.
+Matching is per file and code, the entries a multiset: a finding whose
+fingerprint matches an unused entry is accepted; the findings left over are
+accepted in file order up to the number of entries left over (a fix elsewhere
+in the file renumbered them, SPEC §8), when the file shows such a fix (some
+code has entries left over beyond its findings left over: only a fix renumbers).
+So welding vertices keeps the file's other findings accepted, while a finding
+that replaces a fixed one of its code one for one is new. Entries that matched
+nothing are stale. Only the (file, code) pairs a run checked take part: a run
+over some files or some rules leaves every other entry as it is.
 
 Data in, data out: nothing here prints or reads options; a file that is not a
 valid baseline is a ``BaselineError`` naming the file and the entry.
@@ -250,9 +249,12 @@ def match(baseline: Baseline, checked: Sequence[Checked]) -> Match:
             if entries:
                 seen.add((file.key, code))
                 leftovers[code] = _by_fingerprint(file.diagnostics, prints, code, entries, accepted)
-        # Then by count, per code, in file order (SPEC §8): a fix elsewhere in the file renumbered them.
+        # Then by count, in file order, where the file shows a fix (a code with fewer findings
+        # than entries): only a fix renumbers what the pointers name. A finding that takes the
+        # place of a fixed one of its code, one for one, is new.
+        renumbered = any(len(spare) > len(left) for left, spare in leftovers.values())
         for left, spare in leftovers.values():
-            paired = min(len(left), len(spare))
+            paired = min(len(left), len(spare)) if renumbered else 0
             accepted.update(zip(left[:paired], spare[:paired], strict=False))
             stale.extend(spare[paired:])
         files.append(FileMatch(prints, accepted))

@@ -68,16 +68,20 @@ def test_welding_vertices_keeps_the_files_other_findings_accepted(project, invok
     assert "1 baseline entry is stale" in result.output  # the weld fixed AVA206
 
 
-def test_a_finding_that_replaces_a_fixed_one_of_its_code_is_accepted_by_count(project, invoke):
-    """SPEC §8: after the fingerprints, the findings left over of a code are accepted up to the
-    entries left over of that code, whether or not the file shows a fix elsewhere."""
+def test_a_finding_that_replaces_a_fixed_one_of_its_code_is_new(project, invoke):
     write(project / "mat.ava", negative((0, "roughness"), (1, "ambiance")))
     invoke("check", "--write-baseline")
     write(project / "mat.ava", negative((0, "roughness"), (1, "reflectivity")))
     result = invoke("check", "--output-format", "concise")
-    assert result.exit_code == 0, result.output
-    assert "2 findings accepted" in result.output and "stale" not in result.output
-    # one more of the code than there are entries: the one no entry accepts is new
+    assert result.exit_code == 1
+    assert [line.split()[1] for line in concise(result)] == ["AVA403"]
+    assert "reflectivity" in concise(result)[0]
+    assert "1 baseline entry is stale" in result.output
+
+
+def test_a_file_gains_a_finding_beyond_its_entries(project, invoke):
+    write(project / "mat.ava", negative((0, "roughness"), (1, "ambiance")))
+    invoke("check", "--write-baseline")
     write(project / "mat.ava", negative((0, "roughness"), (1, "reflectivity"), (1, "ambiance")))
     result = invoke("check", "--output-format", "json")
     assert result.exit_code == 1
