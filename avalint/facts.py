@@ -263,7 +263,7 @@ def _all_pairs_lowest(points: np.ndarray, index: np.ndarray, tolerance: float) -
     return index[np.argmax(near, axis=0)]  # near[j, j]: the first True is the lowest
 
 
-def _distinct(key: np.ndarray) -> bool:
+def all_distinct(key: np.ndarray) -> bool:
     """No two equal values in ``key`` (a plain sort: several times faster than the stable argsort)."""
     ordered = np.sort(key)
     return not bool((ordered[1:] == ordered[:-1]).any())
@@ -325,12 +325,8 @@ class Facts:
     @cached_property
     def patch_distinct(self) -> np.ndarray:
         """(P,): the four corner indices are pairwise distinct (AVA203 otherwise)."""
-        c = self.corners
-        same = np.zeros(len(c), bool)
-        for i in range(4):
-            for j in range(i + 1, 4):
-                same |= c[:, i] == c[:, j]
-        return ~same
+        ordered = np.sort(self.corners, axis=1)  # a repeated index sits next to itself
+        return ~(ordered[:, 1:] == ordered[:, :-1]).any(axis=1)
 
     @cached_property
     def vertices_finite(self) -> bool:
@@ -622,7 +618,7 @@ class Facts:
         for shift in range(_SHIFTS):
             cells = (fine + shift) // _SHIFTS
             key = (cells[:, 0] << (2 * (_CELL_BITS + 1))) | (cells[:, 1] << (_CELL_BITS + 1)) | cells[:, 2]
-            if _distinct(key):
+            if all_distinct(key):
                 continue  # every cell holds one point
             # Stable: within a cell the points stay in ascending index, so the
             # earlier point of a pair is always the lower vertex.

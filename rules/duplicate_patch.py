@@ -32,6 +32,7 @@ import numpy as np
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
+from avalint.facts import all_distinct
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
 
@@ -97,6 +98,8 @@ def check(ctx: Context) -> Iterator[Problem]:
     # One cheap sort of order-free hashes finds the candidates; only patches whose
     # hash is shared go through the exact canonical-cycle comparison.
     hashes = _corner_set_hash(facts.corners[patches])
+    if all_distinct(hashes):
+        return  # the common case: no two patches have the same corners, in any order
     order = np.argsort(hashes)
     hashes = hashes[order]
     tied = np.zeros(len(order), bool)

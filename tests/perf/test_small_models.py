@@ -74,3 +74,21 @@ def test_the_closest_configuration_is_looked_for_once_per_directory(project, inv
     result = invoke("check", "--no-cache", "--output-format", "json", ".")
     assert [Path(d["file"]).as_posix() for d in json.loads(result.stdout)] == ["top.ava"]
     assert len(looked) <= 4  # the two directories, not each of the 31 files (twice)
+
+
+def test_patches_with_distinct_corner_sets_are_not_sorted_for_duplicates(monkeypatch):
+    sorts: list[int] = []
+    real = np.argsort
+
+    def counting(*args, **kwargs):
+        sorts.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(np, "argsort", counting)
+    only = Settings(frozenset({"AVA204"}))
+    assert check_bytes(dumps(samples.cube()), only) == []
+    assert sorts == []  # one sort of the order-free hashes finds no tie
+    model = samples.cube()
+    model.patches = model.patches.copy()
+    model.patches.corners[5] = model.patches.corners[0][::-1]
+    assert [d.code for d in check_bytes(dumps(model), only)] == ["AVA204"] and sorts
