@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 import tarfile
+from collections.abc import Callable
 from pathlib import Path
 
 from benchmarks import measure
@@ -82,16 +83,20 @@ print(time.perf_counter() - start)
 """
 
 
-def in_process(directory: Path, where: str, repeat: int) -> float:
-    """Median seconds of checking W4 with -j 2 ``where`` ("disk" or "memory"), timed inside the process."""
+def in_process(directory: Path, where: str) -> float:
+    """Seconds of checking W4 with -j 2 ``where`` ("disk" or "memory"), timed inside the process."""
+    out = subprocess.run([sys.executable, "-c", IN_MEMORY, str(directory), where, "2"],
+                         capture_output=True, text=True, check=True)
+    return float(out.stdout.split()[-1])
+
+
+def alternated(first: Callable[[], float], second: Callable[[], float], repeat: int) -> tuple[float, float]:
+    """Medians of two measurements taken in turn (first, second, first, …): a load that drifts (others
+    share the machine) weighs on both alike."""
     import statistics
 
-    times = []
-    for _ in range(repeat):
-        out = subprocess.run([sys.executable, "-c", IN_MEMORY, str(directory), where, "2"],
-                             capture_output=True, text=True, check=True)
-        times.append(float(out.stdout.split()[-1]))
-    return statistics.median(times)
+    pairs = [(first(), second()) for _ in range(repeat)]
+    return statistics.median(a for a, _ in pairs), statistics.median(b for _, b in pairs)
 
 
 def checked_files(arguments: list[str], cwd: Path, env: dict | None = None) -> tuple[float, set[str], int]:
@@ -110,21 +115,25 @@ def run(repeat: int, row) -> None:
     scratch = directory.parent
     cube = W.cached("cube.ava", W.small_valid)
     one = measure.command_wall(_avalint(str(cube)), repeat, cwd=scratch)
-    walk = measure.command_wall(_avalint("-j", "2", "w4"), repeat, cwd=scratch)
-    from_list = measure.command_wall(_avalint("-j", "2", "--files-from", str(listed(directory))), repeat, cwd=scratch)
+
+    def timed(*arguments: str, cwd: Path = scratch) -> Callable[[], float]:
+        return lambda: measure.command_wall(_avalint(*arguments), 1, cwd=cwd)
+
+    walk, from_list = alternated(timed("-j", "2", "w4"), timed("-j", "2", "--files-from", str(listed(directory))),
+                                 repeat)
     row("W4 check -j 2, 20 000 files from --files-from", f"{from_list:.2f} s", f"directory walk {walk:.2f} s",
         f"{from_list / walk:.2f}× the walk", "no cost growing per file", from_list <= 1.1 * walk)
     repository(directory)
     changed = measure.command_wall(_avalint("--changed-since", "HEAD"), repeat, cwd=directory)
     row("W4 --changed-since, 20 changed of 20 010 files (git)", f"{changed:.2f} s", f"check of a cube {one:.2f} s",
         f"{changed - one:.2f} s beyond one file", "selection ≪ checking all", changed <= walk / 4)
-    dask = measure.command_wall(_avalint("-j", "2", "--scheduler", "local", "w4"), repeat, cwd=scratch)
+    walk, dask = alternated(timed("-j", "2", "w4"), timed("-j", "2", "--scheduler", "local", "w4"), repeat)
     row("W4 --scheduler local, 2 workers (cluster start included)", f"{dask:.2f} s", f"-j 2 {walk:.2f} s",
         f"{dask / walk:.2f}×", "≤ 1.5×", dask <= 1.5 * walk)
-    tar = measure.command_wall(_avalint("-j", "2", str(archive(directory))), repeat, cwd=scratch)
+    walk, tar = alternated(timed("-j", "2", "w4"), timed("-j", "2", str(archive(directory))), repeat)
     row("W4 check -j 2 from a tar archive", f"{tar:.2f} s", f"on disk {walk:.2f} s", f"{tar / walk:.2f}×",
         "≤ 1.3×", tar <= 1.3 * walk)
-    disk, memory = in_process(directory, "disk", repeat), in_process(directory, "memory", repeat)
+    disk, memory = alternated(lambda: in_process(directory, "disk"), lambda: in_process(directory, "memory"), repeat)
     row("W4 check -j 2 from memory:// (timed in-process)", f"{memory:.2f} s", f"on disk {disk:.2f} s",
         f"{memory / disk:.2f}×", "≤ 1.3×", memory <= 1.3 * disk)
     hung = hung_directory()
