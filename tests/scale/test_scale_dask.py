@@ -12,14 +12,13 @@ import subprocess
 import sys
 import time
 
+import distributed as distributed_package  # the test extra installs it (dask[distributed])
 import pytest
 from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
 from scale_helpers import files_of, run_avalint
 
 import avalint
 from avalint import distributed, isolation, reading, sources
-
-distributed_package = pytest.importorskip("distributed")
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 FAULTS = "crash:crashes.ava,hang:hangs.ava"
