@@ -56,6 +56,10 @@ _NO_INDEX = 2**31  # the lowest vertex index of a bone that lists none
 _INDEX_PROBE = 64  # bone vertex indices checked before all of them are
 _NAME_PROBE = 16  # bytes searched for a name's NUL at once, before a wider search
 _PROBE = 64  # patch records read by the first numpy pass of a stretch; each full pass reads 4 times more
+# Where a bone record's fields are (R12, R13): its flags from the record's start, its vertex count
+# from the byte after its name's NUL.
+_PROGENY_AT, _SIBLING_AT = L.BONE_FLAGS_OFFSETS["progeny"], L.BONE_FLAGS_OFFSETS["sibling"]
+_COUNT_AT = L.BONE_TRANSFORM_OFFSETS["count"]
 
 # -- the report -------------------------------------------------------------------
 
@@ -345,11 +349,11 @@ class _Structure:
         name_end = self.next_nul(at + L.BONE_FLAGS_SIZE)
         good = (name_end >= 0) & (name_end + 1 + L.BONE_TRANSFORM_SIZE + L.END_ID_SIZE <= self.size)
         inside, at, name_end = inside[good], at[good], name_end[good]
-        count = self.i32_at(name_end + 1 + 36).astype(np.int64)
+        count = self.i32_at(name_end + 1 + _COUNT_AT).astype(np.int64)
         end = name_end + 1 + L.BONE_TRANSFORM_SIZE + 4 * count
         good = (count >= 0) & (end + L.END_ID_SIZE <= self.size)
         inside, at, end = inside[good], at[good], end[good]
-        left = pending[inside] - 1 + (self.i32_at(at) != 0) + (self.i32_at(at + 4) != 0)
+        left = pending[inside] - 1 + (self.i32_at(at + _PROGENY_AT) != 0) + (self.i32_at(at + _SIBLING_AT) != 0)
         room = (self.size - L.END_ID_SIZE - end) // L.BONE_MIN_SIZE
         fits = left <= room  # no more subtrees promised than bone records could fit
         inside, end, left = inside[fits], end[fits], left[fits]
@@ -442,7 +446,7 @@ class _Structure:
         name_end = data.find(b"\0", pos + L.BONE_FLAGS_SIZE) if pos + L.BONE_FLAGS_SIZE < size else -1
         if name_end < 0 or name_end + 1 + L.BONE_TRANSFORM_SIZE > size:
             return None
-        count = _i32(data, name_end + 37)
+        count = _i32(data, name_end + 1 + _COUNT_AT)
         end = name_end + 1 + L.BONE_TRANSFORM_SIZE + 4 * count
         if count < 0 or end + L.END_ID_SIZE > size:
             return None
@@ -451,7 +455,7 @@ class _Structure:
         if count and (head.min() < 0 or head.max() >= self.vertex_limit):
             return None
         low, high = (int(indices.min()), int(indices.max())) if count else (_NO_INDEX, -1)
-        return (_i32(data, pos) != 0) + (_i32(data, pos + 4) != 0) - 1, end, low, high
+        return (_i32(data, pos + _PROGENY_AT) != 0) + (_i32(data, pos + _SIBLING_AT) != 0) - 1, end, low, high
 
     def chain(self, pos: int) -> _Chain | None:
         """What the bone records read from ``pos`` on add up to, whatever is pending (None past the bound).
@@ -966,16 +970,16 @@ def _count_note(stop: Anomaly, search: Search | None, at_count: bool) -> str:
 
 def _textured(data: bytes, record: int) -> bool:
     """R8: the record at ``record`` carries a texture chunk."""
-    return (_i32(data, record + 224), _i32(data, record + 228)) != (0, 0)
+    dimensions = (record + L.PATCH_FIELD_OFFSETS["width"], record + L.PATCH_FIELD_OFFSETS["height"])
+    return tuple(_i32(data, at) for at in dimensions) != (0, 0)
 
 
 def _cut_rewrites(data: bytes, model: Model, plan: _Plan) -> list[str]:
     """The fields a cut file gets anew: the reserved field if lost, closing flags, the end id."""
     rewritten = [] if plan.reserved is not None else ["/reserved: lost, written as 00000000"]
     for index, ((start, _), flags) in enumerate(zip(plan.bones, plan.flags, strict=False)):
-        for name, old, new in zip(
-            ("progeny", "sibling"), (_i32(data, start), _i32(data, start + 4)), flags, strict=False
-        ):
+        for (name, at), new in zip(L.BONE_FLAGS_OFFSETS.items(), flags, strict=False):
+            old = _i32(data, start + at)
             if old != new:
                 rewritten.append(f"/bones/{index}/{name}: {old} -> {new} (the tree is closed after the kept bones)")
     rewritten.append(f"/end_id: written as the header id {model.header_id.hex()}")

@@ -43,9 +43,7 @@ def _patch_field(offset_in_record: int) -> tuple[str, int, int]:
     raise ValueError(offset_in_record)  # unreachable: the first field starts at 0
 
 
-_BONE_FIELDS = (
-    ("progeny", 0, 4), ("sibling", 4, 4),
-)
+_BONE_FIELDS = tuple((name, at, size) for name, (at, size) in L.BONE_FLAGS_FIELDS.items())  # progeny, sibling
 _COUNT_AT = L.BONE_TRANSFORM_OFFSETS["count"]  # 36: the vertex count after the 9 transform floats (R13)
 _TRANSFORM_FIELDS = tuple(
     (f"{group}/{axis}", L.BONE_TRANSFORM_OFFSETS[group] + 4 * a, 4)
@@ -404,13 +402,13 @@ class _Decoder:
             self.pos = pos
 
     def _flag_notes(self, index: int, start: int, progeny: int, sibling: int) -> None:
-        for flag_name, value, field_offset in (("progeny", progeny, start), ("sibling", sibling, start + 4)):
+        for (flag_name, field_offset, length), value in zip(_BONE_FIELDS, (progeny, sibling), strict=True):
             if value not in (0, 1):
                 self.note(
                     "AVA501",
                     f"/bones/{index}/{flag_name}",
-                    field_offset,
-                    4,
+                    start + field_offset,
+                    length,
                     flag=flag_name,
                     value=value,
                     bone=index,
@@ -420,7 +418,8 @@ class _Decoder:
         start = self.pos
         pointer = f"/bones/{index}"
         if self.remaining() < L.BONE_FLAGS_SIZE:
-            flag, field_offset, length = _BONE_FIELDS[0 if self.remaining() < 4 else 1]
+            inside = self.remaining()
+            flag, field_offset, length = next(f for f in _BONE_FIELDS if f[1] + f[2] > inside)
             self.eof(f"{pointer}/{flag}", start + field_offset, length)
         flags = np.frombuffer(self.data, L.BONE_FLAGS_DTYPE, 1, start)[0]
         progeny, sibling = int(flags["progeny"]), int(flags["sibling"])

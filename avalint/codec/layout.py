@@ -84,6 +84,9 @@ BONE_TRANSFORM_DTYPE = np.dtype(
     [("translate", "<f4", (3,)), ("rotate", "<f4", (3,)), ("roll", "<f4", (3,)), ("count", "<i4")]
 )
 BONE_FLAGS_SIZE = BONE_FLAGS_DTYPE.itemsize  # 8
+# progeny (0, 4), sibling (4, 4): (offset, size) from the start of the record (R12).
+BONE_FLAGS_FIELDS = _fields(BONE_FLAGS_DTYPE)
+BONE_FLAGS_OFFSETS = {name: at for name, (at, _) in BONE_FLAGS_FIELDS.items()}
 BONE_TRANSFORM_SIZE = BONE_TRANSFORM_DTYPE.itemsize  # 40
 # translate 0, rotate 12, roll 24, count 36: from the start of the transform (the byte after the name's NUL).
 BONE_TRANSFORM_OFFSETS = {name: at for name, (at, _) in _fields(BONE_TRANSFORM_DTYPE).items()}
