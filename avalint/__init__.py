@@ -167,15 +167,13 @@ def check(
     (a ``TypeError``) naming the parameter, an unknown code or bad value an
     ``avalint.ConfigError`` (a ``ValueError``).
     """
-    from avalint.api import display_name, read_source, resolve
+    from avalint.api import read_resolved
     from avalint.engine import Contents, check_bytes, check_model
     from avalint.model import Model
 
     model = source if isinstance(source, Model) else None
-    data, path = (b"", None) if model is not None else read_source(source)
-    file = display_name(source, path, name)
-    resolved = resolve(
-        path=path, name=file, select=select, ignore=ignore, extend_select=extend_select,
+    data, file, resolved = read_resolved(
+        source, name, model is None, select=select, ignore=ignore, extend_select=extend_select,
         severity=severity, config=config, options=options,
     )
     if model is not None:
@@ -220,15 +218,13 @@ def fix(
     data). Raises ``avalint.ReadError`` for a path that cannot be read and
     ``avalint.InternalError`` when a fix fails its verification.
     """
-    from avalint.api import check_bool, display_name, read_source, resolve
+    from avalint.api import check_bool, read_resolved
     from avalint.fixer import fix_bytes
 
     check_bool("unsafe", unsafe, optional=True)
     check_bool("salvage", salvage)
-    data, path = read_source(source)
-    file = display_name(source, path, name)
-    resolved = resolve(
-        path=path, name=file, select=select, ignore=ignore, extend_select=extend_select,
+    data, file, resolved = read_resolved(
+        source, name, select=select, ignore=ignore, extend_select=extend_select,
         severity=severity, config=config, options=options,
     )
     run_unsafe = resolved.unsafe_fixes if unsafe is None else unsafe

@@ -278,3 +278,12 @@ def resolve(
         sources=tuple(source for source in configured.sources if source[0] not in given_options),
     )
     return Resolved(Settings(selected, levels, rule_options), bool(found.unsafe_fixes))
+
+
+def read_resolved(source: object, name: object, read: bool = True, **call: Any) -> tuple[bytes, str, Resolved]:
+    """What ``check`` and ``fix`` start from: the source's bytes (none unless ``read``: a ``Model`` is
+    not read), the name its diagnostics carry, and its settings (``call``: ``resolve``'s keywords but
+    the path and the name)."""
+    data, path = read_source(source) if read else (b"", None)
+    file = display_name(source, path, name)
+    return data, file, resolve(path=path, name=file, **call)
