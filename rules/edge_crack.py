@@ -56,6 +56,8 @@ def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     shared = facts.shared
     tolerance = facts.edge_tolerance
+    if not (shared.distance > tolerance).any():
+        return  # the common case: no pair apart beyond tolerance (NaN compares false)
     with np.errstate(invalid="ignore"):
         # Two columns: elementwise on them is much faster than a reduction along axis 1.
         first_gap, second_gap = shared.distance[:, 0], shared.distance[:, 1]

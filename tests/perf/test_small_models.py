@@ -92,3 +92,25 @@ def test_patches_with_distinct_corner_sets_are_not_sorted_for_duplicates(monkeyp
     model.patches = model.patches.copy()
     model.patches.corners[5] = model.patches.corners[0][::-1]
     assert [d.code for d in check_bytes(dumps(model), only)] == ["AVA204"] and sorts
+
+
+def test_uncracked_shared_edges_are_not_examined_pair_by_pair(monkeypatch):
+    from avalint.codec import layout as L
+
+    switches: list[int] = []
+    real = np.errstate
+
+    def counting(**kwargs):
+        switches.append(1)
+        return real(**kwargs)
+
+    monkeypatch.setattr(np, "errstate", counting)
+    only = Settings(frozenset({"AVA211"}))
+    assert check_bytes(dumps(samples.cube()), only) == []
+    clean = len(switches)
+    switches.clear()
+    model = samples.cube()
+    model.patches = model.patches.copy()
+    model.patches.controls[0, L.EDGE_INTERIOR[0][0]] += 0.25
+    assert [d.code for d in check_bytes(dumps(model), only)] == ["AVA211"]
+    assert clean < len(switches)  # only a pair apart beyond tolerance is looked at one by one
