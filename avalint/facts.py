@@ -569,7 +569,7 @@ class Facts:
         """
         n = self.vertex_count
         lowest = np.arange(n, dtype=np.int64)
-        finite = np.flatnonzero(self.vertex_finite)
+        finite = lowest.copy() if self.vertices_finite else np.flatnonzero(self.vertex_finite)
         if len(finite) < 2:
             return lowest
         tolerance = self.coincident_tolerance

@@ -26,11 +26,12 @@ def _checked_facts(model) -> tuple[list[str], dict]:
     return sorted(run_rules(ctx, settings.selected)), ctx.facts.__dict__
 
 
-def test_a_cube_needs_no_per_corner_validity_nor_what_refers_to_its_vertices():
+def test_a_cube_needs_no_per_corner_or_per_vertex_masks_nor_what_refers_to_its_vertices():
     codes, computed = _checked_facts(samples.cube())
     assert codes == []
     assert "all_corners_valid" in computed and "corner_valid" not in computed  # AVA201: min and max decide
     assert "coincident_with" in computed and "vertex_referenced" not in computed  # AVA206 found nothing
+    assert "vertices_finite" in computed and "vertex_finite" not in computed  # one pass over the vertices
 
 
 def test_the_fast_paths_still_find_what_they_skip_on_a_clean_model():
