@@ -17,7 +17,9 @@ HUNG = 200  # files in the hung-file figure
 
 
 def _avalint(*args: str) -> list[str]:
-    return [sys.executable, "-m", "avalint", "check", "--isolated", "-q", "--no-cache", *args]
+    # The benchmarks' configuration, not --isolated: the scratch directory is usually gitignored, and a
+    # walk that respects .gitignore would find no file there.
+    return [sys.executable, "-m", "avalint", "check", "--config", str(W.config()), "-q", "--no-cache", *args]
 
 
 def w4() -> Path:
@@ -66,14 +68,14 @@ IN_MEMORY = """
 import os, sys, time
 import fsspec
 from avalint.cli import main
-directory, where, jobs = sys.argv[1:4]
+directory, where, jobs, config = sys.argv[1:5]
 if where == "memory":
     fs = fsspec.filesystem("memory")
     for name in sorted(name for name in os.listdir(directory) if name.endswith(".ava")):
         with open(os.path.join(directory, name), "rb") as handle:
             fs.pipe(f"/w4/{name}", handle.read())
     directory = "memory://w4/"
-sys.argv = ["avalint", "check", "--isolated", "-q", "--no-cache", "-j", jobs, directory]
+sys.argv = ["avalint", "check", "--config", config, "-q", "--no-cache", "-j", jobs, directory]
 start = time.perf_counter()
 try:
     main()
@@ -85,7 +87,7 @@ print(time.perf_counter() - start)
 
 def in_process(directory: Path, where: str) -> float:
     """Seconds of checking W4 with -j 2 ``where`` ("disk" or "memory"), timed inside the process."""
-    out = subprocess.run([sys.executable, "-c", IN_MEMORY, str(directory), where, "2"],
+    out = subprocess.run([sys.executable, "-c", IN_MEMORY, str(directory), where, "2", str(W.config())],
                          capture_output=True, text=True, check=True)
     return float(out.stdout.split()[-1])
 
