@@ -38,6 +38,7 @@ identical results for every input.
 
 from __future__ import annotations
 
+import importlib
 import operator
 import os
 import sys
@@ -465,10 +466,12 @@ def _load_native() -> Backend | None:
     if os.environ.get("AVALINT_NO_NATIVE", "") not in ("", "0"):
         return None
     try:
-        from avalint.codec import _packbits
+        # By name: the extension has no stub, and a type checker that finds the built module
+        # beside this file could not see its attributes either.
+        kernels = importlib.import_module("avalint.codec._packbits")
     except ImportError:
         return None
-    return Backend("c", _packbits)
+    return Backend("c", kernels)
 
 
 fallback: Backend = Backend("python", _PythonKernels)
