@@ -40,8 +40,17 @@ if TYPE_CHECKING:
 
 LOCAL = "local"  # --scheduler local: a LocalCluster of -j worker processes, closed when the run ends
 CONNECT_TIMEOUT = "10s"
-MAX_BATCH = 128  # files per task: a task costs the scheduler about a millisecond
+# Files per task at most. A task costs the scheduler, the worker and the client a few milliseconds, and
+# its reports cross two pickles (child to worker, worker to client): a few large batches per worker
+# thread cost least. The cap keeps a run of millions of files streaming, and bounds what a Dask worker
+# that dies takes with it (its batch, reported crashed after one retry).
+MAX_BATCH = 4096
+BATCHES_PER_THREAD = 4  # enough to keep every thread busy to the end when batches take unequal times
 INSTALL = "pip install 'avalint[dask]'"
+CLUSTER_CONFIG = {
+    "distributed.scheduler.allowed-failures": 1,  # a batch whose worker died is retried once, then crashed
+    "distributed.worker.profile.enabled": False,  # its sampling thread costs the checking a few per cent
+}
 # What a worker's child imports once, in the fork server, so that each child starts at once (the rule
 # modules too: ``_preload``).
 PRELOAD = ["avalint.commands.check", "avalint.engine", "avalint.registry", "avalint.reporters"]
@@ -107,7 +116,7 @@ def batches_of(tasks: list, client: Client) -> list[list]:
     thread of the cluster; each file named by its absolute path (a worker's working directory is its
     own), and no cache (it lives on this machine)."""
     threads = max(1, sum(client.nthreads().values()))
-    size = max(1, min(MAX_BATCH, len(tasks) // (4 * threads)))
+    size = max(1, min(MAX_BATCH, len(tasks) // (BATCHES_PER_THREAD * threads)))
     numbered = [(number, (_absolute(source), settings, excerpts, None, *more))
                 for number, (source, settings, excerpts, _, *more) in enumerate(tasks)]
     return [numbered[start:start + size] for start in range(0, len(numbered), size)]
@@ -203,9 +212,9 @@ def connect(address: str, workers: int) -> Iterator[Client]:
 
     cluster = None
     try:
-        with dask.config.set({"distributed.scheduler.allowed-failures": 1}), _workers_ignore_interrupts():
+        with dask.config.set(CLUSTER_CONFIG), _workers_ignore_interrupts():
             cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=":0", silence_logs=logging.CRITICAL)
+                                               dashboard_address=None, silence_logs=logging.CRITICAL)
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client
     finally:

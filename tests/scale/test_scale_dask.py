@@ -108,6 +108,24 @@ def test_the_api_checks_on_the_cluster_as_avalint_check_does(project, cluster):
         assert [(d.code, d.offset) for d in result.diagnostics] == [(d.code, d.offset) for d in expected[result.file]]
 
 
+def test_many_small_files_go_to_the_cluster_as_a_few_large_batches_per_worker(project, cluster, monkeypatch):
+    names = many(project, 2000)
+    with distributed_package.Client(cluster, set_as_default=False) as client:
+        submitted: list[list] = []
+        submit = client.submit
+
+        def counted(function, batch, *args, **kwargs):
+            submitted.append(batch)
+            return submit(function, batch, *args, **kwargs)
+
+        monkeypatch.setattr(client, "submit", counted)
+        results = distributed.check([project], client, select=["AVA105"])
+        threads = sum(client.nthreads().values())
+    assert len(results) == len(names) and all(result.status is None for result in results)
+    assert len(submitted) <= distributed.BATCHES_PER_THREAD * threads  # not a task per few dozen files
+    assert sorted(number for batch in submitted for number, _ in batch) == list(range(len(names)))
+
+
 def test_the_api_reports_a_crash_as_a_status(project, cluster):
     write(project / "crashes.ava", end_id_bytes())
     with distributed_package.Client(cluster, set_as_default=False) as client:
