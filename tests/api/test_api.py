@@ -5,6 +5,8 @@ a model that stays true after edits, named attributes, value equality, and
 JSON-ready results.
 """
 
+import pytest
+
 import avalint
 
 CORPUS = __file__.rsplit("/tests/", 1)[0] + "/corpus"
@@ -360,6 +362,7 @@ def test_str_of_a_diagnostic_is_the_concise_line():
     assert "\n" not in str(diagnostic)
 
 
+@pytest.mark.slow
 def test_reprs_stay_short_whatever_the_file_size():
     model = square()
     model.vertices = model.vertices.repeat(3000, axis=0)  # 12 000 vertices, nearly all unused

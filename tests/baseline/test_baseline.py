@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from baseline_helpers import (
     avalint,
     clean,
@@ -25,6 +26,7 @@ def concise(result) -> list[str]:
     return [line for line in result.output.splitlines() if ": AVA" in line]
 
 
+@pytest.mark.slow
 def test_a_repository_of_50_files_adopts_avalint_and_then_fails_only_on_new_findings(project):
     for k in range(50):
         data = unused(5.0 + k) if k % 5 < 3 else end_id() if k % 5 == 3 else clean()

@@ -116,6 +116,7 @@ def test_report_says_what_was_checked_and_how(project):
     assert document["summary"]["files"] == 5 and document["summary"]["unreadable"] == 1
 
 
+@pytest.mark.slow
 def test_a_cached_file_is_checked_and_its_report_is_the_same(project):
     two_bad_one_clean(project)
     first = report_of(cwd=project)

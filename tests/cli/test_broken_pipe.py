@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 
+import pytest
 from cli_helpers import ENVIRONMENT, clean_bytes, end_id_bytes, write
 
 
@@ -25,12 +26,14 @@ def closed_pipe_status(*args, cwd) -> tuple[int, bytes]:
     return process.returncode, process.stderr
 
 
+@pytest.mark.slow
 def test_rules_and_rule_keep_status_0(tmp_path):
     for args in (["rules"], ["rules", "--json"], ["rule", "AVA301"], ["rule", "AVA3"]):
         status, stderr = closed_pipe_status(*args, cwd=tmp_path)
         assert (status, stderr) == (0, b""), args
 
 
+@pytest.mark.slow
 def test_check_keeps_the_status_of_its_findings(tmp_path):
     write(tmp_path / "bad.ava", end_id_bytes())
     write(tmp_path / "good.ava", clean_bytes())

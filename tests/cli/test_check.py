@@ -192,6 +192,7 @@ def test_stdin_with_the_runner(project, invoke):
     assert result.exit_code == 0
 
 
+@pytest.mark.slow
 def test_jobs_give_the_same_output_as_one_process(project):
     for index in range(7):
         data = end_id_bytes(index + 1, 2) if index % 2 else clean_bytes(index + 1, 1)
@@ -269,6 +270,7 @@ def test_version_through_a_real_process_stays_light(project):
     assert "heavy: []" in result.stdout
 
 
+@pytest.mark.slow
 def test_progress_bar_goes_to_a_terminal_stderr_never_into_machine_output(project):
     import pty
     import subprocess

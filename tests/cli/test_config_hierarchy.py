@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from cli_helpers import avalint, end_id_bytes, write
 
 from avalint import dumps, samples
@@ -193,6 +194,7 @@ def test_extend_chains(project, invoke):
     assert document["max-bones"] == {"value": "2", "source": "b.toml"}
 
 
+@pytest.mark.slow
 def test_an_extend_cycle_or_a_missing_file_is_exit_2_naming_the_files(project):
     write(project / "x.ava", BAD)
     write(project / "a.toml", b'extend = "b.toml"\n')

@@ -25,6 +25,7 @@ def undecodable(tmp_path):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("output_format", sorted(FORMATS))
 def test_a_name_that_is_not_utf8_is_reported_in_every_format(tmp_path, undecodable, output_format):
     args = ["check", "--isolated", "--no-cache", "--select", "AVA105", "--output-format", output_format]
@@ -55,6 +56,7 @@ def _untimed(output: bytes, output_format: str):
     return output
 
 
+@pytest.mark.slow
 def test_controls_in_a_name_never_reach_the_log(tmp_path):
     (tmp_path / CONTROLS).write_bytes(end_id_bytes())
     for output_format in ("text", "concise", "github"):

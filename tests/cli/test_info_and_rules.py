@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 from cli_helpers import avalint, clean_bytes, cut_bytes, end_id_bytes, write
 
 from avalint import dumps, samples
@@ -55,6 +56,7 @@ def test_info_lists_decoder_anomalies(project, invoke):
     assert "AVA105" in invoke("info", "end.ava").stdout
 
 
+@pytest.mark.slow
 def test_info_of_a_100000_bone_chain_does_not_recurse_and_is_capped(project):
     model = samples.grid(1, 1)
     model.bones = samples.bones_covering(4, 100_000, chain=True)

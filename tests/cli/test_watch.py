@@ -74,6 +74,7 @@ class Watching:
             self.process.wait()
 
 
+@pytest.mark.slow
 def test_watch_checks_again_on_a_change_and_stops_on_ctrl_c(tmp_path):
     write(tmp_path / "models" / "a.ava", clean_bytes())
     args = ("--isolated", "--no-cache", "--select", "AVA100,AVA105", "--output-format", "concise", "models")

@@ -307,6 +307,7 @@ def chain(depth: int) -> bytes:
     return b"BAVA1" + struct.pack("<iii", 1, 0, 0) + bytes(4) + record * (depth - 1) + last + b"AVA1"
 
 
+@pytest.mark.slow
 def test_a_100000_deep_bone_chain_decodes():
     data = chain(100_000)
     model = avalint.loads(data)

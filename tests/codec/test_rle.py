@@ -167,6 +167,7 @@ def test_encode_row_round_trips_and_never_emits_noop(row):
     assert -128 not in packets(encoded)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(rows)
 @example(b"ab" * 100 + b"aa" + b"ab" * 100)
@@ -620,6 +621,7 @@ def test_no_native_switch(value, native):
     assert out == str(native)
 
 
+@pytest.mark.slow
 @needs_native
 @PARITY
 @given(any_chunks)

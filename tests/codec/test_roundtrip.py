@@ -11,6 +11,7 @@ import struct
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
@@ -255,6 +256,7 @@ def test_files_write_back_byte_for_byte(data):
     assert avalint.loads(avalint.dumps(model)) == model
 
 
+@pytest.mark.slow
 @ROUND_TRIP
 @given(st.data())
 def test_non_canonical_packing_is_kept_and_reads_as_the_same_pixels(data):

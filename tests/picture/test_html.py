@@ -152,6 +152,7 @@ def test_names_from_the_files_are_escaped_everywhere(invoke, project):
     assert json.loads(data)["files"][0]["file"] == name
 
 
+@pytest.mark.slow
 def test_in_chromium_the_script_runs_and_shows_every_finding(invoke, two_files):
     _, page = report(invoke, two_files)
     after = dom(page)
@@ -160,6 +161,7 @@ def test_in_chromium_the_script_runs_and_shows_every_finding(invoke, two_files):
     assert not any('class="hidden"' in row for row in rows(after))
 
 
+@pytest.mark.slow
 def test_in_chromium_a_filter_in_the_url_hides_the_other_rows(invoke, two_files):
     _, page = report(invoke, two_files)
     after = dom(page, "#severity=error")
@@ -173,6 +175,7 @@ def test_in_chromium_a_filter_in_the_url_hides_the_other_rows(invoke, two_files)
     assert re.search(r'<section class="file" [^>]*data-name="broken.ava"', by_name)
 
 
+@pytest.mark.slow
 def test_in_chromium_crafted_names_stay_text(invoke, project):
     crafted_path(project)
     _, page = report(invoke, project)
@@ -185,6 +188,7 @@ def test_in_chromium_crafted_names_stay_text(invoke, project):
     assert "</script><script>alert(1)</script>" in elements.text  # the bone name, as text
 
 
+@pytest.mark.slow
 def test_in_chromium_a_screenshot_shows_the_thumbnails(invoke, two_files, tmp_path):
     text, page = report(invoke, two_files)
     surfaces = surface_colors(text)

@@ -48,6 +48,7 @@ def stops_at(data: bytes, pointer: str) -> bool:
     return bool(stops) and stops[-1].pointer == pointer
 
 
+@pytest.mark.slow
 @settings(max_examples=80)
 @given(models(in_range=True), st.data())
 def test_a_corrupted_count_is_restored_exactly_when_the_structure_makes_it_unique(model, data):

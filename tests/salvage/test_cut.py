@@ -111,6 +111,7 @@ def test_the_bone_tree_is_closed_by_the_flags_of_the_last_kept_records():
     assert "/bones/1/sibling: 1 -> 0 (the tree is closed after the kept bones)" in report.rewritten
 
 
+@pytest.mark.slow
 @settings(max_examples=150)
 @given(models(), st.data())
 def test_any_model_cut_anywhere_keeps_the_complete_records(model, data):

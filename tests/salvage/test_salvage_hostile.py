@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import struct
 
+import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from models import models
@@ -30,6 +31,7 @@ def test_any_bytes(data):
     assert_salvages(data)
 
 
+@pytest.mark.slow
 @settings(max_examples=200)
 @given(models(), st.data())
 def test_any_model_with_bytes_overwritten_or_cut(model, data):

@@ -52,6 +52,7 @@ def _reading_no_model(real):
     return read
 
 
+@pytest.mark.slow
 def test_the_cluster_writes_byte_for_byte_what_j_2_writes_and_the_client_reads_no_file(
         project, invoke, address, monkeypatch):
     many(project, 300)
@@ -87,6 +88,7 @@ def test_a_file_that_kills_its_workers_child_is_crashed_and_the_rest_of_its_batc
     assert set(cluster.scheduler_info["workers"]) == workers  # no Dask worker went down with it
 
 
+@pytest.mark.slow
 def test_timeout_on_the_cluster_abandons_a_hanging_file(project, invoke, address):
     names = many(project, 12)
     write(project / "hangs.ava", end_id_bytes())
@@ -108,6 +110,7 @@ def test_the_api_checks_on_the_cluster_as_avalint_check_does(project, cluster):
         assert [(d.code, d.offset) for d in result.diagnostics] == [(d.code, d.offset) for d in expected[result.file]]
 
 
+@pytest.mark.slow
 def test_many_small_files_go_to_the_cluster_as_a_few_large_batches_per_worker(project, cluster, monkeypatch):
     names = many(project, 2000)
     with distributed_package.Client(cluster, set_as_default=False) as client:
@@ -133,6 +136,7 @@ def test_the_api_reports_a_crash_as_a_status(project, cluster):
     assert (result.status, result.diagnostics) == ("crashed", [])
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_is_exit_2_with_a_message(project, invoke, monkeypatch):
     many(project, 1)
     monkeypatch.setattr(distributed, "CONNECT_TIMEOUT", "1s")
@@ -177,6 +181,7 @@ def _alive(pid: int) -> bool:
         return False
 
 
+@pytest.mark.slow
 def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
     names = many(project, 30)
     local = run_avalint("check", *JSONL, "-j", "2", ".", cwd=project)

@@ -33,6 +33,7 @@ def fault(kind: str, name: str) -> dict:
     return {isolation.FAULT_HOOK: f"{kind}:{name}"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_a_file_that_hangs_is_abandoned_and_the_rest_of_its_batch_checked(project, jobs):
     names = models(project, 40)  # batches of several files: the hung file's batch mates must be checked
@@ -45,6 +46,7 @@ def test_a_file_that_hangs_is_abandoned_and_the_rest_of_its_batch_checked(projec
     ]
 
 
+@pytest.mark.slow
 def test_the_summary_line_names_the_status(project):
     models(project, 3)
     result = run_avalint("check", *ONLY, "--output-format", "concise", "--timeout", "1", ".", cwd=project,
@@ -53,6 +55,7 @@ def test_the_summary_line_names_the_status(project):
     assert result.stdout.decode().splitlines()[-1].endswith(" 1 file could not be checked: timeout.")
 
 
+@pytest.mark.slow
 def test_timeout_from_the_configuration(project):
     models(project, 2)
     (project / "avalint.toml").write_text('select = ["AVA105"]\ntimeout = 1\n')
@@ -104,6 +107,7 @@ def test_max_memory_stops_a_file_that_allocates_without_bound(project):
     assert "m02.ava: not checked (memory)" in result.stderr.decode()
 
 
+@pytest.mark.slow
 def test_sarif_carries_the_status_as_a_tool_execution_notification(project):
     models(project, 2)
     result = run_avalint("check", *ONLY, "--output-format", "sarif", "--timeout", "1", ".", cwd=project,
@@ -188,6 +192,7 @@ def test_reports_sent_just_before_a_worker_dies_are_kept():
         assert [got[index] for index in range(12) if index != 7] == [f"f{i:02d}" for i in range(12) if i != 7]
 
 
+@pytest.mark.slow
 def test_the_report_format_carries_the_status_and_validates(project):
     import jsonschema
 

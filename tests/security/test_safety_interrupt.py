@@ -63,6 +63,7 @@ def workload(tmp_path_factory):
     return folder
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.path.isdir("/proc"), reason="finds the workers through /proc")
 @pytest.mark.parametrize("target", ["process", "group"])
 def test_ctrl_c_during_a_parallel_check(workload, target):
