@@ -16,12 +16,13 @@ def environment() -> dict[str, str]:
     return {name: value for name, value in os.environ.items() if name != "PYTHONDONTWRITEBYTECODE"}
 
 
-def median_time(fn, repeat: int) -> float:
+def median_time(fn, repeat: int, clock=time.perf_counter) -> float:
+    """Median of ``repeat`` runs of ``fn`` by ``clock`` (wall time unless told)."""
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return statistics.median(times)
 
 
@@ -61,12 +62,7 @@ def command_wall(args: list[str], repeat: int, env: dict | None = None, cwd=None
 
 def cpu_time(fn, repeat: int) -> float:
     """Median CPU time (user + system) of ``fn`` in this process: steady when other work shares the cores."""
-    times = []
-    for _ in range(repeat):
-        start = time.process_time()
-        fn()
-        times.append(time.process_time() - start)
-    return statistics.median(times)
+    return median_time(fn, repeat, time.process_time)
 
 
 def command_cpu(args: list[str], repeat: int, cwd=None) -> float:
