@@ -22,8 +22,9 @@ Decisions the rules rely on (SPEC §2 is silent on them):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cached_property
+from typing import Any, Generic, TypeVar, overload
 
 import numpy as np
 
@@ -44,6 +45,37 @@ _STEP_FLOOR = 2.0 ** -(_CELL_BITS + 2)  # the shift step: a quarter of the fines
 # constant): a crafted crowd of nearby vertices cannot make it quadratic.
 PAIRS_PER_VERTEX = 64
 PAIRS_CONSTANT = 1 << 20
+
+
+_T = TypeVar("_T")
+
+
+class cached(Generic[_T]):
+    """``functools.cached_property`` without its lock: the value is written into the instance's
+    ``__dict__``, where later lookups find it before this (non-data) descriptor.
+
+    Python 3.11's ``cached_property`` takes an ``RLock`` on every first access, which
+    costs more than many of the analyses of a small model; an analysis computed twice
+    by two threads gives the same value, so nothing needs the lock.
+    """
+
+    def __init__(self, func: Callable[[Any], _T]) -> None:
+        self.func = func
+        self.name = func.__name__
+        self.__doc__ = func.__doc__
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, instance: None, owner: type | None = None) -> cached[_T]: ...
+    @overload
+    def __get__(self, instance: object, owner: type | None = None) -> _T: ...
+    def __get__(self, instance: object | None, owner: type | None = None) -> _T | cached[_T]:
+        if instance is None:
+            return self
+        value = instance.__dict__[self.name] = self.func(instance)
+        return value
 
 
 def format_number(value: float) -> str:
@@ -163,19 +195,19 @@ class EdgeTable:
     def __len__(self) -> int:
         return len(self.entry)
 
-    @cached_property
+    @cached
     def patch(self) -> np.ndarray:
         return self.entry >> 2
 
-    @cached_property
+    @cached
     def side(self) -> np.ndarray:
         return self.entry & 3
 
-    @cached_property
+    @cached
     def start(self) -> np.ndarray:
         return self.edge_start[self.entry]
 
-    @cached_property
+    @cached
     def end(self) -> np.ndarray:
         return self.edge_end[self.entry]
 
@@ -185,15 +217,15 @@ class EdgeTable:
         first = self.group_start[self.group_size == 2]
         return first, first + 1
 
-    @cached_property
+    @cached
     def boundary(self) -> np.ndarray:
         """Sorted positions of the edges used by one patch only."""
         return self.group_start[self.group_size == 1]
 
-    @cached_property
+    @cached
     def non_manifold(self) -> np.ndarray:
         """Group numbers of the edges used by more than two patches."""
-        return np.flatnonzero(self.group_size > 2)
+        return (self.group_size > 2).nonzero()[0]
 
 
 @dataclass(frozen=True)
@@ -249,7 +281,7 @@ def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> 
     keep = representative == np.arange(len(points))
     if keep.all():
         return None  # a crowd of distinct positions: the pair budget bounds it
-    return np.flatnonzero(keep), (np.cumsum(keep) - 1)[representative]
+    return keep.nonzero()[0], (np.cumsum(keep) - 1)[representative]
 
 
 # Up to this many finite vertices, AVA206 compares every pair (the grids cost more).
@@ -297,43 +329,43 @@ class Facts:
     def vertex_count(self) -> int:
         return len(self.model.vertices)
 
-    @cached_property
+    @cached
     def corners(self) -> np.ndarray:
         """(P, 4) int64 corner indices."""
         return np.asarray(self.model.patches.corners, np.int64).reshape(-1, 4)
 
-    @cached_property
+    @cached
     def all_corners_valid(self) -> bool:
         """Every corner of every patch is a valid index (the common case, checked cheaply)."""
         c = self.corners
         return not len(c) or (int(c.min()) >= 0 and int(c.max()) < self.vertex_count)
 
-    @cached_property
+    @cached
     def corner_valid(self) -> np.ndarray:
         """(P, 4): the corner is a vertex index, 0 <= index < N (AVA201 otherwise)."""
         if self.all_corners_valid:
             return np.ones(self.corners.shape, bool)
         return (self.corners >= 0) & (self.corners < self.vertex_count)
 
-    @cached_property
+    @cached
     def patch_valid(self) -> np.ndarray:
         """(P,): all four corners are valid indices."""
         if self.all_corners_valid:
             return np.ones(len(self.corners), bool)
         return np.all(self.corner_valid, axis=1)
 
-    @cached_property
+    @cached
     def patch_distinct(self) -> np.ndarray:
         """(P,): the four corner indices are pairwise distinct (AVA203 otherwise)."""
         ordered = np.sort(self.corners, axis=1)  # a repeated index sits next to itself
         return ~(ordered[:, 1:] == ordered[:, :-1]).any(axis=1)
 
-    @cached_property
+    @cached
     def vertices_finite(self) -> bool:
         """Every coordinate of every vertex is finite (the common case, checked in one pass)."""
         return all_finite(self.model.vertices)
 
-    @cached_property
+    @cached
     def vertex_finite(self) -> np.ndarray:
         """(N,): all three coordinates are finite."""
         vertices = self.model.vertices
@@ -341,7 +373,7 @@ class Facts:
             return np.ones(len(vertices), bool)
         return np.isfinite(vertices).all(axis=1)
 
-    @cached_property
+    @cached
     def vertex_used(self) -> np.ndarray:
         """(N,): some valid patch corner is this vertex (bone references do not count)."""
         used = np.zeros(self.vertex_count, bool)
@@ -351,7 +383,7 @@ class Facts:
             used[self.corners[self.corner_valid]] = True
         return used
 
-    @cached_property
+    @cached
     def bone_vertices(self) -> BoneVertices:
         """The bones' vertex lists as one table (AVA502–AVA505 and the weld of AVA206 read it)."""
         bones = self.model.bones
@@ -380,7 +412,7 @@ class Facts:
         bone = layout.bones[index]
         return bone.name_offset, bone.name_length
 
-    @cached_property
+    @cached
     def bone_vertex_repeated(self) -> bool:
         """Some vertex index is listed more than once by the bones, twice by one or by several
         (AVA503, AVA504): one count per vertex, instead of sorting every listing."""
@@ -388,7 +420,7 @@ class Facts:
         listed = table.vertex[table.valid]
         return len(listed) > 1 and int(np.bincount(listed).max()) > 1
 
-    @cached_property
+    @cached
     def vertex_referenced(self) -> np.ndarray:
         """(N,): a valid patch corner or bone vertex index names this vertex."""
         table = self.bone_vertices
@@ -399,12 +431,12 @@ class Facts:
         return referenced
 
     # -- material attributes (R7) ---------------------------------------------
-    @cached_property
+    @cached
     def attributes_finite(self) -> bool:
         """No NaN or infinity among the attributes of any patch."""
         return all_finite(self.model.patches.attributes)
 
-    @cached_property
+    @cached
     def attribute_range(self) -> tuple[np.ndarray, np.ndarray]:
         """(16,) minimum and maximum of each attribute over all patches (NaN where one is NaN)."""
         attributes = self.model.patches.attributes
@@ -414,7 +446,7 @@ class Facts:
         return column_extremes(attributes)
 
     # -- extent and tolerances -------------------------------------------------
-    @cached_property
+    @cached
     def bounds(self) -> tuple[np.ndarray, np.ndarray] | None:
         """(min, max) float64 of the finite vertices, or None when there is none."""
         vertices = self.model.vertices
@@ -426,7 +458,7 @@ class Facts:
         low, high = column_extremes(finite)
         return low.astype(np.float64), high.astype(np.float64)
 
-    @cached_property
+    @cached
     def diagonal(self) -> float:
         """Length of the bounding-box diagonal of the finite vertices (0 when none)."""
         if self.bounds is None:
@@ -434,22 +466,22 @@ class Facts:
         low, high = self.bounds
         return float(np.linalg.norm(high - low))
 
-    @cached_property
+    @cached
     def edge_tolerance(self) -> float:
         """Absolute ``edge-tolerance``: the option times the diagonal."""
         return _tolerance(self.options.edge_tolerance, self.diagonal)
 
-    @cached_property
+    @cached
     def coincident_tolerance(self) -> float:
         """Absolute ``coincident-tolerance``: the option times the diagonal."""
         return _tolerance(self.options.coincident_tolerance, self.diagonal)
 
     # -- edges (R9) ------------------------------------------------------------
-    @cached_property
+    @cached
     def patch_in_edges(self) -> np.ndarray:
         """(P,): the patch takes part in edge analysis (see the module docstring)."""
         # Four distinct corners make four distinct edges: only the others can repeat a pair.
-        suspect = np.flatnonzero(~self.patch_distinct)
+        suspect = (~self.patch_distinct).nonzero()[0]
         if not len(suspect):
             return self.patch_valid
         corners = self.corners[suspect]
@@ -464,7 +496,7 @@ class Facts:
         take[suspect[twice]] = False
         return take
 
-    @cached_property
+    @cached
     def edges(self) -> EdgeTable:
         """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
         # np.take along an axis: about twice as fast as fancy indexing the columns.
@@ -486,7 +518,7 @@ class Facts:
         boundary = np.empty(len(key), bool)
         boundary[:1] = True
         np.not_equal(key[1:], key[:-1], out=boundary[1:])
-        group_start = np.flatnonzero(boundary).astype(np.int32)
+        group_start = boundary.nonzero()[0].astype(np.int32)
         group_size = np.empty(len(group_start), np.int32)
         np.subtract(group_start[1:], group_start[:-1], out=group_size[:-1])
         group_size[-1:] = len(key) - group_start[-1:]
@@ -507,7 +539,7 @@ class Facts:
     def _taken_edges(self, edge_start: np.ndarray, edge_end: np.ndarray) -> np.ndarray | None:
         """The edge ids in edge analysis (None: all of them)."""
         take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
-        return None if take.all() else np.flatnonzero(take)
+        return None if take.all() else take.nonzero()[0]
 
     def interior_rows(self) -> np.ndarray:
         """(4·P,) int64 records of two int32 rows of the flattened (P·12, 3) control array, by
@@ -517,7 +549,7 @@ class Facts:
         rows = (np.arange(patches, dtype=np.int32) * len(L.CONTROL_NAMES))[:, None, None] + _INTERIOR32[None]
         return rows.reshape(-1).view(np.int64)
 
-    @cached_property
+    @cached
     def shared(self) -> SharedEdges:
         """The two-patch edges and how their interior points compare (R9)."""
         table = self.edges
@@ -560,7 +592,7 @@ class Facts:
         )
 
     # -- coincident vertices (AVA206) ------------------------------------------
-    @cached_property
+    @cached
     def coincident_with(self) -> np.ndarray:
         """(N,) int64: the lowest-indexed vertex within ``coincident-tolerance`` of each vertex.
 
@@ -569,7 +601,7 @@ class Facts:
         """
         n = self.vertex_count
         lowest = np.arange(n, dtype=np.int64)
-        finite = lowest.copy() if self.vertices_finite else np.flatnonzero(self.vertex_finite)
+        finite = lowest.copy() if self.vertices_finite else self.vertex_finite.nonzero()[0]
         if len(finite) < 2:
             return lowest
         tolerance = self.coincident_tolerance
@@ -636,7 +668,7 @@ class Facts:
                     ]
                 merged = True
             run_first = np.maximum.accumulate(np.where(starts, np.arange(len(key)), 0))
-            crowded = np.flatnonzero(~starts)
+            crowded = (~starts).nonzero()[0]
             compare(order[run_first[crowded]], order[crowded])  # every point with the first of its cell, in one step
             budget -= len(crowded)
             # Sorted positions i whose point d places on shares its cell: those of d + 1 are among those of d.

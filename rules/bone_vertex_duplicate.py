@@ -46,7 +46,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     if not ctx.facts.bone_vertex_repeated:
         return  # the common case: every listed vertex is listed once
     table = ctx.facts.bone_vertices
-    rows = np.flatnonzero(table.valid)
+    rows = table.valid.nonzero()[0]
     rows = rows[np.lexsort((table.position[rows], table.vertex[rows], table.bone[rows]))]
     bone, vertex = table.bone[rows], table.vertex[rows]
     repeat = np.zeros(len(rows), bool)
@@ -56,7 +56,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     # The first listing of each (bone, vertex) run in the sorted order is its earliest position.
     run_start = np.maximum.accumulate(np.where(repeat, 0, np.arange(len(rows))))
     first_position = table.position[rows[run_start]]
-    for k in np.flatnonzero(repeat).tolist():
+    for k in repeat.nonzero()[0].tolist():
         owner, listed = int(bone[k]), int(vertex[k])
         position, first = int(table.position[rows[k]]), int(first_position[k])
         yield Problem(

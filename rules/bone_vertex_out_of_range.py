@@ -26,8 +26,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import numpy as np
-
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
 from avalint.model import Model
@@ -49,7 +47,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
     table = ctx.facts.bone_vertices
     count = len(model.vertices)
-    for row in np.flatnonzero(~table.valid).tolist():
+    for row in (~table.valid).nonzero()[0].tolist():
         bone, position, vertex = int(table.bone[row]), int(table.position[row]), int(table.vertex[row])
         reason = "an index cannot be negative" if vertex < 0 else f"the file has {plural(count, 'vertex', 'vertices')}"
         yield Problem(

@@ -57,7 +57,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     vertices = ctx.model.vertices
     lowest = facts.coincident_with
-    coincident = np.flatnonzero(lowest < np.arange(len(lowest)))
+    coincident = (lowest < np.arange(len(lowest))).nonzero()[0]
     if not len(coincident):
         return  # what refers to the vertices matters only to a finding
     tolerance = format_number(facts.coincident_tolerance)

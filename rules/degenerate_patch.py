@@ -25,8 +25,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import numpy as np
-
 from avalint.diagnostics import Severity
 from avalint.rule import Context, Problem, Rule
 
@@ -41,7 +39,7 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     corners = ctx.facts.corners
-    for patch in np.flatnonzero(~ctx.facts.patch_distinct).tolist():
+    for patch in (~ctx.facts.patch_distinct).nonzero()[0].tolist():
         cycle = corners[patch].tolist()
         repeats = []
         for vertex in dict.fromkeys(cycle):

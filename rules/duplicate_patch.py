@@ -94,7 +94,7 @@ def _corner_set_hash(corners: np.ndarray) -> np.ndarray:
 
 def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
-    patches = np.flatnonzero(facts.patch_valid)
+    patches = facts.patch_valid.nonzero()[0]
     # One cheap sort of order-free hashes finds the candidates; only patches whose
     # hash is shared go through the exact canonical-cycle comparison.
     hashes = _corner_set_hash(facts.corners[patches])
@@ -121,7 +121,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     same = np.zeros(len(order), bool)
     same[1:] = (high[1:] == high[:-1]) & (low[1:] == low[:-1])
     first = np.maximum.accumulate(np.where(same, 0, np.arange(len(order))))
-    for position in np.flatnonzero(same).tolist():
+    for position in same.nonzero()[0].tolist():
         original = int(patches[order[first[position]]])
         later = int(patches[order[position]])
         yield Problem(

@@ -64,7 +64,7 @@ def check(ctx: Context) -> Iterator[Problem]:
         finite = np.isfinite(first_gap) & np.isfinite(second_gap)
         cracked = finite & (np.maximum(first_gap, second_gap) > tolerance)
     controls = ctx.model.patches.controls
-    for pair in np.flatnonzero(cracked).tolist():
+    for pair in cracked.nonzero()[0].tolist():
         first, second = int(shared.first[pair]), int(shared.second[pair])
         first_side, second_side = int(shared.first_side[pair]), int(shared.second_side[pair])
         same = bool(shared.same_direction[pair])

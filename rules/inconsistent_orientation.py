@@ -26,8 +26,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import numpy as np
-
 from avalint.diagnostics import Severity
 from avalint.rule import Context, Problem, Rule
 
@@ -42,7 +40,7 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     shared = ctx.facts.shared
-    for pair in np.flatnonzero(shared.same_direction).tolist():
+    for pair in shared.same_direction.nonzero()[0].tolist():
         first, second = int(shared.first[pair]), int(shared.second[pair])
         start, end = int(shared.start[pair]), int(shared.end[pair])
         yield Problem(

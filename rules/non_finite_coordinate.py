@@ -44,7 +44,7 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     vertices = ctx.model.vertices
-    bad_vertices = [] if ctx.facts.vertices_finite else np.flatnonzero(~ctx.facts.vertex_finite).tolist()
+    bad_vertices = [] if ctx.facts.vertices_finite else (~ctx.facts.vertex_finite).nonzero()[0].tolist()
     for vertex in bad_vertices:
         yield Problem(
             f"/vertices/{vertex}",

@@ -50,7 +50,7 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     vertices = ctx.model.vertices
-    for vertex in np.flatnonzero(~ctx.facts.vertex_used).tolist():
+    for vertex in (~ctx.facts.vertex_used).nonzero()[0].tolist():
         yield Problem(
             f"/vertices/{vertex}",
             f"vertex {vertex} at {format_point(vertices[vertex])} is not a corner of any patch; "

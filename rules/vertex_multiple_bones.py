@@ -49,7 +49,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     if not ctx.facts.bone_vertex_repeated:
         return  # the common case: every listed vertex is listed once
     table = ctx.facts.bone_vertices
-    rows = np.flatnonzero(table.valid)
+    rows = table.valid.nonzero()[0]
     # Sorted by vertex, then bone (file order), then position: each vertex's first row is its first claim.
     rows = rows[np.lexsort((table.position[rows], table.bone[rows], table.vertex[rows]))]
     bone, vertex = table.bone[rows], table.vertex[rows]
@@ -62,8 +62,8 @@ def check(ctx: Context) -> Iterator[Problem]:
         return
     claim_start = vertex_start.copy()
     claim_start[1:] |= bone[1:] != bone[:-1]
-    later_rows = np.flatnonzero(later)
-    claims = np.split(later_rows, np.flatnonzero(claim_start[later_rows])[1:])
+    later_rows = later.nonzero()[0]
+    claims = np.split(later_rows, claim_start[later_rows].nonzero()[0][1:])
     for claim in claims:
         k = int(claim[0])
         owner, listed, keeper = int(bone[k]), int(vertex[k]), int(first_bone[k])

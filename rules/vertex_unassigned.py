@@ -58,7 +58,7 @@ def check(ctx: Context) -> Iterator[Problem]:
     table = ctx.facts.bone_vertices
     owned = np.zeros(count, bool)
     owned[table.vertex[table.valid]] = True
-    unassigned = np.flatnonzero(ctx.facts.vertex_used & ~owned)
+    unassigned = (ctx.facts.vertex_used & ~owned).nonzero()[0]
     if not len(unassigned):
         return
     corners = model.patches.corners.reshape(-1).astype(np.int64)
@@ -68,7 +68,7 @@ def check(ctx: Context) -> Iterator[Problem]:
         return
     # The first patch using each vertex, for the message (corners are stored patch by patch).
     first_patch = np.full(count, -1, np.int64)
-    corner_rows = np.flatnonzero(valid_corners)
+    corner_rows = valid_corners.nonzero()[0]
     listed, first = np.unique(corners[corner_rows], return_index=True)
     first_patch[listed] = corner_rows[first] // 4
     bone_count = len(model.bones)
