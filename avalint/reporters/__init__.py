@@ -71,6 +71,7 @@ class RuleInfo:
     fix_summary: str | None = None
     default_enabled: bool = True
     options: dict[str, Any] = field(default_factory=dict, compare=False)
+    reports_unreadable: bool = False  # the rule that says why a path could not be read
 
     @classmethod
     def of(cls, entry: RuleEntry) -> RuleInfo:
@@ -86,6 +87,7 @@ class RuleInfo:
             fix_summary=rule.fix_summary,
             default_enabled=rule.default_enabled,
             options=rule.option_defaults(),
+            reports_unreadable=rule.reports_unreadable,
         )
 
     def to_dict(self) -> dict[str, Any]:

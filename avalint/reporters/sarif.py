@@ -115,6 +115,7 @@ def _invocation(report: Report) -> dict:
         invocation["endTimeUtc"] = provenance["finished"]
         invocation["workingDirectory"] = {"uri": Path(provenance["working_directory"]).as_uri().rstrip("/") + "/"}
     notes = []
+    unreadable = {info.code for info in report.rules.values() if info.reports_unreadable}
     for file in report.files:
         if file.status is not None:  # not checked: a timeout, a memory cap, a crash, an avalint bug
             notes.append({
@@ -125,7 +126,7 @@ def _invocation(report: Report) -> dict:
             })
             invocation["executionSuccessful"] = False
         elif file.size is None and file.path is not None:
-            reasons = [d.message for d in file.diagnostics if d.code == "AVA100"]
+            reasons = [d.message for d in file.diagnostics if d.code in unreadable]
             location = _artifact(file, report)["location"]
             notes.append({
                 "level": "error",

@@ -232,6 +232,29 @@ def test_sarif_through_a_real_process_with_severity_overrides(project):
     assert document["runs"][0]["results"][0]["level"] == "note"
 
 
+def test_sarif_names_why_a_file_was_not_read_from_the_rule_that_reports_unreadable_paths():
+    """The notification's text is the finding of the rule flagged ``reports_unreadable``, whatever its code."""
+    from dataclasses import replace
+
+    from avalint.commands.check import rule_infos
+
+    infos = rule_infos()
+    (unreadable,) = [info for info in infos.values() if info.reports_unreadable]
+    assert unreadable.name == "unreadable-file"
+    renamed = {code: info for code, info in infos.items() if info is not unreadable}
+    renamed["AVA190"] = replace(unreadable, code="AVA190", reports_unreadable=True)
+    renamed["AVA100"] = replace(unreadable, reports_unreadable=False)  # the old code, no longer that rule
+    reasons = [
+        diagnostic(code=code, rule="unreadable-file", severity=Severity.ERROR, message=text, offset=None, pointer="")
+        for code, text in (("AVA100", "not this one"), ("AVA190", "gone.ava could not be read: it is a FIFO"))
+    ]
+    report = Report(files=[FileReport("gone.ava", "gone.ava", None, reasons)], rules=renamed, version="0.1.0")
+    document = json.loads(render("sarif", report))
+    jsonschema.Draft4Validator(SCHEMA).validate(document)
+    (note,) = document["runs"][0]["invocations"][0]["toolExecutionNotifications"]
+    assert note["message"]["text"] == "gone.ava could not be read: it is a FIFO"
+
+
 # -- github ----------------------------------------------------------------------------------
 
 
