@@ -228,7 +228,6 @@ class EdgeTable:
         return (self.group_size > 2).nonzero()[0]
 
 
-@dataclass(frozen=True)
 class SharedEdges:
     """The edges shared by exactly two patches, with their R9 comparison.
 
@@ -237,19 +236,102 @@ class SharedEdges:
     edge from the same vertex (AVA213), ``distance`` (M, 2) the distance between
     corresponding interior points in the matching order (NaN when one is not
     finite), ``start``/``end`` the vertices as the first patch walks the edge.
+    Each is worked out on first use from the two edge ids of every pair.
+
+    ``unequal`` lists the pairs whose distance is not 0 for certain: those whose
+    corresponding interior points are not all equal in float32 (all pairs when a
+    control point is not finite, where equal infinities are NaN apart). Only
+    these are measured; on a clean model the list is empty and ``distance`` is
+    never needed.
     """
 
-    first: np.ndarray
-    first_side: np.ndarray
-    second: np.ndarray
-    second_side: np.ndarray
-    same_direction: np.ndarray
-    distance: np.ndarray
-    start: np.ndarray
-    end: np.ndarray
+    def __init__(
+        self, first_edge: np.ndarray, second_edge: np.ndarray, table: EdgeTable, controls: np.ndarray, finite: bool
+    ) -> None:
+        self.first_edge, self.second_edge = first_edge, second_edge
+        self._table = table
+        self._points = controls.reshape(-1, 3)
+        self._finite = finite
 
     def __len__(self) -> int:
-        return len(self.first)
+        return len(self.first_edge)
+
+    @cached
+    def first(self) -> np.ndarray:
+        return self.first_edge >> 2
+
+    @cached
+    def second(self) -> np.ndarray:
+        return self.second_edge >> 2
+
+    @cached
+    def first_side(self) -> np.ndarray:
+        return (self.first_edge & 3).astype(np.int8)
+
+    @cached
+    def second_side(self) -> np.ndarray:
+        return (self.second_edge & 3).astype(np.int8)
+
+    @cached
+    def start(self) -> np.ndarray:
+        return self._table.edge_start[self.first_edge]
+
+    @cached
+    def end(self) -> np.ndarray:
+        return self._table.edge_end[self.first_edge]
+
+    @cached
+    def same_direction(self) -> np.ndarray:
+        return self.start == self._table.edge_start[self.second_edge]
+
+    def _interior_points(self, part: slice | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The (m, 2, 3) interior points of the first and of the second edge of the pairs ``part``, the
+        second's in the order that matches the first's (R9: reversed when they walk the edge oppositely)."""
+        records = _point_records(self._points)
+        first, second = self.first_edge[part], self.second_edge[part]
+        # Rows of the flattened (P·12, 3) control array: 3·edge id + a per-side offset (see _SIDE_ROWS).
+        matched = (second & 3) | (self.same_direction[part].view(np.int8) << 2)
+        first_rows = np.take(_SIDE_ROWS, (first & 3) | 4).view(np.int32).reshape(-1, 2)
+        first_rows += (first * 3)[:, None]
+        second_rows = np.take(_SIDE_ROWS, matched).view(np.int32).reshape(-1, 2)
+        second_rows += (second * 3)[:, None]
+        dtype = self._points.dtype
+        return _take_points(records, first_rows, dtype), _take_points(records, second_rows, dtype)
+
+    @cached
+    def unequal(self) -> np.ndarray:
+        """Positions of the pairs whose distance may be other than 0 (see the class docstring)."""
+        if not self._finite:
+            return np.arange(len(self), dtype=np.intp)
+        found = []
+        # In slices of _PAIRS_AT_ONCE pairs: the temporaries stay a few hundred KB, reused from slice to slice.
+        for begin in range(0, len(self), _PAIRS_AT_ONCE):
+            first, second = self._interior_points(slice(begin, begin + _PAIRS_AT_ONCE))
+            differ = first != second
+            if differ.any():
+                found.append(differ.reshape(len(differ), 6).any(axis=1).nonzero()[0] + begin)
+        return np.concatenate(found) if found else np.zeros(0, np.intp)
+
+    @cached
+    def distance(self) -> np.ndarray:
+        distance = np.zeros((len(self), 2), np.float64)
+        unequal = self.unequal
+        for begin in range(0, len(unequal), _PAIRS_AT_ONCE):
+            pairs = unequal[begin : begin + _PAIRS_AT_ONCE]
+            first, second = self._interior_points(pairs)
+            with np.errstate(invalid="ignore", over="ignore"):
+                # In float64: the float32 difference of ±3e38 overflows to inf, which
+                # would read as non-finite and hide the widest crack of all.
+                difference = np.subtract(first, second, dtype=np.float64)
+                distance[pairs] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
+        return distance
+
+
+# By side, then by direction, the offsets of an edge's two interior rows from 3·edge id, as one int64 record:
+# 12·patch + EDGE_INTERIOR[side] = 3·(4·patch + side) + EDGE_INTERIOR[side] - 3·side. Entries 0-3 list the
+# points in reverse order (the second edge of a pair walked oppositely), 4-7 in walking order.
+_SIDE_OFFSETS = _INTERIOR32 - 3 * np.arange(4, dtype=np.int32)[:, None]
+_SIDE_ROWS = np.ascontiguousarray(np.concatenate([_SIDE_OFFSETS[:, ::-1], _SIDE_OFFSETS])).view(np.int64).reshape(-1)
 
 
 # A cell holding more points than this is searched for identical positions first.
@@ -503,7 +585,7 @@ class Facts:
         # The file's own int32 corners: int32 edge columns and ids keep the table
         # (retained while the rules run) at half the size of int64 ones.
         corners = self.model.patches.corners
-        edge_start = np.take(corners, _EDGE_START, axis=1).reshape(-1)
+        edge_start = corners.reshape(-1)  # R9: edge k of a patch starts at its corner k
         edge_end = np.take(corners, _EDGE_END, axis=1).reshape(-1)
         entries = None if self._every_edge_taken else self._taken_edges(edge_start, edge_end)
         start = edge_start if entries is None else edge_start[entries]
@@ -539,57 +621,19 @@ class Facts:
     def _taken_edges(self, edge_start: np.ndarray, edge_end: np.ndarray) -> np.ndarray | None:
         """The edge ids in edge analysis (None: all of them)."""
         take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
-        return None if take.all() else take.nonzero()[0]
+        return None if take.all() else take.nonzero()[0].astype(np.int32)
 
-    def interior_rows(self) -> np.ndarray:
-        """(4·P,) int64 records of two int32 rows of the flattened (P·12, 3) control array, by
-        edge id: the edge's interior points in walking order (R9). One table, gathered per pair."""
-        patches = len(self.model.patches.corners)
-        # int32: P·12 < 2**31 for any file under 40 GB.
-        rows = (np.arange(patches, dtype=np.int32) * len(L.CONTROL_NAMES))[:, None, None] + _INTERIOR32[None]
-        return rows.reshape(-1).view(np.int64)
+    @cached
+    def controls_finite(self) -> bool:
+        """Every coordinate of every control point is finite (AVA202, and the shortcut of ``shared``)."""
+        return all_finite(self.model.patches.controls)
 
     @cached
     def shared(self) -> SharedEdges:
         """The two-patch edges and how their interior points compare (R9)."""
         table = self.edges
         a, b = table.pairs
-        first_edge, second_edge = table.entry[a], table.entry[b]
-        start = table.edge_start[first_edge]
-        same = start == table.edge_start[second_edge]
-        flat = self.model.patches.controls.reshape(-1, 3)
-        records = _point_records(flat)
-        rows = self.interior_rows()
-        distance = np.empty((len(first_edge), 2), np.float64)
-        # In slices of _PAIRS_AT_ONCE edges: the temporaries (rows, points, differences)
-        # stay a few MB instead of several times the size of the control array.
-        for begin in range(0, len(distance), _PAIRS_AT_ONCE):
-            part = slice(begin, begin + _PAIRS_AT_ONCE)
-            first_rows = np.take(rows, first_edge[part]).view(np.int32).reshape(-1, 2)
-            second_rows = np.take(rows, second_edge[part]).view(np.int32).reshape(-1, 2)
-            # R9: opposite walking directions match in reverse order, the same direction in the same order.
-            second_rows = np.where(same[part, None], second_rows, second_rows[:, ::-1])
-            with np.errstate(invalid="ignore", over="ignore"):
-                # In float64: the float32 difference of ±3e38 overflows to inf, which
-                # would read as non-finite and hide the widest crack of all.
-                difference = np.subtract(
-                    _take_points(records, first_rows, flat.dtype),
-                    _take_points(records, second_rows, flat.dtype),
-                    dtype=np.float64,
-                )
-                distance[part] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
-        first_patch, first_side = first_edge >> 2, (first_edge & 3).astype(np.int8)
-        second_patch, second_side = second_edge >> 2, (second_edge & 3).astype(np.int8)
-        return SharedEdges(
-            first=first_patch,
-            first_side=first_side,
-            second=second_patch,
-            second_side=second_side,
-            same_direction=same,
-            distance=distance,
-            start=start,
-            end=table.edge_end[first_edge],
-        )
+        return SharedEdges(table.entry[a], table.entry[b], table, self.model.patches.controls, self.controls_finite)
 
     # -- coincident vertices (AVA206) ------------------------------------------
     @cached

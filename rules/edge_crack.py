@@ -55,9 +55,11 @@ RULE = Rule(
 def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     shared = facts.shared
+    if not len(shared.unequal):
+        return  # the common case: every shared edge's interior points are equal, 0 apart
     tolerance = facts.edge_tolerance
     if not (shared.distance > tolerance).any():
-        return  # the common case: no pair apart beyond tolerance (NaN compares false)
+        return  # no pair apart beyond tolerance (NaN compares false)
     with np.errstate(invalid="ignore"):
         # Two columns: elementwise on them is much faster than a reduction along axis 1.
         first_gap, second_gap = shared.distance[:, 0], shared.distance[:, 1]

@@ -30,7 +30,7 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Severity
-from avalint.facts import all_finite, format_point
+from avalint.facts import format_point
 from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
@@ -51,9 +51,9 @@ def check(ctx: Context) -> Iterator[Problem]:
             f"vertex {vertex} is {format_point(vertices[vertex])}: every coordinate must be a finite number; "
             "re-export the model or correct the vertex",
         )
-    controls = ctx.model.patches.controls
-    if all_finite(controls):
+    if ctx.facts.controls_finite:
         return
+    controls = ctx.model.patches.controls
     bad = ~np.isfinite(controls).all(axis=2)
     for patch, control in np.argwhere(bad).tolist():
         name = L.CONTROL_NAMES[control]

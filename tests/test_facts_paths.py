@@ -1,0 +1,115 @@
+"""The shared analyses (``avalint.facts``) give the answers of plain, element-by-element readings of the
+spec, whichever of their paths a model takes (the shortcuts of clean models, the general ones)."""
+
+from __future__ import annotations
+
+import math
+from unittest import mock
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from avalint import facts as facts_module
+from avalint import samples
+from avalint.codec import layout as L
+from avalint.facts import Facts
+from avalint.model import Model
+from avalint.rule import Options
+
+# Values an interior coordinate is set to: equal-looking zeros, a float32 overflow, non-finite values.
+ODD_VALUES = st.sampled_from([0.0, -0.0, 1e-30, 0.5, 3e38, -3e38, math.inf, -math.inf, math.nan])
+
+
+@st.composite
+def small_models(draw: st.DrawFn) -> Model:
+    """A small grid, some of it flipped, its interior points moved and its corners changed."""
+    model = samples.grid(draw(st.integers(1, 4)), draw(st.integers(1, 3)))
+    patches = model.patches
+    count, vertices = len(patches), len(model.vertices)
+    for patch in draw(st.lists(st.integers(0, count - 1), max_size=3)):
+        patches.corners[patch] = patches.corners[patch][::-1]  # walks its edges the other way (AVA213)
+    for _ in range(draw(st.integers(0, 4))):
+        patch, control, axis = draw(st.integers(0, count - 1)), draw(st.integers(0, 11)), draw(st.integers(0, 2))
+        value = draw(st.one_of(ODD_VALUES, st.floats(-2, 2, width=32)))
+        patches.controls[patch, control, axis] = value
+    for _ in range(draw(st.integers(0, 3))):
+        patch, corner = draw(st.integers(0, count - 1)), draw(st.integers(0, 3))
+        patches.corners[patch, corner] = draw(st.integers(-1, vertices))  # repeated, shared three times, invalid
+    return model
+
+
+def _patch_edges(corners: list[int], vertices: int) -> list[tuple[int, int, int]] | None:
+    """(side, start, end) of the edges a patch brings to edge analysis, or None when it is left out."""
+    if not all(0 <= c < vertices for c in corners):
+        return None
+    edges = [(side, corners[side], corners[(side + 1) % 4]) for side in range(4)]
+    edges = [edge for edge in edges if edge[1] != edge[2]]  # a collapsed edge is skipped
+    pairs = [frozenset(edge[1:]) for edge in edges]
+    return None if len(set(pairs)) < len(pairs) else edges  # one pair twice: left out altogether
+
+
+def _reference_shared(model: Model) -> list[tuple]:
+    """R9 read literally: every unordered vertex pair of exactly two edges, in key order, with the
+    distances of corresponding interior points (reversed for opposite walking directions)."""
+    vertices = len(model.vertices)
+    uses: dict[tuple[int, int], list[tuple[int, int, int, int]]] = {}
+    for patch, corners in enumerate(model.patches.corners.tolist()):
+        for side, start, end in _patch_edges(corners, vertices) or []:
+            uses.setdefault((min(start, end), max(start, end)), []).append((patch, side, start, end))
+    found = []
+    for key in sorted(uses):
+        if len(uses[key]) != 2:
+            continue
+        (first, first_side, start, end), (second, second_side, second_start, _) = uses[key]
+        same = start == second_start
+        ours = model.patches.controls[first, list(L.EDGE_INTERIOR[first_side])].astype(np.float64)
+        theirs = model.patches.controls[second, list(L.EDGE_INTERIOR[second_side])].astype(np.float64)
+        with np.errstate(invalid="ignore"):
+            difference = ours - (theirs if same else theirs[::-1])
+            distance = np.sqrt(np.einsum("ki,ki->k", difference, difference)).tolist()
+        found.append((first, first_side, second, second_side, same, start, end, distance))
+    return found
+
+
+def _shared(model: Model) -> list[tuple]:
+    shared = Facts(model, Options()).shared
+    columns = (shared.first, shared.first_side, shared.second, shared.second_side, shared.same_direction)
+    rows = zip(*(column.tolist() for column in columns), shared.start.tolist(), shared.end.tolist(), strict=True)
+    return [(*row, distance) for row, distance in zip(rows, shared.distance.tolist(), strict=True)]
+
+
+def _same(found: list[tuple], expected: list[tuple]) -> bool:
+    """Equal, NaN distances included (NaN is where an interior point is not finite)."""
+    return len(found) == len(expected) and all(
+        a[:-1] == b[:-1] and np.array_equal(a[-1], b[-1], equal_nan=True) for a, b in zip(found, expected, strict=True)
+    )
+
+
+@settings(max_examples=150)
+@given(small_models())
+def test_shared_edges_and_their_distances_are_those_of_the_spec(model):
+    assert _same(_shared(model), _reference_shared(model))
+
+
+@settings(max_examples=60)
+@given(small_models())
+def test_only_the_pairs_listed_unequal_are_measured_and_the_others_are_zero_apart(model):
+    shared = Facts(model, Options()).shared
+    unequal = set(shared.unequal.tolist())
+    for pair, (first_gap, second_gap) in enumerate(shared.distance.tolist()):
+        assert pair in unequal or (first_gap == 0.0 and second_gap == 0.0)
+
+
+@settings(max_examples=40)
+@given(small_models(), st.sampled_from([1, 2, 3, 5]))
+def test_slices_of_any_size_give_the_same_pairs_and_distances(model, size):
+    expected = _shared(model)
+    with mock.patch.object(facts_module, "_PAIRS_AT_ONCE", size):
+        assert _same(_shared(model), expected)
+
+
+def test_a_clean_model_measures_no_shared_edge():
+    shared = Facts(samples.grid(3, 3), Options()).shared
+    assert len(shared) == 12 and len(shared.unequal) == 0
+    assert "distance" not in shared.__dict__
