@@ -23,16 +23,19 @@ import os
 import stat
 import tarfile
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import PurePosixPath
+from typing import IO, Any, BinaryIO
 
 from avalint.discovery import SUFFIX, Source
 
 MAX_ARCHIVE_MEMBER = 256 * 1024 * 1024  # bytes, unless `max-archive-member` says otherwise
 CHUNK = 1024 * 1024
 SEPARATOR = "!"
+
+
+Identity = tuple[int, int, int]  # an archive's inode, size and mtime: it is still the one listed
 
 
 @dataclass(frozen=True)
@@ -43,7 +46,7 @@ class Member:
     name: str
     # In an uncompressed tar: (the archive's identity when listed, where the bytes start, how many), so
     # that a worker reads them at once instead of scanning every header of the archive first.
-    span: tuple[tuple[int, int, int], int, int] | None = None
+    span: tuple[Identity, int, int] | None = None
 
 
 @dataclass(frozen=True)
@@ -106,11 +109,11 @@ def members(archive: str, display: str) -> list[Source]:
     return found
 
 
-Entry = tuple[str, bool, tuple[tuple[int, int, int], int, int] | None]  # name, a link?, Member.span
+Entry = tuple[str, bool, tuple[Identity, int, int] | None]  # name, a link?, Member.span
 
 
 def _zip_entries(archive: str) -> list[Entry]:
-    with zipfile.ZipFile(archive) as opened:
+    with _open_archive(archive)[0] as stream, zipfile.ZipFile(stream) as opened:
         return [
             (info.filename, stat.S_ISLNK(info.external_attr >> 16), None)
             for info in opened.infolist()
@@ -119,14 +122,23 @@ def _zip_entries(archive: str) -> list[Entry]:
 
 
 def _tar_entries(archive: str) -> list[Entry]:
-    identity = _identity(archive)
-    with tarfile.open(archive) as opened:
-        plain = isinstance(opened.fileobj, io.BufferedReader)  # not decompressed: its bytes lie in place
+    stream, identity = _open_archive(archive)
+    with stream, tarfile.open(fileobj=stream) as opened:
+        plain = opened.fileobj is stream  # not decompressed: its bytes lie in place
         return [
             (info.name, info.issym() or info.islnk(),
              (identity, info.offset_data, info.size) if plain and info.isreg() else None)
             for info in opened.getmembers() if not info.isdir()
         ]
+
+
+def _open_archive(archive: str) -> tuple[BinaryIO, Identity]:
+    """The archive opened once, as a regular file (``reading.open_regular``: a FIFO or a device swapped
+    in since it was named is refused, never opened for reading or waited on), and its identity."""
+    from avalint.reading import open_regular
+
+    fd, info = open_regular(archive)
+    return os.fdopen(fd, "rb"), (info.st_ino, info.st_size, info.st_mtime_ns)
 
 
 def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> bytes:
@@ -146,63 +158,62 @@ def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> byt
     raise _problem(f"member too large (over {limit} bytes, max-archive-member)")
 
 
-def _open_member(member: Member | Remote, limit: int):
+def _open_member(member: Member | Remote, limit: int) -> IO[bytes]:
     if isinstance(member, Remote):
         import fsspec
 
         return fsspec.open(member.url, "rb").open()
-    if member.span is not None and member.span[0] == _identity(member.archive):
-        return _span(member.archive, *member.span[1:], limit)
+    stream, identity = _open_archive(member.archive)
+    if member.span is not None and member.span[0] == identity:
+        with stream:
+            return _span(stream, *member.span[1:], limit)
     if member.archive.lower().endswith(".zip"):
-        return _zip(member.archive).open(member.name)
-    opened, index = _tar(member.archive)
-    stream = opened.extractfile(index[member.name])
-    if stream is None:
+        return _opened(member.archive, stream, identity, zipfile.ZipFile).open(member.name)
+    opened, index = _opened(member.archive, stream, identity, _indexed_tar)
+    found = opened.extractfile(index[member.name])
+    if found is None:
         raise _problem("not a regular member")
-    return stream
+    return found
 
 
-def _span(archive: str, start: int, size: int, limit: int) -> io.BytesIO:
-    """``size`` bytes of ``archive`` from ``start`` (no more than ``limit`` + 1 of them are read)."""
-    from avalint.reading import open_regular
-
+def _span(stream: BinaryIO, start: int, size: int, limit: int) -> io.BytesIO:
+    """``size`` bytes of the archive from ``start`` (no more than ``limit`` + 1 of them are read)."""
     wanted = min(size, limit + 1)
-    fd, _ = open_regular(archive)
-    try:
-        parts, done = [], 0
-        while done < wanted:
-            part = os.pread(fd, min(wanted - done, CHUNK * 64), start + done)
-            if not part:
-                raise _problem("it could not be read: the archive ends inside it")
-            parts.append(part)
-            done += len(part)
-    finally:
-        os.close(fd)
+    parts, done = [], 0
+    while done < wanted:
+        part = os.pread(stream.fileno(), min(wanted - done, CHUNK * 64), start + done)
+        if not part:
+            raise _problem("it could not be read: the archive ends inside it")
+        parts.append(part)
+        done += len(part)
     return io.BytesIO(b"".join(parts))
 
 
-def _zip(archive: str) -> zipfile.ZipFile:
-    return _opened(archive, _identity(archive), zipfile.ZipFile)
-
-
-def _tar(archive: str) -> tuple[tarfile.TarFile, dict[str, tarfile.TarInfo]]:
+def _indexed_tar(stream: BinaryIO) -> tuple[tarfile.TarFile, dict[str, tarfile.TarInfo]]:
     """The open archive and its members by name (the last of a name, as ``getmember``): ``getmember``
     itself scans every member, once per member read."""
-    return _opened(archive, _identity(archive), _indexed_tar)
-
-
-def _indexed_tar(archive: str) -> tuple[tarfile.TarFile, dict[str, tarfile.TarInfo]]:
-    opened = tarfile.open(archive)
+    opened = tarfile.open(fileobj=stream)
     return opened, {info.name: info for info in opened.getmembers()}
-
-
-def _identity(archive: str) -> tuple[int, int, int]:
-    status = os.stat(archive)
-    return status.st_ino, status.st_size, status.st_mtime_ns
 
 
 # One archive open at a time per process (while it stays the same file): members are read in the
 # archive's order, so a compressed tar is decompressed once, not once per member.
-@lru_cache(maxsize=1)
-def _opened(archive: str, identity: tuple[int, int, int], opener):
-    return opener(archive)
+_current: dict[tuple[str, Identity, Callable[[BinaryIO], Any]], tuple[BinaryIO, Any]] = {}
+
+
+def _opened(archive: str, stream: BinaryIO, identity: Identity, opener: Callable[[BinaryIO], Any]) -> Any:
+    """``opener`` of the archive ``stream`` holds, or of the same archive opened before (``stream`` closed)."""
+    key = (archive, identity, opener)
+    if key in _current:
+        stream.close()
+        return _current[key][1]
+    try:
+        opened = opener(stream)
+    except BaseException:
+        stream.close()
+        raise
+    for kept, _ in _current.values():
+        kept.close()
+    _current.clear()
+    _current[key] = (stream, opened)
+    return opened

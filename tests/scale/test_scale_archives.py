@@ -138,13 +138,13 @@ def test_a_plain_tar_member_is_read_in_place_without_scanning_the_archive_again(
     members = {f"m{index}.ava": end_id_bytes() for index in range(3)}
     tar_of(project / "plain.tar", members)
     tar_of(project / "packed.tar.gz", members, "w:gz")
-    scans: list[str] = []
+    scans: list[object] = []
     real = sources._indexed_tar
-    monkeypatch.setattr(sources, "_indexed_tar", lambda archive: scans.append(archive) or real(archive))
+    monkeypatch.setattr(sources, "_indexed_tar", lambda stream: scans.append(stream) or real(stream))
     plain = invoke("check", *JSONL, "plain.tar")
     assert files_of(plain.stdout) == [f"plain.tar!{name}" for name in members] and scans == []
     packed = invoke("check", *JSONL, "packed.tar.gz")
-    assert files_of(packed.stdout) == [f"packed.tar.gz!{name}" for name in members] and scans == ["packed.tar.gz"]
+    assert files_of(packed.stdout) == [f"packed.tar.gz!{name}" for name in members] and len(scans) == 1
 
 
 def test_a_plain_tar_member_over_the_limit_or_cut_short_is_ava100(project, invoke):

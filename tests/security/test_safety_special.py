@@ -5,6 +5,7 @@ avalint, not click, judges named paths; --force-exclude honours --stdin-filename
 from __future__ import annotations
 
 import errno
+import io
 import json
 import os
 import sys
@@ -84,6 +85,60 @@ def test_a_fifo_swapped_in_after_discovery_is_ava100_and_does_not_hang(project, 
     assert len(lines) == 4
     assert all(line.count("|") == 0 for line in lines[0::2])
     assert all("AVA100" in line and "not a regular file" in line for line in lines[1::2])
+
+
+ARCHIVE_SWAP = """
+import io, os, sys, tarfile, zipfile
+from avalint.commands.check import check_sources
+from avalint.commands.common import CommonOptions, resolve
+
+def swap(path):
+    os.unlink(path)
+    os.mkfifo(path)
+
+names = ["a.zip", "b.tar", "c.tar.gz"]
+if sys.argv[2] == "listed":  # a FIFO swapped in once discovery saw a regular file, before it is listed
+    real = os.path.isfile
+    os.path.isfile = lambda path: real(path) and (swap(path) if path in names else None) is None
+run = resolve(CommonOptions(isolated=True, select=("AVA100", "AVA105")))
+sources = run.sources(names)
+if sys.argv[2] == "read":  # listed as regular files; FIFOs are there when their members are read
+    for name in names:
+        swap(name)
+for report in check_sources(run, sources, jobs=int(sys.argv[1])):
+    print(report.file, *[d.code + ":" + d.message for d in report.diagnostics], sep="|")
+"""
+
+
+def archives(project, member: bytes) -> None:
+    import tarfile
+    import zipfile
+
+    with zipfile.ZipFile(project / "a.zip", "w") as archive:
+        archive.writestr("m.ava", member)
+    info = tarfile.TarInfo("m.ava")
+    info.size = len(member)
+    with tarfile.open(project / "b.tar", "w") as plain, tarfile.open(project / "c.tar.gz", "w:gz") as packed:
+        for tar in (plain, packed):
+            tar.addfile(info, io.BytesIO(member))
+
+
+@pytest.mark.parametrize("when", ["listed", "read"])
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_fifo_swapped_in_for_an_archive_is_ava100_and_does_not_hang(project, jobs, when):
+    """An archive is opened once, as a regular file, and that descriptor is what tarfile or zipfile read."""
+    import subprocess
+
+    archives(project, clean())
+    done = subprocess.run(
+        [sys.executable, "-c", ARCHIVE_SWAP, jobs, when], cwd=project, capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    shown = ["a.zip", "b.tar", "c.tar.gz"] if when == "listed" else ["a.zip!m.ava", "b.tar!m.ava", "c.tar.gz!m.ava"]
+    lines = [line.split("|") for line in done.stdout.splitlines()]
+    assert [line[0] for line in lines] == shown
+    assert all(len(line) == 2 and line[1].startswith("AVA100:") for line in lines), lines
+    assert all("not a regular file (a FIFO)" in line[1] for line in lines), lines
 
 
 def test_standard_input_stays_a_stream(project):
