@@ -40,6 +40,7 @@ class Source:
     """One input: ``path`` on disk (None for standard input), shown as ``display``.
 
     ``tree``: the resolved directory a walk found it in (None for a named path).
+    ``resolved``: the path resolved, when the walk knows it (it resolves each directory once).
     """
 
     display: str
@@ -47,6 +48,7 @@ class Source:
     error: OSError | None = None
     member: object = None  # an ``avalint.sources.Member`` (inside an archive) or ``Remote`` (a URL)
     tree: str | None = None
+    resolved: str | None = None
 
     @property
     def is_stdin(self) -> bool:
@@ -110,7 +112,10 @@ def iter_sources(
     local: list[tuple[Source, bool]] = []  # found on disk, and whether .gitignore may take it out
 
     def new(source: Source) -> bool:
-        key = source.display if source.path is None or source.member else os.path.realpath(source.path)
+        if source.path is None or source.member:
+            key = source.display
+        else:
+            key = source.resolved or os.path.realpath(source.path)
         fresh = key not in seen
         seen.add(key)
         return fresh
@@ -209,13 +214,16 @@ def _walk(top: str, rules: Scope) -> Iterable[Source]:
             continue
         subdirectories = []
         within = components(relative_to_root(directory, root))  # once a directory, not once a file
+        resolved_directory = os.path.realpath(directory)  # once a directory: an entry that is no link adds its name
         for entry in entries:
             path = os.path.join(directory, entry.name)
             try:
                 is_dir = entry.is_dir(follow_symlinks=False)
                 # A link named *.ava into the tree is kept even when broken: reading it reports AVA100.
-                is_file = not is_dir and (entry.is_file() or entry.is_symlink())
-                if is_file and entry.is_symlink() and not inside(os.path.realpath(path), tree):
+                is_link = entry.is_symlink()
+                is_file = not is_dir and (entry.is_file() or is_link)
+                resolved = os.path.realpath(path) if is_link else os.path.join(resolved_directory, entry.name)
+                if is_file and is_link and not inside(resolved, tree):
                     continue
             except OSError as error:
                 yield Source(_display(path), path, error, tree)
@@ -227,6 +235,6 @@ def _walk(top: str, rules: Scope) -> Iterable[Source]:
             if is_dir:
                 subdirectories.append(path)
             elif is_file and entry.name.lower().endswith(SUFFIX):
-                yield Source(_display(path), path, tree=tree)
+                yield Source(_display(path), path, tree=tree, resolved=resolved)
         # Files of a directory first, then its subdirectories in name order.
         stack.extend(reversed(subdirectories))

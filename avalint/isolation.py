@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from itertools import islice
 from multiprocessing.connection import wait
 
-RECYCLE_FILES = 500  # files a worker checks before a fresh one takes over
+RECYCLE_FILES = 5000  # files a worker checks before a fresh one takes over (a fork costs about 50 small files)
 STOP_WAIT = 1.0  # seconds a worker gets to end after SIGTERM before SIGKILL
 # The test hook: "hang:NAME" blocks in a read of a FIFO nobody writes when NAME is checked,
 # "crash:NAME" kills its worker, "error:NAME" raises, "memory:NAME" allocates without bound; several

@@ -23,7 +23,6 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 from avalint.diagnostics import Applicability, Severity
@@ -110,12 +109,16 @@ class Context:
         self.model = model
         self.options = options or Options()
         self._by_code: dict[str, list[Anomaly]] | None = None  # while the rules run (``rules_running``)
+        self._facts: Facts | None = None
 
-    @cached_property
+    @property
     def facts(self) -> Facts:
-        from avalint.facts import Facts
+        """The shared analyses, made on first use (a plain attribute: no lock taken per file)."""
+        if self._facts is None:
+            from avalint.facts import Facts
 
-        return Facts(self.model, self.options)
+            self._facts = Facts(self.model, self.options)
+        return self._facts
 
     def anomalies(self, code: str) -> Iterator[Anomaly]:
         """The decoder's anomalies of one code, in file order."""

@@ -86,6 +86,9 @@ def settle(run, choice, baseline, sources, reports, scopes) -> Outcome:
 
     if baseline is None:
         return Outcome()
+    if not baseline.entries and not (choice.write or choice.prune):
+        # Nothing to accept and nothing stale: every finding is new, as without a baseline.
+        return Outcome(_shown(baseline.path))
     selections = [run.settings_for(source).selected for source in sources]
     checked = baselines.checked_files(baseline, reports, selections, scopes, run.selected)
     outcome = baselines.match(baseline, checked)

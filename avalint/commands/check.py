@@ -41,6 +41,7 @@ PROGRESS_FILES = 50
 PROGRESS_BYTES = 64 * 1024 * 1024
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
+MAX_BATCH = 256  # files per batch at most: a batch is one message each way, its reports come back together
 STREAM_BATCH = 8  # files per batch when how many there are is not known yet (a URL being listed)
 HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
 
@@ -328,7 +329,7 @@ def _check_member(source, settings, excerpts: bool, cache, hashed: bool):
 def _batch_size(files: int, jobs: int) -> int:
     """Files sent to a worker at a time: one round trip per small file costs more than checking it,
     while a few batches per worker keep the workers evenly loaded."""
-    return max(1, min(32, files // (4 * jobs)))
+    return max(1, min(MAX_BATCH, files // (4 * jobs)))
 
 
 def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = False, progress: bool = False,

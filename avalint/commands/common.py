@@ -305,6 +305,7 @@ class Run:
     _nested: dict = field(default_factory=dict, compare=False, repr=False)  # config path -> its Run
     _finder: ConfigFinder = field(default_factory=ConfigFinder, compare=False, repr=False)
     _by_directory: dict = field(default_factory=dict, compare=False, repr=False)  # directory -> its Run
+    _absolute: dict = field(default_factory=dict, compare=False, repr=False)  # a file's directory -> abspath
 
     @property
     def root(self) -> Path:
@@ -345,6 +346,15 @@ class Run:
 
     def for_source(self, source: Source) -> Run:
         """The run whose configuration applies to one input: the closest at or above its own directory."""
+        if not self.hierarchical:  # one configuration for every input: no directory to work out
+            return self
+        if source.path is not None and "://" not in source.path:
+            # Once per directory, not once per file: abspath(dirname(p)) is dirname(abspath(p)).
+            parent = os.path.dirname(source.path)
+            directory = self._absolute.get(parent)
+            if directory is None:
+                directory = self._absolute[parent] = os.path.abspath(parent)
+            return self.for_directory(directory)
         return self.for_directory(_directory_of(source, self.common.stdin_filename))
 
     def cache_directory(self, given: str | None = None) -> Path:
