@@ -172,7 +172,12 @@ def git_ignored(paths: list[str], root: Path) -> set[str]:
         return set()
     top = os.path.realpath(os.fsdecode(toplevel.rstrip(b"\n")))
     # The directory resolved, the name kept: a link is asked about as itself, not as its target.
-    asked = {os.path.join(os.path.realpath(os.path.dirname(os.path.abspath(p))), os.path.basename(p)): p for p in paths}
+    directories: dict[str, str] = {}  # each directory resolved once, however many files it holds
+    for p in paths:
+        parent = os.path.dirname(p)
+        if parent not in directories:
+            directories[parent] = os.path.realpath(os.path.abspath(parent))
+    asked = {os.path.join(directories[os.path.dirname(p)], os.path.basename(p)): p for p in paths}
     inside = {name: path for name, path in asked.items() if name.startswith(top.rstrip(os.sep) + os.sep)}
     if not inside:
         return set()

@@ -46,6 +46,10 @@ def kind_of(mode: int) -> str:
     return "not a regular file"
 
 
+PROC_FD = "/proc/self/fd"
+DELETED = " (deleted)"  # what Linux appends to the name of an open file unlinked since
+
+
 def inside(path: str, tree: str) -> bool:
     """True when the resolved ``path`` is ``tree`` or below it (both as given: resolve them first)."""
     return path == tree or path.startswith(tree.rstrip(os.sep) + os.sep)
@@ -107,7 +111,7 @@ def read_regular(
     fd, info = open_regular(path)
     try:
         if tree is not None:
-            _check_inside(path, tree, info)
+            _check_inside(path, tree, fd, info)
         if limit is not None and info.st_size > limit:
             raise OSError(errno.EFBIG, os.strerror(errno.EFBIG), os.fspath(path))
         return read_fd(fd, info.st_size), info
@@ -131,8 +135,20 @@ def read_again(path: str, size: int, sha256: str) -> bytes | None:
     return data if len(data) == size and sha256_of(data) == sha256 else None
 
 
-def _check_inside(path: str | os.PathLike, tree: str, opened: os.stat_result) -> None:
-    """Refuse a file that is not, or no longer, the one inside ``tree`` that ``path`` resolves to."""
+def _check_inside(path: str | os.PathLike, tree: str, fd: int, opened: os.stat_result) -> None:
+    """Refuse a file that is not, or no longer, the one inside ``tree`` that ``path`` resolves to.
+
+    Where ``/proc/self/fd`` names what a descriptor opened (Linux), that name is the file's own
+    resolved path when it was opened: one call, and no window between opening and resolving.
+    """
+    try:
+        opened_as = os.readlink(f"{PROC_FD}/{fd}")
+    except OSError:
+        opened_as = None
+    if opened_as is not None and opened_as.startswith(os.sep):
+        if not inside(opened_as.removesuffix(DELETED), tree):
+            raise OutsideTree(os.fspath(path), tree)
+        return
     resolved = os.path.realpath(path)
     if not inside(resolved, tree):
         raise OutsideTree(os.fspath(path), tree)
