@@ -191,7 +191,8 @@ def bench_cli(repeat: int) -> None:
 
     scratch = W.scratch()
     check = _check("--no-cache", "--output-format", "json", "-o", str(scratch / "cli.json"))
-    start = measure.command_cpu([*check, str(W.cached("cube.ava", W.small_valid))], repeat, cwd=scratch)
+    cube = [*check, str(W.cached("cube.ava", W.small_valid))]
+    start = measure.command_cpu(cube, repeat, cwd=scratch)
     row("check of a cube (start-up of the command line), CPU", f"{start:.2f} s", "-", "-", "(figure only)", None)
     for name, build in (("w1_geometry.ava", W.w1_geometry), ("w2_textures.ava", W.w2_textures)):
         path = W.cached(name, build)
@@ -200,6 +201,7 @@ def bench_cli(repeat: int) -> None:
         beyond = measure.command_cpu([*check, str(path)], repeat, cwd=scratch) - start
         row(f"{name} avalint check (command line), CPU beyond start-up", f"{beyond:.2f} s",
             f"avalint.check {inside:.2f} s", f"{beyond / inside:.2f}× in-process", "≤ 1.1×", beyond <= 1.1 * inside)
+        _where_it_goes(name, [*check, str(path)], lambda path=path: avalint.check(path), repeat, scratch, cube)
         if name.startswith("w1"):
             speed = path.stat().st_size / beyond / 1e6
             anchor = path.stat().st_size / measure.cpu_time(path.read_bytes, repeat) / 1e6
@@ -210,6 +212,19 @@ def bench_cli(repeat: int) -> None:
             row("W2 avalint check (command line, default rules), CPU, start-up subtracted", f"{beyond:.2f} s",
                 f"Pillow decoding the rows {pillow:.2f} s", f"{pillow / beyond:.2f}× Pillow", "≥ 1.0×",
                 pillow >= beyond)
+
+
+def _where_it_goes(name: str, command: list[str], inside, repeat: int, scratch: Path, cube: list[str]) -> None:
+    """The command line beyond start-up split into user time, system time and page faults, beside the
+    in-process call's: a fresh process touches every page of its memory for the first time."""
+    user, system, faults = (a - b for a, b in zip(measure.command_usage(command, repeat, cwd=scratch),
+                                                 measure.command_usage(cube, repeat, cwd=scratch), strict=True))
+    in_user, in_system, in_faults = measure.usage(inside, repeat)
+    row(f"  {name}: user time beyond start-up (command line)", f"{user:.2f} s", f"avalint.check {in_user:.2f} s",
+        f"{user / in_user:.2f}× in-process", "(figure only)", None)
+    row(f"  {name}: system time and page faults beyond start-up (command line)",
+        f"{system:.2f} s, {faults:,} faults".replace(",", " "),
+        f"avalint.check {in_system:.2f} s, {in_faults:,} faults".replace(",", " "), "-", "(figure only)", None)
 
 
 def bench_many(repeat: int) -> None:

@@ -78,3 +78,30 @@ def command_cpu(args: list[str], repeat: int, cwd=None) -> float:
         command_wall(args, 1, cwd=cwd)
         times.append(children() - before)
     return statistics.median(times)
+
+
+def command_usage(args: list[str], repeat: int, cwd=None) -> tuple[float, float, int]:
+    """Medians of a command's user time, system time and minor page faults (with its workers'):
+    where a fresh process's time goes beyond the instructions it runs."""
+    runs = []
+    for _ in range(repeat):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        command_wall(args, 1, cwd=cwd)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        runs.append((after.ru_utime - before.ru_utime, after.ru_stime - before.ru_stime,
+                     after.ru_minflt - before.ru_minflt))
+    return (statistics.median(run[0] for run in runs), statistics.median(run[1] for run in runs),
+            int(statistics.median(run[2] for run in runs)))
+
+
+def usage(fn, repeat: int) -> tuple[float, float, int]:
+    """Medians of ``fn``'s user time, system time and minor page faults in this process."""
+    runs = []
+    for _ in range(repeat):
+        before = resource.getrusage(resource.RUSAGE_SELF)
+        fn()
+        after = resource.getrusage(resource.RUSAGE_SELF)
+        runs.append((after.ru_utime - before.ru_utime, after.ru_stime - before.ru_stime,
+                     after.ru_minflt - before.ru_minflt))
+    return (statistics.median(run[0] for run in runs), statistics.median(run[1] for run in runs),
+            int(statistics.median(run[2] for run in runs)))
