@@ -88,6 +88,7 @@ class Config:
     later_selections: tuple[Selection, ...] = ()  # those of the profiles laid over this one
     earlier_selections: tuple[Selection, ...] = ()  # those of the files this one extends, farthest first
     in_force: tuple[str, ...] = ()  # the profiles laid over the base, lowest first
+    extends: tuple[Path, ...] = ()  # the files laid under this one (``extend``), resolved, nearest first
 
     @property
     def selections(self) -> tuple[Selection, ...]:
@@ -405,8 +406,9 @@ def parse_config(
     config = _config(parse_table(own, fail, codes, (*KEYS, *NOT_IN_PROFILES)), path)
     config = replace(config, profiles=_profiles(table.get("profiles", {}), fail, codes, path))
     if "extend" in table:
-        parent = _load(_extend_target(table["extend"], path, fail, chain), codes, (*chain, path.resolve()))
-        config = inherit(parent, config, frozenset(table))
+        target = _extend_target(table["extend"], path, fail, chain)
+        parent = _load(target, codes, (*chain, path.resolve()))
+        config = replace(inherit(parent, config, frozenset(table)), extends=(target, *parent.extends))
     return _with_profile_choice(config, table, fail)
 
 

@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterable
 import click
 
 from avalint.commands.common import EXIT_FAILURE, CommonOptions, Failure
-from avalint.config import CONFIG_NAMES, ConfigError, ConfigFinder
+from avalint.config import CONFIG_NAMES, ConfigError, ConfigFinder, load_config
 from avalint.discovery import SUFFIX
 
 
@@ -32,7 +32,8 @@ def watch_and_check(once: Callable[[], int], paths: Iterable[str], common: Commo
     status = _attempt(once)
     _say(common, "watching for changes (Ctrl-C stops)")
     try:
-        for changes in watchfiles.watch(*targets, watch_filter=_relevant, raise_interrupt=True):
+        relevant = _relevant_to(targets)
+        for changes in watchfiles.watch(*targets, watch_filter=relevant, raise_interrupt=True):
             names = sorted({os.path.relpath(path) for _, path in changes})
             _say(common, f"[{time.strftime('%H:%M:%S')}] changed: {', '.join(names)}; checking again")
             status = _attempt(once)
@@ -53,24 +54,41 @@ def _targets(paths: Iterable[str], common: CommonOptions) -> list[str]:
 
 def _configurations(named: list[str], common: CommonOptions) -> list[str]:
     """The configuration files a run uses wherever they are: ``--config``'s, else the project's
-    and the one closest to each named path (SPEC §5 hierarchy; those below it are watched with it)."""
+    and the one closest to each named path (SPEC §5 hierarchy; those below it are watched with it),
+    each with the files it extends, whatever their names."""
     if common.config:
-        return [common.config] if os.path.exists(common.config) else []
-    finder = ConfigFinder()
-    found: list[str] = []
-    for start in (".", *named):
-        try:
-            config = finder.closest(start if os.path.isdir(start) else os.path.dirname(os.path.abspath(start)))
-        except ConfigError:
-            continue
-        if config is not None:
-            found.append(str(config))
-    return found
+        found = [common.config] if os.path.exists(common.config) else []
+    else:
+        finder = ConfigFinder()
+        found = []
+        for start in (".", *named):
+            try:
+                config = finder.closest(start if os.path.isdir(start) else os.path.dirname(os.path.abspath(start)))
+            except ConfigError:
+                continue
+            if config is not None:
+                found.append(str(config))
+    return [*found, *(str(extended) for path in found for extended in _extended(path))]
 
 
-def _relevant(change, path: str) -> bool:
-    name = os.path.basename(path)
-    return name.lower().endswith(SUFFIX) or name in CONFIG_NAMES
+def _extended(path: str) -> tuple:
+    """The files ``path`` extends (none when it cannot be read now: the run will say why)."""
+    try:
+        return load_config(path).extends
+    except ConfigError:
+        return ()
+
+
+def _relevant_to(targets: list[str]) -> Callable[[object, str], bool]:
+    """The watch filter: an ``.ava`` file, a configuration file by its name, or a watched file itself
+    (an extended configuration may have any name)."""
+    watched = {os.path.abspath(target) for target in targets}
+
+    def relevant(change: object, path: str) -> bool:
+        name = os.path.basename(path)
+        return name.lower().endswith(SUFFIX) or name in CONFIG_NAMES or os.path.abspath(path) in watched
+
+    return relevant
 
 
 def _attempt(once: Callable[[], int]) -> int:

@@ -102,3 +102,19 @@ def test_watch_sees_the_configuration_of_a_named_path_outside_it(tmp_path):
         watching.stdout("proj/models/a.ava:0x421: AVA105")
         watching.stderr("watching for changes")  # that run is over: its status is the one returned
         assert watching.interrupt() == 1
+
+
+@pytest.mark.slow
+def test_watch_sees_an_extended_configuration_of_any_name(tmp_path):
+    """A configuration that extends ``shared/team.toml`` is checked again when that file changes."""
+    write(tmp_path / "proj" / "models" / "a.ava", end_id_bytes())
+    write(tmp_path / "shared" / "team.toml", b'select = ["AVA100"]\n')
+    write(tmp_path / "proj" / "avalint.toml", b'extend = "../shared/team.toml"\n')
+    with Watching(tmp_path / "proj", "--no-cache", "--output-format", "concise", "models") as watching:
+        watching.stdout("All checks passed")
+        watching.stderr("watching for changes")
+        time.sleep(0.5)  # let the watcher settle before the change it must see
+        write(tmp_path / "shared" / "team.toml", b'select = ["AVA105"]\n')
+        watching.stdout("models/a.ava:0x421: AVA105")
+        watching.stderr("watching for changes")
+        assert watching.interrupt() == 1
