@@ -87,16 +87,15 @@ def format_point(point) -> str:
 
 
 def all_finite(array: np.ndarray) -> bool:
-    """No NaN or infinity anywhere in a float32 array, in one pass.
+    """No NaN or infinity anywhere in a float array.
 
-    The float64 sum of finite float32 values cannot overflow, so it is finite
-    exactly when every value is. A small array is tested value by value: there
-    the error-state switch costs more than the boolean temporary.
+    The minimum and the maximum are finite exactly when every value is (both
+    reductions propagate NaN): two passes without a temporary, faster than one
+    float64 sum. A small array is tested value by value.
     """
     if array.size <= _SMALL:
         return bool(np.isfinite(array).all())
-    with np.errstate(invalid="ignore", over="ignore"):  # inf + -inf is NaN: not finite, as meant
-        return bool(np.isfinite(np.sum(array, dtype=np.float64)))
+    return math.isfinite(array.min()) and math.isfinite(array.max())  # a NaN is the minimum and the maximum
 
 
 _SMALL = 4096  # values: up to this many, all_finite tests them one by one
@@ -129,6 +128,10 @@ def repack_losses(texture) -> frozenset[str]:
         losses.add("AVA304")
     return frozenset(losses)
 
+
+# Up to this many patches, the checks that find nothing on a clean model loop over Python lists
+# (``Facts.small``): on a few elements a numpy call costs more than the whole loop.
+SMALL_PATCHES = 32
 
 # Shared edges compared per slice (SharedEdges.distance), to bound temporaries.
 _PAIRS_AT_ONCE = 1 << 14
@@ -416,11 +419,27 @@ class Facts:
         """(P, 4) int64 corner indices."""
         return np.asarray(self.model.patches.corners, np.int64).reshape(-1, 4)
 
+    @property
+    def small(self) -> bool:
+        """Few enough patches that the checks of a clean model are cheaper on Python lists (``SMALL_PATCHES``)."""
+        return len(self.model.patches.corners) <= SMALL_PATCHES
+
+    @cached
+    def corner_lists(self) -> list[list[int]]:
+        """The corners as Python lists of four ints, for the checks of a small model."""
+        return self.model.patches.corners.tolist()
+
     @cached
     def all_corners_valid(self) -> bool:
         """Every corner of every patch is a valid index (the common case, checked cheaply)."""
-        c = self.corners
-        return not len(c) or (int(c.min()) >= 0 and int(c.max()) < self.vertex_count)
+        corners = self.model.patches.corners
+        if not len(corners):
+            return True
+        if self.small:
+            low, high = min(map(min, self.corner_lists)), max(map(max, self.corner_lists))
+        else:
+            low, high = int(corners.min()), int(corners.max())
+        return low >= 0 and high < self.vertex_count
 
     @cached
     def corner_valid(self) -> np.ndarray:
@@ -439,13 +458,26 @@ class Facts:
     @cached
     def patch_distinct(self) -> np.ndarray:
         """(P,): the four corner indices are pairwise distinct (AVA203 otherwise)."""
-        ordered = np.sort(self.corners, axis=1)  # a repeated index sits next to itself
-        return ~(ordered[:, 1:] == ordered[:, :-1]).any(axis=1)
+        # Six comparisons of columns: several times faster than sorting each row of four.
+        corners = self.model.patches.corners
+        distinct = corners[:, 0] != corners[:, 1]
+        for i, j in ((0, 2), (0, 3), (1, 2), (1, 3), (2, 3)):
+            distinct &= corners[:, i] != corners[:, j]
+        return distinct
+
+    @cached
+    def all_patches_distinct(self) -> bool:
+        """Every patch has four distinct corner indices (the common case)."""
+        if self.small:
+            return all(len(set(corners)) == 4 for corners in self.corner_lists)
+        return bool(self.patch_distinct.all())
 
     @cached
     def vertices_finite(self) -> bool:
-        """Every coordinate of every vertex is finite (the common case, checked in one pass)."""
-        return all_finite(self.model.vertices)
+        """Every coordinate of every vertex is finite (the common case): the extremes of each coordinate
+        are, which also give the bounding box."""
+        extremes = self.vertex_extremes
+        return extremes is None or all(map(math.isfinite, extremes[0].tolist() + extremes[1].tolist()))
 
     @cached
     def vertex_finite(self) -> np.ndarray:
@@ -459,11 +491,16 @@ class Facts:
     def vertex_used(self) -> np.ndarray:
         """(N,): some valid patch corner is this vertex (bone references do not count)."""
         used = np.zeros(self.vertex_count, bool)
-        if self.all_corners_valid:
-            used[self.corners.reshape(-1)] = True
-        else:
-            used[self.corners[self.corner_valid]] = True
+        corners = self.model.patches.corners
+        used[corners.reshape(-1) if self.all_corners_valid else corners[self.corner_valid]] = True
         return used
+
+    @cached
+    def all_vertices_used(self) -> bool:
+        """Every vertex is a corner of some patch (AVA205 otherwise; the common case)."""
+        if self.small and self.all_corners_valid:
+            return len({corner for corners in self.corner_lists for corner in corners}) == self.vertex_count
+        return bool(self.vertex_used.all())
 
     @cached
     def bone_vertices(self) -> BoneVertices:
@@ -515,8 +552,16 @@ class Facts:
     # -- material attributes (R7) ---------------------------------------------
     @cached
     def attributes_finite(self) -> bool:
-        """No NaN or infinity among the attributes of any patch."""
-        return all_finite(self.model.patches.attributes)
+        """No NaN or infinity among the attributes of any patch: the extremes of every column are
+        finite (a NaN in a column is its minimum and maximum, an infinity one of them)."""
+        low, high = self.attribute_extremes
+        return all(map(math.isfinite, low)) and all(map(math.isfinite, high))
+
+    @cached
+    def attribute_extremes(self) -> tuple[list[float], list[float]]:
+        """``attribute_range`` as two lists of 16 floats, for checks one attribute at a time."""
+        low, high = self.attribute_range
+        return low.tolist(), high.tolist()
 
     @cached
     def attribute_range(self) -> tuple[np.ndarray, np.ndarray]:
@@ -529,16 +574,24 @@ class Facts:
 
     # -- extent and tolerances -------------------------------------------------
     @cached
+    def vertex_extremes(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(min, max) of each coordinate over all vertices (NaN where one is NaN), or None when there is none."""
+        vertices = self.model.vertices
+        return column_extremes(vertices) if len(vertices) else None
+
+    @cached
     def bounds(self) -> tuple[np.ndarray, np.ndarray] | None:
         """(min, max) float64 of the finite vertices, or None when there is none."""
-        vertices = self.model.vertices
         # float32 -> float64 is exact, so min/max can be taken before converting;
         # the masked copy is only needed when some vertex is not finite.
-        finite = vertices if self.vertices_finite else vertices[self.vertex_finite]
-        if not len(finite):
+        if self.vertices_finite:
+            extremes = self.vertex_extremes
+        else:
+            finite = self.model.vertices[self.vertex_finite]
+            extremes = column_extremes(finite) if len(finite) else None
+        if extremes is None:
             return None
-        low, high = column_extremes(finite)
-        return low.astype(np.float64), high.astype(np.float64)
+        return extremes[0].astype(np.float64), extremes[1].astype(np.float64)
 
     @cached
     def diagonal(self) -> float:
@@ -546,7 +599,8 @@ class Facts:
         if self.bounds is None:
             return 0.0
         low, high = self.bounds
-        return float(np.linalg.norm(high - low))
+        extent = high - low
+        return math.sqrt(float(extent.dot(extent)))  # what np.linalg.norm computes, without its checks
 
     @cached
     def edge_tolerance(self) -> float:
@@ -563,9 +617,9 @@ class Facts:
     def patch_in_edges(self) -> np.ndarray:
         """(P,): the patch takes part in edge analysis (see the module docstring)."""
         # Four distinct corners make four distinct edges: only the others can repeat a pair.
-        suspect = (~self.patch_distinct).nonzero()[0]
-        if not len(suspect):
+        if self.all_patches_distinct:
             return self.patch_valid
+        suspect = (~self.patch_distinct).nonzero()[0]
         corners = self.corners[suspect]
         start, end = corners[:, _EDGE_START], corners[:, _EDGE_END]
         low, high = np.minimum(start, end), np.maximum(start, end)

@@ -15,10 +15,12 @@ def outside(
 ) -> Iterator[tuple[int, str, float]]:
     """(patch, attribute, value) of each finite attribute among ``names`` below ``low`` or above ``high``
     (f32 bounds, both allowed), by patch then attribute; NaN and ±Inf are AVA401's."""
-    columns = np.array([L.ATTRIBUTE_INDEX[name] for name in names], np.intp)
+    columns = [L.ATTRIBUTE_INDEX[name] for name in names]
     if ctx.facts.attributes_finite:
-        lowest, highest = ctx.facts.attribute_range
-        if lowest[columns].min(initial=low) >= low and highest[columns].max(initial=high) <= high:
+        lowest, highest = ctx.facts.attribute_extremes
+        # float32 -> float compares the same: the bounds and extremes are float32 values.
+        floor, ceiling = float(low), float(high)
+        if all(lowest[c] >= floor for c in columns) and all(highest[c] <= ceiling for c in columns):
             return  # the common case, from the per-attribute extremes alone
     values = ctx.model.patches.attributes[:, columns]
     # Comparisons with NaN are false, so only finite and infinite values can be outside.

@@ -63,8 +63,13 @@ COLOR_ATTRIBUTES = (
 def f32_bounds(color_range: tuple[float, float]) -> tuple[np.float32, np.float32]:
     """The configured range as the f32 values the file's attributes are compared with."""
     low, high = color_range
+    if abs(low) <= _F32_MAX and abs(high) <= _F32_MAX:
+        return np.float32(low), np.float32(high)  # no overflow to silence (the usual range)
     with np.errstate(over="ignore"):
         return np.float32(low), np.float32(high)
+
+
+_F32_MAX = float(np.finfo(np.float32).max)
 
 
 def check(ctx: Context) -> Iterator[Problem]:

@@ -38,6 +38,8 @@ RULE = Rule(
 
 
 def check(ctx: Context) -> Iterator[Problem]:
+    if ctx.facts.all_patches_distinct:
+        return  # the common case
     corners = ctx.facts.corners
     for patch in (~ctx.facts.patch_distinct).nonzero()[0].tolist():
         cycle = corners[patch].tolist()

@@ -94,10 +94,17 @@ def _corner_set_hash(corners: np.ndarray) -> np.ndarray:
 
 def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
-    patches = facts.patch_valid.nonzero()[0]
+    if facts.small and len({frozenset(corners) for corners in facts.corner_lists}) == len(facts.corner_lists):
+        return  # no two patches of a small model have the same corner set, let alone the same cycle
+    if facts.all_corners_valid:
+        valid = facts.model.patches.corners
+        patches = np.arange(len(valid))
+    else:
+        patches = facts.patch_valid.nonzero()[0]
+        valid = facts.corners[patches]
     # One cheap sort of order-free hashes finds the candidates; only patches whose
     # hash is shared go through the exact canonical-cycle comparison.
-    hashes = _corner_set_hash(facts.corners[patches])
+    hashes = _corner_set_hash(valid)
     if all_distinct(hashes):
         return  # the common case: no two patches have the same corners, in any order
     order = np.argsort(hashes)

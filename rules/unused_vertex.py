@@ -49,6 +49,8 @@ RULE = Rule(
 
 
 def check(ctx: Context) -> Iterator[Problem]:
+    if ctx.facts.all_vertices_used:
+        return  # the common case
     vertices = ctx.model.vertices
     for vertex in (~ctx.facts.vertex_used).nonzero()[0].tolist():
         yield Problem(

@@ -113,3 +113,58 @@ def test_a_clean_model_measures_no_shared_edge():
     shared = Facts(samples.grid(3, 3), Options()).shared
     assert len(shared) == 12 and len(shared.unequal) == 0
     assert "distance" not in shared.__dict__
+
+
+@st.composite
+def odd_models(draw: st.DrawFn) -> Model:
+    """``small_models`` with some vertices and attributes set to odd values too."""
+    model = draw(small_models())
+    for _ in range(draw(st.integers(0, 3))):
+        vertex, axis = draw(st.integers(0, len(model.vertices) - 1)), draw(st.integers(0, 2))
+        model.vertices[vertex, axis] = draw(ODD_VALUES)
+    for _ in range(draw(st.integers(0, 3))):
+        patch, column = draw(st.integers(0, len(model.patches) - 1)), draw(st.integers(0, 15))
+        model.patches.attributes[patch, column] = draw(st.one_of(ODD_VALUES, st.floats(-2, 2, width=32)))
+    if draw(st.booleans()):
+        model.patches = model.patches.take(np.r_[np.arange(len(model.patches)), [0]])  # a duplicate (AVA204)
+    return model
+
+
+def _summary(model: Model) -> dict:
+    """What the clean-model checks decide, and what AVA203, AVA204 and AVA205 find."""
+    from avalint.engine import Settings, check_model
+
+    facts = Facts(model, Options())
+    found = check_model(model, Settings(frozenset({"AVA203", "AVA204", "AVA205"})))
+    return {
+        "corners": facts.all_corners_valid,
+        "distinct": facts.all_patches_distinct,
+        "used": facts.all_vertices_used,
+        "found": [(d.code, d.pointer, d.message) for d in found],
+    }
+
+
+@settings(max_examples=100)
+@given(odd_models())
+def test_the_checks_of_a_small_model_decide_as_the_general_ones(model):
+    assert len(model.patches) <= facts_module.SMALL_PATCHES  # the Python lists
+    with mock.patch.object(facts_module, "SMALL_PATCHES", 0):  # the arrays, whatever the size
+        general = _summary(model)
+    assert _summary(model) == general
+    assert general["distinct"] == all(len(set(c)) == 4 for c in model.patches.corners.tolist())
+
+
+@settings(max_examples=100)
+@given(odd_models())
+def test_the_extremes_decide_finiteness_and_give_the_bounding_box(model):
+    facts = Facts(model, Options())
+    vertices, attributes = model.vertices, model.patches.attributes
+    assert facts.vertices_finite == bool(np.isfinite(vertices).all())
+    assert facts.attributes_finite == bool(np.isfinite(attributes).all())
+    finite = vertices[np.isfinite(vertices).all(axis=1)].astype(np.float64)
+    if len(finite):
+        low, high = finite.min(axis=0), finite.max(axis=0)
+        assert np.array_equal(facts.bounds[0], low) and np.array_equal(facts.bounds[1], high)
+        assert facts.diagonal == float(np.linalg.norm(high - low))
+    else:
+        assert facts.bounds is None and facts.diagonal == 0.0
