@@ -9,9 +9,11 @@ enforces ``--timeout`` and ``--max-memory``: a file past a limit, or one that
 kills the child, is reported with its status and the rest of its batch is
 checked by a fresh child, while the Dask worker lives on. A batch whose Dask
 worker dies all the same is retried at most once (``allowed-failures`` of a
-local cluster; a cluster of your own has its own setting), then its files are
-reported ``crashed``. Reports come back as batches finish and are put in the
-files' order, so the reporters write exactly what a local run writes.
+local cluster; a cluster of your own has its own setting), then its files go
+back one a task, as the ``-j`` supervisor does with a batch whose worker died:
+only a file whose own task kills its worker too is reported ``crashed``.
+Reports come back as batches finish and are put in the files' order, so the
+reporters write exactly what a local run writes.
 
 Needs the optional extra ``avalint[dask]`` (``dask[distributed]``).
 """
@@ -43,12 +45,14 @@ CONNECT_TIMEOUT = "10s"
 # Files per task at most. A task costs the scheduler, the worker and the client a few milliseconds, and
 # its reports cross two pickles (child to worker, worker to client): a few large batches per worker
 # thread cost least. The cap keeps a run of millions of files streaming, and bounds what a Dask worker
-# that dies takes with it (its batch, reported crashed after one retry).
+# that dies takes with it (its batch, checked again one file a task).
 MAX_BATCH = 4096
 BATCHES_PER_THREAD = 4  # enough to keep every thread busy to the end when batches take unequal times
 INSTALL = "pip install 'avalint[dask]'"
 CLUSTER_CONFIG = {
-    "distributed.scheduler.allowed-failures": 1,  # a batch whose worker died is retried once, then crashed
+    "distributed.scheduler.allowed-failures": 1,  # a batch whose worker died is retried once, then split
+    # A worker holds only the tasks it runs: one waiting behind a task that kills its worker is not blamed.
+    "distributed.scheduler.worker-saturation": 1.0,
     "distributed.worker.profile.enabled": False,  # its sampling thread costs the checking a few per cent
 }
 # What a worker's child imports once, in the fork server, so that each child starts at once (the rule
@@ -133,18 +137,30 @@ def check_batches(client: Client, batches: list[list], limits: Limits, on_report
     cluster and reported once through ``on_report(number, report)``, as its batch comes back."""
     distributed = _dask()
     futures = {client.submit(_check_batch, batch, limits, pure=False, retries=0): batch for batch in batches}
+    running = distributed.as_completed(list(futures), loop=client.loop)
+
+    def alone(batch: list) -> None:
+        """A batch whose worker died, whichever of its files killed it: one task a file from here on."""
+        for task in batch:
+            single = client.submit(_check_batch, [task], limits, pure=False, retries=0)
+            futures[single] = [task]
+            running.add(single)
+
     try:
-        for future in distributed.as_completed(list(futures), loop=client.loop):
-            for number, report in _results(future, futures[future], distributed):
+        for future in running:
+            for number, report in _results(future, futures.pop(future), distributed, alone):
                 on_report(number, report)
     finally:
         client.cancel(list(futures))
 
 
-def _results(future: Any, batch: list, distributed: Any) -> list:
+def _results(future: Any, batch: list, distributed: Any, alone: Callable[[list], None]) -> list:
     try:
         return future.result()
     except distributed.KilledWorker as error:  # the worker, not its child, died under this batch
+        if len(batch) > 1:
+            alone(batch)
+            return []
         return [(number, not_checked(arguments[0], "crashed", f"its Dask worker died ({error})"))
                 for number, arguments in batch]
     except Exception as error:  # noqa: BLE001 - a cluster that cannot run avalint is the run's end, said plainly

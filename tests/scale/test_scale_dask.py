@@ -10,6 +10,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import distributed as distributed_package  # the test extra installs it (dask[distributed])
@@ -96,6 +97,58 @@ def test_timeout_on_the_cluster_abandons_a_hanging_file(project, invoke, address
     assert result.exit_code == 2
     assert set(files_of(result.stdout)) == {name for index, name in enumerate(names) if index % 3}
     assert "hangs.ava: not checked (timeout): still running after 2 s" in result.stderr
+
+
+def _kill_the_worker_of(client, wanted: set[str], done: threading.Event, kills: list[str]) -> None:
+    """Until ``done``: SIGKILL the Dask worker process (not its child) running a task in ``wanted``, as
+    the kernel's out-of-memory killer would; its nanny starts a fresh one."""
+    while not done.wait(0.2):
+        try:
+            busy = {address for address, keys in client.processing().items() if wanted & set(keys)}
+            pids = client.run(os.getpid, workers=list(busy)) if busy else {}
+        except Exception:  # noqa: BLE001 - a worker that is going down meanwhile: look again
+            continue
+        for address, pid in pids.items():
+            os.kill(pid, signal.SIGKILL)
+            kills.append(address)
+
+
+@pytest.mark.slow
+def test_a_file_that_kills_its_dask_worker_is_crashed_alone_and_the_rest_of_its_batch_checked(project):
+    import dask
+
+    names = many(project, 40)
+    write(project / "hangs.ava", end_id_bytes())
+    # One worker: 41 files in batches of 10; the batch holding hangs.ava blocks in its child, and the
+    # worker running it is killed, again and again, from here.
+    with dask.config.set(distributed.CLUSTER_CONFIG), distributed_package.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+            env={isolation.FAULT_HOOK: "hang:hangs.ava"}) as local, \
+            distributed_package.Client(local, set_as_default=False) as client:
+        wanted: set[str] = set()
+        submit = client.submit
+
+        def watched(function, batch, *args, **kwargs):
+            future = submit(function, batch, *args, **kwargs)
+            if any(arguments[0].display == "hangs.ava" for _, arguments in batch):
+                wanted.add(future.key)
+            return future
+
+        client.submit = watched  # type: ignore[method-assign]
+        done, kills = threading.Event(), []
+        killer = threading.Thread(target=_kill_the_worker_of, args=(client, wanted, done, kills), daemon=True)
+        killer.start()
+        try:
+            results = distributed.check(["."], client, select=["AVA105"])
+        finally:
+            done.set()
+            killer.join(timeout=60)
+    status = {result.file: result.status for result in results}
+    assert status.pop("hangs.ava") == "crashed"
+    assert status == {os.path.normpath(name): None for name in names}
+    expected = {os.path.normpath(name): [] if index % 3 == 0 else ["AVA105"] for index, name in enumerate(names)}
+    assert {r.file: [d.code for d in r.diagnostics] for r in results if r.file != "hangs.ava"} == expected
+    assert len(wanted) >= 2 and len(kills) >= 2  # its batch of ten, then hangs.ava alone
 
 
 def test_the_api_checks_on_the_cluster_as_avalint_check_does(project, cluster):
