@@ -134,7 +134,7 @@ def test_a_file_that_kills_its_dask_worker_is_crashed_alone_and_the_rest_of_its_
                 wanted.add(future.key)
             return future
 
-        client.submit = watched  # type: ignore[method-assign]
+        client.submit = watched
         done, kills = threading.Event(), []
         killer = threading.Thread(target=_kill_the_worker_of, args=(client, wanted, done, kills), daemon=True)
         killer.start()
