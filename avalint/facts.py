@@ -39,7 +39,8 @@ _INTERIOR32 = EDGE_INTERIOR.astype(np.int32)
 # Cells of the coincidence grid are never finer than 2**-20 of the diagonal,
 # so three cell coordinates (21 bits each) pack into one int64 key.
 _CELL_BITS = 20
-_SHIFTS = 4  # grids shifted along the main diagonal, a quarter cell apart
+_SHIFT_BITS = 2
+_SHIFTS = 1 << _SHIFT_BITS  # grids shifted along the main diagonal, a quarter cell apart
 _STEP_FLOOR = 2.0 ** -(_CELL_BITS + 2)  # the shift step: a quarter of the finest cell
 # The coincidence search compares at most this many pairs per vertex (plus a
 # constant): a crafted crowd of nearby vertices cannot make it quadratic.
@@ -367,6 +368,28 @@ def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> 
     if keep.all():
         return None  # a crowd of distinct positions: the pair budget bounds it
     return keep.nonzero()[0], (np.cumsum(keep) - 1)[representative]
+
+
+def _fine_cells(points: np.ndarray, low: np.ndarray, step: float) -> np.ndarray:
+    """(N, 3) int32: each point's cell of side ``step`` (>= 0: ``low`` is at most every point). The cells are
+    below 2**22 (``_STEP_FLOOR``); computed in float64 in one buffer, whatever the points' type."""
+    fine = np.subtract(points, low, dtype=np.float64)
+    fine /= step
+    np.floor(fine, out=fine)
+    return fine.astype(np.int32)
+
+
+def _grid_key(fine: np.ndarray, shift: int, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
+    """``out``, filled with each point's cell in the grid shifted by ``shift``·s: the cells (fine + shift) //
+    _SHIFTS of the three axes packed into one int64 (below 2**21 each), with two buffers of N."""
+    np.add(fine[:, 0], shift, out=out)
+    out >>= _SHIFT_BITS
+    for axis in (1, 2):
+        out <<= _CELL_BITS + 1
+        np.add(fine[:, axis], shift, out=scratch)
+        scratch >>= _SHIFT_BITS
+        out |= scratch
+    return out
 
 
 # Up to this many finite vertices, AVA206 compares every pair (the grids cost more).
@@ -708,10 +731,29 @@ class Facts:
             lowest[finite] = finite[0]
             return lowest
         vertices = self.model.vertices if len(finite) == n else self.model.vertices[finite]
-        points = np.asarray(vertices, np.float64) + 0.0  # -0.0 -> 0.0
+        if len(finite) > ALL_PAIRS and self._apart_in_every_grid(vertices, tolerance):
+            return lowest  # the common case: no two vertices share a cell in any grid, so none is near another
+        points = vertices.astype(np.float64)
+        points += 0.0  # -0.0 -> 0.0
         search = _all_pairs_lowest if len(finite) <= ALL_PAIRS else self._near_lowest
         lowest[finite] = search(points, finite, tolerance)
         return lowest
+
+    def _step(self, tolerance: float) -> float:
+        """s, the shift between the grids of ``_near_lowest`` (a quarter of their cell side)."""
+        return max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
+
+    def _apart_in_every_grid(self, vertices: np.ndarray, tolerance: float) -> bool:
+        """Every cell of every grid of ``_near_lowest`` holds one of the (finite) ``vertices`` at most: then no
+        two are within tolerance. One sort a grid, in place, and no float64 copy of the vertices."""
+        assert self.bounds is not None  # there are finite vertices
+        fine = _fine_cells(vertices, self.bounds[0], self._step(tolerance))
+        key, scratch = np.empty(len(fine), np.int64), np.empty(len(fine), np.int64)
+        for shift in range(_SHIFTS):
+            _grid_key(fine, shift, key, scratch).sort()
+            if (key[1:] == key[:-1]).any():
+                return False
+        return True
 
     def _near_lowest(
         self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False
@@ -733,10 +775,7 @@ class Facts:
         crowd of distinct positions in one cell reaches the bound, and its
         vertices then map to the lowest among those compared.
         """
-        low = column_extremes(points)[0]
-        step = max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
-        # Cells of side s (all coordinates >= 0): the grid shifted by k·s has cells (fine + k) // 4.
-        fine = np.floor((points - low) / step).astype(np.int64)
+        fine = _fine_cells(points, column_extremes(points)[0], self._step(tolerance))
         result = index.astype(np.int64)
         budget = PAIRS_PER_VERTEX * len(points) + PAIRS_CONSTANT
 
@@ -745,9 +784,9 @@ class Facts:
             near = np.sqrt(np.einsum("mk,mk->m", difference, difference)) <= tolerance
             np.minimum.at(result, j[near], index[i[near]])
 
+        scratch = np.empty(len(fine), np.int64)
         for shift in range(_SHIFTS):
-            cells = (fine + shift) // _SHIFTS
-            key = (cells[:, 0] << (2 * (_CELL_BITS + 1))) | (cells[:, 1] << (_CELL_BITS + 1)) | cells[:, 2]
+            key = _grid_key(fine, shift, np.empty(len(fine), np.int64), scratch)
             if all_distinct(key):
                 continue  # every cell holds one point
             # Stable: within a cell the points stay in ascending index, so the

@@ -168,3 +168,33 @@ def test_the_extremes_decide_finiteness_and_give_the_bounding_box(model):
         assert facts.diagonal == float(np.linalg.norm(high - low))
     else:
         assert facts.bounds is None and facts.diagonal == 0.0
+
+
+def _lowest_near(points: np.ndarray, tolerance: float) -> list[int]:
+    """AVA206 by the definition: each finite point's lowest finite neighbour within tolerance, itself if none."""
+    wide = points.astype(np.float64)
+    finite = np.isfinite(wide).all(axis=1)
+    apart = np.sqrt(((wide[:, None, :] - wide[None, :, :]) ** 2).sum(axis=2))
+    near = (apart <= tolerance) & finite[:, None] & finite[None, :]
+    np.fill_diagonal(near, True)
+    return near.argmax(axis=0).tolist()
+
+
+@settings(max_examples=60)
+@given(
+    st.integers(facts_module.ALL_PAIRS + 1, 200),
+    st.integers(0, 2**32 - 1),
+    st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 10**6), st.floats(0.2, 1.8)), min_size=1, max_size=6),
+    st.sampled_from([1e-6, 1e-3, 0.02]),
+)
+def test_vertices_apart_in_every_grid_or_not_agree_with_comparing_all_pairs(count, seed, moves, relative):
+    rng = np.random.default_rng(seed)
+    points = rng.random((count, 3)).astype(np.float32)
+    tolerance = Facts(Model(vertices=points), Options(coincident_tolerance=relative)).coincident_tolerance
+    for source, step, factor in moves:  # a point moved to about the tolerance from another: just within or beyond
+        source %= count
+        target = (source + 1 + step % (count - 1)) % count
+        direction = rng.standard_normal(3)
+        points[target] = points[source] + direction / np.linalg.norm(direction) * tolerance * factor
+    facts = Facts(Model(vertices=points), Options(coincident_tolerance=relative))
+    assert facts.coincident_with.tolist() == _lowest_near(points, facts.coincident_tolerance)
