@@ -173,7 +173,7 @@ def test_the_extremes_decide_finiteness_and_give_the_bounding_box(model):
 def _lowest_near(points: np.ndarray, tolerance: float) -> list[int]:
     """AVA206 by the definition: each finite point's lowest finite neighbour within tolerance, itself if none."""
     wide = points.astype(np.float64)
-    finite = np.isfinite(wide).all(axis=1)
+    finite = np.isfinite(wide).min(axis=1)
     apart = np.sqrt(((wide[:, None, :] - wide[None, :, :]) ** 2).sum(axis=2))
     near = (apart <= tolerance) & finite[:, None] & finite[None, :]
     np.fill_diagonal(near, True)
