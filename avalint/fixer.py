@@ -22,18 +22,20 @@ were; what a fix replaces is written in canonical form (R14).
 
 from __future__ import annotations
 
+import hashlib
 from collections import Counter
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Applicability, Diagnostic, Severity, json_ready
-from avalint.engine import Settings, diagnostics_of, run_rules
+from avalint.engine import Contents, Settings, diagnostics_of, run_rules
 from avalint.errors import InternalError, VerificationError
 from avalint.facts import format_number, format_point, repack_losses
-from avalint.model import Model, same_bits
+from avalint.model import Bone, Model, Texture, same_bits
 from avalint.rule import Context, Problem
 from avalint.wording import plural
 
@@ -114,19 +116,32 @@ class FixResult:
     unsafe_available: int = 0
     refused: str | None = None
     salvage: SalvageReport | None = None
+    stored: Stored | None = None
+    """Set when ``fix_bytes`` was given a ``store``: the fixed bytes are there, not in ``data``,
+    and ``original`` and ``data`` are empty."""
 
     @property
     def changed(self) -> bool:
         """True when ``data`` differs from ``original``."""
-        return self.data != self.original
+        return self.stored.changed if self.stored is not None else self.data != self.original
+
+    @property
+    def size_before(self) -> int:
+        """The size of the original file, in bytes."""
+        return self.stored.size_before if self.stored is not None else len(self.original)
+
+    @property
+    def size_after(self) -> int:
+        """The size of the fixed file, in bytes."""
+        return self.stored.size_after if self.stored is not None else len(self.data)
 
     def to_dict(self, *, data: bool = False) -> dict[str, Any]:
         """JSON-ready; the file's bytes are left out unless ``data=True`` (then ``data`` in hex)."""
         out: dict[str, Any] = {
             "file": self.file,
             "changed": self.changed,
-            "size_before": len(self.original),
-            "size_after": len(self.data),
+            "size_before": self.size_before,
+            "size_after": self.size_after,
             "fixed": self.fixed,
             "applied": [applied.to_dict() for applied in self.applied],
             "remaining": [diagnostic.to_dict() for diagnostic in self.remaining],
@@ -142,7 +157,7 @@ class FixResult:
         # Never the bytes nor every finding: a summary whatever the file's size.
         state = f"refused: {self.refused}" if self.refused else ("changed" if self.changed else "unchanged")
         return (
-            f"FixResult({self.file!r}, {state}, {len(self.original)} -> {len(self.data)} bytes, "
+            f"FixResult({self.file!r}, {state}, {self.size_before} -> {self.size_after} bytes, "
             f"{len(self.applied)} fixes applied, {len(self.remaining)} remaining)"
         )
 
@@ -150,6 +165,29 @@ class FixResult:
     def fixed(self) -> int:
         """The number of findings repaired."""
         return sum(applied.count for applied in self.applied)
+
+
+@dataclass(frozen=True)
+class Stored:
+    """What ``fix_bytes`` given a ``store`` says of the bytes it holds in place of ``FixResult.data``:
+    the sizes before and after, whether they changed, and the diagnostics of the original bytes
+    (what remains when the fixed bytes cannot be written)."""
+
+    size_before: int
+    size_after: int
+    changed: bool
+    diagnostics_before: tuple[Diagnostic, ...]
+
+
+class Store(Protocol):
+    """Where ``fix_bytes`` puts the bytes of each version of the file it makes, and reads them back
+    from to decode and verify them: the last one written is the fixed file."""
+
+    def write(self, pieces: Iterable[bytes | memoryview]) -> None:
+        """Hold the bytes of ``pieces``, in order, in place of what was held."""
+
+    def read(self) -> bytes:
+        """The bytes held."""
 
 
 class _Fixing:
@@ -160,14 +198,45 @@ class _Fixing:
     arrays are never held while the rules run).
     """
 
-    def __init__(self, settings: Settings, catalog: dict[str, RuleEntry], unsafe: bool, file: str) -> None:
+    def __init__(
+        self, settings: Settings, catalog: dict[str, RuleEntry], unsafe: bool, file: str, store: Store | None
+    ) -> None:
         self.settings, self.catalog, self.unsafe, self.file = settings, catalog, unsafe, file
+        self.store = store
         self.state: _State | None = None
+        self.diagnostics_before: tuple[Diagnostic, ...] | None = None  # with a store: of the original
 
     def decode(self, data: bytes) -> Model:
         from avalint.codec.decode import loads
 
         return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
+
+    def start(self, data: bytes | Contents) -> _State:
+        """The original version; with a store its bytes are let go once decoded (their digest kept)."""
+        held = data.take() if isinstance(data, Contents) else bytes(data)
+        version = _Version.of(held, keep=self.store is None)
+        model = self.decode(held)
+        del held
+        return _State(version, model, self.check(model))
+
+    def encode(self, code: str, model: Model) -> _Version:
+        """The version the model from the fix of ``code`` makes: held, or written to the store and known by
+        its size and digest (the bytes are read back once the model from before the fix is gone)."""
+        pieces = _Encoding(f"{self.file}: the model from the fix of {code} ({self.catalog[code].rule.name})", model)
+        if self.store is None:
+            return _Version.of(b"".join(pieces), keep=True)
+        self.store.write(pieces)
+        return pieces.version()
+
+    def written(self, version: _Version) -> bytes:
+        """The bytes of ``version``, the last one encoded: read back from the store, to be decoded and verified."""
+        if self.store is None:
+            assert version.data is not None  # held without a store
+            return version.data
+        data = self.store.read()
+        if len(data) != version.size:
+            raise InternalError(f"{self.file}: {version.size} bytes were written, but {len(data)} read back")
+        return data
 
     def check(self, model: Model) -> dict[str, list[Problem]]:
         return _check(model, self.settings, self.catalog)
@@ -180,23 +249,68 @@ class _Fixing:
         return f"{self.file}: the fix of {code} ({self.catalog[code].rule.name})"
 
 
+class _Encoding:
+    """The bytes of a model, piece by piece, each time they are iterated (a store may start again
+    elsewhere), counted and digested as they go; a model the encoder refuses is an ``InternalError``."""
+
+    def __init__(self, name: str, model: Model) -> None:
+        self.name, self.model = name, model
+        self.size, self.digest = 0, hashlib.sha256()
+
+    def __iter__(self) -> Iterator[bytes | memoryview]:
+        from avalint.codec.encode import sections
+
+        self.size, self.digest = 0, hashlib.sha256()
+        try:
+            for piece in sections(self.model):
+                self.size += len(piece) if isinstance(piece, bytes) else piece.nbytes
+                self.digest.update(piece)
+                yield piece
+        except Exception as error:  # noqa: BLE001 - the model from a fix cannot be written: an avalint bug
+            raise InternalError(f"{self.name} cannot be encoded: {error}") from error
+
+    def version(self) -> _Version:
+        """The version of the bytes last iterated, known by size and digest."""
+        return _Version(None, self.size, self.digest.digest())
+
+
+@dataclass(frozen=True)
+class _Version:
+    """A version of the file's bytes: held (``data``), or only known by size and SHA-256 (a store holds them)."""
+
+    data: bytes | None
+    size: int
+    digest: bytes | None
+
+    @classmethod
+    def of(cls, data: bytes, *, keep: bool) -> _Version:
+        return cls(data, len(data), None) if keep else cls(None, len(data), hashlib.sha256(data).digest())
+
+    def same(self, other: _Version) -> bool:
+        """The same bytes (compared whole when held, else by size and digest)."""
+        if self.data is not None and other.data is not None:
+            return self.data == other.data
+        return (self.size, self.digest) == (other.size, other.digest)
+
+
 @dataclass(frozen=True)
 class _State:
     """One version of the file: its bytes, decoded, and what the rules found in them."""
 
-    data: bytes
+    version: _Version
     model: Model
     found: dict[str, list[Problem]]
 
 
 def fix_bytes(
-    data: bytes,
+    data: bytes | Contents,
     settings: Settings | None = None,
     *,
     unsafe: bool = False,
     file: str = "-",
     explain: bool = False,
     max_rounds: int = MAX_ROUNDS,
+    store: Store | None = None,
 ) -> FixResult:
     """Fix one file's bytes; never writes anything.
 
@@ -204,14 +318,18 @@ def fix_bytes(
     watched for the verification. ``explain`` records the changed fields of
     each round (for ``--diff``). Raises ``InternalError`` for a fix that
     fails, breaks its contract, or does not settle within ``max_rounds``.
+
+    With a ``store``, the bytes of each round go there and are read back from
+    it, the result's ``stored`` describes them, and no version's bytes are kept
+    once decoded (``engine.Contents`` hands the original over): a large file is
+    fixed holding one model, and its bytes only while they are decoded.
     """
     from avalint.registry import rules
 
-    job = _Fixing(settings or Settings.default(), rules(), unsafe, file)
-    original = bytes(data)
-    model = job.decode(original)
-    job.state = _State(original, model, job.check(model))
-    del model
+    job = _Fixing(settings or Settings.default(), rules(), unsafe, file, store)
+    job.state = job.start(data)
+    del data
+    original = job.current().version
     if not job.current().model.complete:
         return _result(job, original, refused=_refusal(job.current().model))
     applied: list[AppliedFix] = []
@@ -239,24 +357,34 @@ def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> A
     """The fix of ``code`` applied and verified, ``job.state`` the file it wrote; None when the fix left
     the bytes as they were (then each finding it was given must be one another rule's fix repairs)."""
     before = job.current()
-    new_data = _encoded(job, code, _fixed_model(job, code, before.model, problems))
-    if new_data == before.data:
+    fixed = _fixed_model(job, code, before.model, problems)
+    # What the verification needs of the model from before the fix: its content, the large arrays
+    # as digests when a store holds the bytes (all of it, to describe the changes, with ``explain``).
+    safe = job.catalog[code].rule.fix_applicability is Applicability.SAFE
+    content = _Content(before.model, digests=job.store is not None) if safe else None
+    version = job.encode(code, fixed)
+    del fixed
+    if version.same(before.version):
         _verify_repaired(job, code, before.found)
         return None
-    new_model = job.decode(new_data)
-    # What needs the model from before the fix is taken now: the two models (and their
-    # pixel arrays) are not both held while the new one is checked.
-    safe = job.catalog[code].rule.fix_applicability is Applicability.SAFE and new_model.complete
-    difference = content_difference(before.model, new_model) if safe else None
-    changes, omitted = describe(before.model, new_model) if explain else ((), 0)
-    found, size_before = before.found, len(before.data)
+    if job.store is not None and job.diagnostics_before is None:
+        job.diagnostics_before = tuple(diagnostics_of(before.found, before.model, job.file, job.settings))
+    old = before.model if explain else None
+    found, size_before = before.found, before.version.size
     del before
-    job.state = None  # the model from before the fix goes here
-    after = _State(new_data, new_model, job.check(new_model))
+    job.state = None  # the model from before the fix goes here, before the new one is read and decoded
+    data = job.written(version)
+    new_model = job.decode(data)
+    del data
+    # The two models (and their pixel arrays) are not both held while the new one is checked.
+    difference = content.difference(new_model) if content is not None and new_model.complete else None
+    changes, omitted = describe(old, new_model) if old is not None else ([], 0)
+    del old, content
+    after = _State(version, new_model, job.check(new_model))
     _verify(job, code, found, after, difference)
     job.state = after
     return _applied(job, code, [*problems, *_carried(code, found, after.found, job.settings)], size_before,
-                    len(new_data), (tuple(changes), omitted))
+                    version.size, (tuple(changes), omitted))
 
 
 def _fixed_model(job: _Fixing, code: str, model: Model, problems: list[Problem]) -> Model:
@@ -271,16 +399,6 @@ def _fixed_model(job: _Fixing, code: str, model: Model, problems: list[Problem])
     if not isinstance(fixed, Model) or fixed is model:
         raise InternalError(f"{job.fix_name(code)} did not return a new Model")
     return fixed
-
-
-def _encoded(job: _Fixing, code: str, model: Model) -> bytes:
-    from avalint.codec.encode import dumps
-
-    try:
-        return dumps(model)
-    except Exception as error:  # noqa: BLE001
-        name = f"{job.file}: the model from the fix of {code} ({job.catalog[code].rule.name})"
-        raise InternalError(f"{name} cannot be encoded: {error}") from error
 
 
 def _applied(
@@ -315,11 +433,18 @@ def _unsafe_held_back(job: _Fixing) -> int:
     )
 
 
-def _result(job: _Fixing, original: bytes, **fields: Any) -> FixResult:
-    """The outcome: the current bytes and the diagnostics of the selected rules in them."""
+def _result(job: _Fixing, original: _Version, **fields: Any) -> FixResult:
+    """The outcome: the current bytes (or what the store holds) and the diagnostics of the selected rules
+    in them."""
     state = job.current()
-    remaining = diagnostics_of(state.found, state.model, job.file, job.settings)
-    return FixResult(file=job.file, original=original, data=state.data, remaining=tuple(remaining), **fields)
+    remaining = tuple(diagnostics_of(state.found, state.model, job.file, job.settings))
+    if state.version.data is not None and original.data is not None:
+        return FixResult(file=job.file, original=original.data, data=state.version.data, remaining=remaining,
+                         **fields)
+    changed = not state.version.same(original)
+    stored = Stored(original.size, state.version.size, changed,
+                    job.diagnostics_before if changed and job.diagnostics_before is not None else remaining)
+    return FixResult(file=job.file, original=b"", data=b"", remaining=remaining, stored=stored, **fields)
 
 
 def _carried(code: str, found, new_found, settings: Settings) -> list[Problem]:
@@ -518,38 +643,94 @@ def content_difference(a: Model, b: Model) -> str | None:
     any trailing data. Packing, bone flags, the end id and the order and
     repetition of a bone's vertices are not content.
     """
-    for name in ("magic", "header_id", "version", "reserved", "trailing"):
-        if getattr(a, name) != getattr(b, name):
-            return f"the {name.replace('_', ' ')} changed"
-    if not same_bits(a.vertices, b.vertices):
-        return f"the vertices changed ({len(a.vertices)} -> {len(b.vertices)} vertices)"
-    pa, pb = a.patches, b.patches
-    if len(pa) != len(pb):
-        return f"the patch count changed ({len(pa)} -> {len(pb)})"
-    for part in ("corners", "controls", "attributes"):
-        if not same_bits(getattr(pa, part), getattr(pb, part)):
-            return f"the patches' {part} changed"
-    if pa.textures.keys() != pb.textures.keys():
-        return "the set of textured patches changed"
-    for index in sorted(pa.textures):
-        before, after = pa.textures[index], pb.textures[index]
-        difference = _texture_difference(index, before, after)
-        # One texture's pixels at a time: compared, they are decoded again only if asked for.
-        before.release_pixels()
-        after.release_pixels()
-        if difference is not None:
-            return difference
-    if len(a.bones) != len(b.bones):
-        return f"the bone count changed ({len(a.bones)} -> {len(b.bones)})"
-    for index, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
-        if x.name != y.name or x.parent != y.parent:
-            return f"/bones/{index}: name or parent changed"
-        for part in ("translate", "rotate", "roll"):
-            if not same_bits(getattr(x, part), getattr(y, part)):
-                return f"/bones/{index}/{part} changed"
-        if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
-            return f"/bones/{index}/vertices: the set of vertices changed"
-    return None
+    return _Content(a).difference(b)
+
+
+_HEADER_FIELDS = ("magic", "header_id", "version", "reserved", "trailing")
+_PATCH_PARTS = ("corners", "controls", "attributes")
+
+
+@dataclass(frozen=True)
+class _Digest:
+    """An array known by its shape, dtype and the SHA-256 of its bytes (in C order)."""
+
+    shape: tuple[int, ...]
+    dtype: np.dtype
+    value: bytes
+
+    @classmethod
+    def of(cls, array: np.ndarray) -> _Digest:
+        raw = np.ascontiguousarray(array).reshape(-1).view(np.uint8)
+        return cls(array.shape, array.dtype, hashlib.sha256(raw.data).digest())
+
+    def matches(self, array: np.ndarray) -> bool:
+        """Bit for bit the array digested, as ``same_bits`` compares two arrays."""
+        return (self.shape, self.dtype) == (array.shape, array.dtype) and self == _Digest.of(array)
+
+
+def _same(kept: np.ndarray | _Digest, array: np.ndarray) -> bool:
+    return kept.matches(array) if isinstance(kept, _Digest) else same_bits(kept, array)
+
+
+class _Content:
+    """The content of a model (``content_difference``), to compare with a model after a fix.
+
+    With ``digests``, the vertices and the patches' corners, controls and attributes are kept as
+    digests, not arrays: the model itself need not be held while the model after the fix is decoded
+    and checked. The textures (their chunks; pixels are decoded only while compared) and the bones
+    are kept as they are.
+    """
+
+    def __init__(self, model: Model, *, digests: bool = False) -> None:
+        keep = _Digest.of if digests else np.asarray
+        self.fields = {name: getattr(model, name) for name in _HEADER_FIELDS}
+        self.vertex_count, self.vertices = len(model.vertices), keep(model.vertices)
+        patches = model.patches
+        self.patch_count = len(patches)
+        self.parts = {part: keep(getattr(patches, part)) for part in _PATCH_PARTS}
+        self.textures = dict(patches.textures)
+        self.bones = list(model.bones)
+
+    def difference(self, b: Model) -> str | None:
+        """What differs from the content of ``b``, or None (``content_difference``)."""
+        for name in _HEADER_FIELDS:
+            if self.fields[name] != getattr(b, name):
+                return f"the {name.replace('_', ' ')} changed"
+        if not _same(self.vertices, b.vertices):
+            return f"the vertices changed ({self.vertex_count} -> {len(b.vertices)} vertices)"
+        pb = b.patches
+        if self.patch_count != len(pb):
+            return f"the patch count changed ({self.patch_count} -> {len(pb)})"
+        for part in _PATCH_PARTS:
+            if not _same(self.parts[part], getattr(pb, part)):
+                return f"the patches' {part} changed"
+        return self._textures_difference(pb.textures) or self._bones_difference(b.bones)
+
+    def _textures_difference(self, textures: dict[int, Texture]) -> str | None:
+        if self.textures.keys() != textures.keys():
+            return "the set of textured patches changed"
+        for index in sorted(self.textures):
+            before, after = self.textures[index], textures[index]
+            difference = _texture_difference(index, before, after)
+            # One texture's pixels at a time: compared, they are decoded again only if asked for.
+            before.release_pixels()
+            after.release_pixels()
+            if difference is not None:
+                return difference
+        return None
+
+    def _bones_difference(self, bones: list[Bone]) -> str | None:
+        if len(self.bones) != len(bones):
+            return f"the bone count changed ({len(self.bones)} -> {len(bones)})"
+        for index, (x, y) in enumerate(zip(self.bones, bones, strict=False)):
+            if x.name != y.name or x.parent != y.parent:
+                return f"/bones/{index}: name or parent changed"
+            for part in ("translate", "rotate", "roll"):
+                if not same_bits(getattr(x, part), getattr(y, part)):
+                    return f"/bones/{index}/{part} changed"
+            if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
+                return f"/bones/{index}/vertices: the set of vertices changed"
+        return None
 
 
 # -- describing what changed (--diff) -----------------------------------------

@@ -17,14 +17,19 @@ backup (``NAME.orig``, then ``NAME.orig.1``, ``NAME.orig.2`` …).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import stat
 import tempfile
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from typing import TypeVar
 
 from avalint.errors import WriteError
-from avalint.reading import CHUNK, inside, kind_of, open_regular, read_regular
+from avalint.reading import CHUNK, inside, kind_of, open_regular, read_fd, read_regular
+
+T = TypeVar("T")
 
 MAX_BACKUPS = 1000
 CREATE = (
@@ -75,16 +80,33 @@ def _same_file(before: os.stat_result, now: os.stat_result) -> bool:
     )
 
 
-def _check_unchanged(name: str, target: str, expect: Snapshot) -> None:
-    """Raise ``WriteError`` unless ``target`` still is, byte for byte, the file that was read."""
+def _as_read(name: str, read: Callable[[], T]) -> T:
+    """``read()`` of the file being fixed; its vanishing or failing as a ``WriteError``."""
     try:
-        now, digest = _digest_of(target)
+        return read()
     except FileNotFoundError:
         raise _error(f"{name} was removed while it was being fixed; nothing was written") from None
     except OSError as error:
         raise _error(f"{name} was not written: {error.strerror or error}; the file is unchanged") from error
+
+
+def _compare(name: str, expect: Snapshot, now: os.stat_result, digest: bytes) -> None:
     if not _same_file(expect.info, now) or digest != expect.digest:
         raise _error(f"{name} changed while it was being fixed; nothing was written: run avalint fix again")
+
+
+def _check_unchanged(name: str, target: str, expect: Snapshot) -> None:
+    """Raise ``WriteError`` unless ``target`` still is, byte for byte, the file that was read."""
+    _compare(name, expect, *_as_read(name, lambda: _digest_of(target)))
+
+
+def read_unchanged(path: str | os.PathLike, expect: Snapshot) -> bytes:
+    """The bytes of the file ``path`` read again, when they still are those of ``expect``; ``WriteError``
+    otherwise (as ``write_atomic`` refuses to replace a file that changed)."""
+    name = os.fspath(path)
+    data, now = _as_read(name, lambda: read_regular(name))
+    _compare(name, expect, now, _digest(data))
+    return data
 
 
 def _default_mode() -> int:
@@ -163,8 +185,12 @@ def _fill(fd: int, data: bytes, mode: int, owner: os.stat_result | None) -> None
     """Write ``data`` to the new file ``fd``, durably, with its owner and mode (chown first: it clears set-id bits)."""
     with os.fdopen(fd, "wb", closefd=False) as handle:
         handle.write(data)
-        handle.flush()
-        os.fsync(handle.fileno())
+    _settle(fd, mode, owner)
+
+
+def _settle(fd: int, mode: int, owner: os.stat_result | None) -> None:
+    """Make the new file ``fd`` durable, then give it its owner and mode (chown first: it clears set-id bits)."""
+    os.fsync(fd)
     _keep_owner(fd, owner)
     os.fchmod(fd, mode)
 
@@ -172,6 +198,94 @@ def _fill(fd: int, data: bytes, mode: int, owner: os.stat_result | None) -> None
 def _failed(name: str, error: OSError) -> WriteError:
     reason = error.strerror or str(error)
     return _error(f"{name} was not written: {reason}; the file is unchanged", reason)
+
+
+class Staged:
+    """New bytes for the regular file ``path`` (or a new file there), in a temporary file beside its
+    target until ``commit`` replaces the target with it atomically; ``discard`` removes it.
+
+    The bytes are written in pieces (``write``, as often as wanted: each replaces the last) and can be
+    read back (``read``), so that what replaces the target is exactly what was read back and verified,
+    and is never held whole in memory. Owner, group and mode are the target's (a new file gets the
+    umask's mode, or ``mode``); a symbolic link is followed: its target is replaced, the link stays.
+    Every failure is a ``WriteError``, after which the temporary file is gone and the target unchanged.
+    """
+
+    def __init__(self, path: str | os.PathLike, *, mode: int | None = None) -> None:
+        self.name = os.fspath(path)
+        self.target = os.path.realpath(self.name)
+        self.directory = os.path.dirname(self.target)
+        check_writable(self.target)
+        try:
+            self.owner: os.stat_result | None = os.stat(self.target)
+        except FileNotFoundError:
+            self.owner = None
+        if mode is None:
+            mode = _default_mode() if self.owner is None else stat.S_IMODE(self.owner.st_mode)
+        self.mode = mode
+        try:
+            self.fd, temporary = tempfile.mkstemp(
+                prefix=f".{os.path.basename(self.target)}.", suffix=".tmp", dir=self.directory
+            )
+        except OSError as error:
+            reason = error.strerror or str(error)
+            message = f"{self.name} was not written: cannot create a temporary file in {self.directory}: {reason}"
+            raise _error(message, reason) from error
+        self.temporary: str | None = temporary
+        self.open = True
+
+    def write(self, pieces: Iterable[bytes | memoryview]) -> None:
+        """Make the temporary file hold the bytes of ``pieces``, in order, and nothing else."""
+        with self._guarded(), os.fdopen(self.fd, "wb", closefd=False) as handle:
+            handle.seek(0)
+            for piece in pieces:
+                handle.write(piece)
+            handle.truncate()
+
+    def read(self) -> bytes:
+        """The bytes the temporary file holds."""
+        with self._guarded():
+            os.lseek(self.fd, 0, os.SEEK_SET)
+            return read_fd(self.fd, os.fstat(self.fd).st_size)
+
+    def commit(self, expect: Snapshot | None = None) -> None:
+        """Replace the target with the temporary file, durably; ``expect`` as for ``write_atomic``."""
+        with self._guarded():
+            check_writable(self.target)
+            try:
+                _settle(self.fd, self.mode, self.owner)
+            finally:
+                self._close()
+            if expect is not None:
+                _check_unchanged(self.name, self.target, expect)
+            assert self.temporary is not None  # removed only by discard, after which nothing is committed
+            os.replace(self.temporary, self.target)
+            self.temporary = None
+        _fsync_directory(self.directory)
+
+    def discard(self) -> None:
+        """Remove the temporary file (nothing when it was committed or removed already)."""
+        self._close()
+        if self.temporary is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self.temporary)
+            self.temporary = None
+
+    def _close(self) -> None:
+        if self.open:
+            self.open = False
+            os.close(self.fd)
+
+    @contextlib.contextmanager
+    def _guarded(self) -> Iterator[None]:
+        """A failure removes the temporary file; an ``OSError`` becomes a ``WriteError`` naming the file."""
+        try:
+            yield
+        except BaseException as error:
+            self.discard()
+            if isinstance(error, OSError) and not isinstance(error, WriteError):
+                raise _failed(self.name, error) from error
+            raise
 
 
 def write_atomic(
@@ -188,39 +302,9 @@ def write_atomic(
     default to the existing file's (a new file gets the umask's mode). A
     symbolic link is followed: its target is replaced, the link stays.
     """
-    name = os.fspath(path)
-    target = os.path.realpath(name)
-    directory = os.path.dirname(target)
-    check_writable(target)
-    try:
-        owner = os.stat(target)
-    except FileNotFoundError:
-        owner = None
-    if mode is None:
-        mode = _default_mode() if owner is None else stat.S_IMODE(owner.st_mode)
-    try:
-        fd, temporary = tempfile.mkstemp(prefix=f".{os.path.basename(target)}.", suffix=".tmp", dir=directory)
-    except OSError as error:
-        reason = error.strerror or str(error)
-        message = f"{name} was not written: cannot create a temporary file in {directory}: {reason}"
-        raise _error(message, reason) from error
-    try:
-        try:
-            _fill(fd, data, mode, owner)
-        finally:
-            os.close(fd)
-        if expect is not None:
-            _check_unchanged(name, target, expect)
-        os.replace(temporary, target)
-    except BaseException as error:
-        try:
-            os.unlink(temporary)
-        except OSError:
-            pass
-        if isinstance(error, OSError) and not isinstance(error, WriteError):
-            raise _failed(name, error) from error
-        raise
-    _fsync_directory(directory)
+    staged = Staged(path, mode=mode)
+    staged.write((data,))
+    staged.commit(expect)
 
 
 def write_output(path: str | os.PathLike, data: bytes) -> None:

@@ -10,12 +10,14 @@ here.
 from __future__ import annotations
 
 import struct
+from bisect import bisect_left
+from collections.abc import Iterator
 
 import numpy as np
 
 from avalint.codec import layout as L
 from avalint.errors import ModelError
-from avalint.model import Bone, Model
+from avalint.model import Bone, Model, Patches
 
 
 class BoneOrderError(ValueError):
@@ -67,58 +69,77 @@ def _flag(stored: int | None, wanted: bool) -> int:
     return int(wanted)
 
 
-def _patches(model: Model, out: list[bytes | memoryview]) -> None:
+PATCH_BLOCK = 1 << 14
+"""Patch records built at a time: the encoder's copy of the patch table stays a few MB."""
+
+
+def _patches(model: Model) -> Iterator[bytes | memoryview]:
     patches = model.patches
     count = len(patches)
-    out.append(struct.pack("<i", count))
-    records = np.zeros(count, L.PATCH_DTYPE)
-    records["corners"] = patches.corners
-    records["controls"] = patches.controls
-    records["attributes"] = patches.attributes
+    yield struct.pack("<i", count)
     textured = sorted(patches.textures)
+    for start in range(0, count, PATCH_BLOCK):
+        end = min(count, start + PATCH_BLOCK)
+        inside = textured[bisect_left(textured, start):bisect_left(textured, end)]
+        yield from _patch_block(patches, start, end, inside)
+
+
+def _patch_block(patches: Patches, start: int, end: int, textured: list[int]) -> Iterator[bytes | memoryview]:
+    """The records of patches ``start`` to ``end``, each textured one followed by its chunk (R7, R8)."""
+    records = np.zeros(end - start, L.PATCH_DTYPE)
+    records["corners"] = patches.corners[start:end]
+    records["controls"] = patches.controls[start:end]
+    records["attributes"] = patches.attributes[start:end]
     for index in textured:
         texture = patches.textures[index]
-        records["width"][index] = texture.width
-        records["height"][index] = texture.height
-    blob = records.view(np.uint8).data  # a memoryview: its slices are joined without a copy each
-    start = 0
+        records["width"][index - start] = texture.width
+        records["height"][index - start] = texture.height
+    blob = records.view(np.uint8).data  # a memoryview: its slices are written without a copy each
+    cut = 0
     for index in textured:
         texture = patches.textures[index]
         if (texture.width, texture.height) == (0, 0):
             raise ValueError(f"the texture of patch {index} is 0 x 0, which the format reads as no texture (R8)")
-        end = (index + 1) * L.PATCH_SIZE
-        out.append(blob[start:end])
+        stop = (index - start + 1) * L.PATCH_SIZE
+        yield blob[cut:stop]
         chunk = texture.chunk
-        out.append(struct.pack("<i", len(chunk)))
-        out.append(chunk)
-        start = end
-    out.append(blob[start:])
+        yield struct.pack("<i", len(chunk))
+        yield chunk
+        cut = stop
+    yield blob[cut:]
 
 
-def _bones(model: Model, out: list[bytes | memoryview]) -> None:
+def _bones(model: Model) -> Iterator[bytes]:
     for bone, (progeny, sibling) in zip(model.bones, bone_flags(model.bones), strict=False):
         stored = bone.stored_flags or (None, None)
-        out.append(struct.pack("<ii", _flag(stored[0], progeny), _flag(stored[1], sibling)))
-        out.append(bone.name + b"\0")
-        out.append(bone.translate.astype("<f4").tobytes())
-        out.append(bone.rotate.astype("<f4").tobytes())
-        out.append(bone.roll.astype("<f4").tobytes())
-        out.append(struct.pack("<i", len(bone.vertices)))
-        out.append(bone.vertices.astype("<i4").tobytes())
+        yield struct.pack("<ii", _flag(stored[0], progeny), _flag(stored[1], sibling))
+        yield bone.name + b"\0"
+        yield bone.translate.astype("<f4").tobytes()
+        yield bone.rotate.astype("<f4").tobytes()
+        yield bone.roll.astype("<f4").tobytes()
+        yield struct.pack("<i", len(bone.vertices))
+        yield bone.vertices.astype("<i4").tobytes()
+
+
+def sections(model: Model) -> Iterator[bytes | memoryview]:
+    """The AVA v1 bytes of a model in file order, a few MB at most a piece: written one by one, a
+    large model's encoding is never held whole (``avalint fix`` writes them to its temporary file)."""
+    yield model.magic
+    yield model.header_id
+    yield struct.pack("<i", model.version)
+    vertices = np.ascontiguousarray(model.vertices, "<f4")
+    yield struct.pack("<i", len(vertices))
+    yield vertices.reshape(-1).view(np.uint8).data
+    yield from _patches(model)
+    yield model.reserved
+    yield from _bones(model)
+    yield model.effective_end_id
+    yield model.trailing
 
 
 def dumps(model: Model) -> bytes:
     """Encode a model as AVA v1 bytes (SPEC §1)."""
-    out: list[bytes | memoryview] = [model.magic, model.header_id, struct.pack("<i", model.version)]
-    vertices = np.ascontiguousarray(model.vertices, "<f4")
-    out.append(struct.pack("<i", len(vertices)))
-    out.append(vertices.reshape(-1).view(np.uint8).data)  # joined below: no copy before that
-    _patches(model, out)
-    out.append(model.reserved)
-    _bones(model, out)
-    out.append(model.effective_end_id)
-    out.append(model.trailing)
-    return b"".join(out)
+    return b"".join(sections(model))
 
 
 # -- what dumps refuses -------------------------------------------------------------

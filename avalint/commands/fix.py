@@ -15,6 +15,8 @@ import os
 import sys
 import traceback
 from collections import Counter
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING
 
 import click
 
@@ -32,6 +34,11 @@ from avalint.commands.common import (
 )
 from avalint.reporters import printable
 from avalint.wording import plural
+
+if TYPE_CHECKING:
+    from avalint.engine import Contents
+    from avalint.fixer import FixResult, Stored
+    from avalint.writing import Staged
 
 
 @click.command("fix")
@@ -174,7 +181,7 @@ class _Fixing:
 
     def fix(self, source) -> None:
         """Fix one file: read it, fix its bytes, then salvage, show or write what came out."""
-        from avalint.engine import unreadable
+        from avalint.engine import Contents, unreadable
         from avalint.reporters import FileReport
 
         settings = self.run.settings_for(source)
@@ -186,13 +193,41 @@ class _Fixing:
         if read is None:
             return
         data, before = read
-        result = self._fixed(source, data, settings)
+        del read
+        staging = self._staging(source)
+        if staging is None:
+            self._fix_read(source, data, data, before, settings, None)
+            return
+        kept = data if source.is_stdin else None  # standard input cannot be read again
+        contents = Contents(data)
+        del data  # the fixer takes the bytes: they go once decoded
+        try:
+            self._fix_read(source, contents, kept, before, settings, staging)
+        finally:
+            staging.discard()
+
+    def _staging(self, source) -> _Staging | None:
+        """The store of the fixed bytes of a file that is to replace one (in place or -o FILE), or None when
+        they are held in memory (--diff, --check, --salvage, standard output)."""
+        if self.dry or self.salvage or self.to_stdout(source):
+            return None
+        if self.output is not None:
+            return _Staging(self.output, None, replacing=False)
+        return _Staging(source.path, source.tree or self.tree, replacing=True)
+
+    def _fix_read(self, source, given: bytes | Contents, kept: bytes | None, before, settings,
+                  staging: _Staging | None) -> None:
+        """Fix the bytes read (``given``; ``kept`` the original bytes while they are still held), then salvage,
+        show or write what came out."""
+        from avalint.reporters import FileReport
+
+        result = self._fixed(source, given, kept, settings, staging)
         if result is None:
             return
-        self.left.append((source, FileReport(source.display, source.path, len(result.data), list(result.remaining))))
+        self.left.append((source, FileReport(source.display, source.path, result.size_after, list(result.remaining))))
         self.unsafe_total += result.unsafe_available
         if result.salvage is not None:
-            self._salvaged(source, result, data, before, settings)
+            self._salvaged(source, result, kept, before, settings)
             return
         if result.refused:
             click.echo(f"{printable(source.display)}: {result.refused}", err=True)
@@ -204,9 +239,9 @@ class _Fixing:
             # Nothing is written to a file avalint cannot read to the end, not even a copy;
             # a filter (to standard output) passes it through unchanged.
             if self.to_stdout(source):
-                _pass_through(data, self.stdout)
+                _pass_through(kept, self.stdout)
         else:
-            self._written(source, result, data, before, settings)
+            self._written(source, result, kept, before, settings, staging)
 
     def _read(self, source, settings):
         """(bytes, snapshot of the file or None for standard input), or None when it cannot be read."""
@@ -225,27 +260,29 @@ class _Fixing:
                                                  unreadable(source.display, error, settings))))
             return None
 
-    def _fixed(self, source, data: bytes, settings):
+    def _fixed(self, source, given: bytes | Contents, kept: bytes | None, settings, staging: _Staging | None):
         """The ``FixResult`` of the file's bytes, or None after a fix failed (reported, nothing written)."""
         from avalint.engine import InternalError
         from avalint.fixer import fix_bytes
         from avalint.salvage import salvage_fix
+        from avalint.writing import WriteError
 
         try:
-            fixer = salvage_fix if self.salvage else fix_bytes
-            return fixer(data, settings, unsafe=self.run.unsafe_fixes_for(source), file=source.display,
-                         explain=self.diff)
-        except InternalError as error:
+            fixer: Callable[..., FixResult] = salvage_fix if self.salvage else fix_bytes
+            store = {} if staging is None else {"store": staging}
+            return fixer(given, settings, unsafe=self.run.unsafe_fixes_for(source), file=source.display,
+                         explain=self.diff, **store)
+        except (InternalError, WriteError) as error:  # WriteError: the store's temporary file could not be read
             if self.run.common.verbose:
                 traceback.print_exception(error, file=sys.stderr)
             click.echo(f"avalint: error: {printable(str(error))}; {printable(source.display)} was not written",
                        err=True)
             self.failed += 1
             if self.to_stdout(source):
-                _pass_through(data, self.stdout)
+                _pass_through(kept, self.stdout)
             return None
 
-    def _salvaged(self, source, result, data: bytes, before, settings) -> None:
+    def _salvaged(self, source, result, data: bytes | None, before, settings) -> None:
         from avalint.writing import WriteError
 
         self.salvage_status = max(self.salvage_status, result.salvage.exit_status)
@@ -268,27 +305,33 @@ class _Fixing:
         else:
             self.note(f"Would fix {printable(result.file)}: {_summary(result)}")
 
-    def _written(self, source, result, data: bytes, before, settings) -> None:
+    def _written(self, source, result, kept: bytes | None, before, settings, staging: _Staging | None) -> None:
         """The fixed bytes to standard output, -o or the file itself (only when they changed)."""
-        from avalint.writing import WriteError
+        from avalint.writing import WriteError, read_unchanged
 
         try:
             if self.to_stdout(source):
                 _pass_through(result.data, self.stdout)
             elif self.output is not None or result.changed:
-                _write(source, result.data, data, before, self.output, self.backup, source.tree or self.tree)
+                if staging is None:
+                    fixed: bytes | _Staging = result.data
+                elif result.changed:
+                    fixed = staging
+                else:  # -o of a file left as it was: its bytes, read again
+                    fixed = read_unchanged(source.path, before) if kept is None else kept
+                _write(source, fixed, kept, before, self.output, self.backup, source.tree or self.tree)
         except WriteError as error:
-            self._unwritten(source, data, settings, error)
+            self._unwritten(source, kept, settings, error, result.stored)
             return
         if result.changed:
             self.changed_files += 1
             self.fixed_total += result.fixed
             self.note(f"Fixed {printable(source.display)}: {_summary(result)}")
 
-    def _unwritten(self, source, data: bytes, settings, error: Exception) -> None:
+    def _unwritten(self, source, data: bytes | None, settings, error: Exception, stored=None) -> None:
         click.echo(f"avalint: error: {printable(str(error))}", err=True)
         self.failed += 1
-        self.left[-1] = _unwritten(source, data, settings)
+        self.left[-1] = _unwritten(source, data, settings, stored)
 
     def finish(self, baseline, accepted, fix_only: bool, exit_non_zero_on_fix: bool) -> int:
         """What remains, the totals, and the exit status."""
@@ -398,18 +441,40 @@ def _mode(before) -> int | None:
     return None if before is None else stat.S_IMODE(before.info.st_mode)
 
 
-def _write(source, fixed: bytes, original: bytes, before, output: str | None, backup: bool, tree: str) -> None:
-    """Write the fixed bytes to ``-o`` or in place (with the backup first); ``WriteError`` if not."""
-    from avalint.writing import WriteError, check_link, check_writable, write_atomic, write_backup, write_output
+def _write(
+    source, fixed: bytes | _Staging, original: bytes | None, before, output: str | None, backup: bool, tree: str
+) -> None:
+    """Write the fixed bytes to ``-o`` or in place (with the backup first: of ``original``, or of the file
+    read again when its bytes are no longer held); ``WriteError`` if not."""
+    from avalint.writing import (
+        WriteError,
+        check_link,
+        check_writable,
+        read_unchanged,
+        write_atomic,
+        write_backup,
+        write_output,
+    )
 
     if output is not None:
-        write_output(output, fixed)
+        if isinstance(fixed, _Staging):
+            fixed.commit(None)
+        else:
+            write_output(output, fixed)
         return
     check_writable(source.path)  # no backup of a file that cannot be replaced
     check_link(source.path, tree)
-    kept = write_backup(source.path, original, before.info) if backup else None
+    if backup:
+        kept: str | None = write_backup(
+            source.path, read_unchanged(source.path, before) if original is None else original, before.info
+        )
+    else:
+        kept = None
     try:
-        write_atomic(source.path, fixed, expect=before)
+        if isinstance(fixed, _Staging):
+            fixed.commit(before)
+        else:
+            write_atomic(source.path, fixed, expect=before)
     except WriteError:
         if kept is not None:
             with contextlib.suppress(OSError):
@@ -417,15 +482,90 @@ def _write(source, fixed: bytes, original: bytes, before, output: str | None, ba
         raise
 
 
-def _unwritten(source, data: bytes, settings) -> tuple:
-    """A file whose fix could not be written keeps every finding, the fixable ones too: ``left``'s entry."""
+class _Staging:
+    """The fixer's store (``fixer.Store``) for the file that replaces ``target`` (in place, or -o FILE).
+
+    Each round's bytes go to a temporary file beside the target (``writing.Staged``) and are read
+    back from it to be verified; that very file then replaces the target (``commit``), so the bytes
+    written are those verified and a large file is never held whole beside its model. Where no
+    temporary file can be made or written there (a read-only file, a link out of the ``tree``, a
+    FIFO named by -o, a full disk), the bytes are held in memory, and the write that follows says
+    why it cannot be done.
+    """
+
+    def __init__(self, target: str, tree: str | None, *, replacing: bool) -> None:
+        self.target, self.tree, self.replacing = target, tree, replacing
+        self.staged: Staged | None = None
+        self.held: bytes | None = None
+        self.tried = False
+
+    def write(self, pieces: Iterable[bytes | memoryview]) -> None:
+        from avalint.writing import WriteError
+
+        if not self.tried:
+            self.tried = True
+            self.staged = self._open()
+        if self.staged is not None:
+            try:
+                self.staged.write(pieces)
+                return
+            except WriteError:
+                self.staged = None  # removed: the bytes are held from here on
+        self.held = b"".join(pieces)
+
+    def read(self) -> bytes:
+        """The bytes written, read back (``WriteError`` when the temporary file cannot be read)."""
+        if self.staged is not None:
+            return self.staged.read()
+        assert self.held is not None  # read follows write
+        return self.held
+
+    def commit(self, expect) -> None:
+        """The target replaced by the last bytes written (``expect``: the snapshot of the file fixed in place)."""
+        from avalint.writing import write_atomic, write_output
+
+        if self.staged is not None:
+            staged, self.staged = self.staged, None
+            staged.commit(expect)
+            return
+        assert self.held is not None  # commit follows write
+        if self.replacing:
+            write_atomic(self.target, self.held, expect=expect)
+        else:
+            write_output(self.target, self.held)
+
+    def discard(self) -> None:
+        """The temporary file removed, unless committed."""
+        if self.staged is not None:
+            self.staged.discard()
+            self.staged = None
+        self.held = None
+
+    def _open(self) -> Staged | None:
+        from avalint.writing import Staged, WriteError, check_link
+
+        try:
+            if self.tree is not None:
+                check_link(self.target, self.tree)
+            return Staged(self.target)
+        except WriteError:
+            return None
+
+
+def _unwritten(source, data: bytes | None, settings, stored: Stored | None = None) -> tuple:
+    """A file whose fix could not be written keeps every finding, the fixable ones too: ``left``'s entry
+    (``stored``: what the fixer says of the original, when it holds its bytes no longer)."""
     from avalint.engine import check_bytes
     from avalint.reporters import FileReport
 
+    if stored is not None:
+        return source, FileReport(source.display, source.path, stored.size_before, list(stored.diagnostics_before))
+    assert data is not None  # the bytes are held unless the fixer has a store
     return source, FileReport(source.display, source.path, len(data), check_bytes(data, settings, source.display))
 
 
-def _pass_through(data: bytes, stream) -> None:
+def _pass_through(data: bytes | None, stream) -> None:
+    assert data is not None  # what goes to standard output is held in memory (no store)
     stream.write(data)
     stream.flush()
 
@@ -435,7 +575,7 @@ def _summary(result) -> str:
     for applied in result.applied:
         counts[(applied.code, applied.rule)] += applied.count
     parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]
-    return f"{plural(result.fixed, 'finding')} ({', '.join(parts)}); {len(result.original)} -> {len(result.data)} bytes"
+    return f"{plural(result.fixed, 'finding')} ({', '.join(parts)}); {result.size_before} -> {result.size_after} bytes"
 
 
 def render_diff(result) -> str:
