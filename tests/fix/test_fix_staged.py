@@ -1,0 +1,175 @@
+"""``avalint fix`` writing a file holds one model at a time (issue 14, fix's memory).
+
+Each round's bytes go to a temporary file beside the target and are read back from it to be
+decoded and verified; that file then replaces the target. The command hands the original bytes
+over to the decoder and keeps, of the model before a safe fix, digests of its arrays: so no two
+models, and no two copies of the file, are held at once. Counted with weak references and
+tracemalloc (numpy reports its buffers to it), never timed.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tracemalloc
+import weakref
+
+import pytest
+from click.testing import CliRunner
+
+import avalint.fixer
+import avalint.writing
+from avalint import samples
+from avalint.cli import cli
+from avalint.codec.encode import dumps
+from avalint.errors import VerificationError
+
+WHERE = [(), ("-o", "fixed.ava")]
+WHERE_IDS = ["in place", "-o FILE"]
+
+
+def large_end_id() -> bytes:
+    """About 10 MB of geometry (40 000 patches) with one safe fix to make: a wrong end id (AVA105)."""
+    model = samples.grid(200, 200)
+    model.end_id = b"XXXX"
+    return dumps(model)
+
+
+def clean(data: bytes) -> bytes:
+    return data[:-4] + b"AVA1"  # the end id rewritten as the header id
+
+
+def run_fix(*args):
+    return CliRunner().invoke(cli, ["fix", "--isolated", *args], catch_exceptions=False)
+
+
+def written(project, where) -> bytes:
+    return (project / ("fixed.ava" if where else "model.ava")).read_bytes()
+
+
+def leftovers(directory) -> list[str]:
+    return sorted(name for name in os.listdir(directory) if name.endswith(".tmp"))
+
+
+class Decodes:
+    """Wraps ``_Fixing.decode``: at each call, what is still alive of the models decoded before, and how
+    much memory is traced besides the bytes being decoded."""
+
+    def __init__(self, monkeypatch) -> None:
+        self.models: list[list[weakref.ref]] = []
+        self.alive_at: list[int] = []
+        self.traced_at: list[int] = []
+        real = avalint.fixer._Fixing.decode
+
+        def decode(job, data: bytes):
+            self.alive_at.append(sum(ref() is not None for refs in self.models for ref in refs))
+            self.traced_at.append(tracemalloc.get_traced_memory()[0] if tracemalloc.is_tracing() else 0)
+            model = real(job, data)
+            patches = model.patches
+            self.models.append([weakref.ref(array) for array in (
+                model.vertices, patches.corners, patches.controls, patches.attributes,
+            )])
+            return model
+
+        monkeypatch.setattr(avalint.fixer._Fixing, "decode", decode)
+
+
+@pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
+def test_the_model_before_a_fix_is_gone_when_the_fixed_bytes_are_decoded(project, monkeypatch, where):
+    data = large_end_id()
+    (project / "model.ava").write_bytes(data)
+    decodes = Decodes(monkeypatch)
+    result = run_fix(*where, "model.ava")
+    assert result.exit_code == 0, result.output
+    assert written(project, where) == clean(data)
+    assert decodes.alive_at == [0, 0], "no array of an earlier model is alive when the next is decoded"
+
+
+@pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
+def test_the_bytes_being_decoded_are_about_all_that_is_held(project, monkeypatch, where):
+    # Holding the original bytes and the model before the fix when the fixed bytes were decoded
+    # took about three times the file there; the bytes alone are one time.
+    data = large_end_id()
+    (project / "model.ava").write_bytes(data)
+    decodes = Decodes(monkeypatch)
+    tracemalloc.start()
+    try:
+        result = run_fix(*where, "model.ava")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert result.exit_code == 0, result.output
+    assert len(decodes.traced_at) == 2
+    for traced in decodes.traced_at:
+        assert traced < 1.3 * len(data), f"{traced / len(data):.2f} times the file held when decoding"
+    # Two models and three copies of the bytes at once took 4.2 times the file; one of each, 2.2.
+    assert peak < 3 * len(data), f"peak {peak / len(data):.2f} times the file's {len(data)} bytes"
+
+
+@pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
+def test_the_file_that_replaces_the_target_is_the_one_read_back_and_verified(project, monkeypatch, where):
+    data = large_end_id()
+    (project / "model.ava").write_bytes(data)
+    read_back: list[tuple[int, int]] = []
+    real = avalint.writing.Staged.read
+
+    def read(staged):
+        info = os.fstat(staged.fd)
+        read_back.append((info.st_dev, info.st_ino))
+        return real(staged)
+
+    monkeypatch.setattr(avalint.writing.Staged, "read", read)
+    assert run_fix(*where, "model.ava").exit_code == 0
+    info = (project / ("fixed.ava" if where else "model.ava")).stat()
+    assert read_back == [(info.st_dev, info.st_ino)]
+    assert written(project, where) == clean(data) and leftovers(project) == []
+
+
+@pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
+def test_a_fix_that_fails_its_verification_leaves_no_temporary_file(project, monkeypatch, where):
+    data = large_end_id()
+    (project / "model.ava").write_bytes(data)
+
+    def failing(job, code, *args):
+        raise VerificationError(code, f"{job.fix_name(code)} is safe but changed the content: the vertices changed")
+
+    monkeypatch.setattr(avalint.fixer, "_verify", failing)
+    result = run_fix(*where, "model.ava")
+    assert result.exit_code == 2 and "changed the content" in result.stderr
+    assert sorted(os.listdir(project)) == ["model.ava"]
+    assert (project / "model.ava").read_bytes() == data
+
+
+def test_an_unchanged_file_written_with_o_is_read_again(project):
+    data = clean(large_end_id())
+    (project / "model.ava").write_bytes(data)
+    result = run_fix("-o", "fixed.ava", "model.ava")
+    assert result.exit_code == 0, result.output
+    assert (project / "fixed.ava").read_bytes() == data and leftovers(project) == []
+
+
+@pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
+def test_a_temporary_file_cut_short_leaves_the_file_and_says_why(project, where):
+    """A real partial write of the temporary file (RLIMIT_FSIZE: write() fails with EFBIG part way):
+    the bytes are then held in memory, and the write of them fails as it says."""
+    model = samples.grid(10, 10)
+    model.end_id = b"XXXX"
+    data = dumps(model)
+    assert len(data) > 8192
+    (project / "model.ava").write_bytes(data)
+    script = (
+        "import resource, signal, sys\n"
+        "from avalint.cli import cli\n"
+        "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
+        "resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))\n"
+        "cli(sys.argv[1:])\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", script, "fix", "--isolated", *where, "model.ava"],
+        cwd=project, capture_output=True, text=True, timeout=120,
+    )
+    assert out.returncode == 2, out.stderr
+    assert "File too large" in out.stderr and "1 remaining" in out.stderr
+    assert sorted(os.listdir(project)) == ["model.ava"]
+    assert (project / "model.ava").read_bytes() == data
