@@ -22,8 +22,9 @@ Decisions the rules rely on (SPEC §2 is silent on them):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cached_property
+from typing import Any, Generic, TypeVar, overload
 
 import numpy as np
 
@@ -44,6 +45,37 @@ _STEP_FLOOR = 2.0 ** -(_CELL_BITS + 2)  # the shift step: a quarter of the fines
 # constant): a crafted crowd of nearby vertices cannot make it quadratic.
 PAIRS_PER_VERTEX = 64
 PAIRS_CONSTANT = 1 << 20
+
+
+_T = TypeVar("_T")
+
+
+class cached(Generic[_T]):
+    """``functools.cached_property`` without its lock: the value is written into the instance's
+    ``__dict__``, where later lookups find it before this (non-data) descriptor.
+
+    Python 3.11's ``cached_property`` takes an ``RLock`` on every first access, which
+    costs more than many of the analyses of a small model; an analysis computed twice
+    by two threads gives the same value, so nothing needs the lock.
+    """
+
+    def __init__(self, func: Callable[[Any], _T]) -> None:
+        self.func = func
+        self.name = func.__name__
+        self.__doc__ = func.__doc__
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, instance: None, owner: type | None = None) -> cached[_T]: ...
+    @overload
+    def __get__(self, instance: object, owner: type | None = None) -> _T: ...
+    def __get__(self, instance: object | None, owner: type | None = None) -> _T | cached[_T]:
+        if instance is None:
+            return self
+        value = instance.__dict__[self.name] = self.func(instance)
+        return value
 
 
 def format_number(value: float) -> str:
@@ -163,19 +195,19 @@ class EdgeTable:
     def __len__(self) -> int:
         return len(self.entry)
 
-    @cached_property
+    @cached
     def patch(self) -> np.ndarray:
         return self.entry >> 2
 
-    @cached_property
+    @cached
     def side(self) -> np.ndarray:
         return self.entry & 3
 
-    @cached_property
+    @cached
     def start(self) -> np.ndarray:
         return self.edge_start[self.entry]
 
-    @cached_property
+    @cached
     def end(self) -> np.ndarray:
         return self.edge_end[self.entry]
 
@@ -185,18 +217,17 @@ class EdgeTable:
         first = self.group_start[self.group_size == 2]
         return first, first + 1
 
-    @cached_property
+    @cached
     def boundary(self) -> np.ndarray:
         """Sorted positions of the edges used by one patch only."""
         return self.group_start[self.group_size == 1]
 
-    @cached_property
+    @cached
     def non_manifold(self) -> np.ndarray:
         """Group numbers of the edges used by more than two patches."""
-        return np.flatnonzero(self.group_size > 2)
+        return (self.group_size > 2).nonzero()[0]
 
 
-@dataclass(frozen=True)
 class SharedEdges:
     """The edges shared by exactly two patches, with their R9 comparison.
 
@@ -205,19 +236,102 @@ class SharedEdges:
     edge from the same vertex (AVA213), ``distance`` (M, 2) the distance between
     corresponding interior points in the matching order (NaN when one is not
     finite), ``start``/``end`` the vertices as the first patch walks the edge.
+    Each is worked out on first use from the two edge ids of every pair.
+
+    ``unequal`` lists the pairs whose distance is not 0 for certain: those whose
+    corresponding interior points are not all equal in float32 (all pairs when a
+    control point is not finite, where equal infinities are NaN apart). Only
+    these are measured; on a clean model the list is empty and ``distance`` is
+    never needed.
     """
 
-    first: np.ndarray
-    first_side: np.ndarray
-    second: np.ndarray
-    second_side: np.ndarray
-    same_direction: np.ndarray
-    distance: np.ndarray
-    start: np.ndarray
-    end: np.ndarray
+    def __init__(
+        self, first_edge: np.ndarray, second_edge: np.ndarray, table: EdgeTable, controls: np.ndarray, finite: bool
+    ) -> None:
+        self.first_edge, self.second_edge = first_edge, second_edge
+        self._table = table
+        self._points = controls.reshape(-1, 3)
+        self._finite = finite
 
     def __len__(self) -> int:
-        return len(self.first)
+        return len(self.first_edge)
+
+    @cached
+    def first(self) -> np.ndarray:
+        return self.first_edge >> 2
+
+    @cached
+    def second(self) -> np.ndarray:
+        return self.second_edge >> 2
+
+    @cached
+    def first_side(self) -> np.ndarray:
+        return (self.first_edge & 3).astype(np.int8)
+
+    @cached
+    def second_side(self) -> np.ndarray:
+        return (self.second_edge & 3).astype(np.int8)
+
+    @cached
+    def start(self) -> np.ndarray:
+        return self._table.edge_start[self.first_edge]
+
+    @cached
+    def end(self) -> np.ndarray:
+        return self._table.edge_end[self.first_edge]
+
+    @cached
+    def same_direction(self) -> np.ndarray:
+        return self.start == self._table.edge_start[self.second_edge]
+
+    def _interior_points(self, part: slice | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The (m, 2, 3) interior points of the first and of the second edge of the pairs ``part``, the
+        second's in the order that matches the first's (R9: reversed when they walk the edge oppositely)."""
+        records = _point_records(self._points)
+        first, second = self.first_edge[part], self.second_edge[part]
+        # Rows of the flattened (P·12, 3) control array: 3·edge id + a per-side offset (see _SIDE_ROWS).
+        matched = (second & 3) | (self.same_direction[part].view(np.int8) << 2)
+        first_rows = np.take(_SIDE_ROWS, (first & 3) | 4).view(np.int32).reshape(-1, 2)
+        first_rows += (first * 3)[:, None]
+        second_rows = np.take(_SIDE_ROWS, matched).view(np.int32).reshape(-1, 2)
+        second_rows += (second * 3)[:, None]
+        dtype = self._points.dtype
+        return _take_points(records, first_rows, dtype), _take_points(records, second_rows, dtype)
+
+    @cached
+    def unequal(self) -> np.ndarray:
+        """Positions of the pairs whose distance may be other than 0 (see the class docstring)."""
+        if not self._finite:
+            return np.arange(len(self), dtype=np.intp)
+        found = []
+        # In slices of _PAIRS_AT_ONCE pairs: the temporaries stay a few hundred KB, reused from slice to slice.
+        for begin in range(0, len(self), _PAIRS_AT_ONCE):
+            first, second = self._interior_points(slice(begin, begin + _PAIRS_AT_ONCE))
+            differ = first != second
+            if differ.any():
+                found.append(differ.reshape(len(differ), 6).any(axis=1).nonzero()[0] + begin)
+        return np.concatenate(found) if found else np.zeros(0, np.intp)
+
+    @cached
+    def distance(self) -> np.ndarray:
+        distance = np.zeros((len(self), 2), np.float64)
+        unequal = self.unequal
+        for begin in range(0, len(unequal), _PAIRS_AT_ONCE):
+            pairs = unequal[begin : begin + _PAIRS_AT_ONCE]
+            first, second = self._interior_points(pairs)
+            with np.errstate(invalid="ignore", over="ignore"):
+                # In float64: the float32 difference of ±3e38 overflows to inf, which
+                # would read as non-finite and hide the widest crack of all.
+                difference = np.subtract(first, second, dtype=np.float64)
+                distance[pairs] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
+        return distance
+
+
+# By side, then by direction, the offsets of an edge's two interior rows from 3·edge id, as one int64 record:
+# 12·patch + EDGE_INTERIOR[side] = 3·(4·patch + side) + EDGE_INTERIOR[side] - 3·side. Entries 0-3 list the
+# points in reverse order (the second edge of a pair walked oppositely), 4-7 in walking order.
+_SIDE_OFFSETS = _INTERIOR32 - 3 * np.arange(4, dtype=np.int32)[:, None]
+_SIDE_ROWS = np.ascontiguousarray(np.concatenate([_SIDE_OFFSETS[:, ::-1], _SIDE_OFFSETS])).view(np.int64).reshape(-1)
 
 
 # A cell holding more points than this is searched for identical positions first.
@@ -249,7 +363,7 @@ def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> 
     keep = representative == np.arange(len(points))
     if keep.all():
         return None  # a crowd of distinct positions: the pair budget bounds it
-    return np.flatnonzero(keep), (np.cumsum(keep) - 1)[representative]
+    return keep.nonzero()[0], (np.cumsum(keep) - 1)[representative]
 
 
 # Up to this many finite vertices, AVA206 compares every pair (the grids cost more).
@@ -297,43 +411,43 @@ class Facts:
     def vertex_count(self) -> int:
         return len(self.model.vertices)
 
-    @cached_property
+    @cached
     def corners(self) -> np.ndarray:
         """(P, 4) int64 corner indices."""
         return np.asarray(self.model.patches.corners, np.int64).reshape(-1, 4)
 
-    @cached_property
+    @cached
     def all_corners_valid(self) -> bool:
         """Every corner of every patch is a valid index (the common case, checked cheaply)."""
         c = self.corners
         return not len(c) or (int(c.min()) >= 0 and int(c.max()) < self.vertex_count)
 
-    @cached_property
+    @cached
     def corner_valid(self) -> np.ndarray:
         """(P, 4): the corner is a vertex index, 0 <= index < N (AVA201 otherwise)."""
         if self.all_corners_valid:
             return np.ones(self.corners.shape, bool)
         return (self.corners >= 0) & (self.corners < self.vertex_count)
 
-    @cached_property
+    @cached
     def patch_valid(self) -> np.ndarray:
         """(P,): all four corners are valid indices."""
         if self.all_corners_valid:
             return np.ones(len(self.corners), bool)
         return np.all(self.corner_valid, axis=1)
 
-    @cached_property
+    @cached
     def patch_distinct(self) -> np.ndarray:
         """(P,): the four corner indices are pairwise distinct (AVA203 otherwise)."""
         ordered = np.sort(self.corners, axis=1)  # a repeated index sits next to itself
         return ~(ordered[:, 1:] == ordered[:, :-1]).any(axis=1)
 
-    @cached_property
+    @cached
     def vertices_finite(self) -> bool:
         """Every coordinate of every vertex is finite (the common case, checked in one pass)."""
         return all_finite(self.model.vertices)
 
-    @cached_property
+    @cached
     def vertex_finite(self) -> np.ndarray:
         """(N,): all three coordinates are finite."""
         vertices = self.model.vertices
@@ -341,7 +455,7 @@ class Facts:
             return np.ones(len(vertices), bool)
         return np.isfinite(vertices).all(axis=1)
 
-    @cached_property
+    @cached
     def vertex_used(self) -> np.ndarray:
         """(N,): some valid patch corner is this vertex (bone references do not count)."""
         used = np.zeros(self.vertex_count, bool)
@@ -351,7 +465,7 @@ class Facts:
             used[self.corners[self.corner_valid]] = True
         return used
 
-    @cached_property
+    @cached
     def bone_vertices(self) -> BoneVertices:
         """The bones' vertex lists as one table (AVA502–AVA505 and the weld of AVA206 read it)."""
         bones = self.model.bones
@@ -380,7 +494,7 @@ class Facts:
         bone = layout.bones[index]
         return bone.name_offset, bone.name_length
 
-    @cached_property
+    @cached
     def bone_vertex_repeated(self) -> bool:
         """Some vertex index is listed more than once by the bones, twice by one or by several
         (AVA503, AVA504): one count per vertex, instead of sorting every listing."""
@@ -388,7 +502,7 @@ class Facts:
         listed = table.vertex[table.valid]
         return len(listed) > 1 and int(np.bincount(listed).max()) > 1
 
-    @cached_property
+    @cached
     def vertex_referenced(self) -> np.ndarray:
         """(N,): a valid patch corner or bone vertex index names this vertex."""
         table = self.bone_vertices
@@ -399,12 +513,12 @@ class Facts:
         return referenced
 
     # -- material attributes (R7) ---------------------------------------------
-    @cached_property
+    @cached
     def attributes_finite(self) -> bool:
         """No NaN or infinity among the attributes of any patch."""
         return all_finite(self.model.patches.attributes)
 
-    @cached_property
+    @cached
     def attribute_range(self) -> tuple[np.ndarray, np.ndarray]:
         """(16,) minimum and maximum of each attribute over all patches (NaN where one is NaN)."""
         attributes = self.model.patches.attributes
@@ -414,7 +528,7 @@ class Facts:
         return column_extremes(attributes)
 
     # -- extent and tolerances -------------------------------------------------
-    @cached_property
+    @cached
     def bounds(self) -> tuple[np.ndarray, np.ndarray] | None:
         """(min, max) float64 of the finite vertices, or None when there is none."""
         vertices = self.model.vertices
@@ -426,7 +540,7 @@ class Facts:
         low, high = column_extremes(finite)
         return low.astype(np.float64), high.astype(np.float64)
 
-    @cached_property
+    @cached
     def diagonal(self) -> float:
         """Length of the bounding-box diagonal of the finite vertices (0 when none)."""
         if self.bounds is None:
@@ -434,22 +548,22 @@ class Facts:
         low, high = self.bounds
         return float(np.linalg.norm(high - low))
 
-    @cached_property
+    @cached
     def edge_tolerance(self) -> float:
         """Absolute ``edge-tolerance``: the option times the diagonal."""
         return _tolerance(self.options.edge_tolerance, self.diagonal)
 
-    @cached_property
+    @cached
     def coincident_tolerance(self) -> float:
         """Absolute ``coincident-tolerance``: the option times the diagonal."""
         return _tolerance(self.options.coincident_tolerance, self.diagonal)
 
     # -- edges (R9) ------------------------------------------------------------
-    @cached_property
+    @cached
     def patch_in_edges(self) -> np.ndarray:
         """(P,): the patch takes part in edge analysis (see the module docstring)."""
         # Four distinct corners make four distinct edges: only the others can repeat a pair.
-        suspect = np.flatnonzero(~self.patch_distinct)
+        suspect = (~self.patch_distinct).nonzero()[0]
         if not len(suspect):
             return self.patch_valid
         corners = self.corners[suspect]
@@ -464,14 +578,14 @@ class Facts:
         take[suspect[twice]] = False
         return take
 
-    @cached_property
+    @cached
     def edges(self) -> EdgeTable:
         """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
         # np.take along an axis: about twice as fast as fancy indexing the columns.
         # The file's own int32 corners: int32 edge columns and ids keep the table
         # (retained while the rules run) at half the size of int64 ones.
         corners = self.model.patches.corners
-        edge_start = np.take(corners, _EDGE_START, axis=1).reshape(-1)
+        edge_start = corners.reshape(-1)  # R9: edge k of a patch starts at its corner k
         edge_end = np.take(corners, _EDGE_END, axis=1).reshape(-1)
         entries = None if self._every_edge_taken else self._taken_edges(edge_start, edge_end)
         start = edge_start if entries is None else edge_start[entries]
@@ -486,7 +600,7 @@ class Facts:
         boundary = np.empty(len(key), bool)
         boundary[:1] = True
         np.not_equal(key[1:], key[:-1], out=boundary[1:])
-        group_start = np.flatnonzero(boundary).astype(np.int32)
+        group_start = boundary.nonzero()[0].astype(np.int32)
         group_size = np.empty(len(group_start), np.int32)
         np.subtract(group_start[1:], group_start[:-1], out=group_size[:-1])
         group_size[-1:] = len(key) - group_start[-1:]
@@ -507,60 +621,22 @@ class Facts:
     def _taken_edges(self, edge_start: np.ndarray, edge_end: np.ndarray) -> np.ndarray | None:
         """The edge ids in edge analysis (None: all of them)."""
         take = np.repeat(self.patch_in_edges, 4) & (edge_start != edge_end)
-        return None if take.all() else np.flatnonzero(take)
+        return None if take.all() else take.nonzero()[0].astype(np.int32)
 
-    def interior_rows(self) -> np.ndarray:
-        """(4·P,) int64 records of two int32 rows of the flattened (P·12, 3) control array, by
-        edge id: the edge's interior points in walking order (R9). One table, gathered per pair."""
-        patches = len(self.model.patches.corners)
-        # int32: P·12 < 2**31 for any file under 40 GB.
-        rows = (np.arange(patches, dtype=np.int32) * len(L.CONTROL_NAMES))[:, None, None] + _INTERIOR32[None]
-        return rows.reshape(-1).view(np.int64)
+    @cached
+    def controls_finite(self) -> bool:
+        """Every coordinate of every control point is finite (AVA202, and the shortcut of ``shared``)."""
+        return all_finite(self.model.patches.controls)
 
-    @cached_property
+    @cached
     def shared(self) -> SharedEdges:
         """The two-patch edges and how their interior points compare (R9)."""
         table = self.edges
         a, b = table.pairs
-        first_edge, second_edge = table.entry[a], table.entry[b]
-        start = table.edge_start[first_edge]
-        same = start == table.edge_start[second_edge]
-        flat = self.model.patches.controls.reshape(-1, 3)
-        records = _point_records(flat)
-        rows = self.interior_rows()
-        distance = np.empty((len(first_edge), 2), np.float64)
-        # In slices of _PAIRS_AT_ONCE edges: the temporaries (rows, points, differences)
-        # stay a few MB instead of several times the size of the control array.
-        for begin in range(0, len(distance), _PAIRS_AT_ONCE):
-            part = slice(begin, begin + _PAIRS_AT_ONCE)
-            first_rows = np.take(rows, first_edge[part]).view(np.int32).reshape(-1, 2)
-            second_rows = np.take(rows, second_edge[part]).view(np.int32).reshape(-1, 2)
-            # R9: opposite walking directions match in reverse order, the same direction in the same order.
-            second_rows = np.where(same[part, None], second_rows, second_rows[:, ::-1])
-            with np.errstate(invalid="ignore", over="ignore"):
-                # In float64: the float32 difference of ±3e38 overflows to inf, which
-                # would read as non-finite and hide the widest crack of all.
-                difference = np.subtract(
-                    _take_points(records, first_rows, flat.dtype),
-                    _take_points(records, second_rows, flat.dtype),
-                    dtype=np.float64,
-                )
-                distance[part] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
-        first_patch, first_side = first_edge >> 2, (first_edge & 3).astype(np.int8)
-        second_patch, second_side = second_edge >> 2, (second_edge & 3).astype(np.int8)
-        return SharedEdges(
-            first=first_patch,
-            first_side=first_side,
-            second=second_patch,
-            second_side=second_side,
-            same_direction=same,
-            distance=distance,
-            start=start,
-            end=table.edge_end[first_edge],
-        )
+        return SharedEdges(table.entry[a], table.entry[b], table, self.model.patches.controls, self.controls_finite)
 
     # -- coincident vertices (AVA206) ------------------------------------------
-    @cached_property
+    @cached
     def coincident_with(self) -> np.ndarray:
         """(N,) int64: the lowest-indexed vertex within ``coincident-tolerance`` of each vertex.
 
@@ -569,7 +645,7 @@ class Facts:
         """
         n = self.vertex_count
         lowest = np.arange(n, dtype=np.int64)
-        finite = lowest.copy() if self.vertices_finite else np.flatnonzero(self.vertex_finite)
+        finite = lowest.copy() if self.vertices_finite else self.vertex_finite.nonzero()[0]
         if len(finite) < 2:
             return lowest
         tolerance = self.coincident_tolerance
@@ -636,7 +712,7 @@ class Facts:
                     ]
                 merged = True
             run_first = np.maximum.accumulate(np.where(starts, np.arange(len(key)), 0))
-            crowded = np.flatnonzero(~starts)
+            crowded = (~starts).nonzero()[0]
             compare(order[run_first[crowded]], order[crowded])  # every point with the first of its cell, in one step
             budget -= len(crowded)
             # Sorted positions i whose point d places on shares its cell: those of d + 1 are among those of d.

@@ -55,16 +55,18 @@ RULE = Rule(
 def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     shared = facts.shared
+    if not len(shared.unequal):
+        return  # the common case: every shared edge's interior points are equal, 0 apart
     tolerance = facts.edge_tolerance
     if not (shared.distance > tolerance).any():
-        return  # the common case: no pair apart beyond tolerance (NaN compares false)
+        return  # no pair apart beyond tolerance (NaN compares false)
     with np.errstate(invalid="ignore"):
         # Two columns: elementwise on them is much faster than a reduction along axis 1.
         first_gap, second_gap = shared.distance[:, 0], shared.distance[:, 1]
         finite = np.isfinite(first_gap) & np.isfinite(second_gap)
         cracked = finite & (np.maximum(first_gap, second_gap) > tolerance)
     controls = ctx.model.patches.controls
-    for pair in np.flatnonzero(cracked).tolist():
+    for pair in cracked.nonzero()[0].tolist():
         first, second = int(shared.first[pair]), int(shared.second[pair])
         first_side, second_side = int(shared.first_side[pair]), int(shared.second_side[pair])
         same = bool(shared.same_direction[pair])

@@ -30,7 +30,7 @@ import numpy as np
 
 from avalint.codec import layout as L
 from avalint.diagnostics import Severity
-from avalint.facts import all_finite, format_point
+from avalint.facts import format_point
 from avalint.rule import Context, Problem, Rule
 
 RULE = Rule(
@@ -44,16 +44,16 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     vertices = ctx.model.vertices
-    bad_vertices = [] if ctx.facts.vertices_finite else np.flatnonzero(~ctx.facts.vertex_finite).tolist()
+    bad_vertices = [] if ctx.facts.vertices_finite else (~ctx.facts.vertex_finite).nonzero()[0].tolist()
     for vertex in bad_vertices:
         yield Problem(
             f"/vertices/{vertex}",
             f"vertex {vertex} is {format_point(vertices[vertex])}: every coordinate must be a finite number; "
             "re-export the model or correct the vertex",
         )
-    controls = ctx.model.patches.controls
-    if all_finite(controls):
+    if ctx.facts.controls_finite:
         return
+    controls = ctx.model.patches.controls
     bad = ~np.isfinite(controls).all(axis=2)
     for patch, control in np.argwhere(bad).tolist():
         name = L.CONTROL_NAMES[control]
