@@ -250,12 +250,21 @@ class SharedEdges:
     """
 
     def __init__(
-        self, first_edge: np.ndarray, second_edge: np.ndarray, table: EdgeTable, controls: np.ndarray, finite: bool
+        self,
+        first_edge: np.ndarray,
+        second_edge: np.ndarray,
+        table: EdgeTable,
+        controls: np.ndarray,
+        *,
+        finite: bool,
+        small: bool,
     ) -> None:
         self.first_edge, self.second_edge = first_edge, second_edge
         self._table = table
+        self._controls = controls
         self._points = controls.reshape(-1, 3)
-        self._finite = finite
+        self._finite = finite  # every control point is finite
+        self._small = small  # few patches: a table of every edge's points costs less than the index arithmetic
 
     def __len__(self) -> int:
         return len(self.first_edge)
@@ -302,11 +311,21 @@ class SharedEdges:
         dtype = self._points.dtype
         return _take_points(records, first_rows, dtype), _take_points(records, second_rows, dtype)
 
+    def _all_interior_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """``_interior_points`` of every pair, from a table of every edge's interior points: a few calls
+        on a small model, where the index arithmetic costs more than the table."""
+        by_edge = np.take(self._controls, _INTERIOR_COLUMNS, axis=1).reshape(-1, 2, 3)
+        first, second = by_edge[self.first_edge], by_edge[self.second_edge]
+        return first, np.where(self.same_direction[:, None, None], second, second[:, ::-1])
+
     @cached
     def unequal(self) -> np.ndarray:
         """Positions of the pairs whose distance may be other than 0 (see the class docstring)."""
         if not self._finite:
             return np.arange(len(self), dtype=np.intp)
+        if self._small:
+            first, second = self._all_interior_points()
+            return (first != second).reshape(len(first), 6).any(axis=1).nonzero()[0]
         found = []
         # In slices of _PAIRS_AT_ONCE pairs: the temporaries stay a few hundred KB, reused from slice to slice.
         for begin in range(0, len(self), _PAIRS_AT_ONCE):
@@ -334,6 +353,7 @@ class SharedEdges:
 # By side, then by direction, the offsets of an edge's two interior rows from 3·edge id, as one int64 record:
 # 12·patch + EDGE_INTERIOR[side] = 3·(4·patch + side) + EDGE_INTERIOR[side] - 3·side. Entries 0-3 list the
 # points in reverse order (the second edge of a pair walked oppositely), 4-7 in walking order.
+_INTERIOR_COLUMNS = _INTERIOR32.reshape(-1)  # each side's two interior control points, side after side
 _SIDE_OFFSETS = _INTERIOR32 - 3 * np.arange(4, dtype=np.int32)[:, None]
 _SIDE_ROWS = np.ascontiguousarray(np.concatenate([_SIDE_OFFSETS[:, ::-1], _SIDE_OFFSETS])).view(np.int64).reshape(-1)
 
@@ -710,7 +730,10 @@ class Facts:
         """The two-patch edges and how their interior points compare (R9)."""
         table = self.edges
         a, b = table.pairs
-        return SharedEdges(table.entry[a], table.entry[b], table, self.model.patches.controls, self.controls_finite)
+        controls = self.model.patches.controls
+        return SharedEdges(
+            table.entry[a], table.entry[b], table, controls, finite=self.controls_finite, small=self.small
+        )
 
     # -- coincident vertices (AVA206) ------------------------------------------
     @cached
@@ -720,23 +743,27 @@ class Facts:
         A vertex with nothing lower within tolerance maps to itself; a vertex
         with a non-finite coordinate always does.
         """
-        n = self.vertex_count
-        lowest = np.arange(n, dtype=np.int64)
-        finite = lowest.copy() if self.vertices_finite else self.vertex_finite.nonzero()[0]
+        lowest = np.arange(self.vertex_count, dtype=np.int64)
+        every = self.vertices_finite
+        finite = lowest if every else self.vertex_finite.nonzero()[0]  # lowest, read only: every vertex
         if len(finite) < 2:
             return lowest
         tolerance = self.coincident_tolerance
         if tolerance >= self.diagonal:
             # No two finite vertices are farther apart than the diagonal: all of them coincide.
-            lowest[finite] = finite[0]
-            return lowest
-        vertices = self.model.vertices if len(finite) == n else self.model.vertices[finite]
+            coincide = lowest.copy()
+            coincide[finite] = finite[0]
+            return coincide
+        vertices = self.model.vertices if every else self.model.vertices[finite]
         if len(finite) > ALL_PAIRS and self._apart_in_every_grid(vertices, tolerance):
             return lowest  # the common case: no two vertices share a cell in any grid, so none is near another
         points = vertices.astype(np.float64)
         points += 0.0  # -0.0 -> 0.0
         search = _all_pairs_lowest if len(finite) <= ALL_PAIRS else self._near_lowest
-        lowest[finite] = search(points, finite, tolerance)
+        found = search(points, finite, tolerance)  # a new array
+        if every:
+            return found
+        lowest[finite] = found
         return lowest
 
     def _step(self, tolerance: float) -> float:

@@ -7,6 +7,7 @@ import math
 from unittest import mock
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -86,10 +87,13 @@ def _same(found: list[tuple], expected: list[tuple]) -> bool:
     )
 
 
+@pytest.mark.parametrize("small", [0, facts_module.SMALL_PATCHES], ids=["general", "small"])
 @settings(max_examples=150)
-@given(small_models())
-def test_shared_edges_and_their_distances_are_those_of_the_spec(model):
-    assert _same(_shared(model), _reference_shared(model))
+@given(model=small_models())
+def test_shared_edges_and_their_distances_are_those_of_the_spec(model, small):
+    assert len(model.patches) <= facts_module.SMALL_PATCHES
+    with mock.patch.object(facts_module, "SMALL_PATCHES", small):
+        assert _same(_shared(model), _reference_shared(model))
 
 
 @settings(max_examples=60)
@@ -105,7 +109,7 @@ def test_only_the_pairs_listed_unequal_are_measured_and_the_others_are_zero_apar
 @given(small_models(), st.sampled_from([1, 2, 3, 5]))
 def test_slices_of_any_size_give_the_same_pairs_and_distances(model, size):
     expected = _shared(model)
-    with mock.patch.object(facts_module, "_PAIRS_AT_ONCE", size):
+    with mock.patch.object(facts_module, "_PAIRS_AT_ONCE", size), mock.patch.object(facts_module, "SMALL_PATCHES", 0):
         assert _same(_shared(model), expected)
 
 
