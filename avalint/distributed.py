@@ -24,6 +24,8 @@ import logging
 import multiprocessing
 import os
 import signal
+import subprocess
+import sys
 import threading
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
@@ -242,12 +244,40 @@ def connect(address: str, workers: int) -> Iterator[Client]:
 def _workers_ignore_interrupts() -> Iterator[None]:
     """The worker processes of a local cluster start with Ctrl-C ignored, and keep it so (an ignored signal
     is inherited): Ctrl-C reaches the whole process group, and it is this process's to handle, by closing
-    the cluster. One pressed in the seconds the cluster takes to start is lost."""
+    the cluster. One pressed in the seconds the cluster takes to start ends a watcher meanwhile (this
+    process ignores it then), and is raised as ``KeyboardInterrupt`` once the cluster is up."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    watcher = _interrupt_watcher()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+        pressed = _pressed(watcher)
+    if pressed:
+        raise KeyboardInterrupt
+
+
+def _interrupt_watcher() -> subprocess.Popen | None:
+    """A process of this process group that waits for its standard input to close, unless Ctrl-C ends
+    it first (started before Ctrl-C is ignored here, it does not ignore it); None if it cannot start."""
+    waiting = "import sys; sys.stdin.buffer.read(1)"
+    try:
+        return subprocess.Popen([sys.executable, "-I", "-S", "-c", waiting], stdin=subprocess.PIPE,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except (OSError, ValueError):
+        return None
+
+
+def _pressed(watcher: subprocess.Popen | None) -> bool:
+    """Whether Ctrl-C ended the watcher (which ends now, if it has not)."""
+    if watcher is None:
+        return False
+    try:
+        if watcher.stdin is not None:
+            watcher.stdin.close()
+    except OSError:  # the watcher ended: its end of the pipe is closed
+        pass
+    return watcher.wait() == -signal.SIGINT

@@ -234,6 +234,16 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _ignores_interrupts(pid: int) -> bool:
+    """Whether the process has Ctrl-C (SIGINT) ignored now, as its status in /proc says."""
+    try:
+        with open(f"/proc/{pid}/status") as status:
+            fields = dict(line.split(":", 1) for line in status if ":" in line)
+    except OSError:
+        return False
+    return bool(int(fields.get("SigIgn", "0"), 16) & 1 << (signal.SIGINT - 1))
+
+
 @pytest.mark.slow
 def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
     names = many(project, 30)
@@ -248,8 +258,8 @@ def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
         cwd=project, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
     )
     deadline = time.monotonic() + 90
-    # Two Dask workers, a fork server and the child that hangs, at least.
-    while len(_descendants(process.pid)) < 4 and time.monotonic() < deadline:
+    # The cluster up (Ctrl-C no longer ignored); two Dask workers, a fork server and the child that hangs.
+    while (len(_descendants(process.pid)) < 4 or _ignores_interrupts(process.pid)) and time.monotonic() < deadline:
         time.sleep(0.2)
     time.sleep(2)
     started = _descendants(process.pid)
@@ -264,6 +274,30 @@ def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
         time.sleep(0.2)
     assert not [pid for pid in started if _alive(pid)]
 
+
+
+@pytest.mark.slow
+def test_ctrl_c_while_the_local_cluster_starts_is_not_lost(project):
+    many(project, 6)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--scheduler", "local", "."],
+        cwd=project, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+    )
+    deadline = time.monotonic() + 90
+    # The run ignores Ctrl-C only while its cluster's workers start: that is when it is pressed.
+    while not _ignores_interrupts(process.pid) and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert _ignores_interrupts(process.pid)
+    os.killpg(process.pid, signal.SIGINT)
+    started = _descendants(process.pid)
+    _, stderr = process.communicate(timeout=90)
+    assert process.returncode == 130, stderr
+    assert b"Traceback" not in stderr
+    assert "interrupted" in stderr.decode()
+    deadline = time.monotonic() + 30
+    while any(_alive(pid) for pid in started) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not [pid for pid in started if _alive(pid)]
 
 
 def test_the_readme_example_runs(project, address, capsys):
