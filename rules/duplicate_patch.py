@@ -85,11 +85,22 @@ def _corner_set_hash(corners: np.ndarray) -> np.ndarray:
     Equal cycles (in any rotation or direction) always hash alike; the few other
     patches that collide are told apart by the exact comparison.
     """
-    x = corners.astype(np.uint64) * np.uint64(0x9E3779B97F4A7C15)
-    x ^= x >> np.uint64(29)
-    x *= np.uint64(0xBF58476D1CE4E5B9)
-    x ^= x >> np.uint64(32)
-    return x.sum(axis=1, dtype=np.uint64)
+    # Column by column, in three reused buffers of P: no (P, 4) temporaries, no reduction along rows.
+    total = np.zeros(len(corners), np.uint64)
+    mixed, shifted = np.empty_like(total), np.empty_like(total)
+    for column in range(4):
+        np.multiply(corners[:, column], _MIX[0], out=mixed, dtype=np.uint64, casting="unsafe")
+        np.right_shift(mixed, _SHIFT[0], out=shifted)
+        mixed ^= shifted
+        mixed *= _MIX[1]
+        np.right_shift(mixed, _SHIFT[1], out=shifted)
+        mixed ^= shifted
+        total += mixed
+    return total
+
+
+_MIX = np.uint64(0x9E3779B97F4A7C15), np.uint64(0xBF58476D1CE4E5B9)
+_SHIFT = np.uint64(29), np.uint64(32)
 
 
 def check(ctx: Context) -> Iterator[Problem]:
