@@ -18,8 +18,8 @@ import sys
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-from avalint.config import relative_to_root
-from avalint.discovery import ALWAYS_EXCLUDED, STDIN, SUFFIX, Source, excluded
+from avalint.config import components, entry_excluded, relative_to_root
+from avalint.discovery import ALWAYS_EXCLUDED, STDIN, SUFFIX, Scope, Source, excluded
 
 FETCH_ADVICE = (
     "fetch the history first (actions/checkout with `fetch-depth: 0`, or `git fetch --unshallow`)"
@@ -136,17 +136,42 @@ def keep_changed(sources: Iterable[Source], changed: list[str]) -> Iterator[Sour
 
 
 def changed_sources(
-    paths: Iterable[str], changed: list[str], exclude: Iterable[str], root: Path, stdin_name: str | None = None
+    paths: Iterable[str],
+    changed: list[str],
+    exclude: Iterable[str],
+    root: Path,
+    stdin_name: str | None = None,
+    scope: Scope | None = None,
 ) -> list[Source]:
-    """The changed files under the directories and files named (``exclude`` applies, as to a walk)."""
+    """The changed files under the directories and files named, left out as a walk from the root would
+    leave them out: ``exclude`` (relative to ``root``), or with ``scope`` the globs in force in each
+    directory on the way (its closest configuration's, SPEC §5 hierarchy)."""
     paths = tuple(paths)
     patterns = (*ALWAYS_EXCLUDED, *exclude)
     tops = [os.path.realpath(path) for path in paths if path != STDIN]
     sources = [Source(stdin_name or STDIN, None)] if STDIN in paths else []
     for path in changed:
-        if _under(path, tops) and not excluded(path, patterns, root):
+        if not _under(path, tops):
+            continue
+        relative = relative_to_root(path, root)
+        if scope is None or os.path.isabs(relative):
+            left_out = excluded(path, patterns, root)
+        else:
+            left_out = _walked_past(str(root), relative, scope)
+        if not left_out:
             sources.append(Source(os.path.relpath(path), path))
     return sources
+
+
+def _walked_past(directory: str, relative: str, scope: Scope) -> bool:
+    """Whether a walk down from ``directory`` skips the file ``relative`` to it: each entry on the way
+    tested against the globs ``scope`` gives for the directory it is in, as ``discovery``'s walk tests it."""
+    for name in relative.split("/"):
+        globs, base = scope(directory)
+        if entry_excluded((*ALWAYS_EXCLUDED, *globs), components(relative_to_root(directory, base)), name):
+            return True
+        directory = os.path.join(directory, name)
+    return False
 
 
 def shard(sources: Iterable[Source], k: int, n: int, root: Path) -> Iterator[Source]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 
 import pytest
@@ -155,6 +156,34 @@ def test_changed_since_in_a_shallow_clone_lacking_the_revision_advises_fetch_dep
     assert result.exit_code == 2
     assert "shallow clone" in result.stderr and "fetch-depth: 0" in result.stderr
 
+
+
+def test_changed_sources_with_the_runs_scope_are_the_changed_files_a_walk_finds(repo, monkeypatch):
+    """SPEC §5: with ``scope``, each changed file is left out as its closest configuration's ``exclude`` says,
+    as a walk of the same tree leaves it out (``Run.exclusion`` gives those globs)."""
+    import functools
+
+    from avalint import selection
+    from avalint.commands.common import CommonOptions, resolve
+
+    write(repo / "avalint.toml", b'select = ["AVA105"]\n')
+    write(repo / "game" / "avalint.toml", b'select = ["AVA105"]\nexclude = ["generated"]\n')
+    for name in ("generated/x.ava", "game/generated/x.ava", "game/build/x.ava", "game/deep/generated.ava"):
+        write(repo / name, end_id_bytes())
+    # game/ replaces the default excludes (build) with its own; the top keeps the defaults
+    kept = ["game/build/x.ava", "game/deep/generated.ava", "generated/x.ava"]
+    expected = {(repo, "."): kept, (repo, "game"): kept[:2], (repo, "game/deep"): kept[1:2],
+                (repo / "game", "."): kept[:2], (repo / "game", "deep"): kept[1:2]}
+    for (where, top), files in expected.items():
+        monkeypatch.chdir(where)
+        run = resolve(CommonOptions())
+        changed = selection.changed_files("base")
+        walked = {os.path.realpath(source.path) for source in run.sources([top])}
+        scope = functools.partial(run.exclusion, cache_dir=None)
+        chosen = [os.path.realpath(source.path)
+                  for source in selection.changed_sources([top], changed, run.excludes(), run.root, scope=scope)]
+        assert chosen == sorted(walked & set(changed)), (where, top)
+        assert [os.path.relpath(path, repo) for path in chosen] == files, (where, top)
 
 # -- --shard ----------------------------------------------------------------------
 
