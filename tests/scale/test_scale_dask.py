@@ -244,6 +244,18 @@ def _ignores_interrupts(pid: int) -> bool:
     return bool(int(fields.get("SigIgn", "0"), 16) & 1 << (signal.SIGINT - 1))
 
 
+def _interrupted_leaving_nothing(process: subprocess.Popen, started: set[int]) -> None:
+    """The run stopped by Ctrl-C: exit 130, said plainly, and none of the processes it ``started`` left."""
+    _, stderr = process.communicate(timeout=90)
+    assert process.returncode == 130, stderr
+    assert b"Traceback" not in stderr
+    assert "interrupted" in stderr.decode()
+    deadline = time.monotonic() + 30
+    while any(_alive(pid) for pid in started) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not [pid for pid in started if _alive(pid)]
+
+
 @pytest.mark.slow
 def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
     names = many(project, 30)
@@ -265,15 +277,7 @@ def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
     started = _descendants(process.pid)
     assert len(started) >= 4
     os.killpg(process.pid, signal.SIGINT)
-    _, stderr = process.communicate(timeout=90)
-    assert process.returncode == 130
-    assert b"Traceback" not in stderr
-    assert "interrupted" in stderr.decode()
-    deadline = time.monotonic() + 30
-    while any(_alive(pid) for pid in started) and time.monotonic() < deadline:
-        time.sleep(0.2)
-    assert not [pid for pid in started if _alive(pid)]
-
+    _interrupted_leaving_nothing(process, started)
 
 
 @pytest.mark.slow
@@ -289,15 +293,7 @@ def test_ctrl_c_while_the_local_cluster_starts_is_not_lost(project):
         time.sleep(0.01)
     assert _ignores_interrupts(process.pid)
     os.killpg(process.pid, signal.SIGINT)
-    started = _descendants(process.pid)
-    _, stderr = process.communicate(timeout=90)
-    assert process.returncode == 130, stderr
-    assert b"Traceback" not in stderr
-    assert "interrupted" in stderr.decode()
-    deadline = time.monotonic() + 30
-    while any(_alive(pid) for pid in started) and time.monotonic() < deadline:
-        time.sleep(0.2)
-    assert not [pid for pid in started if _alive(pid)]
+    _interrupted_leaving_nothing(process, _descendants(process.pid))
 
 
 def test_the_readme_example_runs(project, address, capsys):
