@@ -211,10 +211,14 @@ class _Fixing:
 
         return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
 
-    def start(self, data: bytes | Contents) -> _State:
-        """The original version; with a store its bytes are let go once decoded (their digest kept)."""
+    def start(self, data: bytes | Contents, digest: bytes | None) -> _State:
+        """The original version; with a store its bytes are let go once decoded (their SHA-256 kept:
+        ``digest`` when the caller has it)."""
         held = data.take() if isinstance(data, Contents) else bytes(data)
-        version = _Version.of(held, keep=self.store is None)
+        if self.store is None:
+            version = _Version(held, len(held), None)
+        else:
+            version = _Version(None, len(held), hashlib.sha256(held).digest() if digest is None else digest)
         model = self.decode(held)
         del held
         return _State(version, model, self.check(model))
@@ -224,7 +228,8 @@ class _Fixing:
         its size and digest (the bytes are read back once the model from before the fix is gone)."""
         pieces = _Encoding(f"{self.file}: the model from the fix of {code} ({self.catalog[code].rule.name})", model)
         if self.store is None:
-            return _Version.of(b"".join(pieces), keep=True)
+            data = b"".join(pieces)
+            return _Version(data, len(data), None)
         self.store.write(pieces)
         return pieces.version()
 
@@ -282,10 +287,6 @@ class _Version:
     size: int
     digest: bytes | None
 
-    @classmethod
-    def of(cls, data: bytes, *, keep: bool) -> _Version:
-        return cls(data, len(data), None) if keep else cls(None, len(data), hashlib.sha256(data).digest())
-
     def same(self, other: _Version) -> bool:
         """The same bytes (compared whole when held, else by size and digest)."""
         if self.data is not None and other.data is not None:
@@ -311,6 +312,7 @@ def fix_bytes(
     explain: bool = False,
     max_rounds: int = MAX_ROUNDS,
     store: Store | None = None,
+    digest: bytes | None = None,
 ) -> FixResult:
     """Fix one file's bytes; never writes anything.
 
@@ -323,11 +325,12 @@ def fix_bytes(
     it, the result's ``stored`` describes them, and no version's bytes are kept
     once decoded (``engine.Contents`` hands the original over): a large file is
     fixed holding one model, and its bytes only while they are decoded.
+    ``digest`` is the SHA-256 of ``data``, when the caller has it already.
     """
     from avalint.registry import rules
 
     job = _Fixing(settings or Settings.default(), rules(), unsafe, file, store)
-    job.state = job.start(data)
+    job.state = job.start(data, digest)
     del data
     original = job.current().version
     if not job.current().model.complete:

@@ -46,14 +46,14 @@ def _error(message: str, reason: str | None = None) -> WriteError:
 
 @dataclass(frozen=True)
 class Snapshot:
-    """A file as read: its ``stat`` and a hash of its bytes, to compare with before replacing it."""
+    """A file as read: its ``stat`` and the SHA-256 of its bytes, to compare with before replacing it."""
 
     info: os.stat_result
     digest: bytes
 
 
 def _digest(data: bytes) -> bytes:
-    return hashlib.blake2b(data, digest_size=32).digest()
+    return hashlib.sha256(data).digest()
 
 
 def snapshot(path: str | os.PathLike, data: bytes | None = None, info: os.stat_result | None = None) -> Snapshot:
@@ -66,7 +66,7 @@ def snapshot(path: str | os.PathLike, data: bytes | None = None, info: os.stat_r
 def _digest_of(path: str) -> tuple[os.stat_result, bytes]:
     fd, info = open_regular(path)
     try:
-        digest = hashlib.blake2b(digest_size=32)
+        digest = hashlib.sha256()
         while part := os.read(fd, CHUNK):
             digest.update(part)
     finally:

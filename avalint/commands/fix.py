@@ -221,7 +221,7 @@ class _Fixing:
         show or write what came out."""
         from avalint.reporters import FileReport
 
-        result = self._fixed(source, given, kept, settings, staging)
+        result = self._fixed(source, given, kept, before, settings, staging)
         if result is None:
             return
         self.left.append((source, FileReport(source.display, source.path, result.size_after, list(result.remaining))))
@@ -260,7 +260,8 @@ class _Fixing:
                                                  unreadable(source.display, error, settings))))
             return None
 
-    def _fixed(self, source, given: bytes | Contents, kept: bytes | None, settings, staging: _Staging | None):
+    def _fixed(self, source, given: bytes | Contents, kept: bytes | None, before, settings,
+               staging: _Staging | None):
         """The ``FixResult`` of the file's bytes, or None after a fix failed (reported, nothing written)."""
         from avalint.engine import InternalError
         from avalint.fixer import fix_bytes
@@ -269,7 +270,8 @@ class _Fixing:
 
         try:
             fixer: Callable[..., FixResult] = salvage_fix if self.salvage else fix_bytes
-            store = {} if staging is None else {"store": staging}
+            # A store holds the fixed bytes; the snapshot's SHA-256 is that of the bytes handed over.
+            store = {} if staging is None else {"store": staging, "digest": None if before is None else before.digest}
             return fixer(given, settings, unsafe=self.run.unsafe_fixes_for(source), file=source.display,
                          explain=self.diff, **store)
         except (InternalError, WriteError) as error:  # WriteError: the store's temporary file could not be read
