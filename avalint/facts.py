@@ -688,32 +688,30 @@ class Facts:
         start = edge_start if entries is None else edge_start[entries]
         end = edge_end if entries is None else edge_end[entries]
         # N < 2**31, so low * N + high fits in int64.
-        key = np.minimum(start, end).astype(np.int64)
+        key = np.minimum(start, end, dtype=np.int64)
         key *= max(self.vertex_count, 1)
         key += np.maximum(start, end)
         # Stable: ascending edge id within a pair. 4·P < 2**31 for any file under 100 GB.
         order = np.argsort(key, kind="stable").astype(np.int32)
         key = key[order]
-        boundary = np.empty(len(key), bool)
-        boundary[:1] = True
-        np.not_equal(key[1:], key[:-1], out=boundary[1:])
-        group_start = boundary.nonzero()[0].astype(np.int32)
-        group_size = np.empty(len(group_start), np.int32)
-        np.subtract(group_start[1:], group_start[:-1], out=group_size[:-1])
-        group_size[-1:] = len(key) - group_start[-1:]
+        # Where each group of equal keys starts, and the end of the last one.
+        limit = np.empty(len(key) + 1, bool)
+        limit[0] = limit[-1] = True
+        np.not_equal(key[1:], key[:-1], out=limit[1:-1])
+        limits = limit.nonzero()[0].astype(np.int32)
         return EdgeTable(
             entry=order if entries is None else entries[order],
             edge_start=edge_start,
             edge_end=edge_end,
-            group_start=group_start,
-            group_size=group_size,
+            group_start=limits[:-1],
+            group_size=limits[1:] - limits[:-1],
         )
 
     @property
     def _every_edge_taken(self) -> bool:
         """Every patch has four valid, distinct corners: all its edges are in the edge analysis and
         none is collapsed (the common case, known without a pass over the edges)."""
-        return self.all_corners_valid and self.patch_in_edges is self.patch_valid
+        return self.all_corners_valid and self.all_patches_distinct  # then patch_in_edges is patch_valid
 
     def _taken_edges(self, edge_start: np.ndarray, edge_end: np.ndarray) -> np.ndarray | None:
         """The edge ids in edge analysis (None: all of them)."""
