@@ -147,7 +147,7 @@ def _point_records(points: np.ndarray) -> np.ndarray:
 def _take_points(records: np.ndarray, rows: np.ndarray, dtype) -> np.ndarray:
     """``points[rows]`` (shape ``rows.shape + (3,)``): one record a point is about twice
     as fast as numpy's fancy indexing of rows."""
-    return np.take(records, rows).view(dtype).reshape(*rows.shape, 3)
+    return records.take(rows).view(dtype).reshape(*rows.shape, 3)
 
 
 def column_extremes(array: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -304,9 +304,9 @@ class SharedEdges:
         first, second = self.first_edge[part], self.second_edge[part]
         # Rows of the flattened (P·12, 3) control array: 3·edge id + a per-side offset (see _SIDE_ROWS).
         matched = (second & 3) | (self.same_direction[part].view(np.int8) << 2)
-        first_rows = np.take(_SIDE_ROWS, (first & 3) | 4).view(np.int32).reshape(-1, 2)
+        first_rows = _SIDE_ROWS.take((first & 3) | 4).view(np.int32).reshape(-1, 2)
         first_rows += (first * 3)[:, None]
-        second_rows = np.take(_SIDE_ROWS, matched).view(np.int32).reshape(-1, 2)
+        second_rows = _SIDE_ROWS.take(matched).view(np.int32).reshape(-1, 2)
         second_rows += (second * 3)[:, None]
         dtype = self._points.dtype
         return _take_points(records, first_rows, dtype), _take_points(records, second_rows, dtype)
@@ -314,7 +314,7 @@ class SharedEdges:
     def _all_interior_points(self) -> tuple[np.ndarray, np.ndarray]:
         """``_interior_points`` of every pair, from a table of every edge's interior points: a few calls
         on a small model, where the index arithmetic costs more than the table."""
-        by_edge = np.take(self._controls, _INTERIOR_COLUMNS, axis=1).reshape(-1, 2, 3)
+        by_edge = interior_by_edge(self._controls)
         first, second = by_edge[self.first_edge], by_edge[self.second_edge]
         return first, np.where(self.same_direction[:, None, None], second, second[:, ::-1])
 
@@ -348,6 +348,11 @@ class SharedEdges:
                 difference = np.subtract(first, second, dtype=np.float64)
                 distance[pairs] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return distance
+
+
+def interior_by_edge(controls: np.ndarray) -> np.ndarray:
+    """(4·P, 2, 3): the two interior control points of every edge, by edge id, in walking order (R9)."""
+    return controls.take(_INTERIOR_COLUMNS, axis=1).reshape(-1, 2, 3)
 
 
 # By side, then by direction, the offsets of an edge's two interior rows from 3·edge id, as one int64 record:
@@ -420,7 +425,7 @@ def _all_pairs_lowest(points: np.ndarray, index: np.ndarray, tolerance: float) -
     """For each of a few points, the lowest of ``index`` among the points within tolerance of it."""
     difference = points[:, None, :] - points[None, :, :]
     near = np.sqrt(np.einsum("ijk,ijk->ij", difference, difference)) <= tolerance
-    return index[np.argmax(near, axis=0)]  # near[j, j]: the first True is the lowest
+    return index[near.argmax(axis=0)]  # near[j, j]: the first True is the lowest
 
 
 def all_distinct(key: np.ndarray) -> bool:
@@ -678,22 +683,14 @@ class Facts:
     @cached
     def edges(self) -> EdgeTable:
         """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
-        # np.take along an axis: about twice as fast as fancy indexing the columns.
+        # take along an axis: about twice as fast as fancy indexing the columns.
         # The file's own int32 corners: int32 edge columns and ids keep the table
         # (retained while the rules run) at half the size of int64 ones.
-        corners = self.model.patches.corners
-        edge_start = corners.reshape(-1)  # R9: edge k of a patch starts at its corner k
-        edge_end = np.take(corners, _EDGE_END, axis=1).reshape(-1)
+        edge_start, edge_end = self._edge_ends
         entries = None if self._every_edge_taken else self._taken_edges(edge_start, edge_end)
         start = edge_start if entries is None else edge_start[entries]
         end = edge_end if entries is None else edge_end[entries]
-        # N < 2**31, so low * N + high fits in int64.
-        key = np.minimum(start, end, dtype=np.int64)
-        key *= max(self.vertex_count, 1)
-        key += np.maximum(start, end)
-        # Stable: ascending edge id within a pair. 4·P < 2**31 for any file under 100 GB.
-        order = np.argsort(key, kind="stable").astype(np.int32)
-        key = key[order]
+        order, key = self._sorted_keys(start, end)
         # Where each group of equal keys starts, and the end of the last one.
         limit = np.empty(len(key) + 1, bool)
         limit[0] = limit[-1] = True
@@ -706,6 +703,40 @@ class Facts:
             group_start=limits[:-1],
             group_size=limits[1:] - limits[:-1],
         )
+
+    @cached
+    def _edge_ends(self) -> tuple[np.ndarray, np.ndarray]:
+        """(4·P,) the vertices each edge is walked from and to, by edge id (4·patch + side)."""
+        corners = self.model.patches.corners
+        return corners.reshape(-1), corners.take(_EDGE_END, axis=1).reshape(-1)  # R9: edge k starts at corner k
+
+    def _sorted_keys(self, start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(order, sorted keys) of edges by unordered vertex pair, low·N + high (< 2**63: N < 2**31); stable:
+        ascending edge id within a pair. The order is int32: 4·P < 2**31 for any file under 100 GB."""
+        key = np.minimum(start, end, dtype=np.int64)
+        key *= max(self.vertex_count, 1)
+        key += np.maximum(start, end)
+        order = key.argsort(kind="stable").astype(np.int32)
+        return order, key[order]
+
+    @cached
+    def edges_clean(self) -> bool:
+        """True for a small model with nothing for AVA211–AVA213 to report, known without the edge table: every
+        edge bounds at most two patches, which walk it in opposite directions and have equal interior points
+        there. False when that is not so, or not known (a large model, invalid or repeated corners)."""
+        if not (self.small and self._every_edge_taken and self.controls_finite):
+            return False
+        start, end = self._edge_ends
+        order, key = self._sorted_keys(start, end)
+        same = key[1:] == key[:-1]
+        if (same[1:] & same[:-1]).any():
+            return False  # three uses of one edge (AVA212)
+        pair = same.nonzero()[0]
+        first, second = order[pair], order[pair + 1]
+        if (start[first] == start[second]).any():
+            return False  # walked in the same direction (AVA213)
+        by_edge = interior_by_edge(self.model.patches.controls)
+        return bool((by_edge[first] == by_edge[second][:, ::-1]).all())  # opposite walks: reversed order (R9)
 
     @property
     def _every_edge_taken(self) -> bool:

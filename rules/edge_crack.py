@@ -54,6 +54,8 @@ RULE = Rule(
 
 def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
+    if facts.edges_clean:
+        return  # a small clean model, known without the edge table
     shared = facts.shared
     if not len(shared.unequal):
         return  # the common case: every shared edge's interior points are equal, 0 apart

@@ -39,6 +39,8 @@ RULE = Rule(
 
 
 def check(ctx: Context) -> Iterator[Problem]:
+    if ctx.facts.edges_clean:
+        return  # a small clean model, known without the edge table
     shared = ctx.facts.shared
     for pair in shared.same_direction.nonzero()[0].tolist():
         first, second = int(shared.first[pair]), int(shared.second[pair])

@@ -40,6 +40,8 @@ RULE = Rule(
 
 
 def check(ctx: Context) -> Iterator[Problem]:
+    if ctx.facts.edges_clean:
+        return  # a small clean model, known without the edge table
     table = ctx.facts.edges
     for group in table.non_manifold.tolist():
         start = int(table.group_start[group])

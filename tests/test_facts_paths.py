@@ -135,11 +135,11 @@ def odd_models(draw: st.DrawFn) -> Model:
 
 
 def _summary(model: Model) -> dict:
-    """What the clean-model checks decide, and what AVA203, AVA204 and AVA205 find."""
+    """What the clean-model checks decide, and what the rules that read them find."""
     from avalint.engine import Settings, check_model
 
     facts = Facts(model, Options())
-    found = check_model(model, Settings(frozenset({"AVA203", "AVA204", "AVA205"})))
+    found = check_model(model, Settings(frozenset({"AVA203", "AVA204", "AVA205", "AVA211", "AVA212", "AVA213"})))
     return {
         "corners": facts.all_corners_valid,
         "distinct": facts.all_patches_distinct,
@@ -156,6 +156,27 @@ def test_the_checks_of_a_small_model_decide_as_the_general_ones(model):
         general = _summary(model)
     assert _summary(model) == general
     assert general["distinct"] == all(len(set(c)) == 4 for c in model.patches.corners.tolist())
+    if Facts(model, Options()).edges_clean:
+        assert not [code for code, _, _ in general["found"] if code in ("AVA211", "AVA212", "AVA213")]
+
+
+def test_a_small_clean_model_is_known_clean_without_the_edge_table():
+    for model in (samples.cube(), samples.grid(4, 3)):
+        facts = Facts(model, Options())
+        assert facts.edges_clean and "edges" not in facts.__dict__
+    flipped = samples.cube()
+    flipped.patches.corners[0] = flipped.patches.corners[0][::-1]
+    assert not Facts(flipped, Options()).edges_clean
+
+
+def test_an_edge_of_three_patches_is_not_clean_though_each_two_of_them_look_so():
+    from avalint.engine import Settings, check_model
+
+    # A fin on the edge 1-4 of grid(2, 1): walked 1 -> 4, 4 -> 1, 1 -> 4, with the same interior points.
+    vertices = np.vstack([samples.grid(2, 1).vertices, [[1, 0, 1], [1, 1, 1]]]).astype(np.float32)
+    model = Model(vertices=vertices, patches=samples.patches_for(vertices, [[0, 1, 4, 3], [1, 2, 5, 4], [1, 4, 7, 6]]))
+    assert not Facts(model, Options()).edges_clean
+    assert [d.code for d in check_model(model, Settings(frozenset({"AVA212"})))] == ["AVA212"]
 
 
 @settings(max_examples=100)
