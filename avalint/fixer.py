@@ -360,16 +360,14 @@ def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> A
     """The fix of ``code`` applied and verified, ``job.state`` the file it wrote; None when the fix left
     the bytes as they were (then each finding it was given must be one another rule's fix repairs)."""
     before = job.current()
-    fixed = _fixed_model(job, code, before.model, problems)
+    version = job.encode(code, _fixed_model(job, code, before.model, problems))
+    if version.same(before.version):
+        _verify_repaired(job, code, before.found)
+        return None
     # What the verification needs of the model from before the fix: its content, the large arrays
     # as digests when a store holds the bytes (all of it, to describe the changes, with ``explain``).
     safe = job.catalog[code].rule.fix_applicability is Applicability.SAFE
     content = _Content(before.model, digests=job.store is not None) if safe else None
-    version = job.encode(code, fixed)
-    del fixed
-    if version.same(before.version):
-        _verify_repaired(job, code, before.found)
-        return None
     if job.store is not None and job.diagnostics_before is None:
         job.diagnostics_before = tuple(diagnostics_of(before.found, before.model, job.file, job.settings))
     old = before.model if explain else None
