@@ -133,8 +133,9 @@ def _tar_entries(archive: str) -> list[Entry]:
 
 
 def _open_archive(archive: str) -> tuple[BinaryIO, Identity]:
-    """The archive opened once, as a regular file (``reading.open_regular``: a FIFO or a device swapped
-    in since it was named is refused, never opened for reading or waited on), and its identity."""
+    """The archive (or a local file named by URL) opened once, as a regular file (``reading.open_regular``:
+    a FIFO or a device swapped in since it was named is refused, never opened for reading or waited on),
+    and its identity."""
     from avalint.reading import open_regular
 
     fd, info = open_regular(archive)
@@ -160,9 +161,7 @@ def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> byt
 
 def _open_member(member: Member | Remote, limit: int) -> IO[bytes]:
     if isinstance(member, Remote):
-        import fsspec
-
-        return fsspec.open(member.url, "rb").open()
+        return _open_remote(member.url)
     stream, identity = _open_archive(member.archive)
     if member.span is not None and member.span[0] == identity:
         with stream:
@@ -174,6 +173,17 @@ def _open_member(member: Member | Remote, limit: int) -> IO[bytes]:
     if found is None:
         raise _problem("not a regular member")
     return found
+
+
+def _open_remote(url: str) -> IO[bytes]:
+    """The file behind ``url``; a local one (``file://``) opened as a named path is, as a regular file."""
+    import fsspec
+    from fsspec.implementations.local import LocalFileSystem
+
+    fs, path = fsspec.core.url_to_fs(url)
+    if isinstance(fs, LocalFileSystem):  # a FIFO or a device is refused, never waited on or read
+        return _open_archive(path)[0]
+    return fsspec.open(url, "rb").open()
 
 
 def _span(stream: BinaryIO, start: int, size: int, limit: int) -> io.BytesIO:

@@ -141,6 +141,18 @@ def test_a_fifo_swapped_in_for_an_archive_is_ava100_and_does_not_hang(project, j
     assert all("not a regular file (a FIFO)" in line[1] for line in lines), lines
 
 
+@pytest.mark.parametrize("special", ["fifo", "/dev/zero"])
+def test_a_special_file_named_by_a_file_url_is_ava100_and_does_not_hang(project, special):
+    path = special
+    if special == "fifo":
+        path = str(project / "pipe.ava")
+        os.mkfifo(path)
+    checked = avalint_process("check", *ONLY, "--output-format", "json", f"file://{path}", cwd=project, timeout=60)
+    assert checked.returncode == 1, checked.stderr
+    (message,) = ava100(checked)
+    assert "not a regular file" in message
+
+
 def test_standard_input_stays_a_stream(project):
     checked = avalint_process("check", *ONLY, "-", cwd=project, input=fixable(), timeout=60)
     assert checked.returncode == 1 and b"AVA105" in checked.stdout
