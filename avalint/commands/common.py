@@ -407,12 +407,12 @@ class Run:
             raise Failure(str(error)) from None
         excludes = self.excludes(cache_dir)
         found: Iterable[Source]
+        scope = functools.partial(self.exclusion, cache_dir=cache_dir) if self.hierarchical else None
         if changed is not None and common.files_from is None:
-            found = selection.changed_sources(paths, changed, excludes, self.root, common.stdin_filename)
+            found = selection.changed_sources(paths, changed, excludes, self.root, common.stdin_filename, scope)
         else:
             force_exclude = common.force_exclude or bool(self.config.force_exclude)
             gitignore = self.config.respect_gitignore is not False
-            scope = functools.partial(self.exclusion, cache_dir=cache_dir) if self.hierarchical else None
             found = iter_sources(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore, scope)
             found = found if changed is None else selection.keep_changed(found, changed)
         return iter(found) if common.shard is None else selection.shard(found, *common.shard, self.project_root)

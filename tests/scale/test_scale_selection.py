@@ -185,6 +185,28 @@ def test_changed_sources_with_the_runs_scope_are_the_changed_files_a_walk_finds(
         assert chosen == sorted(walked & set(changed)), (where, top)
         assert [os.path.relpath(path, repo) for path in chosen] == files, (where, top)
 
+
+def test_changed_since_leaves_out_what_each_files_closest_configuration_excludes(repo, invoke, monkeypatch):
+    """SPEC §5: a nested configuration's ``exclude`` holds below it, as in a walk of the same tree."""
+    write(repo / "avalint.toml", b'select = ["AVA105"]\n')
+    write(repo / "game" / "avalint.toml", b'select = ["AVA105"]\nexclude = ["generated"]\n')
+    for name in ("generated/x.ava", "game/generated/x.ava", "game/build/x.ava", "game/deep/generated.ava"):
+        write(repo / name, end_id_bytes())
+
+    def chosen(*args: str) -> list[str]:
+        result = invoke("check", "--output-format", "json-lines", *args)
+        assert result.exit_code == 1, result.stderr
+        return sorted(files_of(result.stdout))
+
+    # game/ replaces the default excludes (build) with its own; the top keeps the defaults
+    assert chosen("--changed-since", "base") == ["game/build/x.ava", "game/deep/generated.ava", "generated/x.ava"]
+    assert chosen("--changed-since", "base", "game") == ["game/build/x.ava", "game/deep/generated.ava"]
+    assert chosen("game") == chosen("--changed-since", "base", "game")  # as a walk chooses them
+    monkeypatch.chdir(repo / "game")
+    assert chosen("--changed-since", "base") == ["build/x.ava", "deep/generated.ava"]
+    isolated = chosen("--isolated", "--select", "AVA105", "--changed-since", "base")
+    assert isolated == ["deep/generated.ava", "generated/x.ava"]
+
 # -- --shard ----------------------------------------------------------------------
 
 
