@@ -13,17 +13,26 @@ import os
 import subprocess
 import sys
 import tracemalloc
+import types
 import weakref
+from dataclasses import replace
 
 import pytest
 from click.testing import CliRunner
+from fix_defects import boned_cube
 
 import avalint.fixer
 import avalint.writing
 from avalint import samples
 from avalint.cli import cli
+from avalint.codec.decode import loads
 from avalint.codec.encode import dumps
+from avalint.diagnostics import Applicability, Severity
+from avalint.engine import Contents, Settings
 from avalint.errors import VerificationError
+from avalint.fixer import fix_bytes
+from avalint.registry import RuleEntry, rules
+from avalint.rule import Problem, Rule
 
 WHERE = [(), ("-o", "fixed.ava")]
 WHERE_IDS = ["in place", "-o FILE"]
@@ -173,3 +182,87 @@ def test_a_temporary_file_cut_short_leaves_the_file_and_says_why(project, where)
     assert "File too large" in out.stderr and "1 remaining" in out.stderr
     assert sorted(os.listdir(project)) == ["model.ava"]
     assert (project / "model.ava").read_bytes() == data
+
+
+# -- the verification from a store says what it said from bytes held ----------------
+
+
+class InMemory:
+    """A ``fixer.Store`` holding the bytes in memory."""
+
+    def write(self, pieces) -> None:
+        self.data = b"".join(pieces)
+
+    def read(self) -> bytes:
+        return self.data
+
+
+def _bumped(model, part: str):
+    """The model with the first number of ``part`` (vertices, or a patch column) more (1, or 0.5)."""
+    if part == "vertices":
+        vertices = model.vertices.copy()
+        vertices.reshape(-1)[0] += 0.5
+        return replace(model, vertices=vertices, layout=None, decoder_anomalies=[])
+    patches = model.patches.copy()
+    column = getattr(patches, part).copy()
+    column.reshape(-1)[0] += 1 if column.dtype.kind == "i" else 0.5
+    setattr(patches, part, column)
+    return replace(model, patches=patches, layout=None, decoder_anomalies=[])
+
+
+@pytest.fixture
+def content_changing_safe_fix(monkeypatch):
+    """A safe rule (AVA198) whose fix changes the first number of a part of the content: settings with it."""
+
+    def install(part: str) -> Settings:
+        def first(model) -> float:
+            array = model.vertices if part == "vertices" else getattr(model.patches, part)
+            return float(array.reshape(-1)[0])
+
+        start = first(loads(dumps(boned_cube())))
+
+        def check(ctx):
+            return [Problem("/end_id", "x")] if first(ctx.model) == start else []
+
+        rule = Rule(code="AVA198", name="fake-rule", severity=Severity.WARNING,
+                    fix_applicability=Applicability.SAFE, summary="a fake rule")
+        module = types.SimpleNamespace(__name__="fake_AVA198", __doc__="", RULE=rule, check=check,
+                                       fix=lambda model, problems, ctx: _bumped(model, part))
+        catalog = {**rules(), "AVA198": RuleEntry(rule, module)}
+        monkeypatch.setattr("avalint.registry.rules", lambda: catalog)
+        return Settings(frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled))
+
+    return install
+
+
+@pytest.mark.parametrize("part", ["vertices", "corners", "controls", "attributes"])
+def test_a_safe_fix_changing_content_is_refused_alike_with_a_store(content_changing_safe_fix, part):
+    settings = content_changing_safe_fix(part)
+    data = dumps(boned_cube())
+    with pytest.raises(VerificationError) as held:
+        fix_bytes(data, settings)
+    with pytest.raises(VerificationError) as stored:
+        fix_bytes(Contents(data), settings, store=InMemory())
+    assert "is safe but changed the content" in str(held.value)
+    assert part in str(held.value) and str(stored.value) == str(held.value)
+
+
+def test_the_command_refuses_a_safe_fix_that_changed_the_vertices(project, content_changing_safe_fix):
+    content_changing_safe_fix("vertices")
+    data = dumps(boned_cube())
+    (project / "model.ava").write_bytes(data)
+    result = run_fix("model.ava")
+    assert result.exit_code == 2
+    assert "is safe but changed the content: the vertices changed" in result.stderr
+    assert sorted(os.listdir(project)) == ["model.ava"] and (project / "model.ava").read_bytes() == data
+
+
+def test_a_result_from_a_store_has_the_sizes_of_one_from_bytes():
+    data = large_end_id()
+    held = fix_bytes(data)
+    stored = fix_bytes(Contents(data), store=InMemory())
+    assert stored.stored is not None and (stored.original, stored.data) == (b"", b"")
+    assert (held.size_before, held.size_after, held.changed) == (len(data), len(data), True)
+    assert (stored.size_before, stored.size_after, stored.changed) == (held.size_before, held.size_after, True)
+    assert stored.remaining == held.remaining and [a.code for a in stored.applied] == ["AVA105"]
+    assert stored.to_dict() == held.to_dict()
