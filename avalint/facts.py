@@ -22,6 +22,7 @@ Decisions the rules rely on (SPEC §2 is silent on them):
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar, overload
@@ -129,6 +130,11 @@ def repack_losses(texture) -> frozenset[str]:
         losses.add("AVA304")
     return frozenset(losses)
 
+
+# An edge key with its position in the low bits must stay below 2**_KEY_BITS (Facts._sorted_keys);
+# the low 32 bits of an int64 are its first int32 on a little-endian machine.
+_KEY_BITS = 63
+_LOW_WORD = 0 if sys.byteorder == "little" else 1
 
 # Up to this many patches, the checks that find nothing on a clean model loop over Python lists
 # (``Facts.small``): on a few elements a numpy call costs more than the whole loop.
@@ -397,11 +403,20 @@ def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> 
 
 def _fine_cells(points: np.ndarray, low: np.ndarray, step: float) -> np.ndarray:
     """(N, 3) int32: each point's cell of side ``step`` (>= 0: ``low`` is at most every point). The cells are
-    below 2**22 (``_STEP_FLOOR``); computed in float64 in one buffer, whatever the points' type."""
-    fine = np.subtract(points, low, dtype=np.float64)
-    fine /= step
-    np.floor(fine, out=fine)
-    return fine.astype(np.int32)
+    below 2**22 (``_STEP_FLOOR``); computed in float64, whatever the points' type, in one small buffer."""
+    fine = np.empty(points.shape, np.int32)
+    buffer = np.empty((min(len(points), _ROWS_AT_ONCE), 3), np.float64)
+    for begin in range(0, len(points), _ROWS_AT_ONCE):
+        rows = slice(begin, begin + _ROWS_AT_ONCE)
+        cells = buffer[: len(fine[rows])]
+        np.subtract(points[rows], low, out=cells)
+        cells /= step
+        np.floor(cells, out=cells)
+        fine[rows] = cells
+    return fine
+
+
+_ROWS_AT_ONCE = 1 << 14  # rows of a temporary computed at once: it stays in cache and is allocated once
 
 
 def _grid_key(fine: np.ndarray, shift: int, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
@@ -557,12 +572,13 @@ class Facts:
         counts = np.fromiter((len(bone.vertices) for bone in bones), np.int64, len(bones)) if bones else None
         total = 0 if counts is None else int(counts.sum())
         if counts is None or total == 0:
-            empty = np.zeros(0, np.int64)
+            empty = np.zeros(0, np.int32)
             return BoneVertices(empty, empty, empty, np.zeros(0, bool))
-        vertex = np.concatenate([bone.vertices for bone in bones]).astype(np.int64)
-        bone = np.repeat(np.arange(len(bones), dtype=np.int64), counts)
-        starts = np.cumsum(counts) - counts
-        position = np.arange(total, dtype=np.int64) - np.repeat(starts, counts)
+        # int32 (the file's own type for the indices, and < 2**31 rows for any file): half the memory of int64.
+        vertex = np.concatenate([bone.vertices for bone in bones])
+        bone = np.repeat(np.arange(len(bones), dtype=np.int32), counts)
+        position = np.arange(total, dtype=np.int32)
+        position -= np.repeat((np.cumsum(counts) - counts).astype(np.int32), counts)
         valid = (vertex >= 0) & (vertex < self.vertex_count)
         return BoneVertices(bone, position, vertex, valid)
 
@@ -582,10 +598,12 @@ class Facts:
     @cached
     def bone_vertex_repeated(self) -> bool:
         """Some vertex index is listed more than once by the bones, twice by one or by several
-        (AVA503, AVA504): one count per vertex, instead of sorting every listing."""
+        (AVA503, AVA504): one mark per vertex, instead of sorting every listing."""
         table = self.bone_vertices
         listed = table.vertex[table.valid]
-        return len(listed) > 1 and int(np.bincount(listed).max()) > 1
+        seen = np.zeros(self.vertex_count, bool)
+        seen[listed] = True
+        return int(np.count_nonzero(seen)) < len(listed)  # fewer vertices than listings: one listed twice
 
     @cached
     def vertex_referenced(self) -> np.ndarray:
@@ -711,13 +729,30 @@ class Facts:
         return corners.reshape(-1), corners.take(_EDGE_END, axis=1).reshape(-1)  # R9: edge k starts at corner k
 
     def _sorted_keys(self, start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(order, sorted keys) of edges by unordered vertex pair, low·N + high (< 2**63: N < 2**31); stable:
+        """(order, sorted keys) of edges by unordered vertex pair, low·N + high (< N**2 <= 2**62); stable:
         ascending edge id within a pair. The order is int32: 4·P < 2**31 for any file under 100 GB."""
-        key = np.minimum(start, end, dtype=np.int64)
-        key *= max(self.vertex_count, 1)
-        key += np.maximum(start, end)
-        order = key.argsort(kind="stable").astype(np.int32)
-        return order, key[order]
+        count = max(self.vertex_count, 1)
+        bits = max(len(start) - 1, 1).bit_length()
+        combined = (count * count) << bits <= 1 << _KEY_BITS
+        key = np.empty(len(start), np.int64)
+        for begin in range(0, len(key), _ROWS_AT_ONCE):  # no temporary as large as the key
+            rows = slice(begin, begin + _ROWS_AT_ONCE)
+            part = key[rows]
+            np.minimum(start[rows], end[rows], out=part)
+            part *= count
+            part += np.maximum(start[rows], end[rows])
+            if combined:
+                # The position in the low bits: one in-place sort of unique values gives the stable order
+                # and the sorted keys at once, with no argsort result or gathered copy.
+                part <<= bits
+                part |= np.arange(begin, begin + len(part), dtype=np.int32)
+        if not combined:
+            order = key.argsort(kind="stable").astype(np.int32)
+            return order, key[order]
+        key.sort(kind="stable")  # already sorted runs (a grid's edges) cost little
+        order = key.view(np.int32)[_LOW_WORD::2] & np.int32((1 << bits) - 1)
+        key >>= bits
+        return order, key
 
     @cached
     def edges_clean(self) -> bool:

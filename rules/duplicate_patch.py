@@ -32,7 +32,6 @@ import numpy as np
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.facts import all_distinct
 from avalint.model import Model
 from avalint.rule import Context, Problem, Rule
 
@@ -85,20 +84,25 @@ def _corner_set_hash(corners: np.ndarray) -> np.ndarray:
     Equal cycles (in any rotation or direction) always hash alike; the few other
     patches that collide are told apart by the exact comparison.
     """
-    # Column by column, in three reused buffers of P: no (P, 4) temporaries, no reduction along rows.
+    # Column by column, _ROWS_AT_ONCE rows at a time in two reused buffers: no (P, 4) temporaries, no
+    # reduction along rows, and the buffers stay in cache.
     total = np.zeros(len(corners), np.uint64)
-    mixed, shifted = np.empty_like(total), np.empty_like(total)
-    for column in range(4):
-        np.multiply(corners[:, column], _MIX[0], out=mixed, dtype=np.uint64, casting="unsafe")
-        np.right_shift(mixed, _SHIFT[0], out=shifted)
-        mixed ^= shifted
-        mixed *= _MIX[1]
-        np.right_shift(mixed, _SHIFT[1], out=shifted)
-        mixed ^= shifted
-        total += mixed
+    buffers = np.empty((2, min(len(corners), _ROWS_AT_ONCE)), np.uint64)
+    for begin in range(0, len(corners), _ROWS_AT_ONCE):
+        rows = corners[begin : begin + _ROWS_AT_ONCE]
+        mixed, shifted = buffers[:, : len(rows)]
+        for column in range(4):
+            np.multiply(rows[:, column], _MIX[0], out=mixed, dtype=np.uint64, casting="unsafe")
+            np.right_shift(mixed, _SHIFT[0], out=shifted)
+            mixed ^= shifted
+            mixed *= _MIX[1]
+            np.right_shift(mixed, _SHIFT[1], out=shifted)
+            mixed ^= shifted
+            total[begin : begin + len(rows)] += mixed
     return total
 
 
+_ROWS_AT_ONCE = 1 << 15
 _MIX = np.uint64(0x9E3779B97F4A7C15), np.uint64(0xBF58476D1CE4E5B9)
 _SHIFT = np.uint64(29), np.uint64(32)
 
@@ -107,17 +111,16 @@ def check(ctx: Context) -> Iterator[Problem]:
     facts = ctx.facts
     if facts.small and len({frozenset(corners) for corners in facts.corner_lists}) == len(facts.corner_lists):
         return  # no two patches of a small model have the same corner set, let alone the same cycle
-    if facts.all_corners_valid:
-        valid = facts.model.patches.corners
-        patches = np.arange(len(valid))
-    else:
-        patches = facts.patch_valid.nonzero()[0]
-        valid = facts.corners[patches]
+    patches = None if facts.all_corners_valid else facts.patch_valid.nonzero()[0]
+    valid = facts.model.patches.corners if patches is None else facts.corners[patches]
     # One cheap sort of order-free hashes finds the candidates; only patches whose
     # hash is shared go through the exact canonical-cycle comparison.
-    hashes = _corner_set_hash(valid)
-    if all_distinct(hashes):
+    ordered = _corner_set_hash(valid)
+    ordered.sort()
+    if not (ordered[1:] == ordered[:-1]).any():
         return  # the common case: no two patches have the same corners, in any order
+    hashes = _corner_set_hash(valid)  # again, in patch order (sorted in place above, to spare a copy)
+    patches = np.arange(len(valid)) if patches is None else patches
     order = np.argsort(hashes)
     hashes = hashes[order]
     tied = np.zeros(len(order), bool)

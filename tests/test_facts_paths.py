@@ -87,12 +87,19 @@ def _same(found: list[tuple], expected: list[tuple]) -> bool:
     )
 
 
-@pytest.mark.parametrize("small", [0, facts_module.SMALL_PATCHES], ids=["general", "small"])
+PATHS = {
+    "small": {"SMALL_PATCHES": facts_module.SMALL_PATCHES},
+    "general": {"SMALL_PATCHES": 0},
+    "argsort": {"SMALL_PATCHES": 0, "_KEY_BITS": 0},  # edge keys sorted apart from their positions
+}
+
+
+@pytest.mark.parametrize("path", list(PATHS))
 @settings(max_examples=150)
 @given(model=small_models())
-def test_shared_edges_and_their_distances_are_those_of_the_spec(model, small):
+def test_shared_edges_and_their_distances_are_those_of_the_spec(model, path):
     assert len(model.patches) <= facts_module.SMALL_PATCHES
-    with mock.patch.object(facts_module, "SMALL_PATCHES", small):
+    with mock.patch.multiple(facts_module, **PATHS[path]):
         assert _same(_shared(model), _reference_shared(model))
 
 
