@@ -134,6 +134,7 @@ def repack_losses(texture) -> frozenset[str]:
 # An edge key with its position in the low bits must stay below 2**_KEY_BITS (Facts._sorted_keys);
 # the low 32 bits of an int64 are its first int32 on a little-endian machine.
 _KEY_BITS = 63
+_COMBINED_FROM = 1 << 12  # edges: from this many, their keys carry their positions
 _LOW_WORD = 0 if sys.byteorder == "little" else 1
 
 # Up to this many patches, the checks that find nothing on a clean model loop over Python lists
@@ -465,6 +466,17 @@ class BoneVertices:
     valid: np.ndarray
 
 
+def _no_bone_vertices() -> BoneVertices:
+    empty = np.zeros(0, np.int32)
+    empty.flags.writeable = False  # one table shared by every model without bone vertices
+    valid = np.zeros(0, bool)
+    valid.flags.writeable = False
+    return BoneVertices(empty, empty, empty, valid)
+
+
+_NO_BONE_VERTICES = _no_bone_vertices()
+
+
 class Facts:
     """Lazily cached analyses of ``model`` under ``options`` (see the module docstring)."""
 
@@ -493,13 +505,18 @@ class Facts:
         return self.model.patches.corners.tolist()
 
     @cached
+    def corner_values(self) -> list[int]:
+        """Every corner index as one Python list, for the checks of a small model."""
+        return self.model.patches.corners.ravel().tolist()
+
+    @cached
     def all_corners_valid(self) -> bool:
         """Every corner of every patch is a valid index (the common case, checked cheaply)."""
         corners = self.model.patches.corners
         if not len(corners):
             return True
         if self.small:
-            low, high = min(map(min, self.corner_lists)), max(map(max, self.corner_lists))
+            low, high = min(self.corner_values), max(self.corner_values)
         else:
             low, high = int(corners.min()), int(corners.max())
         return low >= 0 and high < self.vertex_count
@@ -562,7 +579,7 @@ class Facts:
     def all_vertices_used(self) -> bool:
         """Every vertex is a corner of some patch (AVA205 otherwise; the common case)."""
         if self.small and self.all_corners_valid:
-            return len({corner for corners in self.corner_lists for corner in corners}) == self.vertex_count
+            return len(set(self.corner_values)) == self.vertex_count
         return bool(self.vertex_used.all())
 
     @cached
@@ -572,8 +589,7 @@ class Facts:
         counts = np.fromiter((len(bone.vertices) for bone in bones), np.int64, len(bones)) if bones else None
         total = 0 if counts is None else int(counts.sum())
         if counts is None or total == 0:
-            empty = np.zeros(0, np.int32)
-            return BoneVertices(empty, empty, empty, np.zeros(0, bool))
+            return _NO_BONE_VERTICES
         # int32 (the file's own type for the indices, and < 2**31 rows for any file): half the memory of int64.
         vertex = np.concatenate([bone.vertices for bone in bones])
         bone = np.repeat(np.arange(len(bones), dtype=np.int32), counts)
@@ -600,6 +616,8 @@ class Facts:
         """Some vertex index is listed more than once by the bones, twice by one or by several
         (AVA503, AVA504): one mark per vertex, instead of sorting every listing."""
         table = self.bone_vertices
+        if len(table.vertex) < 2:
+            return False
         listed = table.vertex[table.valid]
         seen = np.zeros(self.vertex_count, bool)
         seen[listed] = True
@@ -733,7 +751,13 @@ class Facts:
         ascending edge id within a pair. The order is int32: 4·P < 2**31 for any file under 100 GB."""
         count = max(self.vertex_count, 1)
         bits = max(len(start) - 1, 1).bit_length()
-        combined = (count * count) << bits <= 1 << _KEY_BITS
+        # Few edges: an argsort is fewer calls; many: fewer and smaller temporaries, if the key has room.
+        if len(start) < _COMBINED_FROM or (count * count) << bits > 1 << _KEY_BITS:
+            key = np.minimum(start, end, dtype=np.int64)
+            key *= count
+            key += np.maximum(start, end)
+            order = key.argsort(kind="stable").astype(np.int32)
+            return order, key[order]
         key = np.empty(len(start), np.int64)
         for begin in range(0, len(key), _ROWS_AT_ONCE):  # no temporary as large as the key
             rows = slice(begin, begin + _ROWS_AT_ONCE)
@@ -741,14 +765,10 @@ class Facts:
             np.minimum(start[rows], end[rows], out=part)
             part *= count
             part += np.maximum(start[rows], end[rows])
-            if combined:
-                # The position in the low bits: one in-place sort of unique values gives the stable order
-                # and the sorted keys at once, with no argsort result or gathered copy.
-                part <<= bits
-                part |= np.arange(begin, begin + len(part), dtype=np.int32)
-        if not combined:
-            order = key.argsort(kind="stable").astype(np.int32)
-            return order, key[order]
+            # The position in the low bits: one in-place sort of unique values gives the stable order
+            # and the sorted keys at once, with no argsort result or gathered copy.
+            part <<= bits
+            part |= np.arange(begin, begin + len(part), dtype=np.int32)
         key.sort(kind="stable")  # already sorted runs (a grid's edges) cost little
         order = key.view(np.int32)[_LOW_WORD::2] & np.int32((1 << bits) - 1)
         key >>= bits

@@ -89,8 +89,8 @@ def _same(found: list[tuple], expected: list[tuple]) -> bool:
 
 PATHS = {
     "small": {"SMALL_PATCHES": facts_module.SMALL_PATCHES},
-    "general": {"SMALL_PATCHES": 0},
-    "argsort": {"SMALL_PATCHES": 0, "_KEY_BITS": 0},  # edge keys sorted apart from their positions
+    "general": {"SMALL_PATCHES": 0, "_COMBINED_FROM": 0},  # edge keys carrying their positions
+    "argsort": {"SMALL_PATCHES": 0, "_KEY_BITS": 0},  # no room for the positions: sorted apart
 }
 
 
