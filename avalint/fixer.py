@@ -723,15 +723,66 @@ class _Content:
     def _bones_difference(self, bones: list[Bone]) -> str | None:
         if len(self.bones) != len(bones):
             return f"the bone count changed ({len(self.bones)} -> {len(bones)})"
-        for index, (x, y) in enumerate(zip(self.bones, bones, strict=False)):
-            if x.name != y.name or x.parent != y.parent:
-                return f"/bones/{index}: name or parent changed"
-            for part in ("translate", "rotate", "roll"):
-                if not same_bits(getattr(x, part), getattr(y, part)):
-                    return f"/bones/{index}/{part} changed"
-            if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
-                return f"/bones/{index}/vertices: the set of vertices changed"
+        first = _first_differing_bone(self.bones, bones)
+        if first is None:
+            return None
+        for index in range(first, len(bones)):
+            difference = _bone_difference(index, self.bones[index], bones[index])
+            if difference is not None:
+                return difference
         return None
+
+
+def _bone_difference(index: int, x: Bone, y: Bone) -> str | None:
+    if x.name != y.name or x.parent != y.parent:
+        return f"/bones/{index}: name or parent changed"
+    for part in ("translate", "rotate", "roll"):
+        if not same_bits(getattr(x, part), getattr(y, part)):
+            return f"/bones/{index}/{part} changed"
+    if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
+        return f"/bones/{index}/vertices: the set of vertices changed"
+    return None
+
+
+def _first_differing_bone(a: list[Bone], b: list[Bone]) -> int | None:
+    """The first bone (of as many in ``a`` as in ``b``) that may have changed, or None when none did:
+    worked out over all bones at once (100 000 bones compared one by one take seconds), so that
+    ``_bone_difference`` need only be asked from there. 0 for transforms that are not float32 (3,)."""
+    if not a:
+        return None
+    ta, tb = _bone_bits(a), _bone_bits(b)
+    if ta is None or tb is None:
+        return 0
+    found = [index for index, (x, y) in enumerate(zip(a, b, strict=True)) if x.name != y.name or x.parent != y.parent]
+    rows = np.flatnonzero((ta != tb).any(axis=1))
+    lists = _first_changed_list(a, b)  # a bone whose list is the same has the same set
+    found += [int(rows[0])] if len(rows) else []
+    found += [] if lists is None else [lists]
+    return min(found) if found else None
+
+
+def _bone_bits(bones: list[Bone]) -> np.ndarray | None:
+    """The bits of each bone's translate, rotate and roll, one row of 9 a bone; None unless all are float32 (3,)."""
+    parts = [part for bone in bones for part in (bone.translate, bone.rotate, bone.roll)]
+    if any(not isinstance(part, np.ndarray) or part.dtype != np.float32 or part.shape != (3,) for part in parts):
+        return None
+    return np.array(parts).reshape(len(bones), 9).view(np.uint32)
+
+
+def _first_changed_list(a: list[Bone], b: list[Bone]) -> int | None:
+    """The first bone whose list of vertices is not the same in ``a`` and ``b``, or None."""
+    counts_a = np.array([len(bone.vertices) for bone in a], np.int64)
+    counts_b = np.array([len(bone.vertices) for bone in b], np.int64)
+    unequal = np.flatnonzero(counts_a != counts_b)
+    before = int(unequal[0]) if len(unequal) else len(a)  # the bones before it have as many vertices in both
+    ends = np.cumsum(counts_a[:before])
+    size = int(ends[-1]) if before else 0
+    flat_a = np.concatenate([bone.vertices for bone in a])[:size]
+    flat_b = np.concatenate([bone.vertices for bone in b])[:size]
+    differ = np.flatnonzero(flat_a != flat_b)
+    if len(differ):
+        return int(np.searchsorted(ends, differ[0], side="right"))
+    return before if before < len(a) else None
 
 
 # -- describing what changed (--diff) -----------------------------------------
