@@ -22,6 +22,7 @@ Decisions the rules rely on (SPEC §2 is silent on them):
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar, overload
@@ -130,6 +131,11 @@ def repack_losses(texture) -> frozenset[str]:
     return frozenset(losses)
 
 
+# An edge key with its position in the low bits must stay below 2**_KEY_BITS (Facts._sorted_keys);
+# the low 32 bits of an int64 are its first int32 on a little-endian machine.
+_KEY_BITS = 63
+_LOW_WORD = 0 if sys.byteorder == "little" else 1
+
 # Up to this many patches, the checks that find nothing on a clean model loop over Python lists
 # (``Facts.small``): on a few elements a numpy call costs more than the whole loop.
 SMALL_PATCHES = 32
@@ -147,7 +153,7 @@ def _point_records(points: np.ndarray) -> np.ndarray:
 def _take_points(records: np.ndarray, rows: np.ndarray, dtype) -> np.ndarray:
     """``points[rows]`` (shape ``rows.shape + (3,)``): one record a point is about twice
     as fast as numpy's fancy indexing of rows."""
-    return np.take(records, rows).view(dtype).reshape(*rows.shape, 3)
+    return records.take(rows).view(dtype).reshape(*rows.shape, 3)
 
 
 def column_extremes(array: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -304,9 +310,9 @@ class SharedEdges:
         first, second = self.first_edge[part], self.second_edge[part]
         # Rows of the flattened (P·12, 3) control array: 3·edge id + a per-side offset (see _SIDE_ROWS).
         matched = (second & 3) | (self.same_direction[part].view(np.int8) << 2)
-        first_rows = np.take(_SIDE_ROWS, (first & 3) | 4).view(np.int32).reshape(-1, 2)
+        first_rows = _SIDE_ROWS.take((first & 3) | 4).view(np.int32).reshape(-1, 2)
         first_rows += (first * 3)[:, None]
-        second_rows = np.take(_SIDE_ROWS, matched).view(np.int32).reshape(-1, 2)
+        second_rows = _SIDE_ROWS.take(matched).view(np.int32).reshape(-1, 2)
         second_rows += (second * 3)[:, None]
         dtype = self._points.dtype
         return _take_points(records, first_rows, dtype), _take_points(records, second_rows, dtype)
@@ -314,7 +320,7 @@ class SharedEdges:
     def _all_interior_points(self) -> tuple[np.ndarray, np.ndarray]:
         """``_interior_points`` of every pair, from a table of every edge's interior points: a few calls
         on a small model, where the index arithmetic costs more than the table."""
-        by_edge = np.take(self._controls, _INTERIOR_COLUMNS, axis=1).reshape(-1, 2, 3)
+        by_edge = interior_by_edge(self._controls)
         first, second = by_edge[self.first_edge], by_edge[self.second_edge]
         return first, np.where(self.same_direction[:, None, None], second, second[:, ::-1])
 
@@ -348,6 +354,11 @@ class SharedEdges:
                 difference = np.subtract(first, second, dtype=np.float64)
                 distance[pairs] = np.sqrt(np.einsum("mki,mki->mk", difference, difference))
         return distance
+
+
+def interior_by_edge(controls: np.ndarray) -> np.ndarray:
+    """(4·P, 2, 3): the two interior control points of every edge, by edge id, in walking order (R9)."""
+    return controls.take(_INTERIOR_COLUMNS, axis=1).reshape(-1, 2, 3)
 
 
 # By side, then by direction, the offsets of an edge's two interior rows from 3·edge id, as one int64 record:
@@ -392,11 +403,20 @@ def _merge_crowds(points: np.ndarray, order: np.ndarray, starts: np.ndarray) -> 
 
 def _fine_cells(points: np.ndarray, low: np.ndarray, step: float) -> np.ndarray:
     """(N, 3) int32: each point's cell of side ``step`` (>= 0: ``low`` is at most every point). The cells are
-    below 2**22 (``_STEP_FLOOR``); computed in float64 in one buffer, whatever the points' type."""
-    fine = np.subtract(points, low, dtype=np.float64)
-    fine /= step
-    np.floor(fine, out=fine)
-    return fine.astype(np.int32)
+    below 2**22 (``_STEP_FLOOR``); computed in float64, whatever the points' type, in one small buffer."""
+    fine = np.empty(points.shape, np.int32)
+    buffer = np.empty((min(len(points), _ROWS_AT_ONCE), 3), np.float64)
+    for begin in range(0, len(points), _ROWS_AT_ONCE):
+        rows = slice(begin, begin + _ROWS_AT_ONCE)
+        cells = buffer[: len(fine[rows])]
+        np.subtract(points[rows], low, out=cells)
+        cells /= step
+        np.floor(cells, out=cells)
+        fine[rows] = cells
+    return fine
+
+
+_ROWS_AT_ONCE = 1 << 14  # rows of a temporary computed at once: it stays in cache and is allocated once
 
 
 def _grid_key(fine: np.ndarray, shift: int, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
@@ -420,7 +440,7 @@ def _all_pairs_lowest(points: np.ndarray, index: np.ndarray, tolerance: float) -
     """For each of a few points, the lowest of ``index`` among the points within tolerance of it."""
     difference = points[:, None, :] - points[None, :, :]
     near = np.sqrt(np.einsum("ijk,ijk->ij", difference, difference)) <= tolerance
-    return index[np.argmax(near, axis=0)]  # near[j, j]: the first True is the lowest
+    return index[near.argmax(axis=0)]  # near[j, j]: the first True is the lowest
 
 
 def all_distinct(key: np.ndarray) -> bool:
@@ -552,12 +572,13 @@ class Facts:
         counts = np.fromiter((len(bone.vertices) for bone in bones), np.int64, len(bones)) if bones else None
         total = 0 if counts is None else int(counts.sum())
         if counts is None or total == 0:
-            empty = np.zeros(0, np.int64)
+            empty = np.zeros(0, np.int32)
             return BoneVertices(empty, empty, empty, np.zeros(0, bool))
-        vertex = np.concatenate([bone.vertices for bone in bones]).astype(np.int64)
-        bone = np.repeat(np.arange(len(bones), dtype=np.int64), counts)
-        starts = np.cumsum(counts) - counts
-        position = np.arange(total, dtype=np.int64) - np.repeat(starts, counts)
+        # int32 (the file's own type for the indices, and < 2**31 rows for any file): half the memory of int64.
+        vertex = np.concatenate([bone.vertices for bone in bones])
+        bone = np.repeat(np.arange(len(bones), dtype=np.int32), counts)
+        position = np.arange(total, dtype=np.int32)
+        position -= np.repeat((np.cumsum(counts) - counts).astype(np.int32), counts)
         valid = (vertex >= 0) & (vertex < self.vertex_count)
         return BoneVertices(bone, position, vertex, valid)
 
@@ -577,10 +598,12 @@ class Facts:
     @cached
     def bone_vertex_repeated(self) -> bool:
         """Some vertex index is listed more than once by the bones, twice by one or by several
-        (AVA503, AVA504): one count per vertex, instead of sorting every listing."""
+        (AVA503, AVA504): one mark per vertex, instead of sorting every listing."""
         table = self.bone_vertices
         listed = table.vertex[table.valid]
-        return len(listed) > 1 and int(np.bincount(listed).max()) > 1
+        seen = np.zeros(self.vertex_count, bool)
+        seen[listed] = True
+        return int(np.count_nonzero(seen)) < len(listed)  # fewer vertices than listings: one listed twice
 
     @cached
     def vertex_referenced(self) -> np.ndarray:
@@ -678,42 +701,83 @@ class Facts:
     @cached
     def edges(self) -> EdgeTable:
         """All 4·P edges keyed by unordered vertex pair, grouped by one stable sort."""
-        # np.take along an axis: about twice as fast as fancy indexing the columns.
+        # take along an axis: about twice as fast as fancy indexing the columns.
         # The file's own int32 corners: int32 edge columns and ids keep the table
         # (retained while the rules run) at half the size of int64 ones.
-        corners = self.model.patches.corners
-        edge_start = corners.reshape(-1)  # R9: edge k of a patch starts at its corner k
-        edge_end = np.take(corners, _EDGE_END, axis=1).reshape(-1)
+        edge_start, edge_end = self._edge_ends
         entries = None if self._every_edge_taken else self._taken_edges(edge_start, edge_end)
         start = edge_start if entries is None else edge_start[entries]
         end = edge_end if entries is None else edge_end[entries]
-        # N < 2**31, so low * N + high fits in int64.
-        key = np.minimum(start, end).astype(np.int64)
-        key *= max(self.vertex_count, 1)
-        key += np.maximum(start, end)
-        # Stable: ascending edge id within a pair. 4·P < 2**31 for any file under 100 GB.
-        order = np.argsort(key, kind="stable").astype(np.int32)
-        key = key[order]
-        boundary = np.empty(len(key), bool)
-        boundary[:1] = True
-        np.not_equal(key[1:], key[:-1], out=boundary[1:])
-        group_start = boundary.nonzero()[0].astype(np.int32)
-        group_size = np.empty(len(group_start), np.int32)
-        np.subtract(group_start[1:], group_start[:-1], out=group_size[:-1])
-        group_size[-1:] = len(key) - group_start[-1:]
+        order, key = self._sorted_keys(start, end)
+        # Where each group of equal keys starts, and the end of the last one.
+        limit = np.empty(len(key) + 1, bool)
+        limit[0] = limit[-1] = True
+        np.not_equal(key[1:], key[:-1], out=limit[1:-1])
+        limits = limit.nonzero()[0].astype(np.int32)
         return EdgeTable(
             entry=order if entries is None else entries[order],
             edge_start=edge_start,
             edge_end=edge_end,
-            group_start=group_start,
-            group_size=group_size,
+            group_start=limits[:-1],
+            group_size=limits[1:] - limits[:-1],
         )
+
+    @cached
+    def _edge_ends(self) -> tuple[np.ndarray, np.ndarray]:
+        """(4·P,) the vertices each edge is walked from and to, by edge id (4·patch + side)."""
+        corners = self.model.patches.corners
+        return corners.reshape(-1), corners.take(_EDGE_END, axis=1).reshape(-1)  # R9: edge k starts at corner k
+
+    def _sorted_keys(self, start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(order, sorted keys) of edges by unordered vertex pair, low·N + high (< N**2 <= 2**62); stable:
+        ascending edge id within a pair. The order is int32: 4·P < 2**31 for any file under 100 GB."""
+        count = max(self.vertex_count, 1)
+        bits = max(len(start) - 1, 1).bit_length()
+        combined = (count * count) << bits <= 1 << _KEY_BITS
+        key = np.empty(len(start), np.int64)
+        for begin in range(0, len(key), _ROWS_AT_ONCE):  # no temporary as large as the key
+            rows = slice(begin, begin + _ROWS_AT_ONCE)
+            part = key[rows]
+            np.minimum(start[rows], end[rows], out=part)
+            part *= count
+            part += np.maximum(start[rows], end[rows])
+            if combined:
+                # The position in the low bits: one in-place sort of unique values gives the stable order
+                # and the sorted keys at once, with no argsort result or gathered copy.
+                part <<= bits
+                part |= np.arange(begin, begin + len(part), dtype=np.int32)
+        if not combined:
+            order = key.argsort(kind="stable").astype(np.int32)
+            return order, key[order]
+        key.sort(kind="stable")  # already sorted runs (a grid's edges) cost little
+        order = key.view(np.int32)[_LOW_WORD::2] & np.int32((1 << bits) - 1)
+        key >>= bits
+        return order, key
+
+    @cached
+    def edges_clean(self) -> bool:
+        """True for a small model with nothing for AVA211–AVA213 to report, known without the edge table: every
+        edge bounds at most two patches, which walk it in opposite directions and have equal interior points
+        there. False when that is not so, or not known (a large model, invalid or repeated corners)."""
+        if not (self.small and self._every_edge_taken and self.controls_finite):
+            return False
+        start, end = self._edge_ends
+        order, key = self._sorted_keys(start, end)
+        same = key[1:] == key[:-1]
+        if (same[1:] & same[:-1]).any():
+            return False  # three uses of one edge (AVA212)
+        pair = same.nonzero()[0]
+        first, second = order[pair], order[pair + 1]
+        if (start[first] == start[second]).any():
+            return False  # walked in the same direction (AVA213)
+        by_edge = interior_by_edge(self.model.patches.controls)
+        return bool((by_edge[first] == by_edge[second][:, ::-1]).all())  # opposite walks: reversed order (R9)
 
     @property
     def _every_edge_taken(self) -> bool:
         """Every patch has four valid, distinct corners: all its edges are in the edge analysis and
         none is collapsed (the common case, known without a pass over the edges)."""
-        return self.all_corners_valid and self.patch_in_edges is self.patch_valid
+        return self.all_corners_valid and self.all_patches_distinct  # then patch_in_edges is patch_valid
 
     def _taken_edges(self, edge_start: np.ndarray, edge_end: np.ndarray) -> np.ndarray | None:
         """The edge ids in edge analysis (None: all of them)."""
