@@ -2,7 +2,11 @@
 
 ``Facts(model, options)`` is what ``ctx.facts`` holds. Every analysis is a lazily
 cached numpy computation over all patches, edges or vertices at once; nothing
-here loops in Python over the elements of a clean file.
+here loops in Python over the elements of a clean large file. A small model
+(``SMALL_PATCHES``) is first checked for having nothing to report on Python
+lists and a few whole-model comparisons: there a numpy call on a handful of
+elements costs more than the loop. Large temporaries are made in slices through
+small reused buffers where the result allows it.
 
 Decisions the rules rely on (SPEC §2 is silent on them):
 
