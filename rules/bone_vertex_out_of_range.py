@@ -46,6 +46,8 @@ RULE = Rule(
 def check(ctx: Context) -> Iterator[Problem]:
     model = ctx.model
     table = ctx.facts.bone_vertices
+    if not len(table.vertex):
+        return  # no bone lists a vertex (a model without bones)
     count = len(model.vertices)
     for row in (~table.valid).nonzero()[0].tolist():
         bone, position, vertex = int(table.bone[row]), int(table.position[row]), int(table.vertex[row])
