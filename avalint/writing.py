@@ -323,18 +323,34 @@ def write_output(path: str | os.PathLike, data: bytes) -> None:
 
 
 def _write_stream(name: str, data: bytes) -> None:
-    """Write to a FIFO or a device as a shell redirection would, without creating or truncating anything."""
+    """Write to a FIFO or a device as a shell redirection would, without creating or truncating anything.
+
+    What was opened is asked again (``fstat``): a regular file swapped in since ``write_output`` looked
+    is replaced atomically instead, never overwritten in place; anything else is refused.
+    """
     try:
         fd = os.open(name, os.O_WRONLY | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0))
-        try:
+    except OSError as error:
+        raise _not_written(name, error) from error
+    try:
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISFIFO(mode) or stat.S_ISCHR(mode):
             view = memoryview(data)
             while view:
                 view = view[os.write(fd, view) :]
-        finally:
-            os.close(fd)
+            return
     except OSError as error:
-        reason = error.strerror or str(error)
-        raise _error(f"{name} was not written: {reason}", reason) from error
+        raise _not_written(name, error) from error
+    finally:
+        os.close(fd)
+    if not stat.S_ISREG(mode):
+        raise _error(f"{name} is {kind_of(mode)}, not a regular file; not written", "not a regular file")
+    write_atomic(name, data)
+
+
+def _not_written(name: str, error: OSError) -> WriteError:
+    reason = error.strerror or str(error)
+    return _error(f"{name} was not written: {reason}", reason)
 
 
 def _create_new(name: str, data: bytes, mode: int, owner: os.stat_result | None) -> None:

@@ -60,3 +60,27 @@ def test_a_report_to_a_fifo_is_written_into_it(project):
     assert result.exit_code == 1, result.stderr
     assert [d["code"] for d in json.loads(chunks[0])] == ["AVA202"]
     assert stat.S_ISFIFO(os.lstat(project / "report.fifo").st_mode)
+
+
+def test_a_regular_file_swapped_in_for_a_fifo_is_replaced_whole_not_overwritten_in_place(tmp_path, monkeypatch):
+    """``-o`` looked and saw a FIFO; a longer regular file is there when it opens: the output
+    replaces it atomically (nothing of the old bytes left at its end), never written into it."""
+    from avalint import writing
+
+    target = tmp_path / "out"
+    os.mkfifo(target)
+    real_stat = os.stat
+    swapped = []
+
+    def swapping_stat(path, *args, **kwargs):
+        info = real_stat(path, *args, **kwargs)
+        if os.fspath(path) == str(target) and not swapped:  # once: right after write_output looked
+            swapped.append(True)
+            os.unlink(target)
+            target.write_bytes(b"old bytes, many more than the new ones")
+        return info
+
+    monkeypatch.setattr(writing.os, "stat", swapping_stat)
+    writing.write_output(target, b"new")
+    monkeypatch.undo()
+    assert target.read_bytes() == b"new"
