@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from typing import Any
 
 from cli_helpers import ENVIRONMENT
 
@@ -29,3 +33,18 @@ def run_avalint(*args, cwd, input: bytes | None = None, env: dict | None = None,
         cwd=cwd, input=input, capture_output=True, env=environment, timeout=timeout,
     )
 
+
+@contextmanager
+def session(args: list[str], **options: Any) -> Iterator[subprocess.Popen]:
+    """A command in a session of its own; whatever the test's outcome, nothing of it outlives the test
+    (a run left hanging on a failed assertion would keep its cluster and a CPU busy)."""
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                               **options)
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            with suppress(ProcessLookupError):
+                os.killpg(process.pid, signal.SIGKILL)
+            with suppress(subprocess.TimeoutExpired):  # a process that left the session may hold a pipe
+                process.communicate(timeout=30)

@@ -16,7 +16,7 @@ import time
 import distributed as distributed_package  # the test extra installs it (dask[distributed])
 import pytest
 from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
-from scale_helpers import files_of, run_avalint
+from scale_helpers import files_of, run_avalint, session
 
 import avalint
 from avalint import distributed, isolation, reading, sources
@@ -265,35 +265,32 @@ def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
     assert on_cluster.stdout == local.stdout and len(files_of(local.stdout.decode())) == len(names) * 2 // 3
     write(project / "hangs.ava", end_id_bytes())
     environment = {**os.environ, isolation.FAULT_HOOK: "hang:hangs.ava"}
-    process = subprocess.Popen(
-        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--scheduler", "local", "."],
-        cwd=project, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
-    )
-    deadline = time.monotonic() + 90
-    # The cluster up (Ctrl-C no longer ignored); two Dask workers, a fork server and the child that hangs.
-    while (len(_descendants(process.pid)) < 4 or _ignores_interrupts(process.pid)) and time.monotonic() < deadline:
-        time.sleep(0.2)
-    time.sleep(2)
-    started = _descendants(process.pid)
-    assert len(started) >= 4
-    os.killpg(process.pid, signal.SIGINT)
-    _interrupted_leaving_nothing(process, started)
+    command = [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--scheduler", "local", "."]
+    with session(command, cwd=project, env=environment) as process:
+        deadline = time.monotonic() + 90
+        # The cluster up (Ctrl-C no longer ignored); two Dask workers, a fork server and the child that hangs.
+        while ((len(_descendants(process.pid)) < 4 or _ignores_interrupts(process.pid))
+               and time.monotonic() < deadline):
+            time.sleep(0.2)
+        time.sleep(2)
+        started = _descendants(process.pid)
+        assert len(started) >= 4
+        os.killpg(process.pid, signal.SIGINT)
+        _interrupted_leaving_nothing(process, started)
 
 
 @pytest.mark.slow
 def test_ctrl_c_while_the_local_cluster_starts_is_not_lost(project):
     many(project, 6)
-    process = subprocess.Popen(
-        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--scheduler", "local", "."],
-        cwd=project, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
-    )
-    deadline = time.monotonic() + 90
-    # The run ignores Ctrl-C only while its cluster's workers start: that is when it is pressed.
-    while not _ignores_interrupts(process.pid) and process.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert _ignores_interrupts(process.pid)
-    os.killpg(process.pid, signal.SIGINT)
-    _interrupted_leaving_nothing(process, _descendants(process.pid))
+    command = [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--scheduler", "local", "."]
+    with session(command, cwd=project) as process:
+        deadline = time.monotonic() + 90
+        # The run ignores Ctrl-C only while its cluster's workers start: that is when it is pressed.
+        while not _ignores_interrupts(process.pid) and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert _ignores_interrupts(process.pid)
+        os.killpg(process.pid, signal.SIGINT)
+        _interrupted_leaving_nothing(process, _descendants(process.pid))
 
 
 def test_the_readme_example_runs(project, address, capsys):

@@ -9,13 +9,12 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
 import sys
 import time
 
 import pytest
 from cli_helpers import ONLY, end_id_bytes, write
-from scale_helpers import files_of, run_avalint
+from scale_helpers import files_of, run_avalint, session
 
 from avalint import isolation
 
@@ -151,18 +150,16 @@ def _children(pid: int) -> set[int]:
 def test_ctrl_c_while_a_file_hangs_exits_130_without_traceback_or_orphans(project, limits):
     models(project, 8)
     environment = {**os.environ, **fault("hang", "m00.ava")}
-    process = subprocess.Popen(
-        [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", *limits, "."],
-        cwd=project, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
-    )
-    deadline = time.monotonic() + 60
-    while len(_children(process.pid)) < 2 and time.monotonic() < deadline:
-        time.sleep(0.1)
-    workers = _children(process.pid)
-    assert len(workers) >= 2
-    time.sleep(0.5)
-    os.killpg(process.pid, signal.SIGINT)
-    _, stderr = process.communicate(timeout=60)
+    command = [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", *limits, "."]
+    with session(command, cwd=project, env=environment) as process:
+        deadline = time.monotonic() + 60
+        while len(_children(process.pid)) < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        workers = _children(process.pid)
+        assert len(workers) >= 2
+        time.sleep(0.5)
+        os.killpg(process.pid, signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130
     assert b"Traceback" not in stderr
     assert "interrupted" in stderr.decode()
