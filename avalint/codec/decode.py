@@ -86,9 +86,7 @@ def _built_bones(data: bytes, records: list) -> tuple[list[Bone], list[BoneLayou
     transforms = raw[transform_at[:, None] + np.arange(_COUNT_AT)].view("<f4").astype(np.float32).reshape(-1, 3, 3)
     count = np.array(counts, np.int64)
     ends = np.cumsum(count)
-    within = np.arange(int(ends[-1]), dtype=np.int64) - np.repeat(ends - count, count)
-    first = np.repeat(transform_at + L.BONE_TRANSFORM_SIZE, count) + 4 * within
-    vertices = raw[first[:, None] + np.arange(4)].view("<i4").astype(np.int32).reshape(-1)
+    vertices = _bone_vertex_indices(data, transform_at + L.BONE_TRANSFORM_SIZE, count, int(ends[-1]))
     empty = vertices[:0]
     lists = [vertices[end - n:end] if n else empty for n, end in zip(counts, ends.tolist(), strict=True)]
     names = [data[start + L.BONE_FLAGS_SIZE:name_end] for start, name_end in zip(starts, name_ends, strict=True)]
@@ -98,6 +96,26 @@ def _built_bones(data: bytes, records: list) -> tuple[list[Bone], list[BoneLayou
     ))
     name_lengths = [end - start - L.BONE_FLAGS_SIZE + 1 for start, end in zip(starts, name_ends, strict=True)]
     return bones, list(map(BoneLayout, starts, name_lengths, counts))
+
+
+def _bone_vertex_indices(data: bytes, starts: np.ndarray, count: np.ndarray, total: int) -> np.ndarray:
+    """(total,) int32: every bone's vertex indices, bone after bone, read from ``starts`` (the byte
+    offset of each bone's list, ``count`` entries each).
+
+    A list starts wherever its bone's name ends, so at any of four byte alignments: the entries of
+    each alignment are gathered from the file seen as 4-byte words from that alignment (a view, no
+    copy), with one index per entry, never one per byte.
+    """
+    first = np.repeat(starts, count)
+    first += 4 * (np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(count) - count, count))
+    vertices = np.empty(total, np.int32)
+    residue = (first & 3).astype(np.int8)
+    for alignment in range(4):
+        chosen = residue == alignment
+        if chosen.any():
+            words = np.frombuffer(data, "<i4", (len(data) - alignment) // 4, alignment)
+            vertices[chosen] = words[(first[chosen] - alignment) >> 2]
+    return vertices
 
 
 _BONE_FIELD_NAMES = ("name", "parent", "translate", "rotate", "roll", "vertices", "stored_flags")

@@ -8,6 +8,7 @@ took 21.6 s. The test counts the array constructions, not the time.
 from __future__ import annotations
 
 import struct
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -94,3 +95,21 @@ def test_a_decoded_bone_has_every_field_a_constructed_one_has():
         name=b"bone0", translate=decoded.translate, rotate=decoded.rotate, roll=decoded.roll,
         vertices=[0], stored_flags=(1, 0),
     )
+
+
+def test_bone_vertex_lists_are_gathered_without_a_temporary_per_byte():
+    """The decoder's working memory for the bones' vertex lists is a few bytes an entry (the
+    offsets, one index each), not the 48 an entry of gathering every entry byte by byte: with a
+    large model decoding, that working memory sits on top of the file and the model both."""
+    count = 200_000
+    model = avalint.model.Model(vertices=np.zeros((count, 3), np.float32))
+    model.bones = samples.bones_covering(count, 64)
+    data = avalint.dumps(model)
+    tracemalloc.start()
+    try:
+        decoded = avalint.loads(data)
+        current, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert sum(len(bone.vertices) for bone in decoded.bones) == count
+    assert (peak - current) / count < 30
