@@ -437,6 +437,8 @@ def _grid_key(fine: np.ndarray, shift: int, out: np.ndarray, scratch: np.ndarray
     return out
 
 
+_FEW_CELLS = 16  # shared cells of a grid found by comparing each vertex's cell with each of them
+
 # Up to this many finite vertices, AVA206 compares every pair (the grids cost more).
 ALL_PAIRS = 64
 
@@ -843,12 +845,21 @@ class Facts:
             coincide[finite] = finite[0]
             return coincide
         vertices = self.model.vertices if every else self.model.vertices[finite]
-        if len(finite) > ALL_PAIRS and self._apart_in_every_grid(vertices, tolerance):
-            return lowest  # the common case: no two vertices share a cell in any grid, so none is near another
-        points = vertices.astype(np.float64)
-        points += 0.0  # -0.0 -> 0.0
-        search = _all_pairs_lowest if len(finite) <= ALL_PAIRS else self._near_lowest
-        found = search(points, finite, tolerance)  # a new array
+        if len(finite) <= ALL_PAIRS:
+            found = _all_pairs_lowest(vertices.astype(np.float64) + 0.0, finite, tolerance)
+        else:
+            sharing = self._sharing_a_cell(vertices, tolerance)
+            if sharing is None:
+                return lowest  # the common case: no two vertices share a cell in any grid, so none is near another
+            # Only a vertex that shares a cell of some grid with another can be near one: the search looks
+            # at those alone, in the same grids (the same origin and pair budget as over all of them).
+            points = vertices[sharing].astype(np.float64)
+            points += 0.0  # -0.0 -> 0.0
+            assert self.bounds is not None  # there are finite vertices
+            low = self.bounds[0].astype(np.float64) + 0.0
+            found = lowest[finite] if every else finite.copy()
+            found[sharing] = self._near_lowest(points, finite[sharing], tolerance, low=low,
+                                               outside=len(finite) - len(sharing))
         if every:
             return found
         lowest[finite] = found
@@ -858,20 +869,33 @@ class Facts:
         """s, the shift between the grids of ``_near_lowest`` (a quarter of their cell side)."""
         return max(tolerance * (1.0 + 1e-6), self.diagonal * _STEP_FLOOR)
 
-    def _apart_in_every_grid(self, vertices: np.ndarray, tolerance: float) -> bool:
-        """Every cell of every grid of ``_near_lowest`` holds one of the (finite) ``vertices`` at most: then no
-        two are within tolerance. One sort a grid, in place, and no float64 copy of the vertices."""
+    def _sharing_a_cell(self, vertices: np.ndarray, tolerance: float) -> np.ndarray | None:
+        """The positions of the (finite) ``vertices`` that share a cell of some grid of ``_near_lowest`` with
+        another, ascending; None when every cell of every grid holds one at most (then no two are within
+        tolerance). One sort a grid, in place, and no float64 copy of the vertices."""
         assert self.bounds is not None  # there are finite vertices
         fine = _fine_cells(vertices, self.bounds[0], self._step(tolerance))
         key, scratch = np.empty(len(fine), np.int64), np.empty(len(fine), np.int64)
+        sharing: np.ndarray | None = None
         for shift in range(_SHIFTS):
             _grid_key(fine, shift, key, scratch).sort()
-            if (key[1:] == key[:-1]).any():
-                return False
-        return True
+            same = key[1:] == key[:-1]
+            if not same.any():
+                continue
+            shared = np.unique(key[1:][same])  # the cells of this grid that hold two or more
+            _grid_key(fine, shift, key, scratch)  # again, in vertex order
+            if len(shared) <= _FEW_CELLS:  # a crowd or two: one comparison a cell beats a search a vertex
+                hit = key == shared[0]
+                for cell in shared[1:]:
+                    hit |= key == cell
+            else:
+                hit = shared[np.minimum(np.searchsorted(shared, key), len(shared) - 1)] == key
+            sharing = hit if sharing is None else sharing | hit
+        return None if sharing is None else sharing.nonzero()[0]
 
     def _near_lowest(
-        self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False
+        self, points: np.ndarray, index: np.ndarray, tolerance: float, *, merged: bool = False,
+        low: np.ndarray | None = None, outside: int = 0,
     ) -> np.ndarray:
         """For each point, the lowest of ``index`` among the points within tolerance of it.
 
@@ -889,10 +913,14 @@ class Facts:
         the pairs compared are bounded (``PAIRS_PER_VERTEX``): only a crafted
         crowd of distinct positions in one cell reaches the bound, and its
         vertices then map to the lowest among those compared.
+
+        ``low``: the grids' origin (the points' lowest corner by default); ``outside``: how many
+        vertices were left out as sharing no cell with another (they count towards the budget).
         """
-        fine = _fine_cells(points, column_extremes(points)[0], self._step(tolerance))
+        origin = column_extremes(points)[0] if low is None else low
+        fine = _fine_cells(points, origin, self._step(tolerance))
         result = index.astype(np.int64)
-        budget = PAIRS_PER_VERTEX * len(points) + PAIRS_CONSTANT
+        budget = PAIRS_PER_VERTEX * (len(points) + outside) + PAIRS_CONSTANT
 
         def compare(i: np.ndarray, j: np.ndarray) -> None:
             difference = points[i] - points[j]
@@ -915,9 +943,8 @@ class Facts:
                 kept = _merge_crowds(points, order, starts)
                 if kept is not None:
                     representative, inverse = kept
-                    return self._near_lowest(points[representative], index[representative], tolerance, merged=True)[
-                        inverse
-                    ]
+                    return self._near_lowest(points[representative], index[representative], tolerance, merged=True,
+                                             low=origin, outside=outside)[inverse]
                 merged = True
             run_first = np.maximum.accumulate(np.where(starts, np.arange(len(key)), 0))
             crowded = (~starts).nonzero()[0]

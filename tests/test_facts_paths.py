@@ -230,3 +230,30 @@ def test_vertices_apart_in_every_grid_or_not_agree_with_comparing_all_pairs(coun
         points[target] = points[source] + direction / np.linalg.norm(direction) * tolerance * factor
     facts = Facts(Model(vertices=points), Options(coincident_tolerance=relative))
     assert facts.coincident_with.tolist() == _lowest_near(points, facts.coincident_tolerance)
+
+
+@settings(max_examples=40)
+@given(
+    st.integers(facts_module.ALL_PAIRS + 1, 240),
+    st.integers(0, 2**32 - 1),
+    st.integers(0, 40),
+    st.integers(0, 5),
+    st.sampled_from([1e-4, 0.01]),
+)
+def test_the_search_over_the_vertices_sharing_a_cell_agrees_with_comparing_all_pairs(
+    count, seed, pairs, non_finite, relative
+):
+    """Many shared cells (past the few compared one by one), crowds of identical positions and
+    non-finite vertices: looking only at the vertices that share a cell finds what all pairs find."""
+    rng = np.random.default_rng(seed)
+    points = rng.random((count, 3)).astype(np.float32)
+    tolerance = Facts(Model(vertices=points), Options(coincident_tolerance=relative)).coincident_tolerance
+    for _ in range(pairs):
+        source, target = rng.choice(count, 2, replace=False)
+        direction = rng.standard_normal(3)
+        points[target] = points[source] + direction / np.linalg.norm(direction) * tolerance * rng.uniform(0, 1.5)
+    if pairs:
+        points[rng.choice(count, min(count, 8), replace=False)] = points[0]  # a crowd on one position
+    points[rng.choice(count, non_finite, replace=False)] = np.nan
+    facts = Facts(Model(vertices=points), Options(coincident_tolerance=relative))
+    assert facts.coincident_with.tolist() == _lowest_near(points, facts.coincident_tolerance)
