@@ -183,7 +183,7 @@ def _open_remote(url: str) -> IO[bytes]:
     fs, path = fsspec.core.url_to_fs(url)
     if isinstance(fs, LocalFileSystem):  # a FIFO or a device is refused, never waited on or read
         return _open_archive(path)[0]
-    return fsspec.open(url, "rb").open()
+    return fs.open(path, "rb")  # the file system found once, not a second time through fsspec.open
 
 
 def _span(stream: BinaryIO, start: int, size: int, limit: int) -> io.BytesIO:

@@ -384,10 +384,14 @@ def _kept(sources: Iterable, into: list) -> Iterator:
         yield source
 
 
-def _batched(tasks: Iterable, size: int) -> Iterator[list]:
+def _batched(tasks: Iterable, size: int, grow: bool = False) -> Iterator[list]:
+    """``tasks`` in lists of ``size``; with ``grow`` (a stream of unknown length) the first are small,
+    so checking starts at once, and each is twice the one before, up to ``MAX_BATCH``."""
     iterator = iter(tasks)
     while batch := list(islice(iterator, size)):
         yield batch
+        if grow:
+            size = min(2 * size, MAX_BATCH)
 
 
 def _on_cluster(on_disk: list, results: dict, scheduler: str, jobs: int, limits, progress: bool) -> None:
@@ -425,7 +429,7 @@ def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, li
             results[index] = file_report
             bar.advance()
 
-        Supervisor(check_source, jobs, limits).run(_batched(tasks, size), report)
+        Supervisor(check_source, jobs, limits).run(_batched(tasks, size, grow=total is None), report)
 
 
 def _long(sources) -> bool:
