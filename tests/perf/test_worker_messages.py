@@ -56,3 +56,15 @@ def test_a_bulk_batch_whose_worker_dies_is_checked_again_file_by_file():
     assert sorted(got) == list(range(12))
     assert got[7].status == "crashed"
     assert [got[index] for index in range(12) if index != 7] == [f"f{i:02d}" for i in range(12) if i != 7]
+
+
+def test_a_stream_of_files_goes_out_in_batches_that_double_from_small_to_the_largest():
+    """A listing of unknown length starts with small batches (checking begins at once) and doubles
+    them, so a long stream costs a message a few hundred files, not one every eight."""
+    from avalint.commands.check import MAX_BATCH, STREAM_BATCH, _batched
+
+    sizes = [len(batch) for batch in _batched(iter(range(5000)), STREAM_BATCH, grow=True)]
+    assert sizes[:3] == [STREAM_BATCH, 2 * STREAM_BATCH, 4 * STREAM_BATCH]
+    assert max(sizes) == MAX_BATCH and sum(sizes) == 5000
+    assert len(sizes) < 5000 // MAX_BATCH + 8
+    assert [len(batch) for batch in _batched(range(100), 32)] == [32, 32, 32, 4]  # a known count: fixed size
