@@ -192,13 +192,14 @@ def bench_cli(repeat: int) -> None:
     scratch = W.scratch()
     check = _check("--no-cache", "--output-format", "json", "-o", str(scratch / "cli.json"))
     cube = [*check, str(W.cached("cube.ava", W.small_valid))]
-    start = measure.command_cpu(cube, repeat, cwd=scratch)
-    row("check of a cube (start-up of the command line), CPU", f"{start:.2f} s", "-", "-", "(figure only)", None)
     for name, build in (("w1_geometry.ava", W.w1_geometry), ("w2_textures.ava", W.w2_textures)):
         path = W.cached(name, build)
         avalint.check(path)
         inside = measure.cpu_time(lambda path=path: avalint.check(path), repeat)
-        beyond = measure.command_cpu([*check, str(path)], repeat, cwd=scratch) - start
+        # The file's command and a cube's in turn: the start-up subtracted is the one of the same moment.
+        beyond, start = measure.command_beyond([*check, str(path)], cube, repeat, cwd=scratch)
+        row(f"  check of a cube (start-up of the command line), CPU, beside {name}", f"{start:.2f} s", "-", "-",
+            "(figure only)", None)
         row(f"{name} avalint check (command line), CPU beyond start-up", f"{beyond:.2f} s",
             f"avalint.check {inside:.2f} s", f"{beyond / inside:.2f}× in-process", "≤ 1.1×", beyond <= 1.1 * inside)
         _where_it_goes(name, [*check, str(path)], lambda path=path: avalint.check(path), repeat, scratch, cube)
@@ -217,8 +218,7 @@ def bench_cli(repeat: int) -> None:
 def _where_it_goes(name: str, command: list[str], inside, repeat: int, scratch: Path, cube: list[str]) -> None:
     """The command line beyond start-up split into user time, system time and page faults, beside the
     in-process call's: a fresh process touches every page of its memory for the first time."""
-    user, system, faults = (a - b for a, b in zip(measure.command_usage(command, repeat, cwd=scratch),
-                                                 measure.command_usage(cube, repeat, cwd=scratch), strict=True))
+    user, system, faults = measure.usage_beyond(command, cube, repeat, cwd=scratch)
     in_user, in_system, in_faults = measure.usage(inside, repeat)
     row(f"  {name}: user time beyond start-up (command line)", f"{user:.2f} s", f"avalint.check {in_user:.2f} s",
         f"{user / in_user:.2f}× in-process", "(figure only)", None)

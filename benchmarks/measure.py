@@ -105,3 +105,17 @@ def usage(fn, repeat: int) -> tuple[float, float, int]:
                      after.ru_minflt - before.ru_minflt))
     return (statistics.median(run[0] for run in runs), statistics.median(run[1] for run in runs),
             int(statistics.median(run[2] for run in runs)))
+
+
+def command_beyond(args: list[str], base: list[str], repeat: int, cwd=None) -> tuple[float, float]:
+    """Median CPU time of a command beyond that of ``base`` (the two run in turn, a pair at a time, so a
+    load that drifts weighs on both alike), and ``base``'s median."""
+    pairs = [(command_cpu(base, 1, cwd=cwd), command_cpu(args, 1, cwd=cwd)) for _ in range(repeat)]
+    return statistics.median(b - a for a, b in pairs), statistics.median(a for a, _ in pairs)
+
+
+def usage_beyond(args: list[str], base: list[str], repeat: int, cwd=None) -> tuple[float, float, int]:
+    """Medians of a command's user time, system time and page faults beyond ``base``'s, run in turn."""
+    pairs = [(command_usage(base, 1, cwd=cwd), command_usage(args, 1, cwd=cwd)) for _ in range(repeat)]
+    user, system, faults = ([b[k] - a[k] for a, b in pairs] for k in range(3))
+    return statistics.median(user), statistics.median(system), int(statistics.median(faults))
