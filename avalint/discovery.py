@@ -151,7 +151,8 @@ def _named(given: str, rules: Scope, stdin_name: str | None, force_exclude: bool
     elif given.lower().endswith(ARCHIVE_SUFFIXES) and os.path.isfile(given):
         from avalint.sources import members
 
-        yield from ((source, True) for source in members(given, _display(given)))
+        # Named: its members are checked as a named file is, whatever git ignores (unless --force-exclude).
+        yield from ((source, False) for source in members(given, _display(given)))
     else:
         yield Source(_display(given), given), False
 

@@ -159,3 +159,18 @@ def test_a_plain_tar_member_over_the_limit_or_cut_short_is_ava100(project, invok
     (project / "big.tar").write_bytes(data[:100_000])  # the first member's header claims more than is left
     cut = invoke("check", "--output-format", "json-lines", "big.tar")
     assert [code for _, code, _ in findings(cut)][:1] == ["AVA100"]
+
+
+def test_a_named_archive_that_git_ignores_is_checked_as_a_named_file_is(project, invoke):
+    """Archives are often ignored by git; named on the command line, one is still checked (members
+    included), and --force-exclude leaves it out as it leaves out a named file git ignores."""
+    import subprocess
+
+    subprocess.run(["git", "init", "-q"], cwd=project, check=True)
+    (project / ".gitignore").write_text("*.tar\n")
+    tar_of(project / "assets.tar", {"robot.ava": end_id_bytes()})
+    result = invoke("check", *JSONL, "assets.tar")
+    assert result.exit_code == 1
+    assert [(file, code) for file, code, _ in findings(result)] == [("assets.tar!robot.ava", "AVA105")]
+    excluded = invoke("check", *JSONL, "--force-exclude", "assets.tar")
+    assert excluded.exit_code == 0 and excluded.stdout == ""
