@@ -262,13 +262,19 @@ def _workers_ignore_interrupts() -> Iterator[None]:
 
 def _interrupt_watcher() -> subprocess.Popen | None:
     """A process of this process group that waits for its standard input to close, unless Ctrl-C ends
-    it first (started before Ctrl-C is ignored here, it does not ignore it); None if it cannot start."""
-    waiting = "import sys; sys.stdin.buffer.read(1)"
-    try:
-        return subprocess.Popen([sys.executable, "-I", "-S", "-c", waiting], stdin=subprocess.PIPE,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    except (OSError, ValueError):
-        return None
+    it first (started before Ctrl-C is ignored here, it does not ignore it); None if it cannot start.
+
+    A shell's ``read``: it never handles Ctrl-C, so one pressed at any moment of its life, its start
+    included, ends it by the signal. (A Python watcher turns one pressed while it starts into an
+    exit status of its own, and that Ctrl-C was lost.)
+    """
+    for command in (["/bin/sh", "-c", "read _"], [sys.executable, "-I", "-S", "-c", "import sys; sys.stdin.read(1)"]):
+        try:
+            return subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                                    stderr=subprocess.DEVNULL)
+        except (OSError, ValueError):
+            continue
+    return None
 
 
 def _pressed(watcher: subprocess.Popen | None) -> bool:
