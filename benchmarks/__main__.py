@@ -191,17 +191,24 @@ def bench_cli(repeat: int) -> None:
 
     scratch = W.scratch()
     check = _check("--no-cache", "--output-format", "json", "-o", str(scratch / "cli.json"))
-    cube = [*check, str(W.cached("cube.ava", W.small_valid))]
+    cube_path = W.cached("cube.ava", W.small_valid)
+    cube = [*check, str(cube_path)]
     for name, build in (("w1_geometry.ava", W.w1_geometry), ("w2_textures.ava", W.w2_textures)):
         path = W.cached(name, build)
         avalint.check(path)
         inside = measure.cpu_time(lambda path=path: avalint.check(path), repeat)
         # The file's command and a cube's in turn: the start-up subtracted is the one of the same moment.
-        beyond, start = measure.command_beyond([*check, str(path)], cube, repeat, cwd=scratch)
+        # Beside them, a script making the same call once (a fresh process, as the command is), and a cube's.
+        (beyond, start), (fresh, _) = measure.commands_beyond(
+            [([*check, str(path)], cube), (_api_once(path), _api_once(cube_path))], repeat, cwd=scratch
+        )
         row(f"  check of a cube (start-up of the command line), CPU, beside {name}", f"{start:.2f} s", "-", "-",
             "(figure only)", None)
         row(f"{name} avalint check (command line), CPU beyond start-up", f"{beyond:.2f} s",
             f"avalint.check {inside:.2f} s", f"{beyond / inside:.2f}× in-process", "≤ 1.1×", beyond <= 1.1 * inside)
+        row(f"  {name}: the same beside a script calling avalint.check once, its start-up subtracted alike",
+            f"{beyond:.2f} s", f"avalint.check, first call {fresh:.2f} s", f"{beyond / fresh:.2f}× in-process",
+            "(figure only)", None)
         _where_it_goes(name, [*check, str(path)], lambda path=path: avalint.check(path), repeat, scratch, cube)
         if name.startswith("w1"):
             speed = path.stat().st_size / beyond / 1e6
@@ -213,6 +220,12 @@ def bench_cli(repeat: int) -> None:
             row("W2 avalint check (command line, default rules), CPU, start-up subtracted", f"{beyond:.2f} s",
                 f"Pillow decoding the rows {pillow:.2f} s", f"{pillow / beyond:.2f}× Pillow", "≥ 1.0×",
                 pillow >= beyond)
+
+
+def _api_once(path: Path) -> list[str]:
+    """A script that checks ``path`` with one call of ``avalint.check``: the API as the command runs, in a
+    fresh process whose memory is all touched for the first time."""
+    return [sys.executable, "-c", "import sys, avalint; avalint.check(sys.argv[1])", str(path)]
 
 
 def _where_it_goes(name: str, command: list[str], inside, repeat: int, scratch: Path, cube: list[str]) -> None:

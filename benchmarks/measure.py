@@ -114,6 +114,19 @@ def command_beyond(args: list[str], base: list[str], repeat: int, cwd=None) -> t
     return statistics.median(b - a for a, b in pairs), statistics.median(a for a, _ in pairs)
 
 
+def commands_beyond(
+    pairs: list[tuple[list[str], list[str]]], repeat: int, cwd=None
+) -> list[tuple[float, float]]:
+    """For each ``(args, base)``: the median CPU time of ``args`` beyond ``base``'s, and ``base``'s median.
+    All of them are run in turn, round after round, so a load that drifts weighs on each alike."""
+    rounds = [[(command_cpu(base, 1, cwd=cwd), command_cpu(args, 1, cwd=cwd)) for args, base in pairs]
+              for _ in range(repeat)]
+    return [
+        (statistics.median(r[k][1] - r[k][0] for r in rounds), statistics.median(r[k][0] for r in rounds))
+        for k in range(len(pairs))
+    ]
+
+
 def usage_beyond(args: list[str], base: list[str], repeat: int, cwd=None) -> tuple[float, float, int]:
     """Medians of a command's user time, system time and page faults beyond ``base``'s, run in turn."""
     pairs = [(command_usage(base, 1, cwd=cwd), command_usage(args, 1, cwd=cwd)) for _ in range(repeat)]

@@ -52,6 +52,9 @@ _TRANSFORM_FIELDS = tuple(
 ) + (("vertices", _COUNT_AT, 4),)
 
 
+_PROBE_MAX = 4096
+
+
 class _PatchColumns:
     """The patch table being filled: the model's column arrays plus record offsets."""
 
@@ -279,7 +282,9 @@ class _Decoder:
             index += run
             if run < fit:
                 return index
-            probe *= 4  # geometric probes keep interleaved textures linear overall
+            # Geometric probes keep interleaved textures linear overall; a probe of at most
+            # _PROBE_MAX records (about 1 MB) is copied field by field while it is in the cache.
+            probe = min(4 * probe, _PROBE_MAX)
         return index
 
     def _cut_patch(self, index: int) -> None:
