@@ -99,7 +99,10 @@ def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
 
     found: dict[str, list[Problem]] = {}
     with ctx.rules_running():
+        recorded = ctx.anomaly_codes
         for code, entry in _runnable(rules(), frozenset(selected), ctx.model.stopped):
+            if entry.rule.from_anomalies and code not in recorded:
+                continue  # nothing of its code recorded: nothing to report (most files, most such rules)
             try:
                 problems = list(entry.module.check(ctx))
             except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding

@@ -20,7 +20,7 @@ The module docstring is the rule's documentation, with the sections
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -64,6 +64,9 @@ class Rule:
     # Its fix removes or reorders vertices or patches, so the indices other fixes hold move:
     # it runs after every fix that keeps them, the renumbering fixes in the order of this number.
     renumbering: int | None = None
+    # Its findings are the decoder's anomalies of its code and nothing else (``problems_from_anomalies``):
+    # with none of them recorded it has nothing to report, and the engine does not run it.
+    from_anomalies: bool = False
 
     def __post_init__(self) -> None:
         unknown = [key for key in self.options if key not in OPTIONS]
@@ -125,6 +128,13 @@ class Context:
         if self._by_code is not None:
             return iter(self._by_code.get(code, ()))
         return (a for a in self.model.anomalies if a.code == code)
+
+    @property
+    def anomaly_codes(self) -> Collection[str]:
+        """The codes of the anomalies the decoder recorded."""
+        if self._by_code is not None:
+            return self._by_code.keys()
+        return {a.code for a in self.model.anomalies}
 
     @contextmanager
     def rules_running(self) -> Iterator[None]:

@@ -34,6 +34,7 @@ RULE = Rule(
     fix_applicability=None,
     summary="the first byte is not `B`; decoding goes on as if it were",
     partial_decoding=True,
+    from_anomalies=True,
 )
 
 

@@ -39,6 +39,7 @@ RULE = Rule(
     fix_applicability=Applicability.SAFE,
     summary="a progeny or sibling flag other than 0 or 1",
     fix_summary="write the flag as 1",
+    from_anomalies=True,
 )
 
 

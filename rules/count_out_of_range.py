@@ -37,6 +37,7 @@ RULE = Rule(
     summary="a count or size is negative or needs more bytes than remain; decoding stops there",
     partial_decoding=True,
     stops_decoding=True,
+    from_anomalies=True,
 )
 
 

@@ -34,6 +34,7 @@ RULE = Rule(
     fix_applicability=Applicability.SAFE,
     summary="the end id differs from the header id",
     fix_summary="rewrite the end id to equal the header id",
+    from_anomalies=True,
 )
 
 

@@ -44,6 +44,7 @@ RULE = Rule(
     fix_applicability=Applicability.SAFE,
     summary="the −128 no-op control byte is used",
     fix_summary="re-pack the texture without no-ops",
+    from_anomalies=True,
 )
 
 

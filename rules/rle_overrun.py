@@ -44,6 +44,7 @@ RULE = Rule(
     fix_applicability=Applicability.SAFE,
     summary="a packet runs past its channel row",
     fix_summary="re-pack the texture row by row from its continuous-stream reading",
+    from_anomalies=True,
 )
 
 

@@ -41,6 +41,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="bytes are left in the chunk after the last channel row",
     fix_summary="drop the slack and re-pack the texture",
+    from_anomalies=True,
 )
 
 

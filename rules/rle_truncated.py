@@ -47,6 +47,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="the data ends before every channel row is complete",
     fix_summary="pad the missing pixels with zero and re-pack the texture",
+    from_anomalies=True,
 )
 
 

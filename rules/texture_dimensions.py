@@ -40,6 +40,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="width or height negative, or exactly one of them zero",
     fix_summary="drop the texture (the patch becomes untextured)",
+    from_anomalies=True,
 )
 
 

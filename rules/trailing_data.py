@@ -40,6 +40,7 @@ RULE = Rule(
     fix_applicability=Applicability.UNSAFE,
     summary="bytes after the end id",
     fix_summary="drop the bytes after the end id",
+    from_anomalies=True,
 )
 
 

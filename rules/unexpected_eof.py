@@ -38,6 +38,7 @@ RULE = Rule(
     summary="the file ends inside a field; names the field and the missing byte count",
     partial_decoding=True,
     stops_decoding=True,
+    from_anomalies=True,
 )
 
 

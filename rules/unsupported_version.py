@@ -33,6 +33,7 @@ RULE = Rule(
     fix_applicability=None,
     summary="version ≠ 1; decoding goes on with the v1 layout",
     partial_decoding=True,
+    from_anomalies=True,
 )
 
 

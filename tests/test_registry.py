@@ -171,3 +171,51 @@ def test_a_rule_module_imports_no_other_rule(entry):
         module = node.module if isinstance(node, ast.ImportFrom) else None
         if module and module.startswith("avalint.rules."):
             assert module.split(".")[2].startswith("_"), f"{entry.code} imports {module}"
+
+
+def _checked_directly(model, codes):
+    """Each rule's problems, its check called whatever the decoder recorded (no engine shortcut)."""
+    from avalint.rule import Context
+
+    ctx = Context(model, Options())
+    with ctx.rules_running():
+        return {code: [(p.pointer, p.message) for p in CATALOG[code].module.check(ctx)] for code in codes}
+
+
+def test_a_rule_from_anomalies_reports_exactly_the_decoders_anomalies_of_its_code():
+    """``from_anomalies`` lets the engine skip the rule when none of its code is recorded: over every corpus
+    file, each such rule's findings are the anomalies of its code, one each, at their pointers."""
+    from pathlib import Path
+
+    from avalint.codec.decode import loads
+
+    flagged = sorted(code for code, entry in CATALOG.items() if entry.rule.from_anomalies)
+    assert "AVA105" in flagged and "AVA307" not in flagged and "AVA306" not in flagged
+    seen = set()
+    files = sorted((Path(__file__).resolve().parents[1] / "corpus").rglob("*.ava"))
+    assert len(files) > 30
+    for path in files:
+        model = loads(path.read_bytes())
+        direct = _checked_directly(model, flagged)
+        for code in flagged:
+            recorded = [a.pointer for a in model.anomalies if a.code == code]
+            assert [pointer for pointer, _ in direct[code]] == recorded, (path.name, code)
+            seen.update([code] if recorded else [])
+    assert seen == set(flagged)  # the corpus shows every one of them reporting
+
+
+def test_the_engine_skips_a_rule_from_anomalies_only_when_its_code_is_not_recorded(monkeypatch):
+    model = samples.cube()
+    model.end_id = b"XXXX"
+    from avalint.codec.decode import loads
+    from avalint.codec.encode import dumps
+
+    decoded = loads(dumps(model))
+    called = []
+    for code in ("AVA105", "AVA106"):
+        module = CATALOG[code].module
+        monkeypatch.setattr(module, "check", lambda ctx, code=code, inner=module.check: called.append(code)
+                            or inner(ctx))
+    found = check_model(decoded, Settings(frozenset(CATALOG)))
+    assert called == ["AVA105"]  # AVA106 (trailing data) has nothing recorded: not run
+    assert [d.code for d in found if d.code in ("AVA105", "AVA106")] == ["AVA105"]

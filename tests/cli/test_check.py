@@ -82,7 +82,8 @@ def test_rule_that_raises_is_exit_2_with_one_line_not_a_finding(project, invoke,
         raise ZeroDivisionError("boom")
 
     monkeypatch.setattr(module, "check", broken)
-    write(project / "good.ava", clean_bytes())
+    # A wrong end id: AVA105's anomaly is recorded, so the engine runs its check (it skips it otherwise).
+    write(project / "good.ava", end_id_bytes())
     result = invoke("check", *ONLY, "--output-format", "json", "good.ava")
     assert result.exit_code == 2
     assert json.loads(result.stdout) == []  # the file is not checked: no finding stands for the bug

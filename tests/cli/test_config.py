@@ -198,9 +198,9 @@ def test_rule_options_reach_the_rules_through_the_command(project, invoke, monke
 
     seen = []
     monkeypatch.setattr(module, "check", lambda ctx: seen.append(ctx.options) or ())
-    write(project / "good.ava", clean_bytes())
+    write(project / "bad.ava", end_id_bytes())  # AVA105 recorded: its check runs
     write(project / "avalint.toml", b'select = ["AVA105"]\nmax-texture-pixels = 63\ncolor-range = [-1, 2]\n')
-    assert invoke("check", "good.ava").exit_code == 0
+    assert invoke("check", "bad.ava").exit_code == 0  # the patched check reports nothing
     assert [(o.max_texture_pixels, o.color_range) for o in seen] == [(63, (-1.0, 2.0))]
 
 
