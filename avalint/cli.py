@@ -7,6 +7,7 @@ only when it runs, so ``avalint --version`` starts fast.
 from __future__ import annotations
 
 import importlib
+import sys
 
 import click
 
@@ -50,4 +51,8 @@ def cli() -> None:
 
 
 def main() -> None:
+    if sys.argv[1:2] == ["check"]:
+        from avalint import heap
+
+        heap.keep()  # one short process: the pages a large file's bytes held serve its analyses
     cli()

@@ -123,6 +123,9 @@ def _serve(connection, max_memory: int | None, check: Callable, bulk: bool = Fal
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the supervisor's to handle
     _die_with_parent()
     if max_memory is not None:
+        from avalint import heap
+
+        heap.give_back()  # what one file leaves in the heap must not count against the next one's cap
         cap_memory(max_memory)
     while True:
         try:
