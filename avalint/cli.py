@@ -51,7 +51,7 @@ def cli() -> None:
 
 
 def main() -> None:
-    if sys.argv[1:2] == ["check"]:
+    if sys.argv[1:2] == ["check"] and "--watch" not in sys.argv:
         from avalint import heap
 
         heap.keep()  # one short process: the pages a large file's bytes held serve its analyses

@@ -52,7 +52,12 @@ def test_only_the_check_command_keeps_its_heap(monkeypatch):
 
     kept = []
     monkeypatch.setattr(heap, "keep", lambda: kept.append(True) or True)
-    for argv, expected in ((["avalint", "rules"], []), (["avalint", "check", "--version-of-nothing"], [True])):
+    runs = (
+        (["avalint", "rules", "--no-such-option"], []),
+        (["avalint", "check", "--no-such-option"], [True]),
+        (["avalint", "check", "--watch", "--no-such-option"], []),  # a long-lived process gives memory back
+    )
+    for argv, expected in runs:
         kept.clear()
         monkeypatch.setattr(sys, "argv", argv)
         with pytest.raises(SystemExit):
