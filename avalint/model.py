@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, MutableMapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -19,6 +19,9 @@ from numpy.typing import ArrayLike
 from avalint.codec import layout as L
 from avalint.codec.anomaly import Anomaly as Anomaly
 from avalint.errors import ModelError, TextureError, UnknownNameError
+
+if TYPE_CHECKING:
+    from avalint.codec.rle import TextureScan
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -51,7 +54,7 @@ class Texture:
         self.height = int(height)
         self._chunk = None if chunk is None else bytes(chunk)
         self._pixels = pixels
-        self._scan = None
+        self._scan: TextureScan | None = None
         self.max_pixels = max_pixels
 
     @classmethod
@@ -113,7 +116,7 @@ class Texture:
         return self._chunk
 
     @property
-    def scan(self):
+    def scan(self) -> TextureScan | None:
         """The validation scan of the stored chunk (``rle.TextureScan``), or None."""
         if self._scan is None and self._chunk is not None and self.decodable:
             from avalint.codec import rle
@@ -146,7 +149,9 @@ class Texture:
                 )
             from avalint.codec.texture import decode_pixels
 
-            self._pixels = _frozen(decode_pixels(chunk, self.width, self.height, self.scan))
+            scan = self.scan
+            assert scan is not None  # a stored chunk of decodable dimensions is scanned
+            self._pixels = _frozen(decode_pixels(chunk, self.width, self.height, scan))
         return self._pixels
 
     def release_pixels(self) -> None:

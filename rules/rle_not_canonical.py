@@ -59,7 +59,7 @@ def check(ctx: Context) -> Iterator[Problem]:
         if stored <= _shortest_possible(texture.width, texture.height):
             continue  # nothing shorter exists: no need to decode
         scan = texture.scan
-        if not scan.ok:
+        if scan is None or not scan.ok:
             continue  # AVA301–AVA304 report it, and their fixes re-pack it
         # scan.ok: the per-row reading is the texture; channel rows, no pixel array.
         planes = rle.decode_rows(texture.chunk, texture.width, texture.height)

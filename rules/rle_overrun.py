@@ -34,7 +34,7 @@ from collections.abc import Iterator
 
 from avalint import edit
 from avalint.diagnostics import Applicability, Severity
-from avalint.model import Anomaly, Model
+from avalint.model import Anomaly, Model, Texture
 from avalint.rule import Context, Problem, Rule, problems_from_anomalies
 
 RULE = Rule(
@@ -73,6 +73,12 @@ def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:
     textures = model.patches.textures
     indices = {
         problem.data["patch"] for problem in problems
-        if problem.fixable and textures[problem.data["patch"]].scan.stream_exact
+        if problem.fixable and _stream_exact_now(textures[problem.data["patch"]])
     }
     return edit.repack_textures(model, indices)
+
+
+def _stream_exact_now(texture: Texture) -> bool:
+    """The texture still has its stored chunk, and its scan says it reads as one exact stream."""
+    scan = texture.scan
+    return scan is not None and scan.stream_exact

@@ -70,7 +70,7 @@ def check(ctx: Context) -> Iterator[Problem]:
                 "; its packets also overrun their rows and no reading of the data fills the texture, "
                 "so padding it would also cut the overruns: re-export the texture"
             )
-        elif texture.scan.stream_exact:
+        elif texture.scan is not None and texture.scan.stream_exact:
             # Rows run short because packets overran them; AVA301's safe fix re-packs every pixel.
             problem.data["repaired_by"] = "AVA301"
             problem.message += (

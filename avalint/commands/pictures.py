@@ -12,11 +12,14 @@ import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from avalint.commands.common import CommonOptions, Failure, _split, resolve
+
+if TYPE_CHECKING:
+    from avalint.model import Model
 
 _SELECTION = (
     ("--select", "Rules whose findings are marked, replacing the configured set (codes or prefixes)."),
@@ -69,7 +72,7 @@ class Loaded:
     """The input: its name as shown, its model (as far as it decoded) and its findings."""
 
     display: str
-    model: object  # avalint.model.Model
+    model: Model
     diagnostics: list
 
 

@@ -132,3 +132,18 @@ def test_a_stream_one_byte_short_of_exact_is_not_fixable():
     assert rle.decode_stream(short, 6, 2) is None
     assert diagnostics(textured(chunk, 6, 2))[0].fix is not None
     assert {d.fix for d in diagnostics(textured(short, 6, 2))} == {None}
+
+
+def test_the_fix_leaves_a_texture_that_an_earlier_fix_repacked():
+    """Handed a model whose texture was re-packed since the check (no stored chunk, so no scan), the fix
+    has nothing left to do there, and does not fail on the missing scan."""
+    pixels = samples.gradient(4, 4)
+    data = textured(stream_packed(pixels), 4, 4)
+    model = loads(data)
+    ctx = Context(model)
+    problems = [p for p in rle_overrun.check(ctx) if p.fixable]
+    assert problems
+    model.patches.textures[0] = model.patches.textures[0].repacked()
+    assert model.patches.textures[0].scan is None
+    result = rle_overrun.fix(model, problems, ctx)
+    assert np.array_equal(result.patches.textures[0].pixels, pixels)
