@@ -787,15 +787,29 @@ class Facts:
         there. False when that is not so, or not known (a large model, invalid or repeated corners)."""
         if not (self.small and self._every_edge_taken and self.controls_finite):
             return False
-        start, end = self._edge_ends
-        order, key = self._sorted_keys(start, end)
-        same = key[1:] == key[:-1]
-        if (same[1:] & same[:-1]).any():
-            return False  # three uses of one edge (AVA212)
-        pair = same.nonzero()[0]
-        first, second = order[pair], order[pair + 1]
-        if (start[first] == start[second]).any():
-            return False  # walked in the same direction (AVA213)
+        # On a few patches a loop over Python lists costs less than the numpy calls of the edge keys.
+        walked: dict[tuple[int, int], int] = {}  # unordered pair -> the edge id walking it (-1: twice)
+        first: list[int] = []
+        second: list[int] = []
+        edge = 0
+        for corners in self.corner_lists:
+            for side, (at, to) in enumerate(L.EDGE_CORNERS):  # R9: edge k walks corner k to the next one
+                start, end = corners[at], corners[to]
+                pair = (start, end) if start < end else (end, start)
+                other = walked.get(pair)
+                if other is None:
+                    walked[pair] = edge + side
+                elif other < 0:
+                    return False  # three uses of one edge (AVA212)
+                elif self.corner_values[other] == start:  # edge k starts at corner k: flat index = edge id
+                    return False  # walked in the same direction (AVA213)
+                else:
+                    first.append(other)
+                    second.append(edge + side)
+                    walked[pair] = -1
+            edge += 4
+        if not first:
+            return True
         by_edge = interior_by_edge(self.model.patches.controls)
         return bool((by_edge[first] == by_edge[second][:, ::-1]).all())  # opposite walks: reversed order (R9)
 

@@ -257,3 +257,55 @@ def test_the_search_over_the_vertices_sharing_a_cell_agrees_with_comparing_all_p
     points[rng.choice(count, non_finite, replace=False)] = np.nan
     facts = Facts(Model(vertices=points), Options(coincident_tolerance=relative))
     assert facts.coincident_with.tolist() == _lowest_near(points, facts.coincident_tolerance)
+
+
+def _reference_clean(model: Model) -> bool:
+    """``edges_clean`` read literally: a small model whose patches all have four valid, distinct corners and
+    finite control points, where every unordered vertex pair is walked by at most two edges, oppositely,
+    with equal interior points in reversed order (R9)."""
+    corners = model.patches.corners.tolist()
+    controls = model.patches.controls
+    if len(corners) > facts_module.SMALL_PATCHES or not np.isfinite(controls).all():
+        return False
+    if not all(len(set(c)) == 4 and all(0 <= v < len(model.vertices) for v in c) for c in corners):
+        return False
+    uses: dict[frozenset[int], list[tuple[int, int, int]]] = {}
+    for patch, c in enumerate(corners):
+        for side, (at, to) in enumerate(L.EDGE_CORNERS):
+            uses.setdefault(frozenset((c[at], c[to])), []).append((patch, side, c[at]))
+    for walks in uses.values():
+        if len(walks) > 2:
+            return False
+        if len(walks) == 2:
+            (first, first_side, first_start), (second, second_side, second_start) = walks
+            if first_start == second_start:
+                return False
+            ours = controls[first, list(L.EDGE_INTERIOR[first_side])]
+            theirs = controls[second, list(L.EDGE_INTERIOR[second_side])][::-1]
+            if not (ours == theirs).all():
+                return False
+    return True
+
+
+@settings(max_examples=150)
+@given(odd_models())
+def test_a_small_model_is_known_clean_exactly_when_a_literal_reading_says_so(model):
+    assert Facts(model, Options()).edges_clean == _reference_clean(model)
+
+
+def test_the_literal_reading_of_clean_edges_tells_the_cases_apart():
+    fin = np.vstack([samples.grid(2, 1).vertices, [[1, 0, 1], [1, 1, 1]]]).astype(np.float32)
+    flipped, moved = samples.cube(), samples.cube()
+    flipped.patches.corners[0] = flipped.patches.corners[0][::-1]
+    moved.patches.controls[0, L.EDGE_INTERIOR[0][0], 2] += 0.5
+    cases = {
+        "cube": (samples.cube(), True),
+        "grid": (samples.grid(4, 3), True),
+        "flipped": (flipped, False),
+        "moved": (moved, False),
+        "fin": (Model(vertices=fin, patches=samples.patches_for(fin, [[0, 1, 4, 3], [1, 2, 5, 4], [1, 4, 7, 6]])),
+                False),
+    }
+    for name, (model, clean) in cases.items():
+        assert _reference_clean(model) is clean, name
+        assert Facts(model, Options()).edges_clean is clean, name
