@@ -129,10 +129,26 @@ def iter_sources(
             from avalint.sources import remote_sources
 
             yield from (source for source in remote_sources(given) if new(source))
+        elif is_archive(given):
+            # Named: its members are checked as a named file is, whatever git ignores (unless --force-exclude).
+            if force_exclude and (_named_excluded(given, rules) or
+                                  respect_gitignore and git_ignored([given], root)):
+                continue
+            yield from _unignored(local, root, respect_gitignore)
+            local = []
+            from avalint.sources import iter_members
+
+            # As its listing finds them, as a URL's files are: a tar's headers take long to read.
+            yield from (source for source in iter_members(given, _display(given)) if new(source))
         else:
             local += [(source, walked or force_exclude) for source, walked in
                       _named(given, rules, stdin_name, force_exclude) if new(source)]
     yield from _unignored(local, root, respect_gitignore)
+
+
+def is_archive(given: str) -> bool:
+    """Whether a path named on the command line is read as an archive of ``.ava`` members."""
+    return given.lower().endswith(ARCHIVE_SUFFIXES) and not os.path.isdir(given) and os.path.isfile(given)
 
 
 def _named_excluded(path: str, rules: Scope) -> bool:
@@ -148,11 +164,6 @@ def _named(given: str, rules: Scope, stdin_name: str | None, force_exclude: bool
         return
     elif os.path.isdir(given):
         yield from ((source, True) for source in _walk(given, rules))
-    elif given.lower().endswith(ARCHIVE_SUFFIXES) and os.path.isfile(given):
-        from avalint.sources import members
-
-        # Named: its members are checked as a named file is, whatever git ignores (unless --force-exclude).
-        yield from ((source, False) for source in members(given, _display(given)))
     else:
         yield Source(_display(given), given), False
 

@@ -90,23 +90,28 @@ def _unsafe(name: str) -> bool:
 
 def members(archive: str, display: str) -> list[Source]:
     """One ``Source`` per ``.ava`` member, in the archive's order; an unreadable archive is one source."""
+    return list(iter_members(archive, display))
+
+
+def iter_members(archive: str, display: str) -> Iterator[Source]:
+    """``members`` as the archive's listing finds them, so that checking starts before a long listing
+    ends (a tar's headers are read one after another). An archive that cannot be opened or listed is
+    one source; one damaged further on ends with it, after the members listed before the damage."""
     try:
         entries = _zip_entries(archive) if archive.lower().endswith(".zip") else _tar_entries(archive)
+        for name, link, span in entries:
+            if not name.lower().endswith(SUFFIX):
+                continue
+            shown = f"{display}{SEPARATOR}{name}"
+            refused: OSError | None = None
+            if link:
+                refused = _problem("a link member, not followed")
+            elif _unsafe(name):
+                refused = _problem("a member named outside the archive, not followed")
+            yield Source(shown, archive, refused, member=Member(archive, name, span))
     except (OSError, zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError) as error:
         reason = getattr(error, "strerror", None) or str(error) or type(error).__name__
-        return [Source(display, archive, _problem(f"not a readable archive: {reason}"))]
-    found = []
-    for name, link, span in entries:
-        if not name.lower().endswith(SUFFIX):
-            continue
-        shown = f"{display}{SEPARATOR}{name}"
-        refused: OSError | None = None
-        if link:
-            refused = _problem("a link member, not followed")
-        elif _unsafe(name):
-            refused = _problem("a member named outside the archive, not followed")
-        found.append(Source(shown, archive, refused, member=Member(archive, name, span)))
-    return found
+        yield Source(display, archive, _problem(f"not a readable archive: {reason}"))
 
 
 Entry = tuple[str, bool, tuple[Identity, int, int] | None]  # name, a link?, Member.span
@@ -121,15 +126,15 @@ def _zip_entries(archive: str) -> list[Entry]:
         ]
 
 
-def _tar_entries(archive: str) -> list[Entry]:
+def _tar_entries(archive: str) -> Iterator[Entry]:
+    """The tar's entries as its headers are read (each once: not a list of them all first)."""
     stream, identity = _open_archive(archive)
     with stream, tarfile.open(fileobj=stream) as opened:
         plain = opened.fileobj is stream  # not decompressed: its bytes lie in place
-        return [
-            (info.name, info.issym() or info.islnk(),
-             (identity, info.offset_data, info.size) if plain and info.isreg() else None)
-            for info in opened.getmembers() if not info.isdir()
-        ]
+        for info in opened:
+            if not info.isdir():
+                yield (info.name, info.issym() or info.islnk(),
+                       (identity, info.offset_data, info.size) if plain and info.isreg() else None)
 
 
 def _open_archive(archive: str) -> tuple[BinaryIO, Identity]:

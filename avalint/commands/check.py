@@ -33,6 +33,7 @@ from avalint.commands.common import (
     worker_count,
 )
 from avalint.commands.describe import PROVENANCE_FORMATS, describe, now
+from avalint.discovery import is_archive
 from avalint.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
 
 # A run is long enough for a progress bar (on a terminal's stderr) from this many
@@ -104,8 +105,9 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         accepted = open_baseline(run, baseline)
         chosen = default_paths(paths, common)
         found = run.iter_sources(chosen, cache_dir)
-        # A URL's files are checked as its listing finds them; the others are all known first.
-        streamed = any("://" in path for path in chosen)
+        # A URL's files and an archive's members are checked as their listing finds them; the others
+        # are all known first.
+        streamed = any("://" in path or is_archive(path) for path in chosen)
         sources = [] if streamed else list(found)
         stdout = sys.stdout
         to_terminal = output in (None, "-") and _isatty(stdout)

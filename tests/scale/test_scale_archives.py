@@ -174,3 +174,92 @@ def test_a_named_archive_that_git_ignores_is_checked_as_a_named_file_is(project,
     assert [(file, code) for file, code, _ in findings(result)] == [("assets.tar!robot.ava", "AVA105")]
     excluded = invoke("check", *JSONL, "--force-exclude", "assets.tar")
     assert excluded.exit_code == 0 and excluded.stdout == ""
+
+
+@pytest.fixture
+def listing(monkeypatch):
+    """Events of a run: each tar header read ("list") and each member read ("read", with -j 1), in order."""
+    from avalint import sources
+
+    events: list[tuple[str, str]] = []
+    real_next, real_read = tarfile.TarFile.next, sources.read_member
+
+    def next_header(self):
+        info = real_next(self)
+        events.append(("list", "" if info is None else info.name))
+        return info
+
+    def read(member, *args):
+        events.append(("read", member.name))
+        return real_read(member, *args)
+
+    monkeypatch.setattr(tarfile.TarFile, "next", next_header)
+    monkeypatch.setattr(sources, "read_member", read)
+    return events
+
+
+def _first(events, kind):
+    return min(index for index, (seen, _) in enumerate(events) if seen == kind)
+
+
+def _last(events, kind):
+    return max(index for index, (seen, _) in enumerate(events) if seen == kind)
+
+
+@pytest.mark.parametrize("mode", ["w", "w:gz"])
+def test_checking_starts_before_the_archive_is_listed_to_its_end(project, invoke, listing, mode):
+    members = {f"m{index:02d}.ava": end_id_bytes() for index in range(30)}
+    tar_of(project / "many.tar", members, mode)
+    result = invoke("check", *JSONL, "many.tar")
+    assert files_of(result.stdout) == [f"many.tar!{name}" for name in members]
+    assert _first(listing, "read") < _last(listing, "list")
+    assert listing.index(("read", "m00.ava")) < listing.index(("list", "m29.ava"))
+
+
+def test_workers_get_an_archives_members_before_its_listing_ends(project, invoke, listing, monkeypatch):
+    from avalint import isolation
+
+    real = isolation._Worker.give
+
+    def give(self, batch):
+        listing.append(("give", batch[0][1][0].display))
+        real(self, batch)
+
+    monkeypatch.setattr(isolation._Worker, "give", give)
+    members = {f"m{index:02d}.ava": end_id_bytes() for index in range(40)}
+    tar_of(project / "many.tar", members)
+    result = invoke("check", *JSONL, "-j", "2", "many.tar")
+    assert files_of(result.stdout) == [f"many.tar!{name}" for name in members]
+    assert _first(listing, "give") < _last(listing, "list")
+
+
+def test_files_named_around_an_archive_keep_their_order_and_gitignore(project, invoke):
+    """The files named before an archive are reported before its members, those after it after them, and
+    git still leaves out what it ignores of the walked directories on either side."""
+    import subprocess
+
+    subprocess.run(["git", "init", "-q"], cwd=project, check=True)
+    (project / ".gitignore").write_text("ignored.ava\n*.tar\n")
+    for directory in ("before", "after"):
+        write(project / directory / "kept.ava", end_id_bytes())
+        write(project / directory / "ignored.ava", end_id_bytes())
+    tar_of(project / "assets.tar", {"b.ava": end_id_bytes(), "a.ava": end_id_bytes()})
+    result = invoke("check", *JSONL, "before", "assets.tar", "after", "assets.tar")
+    assert files_of(result.stdout) == ["before/kept.ava", "assets.tar!b.ava", "assets.tar!a.ava", "after/kept.ava"]
+    shown = invoke("check", *ONLY, "--show-files", "before", "assets.tar", "after")
+    assert shown.stdout.split() == ["before/kept.ava", "assets.tar!b.ava", "assets.tar!a.ava", "after/kept.ava"]
+
+
+def test_an_archive_damaged_after_its_first_members_reports_them_then_the_damage(project, invoke):
+    """As a URL whose listing fails: the members listed before the damage are checked, and the archive
+    is AVA100 after them (it was one AVA100 for the whole archive, the intact members unreported)."""
+    members = {f"m{index:02d}.ava": bytes(range(256)) * 40 + end_id_bytes() for index in range(20)}
+    path = tar_of(project / "cut.tar.gz", members, "w:gz")
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    result = invoke("check", *JSONL, "cut.tar.gz")
+    assert result.exit_code == 1
+    reported = findings(result)
+    assert reported[-1][:2] == ("cut.tar.gz", "AVA100") and "not a readable archive" in reported[-1][2]
+    assert reported[0][0] == "cut.tar.gz!m00.ava"
+    assert {file for file, _, _ in reported} <= {"cut.tar.gz", *(f"cut.tar.gz!{name}" for name in members)}
