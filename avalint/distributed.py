@@ -122,7 +122,9 @@ def batches_of(tasks: list, client: Client) -> list[list]:
     thread of the cluster; each file named by its absolute path (a worker's working directory is its
     own), and no cache (it lives on this machine)."""
     threads = max(1, sum(client.nthreads().values()))
-    size = max(1, min(MAX_BATCH, len(tasks) // (BATCHES_PER_THREAD * threads)))
+    # Rounded up: BATCHES_PER_THREAD * threads batches of nearly one size, not one more of a few files
+    # that costs a round trip at the end.
+    size = max(1, min(MAX_BATCH, -(-len(tasks) // (BATCHES_PER_THREAD * threads))))
     numbered = [(number, (_absolute(source), settings, excerpts, None, *more))
                 for number, (source, settings, excerpts, _, *more) in enumerate(tasks)]
     return [numbered[start:start + size] for start in range(0, len(numbered), size)]
