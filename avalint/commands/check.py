@@ -105,9 +105,9 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         accepted = open_baseline(run, baseline)
         chosen = default_paths(paths, common)
         found = run.iter_sources(chosen, cache_dir)
-        # A URL's files and an archive's members are checked as their listing finds them; the others
-        # are all known first.
-        streamed = any("://" in path or is_archive(path) for path in chosen)
+        # A URL's files and an archive's members are checked as their listing finds them, and the files
+        # of a run on a cluster found while it starts; the others are all known first.
+        streamed = scheduler is not None or any("://" in path or is_archive(path) for path in chosen)
         sources = [] if streamed else list(found)
         stdout = sys.stdout
         to_terminal = output in (None, "-") and _isatty(stdout)
@@ -352,12 +352,11 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     results: dict[int, Any] = {}
     tasks = _tasks(run, sources, results, (excerpts, cache, hashed))
     total = None if listed is None else sum(not source.is_stdin for source in listed)
-    progress = progress and listed is not None and _long(listed)
     if scheduler is not None:
-        on_disk = list(tasks)
-        if on_disk:
-            _on_cluster(on_disk, results, scheduler, jobs, limits, progress)
-    elif limits.supervised or (jobs > 1 and (total is None or total > 1)):
+        _on_cluster(tasks, results, scheduler, jobs, limits, progress)
+        return [results[index] for index in range(len(results))]
+    progress = progress and listed is not None and _long(listed)
+    if limits.supervised or (jobs > 1 and (total is None or total > 1)):
         _supervised(tasks, total, results, jobs, limits, progress)
     else:
         with _Progress(progress, total or 0) as bar:
@@ -396,24 +395,84 @@ def _batched(tasks: Iterable, size: int, grow: bool = False) -> Iterator[list]:
             size = min(2 * size, MAX_BATCH)
 
 
-def _on_cluster(on_disk: list, results: dict, scheduler: str, jobs: int, limits, progress: bool) -> None:
-    """Check on a Dask cluster: the workers read the files (the cache stays on this machine, unused)."""
+def _on_cluster(tasks: Iterator, results: dict, scheduler: str, jobs: int, limits, progress: bool) -> None:
+    """Check on a Dask cluster: the workers read the files (the cache stays on this machine, unused).
+    A local cluster starts (seconds) while the files are found, in a thread of their own; no file
+    needs no cluster, and a cluster that cannot start is then no error (as when none was started)."""
     from avalint import distributed
 
-    tasks = [task for _, task in on_disk]
+    if scheduler != distributed.LOCAL:
+        on_disk = list(tasks)
+        if on_disk:
+            try:
+                with distributed.connect(scheduler, worker_count(jobs)) as client:
+                    _check_on(client, on_disk, results, limits, progress)
+            except distributed.SchedulerError as error:
+                raise Failure(str(error)) from None
+        return
+    found = _Ahead(tasks)
     try:
-        with distributed.connect(scheduler, worker_count(jobs)) as client, \
-                _Progress(progress, len(on_disk)) as bar:
-            def report(number: int, file_report) -> None:
-                index, (source, *_) = on_disk[number]
-                if file_report.path is not None:  # the worker read it by its absolute path
-                    file_report.path = source.path
-                results[index] = file_report
-                bar.advance()
-
-            distributed.check_batches(client, distributed.batches_of(tasks, client), limits, report)
+        with distributed.connect(scheduler, worker_count(jobs)) as client:
+            on_disk = found.all()
+            if on_disk:
+                _check_on(client, on_disk, results, limits, progress)
     except distributed.SchedulerError as error:
-        raise Failure(str(error)) from None
+        if found.all():
+            raise Failure(str(error)) from None
+    finally:
+        found.stop()
+
+
+def _check_on(client, on_disk: list, results: dict, limits, progress: bool) -> None:
+    from avalint import distributed
+
+    # Every file is known by now: those read here (standard input) are in ``results``.
+    progress = progress and _long([source for _, (source, *_) in on_disk], len(on_disk) + len(results))
+    with _Progress(progress, len(on_disk)) as bar:
+        def report(number: int, file_report) -> None:
+            index, (source, *_) = on_disk[number]
+            if file_report.path is not None:  # the worker read it by its absolute path
+                file_report.path = source.path
+            results[index] = file_report
+            bar.advance()
+
+        distributed.check_batches(client, distributed.batches_of([task for _, task in on_disk], client), limits,
+                                  report)
+
+
+class _Ahead:
+    """The items of an iterator taken in a thread of their own (a daemon: it never holds the run up at
+    its end), while this thread does something else; ``all`` waits for them, and raises what taking
+    them raised. Ctrl-C interrupts the wait."""
+
+    def __init__(self, items: Iterable) -> None:
+        import threading
+
+        self._items = iter(items)
+        self._taken: list = []
+        self._error: BaseException | None = None
+        self._stopped = False
+        self._thread = threading.Thread(target=self._take, name="avalint-find", daemon=True)
+        self._thread.start()
+
+    def _take(self) -> None:
+        try:
+            for item in self._items:
+                if self._stopped:
+                    return
+                self._taken.append(item)
+        except BaseException as error:  # noqa: BLE001 - raised again in the thread that waits for them
+            self._error = error
+
+    def all(self) -> list:
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._taken
+
+    def stop(self) -> None:
+        """Take no more (the run ends early: Ctrl-C, an error)."""
+        self._stopped = True
 
 
 def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, limits, progress: bool) -> None:
@@ -434,8 +493,9 @@ def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, li
         Supervisor(check_source, jobs, limits).run(_batched(tasks, size, grow=total is None), report)
 
 
-def _long(sources) -> bool:
-    if len(sources) >= PROGRESS_FILES:
+def _long(sources, count: int | None = None) -> bool:
+    """Whether a run of ``sources`` (``count`` of them, if some are not in the list) is long enough."""
+    if (len(sources) if count is None else count) >= PROGRESS_FILES:
         return True
     total = 0
     for source in sources:

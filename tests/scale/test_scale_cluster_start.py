@@ -1,0 +1,104 @@
+"""A run on a local cluster finds its files while the cluster starts (no Dask needed: the cluster and
+its workers are stood in for, the files checked in this process)."""
+
+from __future__ import annotations
+
+import threading
+from contextlib import contextmanager
+
+import pytest
+from cli_helpers import ONLY, end_id_bytes, write
+from scale_helpers import files_of
+
+from avalint import discovery, distributed
+
+JSONL = [*ONLY, "--output-format", "json-lines"]
+GUARD = 20  # seconds: a bound on a wait that only the old order of events would exhaust
+
+
+class _Client:
+    def nthreads(self):
+        return {"tcp://worker": 2}
+
+
+def _check_here(client, batches, limits, on_report):
+    from avalint.commands.check import check_source
+    from avalint.isolation import guarded
+
+    for batch in batches:
+        for number, task in batch:
+            on_report(number, guarded(check_source, *task))
+
+
+@pytest.fixture
+def cluster_events(monkeypatch):
+    """The run's events: the cluster starting and up, each file the walk finds. The walk finds its
+    first file only once the cluster is starting, and the cluster is up only once the walk has ended,
+    each waiting at most ``GUARD`` seconds (a run that walks first, then starts the cluster, waits
+    that long once, and its events say so)."""
+    events: list = []
+    starting, walked = threading.Event(), threading.Event()
+    real_walk = discovery._walk
+
+    def walk(top, rules):
+        for index, source in enumerate(real_walk(top, rules)):
+            if index == 0 and not starting.wait(GUARD):
+                events.append("no cluster starting")
+            events.append(("found", source.display))
+            yield source
+        walked.set()
+
+    @contextmanager
+    def connect(address, workers):
+        events.append("cluster starting")
+        starting.set()
+        walked.wait(GUARD)
+        events.append("cluster up")
+        yield _Client()
+
+    monkeypatch.setattr(discovery, "_walk", walk)
+    monkeypatch.setattr(distributed, "connect", connect)
+    monkeypatch.setattr(distributed, "check_batches", _check_here)
+    return events
+
+
+def test_the_files_are_found_while_the_local_cluster_starts(project, invoke, cluster_events):
+    names = [f"d{index}/m{index}.ava" for index in range(6)]
+    for name in names:
+        write(project / name, end_id_bytes())
+    result = invoke("check", *JSONL, "-j", "2", "--scheduler", "local", ".")
+    assert cluster_events == ["cluster starting", *(("found", name) for name in names), "cluster up"]
+    assert result.exit_code == 1
+    assert files_of(result.stdout) == names
+
+
+def test_no_file_on_a_cluster_that_cannot_start_is_no_error(project, invoke, monkeypatch):
+    """As when the cluster was started only once a file was found: nothing to check needs no Dask."""
+    (project / "empty").mkdir()
+
+    def no_dask():
+        raise distributed.SchedulerError(f"--scheduler needs Dask: {distributed.INSTALL}")
+
+    monkeypatch.setattr(distributed, "_dask", no_dask)
+    result = invoke("check", *ONLY, "--scheduler", "local", "empty")
+    assert result.exit_code == 0
+    assert "no .ava files found" in result.stderr
+    write(project / "empty" / "m.ava", end_id_bytes())
+    result = invoke("check", *ONLY, "--scheduler", "local", "empty")
+    assert result.exit_code == 2
+    assert "--scheduler needs Dask" in result.stderr
+
+
+def test_an_error_while_finding_the_files_ends_the_run_as_it_did(project, invoke, monkeypatch):
+    write(project / "sub" / "m.ava", end_id_bytes())
+    (project / "sub" / "avalint.toml").write_text("select = [\n")  # read for the settings of sub's files
+
+    @contextmanager
+    def connect(address, workers):
+        yield _Client()
+    monkeypatch.setattr(distributed, "connect", connect)
+    monkeypatch.setattr(distributed, "check_batches", _check_here)
+    plain = invoke("check", "sub")
+    result = invoke("check", "--scheduler", "local", "sub")
+    assert (result.exit_code, result.stderr) == (plain.exit_code, plain.stderr)
+    assert result.exit_code == 2 and "not valid TOML" in result.stderr
