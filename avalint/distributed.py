@@ -56,6 +56,10 @@ CLUSTER_CONFIG = {
     # A worker holds only the tasks it runs: one waiting behind a task that kills its worker is not blamed.
     "distributed.scheduler.worker-saturation": 1.0,
     "distributed.worker.profile.enabled": False,  # its sampling thread costs the checking a few per cent
+    # The workers forked from one process that imported Dask once (a fork server), where each started a
+    # fresh interpreter and imported Dask itself: a second of CPU a worker, and the cluster's start and
+    # close take about half as long. It starts while Ctrl-C is ignored here, so its workers ignore it.
+    "distributed.worker.multiprocessing-method": "forkserver",
 }
 # What a worker's child imports once, in the fork server, so that each child starts at once (the rule
 # modules too: ``_preload``).
