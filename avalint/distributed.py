@@ -60,6 +60,8 @@ CLUSTER_CONFIG = {
     # fresh interpreter and imported Dask itself: a second of CPU a worker, and the cluster's start and
     # close take about half as long. It starts while Ctrl-C is ignored here, so its workers ignore it.
     "distributed.worker.multiprocessing-method": "forkserver",
+    # Each worker runs ``dask_setup`` as it starts: its child's fork server starts with it.
+    "distributed.worker.preload": [__name__],
 }
 # What a worker's child imports once, in the fork server, so that each child starts at once (the rule
 # modules too: ``_preload``).
@@ -190,6 +192,24 @@ def _check_batch(batch: list, limits: Limits) -> list:
     with _children_allowed():
         supervisor.run([batch], lambda number, report: done.append((number, report)), keep=True)
     return done
+
+
+def dask_setup(worker: Any) -> None:
+    """A worker of a local cluster starting (``distributed.worker.preload``): the fork server of its
+    children starts now, beside it, and imports avalint and the rules while the run still finds its files
+    and sends the first batches, where the first batch waited for it. A thread of its own: the worker's
+    start does not wait (``_check_batch`` waits for the server, if need be, as it starts a child)."""
+    threading.Thread(target=_start_fork_server, name="avalint-fork-server", daemon=True).start()
+
+
+def _start_fork_server() -> None:
+    from multiprocessing import forkserver
+
+    try:
+        multiprocessing.set_forkserver_preload(_preload())
+        forkserver.ensure_running()
+    except Exception:  # noqa: BLE001, S110 - only a head start: the first batch starts it if this could not
+        pass
 
 
 def _preload() -> list[str]:
