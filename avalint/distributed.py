@@ -131,13 +131,14 @@ def batches_of(tasks: list, client: Client) -> list[list]:
     # Rounded up: BATCHES_PER_THREAD * threads batches of nearly one size, not one more of a few files
     # that costs a round trip at the end.
     size = max(1, min(MAX_BATCH, -(-len(tasks) // (BATCHES_PER_THREAD * threads))))
-    numbered = [(number, (_absolute(source), settings, excerpts, None, *more))
+    numbered = [(number, (absolute(source), settings, excerpts, None, *more))
                 for number, (source, settings, excerpts, _, *more) in enumerate(tasks)]
     return [numbered[start:start + size] for start in range(0, len(numbered), size)]
 
 
-def _absolute(source: Source) -> Source:
-    if source.path is None or source.member is not None:
+def absolute(source: Source) -> Source:
+    """``source`` named by its absolute path, as a worker reads it (its working directory is its own)."""
+    if source.path is None or source.member is not None or os.path.isabs(source.path):
         return source
     return replace(source, path=os.path.abspath(source.path))
 

@@ -410,7 +410,8 @@ def _on_cluster(tasks: Iterator, results: dict, scheduler: str, jobs: int, limit
             except distributed.SchedulerError as error:
                 raise Failure(str(error)) from None
         return
-    found = _Ahead(tasks)
+    # Named as the workers read them in that thread too (``batches_of`` then finds them so).
+    found = _Ahead((index, task, (distributed.absolute(task[0]), *task[1:])) for index, task in tasks)
     try:
         with distributed.connect(scheduler, worker_count(jobs)) as client:
             on_disk = found.all()
@@ -424,20 +425,21 @@ def _on_cluster(tasks: Iterator, results: dict, scheduler: str, jobs: int, limit
 
 
 def _check_on(client, on_disk: list, results: dict, limits, progress: bool) -> None:
+    """``on_disk``: ``(index, task[, the task sent])`` of every file to read."""
     from avalint import distributed
 
     # Every file is known by now: those read here (standard input) are in ``results``.
-    progress = progress and _long([source for _, (source, *_) in on_disk], len(on_disk) + len(results))
+    progress = progress and _long([source for _, (source, *_), *_ in on_disk], len(on_disk) + len(results))
     with _Progress(progress, len(on_disk)) as bar:
         def report(number: int, file_report) -> None:
-            index, (source, *_) = on_disk[number]
+            index, (source, *_), *_ = on_disk[number]
             if file_report.path is not None:  # the worker read it by its absolute path
                 file_report.path = source.path
             results[index] = file_report
             bar.advance()
 
-        distributed.check_batches(client, distributed.batches_of([task for _, task in on_disk], client), limits,
-                                  report)
+        sent = [entry[-1] for entry in on_disk]
+        distributed.check_batches(client, distributed.batches_of(sent, client), limits, report)
 
 
 class _Ahead:
