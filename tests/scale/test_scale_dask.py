@@ -304,3 +304,33 @@ def test_the_readme_example_runs(project, address, capsys):
     exec(example.replace("tcp://scheduler:8786", address).replace("/shared/assets", str(project)), {})
     printed = capsys.readouterr().out.splitlines()
     assert printed == [f"{project / name} {['AVA105'] if index % 3 else []}" for index, name in enumerate(names)]
+
+
+CLUSTER_WORKERS = """
+import os, sys, time
+from avalint import distributed
+
+def fork_server():
+    from multiprocessing import forkserver
+    return forkserver._forkserver._forkserver_pid
+
+if __name__ == "__main__":
+    with distributed.connect("local", 2) as client:
+        parents = set(client.run(os.getppid).values())
+        deadline = time.monotonic() + 60
+        while None in client.run(fork_server).values() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        servers = client.run(fork_server)
+    print(len(parents), os.getpid() in parents, None in servers.values())
+"""
+
+
+@pytest.mark.slow
+def test_local_workers_are_forked_from_a_fork_server_and_start_their_childrens_before_any_batch(project):
+    """The workers of --scheduler local are forked from one process that imported Dask (not each a fresh
+    interpreter started by this one), and each starts the fork server of its children with itself."""
+    script = project / "cluster_workers.py"
+    script.write_text(CLUSTER_WORKERS)
+    done = subprocess.run([sys.executable, str(script)], cwd=project, capture_output=True, text=True, timeout=180)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["1", "False", "False"]
