@@ -49,7 +49,12 @@ CONNECT_TIMEOUT = "10s"
 # thread cost least. The cap keeps a run of millions of files streaming, and bounds what a Dask worker
 # that dies takes with it (its batch, checked again one file a task).
 MAX_BATCH = 4096
-BATCHES_PER_THREAD = 4  # enough to keep every thread busy to the end when batches take unequal times
+# Batches per thread, at most (below MAX_BATCH files a batch): a small one first (the workers start at
+# once, not once a large batch has crossed to them), then each a share of the files left, so that they
+# shrink to small ones at the end (the threads end together, and the last reports come back soon after
+# the last file is checked).
+BATCHES_PER_THREAD = 16
+EDGE_SHARE = 16  # a small batch holds this share of a thread's files
 INSTALL = "pip install 'avalint[dask]'"
 CLUSTER_CONFIG = {
     "distributed.scheduler.allowed-failures": 1,  # a batch whose worker died is retried once, then split
@@ -128,12 +133,31 @@ def batches_of(tasks: list, client: Client) -> list[list]:
     thread of the cluster; each file named by its absolute path (a worker's working directory is its
     own), and no cache (it lives on this machine)."""
     threads = max(1, sum(client.nthreads().values()))
-    # Rounded up: BATCHES_PER_THREAD * threads batches of nearly one size, not one more of a few files
-    # that costs a round trip at the end.
-    size = max(1, min(MAX_BATCH, -(-len(tasks) // (BATCHES_PER_THREAD * threads))))
     numbered = [(number, (absolute(source), settings, excerpts, None, *more))
                 for number, (source, settings, excerpts, _, *more) in enumerate(tasks)]
-    return [numbered[start:start + size] for start in range(0, len(numbered), size)]
+    batches, start = [], 0
+    for size in batch_sizes(len(numbered), threads):
+        batches.append(numbered[start:start + size])
+        start += size
+    return batches
+
+
+def batch_sizes(files: int, threads: int) -> list[int]:
+    """The sizes of the batches of ``files`` files, in the order they are sent: one small batch per
+    thread (``EDGE_SHARE``), then each half of the files left over the threads (guided scheduling), none
+    smaller than the first nor over ``MAX_BATCH``."""
+    edge = max(1, min(MAX_BATCH, -(-files // (threads * EDGE_SHARE))))
+    sizes, left = [], files
+    for _ in range(threads):
+        sizes.append(min(edge, left))
+        left -= sizes[-1]
+    while left > 0:
+        size = min(left, MAX_BATCH, max(edge, -(-left // (2 * threads))))
+        if left - size < edge:  # no batch of a few files left for the end
+            size = min(left, MAX_BATCH)
+        sizes.append(size)
+        left -= size
+    return [size for size in sizes if size]
 
 
 def absolute(source: Source) -> Source:
@@ -244,8 +268,8 @@ def _dask() -> Any:
 def connect(address: str, workers: int) -> Iterator[Client]:
     """A client of the scheduler at ``address``, or of a ``LocalCluster`` of ``workers`` processes for
     ``local`` (closed, its processes ended, when the block ends, Ctrl-C included)."""
-    distributed = _dask()
     if address != LOCAL:
+        distributed = _dask()
         try:
             client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as error:
@@ -253,18 +277,38 @@ def connect(address: str, workers: int) -> Iterator[Client]:
         with client:
             yield client
         return
-    import dask
-
     cluster = None
     try:
-        with dask.config.set(CLUSTER_CONFIG), _workers_ignore_interrupts():
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=None, silence_logs=logging.CRITICAL)
+        with _workers_ignore_interrupts():
+            _start_workers_fork_server()  # it imports Dask while this process does
+            distributed = _dask()
+            import dask
+
+            with dask.config.set(CLUSTER_CONFIG):
+                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                   dashboard_address=None, silence_logs=logging.CRITICAL)
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def _start_workers_fork_server() -> None:
+    """Start the fork server that a local cluster's workers are forked from (``CLUSTER_CONFIG``), with
+    Dask and what a worker runs of avalint imported in it, before this process imports Dask: the two
+    imports take their half second each side by side. Started while Ctrl-C is ignored, it ignores it,
+    and so do the workers. Nothing without Dask, or if it cannot start (Dask starts it then)."""
+    import importlib.util
+    from multiprocessing import forkserver
+
+    try:
+        if importlib.util.find_spec("distributed") is None:
+            return
+        multiprocessing.set_forkserver_preload(["distributed", __name__, *PRELOAD])
+        forkserver.ensure_running()
+    except (ImportError, ValueError, OSError):
+        return
 
 
 @contextmanager

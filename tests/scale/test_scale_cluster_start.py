@@ -102,3 +102,41 @@ def test_an_error_while_finding_the_files_ends_the_run_as_it_did(project, invoke
     result = invoke("check", "--scheduler", "local", "sub")
     assert (result.exit_code, result.stderr) == (plain.exit_code, plain.stderr)
     assert result.exit_code == 2 and "not valid TOML" in result.stderr
+
+
+def test_a_clusters_batches_start_small_shrink_to_the_end_and_leave_no_few_files_last():
+    for files, threads in [(20010, 2), (2000, 2), (30, 2), (5, 4), (7, 1), (1, 2), (10**6, 8)]:
+        sizes = distributed.batch_sizes(files, threads)
+        assert sum(sizes) == files and all(sizes) and max(sizes) <= distributed.MAX_BATCH
+        first = sizes[0]
+        assert sizes[:threads] == [first] * min(threads, len(sizes))  # one small batch for every thread
+        # None of a few files, at the end either (unless every batch is as large as one can be).
+        assert min(sizes) >= min(first, files) or first == distributed.MAX_BATCH
+        assert len(sizes) <= distributed.BATCHES_PER_THREAD * threads or files > distributed.MAX_BATCH * threads
+    sizes = distributed.batch_sizes(20010, 2)
+    middle = sizes[2:-1]
+    assert sizes[0] * 4 < max(sizes)  # the workers start on small batches
+    assert middle == sorted(middle, reverse=True) and sizes[-1] * 4 < max(sizes)  # and end on small ones
+
+
+def test_the_workers_fork_server_starts_ignoring_ctrl_c_before_dask_is_imported(monkeypatch):
+    """It imports Dask while this process does; started with Ctrl-C ignored, its workers ignore it."""
+    import multiprocessing
+    import signal
+    from multiprocessing import forkserver
+
+    events: list = []
+    monkeypatch.setattr(multiprocessing, "set_forkserver_preload", lambda names: events.append(("preload", names)))
+    monkeypatch.setattr(forkserver, "ensure_running",
+                        lambda: events.append(("fork server", signal.getsignal(signal.SIGINT) is signal.SIG_IGN)))
+
+    def no_dask():
+        events.append("dask imported")
+        raise distributed.SchedulerError("stop here")
+
+    monkeypatch.setattr(distributed, "_dask", no_dask)
+    with pytest.raises(distributed.SchedulerError), distributed.connect(distributed.LOCAL, 2):
+        pass
+    preload, started, imported = events
+    assert "distributed" in preload[1] and "avalint.distributed" in preload[1]
+    assert started == ("fork server", True) and imported == "dask imported"
