@@ -25,7 +25,6 @@ import tarfile
 import zipfile
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from pathlib import PurePosixPath
 from typing import IO, Any, BinaryIO
 
 from avalint.discovery import SUFFIX, Source
@@ -84,8 +83,10 @@ def _problem(text: str) -> OSError:
 
 
 def _unsafe(name: str) -> bool:
-    path = PurePosixPath(name.replace("\\", "/"))
-    return path.is_absolute() or ".." in path.parts or (len(name) > 1 and name[1] == ":")
+    """A member name that climbs out (``..``) or is absolute (``/``, ``C:``), ``\\`` read as ``/``: what
+    ``PurePosixPath`` says of it, without making one for each of an archive's members."""
+    posix = name.replace("\\", "/")
+    return posix.startswith("/") or ".." in posix.split("/") or (len(name) > 1 and name[1] == ":")
 
 
 def members(archive: str, display: str) -> list[Source]:

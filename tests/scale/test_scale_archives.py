@@ -263,3 +263,20 @@ def test_an_archive_damaged_after_its_first_members_reports_them_then_the_damage
     assert reported[-1][:2] == ("cut.tar.gz", "AVA100") and "not a readable archive" in reported[-1][2]
     assert reported[0][0] == "cut.tar.gz!m00.ava"
     assert {file for file, _, _ in reported} <= {"cut.tar.gz", *(f"cut.tar.gz!{name}" for name in members)}
+
+
+def test_a_member_name_is_unsafe_exactly_when_its_posix_path_climbs_out_or_is_absolute():
+    import itertools
+    from pathlib import PurePosixPath
+
+    from avalint.sources import _unsafe
+
+    def by_path(name):
+        path = PurePosixPath(name.replace("\\", "/"))
+        return path.is_absolute() or ".." in path.parts or (len(name) > 1 and name[1] == ":")
+
+    pieces = ["a", ".", "..", "/", "\\", ":", "", "b.ava", " ", "..."]
+    for count in range(1, 5):
+        for parts in itertools.product(pieces, repeat=count):
+            name = "".join(parts)
+            assert _unsafe(name) == by_path(name), repr(name)
