@@ -46,8 +46,9 @@ LOCAL = "local"  # --scheduler local: a LocalCluster of -j worker processes, clo
 CONNECT_TIMEOUT = "10s"
 # Files per task at most. A task costs the scheduler, the worker and the client a few milliseconds, and
 # its reports cross two pickles (child to worker, worker to client): a few large batches per worker
-# thread cost least. The cap keeps a run of millions of files streaming, and bounds what a Dask worker
-# that dies takes with it (its batch, checked again one file a task).
+# thread cost least, with small ones at either end (``batch_sizes``). The cap keeps a run of millions
+# of files streaming, and bounds what a Dask worker that dies takes with it (its batch, checked again
+# one file a task).
 MAX_BATCH = 4096
 # Batches per thread, at most (below MAX_BATCH files a batch): a small one first (the workers start at
 # once, not once a large batch has crossed to them), then each a share of the files left, so that they
@@ -129,9 +130,9 @@ def check(
 
 
 def batches_of(tasks: list, client: Client) -> list[list]:
-    """``tasks`` (``(source, settings, excerpts, cache[, hashed])``) numbered and cut into batches, a few per
-    thread of the cluster; each file named by its absolute path (a worker's working directory is its
-    own), and no cache (it lives on this machine)."""
+    """``tasks`` (``(source, settings, excerpts, cache[, hashed])``) numbered and cut into batches
+    (``batch_sizes``: a few per thread of the cluster); each file named by its absolute path (a
+    worker's working directory is its own), and no cache (it lives on this machine)."""
     threads = max(1, sum(client.nthreads().values()))
     numbered = [(number, (absolute(source), settings, excerpts, None, *more))
                 for number, (source, settings, excerpts, _, *more) in enumerate(tasks)]
