@@ -32,6 +32,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any, Unpack
 
+from avalint import isolation
 from avalint.discovery import Source
 from avalint.isolation import Limits, Supervisor, not_checked
 
@@ -185,7 +186,11 @@ def check_batches(client: Client, batches: list[list], limits: Limits, on_report
     try:
         for future in running:
             for number, report in _results(future, futures.pop(future), distributed, alone):
-                on_report(number, report)
+                if number is None:  # reports as the worker's child pickled them
+                    for each, unpickled in isolation.unpickled(report):
+                        on_report(each, unpickled)
+                else:
+                    on_report(number, report)
     finally:
         client.cancel(list(futures))
 
@@ -213,7 +218,9 @@ def _check_batch(batch: list, limits: Limits) -> list:
             supervisor.close()
         multiprocessing.set_forkserver_preload(_preload())
         # A fork server, not a fork of this many-threaded process.
-        supervisor = _worker.supervisor = Supervisor(check_source, 1, limits, start_method="forkserver")
+        # The reports handed on to the client as the child pickled them, not unpickled and pickled here.
+        supervisor = _worker.supervisor = Supervisor(check_source, 1, limits, start_method="forkserver",
+                                                     pickled=True)
     done: list = []
     with _children_allowed():
         supervisor.run([batch], lambda number, report: done.append((number, report)), keep=True)

@@ -170,7 +170,9 @@ def _die_with_parent() -> None:
 
 
 class _Worker:
-    def __init__(self, context, max_memory: int | None, check: Callable, bulk: bool = False) -> None:
+    def __init__(self, context, max_memory: int | None, check: Callable, bulk: bool = False,
+                 pickled: bool = False) -> None:
+        self.pickled = bulk and pickled  # a bulk batch's reports handed on as the worker pickled them
         self.connection, child = context.Pipe()
         self.process = context.Process(target=_serve, args=(child, max_memory, check, bulk), daemon=True)
         with deferred_interrupts():
@@ -190,9 +192,16 @@ class _Worker:
         received = []
         while self.batch and self.connection.poll():
             try:
-                message = self.connection.recv()
+                message = self.connection.recv_bytes() if self.pickled else self.connection.recv()
             except (EOFError, OSError):
                 break
+            if self.pickled:  # a bulk message holds the whole batch: one (None, bytes) for all of it
+                count = len(self.batch)
+                self.batch.clear()
+                received.append((None, message))
+                self.files += count
+                self.since = time.monotonic()
+                continue
             reports = message if isinstance(message, list) else [message]  # a bulk batch, or one file
             for _ in reports:
                 self.batch.popleft()
@@ -239,10 +248,22 @@ class _Pending:
         self.back.extendleft(batches)
 
 
+def unpickled(reports: bytes) -> list:
+    """The ``(number, report)`` of a batch whose reports came as bytes (``Supervisor(pickled=True)``)."""
+    from multiprocessing.reduction import ForkingPickler
+
+    return ForkingPickler.loads(reports)
+
+
 class Supervisor:
     """Run ``check(*arguments)`` for numbered tasks in ``jobs`` watched workers."""
 
-    def __init__(self, check: Callable, jobs: int, limits: Limits, start_method: str | None = None) -> None:
+    def __init__(self, check: Callable, jobs: int, limits: Limits, start_method: str | None = None,
+                 pickled: bool = False) -> None:
+        """With ``pickled``, a bulk batch's reports are reported as ``(None, the bytes of their list of
+        (number, report))``, as the worker pickled them (``unpickled`` reads them): one that hands them
+        on (a Dask worker) does not unpickle and pickle them again."""
+        self.pickled = pickled
         self.check = check
         self.jobs = jobs
         self.limits = limits
@@ -277,7 +298,7 @@ class Supervisor:
         return self.limits.timeout is None
 
     def _new(self) -> _Worker:
-        return _Worker(self.context, self.limits.max_memory, self.check, self.bulk)
+        return _Worker(self.context, self.limits.max_memory, self.check, self.bulk, self.pickled)
 
     def _replace(self, worker: _Worker, kill: bool) -> _Worker:
         worker.stop(kill=kill)

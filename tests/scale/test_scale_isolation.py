@@ -205,3 +205,32 @@ def test_the_report_format_carries_the_status_and_validates(project):
     assert statuses == {"m00.ava": "checked", "m01.ava": "timeout", "m02.ava": "checked"}
     assert document["summary"]["not_checked"] == 1
     assert document["summary"]["checked"] == 2
+
+
+def _named(source, factor):
+    return (source.display, factor)
+
+
+def test_pickled_reports_come_as_the_bytes_of_a_whole_batch_and_a_crash_still_as_a_status(monkeypatch):
+    """What a Dask worker hands on to the client without unpickling it: a bulk batch's reports as the
+    child pickled them; a batch whose child dies is split as ever, the file that kills it a status."""
+    from avalint.discovery import Source
+    from avalint.isolation import FAULT_HOOK, Limits, Supervisor, unpickled
+
+    monkeypatch.setenv(FAULT_HOOK, "crash:f2")
+    batch = [(number, (Source(f"f{number}", f"f{number}"), number)) for number in range(4)]
+    got: list = []
+    Supervisor(_named, 1, Limits(), pickled=True).run([batch], lambda number, report: got.append((number, report)))
+    reports: dict = {}
+    for number, report in got:
+        if number is None:
+            assert isinstance(report, bytes)
+            reports.update(unpickled(report))
+        else:
+            reports[number] = report
+    assert sorted(reports) == [0, 1, 2, 3]
+    assert [reports[number] for number in (0, 1, 3)] == [("f0", 0), ("f1", 1), ("f3", 3)]
+    assert reports[2].status == "crashed"
+    whole: list = []
+    Supervisor(_named, 1, Limits(), pickled=True).run([batch[:2]], lambda number, report: whole.append(number))
+    assert whole == [None]  # one message for the whole batch
