@@ -23,6 +23,7 @@ import os
 import stat
 import tarfile
 import zipfile
+import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import IO, Any, BinaryIO
@@ -32,6 +33,12 @@ from avalint.discovery import SUFFIX, Source
 MAX_ARCHIVE_MEMBER = 256 * 1024 * 1024  # bytes, unless `max-archive-member` says otherwise
 CHUNK = 1024 * 1024
 SEPARATOR = "!"
+try:
+    from lzma import LZMAError
+except ImportError:  # a Python without lzma reads no .tar.xz at all
+    LZMAError = zlib.error  # type: ignore[misc,assignment]
+# What a damaged compressed archive raises besides tarfile's and zipfile's own errors.
+DECOMPRESSION_ERRORS = (zlib.error, LZMAError)
 
 
 Identity = tuple[int, int, int]  # an archive's inode, size and mtime: it is still the one listed
@@ -110,7 +117,7 @@ def iter_members(archive: str, display: str) -> Iterator[Source]:
             elif _unsafe(name):
                 refused = _problem("a member named outside the archive, not followed")
             yield Source(shown, archive, refused, member=Member(archive, name, span))
-    except (OSError, zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError) as error:
+    except (OSError, zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, *DECOMPRESSION_ERRORS) as error:
         reason = getattr(error, "strerror", None) or str(error) or type(error).__name__
         yield Source(display, archive, _problem(f"not a readable archive: {reason}"))
 
@@ -160,7 +167,8 @@ def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> byt
                 data += chunk
     except FileNotFoundError as error:
         raise _problem(f"no such file: {error}") from None
-    except (zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, KeyError, RuntimeError) as error:
+    except (zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, KeyError, RuntimeError,
+            *DECOMPRESSION_ERRORS) as error:
         raise _problem(f"it could not be read: {error}") from None
     raise _problem(f"member too large (over {limit} bytes, max-archive-member)")
 

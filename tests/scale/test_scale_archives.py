@@ -280,3 +280,20 @@ def test_a_member_name_is_unsafe_exactly_when_its_posix_path_climbs_out_or_is_ab
         for parts in itertools.product(pieces, repeat=count):
             name = "".join(parts)
             assert _unsafe(name) == by_path(name), repr(name)
+
+
+@pytest.mark.parametrize("mode", ["w:xz", "w:gz"])
+def test_a_compressed_archive_corrupted_inside_is_ava100_never_an_internal_error(project, invoke, mode):
+    import random
+
+    noise = random.Random(7)
+    members = {f"m{index:02d}.ava": noise.randbytes(3000) for index in range(30)}
+    path = tar_of(project / "flip.tar", members, mode)
+    data = bytearray(path.read_bytes())
+    for index in range(len(data) // 2, len(data) // 2 + 40):
+        data[index] ^= 0x55
+    path.write_bytes(bytes(data))
+    result = invoke("check", "--isolated", "--select", "AVA100", "--output-format", "json-lines", "flip.tar")
+    assert "internal error" not in result.stderr
+    assert result.exit_code in (0, 1)
+    assert all(file == "flip.tar" or file.startswith("flip.tar!") for file, _, _ in findings(result))
