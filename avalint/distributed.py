@@ -32,6 +32,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any, Unpack
 
+from avalint import isolation
 from avalint.discovery import Source
 from avalint.isolation import Limits, Supervisor, not_checked
 
@@ -46,16 +47,28 @@ LOCAL = "local"  # --scheduler local: a LocalCluster of -j worker processes, clo
 CONNECT_TIMEOUT = "10s"
 # Files per task at most. A task costs the scheduler, the worker and the client a few milliseconds, and
 # its reports cross two pickles (child to worker, worker to client): a few large batches per worker
-# thread cost least. The cap keeps a run of millions of files streaming, and bounds what a Dask worker
-# that dies takes with it (its batch, checked again one file a task).
+# thread cost least, with small ones at either end (``batch_sizes``). The cap keeps a run of millions
+# of files streaming, and bounds what a Dask worker that dies takes with it (its batch, checked again
+# one file a task).
 MAX_BATCH = 4096
-BATCHES_PER_THREAD = 4  # enough to keep every thread busy to the end when batches take unequal times
+# Batches per thread, at most (below MAX_BATCH files a batch): a small one first (the workers start at
+# once, not once a large batch has crossed to them), then each a share of the files left, so that they
+# shrink to small ones at the end (the threads end together, and the last reports come back soon after
+# the last file is checked).
+BATCHES_PER_THREAD = 16
+EDGE_SHARE = 16  # a small batch holds this share of a thread's files
 INSTALL = "pip install 'avalint[dask]'"
 CLUSTER_CONFIG = {
     "distributed.scheduler.allowed-failures": 1,  # a batch whose worker died is retried once, then split
     # A worker holds only the tasks it runs: one waiting behind a task that kills its worker is not blamed.
     "distributed.scheduler.worker-saturation": 1.0,
     "distributed.worker.profile.enabled": False,  # its sampling thread costs the checking a few per cent
+    # The workers forked from one process that imported Dask once (a fork server), where each started a
+    # fresh interpreter and imported Dask itself: a second of CPU a worker, and the cluster's start and
+    # close take about half as long. It starts while Ctrl-C is ignored here, so its workers ignore it.
+    "distributed.worker.multiprocessing-method": "forkserver",
+    # Each worker runs ``dask_setup`` as it starts: its child's fork server starts with it.
+    "distributed.worker.preload": [__name__],
 }
 # What a worker's child imports once, in the fork server, so that each child starts at once (the rule
 # modules too: ``_preload``).
@@ -118,18 +131,40 @@ def check(
 
 
 def batches_of(tasks: list, client: Client) -> list[list]:
-    """``tasks`` (``(source, settings, excerpts, cache[, hashed])``) numbered and cut into batches, a few per
-    thread of the cluster; each file named by its absolute path (a worker's working directory is its
-    own), and no cache (it lives on this machine)."""
+    """``tasks`` (``(source, settings, excerpts, cache[, hashed])``) numbered and cut into batches
+    (``batch_sizes``: a few per thread of the cluster); each file named by its absolute path (a
+    worker's working directory is its own), and no cache (it lives on this machine)."""
     threads = max(1, sum(client.nthreads().values()))
-    size = max(1, min(MAX_BATCH, len(tasks) // (BATCHES_PER_THREAD * threads)))
-    numbered = [(number, (_absolute(source), settings, excerpts, None, *more))
+    numbered = [(number, (absolute(source), settings, excerpts, None, *more))
                 for number, (source, settings, excerpts, _, *more) in enumerate(tasks)]
-    return [numbered[start:start + size] for start in range(0, len(numbered), size)]
+    batches, start = [], 0
+    for size in batch_sizes(len(numbered), threads):
+        batches.append(numbered[start:start + size])
+        start += size
+    return batches
 
 
-def _absolute(source: Source) -> Source:
-    if source.path is None or source.member is not None:
+def batch_sizes(files: int, threads: int) -> list[int]:
+    """The sizes of the batches of ``files`` files, in the order they are sent: one small batch per
+    thread (``EDGE_SHARE``), then each half of the files left over the threads (guided scheduling), none
+    smaller than the first nor over ``MAX_BATCH``."""
+    edge = max(1, min(MAX_BATCH, -(-files // (threads * EDGE_SHARE))))
+    sizes, left = [], files
+    for _ in range(threads):
+        sizes.append(min(edge, left))
+        left -= sizes[-1]
+    while left > 0:
+        size = min(left, MAX_BATCH, max(edge, -(-left // (2 * threads))))
+        if left - size < edge:  # no batch of a few files left for the end
+            size = min(left, MAX_BATCH)
+        sizes.append(size)
+        left -= size
+    return [size for size in sizes if size]
+
+
+def absolute(source: Source) -> Source:
+    """``source`` named by its absolute path, as a worker reads it (its working directory is its own)."""
+    if source.path is None or source.member is not None or os.path.isabs(source.path):
         return source
     return replace(source, path=os.path.abspath(source.path))
 
@@ -151,7 +186,11 @@ def check_batches(client: Client, batches: list[list], limits: Limits, on_report
     try:
         for future in running:
             for number, report in _results(future, futures.pop(future), distributed, alone):
-                on_report(number, report)
+                if number is None:  # reports as the worker's child pickled them
+                    for each, unpickled in isolation.unpickled(report):
+                        on_report(each, unpickled)
+                else:
+                    on_report(number, report)
     finally:
         client.cancel(list(futures))
 
@@ -179,11 +218,31 @@ def _check_batch(batch: list, limits: Limits) -> list:
             supervisor.close()
         multiprocessing.set_forkserver_preload(_preload())
         # A fork server, not a fork of this many-threaded process.
-        supervisor = _worker.supervisor = Supervisor(check_source, 1, limits, start_method="forkserver")
+        # The reports handed on to the client as the child pickled them, not unpickled and pickled here.
+        supervisor = _worker.supervisor = Supervisor(check_source, 1, limits, start_method="forkserver",
+                                                     pickled=True)
     done: list = []
     with _children_allowed():
         supervisor.run([batch], lambda number, report: done.append((number, report)), keep=True)
     return done
+
+
+def dask_setup(worker: Any) -> None:
+    """A worker of a local cluster starting (``distributed.worker.preload``): the fork server of its
+    children starts now, beside it, and imports avalint and the rules while the run still finds its files
+    and sends the first batches, where the first batch waited for it. A thread of its own: the worker's
+    start does not wait (``_check_batch`` waits for the server, if need be, as it starts a child)."""
+    threading.Thread(target=_start_fork_server, name="avalint-fork-server", daemon=True).start()
+
+
+def _start_fork_server() -> None:
+    from multiprocessing import forkserver
+
+    try:
+        multiprocessing.set_forkserver_preload(_preload())
+        forkserver.ensure_running()
+    except Exception:  # noqa: BLE001, S110 - only a head start: the first batch starts it if this could not
+        pass
 
 
 def _preload() -> list[str]:
@@ -217,8 +276,8 @@ def _dask() -> Any:
 def connect(address: str, workers: int) -> Iterator[Client]:
     """A client of the scheduler at ``address``, or of a ``LocalCluster`` of ``workers`` processes for
     ``local`` (closed, its processes ended, when the block ends, Ctrl-C included)."""
-    distributed = _dask()
     if address != LOCAL:
+        distributed = _dask()
         try:
             client = distributed.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as error:
@@ -226,18 +285,38 @@ def connect(address: str, workers: int) -> Iterator[Client]:
         with client:
             yield client
         return
-    import dask
-
     cluster = None
     try:
-        with dask.config.set(CLUSTER_CONFIG), _workers_ignore_interrupts():
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=None, silence_logs=logging.CRITICAL)
+        with _workers_ignore_interrupts():
+            _start_workers_fork_server()  # it imports Dask while this process does
+            distributed = _dask()
+            import dask
+
+            with dask.config.set(CLUSTER_CONFIG):
+                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                   dashboard_address=None, silence_logs=logging.CRITICAL)
         with distributed.Client(cluster, set_as_default=False) as client:
             yield client
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def _start_workers_fork_server() -> None:
+    """Start the fork server that a local cluster's workers are forked from (``CLUSTER_CONFIG``), with
+    Dask and what a worker runs of avalint imported in it, before this process imports Dask: the two
+    imports take their half second each side by side. Started while Ctrl-C is ignored, it ignores it,
+    and so do the workers. Nothing without Dask, or if it cannot start (Dask starts it then)."""
+    import importlib.util
+    from multiprocessing import forkserver
+
+    try:
+        if importlib.util.find_spec("distributed") is None:
+            return
+        multiprocessing.set_forkserver_preload(["distributed", __name__, *PRELOAD])
+        forkserver.ensure_running()
+    except (ImportError, ValueError, OSError):
+        return
 
 
 @contextmanager

@@ -23,9 +23,9 @@ import os
 import stat
 import tarfile
 import zipfile
+import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from pathlib import PurePosixPath
 from typing import IO, Any, BinaryIO
 
 from avalint.discovery import SUFFIX, Source
@@ -33,6 +33,12 @@ from avalint.discovery import SUFFIX, Source
 MAX_ARCHIVE_MEMBER = 256 * 1024 * 1024  # bytes, unless `max-archive-member` says otherwise
 CHUNK = 1024 * 1024
 SEPARATOR = "!"
+try:
+    from lzma import LZMAError
+except ImportError:  # a Python without lzma reads no .tar.xz at all
+    LZMAError = zlib.error  # type: ignore[misc,assignment]
+# What a damaged compressed archive raises besides tarfile's and zipfile's own errors.
+DECOMPRESSION_ERRORS = (zlib.error, LZMAError)
 
 
 Identity = tuple[int, int, int]  # an archive's inode, size and mtime: it is still the one listed
@@ -84,29 +90,36 @@ def _problem(text: str) -> OSError:
 
 
 def _unsafe(name: str) -> bool:
-    path = PurePosixPath(name.replace("\\", "/"))
-    return path.is_absolute() or ".." in path.parts or (len(name) > 1 and name[1] == ":")
+    """A member name that climbs out (``..``) or is absolute (``/``, ``C:``), ``\\`` read as ``/``: what
+    ``PurePosixPath`` says of it, without making one for each of an archive's members."""
+    posix = name.replace("\\", "/")
+    return posix.startswith("/") or ".." in posix.split("/") or (len(name) > 1 and name[1] == ":")
 
 
 def members(archive: str, display: str) -> list[Source]:
     """One ``Source`` per ``.ava`` member, in the archive's order; an unreadable archive is one source."""
+    return list(iter_members(archive, display))
+
+
+def iter_members(archive: str, display: str) -> Iterator[Source]:
+    """``members`` as the archive's listing finds them, so that checking starts before a long listing
+    ends (a tar's headers are read one after another). An archive that cannot be opened or listed is
+    one source; one damaged further on ends with it, after the members listed before the damage."""
     try:
         entries = _zip_entries(archive) if archive.lower().endswith(".zip") else _tar_entries(archive)
-    except (OSError, zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError) as error:
+        for name, link, span in entries:
+            if not name.lower().endswith(SUFFIX):
+                continue
+            shown = f"{display}{SEPARATOR}{name}"
+            refused: OSError | None = None
+            if link:
+                refused = _problem("a link member, not followed")
+            elif _unsafe(name):
+                refused = _problem("a member named outside the archive, not followed")
+            yield Source(shown, archive, refused, member=Member(archive, name, span))
+    except (OSError, zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, *DECOMPRESSION_ERRORS) as error:
         reason = getattr(error, "strerror", None) or str(error) or type(error).__name__
-        return [Source(display, archive, _problem(f"not a readable archive: {reason}"))]
-    found = []
-    for name, link, span in entries:
-        if not name.lower().endswith(SUFFIX):
-            continue
-        shown = f"{display}{SEPARATOR}{name}"
-        refused: OSError | None = None
-        if link:
-            refused = _problem("a link member, not followed")
-        elif _unsafe(name):
-            refused = _problem("a member named outside the archive, not followed")
-        found.append(Source(shown, archive, refused, member=Member(archive, name, span)))
-    return found
+        yield Source(display, archive, _problem(f"not a readable archive: {reason}"))
 
 
 Entry = tuple[str, bool, tuple[Identity, int, int] | None]  # name, a link?, Member.span
@@ -121,15 +134,15 @@ def _zip_entries(archive: str) -> list[Entry]:
         ]
 
 
-def _tar_entries(archive: str) -> list[Entry]:
+def _tar_entries(archive: str) -> Iterator[Entry]:
+    """The tar's entries as its headers are read (each once: not a list of them all first)."""
     stream, identity = _open_archive(archive)
     with stream, tarfile.open(fileobj=stream) as opened:
         plain = opened.fileobj is stream  # not decompressed: its bytes lie in place
-        return [
-            (info.name, info.issym() or info.islnk(),
-             (identity, info.offset_data, info.size) if plain and info.isreg() else None)
-            for info in opened.getmembers() if not info.isdir()
-        ]
+        for info in opened:
+            if not info.isdir():
+                yield (info.name, info.issym() or info.islnk(),
+                       (identity, info.offset_data, info.size) if plain and info.isreg() else None)
 
 
 def _open_archive(archive: str) -> tuple[BinaryIO, Identity]:
@@ -154,7 +167,8 @@ def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> byt
                 data += chunk
     except FileNotFoundError as error:
         raise _problem(f"no such file: {error}") from None
-    except (zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, KeyError, RuntimeError) as error:
+    except (zipfile.BadZipFile, tarfile.TarError, EOFError, ValueError, KeyError, RuntimeError,
+            *DECOMPRESSION_ERRORS) as error:
         raise _problem(f"it could not be read: {error}") from None
     raise _problem(f"member too large (over {limit} bytes, max-archive-member)")
 
