@@ -53,6 +53,10 @@ _TRANSFORM_FIELDS = tuple(
 
 
 _PROBE_MAX = 4096
+# A patch record's texture width and height as one word (``_patch_run``).
+_SIZE_PAIR = np.dtype({"names": ["pair"], "formats": ["<u8"], "offsets": [L.PATCH_FIELD_OFFSETS["width"]],
+                       "itemsize": L.PATCH_SIZE})
+assert L.PATCH_FIELD_OFFSETS["height"] == L.PATCH_FIELD_OFFSETS["width"] + 4
 
 
 class _PatchColumns:
@@ -275,7 +279,8 @@ class _Decoder:
             if fit <= 0:
                 return index
             view = np.frombuffer(self.data, L.PATCH_DTYPE, fit, self.pos)
-            textured = np.flatnonzero((view["width"] != 0) | (view["height"] != 0))
+            # (width, height) read as one 8-byte word: not 0 exactly when the patch has a texture (R8).
+            textured = np.frombuffer(self.data, _SIZE_PAIR, fit, self.pos)["pair"].nonzero()[0]
             run = int(textured[0]) if len(textured) else fit
             columns.store(index, view[:run], self.pos)
             self.pos += run * L.PATCH_SIZE
