@@ -7,6 +7,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import sysconfig
 import venv
 from pathlib import Path
 
@@ -73,8 +74,14 @@ def _install(tmp_path: Path) -> Path:
     shutil.copytree(ROOT / "avalint", source / "avalint", ignore=ignore)
     shutil.copytree(ROOT / "rules", source / "rules", ignore=ignore)
     environment = tmp_path / "env"
-    venv.create(environment, system_site_packages=True, with_pip=False)
+    venv.create(environment, with_pip=False)
     python = environment / "bin" / "python"
+    # The environment sees this one's packages (pip, the build backend of the test extra, numpy), not
+    # the interpreter's own, whose setuptools may be too old to build the package without isolation.
+    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    here = {sysconfig.get_paths()[key] for key in ("purelib", "platlib")}
+    (Path(site) / "_test_environment.pth").write_text("".join(f"{path}\n" for path in sorted(here)))
     done = subprocess.run(
         [str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", str(source)],
         capture_output=True,
