@@ -355,11 +355,12 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     if scheduler is not None:
         _on_cluster(tasks, results, scheduler, jobs, limits, progress)
         return [results[index] for index in range(len(results))]
-    progress = progress and listed is not None and _long(listed)
+    # A stream (a URL's listing, an archive's members) shows its bar once it has been long enough.
+    progress = progress and (listed is None or _long(listed))
     if limits.supervised or (jobs > 1 and (total is None or total > 1)):
         _supervised(tasks, total, results, jobs, limits, progress)
     else:
-        with _Progress(progress, total or 0) as bar:
+        with _Progress(progress, total) as bar:
             for index, task in tasks:
                 results[index] = guarded(check_source, *task)
                 bar.advance()
@@ -487,7 +488,7 @@ def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, li
 
     rules()  # loaded here once: every worker forked (a fresh one each RECYCLE_FILES files) starts with them
     size = STREAM_BATCH if total is None else _batch_size(total, jobs)
-    with _Progress(progress, total or 0) as bar:
+    with _Progress(progress, total) as bar:
         def report(index: int, file_report) -> None:
             results[index] = file_report
             bar.advance()
@@ -510,30 +511,39 @@ def _long(sources, count: int | None = None) -> bool:
 
 
 class _Progress:
-    """A transient rich progress bar on standard error, or nothing."""
+    """A transient rich progress bar on standard error, or nothing. ``total`` None: a stream of files of
+    unknown length, counted, its bar shown once ``PROGRESS_FILES`` of them have been checked."""
 
-    def __init__(self, enabled: bool, total: int) -> None:
-        self.enabled = enabled and total > 0
+    def __init__(self, enabled: bool, total: int | None) -> None:
+        self.enabled = enabled and (total is None or total > 0)
         self.total = total
         self._progress: Any = None
         self._task: Any = None
+        self._done = 0
 
     def __enter__(self) -> _Progress:
-        if self.enabled:
-            from rich.console import Console
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-            self._progress = Progress(
-                TextColumn("checking"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                console=Console(stderr=True), transient=True,
-            )
-            self._progress.__enter__()
-            self._task = self._progress.add_task("check", total=self.total)
+        if self.enabled and self.total is not None:
+            self._start()
         return self
 
+    def _start(self) -> None:
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        count = MofNCompleteColumn() if self.total is not None else TextColumn("{task.completed} files")
+        self._progress = Progress(
+            TextColumn("checking"), BarColumn(), count, TimeElapsedColumn(),
+            console=Console(stderr=True), transient=True,
+        )
+        self._progress.__enter__()
+        self._task = self._progress.add_task("check", total=self.total, completed=self._done)
+
     def advance(self, files: int = 1) -> None:
+        self._done += files
         if self._progress is not None:
             self._progress.advance(self._task, files)
+        elif self.enabled and self._done >= PROGRESS_FILES:
+            self._start()
 
     def __exit__(self, *exc) -> None:
         if self._progress is not None:

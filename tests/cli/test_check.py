@@ -283,10 +283,11 @@ def test_progress_bar_goes_to_a_terminal_stderr_never_into_machine_output(projec
         write(project / "many" / f"m{index:03}.ava", clean_bytes(1, 1))
     args = [sys.executable, "-m", "avalint", "check", *ONLY, "--output-format", "json", "many"]
 
-    def stderr_of(*extra):
+    def stderr_of(*extra, command=args):
         controller, terminal = pty.openpty()
         try:
-            result = subprocess.run([*args, *extra], cwd=project, stdout=subprocess.PIPE, stderr=terminal, timeout=300)
+            result = subprocess.run([*command, *extra], cwd=project, stdout=subprocess.PIPE, stderr=terminal,
+                                    timeout=300)
         finally:
             os.close(terminal)
         seen = b""
@@ -306,3 +307,15 @@ def test_progress_bar_goes_to_a_terminal_stderr_never_into_machine_output(projec
     assert json.loads(quiet.stdout) == [] and b"checking" not in seen_quiet
     piped = avalint(*args[3:], cwd=project)  # stderr a pipe: no bar
     assert piped.stderr == b""
+    # An archive's members are checked as it is listed: its bar shows once enough of them are checked.
+    import tarfile
+
+    for name, count in (("long.tar", PROGRESS_FILES), ("short.tar", 3)):
+        with tarfile.open(project / name, "w") as tar:
+            for index in range(count):
+                tar.add(project / "many" / f"m{index:03}.ava", arcname=f"m{index:03}.ava")
+    archive = [*args[:-1], "long.tar"]
+    result, seen = stderr_of(command=archive)
+    assert result.returncode == 0 and json.loads(result.stdout) == [] and b"checking" in seen
+    result, seen = stderr_of(command=[*args[:-1], "short.tar"])
+    assert result.returncode == 0 and b"checking" not in seen
