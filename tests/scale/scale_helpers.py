@@ -24,6 +24,29 @@ def files_of(stdout: str) -> list[str]:
     return seen
 
 
+def first_event(events: list[tuple[str, str]], kind: str) -> int:
+    """The position of the first ``(kind, name)`` in ``events``."""
+    return min(index for index, (seen, _) in enumerate(events) if seen == kind)
+
+
+def last_event(events: list[tuple[str, str]], kind: str) -> int:
+    """The position of the last ``(kind, name)`` in ``events``."""
+    return max(index for index, (seen, _) in enumerate(events) if seen == kind)
+
+
+def record_batches(monkeypatch, events: list[tuple[str, str]]) -> None:
+    """Each batch a ``-j`` worker is given appends ``("give", its first file)`` to ``events``."""
+    from avalint import isolation
+
+    real = isolation._Worker.give
+
+    def give(self, batch):
+        events.append(("give", batch[0][1][0].display))
+        real(self, batch)
+
+    monkeypatch.setattr(isolation._Worker, "give", give)
+
+
 def run_avalint(*args, cwd, input: bytes | None = None, env: dict | None = None, timeout: float = 300):
     """``python -m avalint ARGS`` as a real process."""
     environment = {k: v for k, v in os.environ.items() if k not in ENVIRONMENT}

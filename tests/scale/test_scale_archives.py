@@ -10,7 +10,7 @@ from typing import Literal
 
 import pytest
 from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
-from scale_helpers import files_of
+from scale_helpers import files_of, first_event, last_event, record_batches
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 
@@ -198,12 +198,6 @@ def listing(monkeypatch):
     return events
 
 
-def _first(events, kind):
-    return min(index for index, (seen, _) in enumerate(events) if seen == kind)
-
-
-def _last(events, kind):
-    return max(index for index, (seen, _) in enumerate(events) if seen == kind)
 
 
 @pytest.mark.parametrize("mode", ["w", "w:gz"])
@@ -212,25 +206,17 @@ def test_checking_starts_before_the_archive_is_listed_to_its_end(project, invoke
     tar_of(project / "many.tar", members, mode)
     result = invoke("check", *JSONL, "many.tar")
     assert files_of(result.stdout) == [f"many.tar!{name}" for name in members]
-    assert _first(listing, "read") < _last(listing, "list")
+    assert first_event(listing, "read") < last_event(listing, "list")
     assert listing.index(("read", "m00.ava")) < listing.index(("list", "m29.ava"))
 
 
 def test_workers_get_an_archives_members_before_its_listing_ends(project, invoke, listing, monkeypatch):
-    from avalint import isolation
-
-    real = isolation._Worker.give
-
-    def give(self, batch):
-        listing.append(("give", batch[0][1][0].display))
-        real(self, batch)
-
-    monkeypatch.setattr(isolation._Worker, "give", give)
+    record_batches(monkeypatch, listing)
     members = {f"m{index:02d}.ava": end_id_bytes() for index in range(40)}
     tar_of(project / "many.tar", members)
     result = invoke("check", *JSONL, "-j", "2", "many.tar")
     assert files_of(result.stdout) == [f"many.tar!{name}" for name in members]
-    assert _first(listing, "give") < _last(listing, "list")
+    assert first_event(listing, "give") < last_event(listing, "list")
 
 
 def test_files_named_around_an_archive_keep_their_order_and_gitignore(project, invoke):

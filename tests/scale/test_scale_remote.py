@@ -8,7 +8,7 @@ import fsspec
 import pytest
 from cli_helpers import ONLY, end_id_bytes, write
 from fsspec.implementations.memory import MemoryFileSystem
-from scale_helpers import files_of
+from scale_helpers import files_of, first_event, last_event, record_batches
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 
@@ -98,12 +98,6 @@ def instrumented():
     fs.rm("/tree", recursive=True)
 
 
-def _first(events: list[tuple[str, str]], kind: str) -> int:
-    return min(index for index, (seen, _) in enumerate(events) if seen == kind)
-
-
-def _last(events: list[tuple[str, str]], kind: str) -> int:
-    return max(index for index, (seen, _) in enumerate(events) if seen == kind)
 
 
 def test_checking_starts_before_the_listing_ends_and_each_directory_is_listed_once(project, invoke, instrumented):
@@ -111,21 +105,13 @@ def test_checking_starts_before_the_listing_ends_and_each_directory_is_listed_on
     assert files_of(result.stdout) == [f"instrumented:///tree/d{d}/m{i}.ava" for d in range(5) for i in range(3)]
     listed = [path for kind, path in instrumented if kind == "list" and path.startswith("/tree/")]
     assert listed == [f"/tree/d{d}" for d in range(5)]  # one directory at a time, each once
-    assert _first(instrumented, "read") < _last(instrumented, "list")
+    assert first_event(instrumented, "read") < last_event(instrumented, "list")
     # d0's files were read before d1 was listed.
     assert instrumented.index(("read", "/tree/d0/m2.ava")) < instrumented.index(("list", "/tree/d1"))
 
 
 def test_workers_get_batches_before_the_listing_ends(project, invoke, instrumented, monkeypatch):
-    from avalint import isolation
-
-    real = isolation._Worker.give
-
-    def give(self, batch):
-        instrumented.append(("give", batch[0][1][0].display))
-        real(self, batch)
-
-    monkeypatch.setattr(isolation._Worker, "give", give)
+    record_batches(monkeypatch, instrumented)
     result = invoke("check", *JSONL, "-j", "2", "instrumented://tree/")
     assert len(files_of(result.stdout)) == 15
-    assert _first(instrumented, "give") < _last(instrumented, "list")
+    assert first_event(instrumented, "give") < last_event(instrumented, "list")
