@@ -7,7 +7,7 @@ the process has never touched, page after page (each first touch a page fault),
 where it could reuse the pages it has just let go. ``avalint check`` is one
 short process, so its heap may keep what it took, up to ``KEPT``: the next
 allocations reuse pages already touched. A worker whose address space is
-capped (``--max-memory``) gives memory back again as glibc does by default, so
+capped (``--max-memory``) gives memory back again, at glibc's starting thresholds, so
 that what an earlier file left in its heap never counts against the next.
 """
 
@@ -16,7 +16,8 @@ from __future__ import annotations
 import os
 
 KEPT = 1 << 30
-# mallopt's parameters (malloc.h) and glibc's defaults for them.
+# mallopt's parameters (malloc.h) and the values glibc starts with (set explicitly, they stay fixed:
+# glibc no longer raises them as large blocks are freed, so memory goes back sooner, never later).
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 _DEFAULT_TRIM, _DEFAULT_MMAP = 128 * 1024, 128 * 1024
 
@@ -43,7 +44,7 @@ def keep() -> bool:
 
 
 def give_back() -> bool:
-    """Freed memory returned to the system as glibc does by default; whether it applied."""
+    """Freed memory returned to the system at glibc's starting thresholds (128 KiB); whether it applied."""
     mallopt = _mallopt()
     return (
         mallopt is not None
