@@ -9,8 +9,8 @@ from setuptools import Extension, setup
 setup(
     ext_modules=[
         Extension(
-            "avalint.codec._packbits",
-            sources=["avalint/codec/_packbits.c"],
+            "avalint.format.codec._packbits",
+            sources=["avalint/format/codec/_packbits.c"],
             optional=True,
         )
     ]

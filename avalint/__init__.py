@@ -15,43 +15,43 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Unpack
 
 from avalint._version import __version__
-from avalint.limits import DEFAULT_MAX_TEXTURE_PIXELS as _MAX_TEXTURE_PIXELS
+from avalint.core.limits import DEFAULT_MAX_TEXTURE_PIXELS as _MAX_TEXTURE_PIXELS
 
 if TYPE_CHECKING:
     from avalint.api import BytesLike, RuleOptions, Selectors, Source, Writable
-    from avalint.diagnostics import Diagnostic as Diagnostic
-    from avalint.diagnostics import Severity as Severity
-    from avalint.errors import ArgumentError as ArgumentError
-    from avalint.errors import ConfigError as ConfigError
-    from avalint.errors import Error as Error
-    from avalint.errors import InternalError as InternalError
-    from avalint.errors import ModelError as ModelError
-    from avalint.errors import ReadError as ReadError
-    from avalint.errors import RegistryError as RegistryError
-    from avalint.errors import TextureError as TextureError
-    from avalint.errors import UnknownNameError as UnknownNameError
-    from avalint.errors import VerificationError as VerificationError
-    from avalint.errors import WriteError as WriteError
-    from avalint.fixer import AppliedFix as AppliedFix
-    from avalint.fixer import FixResult as FixResult
-    from avalint.model import Anomaly as Anomaly
-    from avalint.model import Attributes as Attributes
-    from avalint.model import Bone as Bone
-    from avalint.model import Model as Model
-    from avalint.model import Patch as Patch
-    from avalint.model import Patches as Patches
-    from avalint.model import Texture as Texture
+    from avalint.core.diagnostics import Diagnostic as Diagnostic
+    from avalint.core.diagnostics import Severity as Severity
+    from avalint.core.errors import ArgumentError as ArgumentError
+    from avalint.core.errors import ConfigError as ConfigError
+    from avalint.core.errors import Error as Error
+    from avalint.core.errors import InternalError as InternalError
+    from avalint.core.errors import ModelError as ModelError
+    from avalint.core.errors import ReadError as ReadError
+    from avalint.core.errors import RegistryError as RegistryError
+    from avalint.core.errors import TextureError as TextureError
+    from avalint.core.errors import UnknownNameError as UnknownNameError
+    from avalint.core.errors import VerificationError as VerificationError
+    from avalint.core.errors import WriteError as WriteError
+    from avalint.format.model import Anomaly as Anomaly
+    from avalint.format.model import Attributes as Attributes
+    from avalint.format.model import Bone as Bone
+    from avalint.format.model import Model as Model
+    from avalint.format.model import Patch as Patch
+    from avalint.format.model import Patches as Patches
+    from avalint.format.model import Texture as Texture
+    from avalint.repair.fixer import AppliedFix as AppliedFix
+    from avalint.repair.fixer import FixResult as FixResult
 
 # The public types, by the module that defines them; imported on first use so
 # that ``import avalint`` (and ``avalint --version``) stays light.
 _PUBLIC = {
-    "avalint.diagnostics": ("Diagnostic", "Severity"),
-    "avalint.errors": (
+    "avalint.core.diagnostics": ("Diagnostic", "Severity"),
+    "avalint.core.errors": (
         "Error", "ArgumentError", "ConfigError", "ModelError", "InternalError", "ReadError",
         "RegistryError", "TextureError", "UnknownNameError", "VerificationError", "WriteError",
     ),
-    "avalint.fixer": ("FixResult", "AppliedFix"),
-    "avalint.model": ("Model", "Patches", "Patch", "Attributes", "Bone", "Texture", "Anomaly"),
+    "avalint.repair.fixer": ("FixResult", "AppliedFix"),
+    "avalint.format.model": ("Model", "Patches", "Patch", "Attributes", "Bone", "Texture", "Anomaly"),
 }
 _HOME = {name: module for module, names in _PUBLIC.items() for name in names}
 
@@ -81,8 +81,8 @@ def loads(data: BytesLike, *, max_texture_pixels: int = _MAX_TEXTURE_PIXELS) -> 
     Anything but bytes-like is an ``ArgumentError`` (a ``TypeError``).
     """
     from avalint.api import check_int, is_bytes_like
-    from avalint.codec.decode import loads as _loads
-    from avalint.errors import ArgumentError
+    from avalint.core.errors import ArgumentError
+    from avalint.format.codec.decode import loads as _loads
 
     if not is_bytes_like(data):
         raise ArgumentError(f"data: loads() takes bytes, not {type(data).__name__}; load() takes a path or a file")
@@ -112,8 +112,8 @@ def dumps(model: Model, *, partial: bool = False) -> bytes:
     are not patch indices, bones out of pre-order.
     """
     from avalint.api import check_bool
-    from avalint.codec.encode import dumps as _dumps
-    from avalint.codec.encode import validate
+    from avalint.format.codec.encode import dumps as _dumps
+    from avalint.format.codec.encode import validate
 
     check_bool("partial", partial)
     validate(model, partial=partial)
@@ -127,8 +127,8 @@ def dump(model: Model, target: str | os.PathLike[str] | Writable, *, partial: bo
     one, never a mix; failure is an ``avalint.WriteError`` and leaves it as it was.
     """
     from avalint.api import is_path
-    from avalint.errors import ArgumentError
-    from avalint.writing import write_atomic
+    from avalint.core.errors import ArgumentError
+    from avalint.core.writing import write_atomic
 
     data = dumps(model, partial=partial)
     if is_path(target):
@@ -167,9 +167,9 @@ def check(
     (a ``TypeError``) naming the parameter, an unknown code or bad value an
     ``avalint.ConfigError`` (a ``ValueError``).
     """
+    from avalint.analysis.engine import Contents, check_bytes, check_model
     from avalint.api import read_resolved
-    from avalint.engine import Contents, check_bytes, check_model
-    from avalint.model import Model
+    from avalint.format.model import Model
 
     model = source if isinstance(source, Model) else None
     data, file, resolved = read_resolved(
@@ -219,7 +219,7 @@ def fix(
     ``avalint.InternalError`` when a fix fails its verification.
     """
     from avalint.api import check_bool, read_resolved
-    from avalint.fixer import fix_bytes
+    from avalint.repair.fixer import fix_bytes
 
     check_bool("unsafe", unsafe, optional=True)
     check_bool("salvage", salvage)
@@ -229,7 +229,7 @@ def fix(
     )
     run_unsafe = resolved.unsafe_fixes if unsafe is None else unsafe
     if salvage:
-        from avalint.salvage import salvage_fix
+        from avalint.repair.salvage import salvage_fix
 
         return salvage_fix(data, resolved.settings, unsafe=run_unsafe, file=file)
     return fix_bytes(data, resolved.settings, unsafe=run_unsafe, file=file)

@@ -23,7 +23,7 @@ from pathlib import Path
 from types import UnionType
 from typing import Any, Protocol, TypedDict, TypeGuard, Union, get_args, get_origin, get_type_hints
 
-from avalint.errors import ArgumentError, ConfigError, ReadError
+from avalint.core.errors import ArgumentError, ConfigError, ReadError
 
 
 class Readable(Protocol):
@@ -46,7 +46,7 @@ Selectors = str | Iterable[str] | None
 class RuleOptions(TypedDict, total=False):
     """The rule options of SPEC §2 as keyword arguments (``edge_tolerance=1e-4``), for type checkers.
 
-    The options are declared once, in ``avalint.options.Options``; a test keeps
+    The options are declared once, in ``avalint.analysis.options.Options``; a test keeps
     these keys and types equal to that declaration.
     """
 
@@ -87,7 +87,7 @@ def read_source(source: object, parameter: str = "source") -> tuple[bytes, str |
         )
     if is_path(source):
         path = os.fspath(source)
-        from avalint.reading import read_regular
+        from avalint.core.reading import read_regular
 
         try:
             return read_regular(path)[0], os.fsdecode(path)  # never a FIFO or a device
@@ -137,12 +137,12 @@ def check_int(parameter: str, value: object) -> int:
 class Resolved:
     """What one call works with: the engine settings and the configuration's ``unsafe-fixes``."""
 
-    settings: Any  # avalint.engine.Settings
+    settings: Any  # avalint.analysis.engine.Settings
     unsafe_fixes: bool
 
 
 def _selectors(parameter: str, value: object, codes: tuple[str, ...]) -> tuple[str, ...]:
-    from avalint.config import check_selector
+    from avalint.workspace.config import check_selector
 
     if isinstance(value, str):
         value = [value]
@@ -160,8 +160,8 @@ def _selectors(parameter: str, value: object, codes: tuple[str, ...]) -> tuple[s
 
 
 def _severity(value: object, codes: tuple[str, ...]) -> dict[str, Any]:
-    from avalint.config import LEVELS, check_selector, resolve_severity
-    from avalint.diagnostics import Severity
+    from avalint.core.diagnostics import Severity
+    from avalint.workspace.config import LEVELS, check_selector, resolve_severity
 
     if value is None:
         return {}
@@ -195,9 +195,9 @@ def _accepts(hint: Any, value: object) -> bool:
 
 
 def option_values(options: Mapping[str, object]) -> dict[str, Any]:
-    """Rule options given as keywords, checked by their declaration (``avalint.options``), by config key."""
-    from avalint.config import check_option
-    from avalint.options import OPTIONS, Options
+    """Rule options given as keywords, checked by their declaration (``avalint.analysis.options``), by config key."""
+    from avalint.analysis.options import OPTIONS, Options
+    from avalint.workspace.config import check_option
 
     by_attribute = {option.attribute: option for option in OPTIONS.values()}
     hints = get_type_hints(Options)
@@ -222,7 +222,7 @@ def _hint_name(hint: Any) -> str:
 
 
 def _config(config: object, path: str | None, codes: tuple[str, ...]):
-    from avalint.config import Config, discover_config, load_config
+    from avalint.workspace.config import Config, discover_config, load_config
 
     if config is None or config is False:
         return Config()
@@ -246,15 +246,15 @@ def resolve(
     options: Mapping[str, object],
 ) -> Resolved:
     """The settings of one call: the configuration (when asked) with the call's options laid over it."""
-    from avalint.config import (
+    from avalint.analysis.engine import Settings
+    from avalint.analysis.options import OPTIONS
+    from avalint.analysis.registry import rules
+    from avalint.workspace.config import (
         Selection,
         relative_to_root,
         resolve_severity,
         select_rules,
     )
-    from avalint.engine import Settings
-    from avalint.options import OPTIONS
-    from avalint.registry import rules
 
     catalog = rules()
     codes = tuple(catalog)

@@ -50,7 +50,7 @@ def bench_decode(repeat: int) -> None:
 
 
 def bench_w1_check(repeat: int) -> None:
-    from avalint.engine import Settings, check_file
+    from avalint.analysis.engine import Settings, check_file
 
     path = W.cached("w1_geometry.ava", W.w1_geometry)
     size = path.stat().st_size
@@ -60,8 +60,10 @@ def bench_w1_check(repeat: int) -> None:
     anchor = read_speed(path, repeat)
     row(f"W1 check, {len(settings.selected)} default rules ({len(findings)} findings)", f"{speed:.0f} MB/s",
         f"read {anchor:.0f} MB/s", f"{speed / anchor:.2f}× read", "≥ 150 MB/s", speed >= 150)
-    _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
-    _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
+    _, base = measure.run_child(
+        "import avalint.analysis.engine, avalint.analysis.registry; avalint.analysis.registry.rules()"
+    )
+    _, peak = measure.run_child(f"from avalint.analysis.engine import check_file; check_file({str(path)!r})")
     net = peak - base
     row("W1 check peak memory, in-process", f"{peak / 1e6:.0f} MB ({net / 1e6:.0f} MB over imports)",
         f"file {size / 1e6:.0f} MB", f"{peak / size:.2f}× file ({net / size:.2f}× net)", "≤ 3× file", peak <= 3 * size)
@@ -85,7 +87,7 @@ def _textures():
 def bench_w2(repeat: int) -> None:
     from PIL import Image
 
-    from avalint.codec import rle
+    from avalint.format.codec import rle
 
     textures = _textures()
     total = sum(len(chunk) for chunk, _, _ in textures)
@@ -117,7 +119,7 @@ def _libtiff_packbits(planes: np.ndarray) -> tuple[int, bytes]:
 def bench_canonical(repeat: int) -> None:
     from PIL import Image, TiffImagePlugin
 
-    from avalint.codec import rle
+    from avalint.format.codec import rle
 
     planes = [rle.decode_rows(chunk, w, h) for chunk, w, h in _textures()]
     worst = 0.0
@@ -283,18 +285,18 @@ def bench_fix(repeat: int) -> None:
 
 
 def bench_hostile(repeat: int) -> None:
-    from avalint.engine import check_file
+    from avalint.analysis.engine import check_file
 
     # Start-up here is that of the check command itself (interpreter, numpy, the rule
     # modules), measured on the smallest valid file, so "beyond" is what the hostile
     # content costs.
     cube = W.cached("cube.ava", W.small_valid)
     start = measure.command_wall(_avalint("check", "--no-cache", "-q", str(cube)), repeat)
-    _, base = measure.run_child(f"from avalint.engine import check_file; check_file({str(cube)!r})")
+    _, base = measure.run_child(f"from avalint.analysis.engine import check_file; check_file({str(cube)!r})")
     for name, build in (("hostile_vertices.ava", W.hostile_vertex_count), ("hostile_texture.ava", W.hostile_texture)):
         path = W.cached(name, build)
         wall = measure.command_wall(_avalint("check", "--no-cache", "-q", str(path)), repeat)
-        _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
+        _, peak = measure.run_child(f"from avalint.analysis.engine import check_file; check_file({str(path)!r})")
         beyond = wall - start
         net = peak - base
         inside = measure.median_time(lambda path=path: check_file(path), repeat)
@@ -307,8 +309,8 @@ def bench_hostile(repeat: int) -> None:
 def bench_crowd(repeat: int) -> None:
     """AVA206's search on 1 M vertices, without and with a crowd of 5 700 identical ones (issue 8, item 13)."""
     import avalint
-    from avalint.facts import Facts
-    from avalint.rule import Options
+    from avalint.analysis.facts import Facts
+    from avalint.analysis.rule import Options
 
     seconds = {}
     for crowd in (0, 5_700):
@@ -327,14 +329,16 @@ def bench_crowd(repeat: int) -> None:
 
 def bench_bones(repeat: int) -> None:
     """Decode and check 100 000 small bones (issue 8, item 14): time and peak memory."""
-    from avalint.engine import check_bytes
+    from avalint.analysis.engine import check_bytes
 
     path = W.cached("h2_bones.ava", W.h2_bones)
     data = path.read_bytes()
     wall = measure.median_time(lambda: check_bytes(data), repeat)
     anchor = read_speed(path, repeat)
-    _, base = measure.run_child("import avalint.engine, avalint.registry; avalint.registry.rules()")
-    _, peak = measure.run_child(f"from avalint.engine import check_file; check_file({str(path)!r})")
+    _, base = measure.run_child(
+        "import avalint.analysis.engine, avalint.analysis.registry; avalint.analysis.registry.rules()"
+    )
+    _, peak = measure.run_child(f"from avalint.analysis.engine import check_file; check_file({str(path)!r})")
     row(
         f"H2 decode + check 100 000 bones ({len(data) / 1e6:.1f} MB)",
         f"{wall:.2f} s, {(peak - base) / 1e6:.0f} MB over imports",
@@ -350,8 +354,12 @@ def bench_fix_memory(repeat: int) -> None:
     path = W.cached("h3_expanding_textures.ava", W.h3_expanding_textures)
     size = path.stat().st_size
     pixels = 32 * 512 * 512 * 4
-    _, base = measure.run_child("import avalint.fixer, avalint.registry; avalint.registry.rules()")
-    _, peak = measure.run_child(f"from avalint.fixer import fix_bytes; fix_bytes(open({str(path)!r}, 'rb').read())")
+    _, base = measure.run_child(
+        "import avalint.repair.fixer, avalint.analysis.registry; avalint.analysis.registry.rules()"
+    )
+    _, peak = measure.run_child(
+        f"from avalint.repair.fixer import fix_bytes; fix_bytes(open({str(path)!r}, 'rb').read())"
+    )
     net = peak - base
     row(
         f"H3 fix peak memory, 32 textures of 512 × 512 at 64 : 1 ({size / 1e6:.1f} MB file)",

@@ -17,11 +17,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import avalint
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.model import Layout
-from avalint.salvage import SalvageReport, salvage_bytes
-from avalint.wording import plural
+from avalint.core.wording import plural
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.model import Layout
+from avalint.repair.salvage import SalvageReport, salvage_bytes
 
 MODELS = 1000
 Row = Callable[[str, str, str, str, str, "bool | None"], None]
@@ -32,7 +32,7 @@ def varied_model(rng: np.random.Generator) -> bytes:
     model = samples.grid(int(rng.integers(1, 17)), int(rng.integers(1, 17)), header_id=rng.bytes(4))
     vertices = model.vertices.copy()
     vertices[:, 2] = rng.normal(0, 1, len(vertices)).astype(np.float32)
-    model = avalint.model.Model(vertices=vertices, patches=samples.patches_for(vertices, model.patches.corners),
+    model = avalint.format.model.Model(vertices=vertices, patches=samples.patches_for(vertices, model.patches.corners),
                                 header_id=model.header_id, reserved=rng.bytes(4))
     textured = rng.random(len(model.patches)) < rng.choice([0.0, 0.1, 0.5])
     images = {int(i): samples.mixed(int(rng.integers(1, 33)), int(rng.integers(3, 17)), seed=int(i))
@@ -147,7 +147,7 @@ def other_readings(damaged: bytes, offset: int, original: int, report: SalvageRe
 
 
 def corrupted_counts(seed: int = 1998, models: int = MODELS) -> Counted:
-    from avalint.engine import check_bytes
+    from avalint.analysis.engine import check_bytes
 
     rng = np.random.default_rng(seed)
     counted = Counted()

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 import avalint
-from avalint import samples
-from avalint.codec import layout as L
+from avalint.format import samples
+from avalint.format.codec import layout as L
 
 SEED = 1997
 
@@ -59,7 +59,7 @@ def h1_vertices(count: int = 1_000_000, crowd: int = 0) -> bytes:
     vertices = rng.random((count, 3)).astype(np.float32)
     if crowd:
         vertices[rng.choice(count, crowd, replace=False)] = vertices[0]
-    return avalint.dumps(avalint.model.Model(vertices=vertices))
+    return avalint.dumps(avalint.format.model.Model(vertices=vertices))
 
 
 def h2_bones(count: int = 100_000) -> bytes:
@@ -88,7 +88,7 @@ def h3_expanding_textures(count: int = 32, side: int = 512) -> bytes:
     row = b"\x81\x07" * (side // 128)  # runs of 128: 2 bytes for 128 pixels
     chunk = b"\x80" + row * (4 * side)
     for index in range(count):
-        model.patches.textures[index] = avalint.model.Texture(side, side, chunk)
+        model.patches.textures[index] = avalint.format.model.Texture(side, side, chunk)
     return avalint.dumps(model)
 
 
@@ -112,7 +112,7 @@ def hostile_vertex_count() -> bytes:
 def hostile_texture() -> bytes:
     """A file whose one patch claims a 60 000 × 60 000 texture."""
     model = samples.grid(1, 1)
-    model.patches.textures[0] = avalint.model.Texture(60_000, 60_000, b"\x81\x00" * 64)
+    model.patches.textures[0] = avalint.format.model.Texture(60_000, 60_000, b"\x81\x00" * 64)
     return avalint.dumps(model)
 
 

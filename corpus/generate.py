@@ -4,13 +4,13 @@
     python corpus/generate.py --check    # write nothing; exit 1 if the committed corpus differs
     python corpus/generate.py --out DIR  # write a fresh corpus into DIR
 
-Every file is built from ``avalint.samples`` models written with ``avalint.dumps``;
+Every file is built from ``avalint.format.samples`` models written with ``avalint.dumps``;
 defects the model cannot express (bad counts, cut files) are byte edits at offsets
 computed from the layout of SPEC §1, independently of the decoder. The generator
 is deterministic: the same avalint gives the same bytes.
 
 Beside every ``NAME.ava`` it writes ``NAME.expected.json``: the findings of the
-default rule selection, from ``avalint.engine.check_file``, as a sorted list of
+default rule selection, from ``avalint.analysis.engine.check_file``, as a sorted list of
 ``{code, pointer, offset}``. Valid files have none. ``corpus/interop/`` holds
 verbatim copies of the specification's examples; only their expectations are
 written here. ``corpus/README.md`` is written from the descriptions below, so
@@ -32,10 +32,10 @@ from pathlib import Path
 import numpy as np
 
 import avalint
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.codec import rle
-from avalint.model import Bone, Model, Texture
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.codec import rle
+from avalint.format.model import Bone, Model, Texture
 
 HERE = Path(__file__).resolve().parent
 FOLDERS = ("valid", "invalid", "damaged")
@@ -885,8 +885,8 @@ def config_path(path: Path) -> Path:
 
 def settings_for(path: Path, extend_select: tuple[str, ...] = ()):
     """The settings ``avalint check --config NAME.config.toml`` uses for a corpus file (the defaults without one)."""
-    from avalint.commands.common import CommonOptions, resolve
-    from avalint.discovery import Source
+    from avalint.cli.common import CommonOptions, resolve
+    from avalint.workspace.discovery import Source
 
     config = config_path(path)
     common = CommonOptions(config=str(config)) if config.is_file() else CommonOptions(isolated=True)
@@ -896,7 +896,7 @@ def settings_for(path: Path, extend_select: tuple[str, ...] = ()):
 
 def expectations(path: Path) -> list[dict]:
     """The findings of the default rule selection (under the file's own configuration), as the goldens record them."""
-    from avalint.engine import check_file
+    from avalint.analysis.engine import check_file
 
     found = [{"code": d.code, "pointer": d.pointer, "offset": d.offset} for d in check_file(path, settings_for(path))]
     return sorted(found, key=lambda f: (f["offset"] is None, f["offset"] or 0, f["code"], f["pointer"]))
@@ -922,7 +922,7 @@ def salvage_report(path: Path) -> dict:
     """
     import hashlib
 
-    from avalint.salvage import salvage_bytes
+    from avalint.repair.salvage import salvage_bytes
 
     out, report = salvage_bytes(path.read_bytes())
     found = report.to_dict()
@@ -1033,7 +1033,7 @@ def generate(out: Path, interop: Path = HERE / "interop") -> list[str]:
         (out / "interop").mkdir(parents=True, exist_ok=True)
     for source in sorted(interop.glob("*.ava")):
         targets.append(("interop", source))
-    from avalint.engine import InternalError
+    from avalint.analysis.engine import InternalError
 
     for folder, path in targets:
         if folder == "damaged":

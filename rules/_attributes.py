@@ -6,8 +6,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.codec import layout as L
-from avalint.rule import Context
+from avalint.analysis.rule import Context
+from avalint.format.codec import layout as L
 
 _COLUMNS: dict[tuple[str, ...], list[int]] = {}  # the attribute columns of each tuple of names
 

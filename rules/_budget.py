@@ -12,10 +12,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 
-from avalint.model import Model
-from avalint.options import OPTIONS
-from avalint.registry import decode_stops
-from avalint.rule import Context, Problem
+from avalint.analysis.options import OPTIONS
+from avalint.analysis.registry import decode_stops
+from avalint.analysis.rule import Context, Problem
+from avalint.format.model import Model
 
 _VERTEX_COUNT_FIELDS = ("/header/magic", "/header/id", "/header/version", "/vertices")
 

@@ -27,10 +27,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import replace
 
-from avalint import edit
-from avalint.diagnostics import Applicability, Severity
-from avalint.model import Model
-from avalint.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.model import Model
+from avalint.repair import edit
 
 RULE = Rule(
     code="AVA501",

@@ -24,9 +24,9 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule
-from avalint.wording import plural
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.core.wording import plural
 
 RULE = Rule(
     code="AVA506",

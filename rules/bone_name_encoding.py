@@ -27,9 +27,9 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule
-from avalint.wording import plural, quoted_name
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.core.wording import plural, quoted_name
 
 RULE = Rule(
     code="AVA508",

@@ -28,9 +28,9 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.codec import layout as L
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.format.codec import layout as L
 
 RULE = Rule(
     code="AVA401",

@@ -27,9 +27,9 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.diagnostics import Severity
-from avalint.model import Bone
-from avalint.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.format.model import Bone
 
 RULE = Rule(
     code="AVA509",

@@ -28,10 +28,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.codec import layout as L
-from avalint.diagnostics import Severity
-from avalint.facts import format_point
-from avalint.rule import Context, Problem, Rule
+from avalint.analysis.facts import format_point
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.format.codec import layout as L
 
 RULE = Rule(
     code="AVA202",

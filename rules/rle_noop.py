@@ -31,11 +31,11 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from avalint import edit
-from avalint.diagnostics import Applicability, Severity
-from avalint.facts import repack_losses
-from avalint.model import Model
-from avalint.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.analysis.facts import repack_losses
+from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.model import Model
+from avalint.repair import edit
 
 RULE = Rule(
     code="AVA302",

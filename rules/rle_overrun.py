@@ -32,10 +32,10 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from avalint import edit
-from avalint.diagnostics import Applicability, Severity
-from avalint.model import Anomaly, Model, Texture
-from avalint.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.model import Anomaly, Model, Texture
+from avalint.repair import edit
 
 RULE = Rule(
     code="AVA301",

@@ -33,10 +33,10 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.core.wording import plural
 from avalint.rules._budget import at_least, limit, over, texture_sizes, total_pixels
-from avalint.wording import plural
 
 RULE = Rule(
     code="AVA603",

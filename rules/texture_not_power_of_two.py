@@ -27,8 +27,8 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
 from avalint.rules._budget import texture_sizes
 
 RULE = Rule(

@@ -26,9 +26,9 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from avalint.codec import layout as L
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.core.diagnostics import Severity
+from avalint.format.codec import layout as L
 
 RULE = Rule(
     code="AVA306",

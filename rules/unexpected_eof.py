@@ -27,8 +27,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
+from avalint.core.diagnostics import Severity
 
 RULE = Rule(
     code="AVA103",

@@ -29,10 +29,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from avalint.diagnostics import Severity
-from avalint.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.core.wording import plural
 from avalint.rules._budget import over_budget, vertex_count
-from avalint.wording import plural
 
 RULE = Rule(
     code="AVA601",

@@ -34,10 +34,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.diagnostics import Severity
-from avalint.model import Model
-from avalint.rule import Context, Problem, Rule
-from avalint.wording import plural
+from avalint.analysis.rule import Context, Problem, Rule
+from avalint.core.diagnostics import Severity
+from avalint.core.wording import plural
+from avalint.format.model import Model
 
 RULE = Rule(
     code="AVA505",

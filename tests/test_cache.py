@@ -11,12 +11,13 @@ import pytest
 from click.testing import CliRunner
 
 import avalint
-from avalint import cache as C
-from avalint import engine, samples
+from avalint.analysis import engine
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Options
 from avalint.cli import cli
-from avalint.diagnostics import Severity
-from avalint.engine import Settings, check_bytes
-from avalint.rule import Options
+from avalint.core.diagnostics import Severity
+from avalint.format import samples
+from avalint.workspace import cache as C
 
 
 def defective() -> bytes:

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from avalint.engine import Settings, check_file
-from avalint.registry import rules
+from avalint.analysis.engine import Settings, check_file
+from avalint.analysis.registry import rules
 
 ROOT = Path(__file__).resolve().parent.parent
 CORPUS = ROOT / "corpus"

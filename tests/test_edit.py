@@ -1,15 +1,16 @@
-"""avalint.edit: pure model transformations (inputs untouched, indices renumbered everywhere)."""
+"""avalint.repair.edit: pure model transformations (inputs untouched, indices renumbered everywhere)."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from avalint import edit, samples
-from avalint.codec import layout as L
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.model import Bone, Model
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Bone, Model
+from avalint.repair import edit
 
 
 def decoded(model):

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 import avalint
-from avalint import samples
-from avalint.engine import Settings, check_bytes
-from avalint.registry import rules
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.registry import rules
+from avalint.format import samples
 
 
 def _skinned_grid() -> bytes:
@@ -52,7 +52,7 @@ def test_no_fix_is_offered_in_a_file_that_fix_refuses():
 
 def test_the_bone_table_is_built_once_per_file_whatever_the_rules_reading_it(monkeypatch):
     """AVA206 and AVA502-AVA505 read the bones' vertex lists from one cached fact (facts.BoneVertices)."""
-    from avalint import facts
+    from avalint.analysis import facts
 
     built = []
     original = facts.BoneVertices

@@ -1,4 +1,4 @@
-"""The shared analyses (``avalint.facts``) give the answers of plain, element-by-element readings of the
+"""The shared analyses (``avalint.analysis.facts``) give the answers of plain, element-by-element readings of the
 spec, whichever of their paths a model takes (the shortcuts of clean models, the general ones)."""
 
 from __future__ import annotations
@@ -11,12 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from avalint import facts as facts_module
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.facts import Facts
-from avalint.model import Model
-from avalint.rule import Options
+from avalint.analysis import facts as facts_module
+from avalint.analysis.facts import Facts
+from avalint.analysis.rule import Options
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.model import Model
 
 # Values an interior coordinate is set to: equal-looking zeros, a float32 overflow, non-finite values.
 ODD_VALUES = st.sampled_from([0.0, -0.0, 1e-30, 0.5, 3e38, -3e38, math.inf, -math.inf, math.nan])
@@ -143,7 +143,7 @@ def odd_models(draw: st.DrawFn) -> Model:
 
 def _summary(model: Model) -> dict:
     """What the clean-model checks decide, and what the rules that read them find."""
-    from avalint.engine import Settings, check_model
+    from avalint.analysis.engine import Settings, check_model
 
     facts = Facts(model, Options())
     found = check_model(model, Settings(frozenset({"AVA203", "AVA204", "AVA205", "AVA211", "AVA212", "AVA213"})))
@@ -177,7 +177,7 @@ def test_a_small_clean_model_is_known_clean_without_the_edge_table():
 
 
 def test_an_edge_of_three_patches_is_not_clean_though_each_two_of_them_look_so():
-    from avalint.engine import Settings, check_model
+    from avalint.analysis.engine import Settings, check_model
 
     # A fin on the edge 1-4 of grid(2, 1): walked 1 -> 4, 4 -> 1, 1 -> 4, with the same interior points.
     vertices = np.vstack([samples.grid(2, 1).vertices, [[1, 0, 1], [1, 1, 1]]]).astype(np.float32)

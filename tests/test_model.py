@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from avalint import samples
-from avalint.model import Patches, Texture
+from avalint.format import samples
+from avalint.format.model import Patches, Texture
 
 
 def test_take_keeps_each_texture_on_its_patch_in_the_new_order():
@@ -35,19 +35,20 @@ def test_the_model_holds_data_and_never_reaches_back_into_the_decoder():
     import sys
     from pathlib import Path
 
-    import avalint.model
+    import avalint.format.model
 
-    tree = ast.parse(Path(avalint.model.__file__).read_text(encoding="utf-8"))
+    tree = ast.parse(Path(avalint.format.model.__file__).read_text(encoding="utf-8"))
     imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
     imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
-    assert "avalint.codec.decode" not in imported
+    assert "avalint.format.codec.decode" not in imported
     # A 1 x 1 texture with two bytes of slack after its last channel row (AVA304): its pixels and findings.
     code = (
         "import sys\n"
-        "import avalint.model as m\n"
+        "import avalint.format.model as m\n"
         "texture = m.Texture(1, 1, b'\\x00\\x01\\x00\\x02\\x00\\x03\\x00\\x04\\x00\\x05')\n"
         "model = m.Model([(0, 0, 0)] * 4, m.Patches([[0, 1, 2, 3]], textures={0: texture}))\n"
-        "print(texture.pixels.tolist(), [a.code for a in model.anomalies], 'avalint.codec.decode' in sys.modules)\n"
+        "print(texture.pixels.tolist(), [a.code for a in model.anomalies],\n"
+        "      'avalint.format.codec.decode' in sys.modules)\n"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.stdout.split() == ["[[[1,", "2,", "3,", "4]]]", "['AVA304']", "False"], result.stderr

@@ -1,4 +1,6 @@
-"""The rule modules keep the contract (SPEC §2, avalint.rule): registered, unique, documented as they behave."""
+"""The rule modules keep the rule contract of SPEC §2 (``avalint.analysis.rule``).
+
+Each is registered, unique, and documented as it behaves."""
 
 from __future__ import annotations
 
@@ -9,12 +11,12 @@ import tomllib
 import pytest
 
 import avalint.rules as package
-from avalint import samples
-from avalint.diagnostics import Applicability, Severity
-from avalint.engine import Settings, check_file, check_model
-from avalint.options import OPTIONS, Options
-from avalint.registry import rules
-from avalint.rule import DOC_SECTIONS, Rule
+from avalint.analysis.engine import Settings, check_file, check_model
+from avalint.analysis.options import OPTIONS, Options
+from avalint.analysis.registry import rules
+from avalint.analysis.rule import DOC_SECTIONS, Rule
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.format import samples
 
 CATALOG = rules()
 ENTRIES = list(CATALOG.values())
@@ -86,7 +88,7 @@ def test_docstring_has_the_five_sections_in_order(entry):
 
 @pytest.mark.parametrize("entry", ENTRIES, ids=IDS)
 def test_documented_options_are_their_declarations(entry):
-    # Each option is declared once (avalint.options); the docstring's line for it is
+    # Each option is declared once (avalint.analysis.options); the docstring's line for it is
     # that declaration rendered: its key, its real default and its doc.
     body = sections(entry.doc).get("Options", "")
     documented = [line.strip() for line in body.splitlines() if OPTION_LINE.match(line)]
@@ -175,7 +177,7 @@ def test_a_rule_module_imports_no_other_rule(entry):
 
 def _checked_directly(model, codes):
     """Each rule's problems, its check called whatever the decoder recorded (no engine shortcut)."""
-    from avalint.rule import Context
+    from avalint.analysis.rule import Context
 
     ctx = Context(model, Options())
     with ctx.rules_running():
@@ -187,7 +189,7 @@ def test_a_rule_from_anomalies_reports_exactly_the_decoders_anomalies_of_its_cod
     file, each such rule's findings are the anomalies of its code, one each, at their pointers."""
     from pathlib import Path
 
-    from avalint.codec.decode import loads
+    from avalint.format.codec.decode import loads
 
     flagged = sorted(code for code, entry in CATALOG.items() if entry.rule.from_anomalies)
     assert "AVA105" in flagged and "AVA307" not in flagged and "AVA306" not in flagged
@@ -207,8 +209,8 @@ def test_a_rule_from_anomalies_reports_exactly_the_decoders_anomalies_of_its_cod
 def test_the_engine_skips_a_rule_from_anomalies_only_when_its_code_is_not_recorded(monkeypatch):
     model = samples.cube()
     model.end_id = b"XXXX"
-    from avalint.codec.decode import loads
-    from avalint.codec.encode import dumps
+    from avalint.format.codec.decode import loads
+    from avalint.format.codec.encode import dumps
 
     decoded = loads(dumps(model))
     called = []

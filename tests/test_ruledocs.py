@@ -5,8 +5,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from avalint import ruledocs
-from avalint.registry import rules
+from avalint.analysis import ruledocs
+from avalint.analysis.registry import rules
 
 ROOT = Path(__file__).resolve().parent.parent
 _ROW = re.compile(r"^\| (AVA\d{3}) \| ([a-z0-9-]+) \| (\w+) \| (\w+) \|")
@@ -23,7 +23,7 @@ def _spec_table() -> dict[str, tuple[str, str, str]]:
 
 def test_committed_rules_page_is_the_generated_one():
     committed = (ROOT / "docs" / "rules.md").read_text(encoding="utf-8")
-    assert committed == ruledocs.render(), "docs/rules.md is stale: run python -m avalint.ruledocs"
+    assert committed == ruledocs.render(), "docs/rules.md is stale: run python -m avalint.analysis.ruledocs"
 
 
 def test_the_page_holds_every_rule_with_its_whole_documentation():

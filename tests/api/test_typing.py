@@ -131,11 +131,11 @@ def test_mypy_checks_a_user_script_against_the_installed_package(tmp_path):
 
 def test_the_typed_rule_options_are_the_declared_ones():
     """``check(..., **options)`` is typed by ``avalint.api.RuleOptions``; the options are
-    declared once in ``avalint.options``: a new option must be added to both."""
+    declared once in ``avalint.analysis.options``: a new option must be added to both."""
     from typing import get_type_hints
 
+    from avalint.analysis.options import OPTIONS, Options
     from avalint.api import RuleOptions
-    from avalint.options import OPTIONS, Options
 
     declared = get_type_hints(Options)
     assert get_type_hints(RuleOptions) == {option.attribute: declared[option.attribute] for option in OPTIONS.values()}

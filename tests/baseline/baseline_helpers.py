@@ -1,4 +1,4 @@
-"""Files with known findings for the baseline tests, built from ``avalint.samples``."""
+"""Files with known findings for the baseline tests, built from ``avalint.format.samples``."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from avalint import dumps, samples
+from avalint import dumps
+from avalint.format import samples
 
 
 def clean() -> bytes:
@@ -69,7 +70,7 @@ def avalint(*args, cwd) -> subprocess.CompletedProcess:
 
 def negative(*where: tuple[int, str]) -> bytes:
     """A two-patch grid with these (patch, attribute) set below zero (AVA403 each)."""
-    from avalint.codec.layout import ATTRIBUTE_INDEX
+    from avalint.format.codec.layout import ATTRIBUTE_INDEX
 
     model = samples.grid(2, 1)
     for patch, name in where:

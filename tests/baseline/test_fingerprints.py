@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from avalint.engine import Settings, check_file
-from avalint.fingerprint import fingerprint, fingerprints
-from avalint.registry import rules
+from avalint.analysis.engine import Settings, check_file
+from avalint.analysis.registry import rules
+from avalint.reporting.fingerprint import fingerprint, fingerprints
 
 CORPUS = sorted((Path(__file__).parents[2] / "corpus").glob("*/*.ava"))
 
@@ -22,7 +22,7 @@ def test_every_corpus_file_has_distinct_fingerprints_with_every_rule(path):
 def test_alike_findings_get_their_rank_and_a_plain_one_keeps_the_first_schemes_digest():
     import hashlib
 
-    from avalint.diagnostics import Diagnostic, Severity
+    from avalint.core.diagnostics import Diagnostic, Severity
 
     same = Diagnostic("a.ava", "AVA999", "x", Severity.INFO, "m", None, None, "/patches/0", None)
     prints = fingerprints([same, same, same])

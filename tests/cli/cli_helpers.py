@@ -1,6 +1,6 @@
 """Sample files and a subprocess runner for the command-line tests.
 
-The sample files are built with ``avalint.samples`` and ``dumps``, plus byte
+The sample files are built with ``avalint.format.samples`` and ``dumps``, plus byte
 edits that trigger AVA105 (the end id) and decoder anomalies, so these tests do
 not depend on what the other rules find: most runs select AVA100 and AVA105 only.
 """
@@ -12,7 +12,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from avalint import dumps, samples
+from avalint import dumps
+from avalint.format import samples
 
 ONLY = ["--isolated", "--select", "AVA100,AVA105"]
 ENVIRONMENT = ("NO_COLOR", "FORCE_COLOR", "AVALINT_OUTPUT_FORMAT")

@@ -97,12 +97,12 @@ def test_rule_that_raises_is_exit_2_with_one_line_not_a_finding(project, invoke,
 
 
 def test_unexpected_exception_is_exit_2(project, invoke, monkeypatch):
-    import avalint.engine
+    import avalint.analysis.engine
 
     def broken(*args, **kwargs):
         raise KeyError("surprise")
 
-    monkeypatch.setattr(avalint.engine, "check_bytes", broken)
+    monkeypatch.setattr(avalint.analysis.engine, "check_bytes", broken)
     write(project / "good.ava", clean_bytes())
     result = invoke("check", *ONLY, "good.ava")
     assert result.exit_code == 2
@@ -261,7 +261,8 @@ def test_version_through_a_real_process_stays_light(project):
         "    cli(['--version'])\n"
         "except SystemExit:\n"
         "    pass\n"
-        "heavy = [m for m in ('rich', 'numpy', 'avalint.codec', 'avalint.registry') if m in sys.modules]\n"
+        "heavy = [m for m in ('rich', 'numpy', 'avalint.format.codec', 'avalint.analysis.registry')\n"
+        "         if m in sys.modules]\n"
         "print('heavy:', heavy)\n"
     )
     import subprocess
@@ -277,7 +278,7 @@ def test_progress_bar_goes_to_a_terminal_stderr_never_into_machine_output(projec
     import subprocess
     import sys
 
-    from avalint.commands.check import PROGRESS_FILES
+    from avalint.cli.check import PROGRESS_FILES
 
     for index in range(PROGRESS_FILES):
         write(project / "many" / f"m{index:03}.ava", clean_bytes(1, 1))

@@ -8,10 +8,10 @@ import os
 import pytest
 from cli_helpers import avalint, clean_bytes, end_id_bytes, write
 
-from avalint.commands.common import CommonOptions, Failure, resolve
-from avalint.config import Selection, glob_matches, select_rules
-from avalint.options import OPTIONS
-from avalint.registry import rules
+from avalint.analysis.options import OPTIONS
+from avalint.analysis.registry import rules
+from avalint.cli.common import CommonOptions, Failure, resolve
+from avalint.workspace.config import Selection, glob_matches, select_rules
 
 
 def codes(result) -> list[str]:
@@ -246,7 +246,7 @@ def test_bad_config_exits_2_naming_key_and_file(project, invoke, text, key):
 
 @pytest.mark.parametrize("key", sorted(OPTIONS))
 def test_every_declared_option_is_a_checked_config_key(project, invoke, key):
-    # The keys and their checks come from the declarations (avalint.options): a
+    # The keys and their checks come from the declarations (avalint.analysis.options): a
     # string is no option's value, and the default written back is accepted.
     write(project / "good.ava", clean_bytes())
     write(project / "avalint.toml", f'{key} = "some text"\n'.encode())

@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 from cli_helpers import avalint, end_id_bytes, write
 
-from avalint import dumps, samples
+from avalint import dumps
+from avalint.format import samples
 
 BAD = end_id_bytes()  # AVA105 at the end
 
@@ -226,7 +227,7 @@ def test_fix_repairs_each_file_as_its_own_configuration_allows(project, invoke):
 def test_the_report_names_each_files_configuration(project, invoke):
     import jsonschema
 
-    from avalint.reporters.report import schema
+    from avalint.reporting.reporters.report import schema
 
     nested(project)
     document = json.loads(invoke("check", "--output-format", "report", "proj").stdout)

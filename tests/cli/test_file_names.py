@@ -9,7 +9,7 @@ from urllib.parse import unquote_to_bytes
 import pytest
 from cli_helpers import avalint, end_id_bytes
 
-from avalint.reporters import FORMATS
+from avalint.reporting.reporters import FORMATS
 
 BAD_BYTES = b"bad\xff\xfe.ava"
 CONTROLS = "esc\x1b[31mred\u202etxt.ava"

@@ -6,8 +6,9 @@ import json
 
 from cli_helpers import write
 
-from avalint import dumps, samples
-from avalint.options import OPTIONS
+from avalint import dumps
+from avalint.analysis.options import OPTIONS
+from avalint.format import samples
 
 CUBE = dumps(samples.cube())  # 8 vertices, 6 patches, 1513 bytes
 BUDGETS = [key for key, option in OPTIONS.items() if option.default is None]

@@ -7,7 +7,8 @@ import json
 
 from cli_helpers import avalint, clean_bytes, write
 
-from avalint import dumps, samples
+from avalint import dumps
+from avalint.format import samples
 
 CUBE = dumps(samples.cube())  # 8 vertices
 

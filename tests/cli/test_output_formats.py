@@ -10,8 +10,8 @@ import jsonschema
 import pytest
 from cli_helpers import ONLY, avalint, clean_bytes, end_id_bytes, write
 
-from avalint.diagnostics import Applicability, Diagnostic, Fix, Severity
-from avalint.reporters import FLOOD_LIMIT, FileReport, Report, excerpts_for, render
+from avalint.core.diagnostics import Applicability, Diagnostic, Fix, Severity
+from avalint.reporting.reporters import FLOOD_LIMIT, FileReport, Report, excerpts_for, render
 
 SCHEMA = json.loads((Path(__file__).parent / "data" / "sarif-schema-2.1.0.json").read_text())
 FIELDS = {"file", "code", "rule", "severity", "message", "offset", "length", "pointer", "fix"}
@@ -26,7 +26,7 @@ def diagnostic(code="AVA211", pointer="/patches/0/controls/p2", offset=16, sever
 
 
 def report_of(*files: FileReport, **options) -> Report:
-    from avalint.commands.check import rule_infos
+    from avalint.cli.check import rule_infos
 
     return Report(files=list(files), rules=rule_infos(), version="0.1.0", **options)
 
@@ -236,7 +236,7 @@ def test_sarif_names_why_a_file_was_not_read_from_the_rule_that_reports_unreadab
     """The notification's text is the finding of the rule flagged ``reports_unreadable``, whatever its code."""
     from dataclasses import replace
 
-    from avalint.commands.check import rule_infos
+    from avalint.cli.check import rule_infos
 
     infos = rule_infos()
     (unreadable,) = [info for info in infos.values() if info.reports_unreadable]
@@ -268,7 +268,7 @@ def test_github_workflow_commands(bad, invoke):
 
 
 def test_github_levels_escaping_and_closing_summary():
-    from avalint.reporters.github import ANNOTATIONS_PER_LEVEL
+    from avalint.reporting.reporters.github import ANNOTATIONS_PER_LEVEL
 
     tricky = diagnostic(
         file="a:b,c%.ava",

@@ -7,7 +7,8 @@ import json
 import pytest
 from cli_helpers import avalint, write
 
-from avalint import dumps, samples
+from avalint import dumps
+from avalint.format import samples
 
 GRID = dumps(samples.grid(5, 5))  # 36 vertices, an open sheet (AVA214 on its border)
 CUBE = dumps(samples.cube())  # 8 vertices, closed: no finding by default

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from cli_helpers import write
 
-from avalint.registry import rules
+from avalint.analysis.registry import rules
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus" / "invalid"
 
@@ -147,19 +147,19 @@ def test_the_bytes_of_one_patch_are_dumped_once_per_file(project, invoke):
 
 def test_a_dump_shows_the_bytes_that_were_checked(project, invoke, monkeypatch):
     """A same-size replacement between the check and the dump: no dump of other bytes, with or without -j."""
-    import avalint.engine
+    import avalint.analysis.engine
 
     original = (CORPUS / "AVA105_end_id_mismatch.ava").read_bytes()
     replacement = original[:-4] + b"ZZZZ"  # same size, other end id
     names = ["a.ava", "b.ava"]
-    checked = avalint.engine.check_bytes
+    checked = avalint.analysis.engine.check_bytes
 
     def check_then_replace(data, settings=None, file="-"):
         found = checked(data, settings, file)
         (project / file).write_bytes(replacement)
         return found
 
-    monkeypatch.setattr(avalint.engine, "check_bytes", check_then_replace)
+    monkeypatch.setattr(avalint.analysis.engine, "check_bytes", check_then_replace)
     for jobs in ("1", "2"):
         for name in names:
             write(project / name, original)
@@ -168,24 +168,24 @@ def test_a_dump_shows_the_bytes_that_were_checked(project, invoke, monkeypatch):
         assert out.count("the file changed after it was checked") == 2, out
     for name in names:  # unchanged since: the dump shows the checked bytes
         write(project / name, replacement)
-    monkeypatch.setattr(avalint.engine, "check_bytes", checked)
+    monkeypatch.setattr(avalint.analysis.engine, "check_bytes", checked)
     out = invoke("check", "--isolated", "--no-cache", "--select", "AVA105", "-j", "2", *names).stdout
     assert out.count("5a 5a 5a 5a") == 2 and "changed after" not in out
 
 
 def test_a_dump_through_the_cache_shows_the_bytes_that_were_checked(project, invoke, monkeypatch):
-    import avalint.engine
+    import avalint.analysis.engine
 
     original = (CORPUS / "AVA105_end_id_mismatch.ava").read_bytes()
     write(project / "a.ava", original)
-    checked = avalint.engine.check_bytes
+    checked = avalint.analysis.engine.check_bytes
 
     def check_then_replace(data, settings=None, file="-"):
         found = checked(data, settings, file)
         (project / file).write_bytes(original[:-4] + b"ZZZZ")
         return found
 
-    monkeypatch.setattr(avalint.engine, "check_bytes", check_then_replace)
+    monkeypatch.setattr(avalint.analysis.engine, "check_bytes", check_then_replace)
     miss = invoke("check", "--isolated", "--select", "AVA105", "a.ava").stdout
     assert "5a 5a" not in miss and "the file changed after it was checked" in miss
     write(project / "a.ava", original)

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 import avalint
-from avalint import samples
-from avalint.codec import decode
-from avalint.engine import check_bytes
-from avalint.model import Bone
+from avalint.analysis.engine import check_bytes
+from avalint.format import samples
+from avalint.format.codec import decode
+from avalint.format.model import Bone
 
 COUNT = 5_000
 
@@ -102,7 +102,7 @@ def test_bone_vertex_lists_are_gathered_without_a_temporary_per_byte():
     offsets, one index each), not the 48 an entry of gathering every entry byte by byte: with a
     large model decoding, that working memory sits on top of the file and the model both."""
     count = 200_000
-    model = avalint.model.Model(vertices=np.zeros((count, 3), np.float32))
+    model = avalint.format.model.Model(vertices=np.zeros((count, 3), np.float32))
     model.bones = samples.bones_covering(count, 64)
     data = avalint.dumps(model)
     tracemalloc.start()

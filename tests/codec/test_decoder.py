@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import avalint
-from avalint import samples
-from avalint.codec import rle
-from avalint.model import Bone, Model, Texture
-from avalint.pointer import locate
+from avalint.format import samples
+from avalint.format.codec import rle
+from avalint.format.model import Bone, Model, Texture
+from avalint.format.pointer import locate
 
 
 def found(data: bytes, **options) -> list[tuple[str, str, int | None]]:

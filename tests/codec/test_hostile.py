@@ -19,9 +19,9 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import avalint
-from avalint.codec import layout as L
-from avalint.model import Model
-from avalint.pointer import locate
+from avalint.format.codec import layout as L
+from avalint.format.model import Model
+from avalint.format.pointer import locate
 
 CORPUS = Path(__file__).resolve().parent.parent.parent / "corpus"
 FILES = {

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import avalint
-from avalint.codec import layout as L
+from avalint.format.codec import layout as L
 
 INTEROP = Path(__file__).resolve().parent.parent.parent / "corpus" / "interop"
 NAMES = ("one_patch", "cube_textured", "skeleton")

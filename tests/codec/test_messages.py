@@ -1,4 +1,4 @@
-"""The decoder records numbers; one table words them (avalint/messages.py).
+"""The decoder records numbers; one table words them (avalint/format/messages.py).
 
 The corpus goldens hold code, pointer and offset only, so the words of each
 decoder-reported finding are pinned here, one corpus file a shape of message.
@@ -10,9 +10,9 @@ from pathlib import Path
 import pytest
 
 import avalint
-from avalint import messages
-from avalint.codec import decode, texture
-from avalint.registry import rules
+from avalint.analysis.registry import rules
+from avalint.format import messages
+from avalint.format.codec import decode, texture
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus" / "invalid"
 

@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 import avalint
-from avalint.codec import layout as L
-from avalint.pointer import locate
+from avalint.format.codec import layout as L
+from avalint.format.pointer import locate
 
 INTEROP = Path(__file__).resolve().parent.parent.parent / "corpus" / "interop"
 LINE = re.compile(r"^(?P<offset>[0-9a-f]{6})  (?P<hex>(?:[0-9a-f]{2} )*[0-9a-f]{2})\s+(?P<what>\S.*)$")

@@ -5,9 +5,10 @@ from __future__ import annotations
 import pytest
 
 import avalint
-from avalint import dumps, samples
-from avalint.engine import Settings, check_bytes
-from avalint.model import Bone
+from avalint import dumps
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.format import samples
+from avalint.format.model import Bone
 
 DECODING = frozenset({"AVA101", "AVA102", "AVA103", "AVA104", "AVA105", "AVA106", "AVA501"})
 CUBE = dumps(samples.cube())  # header id "AVA1", no bones

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import event, example, given, settings
 from hypothesis import strategies as st
 
-from avalint.codec import rle
+from avalint.format.codec import rle
 
 BACKENDS = [rle.fallback] + ([rle.native] if rle.native is not None else [])
 backends = pytest.mark.parametrize("codec", BACKENDS, ids=lambda b: b.name)
@@ -23,7 +23,7 @@ backends = pytest.mark.parametrize("codec", BACKENDS, ids=lambda b: b.name)
 # The parity tests load the extension themselves, so they run even where
 # AVALINT_NO_NATIVE makes avalint use the fallback (the second CI run).
 try:
-    from avalint.codec import _packbits
+    from avalint.format.codec import _packbits
 except ImportError:
     BUILT = None
 else:
@@ -606,14 +606,14 @@ def test_channels():
 
 @pytest.mark.parametrize(("value", "native"), [("1", False), ("yes", False), ("0", None)])
 def test_no_native_switch(value, native):
-    probe = "from avalint.codec import rle; print(rle.NATIVE)"
+    probe = "from avalint.format.codec import rle; print(rle.NATIVE)"
     env = dict(os.environ, AVALINT_NO_NATIVE=value)
     out = subprocess.run(
         [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
     ).stdout.strip()
     if native is None:  # "0" does not disable: the extension is used when it is built
         try:
-            import avalint.codec._packbits  # noqa: F401
+            import avalint.format.codec._packbits  # noqa: F401
         except ImportError:
             native = False
         else:
@@ -667,7 +667,7 @@ def test_native_matches_fallback_on_encoding(data, width):
 
 @needs_native
 def test_native_kernels_check_their_arguments():
-    from avalint.codec import _packbits
+    from avalint.format.codec import _packbits
 
     with pytest.raises(ValueError):
         _packbits.decode_rows(b"", 2, 2, bytearray(15))

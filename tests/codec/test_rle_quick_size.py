@@ -12,10 +12,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from avalint.codec import rle
+from avalint.format.codec import rle
 
 try:
-    from avalint.codec import _packbits
+    from avalint.format.codec import _packbits
 except ImportError:
     BUILT = None
 else:

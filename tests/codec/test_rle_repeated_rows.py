@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from avalint.codec import rle
+from avalint.format.codec import rle
 
 BACKENDS = [rle.fallback] + ([rle.native] if rle.native is not None else [])
 

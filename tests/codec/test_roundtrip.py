@@ -17,10 +17,10 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import avalint
-from avalint import samples
-from avalint.codec import rle
-from avalint.codec.encode import bone_flags
-from avalint.model import Bone, Model, Patches, Texture
+from avalint.format import samples
+from avalint.format.codec import rle
+from avalint.format.codec.encode import bone_flags
+from avalint.format.model import Bone, Model, Patches, Texture
 
 ROUND_TRIP = settings(max_examples=100, deadline=None)
 INT32 = st.integers(-(2**31), 2**31 - 1)

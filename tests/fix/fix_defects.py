@@ -1,6 +1,6 @@
 """Files with one fixable defect each, and the packings that damage a texture without changing its pixels.
 
-Every builder starts from a clean model of ``avalint.samples`` and returns the
+Every builder starts from a clean model of ``avalint.format.samples`` and returns the
 encoded bytes; ``DEFECTS`` maps each fixable code of the catalog to one.
 """
 
@@ -10,10 +10,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from avalint import samples
-from avalint.codec import rle
-from avalint.codec.encode import dumps
-from avalint.model import Model, Patches, Texture
+from avalint.format import samples
+from avalint.format.codec import rle
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model, Patches, Texture
 
 MAX_PACKET = rle.MAX_PACKET
 
@@ -153,7 +153,7 @@ def coincident_vertices() -> bytes:
 def edge_crack() -> bytes:
     def mutate(model):
         # Patch 1's edge 3 (p13 -> p1) is shared with patch 0; move its interior point p9.
-        from avalint.codec.layout import CONTROL_INDEX
+        from avalint.format.codec.layout import CONTROL_INDEX
 
         model.patches.controls[1, CONTROL_INDEX["p9"], 2] += 0.25
 

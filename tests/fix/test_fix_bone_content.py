@@ -11,9 +11,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from avalint import samples
-from avalint.fixer import content_difference
-from avalint.model import Bone
+from avalint.format import samples
+from avalint.format.model import Bone
+from avalint.repair.fixer import content_difference
 
 
 def one_by_one(a: list[Bone], b: list[Bone]) -> str | None:

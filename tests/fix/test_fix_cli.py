@@ -11,13 +11,13 @@ import pytest
 from click.testing import CliRunner
 from fix_defects import boned_cube, end_id, rle_noop, trailing
 
+from avalint.analysis.engine import check_bytes
+from avalint.analysis.registry import RuleEntry, rules
+from avalint.analysis.rule import Problem, Rule
 from avalint.cli import cli
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.diagnostics import Applicability, Severity
-from avalint.engine import check_bytes
-from avalint.registry import RuleEntry, rules
-from avalint.rule import Problem, Rule
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
 
 CLEAN = dumps(boned_cube())
 
@@ -187,7 +187,7 @@ def test_a_read_only_file_is_an_error_and_untouched(here):
 def test_a_file_that_vanished_before_writing_is_not_recreated(here, monkeypatch):
     path = here / "model.ava"
     path.write_bytes(end_id())
-    import avalint.fixer as fixer
+    import avalint.repair.fixer as fixer
 
     real = fixer.fix_bytes
 
@@ -311,7 +311,7 @@ def test_a_fix_that_fails_verification_exits_2_naming_the_rule(here, monkeypatch
     )
     entry = RuleEntry(rule, types.SimpleNamespace(__name__="fake", __doc__="", RULE=rule, check=check, fix=fix))
     catalog = {**rules(), "AVA198": entry}
-    monkeypatch.setattr("avalint.registry.rules", lambda: catalog)
+    monkeypatch.setattr("avalint.analysis.registry.rules", lambda: catalog)
     path = here / "model.ava"
     path.write_bytes(end_id())
     result = run_fix("--isolated", "--extend-select", "AVA198", "model.ava")

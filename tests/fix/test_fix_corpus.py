@@ -14,10 +14,10 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from avalint.analysis.engine import check_bytes
 from avalint.cli import cli
-from avalint.codec.decode import loads
-from avalint.diagnostics import Severity
-from avalint.engine import check_bytes
+from avalint.core.diagnostics import Severity
+from avalint.format.codec.decode import loads
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 
@@ -39,7 +39,7 @@ def test_the_corpus_has_files_to_fix():
 
 
 def test_every_fixable_rule_has_a_corpus_file_to_fix():
-    from avalint.registry import rules
+    from avalint.analysis.registry import rules
 
     named = {case.values[0].name[:6] for case in CASES}
     assert {code for code, entry in rules().items() if entry.rule.fix_applicability is not None} <= named

@@ -10,14 +10,14 @@ import pytest
 from fix_defects import DEFECTS, boned_cube, end_id, rle_overrun_unfixable, with_chunk
 
 import avalint
-from avalint import samples
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.diagnostics import Applicability, Severity
-from avalint.engine import InternalError, Settings, check_bytes
-from avalint.fixer import VerificationError, content_difference, fix_bytes
-from avalint.registry import RuleEntry, rules
-from avalint.rule import Problem, Rule
+from avalint.analysis.engine import InternalError, Settings, check_bytes
+from avalint.analysis.registry import RuleEntry, rules
+from avalint.analysis.rule import Problem, Rule
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.format import samples
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.repair.fixer import VerificationError, content_difference, fix_bytes
 
 
 def fixable_codes(data: bytes, applicability: str | None = None) -> set[str]:
@@ -174,7 +174,7 @@ def with_rule(monkeypatch):
 
     def install(entry: RuleEntry) -> Settings:
         catalog = {**rules(), entry.code: entry}
-        monkeypatch.setattr("avalint.registry.rules", lambda: catalog)
+        monkeypatch.setattr("avalint.analysis.registry.rules", lambda: catalog)
         return Settings(frozenset(c for c, e in catalog.items() if e.rule.default_enabled))
 
     return install
@@ -207,7 +207,7 @@ def test_fixes_that_undo_each_other_hit_the_round_bound(monkeypatch):
         return _fake(code, check, fix, applicability=Applicability.UNSAFE)
 
     catalog = {**rules(), "AVA198": rule("AVA198", 1), "AVA199": rule("AVA199", 0)}
-    monkeypatch.setattr("avalint.registry.rules", lambda: catalog)
+    monkeypatch.setattr("avalint.analysis.registry.rules", lambda: catalog)
     settings = Settings(frozenset(catalog))
     with pytest.raises(InternalError, match="did not settle after 5 rounds; still fixing: AVA19[89]"):
         fix_bytes(dumps(boned_cube()), settings, unsafe=True, max_rounds=5)

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from avalint import samples
+from avalint.analysis.engine import check_bytes
 from avalint.cli import cli
-from avalint.codec.encode import dumps
-from avalint.engine import check_bytes
-from avalint.model import Model
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model
 
 
 def welded_and_unused() -> bytes:

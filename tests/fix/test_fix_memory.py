@@ -14,11 +14,11 @@ import tracemalloc
 
 from click.testing import CliRunner
 
-from avalint import samples
 from avalint.cli import cli
-from avalint.codec.encode import dumps
-from avalint.fixer import fix_bytes
-from avalint.model import Texture
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Texture
+from avalint.repair.fixer import fix_bytes
 
 COUNT, SIDE = 16, 256
 PIXEL_BYTES = COUNT * SIDE * SIDE * 4

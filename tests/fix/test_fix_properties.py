@@ -14,11 +14,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import avalint
-from avalint import samples
-from avalint.codec import rle
-from avalint.codec.decode import loads
-from avalint.codec.encode import bone_flags, dumps
-from avalint.model import Patches, Texture
+from avalint.format import samples
+from avalint.format.codec import rle
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import bone_flags, dumps
+from avalint.format.model import Patches, Texture
 
 PACKINGS = ("canonical", "literal", "noop", "stream")
 

@@ -21,18 +21,18 @@ import pytest
 from click.testing import CliRunner
 from fix_defects import boned_cube
 
-import avalint.fixer
-import avalint.writing
-from avalint import samples
+import avalint.core.writing
+import avalint.repair.fixer
+from avalint.analysis.engine import Contents, Settings
+from avalint.analysis.registry import RuleEntry, rules
+from avalint.analysis.rule import Problem, Rule
 from avalint.cli import cli
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.diagnostics import Applicability, Severity
-from avalint.engine import Contents, Settings
-from avalint.errors import VerificationError
-from avalint.fixer import fix_bytes
-from avalint.registry import RuleEntry, rules
-from avalint.rule import Problem, Rule
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.errors import VerificationError
+from avalint.format import samples
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.repair.fixer import fix_bytes
 
 WHERE = [(), ("-o", "fixed.ava")]
 WHERE_IDS = ["in place", "-o FILE"]
@@ -69,7 +69,7 @@ class Decodes:
         self.models: list[list[weakref.ref]] = []
         self.alive_at: list[int] = []
         self.traced_at: list[int] = []
-        real = avalint.fixer._Fixing.decode
+        real = avalint.repair.fixer._Fixing.decode
 
         def decode(job, data: bytes):
             self.alive_at.append(sum(ref() is not None for refs in self.models for ref in refs))
@@ -81,7 +81,7 @@ class Decodes:
             )])
             return model
 
-        monkeypatch.setattr(avalint.fixer._Fixing, "decode", decode)
+        monkeypatch.setattr(avalint.repair.fixer._Fixing, "decode", decode)
 
 
 @pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
@@ -121,14 +121,14 @@ def test_the_file_that_replaces_the_target_is_the_one_read_back_and_verified(pro
     data = large_end_id()
     (project / "model.ava").write_bytes(data)
     read_back: list[tuple[int, int]] = []
-    real = avalint.writing.Staged.read
+    real = avalint.core.writing.Staged.read
 
     def read(staged):
         info = os.fstat(staged.fd)
         read_back.append((info.st_dev, info.st_ino))
         return real(staged)
 
-    monkeypatch.setattr(avalint.writing.Staged, "read", read)
+    monkeypatch.setattr(avalint.core.writing.Staged, "read", read)
     assert run_fix(*where, "model.ava").exit_code == 0
     info = (project / ("fixed.ava" if where else "model.ava")).stat()
     assert read_back == [(info.st_dev, info.st_ino)]
@@ -143,7 +143,7 @@ def test_a_fix_that_fails_its_verification_leaves_no_temporary_file(project, mon
     def failing(job, code, *args):
         raise VerificationError(code, f"{job.fix_name(code)} is safe but changed the content: the vertices changed")
 
-    monkeypatch.setattr(avalint.fixer, "_verify", failing)
+    monkeypatch.setattr(avalint.repair.fixer, "_verify", failing)
     result = run_fix(*where, "model.ava")
     assert result.exit_code == 2 and "changed the content" in result.stderr
     assert sorted(os.listdir(project)) == ["model.ava"]
@@ -229,7 +229,7 @@ def content_changing_safe_fix(monkeypatch):
         module = types.SimpleNamespace(__name__="fake_AVA198", __doc__="", RULE=rule, check=check,
                                        fix=lambda model, problems, ctx: _bumped(model, part))
         catalog = {**rules(), "AVA198": RuleEntry(rule, module)}
-        monkeypatch.setattr("avalint.registry.rules", lambda: catalog)
+        monkeypatch.setattr("avalint.analysis.registry.rules", lambda: catalog)
         return Settings(frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled))
 
     return install

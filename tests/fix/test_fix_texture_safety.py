@@ -17,12 +17,12 @@ import pytest
 from click.testing import CliRunner
 from fix_defects import with_chunk
 
-from avalint import samples
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.registry import RuleEntry, rules
 from avalint.cli import cli
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.fixer import VerificationError, fix_bytes
-from avalint.registry import RuleEntry, rules
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.repair.fixer import VerificationError, fix_bytes
 
 # 2 x 1 textures: 8 channel rows of 2 bytes.
 NOOP_TRUNCATED = bytes.fromhex("80 01 0a 0b 01 0c 0d 01 0e 0f 01 10 11 01 12 13 01 14 15 01 07 07".replace(" ", ""))
@@ -109,7 +109,7 @@ def test_verification_refuses_a_safe_repack_that_pads_a_truncated_texture(monkey
     module.__dict__.update(vars(entry.module))
     module.check = check
     catalog["AVA302"] = RuleEntry(entry.rule, module)
-    monkeypatch.setattr("avalint.registry.rules", lambda: catalog)
+    monkeypatch.setattr("avalint.analysis.registry.rules", lambda: catalog)
     settings = Settings(frozenset(code for code, e in catalog.items() if e.rule.default_enabled))
     for case in CASES:
         width, height, chunk, other = CASES[case]
@@ -121,9 +121,9 @@ def test_verification_refuses_a_safe_repack_that_pads_a_truncated_texture(monkey
 def test_verification_refuses_a_safe_round_after_which_an_unsafe_finding_is_gone(monkeypatch):
     # The content is the same (a bone's vertex set, not the repetition of its indices), but one of two
     # AVA502 findings, which only an unsafe fix repairs, vanished in a safe round.
-    from avalint.diagnostics import Applicability, Severity
-    from avalint.edit import rebuilt
-    from avalint.rule import Problem, Rule
+    from avalint.analysis.rule import Problem, Rule
+    from avalint.core.diagnostics import Applicability, Severity
+    from avalint.repair.edit import rebuilt
 
     def check(ctx):
         return [Problem("/bones/0", "twice")] if len(ctx.model.bones[0].vertices) == 2 else []
@@ -137,7 +137,7 @@ def test_verification_refuses_a_safe_round_after_which_an_unsafe_finding_is_gone
     )
     module = types.SimpleNamespace(__name__="fake", __doc__="", RULE=rule, check=check, fix=fix)
     catalog = {**rules(), "AVA198": RuleEntry(rule, module)}
-    monkeypatch.setattr("avalint.registry.rules", lambda: catalog)
+    monkeypatch.setattr("avalint.analysis.registry.rules", lambda: catalog)
     model = samples.grid(1, 1)
     model.bones = [replace(samples.bones_covering(4, 1)[0], vertices=[99, 99])]
     with pytest.raises(VerificationError, match="AVA502 at /bones/0/vertices/.* is gone") as caught:

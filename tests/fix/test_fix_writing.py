@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from avalint.writing import WriteError, check_writable, snapshot, write_atomic
+from avalint.core.writing import WriteError, check_writable, snapshot, write_atomic
 
 
 def leftovers(directory) -> list[str]:
@@ -91,7 +91,7 @@ def test_a_write_cut_short_by_the_file_size_limit(tmp_path):
     path.write_bytes(b"original")
     script = (
         "import resource, signal, sys\n"
-        "from avalint.writing import WriteError, write_atomic\n"
+        "from avalint.core.writing import WriteError, write_atomic\n"
         "signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n"
         "resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))\n"
         "try:\n"

@@ -20,13 +20,13 @@ from collections import Counter
 
 import numpy as np
 
-from avalint.codec import rle
-from avalint.codec.decode import loads
-from avalint.diagnostics import Applicability
-from avalint.engine import Settings, check_bytes, run_rules
-from avalint.fixer import content_difference, fix_bytes
-from avalint.registry import rules
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes, run_rules
+from avalint.analysis.registry import rules
+from avalint.analysis.rule import Context
+from avalint.core.diagnostics import Applicability
+from avalint.format.codec import rle
+from avalint.format.codec.decode import loads
+from avalint.repair.fixer import content_difference, fix_bytes
 
 
 def every_rule() -> Settings:

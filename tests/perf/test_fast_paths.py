@@ -11,11 +11,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from avalint import facts as facts_module
-from avalint.config import relative_to_root
-from avalint.facts import Facts, column_extremes
-from avalint.model import Model
-from avalint.rule import Options
+from avalint.analysis import facts as facts_module
+from avalint.analysis.facts import Facts, column_extremes
+from avalint.analysis.rule import Options
+from avalint.format.model import Model
+from avalint.workspace.config import relative_to_root
 
 # Lattice coordinates, as in the AVA206 grid-search property: few distinct positions, many ties.
 LATTICE = arrays(np.int8, st.tuples(st.integers(2, 60), st.just(3)), elements=st.integers(-6, 6))
@@ -76,9 +76,9 @@ def test_paths_relative_to_the_root_are_pathlibs(path, root):
 
 
 def test_bones_listing_each_vertex_once_are_not_sorted(monkeypatch):
-    from avalint import samples
-    from avalint.codec.encode import dumps
-    from avalint.engine import check_bytes
+    from avalint.analysis.engine import check_bytes
+    from avalint.format import samples
+    from avalint.format.codec.encode import dumps
 
     model = samples.grid(6, 6)
     model.bones = samples.bones_covering(len(model.vertices), 5)
@@ -94,10 +94,10 @@ def test_bones_listing_each_vertex_once_are_not_sorted(monkeypatch):
 
 
 def test_a_check_gathers_the_decoders_anomalies_once(monkeypatch):
-    from avalint import samples
-    from avalint.codec.encode import dumps
-    from avalint.engine import check_bytes
-    from avalint.model import Model as ModelClass
+    from avalint.analysis.engine import check_bytes
+    from avalint.format import samples
+    from avalint.format.codec.encode import dumps
+    from avalint.format.model import Model as ModelClass
 
     reads: list[int] = []
     real = ModelClass.anomalies
@@ -119,7 +119,7 @@ GLOBS = st.sampled_from(["build", "*.bak.ava", "a", "a/b", "**/b", "a/**", "a/*.
 @settings(max_examples=200)
 @given(st.lists(GLOBS, max_size=4), PATHS, st.sampled_from(["b", "x.ava", "a", "a b", "build", "q.bak.ava"]))
 def test_a_walked_entry_is_excluded_as_its_whole_path_would_be_past_its_directory(patterns, directory, name):
-    from avalint.config import components, entry_excluded, glob_matches
+    from avalint.workspace.config import components, entry_excluded, glob_matches
 
     skip = len(components(directory).split("/")) if components(directory) else 0
     whole = any(glob_matches(pattern, f"{directory}/{name}", skip) for pattern in patterns)

@@ -10,14 +10,14 @@ import sys
 
 import pytest
 
-from avalint import heap
+from avalint.core import heap
 
 GLIBC = bool(os.confstr("CS_GNU_LIBC_VERSION")) if hasattr(os, "confstr") else False
 
 # Frees 64 MiB it has touched, then touches 32 MiB anew: the faults of the second allocation.
 _REUSE = """
 import resource, sys
-from avalint import heap
+from avalint.core import heap
 if sys.argv[1] == "keep":
     assert heap.keep()
 elif sys.argv[1] == "give_back":
@@ -66,7 +66,7 @@ def test_only_the_check_command_keeps_its_heap(monkeypatch):
 
 
 def _capped_worker(marker: str) -> None:
-    from avalint import isolation
+    from avalint.workspace import isolation
 
     def give_back() -> bool:
         with open(marker, "w") as out:

@@ -7,8 +7,9 @@ import os
 from click.testing import CliRunner
 
 import avalint
-from avalint import reading, samples
 from avalint.cli import cli
+from avalint.core import reading
+from avalint.format import samples
 
 
 def _counting_reads(monkeypatch) -> list[int]:

@@ -8,10 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from avalint import dumps, samples
-from avalint.codec.decode import loads
-from avalint.engine import Settings, check_bytes, run_rules
-from avalint.rule import Context
+from avalint import dumps
+from avalint.analysis.engine import Settings, check_bytes, run_rules
+from avalint.analysis.rule import Context
+from avalint.format import samples
+from avalint.format.codec.decode import loads
 
 
 def write(path: Path, data: bytes) -> None:
@@ -54,7 +55,7 @@ def test_the_rules_run_follow_each_selection():
 
 
 def test_the_closest_configuration_is_looked_for_once_per_directory(project, invoke, monkeypatch):
-    from avalint.config import ConfigFinder
+    from avalint.workspace.config import ConfigFinder
 
     write(project / "avalint.toml", b'select = ["AVA105"]\n')
     write(project / "sub" / "avalint.toml", b'ignore = ["AVA105"]\n')
@@ -96,7 +97,7 @@ def test_patches_with_distinct_corner_sets_are_not_sorted_for_duplicates(monkeyp
 
 
 def test_uncracked_shared_edges_are_not_examined_pair_by_pair(monkeypatch):
-    from avalint.codec import layout as L
+    from avalint.format.codec import layout as L
 
     switches: list[int] = []
     real = np.errstate

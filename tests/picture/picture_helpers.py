@@ -7,8 +7,9 @@ import io
 import numpy as np
 from PIL import Image
 
-from avalint import dumps, samples
-from avalint.model import Model
+from avalint import dumps
+from avalint.format import samples
+from avalint.format.model import Model
 
 WHITE = np.array([1.0, 1.0, 1.0], np.float32)
 

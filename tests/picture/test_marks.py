@@ -6,9 +6,9 @@ import dataclasses
 from pathlib import Path
 
 import avalint
-from avalint.cache import Cache
-from avalint.engine import Settings
-from avalint.picture.marks import marks_from
+from avalint.analysis.engine import Settings
+from avalint.reporting.picture.marks import marks_from
+from avalint.workspace.cache import Cache
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus" / "invalid"
 
@@ -40,6 +40,6 @@ def test_cached_findings_keep_their_data(tmp_path, monkeypatch):
     def no_second_check(*args, **kwargs):
         raise AssertionError("the second run must come from the cache")
 
-    monkeypatch.setattr("avalint.engine.check_bytes", no_second_check)
+    monkeypatch.setattr("avalint.analysis.engine.check_bytes", no_second_check)
     again = Cache(tmp_path, version="test", fingerprint="f").check(data, Settings.default(), "a.ava")
     assert [d.data for d in again] == [d.data for d in first] and first[0].data["second_side"] == 3

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from picture_helpers import ava, pixels_of, strip, unit_quad
 
 import avalint
-from avalint import samples
-from avalint.codec import layout as L
+from avalint.format import samples
+from avalint.format.codec import layout as L
 
 SIZE = 100
 
@@ -197,7 +197,7 @@ def test_a_degenerate_corner_is_lit_like_the_rest_of_its_flat_patch(invoke, proj
     vertices = np.array([[0, 1, 0], [1, 1, 0], [0, 0, 0]], np.float32)
     patches = samples.patches_for(vertices, [[0, 1, 1, 2]])  # p16 = p4: the normal vanishes there (AVA203)
     patches.attributes[:, :3] = 1.0
-    model = avalint.model.Model(vertices=vertices, patches=patches)
+    model = avalint.format.model.Model(vertices=vertices, patches=patches)
     pixels = render(invoke, project, ava(model), "--azimuth", "30", "--elevation", "20", "--size", str(SIZE),
                     "--no-findings")
     lit = pixels[pixels[..., 3] == 255][:, 0].astype(int)

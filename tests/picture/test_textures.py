@@ -8,7 +8,7 @@ import numpy as np
 from picture_helpers import ava, pixels_of
 
 import avalint
-from avalint import samples
+from avalint.format import samples
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 

@@ -1,8 +1,8 @@
 """Small helpers several rule tests share."""
 
-from avalint.codec import layout as L
-from avalint.diagnostics import Severity
-from avalint.engine import check_bytes
+from avalint.analysis.engine import check_bytes
+from avalint.core.diagnostics import Severity
+from avalint.format.codec import layout as L
 
 
 def errors(data):
@@ -18,8 +18,8 @@ def with_attribute(model, patch, name, value):
 
 def found(data, codes, **options):
     """(code, pointer) of what the rules ``codes`` report on ``data`` under these options."""
-    from avalint.engine import Settings
-    from avalint.options import Options
+    from avalint.analysis.engine import Settings
+    from avalint.analysis.options import Options
 
     settings = Settings(frozenset(codes), options=Options(**options))
     return [(d.code, d.pointer) for d in check_bytes(data, settings)]
@@ -45,9 +45,9 @@ def message_through_the_command_line(tmp_path, monkeypatch, data, config: str, c
 def fixed_by(rule, model, *, only_fixable: bool = False):
     """``model`` written and decoded, fixed by ``rule`` for what it finds (its fixable findings alone when
     ``only_fixable``), then written and decoded again: what ``fix`` would keep."""
-    from avalint.codec.decode import loads
-    from avalint.codec.encode import dumps
-    from avalint.rule import Context
+    from avalint.analysis.rule import Context
+    from avalint.format.codec.decode import loads
+    from avalint.format.codec.encode import dumps
 
     decoded = loads(dumps(model))
     ctx = Context(decoded)
@@ -61,7 +61,7 @@ def skinned(*, below: int = 2, above: int = 1, list_size: int = 6, bones: int = 
     import numpy as np
     from hypothesis import strategies as st
 
-    from avalint.model import Bone, Model, Patches
+    from avalint.format.model import Bone, Model, Patches
 
     @st.composite
     def models(draw):
@@ -78,7 +78,7 @@ def skinned(*, below: int = 2, above: int = 1, list_size: int = 6, bones: int = 
 
 def fix_checked(rule, model, expected: set[str]):
     """``rule`` finds exactly the ``expected`` pointers in ``model`` and its fix leaves none: the repaired model."""
-    from avalint.rule import Context
+    from avalint.analysis.rule import Context
 
     ctx = Context(model)
     problems = list(rule.check(ctx))
@@ -91,9 +91,9 @@ def fix_checked(rule, model, expected: set[str]):
 def fix_bytes_checked(rule, data: bytes, coverage: tuple[str, ...]) -> bytes:
     """``rule``'s fix of every finding in ``data``: the input model untouched, no finding of ``coverage``
     left and no error added. The fixed bytes."""
-    from avalint.codec.decode import loads
-    from avalint.codec.encode import dumps
-    from avalint.rule import Context
+    from avalint.analysis.rule import Context
+    from avalint.format.codec.decode import loads
+    from avalint.format.codec.encode import dumps
 
     model = loads(data)
     ctx = Context(model)

@@ -2,8 +2,9 @@
 
 import pytest
 
-from avalint import dumps, samples
-from avalint.engine import Settings, check_bytes
+from avalint import dumps
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.format import samples
 from avalint.rules import bad_magic
 
 VALID = dumps(samples.grid(1, 1))

@@ -2,8 +2,9 @@
 
 from rule_helpers import found, message_through_the_command_line
 
-from avalint import dumps, samples
-from avalint.model import Bone
+from avalint import dumps
+from avalint.format import samples
+from avalint.format.model import Bone
 
 CUBE = samples.cube()
 

@@ -2,11 +2,11 @@
 
 import struct
 
-from avalint import samples
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Bone, Model
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.format import samples
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Bone, Model
 
 
 def found(data, codes=("AVA506",)):

@@ -2,14 +2,14 @@
 
 import pytest
 
-from avalint import samples
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Bone
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.core.wording import quoted_name
+from avalint.format import samples
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Bone
 from avalint.rules import bone_name_encoding as rule
-from avalint.wording import quoted_name
 
 
 def found(data):

@@ -4,11 +4,11 @@ from collections import Counter
 
 import numpy as np
 
-from avalint import samples
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model
 from avalint.rules import boundary_edge as rule
 
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from avalint import dumps, samples
-from avalint.engine import Settings, check_bytes
-from avalint.options import Options
+from avalint import dumps
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.options import Options
+from avalint.format import samples
 
 BUDGETS = frozenset({"AVA601", "AVA602", "AVA603", "AVA604", "AVA605", "AVA606"})
 TIGHT = Options(

@@ -9,13 +9,13 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from rule_helpers import fixed_by
 
-from avalint import samples
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.facts import Facts
-from avalint.model import Bone, Model
-from avalint.rule import Context, Options
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.facts import Facts
+from avalint.analysis.rule import Context, Options
+from avalint.format import samples
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Bone, Model
 from avalint.rules import coincident_vertices as rule
 
 GRID_DIAGONAL = float(np.sqrt(8.0))  # grid(2, 2) spans (0, 0, 0) .. (2, 2, 0)

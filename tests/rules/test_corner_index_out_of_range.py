@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 from rule_helpers import fixed_by
 
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model
 from avalint.rules import corner_index_out_of_range as rule
 
 

@@ -4,9 +4,10 @@ import struct
 
 import pytest
 
-from avalint import dumps, loads, samples
-from avalint.engine import Settings, check_bytes
-from avalint.rule import Context
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
 from avalint.rules import count_out_of_range
 
 MODEL = samples.with_textures(samples.grid(1, 1), {0: samples.gradient(4, 4)})

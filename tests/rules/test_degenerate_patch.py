@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from avalint import samples
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model
 from avalint.rules import degenerate_patch as rule
 
 EDGE_RULES = ("AVA211", "AVA212", "AVA213", "AVA214")

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from rule_helpers import fixed_by
 
-from avalint import samples
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model
 from avalint.rules import duplicate_patch as rule
 
 CYCLE = [4, 5, 9, 8]  # patch 4 of grid(3, 3)

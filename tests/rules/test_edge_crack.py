@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 from rule_helpers import fixed_by
 
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model
-from avalint.rule import Options
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Options
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model
 from avalint.rules import edge_crack as rule
 
 # grid(2, 1): patch 0 is [0, 1, 4, 3], patch 1 is [1, 2, 5, 4]. Patch 0's edge 1 (1 -> 4, interior p8, p12)

@@ -2,9 +2,10 @@
 
 from rule_helpers import found, message_through_the_command_line
 
-from avalint import dumps, samples
-from avalint.engine import Settings, check_model
-from avalint.options import Options
+from avalint import dumps
+from avalint.analysis.engine import Settings, check_model
+from avalint.analysis.options import Options
+from avalint.format import samples
 
 DATA = dumps(samples.cube())
 

@@ -7,13 +7,13 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from rule_helpers import errors, with_attribute
 
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model, Patches
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model, Patches
 from avalint.rules import negative_attribute as rule
 
 MAGNITUDES = ("ambiance", "roughness", "roughness_scale", "reflectivity", "refraction", "spec_size", "spec_intensity")

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.codec.encode import dumps
 from avalint.rules import non_finite_coordinate as rule
 
 BAD = [np.nan, np.inf, -np.inf]

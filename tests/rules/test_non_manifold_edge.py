@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from avalint import samples
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Model
 from avalint.rules import non_manifold_edge as rule
 
 # Three quads around vertex 0, each sharing one edge with the next: a manifold fan.

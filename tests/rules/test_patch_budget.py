@@ -2,7 +2,8 @@
 
 from rule_helpers import found, message_through_the_command_line
 
-from avalint import dumps, samples
+from avalint import dumps
+from avalint.format import samples
 
 CUBE = samples.cube()  # 6 patches
 DATA = dumps(CUBE)

@@ -5,12 +5,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from avalint import dumps, loads, samples
-from avalint.codec import rle
-from avalint.diagnostics import Applicability
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model, Texture
-from avalint.rule import Context
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.core.diagnostics import Applicability
+from avalint.format import samples
+from avalint.format.codec import rle
+from avalint.format.model import Model, Texture
 from avalint.rules import rle_overrun
 
 BASE = samples.grid(2, 1)

@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from avalint import dumps, loads, samples
-from avalint.diagnostics import Applicability
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model, Texture
-from avalint.rule import Context
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.core.diagnostics import Applicability
+from avalint.format import samples
+from avalint.format.model import Model, Texture
 from avalint.rules import rle_slack
 
 BASE = samples.grid(2, 1)

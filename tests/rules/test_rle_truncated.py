@@ -3,12 +3,13 @@
 import numpy as np
 import pytest
 
-from avalint import dumps, loads, samples
-from avalint.codec import rle
-from avalint.diagnostics import Applicability
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model, Texture
-from avalint.rule import Context
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.core.diagnostics import Applicability
+from avalint.format import samples
+from avalint.format.codec import rle
+from avalint.format.model import Model, Texture
 from avalint.rules import rle_truncated
 
 BASE = samples.grid(2, 1)
@@ -98,9 +99,9 @@ def test_a_chunk_that_could_never_fill_its_texture_has_no_fix_and_no_pixels():
     import pytest
 
     import avalint
-    from avalint import samples
-    from avalint.engine import check_bytes
-    from avalint.model import Texture, TextureError
+    from avalint.analysis.engine import check_bytes
+    from avalint.format import samples
+    from avalint.format.model import Texture, TextureError
 
     model = samples.grid(1, 1)
     model.patches.textures[0] = Texture(4096, 4096, b"\x81\x00")

@@ -2,8 +2,9 @@
 
 from rule_helpers import found, message_through_the_command_line
 
-from avalint import dumps, samples
-from avalint.model import Model, Texture
+from avalint import dumps
+from avalint.format import samples
+from avalint.format.model import Model, Texture
 
 BASE = samples.grid(3, 1)
 TEXTURED = dumps(samples.with_textures(BASE, {0: samples.gradient(16, 4), 2: samples.gradient(4, 32)}))

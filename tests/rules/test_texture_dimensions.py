@@ -5,10 +5,11 @@ import struct
 import numpy as np
 import pytest
 
-from avalint import dumps, loads, samples
-from avalint.diagnostics import Applicability
-from avalint.engine import Settings, check_bytes
-from avalint.rule import Context
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.core.diagnostics import Applicability
+from avalint.format import samples
 from avalint.rules import texture_dimensions
 
 MODEL = samples.with_textures(samples.grid(3, 1), {0: samples.gradient(3, 2), 2: samples.noise(2, 2)})

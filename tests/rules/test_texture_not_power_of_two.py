@@ -2,9 +2,10 @@
 
 from rule_helpers import found
 
-from avalint import dumps, samples
-from avalint.engine import Settings, check_bytes
-from avalint.model import Model, Texture
+from avalint import dumps
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.format import samples
+from avalint.format.model import Model, Texture
 
 BASE = samples.grid(3, 1)
 

@@ -2,10 +2,11 @@
 
 import pytest
 
-from avalint import dumps, loads, samples
-from avalint.engine import Settings, check_bytes, check_model
-from avalint.model import Model, Texture
-from avalint.rule import Context, Options
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes, check_model
+from avalint.analysis.rule import Context, Options
+from avalint.format import samples
+from avalint.format.model import Model, Texture
 from avalint.rules import texture_too_large
 
 BASE = samples.grid(2, 1)

@@ -2,10 +2,11 @@
 
 import pytest
 
-from avalint import dumps, loads, samples
-from avalint.diagnostics import Applicability
-from avalint.engine import Settings, check_bytes
-from avalint.rule import Context
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.core.diagnostics import Applicability
+from avalint.format import samples
 from avalint.rules import trailing_data
 
 MODEL = samples.grid(2, 2)

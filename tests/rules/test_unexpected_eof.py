@@ -2,9 +2,10 @@
 
 import pytest
 
-from avalint import dumps, loads, samples
-from avalint.engine import Settings, check_bytes
-from avalint.rule import Context
+from avalint import dumps, loads
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
 from avalint.rules import unexpected_eof
 
 PLAIN = samples.grid(1, 1)

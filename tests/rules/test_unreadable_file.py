@@ -3,8 +3,8 @@
 import os
 
 import avalint
-from avalint import samples
-from avalint.engine import Settings, check_file
+from avalint.analysis.engine import Settings, check_file
+from avalint.format import samples
 
 ONLY = Settings(frozenset({"AVA100"}))
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from rule_helpers import fixed_by
 
-from avalint import samples
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Bone, Model, Patches
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.format import samples
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Bone, Model, Patches
 from avalint.rules import unused_vertex as rule
 
 

@@ -5,7 +5,8 @@ import tracemalloc
 
 from rule_helpers import found, message_through_the_command_line
 
-from avalint import dumps, samples
+from avalint import dumps
+from avalint.format import samples
 
 CUBE = dumps(samples.cube())  # 8 vertices
 

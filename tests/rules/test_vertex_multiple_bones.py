@@ -4,12 +4,12 @@ import numpy as np
 from hypothesis import given, settings
 from rule_helpers import fix_bytes_checked, fix_checked, skinned
 
-from avalint import samples
-from avalint.codec.decode import loads
-from avalint.codec.encode import dumps
-from avalint.engine import Settings, check_bytes
-from avalint.model import Bone
-from avalint.rule import Context
+from avalint.analysis.engine import Settings, check_bytes
+from avalint.analysis.rule import Context
+from avalint.format import samples
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import dumps
+from avalint.format.model import Bone
 from avalint.rules import vertex_multiple_bones as rule
 
 COVERAGE = ("AVA502", "AVA503", "AVA504", "AVA505")

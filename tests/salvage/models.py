@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from avalint.codec.encode import bone_flags
-from avalint.model import Bone, Model, Patches, Texture
+from avalint.format.codec.encode import bone_flags
+from avalint.format.model import Bone, Model, Patches, Texture
 
 FOUR_BYTES = st.binary(min_size=4, max_size=4)
 NAMES = st.binary(max_size=6).map(lambda b: b.replace(b"\0", b"\x01"))

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 import avalint
-from avalint.codec import layout as L
-from avalint.model import Model
+from avalint.format.codec import layout as L
+from avalint.format.model import Model
 
 
 @dataclass(frozen=True)

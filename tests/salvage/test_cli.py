@@ -10,8 +10,8 @@ from click.testing import CliRunner
 from oracle import Layout, with_i32
 
 import avalint
-from avalint import samples
 from avalint.cli import cli
+from avalint.format import samples
 
 CUBE = avalint.dumps(samples.cube())
 BAD_COUNT = with_i32(CUBE, Layout.of(samples.cube()).patch_count, -3)  # restored whole: exit 0
@@ -122,7 +122,7 @@ def test_check_writes_nothing_and_exits_1_when_a_file_would_be_salvaged(here):
 
 
 def test_bytes_that_fail_verification_are_never_written(here, monkeypatch):
-    from avalint import salvage as module
+    from avalint.repair import salvage as module
 
     encode = module._Plan.encode
     monkeypatch.setattr(module._Plan, "encode", lambda plan, data: encode(plan, data)[:-1])  # a broken writer

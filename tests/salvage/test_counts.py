@@ -17,10 +17,10 @@ from models import models
 from oracle import Layout, assert_keeps, complete_records, with_i32
 
 import avalint
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.model import Bone
-from avalint.salvage import MAX_DECODED, MAX_WALKED, WALK_BUDGET, salvage_bytes
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.model import Bone
+from avalint.repair.salvage import MAX_DECODED, MAX_WALKED, WALK_BUDGET, salvage_bytes
 
 RECORD = {"/vertices": L.VERTEX_SIZE, "/patches": L.PATCH_SIZE}
 

@@ -15,10 +15,10 @@ from models import models
 from oracle import Layout, assert_keeps, complete_records
 
 import avalint
-from avalint import samples
-from avalint.codec import layout as L
-from avalint.model import Bone, Patches
-from avalint.salvage import salvage_bytes
+from avalint.format import samples
+from avalint.format.codec import layout as L
+from avalint.format.model import Bone, Patches
+from avalint.repair.salvage import salvage_bytes
 
 
 def rigged_textured_cube():

@@ -36,7 +36,7 @@ def last_event(events: list[tuple[str, str]], kind: str) -> int:
 
 def record_batches(monkeypatch, events: list[tuple[str, str]]) -> None:
     """Each batch a ``-j`` worker is given appends ``("give", its first file)`` to ``events``."""
-    from avalint import isolation
+    from avalint.workspace import isolation
 
     real = isolation._Worker.give
 

@@ -115,7 +115,7 @@ def test_many_members_with_jobs_keep_their_order(project, invoke):
 
 
 def test_shard_of_members_by_their_shown_name(project, invoke):
-    from avalint.selection import in_shard
+    from avalint.workspace.selection import in_shard
 
     members = {f"m{index:02d}.ava": end_id_bytes() for index in range(20)}
     zip_of(project / "a.zip", members)
@@ -133,7 +133,7 @@ def test_fix_refuses_archives(project, invoke):
 
 
 def test_a_plain_tar_member_is_read_in_place_without_scanning_the_archive_again(project, invoke, monkeypatch):
-    from avalint import sources
+    from avalint.workspace import sources
 
     members = {f"m{index}.ava": end_id_bytes() for index in range(3)}
     tar_of(project / "plain.tar", members)
@@ -179,7 +179,7 @@ def test_a_named_archive_that_git_ignores_is_checked_as_a_named_file_is(project,
 @pytest.fixture
 def listing(monkeypatch):
     """Events of a run: each tar header read ("list") and each member read ("read", with -j 1), in order."""
-    from avalint import sources
+    from avalint.workspace import sources
 
     events: list[tuple[str, str]] = []
     real_next, real_read = tarfile.TarFile.next, sources.read_member
@@ -255,7 +255,7 @@ def test_a_member_name_is_unsafe_exactly_when_its_posix_path_climbs_out_or_is_ab
     import itertools
     from pathlib import PurePosixPath
 
-    from avalint.sources import _unsafe
+    from avalint.workspace.sources import _unsafe
 
     def by_path(name):
         path = PurePosixPath(name.replace("\\", "/"))

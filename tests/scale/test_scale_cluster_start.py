@@ -10,7 +10,7 @@ import pytest
 from cli_helpers import ONLY, end_id_bytes, write
 from scale_helpers import files_of
 
-from avalint import discovery, distributed
+from avalint.workspace import discovery, distributed
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 GUARD = 20  # seconds: a bound on a wait that only the old order of events would exhaust
@@ -22,8 +22,8 @@ class _Client:
 
 
 def _check_here(client, batches, limits, on_report):
-    from avalint.commands.check import check_source
-    from avalint.isolation import guarded
+    from avalint.cli.check import check_source
+    from avalint.workspace.isolation import guarded
 
     for batch in batches:
         for number, task in batch:
@@ -138,5 +138,5 @@ def test_the_workers_fork_server_starts_ignoring_ctrl_c_before_dask_is_imported(
     with pytest.raises(distributed.SchedulerError), distributed.connect(distributed.LOCAL, 2):
         pass
     preload, started, imported = events
-    assert "distributed" in preload[1] and "avalint.distributed" in preload[1]
+    assert "distributed" in preload[1] and "avalint.workspace.distributed" in preload[1]
     assert started == ("fork server", True) and imported == "dask imported"

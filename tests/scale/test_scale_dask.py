@@ -19,7 +19,8 @@ from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
 from scale_helpers import files_of, run_avalint, session
 
 import avalint
-from avalint import distributed, isolation, reading, sources
+from avalint.core import reading
+from avalint.workspace import distributed, isolation, sources
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 FAULTS = "crash:crashes.ava,hang:hangs.ava"
@@ -308,7 +309,7 @@ def test_the_readme_example_runs(project, address, capsys):
 
 CLUSTER_WORKERS = """
 import os, sys, time
-from avalint import distributed
+from avalint.workspace import distributed
 
 def fork_server():
     from multiprocessing import forkserver

@@ -16,7 +16,7 @@ import pytest
 from cli_helpers import ONLY, end_id_bytes, write
 from scale_helpers import files_of, run_avalint, session
 
-from avalint import isolation
+from avalint.workspace import isolation
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 
@@ -193,7 +193,7 @@ def test_reports_sent_just_before_a_worker_dies_are_kept():
 def test_the_report_format_carries_the_status_and_validates(project):
     import jsonschema
 
-    from avalint.reporters.report import schema
+    from avalint.reporting.reporters.report import schema
 
     models(project, 3)
     result = run_avalint("check", *ONLY, "--output-format", "report", "--timeout", "1", ".", cwd=project,
@@ -214,8 +214,8 @@ def _named(source, factor):
 def test_pickled_reports_come_as_the_bytes_of_a_whole_batch_and_a_crash_still_as_a_status(monkeypatch):
     """What a Dask worker hands on to the client without unpickling it: a bulk batch's reports as the
     child pickled them; a batch whose child dies is split as ever, the file that kills it a status."""
-    from avalint.discovery import Source
-    from avalint.isolation import FAULT_HOOK, Limits, Supervisor, unpickled
+    from avalint.workspace.discovery import Source
+    from avalint.workspace.isolation import FAULT_HOOK, Limits, Supervisor, unpickled
 
     monkeypatch.setenv(FAULT_HOOK, "crash:f2")
     batch = [(number, (Source(f"f{number}", f"f{number}"), number)) for number in range(4)]

@@ -52,7 +52,7 @@ def test_a_file_url(project, invoke):
 
 
 def test_urls_shard_by_their_shown_name(project, invoke, memory):
-    from avalint.selection import in_shard
+    from avalint.workspace.selection import in_shard
 
     everything = files_of(invoke("check", *JSONL, "memory://bucket/").stdout)
     for k in (1, 2):

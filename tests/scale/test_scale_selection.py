@@ -163,8 +163,8 @@ def test_changed_sources_with_the_runs_scope_are_the_changed_files_a_walk_finds(
     as a walk of the same tree leaves it out (``Run.exclusion`` gives those globs)."""
     import functools
 
-    from avalint import selection
-    from avalint.commands.common import CommonOptions, resolve
+    from avalint.cli.common import CommonOptions, resolve
+    from avalint.workspace import selection
 
     write(repo / "avalint.toml", b'select = ["AVA105"]\n')
     write(repo / "game" / "avalint.toml", b'select = ["AVA105"]\nexclude = ["generated"]\n')
@@ -259,7 +259,7 @@ def test_bad_shard_is_a_usage_error(project, invoke, value):
 
 
 def test_fix_fixes_only_its_shard(project, invoke):
-    from avalint.selection import in_shard
+    from avalint.workspace.selection import in_shard
 
     names = many(project, 20)  # every file has a wrong end id, which fix repairs
     for k in (1, 2):

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 
 import avalint
-from avalint import samples
+from avalint.format import samples
 
 ENVIRONMENT = ("NO_COLOR", "FORCE_COLOR", "AVALINT_OUTPUT_FORMAT", "AVALINT_NO_CACHE")
 

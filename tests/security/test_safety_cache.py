@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from safety_helpers import avalint_process, broken, clean
 
-from avalint import cache as C
-from avalint.engine import Settings
+from avalint.analysis.engine import Settings
+from avalint.workspace import cache as C
 
 OLD = time.time() - (C.MAX_UNUSED_DAYS + 5) * 86400
 

@@ -144,7 +144,7 @@ def test_a_hard_link_keeps_the_old_bytes(project):
 
 
 def test_a_same_size_edit_with_its_mtime_restored_is_not_overwritten(project, monkeypatch):
-    from avalint import fixer
+    from avalint.repair import fixer
 
     path = project / "model.ava"
     path.write_bytes(fixable())
@@ -183,8 +183,8 @@ def test_a_failed_write_counts_its_findings_as_remaining(project, monkeypatch, w
 
 
 def test_a_filter_passes_a_file_it_cannot_fix_through(project, monkeypatch):
-    from avalint import fixer
-    from avalint.engine import InternalError
+    from avalint.analysis.engine import InternalError
+    from avalint.repair import fixer
 
     def broken(*args, **kwargs):
         raise InternalError("a fix failed its verification")
@@ -197,8 +197,8 @@ def test_a_filter_passes_a_file_it_cannot_fix_through(project, monkeypatch):
 
 def test_a_failed_salvage_write_counts_the_damaged_files_findings(project, monkeypatch):
     import avalint
-    from avalint import samples
-    from avalint.engine import Settings, check_bytes
+    from avalint.analysis.engine import Settings, check_bytes
+    from avalint.format import samples
 
     cut = avalint.dumps(samples.cube())[:700]
     (project / "robot.ava").write_bytes(cut)

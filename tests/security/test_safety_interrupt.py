@@ -13,7 +13,7 @@ import pytest
 from safety_helpers import ENVIRONMENT
 
 import avalint
-from avalint import samples
+from avalint.format import samples
 
 FILES = 1500  # a few seconds of work: the run is still going when it is interrupted
 GUARD = 20  # seconds: ten times what an interrupted run may take

@@ -65,7 +65,7 @@ def test_a_report_to_a_fifo_is_written_into_it(project):
 def test_a_regular_file_swapped_in_for_a_fifo_is_replaced_whole_not_overwritten_in_place(tmp_path, monkeypatch):
     """``-o`` looked and saw a FIFO; a longer regular file is there when it opens: the output
     replaces it atomically (nothing of the old bytes left at its end), never written into it."""
-    from avalint import writing
+    from avalint.core import writing
 
     target = tmp_path / "out"
     os.mkfifo(target)

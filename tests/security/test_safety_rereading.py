@@ -10,9 +10,9 @@ import json
 import pytest
 from safety_helpers import broken, clean, run
 
-import avalint.cache
-import avalint.engine
-import avalint.reporters
+import avalint.analysis.engine
+import avalint.reporting.reporters
+import avalint.workspace.cache
 
 CHECKED = hashlib.sha256(broken()).hexdigest()
 
@@ -37,9 +37,9 @@ def checked_then_replaced(project, monkeypatch, cached: bool) -> tuple[str, ...]
     (project / "a.ava").write_bytes(broken())
     if cached:
         assert run("check", "--isolated", "--select", "AVA202", "a.ava").exit_code == 1  # fills the cache
-        rewrite_after(monkeypatch, avalint.cache.Cache, "check", clean())  # a hit: never checked again
+        rewrite_after(monkeypatch, avalint.workspace.cache.Cache, "check", clean())  # a hit: never checked again
         return ("--isolated", "--select", "AVA202")
-    rewrite_after(monkeypatch, avalint.engine, "check_bytes", clean())
+    rewrite_after(monkeypatch, avalint.analysis.engine, "check_bytes", clean())
     return ("--isolated", "--no-cache", "--select", "AVA202")
 
 
@@ -86,7 +86,7 @@ def test_html_draws_no_picture_of_bytes_never_checked(project, monkeypatch, cach
     if cached:
         html_of()  # fills the cache: the next run's check is a hit, its bytes kept for the excerpts
     # After the excerpts (of the bytes checked, still held or read again and compared), before the pictures.
-    rewrite_after(monkeypatch, avalint.reporters, "excerpts_for", clean())
+    rewrite_after(monkeypatch, avalint.reporting.reporters, "excerpts_for", clean())
     page = html_of() if cached else html_of("--no-cache")
     assert (project / "a.ava").read_bytes() == clean()
     assert "a.ava with its findings marked" not in page

@@ -53,8 +53,8 @@ def test_a_link_in_the_tree_to_a_fifo_in_the_tree_is_ava100(project):
 
 SWAP = """
 import os, sys
-from avalint.commands.check import check_sources
-from avalint.commands.common import CommonOptions, resolve
+from avalint.cli.check import check_sources
+from avalint.cli.common import CommonOptions, resolve
 
 run = resolve(CommonOptions(isolated=True, select=("AVA100", "AVA105")))
 sources = run.sources(["models"])
@@ -89,8 +89,8 @@ def test_a_fifo_swapped_in_after_discovery_is_ava100_and_does_not_hang(project, 
 
 ARCHIVE_SWAP = """
 import io, os, sys, tarfile, zipfile
-from avalint.commands.check import check_sources
-from avalint.commands.common import CommonOptions, resolve
+from avalint.cli.check import check_sources
+from avalint.cli.common import CommonOptions, resolve
 
 def swap(path):
     os.unlink(path)

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from avalint import reading
-from avalint.discovery import iter_sources
+from avalint.core import reading
+from avalint.workspace.discovery import iter_sources
 
 
 def _walked(top: Path) -> list:

@@ -1,0 +1,174 @@
+"""The contract every rule module in ``avalint.rules`` fulfils (one rule, one module).
+
+A rule module defines:
+
+``RULE``
+    a ``Rule``: code, name, default severity, fix applicability, a one-line
+    summary, the keys of the options it reads (each declared once, with its
+    default and doc, in ``avalint.analysis.options``), and whether it is on by default.
+``check(ctx: Context) -> Iterable[Problem]``
+    finds the rule's problems in ``ctx.model``. Rules never read configuration,
+    print, or mutate the model or shared state; the engine stamps file, code,
+    name and severity on what they yield.
+``fix(model: Model, problems: list[Problem], ctx: Context) -> Model``
+    optional, present exactly when ``RULE.fix_applicability`` is set: returns a *new* model in
+    which the given (fixable) problems are repaired; its input is left untouched.
+
+The module docstring is the rule's documentation, with the sections
+``What it checks``, ``Why it matters``, ``Example``, ``Fix`` and ``Options``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Collection, Iterable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from avalint.analysis.options import OPTIONS, Options
+from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.model import Anomaly, Model
+
+if TYPE_CHECKING:
+    from avalint.analysis.facts import Facts
+
+__all__ = [
+    "DOC_SECTIONS", "Check", "Context", "FixFunction", "Options", "Problem", "Rule", "problems_from_anomalies",
+]
+
+DOC_SECTIONS = ("What it checks", "Why it matters", "Example", "Fix", "Options")
+
+
+@dataclass(frozen=True)
+class Rule:
+    code: str
+    name: str
+    severity: Severity
+    fix_applicability: Applicability | None  # the kind of its fix (SPEC §2), None when it has none
+    summary: str
+    fix_summary: str | None = None
+    options: tuple[str, ...] = ()  # the keys of the options it reads (avalint.analysis.options)
+    default_enabled: bool = True
+    # A rule that reports an absence (nothing uses a vertex, no bone covers it,
+    # no neighbour shares an edge) cannot judge a file whose decoding stopped
+    # early (AVA103, AVA104): what it looks for may stand in the unread part.
+    needs_whole_file: bool = False
+    # A finding of it means the file does not decode fully (AVA101–AVA104): the model is not
+    # complete, and `fix` refuses the file (SPEC §7).
+    partial_decoding: bool = False
+    # Decoding stops at its finding (AVA103, AVA104): what follows in the file is not read.
+    stops_decoding: bool = False
+    # It reports a path that could not be read (AVA100): the engine reports it before any
+    # decoding (``engine.unreadable``) and never runs its check on a model.
+    reports_unreadable: bool = False
+    # Its fix removes or reorders vertices or patches, so the indices other fixes hold move:
+    # it runs after every fix that keeps them, the renumbering fixes in the order of this number.
+    renumbering: int | None = None
+    # Its findings are the decoder's anomalies of its code and nothing else (``problems_from_anomalies``):
+    # with none of them recorded it has nothing to report, and the engine does not run it.
+    from_anomalies: bool = False
+
+    def __post_init__(self) -> None:
+        unknown = [key for key in self.options if key not in OPTIONS]
+        if unknown:
+            raise ValueError(f"{self.code} names unknown options {unknown}; avalint.analysis.options declares them")
+        if self.stops_decoding and not self.partial_decoding:
+            raise ValueError(f"{self.code} stops decoding, so the file does not decode fully: set partial_decoding")
+        if self.renumbering is not None and self.fix_applicability is None:
+            raise ValueError(f"{self.code} has no fix, so its fix cannot renumber")
+
+    def option_defaults(self) -> dict[str, Any]:
+        """The defaults of the options this rule reads, by key."""
+        return {key: OPTIONS[key].default for key in self.options}
+
+
+@dataclass
+class Problem:
+    """One finding as a rule sees it.
+
+    ``offset``/``length`` may be left None: the engine then locates ``pointer``
+    in the decoded file's layout. ``fixable`` False marks an instance the rule's
+    fix cannot repair (AVA301 when the stream does not yield exactly
+    width × height × 4 bytes); ``data`` carries what the fix needs; ``key``
+    tells apart several findings of the rule at one pointer (the side of a
+    patch), so that each has its own fingerprint (SPEC §8).
+    """
+
+    pointer: str
+    message: str
+    offset: int | None = None
+    length: int | None = None
+    fixable: bool = True
+    data: dict[str, Any] = field(default_factory=dict)
+    # Tells apart findings of one rule at the same pointer (SPEC §8 fingerprints).
+    key: str = ""
+
+
+class Context:
+    """What a rule is given: the model, the options, and shared analyses (``facts``)
+    computed once per file however many rules use them."""
+
+    def __init__(self, model: Model, options: Options | None = None) -> None:
+        self.model = model
+        self.options = options or Options()
+        self._by_code: dict[str, list[Anomaly]] | None = None  # while the rules run (``rules_running``)
+        self._facts: Facts | None = None
+
+    @property
+    def facts(self) -> Facts:
+        """The shared analyses, made on first use (a plain attribute: no lock taken per file)."""
+        if self._facts is None:
+            from avalint.analysis.facts import Facts
+
+            self._facts = Facts(self.model, self.options)
+        return self._facts
+
+    def anomalies(self, code: str) -> Iterator[Anomaly]:
+        """The decoder's anomalies of one code, in file order."""
+        if self._by_code is not None:
+            return iter(self._by_code.get(code, ()))
+        return (a for a in self.model.anomalies if a.code == code)
+
+    @property
+    def anomaly_codes(self) -> Collection[str]:
+        """The codes of the anomalies the decoder recorded."""
+        if self._by_code is not None:
+            return self._by_code.keys()
+        return {a.code for a in self.model.anomalies}
+
+    @contextmanager
+    def rules_running(self) -> Iterator[None]:
+        """While the rules of one check run (none changes the model), the anomalies are grouped by
+        code once: a dozen rules each asking for theirs would otherwise each gather them all."""
+        by_code: dict[str, list[Anomaly]] = {}
+        for anomaly in self.model.anomalies:
+            by_code.setdefault(anomaly.code, []).append(anomaly)
+        self._by_code = by_code
+        try:
+            yield
+        finally:
+            self._by_code = None
+
+
+# A rule module's two functions (see the module docstring).
+Check = Callable[[Context], Iterable[Problem]]
+FixFunction = Callable[[Model, list[Problem], Context], Model]
+
+
+def problems_from_anomalies(
+    ctx: Context, code: str, fixable: bool | Callable[[Anomaly], bool] = True, advice: str = ""
+) -> Iterator[Problem]:
+    """The problems of a rule that reports what the decoder recorded.
+
+    ``fixable`` is a bool, or a function of the anomaly deciding per instance;
+    ``advice`` (what to do, e.g. "run `avalint fix` …") ends every message.
+    """
+    for anomaly in ctx.anomalies(code):
+        yield Problem(
+            anomaly.pointer,
+            anomaly.message + (f"; {advice}" if advice else ""),
+            anomaly.offset,
+            anomaly.length,
+            fixable(anomaly) if callable(fixable) else fixable,
+            dict(anomaly.details),
+        )

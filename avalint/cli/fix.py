@@ -1,0 +1,641 @@
+"""``avalint fix``: repair files and write the canonical form of what changed (SPEC §4, §7).
+
+Files are fixed in place, atomically, and only when something changed; ``-``
+reads standard input and writes the fixed bytes to standard output. ``--diff``
+and ``--check`` write nothing. Findings left after fixing are printed like
+``avalint check`` prints them; what was fixed, and how many unsafe fixes were
+held back, goes to standard error.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+import traceback
+from collections import Counter
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING
+
+import click
+
+from avalint.cli.baseline_options import baseline_options, open_baseline, settle
+from avalint.cli.common import (
+    EXIT_FAILURE,
+    EXIT_FINDINGS,
+    Failure,
+    baseline_scopes,
+    default_paths,
+    echo,
+    reporting_errors,
+    resolve,
+    shared_options,
+)
+from avalint.core.wording import plural
+from avalint.reporting.reporters import printable
+
+if TYPE_CHECKING:
+    from avalint.analysis.engine import Contents
+    from avalint.core.writing import Staged
+    from avalint.repair.fixer import FixResult, Stored
+
+
+@click.command("fix")
+@click.argument("paths", nargs=-1, metavar="[PATH]...")
+@shared_options
+@click.option("--diff", is_flag=True, help="Show what would change, field by field, and write nothing.")
+@click.option("--check", "check_only", is_flag=True, help="Write nothing; exit 1 if any file would change.")
+@click.option(
+    "-o",
+    "--output",
+    "output",
+    metavar="FILE",
+    help="Write the fixed file here (one input only; - for standard output).",
+)
+@click.option("--backup", is_flag=True, help="Keep the original of a file fixed in place as NAME.ava.orig.")
+@click.option(
+    "--exit-non-zero-on-fix",
+    "exit_non_zero_on_fix",
+    is_flag=True,
+    help="Exit 1 when a file was fixed, even if nothing remains.",
+)
+@click.option(
+    "--salvage",
+    is_flag=True,
+    help="Rebuild files that do not decode fully (cut, or a count corrupted) as NAME.salvaged.ava.",
+)
+@click.option("--in-place", "in_place", is_flag=True, help="With --salvage: replace the damaged file itself.")
+@click.option("--output-format", "output_format", type=click.Choice(["concise", "json"]), default="concise",
+              show_default=True, help="json: one object on standard output, what was fixed and what remains per file.")
+@baseline_options(writing=False)
+def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, output_format, baseline,
+        common) -> None:
+    """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
+
+    PATH is a file, a directory (searched for *.ava) or - for standard input
+    (the fixed bytes go to standard output). Without PATH, the current
+    directory. A file that does not decode fully (AVA101-AVA104) is left
+    untouched; --salvage rebuilds it from the records that survived and
+    writes NAME.salvaged.ava beside it (-o FILE or --in-place elsewhere).
+    """
+    with reporting_errors(common.verbose):
+        if in_place and not salvage:
+            raise Failure("--in-place replaces a damaged file with what --salvage rebuilt; it needs --salvage")
+        if in_place and (output is not None or diff or check_only):
+            raise Failure(
+                "--in-place writes the salvaged file over its input; it does nothing with -o, --diff or --check"
+            )
+        status = _fix(
+            default_paths(paths, common), diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage,
+            in_place, baseline, as_json=output_format == "json",
+        )
+    sys.exit(status)
+
+
+def _fix(
+    paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False, in_place=False,
+    baseline=None, fix_only=False, as_json=False,
+) -> int:
+    """Fix the files; ``fix_only`` (``check --fix-only``) reports nothing of what remains, and exits 0;
+    ``as_json`` (``--output-format json``) reports per file on standard output."""
+    _refuse_options(output, diff, check_only, backup, salvage, in_place)
+    run = resolve(common)
+    if baseline is None:
+        from avalint.reporting.baseline import Choice
+
+        baseline = Choice()
+    accepted = open_baseline(run, baseline)
+    sources = run.sources(paths)
+    _refuse_sources(sources, output, backup)
+    fixing = _Fixing(run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json)
+    for source in sources:
+        fixing.fix(source)
+    return fixing.finish(baseline, accepted, fix_only, exit_non_zero_on_fix)
+
+
+def _refuse_options(output, diff: bool, check_only: bool, backup: bool, salvage: bool, in_place: bool) -> None:
+    """``Failure`` for options that ask for opposite things."""
+    if output is not None and (diff or check_only):
+        raise Failure(
+            f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other"
+        )
+    if backup and salvage and not in_place:
+        raise Failure("--backup with --salvage keeps the damaged file when --in-place replaces it; add --in-place")
+    if backup and (output is not None or diff or check_only):
+        raise Failure(
+            "--backup keeps the original of a file fixed in place; it does nothing with -o, --diff or --check"
+        )
+
+
+def _refuse_sources(sources, output, backup: bool) -> None:
+    """``Failure`` for inputs ``fix`` cannot write back: archive members and URLs, several for one ``-o``,
+    standard input with ``--backup``."""
+    archived = next((source for source in sources if source.member is not None), None)
+    if archived is not None:
+        where = getattr(archived.member, "archive", None) or archived.display
+        raise Failure(f"fix writes files on disk, never into an archive or a URL ({where}): extract or copy "
+                      "the files, fix them, and put them back")
+    if output is not None and len(sources) != 1:
+        raise Failure(f"-o {output} takes exactly one input file, but {len(sources)} were given")
+    if backup and any(source.is_stdin for source in sources):
+        raise Failure("--backup keeps the original of a file fixed in place; standard input has none")
+
+
+class _Fixing:
+    """One ``fix`` run over its files: each fixed and written (or shown), then the totals and the status."""
+
+    def __init__(self, run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json) -> None:
+        self.run, self.paths = run, paths
+        self.diff, self.check_only, self.output, self.backup = diff, check_only, output, backup
+        self.salvage, self.in_place, self.as_json = salvage, in_place, as_json
+        excluded_stdin = "-" in paths and not any(source.is_stdin for source in sources)  # --force-exclude
+        writes_data = not (diff or check_only) and (
+            output == "-" or (output is None and (excluded_stdin or any(source.is_stdin for source in sources)))
+        )
+        # Standard output carries the fixed bytes or the diff; everything else then goes to stderr.
+        self.findings_to_stderr = writes_data or diff
+        if as_json and self.findings_to_stderr:
+            raise Failure("--output-format json writes to standard output, which here carries the "
+                          + ("diff" if diff else "fixed bytes"))
+        self.applied: dict[str, list] = {}  # display -> the fixes applied (or that would be), for --output-format json
+        self.left: list[tuple] = []  # (source, FileReport of the findings that remain)
+        self.failed = self.changed_files = self.fixed_total = self.unsafe_total = 0
+        self.salvage_status = self.salvaged = 0
+        self.stdout = sys.stdout.buffer
+        self.tree = os.path.realpath(run.root)
+        if writes_data and excluded_stdin:
+            _pass_through(sys.stdin.buffer.read(), self.stdout)  # a filter passes on what it was told to leave alone
+
+    @property
+    def dry(self) -> bool:
+        """--diff or --check: nothing is written."""
+        return self.diff or self.check_only
+
+    def to_stdout(self, source) -> bool:
+        return self.output == "-" or (self.output is None and source.is_stdin)
+
+    def note(self, message: str) -> None:
+        if self.run.common.quiet == 0:
+            click.echo(message, err=True)
+
+    def fix(self, source) -> None:
+        """Fix one file: read it, fix its bytes, then salvage, show or write what came out."""
+        from avalint.analysis.engine import Contents, unreadable
+        from avalint.reporting.reporters import FileReport
+
+        settings = self.run.settings_for(source)
+        if source.error is not None:
+            self.left.append((source, FileReport(source.display, source.path, None,
+                                                 unreadable(source.display, source.error, settings))))
+            return
+        read = self._read(source, settings)
+        if read is None:
+            return
+        data, before = read
+        del read
+        staging = self._staging(source)
+        if staging is None:
+            self._fix_read(source, data, data, before, settings, None)
+            return
+        kept = data if source.is_stdin else None  # standard input cannot be read again
+        contents = Contents(data)
+        del data  # the fixer takes the bytes: they go once decoded
+        try:
+            self._fix_read(source, contents, kept, before, settings, staging)
+        finally:
+            staging.discard()
+
+    def _staging(self, source) -> _Staging | None:
+        """The store of the fixed bytes of a file that is to replace one (in place or -o FILE), or None when
+        they are held in memory (--diff, --check, --salvage, standard output)."""
+        if self.dry or self.salvage or self.to_stdout(source):
+            return None
+        if self.output is not None:
+            return _Staging(self.output, None, replacing=False)
+        return _Staging(source.path, source.tree or self.tree, replacing=True)
+
+    def _fix_read(self, source, given: bytes | Contents, kept: bytes | None, before, settings,
+                  staging: _Staging | None) -> None:
+        """Fix the bytes read (``given``; ``kept`` the original bytes while they are still held), then salvage,
+        show or write what came out."""
+        from avalint.reporting.reporters import FileReport
+
+        result = self._fixed(source, given, kept, before, settings, staging)
+        if result is None:
+            return
+        self.left.append((source, FileReport(source.display, source.path, result.size_after, list(result.remaining))))
+        self.unsafe_total += result.unsafe_available
+        if result.salvage is not None:
+            self._salvaged(source, result, kept, before, settings)
+            return
+        if result.refused:
+            click.echo(f"{printable(source.display)}: {result.refused}", err=True)
+        if result.changed:
+            self.applied[source.display] = list(result.applied)
+        if self.dry:
+            self._dry(result)
+        elif result.refused:
+            # Nothing is written to a file avalint cannot read to the end, not even a copy;
+            # a filter (to standard output) passes it through unchanged.
+            if self.to_stdout(source):
+                _pass_through(kept, self.stdout)
+        else:
+            self._written(source, result, kept, before, settings, staging)
+
+    def _read(self, source, settings):
+        """(bytes, snapshot of the file or None for standard input), or None when it cannot be read."""
+        from avalint.analysis.engine import unreadable
+        from avalint.core.reading import read_regular
+        from avalint.core.writing import snapshot
+        from avalint.reporting.reporters import FileReport
+
+        try:
+            if source.is_stdin:
+                return sys.stdin.buffer.read(), None
+            data, info = read_regular(source.path, tree=source.tree)
+            return data, snapshot(source.path, data, info)
+        except OSError as error:
+            self.left.append((source, FileReport(source.display, source.path, None,
+                                                 unreadable(source.display, error, settings))))
+            return None
+
+    def _fixed(self, source, given: bytes | Contents, kept: bytes | None, before, settings,
+               staging: _Staging | None):
+        """The ``FixResult`` of the file's bytes, or None after a fix failed (reported, nothing written)."""
+        from avalint.analysis.engine import InternalError
+        from avalint.core.writing import WriteError
+        from avalint.repair.fixer import fix_bytes
+        from avalint.repair.salvage import salvage_fix
+
+        try:
+            fixer: Callable[..., FixResult] = salvage_fix if self.salvage else fix_bytes
+            # A store holds the fixed bytes; the snapshot's SHA-256 is that of the bytes handed over.
+            store = {} if staging is None else {"store": staging, "digest": None if before is None else before.digest}
+            return fixer(given, settings, unsafe=self.run.unsafe_fixes_for(source), file=source.display,
+                         explain=self.diff, **store)
+        except (InternalError, WriteError) as error:  # WriteError: the store's temporary file could not be read
+            if self.run.common.verbose:
+                traceback.print_exception(error, file=sys.stderr)
+            click.echo(f"avalint: error: {printable(str(error))}; {printable(source.display)} was not written",
+                       err=True)
+            self.failed += 1
+            if self.to_stdout(source):
+                _pass_through(kept, self.stdout)
+            return None
+
+    def _salvaged(self, source, result, data: bytes | None, before, settings) -> None:
+        from avalint.core.writing import WriteError
+
+        self.salvage_status = max(self.salvage_status, result.salvage.exit_status)
+        try:
+            self.salvaged += _salvaged(
+                source, result, before, self.output, (self.diff, self.check_only), self.in_place, self.backup,
+                self.note, source.tree or self.tree,
+            )
+        except WriteError as error:
+            self._unwritten(source, data, settings, error)
+
+    def _dry(self, result) -> None:
+        """--diff shows what would change, --check says which file would."""
+        if not result.changed:
+            return
+        self.changed_files += 1
+        self.fixed_total += result.fixed
+        if self.diff:
+            echo(render_diff(result))
+        else:
+            self.note(f"Would fix {printable(result.file)}: {_summary(result)}")
+
+    def _written(self, source, result, kept: bytes | None, before, settings, staging: _Staging | None) -> None:
+        """The fixed bytes to standard output, -o or the file itself (only when they changed)."""
+        from avalint.core.writing import WriteError, read_unchanged
+
+        try:
+            if self.to_stdout(source):
+                _pass_through(result.data, self.stdout)
+            elif self.output is not None or result.changed:
+                if staging is None:
+                    fixed: bytes | _Staging = result.data
+                elif result.changed:
+                    fixed = staging
+                else:  # -o of a file left as it was: its bytes, read again
+                    fixed = read_unchanged(source.path, before) if kept is None else kept
+                _write(source, fixed, kept, before, self.output, self.backup, source.tree or self.tree)
+        except WriteError as error:
+            self._unwritten(source, kept, settings, error, result.stored)
+            return
+        if result.changed:
+            self.changed_files += 1
+            self.fixed_total += result.fixed
+            self.note(f"Fixed {printable(source.display)}: {_summary(result)}")
+
+    def _unwritten(self, source, data: bytes | None, settings, error: Exception, stored=None) -> None:
+        click.echo(f"avalint: error: {printable(str(error))}", err=True)
+        self.failed += 1
+        self.left[-1] = _unwritten(source, data, settings, stored)
+
+    def finish(self, baseline, accepted, fix_only: bool, exit_non_zero_on_fix: bool) -> int:
+        """What remains, the totals, and the exit status."""
+        run, common = self.run, self.run.common
+        # SPEC §8: accepted findings are repaired like any other, but only new ones remain.
+        scopes = baseline_scopes(self.paths, common)
+        outcome = settle(run, baseline, accepted, [s for s, _ in self.left], [r for _, r in self.left], scopes)
+        remaining = [] if fix_only else [d for _, report in self.left for d in report.new]
+        if self.as_json:
+            echo(json.dumps(_fix_document(self.left, self.applied, self.check_only), indent=2, ensure_ascii=False))
+        else:
+            _print_findings(remaining, run, self.findings_to_stderr)
+        if common.quiet == 0:
+            _print_totals(
+                remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, outcome.accepted
+            )
+            if self.salvaged:
+                verb = "would be salvaged" if self.dry else "salvaged"
+                click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
+        if self.failed:
+            return EXIT_FAILURE
+        status = max(run.exit_status(remaining), self.salvage_status)  # §9: 1 when records were dropped
+        if (self.changed_files or self.salvaged) and (self.dry or exit_non_zero_on_fix):
+            status = EXIT_FINDINGS
+        return status
+
+
+def _fix_document(left, applied: dict[str, list], dry: bool) -> dict:
+    """``fix --output-format json``: per file what was fixed (or would be, with --check) and what remains."""
+    files = []
+    for _, report in left:
+        fixes = applied.get(report.file, [])
+        files.append({
+            "file": report.file,
+            "written": bool(fixes) and not dry,
+            "fixed": [{"code": f.code, "rule": f.rule, "applicability": f.applicability.value, "count": f.count,
+                       "description": f.description} for f in fixes],
+            "remaining": [d.to_dict() for d in report.new],
+        })
+    return {
+        "files": files,
+        "fixed": sum(fix["count"] for file in files for fix in file["fixed"]),
+        "remaining": sum(len(file["remaining"]) for file in files),
+    }
+
+
+def salvaged_name(path: str) -> str:
+    """robot.ava -> robot.salvaged.ava, beside it (§9)."""
+    stem = path[:-4] if path.lower().endswith(".ava") else path
+    return f"{stem}.salvaged.ava"
+
+
+def _salvaged(
+    source, result, before, output, dry: tuple[bool, bool], in_place: bool, backup: bool, note, tree: str
+) -> int:
+    """Report one salvaged file and write it where asked (§9); the number of files written, or that
+    would be with ``dry`` (--diff, --check): 0 or 1."""
+    from avalint.core.writing import write_new
+    from avalint.reporting.reporters import printable
+
+    name = printable(source.display)
+    report = result.salvage
+    diff, check_only = dry
+    if diff:
+        click.echo(render_salvage(result))
+    elif check_only:
+        note(f"Would salvage {name}: {report.outcome}, keeping {report.kept.text()}")
+    if diff or check_only:
+        return int(result.refused is None)
+    for line in report.lines():
+        note(f"{name}: {printable(line)}")
+    if result.refused:
+        click.echo(f"{name}: {result.refused}; nothing was written", err=True)
+        return 0
+    if output == "-" or (output is None and source.is_stdin):
+        sys.stdout.buffer.write(result.data)
+        sys.stdout.buffer.flush()
+        target = "standard output"
+    elif output is not None or in_place:
+        _write(source, result.data, result.original, before, output, backup, tree)
+        target = output or source.path
+    else:
+        target = salvaged_name(source.path)
+        write_new(target, result.data, mode=_mode(before))
+    note(f"Salvaged {name} -> {printable(target)}: {report.outcome}, kept {report.kept.text()}")
+    return 1
+
+
+def render_salvage(result) -> str:
+    """What salvage would keep and drop, written nowhere (--salvage --diff)."""
+    from avalint.reporting.reporters import printable
+
+    name = printable(result.file)
+    report = result.salvage
+    lines = [f"--- {name} ({len(result.original)} bytes, damaged)"]
+    lines.append(
+        f"+++ {name} (salvaged, {report.written} bytes)" if result.refused is None else f"+++ nothing: {result.refused}"
+    )
+    lines.extend(printable(line) for line in report.lines())
+    return "\n".join(lines)
+
+
+def _mode(before) -> int | None:
+    """The permission bits of the file read (a ``writing.Snapshot``), or None."""
+    import stat
+
+    return None if before is None else stat.S_IMODE(before.info.st_mode)
+
+
+def _write(
+    source, fixed: bytes | _Staging, original: bytes | None, before, output: str | None, backup: bool, tree: str
+) -> None:
+    """Write the fixed bytes to ``-o`` or in place (with the backup first: of ``original``, or of the file
+    read again when its bytes are no longer held); ``WriteError`` if not."""
+    from avalint.core.writing import (
+        WriteError,
+        check_link,
+        check_writable,
+        read_unchanged,
+        write_atomic,
+        write_backup,
+        write_output,
+    )
+
+    if output is not None:
+        if isinstance(fixed, _Staging):
+            fixed.commit(None)
+        else:
+            write_output(output, fixed)
+        return
+    check_writable(source.path)  # no backup of a file that cannot be replaced
+    check_link(source.path, tree)
+    if backup:
+        kept: str | None = write_backup(
+            source.path, read_unchanged(source.path, before) if original is None else original, before.info
+        )
+    else:
+        kept = None
+    try:
+        if isinstance(fixed, _Staging):
+            fixed.commit(before)
+        else:
+            write_atomic(source.path, fixed, expect=before)
+    except WriteError:
+        if kept is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(kept)  # the file was not replaced: its backup would only be a stray copy
+        raise
+
+
+class _Staging:
+    """The fixer's store (``fixer.Store``) for the file that replaces ``target`` (in place, or -o FILE).
+
+    Each round's bytes go to a temporary file beside the target (``writing.Staged``) and are read
+    back from it to be verified; that very file then replaces the target (``commit``), so the bytes
+    written are those verified and a large file is never held whole beside its model. Where no
+    temporary file can be made or written there (a read-only file, a link out of the ``tree``, a
+    FIFO named by -o, a full disk), the bytes are held in memory, and the write that follows says
+    why it cannot be done.
+    """
+
+    def __init__(self, target: str, tree: str | None, *, replacing: bool) -> None:
+        self.target, self.tree, self.replacing = target, tree, replacing
+        self.staged: Staged | None = None
+        self.held: bytes | None = None
+        self.tried = False
+
+    def write(self, pieces: Iterable[bytes | memoryview]) -> None:
+        from avalint.core.writing import WriteError
+
+        if not self.tried:
+            self.tried = True
+            self.staged = self._open()
+        if self.staged is not None:
+            try:
+                self.staged.write(pieces)
+                return
+            except WriteError:
+                self.staged = None  # removed: the bytes are held from here on
+        self.held = b"".join(pieces)
+
+    def read(self) -> bytes:
+        """The bytes written, read back (``WriteError`` when the temporary file cannot be read)."""
+        if self.staged is not None:
+            return self.staged.read()
+        assert self.held is not None  # read follows write
+        return self.held
+
+    def commit(self, expect) -> None:
+        """The target replaced by the last bytes written (``expect``: the snapshot of the file fixed in place)."""
+        from avalint.core.writing import write_atomic, write_output
+
+        if self.staged is not None:
+            staged, self.staged = self.staged, None
+            staged.commit(expect)
+            return
+        assert self.held is not None  # commit follows write
+        if self.replacing:
+            write_atomic(self.target, self.held, expect=expect)
+        else:
+            write_output(self.target, self.held)
+
+    def discard(self) -> None:
+        """The temporary file removed, unless committed."""
+        if self.staged is not None:
+            self.staged.discard()
+            self.staged = None
+        self.held = None
+
+    def _open(self) -> Staged | None:
+        from avalint.core.writing import Staged, WriteError, check_link
+
+        try:
+            if self.tree is not None:
+                check_link(self.target, self.tree)
+            return Staged(self.target)
+        except WriteError:
+            return None
+
+
+def _unwritten(source, data: bytes | None, settings, stored: Stored | None = None) -> tuple:
+    """A file whose fix could not be written keeps every finding, the fixable ones too: ``left``'s entry
+    (``stored``: what the fixer says of the original, when it holds its bytes no longer)."""
+    from avalint.analysis.engine import check_bytes
+    from avalint.reporting.reporters import FileReport
+
+    if stored is not None:
+        return source, FileReport(source.display, source.path, stored.size_before, list(stored.diagnostics_before))
+    assert data is not None  # the bytes are held unless the fixer has a store
+    return source, FileReport(source.display, source.path, len(data), check_bytes(data, settings, source.display))
+
+
+def _pass_through(data: bytes | None, stream) -> None:
+    assert data is not None  # what goes to standard output is held in memory (no store)
+    stream.write(data)
+    stream.flush()
+
+
+def _summary(result) -> str:
+    counts: Counter[tuple[str, str]] = Counter()
+    for applied in result.applied:
+        counts[(applied.code, applied.rule)] += applied.count
+    parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]
+    return f"{plural(result.fixed, 'finding')} ({', '.join(parts)}); {result.size_before} -> {result.size_after} bytes"
+
+
+def render_diff(result) -> str:
+    """A readable account of what fixing would change: per fix, the findings, the fields, the sizes."""
+    from avalint.reporting.reporters import printable
+
+    name = printable(result.file)
+    lines = [
+        f"--- {name} ({plural(len(result.original), 'byte')})",
+        f"+++ {name} (fixed, {plural(len(result.data), 'byte')})",
+    ]
+    for applied in result.applied:
+        lines.append(f"{applied.code} {applied.rule} [{applied.applicability.value}]: {applied.description}")
+        for pointer, message in applied.findings:
+            lines.append(f"  finding {pointer or '/'}: {printable(message)}")
+        for change in applied.changes:
+            lines.append(f"  {change.pointer}: {change.old} -> {change.new}")
+        if applied.changes_omitted:
+            lines.append(f"  ... and {plural(applied.changes_omitted, 'more changed field')}")
+        if applied.size_before != applied.size_after:
+            lines.append(f"  bytes: {applied.size_before} -> {applied.size_after}")
+    return "\n".join(lines)  # the totals are in the two header lines
+
+
+def _print_findings(diagnostics, run, to_stderr: bool) -> None:
+    """The findings left, as ``avalint check --output-format concise`` shows them (its summary is ours)."""
+    if run.common.quiet >= 2 or not diagnostics:
+        return
+    from avalint.reporting.reporters import FileReport, Report, render
+
+    files: dict[str, list] = {}
+    for diagnostic in diagnostics:
+        files.setdefault(diagnostic.file, []).append(diagnostic)
+    stream = sys.stderr if to_stderr else sys.stdout
+    report = Report(
+        files=[FileReport(name, None, None, found) for name, found in files.items()],
+        rules={},
+        color=run.use_color(stream),
+        quiet=1,
+        unsafe_fixes=run.unsafe_fixes,
+        fail_on=run.fail_on,
+    )
+    text = render("concise", report)
+    if to_stderr:
+        click.echo(text, err=True, nl=False)
+    else:
+        echo(text, nl=False)
+
+
+def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:
+    verb = "would be fixed" if dry else "fixed"
+    left = len(remaining)
+    if fixed or left:
+        also = f" ({accepted} more accepted by the baseline)" if accepted else ""
+        click.echo(f"{plural(fixed, 'finding')} {verb} in {plural(files, 'file')}; {left} remaining{also}.", err=True)
+    if unsafe:
+        # Like ruff: say how many were held back and how to get them, counted as `check` counts them.
+        click.echo(
+            f"{plural(unsafe, 'more finding')} fixable with `avalint fix --unsafe-fixes` (or unsafe-fixes = true).",
+            err=True,
+        )

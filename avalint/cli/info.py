@@ -1,0 +1,303 @@
+"""``avalint info PATH…``: what a file holds (counts, bounding box, textures, the bone tree, anomalies).
+
+Paths are found as ``check`` finds them (directories walked, the same excludes),
+each file summarized with its own configuration (the closest, ``--config``,
+``--isolated``, ``--profile``). ``summarize`` builds the data (what ``--json``
+prints, one object a line per file: JSON Lines); ``render`` draws it for people.
+``budgets`` holds each budget of SPEC §2 group 6 (the configuration's, with
+``--profile`` and ``per-file-profiles``) beside the file's value: pass,
+fail, "not set", or "unknown" where the decoding does not tell the value. The
+bone tree is walked iteratively (R13: a chain of 100 000 bones must not recurse)
+and drawn to at most ``MAX_DEPTH`` levels and ``MAX_BONE_LINES`` lines; the JSON
+keeps every bone as a flat list with parents.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from typing import TYPE_CHECKING, Any, cast
+
+import click
+
+from avalint.analysis.options import OPTIONS, Options
+from avalint.cli.common import EXIT_FAILURE, CommonOptions, echo, reporting_errors, resolve
+from avalint.cli.pictures import configuration_options
+from avalint.core.wording import plural
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from avalint.format.model import Model
+    from avalint.workspace.discovery import Source
+
+MAX_DEPTH = 16
+MAX_BONE_LINES = 200
+MAX_TEXTURE_LINES = 50
+MAX_ANOMALY_LINES = 50
+
+
+def _name(raw: bytes) -> str:
+    from avalint.reporting.reporters import printable
+
+    return printable(raw.decode("ascii", "backslashreplace"))
+
+
+def _float(value) -> float | None:
+    import math
+
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def budget_rows(model, options) -> list[dict]:
+    """Each budget: its limit (None: not set), the file's value, and pass / fail / not set / unknown."""
+    from avalint.rules._budget import LOWER_BOUNDS, MEASURES
+
+    rows = []
+    for key, measure in MEASURES.items():
+        limit = getattr(options, OPTIONS[key].attribute)
+        value = measure(model)
+        at_least = model.stopped and key in LOWER_BOUNDS
+        if limit is None:
+            result = "not set"
+        elif value is None or (at_least and value <= limit):
+            result = "unknown"  # a lower bound within the limit says nothing
+        else:
+            result = "fail" if value > limit else "pass"
+        rows.append({
+            "option": key, "limit": limit, "value": value, "at_least": at_least, "result": result,
+            "set_in": options.source(key),
+        })
+    return rows
+
+
+def summarize(data: bytes, file: str, options: Options | None = None) -> dict[str, Any]:
+    """Everything ``info`` reports, as JSON-ready data (budgets under ``options``, default: none set)."""
+    from avalint.format.codec.decode import loads
+
+    model = loads(data)
+    textures, bones, anomalies = _textures(model), _bones(model), _anomalies(model)
+    return {
+        "file": file,
+        "size": len(data),
+        "complete": model.complete,
+        "header": {
+            "magic": model.magic.hex(),
+            "id": model.header_id.hex(),
+            "id_text": _name(model.header_id),
+            "version": model.version,
+        },
+        "counts": {
+            "vertices": int(len(model.vertices)),
+            "patches": int(len(model.patches)),
+            "textures": len(textures),
+            "bones": len(bones),
+            "bone_roots": sum(1 for bone in bones if bone["parent"] is None),
+            "trailing_bytes": len(model.trailing),
+            "anomalies": len(anomalies),
+        },
+        "end_id": None if model.end_id is None else model.end_id.hex(),
+        "bounding_box": _bounding_box(model.vertices),
+        "textures": textures,
+        "bones": bones,
+        "anomalies": anomalies,
+        "budgets": budget_rows(model, options or Options()),
+    }
+
+
+def _bounding_box(vertices: np.ndarray) -> dict[str, Any] | None:
+    """The box of the finite vertices and its diagonal (None when no vertex is finite)."""
+    import numpy as np
+
+    finite = np.isfinite(vertices).all(axis=1) if len(vertices) else np.zeros(0, bool)
+    if not finite.any():
+        return None
+    low, high = vertices[finite].min(axis=0), vertices[finite].max(axis=0)
+    return {
+        "min": [float(x) for x in low],
+        "max": [float(x) for x in high],
+        "diagonal": _float(np.linalg.norm(high.astype(np.float64) - low.astype(np.float64))),
+        "non_finite_vertices": int(len(vertices) - finite.sum()),
+    }
+
+
+def _textures(model: Model) -> list[dict[str, Any]]:
+    """Each texture by patch: its size, its pixel count when valid, its chunk size, whether it decodes."""
+    found = []
+    for index in sorted(model.patches.textures):
+        texture = model.patches.textures[index]
+        found.append({
+            "patch": index,
+            "width": texture.width,
+            "height": texture.height,
+            "pixels": texture.width * texture.height if texture.dimensions_valid else None,
+            "size": len(texture.chunk) if texture.stored else None,
+            "decodable": texture.decodable,
+        })
+    return found
+
+
+def _bones(model: Model) -> list[dict[str, Any]]:
+    """Every bone, flat, with its parent (the tree is drawn from this)."""
+    return [
+        {"index": index, "name": _name(bone.name), "parent": bone.parent, "vertices": int(len(bone.vertices))}
+        for index, bone in enumerate(model.bones)
+    ]
+
+
+def _anomalies(model: Model) -> list[dict[str, Any]]:
+    return [
+        {"code": a.code, "pointer": a.pointer, "offset": a.offset, "length": a.length, "message": a.message}
+        for a in model.anomalies
+    ]
+
+
+def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: int = MAX_BONE_LINES) -> list[str]:
+    """The bone tree drawn with box characters, iteratively, within the depth and line caps."""
+    children: dict[int | None, list[int]] = {}
+    for bone in bones:
+        parent = bone["parent"]
+        if parent is not None and not 0 <= parent < len(bones):
+            parent = None
+        children.setdefault(parent, []).append(bone["index"])
+    # Descendant counts without recursion: in pre-order a parent precedes its children.
+    below = [0] * len(bones)
+    for bone in reversed(bones):
+        parent = bone["parent"]
+        if parent is not None and 0 <= parent < len(bones) and parent < bone["index"]:
+            below[parent] += below[bone["index"]] + 1
+    lines: list[str] = []
+    drawn = 0
+    roots = children.get(None, [])
+    stack = [(index, "", k == len(roots) - 1, 0) for k, index in reversed(list(enumerate(roots)))]
+    while stack:
+        index, prefix, last, depth = stack.pop()
+        if len(lines) >= max_lines:
+            lines.append(f"… and {plural(len(bones) - drawn, 'more bone')} not drawn (see --json)")
+            break
+        bone = bones[index]
+        branch = "└── " if last else "├── "
+        count = bone["vertices"]
+        lines.append(f"{prefix}{branch}{bone['name'] or '(no name)'}  #{index}, {plural(count, 'vertex', 'vertices')}")
+        drawn += 1
+        kids = children.get(index, [])
+        if not kids:
+            continue
+        inner = prefix + ("    " if last else "│   ")
+        if depth + 1 >= max_depth:
+            hidden = below[index]
+            lines.append(f"{inner}└── … {plural(hidden, 'deeper bone')} not drawn (see --json)")
+            drawn += hidden
+            continue
+        stack.extend((kid, inner, k == len(kids) - 1, depth + 1) for k, kid in reversed(list(enumerate(kids))))
+    return lines
+
+
+def budget_lines(rows: list[dict]) -> list[str]:
+    """The budget table, when any budget is set: option, limit, the file's value, the result."""
+    if all(row["limit"] is None for row in rows):
+        return []
+    width = max(len(row["option"]) for row in rows)
+    lines = ["budgets:"]
+    for row in rows:
+        if row["limit"] is None:
+            lines.append(f"  {row['option']:<{width}}  not set")
+            continue
+        value = "?" if row["value"] is None else ("≥ " if row["at_least"] else "") + str(row["value"])
+        where = f"  ({row['set_in']})" if row["set_in"] else ""
+        lines.append(f"  {row['option']:<{width}}  {row['limit']:>12}  {value:>14}  {row['result']}{where}")
+    return lines
+
+
+def render(summary: dict) -> str:
+    from avalint.reporting.reporters import printable
+
+    counts = summary["counts"]
+    header = summary["header"]
+    out = [
+        f"{printable(summary['file'])}: {plural(summary['size'], 'byte')}, AVA version {header['version']}, "
+        f"id {header['id']} ({header['id_text']})" + ("" if summary["complete"] else ", NOT fully decoded"),
+        f"  vertices {counts['vertices']}, patches {counts['patches']} ({counts['textures']} textured), "
+        f"bones {counts['bones']} ({plural(counts['bone_roots'], 'root')}), trailing bytes {counts['trailing_bytes']}",
+    ]
+    box = summary["bounding_box"]
+    if box is None:
+        out.append("  bounding box: none (no finite vertex)")
+    else:
+        low = ", ".join(f"{x:g}" for x in box["min"])
+        high = ", ".join(f"{x:g}" for x in box["max"])
+        diagonal = "inf" if box["diagonal"] is None else f"{box['diagonal']:g}"
+        out.append(f"  bounding box: ({low}) to ({high}), diagonal {diagonal}")
+        if box["non_finite_vertices"]:
+            left_out = plural(box["non_finite_vertices"], "non-finite vertex", "non-finite vertices")
+            out.append(f"    ({left_out} left out)")
+    if summary["textures"]:
+        out.append("textures:")
+        for texture in summary["textures"][:MAX_TEXTURE_LINES]:
+            size = "? bytes" if texture["size"] is None else plural(texture["size"], "byte")
+            state = "" if texture["decodable"] else " (not decodable)"
+            out.append(f"  patch {texture['patch']}: {texture['width']} x {texture['height']}, {size} of RLE{state}")
+        if len(summary["textures"]) > MAX_TEXTURE_LINES:
+            out.append(f"  … and {plural(len(summary['textures']) - MAX_TEXTURE_LINES, 'more texture')}")
+    if summary["bones"]:
+        out.append("bones:")
+        out.extend("  " + line for line in bone_tree_lines(summary["bones"]))
+    out.extend(budget_lines(summary["budgets"]))
+    anomalies = summary["anomalies"]
+    if anomalies:
+        out.append(f"anomalies ({len(anomalies)}; `avalint check` explains them):")
+        for anomaly in anomalies[:MAX_ANOMALY_LINES]:
+            where = "" if anomaly["offset"] is None else f" at 0x{anomaly['offset']:x}"
+            out.append(f"  {anomaly['code']}{where} {anomaly['pointer']}: {anomaly['message']}")
+        if len(anomalies) > MAX_ANOMALY_LINES:
+            out.append(f"  … and {len(anomalies) - MAX_ANOMALY_LINES} more")
+    return "\n".join(out) + "\n"
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.argument("paths", nargs=-1, required=True)
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object per file, one a line (JSON Lines).")
+@configuration_options
+def info(paths: tuple[str, ...], as_json: bool, common: CommonOptions) -> None:
+    """Summarize AVA files: counts, bounding box, textures, the bone tree, anomalies, budgets.
+
+    Directories are searched for *.ava as check does (the same excludes); - reads standard input.
+    """
+    with reporting_errors(common.verbose):
+        run = resolve(common)
+        sources = run.sources(paths)
+        if not sources:
+            click.echo("avalint: warning: no .ava files found under the given paths", err=True)
+        failed = 0
+        for number, source in enumerate(sources):
+            data = _read(source, run.settings_for(source).options)
+            if data is None:
+                failed += 1
+                continue
+            summary = summarize(data, source.display, run.settings_for(source).options)
+            if as_json:
+                echo(json.dumps(summary, ensure_ascii=False))
+            else:
+                echo(("\n" if number else "") + render(summary), nl=False)
+    raise click.exceptions.Exit(EXIT_FAILURE if failed else 0)
+
+
+def _read(source: Source, options: Options) -> bytes | None:
+    """The bytes of one input; None (the reason on standard error) when it cannot be read."""
+    from avalint.core.reading import read_regular
+    from avalint.reporting.reporters import printable
+
+    try:
+        if source.error is not None:
+            raise source.error
+        if source.path is None:
+            return sys.stdin.buffer.read()
+        if source.member is not None:
+            from avalint.workspace.sources import Member, Remote, read_member
+
+            return read_member(cast("Member | Remote", source.member), options.max_archive_member)
+        return read_regular(source.path, tree=source.tree)[0]
+    except OSError as error:
+        click.echo(f"avalint: error: cannot read {printable(source.display)}: {error.strerror or error}", err=True)
+        return None

@@ -1,0 +1,77 @@
+"""``avalint rules`` (every rule, as a table or ``--json``) and ``avalint rule CODE`` (its documentation)."""
+
+from __future__ import annotations
+
+import json
+
+import click
+
+from avalint.cli.common import Failure, echo, reporting_errors
+
+
+def rule_rows() -> list[dict]:
+    """Every rule as data: what ``rules --json`` prints."""
+    from avalint.analysis.registry import rules as registry
+    from avalint.reporting.reporters import RuleInfo
+
+    return [RuleInfo.of(entry).to_dict() for entry in registry().values()]
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.option("--json", "as_json", is_flag=True, help="Print the rules as a JSON array.")
+@click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
+def rules(as_json: bool, verbose: bool) -> None:
+    """List every rule: code, name, severity, fix, whether it is on by default, what it reports."""
+    with reporting_errors(verbose):
+        rows = rule_rows()
+        if as_json:
+            echo(json.dumps(rows, indent=2))
+            return
+        echo(_table(rows))
+
+
+def _table(rows: list[dict]) -> str:
+    name_width = max((len(row["name"]) for row in rows), default=4)
+    lines = [f"{'code':<7} {'name':<{name_width}} {'severity':<8} {'fix':<6} {'default':<7} summary"]
+    for row in rows:
+        default = "on" if row["default_enabled"] else "off"
+        lines.append(
+            f"{row['code']:<7} {row['name']:<{name_width}} {row['severity']:<8} "
+            f"{row['fix'] or '-':<6} {default:<7} {row['summary']}"
+        )
+    return "\n".join(lines)
+
+
+@click.command(context_settings={"help_option_names": ["-h", "--help"]})
+@click.argument("code")
+@click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
+def rule(code: str, verbose: bool) -> None:
+    """Show the documentation of one rule, by code (AVA301) or name (rle-overrun); a prefix (AVA3) lists its rules."""
+    with reporting_errors(verbose):
+        from avalint.analysis.registry import by_name
+        from avalint.analysis.registry import rules as registry
+
+        catalog = registry()
+        wanted = code.strip().upper()
+        entry = catalog.get(wanted) or by_name().get(code.strip().lower())
+        family = [row for row in rule_rows() if row["code"].startswith(wanted)] if wanted.startswith("AVA") else []
+        if entry is None and family:
+            # A prefix, as --select takes it (AVA3): the rules it names.
+            echo(_table(family))
+            return
+        if entry is None:
+            import difflib
+
+            close = difflib.get_close_matches(code, [*catalog, *by_name()], n=1)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            raise Failure(f"unknown rule {code!r}{hint}; `avalint rules` lists them all")
+        header = f"{entry.rule.code} {entry.rule.name}"
+        doc = entry.doc
+        # The docstring starts with "CODE name"; print it once, then the facts, then the sections.
+        body = doc.split("\n", 1)[1].lstrip("\n") if doc.startswith(header) else doc
+        facts = [
+            f"severity: {entry.rule.severity.value}",
+            f"fix: {entry.rule.fix_applicability.value if entry.rule.fix_applicability else 'none'}",
+            f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
+        ]
+        echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")

@@ -1,0 +1,1 @@
+"""Changing models: the fixer, model edits, salvage of damaged files and export."""

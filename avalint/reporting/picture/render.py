@@ -1,0 +1,307 @@
+"""A model (and its findings) -> an RGBA picture: tessellate, rasterize, shade, mark, label.
+
+Shading is Lambert and two-sided (a patch seen from its back is lit like its
+front, so AVA213's flipped patches still show), with a light off the view axis.
+A pixel's color is the patch's base color (red, green, blue of its attributes,
+R15) times its texture's RGB where it has one, times the light. Patches named
+by findings are tinted by severity, edges and vertices named by findings are
+drawn over the surface, and a legend lists what was marked and what could not
+be drawn. Everything is numpy; Pillow only supplies the legend's font and
+writes the PNG, without metadata, so the same input gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from avalint.core.diagnostics import Diagnostic, Severity
+from avalint.format.model import Model, TextureError
+from avalint.reporting.picture.marks import COLORS, Mark, Marks, legend_entries, marks_from
+from avalint.reporting.picture.raster import Camera, Frame, Viewport
+from avalint.reporting.picture.tessellate import Grids, control_grids, edge_curves, resolution_for, surface
+
+VIEWS = {
+    "iso": (45.0, 35.264),
+    "front": (0.0, 0.0),
+    "back": (180.0, 0.0),
+    "left": (-90.0, 0.0),
+    "right": (90.0, 0.0),
+    "top": (0.0, 90.0),
+    "bottom": (0.0, -90.0),
+}
+AMBIENT, DIFFUSE = 0.3, 0.7
+TINT = 0.65  # how much of a tinted patch's color is its severity's
+UNKNOWN_COLOR = (0.6, 0.6, 0.6)  # base color of a patch whose color attributes are not finite (AVA401)
+CHUNK_POINTS = 1 << 18  # surface points tessellated at once
+MAX_QUADS = 1 << 22  # quads drawn at most, whatever --resolution asks
+EDGE_RADIUS, DOT_RADIUS = 1.2, 3.5
+MAX_SIDE = 4096
+
+
+@dataclass(frozen=True)
+class View:
+    """How to draw: picture size, viewing direction (degrees), grid points per patch side
+    (None: chosen from the patch count), textures and finding marks on or off, the
+    background (None: transparent; else RGB 0–255), and the legend on or off."""
+
+    width: int = 800
+    height: int = 800
+    azimuth: float = VIEWS["iso"][0]
+    elevation: float = VIEWS["iso"][1]
+    resolution: int | None = None
+    textures: bool = True
+    findings: bool = True
+    background: tuple[int, int, int] | None = None
+    legend: bool = True
+
+
+@dataclass
+class Picture:
+    """``pixels`` (height, width, 4) uint8 RGBA; what was drawn and what was left out."""
+
+    pixels: np.ndarray
+    patches: int
+    drawn: int
+    left_out: int
+    resolution: int
+    notes: list[str] = field(default_factory=list)
+
+    def png(self) -> bytes:
+        return png_bytes(self.pixels)
+
+
+def png_bytes(pixels: np.ndarray) -> bytes:
+    """RGBA pixels as PNG bytes: Pillow's encoder, fixed settings, no metadata (deterministic)."""
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(pixels, np.uint8), "RGBA").save(buffer, "PNG", compress_level=6)
+    return buffer.getvalue()
+
+
+def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = View()) -> Picture:
+    """Draw ``model`` with the findings in ``diagnostics`` marked (when ``view.findings``)."""
+    from avalint.reporting.picture.legend import draw_legend, legend_height
+
+    patches = model.patches
+    grids = control_grids(model.vertices, patches.corners, patches.controls)
+    marks = marks_from(list(diagnostics)) if view.findings else Marks()
+    drawable = np.zeros(len(patches), bool)
+    drawable[grids.index] = True
+    tinted = _on_drawn(marks.patches, drawable)
+    edges = _on_drawn(marks.edges, drawable)
+    dots = _drawable_dots(model.vertices, marks.vertices)
+    entries = legend_entries([*tinted, *edges, *dots], marks.names)
+    notes = _notes(model, grids)
+    top = legend_height(len(entries) + len(notes), view.height) if view.legend and (entries or notes) else 0
+    camera = Camera.looking(view.azimuth, view.elevation)
+    resolution = resolution_for(len(grids.index))
+    if view.resolution:
+        # A chosen resolution is honoured up to MAX_QUADS quads in all, so no file makes it hang.
+        most = int(np.sqrt(MAX_QUADS / max(len(grids.index), 1))) + 1
+        resolution = max(2, min(view.resolution, most))
+    pieces = _tessellate(grids, resolution, camera)
+    positions = np.array([model.vertices[m.vertex] for m in dots], np.float64).reshape(-1, 3)
+    viewport = _fit([camera.project(positions), *(view_points for _, view_points, _ in pieces)], view, top)
+    frame = Frame(view.width, view.height)
+    _draw_surface(frame, pieces, resolution, camera, viewport)
+    rgb, alpha = _shade(frame, model, camera, tinted, view)
+    _draw_edges(rgb, alpha, grids, edges, camera, viewport)
+    _draw_dots(rgb, alpha, dots, positions, camera, viewport)
+    pixels = np.dstack([np.round(np.clip(rgb, 0, 1) * 255), alpha * 255]).astype(np.uint8)
+    if top:
+        draw_legend(pixels, entries, notes)
+    return Picture(pixels, len(patches), len(grids.index), grids.left_out, resolution, notes)
+
+
+def _on_drawn(marks: list[Mark], drawable: np.ndarray) -> list[Mark]:
+    """The marks on patches that are drawn."""
+    return [m for m in marks if m.patch is not None and m.patch < len(drawable) and drawable[m.patch]]
+
+
+def _drawable_dots(vertices: np.ndarray, marks: list[Mark]) -> list[Mark]:
+    """The vertex marks of existing vertices at finite positions."""
+    return [
+        m for m in marks if m.vertex is not None and m.vertex < len(vertices) and np.isfinite(vertices[m.vertex]).all()
+    ]
+
+
+def _notes(model: Model, grids: Grids) -> list[str]:
+    notes = []
+    stopped = sorted({a.code for a in model.decode_failures})
+    if stopped:
+        notes.append(f"not fully decoded ({', '.join(stopped)}): showing what was read")
+    if grids.left_out:
+        notes.append(f"{grids.left_out} of {len(model.patches)} patches left out "
+                     "(non-finite or beyond 1e30, or corners out of range)")
+    if not len(grids.index):
+        notes.append("no patch to draw")
+    return notes
+
+
+def _triangles(n: int) -> np.ndarray:
+    """(2 (n − 1)², 3) indices into an n × n grid of points, two triangles per cell."""
+    row, col = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
+    a = (row * n + col).ravel()
+    b, c, d = a + 1, a + n + 1, a + n
+    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+def _tessellate(grids: Grids, n: int, camera: Camera) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The surface in batches: (patch numbers, (n², k, 3) points in view space, (n², k, 3) unit normals)."""
+    chunk = max(1, CHUNK_POINTS // (n * n))
+    pieces = []
+    for start in range(0, len(grids.index), chunk):
+        points, normals = surface(grids.points[:, start:start + chunk], n)
+        pieces.append((grids.index[start:start + chunk], camera.project(points), normals.astype(np.float32)))
+    return pieces
+
+
+def _fit(views: list[np.ndarray], view: View, top: int) -> Viewport:
+    """The viewport that shows every point of the surface (a patch lies within its tessellation's
+    reach, so this fits the picture to what is drawn) and the marked vertices."""
+    lows = [v.reshape(-1, 3).min(axis=0) for v in views if v.size]
+    highs = [v.reshape(-1, 3).max(axis=0) for v in views if v.size]
+    if not lows:
+        return Viewport.fitting(np.zeros(0), np.zeros(0), view.width, view.height, top=top)
+    low, high = np.min(lows, axis=0), np.max(highs, axis=0)
+    return Viewport.fitting(np.array([low[0], high[0]]), np.array([low[1], high[1]]), view.width, view.height, top=top)
+
+
+def _draw_surface(frame: Frame, pieces, n: int, camera: Camera, viewport: Viewport) -> None:
+    local = _triangles(n)
+    steps = np.linspace(0.0, 1.0, n)
+    v, u = np.meshgrid(steps, steps, indexing="ij")
+    uv = np.stack([u.ravel(), v.ravel()], axis=1)[local]  # (T0, 3, 2)
+    for index, view_points, normals in pieces:
+        count = len(index)
+        # Triangle t0 of patch k is row t0 · count + k.
+        screen = _corners(viewport.pixels(view_points), local)
+        normals = _corners(normals, local)
+        flat = (normals == 0).all(axis=2).any(axis=1)
+        if flat.any():
+            normals[flat] = camera.unproject(_face_normals(_corners(view_points, local)[flat]))[:, None, :]
+        frame.draw(screen, np.repeat(uv, count, axis=0), normals, np.tile(index, len(local)))
+
+
+def _corners(values: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """(n², K, c) per-point values -> (T0 · K, 3, c) per triangle corner."""
+    gathered = values[local]  # (T0, 3, K, c)
+    return gathered.transpose(0, 2, 1, 3).reshape(-1, 3, values.shape[-1])
+
+
+def _face_normals(corners: np.ndarray) -> np.ndarray:
+    face = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    length = np.linalg.norm(face, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(length > 0, face / length, 0.0)
+
+
+def _base_colors(model: Model) -> np.ndarray:
+    """(P, 3) RGB in 0–1 from the attributes, stored blue first (R7, R15)."""
+    colors = model.patches.attributes[:, [2, 1, 0]].astype(np.float64)
+    unknown = ~np.isfinite(colors).all(axis=1)
+    colors[unknown] = UNKNOWN_COLOR
+    return np.clip(colors, 0.0, 1.0)
+
+
+def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark], view: View) -> tuple[np.ndarray, np.ndarray]:
+    """(H, W, 3) colors and (H, W) alpha of the surface over the background."""
+    covered = np.flatnonzero(frame.patch >= 0)
+    patch = frame.patch[covered]
+    normal = frame.normal[covered].astype(np.float64)
+    length = np.linalg.norm(normal, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        facing = np.where(length > 0, np.abs(normal @ camera.light) / length, 0.0)
+    light = AMBIENT + DIFFUSE * facing
+    color = _base_colors(model)[patch]
+    if view.textures:
+        _apply_textures(color, patch, frame.uv[covered], model)
+    color *= light[:, None]
+    worst: dict[int, Severity] = {}
+    for mark in tinted:
+        if mark.patch is not None and (mark.patch not in worst or worst[mark.patch].rank < mark.severity.rank):
+            worst[mark.patch] = mark.severity
+    for severity in (Severity.INFO, Severity.WARNING, Severity.ERROR):
+        named = [p for p, s in worst.items() if s is severity]
+        if named:
+            hit = np.isin(patch, named)
+            color[hit] = (1 - TINT) * color[hit] + TINT * np.array(COLORS[severity]) * light[hit, None]
+    size = frame.width * frame.height
+    background = np.zeros(3) if view.background is None else np.array(view.background) / 255
+    rgb = np.tile(background, (size, 1))
+    rgb[covered] = color
+    alpha = np.full(size, 0.0 if view.background is None else 1.0)
+    alpha[covered] = 1.0
+    return rgb.reshape(frame.height, frame.width, 3), alpha.reshape(frame.height, frame.width)
+
+
+def _apply_textures(color: np.ndarray, patch: np.ndarray, uv: np.ndarray, model: Model) -> None:
+    """Multiply by the texture's RGB at (u, v): column ⌊u·width⌋, row ⌊v·height⌋, clamped (R15)."""
+    textures = model.patches.textures
+    textured = np.array(sorted(i for i, t in textures.items() if t.has_pixels), np.int64)
+    if not textured.size:
+        return
+    pixels = np.flatnonzero(np.isin(patch, textured))
+    if not pixels.size:
+        return
+    pixels = pixels[np.argsort(patch[pixels], kind="stable")]
+    owners, starts = np.unique(patch[pixels], return_index=True)
+    for owner, group in zip(owners.tolist(), np.split(pixels, starts[1:]), strict=True):
+        texture = textures[owner]
+        try:
+            image = texture.pixels
+        except TextureError:
+            continue
+        column = np.clip((uv[group, 0] * texture.width).astype(np.int64), 0, texture.width - 1)
+        row = np.clip((uv[group, 1] * texture.height).astype(np.int64), 0, texture.height - 1)
+        color[group] *= image[row, column, :3] / 255.0
+
+
+def _stamp(rgb: np.ndarray, alpha: np.ndarray, x: np.ndarray, y: np.ndarray, radius: float, color) -> None:
+    """Fill discs of ``radius`` pixels centred on (x, y)."""
+    reach = int(np.ceil(radius))
+    dy, dx = np.mgrid[-reach:reach + 1, -reach:reach + 1]
+    disc = dx**2 + dy**2 <= radius**2
+    dx, dy = dx[disc], dy[disc]
+    height, width = alpha.shape
+    far = 4 * (width + height)  # keeps the int conversion in range; such points are off the picture anyway
+    cx = np.floor(np.clip(x, -far, far)).astype(np.int64)
+    cy = np.floor(np.clip(y, -far, far)).astype(np.int64)
+    px, py = (cx[:, None] + dx).ravel(), (cy[:, None] + dy).ravel()
+    inside = (px >= 0) & (px < width) & (py >= 0) & (py < height)
+    rgb[py[inside], px[inside]] = color
+    alpha[py[inside], px[inside]] = 1.0
+
+
+def _draw_edges(rgb, alpha, grids: Grids, marks: list[Mark], camera: Camera, viewport: Viewport) -> None:
+    """The boundary curves of drawable patches named by edge findings, worst severity on top."""
+    limit = 2 * (viewport.width + viewport.height)
+    for severity in (Severity.INFO, Severity.WARNING, Severity.ERROR):
+        edges = np.array([(m.patch, m.side) for m in marks if m.severity is severity], np.int64).reshape(-1, 2)
+        if not len(edges):
+            continue
+        columns = np.searchsorted(grids.index, edges[:, 0])
+        curve = viewport.pixels(camera.project(edge_curves(grids.points, columns, edges[:, 1])))
+        x, y = curve[..., 0], curve[..., 1]
+        x0, y0, x1, y1 = x[:, :-1].ravel(), y[:, :-1].ravel(), x[:, 1:].ravel(), y[:, 1:].ravel()
+        steps = np.clip(np.ceil(np.hypot(x1 - x0, y1 - y0) * 2), 1, limit).astype(np.int64) + 1
+        segment = np.repeat(np.arange(len(x0)), steps)
+        t = (np.arange(steps.sum()) - np.repeat(np.cumsum(steps) - steps, steps)) / (steps[segment] - 1).clip(1)
+        px = x0[segment] + t * (x1 - x0)[segment]
+        py = y0[segment] + t * (y1 - y0)[segment]
+        _stamp(rgb, alpha, px, py, EDGE_RADIUS, COLORS[severity])
+
+
+def _draw_dots(rgb, alpha, dots: list[Mark], positions: np.ndarray, camera: Camera, viewport: Viewport) -> None:
+    screen = viewport.pixels(camera.project(positions))
+    x, y = screen[:, 0], screen[:, 1]
+    for severity in (Severity.INFO, Severity.WARNING, Severity.ERROR):
+        chosen = np.array([m.severity is severity for m in dots], bool)
+        if chosen.any():
+            _stamp(rgb, alpha, x[chosen], y[chosen], DOT_RADIUS + 1, (0.0, 0.0, 0.0))
+            _stamp(rgb, alpha, x[chosen], y[chosen], DOT_RADIUS, COLORS[severity])

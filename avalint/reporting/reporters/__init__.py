@@ -1,0 +1,385 @@
+"""Reporters: diagnostics in, text out (SPEC §4 output formats).
+
+Every format is a function ``render(report: Report) -> str`` in one module of
+this package; ``FORMATS`` maps each ``--output-format`` name to it and
+``render`` looks it up, importing only the module it needs. No reporter checks
+anything or reads a file: what they show comes in the ``Report`` — the
+diagnostics of every file, its size, the bytes around the findings the text
+format dumps (``Excerpt``), and the rules' metadata.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from collections import Counter
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+from typing import TYPE_CHECKING, Any
+
+from avalint.core.diagnostics import Diagnostic, Severity
+from avalint.core.wording import plural
+
+if TYPE_CHECKING:
+    from avalint.analysis.registry import RuleEntry
+
+# output format -> (module, function)
+FORMATS = {
+    "text": ("avalint.reporting.reporters.text", "render"),
+    "concise": ("avalint.reporting.reporters.concise", "render"),
+    "json": ("avalint.reporting.reporters.json", "render"),
+    "json-lines": ("avalint.reporting.reporters.json", "render_lines"),
+    "sarif": ("avalint.reporting.reporters.sarif", "render"),
+    "github": ("avalint.reporting.reporters.github", "render"),
+    "html": ("avalint.reporting.reporters.html", "render"),
+    "junit": ("avalint.reporting.reporters.junit", "render"),
+    "gitlab": ("avalint.reporting.reporters.gitlab", "render"),
+    "report": ("avalint.reporting.reporters.report", "render"),
+}
+MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github", "junit", "gitlab", "report"})
+# The formats that can show --statistics (counts per code) instead of the findings;
+# sarif and github exist to carry findings to code scanning and annotations.
+STATISTICS_FORMATS = ("text", "concise", "json", "json-lines")
+
+# Text output shows at most this many findings of one rule in one file (flood
+# control); machine formats keep every finding.
+FLOOD_LIMIT = 20
+# Bytes per hex-dump row, and the most rows dumped for one finding.
+DUMP_WIDTH = 16
+DUMP_ROWS = 2
+
+
+@dataclass(frozen=True)
+class Excerpt:
+    """Bytes of a file around a finding: ``data`` starts at file offset ``start``."""
+
+    start: int
+    data: bytes
+
+
+@dataclass(frozen=True)
+class RuleInfo:
+    """What reporters say about a rule (from the registry, as data)."""
+
+    code: str
+    name: str
+    severity: Severity
+    fix: str | None
+    summary: str
+    doc: str = ""
+    fix_summary: str | None = None
+    default_enabled: bool = True
+    options: dict[str, Any] = field(default_factory=dict, compare=False)
+    reports_unreadable: bool = False  # the rule that says why a path could not be read
+
+    @classmethod
+    def of(cls, entry: RuleEntry) -> RuleInfo:
+        """The metadata of a registry entry."""
+        rule = entry.rule
+        return cls(
+            code=rule.code,
+            name=rule.name,
+            severity=rule.severity,
+            fix=None if rule.fix_applicability is None else rule.fix_applicability.value,
+            summary=rule.summary,
+            doc=entry.doc,
+            fix_summary=rule.fix_summary,
+            default_enabled=rule.default_enabled,
+            options=rule.option_defaults(),
+            reports_unreadable=rule.reports_unreadable,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The rule as data: a row of ``rules --json``."""
+        return {
+            "code": self.code,
+            "name": self.name,
+            "severity": self.severity.value,
+            "fix": self.fix,
+            "default_enabled": self.default_enabled,
+            "summary": self.summary,
+            "fix_summary": self.fix_summary if self.fix is not None else None,
+            "options": self.options,
+        }
+
+    @property
+    def description(self) -> str:
+        """The rule's "What it checks" section, as one paragraph (its summary without one)."""
+        lines, inside = [], False
+        for line in self.doc.splitlines():
+            if line.strip() == "What it checks":
+                inside = True
+                continue
+            if inside and line and not line[0].isspace():
+                break
+            if inside:
+                lines.append(line.strip())
+        text = " ".join(part for part in lines if part)
+        return text or self.summary
+
+
+@dataclass(frozen=True)
+class Thumbnails:
+    """PNG bytes of a file's render with its findings marked, and of its textures with findings
+    (patch -> PNG, None when the texture is never decoded); ``notes`` what the render left out."""
+
+    model: bytes
+    textures: dict[int, bytes | None] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass
+class FileReport:
+    """One input: its name as shown, its path (None for standard input), size and findings."""
+
+    file: str
+    path: str | None
+    size: int | None
+    diagnostics: list[Diagnostic]
+    excerpts: dict[int, Excerpt] = field(default_factory=dict)  # index in diagnostics -> bytes
+    # index in diagnostics -> the baseline entry's reason, for accepted findings shown (--show-accepted)
+    accepted: dict[int, str | None] = field(default_factory=dict)
+    fingerprints: list[str] | None = None  # one per diagnostic, as the baseline matched them
+    facts: dict | None = None  # provenance (sha256, info summary, rules run and skipped), for report and sarif
+    thumbnails: Thumbnails | None = None  # pictures for the html format, made where the file was read
+    # Why the file was not checked (avalint.workspace.isolation.STATUSES: error, timeout, memory, crashed), or None.
+    status: str | None = None
+    status_detail: str = ""
+    status_traceback: str = ""  # for --verbose, when the status is an internal error
+    changed: bool = False  # the file's bytes changed after the check: no excerpts, rather than other bytes
+    # The SHA-256 of the bytes checked, taken as they were read (for the formats that read the file again
+    # or give its hash); a later reading of the file is used only when it hashes the same.
+    sha256: str | None = None
+
+    def fingerprint_list(self) -> list[str]:
+        """Each finding's fingerprint (SPEC §8), unique within the file."""
+        if self.fingerprints is None:
+            from avalint.reporting.fingerprint import fingerprints
+
+            self.fingerprints = fingerprints(self.diagnostics)
+        return self.fingerprints
+
+    @property
+    def new(self) -> list[Diagnostic]:
+        """The findings the baseline does not accept."""
+        if not self.accepted:
+            return self.diagnostics
+        return [d for index, d in enumerate(self.diagnostics) if index not in self.accepted]
+
+
+@dataclass
+class Report:
+    files: list[FileReport]
+    rules: dict[str, RuleInfo]
+    color: bool = False
+    quiet: int = 0
+    statistics: bool = False
+    unsafe_fixes: bool = False
+    fail_on: Severity = Severity.ERROR
+    cwd: str = field(default_factory=os.getcwd)
+    version: str = ""
+    width: int = 100
+    selected: tuple[str, ...] = ()
+    baseline: str | None = None  # the baseline file used, as shown (SPEC §8)
+    accepted: int = 0  # findings the baseline accepted, shown or not
+    stale: int = 0  # baseline entries that matched nothing
+    show_accepted: bool = False
+    provenance: dict | None = None  # command line, times, resolved configuration (report and sarif)
+
+    @property
+    def diagnostics(self) -> Iterator[Diagnostic]:
+        for file in self.files:
+            yield from file.diagnostics
+
+    @property
+    def new_diagnostics(self) -> Iterator[Diagnostic]:
+        for file in self.files:
+            yield from file.new
+
+    def count(self) -> int:
+        """The findings reported as new (accepted ones shown with --show-accepted do not count)."""
+        return sum(len(file.new) for file in self.files)
+
+    def by_severity(self) -> Counter:
+        return Counter(d.severity for d in self.new_diagnostics)
+
+    def statistics_rows(self) -> list[dict]:
+        """One row per code found: code, rule name, severity, count, and its fixes.
+
+        ``fixable`` counts what ``avalint fix`` repairs in this run (the safe
+        fixes, and the unsafe ones too with ``--unsafe-fixes``), as the summary
+        line does; ``safe_fixes`` and ``unsafe_fixes`` count each kind.
+        """
+        counts: Counter = Counter()
+        fixes: Counter = Counter()
+        first: dict[str, Diagnostic] = {}
+        for d in self.diagnostics:
+            counts[d.code] += 1
+            first.setdefault(d.code, d)
+            if d.fix is not None:
+                fixes[d.code, d.fix.applicability.value] += 1
+        return [
+            {
+                "code": code,
+                "rule": first[code].rule,
+                "severity": first[code].severity.value,
+                "count": count,
+                "fixable": fixes[code, "safe"] + (fixes[code, "unsafe"] if self.unsafe_fixes else 0),
+                "safe_fixes": fixes[code, "safe"],
+                "unsafe_fixes": fixes[code, "unsafe"],
+            }
+            for code, count in sorted(counts.items(), key=lambda item: (-item[1], item[0]))
+        ]
+
+    def uri(self, file: FileReport) -> tuple[str, bool]:
+        """(URI, relative?) of a file: relative to the working directory when it lies below it."""
+        from urllib.parse import quote
+
+        if file.path is None:
+            return quote(os.fsencode(file.file.replace(os.sep, "/"))), True
+        relative = self._below_cwd(file.path)
+        if relative is None:
+            return Path(os.path.abspath(file.path)).as_uri(), False
+        # The name's bytes, percent-encoded: lossless whatever they are (Path.as_uri does the same).
+        return quote(os.fsencode(PurePosixPath(*Path(relative).parts).as_posix())), True
+
+    def relative_path(self, file: FileReport) -> str:
+        """The file's path as ``/``-separated text relative to the working directory, when it can be."""
+        if file.path is None:
+            return file.file
+        relative = self._below_cwd(file.path)
+        return Path(os.path.abspath(file.path) if relative is None else relative).as_posix()
+
+    def _below_cwd(self, path: str) -> str | None:
+        """``path`` relative to the working directory when it lies below it, else None."""
+        absolute = os.path.abspath(path)
+        if not _same_drive(absolute, self.cwd):
+            return None
+        relative = os.path.relpath(absolute, self.cwd)
+        if relative == ".." or relative.startswith(".." + os.sep):
+            return None
+        return relative
+
+
+def _same_drive(a: str, b: str) -> bool:
+    return os.path.splitdrive(a)[0].lower() == os.path.splitdrive(b)[0].lower()
+
+
+def excerpts_for(diagnostics: Iterable[Diagnostic], data: bytes, limit: int = FLOOD_LIMIT) -> dict[int, Excerpt]:
+    """The bytes the text format dumps, for the first ``limit`` findings of each rule.
+
+    Computed where the file's data already is (a worker process), so only the
+    few bytes shown travel back, never the file.
+    """
+    seen: Counter = Counter()
+    found = {}
+    for index, d in enumerate(diagnostics):
+        seen[d.code] += 1
+        if seen[d.code] > limit or d.offset is None:
+            continue
+        start = d.offset - d.offset % DUMP_WIDTH
+        found[index] = Excerpt(start, bytes(data[start : start + DUMP_WIDTH * DUMP_ROWS]))
+    return found
+
+
+def render(output_format: str, report: Report) -> str:
+    module, function = FORMATS[output_format]
+    return getattr(importlib.import_module(module), function)(report)
+
+
+def summary_line(report: Report) -> str:
+    """The closing line of the human formats: the findings, then what the baseline accepted.
+
+    Without files, only the baseline's note: ``check`` warns of no file on standard error.
+    """
+    if not report.files:
+        return baseline_note(report)
+    return findings_line(report) + status_note(report, " ") + baseline_note(report, " ")
+
+
+def status_note(report: Report, lead: str = "") -> str:
+    """How many files could not be checked, and why: "1 file could not be checked: timeout"."""
+    statuses = Counter(file.status for file in report.files if file.status is not None)
+    if not statuses:
+        return ""
+    total = sum(statuses.values())
+    why = ", ".join(status if total == 1 else f"{count} {status}" for status, count in sorted(statuses.items()))
+    return f"{lead}{plural(total, 'file')} could not be checked: {why}."
+
+
+def baseline_note(report: Report, lead: str = "") -> str:
+    """What the baseline accepted and which of its entries are stale (SPEC §8), or nothing."""
+    if report.baseline is None or not (report.accepted or report.stale):
+        return ""
+    parts = []
+    if report.accepted:
+        shown = "shown as accepted" if report.show_accepted else "not shown (--show-accepted shows them)"
+        parts.append(f"{plural(report.accepted, 'finding')} accepted by {report.baseline}, {shown}.")
+    if report.stale == 1:
+        parts.append("1 baseline entry is stale (its finding is gone): `avalint check --prune-baseline` removes it.")
+    elif report.stale:
+        parts.append(
+            f"{report.stale} baseline entries are stale (their findings are gone): "
+            "`avalint check --prune-baseline` removes them."
+        )
+    return lead + " ".join(parts)
+
+
+def findings_line(report: Report) -> str:
+    """Counts by severity, files, and what ``fix`` can do."""
+    files = sum(1 for file in report.files if file.status is None)
+    total = report.count()
+    if total == 0 and files < len(report.files):
+        return f"No findings in the {plural(files, 'file')} checked."
+    if total == 0:
+        return f"All checks passed ({plural(files, 'file')} checked)."
+    levels = report.by_severity()
+    order = (Severity.ERROR, Severity.WARNING, Severity.INFO)
+    parts = [plural(levels[level], level.value) for level in order if levels[level]]
+    with_findings = sum(1 for file in report.files if file.new)
+    line = f"Found {plural(total, 'finding')} ({', '.join(parts)}) in {with_findings} of {plural(files, 'file')}."
+    return line + fixable_note(report.diagnostics, report.unsafe_fixes)
+
+
+def fixable_note(diagnostics: Iterable[Diagnostic], unsafe_fixes: bool) -> str:
+    """How many findings ``avalint fix`` repairs, by kind of fix (empty when none).
+
+    ``fix`` counts what it held back the same way (findings with an unsafe fix).
+    """
+    kinds = Counter(d.fix.applicability.value for d in diagnostics if d.fix is not None)
+    safe, unsafe = kinds["safe"], kinds["unsafe"]
+    if unsafe_fixes and safe + unsafe:
+        return f" {safe + unsafe} fixable with `avalint fix --unsafe-fixes`."
+    if safe and unsafe:
+        return f" {safe} fixable with `avalint fix` (safe fixes); {unsafe} more with `avalint fix --unsafe-fixes`."
+    if safe:
+        return f" {safe} fixable with `avalint fix`."
+    if unsafe:
+        return f" {unsafe} fixable with `avalint fix --unsafe-fixes`."
+    return ""
+
+
+_ESCAPED = {
+    # C0 and C1 controls (ESC starts terminal sequences), as \xNN
+    **{i: f"\\x{i:02x}" for i in (*range(0x20), *range(0x7F, 0xA0))},
+    # bidirectional formatting (U+202E turns "cod.exe" around) and other invisible marks, as \uNNNN
+    **{
+        i: f"\\u{i:04x}"
+        for i in (0x061C, *range(0x200B, 0x2010), *range(0x202A, 0x202F), *range(0x2066, 0x206A), 0xFEFF)
+    },
+    # a file name's bytes that are not UTF-8 (os.fsdecode makes them U+DC80-U+DCFF), as the bytes \xNN
+    **{i: f"\\x{i - 0xDC00:02x}" for i in range(0xDC80, 0xDD00)},
+    # any other lone surrogate, which no output encoding takes
+    **{i: f"\\u{i:04x}" for i in (*range(0xD800, 0xDC80), *range(0xDD00, 0xE000))},
+}
+
+
+def printable(text: str) -> str:
+    """``text`` safe to show: controls, invisible bidirectional marks and undecodable bytes escaped.
+
+    The one escaping of every human format (text, concise, github, ``info``,
+    ``fix``'s notes): a file name can neither drive the terminal or the CI log
+    nor fail the output's encoding, and it reads back as the bytes it is.
+    """
+    return text.translate(_ESCAPED)

@@ -1,0 +1,45 @@
+"""The ``gitlab`` format: GitLab Code Quality JSON (a code-climate subset).
+
+One array; each finding is ``{description, check_name, fingerprint, severity,
+location: {path, lines: {begin: 1}}}``. ``severity`` maps error to
+``major``, warning to ``minor`` and info to ``info``. ``fingerprint`` is the
+SHA-256 of the file's path and the finding's own fingerprint (SPEC §8: unique
+within a file), so it is unique across the report; GitLab compares reports by
+it to tell new findings from fixed ones. Accepted findings are left out, or
+with ``--show-accepted`` included with "(accepted)" in their description.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+from avalint.core.diagnostics import Severity
+from avalint.reporting.reporters import Report
+
+SEVERITY = {Severity.ERROR: "major", Severity.WARNING: "minor", Severity.INFO: "info"}
+
+
+def issues(report: Report) -> list[dict]:
+    found = []
+    seen: set[str] = set()
+    for file in report.files:
+        path = report.relative_path(file)
+        for index, (d, own) in enumerate(zip(file.diagnostics, file.fingerprint_list(), strict=False)):
+            digest = hashlib.sha256(f"{path}\0{own}".encode("utf-8", "surrogateescape")).hexdigest()
+            while digest in seen:  # the same path twice in one run: still one fingerprint each
+                digest = hashlib.sha256(digest.encode()).hexdigest()
+            seen.add(digest)
+            accepted = " (accepted)" if index in file.accepted else ""
+            found.append({
+                "description": f"{d.code} {d.rule}{accepted}: {d.message}",
+                "check_name": d.code,
+                "fingerprint": digest,
+                "severity": SEVERITY[d.severity],
+                "location": {"path": path, "lines": {"begin": 1}},
+            })
+    return found
+
+
+def render(report: Report) -> str:
+    return json.dumps(issues(report), indent=2) + "\n"
