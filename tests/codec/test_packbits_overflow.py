@@ -17,11 +17,11 @@ from pathlib import Path
 
 import pytest
 
-SOURCE = Path(__file__).resolve().parents[2] / "avalint" / "codec" / "_packbits.c"
+SOURCE = Path(__file__).resolve().parents[2] / "avalint" / "format" / "codec" / "_packbits.c"
 COMPILER = shutil.which(sysconfig.get_config_var("CC").split()[0] if sysconfig.get_config_var("CC") else "cc")
 
 needs_compiler = pytest.mark.skipif(
-    COMPILER is None or not SOURCE.exists(),
+    COMPILER is None,
     reason="no C compiler: the extension cannot be built here, so avalint runs on its Python fallback",
 )
 
@@ -51,6 +51,7 @@ print("ok")
 @pytest.fixture(scope="module")
 def trapping_build(tmp_path_factory) -> Path:
     assert COMPILER is not None  # needs_compiler skips the tests otherwise
+    assert SOURCE.is_file(), f"the extension's source moved: {SOURCE}"
     directory = tmp_path_factory.mktemp("packbits-ubsan")
     target = directory / f"_packbits{sysconfig.get_config_var('EXT_SUFFIX')}"
     subprocess.run(
