@@ -82,7 +82,7 @@ def loads(data: BytesLike, *, max_texture_pixels: int = _MAX_TEXTURE_PIXELS) -> 
     """
     from avalint.api import check_int, is_bytes_like
     from avalint.core.errors import ArgumentError
-    from avalint.format.codec.decode import loads as _loads
+    from avalint.format.decode import loads as _loads
 
     if not is_bytes_like(data):
         raise ArgumentError(f"data: loads() takes bytes, not {type(data).__name__}; load() takes a path or a file")
@@ -112,8 +112,8 @@ def dumps(model: Model, *, partial: bool = False) -> bytes:
     are not patch indices, bones out of pre-order.
     """
     from avalint.api import check_bool
-    from avalint.format.codec.encode import dumps as _dumps
-    from avalint.format.codec.encode import validate
+    from avalint.format.encode import dumps as _dumps
+    from avalint.format.encode import validate
 
     check_bool("partial", partial)
     validate(model, partial=partial)

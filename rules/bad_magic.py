@@ -25,16 +25,12 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Severity
+from avalint.format import codes
 
-RULE = Rule(
-    code="AVA101",
-    name="bad-magic",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.BAD_MAGIC,
     fix_applicability=None,
     summary="the first byte is not `B`; decoding goes on as if it were",
-    partial_decoding=True,
-    from_anomalies=True,
 )
 
 

@@ -27,19 +27,17 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import replace
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
+from avalint.format import codes
 from avalint.format.model import Model
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA501",
-    name="bone-flag-value",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.BONE_FLAG_VALUE,
     fix_applicability=Applicability.SAFE,
     summary="a progeny or sibling flag other than 0 or 1",
     fix_summary="write the flag as 1",
-    from_anomalies=True,
 )
 
 

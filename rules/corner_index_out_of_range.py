@@ -26,11 +26,11 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.core.wording import plural
 from avalint.format.model import Model
-from avalint.repair import edit
 
 RULE = Rule(
     code="AVA201",

@@ -27,17 +27,12 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Severity
+from avalint.format import codes
 
-RULE = Rule(
-    code="AVA104",
-    name="count-out-of-range",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.COUNT_OUT_OF_RANGE,
     fix_applicability=None,
     summary="a count or size is negative or needs more bytes than remain; decoding stops there",
-    partial_decoding=True,
-    stops_decoding=True,
-    from_anomalies=True,
 )
 
 

@@ -34,12 +34,12 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from avalint.analysis import edit
 from avalint.analysis.facts import EDGE_INTERIOR, format_number, format_point
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.codec import layout as L
 from avalint.format.model import Model
-from avalint.repair import edit
 
 RULE = Rule(
     code="AVA211",

@@ -22,19 +22,17 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
+from avalint.format import codes
 from avalint.format.model import Model
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA105",
-    name="end-id-mismatch",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.END_ID_MISMATCH,
     fix_applicability=Applicability.SAFE,
     summary="the end id differs from the header id",
     fix_summary="rewrite the end id to equal the header id",
-    from_anomalies=True,
 )
 
 

@@ -31,20 +31,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+from avalint.analysis import edit
 from avalint.analysis.facts import repack_losses
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
+from avalint.format import codes
 from avalint.format.model import Model
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA302",
-    name="rle-noop",
-    severity=Severity.WARNING,
+RULE = Rule.decoded(
+    codes.RLE_NOOP,
     fix_applicability=Applicability.SAFE,
     summary="the −128 no-op control byte is used",
     fix_summary="re-pack the texture without no-ops",
-    from_anomalies=True,
 )
 
 

@@ -28,12 +28,12 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.core.wording import plural
 from avalint.format.codec import rle
 from avalint.format.model import Model
-from avalint.repair import edit
 
 RULE = Rule(
     code="AVA307",

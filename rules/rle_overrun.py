@@ -32,19 +32,17 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
+from avalint.format import codes
 from avalint.format.model import Anomaly, Model, Texture
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA301",
-    name="rle-overrun",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.RLE_OVERRUN,
     fix_applicability=Applicability.SAFE,
     summary="a packet runs past its channel row",
     fix_summary="re-pack the texture row by row from its continuous-stream reading",
-    from_anomalies=True,
 )
 
 

@@ -28,20 +28,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+from avalint.analysis import edit
 from avalint.analysis.facts import repack_losses
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
+from avalint.format import codes
 from avalint.format.model import Model
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA304",
-    name="rle-slack",
-    severity=Severity.WARNING,
+RULE = Rule.decoded(
+    codes.RLE_SLACK,
     fix_applicability=Applicability.UNSAFE,
     summary="bytes are left in the chunk after the last channel row",
     fix_summary="drop the slack and re-pack the texture",
-    from_anomalies=True,
 )
 
 

@@ -33,21 +33,19 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+from avalint.analysis import edit
 from avalint.analysis.facts import repack_losses
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
 from avalint.core.wording import plural
+from avalint.format import codes
 from avalint.format.model import Model
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA303",
-    name="rle-truncated",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.RLE_TRUNCATED,
     fix_applicability=Applicability.UNSAFE,
     summary="the data ends before every channel row is complete",
     fix_summary="pad the missing pixels with zero and re-pack the texture",
-    from_anomalies=True,
 )
 
 

@@ -28,19 +28,17 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
+from avalint.format import codes
 from avalint.format.model import Model, Patches
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA305",
-    name="texture-dimensions",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.TEXTURE_DIMENSIONS,
     fix_applicability=Applicability.UNSAFE,
     summary="width or height negative, or exactly one of them zero",
     fix_summary="drop the texture (the patch becomes untextured)",
-    from_anomalies=True,
 )
 
 

@@ -27,16 +27,15 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Severity
+from avalint.format import codes
 from avalint.format.codec import layout as L
 
-RULE = Rule(
-    code="AVA306",
-    name="texture-too-large",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.TEXTURE_TOO_LARGE,
     fix_applicability=None,
     summary="width × height exceeds `max-texture-pixels`; the chunk is skipped undecoded",
     options=("max-texture-pixels",),
+    from_anomalies=False,
 )
 
 _ADVICE = "; shrink the texture, or raise max-texture-pixels if it is meant to be this large"

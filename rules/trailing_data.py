@@ -28,19 +28,17 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Applicability, Severity
+from avalint.core.diagnostics import Applicability
+from avalint.format import codes
 from avalint.format.model import Model
-from avalint.repair import edit
 
-RULE = Rule(
-    code="AVA106",
-    name="trailing-data",
-    severity=Severity.WARNING,
+RULE = Rule.decoded(
+    codes.TRAILING_DATA,
     fix_applicability=Applicability.UNSAFE,
     summary="bytes after the end id",
     fix_summary="drop the bytes after the end id",
-    from_anomalies=True,
 )
 
 

@@ -28,17 +28,12 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Severity
+from avalint.format import codes
 
-RULE = Rule(
-    code="AVA103",
-    name="unexpected-eof",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.UNEXPECTED_EOF,
     fix_applicability=None,
     summary="the file ends inside a field; names the field and the missing byte count",
-    partial_decoding=True,
-    stops_decoding=True,
-    from_anomalies=True,
 )
 
 

@@ -24,16 +24,12 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from avalint.analysis.rule import Context, Problem, Rule, problems_from_anomalies
-from avalint.core.diagnostics import Severity
+from avalint.format import codes
 
-RULE = Rule(
-    code="AVA102",
-    name="unsupported-version",
-    severity=Severity.ERROR,
+RULE = Rule.decoded(
+    codes.UNSUPPORTED_VERSION,
     fix_applicability=None,
     summary="version ≠ 1; decoding goes on with the v1 layout",
-    partial_decoding=True,
-    from_anomalies=True,
 )
 
 

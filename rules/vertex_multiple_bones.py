@@ -29,10 +29,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from avalint.analysis import edit
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.model import Model
-from avalint.repair import edit
 
 RULE = Rule(
     code="AVA504",

@@ -1,16 +1,16 @@
-"""avalint.repair.edit: pure model transformations (inputs untouched, indices renumbered everywhere)."""
+"""avalint.analysis.edit: pure model transformations (inputs untouched, indices renumbered everywhere)."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from avalint.analysis import edit
 from avalint.format import samples
 from avalint.format.codec import layout as L
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
-from avalint.repair import edit
 
 
 def decoded(model):

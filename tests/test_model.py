@@ -40,7 +40,7 @@ def test_the_model_holds_data_and_never_reaches_back_into_the_decoder():
     tree = ast.parse(Path(avalint.format.model.__file__).read_text(encoding="utf-8"))
     imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
     imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
-    assert "avalint.format.codec.decode" not in imported
+    assert "avalint.format.decode" not in imported
     # A 1 x 1 texture with two bytes of slack after its last channel row (AVA304): its pixels and findings.
     code = (
         "import sys\n"
@@ -48,7 +48,7 @@ def test_the_model_holds_data_and_never_reaches_back_into_the_decoder():
         "texture = m.Texture(1, 1, b'\\x00\\x01\\x00\\x02\\x00\\x03\\x00\\x04\\x00\\x05')\n"
         "model = m.Model([(0, 0, 0)] * 4, m.Patches([[0, 1, 2, 3]], textures={0: texture}))\n"
         "print(texture.pixels.tolist(), [a.code for a in model.anomalies],\n"
-        "      'avalint.format.codec.decode' in sys.modules)\n"
+        "      'avalint.format.decode' in sys.modules)\n"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.stdout.split() == ["[[[1,", "2,", "3,", "4]]]", "['AVA304']", "False"], result.stderr

@@ -189,7 +189,7 @@ def test_a_rule_from_anomalies_reports_exactly_the_decoders_anomalies_of_its_cod
     file, each such rule's findings are the anomalies of its code, one each, at their pointers."""
     from pathlib import Path
 
-    from avalint.format.codec.decode import loads
+    from avalint.format.decode import loads
 
     flagged = sorted(code for code, entry in CATALOG.items() if entry.rule.from_anomalies)
     assert "AVA105" in flagged and "AVA307" not in flagged and "AVA306" not in flagged
@@ -209,8 +209,8 @@ def test_a_rule_from_anomalies_reports_exactly_the_decoders_anomalies_of_its_cod
 def test_the_engine_skips_a_rule_from_anomalies_only_when_its_code_is_not_recorded(monkeypatch):
     model = samples.cube()
     model.end_id = b"XXXX"
-    from avalint.format.codec.decode import loads
-    from avalint.format.codec.encode import dumps
+    from avalint.format.decode import loads
+    from avalint.format.encode import dumps
 
     decoded = loads(dumps(model))
     called = []

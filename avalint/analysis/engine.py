@@ -193,7 +193,7 @@ class Contents:
 
 def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
     """Decode and check; given ``Contents``, the bytes are let go once decoded."""
-    from avalint.format.codec.decode import loads
+    from avalint.format.decode import loads
 
     settings = settings or Settings.default()
     limit = settings.options.max_texture_pixels

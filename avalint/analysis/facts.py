@@ -34,6 +34,7 @@ from typing import Any, Generic, TypeVar, overload
 import numpy as np
 
 from avalint.core.wording import quoted_name
+from avalint.format import codes
 from avalint.format.codec import layout as L
 
 _EDGE_START = np.array([a for a, _ in L.EDGE_CORNERS])
@@ -127,11 +128,11 @@ def repack_losses(texture) -> frozenset[str]:
         return frozenset()
     losses = set()
     if len(scan.overruns):
-        losses.add("AVA301")
+        losses.add(codes.RLE_OVERRUN.code)
     if scan.truncated_offset is not None:
-        losses.add("AVA303")
+        losses.add(codes.RLE_TRUNCATED.code)
     if scan.slack:
-        losses.add("AVA304")
+        losses.add(codes.RLE_SLACK.code)
     return frozenset(losses)
 
 

@@ -11,6 +11,7 @@ from typing import Protocol
 
 from avalint.analysis.rule import Context, FixFunction, Problem, Rule
 from avalint.core.errors import RegistryError
+from avalint.format.codes import DECODE_FAILURES, DECODE_STOPS
 
 
 class RuleModule(Protocol):
@@ -48,8 +49,9 @@ class RuleEntry:
 
 @lru_cache(maxsize=1)
 def rules() -> dict[str, RuleEntry]:
-    """Every rule, by code, in code order."""
-    import avalint.rules as package
+    """Every rule, by code, in code order: each module of the rules package that defines ``RULE``."""
+    # The rule modules are found at run time (the repository's rules/ folder, installed as avalint.rules).
+    package = importlib.import_module("avalint.rules")
 
     found: dict[str, RuleEntry] = {}
     for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda i: i.name):
@@ -67,16 +69,14 @@ def rules() -> dict[str, RuleEntry]:
     return dict(sorted(found.items()))
 
 
-@lru_cache(maxsize=1)
 def decode_failures() -> frozenset[str]:
-    """The codes whose finding means a file does not decode fully (``Rule.partial_decoding``)."""
-    return frozenset(code for code, entry in rules().items() if entry.rule.partial_decoding)
+    """The codes whose finding means a file does not decode fully (``avalint.format.codes``)."""
+    return DECODE_FAILURES
 
 
-@lru_cache(maxsize=1)
 def decode_stops() -> frozenset[str]:
-    """The codes at whose finding decoding stops (``Rule.stops_decoding``)."""
-    return frozenset(code for code, entry in rules().items() if entry.rule.stops_decoding)
+    """The codes at whose finding decoding stops (``avalint.format.codes``)."""
+    return DECODE_STOPS
 
 
 def unreadable_rule() -> RuleEntry:

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 
 from avalint.analysis.options import OPTIONS, Options
 from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.codes import CODES, Code
 from avalint.format.model import Anomaly, Model
 
 if TYPE_CHECKING:
@@ -68,7 +69,22 @@ class Rule:
     # with none of them recorded it has nothing to report, and the engine does not run it.
     from_anomalies: bool = False
 
+    @classmethod
+    def decoded(cls, entry: Code, **declared: Any) -> Rule:
+        """The rule of a code the decoder reports: code, name, severity and how decoding goes on from its
+        entry in ``avalint.format.codes``, the rest as declared (its findings are the decoder's, by default)."""
+        declared.setdefault("from_anomalies", True)
+        return cls(
+            code=entry.code, name=entry.name, severity=entry.severity,
+            partial_decoding=entry.partial_decoding, stops_decoding=entry.stops_decoding, **declared,
+        )
+
     def __post_init__(self) -> None:
+        entry = CODES.get(self.code)
+        if entry is not None and (entry.name, entry.severity, entry.partial_decoding, entry.stops_decoding) != (
+            self.name, self.severity, self.partial_decoding, self.stops_decoding
+        ):
+            raise ValueError(f"{self.code} is a decoder code: build its rule with Rule.decoded(codes entry)")
         unknown = [key for key in self.options if key not in OPTIONS]
         if unknown:
             raise ValueError(f"{self.code} names unknown options {unknown}; avalint.analysis.options declares them")

@@ -75,7 +75,7 @@ def open_baseline(run, choice):
     from avalint.reporting.baseline import BaselineError, open_for
 
     try:
-        return open_for(run, choice)
+        return open_for(run.config.baseline, run.project_root, choice)
     except BaselineError as error:
         raise Failure(str(error)) from None
 

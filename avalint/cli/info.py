@@ -74,7 +74,7 @@ def budget_rows(model, options) -> list[dict]:
 
 def summarize(data: bytes, file: str, options: Options | None = None) -> dict[str, Any]:
     """Everything ``info`` reports, as JSON-ready data (budgets under ``options``, default: none set)."""
-    from avalint.format.codec.decode import loads
+    from avalint.format.decode import loads
 
     model = loads(data)
     textures, bones, anomalies = _textures(model), _bones(model), _anomalies(model)

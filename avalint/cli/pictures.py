@@ -79,7 +79,7 @@ class Loaded:
 def load(file: str, common: CommonOptions, findings: bool = True) -> Loaded:
     """Read ``file`` (``-``: standard input), decode it and, if asked, check it; ``Failure`` if unreadable."""
     from avalint.analysis.engine import check_model
-    from avalint.format.codec.decode import loads
+    from avalint.format.decode import loads
 
     run = resolve(common)
     source = run.sources([file])[0]

@@ -1,22 +1,35 @@
-"""The words of what the decoder saw: one table from code to message (AVA101–AVA106, AVA301–AVA306, AVA501).
+"""The words of what the decoder saw (AVA101–AVA106, AVA301–AVA306, AVA501).
 
 The decoder and the texture scans record numbers, not sentences: each
 ``Anomaly`` carries its pointer, its offsets and its ``details`` (the data its
 rule reports), plus ``context``, the few numbers only the wording uses (a
-packet's place in its chunk, a texture's size). ``message(anomaly)`` says it
-in words, as glTF-Validator's ``errors.dart`` keeps every issue's message in
-one place; the field a message names is read from the pointer.
+packet's place in its chunk, a texture's size). Each function here says one
+code's finding in words; the table of codes (``avalint.format.codes``) names
+the function of each code, as glTF-Validator's ``errors.dart`` keeps every
+issue's message in one place. The field a message names is read from the pointer.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import TYPE_CHECKING
+from collections.abc import Mapping
+from typing import Any, Protocol
 
 from avalint.core.wording import plural
 
-if TYPE_CHECKING:
-    from avalint.format.codec.anomaly import Anomaly
+
+class Anomaly(Protocol):
+    """What a message reads of a decoder anomaly (``avalint.format.codec.anomaly.Anomaly``)."""
+
+    @property
+    def code(self) -> str: ...
+    @property
+    def pointer(self) -> str: ...
+    @property
+    def offset(self) -> int | None: ...
+    @property
+    def details(self) -> Mapping[str, Any]: ...
+    @property
+    def context(self) -> Mapping[str, Any]: ...
 
 
 def _are(count: int) -> str:
@@ -61,15 +74,15 @@ def _index(pointer: str) -> str:
     return pointer.split("/")[2]
 
 
-def _bad_magic(a: Anomaly) -> str:
+def bad_magic(a: Anomaly) -> str:
     return f"the first byte is 0x{a.details['value']:02x}, not 0x42 ('B'): this is not an AVA file, or a damaged one"
 
 
-def _version(a: Anomaly) -> str:
+def version(a: Anomaly) -> str:
     return f"the version is {a.details['value']}; only version 1 is defined (read on as version 1)"
 
 
-def _eof(a: Anomaly) -> str:
+def eof(a: Anomaly) -> str:
     d = a.details
     have = d["available"]
     return (
@@ -78,7 +91,7 @@ def _eof(a: Anomaly) -> str:
     )
 
 
-def _count(a: Anomaly) -> str:
+def count(a: Anomaly) -> str:
     if a.pointer.startswith("/patches/"):
         return _texture_size(a)
     if a.pointer.startswith("/bones/"):
@@ -111,16 +124,16 @@ def _bone_count(a: Anomaly) -> str:
     return f"bone {_index(a.pointer)} lists {plural(count, 'vertex', 'vertices')}, but {short}"
 
 
-def _end_id(a: Anomaly) -> str:
+def end_id(a: Anomaly) -> str:
     return f"the end id is {a.details['end_id']}, but the header id is {a.details['header_id']}; they must match"
 
 
-def _trailing(a: Anomaly) -> str:
+def trailing(a: Anomaly) -> str:
     count = a.details["count"]
     return f"{plural(count, 'byte')} {'follows' if count == 1 else 'follow'} the end id; nothing may follow it"
 
 
-def _overrun(a: Anomaly) -> str:
+def overrun(a: Anomaly) -> str:
     d = a.details
     return (
         f"a packet at chunk offset {a.context['packet']} of the texture of patch {d['patch']} runs "
@@ -129,7 +142,7 @@ def _overrun(a: Anomaly) -> str:
     )
 
 
-def _noop(a: Anomaly) -> str:
+def noop(a: Anomaly) -> str:
     d = a.details
     return (
         f"the texture of patch {d['patch']} uses the -128 no-op control byte {plural(d['count'], 'time')}, "
@@ -137,7 +150,7 @@ def _noop(a: Anomaly) -> str:
     )
 
 
-def _truncated(a: Anomaly) -> str:
+def truncated(a: Anomaly) -> str:
     d = a.details
     row, missing = d["rows_complete"], d["missing"]
     y, channel = a.pointer.split("/")[-2:]
@@ -147,7 +160,7 @@ def _truncated(a: Anomaly) -> str:
     )
 
 
-def _slack(a: Anomaly) -> str:
+def slack(a: Anomaly) -> str:
     slack = a.details["slack"]
     return (
         f"{plural(slack, 'byte')} {_are(slack)} left in the texture chunk of patch {a.details['patch']} "
@@ -155,7 +168,7 @@ def _slack(a: Anomaly) -> str:
     )
 
 
-def _dimensions(a: Anomaly) -> str:
+def dimensions(a: Anomaly) -> str:
     d = a.details
     return (
         f"the texture of patch {d['patch']} is {d['width']} x {d['height']}: dimensions must both be positive "
@@ -163,7 +176,7 @@ def _dimensions(a: Anomaly) -> str:
     )
 
 
-def _too_large(a: Anomaly) -> str:
+def too_large(a: Anomaly) -> str:
     d = a.details
     return (
         f"the texture of patch {d['patch']} is {d['width']} x {d['height']} = {d['width'] * d['height']} pixels, "
@@ -172,28 +185,6 @@ def _too_large(a: Anomaly) -> str:
     )
 
 
-def _flag(a: Anomaly) -> str:
+def flag(a: Anomaly) -> str:
     d = a.details
     return f"the {d['flag']} flag of bone {d['bone']} is {d['value']}; flags are 0 or 1 (read as 1)"
-
-
-MESSAGES: dict[str, Callable[[Anomaly], str]] = {
-    "AVA101": _bad_magic,
-    "AVA102": _version,
-    "AVA103": _eof,
-    "AVA104": _count,
-    "AVA105": _end_id,
-    "AVA106": _trailing,
-    "AVA301": _overrun,
-    "AVA302": _noop,
-    "AVA303": _truncated,
-    "AVA304": _slack,
-    "AVA305": _dimensions,
-    "AVA306": _too_large,
-    "AVA501": _flag,
-}
-
-
-def message(anomaly: Anomaly) -> str:
-    """What ``anomaly`` says, in words."""
-    return MESSAGES[anomaly.code](anomaly)

@@ -18,7 +18,10 @@ from numpy.typing import ArrayLike
 
 from avalint.core.errors import ModelError, TextureError, UnknownNameError
 from avalint.format.codec import layout as L
+from avalint.format.codec import rle
 from avalint.format.codec.anomaly import Anomaly as Anomaly
+from avalint.format.codec.texture import decode_pixels, texture_anomalies
+from avalint.format.codes import DECODE_FAILURES, DECODE_STOPS
 
 if TYPE_CHECKING:
     from avalint.format.codec.rle import TextureScan
@@ -110,8 +113,6 @@ class Texture:
     def chunk(self) -> bytes:
         """The RLE data to write: as stored, or the canonical packing of the pixels."""
         if self._chunk is None:
-            from avalint.format.codec import rle
-
             self._chunk = rle.encode_rows(rle.pixels_to_planes(self.pixels))
         return self._chunk
 
@@ -119,8 +120,6 @@ class Texture:
     def scan(self) -> TextureScan | None:
         """The validation scan of the stored chunk (``rle.TextureScan``), or None."""
         if self._scan is None and self._chunk is not None and self.decodable:
-            from avalint.format.codec import rle
-
             self._scan = rle.scan(self._chunk, self.width, self.height)
         return self._scan
 
@@ -147,8 +146,6 @@ class Texture:
                     f"but its {len(chunk)} bytes of RLE data can yield at most "
                     f"{L.RLE_MAX_EXPANSION * len(chunk)} (R12); it is not decoded"
                 )
-            from avalint.format.codec.texture import decode_pixels
-
             scan = self.scan
             assert scan is not None  # a stored chunk of decodable dimensions is scanned
             self._pixels = _frozen(decode_pixels(chunk, self.width, self.height, scan))
@@ -593,26 +590,17 @@ class Model:
     @property
     def complete(self) -> bool:
         """False when decoding stopped or the header was wrong (AVA101–AVA104)."""
-        from avalint.analysis.registry import decode_failures
-
-        failures = decode_failures()
-        return not any(a.code in failures for a in self.decoder_anomalies)
+        return not any(a.code in DECODE_FAILURES for a in self.decoder_anomalies)
 
     @property
     def stopped(self) -> bool:
         """Decoding stopped before the end of the file (AVA103, AVA104)."""
-        from avalint.analysis.registry import decode_stops
-
-        stops = decode_stops()
-        return any(a.code in stops for a in self.decoder_anomalies)
+        return any(a.code in DECODE_STOPS for a in self.decoder_anomalies)
 
     @property
     def decode_failures(self) -> list[Anomaly]:
         """The decoder's anomalies that say the file does not decode fully (AVA101–AVA104), in file order."""
-        from avalint.analysis.registry import decode_failures
-
-        failures = decode_failures()
-        return [a for a in self.decoder_anomalies if a.code in failures]
+        return [a for a in self.decoder_anomalies if a.code in DECODE_FAILURES]
 
     @property
     def texture_anomalies(self) -> list[Anomaly]:
@@ -621,8 +609,6 @@ class Model:
         Recomputed when a texture is replaced or removed (a repacked texture
         has no stored chunk, hence none of its old findings).
         """
-        from avalint.format.codec.texture import texture_anomalies
-
         textures = tuple(self.patches.textures.items())
         cached = self.__dict__.get("_texture_anomalies")
         if cached is None or not _same_textures(cached[0], textures):

@@ -207,7 +207,7 @@ class _Fixing:
         self.diagnostics_before: tuple[Diagnostic, ...] | None = None  # with a store: of the original
 
     def decode(self, data: bytes) -> Model:
-        from avalint.format.codec.decode import loads
+        from avalint.format.decode import loads
 
         return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
 
@@ -263,7 +263,7 @@ class _Encoding:
         self.size, self.digest = 0, hashlib.sha256()
 
     def __iter__(self) -> Iterator[bytes | memoryview]:
-        from avalint.format.codec.encode import sections
+        from avalint.format.encode import sections
 
         self.size, self.digest = 0, hashlib.sha256()
         try:

@@ -39,7 +39,7 @@ import numpy as np
 from avalint.analysis.registry import decode_failures, decode_stops
 from avalint.core.errors import VerificationError
 from avalint.format.codec import layout as L
-from avalint.format.codec.decode import loads
+from avalint.format.decode import loads
 from avalint.format.model import Anomaly, Bone, Layout, Model
 
 if TYPE_CHECKING:
@@ -257,7 +257,7 @@ def _closing_flags(model: Model, kept: int) -> list[tuple[int, int]]:
     A stored flag is kept while it says what the closed tree says (R13: any
     non-zero value is 1); a flag promising a record that was dropped becomes 0.
     """
-    from avalint.format.codec.encode import bone_flags
+    from avalint.format.encode import bone_flags
 
     bones = model.bones[:kept]
     return [

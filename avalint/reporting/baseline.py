@@ -41,12 +41,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from avalint.analysis.registry import decode_stops, rules, unreadable_rule
 from avalint.core.diagnostics import Diagnostic
 from avalint.core.errors import Error
 from avalint.reporting.fingerprint import fingerprints
 
 if TYPE_CHECKING:
-    from avalint.cli.common import Run
     from avalint.reporting.reporters import FileReport
 
 FORMAT = 1
@@ -317,9 +317,10 @@ class Choice:
     show_accepted: bool = False
 
 
-def open_for(run: Run, choice: Choice) -> Baseline | None:
+def open_for(configured: Path | None, project_root: Path, choice: Choice) -> Baseline | None:
     """The baseline a run uses (None with ``--no-baseline``); ``BaselineError`` when it is not valid.
 
+    ``configured`` is the configuration's ``baseline`` setting, relative to ``project_root``.
     The configured file counts only when it exists (a configuration may name it
     before ``--write-baseline`` creates it); one named by ``--baseline`` must
     exist unless it is being written.
@@ -333,7 +334,7 @@ def open_for(run: Run, choice: Choice) -> Baseline | None:
         raise BaselineError(
             "--write-baseline records every finding, --prune-baseline only drops stale entries: use one"
         )
-    path, named = locate(choice.path, run.config.baseline, run.project_root)
+    path, named = locate(choice.path, configured, project_root)
     return load(path, required=named and not choice.write)
 
 
@@ -347,11 +348,7 @@ def checked_codes(report: FileReport, selected: frozenset[str]) -> frozenset[str
     if report.size is None:
         if report.path is not None and not os.path.lexists(report.path):
             return selected
-        from avalint.analysis.registry import unreadable_rule
-
         return selected & {unreadable_rule().code}
-    from avalint.analysis.registry import decode_stops, rules
-
     if decode_stops().isdisjoint(d.code for d in report.diagnostics):
         return selected
 

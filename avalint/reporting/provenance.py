@@ -20,7 +20,7 @@ UNREADABLE = "unreadable"
 
 def summary(data: bytes, max_texture_pixels: int) -> tuple[dict, bool]:
     """The ``info`` counts of a file and whether its decoding stopped early (AVA103, AVA104)."""
-    from avalint.format.codec.decode import loads
+    from avalint.format.decode import loads
 
     model = loads(data, max_texture_pixels=max_texture_pixels)
     counts = {

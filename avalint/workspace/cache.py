@@ -35,6 +35,7 @@ from __future__ import annotations
 import errno
 import hashlib
 import hmac
+import importlib.util
 import json
 import os
 import re
@@ -79,12 +80,10 @@ def content_hash(data: bytes) -> str:
 
 def source_fingerprint() -> str:
     """Size and mtime of every module of avalint and its rules: changes whenever the code does."""
-    import avalint
-    import avalint.rules
-
     digest = hashlib.blake2b(digest_size=16)
-    for package in (avalint, avalint.rules):
-        for folder in package.__path__:
+    for package in ("avalint", "avalint.rules"):
+        spec = importlib.util.find_spec(package)
+        for folder in (spec.submodule_search_locations or []) if spec is not None else []:
             for directory, subdirectories, names in os.walk(folder):
                 subdirectories[:] = sorted(d for d in subdirectories if d != "__pycache__")
                 for name in sorted(names):

@@ -15,8 +15,7 @@ import pytest
 
 import avalint
 from avalint.analysis.engine import check_bytes
-from avalint.format import samples
-from avalint.format.codec import decode
+from avalint.format import decode, samples
 from avalint.format.model import Bone
 
 COUNT = 5_000

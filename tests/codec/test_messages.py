@@ -1,4 +1,4 @@
-"""The decoder records numbers; one table words them (avalint/format/messages.py).
+"""The decoder records numbers; one table of codes words them (avalint/format/codes.py).
 
 The corpus goldens hold code, pointer and offset only, so the words of each
 decoder-reported finding are pinned here, one corpus file a shape of message.
@@ -11,8 +11,10 @@ import pytest
 
 import avalint
 from avalint.analysis.registry import rules
-from avalint.format import messages
-from avalint.format.codec import decode, texture
+from avalint.analysis.rule import Rule
+from avalint.core.diagnostics import Severity
+from avalint.format import codes, decode
+from avalint.format.codec import texture
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus" / "invalid"
 
@@ -69,8 +71,21 @@ def test_each_decoder_finding_is_worded_from_what_was_recorded(name, pointer):
 def test_the_table_words_every_code_the_decoder_reports_and_the_decoder_words_none():
     reported = {code for code, entry in rules().items() if "anomalies(" in Path(entry.module.__file__).read_text()}
     pinned = {a.code for name, _ in WORDS for a in avalint.load(CORPUS / f"{name}.ava").anomalies}
-    assert set(messages.MESSAGES) == reported == pinned
+    assert set(codes.CODES) == reported == pinned
     for module in (decode, texture):
         tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
         imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) for alias in node.names}
         assert "plural" not in imported, f"{module.__name__} words a message"
+
+
+def test_a_decoder_code_is_declared_once_and_its_rule_takes_it_from_the_table():
+    # Name, severity and how decoding goes on come from avalint.format.codes for the rule too.
+    for code, entry in codes.CODES.items():
+        rule = rules()[code].rule
+        assert (rule.name, rule.severity, rule.partial_decoding, rule.stops_decoding) == (
+            entry.name, entry.severity, entry.partial_decoding, entry.stops_decoding
+        )
+    assert codes.DECODE_STOPS < codes.DECODE_FAILURES
+    # A rule module that restates a decoder code differently is refused when it loads.
+    with pytest.raises(ValueError, match="decoder code"):
+        Rule(code="AVA103", name="cut", severity=Severity.WARNING, fix_applicability=None, summary="")

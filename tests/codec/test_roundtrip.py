@@ -19,7 +19,7 @@ from hypothesis.extra import numpy as hnp
 import avalint
 from avalint.format import samples
 from avalint.format.codec import rle
-from avalint.format.codec.encode import bone_flags
+from avalint.format.encode import bone_flags
 from avalint.format.model import Bone, Model, Patches, Texture
 
 ROUND_TRIP = settings(max_examples=100, deadline=None)

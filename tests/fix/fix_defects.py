@@ -12,7 +12,7 @@ import numpy as np
 
 from avalint.format import samples
 from avalint.format.codec import rle
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Model, Patches, Texture
 
 MAX_PACKET = rle.MAX_PACKET

@@ -16,8 +16,8 @@ from avalint.analysis.registry import RuleEntry, rules
 from avalint.analysis.rule import Problem, Rule
 from avalint.cli import cli
 from avalint.core.diagnostics import Applicability, Severity
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 
 CLEAN = dumps(boned_cube())
 

@@ -17,7 +17,7 @@ from click.testing import CliRunner
 from avalint.analysis.engine import check_bytes
 from avalint.cli import cli
 from avalint.core.diagnostics import Severity
-from avalint.format.codec.decode import loads
+from avalint.format.decode import loads
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 

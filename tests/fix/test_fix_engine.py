@@ -15,8 +15,8 @@ from avalint.analysis.registry import RuleEntry, rules
 from avalint.analysis.rule import Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format import samples
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.repair.fixer import VerificationError, content_difference, fix_bytes
 
 

@@ -9,7 +9,7 @@ from click.testing import CliRunner
 from avalint.analysis.engine import check_bytes
 from avalint.cli import cli
 from avalint.format import samples
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Model
 
 

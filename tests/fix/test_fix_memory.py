@@ -16,7 +16,7 @@ from click.testing import CliRunner
 
 from avalint.cli import cli
 from avalint.format import samples
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Texture
 from avalint.repair.fixer import fix_bytes
 

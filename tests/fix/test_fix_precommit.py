@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from fix_defects import boned_cube, end_id
 
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 
 ROOT = Path(__file__).resolve().parents[2]
 TIMEOUT = 900  # seconds for one pre-commit run; the first builds the hook environment

@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 import avalint
 from avalint.format import samples
 from avalint.format.codec import rle
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import bone_flags, dumps
+from avalint.format.decode import loads
+from avalint.format.encode import bone_flags, dumps
 from avalint.format.model import Patches, Texture
 
 PACKINGS = ("canonical", "literal", "noop", "stream")

@@ -30,8 +30,8 @@ from avalint.cli import cli
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.core.errors import VerificationError
 from avalint.format import samples
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.repair.fixer import fix_bytes
 
 WHERE = [(), ("-o", "fixed.ava")]

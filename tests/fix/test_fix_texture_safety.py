@@ -21,7 +21,7 @@ from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.registry import RuleEntry, rules
 from avalint.cli import cli
 from avalint.format import samples
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.repair.fixer import VerificationError, fix_bytes
 
 # 2 x 1 textures: 8 channel rows of 2 bytes.
@@ -121,9 +121,9 @@ def test_verification_refuses_a_safe_repack_that_pads_a_truncated_texture(monkey
 def test_verification_refuses_a_safe_round_after_which_an_unsafe_finding_is_gone(monkeypatch):
     # The content is the same (a bone's vertex set, not the repetition of its indices), but one of two
     # AVA502 findings, which only an unsafe fix repairs, vanished in a safe round.
+    from avalint.analysis.edit import rebuilt
     from avalint.analysis.rule import Problem, Rule
     from avalint.core.diagnostics import Applicability, Severity
-    from avalint.repair.edit import rebuilt
 
     def check(ctx):
         return [Problem("/bones/0", "twice")] if len(ctx.model.bones[0].vertices) == 2 else []

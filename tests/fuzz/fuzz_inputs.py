@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from avalint.format import samples
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Model, Patches, Texture
 
 CORPUS = sorted((Path(__file__).resolve().parents[2] / "corpus").rglob("*.ava"))

@@ -25,7 +25,7 @@ from avalint.analysis.registry import rules
 from avalint.analysis.rule import Context
 from avalint.core.diagnostics import Applicability
 from avalint.format.codec import rle
-from avalint.format.codec.decode import loads
+from avalint.format.decode import loads
 from avalint.repair.fixer import content_difference, fix_bytes
 
 

@@ -78,7 +78,7 @@ def test_paths_relative_to_the_root_are_pathlibs(path, root):
 def test_bones_listing_each_vertex_once_are_not_sorted(monkeypatch):
     from avalint.analysis.engine import check_bytes
     from avalint.format import samples
-    from avalint.format.codec.encode import dumps
+    from avalint.format.encode import dumps
 
     model = samples.grid(6, 6)
     model.bones = samples.bones_covering(len(model.vertices), 5)
@@ -96,7 +96,7 @@ def test_bones_listing_each_vertex_once_are_not_sorted(monkeypatch):
 def test_a_check_gathers_the_decoders_anomalies_once(monkeypatch):
     from avalint.analysis.engine import check_bytes
     from avalint.format import samples
-    from avalint.format.codec.encode import dumps
+    from avalint.format.encode import dumps
     from avalint.format.model import Model as ModelClass
 
     reads: list[int] = []

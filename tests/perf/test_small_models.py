@@ -12,7 +12,7 @@ from avalint import dumps
 from avalint.analysis.engine import Settings, check_bytes, run_rules
 from avalint.analysis.rule import Context
 from avalint.format import samples
-from avalint.format.codec.decode import loads
+from avalint.format.decode import loads
 
 
 def write(path: Path, data: bytes) -> None:

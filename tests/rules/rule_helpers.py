@@ -46,8 +46,8 @@ def fixed_by(rule, model, *, only_fixable: bool = False):
     """``model`` written and decoded, fixed by ``rule`` for what it finds (its fixable findings alone when
     ``only_fixable``), then written and decoded again: what ``fix`` would keep."""
     from avalint.analysis.rule import Context
-    from avalint.format.codec.decode import loads
-    from avalint.format.codec.encode import dumps
+    from avalint.format.decode import loads
+    from avalint.format.encode import dumps
 
     decoded = loads(dumps(model))
     ctx = Context(decoded)
@@ -92,8 +92,8 @@ def fix_bytes_checked(rule, data: bytes, coverage: tuple[str, ...]) -> bytes:
     """``rule``'s fix of every finding in ``data``: the input model untouched, no finding of ``coverage``
     left and no error added. The fixed bytes."""
     from avalint.analysis.rule import Context
-    from avalint.format.codec.decode import loads
-    from avalint.format.codec.encode import dumps
+    from avalint.format.decode import loads
+    from avalint.format.encode import dumps
 
     model = loads(data)
     ctx = Context(model)

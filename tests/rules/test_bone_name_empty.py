@@ -4,8 +4,8 @@ import struct
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.format import samples
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
 
 

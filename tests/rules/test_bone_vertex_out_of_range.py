@@ -8,8 +8,8 @@ from rule_helpers import errors, fix_checked, skinned
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
 from avalint.format import samples
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
 from avalint.rules import bone_vertex_out_of_range as rule
 

@@ -13,8 +13,8 @@ from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.facts import Facts
 from avalint.analysis.rule import Context, Options
 from avalint.format import samples
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
 from avalint.rules import coincident_vertices as rule
 

@@ -7,7 +7,7 @@ from rule_helpers import fixed_by
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
 from avalint.format import samples
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Model
 from avalint.rules import duplicate_patch as rule
 

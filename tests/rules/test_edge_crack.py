@@ -8,7 +8,7 @@ from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Options
 from avalint.format import samples
 from avalint.format.codec import layout as L
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Model
 from avalint.rules import edge_crack as rule
 

@@ -5,7 +5,7 @@ import pytest
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.format import samples
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Model
 from avalint.rules import inconsistent_orientation as rule
 

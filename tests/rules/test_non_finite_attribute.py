@@ -11,8 +11,8 @@ from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
 from avalint.format import samples
 from avalint.format.codec import layout as L
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.format.model import Model, Patches
 from avalint.rules import non_finite_attribute as rule
 

@@ -8,8 +8,8 @@ import pytest
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
 from avalint.format import samples
-from avalint.format.codec.decode import loads
-from avalint.format.codec.encode import dumps
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
 from avalint.rules import non_finite_bone_transform as rule
 

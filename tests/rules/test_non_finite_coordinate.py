@@ -6,7 +6,7 @@ import pytest
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.format import samples
 from avalint.format.codec import layout as L
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.rules import non_finite_coordinate as rule
 
 BAD = [np.nan, np.inf, -np.inf]

@@ -5,7 +5,7 @@ import numpy as np
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
 from avalint.format import samples
-from avalint.format.codec.encode import dumps
+from avalint.format.encode import dumps
 from avalint.format.model import Model
 from avalint.rules import non_manifold_edge as rule
 

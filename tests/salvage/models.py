@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from avalint.format.codec.encode import bone_flags
+from avalint.format.encode import bone_flags
 from avalint.format.model import Bone, Model, Patches, Texture
 
 FOUR_BYTES = st.binary(min_size=4, max_size=4)

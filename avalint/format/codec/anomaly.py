@@ -6,6 +6,9 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
 
+from avalint.core.diagnostics import json_ready
+from avalint.format.codes import message
+
 
 @dataclass(frozen=True, eq=False)
 class Anomaly:
@@ -16,7 +19,7 @@ class Anomaly:
     numbers its rule reports and a fix needs, ``context`` the few more its
     message says (a packet's offset in its chunk, a texture's size). The
     decoder records numbers; ``message`` is worded from them by the one table
-    of ``avalint.format.messages``.
+    of ``avalint.format.codes``.
     """
 
     code: str
@@ -29,8 +32,6 @@ class Anomaly:
     @cached_property
     def message(self) -> str:
         """What the decoder saw, in words."""
-        from avalint.format.messages import message
-
         return message(self)
 
     def _key(self) -> tuple[str, str, int | None, int | None, str]:
@@ -46,8 +47,6 @@ class Anomaly:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: code, pointer, offset, length, message and details."""
-        from avalint.core.diagnostics import json_ready
-
         return {
             "code": self.code,
             "pointer": self.pointer,

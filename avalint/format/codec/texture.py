@@ -8,17 +8,28 @@ for the findings of the scans.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
+from avalint.format import codes
 from avalint.format.codec import layout as L
 from avalint.format.codec import rle
 from avalint.format.codec.anomaly import Anomaly
 from avalint.format.codec.rle import CHANNELS, TextureScan
 
-if TYPE_CHECKING:
-    from avalint.format.model import Texture
+
+class Texture(Protocol):
+    """What the scans read of a texture (``avalint.format.model.Texture``)."""
+
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def chunk(self) -> bytes: ...
+    @property
+    def scan(self) -> TextureScan | None: ...
 
 
 def decode_pixels(chunk: bytes, width: int, height: int, scan: TextureScan) -> np.ndarray:
@@ -75,19 +86,21 @@ def _scan_anomalies(index: int, texture: Texture, scan: TextureScan, base: int |
             "stream_exact": scan.stream_exact,
         }
         yield Anomaly(
-            "AVA301", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(packet), length, details,
+            codes.RLE_OVERRUN.code, f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(packet), length, details,
             {"packet": packet, "width": texture.width},
         )
     if len(scan.noops):
         first = int(scan.noops[0])
-        yield Anomaly("AVA302", pointer, at(first), 1, {"count": len(scan.noops), "first": first, "patch": index})
+        noops = {"count": len(scan.noops), "first": first, "patch": index}
+        yield Anomaly(codes.RLE_NOOP.code, pointer, at(first), 1, noops)
     if scan.truncated_offset is not None:
         y, channel = divmod(scan.rows_complete, 4)
         yield Anomaly(
-            "AVA303", f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(scan.truncated_offset),
+            codes.RLE_TRUNCATED.code, f"{pointer}/rows/{y}/{CHANNELS[channel]}", at(scan.truncated_offset),
             scan.size - scan.truncated_offset or None,
             {"rows_complete": scan.rows_complete, "missing": scan.missing, "patch": index},
             {"rows": 4 * texture.height},
         )
     if scan.slack:
-        yield Anomaly("AVA304", pointer, at(scan.consumed), scan.slack, {"slack": scan.slack, "patch": index})
+        slack = {"slack": scan.slack, "patch": index}
+        yield Anomaly(codes.RLE_SLACK.code, pointer, at(scan.consumed), scan.slack, slack)

@@ -16,7 +16,7 @@ MAX_TEXTURES = 16  # texture thumbnails per file
 
 def thumbnails_of(data: bytes, diagnostics: list, max_texture_pixels: int):
     """A ``reporters.Thumbnails`` of a file's bytes and the findings to mark."""
-    from avalint.format.codec.decode import loads
+    from avalint.format.decode import loads
     from avalint.reporting.reporters import Thumbnails
 
     model = loads(data, max_texture_pixels=max_texture_pixels)

@@ -17,6 +17,7 @@ import numpy as np
 
 from avalint.core.errors import ModelError
 from avalint.format.codec import layout as L
+from avalint.format.codes import DECODE_STOPS
 from avalint.format.model import Bone, Model, Patches
 
 
@@ -250,13 +251,10 @@ def validate(model: Model, *, partial: bool = False) -> None:
     file was read to its end and is written back as it was.) The error names
     the field and its RFC 6901 pointer.
     """
-    from avalint.analysis.registry import decode_stops
-
     if not isinstance(model, Model):
         raise _refuse("", "model", f"expected a Model, not {type(model).__name__}")
     if not partial and model.stopped:
-        stops = decode_stops()
-        failure = next(a for a in model.decoder_anomalies if a.code in stops)
+        failure = next(a for a in model.decoder_anomalies if a.code in DECODE_STOPS)
         raise _refuse(
             failure.pointer,
             "complete",

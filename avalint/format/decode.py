@@ -13,6 +13,7 @@ import struct
 import numpy as np
 
 from avalint.core.limits import DEFAULT_MAX_TEXTURE_PIXELS
+from avalint.format import codes
 from avalint.format.codec import layout as L
 from avalint.format.codec.anomaly import Anomaly
 from avalint.format.model import Bone, BoneLayout, Layout, Model, Patches, Texture
@@ -148,10 +149,10 @@ class _Decoder:
 
     # -- recording -------------------------------------------------------------
     def note(
-        self, code: str, pointer: str, offset: int, length: int | None, context: dict | None = None, **details
+        self, code: codes.Code, pointer: str, offset: int, length: int | None, context: dict | None = None, **details
     ) -> None:
         """Record what was seen: the numbers, which ``avalint.format.messages`` words."""
-        self.anomalies.append(Anomaly(code, pointer, offset, length, details, context or {}))
+        self.anomalies.append(Anomaly(code.code, pointer, offset, length, details, context or {}))
 
     def remaining(self) -> int:
         return self.size - self.pos
@@ -161,7 +162,7 @@ class _Decoder:
         have = max(0, self.size - field_offset)
         missing = field_length - have
         self.note(
-            "AVA103", pointer, field_offset, have or None,
+            codes.UNEXPECTED_EOF, pointer, field_offset, have or None,
             field=pointer, needed=field_length, available=have, missing=missing,
         )
         raise _Stop
@@ -183,12 +184,12 @@ class _Decoder:
         value, offset = self.i32(pointer)
         left = self.remaining()
         if value < 0:
-            self.note("AVA104", pointer, offset, 4, value=value)
+            self.note(codes.COUNT_OUT_OF_RANGE, pointer, offset, 4, value=value)
             raise _Stop
         if value * record_size > left:
             fit = left // record_size
             self.note(
-                "AVA104",
+                codes.COUNT_OUT_OF_RANGE,
                 pointer,
                 offset,
                 4,
@@ -219,7 +220,7 @@ class _Decoder:
         self.model.magic = magic
         if magic != L.MAGIC:
             self.note(
-                "AVA101",
+                codes.BAD_MAGIC,
                 "/header/magic",
                 offset,
                 1,
@@ -231,7 +232,7 @@ class _Decoder:
         self.model.version = version
         if version != L.VERSION:
             self.note(
-                "AVA102",
+                codes.UNSUPPORTED_VERSION,
                 "/header/version",
                 offset,
                 4,
@@ -312,7 +313,9 @@ class _Decoder:
         left = self.remaining()
         if size < 0 or size > left:
             missing = max(size - left, 0)
-            self.note("AVA104", f"{pointer}/size", size_offset, 4, value=size, available=left, missing=missing)
+            self.note(
+                codes.COUNT_OUT_OF_RANGE, f"{pointer}/size", size_offset, 4, value=size, available=left, missing=missing
+            )
             raise _Stop
         columns.store(index, np.frombuffer(self.data, L.PATCH_DTYPE, 1, record_offset), record_offset)
         self.layout.texture_size_offsets[index] = size_offset
@@ -328,9 +331,11 @@ class _Decoder:
         pointer, at = f"/patches/{index}/texture/width", record_offset + L.PATCH_FIELD_OFFSETS["width"]
         width, height, limit = texture.width, texture.height, self.max_texture_pixels
         if not texture.dimensions_valid:
-            self.note("AVA305", pointer, at, 8, width=width, height=height, size=size, patch=index)
+            self.note(codes.TEXTURE_DIMENSIONS, pointer, at, 8, width=width, height=height, size=size, patch=index)
         elif width * height > limit:
-            self.note("AVA306", pointer, at, 8, width=width, height=height, size=size, limit=limit, patch=index)
+            self.note(
+                codes.TEXTURE_TOO_LARGE, pointer, at, 8, width=width, height=height, size=size, limit=limit, patch=index
+            )
 
     def reserved(self) -> None:
         offset = self.need(L.RESERVED_SIZE, "/reserved")
@@ -370,7 +375,7 @@ class _Decoder:
         header_id = self.model.header_id
         stop = self.anomalies[-1].code if self.anomalies else None
         return (
-            stop in ("AVA103", "AVA104")
+            stop in codes.DECODE_STOPS
             and self.data[start:start + L.END_ID_SIZE] == header_id
             and int.from_bytes(header_id, "little", signed=True) not in (0, 1)
         )
@@ -433,7 +438,7 @@ class _Decoder:
         for (flag_name, field_offset, length), value in zip(_BONE_FIELDS, (progeny, sibling), strict=True):
             if value not in (0, 1):
                 self.note(
-                    "AVA501",
+                    codes.BONE_FLAG_VALUE,
                     f"/bones/{index}/{flag_name}",
                     start + field_offset,
                     length,
@@ -481,7 +486,10 @@ class _Decoder:
         self.layout.bones.append(layout)
         if count < 0 or 4 * count > left:
             missing = max(4 * count - left, 0)
-            self.note("AVA104", f"{pointer}/vertices", count_offset, 4, value=count, available=left, missing=missing)
+            self.note(
+                codes.COUNT_OUT_OF_RANGE, f"{pointer}/vertices", count_offset, 4,
+                value=count, available=left, missing=missing,
+            )
             raise _Stop
         bone.vertices = np.frombuffer(self.data, "<i4", count, self.pos).astype(np.int32)
         layout.vertex_count = count
@@ -496,7 +504,7 @@ class _Decoder:
         self.model.end_id = end_id
         if end_id != self.model.header_id:
             self.note(
-                "AVA105",
+                codes.END_ID_MISMATCH,
                 "/end_id",
                 offset,
                 4,
@@ -507,7 +515,7 @@ class _Decoder:
             self.layout.trailing_offset = self.pos
             self.model.trailing = self.data[self.pos :]
             self.note(
-                "AVA106",
+                codes.TRAILING_DATA,
                 "/trailing",
                 self.pos,
                 self.size - self.pos,
