@@ -204,12 +204,8 @@ class _Decoder:
     # -- sections ----------------------------------------------------------------
     def run(self) -> Model:
         try:
-            self.header()
-            self.vertices()
-            self.patches()
-            self.reserved()
-            self.bones()
-            self.end()
+            for section in L.SECTIONS:  # each section is read by the method of its name
+                getattr(self, section)()
         except _Stop:
             pass
         return self.model
@@ -497,7 +493,7 @@ class _Decoder:
         self._flag_notes(index, start, progeny, sibling)
         return progeny, sibling
 
-    def end(self) -> None:
+    def end_id(self) -> None:
         offset = self.need(L.END_ID_SIZE, "/end_id")
         self.layout.end_id_offset = offset
         end_id = self.data[offset : offset + 4]
@@ -511,6 +507,8 @@ class _Decoder:
                 end_id=end_id.hex(),
                 header_id=self.model.header_id.hex(),
             )
+
+    def trailing(self) -> None:
         if self.pos < self.size:
             self.layout.trailing_offset = self.pos
             self.model.trailing = self.data[self.pos :]

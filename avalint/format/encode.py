@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import struct
 from bisect import bisect_left
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 
 import numpy as np
 
 from avalint.core.errors import ModelError
 from avalint.format.codec import layout as L
 from avalint.format.codes import DECODE_STOPS
-from avalint.format.model import Bone, Model, Patches
+from avalint.format.model import Bone, Model, Patches, Texture
 
 
 class BoneOrderError(ValueError):
@@ -125,17 +125,31 @@ def _bones(model: Model) -> Iterator[bytes]:
 def sections(model: Model) -> Iterator[bytes | memoryview]:
     """The AVA v1 bytes of a model in file order, a few MB at most a piece: written one by one, a
     large model's encoding is never held whole (``avalint fix`` writes them to its temporary file)."""
+    for section in L.SECTIONS:
+        yield from _SECTIONS[section](model)
+
+
+def _header(model: Model) -> Iterator[bytes]:
     yield model.magic
     yield model.header_id
     yield struct.pack("<i", model.version)
+
+
+def _vertices(model: Model) -> Iterator[bytes | memoryview]:
     vertices = np.ascontiguousarray(model.vertices, "<f4")
     yield struct.pack("<i", len(vertices))
     yield vertices.reshape(-1).view(np.uint8).data
-    yield from _patches(model)
-    yield model.reserved
-    yield from _bones(model)
-    yield model.effective_end_id
-    yield model.trailing
+
+
+_SECTIONS: dict[str, Callable[[Model], Iterable[bytes | memoryview]]] = {
+    "header": _header,
+    "vertices": _vertices,
+    "patches": _patches,
+    "reserved": lambda model: (model.reserved,),
+    "bones": _bones,
+    "end_id": lambda model: (model.effective_end_id,),
+    "trailing": lambda model: (model.trailing,),
+}
 
 
 def dumps(model: Model) -> bytes:
@@ -170,6 +184,12 @@ def _check_array(pointer: str, field: str, array: object, shape: tuple[int | Non
     if array.ndim != len(shape) or any(want is not None and got != want for got, want in pairs):
         wanted = "(" + ", ".join("N" if want is None else str(want) for want in shape) + ")"
         raise _refuse(pointer, field, f"{field} must have shape {wanted}, not {array.shape}")
+    _check_values(pointer, field, array, integer)
+    return array.shape[0] if shape else 0
+
+
+def _check_values(pointer: str, field: str, array: np.ndarray, integer: bool) -> None:
+    """The array's values are of the file's type: int32 (``integer``) or float32."""
     if integer:
         if array.dtype.kind not in "iu":
             raise _refuse(pointer, field, f"{field} must hold integers (int32), not {array.dtype}")
@@ -181,12 +201,9 @@ def _check_array(pointer: str, field: str, array: object, shape: tuple[int | Non
             field,
             f"{field} must be float32 (the file stores f32), not {array.dtype}: use .astype(numpy.float32)",
         )
-    return array.shape[0] if shape else 0
 
 
 def _validate_patches(patches: object) -> None:
-    from avalint.format.model import Patches, Texture
-
     if not isinstance(patches, Patches):
         raise _refuse("/patches", "patches", f"patches must be a Patches table, not {type(patches).__name__}")
     count = _check_array("/patches", "patches.corners", patches.corners, (None, 4), True)
@@ -211,8 +228,6 @@ def _validate_patches(patches: object) -> None:
 
 
 def _validate_bones(bones: object) -> None:
-    from avalint.format.model import Bone
-
     if not isinstance(bones, list):
         raise _refuse("/bones", "bones", f"bones must be a list of Bone, not {type(bones).__name__}")
     for index, bone in enumerate(bones):

@@ -11,20 +11,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator, MutableMapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from avalint.core.errors import ModelError, TextureError, UnknownNameError
+from avalint.core.errors import ArgumentError, ModelError, TextureError, UnknownNameError
 from avalint.format.codec import layout as L
 from avalint.format.codec import rle
 from avalint.format.codec.anomaly import Anomaly as Anomaly
+from avalint.format.codec.rle import TextureScan
 from avalint.format.codec.texture import decode_pixels, texture_anomalies
 from avalint.format.codes import DECODE_FAILURES, DECODE_STOPS
-
-if TYPE_CHECKING:
-    from avalint.format.codec.rle import TextureScan
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -407,8 +405,6 @@ def _bone_name(name: object) -> bytes:
                 field="name",
             ) from None
     if not isinstance(name, (bytes, bytearray, memoryview)):
-        from avalint.core.errors import ArgumentError
-
         raise ArgumentError(f"name: expected bytes or an ASCII str, not {type(name).__name__}")
     return bytes(name)
 

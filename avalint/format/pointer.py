@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from avalint.format.codec import layout as L
+from avalint.format.codec.rle import CHANNELS
 from avalint.format.model import Model
 
 _GROUP = {name: L.BONE_TRANSFORM_OFFSETS[name] for name in ("translate", "rotate", "roll")}
@@ -25,34 +26,41 @@ def locate(model: Model, pointer: str) -> tuple[int | None, int | None]:
 
 def _locate(model, layout, parts):
     head = parts[0] if parts else ""
-    if head == "header":
-        field = parts[1] if len(parts) > 1 else None
-        return {None: (0, L.HEADER_SIZE), "magic": (0, 1), "id": (1, 4), "version": (5, 4)}[field]
-    if head == "vertices":
-        if len(parts) == 1:
-            return layout.vertex_count_offset, 4
-        index = int(parts[1])
-        if not 0 <= index < len(model.vertices):
-            return None, None
-        offset = layout.vertices_offset + L.VERTEX_SIZE * index
-        if len(parts) > 2:
-            return offset + 4 * "xyz".index(parts[2]), 4
-        return offset, L.VERTEX_SIZE
-    if head == "patches":
-        if len(parts) == 1:
-            return layout.patch_count_offset, 4
-        return _locate_patch(model, layout, int(parts[1]), parts[2:])
-    if head == "reserved":
-        return layout.reserved_offset, L.RESERVED_SIZE
-    if head == "bones":
-        return _locate_bone(layout, int(parts[1]), parts[2:]) if len(parts) > 1 else (None, None)
-    if head == "end_id":
-        return layout.end_id_offset, L.END_ID_SIZE
-    if head == "trailing":
-        if layout.trailing_offset is None:
-            return None, None
-        return layout.trailing_offset, layout.size - layout.trailing_offset
-    return None, None
+    locator = _SECTIONS.get(head)
+    return (None, None) if locator is None else locator(model, layout, parts[1:])
+
+
+def _header(model, layout, rest):
+    field = rest[0] if rest else None
+    return {None: (0, L.HEADER_SIZE), "magic": (0, 1), "id": (1, 4), "version": (5, 4)}[field]
+
+
+def _vertices(model, layout, rest):
+    if not rest:
+        return layout.vertex_count_offset, 4
+    index = int(rest[0])
+    if not 0 <= index < len(model.vertices):
+        return None, None
+    offset = layout.vertices_offset + L.VERTEX_SIZE * index
+    if len(rest) > 1:
+        return offset + 4 * "xyz".index(rest[1]), 4
+    return offset, L.VERTEX_SIZE
+
+
+def _patches(model, layout, rest):
+    if not rest:
+        return layout.patch_count_offset, 4
+    return _locate_patch(model, layout, int(rest[0]), rest[1:])
+
+
+def _bones(model, layout, rest):
+    return _locate_bone(layout, int(rest[0]), rest[1:]) if rest else (None, None)
+
+
+def _trailing(model, layout, rest):
+    if layout.trailing_offset is None:
+        return None, None
+    return layout.trailing_offset, layout.size - layout.trailing_offset
 
 
 def _locate_patch(model, layout, index, rest):
@@ -60,9 +68,8 @@ def _locate_patch(model, layout, index, rest):
         return None, None
     base = int(layout.patch_offsets[index])
     texture = model.patches.textures.get(index)
-    record = L.PATCH_SIZE + (4 + len(texture.chunk) if texture is not None and texture.stored else 0)
     if not rest:
-        return base, record
+        return base, L.PATCH_SIZE + (4 + len(texture.chunk) if texture is not None and texture.stored else 0)
     field = rest[0]
     if field in _ELEMENT_INDEX:
         start, whole = base + _AT[field], L.PATCH_FIELD_SIZES[field]
@@ -72,31 +79,36 @@ def _locate_patch(model, layout, index, rest):
         size = whole // (4 if names is None else len(names))
         return start + size * (int(rest[1]) if names is None else names[rest[1]]), size
     if field == "texture":
-        sub = rest[1] if len(rest) > 1 else None
-        size_offset = layout.texture_size_offsets.get(index)
-        if sub in ("width", "height"):
-            return base + _AT[sub], 4
-        if size_offset is None:
-            return (base + _AT["width"], 8) if sub is None else (None, None)
-        chunk = len(texture.chunk)
-        if sub is None:
-            return base + _AT["width"], 12 + chunk
-        if sub == "size":
-            return size_offset, 4
-        if sub == "rows" and len(rest) > 2:
-            # rows/<pixel row y>/<channel>: channel row 4·y + c (R10); without a channel, all four.
-            from avalint.format.codec.rle import CHANNELS
-
-            scan = texture.scan
-            y = int(rest[2])
-            first = 4 * y + (CHANNELS.index(rest[3]) if len(rest) > 3 else 0)
-            last = first + (1 if len(rest) > 3 else 4)
-            if scan is None or y < 0 or not first < len(scan.row_offsets):
-                return None, None
-            start = int(scan.row_offsets[first])
-            end = int(scan.row_offsets[last]) if last < len(scan.row_offsets) else scan.consumed
-            return size_offset + 4 + start, max(end - start, 0) or None
+        return _locate_texture(texture, base, layout.texture_size_offsets.get(index), rest[1:])
     return None, None
+
+
+def _locate_texture(texture, base, size_offset, rest):
+    """``/patches/N/texture[/width|/height|/size|/rows/y[/channel]]`` of the patch record at ``base``."""
+    sub = rest[0] if rest else None
+    if sub in ("width", "height"):
+        return base + _AT[sub], 4
+    if size_offset is None:
+        return (base + _AT["width"], 8) if sub is None else (None, None)
+    if sub is None:
+        return base + _AT["width"], 12 + len(texture.chunk)
+    if sub == "size":
+        return size_offset, 4
+    if sub == "rows" and len(rest) > 1:
+        return _locate_rows(texture.scan, size_offset, rest[1:])
+    return None, None
+
+
+def _locate_rows(scan, size_offset, rest):
+    """rows/<pixel row y>/<channel>: channel row 4·y + c (R10); without a channel, all four."""
+    y = int(rest[0])
+    first = 4 * y + (CHANNELS.index(rest[1]) if len(rest) > 1 else 0)
+    last = first + (1 if len(rest) > 1 else 4)
+    if scan is None or y < 0 or not first < len(scan.row_offsets):
+        return None, None
+    start = int(scan.row_offsets[first])
+    end = int(scan.row_offsets[last]) if last < len(scan.row_offsets) else scan.consumed
+    return size_offset + 4 + start, max(end - start, 0) or None
 
 
 def _locate_bone(layout, index, rest):
@@ -125,3 +137,15 @@ def _locate_bone(layout, index, rest):
             return None, None
         return bone.vertices_offset + 4 * k, 4
     return None, None
+
+
+# Each section's locator, by the root of its pointers (``layout.SECTIONS``).
+_SECTIONS = {
+    "header": _header,
+    "vertices": _vertices,
+    "patches": _patches,
+    "reserved": lambda model, layout, rest: (layout.reserved_offset, L.RESERVED_SIZE),
+    "bones": _bones,
+    "end_id": lambda model, layout, rest: (layout.end_id_offset, L.END_ID_SIZE),
+    "trailing": _trailing,
+}

@@ -15,6 +15,10 @@ from avalint.core.limits import RLE_MAX_EXPANSION as RLE_MAX_EXPANSION
 MAGIC = b"B"
 VERSION = 1
 
+# The file's sections in file order, each named as the root of the pointers into it (SPEC §1, §3):
+# the decoder reads them, the encoder writes them and ``avalint.format.pointer`` locates them in this order.
+SECTIONS: tuple[str, ...] = ("header", "vertices", "patches", "reserved", "bones", "end_id", "trailing")
+
 HEADER_SIZE = 9  # magic (1) + id (4) + version (4)
 COUNT_SIZE = 4
 RESERVED_SIZE = 4
