@@ -463,6 +463,12 @@ def bench_html(repeat: int) -> None:
     )
 
 
+def bench_heap(repeat: int) -> None:
+    from benchmarks import heap
+
+    heap.run(row)
+
+
 def bench_scale(repeat: int) -> None:
     from benchmarks import scale
 
@@ -483,6 +489,7 @@ BENCHES = {
     "crowd": bench_crowd,
     "bones": bench_bones,
     "fixmem": bench_fix_memory,
+    "heap": bench_heap,
     "fix": bench_fix,
     "render": bench_render,
     "textures": bench_textures,

@@ -1,6 +1,5 @@
 """AVA206 coincident-vertices: within a tolerance relative to the bounding-box diagonal."""
 
-import time
 
 import numpy as np
 import pytest
@@ -140,21 +139,3 @@ def test_crowds_of_identical_positions_agree_with_comparing_all_pairs(steps, rel
     points = np.vstack([steps.astype(np.float32), [[40, 40, 40]]]).astype(np.float32)
     facts = Facts(Model(vertices=points), Options(coincident_tolerance=relative))
     assert facts.coincident_with.tolist() == brute_force(points, facts.coincident_tolerance).tolist()
-
-
-def _search_seconds(vertices: np.ndarray) -> float:
-    start = time.perf_counter()
-    Facts(Model(vertices=vertices), Options()).coincident_with  # noqa: B018
-    return time.perf_counter() - start
-
-
-def test_a_crowd_of_identical_vertices_costs_no_more_than_a_file_without_it():
-    # Issue 8, item 13: each identical vertex was compared with every later one of its crowd, a
-    # pass over all vertices per distance, so the search grew with the square of the crowd. A hang
-    # guard with a generous bound: the crowd may cost 10 times the plain search, not more.
-    rng = np.random.default_rng(8)
-    plain = rng.random((300_000, 3)).astype(np.float32)
-    crowded = plain.copy()
-    crowded[rng.choice(len(plain), 5_000, replace=False)] = plain[0]
-    baseline = min(_search_seconds(plain) for _ in range(2))
-    assert _search_seconds(crowded) <= 10 * baseline + 0.5

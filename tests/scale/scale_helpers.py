@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from typing import Any
@@ -45,6 +46,21 @@ def record_batches(monkeypatch, events: list[tuple[str, str]]) -> None:
         real(self, batch)
 
     monkeypatch.setattr(isolation._Worker, "give", give)
+
+
+def hanging_environment(scratch) -> dict[str, str]:
+    """The environment of a run whose fault hook's "hang" FIFOs are made under ``scratch`` (``hung``)."""
+    return {**os.environ, "TMPDIR": str(scratch)}
+
+
+def hung(scratch, timeout: float = 60) -> bool:
+    """Wait (at most ``timeout`` seconds) until a file of the run blocks in its fault hook's FIFO."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if any(scratch.glob("*/never-written")):
+            return True
+        time.sleep(0.05)
+    return False
 
 
 def run_avalint(*args, cwd, input: bytes | None = None, env: dict | None = None, timeout: float = 300):

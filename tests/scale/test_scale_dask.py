@@ -10,13 +10,15 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
+from pathlib import Path
 
 import distributed as distributed_package  # the test extra installs it (dask[distributed])
 import pytest
 from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
-from scale_helpers import files_of, run_avalint, session
+from scale_helpers import files_of, hanging_environment, hung, run_avalint, session
 
 import avalint
 from avalint.core import reading
@@ -265,15 +267,13 @@ def test_scheduler_local_matches_j_2_and_ctrl_c_closes_the_cluster(project):
     assert on_cluster.returncode == 1, on_cluster.stderr
     assert on_cluster.stdout == local.stdout and len(files_of(local.stdout.decode())) == len(names) * 2 // 3
     write(project / "hangs.ava", end_id_bytes())
-    environment = {**os.environ, isolation.FAULT_HOOK: "hang:hangs.ava"}
+    scratch = Path(tempfile.mkdtemp(prefix="hang-"))
+    environment = {**hanging_environment(scratch), isolation.FAULT_HOOK: "hang:hangs.ava"}
     command = [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", "--scheduler", "local", "."]
     with session(command, cwd=project, env=environment) as process:
-        deadline = time.monotonic() + 90
-        # The cluster up (Ctrl-C no longer ignored); two Dask workers, a fork server and the child that hangs.
-        while ((len(_descendants(process.pid)) < 4 or _ignores_interrupts(process.pid))
-               and time.monotonic() < deadline):
-            time.sleep(0.2)
-        time.sleep(2)
+        # The cluster up, its two Dask workers, their fork server and the child that hangs in hangs.ava.
+        assert hung(scratch, 90)
+        assert not _ignores_interrupts(process.pid)
         started = _descendants(process.pid)
         assert len(started) >= 4
         os.killpg(process.pid, signal.SIGINT)

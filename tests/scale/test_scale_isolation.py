@@ -10,11 +10,12 @@ import json
 import os
 import signal
 import sys
-import time
+import tempfile
+from pathlib import Path
 
 import pytest
 from cli_helpers import ONLY, end_id_bytes, write
-from scale_helpers import files_of, run_avalint, session
+from scale_helpers import files_of, hanging_environment, hung, run_avalint, session
 
 from avalint.workspace import isolation
 
@@ -149,15 +150,13 @@ def _children(pid: int) -> set[int]:
 @pytest.mark.parametrize("limits", [["--timeout", "300"], []])
 def test_ctrl_c_while_a_file_hangs_exits_130_without_traceback_or_orphans(project, limits):
     models(project, 8)
-    environment = {**os.environ, **fault("hang", "m00.ava")}
+    scratch = Path(tempfile.mkdtemp(prefix="hang-"))
+    environment = {**hanging_environment(scratch), **fault("hang", "m00.ava")}
     command = [sys.executable, "-m", "avalint", "check", *ONLY, "-j", "2", *limits, "."]
     with session(command, cwd=project, env=environment) as process:
-        deadline = time.monotonic() + 60
-        while len(_children(process.pid)) < 2 and time.monotonic() < deadline:
-            time.sleep(0.1)
+        assert hung(scratch)  # m00.ava is being checked, and blocks
         workers = _children(process.pid)
         assert len(workers) >= 2
-        time.sleep(0.5)
         os.killpg(process.pid, signal.SIGINT)
         _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130
