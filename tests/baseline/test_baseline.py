@@ -6,7 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
-from baseline_helpers import (
+
+from tests.baseline.baseline_helpers import (
     avalint,
     clean,
     end_id,

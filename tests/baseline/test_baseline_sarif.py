@@ -6,7 +6,8 @@ import json
 from pathlib import Path
 
 import jsonschema
-from baseline_helpers import end_id, open_patch, unused, write
+
+from tests.baseline.baseline_helpers import end_id, open_patch, unused, write
 
 SCHEMA = json.loads((Path(__file__).parents[1] / "cli" / "data" / "sarif-schema-2.1.0.json").read_text())
 

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from baseline_helpers import avalint, clean, end_id, open_patch, unused, write
 
 from avalint.reporting.reporters import sarif as sarif_format
 from avalint.reporting.reporters.report import schema
+from tests.baseline.baseline_helpers import avalint, clean, end_id, open_patch, unused, write
 
 SARIF_SCHEMA = json.loads((Path(__file__).parents[1] / "cli" / "data" / "sarif-schema-2.1.0.json").read_text())
 

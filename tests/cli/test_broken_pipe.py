@@ -8,7 +8,8 @@ import subprocess
 import sys
 
 import pytest
-from cli_helpers import ENVIRONMENT, clean_bytes, end_id_bytes, write
+
+from tests.cli.cli_helpers import ENVIRONMENT, clean_bytes, end_id_bytes, write
 
 
 def closed_pipe_status(*args, cwd) -> tuple[int, bytes]:

@@ -6,7 +6,8 @@ import json
 import os
 
 import pytest
-from cli_helpers import ONLY, avalint, clean_bytes, cut_bytes, end_id_bytes, write
+
+from tests.cli.cli_helpers import ONLY, avalint, clean_bytes, cut_bytes, end_id_bytes, write
 
 
 def findings(result) -> list[tuple[str, str, str, int | None]]:

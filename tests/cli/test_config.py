@@ -6,12 +6,12 @@ import json
 import os
 
 import pytest
-from cli_helpers import avalint, clean_bytes, end_id_bytes, write
 
 from avalint.analysis.options import OPTIONS
 from avalint.analysis.registry import rules
 from avalint.cli.common import CommonOptions, Failure, resolve
 from avalint.workspace.config import Selection, glob_matches, select_rules
+from tests.cli.cli_helpers import avalint, clean_bytes, end_id_bytes, write
 
 
 def codes(result) -> list[str]:

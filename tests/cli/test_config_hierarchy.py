@@ -8,10 +8,10 @@ import json
 from pathlib import Path
 
 import pytest
-from cli_helpers import avalint, end_id_bytes, write
 
 from avalint import dumps
 from avalint.format import samples
+from tests.cli.cli_helpers import avalint, end_id_bytes, write
 
 BAD = end_id_bytes()  # AVA105 at the end
 

@@ -7,9 +7,9 @@ import os
 from urllib.parse import unquote_to_bytes
 
 import pytest
-from cli_helpers import avalint, end_id_bytes
 
 from avalint.reporting.reporters import FORMATS
+from tests.cli.cli_helpers import avalint, end_id_bytes
 
 BAD_BYTES = b"bad\xff\xfe.ava"
 CONTROLS = "esc\x1b[31mred\u202etxt.ava"

@@ -6,13 +6,13 @@ import json
 
 import numpy as np
 import pytest
-from cli_helpers import avalint, clean_bytes, cut_bytes, end_id_bytes, write
 
 from avalint import dumps
 from avalint.analysis.registry import rules
 from avalint.analysis.rule import DOC_SECTIONS
 from avalint.cli.info import MAX_BONE_LINES, MAX_DEPTH, bone_tree_lines
 from avalint.format import samples
+from tests.cli.cli_helpers import avalint, clean_bytes, cut_bytes, end_id_bytes, write
 
 
 def textured_boned() -> bytes:

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import json
 
-from cli_helpers import write
-
 from avalint import dumps
 from avalint.analysis.options import OPTIONS
 from avalint.format import samples
+from tests.cli.cli_helpers import write
 
 CUBE = dumps(samples.cube())  # 8 vertices, 6 patches, 1513 bytes
 BUDGETS = [key for key, option in OPTIONS.items() if option.default is None]

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import json
 
-from cli_helpers import avalint, clean_bytes, write
-
 from avalint import dumps
 from avalint.format import samples
+from tests.cli.cli_helpers import avalint, clean_bytes, write
 
 CUBE = dumps(samples.cube())  # 8 vertices
 

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from cli_helpers import ONLY, avalint, clean_bytes, end_id_bytes, write
 
 from avalint.core.diagnostics import Applicability, Diagnostic, Fix, Severity
 from avalint.reporting.reporters import FLOOD_LIMIT, FileReport, Report, excerpts_for, render
+from tests.cli.cli_helpers import ONLY, avalint, clean_bytes, end_id_bytes, write
 
 SCHEMA = json.loads((Path(__file__).parent / "data" / "sarif-schema-2.1.0.json").read_text())
 FIELDS = {"file", "code", "rule", "severity", "message", "offset", "length", "pointer", "fix"}

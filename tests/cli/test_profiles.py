@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
-from cli_helpers import avalint, write
 
 from avalint import dumps
 from avalint.format import samples
+from tests.cli.cli_helpers import avalint, write
 
 GRID = dumps(samples.grid(5, 5))  # 36 vertices, an open sheet (AVA214 on its border)
 CUBE = dumps(samples.cube())  # 8 vertices, closed: no finding by default

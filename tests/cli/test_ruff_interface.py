@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from cli_helpers import ONLY, cut_bytes, end_id_bytes, write
+from tests.cli.cli_helpers import ONLY, cut_bytes, end_id_bytes, write
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -11,7 +11,8 @@ import threading
 import time
 
 import pytest
-from cli_helpers import ENVIRONMENT, clean_bytes, end_id_bytes, write
+
+from tests.cli.cli_helpers import ENVIRONMENT, clean_bytes, end_id_bytes, write
 
 pytest.importorskip("watchfiles")  # the optional extra avalint[watch]; the test extra installs it
 

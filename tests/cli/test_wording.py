@@ -8,9 +8,8 @@ import shutil
 import tomllib
 from pathlib import Path
 
-from cli_helpers import write
-
 from avalint.analysis.registry import rules
+from tests.cli.cli_helpers import write
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus" / "invalid"
 

@@ -9,7 +9,6 @@ from dataclasses import replace
 
 import pytest
 from click.testing import CliRunner
-from fix_defects import boned_cube, end_id, rle_noop, trailing
 
 from avalint.analysis.engine import check_bytes
 from avalint.analysis.registry import RuleEntry, rules
@@ -18,6 +17,7 @@ from avalint.cli import cli
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
+from tests.fix.fix_defects import boned_cube, end_id, rle_noop, trailing
 
 CLEAN = dumps(boned_cube())
 
@@ -366,7 +366,7 @@ def test_diff_states_the_sizes_once(here):
 
 
 def test_diff_of_a_padded_texture_says_what_was_padded(here):
-    from fix_defects import rle_truncated
+    from tests.fix.fix_defects import rle_truncated
 
     (here / "model.ava").write_bytes(rle_truncated())
     out = run_fix("--isolated", "--unsafe-fixes", "--diff", "model.ava").stdout.splitlines()

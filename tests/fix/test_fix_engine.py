@@ -7,7 +7,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from fix_defects import DEFECTS, boned_cube, end_id, rle_overrun_unfixable, with_chunk
 
 import avalint
 from avalint.analysis.engine import InternalError, Settings, check_bytes
@@ -18,6 +17,7 @@ from avalint.format import samples
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.repair.fixer import VerificationError, content_difference, fix_bytes
+from tests.fix.fix_defects import DEFECTS, boned_cube, end_id, rle_overrun_unfixable, with_chunk
 
 
 def fixable_codes(data: bytes, applicability: str | None = None) -> set[str]:
@@ -112,7 +112,7 @@ def test_rounds_go_on_until_nothing_is_fixable():
 
 
 def test_welding_hands_the_spare_vertex_over_to_ava205():
-    from fix_defects import coincident_vertices
+    from tests.fix.fix_defects import coincident_vertices
 
     data = coincident_vertices()
     both = avalint.fix(data, unsafe=True)

@@ -16,9 +16,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from fix_defects import boned_cube, end_id
 
 from avalint.format.encode import dumps
+from tests.fix.fix_defects import boned_cube, end_id
 
 ROOT = Path(__file__).resolve().parents[2]
 TIMEOUT = 900  # seconds for one pre-commit run; the first builds the hook environment

@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-from fix_defects import canonical, literal_rows, packet_starts, stream_packed, with_noops
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -19,6 +18,7 @@ from avalint.format.codec import rle
 from avalint.format.decode import loads
 from avalint.format.encode import bone_flags, dumps
 from avalint.format.model import Patches, Texture
+from tests.fix.fix_defects import canonical, literal_rows, packet_starts, stream_packed, with_noops
 
 PACKINGS = ("canonical", "literal", "noop", "stream")
 

@@ -19,7 +19,6 @@ from dataclasses import replace
 
 import pytest
 from click.testing import CliRunner
-from fix_defects import boned_cube
 
 import avalint.core.writing
 import avalint.repair.fixer
@@ -33,6 +32,7 @@ from avalint.format import samples
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.repair.fixer import fix_bytes
+from tests.fix.fix_defects import boned_cube
 
 WHERE = [(), ("-o", "fixed.ava")]
 WHERE_IDS = ["in place", "-o FILE"]

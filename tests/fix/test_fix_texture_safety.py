@@ -15,7 +15,6 @@ from dataclasses import replace
 
 import pytest
 from click.testing import CliRunner
-from fix_defects import with_chunk
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.registry import RuleEntry, rules
@@ -23,6 +22,7 @@ from avalint.cli import cli
 from avalint.format import samples
 from avalint.format.encode import dumps
 from avalint.repair.fixer import VerificationError, fix_bytes
+from tests.fix.fix_defects import with_chunk
 
 # 2 x 1 textures: 8 channel rows of 2 bytes.
 NOOP_TRUNCATED = bytes.fromhex("80 01 0a 0b 01 0c 0d 01 0e 0f 01 10 11 01 12 13 01 14 15 01 07 07".replace(" ", ""))

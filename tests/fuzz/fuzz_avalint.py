@@ -14,8 +14,8 @@ new input into the *first* directory it is given, so give it a scratch
 directory first and the corpus after it, read-only::
 
     mkdir -p /tmp/ava-fuzz
-    python tests/fuzz/fuzz_avalint.py -max_total_time=600 /tmp/ava-fuzz corpus/valid corpus/invalid
-    AVALINT_NO_NATIVE=1 python tests/fuzz/fuzz_avalint.py -atheris_runs=100000 /tmp/ava-fuzz corpus/invalid
+    python -m tests.fuzz.fuzz_avalint -max_total_time=600 /tmp/ava-fuzz corpus/valid corpus/invalid
+    AVALINT_NO_NATIVE=1 python -m tests.fuzz.fuzz_avalint -atheris_runs=100000 /tmp/ava-fuzz corpus/invalid
 
 A failing input is written as ``crash-<sha1>`` in the working directory; name
 that file instead of the directories to replay it. The bounded Hypothesis
@@ -26,15 +26,12 @@ run.
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import atheris
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 with atheris.instrument_imports():
-    from fuzz_inputs import corpus_files, generated, mutate
-    from fuzz_properties import check_input
+    from tests.fuzz.fuzz_inputs import corpus_files, generated, mutate
+    from tests.fuzz.fuzz_properties import check_input
 
 FILES = corpus_files()
 

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import random
 
-from fuzz_inputs import CHUNKS, corpus_files, generated, mutate, textured
-from fuzz_properties import check_input
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+from tests.fuzz.fuzz_inputs import CHUNKS, corpus_files, generated, mutate, textured
+from tests.fuzz.fuzz_properties import check_input
 
 FILES = corpus_files()
 seeds = st.integers(0, 2**32 - 1)

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from picture_helpers import ava, pixels_of, strip
 
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.model import Bone
+from tests.picture.picture_helpers import ava, pixels_of, strip
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 CRAFTED = '</script><script>alert(1)</script><img src=x onerror=alert(2)>"\'&amp;'

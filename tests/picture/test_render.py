@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from picture_helpers import ava, pixels_of, strip, unit_quad
 
 import avalint
 from avalint.format import samples
 from avalint.format.codec import layout as L
+from tests.picture.picture_helpers import ava, pixels_of, strip, unit_quad
 
 SIZE = 100
 

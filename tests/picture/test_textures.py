@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from picture_helpers import ava, pixels_of
 
 import avalint
 from avalint.format import samples
+from tests.picture.picture_helpers import ava, pixels_of
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 

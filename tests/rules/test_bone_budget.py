@@ -1,10 +1,9 @@
 """AVA605 bone-budget: more bones than max-bones, a tree deeper than max-bone-depth (a root is at depth 1)."""
 
-from rule_helpers import found, message_through_the_command_line
-
 from avalint import dumps
 from avalint.format import samples
 from avalint.format.model import Bone
+from tests.rules.rule_helpers import found, message_through_the_command_line
 
 CUBE = samples.cube()
 

@@ -3,7 +3,6 @@
 import struct
 
 import pytest
-from rule_helpers import errors
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
@@ -12,6 +11,7 @@ from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
 from avalint.rules import bone_flag_value as rule
+from tests.rules.rule_helpers import errors
 
 
 def found(data):

@@ -2,7 +2,6 @@
 
 import numpy as np
 from hypothesis import given, settings
-from rule_helpers import fix_bytes_checked, fix_checked, skinned
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
@@ -11,6 +10,7 @@ from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.format.model import Bone
 from avalint.rules import bone_vertex_duplicate as rule
+from tests.rules.rule_helpers import fix_bytes_checked, fix_checked, skinned
 
 COVERAGE = ("AVA502", "AVA503", "AVA504", "AVA505")
 

@@ -6,7 +6,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from rule_helpers import fixed_by
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.facts import Facts
@@ -16,6 +15,7 @@ from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
 from avalint.rules import coincident_vertices as rule
+from tests.rules.rule_helpers import fixed_by
 
 GRID_DIAGONAL = float(np.sqrt(8.0))  # grid(2, 2) spans (0, 0, 0) .. (2, 2, 0)
 

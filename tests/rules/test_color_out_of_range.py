@@ -5,7 +5,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from rule_helpers import errors, with_attribute
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context, Options
@@ -15,6 +14,7 @@ from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.format.model import Model, Patches
 from avalint.rules import color_out_of_range as rule
+from tests.rules.rule_helpers import errors, with_attribute
 
 COLORS = ("color_b", "color_g", "color_r", "transp_b", "transp_g", "transp_r", "spec_b", "spec_g", "spec_r")
 OTHERS = tuple(name for name in L.ATTRIBUTE_NAMES if name not in COLORS)

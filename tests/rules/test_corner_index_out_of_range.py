@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from rule_helpers import fixed_by
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
@@ -12,6 +11,7 @@ from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.format.model import Model
 from avalint.rules import corner_index_out_of_range as rule
+from tests.rules.rule_helpers import fixed_by
 
 
 def found(model, codes=("AVA201",)):

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from rule_helpers import fixed_by
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
@@ -10,6 +9,7 @@ from avalint.format import samples
 from avalint.format.encode import dumps
 from avalint.format.model import Model
 from avalint.rules import duplicate_patch as rule
+from tests.rules.rule_helpers import fixed_by
 
 CYCLE = [4, 5, 9, 8]  # patch 4 of grid(3, 3)
 ROTATIONS = [CYCLE[r:] + CYCLE[:r] for r in range(4)]

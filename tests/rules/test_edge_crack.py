@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from rule_helpers import fixed_by
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Options
@@ -11,6 +10,7 @@ from avalint.format.codec import layout as L
 from avalint.format.encode import dumps
 from avalint.format.model import Model
 from avalint.rules import edge_crack as rule
+from tests.rules.rule_helpers import fixed_by
 
 # grid(2, 1): patch 0 is [0, 1, 4, 3], patch 1 is [1, 2, 5, 4]. Patch 0's edge 1 (1 -> 4, interior p8, p12)
 # is patch 1's edge 3 (4 -> 1, interior p9, p5): opposite directions, so p8 <-> p5 and p12 <-> p9.

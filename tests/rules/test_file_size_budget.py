@@ -1,11 +1,10 @@
 """AVA606 file-size-budget: a file larger than max-file-size bytes, whatever it holds."""
 
-from rule_helpers import found, message_through_the_command_line
-
 from avalint import dumps
 from avalint.analysis.engine import Settings, check_model
 from avalint.analysis.options import Options
 from avalint.format import samples
+from tests.rules.rule_helpers import found, message_through_the_command_line
 
 DATA = dumps(samples.cube())
 

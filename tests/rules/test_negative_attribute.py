@@ -5,7 +5,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from rule_helpers import errors, with_attribute
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
@@ -15,6 +14,7 @@ from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.format.model import Model, Patches
 from avalint.rules import negative_attribute as rule
+from tests.rules.rule_helpers import errors, with_attribute
 
 MAGNITUDES = ("ambiance", "roughness", "roughness_scale", "reflectivity", "refraction", "spec_size", "spec_intensity")
 COLORS = tuple(name for name in L.ATTRIBUTE_NAMES if name not in MAGNITUDES)

@@ -1,9 +1,8 @@
 """AVA602 patch-budget: more patches than max-patches; the declared count, once it decoded."""
 
-from rule_helpers import found, message_through_the_command_line
-
 from avalint import dumps
 from avalint.format import samples
+from tests.rules.rule_helpers import found, message_through_the_command_line
 
 CUBE = samples.cube()  # 6 patches
 DATA = dumps(CUBE)

@@ -1,10 +1,9 @@
 """AVA603 texture-budget: a texture side over max-texture-side, all textures over max-total-texture-pixels."""
 
-from rule_helpers import found, message_through_the_command_line
-
 from avalint import dumps
 from avalint.format import samples
 from avalint.format.model import Model, Texture
+from tests.rules.rule_helpers import found, message_through_the_command_line
 
 BASE = samples.grid(3, 1)
 TEXTURED = dumps(samples.with_textures(BASE, {0: samples.gradient(16, 4), 2: samples.gradient(4, 32)}))

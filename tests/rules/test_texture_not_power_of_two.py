@@ -1,11 +1,10 @@
 """AVA604 texture-not-power-of-two: off by default; a width or height that is not a power of two."""
 
-from rule_helpers import found
-
 from avalint import dumps
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.format import samples
 from avalint.format.model import Model, Texture
+from tests.rules.rule_helpers import found
 
 BASE = samples.grid(3, 1)
 

@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
-from rule_helpers import fixed_by
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.format import samples
 from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model, Patches
 from avalint.rules import unused_vertex as rule
+from tests.rules.rule_helpers import fixed_by
 
 
 def found(model):

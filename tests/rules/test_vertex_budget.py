@@ -3,10 +3,9 @@
 import struct
 import tracemalloc
 
-from rule_helpers import found, message_through_the_command_line
-
 from avalint import dumps
 from avalint.format import samples
+from tests.rules.rule_helpers import found, message_through_the_command_line
 
 CUBE = dumps(samples.cube())  # 8 vertices
 

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from rule_helpers import skinned
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.rule import Context
@@ -12,6 +11,7 @@ from avalint.format.decode import loads
 from avalint.format.encode import dumps
 from avalint.format.model import Bone, Model
 from avalint.rules import vertex_unassigned as rule
+from tests.rules.rule_helpers import skinned
 
 COVERAGE = ("AVA502", "AVA503", "AVA504", "AVA505")
 

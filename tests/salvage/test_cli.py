@@ -7,11 +7,11 @@ import os
 
 import pytest
 from click.testing import CliRunner
-from oracle import Layout, with_i32
 
 import avalint
 from avalint.cli import cli
 from avalint.format import samples
+from tests.salvage.oracle import Layout, with_i32
 
 CUBE = avalint.dumps(samples.cube())
 BAD_COUNT = with_i32(CUBE, Layout.of(samples.cube()).patch_count, -3)  # restored whole: exit 0

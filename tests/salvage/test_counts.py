@@ -13,14 +13,14 @@ import struct
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from models import models
-from oracle import Layout, assert_keeps, complete_records, with_i32
 
 import avalint
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.model import Bone
 from avalint.repair.salvage import MAX_DECODED, MAX_WALKED, WALK_BUDGET, salvage_bytes
+from tests.salvage.models import models
+from tests.salvage.oracle import Layout, assert_keeps, complete_records, with_i32
 
 RECORD = {"/vertices": L.VERTEX_SIZE, "/patches": L.PATCH_SIZE}
 

@@ -11,14 +11,14 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from models import models
-from oracle import Layout, assert_keeps, complete_records
 
 import avalint
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.model import Bone, Patches
 from avalint.repair.salvage import salvage_bytes
+from tests.salvage.models import models
+from tests.salvage.oracle import Layout, assert_keeps, complete_records
 
 
 def rigged_textured_cube():

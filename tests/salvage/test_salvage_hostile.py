@@ -7,9 +7,9 @@ import struct
 import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
-from models import models
 
 import avalint
+from tests.salvage.models import models
 
 
 def assert_salvages(data: bytes) -> None:

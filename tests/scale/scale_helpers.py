@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from typing import Any
 
-from cli_helpers import ENVIRONMENT
+from tests.cli.cli_helpers import ENVIRONMENT
 
 
 def files_of(stdout: str) -> list[str]:

@@ -9,8 +9,9 @@ import zipfile
 from typing import Literal
 
 import pytest
-from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
-from scale_helpers import files_of, first_event, last_event, record_batches
+
+from tests.cli.cli_helpers import ONLY, clean_bytes, end_id_bytes, write
+from tests.scale.scale_helpers import files_of, first_event, last_event, record_batches
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 

@@ -7,10 +7,10 @@ import threading
 from contextlib import contextmanager
 
 import pytest
-from cli_helpers import ONLY, end_id_bytes, write
-from scale_helpers import files_of
 
 from avalint.workspace import discovery, distributed
+from tests.cli.cli_helpers import ONLY, end_id_bytes, write
+from tests.scale.scale_helpers import files_of
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 GUARD = 20  # seconds: a bound on a wait that only the old order of events would exhaust

@@ -17,12 +17,12 @@ from pathlib import Path
 
 import distributed as distributed_package  # the test extra installs it (dask[distributed])
 import pytest
-from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
-from scale_helpers import files_of, hanging_environment, hung, run_avalint, session
 
 import avalint
 from avalint.core import reading
 from avalint.workspace import distributed, isolation, sources
+from tests.cli.cli_helpers import ONLY, clean_bytes, end_id_bytes, write
+from tests.scale.scale_helpers import files_of, hanging_environment, hung, run_avalint, session
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 FAULTS = "crash:crashes.ava,hang:hangs.ava"

@@ -14,10 +14,10 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from cli_helpers import ONLY, end_id_bytes, write
-from scale_helpers import files_of, hanging_environment, hung, run_avalint, session
 
 from avalint.workspace import isolation
+from tests.cli.cli_helpers import ONLY, end_id_bytes, write
+from tests.scale.scale_helpers import files_of, hanging_environment, hung, run_avalint, session
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 

@@ -6,9 +6,10 @@ import json
 
 import fsspec
 import pytest
-from cli_helpers import ONLY, end_id_bytes, write
 from fsspec.implementations.memory import MemoryFileSystem
-from scale_helpers import files_of, first_event, last_event, record_batches
+
+from tests.cli.cli_helpers import ONLY, end_id_bytes, write
+from tests.scale.scale_helpers import files_of, first_event, last_event, record_batches
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 

@@ -6,8 +6,9 @@ import os
 import subprocess
 
 import pytest
-from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
-from scale_helpers import files_of
+
+from tests.cli.cli_helpers import ONLY, clean_bytes, end_id_bytes, write
+from tests.scale.scale_helpers import files_of
 
 JSONL = ["--output-format", "json-lines", "--select", "AVA100,AVA105,AVA001"]
 

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from safety_helpers import ENVIRONMENT
+
+from tests.security.safety_helpers import ENVIRONMENT
 
 
 @pytest.fixture

@@ -10,10 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
-from safety_helpers import avalint_process, broken, clean
 
 from avalint.analysis.engine import Settings
 from avalint.workspace import cache as C
+from tests.security.safety_helpers import avalint_process, broken, clean
 
 OLD = time.time() - (C.MAX_UNUSED_DAYS + 5) * 86400
 

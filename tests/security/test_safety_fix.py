@@ -10,7 +10,8 @@ import stat
 import threading
 
 import pytest
-from safety_helpers import clean, fixable, run
+
+from tests.security.safety_helpers import clean, fixable, run
 
 ISOLATED = ("--isolated", "--select", "AVA105")
 

@@ -10,10 +10,10 @@ import sys
 import time
 
 import pytest
-from safety_helpers import ENVIRONMENT
 
 import avalint
 from avalint.format import samples
+from tests.security.safety_helpers import ENVIRONMENT
 
 FILES = 1500  # a few seconds of work: the run is still going when it is interrupted
 GUARD = 20  # seconds: ten times what an interrupted run may take

@@ -9,7 +9,8 @@ import os
 import stat
 
 import pytest
-from safety_helpers import broken, run
+
+from tests.security.safety_helpers import broken, run
 
 ONLY = ("--isolated", "--no-cache", "--select", "AVA202")
 

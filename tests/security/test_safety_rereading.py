@@ -8,11 +8,11 @@ import hashlib
 import json
 
 import pytest
-from safety_helpers import broken, clean, run
 
 import avalint.analysis.engine
 import avalint.reporting.reporters
 import avalint.workspace.cache
+from tests.security.safety_helpers import broken, clean, run
 
 CHECKED = hashlib.sha256(broken()).hexdigest()
 

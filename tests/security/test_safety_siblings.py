@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 import sys
 
-from safety_helpers import avalint_process, broken, clean
+from tests.security.safety_helpers import avalint_process, broken, clean
 
 
 def test_a_fifo_as_the_baseline_is_an_error_not_a_hang(project):

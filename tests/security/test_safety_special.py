@@ -11,7 +11,8 @@ import os
 import sys
 
 import pytest
-from safety_helpers import avalint_process, broken, clean, fixable, run
+
+from tests.security.safety_helpers import avalint_process, broken, clean, fixable, run
 
 ONLY = ("--isolated", "--select", "AVA100,AVA105")
 
