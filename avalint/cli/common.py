@@ -36,14 +36,18 @@ from avalint.workspace.config import (
     Config,
     ConfigError,
     ConfigFinder,
+    Given,
+    Resolution,
     Selection,
     check_selector,
     discover_config,
     load_config,
+    profiles_in_force,
     relative_to_root,
-    resolve_severity,
-    select_rules,
+    resolve_settings,
+    with_overrides,
 )
+from avalint.workspace.settings import SETTINGS, Setting, flagged, output_formats
 
 if TYPE_CHECKING:
     from avalint.analysis.engine import Settings
@@ -87,6 +91,11 @@ class CommonOptions:
     shard: tuple[int, int] | None = None
     jobs: int = 1
     profile: str | None = None
+    overrides: tuple[str, ...] = ()  # --config "KEY = VALUE", in the order given
+    fixable: tuple[str, ...] | None = None
+    extend_fixable: tuple[str, ...] = ()
+    unfixable: tuple[str, ...] = ()
+    max_findings: int | None = None
 
 
 def _split(values: Iterable[str]) -> tuple[str, ...]:
@@ -94,44 +103,38 @@ def _split(values: Iterable[str]) -> tuple[str, ...]:
     return tuple(part.strip() for value in values for part in value.split(",") if part.strip())
 
 
-_SHARED = (
-    click.option(
-        "--select",
-        "select",
-        multiple=True,
-        metavar="CODES",
-        help="Rules to check, replacing the configured set: codes or prefixes (AVA301, AVA3, ALL); "
-        "comma-separated or repeated.",
-    ),
-    click.option(
-        "--extend-select",
-        "extend_select",
-        multiple=True,
-        metavar="CODES",
-        help="Rules to check in addition to the configured set.",
-    ),
-    click.option("--ignore", "ignore", multiple=True, metavar="CODES", help="Rules not to check."),
+def setting_option(setting: Setting):
+    """The click option of a declared setting (``avalint.workspace.settings``), its value in the
+    parameter named like the setting's ``Config`` field; None when not given."""
+    flag = setting.flag
+    assert flag is not None
+    name, help_text = setting.attribute, f"{setting.help} [default: {setting.default_text}]"
+    if flag.kind == "codes":
+        return click.option(flag.name, name, multiple=True, metavar=flag.metavar, help=help_text + " Comma-separated "
+                            "or repeated.")
+    if flag.kind == "choice":
+        return click.option(flag.name, name, type=click.Choice(flag.choices or output_formats()), default=None,
+                            help=help_text)
+    if flag.kind == "switch":
+        return click.option(f"{flag.name}/--no-{flag.name[2:]}", name, default=None, help=help_text)
+    if flag.kind == "on":
+        return click.option(flag.name, name, is_flag=True, help=help_text)
+    kinds = {"count": click.IntRange(min=0), "seconds": click.FloatRange(min=0, min_open=True), "text": None}
+    return click.option(flag.name, name, type=kinds[flag.kind], default=None, metavar=flag.metavar, help=help_text)
+
+
+_CODE_SETTINGS = tuple(s.attribute for s in flagged(shared=True) if s.flag is not None and s.flag.kind == "codes")
+
+_INVOCATION = (
     click.option(
         "--config",
         "config",
-        metavar="PATH",
-        type=click.Path(dir_okay=False),
-        help="Use this configuration file instead of looking for one.",
+        multiple=True,
+        metavar="PATH | 'KEY = VALUE'",
+        help="Use this configuration file instead of looking for one; or, given KEY = VALUE (TOML), set that key "
+        "over the configuration (repeatable).",
     ),
     click.option("--isolated", is_flag=True, help="Ignore every configuration file."),
-    click.option(
-        "--fail-on",
-        "fail_on",
-        type=click.Choice(LEVELS),
-        default=None,
-        help="Lowest severity that makes the exit status 1 [default: error].",
-    ),
-    click.option(
-        "--unsafe-fixes/--no-unsafe-fixes",
-        "unsafe_fixes",
-        default=None,
-        help="Include fixes that change the model's content.",
-    ),
     click.option(
         "--color",
         "color",
@@ -149,12 +152,6 @@ _SHARED = (
         "stdin_filename",
         metavar="NAME",
         help="The name to report for standard input (-) and match against per-file-ignores.",
-    ),
-    click.option(
-        "--force-exclude",
-        "force_exclude",
-        is_flag=True,
-        help="Apply `exclude` to the paths named on the command line too (as pre-commit names them).",
     ),
     click.option(
         "--files-from",
@@ -176,32 +173,13 @@ _SHARED = (
         callback=lambda ctx, param, value: _shard(value),
         help="Only the K-th of N disjoint shares of the files (CI matrices).",
     ),
-    click.option(
-        "--profile",
-        "profile",
-        metavar="NAME",
-        help="Lay this configuration profile over the others (strict is built in).",
-    ),
 )
-
+# The settings' own options (one per declared setting with a shared flag), then the invocation's.
+_SHARED = (*(setting_option(setting) for setting in flagged(shared=True)), *_INVOCATION)
 _SHARED_NAMES = (
-    "select",
-    "extend_select",
-    "ignore",
-    "config",
-    "isolated",
-    "fail_on",
-    "unsafe_fixes",
-    "color",
-    "quiet",
-    "verbose",
-    "stdin_filename",
-    "force_exclude",
-    "files_from",
-    "null",
-    "changed_since",
+    *(setting.attribute for setting in flagged(shared=True)),
+    "config", "isolated", "color", "quiet", "verbose", "stdin_filename", "files_from", "null", "changed_since",
     "shard",
-    "profile",
 )
 
 
@@ -233,9 +211,12 @@ def shared_options(command):
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         given = {name: kwargs.pop(name) for name in _SHARED_NAMES}
-        given["select"] = _split(given["select"]) if given["select"] else None
-        given["extend_select"] = _split(given["extend_select"])
-        given["ignore"] = _split(given["ignore"])
+        for name in _CODE_SETTINGS:
+            given[name] = _split(given[name]) if given[name] else None
+        for name in ("extend_select", "ignore", "extend_fixable", "unfixable"):
+            given[name] = given[name] or ()
+        given["force_exclude"] = bool(given["force_exclude"])
+        given["config"], given["overrides"] = _config_arguments(given["config"])
         if "jobs" in kwargs:
             given["jobs"] = kwargs.pop("jobs")
         return command(*args, common=CommonOptions(**given), **kwargs)
@@ -243,6 +224,15 @@ def shared_options(command):
     for option in reversed(_SHARED):
         wrapper = option(wrapper)
     return wrapper
+
+
+def _config_arguments(values: tuple[str, ...]) -> tuple[str | None, tuple[str, ...]]:
+    """``--config`` values: (the configuration file, the ``KEY = VALUE`` overrides). A value that names
+    an existing file is a file; one holding ``=`` is an override (as ruff reads them)."""
+    paths = [value for value in values if os.path.isfile(value) or "=" not in value]
+    if len(paths) > 1:
+        raise click.UsageError(f"--config names {len(paths)} files ({', '.join(paths)}); name one")
+    return (paths[0] if paths else None), tuple(value for value in values if value not in paths)
 
 
 def jobs_option(command):
@@ -264,10 +254,7 @@ def limit_options(command):
         "--max-memory", "max_memory", type=click.IntRange(min=1), default=None, metavar="MB",
         help="Memory a worker may take beyond its start, in MB; a file past it is reported, not checked.",
     )(command)
-    return click.option(
-        "--timeout", "timeout", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
-        help="Abandon a file that takes longer (status timeout, exit 2) [default: timeout, else none].",
-    )(command)
+    return setting_option(SETTINGS["timeout"])(command)
 
 
 def worker_count(jobs: int) -> int:
@@ -295,6 +282,8 @@ class Run:
     base: Config = field(default_factory=Config)  # the file's own configuration, no profile laid over it
     command_line: Selection = Selection()
     unfixable: frozenset[str] = frozenset()  # the codes `fixable`/`unfixable` keep `fix` from repairing
+    given: Given = Given()  # what the command line lays over every configuration
+    defaults: frozenset[str] = frozenset()  # the rules on by default
     # Hierarchy (SPEC §5): each input gets the run of the configuration closest to its own
     # directory (``for_source``); off with --config and --isolated. A nested run keeps the
     # project root of the run it belongs to.
@@ -306,6 +295,12 @@ class Run:
     _finder: ConfigFinder = field(default_factory=ConfigFinder, compare=False, repr=False)
     _by_directory: dict = field(default_factory=dict, compare=False, repr=False)  # directory -> its Run
     _absolute: dict = field(default_factory=dict, compare=False, repr=False)  # a file's directory -> abspath
+
+    @property
+    def max_findings(self) -> int | None:
+        """The most findings reported per file (``--max-findings``, else the project's ``max-findings``;
+        None: all). Run-wide: a nested configuration's is not read."""
+        return self.common.max_findings if self.common.max_findings is not None else self.config.max_findings
 
     @property
     def root(self) -> Path:
@@ -337,10 +332,10 @@ class Run:
         nested = self._nested.get(path)
         if nested is None:
             try:
-                base = load_config(path, self.catalog)
+                base = with_overrides(load_config(path, self.catalog), self.common.overrides, self.catalog)
             except ConfigError as error:
                 raise Failure(str(error)) from None
-            nested = _run_of(base, self.common, self.catalog, self.command_line, project=self.project_root)
+            nested = _run_of(base, self.common, self.catalog, self.given, self.defaults, project=self.project_root)
             self._nested[path] = nested
         return nested
 
@@ -381,6 +376,8 @@ class Run:
         config = self.config
         patterns = (*(DEFAULT_EXCLUDES if config.exclude is None else config.exclude), *config.extend_exclude)
         cache = relative_to_root(self.cache_directory(cache_dir), self.root)
+        if cache in patterns and "/" not in cache:  # a name-only pattern skips it already, wherever it is
+            return patterns
         return (*patterns, cache if os.path.isabs(cache) else "./" + cache)
 
     def sources(self, paths: Iterable[str], cache_dir: str | None = None) -> list:
@@ -435,9 +432,7 @@ class Run:
 
     def profiles_for(self, source) -> tuple[str, ...]:
         """Every profile in force for one input, lowest first (SPEC §5 precedence)."""
-        picked = self.base.profiles_for(self.relative(source)) if self.base.per_file_profiles else ()
-        given = (self.base.profile, *picked, self.common.profile)
-        return tuple(name for name in given if name is not None)
+        return profiles_in_force(self.base, self.given, self.relative(source) if self.base.per_file_profiles else None)
 
     def settings_for(self, source: Source) -> Settings:
         """The engine ``Settings`` for one input: those of its closest configuration (hierarchy),
@@ -449,27 +444,21 @@ class Run:
             if fail_on is not self.fail_on:
                 self._fail_on_by_file[source.display] = fail_on
             return settings
-        return self._own_settings(source)
+        resolution = self.resolution_for(source)
+        if resolution.fail_on is not self.fail_on:
+            self._fail_on_by_file[source.display] = resolution.fail_on
+        return resolution.settings
 
-    def _own_settings(self, source: Source) -> Settings:
-        from avalint.analysis.engine import Settings
-
-        names = self.profiles_for(source)
-        config = self.config if names == self.config.in_force else self.base.layered(names)
-        ignored = self.ignored_for(source, config)
-        settings = self._settings.get((names, ignored))
-        if settings is None:
-            if config is self.config:
-                selected, severity, options = self.selected, self.severity, self.options
-                unfixable = self.unfixable
-            else:
-                selected, severity, options, _, _ = _resolved(config, self.command_line, self.common, self.catalog)
-                unfixable = _unfixable(config, self.catalog)
-            settings = Settings(selected - ignored, dict(severity), options, unfixable)
-            self._settings[(names, ignored)] = settings
-        if config is not self.config and self.common.fail_on is None and config.fail_on is not None:
-            self._fail_on_by_file[source.display] = config.fail_on
-        return settings
+    def resolution_for(self, source: Source) -> Resolution:
+        """What ``resolve_settings`` makes of this run's configuration for one input (not its closest)."""
+        needs_path = self._settings.get("needs-path")
+        if needs_path is None:
+            needs_path = self._settings["needs-path"] = _names_paths(self.base)
+        relative = self.relative(source) if needs_path else None
+        try:
+            return resolve_settings(self.base, self.given, self.defaults, self.catalog, relative, self._settings)
+        except ConfigError as error:
+            raise Failure(str(error)) from None
 
     def failing(self, diagnostics) -> list:
         """The diagnostics at or above ``fail-on`` (info fails only with ``--fail-on info``).
@@ -488,20 +477,18 @@ class Run:
         return use_color(self.common.color, stream)
 
 
-def _resolved(config: Config, command_line: Selection, common: CommonOptions, codes: tuple[str, ...]):
-    """(selected, severity, options, fail_on, unsafe_fixes) of a layered configuration and the command line."""
-    from avalint.analysis.registry import rules
-
-    defaults = frozenset(code for code, entry in rules().items() if entry.rule.default_enabled)
-    selected = select_rules((*config.selections, command_line), defaults, codes)
-    fail_on = Severity(common.fail_on) if common.fail_on is not None else config.fail_on or Severity.ERROR
-    unsafe_fixes = common.unsafe_fixes if common.unsafe_fixes is not None else bool(config.unsafe_fixes)
-    return selected, resolve_severity(config.severity, codes), config.rule_options(), fail_on, unsafe_fixes
+def _names_paths(config: Config) -> bool:
+    """Whether a file's settings depend on its path: ``per-file-profiles`` or ``per-file-ignores``
+    (the file's own, or a profile's)."""
+    profiles = (config.named_profile(name) for name in config.profile_names())
+    return bool(config.per_file_profiles or config.per_file_ignores or any(p.per_file_ignores for p in profiles))
 
 
-def _unfixable(config: Config, codes: tuple[str, ...]) -> frozenset[str]:
-    """The codes ``fixable``/``unfixable`` keep ``fix`` from repairing."""
-    return frozenset(code for code in codes if not config.fix_allowed(code))
+def default_rules() -> frozenset[str]:
+    """The codes of the rules on by default (``avalint.analysis.registry``)."""
+    from avalint.analysis.registry import rules  # for start-up time: the registry imports every rule
+
+    return frozenset(code for code, entry in rules().items() if entry.rule.default_enabled)
 
 
 def resolve(common: CommonOptions) -> Run:
@@ -516,7 +503,7 @@ def resolve(common: CommonOptions) -> Run:
     codes = tuple(rules())
     base = _project_config(common, codes)
     hierarchical = not (common.isolated or common.config)
-    run = _run_of(base, common, codes, _command_line(common, codes), hierarchical=hierarchical)
+    run = _run_of(base, common, codes, _given(common, codes), default_rules(), hierarchical=hierarchical)
     if common.verbose:
         where = "none (--isolated)" if common.isolated else (str(run.config.path) if run.config.path else "none found")
         profiles = f"; profile {', '.join(run.config.in_force)}" if run.config.in_force else ""
@@ -532,16 +519,19 @@ def _project_config(common: CommonOptions, codes: tuple[str, ...]) -> Config:
         raise Failure("--config and --isolated exclude each other: --isolated reads no configuration file")
     try:
         if common.isolated:
-            return Config(root=Path.cwd().resolve())
-        if common.config:
-            return load_config(common.config, codes)
-        return discover_config(codes)
+            config = Config(root=Path.cwd().resolve())
+        elif common.config:
+            config = load_config(common.config, codes)
+        else:
+            config = discover_config(codes)
+        return with_overrides(config, common.overrides, codes)
     except ConfigError as error:
         raise Failure(str(error)) from None
 
 
-def _command_line(common: CommonOptions, codes: tuple[str, ...]) -> Selection:
-    """The selection layer of ``--select``, ``--extend-select`` and ``--ignore``, validated."""
+def _given(common: CommonOptions, codes: tuple[str, ...]) -> Given:
+    """What the command line lays over every configuration: the selection of ``--select``,
+    ``--extend-select`` and ``--ignore``, ``--fixable`` …, validated, and the other flags."""
 
     def selectors(option: str, values: Iterable[str]) -> tuple[str, ...]:
         def fail(problem: str) -> Failure:
@@ -549,10 +539,18 @@ def _command_line(common: CommonOptions, codes: tuple[str, ...]) -> Selection:
 
         return tuple(check_selector(value, codes, fail) for value in values)
 
-    return Selection(
-        select=None if common.select is None else selectors("--select", common.select),
-        extend_select=selectors("--extend-select", common.extend_select),
-        ignore=selectors("--ignore", common.ignore),
+    return Given(
+        selection=Selection(
+            select=None if common.select is None else selectors("--select", common.select),
+            extend_select=selectors("--extend-select", common.extend_select),
+            ignore=selectors("--ignore", common.ignore),
+        ),
+        fail_on=None if common.fail_on is None else Severity(common.fail_on),
+        unsafe_fixes=common.unsafe_fixes,
+        profile=common.profile,
+        fixable=None if common.fixable is None else selectors("--fixable", common.fixable),
+        extend_fixable=selectors("--extend-fixable", common.extend_fixable),
+        unfixable=selectors("--unfixable", common.unfixable),
     )
 
 
@@ -560,7 +558,8 @@ def _run_of(
     base: Config,
     common: CommonOptions,
     codes: tuple[str, ...],
-    command_line: Selection,
+    given: Given,
+    defaults: frozenset[str],
     project: Path | None = None,
     hierarchical: bool = False,
 ) -> Run:
@@ -571,24 +570,31 @@ def _run_of(
         except ConfigError as error:
             where = "" if base.path is None or str(error).startswith(str(base.path)) else f"{base.path}: "
             raise Failure(f"--profile: {where}{error}") from None
-    config = base.layered(name for name in (base.profile, common.profile) if name is not None)
-    selected, severity, options, fail_on, unsafe_fixes = _resolved(config, command_line, common, codes)
+    memo: dict = {}
+    try:
+        resolution = resolve_settings(base, given, defaults, codes, None, memo)
+    except ConfigError as error:
+        raise Failure(str(error)) from None
+    config = resolution.config
     if project is not None and common.verbose:
         click.echo(f"avalint: configuration: {config.path} for the files below {config.root}", err=True)
     return Run(
         config=config,
         catalog=codes,
-        selected=selected,
-        severity=severity,
-        options=options,
-        fail_on=fail_on,
-        unsafe_fixes=unsafe_fixes,
+        selected=resolution.selected,
+        severity=resolution.severity,
+        options=resolution.options,
+        fail_on=resolution.fail_on,
+        unsafe_fixes=resolution.unsafe_fixes,
         common=common,
         base=base,
-        command_line=command_line,
-        unfixable=_unfixable(config, codes),
+        command_line=given.selection,
+        unfixable=resolution.unfixable,
+        given=given,
+        defaults=defaults,
         hierarchical=hierarchical,
         project=project,
+        _settings=memo,
     )
 
 

@@ -23,6 +23,7 @@ The built-in ``strict`` profile is made from the configuration it is laid over.
 
 from __future__ import annotations
 
+import errno
 import functools
 import os
 import re
@@ -30,17 +31,33 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from avalint.analysis.options import OPTIONS, InvalidOption, Options
+from avalint.analysis.options import OPTIONS, Options
 from avalint.analysis.options import describe as _describe
 from avalint.core.diagnostics import Severity
 from avalint.core.errors import ConfigError
+from avalint.workspace.settings import (
+    ADD,
+    KEYS,
+    LEVELS,
+    NOT_IN_PROFILES,
+    REPLACE,
+    SETTINGS,
+    Fail,
+    check_option,
+    check_selector,
+    quote_key,
+    shown,
+    suggest,
+)
+
+if TYPE_CHECKING:
+    from avalint.analysis.engine import Settings
+
+__all__ = ["LEVELS", "KEYS", "NOT_IN_PROFILES", "check_option", "check_selector"]
 
 CONFIG_NAMES = (".avalint.toml", "avalint.toml", "pyproject.toml")
-
-LEVELS = tuple(level.value for level in Severity)
-_CODE = re.compile(r"AVA\d{0,3}\Z")
 
 
 @dataclass(frozen=True)
@@ -73,6 +90,7 @@ class Config:
     respect_gitignore: bool | None = None  # None: true
     output_format: str | None = None
     fixable: tuple[str, ...] | None = None  # selectors of the codes whose fixes apply (None: all)
+    extend_fixable: tuple[str, ...] = ()
     unfixable: tuple[str, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict)
     # option key -> where it was set, as a message names it ("pyproject.toml, profile mobile")
@@ -80,6 +98,9 @@ class Config:
     baseline: Path | None = None  # `baseline = "…"`, relative to the file's directory (SPEC §8)
     html_thumbnails: int | None = None  # files with findings the html report draws (default 200)
     timeout: float | None = None  # seconds a file may take before it is abandoned (check --timeout)
+    max_findings: int | None = None  # the most findings a report holds per file (None: all)
+    # key -> where it was set, as --show-settings names it ("cfg/pyproject.toml", "command line")
+    key_sources: Mapping[str, str] = field(default_factory=dict)
     # Profiles: `profile = NAME`, the [profiles.NAME] tables (each a Config of its own
     # keys) and `per-file-profiles` (glob -> NAME); `layered` lays them over the base.
     profile: str | None = None
@@ -106,7 +127,7 @@ class Config:
 
     def fix_allowed(self, code: str) -> bool:
         """Whether ``fixable``/``unfixable`` let ``avalint fix`` apply fixes of ``code`` (the more specific wins)."""
-        chosen = _best(("ALL",) if self.fixable is None else self.fixable, code)
+        chosen = _best((*(("ALL",) if self.fixable is None else self.fixable), *self.extend_fixable), code)
         return chosen >= 0 and chosen > _best(self.unfixable, code)
 
     def rule_options(self) -> Options:
@@ -124,7 +145,7 @@ class Config:
             return self.profiles[name]
         if name == "strict":
             return self._strict()
-        raise ConfigError(f"unknown profile {name!r}{_suggest(name, self.profile_names())}; {self._listing()}")
+        raise ConfigError(f"unknown profile {shown(name)}{suggest(name, self.profile_names())}; {self._listing()}")
 
     def _listing(self) -> str:
         described = [f"{name} (built in)" if name not in self.profiles else name for name in self.profile_names()]
@@ -142,19 +163,7 @@ class Config:
         """This configuration with the named profiles laid over it, in order (SPEC §5 profiles)."""
         result = self
         for name in names:
-            layer = self.named_profile(name)
-            result = replace(
-                result,
-                later_selections=(*result.later_selections, layer.selection),
-                per_file_ignores=result.per_file_ignores + layer.per_file_ignores,
-                severity=result.severity + layer.severity,  # later wins a tie (resolve_severity)
-                fail_on=layer.fail_on if layer.fail_on is not None else result.fail_on,
-                unsafe_fixes=layer.unsafe_fixes if layer.unsafe_fixes is not None else result.unsafe_fixes,
-                exclude=layer.exclude or result.exclude,
-                options={**result.options, **layer.options},
-                option_sources={**result.option_sources, **layer.option_sources},
-                in_force=(*result.in_force, name),
-            )
+            result = _laid_over(result, self.named_profile(name), name)
         return result
 
     def profiles_for(self, relative_path: str | None) -> tuple[str, ...]:
@@ -166,25 +175,105 @@ class Config:
 
 BUILTIN_PROFILES = ("strict",)
 
+# The ``Config`` fields of the settings a later layer replaces when it sets them, and of those
+# it adds to (``avalint.workspace.settings``: each setting's ``inherit``).
+_REPLACED = tuple(dict.fromkeys(s.attribute for s in SETTINGS.values() if s.inherit == REPLACE))
+_ADDED = tuple(dict.fromkeys(s.attribute for s in SETTINGS.values() if s.inherit == ADD and s.key not in OPTIONS))
+
+
+def _laid_over(result: Config, layer: Config, name: str) -> Config:
+    """``result`` with the profile ``layer`` laid over it: the later layer wins."""
+    return replace(
+        result,
+        later_selections=(*result.later_selections, layer.selection),
+        per_file_ignores=result.per_file_ignores + layer.per_file_ignores,
+        exclude=layer.exclude or result.exclude,
+        extend_exclude=(*result.extend_exclude, *layer.extend_exclude),
+        options={**result.options, **layer.options},
+        option_sources={**result.option_sources, **layer.option_sources},
+        key_sources={**result.key_sources, **layer.key_sources},
+        in_force=(*result.in_force, name),
+        **_combined(result, layer),
+    )
+
+
+def _combined(lower: Config, upper: Config) -> dict[str, Any]:
+    """The REPLACE fields (upper's when set) and ADD fields (lower's then upper's) of two layers;
+    severity is an ADD field (the later wins a tie in ``resolve_severity``)."""
+    fields = {name: getattr(lower, name) if getattr(upper, name) is None else getattr(upper, name)
+              for name in _REPLACED}
+    fields.update({name: (*getattr(lower, name), *getattr(upper, name)) for name in _ADDED})
+    return fields
+
 
 # -- finding and reading files ----------------------------------------------------
 
 
+# What a configuration file may be before it is parsed (SPEC §5): the standard parser takes
+# time and memory quadratic in the parts of a dotted key, and recurses into nested arrays and
+# inline tables, so both are bounded first, and the size, which bounds the rest.
+MAX_CONFIG_BYTES = 1024 * 1024
+MAX_KEY_PARTS = 32
+MAX_NESTING = 32
+_TOKENS = re.compile(r"""[A-Za-z0-9_-]+|"(?:[^"\\\n]|\\.)*"|'[^'\n]*'|#[^\n]*|[ \t]+|.|\n""")
+
+
+def check_toml_shape(text: str) -> str | None:
+    """Why ``text`` is refused before it is parsed (a dotted key of too many parts, arrays or
+    inline tables nested too deep), or None. One pass over it, linear in its length."""
+    parts = nesting = 0
+    after_dot = False
+    for token in _TOKENS.finditer(text):
+        first = token.group()[0]
+        if first in " \t#":
+            continue
+        if first == ".":
+            after_dot = parts > 0
+            continue
+        if first.isalnum() or first in "_-\"'":
+            parts = parts + 1 if after_dot else 1
+            after_dot = False
+            if parts > MAX_KEY_PARTS:
+                return f"a dotted key has more than {MAX_KEY_PARTS} parts"
+            continue
+        parts, after_dot = 0, False
+        nesting += (first in "[{") - (first in "]}")
+        if nesting > MAX_NESTING:
+            return f"arrays or tables are nested more than {MAX_NESTING} deep"
+    return None
+
+
 def _load_toml(path: Path) -> dict:
     """The TOML document in ``path``, read through ``avalint.core.reading`` (a FIFO, a device or a
-    directory is refused, never read or waited on)."""
-    import tomllib
-
+    directory is refused, never read or waited on), its size and shape bounded before it is parsed."""
     from avalint.core.reading import read_regular
 
     try:
-        return tomllib.loads(read_regular(path)[0].decode("utf-8"))
+        text = read_regular(path, limit=MAX_CONFIG_BYTES)[0].decode("utf-8")
     except OSError as error:
+        if error.errno == errno.EFBIG:
+            refused = f"{path}: not read: a configuration file may hold at most {MAX_CONFIG_BYTES} bytes"
+            raise ConfigError(refused) from None
         raise ConfigError(f"{path}: cannot read the configuration: {error.strerror or error}") from error
-    except tomllib.TOMLDecodeError as error:
-        raise ConfigError(f"{path}: not valid TOML: {error}") from error
     except UnicodeDecodeError as error:
         raise ConfigError(f"{path}: not valid TOML (not UTF-8): {error}") from error
+    return parse_toml(text, str(path))
+
+
+def parse_toml(text: str, where: str) -> dict:
+    """A TOML document (a file's, or a ``--config`` override's), bounded by ``check_toml_shape``."""
+    # Imported here for start-up time: only a run that reads a configuration needs the parser.
+    import tomllib
+
+    refused = check_toml_shape(text)
+    if refused is not None:
+        raise ConfigError(f"{where}: not read: {refused}")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"{where}: not valid TOML: {error}") from error
+    except RecursionError:
+        raise ConfigError(f"{where}: not read: nested too deep") from None
 
 
 def _avalint_table(path: Path, document: dict) -> dict | None:
@@ -278,106 +367,10 @@ def discover_config(catalog: Iterable[str] | None = None, start: Path | None = N
 
 # -- validation -------------------------------------------------------------------
 
-Fail = Callable[[str, str], ConfigError]  # fail(key, problem): the error naming the key and the file
-Problem = Callable[[str], Exception]  # fail(problem): the error to raise, naming what is wrong where
-
-
-def _selectors(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[str, ...]:
-    listed = _string_list(value, lambda problem: fail(key, problem))
-    return tuple(check_selector(item, codes, lambda problem: fail(key, problem)) for item in listed)
-
-
-def _per_file_ignores(
-    key: str, value: Any, fail: Fail, codes: tuple[str, ...]
-) -> tuple[tuple[str, tuple[str, ...]], ...]:
-    if not isinstance(value, dict):
-        raise fail(key, f"must be a table of glob = [codes], not {_describe(value)}")
-    return tuple((glob, _selectors(f"{key}.{_quote_key(glob)}", items, fail, codes)) for glob, items in value.items())
-
-
-def _severity(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[tuple[str, Severity], ...]:
-    if not isinstance(value, dict):
-        raise fail(key, f"must be a table of code = level, not {_describe(value)}")
-    found = []
-    for code, level in value.items():
-        problem = functools.partial(fail, f"{key}.{_quote_key(code)}")
-        found.append((check_selector(code, codes, problem), _level(level, problem)))
-    return tuple(found)
-
-
-def _fail_on(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Severity:
-    return _level(value, lambda problem: fail(key, problem))
-
-
-def _boolean(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> bool:
-    if not isinstance(value, bool):
-        raise fail(key, f"must be true or false, not {_describe(value)}")
-    return value
-
-
-def _strings(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> tuple[str, ...]:
-    return _string_list(value, lambda problem: fail(key, problem))
-
-
-def _path(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or not value.strip():
-        raise fail(key, f"must be the path of a file, relative to this one, not {_describe(value)}")
-    return value
-
-
-def _count(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> int:
-    if type(value) is not int or value < 0:
-        raise fail(key, f"must be a whole number, 0 or more, not {_describe(value)}")
-    return value
-
-
-def _seconds(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> float:
-    if type(value) not in (int, float) or not value > 0 or value == float("inf"):
-        raise fail(key, f"must be a number of seconds above 0, not {_describe(value)}")
-    return float(value)
-
-
-def _output_format(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> str:
-    from avalint.reporting.reporters import FORMATS
-
-    if value not in FORMATS:
-        raise fail(key, f"must be one of {', '.join(FORMATS)}, not {_describe(value)}")
-    return value
-
-
-def _option(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> Any:
-    return check_option(key, value, lambda problem: fail(key, problem))
-
-
 # The keys a configuration table may hold, each with the function that checks and
-# normalizes its value: ``parse(key, value, fail, catalog)``. A new key is one entry
-# here (and, if a command reads it, a field of ``Config`` filled in ``_config``).
-KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
-    "select": _selectors,
-    "ignore": _selectors,
-    "extend-select": _selectors,
-    "per-file-ignores": _per_file_ignores,
-    "severity": _severity,
-    "fail-on": _fail_on,
-    "unsafe-fixes": _boolean,
-    "exclude": _strings,
-    "extend-exclude": _strings,
-    "extend-ignore": _selectors,
-    "extend-per-file-ignores": _per_file_ignores,
-    "force-exclude": _boolean,
-    "respect-gitignore": _boolean,
-    "output-format": _output_format,
-    "fixable": _selectors,
-    "unfixable": _selectors,
-    "baseline": _path,
-    "html-thumbnails": _count,
-    "timeout": _seconds,
-    **{key: _option for key in OPTIONS},
-}
-KEYS = tuple(KEY_PARSERS)
-# Keys of the file's own table only: a profile cannot pick or define profiles.
+# normalizes its value: ``parse(key, value, fail, catalog)`` (``avalint.workspace.settings``).
+KEY_PARSERS = {key: SETTINGS[key].parse for key in KEYS}
 PROFILE_KEYS = ("profile", "profiles", "per-file-profiles")
-NOT_IN_PROFILES = ("extend", *PROFILE_KEYS)
 
 
 def parse_table(
@@ -387,7 +380,7 @@ def parse_table(
     keys = tuple(keys)
     for key in table:
         if key not in keys:
-            raise fail(key, f"unknown key{_suggest(key, keys)}; the keys are {', '.join(keys)}")
+            raise fail(key, f"unknown key{suggest(key, keys)}; the keys are {', '.join(keys)}")
     return {key: KEY_PARSERS[key](key, value, fail, codes) for key, value in table.items()}
 
 
@@ -404,12 +397,44 @@ def parse_config(
     fail = _failing(path)
     own = {key: value for key, value in table.items() if key not in NOT_IN_PROFILES}
     config = _config(parse_table(own, fail, codes, (*KEYS, *NOT_IN_PROFILES)), path)
-    config = replace(config, profiles=_profiles(table.get("profiles", {}), fail, codes, path))
+    label = source_label(path)
+    config = replace(
+        config,
+        profiles=_profiles(table.get("profiles", {}), fail, codes, path),
+        key_sources={**config.key_sources, **{key: label for key in NOT_IN_PROFILES if key in table}},
+    )
     if "extend" in table:
         target = _extend_target(table["extend"], path, fail, chain)
         parent = _load(target, codes, (*chain, path.resolve()))
         config = replace(inherit(parent, config, frozenset(table)), extends=(target, *parent.extends))
     return _with_profile_choice(config, table, fail)
+
+
+def with_overrides(base: Config, overrides: Iterable[str], catalog: Iterable[str] | None = None) -> Config:
+    """``base`` with ``--config "KEY = VALUE"`` overrides laid over it (ruff's), as a file that extends it
+    would be, its globs anchored where ``base``'s are; each key's source is ``command line``."""
+    overrides = tuple(overrides)
+    if not overrides:
+        return base
+    codes = tuple(catalog) if catalog is not None else _catalog()
+    table: dict[str, Any] = {}
+    for text in overrides:
+
+        def fail(key: str, problem: str, text: str = text) -> ConfigError:
+            return ConfigError(f"--config {shown(text)}: {key}: {problem}")
+
+        document = parse_toml(text, f"--config {shown(text)}")
+        for key in document:
+            if key in ("extend", "profiles"):
+                raise fail(key, "cannot be given on the command line; put it in a configuration file")
+        table.update(document)
+    own = {key: value for key, value in table.items() if key not in NOT_IN_PROFILES}
+    layer = _config(parse_table(own, fail, codes, (*KEYS, *PROFILE_KEYS)), None, "command line", base.root)
+    combined = replace(inherit(base, layer, frozenset(table)), path=base.path, extends=base.extends)
+    if "per-file-profiles" in table:
+        combined = replace(combined, per_file_profiles=())
+    combined = _with_profile_choice(combined, table, fail)
+    return replace(combined, key_sources={**combined.key_sources, **dict.fromkeys(table, "command line")})
 
 
 def _failing(path: Path) -> Fail:
@@ -435,7 +460,7 @@ def _with_profile_choice(config: Config, table: Mapping[str, Any], fail: Fail) -
 
 def _extend_target(value: Any, path: Path, fail: Fail, chain: tuple[Path, ...]) -> Path:
     """The file ``extend`` names, relative to ``path``'s directory; a cycle is an error naming the files."""
-    target = (path.resolve().parent / _path("extend", value, fail, ())).resolve()
+    target = (path.resolve().parent / SETTINGS["extend"].parse("extend", value, fail, ())).resolve()
     if target in (*chain, path.resolve()):
         cycle = " -> ".join(source_label(link) for link in (*chain, path.resolve(), target))
         raise fail("extend", f"the files extend each other in a cycle: {cycle}")
@@ -449,41 +474,33 @@ def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
     A key the child sets replaces the parent's (``exclude``, ``per-file-ignores``,
     ``per-file-profiles``, ``profile``, ``fail-on`` …); the ``extend-…`` keys,
     ``unfixable``, ``severity``, the options and the profiles add to the parent's;
-    the parent's selection is a layer below the child's.
+    the parent's selection is a layer below the child's. Where each key was set is
+    kept (``key_sources``): an inherited key names the file that set it.
     """
     rebase = functools.partial(_rebase, start=parent.root, end=child.root)
-
-    def chosen(key: str, own: Any, inherited: Any) -> Any:
-        return own if key in given else inherited
-
+    inherited_ignores = tuple((glob, codes) for pattern, codes in parent.per_file_ignores for glob in rebase(pattern))
     return replace(
         child,
         earlier_selections=(*parent.earlier_selections, parent.selection),
         per_file_ignores=(
-            *chosen("per-file-ignores", (), tuple((rebase(g), codes) for g, codes in parent.per_file_ignores)),
+            *(() if "per-file-ignores" in given else inherited_ignores),
             *child.per_file_ignores,
         ),
-        severity=parent.severity + child.severity,  # the child's win ties (resolve_severity)
-        exclude=chosen("exclude", child.exclude, parent.exclude and tuple(map(rebase, parent.exclude))),
-        extend_exclude=(*map(rebase, parent.extend_exclude), *child.extend_exclude),
+        exclude=child.exclude if "exclude" in given else _rebase_all(parent.exclude, rebase),
+        extend_exclude=(*(_rebase_all(parent.extend_exclude, rebase) or ()), *child.extend_exclude),
         options={**parent.options, **child.options},
         option_sources={**parent.option_sources, **child.option_sources},
-        unfixable=(*parent.unfixable, *child.unfixable),
+        key_sources={**parent.key_sources, **child.key_sources},
         profiles={**{name: _rebased(profile, child.root) for name, profile in parent.profiles.items()},
                   **child.profiles},
-        per_file_profiles=tuple((rebase(g), name) for g, name in parent.per_file_profiles),
+        per_file_profiles=tuple((glob, name) for pattern, name in parent.per_file_profiles for glob in rebase(pattern)),
         profile=parent.profile,
-        **{
-            name: getattr(parent, name) if getattr(child, name) is None else getattr(child, name)
-            for name in _REPLACED
-        },
+        **_combined(parent, child),
     )
 
 
-_REPLACED = (
-    "fail_on", "unsafe_fixes", "force_exclude", "respect_gitignore", "output_format", "fixable", "baseline",
-    "html_thumbnails", "timeout",
-)
+def _rebase_all(patterns: tuple[str, ...] | None, rebase: Callable[[str], tuple[str, ...]]) -> tuple[str, ...] | None:
+    return None if patterns is None else tuple(glob for pattern in patterns for glob in rebase(pattern))
 
 
 def _rebased(profile: Config, root: Path) -> Config:
@@ -492,18 +509,47 @@ def _rebased(profile: Config, root: Path) -> Config:
     return replace(
         profile,
         root=root,
-        per_file_ignores=tuple((rebase(glob), codes) for glob, codes in profile.per_file_ignores),
-        exclude=profile.exclude and tuple(map(rebase, profile.exclude)),
+        per_file_ignores=tuple(
+            (glob, codes) for pattern, codes in profile.per_file_ignores for glob in rebase(pattern)
+        ),
+        exclude=_rebase_all(profile.exclude, rebase),
+        extend_exclude=_rebase_all(profile.extend_exclude, rebase) or (),
     )
 
 
-def _rebase(pattern: str, start: Path, end: Path) -> str:
-    """A glob anchored at ``start`` as one anchored at ``end`` (a name-only glob matches anywhere)."""
+def _rebase(pattern: str, start: Path, end: Path) -> tuple[str, ...]:
+    """A glob anchored at ``start`` as the globs anchored at ``end`` that name the same paths.
+
+    A name-only glob matches anywhere and stays as it is. Otherwise the glob goes up
+    from ``start`` to the directory ``start`` and ``end`` share (the components between
+    them are put in front), then down to ``end``: the leading components the path from
+    there to ``end`` takes are matched and dropped (``game/skeleton.ava`` anchored at
+    ``cfg`` is ``./skeleton.ava`` at ``cfg/game``). A glob that names no path below
+    ``end`` is dropped; one that names a directory holding ``end`` becomes ``**``.
+    """
     stripped = pattern.strip()
     if "/" not in stripped.rstrip("/") or start == end:
-        return pattern
-    stripped = stripped.strip("/").removeprefix("./")
-    return f"{Path(os.path.relpath(start, end)).as_posix()}/{stripped}"
+        return (pattern,)
+    common = Path(os.path.commonpath((start, end)))
+    parts = [part for part in stripped.strip("/").split("/") if part not in ("", ".")]
+    up = [part for part in start.relative_to(common).parts]
+    down = list(end.relative_to(common).parts)
+    found = _descend([*up, *parts], down)
+    return tuple(dict.fromkeys(glob if glob == "**" else "./" + glob for glob in found))
+
+
+def _descend(parts: list[str], down: list[str]) -> list[str]:
+    """The globs (as component lists joined) that ``parts`` leaves once it has walked through ``down``."""
+    if not down:
+        return ["/".join(parts)] if parts else ["**"]
+    if not parts:
+        return ["**"]  # the glob named a directory above ``end``: everything below it
+    head, rest = parts[0], parts[1:]
+    if head == "**":
+        return ([*_descend(rest, down)] if rest else ["**"]) + _descend(parts, down[1:])
+    if _glob_regex(head).match(down[0]):
+        return _descend(rest, down[1:])
+    return []
 
 
 def _profiles(value: Any, fail: Fail, codes: tuple[str, ...], path: Path) -> dict[str, Config]:
@@ -511,7 +557,7 @@ def _profiles(value: Any, fail: Fail, codes: tuple[str, ...], path: Path) -> dic
         raise fail("profiles", f"must be a table of [profiles.NAME] tables, not {_describe(value)}")
     profiles = {}
     for name, table in value.items():
-        key = f"profiles.{_quote_key(name)}"
+        key = f"profiles.{quote_key(name)}"
 
         def inner(sub: str, problem: str, key: str = key) -> ConfigError:
             return fail(f"{key}.{sub}", problem)
@@ -538,7 +584,7 @@ def _per_file_profiles(value: Any, fail: Fail, config: Config) -> tuple[tuple[st
     if not isinstance(value, dict):
         raise fail("per-file-profiles", f"must be a table of glob = profile name, not {_describe(value)}")
     return tuple(
-        (glob, _profile_name(f"per-file-profiles.{_quote_key(glob)}", name, fail, config))
+        (glob, _profile_name(f"per-file-profiles.{quote_key(glob)}", name, fail, config))
         for glob, name in value.items()
     )
 
@@ -552,66 +598,35 @@ def source_label(path: Path) -> str:
         return absolute.as_posix()
 
 
-def _config(values: Mapping[str, Any], path: Path, source: str | None = None) -> Config:
-    """A Config of one table's checked values; ``source`` names it in messages (default: the file)."""
+def _config(
+    values: Mapping[str, Any], path: Path | None, source: str | None = None, root: Path | None = None
+) -> Config:
+    """A Config of one table's checked values (fields named by ``SETTINGS``); ``source`` names it in
+    messages (default: the file), ``root`` is where its globs are anchored (default: the file's directory)."""
+    label = source or (source_label(path) if path is not None else "command line")
+    directory = root or (path.resolve().parent if path is not None else Path.cwd().resolve())
     options = {key: value for key, value in values.items() if key in OPTIONS}
+    fields: dict[str, Any] = {}
+    for key, value in values.items():
+        if key not in OPTIONS:
+            name = SETTINGS[key].attribute  # extend-ignore and ignore fill one field, for example
+            fields[name] = (*fields[name], *value) if name in fields else value
     selection = Selection(
-        select=values.get("select"),
-        extend_select=values.get("extend-select", ()),
-        ignore=(*values.get("ignore", ()), *values.get("extend-ignore", ())),
+        select=fields.pop("select", None),
+        extend_select=fields.pop("extend_select", ()),
+        ignore=fields.pop("ignore", ()),
     )
+    if "baseline" in fields:
+        fields["baseline"] = directory / fields["baseline"]
     return Config(
-        path=path.resolve(),
-        root=path.resolve().parent,
+        path=None if path is None else path.resolve(),
+        root=directory,
         selection=selection,
-        per_file_ignores=(*values.get("per-file-ignores", ()), *values.get("extend-per-file-ignores", ())),
-        severity=values.get("severity", ()),
-        fail_on=values.get("fail-on"),
-        unsafe_fixes=values.get("unsafe-fixes"),
-        exclude=values.get("exclude"),
-        extend_exclude=values.get("extend-exclude", ()),
-        force_exclude=values.get("force-exclude"),
-        respect_gitignore=values.get("respect-gitignore"),
-        output_format=values.get("output-format"),
-        fixable=values.get("fixable"),
-        unfixable=values.get("unfixable", ()),
         options=options,
-        option_sources=dict.fromkeys(options, source or source_label(path)),
-        baseline=path.resolve().parent / values["baseline"] if "baseline" in values else None,
-        html_thumbnails=values.get("html-thumbnails"),
-        timeout=values.get("timeout"),
+        option_sources=dict.fromkeys(options, label),
+        key_sources=dict.fromkeys(values, label),
+        **fields,
     )
-
-
-def check_option(key: str, value: Any, fail: Problem) -> Any:
-    """One rule option (SPEC §2), validated and normalized by its declaration; ``fail(problem)`` builds the error."""
-    try:
-        return OPTIONS[key].parse(value)
-    except InvalidOption as error:
-        raise fail(str(error)) from None
-
-
-def _string_list(value: Any, fail: Problem) -> tuple[str, ...]:
-    if not isinstance(value, list) or not all(isinstance(item, str) for item in value):
-        raise fail(f"must be a list of strings, not {_describe(value)}")
-    return tuple(value)
-
-
-def _level(value: Any, fail: Problem) -> Severity:
-    if value not in LEVELS:
-        raise fail(f"must be one of {', '.join(LEVELS)}, not {_describe(value)}")
-    return Severity(value)
-
-
-def _quote_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else '"' + key.replace('"', '\\"') + '"'
-
-
-def _suggest(word: str, choices: Iterable[str]) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 # -- selection --------------------------------------------------------------------
@@ -621,19 +636,6 @@ def _catalog() -> tuple[str, ...]:
     from avalint.analysis.registry import rules
 
     return tuple(rules())
-
-
-def check_selector(selector: str, catalog: Iterable[str], fail: Problem) -> str:
-    """A code, a prefix of codes or ``ALL``, normalized; unknown ones are errors naming it."""
-    text = selector.strip().upper()
-    if text == "ALL":
-        return text
-    if not _CODE.match(text):
-        raise fail(f"{selector!r} is not a rule code or prefix (like AVA301, AVA3 or ALL)")
-    if not any(code.startswith(text) for code in catalog):
-        hint = _suggest(text, catalog)
-        raise fail(f"unknown rule code or prefix {selector!r}: no rule has a code starting with it{hint}")
-    return text
 
 
 def _specificity(selector: str, code: str) -> int:
@@ -683,6 +685,111 @@ def resolve_severity(overrides: Iterable[tuple[str, Severity]], catalog: Iterabl
         if best[1] is not None:
             resolved[code] = best[1]
     return resolved
+
+
+# -- resolving: the one path from configuration files to a file's settings --------
+
+
+@dataclass(frozen=True)
+class Given:
+    """What a caller lays over the configuration files: the command line's flags, or the keywords
+    of an API call. ``severity`` (code -> level) and ``options`` (rule option key -> value) win over
+    the configuration's; the rest is a layer as the command line's flags are."""
+
+    selection: Selection = Selection()
+    severity: Mapping[str, Severity] = field(default_factory=dict)
+    options: Mapping[str, Any] = field(default_factory=dict)
+    fail_on: Severity | None = None
+    unsafe_fixes: bool | None = None
+    profile: str | None = None
+    fixable: tuple[str, ...] | None = None
+    extend_fixable: tuple[str, ...] = ()
+    unfixable: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """The settings one file is checked with, and what they were resolved from."""
+
+    config: Config  # the configuration with the file's profiles laid over it
+    profiles: tuple[str, ...]  # those profiles, lowest first
+    selected: frozenset[str]  # before the file's per-file-ignores
+    ignored: frozenset[str]  # what per-file-ignores turns off for the file
+    severity: dict[str, Severity]
+    options: Options
+    fail_on: Severity
+    unsafe_fixes: bool
+    unfixable: frozenset[str]
+
+    @functools.cached_property
+    def settings(self) -> Settings:
+        """The engine's ``Settings`` for the file (``avalint.analysis.engine``), made once."""
+        from avalint.analysis.engine import Settings  # for start-up time: the engine loads numpy
+
+        return Settings(self.selected - self.ignored, dict(self.severity), self.options, self.unfixable)
+
+
+def profiles_in_force(base: Config, given: Given, relative: str | None) -> tuple[str, ...]:
+    """Every profile in force for a file (its path relative to ``base.root``; None: no path), lowest first:
+    ``profile =``, those ``per-file-profiles`` picks, then the caller's (SPEC §5 precedence)."""
+    picked = base.profiles_for(relative) if base.per_file_profiles else ()
+    return tuple(name for name in (base.profile, *picked, given.profile) if name is not None)
+
+
+def resolve_settings(
+    base: Config,
+    given: Given,
+    defaults: frozenset[str],
+    catalog: tuple[str, ...],
+    relative: str | None = None,
+    memo: dict | None = None,
+) -> Resolution:
+    """The settings of one file: ``base`` (a configuration file as loaded, with what it extends), its
+    profiles laid over, ``given`` over that, minus its per-file ignores. The command line and the
+    API both come here. ``memo``: a dict kept across the files of one run (one resolution per set
+    of profiles and per-file ignores)."""
+    memo = {} if memo is None else memo
+    names = profiles_in_force(base, given, relative)
+    config = memo.get(names)
+    if config is None:
+        if given.profile is not None:
+            base.named_profile(given.profile)  # unknown: a ConfigError naming the profiles there are
+        config = memo[names] = base.layered(names)
+    ignored = config.ignored_for(relative, catalog) if relative is not None and config.per_file_ignores else frozenset()
+    resolution = memo.get((names, ignored))
+    if resolution is None:
+        resolution = memo[(names, ignored)] = _resolution(config, names, ignored, given, defaults, catalog)
+    return resolution
+
+
+def _resolution(
+    config: Config, names: tuple[str, ...], ignored: frozenset[str], given: Given, defaults: frozenset[str],
+    catalog: tuple[str, ...],
+) -> Resolution:
+    options = config.rule_options()
+    if given.options:
+        options = replace(
+            options,
+            **{OPTIONS[key].attribute: value for key, value in given.options.items()},
+            sources=tuple(source for source in options.sources if source[0] not in given.options),
+        )
+    fixing = replace(
+        config,
+        fixable=config.fixable if given.fixable is None else given.fixable,
+        extend_fixable=(*config.extend_fixable, *given.extend_fixable),
+        unfixable=(*config.unfixable, *given.unfixable),
+    )
+    return Resolution(
+        config=config,
+        profiles=names,
+        selected=select_rules((*config.selections, given.selection), defaults, catalog),
+        ignored=ignored,
+        severity={**resolve_severity(config.severity, catalog), **given.severity},
+        options=options,
+        fail_on=given.fail_on or config.fail_on or Severity.ERROR,
+        unsafe_fixes=given.unsafe_fixes if given.unsafe_fixes is not None else bool(config.unsafe_fixes),
+        unfixable=frozenset(code for code in catalog if not fixing.fix_allowed(code)),
+    )
 
 
 # -- globs ------------------------------------------------------------------------

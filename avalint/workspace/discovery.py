@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from avalint.workspace.config import components, entry_excluded, glob_matches, relative_to_root
+from avalint.workspace.settings import DEFAULT_EXCLUDES as DEFAULT_EXCLUDES  # declared with the settings
 
 SUFFIX = ".ava"
 # Named on the command line, these are read as archives of .ava members (avalint.workspace.sources).
@@ -31,8 +32,6 @@ ARCHIVE_SUFFIXES = (".zip", ".tar", ".tar.gz", ".tgz", ".tar.xz", ".txz")
 STDIN = "-"
 # Never walked into: version-control metadata holds old copies, not the project's files.
 ALWAYS_EXCLUDED = (".git", ".hg", ".svn")
-# Skipped unless the configuration's ``exclude`` replaces them (``extend-exclude`` adds to them).
-DEFAULT_EXCLUDES = (".git", ".venv", "venv", "node_modules", "build", "dist", "__pycache__", ".avalint_cache")
 
 
 @dataclass(frozen=True)
