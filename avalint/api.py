@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from types import UnionType
 from typing import Any, Protocol, TypedDict, TypeGuard, Union, get_args, get_origin, get_type_hints
@@ -245,39 +245,28 @@ def resolve(
     config: object,
     options: Mapping[str, object],
 ) -> Resolved:
-    """The settings of one call: the configuration (when asked) with the call's options laid over it."""
-    from avalint.analysis.engine import Settings
-    from avalint.analysis.options import OPTIONS
+    """The settings of one call: the configuration (when asked) with the call's options laid over it,
+    resolved as the command line resolves them (``avalint.workspace.config.resolve_settings``:
+    the configuration's profiles, the files it extends, its per-file ignores)."""
     from avalint.analysis.registry import rules
-    from avalint.workspace.config import (
-        Selection,
-        relative_to_root,
-        resolve_severity,
-        select_rules,
-    )
+    from avalint.workspace.config import Given, Selection, relative_to_root, resolve_settings
 
     catalog = rules()
     codes = tuple(catalog)
-    layer = Selection(
-        select=None if select is None else _selectors("select", select, codes),
-        extend_select=() if extend_select is None else _selectors("extend_select", extend_select, codes),
-        ignore=() if ignore is None else _selectors("ignore", ignore, codes),
+    given = Given(
+        selection=Selection(
+            select=None if select is None else _selectors("select", select, codes),
+            extend_select=() if extend_select is None else _selectors("extend_select", extend_select, codes),
+            ignore=() if ignore is None else _selectors("ignore", ignore, codes),
+        ),
+        severity=_severity(severity, codes),
+        options=option_values(options),
     )
-    given_severity = _severity(severity, codes)
-    given_options = option_values(options)
     found = _config(config, path, codes)
     defaults = frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled)
-    selected = select_rules((found.selection, layer), defaults, codes)
-    if found.per_file_ignores and (path is not None or name != "-"):
-        selected -= found.ignored_for(relative_to_root(path or name, found.root), codes)
-    levels = {**resolve_severity(found.severity, codes), **given_severity}
-    configured = found.rule_options()
-    rule_options = replace(
-        configured,
-        **{OPTIONS[key].attribute: value for key, value in given_options.items()},
-        sources=tuple(source for source in configured.sources if source[0] not in given_options),
-    )
-    return Resolved(Settings(selected, levels, rule_options), bool(found.unsafe_fixes))
+    relative = relative_to_root(path or name, found.root) if path is not None or name != "-" else None
+    resolution = resolve_settings(found, given, defaults, codes, relative)
+    return Resolved(resolution.settings, resolution.unsafe_fixes)
 
 
 def read_resolved(source: object, name: object, read: bool = True, **call: Any) -> tuple[bytes, str, Resolved]:

@@ -32,9 +32,10 @@ class InvalidOption(ConfigError):
 
 
 def describe(value: Any) -> str:
-    """A configuration value as a message quotes it (TOML spelling where it differs from Python's)."""
+    """A configuration value as a message quotes it (TOML spelling where it differs from Python's),
+    escaped and capped: a hostile file's value cannot flood or steer a terminal."""
     if isinstance(value, str):
-        return repr(value)
+        return repr(value) if len(value) <= 60 else repr(value[:60]) + f"… ({len(value)} characters)"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):

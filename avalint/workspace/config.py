@@ -47,6 +47,7 @@ from avalint.workspace.settings import (
     Fail,
     check_option,
     check_selector,
+    key_text,
     quote_key,
     shown,
     suggest,
@@ -421,7 +422,7 @@ def with_overrides(base: Config, overrides: Iterable[str], catalog: Iterable[str
     for text in overrides:
 
         def fail(key: str, problem: str, text: str = text) -> ConfigError:
-            return ConfigError(f"--config {shown(text)}: {key}: {problem}")
+            return ConfigError(f"--config {shown(text)}: {key_text(key)}: {problem}")
 
         document = parse_toml(text, f"--config {shown(text)}")
         for key in document:
@@ -430,9 +431,7 @@ def with_overrides(base: Config, overrides: Iterable[str], catalog: Iterable[str
         table.update(document)
     own = {key: value for key, value in table.items() if key not in NOT_IN_PROFILES}
     layer = _config(parse_table(own, fail, codes, (*KEYS, *PROFILE_KEYS)), None, "command line", base.root)
-    combined = replace(inherit(base, layer, frozenset(table)), path=base.path, extends=base.extends)
-    if "per-file-profiles" in table:
-        combined = replace(combined, per_file_profiles=())
+    combined = replace(inherit(base, layer, frozenset(table), False), path=base.path, extends=base.extends)
     combined = _with_profile_choice(combined, table, fail)
     return replace(combined, key_sources={**combined.key_sources, **dict.fromkeys(table, "command line")})
 
@@ -442,7 +441,7 @@ def _failing(path: Path) -> Fail:
     prefix = "tool.avalint." if path.name == "pyproject.toml" else ""
 
     def fail(key: str, problem: str) -> ConfigError:
-        return ConfigError(f"{path}: {prefix}{key}: {problem}")
+        return ConfigError(f"{path}: {prefix}{key_text(key)}: {problem}")
 
     return fail
 
@@ -467,7 +466,7 @@ def _extend_target(value: Any, path: Path, fail: Fail, chain: tuple[Path, ...]) 
     return target
 
 
-def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
+def inherit(parent: Config, child: Config, given: frozenset[str], extended: bool = True) -> Config:
     """``child`` (whose table has the keys ``given``) laid over ``parent``, the file it extends
     (ruff's ``extend``), the parent's globs re-anchored at the child's directory.
 
@@ -475,8 +474,10 @@ def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
     ``per-file-profiles``, ``profile``, ``fail-on`` …); the ``extend-…`` keys,
     ``unfixable``, ``severity``, the options and the profiles add to the parent's;
     the parent's selection is a layer below the child's. Where each key was set is
-    kept (``key_sources``): an inherited key names the file that set it.
+    kept (``key_sources``): an inherited key names the file that set it (marked
+    ``(extended)`` unless ``extended`` is false: the child is the command line's).
     """
+    mark = _extended if extended else str
     rebase = functools.partial(_rebase, start=parent.root, end=child.root)
     inherited_ignores = tuple((glob, codes) for pattern, codes in parent.per_file_ignores for glob in rebase(pattern))
     return replace(
@@ -490,13 +491,18 @@ def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
         extend_exclude=(*(_rebase_all(parent.extend_exclude, rebase) or ()), *child.extend_exclude),
         options={**parent.options, **child.options},
         option_sources={**parent.option_sources, **child.option_sources},
-        key_sources={**parent.key_sources, **child.key_sources},
+        key_sources={**{key: mark(label) for key, label in parent.key_sources.items()}, **child.key_sources},
         profiles={**{name: _rebased(profile, child.root) for name, profile in parent.profiles.items()},
                   **child.profiles},
         per_file_profiles=tuple((glob, name) for pattern, name in parent.per_file_profiles for glob in rebase(pattern)),
         profile=parent.profile,
         **_combined(parent, child),
     )
+
+
+def _extended(label: str) -> str:
+    """Where an inherited key was set, as ``--show-settings`` names it: ``cfg/pyproject.toml (extended)``."""
+    return label if label.endswith(" (extended)") or label == "command line" else f"{label} (extended)"
 
 
 def _rebase_all(patterns: tuple[str, ...] | None, rebase: Callable[[str], tuple[str, ...]]) -> tuple[str, ...] | None:

@@ -56,6 +56,11 @@ def shown(text: str, limit: int = 60) -> str:
     return repr(text) if len(text) <= limit else repr(text[:limit]) + f"… ({len(text)} characters)"
 
 
+def key_text(key: str) -> str:
+    """A key (dotted, as a message names it) as it is when short and printable, else escaped and capped."""
+    return key if len(key) <= 120 and key.isprintable() else shown(key)
+
+
 def quote_key(key: str) -> str:
     """A key as TOML would write it (quoted when it is not bare), capped for messages."""
     if re.fullmatch(r"[A-Za-z0-9_-]{1,60}", key):
