@@ -110,8 +110,8 @@ def setting_option(setting: Setting):
     assert flag is not None
     name, help_text = setting.attribute, f"{setting.help} [default: {setting.default_text}]"
     if flag.kind == "codes":
-        return click.option(flag.name, name, multiple=True, metavar=flag.metavar, help=help_text + " Comma-separated "
-                            "or repeated.")
+        help_text = f"{setting.help} Comma-separated or repeated. [default: {setting.default_text}]"
+        return click.option(flag.name, name, multiple=True, metavar=flag.metavar, help=help_text)
     if flag.kind == "choice":
         return click.option(flag.name, name, type=click.Choice(flag.choices or output_formats()), default=None,
                             help=help_text)

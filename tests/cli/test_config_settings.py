@@ -319,3 +319,12 @@ def test_a_real_process_reads_a_key_value_override(project):
     write(project / "bad.ava", end_id_bytes())
     result = avalint("check", "--isolated", "--config", "ignore = ['AVA105']", "bad.ava", cwd=project)
     assert result.returncode == 0, result.stderr
+
+
+def test_the_api_fix_honours_the_configurations_unfixable_as_the_command_line_does(project, invoke):
+    write(project / "bad.ava", end_id_bytes())
+    write(project / "avalint.toml", b'unfixable = ["AVA105"]\n')
+    assert not api.fix("bad.ava", config=True).applied
+    assert [fix.code for fix in api.fix("bad.ava").applied] == ["AVA105"]
+    result = invoke("fix", "--check", "--output-format", "json", "bad.ava")
+    assert json.loads(result.stdout)["fixed"] == 0
