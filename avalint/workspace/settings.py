@@ -311,8 +311,9 @@ _DECLARED = (
 )
 
 # The rule options of SPEC §2, one setting each, as ``avalint.analysis.options`` declares them.
+_OPTION_TYPES = {float: "number", tuple: "[low, high] numbers", int: "whole number", type(None): "whole number"}
 _RULE_OPTIONS = tuple(
-    Setting(key, _option, type(option.default).__name__ if option.default is not None else "whole number",
+    Setting(key, _option, _OPTION_TYPES.get(type(option.default), type(option.default).__name__),
             option.doc[:1].upper() + option.doc[1:], option.default, api=option.attribute, inherit=ADD)
     for key, option in OPTIONS.items()
 )
@@ -343,7 +344,9 @@ def reference_markdown() -> str:
         "",
     ]
     for setting in SETTINGS.values():
-        facts = [f"type: {setting.type}", f"default: `{setting.default_text}`",
+        default = setting.default_text
+        words = " " in default and default[:1] not in "[{\""
+        facts = [f"type: {setting.type}", f"default: {default if words else f'`{default}`'}",
                  "run-wide" if setting.scope == RUN else "per file"]
         if setting.flag is not None:
             facts.append(f"command line: `{setting.flag.name}`")

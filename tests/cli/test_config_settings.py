@@ -328,3 +328,16 @@ def test_the_api_fix_honours_the_configurations_unfixable_as_the_command_line_do
     assert [fix.code for fix in api.fix("bad.ava").applied] == ["AVA105"]
     result = invoke("fix", "--check", "--output-format", "json", "bad.ava")
     assert json.loads(result.stdout)["fixed"] == 0
+
+
+def test_config_overrides_reach_the_configuration_closest_to_each_file(project, invoke):
+    write(project / "avalint.toml", b'select = ["AVA1"]\n')
+    write(project / "sub" / "avalint.toml", b'select = ["AVA105"]\n')
+    write(project / "sub" / "bad.ava", end_id_bytes())
+    assert json.loads(invoke("check", "--output-format", "json", ".").stdout)[0]["code"] == "AVA105"
+    result = invoke("check", "--output-format", "json", "--config", "ignore = ['AVA105']", ".")
+    assert result.exit_code == 0 and json.loads(result.stdout) == []
+    document = rows(invoke("check", "--show-settings", "--output-format", "json", "--config", "ignore = ['AVA105']",
+                           "sub/bad.ava"))
+    assert document["ignore"] == {"value": ["AVA105"], "source": "command line"}
+    assert document["configuration"]["value"] == str((project / "sub" / "avalint.toml").resolve())
