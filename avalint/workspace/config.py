@@ -6,9 +6,17 @@ comes first, then ``avalint.toml``, then ``pyproject.toml`` (which counts only w
 it has a ``[tool.avalint]`` table). A file is checked with the closest one at or
 above its own directory (``ConfigFinder``; the project's is the one found from the
 working directory). ``extend = "path"`` lays a file over another one (``inherit``),
-the paths of each relative to its own directory. Everything here is data in, data
-out: no printing, and every problem is a ``ConfigError`` that names the key and the
-file.
+the paths of each relative to its own directory, and the globs a file inherits
+still name the paths they named where they were declared (``_rebase``). The keys
+and how each is checked are declared in ``avalint.workspace.settings``; a file is
+bounded in size and shape before it is parsed (``check_toml_shape``). Everything
+here is data in, data out: no printing, and every problem is a ``ConfigError``
+that names the key and the file, quoting values capped and escaped.
+
+``resolve_settings`` is the one way from a configuration to the settings of a
+file, for the command line (``avalint.cli.common``) and the API (``avalint.api``)
+alike: the file's profiles, then what the caller gives (``Given``), then its
+per-file ignores. ``with_overrides`` lays ``--config "KEY = VALUE"`` over a file.
 
 Selection follows ruff: ``select`` replaces the set, ``extend-select`` adds to
 it, ``ignore`` removes from it; codes and prefixes (``AVA3``, ``AVA30``,

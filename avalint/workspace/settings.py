@@ -16,6 +16,12 @@ shared command-line options (``avalint.cli.common``), the rows of
 and the configuration reference (``reference_markdown``). The rule options of
 SPEC §2 are settings too, derived from ``avalint.analysis.options``.
 
+A new setting is one ``Setting`` in ``_DECLARED`` and, unless it shares one, a
+field of ``Config`` named by its ``attribute``; a command reads it from the
+resolved run (``avalint.cli.common.Run``) and, with a flag that is not shared,
+declares that flag with ``avalint.cli.common.setting_option``. The tests in
+``tests/cli/test_config_settings.py`` hold the derived places to the declaration.
+
 The validators here raise through ``fail(key, problem)`` so that every error
 names the file and the key; a value quoted in a message is capped and escaped
 (``avalint.analysis.options.describe``).
