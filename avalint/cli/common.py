@@ -1,10 +1,13 @@
 """Options and configuration resolution shared by ``avalint check`` and ``avalint fix``.
 
 A command stacks ``@shared_options`` (and ``@jobs_option`` if it runs files in
-parallel) and receives one ``common: CommonOptions`` argument. ``resolve(common)``
-turns it into a ``Run``: the configuration file in effect, the rules selected,
-severities, rule options, ``fail-on`` and ``unsafe-fixes``, each with the command
-line overriding the file (SPEC §5). That is the project's run (its configuration
+parallel) and receives one ``common: CommonOptions`` argument; the options of
+the declared settings (``avalint.workspace.settings``) are made from their
+declaration (``setting_option``). ``resolve(common)`` turns it into a ``Run``:
+the configuration file in effect (with ``--config "KEY = VALUE"`` laid over it),
+the rules selected, severities, rule options, ``fail-on`` and ``unsafe-fixes``,
+each with the command line overriding the file (SPEC §5), as
+``avalint.workspace.config.resolve_settings`` resolves them for the API too. That is the project's run (its configuration
 found from the working directory, or ``--config``); each input then gets the run of
 the configuration closest to its own directory (``Run.for_source``, the hierarchy of
 SPEC §5; ``--config`` and ``--isolated`` turn it off), which keeps the project root
