@@ -16,6 +16,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import click
+from click.core import ParameterSource
+
 from avalint.analysis.options import OPTIONS, toml_value
 from avalint.cli.common import EXIT_OK, echo
 from avalint.reporting.reporters import printable
@@ -99,7 +102,10 @@ def _declared_value(view: _View, setting: Setting) -> object:
         return None if value is None else toml_value(value)
     config = view.project.config if setting.scope == RUN else view.config
     value = getattr(config, setting.attribute, None)
-    given = getattr(view.own.common, setting.attribute, None) if setting.flag is not None else None
+    if setting.flag is not None and not setting.flag.shared:
+        given = _command_flag(setting)
+    else:
+        given = getattr(view.own.common, setting.attribute, None) if setting.flag is not None else None
     value = given if given not in (None, (), False) else value
     return setting.default if value is None else value
 
@@ -126,9 +132,25 @@ def _on_command_line(view: _View, setting: Setting) -> bool:
         return view.output_format is not None
     if setting.key == "select":
         return common.select is not None or bool(common.extend_select or common.ignore)
-    if setting.flag is None or not setting.flag.shared:
+    if setting.flag is None:
         return False
+    if not setting.flag.shared:
+        return _command_flag(setting) is not None
     return getattr(common, setting.attribute) not in (None, (), False)
+
+
+def _command_flag(setting: Setting) -> object | None:
+    """The value the running command's own option for ``setting`` was given on the command line
+    or through its environment variable (None: not given, or no such option)."""
+    context = click.get_current_context(silent=True)
+    if context is None or setting.flag is None:
+        return None
+    for parameter in context.command.params:
+        if setting.flag.name in parameter.opts and parameter.name is not None:
+            given = context.get_parameter_source(parameter.name)
+            if given in (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT):
+                return context.params.get(parameter.name)
+    return None
 
 
 # Where a setting whose value several keys decide was set: the last of them found.
@@ -151,7 +173,9 @@ def _flattened(view: _View, name: str) -> list[str]:
 def _baseline(view: _View) -> str:
     from avalint.reporting.baseline import locate
 
-    return str(locate(None, view.project.config.baseline, view.project.project_root)[0])
+    given = _command_flag(SETTINGS["baseline"])
+    return str(locate(None if given is None else str(given), view.project.config.baseline,
+                      view.project.project_root)[0])
 
 
 _VALUES: dict[str, Callable[[_View], object]] = {

@@ -341,3 +341,13 @@ def test_config_overrides_reach_the_configuration_closest_to_each_file(project, 
                            "sub/bad.ava"))
     assert document["ignore"] == {"value": ["AVA105"], "source": "command line"}
     assert document["configuration"]["value"] == str((project / "sub" / "avalint.toml").resolve())
+
+
+def test_show_settings_names_the_commands_own_flags_as_the_command_line(project, invoke):
+    write(project / "avalint.toml", b"timeout = 9\n")
+    document = rows(invoke("check", "--show-settings", "--output-format", "json", "--timeout", "5",
+                           "--html-thumbnails", "4", "--baseline", "accepted.json"))
+    assert document["timeout"] == {"value": 5.0, "source": "command line"}
+    assert document["html-thumbnails"] == {"value": 4, "source": "command line"}
+    assert document["baseline"] == {"value": str(project / "accepted.json"), "source": "command line"}
+    assert rows(invoke("check", "--show-settings", "--output-format", "json"))["timeout"]["source"] == "avalint.toml"
