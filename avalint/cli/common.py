@@ -7,8 +7,9 @@ declaration (``setting_option``). ``resolve(common)`` turns it into a ``Run``:
 the configuration file in effect (with ``--config "KEY = VALUE"`` laid over it),
 the rules selected, severities, rule options, ``fail-on`` and ``unsafe-fixes``,
 each with the command line overriding the file (SPEC §5), as
-``avalint.workspace.config.resolve_settings`` resolves them for the API too. That is the project's run (its configuration
-found from the working directory, or ``--config``); each input then gets the run of
+``avalint.workspace.config.resolve_settings`` resolves them for the API too.
+That is the project's run (its configuration found from the working directory,
+or ``--config``); each input then gets the run of
 the configuration closest to its own directory (``Run.for_source``, the hierarchy of
 SPEC §5; ``--config`` and ``--isolated`` turn it off), which keeps the project root
 for the cache and the baseline. Everything that goes wrong while resolving or
@@ -509,9 +510,11 @@ def resolve(common: CommonOptions) -> Run:
     run = _run_of(base, common, codes, _given(common, codes), default_rules(), hierarchical=hierarchical)
     if common.verbose:
         where = "none (--isolated)" if common.isolated else (str(run.config.path) if run.config.path else "none found")
+        extends = f" (extends {', '.join(map(str, base.extends))})" if base.extends else ""
         profiles = f"; profile {', '.join(run.config.in_force)}" if run.config.in_force else ""
         click.echo(
-            f"avalint: configuration: {where}{profiles}; {len(run.selected)} of {len(codes)} rules selected", err=True
+            f"avalint: configuration: {where}{extends}{profiles}; {len(run.selected)} of {len(codes)} rules selected",
+            err=True,
         )
     return run
 
@@ -580,7 +583,8 @@ def _run_of(
         raise Failure(str(error)) from None
     config = resolution.config
     if project is not None and common.verbose:
-        click.echo(f"avalint: configuration: {config.path} for the files below {config.root}", err=True)
+        extends = f" (extends {', '.join(map(str, base.extends))})" if base.extends else ""
+        click.echo(f"avalint: configuration: {config.path}{extends} for the files below {config.root}", err=True)
     return Run(
         config=config,
         catalog=codes,

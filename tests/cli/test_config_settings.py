@@ -351,3 +351,12 @@ def test_show_settings_names_the_commands_own_flags_as_the_command_line(project,
     assert document["html-thumbnails"] == {"value": 4, "source": "command line"}
     assert document["baseline"] == {"value": str(project / "accepted.json"), "source": "command line"}
     assert rows(invoke("check", "--show-settings", "--output-format", "json"))["timeout"]["source"] == "avalint.toml"
+
+
+def test_verbose_names_the_files_a_configuration_extends(project, invoke, tmp_path_factory):
+    outside = tmp_path_factory.mktemp("shared") / "base.toml"
+    write(outside, b'select = ["AVA1"]\n')
+    write(project / "avalint.toml", f'extend = "{outside}"\n'.encode())
+    write(project / "x.ava", CUBE)
+    result = invoke("check", "-v", "x.ava")
+    assert f"(extends {outside.resolve()})" in result.stderr
