@@ -7,13 +7,13 @@ import inspect
 import json
 
 import pytest
-from cli_helpers import avalint, end_id_bytes, write
 
 import avalint as api
 from avalint import dumps
 from avalint.format import samples
 from avalint.workspace import config as config_module
 from avalint.workspace.settings import FILE, RUN, SETTINGS, flagged, reference_markdown
+from tests.cli.cli_helpers import avalint, end_id_bytes, write
 
 CUBE = dumps(samples.cube())  # 8 vertices, no finding by default
 
