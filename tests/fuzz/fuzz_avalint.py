@@ -3,7 +3,8 @@
 Each input is one byte of mode and the rest: mode 0 takes the rest as a file
 as it is, mode 1 mutates a corpus file with edits read from the rest (byte
 flips, splices, truncations, edge values in i32 fields), mode 2 builds a
-generated model from it. Every input must pass ``fuzz_properties.check_input``:
+generated model from it, mode 3 reads the rest as a configuration file and mode 4 as a baseline
+(``fuzz_documents``; seeds of both in ``tests/fuzz/seeds/``). Every input must pass ``fuzz_properties.check_input``:
 no escaped exception, a safe fix keeps the content and leaves unsafe findings
 unsafe, ``fix`` is idempotent with and without unsafe fixes, and ``check``
 after ``fix`` offers nothing of the kind of fix that ran.
@@ -30,6 +31,7 @@ import sys
 import atheris
 
 with atheris.instrument_imports():
+    from tests.fuzz.fuzz_documents import check_baseline, check_config
     from tests.fuzz.fuzz_inputs import corpus_files, generated, mutate
     from tests.fuzz.fuzz_properties import check_input
 
@@ -40,7 +42,7 @@ def one_input(data: bytes) -> None:
     if not data:
         return
     provider = atheris.FuzzedDataProvider(data[1:])
-    mode = data[0] % 3
+    mode = data[0] % 5
     if mode == 0:
         check_input(data[1:])
     elif mode == 1:
@@ -54,8 +56,12 @@ def one_input(data: bytes) -> None:
             for _ in range(provider.ConsumeIntInRange(1, 4))
         ]
         check_input(mutate(FILES[which], edits, FILES[donor]))
-    else:
+    elif mode == 2:
         check_input(generated(provider.ConsumeIntListInRange(48, 0, 1 << 16)))
+    elif mode == 3:
+        check_config(data[1:])
+    else:
+        check_baseline(data[1:])
 
 
 def main() -> None:

@@ -12,6 +12,7 @@ import random
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from tests.fuzz import fuzz_documents
 from tests.fuzz.fuzz_inputs import CHUNKS, corpus_files, generated, mutate, textured
 from tests.fuzz.fuzz_properties import check_input
 
@@ -47,3 +48,25 @@ def test_every_damaged_packing_alone_and_beside_a_noop():
     for name in CHUNKS:
         check_input(textured({0: name}))
         check_input(textured({0: name, 1: "noop"}))
+
+
+CONFIGS, BASELINES = fuzz_documents.seeds("configs"), fuzz_documents.seeds("baselines")
+
+
+def test_every_seed_configuration_and_baseline_as_it_is():
+    for data in CONFIGS:
+        fuzz_documents.check_config(data)
+    for data in BASELINES:
+        fuzz_documents.check_baseline(data)
+
+
+@settings(max_examples=60)
+@given(seeds, st.integers(0, 2**16))
+def test_mutated_configurations(seed, which):
+    fuzz_documents.check_config(fuzz_documents.mutate(CONFIGS[which % len(CONFIGS)], seed))
+
+
+@settings(max_examples=60)
+@given(seeds, st.integers(0, 2**16))
+def test_mutated_baselines(seed, which):
+    fuzz_documents.check_baseline(fuzz_documents.mutate(BASELINES[which % len(BASELINES)], seed))
