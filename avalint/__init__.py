@@ -6,6 +6,7 @@ The public API (SPEC §6)::
     data = avalint.dumps(model)            # bytes; identical to an untouched input
     diagnostics = avalint.check("robot.ava")
     result = avalint.fix("robot.ava")     # FixResult: .data (new bytes), .applied, .remaining
+    glb = avalint.export("robot.ava")      # glTF 2.0 bytes (SPEC §10)
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ _PUBLIC = {
 }
 _HOME = {name: module for module, names in _PUBLIC.items() for name in names}
 
-__all__ = ["__version__", "load", "loads", "dump", "dumps", "check", "fix", *_HOME]
+__all__ = ["__version__", "load", "loads", "dump", "dumps", "check", "fix", "export", *_HOME]
 
 
 def __getattr__(name: str) -> Any:
@@ -233,3 +234,22 @@ def fix(
 
         return salvage_fix(data, resolved.settings, unsafe=run_unsafe, file=file)
     return fix_bytes(data, resolved.settings, unsafe=run_unsafe, file=file)
+
+
+def export(
+    source: Source | Model,
+    *,
+    name: str | None = None,
+    tessellation: int = 8,
+    container: str = "glb",
+) -> bytes:
+    """A file (path, bytes or binary file object) or a ``Model`` as glTF 2.0 (SPEC §10): ``container``
+    "glb" (binary) or "gltf" (JSON with its buffer and images embedded), each patch sampled on an
+    (N+1) × (N+1) grid, N = ``tessellation`` (1 … 64). ``name`` names the file in the scene's root
+    node and ``asset.extras``. Patches that cannot be drawn are left out (``avalint export`` names
+    them). A file that does not decode fully raises ``avalint.ModelError`` (rebuild it with
+    ``fix(..., salvage=True)``); a bad argument is an ``avalint.ArgumentError``.
+    """
+    from avalint.api import exported
+
+    return exported(source, name=name, tessellation=tessellation, container=container).data

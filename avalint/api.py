@@ -287,3 +287,19 @@ def read_resolved(source: object, name: object, read: bool = True, **call: Any) 
     data, path = read_source(source) if read else (b"", None)
     file = display_name(source, path, name)
     return data, file, resolve(path=path, name=file, **call)
+
+
+def exported(source: object, *, name: object, tessellation: object, container: object):
+    """What ``export`` works with: the source (or a ``Model``) decoded and exported, an
+    ``avalint.repair.export.Export`` (its bytes, the patches left out, its notes)."""
+    from avalint.format.codec.decode import loads
+    from avalint.format.model import Model
+    from avalint.repair.export import export_model
+
+    if isinstance(source, Model):
+        model, path = source, None
+    else:
+        data, path = read_source(source)
+        model = loads(data)
+    file = display_name(source, path, name)
+    return export_model(model, name=file, tessellation=tessellation, container=container)  # type: ignore[arg-type]

@@ -23,6 +23,7 @@ COMMANDS = {
     "info": ("avalint.cli.info", "info", "Summarize an AVA file."),
     "render": ("avalint.cli.render", "render", "Draw an AVA file as a PNG with its findings marked."),
     "textures": ("avalint.cli.textures", "textures", "Write the textures of an AVA file as PNG files."),
+    "export": ("avalint.cli.export", "export", "Export AVA files as glTF 2.0 (.glb or .gltf)."),
 }
 
 

@@ -146,7 +146,7 @@ def fill_normals(normals: np.ndarray, n: int) -> np.ndarray:
     """Give each zero normal of (n², K, 3) ``normals`` that of the nearest sample of its patch (grid
     distance, the first in row-major order on a tie) whose normal is not zero (SPEC §10); a patch with
     none gets ``FLAT_NORMAL``. Works in place and returns ``normals``."""
-    zero = ~normals.any(axis=2)  # (n², K)
+    zero = np.asarray(~normals.any(axis=2))  # (n², K)
     patches = np.flatnonzero(zero.any(axis=0))
     if not len(patches):
         return normals

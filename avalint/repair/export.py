@@ -33,6 +33,7 @@ DEFAULT_TESSELLATION = 8
 MAX_TESSELLATION = 64
 CHUNK_SAMPLES = 1 << 16  # surface samples evaluated at once
 MAX_JOINTS = 1 << 16  # JOINTS_0 as unsigned short
+SKELETON = "skeleton"  # the node above the bone roots of a skin with several
 
 FLOAT, UBYTE, USHORT, UINT = 5126, 5121, 5123, 5125
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -395,11 +396,18 @@ class _Writer:
         if model.bones:
             first = len(nodes)
             nodes += _bone_nodes(model, first)
-            roots += [first + i for i, bone in enumerate(model.bones) if bone.parent is None]
+            bone_roots = [first + i for i, bone in enumerate(model.bones) if bone.parent is None]
             if skinned:
                 root["skin"] = 0
-                document["skins"] = [{"joints": list(range(first, first + len(model.bones))),
-                                      "inverseBindMatrices": len(self.accessors) - 1}]
+                skin = {"joints": list(range(first, first + len(model.bones))),
+                        "inverseBindMatrices": len(self.accessors) - 1}
+                if len(bone_roots) > 1:
+                    # A skin's joints need one common root: a plain node (no transform) above the bone roots.
+                    nodes.append({"name": SKELETON, "children": bone_roots})
+                    bone_roots = [len(nodes) - 1]
+                skin["skeleton"] = bone_roots[0]
+                document["skins"] = [skin]
+            roots += bone_roots
         document["nodes"] = nodes
         document["scenes"] = [{"name": root["name"], "nodes": roots}]
         if images:
