@@ -19,9 +19,13 @@ from dataclasses import dataclass, field
 
 import click
 
+from avalint.api import exported
 from avalint.cli.common import CommonOptions, Failure, reporting_errors, resolve, worker_count
 from avalint.core.errors import ModelError, WriteError
+from avalint.core.reading import kind_of, read_regular
+from avalint.core.writing import snapshot, write_atomic, write_new
 from avalint.repair.export import DEFAULT_TESSELLATION, MAX_TESSELLATION, container_for
+from avalint.workspace.sources import read_member
 
 
 @dataclass
@@ -98,8 +102,6 @@ def _outcomes(work: list, jobs: int):
 
 def _export_one(item) -> _Outcome:
     """Read, decode and export one source (in a worker with -j)."""
-    from avalint.api import exported
-
     source, target, tessellation = item
     if target is None:
         return _Outcome(error="no output file for it: name one with -o FILE (or -o DIR/)")
@@ -116,15 +118,11 @@ def _export_one(item) -> _Outcome:
 
 
 def _read(source) -> bytes:
-    from avalint.core.reading import read_regular
-
     if source.error is not None:
         raise source.error
     if source.is_stdin:
         return sys.stdin.buffer.read()
     if source.member is not None:
-        from avalint.workspace.sources import read_member
-
         return read_member(source.member)
     return read_regular(source.path, tree=source.tree)[0]  # never a FIFO or a device
 
@@ -157,9 +155,6 @@ def write_export(target: str, data: bytes, *, force: bool) -> None:
     """Write ``data`` to ``target`` through the safe writing layer: a new file created without following
     links; an existing one only with ``force``, only a regular file (no link, no FIFO), and only if it
     has not changed since it was looked at."""
-    from avalint.core.reading import kind_of
-    from avalint.core.writing import snapshot, write_atomic, write_new
-
     try:
         info = os.lstat(target)
     except FileNotFoundError:
