@@ -81,30 +81,48 @@ def _within(values: np.ndarray, axis: int) -> np.ndarray:
 
 def surface(grids: np.ndarray, n: int, corners: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Points and unit normals (n², K, 3) of (16, K, 3) grids, at v = a // n / (n − 1) and
-    u = a % n / (n − 1) for point a (n ≥ 2).
+    u = a % n / (n − 1) for point a (n ≥ 2): ``patch_surface``'s arrays, point first (views).
 
-    A normal is the unit cross product ∂S/∂u × ∂S/∂v; where it vanishes (a
-    collapsed edge) it is left zero (``fill_normals`` chooses one). With
-    ``corners`` ((K, 4) vertex indices, R5) the boundary samples are those of
+    Where ∂S/∂u × ∂S/∂v vanishes (a collapsed edge) the normal is left zero.
+    """
+    points, normals, _ = patch_surface(grids, n, corners)
+    return points.transpose(1, 0, 2), normals.transpose(1, 0, 2)
+
+
+def patch_surface(grids: np.ndarray, n: int, corners: np.ndarray | None = None,
+                  fill: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points and unit normals (K, n², 3) float64 of (16, K, 3) grids, patch first, and (K, n²) where
+    the normal vanished (R15, SPEC §10).
+
+    One matrix product per patch evaluates it: the tensor-product Bernstein
+    weights (and those of the u and v derivatives) times its grid. A normal is
+    the unit cross product ∂S/∂u × ∂S/∂v; where that is zero it is left zero, or
+    with ``fill`` taken from the nearest sample where it is not (``fill_normals``).
+    With ``corners`` ((K, 4) vertex indices, R5) the boundary samples are those of
     ``edge_samples``, identical on both sides of a crack-free shared edge.
     """
     weights, slopes = bernstein(parameters(n))
+    per = n * n
     matrix = np.concatenate([
-        np.einsum("ai,bj->abij", weights, weights).reshape(n * n, 16),
-        np.einsum("ai,bj->abij", weights, slopes).reshape(n * n, 16),
-        np.einsum("ai,bj->abij", slopes, weights).reshape(n * n, 16),
+        np.einsum("ai,bj->abij", weights, weights).reshape(per, 16),
+        np.einsum("ai,bj->abij", weights, slopes).reshape(per, 16),
+        np.einsum("ai,bj->abij", slopes, weights).reshape(per, 16),
     ])
-    count = grids.shape[1]
-    values = (matrix @ grids.reshape(16, count * 3)).reshape(3, n * n, count, 3)
-    points, along_u, along_v = values
+    values = np.matmul(matrix, grids.transpose(1, 0, 2))  # (K, 3 n², 3)
+    points, along_u, along_v = values[:, :per], values[:, per:2 * per], values[:, 2 * per:]
     if corners is not None:
         for side in range(4):
-            points[boundary(n, side)] = edge_samples(grids, corners, side, weights)
+            points[:, boundary(n, side)] = edge_samples(grids, corners, side, weights).transpose(1, 0, 2)
     normals = np.cross(along_u, along_v)
-    length = np.sqrt(np.einsum("...c,...c->...", normals, normals))[..., None]
+    length = np.sqrt(np.einsum("kac,kac->ka", normals, normals))
+    flat = length == 0
     with np.errstate(invalid="ignore", divide="ignore"):
-        normals = np.where(length > 0, normals / length, 0.0)
-    return points, normals
+        normals /= length[..., None]
+    if flat.any():
+        normals[flat] = 0.0
+        if fill:
+            fill_normals(normals, flat, n)
+    return points, normals, flat
 
 
 def boundary(n: int, side: int) -> np.ndarray:
@@ -142,23 +160,19 @@ def _greater(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return result
 
 
-def fill_normals(normals: np.ndarray, n: int) -> np.ndarray:
-    """Give each zero normal of (n², K, 3) ``normals`` that of the nearest sample of its patch (grid
-    distance, the first in row-major order on a tie) whose normal is not zero (SPEC §10); a patch with
-    none gets ``FLAT_NORMAL``. Works in place and returns ``normals``."""
-    zero = np.asarray(~normals.any(axis=2))  # (n², K)
-    patches = np.flatnonzero(zero.any(axis=0))
-    if not len(patches):
-        return normals
+def fill_normals(normals: np.ndarray, flat: np.ndarray, n: int) -> np.ndarray:
+    """Give each ``flat`` sample of (K, n², 3) ``normals`` the normal of the nearest sample of its
+    patch (grid distance, the first in row-major order on a tie) that is not flat (SPEC §10); a patch
+    with none gets ``FLAT_NORMAL``. Works in place and returns ``normals``."""
     row, column = np.divmod(np.arange(n * n), n)
-    for patch in patches.tolist():
-        missing = np.flatnonzero(zero[:, patch])
-        present = np.flatnonzero(~zero[:, patch])
+    for patch in np.flatnonzero(flat.any(axis=1)).tolist():
+        missing = np.flatnonzero(flat[patch])
+        present = np.flatnonzero(~flat[patch])
         if not len(present):
-            normals[:, patch] = FLAT_NORMAL
+            normals[patch] = FLAT_NORMAL
             continue
         distance = (row[missing, None] - row[present]) ** 2 + (column[missing, None] - column[present]) ** 2
-        normals[missing, patch] = normals[present[np.argmin(distance, axis=1)], patch]
+        normals[patch, missing] = normals[patch, present[np.argmin(distance, axis=1)]]
     return normals
 
 

@@ -25,7 +25,7 @@ from avalint._version import __version__
 from avalint.core.errors import ArgumentError, ModelError, TextureError
 from avalint.format.codec import layout as L
 from avalint.format.model import Model
-from avalint.format.surface import Grids, control_grids, fill_normals, surface, triangles
+from avalint.format.surface import Grids, control_grids, patch_surface, triangles
 
 CONTAINERS = ("glb", "gltf")
 SUFFIXES = {".glb": "glb", ".gltf": "gltf"}
@@ -226,25 +226,24 @@ class _Writer:
         return images, image_of
 
     def _materials(self, grids: Grids, image_of: dict[int, int]) -> tuple[list[dict], list[_Primitive]]:
-        attributes = self.model.patches.attributes
-        keys: dict[tuple[bytes, int], int] = {}
-        material_of = np.empty(len(grids.index), np.int64)
-        materials: list[dict] = []
-        for column, patch in enumerate(grids.index.tolist()):
-            row = attributes[patch]
-            key = (row.tobytes(), image_of.get(patch, -1))
-            if key not in keys:
-                keys[key] = len(materials)
-                materials.append(_material(row, key[1]))
-            material_of[column] = keys[key]
+        """One material per distinct (attribute bits, image), first seen first; a primitive for each."""
+        rows = np.ascontiguousarray(self.model.patches.attributes[grids.index])
+        keys = np.empty(len(rows), [("attributes", "V64"), ("image", "<i8")])
+        keys["attributes"] = rows.view("V64").ravel()
+        keys["image"] = [image_of.get(patch, -1) for patch in grids.index.tolist()] if image_of else -1
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+        rank = np.empty(len(first), np.int64)
+        rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+        material_of = rank[inverse.ravel()]
+        materials = []
+        for column in np.sort(first).tolist():
+            materials.append(_material(rows[column], int(keys["image"][column])))
         order = np.argsort(material_of, kind="stable")
         starts = np.flatnonzero(np.diff(material_of[order], prepend=-1))
         primitives = [
-            _Primitive(int(material_of[group[0]]), group, "baseColorTexture" in materials[material_of[group[0]]]
-                       ["pbrMetallicRoughness"])
+            _Primitive(int(material_of[group[0]]), group, int(keys["image"][group[0]]) >= 0)
             for group in np.split(order, starts[1:]) if len(group)
         ]
-        primitives.sort(key=lambda p: p.material)
         return materials, primitives
 
     def _skinning(self, grids: Grids) -> np.ndarray | None:
@@ -317,23 +316,20 @@ class _Writer:
         if primitive.textured:
             self._array(a["TEXCOORD_0"], np.float32, (patches, per, 2))[:] = np.stack([u, v], 1).astype(np.float32)
         corners_all = self.model.patches.corners[grids.index[primitive.columns]]
-        low = np.full(3, np.inf, np.float32)
-        high = np.full(3, -np.inf, np.float32)
         chunk = max(1, CHUNK_SAMPLES // per)
         for start in range(0, patches, chunk):
             stop = min(start + chunk, patches)
-            columns = primitive.columns[start:stop]
-            points, unit = surface(grids.points[:, columns], side, corners_all[start:stop])
-            fill_normals(unit, side)
-            block = points.transpose(1, 0, 2).astype(np.float32)
-            positions[start:stop] = block
-            normals[start:stop] = unit.transpose(1, 0, 2)
-            low = np.minimum(low, block.min(axis=(0, 1)))
-            high = np.maximum(high, block.max(axis=(0, 1)))
+            points, unit, _ = patch_surface(grids.points[:, primitive.columns[start:stop]], side,
+                                            corners_all[start:stop], fill=True)
+            positions[start:stop] = points
+            normals[start:stop] = unit
             indices[start:stop] = local + (np.arange(start, stop, dtype=np.int64) * per)[:, None]
         if owner is not None:
             self._fill_skin(primitive, owner[corners_all], u, v)
-        return low.astype(np.float64).tolist(), high.astype(np.float64).tolist()
+        flat = positions.reshape(-1)
+        low = [float(flat[axis::3].min()) for axis in range(3)]  # one strided pass each: quicker than axis=0
+        high = [float(flat[axis::3].max()) for axis in range(3)]
+        return low, high
 
     def _fill_skin(self, primitive: _Primitive, bones: np.ndarray, u: np.ndarray, v: np.ndarray) -> None:
         """JOINTS_0/WEIGHTS_0: the bilinear blend of the corners' bones (p1, p4, p16, p13), one slot per
