@@ -33,6 +33,7 @@ DEFAULT_TESSELLATION = 8
 MAX_TESSELLATION = 64
 CHUNK_SAMPLES = 1 << 16  # surface samples evaluated at once
 MAX_JOINTS = 1 << 16  # JOINTS_0 as unsigned short
+WIDEST = -2.2250738585072014e-308  # a float whose JSON is as long as any (24 characters)
 SKELETON = "skeleton"  # the node above the bone roots of a skin with several
 
 FLOAT, UBYTE, USHORT, UINT = 5126, 5121, 5123, 5125
@@ -147,6 +148,8 @@ class _Writer:
         self.accessors: list[dict] = []
         self.pieces: list[tuple[int, int]] = []  # (offset, size) of each view in the buffer
         self.size = 0
+        self.buffer: bytearray | memoryview = bytearray()
+        self.base = 0  # where the buffer starts in ``self.buffer``
 
     # layout
 
@@ -167,7 +170,8 @@ class _Writer:
 
     def _array(self, accessor: int, dtype, shape: tuple[int, ...]) -> np.ndarray:
         offset, size = self.pieces[self.accessors[accessor]["bufferView"]]
-        return np.frombuffer(self.buffer, dtype, count=size // np.dtype(dtype).itemsize, offset=offset).reshape(shape)
+        count = size // np.dtype(dtype).itemsize
+        return np.frombuffer(self.buffer, dtype, count=count, offset=self.base + offset).reshape(shape)
 
     # steps
 
@@ -180,15 +184,27 @@ class _Writer:
         owner = self._skinning(grids)
         self._lay_out(primitives, owner is not None)
         joints_view = self._lay_out_bones(owner is not None)
-        self.buffer = bytearray(self.size)
+        pictures = self._lay_out_images(images) if self.container == "glb" else []
+        document = self._document(images, materials, primitives, owner is not None)
+        if pictures:
+            document["images"] = [{"bufferView": view, "mimeType": "image/png"} for view in pictures]
+        for primitive in primitives:  # the widest a float can be written: room for the real ones
+            self.accessors[primitive.accessors["POSITION"]].update(min=[WIDEST] * 3, max=[WIDEST] * 3)
+        stream = self._allocate(document)
         bounds = [self._fill(p, grids, owner) for p in primitives]
+        del grids  # its float64 grids are as large as a tenth of the output: gone before the output is made
         for primitive, (low, high) in zip(primitives, bounds, strict=True):
-            position = self.accessors[primitive.accessors["POSITION"]]
-            position["min"], position["max"] = low, high
+            self.accessors[primitive.accessors["POSITION"]].update(min=low, max=high)
         if joints_view is not None:
             self._fill_bones(joints_view)
-        document = self._document(images, materials, primitives, owner is not None)
-        return Export(self._container(document, images), self.left_out, self.notes)
+        for view, picture in zip(pictures, images, strict=False):  # a .gltf has them as data: URIs instead
+            offset, size = self.pieces[view]
+            self.buffer[self.base + offset:self.base + offset + size] = picture
+        if self.container == "gltf":
+            data = self._gltf(document, images)
+        else:
+            data = self._glb(document, stream)
+        return Export(data, self.left_out, self.notes)
 
     def _name_left_out(self, grids: Grids) -> None:
         if not grids.left_out:
@@ -414,31 +430,41 @@ class _Writer:
             document["accessors"] = self.accessors
         return document
 
-    def _container(self, document: dict, images: list[bytes]) -> bytes:
-        if self.container == "gltf":
-            return self._gltf(document, images)
-        for picture in images:
-            self.views.append({"buffer": 0, "byteOffset": self.size, "byteLength": len(picture)})
-            self.pieces.append((self.size, len(picture)))
-            self.size = _pad(self.size + len(picture))
-        if images:
-            first = len(self.views) - len(images)
-            document["images"] = [{"bufferView": first + i, "mimeType": "image/png"} for i in range(len(images))]
+    def _lay_out_images(self, images: list[bytes]) -> list[int]:
+        """A buffer view for each PNG (a GLB holds them in its buffer)."""
+        return [self._view(len(picture), None) for picture in images]
+
+    def _allocate(self, document: dict) -> io.BytesIO | None:
+        """The memory the output is written in: for a GLB, the whole file, its JSON chunk given room for
+        the widest document ``document`` can become, so that the finished file is that memory itself."""
         if self.size:
             document["buffers"] = [{"byteLength": self.size}]
             document["bufferViews"] = self.views
-            self.buffer.extend(bytes(self.size - len(self.buffer)))
-            for (offset, size), picture in zip(self.pieces[len(self.pieces) - len(images):], images, strict=True):
-                self.buffer[offset:offset + size] = picture
-        text = json.dumps(document, separators=(",", ":"), allow_nan=False, ensure_ascii=True).encode()
-        text += b" " * (_pad(len(text)) - len(text))
-        total = 12 + 8 + len(text) + (8 + self.size if self.size else 0)
-        head = struct.pack("<III", GLB_MAGIC, 2, total) + struct.pack("<II", len(text), GLB_JSON) + text
-        if not self.size:
+        if self.container == "gltf":
+            self.buffer = bytearray(self.size)
+            return None
+        self.room = _pad(len(_compact(document)))
+        self.base = 12 + 8 + self.room + 8
+        stream = io.BytesIO()
+        if self.size:
+            stream.seek(self.base + self.size - 1)
+            stream.write(b"\0")
+            self.buffer = stream.getbuffer()
+        return stream
+
+    def _glb(self, document: dict, stream: io.BytesIO | None) -> bytes:
+        text = _compact(document)
+        assert len(text) <= self.room  # the room was made for the widest floats
+        text += b" " * (self.room - len(text))
+        head = struct.pack("<IIIII", GLB_MAGIC, 2, 12 + 8 + self.room + (8 + self.size if self.size else 0),
+                           self.room, GLB_JSON) + text
+        if not self.size or stream is None:
             return head
-        data = b"".join((head, struct.pack("<II", self.size, GLB_BIN), self.buffer))
+        self.buffer[:len(head) + 8] = head + struct.pack("<II", self.size, GLB_BIN)
+        assert isinstance(self.buffer, memoryview)
+        self.buffer.release()  # no view left: the stream hands over its bytes without a copy
         del self.buffer
-        return data
+        return stream.getvalue()
 
     def _gltf(self, document: dict, images: list[bytes]) -> bytes:
         if images:
@@ -448,9 +474,12 @@ class _Writer:
         if self.size:
             encoded = base64.b64encode(self.buffer).decode("ascii")
             del self.buffer
-            document["buffers"] = [{"byteLength": self.size, "uri": "data:application/octet-stream;base64," + encoded}]
-            document["bufferViews"] = self.views
+            document["buffers"][0]["uri"] = "data:application/octet-stream;base64," + encoded
         return json.dumps(document, indent=1, allow_nan=False, ensure_ascii=True).encode() + b"\n"
+
+
+def _compact(document: dict) -> bytes:
+    return json.dumps(document, separators=(",", ":"), allow_nan=False, ensure_ascii=True).encode()
 
 
 def _material(row: np.ndarray, image: int) -> dict:
