@@ -391,6 +391,12 @@ def bench_salvage(repeat: int) -> None:
     salvage.large_file(row, W.cached("w1_geometry.ava", W.w1_geometry).read_bytes())
 
 
+def bench_export(repeat: int) -> None:
+    from benchmarks import export
+
+    export.run(repeat, row, W.cached("w1_geometry.ava", W.w1_geometry).read_bytes())
+
+
 def bench_render(repeat: int) -> None:
     # Both commands as a user runs them, in the scratch directory (no configuration, no cache).
     scratch = W.scratch()
@@ -485,6 +491,7 @@ BENCHES = {
     "fixmem": bench_fix_memory,
     "fix": bench_fix,
     "render": bench_render,
+    "export": bench_export,
     "textures": bench_textures,
     "html": bench_html,
     "scale": bench_scale,
