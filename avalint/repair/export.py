@@ -32,6 +32,7 @@ SUFFIXES = {".glb": "glb", ".gltf": "gltf"}
 DEFAULT_TESSELLATION = 8
 MAX_TESSELLATION = 64
 CHUNK_SAMPLES = 1 << 16  # surface samples evaluated at once
+MAX_BUFFER = (1 << 32) - (1 << 24)  # a GLB's length is 32-bit: room left for its JSON
 MAX_JOINTS = 1 << 16  # JOINTS_0 as unsigned short
 WIDEST = -2.2250738585072014e-308  # a float whose JSON is as long as any (24 characters)
 SKELETON = "skeleton"  # the node above the bone roots of a skin with several
@@ -185,6 +186,11 @@ class _Writer:
         self._lay_out(primitives, owner is not None)
         joints_view = self._lay_out_bones(owner is not None)
         pictures = self._lay_out_images(images) if self.container == "glb" else []
+        if self.size > MAX_BUFFER:
+            raise ModelError(
+                f"not exported: at tessellation {self.n} its buffer would be {self.size / 2**30:.1f} GiB, more than "
+                f"the 4 GiB a glTF file can hold; a lower --tessellation makes it (N + 1)² times smaller per patch"
+            )
         document = self._document(images, materials, primitives, owner is not None)
         if pictures:
             document["images"] = [{"bufferView": view, "mimeType": "image/png"} for view in pictures]

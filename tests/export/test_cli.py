@@ -132,3 +132,13 @@ def test_the_pictures_draw_the_export_surface():
     from avalint.reporting.picture import tessellate
 
     assert tessellate.surface is surface.surface and tessellate.control_grids is surface.control_grids
+
+
+def test_an_export_too_large_for_gltf_is_refused_before_anything_is_allocated(project, invoke):
+    """22 500 patches at tessellation 64 would need about 4.5 GiB: more than a GLB's 32-bit length."""
+    (project / "big.ava").write_bytes(avalint.dumps(samples.grid(150, 150)))
+    result = invoke("export", "big.ava", "--tessellation", "64")
+    assert result.exit_code == 2 and "4 GiB" in result.stderr and "--tessellation" in result.stderr
+    assert not (project / "big.glb").exists()
+    with pytest.raises(avalint.ModelError, match="4 GiB"):
+        avalint.export(samples.grid(150, 150), tessellation=64)

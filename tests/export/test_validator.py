@@ -38,6 +38,10 @@ def _corpus() -> dict[str, tuple[bytes, str]]:
         result = avalint.fix(path, unsafe=True)
         if result.refused is None:
             cases[f"invalid/{path.stem}.glb"] = (result.data, "glb")
+    # Unfixed too (NaN attributes and bone transforms, stray bone vertices …): still a valid glTF.
+    for path in sorted([*(CORPUS / "invalid").glob("*.ava"), *(CORPUS / "interop").glob("*.ava")]):
+        if avalint.load(path).complete:
+            cases[f"as-is/{path.parent.name}-{path.stem}.glb"] = (path.read_bytes(), "glb")
     return cases
 
 
