@@ -25,7 +25,7 @@ from avalint._version import __version__
 from avalint.core.errors import ArgumentError, ModelError, TextureError
 from avalint.format.codec import layout as L
 from avalint.format.model import Model
-from avalint.format.surface import Grids, control_grids, patch_surface, triangles
+from avalint.format.surface import MAX_COORDINATE, Grids, control_grids, patch_surface, triangles
 
 CONTAINERS = ("glb", "gltf")
 SUFFIXES = {".glb": "glb", ".gltf": "gltf"}
@@ -215,16 +215,23 @@ class _Writer:
     def _name_left_out(self, grids: Grids) -> None:
         if not grids.left_out:
             return
-        corners = self.model.patches.corners
-        vertices = len(self.model.vertices)
-        for patch in np.setdiff1d(np.arange(len(corners)), grids.index).tolist():
-            outside = [i for i, c in enumerate(corners[patch].tolist()) if not 0 <= c < vertices]
-            if outside:
-                why = (f"corner {outside[0]} is vertex {int(corners[patch][outside[0]])}, "
-                       f"but the file has {vertices} vertices")
-            else:
-                why = "a point of its grid is not finite (or beyond 1e30)"
-            self.left_out.append((patch, why))
+        for patch in np.setdiff1d(np.arange(len(self.model.patches)), grids.index).tolist():
+            self.left_out.append((patch, self._undrawable(patch)))
+
+    def _undrawable(self, patch: int) -> str:
+        """Why a patch cannot be drawn: the first corner out of range, else the first point not finite."""
+        vertices = self.model.vertices
+        corners = self.model.patches.corners[patch].tolist()
+        for number, corner in enumerate(corners):
+            if not 0 <= corner < len(vertices):
+                return f"corner {number} is vertex {corner}, but the file has {len(vertices)} vertices"
+        points = [(f"corner {number} (vertex {corner})", vertices[corner]) for number, corner in enumerate(corners)]
+        points += list(zip(L.CONTROL_NAMES, self.model.patches.controls[patch], strict=True))
+        for what, point in points:
+            if not (np.abs(point.astype(np.float64)) <= MAX_COORDINATE).all():
+                shown = ", ".join(repr(float(c)) for c in point.tolist())
+                return f"{what} is ({shown}): not finite, or beyond {MAX_COORDINATE:g}"
+        return "its grid cannot be evaluated"
 
     def _images(self, grids: Grids) -> tuple[list[bytes], dict[int, int]]:
         """The PNG of each distinct decoded texture of a drawn patch, and patch -> image."""

@@ -67,7 +67,7 @@ def test_an_undrawable_patch_is_left_out_and_named(project, invoke):
     result = invoke("export", "holes.ava")
     assert result.exit_code == 1
     assert "patch 1 left out: corner 2 is vertex 99, but the file has 8 vertices" in result.stderr
-    assert "patch 2 left out" in result.stderr
+    assert "patch 2 left out: p7 is (nan, " in result.stderr
     glb = Glb((project / "holes.glb").read_bytes())
     assert len(glb.attribute(glb.primitives()[0], "POSITION")) == 1 * 9 ** 2
 
