@@ -24,6 +24,7 @@ import numpy as np
 from avalint._version import __version__
 from avalint.core.errors import ArgumentError, ModelError, TextureError
 from avalint.format.codec import layout as L
+from avalint.format.codec.encode import validate
 from avalint.format.model import Model
 from avalint.format.surface import MAX_COORDINATE, Grids, control_grids, patch_surface, triangles
 
@@ -93,6 +94,7 @@ def export_model(model: Model, *, name: str = "-", tessellation: int = DEFAULT_T
     why = refusal(model)
     if why is not None:
         raise ModelError(why)
+    validate(model, partial=True)  # a model built in code is held to what a file can say (a bone tree in pre-order …)
     return _Writer(model, name, n, container).run()
 
 

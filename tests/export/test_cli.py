@@ -142,3 +142,11 @@ def test_an_export_too_large_for_gltf_is_refused_before_anything_is_allocated(pr
     assert not (project / "big.glb").exists()
     with pytest.raises(avalint.ModelError, match="4 GiB"):
         avalint.export(samples.grid(150, 150), tessellation=64)
+
+
+def test_a_model_built_in_code_is_checked_first():
+    """A bone whose parent comes after it is no tree a file can hold: refused, not exported wrongly."""
+    model = samples.grid(1, 1)
+    model.bones = [avalint.Bone(name=b"a", parent=1), avalint.Bone(name=b"b")]
+    with pytest.raises(avalint.ModelError):
+        avalint.export(model)
