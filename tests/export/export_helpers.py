@@ -148,3 +148,44 @@ def patch_grid(model: Model, patch: int) -> np.ndarray:
     grid[[0, 3, 15, 12]] = model.vertices[corners]
     grid[[1, 2, 4, 5, 6, 7, 8, 9, 10, 11, 13, 14]] = model.patches.controls[patch]
     return grid.reshape(4, 4, 3)
+
+
+def random_model(seed: int) -> Model:
+    """A small model of anything a file may hold: random points (some not finite), corners (some out of
+    range, some repeated), attributes (some NaN or out of range), textures and a bone tree."""
+    rng = np.random.default_rng(seed)
+    count = int(rng.integers(1, 12))
+    vertices = rng.normal(0, 2, (count, 3)).astype(np.float32)
+    patches = int(rng.integers(1, 8))
+    corners = rng.integers(0, count, (patches, 4))
+    attributes = rng.normal(0.5, 1, (patches, 16)).astype(np.float32)
+    attributes[rng.random((patches, 16)) < 0.05] = np.nan
+    built = samples.patches_for(vertices, corners, attributes)
+    built.controls[:] += rng.normal(0, 0.5, built.controls.shape).astype(np.float32)
+    if rng.random() < 0.3:
+        built.corners[0, int(rng.integers(4))] = count + 3
+    if rng.random() < 0.3:
+        vertices[int(rng.integers(count))] = np.nan
+    model = Model(vertices=vertices, patches=built)
+    textures = {int(p): samples.noise(int(rng.integers(1, 9)), int(rng.integers(1, 9)), seed=seed + int(p))
+                for p in np.flatnonzero(rng.random(patches) < 0.4)}
+    model = samples.with_textures(model, textures)
+    bones = int(rng.integers(0, 5))
+    owners = rng.integers(0, max(bones, 1), count)
+    parents: list[int | None] = []
+    for number in range(bones):
+        chain = []  # pre-order: a bone's parent is the bone before it or one of that bone's ancestors
+        above = number - 1 if number else None
+        while above is not None:
+            chain.append(above)
+            above = parents[above]
+        parents.append(None if not chain or rng.random() < 0.3 else chain[int(rng.integers(len(chain)))])
+    model.bones = [
+        Bone(name=bytes(rng.integers(1, 256, int(rng.integers(0, 6)), dtype=np.uint8)), parent=parent,
+             translate=rng.normal(0, 1, 3), rotate=rng.normal(0, 1, 3),
+             vertices=np.flatnonzero(owners == number).astype(np.int32))
+        for number, parent in enumerate(parents)
+    ]
+    if bones > 1 and rng.random() < 0.3:
+        model.bones[0].vertices = np.arange(count, dtype=np.int32)  # every vertex in two bones: no skin
+    return model

@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from export_helpers import CORPUS, ball, curve, rigged, textured, validate
+from export_helpers import CORPUS, ball, curve, random_model, rigged, textured, validate
 
 import avalint
 from avalint.format import samples
@@ -24,6 +24,8 @@ def _generated() -> dict[str, tuple[avalint.Model, int, str]]:
         for tessellation in (1, 2, 8, 64):
             for container in ("glb", "gltf"):
                 cases[f"{name}-{tessellation}.{container}"] = (model, tessellation, container)
+    for seed in range(40):
+        cases[f"random-{seed}.glb"] = (random_model(seed), 3, "glb")
     wide = samples.grid(300, 1)
     cases["wide-32.glb"] = (wide, 32, "glb")  # 300 × 33² = 326 700 samples: 32-bit indices
     return cases
