@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import stat
 import sys
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
@@ -93,11 +94,13 @@ def _target(source, output: str | None, into: bool) -> str | None:
     return os.path.join(output, stem) if into and output else os.path.join(os.path.dirname(source.path), stem)
 
 
-def _outcomes(work: list, jobs: int):
+def _outcomes(work: list, jobs: int) -> Iterator[_Outcome]:
+    """Each input's outcome, in input order, as it is ready (written before the next is waited for)."""
     if jobs <= 1 or len(work) <= 1:
-        return map(_export_one, work)
+        yield from map(_export_one, work)
+        return
     with ProcessPoolExecutor(min(jobs, len(work))) as pool:
-        return list(pool.map(_export_one, work))
+        yield from pool.map(_export_one, work)
 
 
 def _export_one(item) -> _Outcome:

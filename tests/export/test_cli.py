@@ -150,3 +150,23 @@ def test_a_model_built_in_code_is_checked_first():
     model.bones = [avalint.Bone(name=b"a", parent=1), avalint.Bone(name=b"b")]
     with pytest.raises(avalint.ModelError):
         avalint.export(model)
+
+
+def test_a_missing_validator_fails_the_tests_instead_of_skipping_them(monkeypatch, tmp_path):
+    import export_helpers
+
+    monkeypatch.setattr(export_helpers.shutil, "which", lambda name: None)
+    with pytest.raises(pytest.fail.Exception, match="node is not on PATH"):
+        export_helpers.validate([tmp_path / "any.glb"])
+    monkeypatch.undo()
+    monkeypatch.setattr(export_helpers, "TOOLS", tmp_path)
+    with pytest.raises(pytest.fail.Exception, match="npm ci"):
+        export_helpers.validate([tmp_path / "any.glb"])
+
+
+def test_standard_input_with_an_output_file(project, invoke):
+    result = invoke("export", "-", "-o", "in.glb", input=CUBE.read_bytes())
+    assert result.exit_code == 0, result.stderr
+    assert (project / "in.glb").read_bytes() == avalint.export(CUBE, name="-")
+    result = invoke("export", "-", input=CUBE.read_bytes())
+    assert result.exit_code == 2 and "-o FILE" in result.stderr
