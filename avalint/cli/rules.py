@@ -65,13 +65,6 @@ def rule(code: str, verbose: bool) -> None:
             close = difflib.get_close_matches(code, [*catalog, *by_name()], n=1)
             hint = f" (did you mean {close[0]}?)" if close else ""
             raise Failure(f"unknown rule {code!r}{hint}; `avalint rules` lists them all")
-        header = f"{entry.rule.code} {entry.rule.name}"
-        doc = entry.doc
-        # The docstring starts with "CODE name"; print it once, then the facts, then the sections.
-        body = doc.split("\n", 1)[1].lstrip("\n") if doc.startswith(header) else doc
-        facts = [
-            f"severity: {entry.rule.severity.value}",
-            f"fix: {entry.rule.fix_applicability.value if entry.rule.fix_applicability else 'none'}",
-            f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
-        ]
-        echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")
+        from avalint.analysis import ruledocs  # imported here for start-up time, as the registry is
+
+        echo(ruledocs.document(entry).text().rstrip("\n"))

@@ -24,6 +24,7 @@ import json
 from collections import Counter
 from html import escape
 
+from avalint.analysis import ruledocs
 from avalint.core.diagnostics import Diagnostic, Severity
 from avalint.reporting.reporters import (
     DUMP_ROWS,
@@ -246,6 +247,13 @@ def _clean_list(clean: list[FileReport]) -> str:
     return f'<section id="clean"><h2>Clean files ({len(clean)})</h2><ul class="clean">{items}</ul></section>'
 
 
+def _rule_doc(info) -> str:
+    """A rule's documentation as formatted text, from the docstring `avalint rule` prints."""
+    if not info.doc:
+        return f"<p>{escape(info.summary)}</p>"
+    return ruledocs.build(info.code, info.name, info.severity.value, info.fix, info.default_enabled, info.doc).html()
+
+
 def _rules(report: Report) -> str:
     codes = sorted({d.code for d in report.diagnostics})
     articles = []
@@ -254,7 +262,7 @@ def _rules(report: Report) -> str:
         if info is None:
             continue
         articles.append(f'<article class="rule" id="rule-{escape(code)}"><h3>{escape(code)} {escape(info.name)}</h3>'
-                        f"<pre>{escape(info.doc or info.summary)}</pre></article>")
+                        f"{_rule_doc(info)}</article>")
     return f'<section id="rules"><h2>Rules</h2>{"".join(articles)}</section>' if articles else ""
 
 

@@ -1,7 +1,8 @@
 """The ``sarif`` format: SARIF 2.1.0 as GitHub code scanning and other SARIF consumers read it.
 
 One run; ``tool.driver.rules`` holds every rule's metadata (id, name, short and
-full description, the documentation as help, its default level); each result
+full description, the documentation as help in text and Markdown, the
+rule's page as ``helpUri`` when a documentation site is configured, its default level); each result
 points at its file by a URI relative to the working directory (``uriBaseId``
 ``%SRCROOT%``), at line 1 with ``byteOffset``/``byteLength`` for the bytes, and
 names the RFC 6901 pointer as its logical location. ``partialFingerprints`` are
@@ -14,6 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from avalint.analysis import ruledocs
 from avalint.core.diagnostics import Diagnostic, Severity
 from avalint.reporting.fingerprint import SCHEME
 from avalint.reporting.reporters import FileReport, Report
@@ -36,8 +38,13 @@ def _rule(info) -> dict:
         "properties": {"fix": info.fix},
     }
     if info.doc:
-        rule["help"] = {"text": info.doc}
+        doc = ruledocs.build(info.code, info.name, info.severity.value, info.fix, info.default_enabled, info.doc)
+        rule["help"] = {"text": doc.text(), "markdown": doc.markdown(level=3)}
+    address = ruledocs.url(info.code)
+    if address is not None:
+        rule["helpUri"] = address
     return rule
+
 
 
 def _result(
