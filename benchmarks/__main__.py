@@ -491,32 +491,59 @@ BENCHES = {
 }
 
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+PERFORMANCE = Path(__file__).resolve().parent.parent / "docs" / "performance.md"
 TABLE_START, TABLE_END = "<!-- benchmarks:table -->", "<!-- /benchmarks:table -->"
 
 
 def markdown(rows: list[tuple[str, str, str, str, str, str]]) -> str:
-    """The figures of this run as the README's table: each target beside its anchor, met or missed."""
+    """The figures of this run as the performance page's table: each target beside its anchor, met or missed."""
     lines = ["| Figure | avalint | Anchor (same run) | Ratio | Target | |", "|---|---|---|---|---|---|"]
     lines += ["| " + " | ".join(cell.replace("|", "\\|") for cell in cells) + " |" for cells in rows]
     return "\n".join(lines) + "\n"
 
 
-def update_readme(table: str, readme: Path = README) -> None:
-    """Replace the table between the README's benchmark markers with ``table``."""
-    text = readme.read_text(encoding="utf-8")
+def machine(seconds: float) -> str:
+    """The machine and the run the figures come from, in one sentence."""
+    import platform
+
+    import numpy
+
+    import avalint.format.codec.rle as rle
+
+    try:
+        from PIL import __version__ as pillow
+    except ImportError:  # the bench extra is missing: its anchors failed and say so
+        pillow = "missing"
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(time.time() - seconds))
+    return (
+        f"Measured on {started} ({seconds:.0f} s in all) on {platform.system()} {platform.machine()}, "
+        f"{os.cpu_count()} CPUs ({platform.processor() or 'processor not named'}), "
+        f"Python {platform.python_version()}, numpy {numpy.__version__}, Pillow {pillow}, "
+        f"native PackBits {'built' if rle.NATIVE else 'missing'}; load average {load:.1f} at the end.\n"
+    )
+
+
+def update_docs(table: str, seconds: float, page: Path = PERFORMANCE) -> None:
+    """Replace what stands between the performance page's benchmark markers with the machine and ``table``."""
+    text = page.read_text(encoding="utf-8")
     start, end = text.index(TABLE_START) + len(TABLE_START), text.index(TABLE_END)
-    readme.write_text(text[:start] + "\n" + table + text[end:], encoding="utf-8")
+    page.write_text(text[:start] + "\n" + machine(seconds) + "\n" + table + text[end:], encoding="utf-8")
 
 
-def main(argv: list[str] | None = None) -> int:
+def arguments() -> argparse.ArgumentParser:
+    """The command line of ``python -m benchmarks``."""
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
     parser.add_argument("only", nargs="*", choices=[*BENCHES, []], help="figures to measure (default: all)")
     parser.add_argument("--repeat", type=int, default=5, help="runs per figure; the median is printed")
     parser.add_argument("--markdown", metavar="FILE", type=Path, help="also write the figures as a Markdown table")
-    parser.add_argument("--update-readme", action="store_true",
-                        help="replace README.md's performance table with this run's figures")
-    args = parser.parse_args(argv)
+    parser.add_argument("--update-docs", action="store_true",
+                        help="replace docs/performance.md's table with this run's figures and machine")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = arguments().parse_args(argv)
     started = time.perf_counter()
     for name in args.only or BENCHES:
         print(f"[{name}]", flush=True)
@@ -531,8 +558,8 @@ def main(argv: list[str] | None = None) -> int:
     table = markdown(ROWS)
     if args.markdown is not None:
         args.markdown.write_text(table, encoding="utf-8")
-    if args.update_readme:
-        update_readme(table)
+    if args.update_docs:
+        update_docs(table, time.perf_counter() - started)
     return 0
 
 

@@ -128,7 +128,8 @@ def rules_index() -> str:
         rule = entry.rule
         fix = rule.fix_applicability.value if rule.fix_applicability else "–"
         default = "on" if rule.default_enabled else "off"
-        lines.append(f"| [{code}]({code}.md) | {rule.name} | {rule.severity.value} | {fix} | {default} | {rule.summary} |")
+        cells = (f"[{code}]({code}.md)", rule.name, rule.severity.value, fix, default, rule.summary)
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -225,7 +226,8 @@ def settings_rows() -> list[dict[str, str]]:
         option = OPTIONS.get(key)
         param = flags.get(key)
         if option is not None:
-            kind, default, words = "rule option", "none" if option.default is None else toml_value(option.default), option.doc
+            kind, words = "rule option", option.doc
+            default = "none" if option.default is None else toml_value(option.default)
         else:
             kind = _KINDS.get(getattr(parser, "__name__", ""), "")
             default = ""

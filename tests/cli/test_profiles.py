@@ -190,10 +190,10 @@ def test_profile_through_a_real_process(project):
     assert result.returncode == 1 and b"AVA601" in result.stdout and b"profile mobile" in result.stdout
 
 
-def test_the_readme_example_works_as_it_says(project, invoke):
+def test_the_documented_example_works_as_it_says(project, invoke):
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[2] / "docs" / "budgets.md").read_text()
     block = next(b for b in readme.split("```toml\n")[1:] if "[tool.avalint.profiles.mobile]" in b)
     write(project / "pyproject.toml", block.split("```")[0].encode())
     big = dumps(samples.grid(80, 80))  # 6561 vertices

@@ -95,8 +95,8 @@ def test_statistics_combine_only_with_the_formats_that_show_them(project, invoke
 
 
 def readme_configuration() -> str:
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
-    section = readme.split("## Configuration", 1)[1]
+    readme = (Path(__file__).resolve().parents[2] / "docs" / "configuration.md").read_text(encoding="utf-8")
+    section = readme.split("# Configuration", 1)[1]
     return section.split("```toml\n", 1)[1].split("```", 1)[0]
 
 
@@ -106,7 +106,7 @@ def checked(invoke, *args) -> set[str]:
 
 
 def test_every_exclude_pattern_of_the_readme_example_excludes_something(project, invoke):
-    """The README's example is a working configuration, and its `exclude` patterns name real files."""
+    """The configuration page's example is a working configuration, and its `exclude` patterns name real files."""
     # The example's baseline file belongs to a project that has recorded one; this tree has none.
     config = "".join(line for line in readme_configuration().splitlines(True) if not line.startswith("baseline"))
     write(project / "pyproject.toml", config.encode())

@@ -294,11 +294,11 @@ def test_ctrl_c_while_the_local_cluster_starts_is_not_lost(project):
         _interrupted_leaving_nothing(process, _descendants(process.pid))
 
 
-def test_the_readme_example_runs(project, address, capsys):
+def test_the_documented_example_runs(project, address, capsys):
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("More than one machine, through Dask"):]
+    page = (Path(__file__).resolve().parents[2] / "docs/large.md").read_text(encoding="utf-8")
+    section = page[page.index("More than one machine, through Dask"):]
     start = section.index("```python\n") + len("```python\n")
     example = section[start:section.index("```", start)]
     names = many(project, 3)

@@ -1,4 +1,4 @@
-"""The README's Python API example runs as written (in a scratch directory holding a robot.ava)."""
+"""The Python API page's example runs as written and does what it says (in a scratch directory holding a robot.ava)."""
 
 import shutil
 import subprocess
@@ -8,9 +8,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_the_readme_api_example_runs(tmp_path):
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("## Python API"):]
+def test_the_api_example_runs(tmp_path):
+    section = (ROOT / "docs" / "api.md").read_text(encoding="utf-8")
     start = section.index("```python\n") + len("```python\n")
     example = section[start:section.index("```", start)]
     (tmp_path / "example.py").write_text(example)
