@@ -99,7 +99,8 @@ def rule_page(entry: RuleEntry) -> str:
         "`avalint fix` has no fix for it."
     )
     examples = []
-    for path in example_files(rule.code) or [None]:
+    paths: list[Path | None] = [*example_files(rule.code)] or [None]
+    for path in paths:
         command = example_command(rule.code, path)
         _, output = run(command)
         examples.append(f"```sh\n{command}\n```\n\n```text\n{output.rstrip()}\n```\n")
@@ -144,7 +145,12 @@ def _option_row(param: click.Parameter) -> str:
     default = param.default
     shown = "" if default in (None, (), False) or callable(default) else f"`{default}`"
     words = (getattr(param, "help", None) or "").replace("|", "\\|").replace("\n", " ")
-    return f"| {flags} | {kind} | {shown} | {words} |"
+    return f"| {flags} | {kind} | {shown} | {_envvar(param)} | {words} |"
+
+
+def _envvar(param: click.Parameter) -> str:
+    names = [param.envvar] if isinstance(param.envvar, str) else list(param.envvar or ())
+    return ", ".join(f"`{name}`" for name in names)
 
 
 def command_section(name: str, command: click.Command) -> str:
@@ -158,8 +164,22 @@ def command_section(name: str, command: click.Command) -> str:
     args = ", ".join(f"`{a.human_readable_name}`" for a in arguments) or "none"
     return (
         f"## avalint {name}\n\n```text\navalint {name} {usage}\n```\n\n{help_text}\n\n"
-        f"Arguments: {args}.\n\n| Option | Value | Default | What it does |\n|---|---|---|---|\n{rows}\n"
+        f"Arguments: {args}.\n\n| Option | Value | Default | Environment | What it does |\n"
+        f"|---|---|---|---|---|\n{rows}\n"
     )
+
+
+def _environment_variables() -> dict[str, str]:
+    """Every environment variable an option reads, with the option's name, from the click commands."""
+    found: dict[str, str] = {}
+    with click.Context(cli) as ctx:
+        for name in COMMANDS:
+            command = cli.get_command(ctx, name)
+            assert command is not None, name
+            for param in command.params:
+                for variable in [param.envvar] if isinstance(param.envvar, str) else list(param.envvar or ()):
+                    found.setdefault(variable, param.opts[-1])
+    return found
 
 
 def cli_reference() -> str:
@@ -179,9 +199,10 @@ def cli_reference() -> str:
         "2 when avalint could not do its job.\n\n"
         "| Command | What it does |\n|---|---|\n"
         + "".join(f"| [`{name}`](#avalint-{name}) | {words} |\n" for name, (_, _, words) in COMMANDS.items())
-        + "\nEnvironment: `AVALINT_OUTPUT_FORMAT` is `check`'s `--output-format` when none is given "
-        "(before the configuration's `output-format`); `AVALINT_CACHE_DIR` is `--cache-dir`; "
-        "`AVALINT_NO_CACHE=1` is `--no-cache`; `NO_COLOR` and `FORCE_COLOR` decide `--color auto`.\n"
+        + "\nEnvironment: "
+        + "; ".join(f"`{name}` is `{flag}`" for name, flag in _environment_variables().items())
+        + " when the option is not given (an option on the command line wins over its variable, and a variable "
+        "over the configuration). `NO_COLOR` and `FORCE_COLOR` decide `--color auto`.\n"
     )
     return intro + "\n" + "\n".join(sections)
 
@@ -218,9 +239,9 @@ def settings_rows() -> list[dict[str, str]]:
     flags: dict[str, click.Parameter] = {}
     for command in (fix, check):
         assert command is not None
-        for param in command.params:
-            for flag in param.opts:
-                flags[flag.lstrip("-")] = param
+        for found in command.params:
+            for flag in found.opts:
+                flags[flag.lstrip("-")] = found
     rows = []
     for key, parser in KEY_PARSERS.items():
         option = OPTIONS.get(key)
@@ -232,7 +253,10 @@ def settings_rows() -> list[dict[str, str]]:
             kind = _KINDS.get(getattr(parser, "__name__", ""), "")
             default = ""
             words = (getattr(param, "help", None) or "") if param is not None else ""
-        rows.append({"key": key, "kind": kind, "default": default, "flag": f"--{key}" if param else "", "doc": words})
+        flag = f"`--{key}`" if param else ""
+        if param is not None and _envvar(param):
+            flag += f" ({_envvar(param)})"
+        rows.append({"key": key, "kind": kind, "default": default, "flag": flag, "doc": words})
     return rows
 
 
@@ -251,7 +275,7 @@ def settings_reference() -> str:
         "|---|---|---|---|---|",
     ]
     for row in settings_rows():
-        flag = f"`{row['flag']}`" if row["flag"] else ""
+        flag = row["flag"]
         default = f"`{row['default']}`" if row["default"] else ""
         words, kind = row["doc"].replace("|", "\\|"), row["kind"].replace("|", "\\|")
         lines.append(f"| `{row['key']}` | {kind} | {default} | {flag} | {words} |")

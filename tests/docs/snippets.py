@@ -19,7 +19,10 @@ from pathlib import Path
 from types import ModuleType
 
 ROOT = Path(__file__).resolve().parents[2]
-_FENCE = re.compile(r"^(?:(?P<marker><!-- (?P<kind>file|output of|run by):? (?P<arg>.+?) -->)\n)?```(?P<lang>[\w-]*)\n(?P<code>.*?)^```$", re.M | re.S)
+_FENCE = re.compile(
+    r"^(?:<!-- (?P<kind>file|output of|run by):? (?P<arg>.+?) -->\n)?```(?P<lang>[\w-]*)\n(?P<code>.*?)^```$",
+    re.M | re.S,
+)
 _CI = re.compile(r"<!-- ci:commands -->.*?<!-- /ci:commands -->", re.S)
 
 

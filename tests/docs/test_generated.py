@@ -30,7 +30,7 @@ def test_check_mode_names_a_stale_page(tmp_path, monkeypatch, capsys):
 def test_a_page_per_rule_with_its_whole_documentation_and_corpus_files():
     pages = sorted(path.stem for path in (ROOT / "docs" / "rules").glob("AVA*.md"))
     assert pages == sorted(rules())
-    for code, entry in rules().items():
+    for code in rules():
         page = (ROOT / "docs" / "rules" / f"{code}.md").read_text(encoding="utf-8")
         for title in ("What it checks", "Why it matters", "Example", "Fix", "Options", "In the corpus"):
             assert f"\n## {title}\n" in page, (code, title)

@@ -1,4 +1,4 @@
-"""The documentation site builds with ``mkdocs build --strict``: a broken link, a missing page or a bad reference fails."""
+"""The site builds with ``mkdocs build --strict``: a broken link, a missing page or a bad reference fails."""
 
 from __future__ import annotations
 
