@@ -143,7 +143,8 @@ def _option_row(param: click.Parameter) -> str:
     if isinstance(param.type, click.Choice):
         kind = " \\| ".join(str(choice) for choice in param.type.choices)
     default = param.default
-    shown = "" if default in (None, (), False) or callable(default) else f"`{default}`"
+    unset = type(default).__name__ == "Sentinel"  # click's marker of an option without a default
+    shown = "" if unset or default in (None, (), False) or callable(default) else f"`{default}`"
     words = (getattr(param, "help", None) or "").replace("|", "\\|").replace("\n", " ")
     return f"| {flags} | {kind} | {shown} | {_envvar(param)} | {words} |"
 

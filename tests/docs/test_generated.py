@@ -82,3 +82,12 @@ def test_the_readme_picture_command_works_as_written(tmp_path):
     status, output = generate.run(command[1].replace("-o docs/pictures/edge-crack.png", f"-o {tmp_path}/x.png"))
     assert status == 0, output
     assert (tmp_path / "x.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_every_link_of_the_readme_leads_to_a_file():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    links = re.findall(r"\]\(([^)#\s]+)\)", readme)
+    assert "docs/cli.md" in links and "docs/rules/index.md" in links
+    for link in links:
+        if "://" not in link:
+            assert (ROOT / link).is_file(), link
