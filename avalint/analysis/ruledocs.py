@@ -18,7 +18,7 @@ import textwrap
 from dataclasses import dataclass
 from functools import lru_cache
 
-from avalint.analysis.registry import RuleEntry
+from avalint.analysis.registry import RuleEntry, rules
 
 _LITERAL = re.compile(r"``(.+?)``", re.S)
 _SINGLE = re.compile(r"`([^`]+)`")
@@ -162,8 +162,6 @@ def document(entry: RuleEntry) -> RuleDoc:
 
 def of(code: str) -> RuleDoc:
     """The documentation of the rule with this code (``KeyError`` for an unknown one)."""
-    from avalint.analysis.registry import rules
-
     return document(rules()[code])
 
 

@@ -8,6 +8,8 @@ import sys
 import pytest
 from snippets import ROOT
 
+from avalint.analysis import ruledocs
+
 
 @pytest.mark.slow
 def test_the_site_builds_strictly(tmp_path):
@@ -17,7 +19,9 @@ def test_the_site_builds_strictly(tmp_path):
         cwd=ROOT, capture_output=True, text=True, timeout=600, env={"NO_MKDOCS_2_WARNING": "1", "PATH": ""},
     )
     assert done.returncode == 0, done.stdout + done.stderr
-    rule_page = (tmp_path / "site" / "rules" / "AVA301" / "index.html").read_text(encoding="utf-8")
+    # The page is where SARIF's helpUri says it is: the documentation URL + RULE_PAGE.
+    site = tmp_path / "site"
+    rule_page = (site / ruledocs.RULE_PAGE.format(code="AVA301") / "index.html").read_text(encoding="utf-8")
     assert "<code>width</code>" in rule_page and "``" not in rule_page
     api = (tmp_path / "site" / "api" / "index.html").read_text(encoding="utf-8")
     assert 'id="avalint.check"' in api  # mkdocstrings rendered the docstrings
