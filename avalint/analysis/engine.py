@@ -220,7 +220,7 @@ def check_file(path: str | os.PathLike, settings: Settings | None = None, file: 
 
     name = os.fspath(path) if file is None else file
     try:
-        data, _ = read_regular(path)  # never a FIFO or a device (README "Safety")
+        data, _ = read_regular(path)  # never a FIFO or a device (docs/safety.md)
     except OSError as error:
         return unreadable(name, error, settings)
     contents = Contents(data)

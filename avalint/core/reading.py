@@ -1,4 +1,4 @@
-"""Opening the files avalint is asked to read, safely (README "Safety").
+"""Opening the files avalint is asked to read, safely (docs/safety.md).
 
 Every path a user or a repository names is opened here, never with a bare
 ``open``: without blocking (``O_NONBLOCK``, so a FIFO swapped in for a file

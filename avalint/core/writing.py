@@ -1,4 +1,4 @@
-"""Writing files for ``avalint fix`` and reports (SPEC §7, README "Safety").
+"""Writing files for ``avalint fix`` and reports (SPEC §7, docs/safety.md).
 
 The new bytes go to a temporary file in the target's own directory (so the
 rename never crosses a file system), are flushed and fsynced, get the target's

@@ -15,7 +15,7 @@ validated is a miss, and a cache that cannot be written is silently skipped.
 Writes are atomic (a temporary file beside the entry, then rename), so
 concurrent ``-j`` workers at worst write the same entry twice.
 
-The cache is not trusted (README "Safety"): a repository or a restored CI cache
+The cache is not trusted (docs/safety.md): a repository or a restored CI cache
 may ship any ``.avalint_cache``. Each result carries an HMAC-SHA256 over the
 content hash, the run key and the diagnostics, keyed with a secret that lives
 outside every repository (``$XDG_CACHE_HOME/avalint/cache-key``, else
