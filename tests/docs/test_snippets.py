@@ -6,7 +6,8 @@ configuration files the page shows written where it says. A command passes when
 avalint did its job (exit status 0, or 1 for findings that remain), never with a
 usage error or an internal error (2) or a traceback. Installing is not run here:
 an install line must name extras that exist. ``python -m benchmarks`` lines must
-be valid command lines of the benchmarks (running them takes minutes).
+be valid command lines of the benchmarks (running them takes minutes). The
+avalint commands of a CI configuration (``run:``, ``script:``) run too.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+import yaml
 from snippets import GIT, ROOT, Block, blocks, commands, hand_written_pages, sandbox
 
 PAGES = hand_written_pages()
@@ -76,6 +78,25 @@ def run_python(code: str, where: Path, block: Block) -> None:
     assert done.returncode == 0, f"{block.page}:{block.line}\n{done.stdout[-2000:]}\n{done.stderr[-3000:]}"
 
 
+def ci_commands(code: str) -> list[str]:
+    """The avalint commands of a CI configuration (GitHub's ``run:``, GitLab's ``script:``), matrix values filled in."""
+    found: list[str] = []
+
+    def walk(node: object) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                if key in ("run", "script"):
+                    found.extend(value if isinstance(value, list) else [value])
+                else:
+                    walk(value)
+        elif isinstance(node, list):
+            for item in node:
+                walk(item)
+
+    walk(yaml.safe_load(code))
+    return [re.sub(r"\$\{\{ *matrix\.\w+ *\}\}", "1", line) for line in found if "avalint" in line]
+
+
 def run_page(page: Path, where: Path) -> int:
     """Run a page's examples in ``where``; how many ran."""
     ran = 0
@@ -89,6 +110,10 @@ def run_page(page: Path, where: Path) -> int:
             assert block.page in runner, f"{block.arg} does not read {page.name}"
         elif block.kind is None and block.lang == "sh":
             for command in commands(block.code):
+                run_shell(command, where, block)
+                ran += 1
+        elif block.kind is None and block.lang == "yaml":
+            for command in ci_commands(block.code):
                 run_shell(command, where, block)
                 ran += 1
         elif block.kind is None and block.lang == "python":
@@ -114,6 +139,13 @@ def test_a_failing_example_fails(tmp_path):
     page.write_text("```sh\navalint check --no-such-option robot.ava\n```\n", encoding="utf-8")
     with pytest.raises(AssertionError, match="no-such-option"):
         run_page(page, sandbox(tmp_path))
+
+
+def test_the_commands_of_a_ci_configuration_are_found():
+    steps = "      - run: pip install avalint\n      - run: avalint check --shard ${{ matrix.shard }}/4 .\n"
+    code = f"jobs:\n  a:\n    steps:\n{steps}"
+    assert ci_commands(code) == ["pip install avalint", "avalint check --shard 1/4 ."]
+    assert ci_commands("job:\n  script:\n    - avalint check .\n    - exit 0\n") == ["avalint check ."]
 
 
 def test_an_install_of_an_extra_that_does_not_exist_fails():
