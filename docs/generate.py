@@ -112,7 +112,7 @@ def rule_page(entry: RuleEntry) -> str:
 
 
 def rules_index() -> str:
-    """The table of every rule, grouped by the catalog's families (SPEC §2), as ruff's rules page."""
+    """The table of every rule, a table for each group of the catalog (SPEC §2), as ruff's rules page."""
     lines = [
         "# Rules",
         "",
@@ -121,11 +121,14 @@ def rules_index() -> str:
         "Every rule of avalint, with its severity, its fix (*safe* keeps the content, *unsafe* changes it",
         "and runs only with `--unsafe-fixes`) and whether it runs by default. `avalint rules` prints the",
         "same table, `avalint rule CODE` a rule's page. SPEC §2 is the normative catalog.",
-        "",
-        "| Code | Name | Severity | Fix | Default | What it reports |",
-        "|---|---|---|---|---|---|",
     ]
+    group = None
     for code, entry in rules().items():
+        if code[:4] != group:
+            group = code[:4]
+            # The catalog's groups are its codes' hundreds (SPEC §2); `--select AVA3` selects one.
+            lines += ["", f"## {group}xx", "", f"`--select {group}`", "",
+                      "| Code | Name | Severity | Fix | Default | What it reports |", "|---|---|---|---|---|---|"]
         rule = entry.rule
         fix = rule.fix_applicability.value if rule.fix_applicability else "–"
         default = "on" if rule.default_enabled else "off"
