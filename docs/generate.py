@@ -228,11 +228,24 @@ _KINDS = {
 }
 
 
+def _examples() -> dict[str, tuple[str, str]]:
+    """Each key of the configuration page's example, with its value as written and the comment beside it."""
+    page = (DOCS / "configuration.md").read_text(encoding="utf-8")
+    block = page.split("<!-- file: pyproject.toml -->\n```toml\n", 1)[1].split("```", 1)[0]
+    found = {}
+    for line in block.splitlines():
+        match = re.match(r"([a-z-]+) = (.+?)(?:\s+#\s*(.*))?$", line)
+        if match:
+            found[match[1]] = (match[2], match[3] or "")
+    return found
+
+
 def settings_rows() -> list[dict[str, str]]:
-    """Every configuration key: key, kind, default, command-line flag, what it does.
+    """Every configuration key: key, kind, default, command-line flag, what it does, an example.
 
     From today's tables (``avalint.workspace.config.KEY_PARSERS``, the rule options
-    of ``avalint.analysis.options.OPTIONS`` and the options of ``avalint check``).
+    of ``avalint.analysis.options.OPTIONS``, the options of ``avalint check`` and
+    ``fix``, the example of docs/configuration.md).
     When the one settings declaration exists, this is the one function to point at it.
     """
     from avalint.workspace.config import KEY_PARSERS
@@ -247,6 +260,7 @@ def settings_rows() -> list[dict[str, str]]:
             for flag in found.opts:
                 flags[flag.lstrip("-")] = found
     rows = []
+    examples = _examples()
     for key, parser in KEY_PARSERS.items():
         option = OPTIONS.get(key)
         param = flags.get(key)
@@ -260,7 +274,9 @@ def settings_rows() -> list[dict[str, str]]:
         flag = f"`--{key}`" if param else ""
         if param is not None and _envvar(param):
             flag += f" ({_envvar(param)})"
-        rows.append({"key": key, "kind": kind, "default": default, "flag": flag, "doc": words})
+        example, comment = examples.get(key, ("", ""))
+        rows.append({"key": key, "kind": kind, "default": default, "flag": flag, "doc": words or comment,
+                     "example": f"{key} = {example}" if example else ""})
     return rows
 
 
@@ -275,14 +291,15 @@ def settings_reference() -> str:
         "the command-line option that sets it for a run and what it does. [Configuration](configuration.md)",
         "says where the keys are read from and how files and profiles are laid over one another.",
         "",
-        "| Key | Value | Default | Option | What it does |",
-        "|---|---|---|---|---|",
+        "| Key | Value | Default | Option | What it does | Example |",
+        "|---|---|---|---|---|---|",
     ]
     for row in settings_rows():
         flag = row["flag"]
         default = f"`{row['default']}`" if row["default"] else ""
         words, kind = row["doc"].replace("|", "\\|"), row["kind"].replace("|", "\\|")
-        lines.append(f"| `{row['key']}` | {kind} | {default} | {flag} | {words} |")
+        example = f"`{row['example']}`" if row["example"] else ""
+        lines.append(f"| `{row['key']}` | {kind} | {default} | {flag} | {words} | {example} |")
     lines += ["", "Profiles: `profile`, `profiles` and `per-file-profiles` ([Budgets and profiles](budgets.md)); "
               "`extend` inherits another file ([Configuration](configuration.md))."]
     return "\n".join(lines) + "\n"
