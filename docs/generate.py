@@ -12,7 +12,8 @@ Generated, each from one source:
 - ``docs/cli.md``, every command and option, from the click commands;
 - ``docs/settings.md``, every configuration key (``settings_reference``);
 - every block of output marked ``<!-- output of: COMMAND -->`` in README.md and
-  the pages, by running COMMAND from the repository root;
+  the pages (``$ COMMAND`` and what it prints), by running COMMAND from the
+  repository root;
 - every picture shown beside the ``avalint render`` command that draws it
   (``pictures``), by running that command.
 
@@ -314,11 +315,11 @@ def hand_written() -> list[Path]:
 
 
 def with_outputs(text: str) -> str:
-    """The page with every ``<!-- output of: COMMAND -->`` block holding what COMMAND prints now."""
+    """The page with every ``<!-- output of: COMMAND -->`` block holding COMMAND and what it prints now."""
 
     def replace(match: re.Match[str]) -> str:
         _, output = run(match["command"])
-        return f"{match[1]}{output.rstrip()}{match[4]}"
+        return f"{match[1]}$ {match['command']}\n{output.rstrip()}{match[4]}"
 
     return _OUTPUT.sub(replace, text)
 
