@@ -7,10 +7,10 @@ import shutil
 
 import numpy as np
 import pytest
-from tests.export.export_helpers import CORPUS, Glb
 
 import avalint
 from avalint.format import samples
+from tests.export.export_helpers import CORPUS, Glb
 
 CUBE = CORPUS / "valid" / "cube.ava"
 CUT = CORPUS / "invalid" / "AVA103_cut_in_end_id.ava"

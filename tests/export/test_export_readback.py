@@ -6,11 +6,11 @@ import io
 
 import numpy as np
 import pytest
-from tests.export.export_helpers import CORPUS, Glb, ball, bezier, curve, patch_grid, rigged, textured
 from PIL import Image
 
 import avalint
 from avalint.format import samples
+from tests.export.export_helpers import CORPUS, Glb, ball, bezier, curve, patch_grid, rigged, textured
 
 
 def _samples_of(glb: Glb, primitive: dict, patches: int, n: int) -> np.ndarray:

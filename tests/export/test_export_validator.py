@@ -11,10 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.export.export_helpers import CORPUS, ball, curve, random_model, rigged, textured, validate
 
 import avalint
 from avalint.format import samples
+from tests.export.export_helpers import CORPUS, ball, curve, random_model, rigged, textured, validate
 
 
 def _generated() -> dict[str, tuple[avalint.Model, int, str]]:
