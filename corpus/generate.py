@@ -837,11 +837,25 @@ def _damaged_vertex_count_bit_flip() -> bytes:
     return put_i32(avalint.dumps(model), L.HEADER_SIZE, 8 | 1 << 20)
 
 
-@case("damaged", "vertex_count_ambiguous", "The cube with a vertex count of -1: 8 vertices work, and so do 124 (the "
-      "patch records read as vertices, the height 0 of the last one as a patch count of 0). Two candidates: the "
-      "file is cut at the count and keeps only its header.")
-def _damaged_vertex_count_ambiguous() -> bytes:
+@case("damaged", "vertex_count_settled_by_findings", "The cube with a vertex count of -1: 8 vertices work, and so "
+      "do 124 (the patch records read as vertices, the height 0 of the last one as a patch count of 0). R16: read "
+      "as 8 the file has no finding, as 124 it has 189 (unused and coincident vertices): restored to 8.")
+def _damaged_vertex_count_settled_by_findings() -> bytes:
     return put_i32(avalint.dumps(samples.cube()), L.HEADER_SIZE, -1)
+
+
+@case("damaged", "bone_vertex_count_ambiguous", "The cube rigged with a root listing every vertex but 1, then a bone "
+      "'bonename' with a child, the root's vertex count -1: 7 works (vertex 1 in no bone, AVA505) and so does 8 "
+      "(the next bone's progeny flag read as vertex 1, its sibling flag from its name, AVA501). One finding each: "
+      "ambiguous under R16, the file is cut at the count and keeps no bone.")
+def _damaged_bone_vertex_count_ambiguous() -> bytes:
+    model = samples.cube()
+    model.bones = [
+        Bone(b"root", None, (0, 0, 0), (0, 0, 0), (0, 1, 0), [0, 2, 3, 4, 5, 6, 7]),
+        Bone(b"bonename", 0, (1, 0, 0), (0, 0, 0), (0, 1, 0), []),
+        Bone(b"leaf", 1, (0, 1, 0), (0, 0, 0), (0, 0, 1), []),
+    ]
+    return put_i32(avalint.dumps(model), bone_count_offset(model, 0), -1)
 
 
 @case("damaged", "patch_count_negative", "The rigged textured cube with a patch count of -6: restored to 6.")

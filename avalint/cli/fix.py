@@ -32,6 +32,7 @@ from avalint.cli.common import (
     resolve,
     shared_options,
 )
+from avalint.core.diagnostics import json_ready
 from avalint.core.wording import plural
 from avalint.reporting.reporters import printable
 
@@ -162,6 +163,7 @@ class _Fixing:
         self.left: list[tuple] = []  # (source, FileReport of the findings that remain)
         self.failed = self.changed_files = self.fixed_total = self.unsafe_total = 0
         self.salvage_status = self.salvaged = 0
+        self.salvages: dict[str, tuple] = {}  # display -> (SalvageReport, written), for --output-format json
         self.stdout = sys.stdout.buffer
         self.tree = os.path.realpath(run.root)
         if writes_data and excluded_stdin:
@@ -288,13 +290,24 @@ class _Fixing:
         from avalint.core.writing import WriteError
 
         self.salvage_status = max(self.salvage_status, result.salvage.exit_status)
+        self.salvages[source.display] = (result.salvage, False)
+        if result.applied:
+            self.applied[source.display] = list(result.applied)
         try:
-            self.salvaged += _salvaged(
+            written = _salvaged(
                 source, result, before, self.output, (self.diff, self.check_only), self.in_place, self.backup,
                 self.note, source.tree or self.tree,
             )
         except WriteError as error:
             self._unwritten(source, data, settings, error)
+            return
+        self.salvaged += written
+        self.salvages[source.display] = (result.salvage, bool(written) and not self.dry)
+
+    def _salvaged_total(self) -> None:
+        if self.salvaged:
+            verb = "would be salvaged" if self.dry else "salvaged"
+            click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
 
     def _dry(self, result) -> None:
         """--diff shows what would change, --check says which file would."""
@@ -343,16 +356,15 @@ class _Fixing:
         outcome = settle(run, baseline, accepted, [s for s, _ in self.left], [r for _, r in self.left], scopes)
         remaining = [] if fix_only else [d for _, report in self.left for d in report.new]
         if self.as_json:
-            echo(json.dumps(_fix_document(self.left, self.applied, self.check_only), indent=2, ensure_ascii=False))
+            document = _fix_document(self.left, self.applied, self.check_only, self.salvages)
+            echo(json.dumps(document, indent=2, ensure_ascii=False))
         else:
             _print_findings(remaining, run, self.findings_to_stderr)
         if common.quiet == 0:
             _print_totals(
                 remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, outcome.accepted
             )
-            if self.salvaged:
-                verb = "would be salvaged" if self.dry else "salvaged"
-                click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
+            self._salvaged_total()
         if self.failed:
             return EXIT_FAILURE
         status = max(run.exit_status(remaining), self.salvage_status)  # §9: 1 when records were dropped
@@ -361,17 +373,20 @@ class _Fixing:
         return status
 
 
-def _fix_document(left, applied: dict[str, list], dry: bool) -> dict:
-    """``fix --output-format json``: per file what was fixed (or would be, with --check) and what remains."""
+def _fix_document(left, applied: dict[str, list], dry: bool, salvages: dict[str, tuple]) -> dict:
+    """``fix --output-format json``: per file what was fixed (or would be, with --check) and what remains;
+    with --salvage, the salvage report of each damaged file (SPEC §9)."""
     files = []
     for _, report in left:
         fixes = applied.get(report.file, [])
+        salvaged, salvage_written = salvages.get(report.file, (None, False))
         files.append({
             "file": report.file,
-            "written": bool(fixes) and not dry,
+            "written": salvage_written if salvaged is not None else bool(fixes) and not dry,
             "fixed": [{"code": f.code, "rule": f.rule, "applicability": f.applicability.value, "count": f.count,
                        "description": f.description} for f in fixes],
             "remaining": [d.to_dict() for d in report.new],
+            **({} if salvaged is None else {"salvage": json_ready(salvaged.to_dict())}),
         })
     return {
         "files": files,
@@ -418,7 +433,10 @@ def _salvaged(
     else:
         target = salvaged_name(source.path)
         write_new(target, result.data, mode=_mode(before))
-    note(f"Salvaged {name} -> {printable(target)}: {report.outcome}, kept {report.kept.text()}")
+    # Said once the bytes are where they were to go (a refused write raises before this).
+    fixed = f"; then fixed {_summary(result)}" if result.applied else ""
+    note(f"Salvaged {name} -> {printable(target)} ({plural(len(result.data), 'byte')} written): {report.outcome}, "
+         f"kept {report.kept.text()}{fixed}")
     return 1
 
 
@@ -430,7 +448,8 @@ def render_salvage(result) -> str:
     report = result.salvage
     lines = [f"--- {name} ({len(result.original)} bytes, damaged)"]
     lines.append(
-        f"+++ {name} (salvaged, {report.written} bytes)" if result.refused is None else f"+++ nothing: {result.refused}"
+        f"+++ {name} (salvaged, {plural(result.size_after, 'byte')})" if result.refused is None
+        else f"+++ nothing: {result.refused}"
     )
     lines.extend(printable(line) for line in report.lines())
     return "\n".join(lines)

@@ -32,16 +32,19 @@ import numpy as np
 
 from avalint.analysis.engine import Contents, Settings, diagnostics_of, run_rules
 from avalint.analysis.facts import format_number, format_point, repack_losses
+from avalint.analysis.registry import rules
 from avalint.analysis.rule import Context, Problem
 from avalint.core.diagnostics import Applicability, Diagnostic, Severity, json_ready
 from avalint.core.errors import InternalError, VerificationError
 from avalint.core.wording import plural
 from avalint.format.codec import layout as L
+from avalint.format.codec.decode import loads
+from avalint.format.codec.encode import sections
 from avalint.format.model import Bone, Model, Texture, same_bits
+from avalint.repair.salvage_report import SalvageReport
 
 if TYPE_CHECKING:
     from avalint.analysis.registry import RuleEntry
-    from avalint.repair.salvage import SalvageReport
 
 MAX_ROUNDS = 64
 
@@ -105,7 +108,7 @@ class FixResult:
     of ``data``; ``unsafe_available`` how many findings an unsafe fix would
     repair that were left alone; ``refused`` says why the file was not fixed
     at all (it does not decode fully), or is None; ``salvage`` is the
-    ``avalint.repair.salvage.SalvageReport`` of a file rebuilt by salvage (SPEC §9), or None.
+    ``avalint.repair.salvage_report.SalvageReport`` of a file rebuilt by salvage (SPEC §9), or None.
     """
 
     file: str
@@ -207,8 +210,6 @@ class _Fixing:
         self.diagnostics_before: tuple[Diagnostic, ...] | None = None  # with a store: of the original
 
     def decode(self, data: bytes) -> Model:
-        from avalint.format.codec.decode import loads
-
         return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
 
     def start(self, data: bytes | Contents, digest: bytes | None) -> _State:
@@ -263,8 +264,6 @@ class _Encoding:
         self.size, self.digest = 0, hashlib.sha256()
 
     def __iter__(self) -> Iterator[bytes | memoryview]:
-        from avalint.format.codec.encode import sections
-
         self.size, self.digest = 0, hashlib.sha256()
         try:
             for piece in sections(self.model):
@@ -327,8 +326,6 @@ def fix_bytes(
     fixed holding one model, and its bytes only while they are decoded.
     ``digest`` is the SHA-256 of ``data``, when the caller has it already.
     """
-    from avalint.analysis.registry import rules
-
     job = _Fixing(settings or Settings.default(), rules(), unsafe, file, store)
     job.state = job.start(data, digest)
     del data

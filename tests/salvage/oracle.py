@@ -122,3 +122,19 @@ def with_i32(data: bytes, offset: int, value: int) -> bytes:
     out = bytearray(data)
     struct.pack_into("<i", out, offset, value)
     return bytes(out)
+
+
+def findings(data: bytes) -> int:
+    """R16: the findings of the default rules, every severity, group 6 (the budgets) left out."""
+    return len(avalint.check(data, ignore=["AVA6"]))
+
+
+def r16_choice(damaged: bytes, offset: int, working: list[int]) -> tuple[int | None, dict[int, int]]:
+    """The value §9 and R16 take among the values that work (None: the file is cut at the count), and the
+    findings of each when several work."""
+    if len(working) <= 1:
+        return (working[0] if working else None), {}
+    counts = {value: findings(with_i32(damaged, offset, value)) for value in working}
+    fewest = min(counts.values())
+    best = [value for value, count in counts.items() if count == fewest]
+    return (best[0] if len(best) == 1 else None), counts

@@ -7,6 +7,7 @@ import os
 
 import pytest
 from click.testing import CliRunner
+from models import tied_bones
 from oracle import Layout, with_i32
 
 import avalint
@@ -122,7 +123,7 @@ def test_check_writes_nothing_and_exits_1_when_a_file_would_be_salvaged(here):
 
 
 def test_bytes_that_fail_verification_are_never_written(here, monkeypatch):
-    from avalint.repair import salvage as module
+    from avalint.repair import salvage_cut as module
 
     encode = module._Plan.encode
     monkeypatch.setattr(module._Plan, "encode", lambda plan, data: encode(plan, data)[:-1])  # a broken writer
@@ -130,3 +131,52 @@ def test_bytes_that_fail_verification_are_never_written(here, monkeypatch):
     result = salvage("robot.ava")
     assert result.exit_code == 2 and "do not decode" in result.stderr
     assert sorted(os.listdir(here)) == ["robot.ava"]
+
+
+def test_one_salvage_pass_reaches_the_fixed_point_of_the_safe_fixes(here):
+    # A bad version and a wrong end id: salvage rewrites the version, the safe fix of AVA105 the end id.
+    damaged = CUBE[:5] + (7).to_bytes(4, "little") + CUBE[9:-4] + b"XXXX"
+    (here / "robot.ava").write_bytes(damaged)
+    result = salvage("robot.ava")
+    assert result.exit_code == 0, result.output
+    assert (here / "robot.salvaged.ava").read_bytes() == CUBE
+    assert "AVA105" in result.stderr and "remaining" not in result.stderr
+    assert avalint.check(CUBE) == []
+    fixed = avalint.fix(damaged, salvage=True)
+    assert fixed.data == CUBE and [a.code for a in fixed.applied] == ["AVA105"] and fixed.remaining == ()
+
+
+def test_nothing_is_reported_as_written_that_was_not(here):
+    (here / "robot.ava").write_bytes(CUT)
+    first = salvage("robot.ava")
+    size = len((here / "robot.salvaged.ava").read_bytes())
+    assert f"robot.salvaged.ava ({size} bytes written)" in first.stderr
+    second = salvage("robot.ava")
+    assert second.exit_code == 2 and "already exists; not overwritten" in second.stderr
+    assert "bytes written" not in second.stderr and "1 damaged file salvaged" not in second.stderr
+
+
+def rigged_tie() -> tuple[bytes, int]:
+    """The tied rig of test_counts (a root vertex count read as 7 or 8, one finding each), count -1."""
+    model = tied_bones()
+    offset = Layout.of(model).bone_count_fields[0]
+    return with_i32(avalint.dumps(model), offset, -1), offset
+
+
+def test_the_working_candidates_and_their_findings_are_in_the_text_and_json_reports(here):
+    (here / "rig.ava").write_bytes(rigged_tie()[0])
+    text = salvage("rig.ava")
+    assert text.exit_code == 1
+    assert "rig.ava: working candidates: 7 (1 finding), 8 (1 finding)" in text.stderr
+    assert "the fewest findings (1) are shared by 7, 8: ambiguous" in text.stderr
+    (here / "rig.salvaged.ava").unlink()
+    document = json.loads(salvage("--output-format", "json", "rig.ava").stdout)
+    entry = document["files"][0]
+    assert entry["written"] is True and entry["salvage"]["outcome"] == "cut"
+    assert entry["salvage"]["search"]["candidates"] == [{"value": 7, "findings": 1}, {"value": 8, "findings": 1}]
+
+
+def test_the_api_result_carries_the_working_candidates():
+    result = avalint.fix(rigged_tie()[0], salvage=True)
+    assert [(c.value, c.findings) for c in result.salvage.candidates] == [(7, 1), (8, 1)]
+    assert result.to_dict()["salvage"]["search"]["candidates"][1] == {"value": 8, "findings": 1}

@@ -13,14 +13,14 @@ import struct
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
-from models import models
-from oracle import Layout, assert_keeps, complete_records, with_i32
+from models import models, tidy_models, tied_bones, tied_rigs
+from oracle import Layout, assert_keeps, complete_records, findings, r16_choice, with_i32
 
 import avalint
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.model import Bone
-from avalint.repair.salvage import MAX_DECODED, MAX_WALKED, WALK_BUDGET, salvage_bytes
+from avalint.repair.salvage import MAX_DECODED, MAX_WALKED, WALK_BUDGET, Candidate, salvage_bytes
 
 RECORD = {"/vertices": L.VERTEX_SIZE, "/patches": L.PATCH_SIZE}
 
@@ -48,26 +48,72 @@ def stops_at(data: bytes, pointer: str) -> bool:
     return bool(stops) and stops[-1].pointer == pointer
 
 
+CORRUPTIONS = (-1, -(2**31), 2**31 - 1)
+
+
+def corrupted(data, model, pointer: str | None = None) -> tuple[bytes, str, int, int]:
+    """``dumps(model)`` with one count field corrupted (``pointer``, or any): (bytes, pointer, offset, the
+    true value)."""
+    raw = avalint.dumps(model)
+    fields = [field for field in Layout.of(model).count_fields(model) if pointer in (None, field[0])]
+    pointer, offset = data.draw(st.sampled_from(fields))
+    value = data.draw(st.sampled_from([*CORRUPTIONS, len(raw) // record_size(pointer) + 1]))
+    return with_i32(raw, offset, value), pointer, offset, struct.unpack_from("<i", raw, offset)[0]
+
+
 @pytest.mark.slow
 @settings(max_examples=80)
 @given(models(in_range=True), st.data())
-def test_a_corrupted_count_is_restored_exactly_when_the_structure_makes_it_unique(model, data):
+def test_a_corrupted_count_is_restored_exactly_when_the_structure_and_r16_single_it_out(model, data):
     raw = avalint.dumps(model)
-    pointer, offset = data.draw(st.sampled_from(Layout.of(model).count_fields(model)))
-    original = struct.unpack_from("<i", raw, offset)[0]
-    value = data.draw(st.sampled_from([-1, -(2**31), 2**31 - 1, len(raw) // record_size(pointer) + 1]))
-    damaged = with_i32(raw, offset, value)
+    damaged, pointer, offset, _ = corrupted(data, model)
     assume(stops_at(damaged, pointer))  # R13a may read a broken first bone as trailing data instead
     working = working_values(damaged, offset, pointer)
-    result = avalint.fix(damaged, salvage=True)
-    report = result.salvage
+    assume(len(working) <= MAX_DECODED)  # beyond the bound §9 takes none, whatever R16 would say
+    chosen, counts = r16_choice(damaged, offset, working)
+    out, report = salvage_bytes(damaged)
     assert report.search is not None and report.search.decoded <= MAX_DECODED
-    if working == [original]:
-        assert result.data == raw
-        assert report.correction.corrected == original and report.exit_status == 0
+    assert report.search.values == tuple(working)
+    if counts:  # several work: each is listed with its findings, as the engine counts them
+        assert {c.value: c.findings for c in report.search.candidates} == counts
+    if chosen is not None:
+        assert out == with_i32(damaged, offset, chosen)
+        assert report.correction.corrected == chosen and report.exit_status == 0
+    else:  # none works, or the fewest findings are shared: never a guess, the file is cut at the count
+        assert report.correction is None and report.exit_status == 1 and report.outcome == "cut"
+        assert_keeps(model, out, complete_records(model, offset, vertices_fit=False))
+    del raw
+
+
+@settings(max_examples=60)
+@given(tidy_models(), st.data())
+def test_a_restored_count_never_gives_more_findings_than_the_original(model, data):
+    raw = avalint.dumps(model)
+    damaged, pointer, _, _ = corrupted(data, model)
+    assume(stops_at(damaged, pointer))
+    out, report = salvage_bytes(damaged)
+    if report.outcome == "restored":
+        assert findings(out) <= findings(raw)
+
+
+@settings(max_examples=60)
+@given(st.one_of(tied_rigs().map(lambda model: (model, "/bones/0/vertices")),
+                 models(in_range=True).map(lambda model: (model, None))), st.data())
+def test_a_count_whose_readings_tie_is_reported_ambiguous_and_never_guessed(rig, data):
+    model, field = rig
+    damaged, pointer, offset, _ = corrupted(data, model, field)
+    assume(stops_at(damaged, pointer))
+    out, report = salvage_bytes(damaged)
+    listed = report.candidates
+    bounded = report.search is not None and report.search.verdict.startswith(("more than", "the walks"))
+    if len(listed) < 2 or bounded:  # one reading, or the bounds left some undecided: no choice to make
+        return
+    fewest = min(findings(with_i32(damaged, offset, c.value)) for c in listed)
+    tied = [c.value for c in listed if findings(with_i32(damaged, offset, c.value)) == fewest]
+    if len(tied) > 1:
+        assert report.correction is None and report.outcome == "cut" and "ambiguous" in report.search.verdict
     else:
-        assert report.correction is None and report.exit_status == 1
-        assert_keeps(model, result.data, complete_records(model, offset, vertices_fit=False))
+        assert report.outcome == "restored" and report.correction.corrected == tied[0]
 
 
 def test_the_cube_with_a_bad_patch_count_is_restored():
@@ -78,14 +124,35 @@ def test_the_cube_with_a_bad_patch_count_is_restored():
     assert (report.correction.pointer, report.correction.stored, report.correction.corrected) == ("/patches", -5, 6)
 
 
-def test_two_working_vertex_counts_are_ambiguous_and_the_file_is_cut_at_the_count():
+def test_two_working_vertex_counts_are_settled_by_their_findings():
     # The cube's 6 untextured patches take 1392 bytes, a multiple of 12: read as 116 more vertices, the
-    # last patch's height (0) is a patch count, and the file decodes too. §9 then takes neither.
+    # last patch's height (0) is a patch count, and the file decodes too. R16: the true reading has no
+    # finding; the other one has 124 unused vertices and 65 coincident ones.
     raw = avalint.dumps(samples.cube())
     out, report = salvage_bytes(with_i32(raw, L.HEADER_SIZE, -1))
-    assert report.search.working == 2 and report.correction is None
-    assert report.search.values == (8, 8 + 1392 // L.VERTEX_SIZE)  # the true count, then patches read as vertices
-    assert_keeps(samples.cube(), out, complete_records(samples.cube(), L.HEADER_SIZE, vertices_fit=False))
+    assert out == raw and report.outcome == "restored" and report.correction.corrected == 8
+    assert report.candidates == (Candidate(8, 0), Candidate(8 + 1392 // L.VERTEX_SIZE, 189))
+    assert "working candidates: 8 (0 findings), 124 (189 findings)" in report.lines()
+
+
+def test_readings_with_as_many_findings_are_ambiguous_and_the_file_is_cut_at_the_count():
+    model = tied_bones()
+    offset = Layout.of(model).bone_count_fields[0]
+    damaged = with_i32(avalint.dumps(model), offset, -1)
+    assert [findings(with_i32(damaged, offset, value)) for value in (7, 8)] == [1, 1]
+    out, report = salvage_bytes(damaged)
+    assert report.correction is None and report.outcome == "cut" and report.exit_status == 1
+    assert report.candidates == (Candidate(7, 1), Candidate(8, 1))
+    assert "ambiguous" in report.search.verdict and "working candidates: 7 (1 finding), 8 (1 finding)" in report.lines()
+    assert_keeps(model, out, complete_records(model, offset))
+
+
+def test_the_settings_of_the_run_do_not_reach_a_candidates_check():
+    # max-vertices = 10 would be one more finding for the 124-vertex reading only: R16 leaves group 6 out,
+    # and the settings of the run do not reach the candidates' check.
+    raw = avalint.dumps(samples.cube())
+    result = avalint.fix(with_i32(raw, L.HEADER_SIZE, -1), salvage=True, max_vertices=10)
+    assert result.salvage.candidates == (Candidate(8, 0), Candidate(124, 189))
 
 
 # -- crafted files: the search is bounded by counts, whatever the bytes ------------------------------
