@@ -2,7 +2,9 @@
 
 ``python -m benchmarks salvage`` prints them with the large-file figures;
 ``python -m benchmarks.salvage --models 200`` prints the two sets alone, on
-fewer models, with every miss of the corrupted counts classified.
+fewer models. Every miss of the corrupted counts is classified by kind of
+count and cause; for the ambiguous ones (R16: the original reading and another
+share the fewest findings), the findings of both readings are shown.
 """
 
 from __future__ import annotations
@@ -97,33 +99,39 @@ def count_fields(data: bytes) -> list[tuple[str, int]]:
             *(("bone vertices", bone.count_offset) for bone in layout.bones)]
 
 
-def miss(report: SalvageReport, original: int) -> str:
+BOUNDED = ("more than", "the walks")  # how the verdict of a search the bounds stopped begins
+
+
+def miss(report: SalvageReport, original: int, restored: bool) -> str:
     """Why salvage did not give the original back.
 
-    ``ambiguous``: two values or more were decoded and work (§9 then takes none);
-    ``wrong value``: one value other than the original was taken; ``undecided``:
-    the original works but the bounds left others undecided; ``original not
-    found``: the original, which works, was ruled out by the cheap checks or not
-    decoded; ``no search``: the count was not searched.
+    ``wrong value``: a value other than the original was taken (never allowed);
+    ``ambiguous``: the original and another value work and share the fewest
+    findings (R16 takes none); ``undecided``: the bounds of §9 stopped the search
+    first; ``original not found``: the original, which works, was ruled out by
+    the cheap checks or not decoded; ``no search``: the count was not searched.
     """
     search = report.search
+    if restored:
+        return "wrong value"
     if search is None:
         return "no search"
-    if search.working >= 2:
-        return "ambiguous"
-    if report.correction is not None:
-        return "wrong value"
-    return "undecided" if original in search.values else "original not found"
+    if search.verdict.startswith(BOUNDED):
+        return "undecided"
+    if original not in search.values:
+        return "original not found"
+    return "ambiguous" if search.working >= 2 else "other"
 
 
 @dataclass
 class Counted:
-    """The corrupted-count run: trials and misses by field, times."""
+    """The corrupted-count run: trials and misses by kind of count, times."""
 
     trials: Counter[str] = field(default_factory=Counter)
     restored: Counter[str] = field(default_factory=Counter)
+    chosen: Counter[str] = field(default_factory=Counter)  # restored exactly by R16, among several working
     misses: Counter[tuple[str, str]] = field(default_factory=Counter)
-    alternatives: Counter[str] = field(default_factory=Counter)  # what the other working readings show
+    ties: Counter[str] = field(default_factory=Counter)  # kind: what the tied readings' findings are
     megabytes: float = 0.0
     salvage_s: float = 0.0
     check_s: float = 0.0
@@ -133,17 +141,25 @@ class Counted:
         return sum(self.restored.values()) / sum(self.trials.values())
 
 
-def other_readings(damaged: bytes, offset: int, original: int, report: SalvageReport) -> str:
-    """The decoder's findings that tell the other working values of an ambiguous count from the
-    original: AVA501 (a flag other than 0 or 1) or nothing at all."""
+def findings(data: bytes) -> Counter[str]:
+    """R16's count of a reading, by code: the default rules, every severity, group 6 left out."""
+    return Counter(d.code for d in avalint.check(data, ignore=["AVA6"]))
+
+
+def tie(damaged: bytes, offset: int, original: int, report: SalvageReport) -> str:
+    """What the original reading and another with as few findings each report, e.g.
+    ``AVA505 x1 / AVA501 x1`` (the original's findings, then the other's)."""
     assert report.search is not None
-    codes: set[str] = set()
-    for value in report.search.values:
-        if value != original:
-            candidate = bytearray(damaged)
-            struct.pack_into("<i", candidate, offset, value)
-            codes |= {a.code for a in avalint.loads(bytes(candidate)).decoder_anomalies}
-    return ", ".join(sorted(codes)) or "no finding"
+    counts = {c.value: c.findings for c in report.search.candidates}
+    other = next(v for v, n in counts.items() if v != original and n == counts[original])
+
+    def codes(value: int) -> str:
+        candidate = bytearray(damaged)
+        struct.pack_into("<i", candidate, offset, value)
+        found = findings(bytes(candidate))
+        return ", ".join(f"{code} x{n}" for code, n in sorted(found.items())) or "none"
+
+    return f"{codes(original)} / {codes(other)}"
 
 
 def corrupted_counts(seed: int = 1998, models: int = MODELS) -> Counted:
@@ -168,13 +184,38 @@ def corrupted_counts(seed: int = 1998, models: int = MODELS) -> Counted:
         counted.trials[kind] += 1
         if out == data:
             counted.restored[kind] += 1
+            counted.chosen[kind] += report.search is not None and report.search.working >= 2
             continue
         original = struct.unpack_from("<i", data, offset)[0]
-        why = miss(report, original)
+        why = miss(report, original, report.outcome == "restored")
         counted.misses[kind, why] += 1
         if why == "ambiguous":
-            counted.alternatives[f"{kind}: {other_readings(bytes(damaged), offset, original, report)}"] += 1
+            counted.ties[f"{kind}: {tie(bytes(damaged), offset, original, report)}"] += 1
     return counted
+
+
+def corrupted_rows(row: Row, counted: Counted, models: int) -> None:
+    """The corrupted-count figures: restored exactly (by kind), the misses by kind and cause, the ties."""
+    trials = sorted(counted.trials.items())
+    by_kind = ", ".join(f"{kind} {counted.restored[kind] / n:.1%} of {n}" for kind, n in trials)
+    row(f"salvage of {models} models with one count corrupted: restored exactly", f"{counted.share:.2%}",
+        by_kind, "-", "≥ 95 %", counted.share >= 0.95)
+    chosen = sum(counted.chosen.values())
+    row("  of which several values work and R16 takes the original (fewest findings)", plural(chosen, "file"),
+        ", ".join(f"{kind} {n}" for kind, n in sorted(counted.chosen.items()) if n) or "-", "-", "(figure only)", None)
+    misses = sum(counted.misses.values())
+    wrong = sum(n for (_, why), n in counted.misses.items() if why == "wrong value")
+    causes = ", ".join(f"{kind}: {why} {n}" for (kind, why), n in sorted(counted.misses.items())) or "-"
+    row("  misses reported ambiguous or cut, never a wrong 'restored'", f"{misses - wrong} of {misses}", causes,
+        "-", "every miss", wrong == 0)
+    for reading, n in sorted(counted.ties.items()):
+        kind, found = reading.split(": ", 1)
+        row(f"    ambiguous {kind}: findings of the original / of a reading with as many", found,
+            plural(n, "file"), "-", "(figure only)", None)
+    ratio = counted.salvage_s / counted.check_s
+    row("salvage time per MB (corrupted counts)", f"{counted.salvage_s / counted.megabytes * 1e3:.0f} ms/MB",
+        f"check {counted.check_s / counted.megabytes * 1e3:.0f} ms/MB", f"{ratio:.2f}× check", "≤ 2× check",
+        ratio <= 2)
 
 
 def large_file(row: Row, data: bytes) -> None:
@@ -201,22 +242,7 @@ def run(row: Row, models: int = MODELS) -> Counted:
     row(f"salvage of {models} cut models: outputs that decode fully", f"{cut['decodes']:.2%}",
         f"{cut['written']} written (the rest cut in the header)", "-", "100 %", cut["decodes"] >= 1.0)
     counted = corrupted_counts(models=models)
-    trials = sorted(counted.trials.items())
-    by_field = ", ".join(f"{kind} {counted.restored[kind] / n:.0%} of {n}" for kind, n in trials)
-    row(f"salvage of {models} models with one count corrupted: restored exactly", f"{counted.share:.2%}",
-        by_field, "-", "≥ 95 % (issue 15)", counted.share >= 0.95)
-    misses = sum(counted.misses.values())
-    causes = Counter(why for _, why in counted.misses.elements())
-    defects = misses - causes["ambiguous"]
-    row("  misses that §9 itself leaves ambiguous (two values or more decode and work)",
-        f"{causes['ambiguous']} of {misses}", ", ".join(f"{why} {n}" for why, n in sorted(causes.items())) or "-",
-        "-", "every miss ambiguous", defects == 0)
-    for reading, n in sorted(counted.alternatives.items()):
-        row(f"    ambiguous {reading.split(':')[0]}: the other readings' decoder findings", reading.split(': ')[1],
-            plural(n, "file"), "-", "(figure only)", None)
-    row("salvage time per MB (corrupted counts)", f"{counted.salvage_s / counted.megabytes * 1e3:.0f} ms/MB",
-        f"check {counted.check_s / counted.megabytes * 1e3:.0f} ms/MB",
-        f"{counted.salvage_s / counted.check_s:.2f}× check", "(figure only)", None)
+    corrupted_rows(row, counted, models)
     return counted
 
 

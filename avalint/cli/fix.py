@@ -452,6 +452,8 @@ def render_salvage(result) -> str:
         else f"+++ nothing: {result.refused}"
     )
     lines.extend(printable(line) for line in report.lines())
+    if result.applied:
+        lines.append(f"then fixed: {_summary(result)}")
     return "\n".join(lines)
 
 

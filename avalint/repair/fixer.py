@@ -30,9 +30,9 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from avalint.analysis import registry
 from avalint.analysis.engine import Contents, Settings, diagnostics_of, run_rules
 from avalint.analysis.facts import format_number, format_point, repack_losses
-from avalint.analysis.registry import rules
 from avalint.analysis.rule import Context, Problem
 from avalint.core.diagnostics import Applicability, Diagnostic, Severity, json_ready
 from avalint.core.errors import InternalError, VerificationError
@@ -326,7 +326,7 @@ def fix_bytes(
     fixed holding one model, and its bytes only while they are decoded.
     ``digest`` is the SHA-256 of ``data``, when the caller has it already.
     """
-    job = _Fixing(settings or Settings.default(), rules(), unsafe, file, store)
+    job = _Fixing(settings or Settings.default(), registry.rules(), unsafe, file, store)
     job.state = job.start(data, digest)
     del data
     original = job.current().version

@@ -180,3 +180,10 @@ def test_the_api_result_carries_the_working_candidates():
     result = avalint.fix(rigged_tie()[0], salvage=True)
     assert [(c.value, c.findings) for c in result.salvage.candidates] == [(7, 1), (8, 1)]
     assert result.to_dict()["salvage"]["search"]["candidates"][1] == {"value": 8, "findings": 1}
+
+
+def test_diff_shows_the_fixes_after_salvage(here):
+    (here / "robot.ava").write_bytes(CUBE[:5] + (7).to_bytes(4, "little") + CUBE[9:-4] + b"XXXX")
+    result = salvage("--diff", "robot.ava")
+    assert "rewritten: /header/version: 7 -> 1" in result.stdout and "then fixed: 1 finding (AVA105" in result.stdout
+    assert sorted(os.listdir(here)) == ["robot.ava"]
