@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from itertools import islice
 from typing import TYPE_CHECKING
 
 from avalint.analysis.rule import Context, Options, Problem
@@ -93,24 +94,30 @@ def _repairing_fix(problem: Problem, settings: Settings) -> Fix | None:
     )
 
 
-def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
-    """Each selected rule's problems, by code; a rule that raises is an avalint bug."""
+def run_rules(ctx: Context, selected, most: int | None = None) -> dict[str, list[Problem]]:
+    """Each selected rule's problems, by code; a rule that raises is an avalint bug. ``most``: stop once
+    more than ``most`` problems were found in all (then ``most + 1`` are returned; salvage compares
+    readings of a file by their number of findings, and need not count past a bound)."""
     from avalint.analysis.registry import rules
 
     found: dict[str, list[Problem]] = {}
+    left = None if most is None else most + 1
     with ctx.rules_running():
         recorded = ctx.anomaly_codes
         for code, entry in _runnable(rules(), frozenset(selected), ctx.model.stopped):
             if entry.rule.from_anomalies and code not in recorded:
                 continue  # nothing of its code recorded: nothing to report (most files, most such rules)
+            if left == 0:
+                break
             try:
-                problems = list(entry.module.check(ctx))
+                problems = list(islice(entry.module.check(ctx), left))
             except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
                 raise InternalError(
                     f"rule {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
                 ) from error
             if problems:
                 found[code] = problems
+                left = None if left is None else left - len(problems)
     return found
 
 

@@ -65,12 +65,14 @@ def salvage_bytes(
     at_count = stop.code == "AVA104" and stored_value(stop) < 0
     if stop.code == "AVA104" and _is_count(stop.pointer):
         if data[-L.END_ID_SIZE :] == model.header_id:
-            value, search = search_count(data, model, stop, max_texture_pixels)
+            value, search, reading = search_count(data, model, stop, max_texture_pixels)
             if value is not None:
                 offset = offset_of(stop)
                 found = (_correction(stop, value, search), search)
                 out = with_i32(fixed, offset, value)
-                return _restored(data, out, decoded, max_texture_pixels, (offset,), damage, rewritten, found)
+                # The reading the search decoded is the output's model when the header was left as it was.
+                known = reading if fixed == data else None
+                return _restored(data, out, decoded, max_texture_pixels, (offset,), damage, rewritten, found, known)
             at_count = True
         notes = (_count_note(stop, search, at_count),)
     cut = cut_file(data, model, stop, at_count, max_texture_pixels)
@@ -131,9 +133,11 @@ def _restored(
     damage: tuple[Damage, ...],
     rewritten: list[str],
     search: tuple[Correction, Search] | None = None,
+    known: Model | None = None,
 ) -> tuple[bytes, SalvageReport]:
-    """A file made whole (the header rewritten, a count corrected), verified."""
-    model = _verify_restored(out, data, max_pixels, changed)
+    """A file made whole (the header rewritten, a count corrected), verified (``known``: the model of ``out``
+    when it was decoded already)."""
+    model = _verify_restored(out, data, max_pixels, changed, known)
     kept = Counts(len(model.vertices), len(model.patches), len(model.patches.textures), len(model.bones), len(data))
     correction, found = search if search is not None else (None, None)
     return out, SalvageReport(
@@ -157,10 +161,12 @@ def _count_note(stop: Anomaly, search: Search | None, at_count: bool) -> str:
     )
 
 
-def _verify_restored(out: bytes, data: bytes, max_pixels: int, count_offsets: tuple[int, ...]) -> Model:
+def _verify_restored(
+    out: bytes, data: bytes, max_pixels: int, count_offsets: tuple[int, ...], known: Model | None
+) -> Model:
     """A restored file decodes fully and differs from its input only in the magic, the version and the
     corrected count."""
-    model = decoded_fully(out, max_pixels)
+    model = decoded_fully(out, max_pixels, known)
     allowed = {0, 5, 6, 7, 8}.union(*(range(offset, offset + 4) for offset in count_offsets))
     changed = (
         set()

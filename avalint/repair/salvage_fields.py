@@ -93,13 +93,13 @@ def stored_value(stop: Anomaly) -> int:
     return int(stop.details["value"])
 
 
-def decoded_fully(out: bytes, max_pixels: int) -> Model:
-    """The model of bytes salvage made; ``VerificationError`` when they do not decode fully."""
-    model = loads(out, max_texture_pixels=max_pixels)
+def decoded_fully(out: bytes, max_pixels: int, model: Model | None = None) -> Model:
+    """The model of bytes salvage made (``model`` when it was decoded from them already);
+    ``VerificationError`` when they do not decode fully."""
+    model = loads(out, max_texture_pixels=max_pixels) if model is None else model
     failures = model.decode_failures
     if failures:
         raise VerificationError(
             "salvage", f"salvage wrote bytes that do not decode: {failures[0].code} {failures[0].message}"
         )
     return model
-

@@ -57,14 +57,21 @@ class Correction:
 @dataclass(frozen=True)
 class Candidate:
     """A value of a corrupted count with which the file works (§9), and the number of findings the
-    default rules report for the model it reads as (R16: every severity, group 6 left out); ``findings``
-    is None when the value was the only one that works (then nothing is checked)."""
+    default rules report for the model it reads as (R16: every severity, group 6 left out).
+
+    ``findings`` is None when the value was the only one that works (then nothing is checked).
+    ``at_least``: the count stopped once it passed the fewest findings of another reading, so the
+    reading has ``findings`` or more; a file cut at the count has every reading counted in full.
+    """
 
     value: int
     findings: int | None = None
+    at_least: bool = False
 
     def text(self) -> str:
-        return str(self.value) if self.findings is None else f"{self.value} ({plural(self.findings, 'finding')})"
+        if self.findings is None:
+            return str(self.value)
+        return f"{self.value} ({'at least ' if self.at_least else ''}{plural(self.findings, 'finding')})"
 
 
 @dataclass(frozen=True)

@@ -587,69 +587,115 @@ def _judging(max_pixels: int) -> Settings:
     return Settings(selected, options=Options(max_texture_pixels=max_pixels))
 
 
-def findings_of(model: Model, max_pixels: int) -> int:
-    """R16: the number of findings the engine reports for a candidate's model."""
+def findings_of(model: Model, max_pixels: int, most: int | None = None) -> int:
+    """R16: the number of findings the engine reports for a candidate's model; with ``most``, counted
+    no further than ``most + 1``."""
     settings = _judging(max_pixels)
-    found = run_rules(Context(model, settings.options), settings.selected)
+    found = run_rules(Context(model, settings.options), settings.selected, most)
     return sum(len(problems) for problems in found.values())
+
+
+class _Readings:
+    """The working candidates as they are decoded: each with its findings once a second one works (a lone
+    working candidate is not checked), and the model of the first with the fewest (the one R16 may take;
+    with the candidate being decoded, at most two models are held).
+
+    The first is counted in full, each later one only until it has more findings than the fewest so
+    far (it cannot be taken then; ``settle`` counts it in full if the file is cut at the count).
+    """
+
+    def __init__(self, max_pixels: int) -> None:
+        self.max_pixels = max_pixels
+        self.working: list[Candidate] = []
+        self.best: Model | None = None
+        self.fewest: int | None = None
+
+    def add(self, value: int, model: Model) -> None:
+        if not self.working:
+            self.working.append(Candidate(value))
+            self.best = model
+            return
+        if self.fewest is None:
+            assert self.best is not None  # the first working model, kept until a second one works
+            self.fewest = findings_of(self.best, self.max_pixels)
+            self.working[0] = Candidate(self.working[0].value, self.fewest)
+        count = findings_of(model, self.max_pixels, self.fewest)
+        self.working.append(Candidate(value, count, at_least=count > self.fewest))
+        if count < self.fewest:
+            self.fewest, self.best = count, model
+
+    def chosen(self, sieved: str | None) -> int | None:
+        """R16: the one value that works, or the one with the fewest findings when it alone has that
+        number; None when there is none, or the bounds left candidates undecided."""
+        working = self.working
+        if sieved is not None or not working:
+            return None
+        best = [c.value for c in working if c.findings == self.fewest and not c.at_least]
+        return working[0].value if len(working) == 1 else (best[0] if len(best) == 1 else None)
+
+    def settle(self, data: bytes, offset: int) -> None:
+        """Count in full the readings whose count stopped at a bound (decoded again, one at a time)."""
+        for index, candidate in enumerate(self.working):
+            if candidate.at_least:
+                model = loads(with_i32(data, offset, candidate.value), max_texture_pixels=self.max_pixels)
+                self.working[index] = Candidate(candidate.value, findings_of(model, self.max_pixels))
 
 
 def _decode_survivors(
     data: bytes, model: Model, stop: Anomaly, survivors: list[_Start], sieved: str | None, max_pixels: int
-) -> tuple[list[Candidate], int]:
-    """Decode the survivors (§9: at most ``MAX_DECODED``): the candidates that work, with their findings
-    once a second one works (a lone working candidate is not checked), and how many were decoded.
+) -> tuple[_Readings, int]:
+    """Decode the survivors (§9: at most ``MAX_DECODED``): the readings that work, and how many were decoded.
 
     When the sieve could not rule out all but ``MAX_DECODED``, no value can be shown to be the only
     one; the first survivors are still decoded until two work, to tell an ambiguous count from one
-    the bounds left undecided. At most two candidate models are held at once.
+    the bounds left undecided.
     """
     faults = {a.code for a in model.decoder_anomalies} & (decode_failures() - decode_stops())  # the header's
     offset = offset_of(stop)
-    working: list[Candidate] = []
-    first: Model | None = None  # the first working model, checked only when another works
+    readings = _Readings(max_pixels)
     decoded = 0
     for start in survivors[:MAX_DECODED]:
-        if sieved is not None and len(working) == 2:
+        if sieved is not None and len(readings.working) == 2:
             break
         decoded += 1
         candidate = loads(with_i32(data, offset, start.value), max_texture_pixels=max_pixels)
-        if not _works(candidate, faults):
-            continue
-        if not working:
-            first = candidate
-            working.append(Candidate(start.value))
-            continue
-        if first is not None:
-            working[0] = Candidate(working[0].value, findings_of(first, max_pixels))
-            first = None
-        working.append(Candidate(start.value, findings_of(candidate, max_pixels)))
-    return working, decoded
+        if _works(candidate, faults):
+            readings.add(start.value, candidate)
+        del candidate
+    return readings, decoded
 
 
-def _verdict(working: list[Candidate], decoded: int, sieved: str | None) -> tuple[str, int | None]:
-    """The verdict on the working candidates, and the value taken (R16)."""
+def _verdict(working: list[Candidate], value: int | None, decoded: int, sieved: str | None) -> str:
+    """The verdict on the working candidates, ``value`` the one taken (R16)."""
     listed = ", ".join(candidate.text() for candidate in working[:8]) + (", …" if len(working) > 8 else "")
     if sieved is not None:
         shown = f" ({listed}): ambiguous" if len(working) > 1 else ""
-        return f"{sieved}; {len(working)} of the {decoded} decoded work{shown}", None
+        return f"{sieved}; {len(working)} of the {decoded} decoded work{shown}"
     if len(working) <= 1:
-        return ("exactly one candidate works", working[0].value) if working else ("no candidate works", None)
+        return "exactly one candidate works" if working else "no candidate works"
+    if value is not None:
+        return f"{len(working)} candidates work ({listed}); {value} alone has the fewest findings"
     fewest = min(candidate.findings or 0 for candidate in working)
-    best = [candidate.value for candidate in working if candidate.findings == fewest]
-    if len(best) == 1:
-        return (f"{len(working)} candidates work ({listed}); {best[0]} alone has the fewest findings", best[0])
-    return (f"{len(working)} candidates work ({listed}); the fewest findings ({fewest}) are shared by "
-            f"{', '.join(map(str, best))}: ambiguous"), None
+    tied = ", ".join(str(c.value) for c in working if c.findings == fewest)
+    return f"{len(working)} candidates work ({listed}); the fewest findings ({fewest}) are shared by {tied}: ambiguous"
 
 
-def search_count(data: bytes, model: Model, stop: Anomaly, max_pixels: int) -> tuple[int | None, Search]:
-    """The value of the count at ``stop`` that the structure (and R16) singles out, if there is one, and
-    the search that found it."""
+def search_count(
+    data: bytes, model: Model, stop: Anomaly, max_pixels: int
+) -> tuple[int | None, Search, Model | None]:
+    """The value of the count at ``stop`` that the structure (and R16) singles out, if there is one, the
+    search that found it, and the model ``data`` decodes to with that value (None with no value)."""
     pointer = stop.pointer
     s = _Structure(data, len(data) // L.VERTEX_SIZE + 1 if pointer == "/vertices" else len(model.vertices))
     found = _candidates(s, model, stop)
     survivors, sieved = _sieve(s, found)
-    working, decoded = _decode_survivors(data, model, stop, survivors, sieved, max_pixels)
-    verdict, value = _verdict(working, decoded, sieved)
-    return value, Search(pointer, found.considered, s.walked, decoded, len(working), verdict, tuple(working))
+    if sieved is None:  # every survivor is decoded: in order of value (the true count is often the lowest,
+        survivors.sort(key=lambda start: start.value)  # and the first reading that works is counted in full)
+    readings, decoded = _decode_survivors(data, model, stop, survivors, sieved, max_pixels)
+    value = readings.chosen(sieved)
+    if value is None:
+        readings.settle(data, offset_of(stop))  # R16: a file cut at the count lists each reading's findings
+    working = readings.working
+    verdict = _verdict(working, value, decoded, sieved)
+    search = Search(pointer, found.considered, s.walked, decoded, len(working), verdict, tuple(working))
+    return value, search, None if value is None else readings.best

@@ -173,13 +173,14 @@ def test_the_working_candidates_and_their_findings_are_in_the_text_and_json_repo
     document = json.loads(salvage("--output-format", "json", "rig.ava").stdout)
     entry = document["files"][0]
     assert entry["written"] is True and entry["salvage"]["outcome"] == "cut"
-    assert entry["salvage"]["search"]["candidates"] == [{"value": 7, "findings": 1}, {"value": 8, "findings": 1}]
+    assert entry["salvage"]["search"]["candidates"] == [
+        {"value": 7, "findings": 1, "at_least": False}, {"value": 8, "findings": 1, "at_least": False}]
 
 
 def test_the_api_result_carries_the_working_candidates():
     result = avalint.fix(rigged_tie()[0], salvage=True)
     assert [(c.value, c.findings) for c in result.salvage.candidates] == [(7, 1), (8, 1)]
-    assert result.to_dict()["salvage"]["search"]["candidates"][1] == {"value": 8, "findings": 1}
+    assert result.to_dict()["salvage"]["search"]["candidates"][1] == {"value": 8, "findings": 1, "at_least": False}
 
 
 def test_diff_shows_the_fixes_after_salvage(here):

@@ -74,8 +74,12 @@ def test_a_corrupted_count_is_restored_exactly_when_the_structure_and_r16_single
     out, report = salvage_bytes(damaged)
     assert report.search is not None and report.search.decoded <= MAX_DECODED
     assert report.search.values == tuple(working)
-    if counts:  # several work: each is listed with its findings, as the engine counts them
-        assert {c.value: c.findings for c in report.search.candidates} == counts
+    if counts:  # several work: each is listed with its findings, as the engine counts them, or (a reading
+        # that cannot be taken once it has more than the fewest) with how many it has at least
+        fewest = min(counts.values())
+        for c in report.search.candidates:
+            assert c.findings == counts[c.value] if not c.at_least else counts[c.value] >= c.findings > fewest
+        assert chosen is not None or not any(c.at_least for c in report.search.candidates)
     if chosen is not None:
         assert out == with_i32(damaged, offset, chosen)
         assert report.correction.corrected == chosen and report.exit_status == 0
@@ -131,8 +135,9 @@ def test_two_working_vertex_counts_are_settled_by_their_findings():
     raw = avalint.dumps(samples.cube())
     out, report = salvage_bytes(with_i32(raw, L.HEADER_SIZE, -1))
     assert out == raw and report.outcome == "restored" and report.correction.corrected == 8
-    assert report.candidates == (Candidate(8, 0), Candidate(8 + 1392 // L.VERTEX_SIZE, 189))
-    assert "working candidates: 8 (0 findings), 124 (189 findings)" in report.lines()
+    assert report.candidates == (Candidate(8, 0), Candidate(8 + 1392 // L.VERTEX_SIZE, 1, at_least=True))
+    assert "working candidates: 8 (0 findings), 124 (at least 1 finding)" in report.lines()
+    assert findings(with_i32(raw, L.HEADER_SIZE, 124)) == 189  # counted no further than it needs to be
 
 
 def test_readings_with_as_many_findings_are_ambiguous_and_the_file_is_cut_at_the_count():
@@ -152,7 +157,7 @@ def test_the_settings_of_the_run_do_not_reach_a_candidates_check():
     # and the settings of the run do not reach the candidates' check.
     raw = avalint.dumps(samples.cube())
     result = avalint.fix(with_i32(raw, L.HEADER_SIZE, -1), salvage=True, max_vertices=10)
-    assert result.salvage.candidates == (Candidate(8, 0), Candidate(124, 189))
+    assert result.salvage.candidates == (Candidate(8, 0), Candidate(124, 1, at_least=True))
 
 
 # -- crafted files: the search is bounded by counts, whatever the bytes ------------------------------
