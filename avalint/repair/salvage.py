@@ -6,7 +6,8 @@ says where it stopped and why; salvage works on the bytes from there:
 - **A corrupted count** (AVA104 on the vertex count, the patch count, a texture
   size or a bone vertex count) is searched for first when the file still ends
   on its header id (``salvage_search``: the candidates the structure allows,
-  and between several that work, R16's choice by their findings).
+  sieved by ``salvage_structure``, and between several that work, R16's
+  choice by their findings).
 - **Cut files**, and a count no candidate settles, keep every record that is
   complete (``salvage_cut``).
 - **Magic and version** are written as ``B`` and 1.
