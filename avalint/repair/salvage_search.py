@@ -333,9 +333,9 @@ def _decode_survivors(
 def _verdict(working: list[Candidate], value: int | None, decoded: int, sieved: str | None) -> str:
     """The verdict on the working candidates, ``value`` the one taken (R16)."""
     listed = ", ".join(candidate.text() for candidate in working[:8]) + (", …" if len(working) > 8 else "")
-    if sieved is not None:
-        shown = f" ({listed}): ambiguous" if len(working) > 1 else ""
-        return f"{sieved}; {len(working)} of the {decoded} decoded work{shown}"
+    if sieved is not None:  # candidates were left undecoded: no reading can be shown to be the one
+        shown = f" ({listed})" if working else ""
+        return f"{sieved}; {len(working)} of the {decoded} decoded work{shown}: the count is not settled"
     if len(working) <= 1:
         return "exactly one candidate works" if working else "no candidate works"
     if value is not None:

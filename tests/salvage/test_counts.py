@@ -178,7 +178,7 @@ def test_a_repeating_bone_pattern_cannot_make_the_search_decode_more_than_64():
     damaged = with_i32(raw, Layout.of(model).texture_size_fields[5], -1)
     out, report = salvage_bytes(damaged)
     assert report.search.decoded <= MAX_DECODED and report.correction is None
-    assert "more than 64" in report.search.verdict and report.search.working == 2  # decoded until shown ambiguous
+    assert "more than 64" in report.search.verdict and report.search.working == 2  # decoded until two work
     assert report.search.walked <= MAX_WALKED
     assert_keeps(model, out, complete_records(model, Layout.of(model).texture_size_fields[5]))
 
