@@ -28,34 +28,23 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
-import numpy as np
-
+from avalint.analysis import registry
 from avalint.analysis.engine import Contents, Settings, diagnostics_of, run_rules
-from avalint.analysis.facts import format_number, format_point, repack_losses
 from avalint.analysis.rule import Context, Problem
 from avalint.core.diagnostics import Applicability, Diagnostic, Severity, json_ready
 from avalint.core.errors import InternalError, VerificationError
-from avalint.core.wording import plural
-from avalint.format.codec import layout as L
-from avalint.format.model import Bone, Model, Texture, same_bits
+from avalint.format.decode import loads
+from avalint.format.encode import sections
+from avalint.format.model import Model
+from avalint.repair.changes import Change, describe
+from avalint.repair.content import Content
+from avalint.repair.content import content_difference as content_difference  # re-exported: the safe fixes' measure
+from avalint.repair.salvage_report import SalvageReport
 
 if TYPE_CHECKING:
     from avalint.analysis.registry import RuleEntry
-    from avalint.repair.salvage import SalvageReport
 
 MAX_ROUNDS = 64
-
-
-@dataclass(frozen=True)
-class Change:
-    """One field that a fix changed: ``pointer`` (RFC 6901), old and new value as text."""
-
-    pointer: str
-    old: str
-    new: str
-
-    def __str__(self) -> str:
-        return f"{self.pointer}: {self.old} -> {self.new}"
 
 
 @dataclass(frozen=True)
@@ -105,7 +94,7 @@ class FixResult:
     of ``data``; ``unsafe_available`` how many findings an unsafe fix would
     repair that were left alone; ``refused`` says why the file was not fixed
     at all (it does not decode fully), or is None; ``salvage`` is the
-    ``avalint.repair.salvage.SalvageReport`` of a file rebuilt by salvage (SPEC §9), or None.
+    ``avalint.repair.salvage_report.SalvageReport`` of a file rebuilt by salvage (SPEC §9), or None.
     """
 
     file: str
@@ -207,8 +196,6 @@ class _Fixing:
         self.diagnostics_before: tuple[Diagnostic, ...] | None = None  # with a store: of the original
 
     def decode(self, data: bytes) -> Model:
-        from avalint.format.decode import loads
-
         return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
 
     def start(self, data: bytes | Contents, digest: bytes | None) -> _State:
@@ -263,8 +250,6 @@ class _Encoding:
         self.size, self.digest = 0, hashlib.sha256()
 
     def __iter__(self) -> Iterator[bytes | memoryview]:
-        from avalint.format.encode import sections
-
         self.size, self.digest = 0, hashlib.sha256()
         try:
             for piece in sections(self.model):
@@ -327,9 +312,7 @@ def fix_bytes(
     fixed holding one model, and its bytes only while they are decoded.
     ``digest`` is the SHA-256 of ``data``, when the caller has it already.
     """
-    from avalint.analysis.registry import rules
-
-    job = _Fixing(settings or Settings.default(), rules(), unsafe, file, store)
+    job = _Fixing(settings or Settings.default(), registry.rules(), unsafe, file, store)
     job.state = job.start(data, digest)
     del data
     original = job.current().version
@@ -367,7 +350,7 @@ def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> A
     # What the verification needs of the model from before the fix: its content, the large arrays
     # as digests when a store holds the bytes (all of it, to describe the changes, with ``explain``).
     safe = job.catalog[code].rule.fix_applicability is Applicability.SAFE
-    content = _Content(before.model, digests=job.store is not None) if safe else None
+    content = Content(before.model, digests=job.store is not None) if safe else None
     if job.store is not None and job.diagnostics_before is None:
         job.diagnostics_before = tuple(diagnostics_of(before.found, before.model, job.file, job.settings))
     old = before.model if explain else None
@@ -609,345 +592,3 @@ def _refusal(model: Model) -> str:
         f"not fixed: the file does not decode fully ({first.code}{where}: {first.message}); "
         "avalint repairs only files it can read to the end, so it left this one untouched"
     )
-
-
-# -- content -------------------------------------------------------------------
-
-
-def _texture_difference(index: int, a, b) -> str | None:
-    pointer = f"/patches/{index}/texture"
-    if (a.width, a.height) != (b.width, b.height):
-        return f"{pointer} is {a.width} x {a.height}, then {b.width} x {b.height}"
-    if a.stored and b.stored and a.chunk == b.chunk:
-        return None
-    for texture, when in ((a, "before"), (b, "after")):
-        losses = repack_losses(texture)
-        if losses:
-            # Its pixels are not all the chunk says (made up, dropped or clipped): the bytes are the content.
-            held = ", ".join(sorted(losses))
-            return f"{pointer}: the chunk changed, and {when} the fix its pixels were not all it held ({held})"
-    if a.has_pixels and b.has_pixels:
-        if not np.array_equal(a.pixels, b.pixels):
-            changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
-            return f"{pointer}: {changed} pixels differ"
-        return None
-    return None if a.chunk == b.chunk else f"{pointer}: the undecodable chunk changed"
-
-
-def content_difference(a: Model, b: Model) -> str | None:
-    """What differs in the content a safe fix keeps (SPEC §2), or None.
-
-    Content is the header fields, the vertices, each patch's corners, controls
-    and attributes, every texture's pixels (a stored chunk's bytes when its
-    pixels are not all it holds: it cannot be decoded, or is truncated, has
-    slack or an overrun no reading repairs), the bones' names, parents, transforms and vertex sets, and
-    any trailing data. Packing, bone flags, the end id and the order and
-    repetition of a bone's vertices are not content.
-    """
-    return _Content(a).difference(b)
-
-
-_HEADER_FIELDS = ("magic", "header_id", "version", "reserved", "trailing")
-_PATCH_PARTS = ("corners", "controls", "attributes")
-
-
-@dataclass(frozen=True)
-class _Digest:
-    """An array known by its shape, dtype and the SHA-256 of its bytes (in C order)."""
-
-    shape: tuple[int, ...]
-    dtype: np.dtype
-    value: bytes
-
-    @classmethod
-    def of(cls, array: np.ndarray) -> _Digest:
-        raw = np.ascontiguousarray(array).reshape(-1).view(np.uint8)
-        return cls(array.shape, array.dtype, hashlib.sha256(raw.data).digest())
-
-    def matches(self, array: np.ndarray) -> bool:
-        """Bit for bit the array digested, as ``same_bits`` compares two arrays."""
-        return (self.shape, self.dtype) == (array.shape, array.dtype) and self == _Digest.of(array)
-
-
-def _same(kept: np.ndarray | _Digest, array: np.ndarray) -> bool:
-    return kept.matches(array) if isinstance(kept, _Digest) else same_bits(kept, array)
-
-
-class _Content:
-    """The content of a model (``content_difference``), to compare with a model after a fix.
-
-    With ``digests``, the vertices and the patches' corners, controls and attributes are kept as
-    digests, not arrays: the model itself need not be held while the model after the fix is decoded
-    and checked. The textures (their chunks; pixels are decoded only while compared) and the bones
-    are kept as they are.
-    """
-
-    def __init__(self, model: Model, *, digests: bool = False) -> None:
-        keep = _Digest.of if digests else np.asarray
-        self.fields = {name: getattr(model, name) for name in _HEADER_FIELDS}
-        self.vertex_count, self.vertices = len(model.vertices), keep(model.vertices)
-        patches = model.patches
-        self.patch_count = len(patches)
-        self.parts = {part: keep(getattr(patches, part)) for part in _PATCH_PARTS}
-        self.textures = dict(patches.textures)
-        self.bones = list(model.bones)
-
-    def difference(self, b: Model) -> str | None:
-        """What differs from the content of ``b``, or None (``content_difference``)."""
-        for name in _HEADER_FIELDS:
-            if self.fields[name] != getattr(b, name):
-                return f"the {name.replace('_', ' ')} changed"
-        if not _same(self.vertices, b.vertices):
-            return f"the vertices changed ({self.vertex_count} -> {len(b.vertices)} vertices)"
-        pb = b.patches
-        if self.patch_count != len(pb):
-            return f"the patch count changed ({self.patch_count} -> {len(pb)})"
-        for part in _PATCH_PARTS:
-            if not _same(self.parts[part], getattr(pb, part)):
-                return f"the patches' {part} changed"
-        return self._textures_difference(pb.textures) or self._bones_difference(b.bones)
-
-    def _textures_difference(self, textures: dict[int, Texture]) -> str | None:
-        if self.textures.keys() != textures.keys():
-            return "the set of textured patches changed"
-        for index in sorted(self.textures):
-            before, after = self.textures[index], textures[index]
-            difference = _texture_difference(index, before, after)
-            # One texture's pixels at a time: compared, they are decoded again only if asked for.
-            before.release_pixels()
-            after.release_pixels()
-            if difference is not None:
-                return difference
-        return None
-
-    def _bones_difference(self, bones: list[Bone]) -> str | None:
-        if len(self.bones) != len(bones):
-            return f"the bone count changed ({len(self.bones)} -> {len(bones)})"
-        first = _first_differing_bone(self.bones, bones)
-        if first is None:
-            return None
-        for index in range(first, len(bones)):
-            difference = _bone_difference(index, self.bones[index], bones[index])
-            if difference is not None:
-                return difference
-        return None
-
-
-def _bone_difference(index: int, x: Bone, y: Bone) -> str | None:
-    if x.name != y.name or x.parent != y.parent:
-        return f"/bones/{index}: name or parent changed"
-    for part in ("translate", "rotate", "roll"):
-        if not same_bits(getattr(x, part), getattr(y, part)):
-            return f"/bones/{index}/{part} changed"
-    if not np.array_equal(np.unique(x.vertices), np.unique(y.vertices)):
-        return f"/bones/{index}/vertices: the set of vertices changed"
-    return None
-
-
-def _first_differing_bone(a: list[Bone], b: list[Bone]) -> int | None:
-    """The first bone (of as many in ``a`` as in ``b``) that may have changed, or None when none did:
-    worked out over all bones at once (100 000 bones compared one by one take seconds), so that
-    ``_bone_difference`` need only be asked from there. 0 for transforms that are not float32 (3,)."""
-    if not a:
-        return None
-    ta, tb = _bone_bits(a), _bone_bits(b)
-    if ta is None or tb is None:
-        return 0
-    found = [index for index, (x, y) in enumerate(zip(a, b, strict=True)) if x.name != y.name or x.parent != y.parent]
-    rows = np.flatnonzero((ta != tb).any(axis=1))
-    lists = _first_changed_list(a, b)  # a bone whose list is the same has the same set
-    found += [int(rows[0])] if len(rows) else []
-    found += [] if lists is None else [lists]
-    return min(found) if found else None
-
-
-def _bone_bits(bones: list[Bone]) -> np.ndarray | None:
-    """The bits of each bone's translate, rotate and roll, one row of 9 a bone; None unless all are float32 (3,)."""
-    parts = [part for bone in bones for part in (bone.translate, bone.rotate, bone.roll)]
-    if any(not isinstance(part, np.ndarray) or part.dtype != np.float32 or part.shape != (3,) for part in parts):
-        return None
-    return np.array(parts).reshape(len(bones), 9).view(np.uint32)
-
-
-def _first_changed_list(a: list[Bone], b: list[Bone]) -> int | None:
-    """The first bone whose list of vertices is not the same in ``a`` and ``b``, or None."""
-    counts_a = np.array([len(bone.vertices) for bone in a], np.int64)
-    counts_b = np.array([len(bone.vertices) for bone in b], np.int64)
-    unequal = np.flatnonzero(counts_a != counts_b)
-    before = int(unequal[0]) if len(unequal) else len(a)  # the bones before it have as many vertices in both
-    ends = np.cumsum(counts_a[:before])
-    size = int(ends[-1]) if before else 0
-    flat_a = np.concatenate([bone.vertices for bone in a])[:size]
-    flat_b = np.concatenate([bone.vertices for bone in b])[:size]
-    differ = np.flatnonzero(flat_a != flat_b)
-    if len(differ):
-        return int(np.searchsorted(ends, differ[0], side="right"))
-    return before if before < len(a) else None
-
-
-# -- describing what changed (--diff) -----------------------------------------
-
-CHANGES_PER_SECTION = 12
-
-
-def _ints(values, limit: int = 16) -> str:
-    values = [int(v) for v in values]
-    shown = ", ".join(str(v) for v in values[:limit])
-    return f"[{shown}{', …' if len(values) > limit else ''}] ({len(values)})" if len(values) > limit else f"[{shown}]"
-
-
-class _Collector:
-    """Changes in sections, at most ``CHANGES_PER_SECTION`` each; the rest are counted."""
-
-    def __init__(self) -> None:
-        self.changes: list[Change] = []
-        self.omitted = 0
-        self._in_section = 0
-
-    def section(self) -> None:
-        self._in_section = 0
-
-    def add(self, pointer: str, old: str, new: str) -> None:
-        if self._in_section < CHANGES_PER_SECTION:
-            self.changes.append(Change(pointer, old, new))
-        else:
-            self.omitted += 1
-        self._in_section += 1
-
-
-def _differing_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Indices of the first axis where a and b differ bit for bit (same shapes)."""
-    if len(a) == 0:
-        return np.zeros(0, np.int64)
-    flat_a = np.ascontiguousarray(a).reshape(len(a), -1).view(np.uint32)
-    flat_b = np.ascontiguousarray(b).reshape(len(b), -1).view(np.uint32)
-    return np.flatnonzero((flat_a != flat_b).any(axis=1))
-
-
-def _texture_text(texture) -> str:
-    if texture is None:
-        return "no texture"
-    return f"{texture.width} x {texture.height}, {plural(len(texture.chunk), 'byte')} of RLE data"
-
-
-def _describe_texture(out: _Collector, index: int, a, b) -> None:
-    pointer = f"/patches/{index}/texture"
-    if a is None or b is None or (a.width, a.height) != (b.width, b.height):
-        out.add(pointer, _texture_text(a), _texture_text(b))
-        return
-    if a.chunk == b.chunk:
-        return
-    if a.has_pixels and b.has_pixels:
-        changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
-        padded = a.scan is not None and a.scan.missing  # AVA303: decoded as zeros before the fix too
-        unchanged = "the other pixels unchanged" if padded else "pixels unchanged"
-        pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
-    else:
-        pixels = "pixels not decoded"
-    out.add(
-        pointer,
-        _texture_text(a),
-        ", ".join([plural(len(b.chunk), "byte"), "canonical packing (R14)", *_repairs(a), pixels]),
-    )
-
-
-def _repairs(texture) -> list[str]:
-    """What re-packing did to the stored data besides the pixels it decodes to (AVA301, AVA303, AVA304)."""
-    scan = texture.scan
-    if scan is None:
-        return []
-    done = []
-    if scan.missing:
-        done.append(f"{plural(scan.missing, 'missing pixel byte')} padded with zeros")
-    if len(scan.overruns) and not scan.stream_exact:
-        done.append(f"{plural(len(scan.overruns), 'overrunning packet')} clipped at the row end")
-    if scan.slack:
-        done.append(f"{plural(scan.slack, 'byte')} of slack dropped")
-    return done
-
-
-def describe(a: Model, b: Model) -> tuple[list[Change], int]:
-    """The fields that differ from ``a`` to ``b`` (both decoded), and how many more were left out."""
-    out = _Collector()
-    for section in (_describe_header, _describe_vertices, _describe_patches, _describe_bones, _describe_end):
-        out.section()
-        section(out, a, b)
-    return out.changes, out.omitted
-
-
-def _describe_header(out: _Collector, a: Model, b: Model) -> None:
-    for name, pointer in (("magic", "/header/magic"), ("header_id", "/header/id"), ("reserved", "/reserved")):
-        if getattr(a, name) != getattr(b, name):
-            out.add(pointer, getattr(a, name).hex(), getattr(b, name).hex())
-    if a.version != b.version:
-        out.add("/header/version", str(a.version), str(b.version))
-
-
-def _describe_vertices(out: _Collector, a: Model, b: Model) -> None:
-    if len(a.vertices) != len(b.vertices):
-        out.add(
-            "/vertices", plural(len(a.vertices), "vertex", "vertices"), plural(len(b.vertices), "vertex", "vertices")
-        )
-        return
-    for i in _differing_rows(a.vertices, b.vertices).tolist():
-        out.add(f"/vertices/{i}", format_point(a.vertices[i]), format_point(b.vertices[i]))
-
-
-def _describe_patches(out: _Collector, a: Model, b: Model) -> None:
-    """The corners, controls, attributes and textures, a section each (the patch count alone when it changed)."""
-    pa, pb = a.patches, b.patches
-    if len(pa) != len(pb):
-        out.add("/patches", plural(len(pa), "patch", "patches"), plural(len(pb), "patch", "patches"))
-        return
-    for i in _differing_rows(pa.corners, pb.corners).tolist():
-        out.add(f"/patches/{i}/corners", _ints(pa.corners[i]), _ints(pb.corners[i]))
-    out.section()
-    for i in _differing_rows(pa.controls, pb.controls).tolist():
-        for k in _differing_rows(pa.controls[i], pb.controls[i]).tolist():
-            out.add(
-                f"/patches/{i}/controls/{L.CONTROL_NAMES[k]}",
-                format_point(pa.controls[i, k]),
-                format_point(pb.controls[i, k]),
-            )
-    out.section()
-    for i in _differing_rows(pa.attributes, pb.attributes).tolist():
-        for k in _differing_rows(pa.attributes[i][:, None], pb.attributes[i][:, None]).tolist():
-            out.add(
-                f"/patches/{i}/attributes/{L.ATTRIBUTE_NAMES[k]}",
-                format_number(pa.attributes[i, k]),
-                format_number(pb.attributes[i, k]),
-            )
-    out.section()
-    for i in sorted(pa.textures.keys() | pb.textures.keys()):
-        _describe_texture(out, i, pa.textures.get(i), pb.textures.get(i))
-        for texture in (pa.textures.get(i), pb.textures.get(i)):
-            if texture is not None:
-                texture.release_pixels()
-
-
-def _describe_bones(out: _Collector, a: Model, b: Model) -> None:
-    if len(a.bones) != len(b.bones):
-        out.add("/bones", plural(len(a.bones), "bone"), plural(len(b.bones), "bone"))
-        return
-    for j, (x, y) in enumerate(zip(a.bones, b.bones, strict=False)):
-        for flag, (old, new) in zip(
-            ("progeny", "sibling"), zip(x.stored_flags or (), y.stored_flags or (), strict=False), strict=False
-        ):
-            if old != new:
-                out.add(f"/bones/{j}/{flag}", str(old), str(new))
-        if x.name != y.name:
-            out.add(f"/bones/{j}/name", repr(x.name), repr(y.name))
-        if x.parent != y.parent:
-            out.add(f"/bones/{j}/parent", str(x.parent), str(y.parent))
-        for part in ("translate", "rotate", "roll"):
-            if not same_bits(getattr(x, part), getattr(y, part)):
-                out.add(f"/bones/{j}/{part}", format_point(getattr(x, part)), format_point(getattr(y, part)))
-        if not same_bits(x.vertices, y.vertices):
-            out.add(f"/bones/{j}/vertices", _ints(x.vertices), _ints(y.vertices))
-
-
-def _describe_end(out: _Collector, a: Model, b: Model) -> None:
-    if a.effective_end_id != b.effective_end_id:
-        out.add("/end_id", a.effective_end_id.hex(), b.effective_end_id.hex())
-    if a.trailing != b.trailing:
-        out.add("/trailing", plural(len(a.trailing), "byte"), plural(len(b.trailing), "byte"))

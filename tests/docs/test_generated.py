@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import re
 
-from snippets import ROOT, load_generate
-
 from avalint.analysis.registry import rules
+from tests.docs.snippets import ROOT, load_generate
 
 generate = load_generate()
 

@@ -20,9 +20,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from snippets import ROOT
 
 from avalint import __version__
+from tests.docs.snippets import ROOT
 
 TIMEOUT = 900  # seconds for one pre-commit run; the first builds the hook environment
 IDENTITY = ["-c", "user.name=avalint tests", "-c", "user.email=tests@avalint.invalid", "-c", "commit.gpgsign=false"]

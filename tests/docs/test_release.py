@@ -7,9 +7,8 @@ import subprocess
 import sys
 import tomllib
 
-from snippets import ROOT
-
 from avalint._version import __version__
+from tests.docs.snippets import ROOT
 
 
 def test_the_changelog_releases_this_version_with_a_date():

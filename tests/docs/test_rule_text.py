@@ -7,11 +7,11 @@ import tomllib
 
 import pytest
 from click.testing import CliRunner
-from snippets import ROOT
 
 from avalint.analysis import ruledocs
 from avalint.analysis.registry import rules
 from avalint.cli import cli
+from tests.docs.snippets import ROOT
 
 CRACK = ROOT / "corpus" / "invalid" / "AVA211_edge_crack.ava"
 

@@ -6,9 +6,9 @@ import subprocess
 import sys
 
 import pytest
-from snippets import ROOT
 
 from avalint.analysis import ruledocs
+from tests.docs.snippets import ROOT
 
 
 @pytest.mark.slow

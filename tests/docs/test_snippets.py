@@ -22,7 +22,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from snippets import GIT, ROOT, Block, blocks, commands, hand_written_pages, sandbox
+
+from tests.docs.snippets import GIT, ROOT, Block, blocks, commands, hand_written_pages, sandbox
 
 PAGES = hand_written_pages()
 RUN = ("sh", "python")
