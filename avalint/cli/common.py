@@ -413,7 +413,9 @@ class Run:
         else:
             force_exclude = common.force_exclude or bool(self.config.force_exclude)
             gitignore = self.config.respect_gitignore is not False
-            found = iter_sources(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore, scope)
+            found = iter_sources(paths, excludes, self.root, common.stdin_filename, force_exclude, gitignore, scope,
+                                 archive_bytes=self.config.max_archive_bytes, notice=_warn,
+                                 verbose=_say if common.verbose else None)
             found = found if changed is None else selection.keep_changed(found, changed)
         return iter(found) if common.shard is None else selection.shard(found, *common.shard, self.project_root)
 
@@ -621,6 +623,16 @@ def use_color(choice: str, stream) -> bool:
         return bool(isatty and isatty())
     except (OSError, ValueError):
         return False
+
+
+def _warn(text: str) -> None:
+    _say(f"warning: {text}")
+
+
+def _say(text: str) -> None:
+    from avalint.reporting.reporters import printable  # imported when needed: start-up time
+
+    click.echo(f"avalint: {printable(text)}", err=True)
 
 
 @contextmanager

@@ -80,6 +80,7 @@ class Config:
     baseline: Path | None = None  # `baseline = "…"`, relative to the file's directory (SPEC §8)
     html_thumbnails: int | None = None  # files with findings the html report draws (default 200)
     timeout: float | None = None  # seconds a file may take before it is abandoned (check --timeout)
+    max_archive_bytes: int | None = None  # bytes an archive may decompress (default: archives.MAX_ARCHIVE_BYTES)
     # Profiles: `profile = NAME`, the [profiles.NAME] tables (each a Config of its own
     # keys) and `per-file-profiles` (glob -> NAME); `layered` lays them over the base.
     profile: str | None = None
@@ -372,6 +373,7 @@ KEY_PARSERS: dict[str, Callable[[str, Any, Fail, tuple[str, ...]], Any]] = {
     "baseline": _path,
     "html-thumbnails": _count,
     "timeout": _seconds,
+    "max-archive-bytes": _count,
     **{key: _option for key in OPTIONS},
 }
 KEYS = tuple(KEY_PARSERS)
@@ -482,7 +484,7 @@ def inherit(parent: Config, child: Config, given: frozenset[str]) -> Config:
 
 _REPLACED = (
     "fail_on", "unsafe_fixes", "force_exclude", "respect_gitignore", "output_format", "fixable", "baseline",
-    "html_thumbnails", "timeout",
+    "html_thumbnails", "timeout", "max_archive_bytes",
 )
 
 
@@ -580,6 +582,7 @@ def _config(values: Mapping[str, Any], path: Path, source: str | None = None) ->
         baseline=path.resolve().parent / values["baseline"] if "baseline" in values else None,
         html_thumbnails=values.get("html-thumbnails"),
         timeout=values.get("timeout"),
+        max_archive_bytes=values.get("max-archive-bytes"),
     )
 
 

@@ -8,55 +8,38 @@ deterministic: the paths as given, each directory walked in sorted order. A
 path that cannot be listed is kept with its error so the run reports it
 (AVA100) and goes on.
 
-A walk never follows a directory link (no cycles), and keeps a link to a file
-only when its target resolves inside the walked directory (ruff's rule): a
-repository cannot make avalint read, show or rewrite a file outside it. Each
-file found remembers that directory (``Source.tree``) so that reading it checks
-again, on the descriptor opened, that it is still inside. A path named on the
-command line is the user's choice and is followed wherever it leads.
+A directory is walked by ``walking.walk_tree``, whose link policy every walk
+follows: a directory link is never followed (no cycles), a link to a file is
+kept only when its target resolves inside the walked directory (ruff's rule), and
+is then checked once, under the path it leads to. A repository cannot make
+avalint read, show or rewrite a file outside it. Each file found remembers that
+directory (``Source.tree``) so that reading it checks again, on the descriptor
+opened, that it is still inside. A path named on the command line is the user's
+choice and is followed wherever it leads. Archives a walk meets are not opened
+(named on the command line, they are: ``avalint.workspace.archives``); the run
+is told how many, and which.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
 from pathlib import Path
 
-from avalint.workspace.config import components, entry_excluded, glob_matches, relative_to_root
+from avalint.workspace.archives import MAX_ARCHIVE_BYTES, Member
+from avalint.workspace.config import glob_matches, relative_to_root
+from avalint.workspace.inputs import ARCHIVE_SUFFIXES, STDIN, SUFFIX, Source, archive_named, display
+from avalint.workspace.sources import iter_members, remote_sources
+from avalint.workspace.walking import Skipped, walk_tree
 
-SUFFIX = ".ava"
-# Named on the command line, these are read as archives of .ava members (avalint.workspace.sources).
-ARCHIVE_SUFFIXES = (".zip", ".tar", ".tar.gz", ".tgz", ".tar.xz", ".txz")
-STDIN = "-"
+__all__ = ["ALWAYS_EXCLUDED", "ARCHIVE_SUFFIXES", "DEFAULT_EXCLUDES", "STDIN", "SUFFIX", "Scope", "Source",
+           "excluded", "git_ignored", "is_archive", "iter_sources"]
+
 # Never walked into: version-control metadata holds old copies, not the project's files.
 ALWAYS_EXCLUDED = (".git", ".hg", ".svn")
 # Skipped unless the configuration's ``exclude`` replaces them (``extend-exclude`` adds to them).
 DEFAULT_EXCLUDES = (".git", ".venv", "venv", "node_modules", "build", "dist", "__pycache__", ".avalint_cache")
-
-
-@dataclass(frozen=True)
-class Source:
-    """One input: ``path`` on disk (None for standard input), shown as ``display``.
-
-    ``tree``: the resolved directory a walk found it in (None for a named path).
-    ``resolved``: the path resolved, when the walk knows it (it resolves each directory once).
-    """
-
-    display: str
-    path: str | None
-    error: OSError | None = None
-    member: object = None  # an ``avalint.workspace.sources.Member`` (inside an archive) or ``Remote`` (a URL)
-    tree: str | None = None
-    resolved: str | None = None
-
-    @property
-    def is_stdin(self) -> bool:
-        return self.path is None
-
-
-def _display(path: str) -> str:
-    return os.path.normpath(path)
+Notice = Callable[[str], None]
 
 
 def _depth(relative: str) -> int:
@@ -87,85 +70,121 @@ def iter_sources(
     force_exclude: bool = False,
     respect_gitignore: bool = False,
     scope: Scope | None = None,
+    *,
+    archive_bytes: int | None = None,
+    notice: Notice | None = None,
+    verbose: Notice | None = None,
 ) -> Iterator[Source]:
-    """The inputs of a run, each once, in a deterministic order, one at a time: a URL's files as its
-    listing finds them (checking starts before the listing ends), the local ones a run of named
-    paths at a time.
+    """The inputs of a run, each once, in a deterministic order, one at a time: a URL's files and an
+    archive's members as their listing finds them (checking starts before the listing ends), the
+    local ones a run of named paths at a time.
 
     With ``respect_gitignore`` the files a directory walk finds (and, with
     ``force_exclude``, the named ones) that git ignores are left out, git asked
     once for each run of local paths. With ``scope`` each directory's entries are
     tested against the globs it gives for that directory (else ``exclude``,
-    relative to ``root``).
+    relative to ``root``). ``archive_bytes`` bounds what an archive named may
+    decompress (``max-archive-bytes``). ``notice`` is told what the run should
+    warn of (archives a walk did not open, names an archive holds twice);
+    ``verbose`` what ``-v`` says (a file met through a link).
     """
-    root = (root or Path.cwd()).resolve()
-    patterns = (*ALWAYS_EXCLUDED, *exclude)
-    fixed: tuple[tuple[str, ...], Path] = (patterns, root)
+    return _Discovery(exclude, (root or Path.cwd()).resolve(), stdin_name, force_exclude, respect_gitignore,
+                      scope, archive_bytes, notice, verbose).run(paths)
 
-    def rules(directory: str) -> tuple[tuple[str, ...], Path]:
-        if scope is None:
-            return fixed
-        globs, base = scope(directory)
+
+class _Discovery:
+    """One run's discovery: what it has yielded, and the local sources it holds for git to filter."""
+
+    def __init__(self, exclude: Iterable[str], root: Path, stdin_name: str | None, force_exclude: bool,
+                 respect_gitignore: bool, scope: Scope | None, archive_bytes: int | None,
+                 notice: Notice | None, verbose: Notice | None) -> None:
+        self.fixed: tuple[tuple[str, ...], Path] = ((*ALWAYS_EXCLUDED, *exclude), root)
+        self.root, self.stdin_name, self.scope = root, stdin_name, scope
+        self.force_exclude, self.respect_gitignore = force_exclude, respect_gitignore
+        self.archive_bytes = MAX_ARCHIVE_BYTES if archive_bytes is None else archive_bytes
+        self.notice, self.verbose = notice, verbose
+        self.seen: set[object] = set()
+        self.local: list[tuple[Source, bool]] = []  # found on disk, and whether .gitignore may take it out
+        self.skipped = Skipped()
+
+    def rules(self, directory: str) -> tuple[tuple[str, ...], Path]:
+        if self.scope is None:
+            return self.fixed
+        globs, base = self.scope(directory)
         return (*ALWAYS_EXCLUDED, *globs), base
 
-    seen: set[str] = set()
-    local: list[tuple[Source, bool]] = []  # found on disk, and whether .gitignore may take it out
-
-    def new(source: Source) -> bool:
-        if source.path is None or source.member:
+    def new(self, source: Source) -> bool:
+        """Whether ``source`` is met for the first time (a file by its resolved path, a member by where
+        it lies in its archive, anything else by its name)."""
+        key: object
+        if isinstance(source.member, Member):
+            key = (source.member.archive, source.member.at)
+        elif source.path is None or source.member:
             key = source.display
         else:
             key = source.resolved or os.path.realpath(source.path)
-        fresh = key not in seen
-        seen.add(key)
+        fresh = key not in self.seen
+        self.seen.add(key)
+        if source.link is not None and self.verbose is not None:
+            self.verbose(f"{source.link} is a link to {source.display}: checked as {source.display}")
         return fresh
 
-    for given in paths:
-        if "://" in given and not os.path.exists(given):
-            if force_exclude and _named_excluded(given, rules):
-                continue
-            yield from _unignored(local, root, respect_gitignore)
-            local = []
-            from avalint.workspace.sources import remote_sources
+    def run(self, paths: Iterable[str]) -> Iterator[Source]:
+        for given in paths:
+            if "://" in given and not os.path.exists(given):
+                yield from self.streamed(given, remote_sources(given) if self.named(given) else iter(()))
+            elif is_archive(given):
+                # Named: its members are checked as a named file is, whatever git ignores (unless --force-exclude).
+                kept = self.named(given) and not (self.force_exclude and self.respect_gitignore
+                                                  and git_ignored([given], self.root))
+                members = iter_members(given, display(given), self.archive_bytes, self.notice)
+                yield from self.streamed(given, members if kept else iter(()))
+            else:
+                self.local += [(source, walked or self.force_exclude) for source, walked in self.of_named(given)
+                               if self.new(source)]
+        yield from self.flush()
+        self.tell_skipped()
 
-            yield from (source for source in remote_sources(given) if new(source))
-        elif is_archive(given):
-            # Named: its members are checked as a named file is, whatever git ignores (unless --force-exclude).
-            if force_exclude and (_named_excluded(given, rules) or
-                                  respect_gitignore and git_ignored([given], root)):
-                continue
-            yield from _unignored(local, root, respect_gitignore)
-            local = []
-            from avalint.workspace.sources import iter_members
+    def named(self, given: str) -> bool:
+        """Whether a named URL or archive is kept (``--force-exclude`` drops it when excluded)."""
+        return not (self.force_exclude and _named_excluded(given, self.rules))
 
-            # As its listing finds them, as a URL's files are: a tar's headers take long to read.
-            yield from (source for source in iter_members(given, _display(given)) if new(source))
+    def streamed(self, given: str, found: Iterator[Source]) -> Iterator[Source]:
+        """The local sources held so far, then ``found`` as it comes (a listing takes long to read)."""
+        yield from self.flush()
+        yield from (source for source in found if self.new(source))
+
+    def flush(self) -> Iterator[Source]:
+        local, self.local = self.local, []
+        return _unignored(local, self.root, self.respect_gitignore)
+
+    def of_named(self, given: str) -> Iterator[tuple[Source, bool]]:
+        """The sources of one named local path, each with whether a directory walk found it."""
+        if given == STDIN:
+            if not (self.force_exclude and self.stdin_name and _named_excluded(self.stdin_name, self.rules)):
+                yield Source(self.stdin_name or STDIN, None), False
+        elif self.force_exclude and _named_excluded(given, self.rules):
+            return
+        elif os.path.isdir(given):
+            yield from ((source, True) for source in walk_tree(given, self.rules, self.skipped))
         else:
-            local += [(source, walked or force_exclude) for source, walked in
-                      _named(given, rules, stdin_name, force_exclude) if new(source)]
-    yield from _unignored(local, root, respect_gitignore)
+            yield Source(display(given), given), False
+
+    def tell_skipped(self) -> None:
+        archives = self.skipped.archives
+        if archives and self.notice is not None:
+            names = ", ".join(archives[:3]) + (f" and {len(archives) - 3} more" if len(archives) > 3 else "")
+            self.notice(f"{len(archives)} archive(s) met by the walk not opened ({names}); "
+                        "name them to check their members")
 
 
 def is_archive(given: str) -> bool:
     """Whether a path named on the command line is read as an archive of ``.ava`` members."""
-    return given.lower().endswith(ARCHIVE_SUFFIXES) and not os.path.isdir(given) and os.path.isfile(given)
+    return archive_named(given) and not os.path.isdir(given) and os.path.isfile(given)
 
 
 def _named_excluded(path: str, rules: Scope) -> bool:
     return excluded(path, *rules(os.path.dirname(os.path.abspath(path))))
-
-
-def _named(given: str, rules: Scope, stdin_name: str | None, force_exclude: bool) -> Iterator[tuple[Source, bool]]:
-    """The sources of one named local path, each with whether a directory walk found it."""
-    if given == STDIN:
-        if not (force_exclude and stdin_name and _named_excluded(stdin_name, rules)):
-            yield Source(stdin_name or STDIN, None), False
-    elif force_exclude and _named_excluded(given, rules):
-        return
-    elif os.path.isdir(given):
-        yield from ((source, True) for source in _walk(given, rules))
-    else:
-        yield Source(_display(given), given), False
 
 
 def _unignored(found: list[tuple[Source, bool]], root: Path, respect_gitignore: bool) -> Iterator[Source]:
@@ -211,47 +230,3 @@ def _git(arguments: list, stdin: bytes | None) -> bytes | None:
     if done.returncode == 1 and stdin is not None:
         return b""
     return done.stdout if done.returncode == 0 else None
-
-
-def _walk(top: str, rules: Scope) -> Iterable[Source]:
-    """``*.ava`` files under ``top``, sorted, without following directory links or links out of ``top``;
-    each directory's entries tested against the exclude globs ``rules`` gives for it."""
-    from avalint.core.reading import inside
-
-    tree = os.path.realpath(top)
-    stack = [top]
-    while stack:
-        directory = stack.pop()
-        patterns, root = rules(directory)
-        try:
-            with os.scandir(directory) as listing:
-                entries = sorted(listing, key=lambda entry: entry.name)
-        except OSError as error:
-            yield Source(_display(directory), directory, error)
-            continue
-        subdirectories = []
-        within = components(relative_to_root(directory, root))  # once a directory, not once a file
-        resolved_directory = os.path.realpath(directory)  # once a directory: an entry that is no link adds its name
-        for entry in entries:
-            path = os.path.join(directory, entry.name)
-            try:
-                is_dir = entry.is_dir(follow_symlinks=False)
-                # A link named *.ava into the tree is kept even when broken: reading it reports AVA100.
-                is_link = entry.is_symlink()
-                is_file = not is_dir and (entry.is_file() or is_link)
-                resolved = os.path.realpath(path) if is_link else os.path.join(resolved_directory, entry.name)
-                if is_file and is_link and not inside(resolved, tree):
-                    continue
-            except OSError as error:
-                yield Source(_display(path), path, error, tree)
-                continue
-            # Only the entry itself is tested: the directories above it, down from
-            # ``top``, were tested (with these patterns) before the walk entered them.
-            if entry_excluded(patterns, within, entry.name):
-                continue
-            if is_dir:
-                subdirectories.append(path)
-            elif is_file and entry.name.lower().endswith(SUFFIX):
-                yield Source(_display(path), path, tree=tree, resolved=resolved)
-        # Files of a directory first, then its subdirectories in name order.
-        stack.extend(reversed(subdirectories))

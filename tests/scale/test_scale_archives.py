@@ -132,19 +132,22 @@ def test_fix_refuses_archives(project, invoke):
     assert path.read_bytes() == before
 
 
-def test_a_plain_tar_member_is_read_in_place_without_scanning_the_archive_again(project, invoke, monkeypatch):
-    from avalint.workspace import sources
+def test_a_tar_is_read_in_one_pass_listing_and_members_alike(project, invoke, monkeypatch):
+    """A plain tar's members are read in place, a compressed one's on from the listing's own pass: one
+    pass over each stream (it was three for a .tar.gz: the listing, an index of every header, a rewind)."""
+    from collections import Counter
+
+    from avalint.workspace import archives
 
     members = {f"m{index}.ava": end_id_bytes() for index in range(3)}
     tar_of(project / "plain.tar", members)
     tar_of(project / "packed.tar.gz", members, "w:gz")
-    scans: list[object] = []
-    real = sources._indexed_tar
-    monkeypatch.setattr(sources, "_indexed_tar", lambda stream: scans.append(stream) or real(stream))
+    monkeypatch.setattr(archives, "PASSES", Counter())
     plain = invoke("check", *JSONL, "plain.tar")
-    assert files_of(plain.stdout) == [f"plain.tar!{name}" for name in members] and scans == []
+    assert files_of(plain.stdout) == [f"plain.tar!{name}" for name in members]
     packed = invoke("check", *JSONL, "packed.tar.gz")
-    assert files_of(packed.stdout) == [f"packed.tar.gz!{name}" for name in members] and len(scans) == 1
+    assert files_of(packed.stdout) == [f"packed.tar.gz!{name}" for name in members]
+    assert archives.PASSES == {"plain.tar": 1, "packed.tar.gz": 1}
 
 
 def test_a_plain_tar_member_over_the_limit_or_cut_short_is_ava100(project, invoke):
@@ -247,7 +250,9 @@ def test_an_archive_damaged_after_its_first_members_reports_them_then_the_damage
     assert result.exit_code == 1
     reported = findings(result)
     assert reported[-1][:2] == ("cut.tar.gz", "AVA100") and "not a readable archive" in reported[-1][2]
-    assert reported[0][0] == "cut.tar.gz!m00.ava"
+    # The members before the damage are read (each once, in order), not reported unreadable with it.
+    assert reported[0][0].startswith("cut.tar.gz!m") and ("cut.tar.gz!m00.ava", "AVA100") not in (
+        (file, code) for file, code, _ in reported)
     assert {file for file, _, _ in reported} <= {"cut.tar.gz", *(f"cut.tar.gz!{name}" for name in members)}
 
 
@@ -255,7 +260,7 @@ def test_a_member_name_is_unsafe_exactly_when_its_posix_path_climbs_out_or_is_ab
     import itertools
     from pathlib import PurePosixPath
 
-    from avalint.workspace.sources import _unsafe
+    from avalint.workspace.archives import _unsafe
 
     def by_path(name):
         path = PurePosixPath(name.replace("\\", "/"))
