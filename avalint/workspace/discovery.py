@@ -174,8 +174,9 @@ class _Discovery:
         archives = self.skipped.archives
         if archives and self.notice is not None:
             names = ", ".join(archives[:3]) + (f" and {len(archives) - 3} more" if len(archives) > 3 else "")
-            self.notice(f"{len(archives)} archive(s) met by the walk not opened ({names}); "
-                        "name them to check their members")
+            counted = "1 archive" if len(archives) == 1 else f"{len(archives)} archives"
+            self.notice(f"{counted} not opened ({names}): a directory walk checks only *.ava files; "
+                        "name an archive to check its members")
 
 
 def is_archive(given: str) -> bool:

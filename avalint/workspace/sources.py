@@ -68,10 +68,13 @@ def _file_system(url: str):  # -> (fsspec file system, path)
         return fsspec.core.url_to_fs(url)
     except ImportError as error:
         protocol = url.split("://", 1)[0].split("::")[-1].lower()
-        package = getattr(error, "name", None) or str(error)
-        install = (f"pip install 'avalint[{EXTRAS[protocol]}]'" if protocol in EXTRAS
-                   else f"pip install {package}" if getattr(error, "name", None) else str(error))
-        raise MissingPackage(f"{url}: {protocol}:// URLs need {package}: {install}") from None
+        package = getattr(error.__cause__, "name", None) or error.name  # fsspec names it in the error it chains
+        if protocol in EXTRAS:
+            raise MissingPackage(f"{url}: {protocol}:// URLs need {package or 'their package'}: "
+                                 f"pip install 'avalint[{EXTRAS[protocol]}]'") from None
+        if package:
+            raise MissingPackage(f"{url}: {protocol}:// URLs need {package}: pip install {package}") from None
+        raise MissingPackage(f"{url}: {error}") from None
 
 
 def remote_sources(url: str) -> Iterator[Source]:
