@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
@@ -125,7 +126,7 @@ def _walked(fs, root: str, named) -> Iterator[Source]:
         subdirectories.update(ordered)  # walked in name order, as a local directory is
         for name in sorted(files):
             if name.lower().endswith(SUFFIX) and remote_link_kept(directory, files[name], root):
-                shown = named(f"{directory.rstrip('/')}/{name}")
+                shown = named(f"{directory.rstrip('/')}/{name}" if directory.rstrip("/") else name)
                 yield Source(shown, shown, member=Remote(shown))
 
 
@@ -150,16 +151,16 @@ def read_member(member: Member | Remote, limit: int = MAX_ARCHIVE_MEMBER) -> byt
     raise problem(f"member too large (over {limit} bytes, max-archive-member)")
 
 
-def _open_member(member: Member | Remote, limit: int) -> IO[bytes]:
-    if isinstance(member, Remote):
-        return _open_remote(member.url)
-    return read_archive_member(member, limit)
-
-
-def _open_remote(url: str) -> IO[bytes]:
-    """The file behind ``url``; a local one (``file://``) opened as a named path is, as a regular file."""
-    fs, path = _file_system(url)
+@contextmanager
+def _open_member(member: Member | Remote, limit: int) -> Iterator[IO[bytes]]:
+    if isinstance(member, Member):
+        with read_archive_member(member, limit) as stream:
+            yield stream
+        return
+    fs, path = _file_system(member.url)  # held while the file is read: a zip:// file system closes its archive
     if _is_local(fs):  # a FIFO or a device is refused, never waited on or read
-        return _open_archive(path)[0]
-    return fs.open(path, "rb")  # the file system found once, not a second time through fsspec.open
-
+        with _open_archive(path)[0] as stream:
+            yield stream
+    else:
+        with fs.open(path, "rb") as stream:  # the file system found once, not a second time through fsspec.open
+            yield stream
