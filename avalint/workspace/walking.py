@@ -107,11 +107,11 @@ def _entries(walked: tuple[str, str], directory: str, entries: list[os.DirEntry]
 
 
 def _found(path: str, resolved: str, walked: tuple[str, str], is_link: bool, shown: Callable[[str], str]) -> Source:
-    """A file the walk keeps. A link that leads to a file of the tree is shown by that file's path below
-    the top as named (the same file is then checked once, under its own name); a broken one by its own
-    (reading it says so)."""
+    """A file the walk keeps. A link that leads to a ``*.ava`` file of the tree is shown by that file's
+    path below the top as named (the walk meets that file by its own name too: it is checked once, under
+    that name); a link to a file of another name, or a broken one, by its own (reading it says what it is)."""
     top, tree = walked
-    if is_link and os.path.lexists(resolved):
+    if is_link and resolved.lower().endswith(SUFFIX) and os.path.lexists(resolved):
         real = os.path.join(top, os.path.relpath(resolved, tree))
         return Source(shown(real), real, tree=tree, resolved=resolved, link=shown(path))
     return Source(shown(path), path, tree=tree, resolved=resolved)

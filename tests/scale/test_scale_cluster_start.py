@@ -38,10 +38,10 @@ def cluster_events(monkeypatch):
     that long once, and its events say so)."""
     events: list = []
     starting, walked = threading.Event(), threading.Event()
-    real_walk = discovery._walk
+    real_walk = discovery.walk_tree
 
-    def walk(top, rules):
-        for index, source in enumerate(real_walk(top, rules)):
+    def walk(top, rules, *others):
+        for index, source in enumerate(real_walk(top, rules, *others)):
             if index == 0 and not starting.wait(GUARD):
                 events.append("no cluster starting")
             events.append(("found", source.display))
@@ -56,7 +56,7 @@ def cluster_events(monkeypatch):
         events.append("cluster up")
         yield _Client()
 
-    monkeypatch.setattr(discovery, "_walk", walk)
+    monkeypatch.setattr(discovery, "walk_tree", walk)
     monkeypatch.setattr(distributed, "connect", connect)
     monkeypatch.setattr(distributed, "check_batches", _check_here)
     return events
