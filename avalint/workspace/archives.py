@@ -185,7 +185,7 @@ def _tar_entries(archive: str, budget: int) -> Iterator[Entry]:
     """The tar's entries as its headers are read (each once: not a list of them all first)."""
     tar = _Tar(archive, budget)
     tar.listing = True
-    key = (archive, tar.identity)
+    key = (archive, tar.identity, os.getpid())
     _current[key] = tar  # a member read in this process reads on from this pass
     try:
         while (info := tar.next()) is not None:
@@ -321,7 +321,9 @@ def _span(stream: BinaryIO, start: int, size: int, limit: int) -> IO[bytes]:
 
 # One archive open at a time per process (while it stays the same file): members are read in the
 # archive's order, so a compressed tar is decompressed once, not once per member.
-_current: dict[tuple[str, Identity], Any] = {}
+# Kept by process: a worker forked while a listing is under way must not read on from its descriptor
+# (the file offset is the listing's too).
+_current: dict[tuple[str, Identity, int], Any] = {}
 PASSES: Counter[str] = Counter()  # passes over each tar's stream this process began (its headers from the first)
 
 
@@ -329,12 +331,12 @@ def _kept(member: Member, opener: Callable[[str, int], Any], fresh: Callable[[An
     """The archive open in this process (``opener`` of it), a new pass when ``fresh`` says the one kept
     cannot reach the member any more or the file changed."""
     identity = _identity(member.archive)
-    key = (member.archive, identity)
+    key = (member.archive, identity, os.getpid())
     kept = _current.get(key)
     if kept is not None and not fresh(kept, member.at):
         return kept
-    for old in _current.values():
-        if not old.listing:  # a listing still under way closes its own pass when it ends
+    for (_, _, pid), old in _current.items():
+        if pid == key[2] and not old.listing:  # a listing still under way closes its own pass when it ends
             old.close()
     _current.clear()
     opened = opener(member.archive, member.budget)

@@ -51,7 +51,7 @@ def _check_archive(path: Path) -> None:
     read = 0
     for source in iter_members(str(path), path.name, BUDGET):
         assert source.display.startswith(path.name)
-        if source.member is None or source.error is not None:
+        if not isinstance(source.member, archives.Member) or source.error is not None:
             continue
         try:
             read += len(read_member(source.member, LIMIT))
