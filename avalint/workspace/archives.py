@@ -252,22 +252,28 @@ def _unsafe(name: str) -> bool:
 Notice = Callable[[str], None]
 
 
+def _refusal(entry: Entry) -> str | None:
+    """Why a ``.ava`` entry is reported by name and not read, or None."""
+    if entry.refused is None and _unsafe(entry.name):
+        return "a member named outside the archive, not followed"
+    return entry.refused
+
+
 def iter_members(archive: str, display: str, budget: int = MAX_ARCHIVE_BYTES,
                  notice: Notice | None = None) -> Iterator[Source]:
     """One ``Source`` per ``.ava`` member, in the archive's order, as its listing finds them, so that
     checking starts before a long listing ends. An archive that cannot be opened or listed is one
     source; one damaged (or over its budget) further on ends with it, after the members before."""
     seen: Counter[str] = Counter()
-    declared = 0
+    declared = 0  # a zip's: its members' declared sizes bound what reading them decompresses
+    zipped = archive.lower().endswith(".zip")
     try:
-        entries = _zip_entries(archive) if archive.lower().endswith(".zip") else _tar_entries(archive, budget)
-        for entry in entries:
+        for entry in _zip_entries(archive) if zipped else _tar_entries(archive, budget):
             if not entry.name.lower().endswith(SUFFIX):
                 continue
-            refused = entry.refused or ("a member named outside the archive, not followed"
-                                        if _unsafe(entry.name) else None)
-            declared += entry.size if refused is None else 0
-            if declared > budget:  # a zip: its members' declared sizes bound what reading them decompresses
+            refused = _refusal(entry)
+            declared += entry.size if refused is None and zipped else 0
+            if declared > budget:
                 raise _over(f"its .ava members hold more than {budget} bytes (max-archive-bytes): "
                            f"{entry.name} and the members after it not read")
             seen[entry.name] += 1

@@ -56,6 +56,13 @@ def test_a_compressed_tar_is_never_decompressed_past_max_archive_bytes(project, 
     assert inflated[0] < 10_000_000 + 2 * 1024 * 1024
 
 
+def test_a_plain_tar_decompresses_nothing_and_is_not_bounded_by_max_archive_bytes(project, invoke):
+    tar_of(project / "plain.tar", [(f"m{index}.ava", b"\0" * 1_000_000) for index in range(3)])
+    (project / "avalint.toml").write_text(CONFIG.format(1_500_000))
+    result = invoke("check", "--output-format", "json-lines", "plain.tar")
+    assert result.exit_code == 0 and findings(result) == []
+
+
 def test_a_header_claiming_a_huge_extended_name_sizes_no_allocation(project, invoke, inflated):
     """A GNU long-name header that claims 2**40 bytes is read in chunks, to the end of the stream or the cap."""
     import io
