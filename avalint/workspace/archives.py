@@ -131,7 +131,7 @@ class Counted:
         self.inner.close()
 
 
-def _open_archive(archive: str) -> tuple[BinaryIO, Identity]:
+def open_archive(archive: str) -> tuple[BinaryIO, Identity]:
     """The archive opened once, as a regular file (a FIFO or a device swapped in since it was named is
     refused, never opened for reading or waited on), and its identity."""
     fd, info = open_regular(archive)
@@ -159,7 +159,7 @@ class _Tar:
     listing = False  # the pass a listing reads headers with (members read in this process read on from it)
 
     def __init__(self, archive: str, budget: int) -> None:
-        self.raw, self.identity = _open_archive(archive)
+        self.raw, self.identity = open_archive(archive)
         PASSES[archive] += 1
         try:
             self.stream, self.compressed = _decompressed(self.raw, budget)
@@ -211,7 +211,7 @@ def _tar_entry(info: tarfile.TarInfo, tar: _Tar) -> Entry:
 
 
 def _zip_entries(archive: str) -> list[Entry]:
-    stream, _ = _open_archive(archive)
+    stream, _ = open_archive(archive)
     with stream, zipfile.ZipFile(stream) as opened:
         infos = opened.infolist()
         overlap = _overlap(stream, infos, opened.start_dir)
@@ -303,7 +303,7 @@ def read_archive_member(member: Member, limit: int) -> IO[bytes]:
     if member.archive.lower().endswith(".zip"):
         return _zip_member(member)
     if member.span is not None:
-        stream, identity = _open_archive(member.archive)
+        stream, identity = open_archive(member.archive)
         with stream:
             if member.span[0] == identity:
                 return _span(stream, *member.span[1:], limit)
@@ -359,7 +359,7 @@ class _Zip:
     listing = False
 
     def __init__(self, archive: str, budget: int) -> None:
-        self.raw, _ = _open_archive(archive)
+        self.raw, _ = open_archive(archive)
         try:
             self.opened = zipfile.ZipFile(self.raw)
         except BaseException:

@@ -26,10 +26,10 @@ import os
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
-from avalint.workspace.archives import MAX_ARCHIVE_BYTES, Member
+from avalint.workspace.archives import MAX_ARCHIVE_BYTES, Member, iter_members
 from avalint.workspace.config import glob_matches, relative_to_root
 from avalint.workspace.inputs import ARCHIVE_SUFFIXES, STDIN, SUFFIX, Source, archive_named, display
-from avalint.workspace.sources import iter_members, remote_sources
+from avalint.workspace.sources import remote_sources
 from avalint.workspace.walking import Skipped, walk_tree
 
 __all__ = ["ALWAYS_EXCLUDED", "ARCHIVE_SUFFIXES", "DEFAULT_EXCLUDES", "STDIN", "SUFFIX", "Scope", "Source",

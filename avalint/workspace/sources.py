@@ -28,15 +28,14 @@ from avalint.workspace.archives import (
     CHUNK,
     MAX_ARCHIVE_MEMBER,
     Member,
-    _open_archive,
     iter_members,
+    open_archive,
     read_archive_member,
 )
 from avalint.workspace.inputs import SUFFIX, Source, problem
 from avalint.workspace.walking import remote_link_kept, walk_tree
 
-__all__ = ["MAX_ARCHIVE_MEMBER", "Member", "MissingPackage", "Remote", "iter_members", "members", "read_member",
-           "remote_sources"]
+__all__ = ["MAX_ARCHIVE_MEMBER", "Member", "MissingPackage", "Remote", "iter_members", "read_member", "remote_sources"]
 
 REMOTE = "pip install 'avalint[remote]'"
 # The extras that bring a file system's package, by protocol (other protocols name the package itself).
@@ -52,11 +51,6 @@ class Remote:
     """A file behind an fsspec URL."""
 
     url: str
-
-
-def members(archive: str, display: str) -> list[Source]:
-    """One ``Source`` per ``.ava`` member, in the archive's order; an unreadable archive is one source."""
-    return list(iter_members(archive, display))
 
 
 def _file_system(url: str):  # -> (fsspec file system, path)
@@ -159,7 +153,7 @@ def _open_member(member: Member | Remote, limit: int) -> Iterator[IO[bytes]]:
         return
     fs, path = _file_system(member.url)  # held while the file is read: a zip:// file system closes its archive
     if _is_local(fs):  # a FIFO or a device is refused, never waited on or read
-        with _open_archive(path)[0] as stream:
+        with open_archive(path)[0] as stream:
             yield stream
     else:
         with fs.open(path, "rb") as stream:  # the file system found once, not a second time through fsspec.open

@@ -13,7 +13,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from avalint.workspace import archives
-from avalint.workspace.sources import iter_members, read_member
+from avalint.workspace.archives import iter_members
+from avalint.workspace.sources import read_member
 from tests.fuzz.fuzz_inputs import mutate
 
 SEEDS = Path(__file__).resolve().parents[1] / "fuzz" / "seeds" / "archives"
