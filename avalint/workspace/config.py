@@ -108,6 +108,7 @@ class Config:
     html_thumbnails: int | None = None  # files with findings the html report draws (default 200)
     timeout: float | None = None  # seconds a file may take before it is abandoned (check --timeout)
     max_findings: int | None = None  # the most findings a report holds per file (None: all)
+    max_archive_bytes: int | None = None  # bytes one archive may decompress (None: archives.MAX_ARCHIVE_BYTES)
     # key -> where it was set, as --show-settings names it ("cfg/pyproject.toml", "command line")
     key_sources: Mapping[str, str] = field(default_factory=dict)
     # Profiles: `profile = NAME`, the [profiles.NAME] tables (each a Config of its own

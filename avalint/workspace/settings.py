@@ -39,6 +39,7 @@ from avalint.analysis.options import OPTIONS, InvalidOption, toml_value
 from avalint.analysis.options import describe as _describe
 from avalint.core.diagnostics import Severity
 from avalint.core.errors import ConfigError
+from avalint.workspace.archives import MAX_ARCHIVE_BYTES
 
 LEVELS = tuple(level.value for level in Severity)
 _CODE = re.compile(r"AVA\d{0,3}\Z")
@@ -301,6 +302,9 @@ _DECLARED = (
             200, scope=RUN, flag=Flag("--html-thumbnails", "count", "N", shared=False)),
     Setting("timeout", _seconds, "seconds", "Abandon a file that takes longer (status timeout, exit 2).", None,
             scope=RUN, flag=Flag("--timeout", "seconds", "SECONDS", shared=False)),
+    Setting("max-archive-bytes", _count, "whole number",
+            "The most bytes one archive named on the command line may decompress; past it the archive is AVA100.",
+            MAX_ARCHIVE_BYTES, scope=RUN),
     Setting("max-findings", _count, "whole number",
             "The most findings reported per file; the report says how many were left out.", None, scope=RUN,
             flag=Flag("--max-findings", "count", "N")),
