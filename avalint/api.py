@@ -21,7 +21,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from types import UnionType
-from typing import Any, Protocol, TypedDict, TypeGuard, Union, get_args, get_origin, get_type_hints
+from typing import Any, Protocol, TypedDict, TypeGuard, Union, Unpack, get_args, get_origin, get_type_hints
 
 from avalint.core.errors import ArgumentError, ConfigError, ReadError
 
@@ -287,3 +287,44 @@ def read_resolved(source: object, name: object, read: bool = True, **call: Any) 
     data, path = read_source(source) if read else (b"", None)
     file = display_name(source, path, name)
     return data, file, resolve(path=path, name=file, **call)
+
+
+# -- runs ---------------------------------------------------------------------------
+
+
+def check_on_cluster(
+    paths: Iterable[str | os.PathLike[str]],
+    client: Any,  # a distributed.Client
+    *,
+    select: Selectors = None,
+    ignore: Selectors = (),
+    extend_select: Selectors = (),
+    severity: Mapping[str, str] | None = None,
+    config: bool | str | os.PathLike[str] | None = None,
+    timeout: float | None = None,
+    max_memory: int | None = None,
+    **options: Unpack[RuleOptions],
+) -> list[Any]:  # avalint.workspace.distributed.FileResult
+    """Check files and directories (``*.ava`` under them, archives, fsspec URLs) on the Dask cluster
+    of ``client``: one ``FileResult`` per file, in the order a local run reports them.
+
+    The workers read the files: name paths on a file system they share, or URLs.
+    Options as for ``avalint.check``; ``timeout`` (seconds per file) and
+    ``max_memory`` (MB per worker child) as ``--timeout`` and ``--max-memory``.
+    An unreadable file is its AVA100 diagnostic, not an exception.
+    """
+    # Here, not at the top: ``import avalint.api`` (every public function) stays light.
+    from avalint.workspace.discovery import iter_sources
+    from avalint.workspace.distributed import FileResult, batches_of, check_batches
+    from avalint.workspace.isolation import Limits
+
+    sources = list(iter_sources([os.fspath(path) for path in paths]))
+    tasks = []
+    for source in sources:
+        resolved = resolve(path=source.path if source.member is None else None, name=source.display,
+                           select=select, ignore=ignore, extend_select=extend_select, severity=severity,
+                           config=config, options=options)
+        tasks.append((source, resolved.settings, False, None))
+    reports: list[Any] = [None] * len(tasks)
+    check_batches(client, batches_of(tasks, client), Limits(timeout, max_memory), reports.__setitem__)
+    return [FileResult(r.file, r.diagnostics, r.status, r.status_detail) for r in reports]

@@ -1,7 +1,7 @@
 """AVA100 unreadable-file
 
 What it checks
-    The path given to avalint could be read at all: it exists, is a regular file
+    The path given to avalint can be read: it exists, is a regular file
     (not a directory) and may be opened. A member of an archive is read too:
     one larger than `max-archive-member` ("member too large"), a link member,
     or one whose name climbs out of the archive (`../`) is reported by name and

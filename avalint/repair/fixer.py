@@ -119,6 +119,9 @@ class FixResult:
     stored: Stored | None = None
     """Set when ``fix_bytes`` was given a ``store``: the fixed bytes are there, not in ``data``,
     and ``original`` and ``data`` are empty."""
+    counts: tuple[tuple[str, str, int], ...] | None = None
+    """``(code, rule name, findings fixed)`` of the original file, as ``check`` counts its findings
+    (None: counted by the fixes applied)."""
 
     @property
     def changed(self) -> bool:
@@ -163,8 +166,10 @@ class FixResult:
 
     @property
     def fixed(self) -> int:
-        """The number of findings repaired."""
-        return sum(applied.count for applied in self.applied)
+        """The number of findings of the original file repaired (``counts``)."""
+        if self.counts is None:
+            return sum(applied.count for applied in self.applied)
+        return sum(count for _, _, count in self.counts)
 
 
 @dataclass(frozen=True)
@@ -335,6 +340,7 @@ def fix_bytes(
     original = job.current().version
     if not job.current().model.complete:
         return _result(job, original, refused=_refusal(job.current().model))
+    before = _fixable_counts(job.current().found, job, unsafe)
     applied: list[AppliedFix] = []
     ran: set[str] = set()
     for round_number in range(max_rounds + 1):
@@ -353,7 +359,27 @@ def fix_bytes(
         # A new file: every rule may have new findings, its own included (SPEC §7: one call reaches
         # the fixed point, so a second `fix` changes nothing).
         ran.clear()
-    return _result(job, original, applied=tuple(applied), unsafe_available=_unsafe_held_back(job))
+    return _result(job, original, applied=tuple(applied), unsafe_available=_unsafe_held_back(job),
+                   counts=_fixed_counts(before, job))
+
+
+def _fixable_counts(found, job: _Fixing, unsafe: bool) -> dict[str, tuple[int, int]]:
+    """Per code that ``check`` offers a fix for in the original: (its fixable findings, all its findings)."""
+    return {code: (len(problems), len(found[code]))
+            for code, problems in _fixable(found, job.settings, job.catalog, unsafe).items()}
+
+
+def _fixed_counts(before: dict[str, tuple[int, int]], job: _Fixing) -> tuple[tuple[str, str, int], ...]:
+    """``(code, rule name, findings fixed)``, counted as ``check`` counts them: the original's fixable
+    findings that are gone from the fixed file. A finding that a fix created and another fixed was
+    never in the original, and is not counted."""
+    after = job.current().found
+    counted = []
+    for code, (fixable, total) in sorted(before.items()):
+        gone = min(fixable, max(0, total - len(after.get(code, ()))))
+        if gone:
+            counted.append((code, job.catalog[code].rule.name, gone))
+    return tuple(counted)
 
 
 def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> AppliedFix | None:
@@ -607,7 +633,8 @@ def _refusal(model: Model) -> str:
     where = "" if first.offset is None else f" at 0x{first.offset:x}"
     return (
         f"not fixed: the file does not decode fully ({first.code}{where}: {first.message}); "
-        "avalint repairs only files it can read to the end, so it left this one untouched"
+        "avalint repairs only files it can read to the end, so it left this one untouched; "
+        "`avalint fix --salvage` rebuilds it from what survives"
     )
 
 
@@ -839,7 +866,7 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         return
     if a.has_pixels and b.has_pixels:
         changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
-        padded = a.scan is not None and a.scan.missing  # AVA303: decoded as zeros before the fix too
+        padded = a.scan is not None and a.scan.missing and not a.scan.stream_exact  # AVA303: decoded as zeros before the fix too
         unchanged = "the other pixels unchanged" if padded else "pixels unchanged"
         pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
@@ -857,7 +884,7 @@ def _repairs(texture) -> list[str]:
     if scan is None:
         return []
     done = []
-    if scan.missing:
+    if scan.missing and not scan.stream_exact:  # a stream-exact texture is re-packed from its stream: no gap
         done.append(f"{plural(scan.missing, 'missing pixel byte')} padded with zeros")
     if len(scan.overruns) and not scan.stream_exact:
         done.append(f"{plural(len(scan.overruns), 'overrunning packet')} clipped at the row end")

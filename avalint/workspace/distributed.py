@@ -1,4 +1,4 @@
-"""Checking on a Dask cluster: ``avalint check --scheduler ADDRESS|local`` and ``check(paths, client)``.
+"""Checking on a Dask cluster: ``avalint check --scheduler ADDRESS|local`` and ``avalint.api.check_on_cluster``.
 
 The client sends batches of files to the cluster as names (paths on a file
 system the workers share, or fsspec URLs) with each file's settings; it never
@@ -27,19 +27,19 @@ import signal
 import subprocess
 import sys
 import threading
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Unpack
+from typing import TYPE_CHECKING, Any
 
 from avalint.workspace import isolation
+from avalint.workspace.checking import check_source
 from avalint.workspace.discovery import Source
 from avalint.workspace.isolation import Limits, Supervisor, not_checked
 
 if TYPE_CHECKING:
     from distributed import Client
 
-    from avalint.api import RuleOptions, Selectors
     from avalint.core.diagnostics import Diagnostic
     from avalint.reporting.reporters import FileReport
 
@@ -72,7 +72,9 @@ CLUSTER_CONFIG = {
 }
 # What a worker's child imports once, in the fork server, so that each child starts at once (the rule
 # modules too: ``_preload``).
-PRELOAD = ["avalint.cli.check", "avalint.analysis.engine", "avalint.analysis.registry", "avalint.reporting.reporters"]
+PRELOAD = [
+    "avalint.workspace.checking", "avalint.analysis.engine", "avalint.analysis.registry", "avalint.reporting.reporters",
+]
 
 _worker = threading.local()  # each Dask worker thread's Supervisor, kept between batches
 
@@ -92,42 +94,6 @@ class FileResult:
     diagnostics: list[Diagnostic]
     status: str | None = None
     detail: str | None = None
-
-
-def check(
-    paths: Iterable[str | os.PathLike[str]],
-    client: Client,
-    *,
-    select: Selectors = None,
-    ignore: Selectors = (),
-    extend_select: Selectors = (),
-    severity: Mapping[str, str] | None = None,
-    config: bool | str | os.PathLike[str] | None = None,
-    timeout: float | None = None,
-    max_memory: int | None = None,
-    **options: Unpack[RuleOptions],
-) -> list[FileResult]:
-    """Check files and directories (``*.ava`` under them, archives, fsspec URLs) on the Dask cluster
-    of ``client``: one ``FileResult`` per file, in the order a local run reports them.
-
-    The workers read the files: name paths on a file system they share, or URLs.
-    Options as for ``avalint.check``; ``timeout`` (seconds per file) and
-    ``max_memory`` (MB per worker child) as ``--timeout`` and ``--max-memory``.
-    An unreadable file is its AVA100 diagnostic, not an exception.
-    """
-    from avalint.api import resolve
-    from avalint.workspace.discovery import iter_sources
-
-    sources = list(iter_sources([os.fspath(path) for path in paths]))
-    tasks = []
-    for source in sources:
-        resolved = resolve(path=source.path if source.member is None else None, name=source.display,
-                           select=select, ignore=ignore, extend_select=extend_select, severity=severity,
-                           config=config, options=options)
-        tasks.append((source, resolved.settings, False, None))
-    reports: list[Any] = [None] * len(tasks)
-    check_batches(client, batches_of(tasks, client), Limits(timeout, max_memory), reports.__setitem__)
-    return [FileResult(r.file, r.diagnostics, r.status, r.status_detail) for r in reports]
 
 
 def batches_of(tasks: list, client: Client) -> list[list]:
@@ -210,8 +176,6 @@ def _results(future: Any, batch: list, distributed: Any, alone: Callable[[list],
 
 def _check_batch(batch: list, limits: Limits) -> list:
     """On a Dask worker: ``(number, report)`` for every task of ``batch``, checked in this thread's child."""
-    from avalint.cli.check import check_source
-
     supervisor = getattr(_worker, "supervisor", None)
     if supervisor is None or supervisor.limits != limits:
         if supervisor is not None:
