@@ -8,11 +8,12 @@ does, 2 when avalint could not do its job.
 
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import sys
 from collections.abc import Iterable, Iterator
-from itertools import islice
+from dataclasses import dataclass
 from typing import Any
 
 import click
@@ -20,6 +21,7 @@ import click
 from avalint.cli.baseline_options import baseline_options, open_baseline, settle
 from avalint.cli.common import (
     EXIT_FAILURE,
+    CommonOptions,
     Failure,
     baseline_scopes,
     default_paths,
@@ -33,13 +35,63 @@ from avalint.cli.common import (
     worker_count,
 )
 from avalint.cli.describe import PROVENANCE_FORMATS, describe, now
-from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
+from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS, baseline_note, render
 from avalint.workspace.discovery import is_archive
 from avalint.workspace.pipeline import SchedulerError, check_sources
 
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
+
+
+@dataclass(frozen=True)
+class Output:
+    """How the report is written: the same options whether files were fixed first or not."""
+
+    format: str | None  # --output-format (else the configuration's, else text)
+    file: str | None  # -o
+    statistics: bool
+    exit_zero: bool
+    html_thumbnails: int | None
+    show_fixes: bool
+
+
+@dataclass(frozen=True)
+class Checking:
+    """How the files are checked: the cache, the limits, where."""
+
+    no_cache: bool
+    cache_dir: str | None
+    scheduler: str | None
+    timeout: float | None
+    max_memory: int | None
+
+
+@dataclass(frozen=True)
+class Fixing:
+    """``--fix`` (fix, then report what remains), ``--fix-only`` (fix, report nothing of what remains)."""
+
+    fix: bool = False
+    only: bool = False
+    exit_non_zero_on_fix: bool = False
+
+    @property
+    def wanted(self) -> bool:
+        return self.fix or self.only
+
+
+@dataclass(frozen=True)
+class Request:
+    """One ``avalint check`` as given: what a run (and every run of ``--watch``) does."""
+
+    paths: tuple[str, ...]
+    output: Output
+    checking: Checking
+    fixing: Fixing
+    show_files: bool
+    show_settings: bool
+    baseline: Any  # avalint.reporting.baseline.Choice
+    common: CommonOptions
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
@@ -59,12 +111,15 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
               help="The html format draws the first N files with findings [default: html-thumbnails, else 200].")
 @click.option("--fix", "fix", is_flag=True, help="Apply the fixes (as `avalint fix`), then report what remains.")
 @click.option("--fix-only", "fix_only", is_flag=True, help="Apply the fixes and report nothing of what remains.")
+@click.option("--exit-non-zero-on-fix", "exit_non_zero_on_fix", is_flag=True,
+              help="With --fix or --fix-only: exit 1 when a file was fixed, even if nothing remains.")
 @click.option("--show-fixes", "show_fixes", is_flag=True, help="List, per file, what `avalint fix` repairs.")
 @click.option("--show-files", "show_files", is_flag=True, help="List the files the run would check, and stop.")
 @click.option("--show-settings", "show_settings", is_flag=True,
               help="Show the settings in force for the first file, and where each came from, and stop.")
 @click.option("--watch", "watch", is_flag=True,
               help="Check again whenever a named file or directory, or the configuration, changes (Ctrl-C stops).")
+@click.option("--no-clear", "no_clear", is_flag=True, help="With --watch: keep the screen between runs.")
 @click.option("--scheduler", "scheduler", metavar="ADDRESS",
               help="Check on the Dask cluster at ADDRESS (local: a LocalCluster of -j workers); needs avalint[dask].")
 @baseline_options(writing=True)
@@ -72,94 +127,139 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
 @shared_options
 @jobs_option
 def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails,
-          fix, fix_only, show_fixes, show_files, show_settings, watch, scheduler, timeout, max_memory, baseline,
-          common):
+          fix, fix_only, exit_non_zero_on_fix, show_fixes, show_files, show_settings, watch, no_clear, scheduler,
+          timeout, max_memory, baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
-    given_format = output_format
-
-    def once() -> int:
-        started = now()
-        run = resolve(common)
-        output_format = given_format or run.config.output_format or "text"
-        if show_files or show_settings:
-            from avalint.cli.settings import show
-
-            return show(run, default_paths(paths, common), cache_dir, show_settings, given_format)
-        if fix or fix_only:
-            from avalint.cli.fix import _fix
-
-            if baseline.write or baseline.prune:
-                raise Failure("--fix changes the files; write or prune the baseline in a run of its own")
-            return _fix(default_paths(paths, common), False, False, None, False, False, common,
-                        baseline=baseline, fix_only=fix_only, as_json=output_format == "json")
-        if statistics and output_format not in STATISTICS_FORMATS:
-            raise Failure(
-                f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
-                f"--output-format {output_format} carries the findings themselves: use one or the other"
-            )
-        accepted = open_baseline(run, baseline)
-        chosen = default_paths(paths, common)
-        found = run.iter_sources(chosen, cache_dir)
-        # A URL's files and an archive's members are checked as their listing finds them, and the files
-        # of a run on a cluster found while it starts; the others are all known first.
-        streamed = scheduler is not None or any("://" in path or is_archive(path) for path in chosen)
-        sources = [] if streamed else list(found)
-        stdout = sys.stdout
-        to_terminal = output in (None, "-") and _isatty(stdout)
-        show_progress = (
-            common.quiet == 0
-            and _isatty(sys.stderr)
-            and (output_format not in MACHINE_FORMATS or not to_terminal)
-        )
-        reports = check_sources(
-            run,
-            _kept(found, sources) if streamed else sources,
-            jobs=worker_count(common.jobs),
-            excerpts=output_format in ("text", "html") and not statistics,
-            hashed=output_format in (*PROVENANCE_FORMATS, "html"),
-            progress=show_progress,
-            cache=None if no_cache else _cache(run, cache_dir),
-            limits=_limits(run, timeout, max_memory),
-            scheduler=scheduler,
-        )
-        if not sources and common.quiet == 0:
-            click.echo("avalint: warning: no .ava files found under the given paths", err=True)
-        not_checked = _report_statuses(reports, common.verbose)
-        outcome = settle(run, baseline, accepted, sources, reports, baseline_scopes(chosen, common))
-        if outcome.written:
-            return 0
-        if output_format == "html":
-            limit = html_thumbnails if html_thumbnails is not None else run.config.html_thumbnails
-            _attach_thumbnails(run, sources, reports, HTML_THUMBNAILS if limit is None else limit)
-        report = build_report(run, reports, output_format, output, statistics, to_terminal)
-        report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
-        report.show_accepted = baseline.show_accepted
-        if output_format in PROVENANCE_FORMATS:
-            describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
-                     summaries=output_format == "report")
-        from avalint.reporting.reporters import baseline_note, render
-
-        text = render(output_format, report)
-        if output in (None, "-"):
-            if common.quiet < 2:
-                echo(text, nl=False)
-        else:
-            with open_output(output) as stream:
-                stream.write(text)
-        if show_fixes:
-            _show_fixes(report)
-        if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
-            click.echo(f"avalint: {baseline_note(report)}", err=True)
-        return EXIT_FAILURE if not_checked else run.exit_status(report.new_diagnostics, exit_zero)
-
+    request = Request(
+        paths=paths,
+        output=Output(output_format, output, statistics, exit_zero, html_thumbnails, show_fixes),
+        checking=Checking(no_cache, cache_dir, scheduler, timeout, max_memory),
+        fixing=Fixing(fix, fix_only, exit_non_zero_on_fix),
+        show_files=show_files, show_settings=show_settings, baseline=baseline, common=common,
+    )
     with reporting_errors(common.verbose):
+        if exit_non_zero_on_fix and not (fix or fix_only):
+            raise Failure("--exit-non-zero-on-fix goes with --fix or --fix-only")
         if watch:
             from avalint.cli.watching import watch_and_check
 
-            status = watch_and_check(once, paths or (".",), common)
+            status = watch_and_check(functools.partial(run_once, request), paths or (".",), common,
+                                     clear=not no_clear)
         else:
-            status = once()
+            status = run_once(request)
     raise click.exceptions.Exit(status)
+
+
+def run_once(request: Request) -> int:
+    """One run: plan (the settings, the files), fix first when asked, run the checks, write the report;
+    the exit status."""
+    started = now()
+    run = resolve(request.common)
+    output_format = request.output.format or run.config.output_format or "text"
+    chosen = default_paths(request.paths, request.common)
+    if request.show_files or request.show_settings:
+        from avalint.cli.settings import show
+
+        return show(run, chosen, request.checking.cache_dir, request.show_settings, request.output.format)
+    _refuse(request, output_format)
+    fixed = None
+    if request.fixing.wanted:
+        from avalint.cli.fix import FixFlags, fix_before_check, fix_files
+
+        if "-" in chosen:  # a filter: the fixed bytes go to standard output, what remains to standard error
+            flags = FixFlags(exit_non_zero_on_fix=request.fixing.exit_non_zero_on_fix)
+            return fix_files(run, chosen, flags, request.baseline, fix_only=request.fixing.only)
+        fixed = fix_before_check(run, chosen)
+        if request.fixing.only:
+            return fixed.status(request.fixing.exit_non_zero_on_fix, remaining_status=0)
+    status = _check_and_report(run, request, output_format, chosen, started)
+    return status if fixed is None else fixed.status(request.fixing.exit_non_zero_on_fix, remaining_status=status)
+
+
+def _refuse(request: Request, output_format: str) -> None:
+    """``Failure`` for options that ask for opposite things."""
+    if request.fixing.wanted and (request.baseline.write or request.baseline.prune):
+        raise Failure("--fix changes the files; write or prune the baseline in a run of its own")
+    if request.output.statistics and output_format not in STATISTICS_FORMATS:
+        raise Failure(
+            f"--statistics shows counts instead of findings, in {', '.join(STATISTICS_FORMATS)} output; "
+            f"--output-format {output_format} carries the findings themselves: use one or the other"
+        )
+
+
+def _check_and_report(run, request: Request, output_format: str, chosen: tuple[str, ...], started) -> int:
+    common, output = request.common, request.output
+    accepted = open_baseline(run, request.baseline)
+    sources, reports = _checked(run, request, output_format, chosen)
+    if not sources and common.quiet == 0:
+        click.echo("avalint: warning: no .ava files found under the given paths", err=True)
+    not_checked = _report_statuses(reports, common.verbose)
+    outcome = settle(run, request.baseline, accepted, sources, reports, baseline_scopes(chosen, common))
+    if outcome.written:
+        return 0
+    if output_format == "html":
+        limit = output.html_thumbnails if output.html_thumbnails is not None else run.config.html_thumbnails
+        _attach_thumbnails(run, sources, reports, HTML_THUMBNAILS if limit is None else limit)
+    to_terminal = output.file in (None, "-") and _isatty(sys.stdout)
+    report = build_report(run, reports, output_format, output.file, output.statistics, to_terminal)
+    report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
+    report.show_accepted = request.baseline.show_accepted
+    if output_format in PROVENANCE_FORMATS:
+        describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
+                 summaries=output_format == "report")
+    _write_report(render(output_format, report), output.file, common.quiet)
+    if output.show_fixes:
+        _show_fixes(report)
+    if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
+        click.echo(f"avalint: {baseline_note(report)}", err=True)
+    return EXIT_FAILURE if not_checked else run.exit_status(report.new_diagnostics, output.exit_zero)
+
+
+def _checked(run, request: Request, output_format: str, chosen: tuple[str, ...]) -> tuple[list, list]:
+    """The sources and their reports, checked as the options say."""
+    checking, statistics = request.checking, request.output.statistics
+    found = run.iter_sources(chosen, checking.cache_dir)
+    # A URL's files and an archive's members are checked as their listing finds them, and the files
+    # of a run on a cluster found while it starts; the others are all known first.
+    streamed = checking.scheduler is not None or any("://" in path or is_archive(path) for path in chosen)
+    sources: list = [] if streamed else list(found)
+    to_terminal = request.output.file in (None, "-") and _isatty(sys.stdout)
+    show_progress = (
+        request.common.quiet == 0
+        and _isatty(sys.stderr)
+        and (output_format not in MACHINE_FORMATS or not to_terminal)
+    )
+    try:
+        reports = check_sources(
+            run,
+            _kept(found, sources) if streamed else sources,
+            jobs=worker_count(request.common.jobs),
+            excerpts=output_format in ("text", "html") and not statistics,
+            hashed=output_format in (*PROVENANCE_FORMATS, "html"),
+            progress=show_progress,
+            cache=None if checking.no_cache else _cache(run, checking.cache_dir),
+            limits=_limits(run, checking.timeout, checking.max_memory),
+            scheduler=checking.scheduler,
+        )
+    except SchedulerError as error:
+        raise Failure(str(error)) from None
+    return sources, reports
+
+
+def _kept(sources: Iterable, into: list) -> Iterator:
+    """``sources`` as they come, each also appended to ``into``."""
+    for source in sources:
+        into.append(source)
+        yield source
+
+
+def _write_report(text: str, output: str | None, quiet: int) -> None:
+    if output in (None, "-"):
+        if quiet < 2:
+            echo(text, nl=False)
+    else:
+        with open_output(output) as stream:
+            stream.write(text)
 
 
 def _show_fixes(report) -> None:

@@ -16,6 +16,7 @@ import sys
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import click
@@ -86,36 +87,80 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
             raise Failure(
                 "--in-place writes the salvaged file over its input; it does nothing with -o, --diff or --check"
             )
-        status = _fix(
-            default_paths(paths, common), diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage,
-            in_place, baseline, as_json=output_format == "json",
-        )
+        flags = FixFlags(diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place,
+                         as_json=output_format == "json")
+        status = fix_files(resolve(common), default_paths(paths, common), flags, baseline)
     sys.exit(status)
 
 
-def _fix(
-    paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False, in_place=False,
-    baseline=None, fix_only=False, as_json=False,
-) -> int:
-    """Fix the files; ``fix_only`` (``check --fix-only``) reports nothing of what remains, and exits 0;
-    ``as_json`` (``--output-format json``) reports per file on standard output."""
-    _refuse_options(output, diff, check_only, backup, salvage, in_place)
-    run = resolve(common)
+@dataclass(frozen=True)
+class FixFlags:
+    """What ``fix`` does with each file beside the shared options (all off: fix in place, as ``check --fix``)."""
+
+    diff: bool = False
+    check_only: bool = False
+    output: str | None = None
+    backup: bool = False
+    exit_non_zero_on_fix: bool = False
+    salvage: bool = False
+    in_place: bool = False
+    as_json: bool = False
+
+
+def fix_files(run, paths, flags: FixFlags, baseline=None, fix_only: bool = False) -> int:
+    """Fix the files and report what remains as ``fix`` does; ``fix_only`` (``check --fix-only``) reports
+    nothing of what remains, and exits 0 but for ``--exit-non-zero-on-fix``."""
+    _refuse_options(flags)
     if baseline is None:
         from avalint.reporting.baseline import Choice
 
         baseline = Choice()
     accepted = open_baseline(run, baseline)
+    fixing = _fixed_all(run, paths, flags)
+    return fixing.finish(baseline, accepted, fix_only, flags.exit_non_zero_on_fix)
+
+
+def fix_before_check(run, paths) -> FixedFiles:
+    """``check --fix``: fix the files in place, saying which were fixed (on standard error); check then
+    reports what remains in the format asked for."""
+    fixing = _fixed_all(run, paths, FixFlags())
+    if run.common.quiet == 0 and fixing.fixed_total:
+        click.echo(f"{plural(fixing.fixed_total, 'finding')} fixed in {plural(fixing.changed_files, 'file')}.",
+                   err=True)
+    return FixedFiles(fixing.changed_files, fixing.fixed_total, fixing.failed)
+
+
+@dataclass(frozen=True)
+class FixedFiles:
+    """What ``check --fix`` fixed: files, findings (as ``check`` counts them), failures."""
+
+    files: int
+    findings: int
+    failed: int
+
+    def status(self, exit_non_zero_on_fix: bool, remaining_status: int) -> int:
+        """The run's exit status, ``remaining_status`` being that of what remains."""
+        if self.failed:
+            return EXIT_FAILURE
+        if exit_non_zero_on_fix and self.files:
+            return max(remaining_status, EXIT_FINDINGS)
+        return remaining_status
+
+
+def _fixed_all(run, paths, flags: FixFlags) -> _Fixing:
+    """Every file fixed (in parallel with ``-j``), its outcome in the returned ``_Fixing``."""
     sources = run.sources(paths)
-    _refuse_sources(sources, output, backup)
-    fixing = _Fixing(run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json)
+    _refuse_sources(sources, flags.output, flags.backup)
+    fixing = _Fixing(run, paths, sources, flags)
     for source in sources:
         fixing.fix(source)
-    return fixing.finish(baseline, accepted, fix_only, exit_non_zero_on_fix)
+    return fixing
 
 
-def _refuse_options(output, diff: bool, check_only: bool, backup: bool, salvage: bool, in_place: bool) -> None:
+def _refuse_options(flags: FixFlags) -> None:
     """``Failure`` for options that ask for opposite things."""
+    output, diff, check_only, backup = flags.output, flags.diff, flags.check_only, flags.backup
+    salvage, in_place = flags.salvage, flags.in_place
     if output is not None and (diff or check_only):
         raise Failure(
             f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other"
@@ -145,10 +190,11 @@ def _refuse_sources(sources, output, backup: bool) -> None:
 class _Fixing:
     """One ``fix`` run over its files: each fixed and written (or shown), then the totals and the status."""
 
-    def __init__(self, run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json) -> None:
+    def __init__(self, run, paths, sources, flags: FixFlags) -> None:
         self.run, self.paths = run, paths
-        self.diff, self.check_only, self.output, self.backup = diff, check_only, output, backup
-        self.salvage, self.in_place, self.as_json = salvage, in_place, as_json
+        diff, check_only, output, as_json = flags.diff, flags.check_only, flags.output, flags.as_json
+        self.diff, self.check_only, self.output, self.backup = diff, check_only, output, flags.backup
+        self.salvage, self.in_place, self.as_json = flags.salvage, flags.in_place, as_json
         excluded_stdin = "-" in paths and not any(source.is_stdin for source in sources)  # --force-exclude
         writes_data = not (diff or check_only) and (
             output == "-" or (output is None and (excluded_stdin or any(source.is_stdin for source in sources)))
@@ -350,6 +396,8 @@ class _Fixing:
             _print_totals(
                 remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, outcome.accepted
             )
+            if not (self.fixed_total or remaining or self.unsafe_total or self.salvaged or self.failed):
+                click.echo(f"nothing to fix in {plural(len(self.left), 'file')}.", err=True)
             if self.salvaged:
                 verb = "would be salvaged" if self.dry else "salvaged"
                 click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
@@ -573,9 +621,13 @@ def _pass_through(data: bytes | None, stream) -> None:
 
 
 def _summary(result) -> str:
+    """``N findings (CODE rule xK, ...); A -> B bytes``: the findings fixed, counted as ``check`` counts them."""
     counts: Counter[tuple[str, str]] = Counter()
-    for applied in result.applied:
-        counts[(applied.code, applied.rule)] += applied.count
+    if result.counts is None:
+        for applied in result.applied:
+            counts[(applied.code, applied.rule)] += applied.count
+    else:
+        counts.update({(code, rule): count for code, rule, count in result.counts})
     parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]
     return f"{plural(result.fixed, 'finding')} ({', '.join(parts)}); {result.size_before} -> {result.size_after} bytes"
 

@@ -364,9 +364,26 @@ def fix_bytes(
 
 
 def _fixable_counts(found, job: _Fixing, unsafe: bool) -> dict[str, tuple[int, int]]:
-    """Per code that ``check`` offers a fix for in the original: (its fixable findings, all its findings)."""
-    return {code: (len(problems), len(found[code]))
-            for code, problems in _fixable(found, job.settings, job.catalog, unsafe).items()}
+    """Per code, in the original: (the findings ``check`` offers a fix for in this run, all its findings).
+    ``check`` offers a fix where ``engine`` attaches one: a fixable finding of a selected rule with a fix
+    that ``unfixable`` leaves alone, safe when a selected safe fix repairs it too (``repaired_by``)."""
+    counts = {}
+    for code, problems in found.items():
+        rule = job.catalog[code].rule
+        if code not in job.settings.selected or code in job.settings.unfixable or rule.fix_applicability is None:
+            continue
+        offered = sum(1 for problem in problems if problem.fixable and (unsafe or _safe(problem, rule, job)))
+        if offered:
+            counts[code] = (offered, len(problems))
+    return counts
+
+
+def _safe(problem: Problem, rule, job: _Fixing) -> bool:
+    """Whether ``check`` offers the finding's fix as safe (its own, or a selected safe fix that repairs it)."""
+    if rule.fix_applicability is Applicability.SAFE:
+        return True
+    by = problem.data.get("repaired_by")
+    return by in job.settings.selected and job.catalog[by].rule.fix_applicability is Applicability.SAFE
 
 
 def _fixed_counts(before: dict[str, tuple[int, int]], job: _Fixing) -> tuple[tuple[str, str, int], ...]:

@@ -278,7 +278,7 @@ def test_progress_bar_goes_to_a_terminal_stderr_never_into_machine_output(projec
     import subprocess
     import sys
 
-    from avalint.cli.check import PROGRESS_FILES
+    from avalint.workspace.pipeline import PROGRESS_FILES
 
     for index in range(PROGRESS_FILES):
         write(project / "many" / f"m{index:03}.ava", clean_bytes(1, 1))

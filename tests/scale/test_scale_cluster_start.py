@@ -22,7 +22,7 @@ class _Client:
 
 
 def _check_here(client, batches, limits, on_report):
-    from avalint.cli.check import check_source
+    from avalint.workspace.checking import check_source
     from avalint.workspace.isolation import guarded
 
     for batch in batches:

@@ -19,6 +19,7 @@ from cli_helpers import ONLY, clean_bytes, end_id_bytes, write
 from scale_helpers import files_of, run_avalint, session
 
 import avalint
+from avalint import api
 from avalint.core import reading
 from avalint.workspace import distributed, isolation, sources
 
@@ -140,7 +141,7 @@ def test_a_file_that_kills_its_dask_worker_is_crashed_alone_and_the_rest_of_its_
         killer = threading.Thread(target=_kill_the_worker_of, args=(client, wanted, done, kills), daemon=True)
         killer.start()
         try:
-            results = distributed.check(["."], client, select=["AVA105"])
+            results = api.check_on_cluster(["."], client, select=["AVA105"])
         finally:
             done.set()
             killer.join(timeout=60)
@@ -155,7 +156,7 @@ def test_a_file_that_kills_its_dask_worker_is_crashed_alone_and_the_rest_of_its_
 def test_the_api_checks_on_the_cluster_as_avalint_check_does(project, cluster):
     names = many(project, 30)
     with distributed_package.Client(cluster, set_as_default=False) as client:
-        results = distributed.check([project], client, select=["AVA105"])
+        results = api.check_on_cluster([project], client, select=["AVA105"])
     expected = {os.path.join(project, name): avalint.check(project / name, select=["AVA105"])
                 for name in sorted(names)}
     assert [result.file for result in results] == list(expected)
@@ -176,7 +177,7 @@ def test_many_small_files_go_to_the_cluster_as_a_few_large_batches_per_worker(pr
             return submit(function, batch, *args, **kwargs)
 
         monkeypatch.setattr(client, "submit", counted)
-        results = distributed.check([project], client, select=["AVA105"])
+        results = api.check_on_cluster([project], client, select=["AVA105"])
         threads = sum(client.nthreads().values())
     assert len(results) == len(names) and all(result.status is None for result in results)
     assert len(submitted) <= distributed.BATCHES_PER_THREAD * threads  # not a task per few dozen files
@@ -186,7 +187,7 @@ def test_many_small_files_go_to_the_cluster_as_a_few_large_batches_per_worker(pr
 def test_the_api_reports_a_crash_as_a_status(project, cluster):
     write(project / "crashes.ava", end_id_bytes())
     with distributed_package.Client(cluster, set_as_default=False) as client:
-        [result] = distributed.check(["crashes.ava"], client)  # named as the hook names it
+        [result] = api.check_on_cluster(["crashes.ava"], client)  # named as the hook names it
     assert (result.status, result.diagnostics) == ("crashed", [])
 
 

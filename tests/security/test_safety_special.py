@@ -53,7 +53,7 @@ def test_a_link_in_the_tree_to_a_fifo_in_the_tree_is_ava100(project):
 
 SWAP = """
 import os, sys
-from avalint.cli.check import check_sources
+from avalint.workspace.pipeline import check_sources
 from avalint.cli.common import CommonOptions, resolve
 
 run = resolve(CommonOptions(isolated=True, select=("AVA100", "AVA105")))
@@ -89,7 +89,7 @@ def test_a_fifo_swapped_in_after_discovery_is_ava100_and_does_not_hang(project, 
 
 ARCHIVE_SWAP = """
 import io, os, sys, tarfile, zipfile
-from avalint.cli.check import check_sources
+from avalint.workspace.pipeline import check_sources
 from avalint.cli.common import CommonOptions, resolve
 
 def swap(path):
