@@ -10,6 +10,8 @@ held back, goes to standard error.
 from __future__ import annotations
 
 import contextlib
+import copy
+import io
 import json
 import os
 import sys
@@ -29,12 +31,15 @@ from avalint.cli.common import (
     baseline_scopes,
     default_paths,
     echo,
+    jobs_option,
     reporting_errors,
     resolve,
     shared_options,
+    worker_count,
 )
 from avalint.core.wording import plural
 from avalint.reporting.reporters import printable
+from avalint.workspace.pipeline import each_in_workers
 
 if TYPE_CHECKING:
     from avalint.analysis.engine import Contents
@@ -70,6 +75,7 @@ if TYPE_CHECKING:
 @click.option("--output-format", "output_format", type=click.Choice(["concise", "json"]), default="concise",
               show_default=True, help="json: one object on standard output, what was fixed and what remains per file.")
 @baseline_options(writing=False)
+@jobs_option
 def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, output_format, baseline,
         common) -> None:
     """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
@@ -148,13 +154,43 @@ class FixedFiles:
 
 
 def _fixed_all(run, paths, flags: FixFlags) -> _Fixing:
-    """Every file fixed (in parallel with ``-j``), its outcome in the returned ``_Fixing``."""
+    """Every file fixed, its outcome in the returned ``_Fixing``: with ``-j N``, N at a time in worker
+    processes (what each prints is printed in the files' order), unless a file's bytes go to standard
+    output (standard input, ``-o``)."""
     sources = run.sources(paths)
     _refuse_sources(sources, flags.output, flags.backup)
     fixing = _Fixing(run, paths, sources, flags)
-    for source in sources:
-        fixing.fix(source)
+    jobs = worker_count(run.common.jobs)
+    if jobs > 1 and len(sources) > 1 and flags.output is None and not any(s.is_stdin for s in sources):
+        fixing.fix_in_workers(sources, jobs)
+    else:
+        for source in sources:
+            fixing.fix(source)
     return fixing
+
+
+_running: _Fixing | None = None  # the run a forked fix worker inherits (``_Fixing.fix_in_workers``)
+
+
+def _fix_in_worker(source) -> _Fixed:
+    """In a worker process: one file fixed as the run would, what it printed captured."""
+    assert _running is not None  # set before the workers are forked
+    fixing = _running.fresh()
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        fixing.fix(source)
+    return _Fixed(fixing.left, fixing.applied, fixing.counters(), out.getvalue(), err.getvalue())
+
+
+@dataclass(frozen=True)
+class _Fixed:
+    """What fixing one file in a worker did: ``_Fixing``'s records of it and what it printed."""
+
+    left: list
+    applied: dict
+    counters: tuple[int, ...]
+    out: str
+    err: str
 
 
 def _refuse_options(flags: FixFlags) -> None:
@@ -212,6 +248,46 @@ class _Fixing:
         self.tree = os.path.realpath(run.root)
         if writes_data and excluded_stdin:
             _pass_through(sys.stdin.buffer.read(), self.stdout)  # a filter passes on what it was told to leave alone
+
+    COUNTERS = ("failed", "changed_files", "fixed_total", "unsafe_total", "salvaged")
+
+    def fresh(self) -> _Fixing:
+        """The same run with nothing done yet (for one file fixed in a worker)."""
+        fresh = copy.copy(self)
+        fresh.applied, fresh.left = {}, []
+        for name in (*self.COUNTERS, "salvage_status"):
+            setattr(fresh, name, 0)
+        return fresh
+
+    def counters(self) -> tuple[int, ...]:
+        return (*(getattr(self, name) for name in self.COUNTERS), self.salvage_status)
+
+    def fix_in_workers(self, sources: list, jobs: int) -> None:
+        """Fix ``sources`` in ``jobs`` worker processes, taking in each file's outcome in their order."""
+        global _running
+        _running = self
+        try:
+            each_in_workers(_fix_in_worker, [(source,) for source in sources], jobs,
+                            lambda index, done: self._take(sources[index], done))
+        finally:
+            _running = None
+
+    def _take(self, source, done) -> None:
+        if not isinstance(done, _Fixed):  # the worker died or raised: a report with a status
+            click.echo(f"avalint: error: {printable(source.display)}: not fixed ({done.status}): "
+                       f"{done.status_detail}", err=True)
+            self.failed += 1
+            self.left.append((source, done))
+            return
+        if done.out:
+            echo(done.out, nl=False)
+        if done.err:
+            click.echo(done.err, err=True, nl=False)
+        self.left.extend(done.left)
+        self.applied.update(done.applied)
+        for name, value in zip(self.COUNTERS, done.counters, strict=False):
+            setattr(self, name, getattr(self, name) + value)
+        self.salvage_status = max(self.salvage_status, done.counters[-1])
 
     @property
     def dry(self) -> bool:

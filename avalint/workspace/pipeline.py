@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import sys
 import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from itertools import islice
 from typing import Any
 
@@ -63,6 +63,27 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
                 results[index] = guarded(check_source, *task)
                 bar.advance()
     return [results[index] for index in range(len(results))]
+
+
+def each_in_workers(function: Callable, arguments: list[tuple], jobs: int,
+                    on_result: Callable[[int, Any], None]) -> None:
+    """``function(*arguments[i])`` for every ``i`` in ``jobs`` watched worker processes, forked (they hold
+    what this process holds, its settings included), and ``on_result(i, result)`` in the order of
+    ``arguments``, each as soon as those before it are in. One that raises, or kills its worker, is the
+    ``isolation.not_checked`` report of ``arguments[i][0]`` (its source)."""
+    done: dict[int, Any] = {}
+    following = 0
+
+    def report(index: int, result: Any) -> None:
+        nonlocal following
+        done[index] = result
+        while following in done:
+            on_result(following, done.pop(following))
+            following += 1
+
+    rules()  # loaded once here: every worker forked starts with them
+    batches = _batched(enumerate(arguments), _batch_size(len(arguments), jobs))
+    Supervisor(function, jobs, Limits(), start_method="fork").run(batches, report)
 
 
 def _tasks(run, sources: Iterable, results: dict, wanted: tuple) -> Iterator[tuple[int, tuple]]:

@@ -373,3 +373,23 @@ def test_diff_of_a_padded_texture_says_what_was_padded(here):
     texture = [line for line in out if line.startswith("  /patches/0/texture: ")]
     assert len(texture) == 1 and "padded with zeros" in texture[0], out
     assert ", pixels unchanged" not in texture[0]
+
+
+def test_fix_runs_files_in_parallel_with_jobs(here):
+    """``fix -j 2 DIR`` fixes every file, in worker processes, and says so in the files' order."""
+    for name in ("a.ava", "b.ava", "c.ava"):
+        (here / name).write_bytes(end_id())
+    (here / "d.ava").write_bytes(CLEAN)
+    result = run_fix("--isolated", "-j", "2", ".")
+    assert result.exit_code == 0, result.output
+    assert all(codes((here / name).read_bytes()) == codes(CLEAN) for name in ("a.ava", "b.ava", "c.ava"))
+    fixed = [line.split(":")[0] for line in result.stderr.splitlines() if line.startswith("Fixed ")]
+    assert fixed == ["Fixed a.ava", "Fixed b.ava", "Fixed c.ava"], result.stderr
+    assert "3 findings fixed in 3 files" in result.stderr
+
+
+def test_fix_in_parallel_reports_what_one_file_at_a_time_reports(here):
+    for name in ("a.ava", "b.ava"):
+        (here / name).write_bytes(trailing())
+    dry = ("--isolated", "--unsafe-fixes", "--check", ".")
+    assert run_fix(*dry, "-j", "2").stderr == run_fix(*dry).stderr
