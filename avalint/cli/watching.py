@@ -22,19 +22,24 @@ from avalint.workspace.config import CONFIG_NAMES, ConfigError, ConfigFinder, lo
 from avalint.workspace.discovery import SUFFIX
 
 
-def watch_and_check(once: Callable[[], int], paths: Iterable[str], common: CommonOptions) -> int:
-    """Run ``once`` now and after every relevant change until interrupted; the last run's status."""
+def watch_and_check(once: Callable[[], int], paths: Iterable[str], common: CommonOptions, clear: bool = True) -> int:
+    """Run ``once`` now and after every relevant change until interrupted; the last run's status. With
+    ``clear`` (unless ``--no-clear``), a terminal's screen is cleared before each run, as ruff does."""
     try:
         import watchfiles
     except ImportError:
         raise Failure("--watch needs the watchfiles package: pip install 'avalint[watch]'") from None
     targets = _targets(paths, common)
+    if clear:
+        click.clear()  # nothing unless standard output is a terminal
     status = _attempt(once)
     _say(common, "watching for changes (Ctrl-C stops)")
     try:
         relevant = _relevant_to(targets)
         for changes in watchfiles.watch(*targets, watch_filter=relevant, raise_interrupt=True):
             names = sorted({os.path.relpath(path) for _, path in changes})
+            if clear:
+                click.clear()
             _say(common, f"[{time.strftime('%H:%M:%S')}] changed: {', '.join(names)}; checking again")
             status = _attempt(once)
             _say(common, "watching for changes (Ctrl-C stops)")
