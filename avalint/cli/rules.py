@@ -43,35 +43,69 @@ def _table(rows: list[dict]) -> str:
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})
-@click.argument("code")
+@click.argument("code", required=False)
+@click.option("--all", "every", is_flag=True, help="Show the documentation of every rule.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print the rule (with --all: every rule) as JSON: its data and its documentation.")
 @click.option("-v", "--verbose", is_flag=True, help="Tracebacks on internal errors.")
-def rule(code: str, verbose: bool) -> None:
+def rule(code: str | None, every: bool, as_json: bool, verbose: bool) -> None:
     """Show the documentation of one rule, by code (AVA301) or name (rle-overrun); a prefix (AVA3) lists its rules."""
     with reporting_errors(verbose):
-        from avalint.analysis.registry import by_name
         from avalint.analysis.registry import rules as registry
 
-        catalog = registry()
-        wanted = code.strip().upper()
-        entry = catalog.get(wanted) or by_name().get(code.strip().lower())
-        family = [row for row in rule_rows() if row["code"].startswith(wanted)] if wanted.startswith("AVA") else []
-        if entry is None and family:
-            # A prefix, as --select takes it (AVA3): the rules it names.
-            echo(_table(family))
+        if every == (code is not None):
+            raise click.UsageError("name one rule (CODE) or --all, not both" if every else "name a rule, or --all")
+        entries = list(registry().values()) if every else _named(code or "", as_json)
+        if entries is None:
             return
-        if entry is None:
-            import difflib
+        if as_json:
+            documents = [_document(entry) for entry in entries]
+            echo(json.dumps(documents if every else documents[0], indent=2, ensure_ascii=False))
+            return
+        echo("\n\n".join(_documentation(entry) for entry in entries))
 
-            close = difflib.get_close_matches(code, [*catalog, *by_name()], n=1)
-            hint = f" (did you mean {close[0]}?)" if close else ""
-            raise Failure(f"unknown rule {code!r}{hint}; `avalint rules` lists them all")
-        header = f"{entry.rule.code} {entry.rule.name}"
-        doc = entry.doc
-        # The docstring starts with "CODE name"; print it once, then the facts, then the sections.
-        body = doc.split("\n", 1)[1].lstrip("\n") if doc.startswith(header) else doc
-        facts = [
-            f"severity: {entry.rule.severity.value}",
-            f"fix: {entry.rule.fix_applicability.value if entry.rule.fix_applicability else 'none'}",
-            f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
-        ]
-        echo(f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{body}")
+
+def _named(code: str, as_json: bool) -> list | None:
+    """The one rule ``code`` names (by code or name); None once a prefix's rules are listed."""
+    from avalint.analysis.registry import by_name
+    from avalint.analysis.registry import rules as registry
+
+    catalog = registry()
+    wanted = code.strip().upper()
+    entry = catalog.get(wanted) or by_name().get(code.strip().lower())
+    family = [row for row in rule_rows() if row["code"].startswith(wanted)] if wanted.startswith("AVA") else []
+    if entry is None and family:
+        # A prefix, as --select takes it (AVA3): the rules it names.
+        echo(json.dumps(family, indent=2) if as_json else _table(family))
+        return None
+    if entry is None:
+        import difflib
+
+        close = difflib.get_close_matches(code, [*catalog, *by_name()], n=1)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        raise Failure(f"unknown rule {code!r}{hint}; `avalint rules` lists them all")
+    return [entry]
+
+
+def _document(entry) -> dict:
+    """``rule --json``: the rule's row of ``rules --json`` and its documentation."""
+    from avalint.reporting.reporters import RuleInfo
+
+    return {**RuleInfo.of(entry).to_dict(), "documentation": _body(entry)}
+
+
+def _body(entry) -> str:
+    """The docstring without its first line ("CODE name"), which the header says."""
+    header = f"{entry.rule.code} {entry.rule.name}"
+    doc = entry.doc
+    return doc.split("\n", 1)[1].lstrip("\n") if doc.startswith(header) else doc
+
+
+def _documentation(entry) -> str:
+    header = f"{entry.rule.code} {entry.rule.name}"
+    facts = [
+        f"severity: {entry.rule.severity.value}",
+        f"fix: {entry.rule.fix_applicability.value if entry.rule.fix_applicability else 'none'}",
+        f"enabled by default: {'yes' if entry.rule.default_enabled else 'no'}",
+    ]
+    return f"{header}\n{'=' * len(header)}\n{'; '.join(facts)}\n\n{_body(entry)}"

@@ -127,3 +127,23 @@ def test_rule_prints_the_documentation_by_code_or_name(invoke):
 def test_unknown_rule_exits_2(invoke):
     result = invoke("rule", "AVA999")
     assert result.exit_code == 2 and "AVA999" in result.stderr
+
+
+def test_rule_all_documents_every_rule(invoke):
+    lines = invoke("rule", "--all").stdout.splitlines()
+    headers = [lines[i - 1].split()[0] for i in range(1, len(lines)) if lines[i].startswith("===")]
+    assert headers == list(rules())
+
+
+def test_rule_json_is_the_rules_row_and_its_documentation(invoke):
+    document = json.loads(invoke("rule", "--json", "AVA105").stdout)
+    [row] = [row for row in json.loads(invoke("rules", "--json").stdout) if row["code"] == "AVA105"]
+    assert {key: value for key, value in document.items() if key != "documentation"} == row
+    assert document["documentation"].startswith("What it checks")
+    every = json.loads(invoke("rule", "--all", "--json").stdout)
+    assert [entry["code"] for entry in every] == list(rules())
+
+
+def test_rule_wants_a_code_or_all(invoke):
+    assert invoke("rule").exit_code == 2
+    assert invoke("rule", "--all", "AVA105").exit_code == 2
