@@ -469,20 +469,22 @@ class _Fixing:
         else:
             _print_findings(remaining, run, self.findings_to_stderr)
         if common.quiet == 0:
-            _print_totals(
-                remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, outcome.accepted
-            )
-            if not (self.fixed_total or remaining or self.unsafe_total or self.salvaged or self.failed):
-                click.echo(f"nothing to fix in {plural(len(self.left), 'file')}.", err=True)
-            if self.salvaged:
-                verb = "would be salvaged" if self.dry else "salvaged"
-                click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
+            self._totals(remaining, outcome.accepted)
         if self.failed:
             return EXIT_FAILURE
         status = max(run.exit_status(remaining), self.salvage_status)  # §9: 1 when records were dropped
         if (self.changed_files or self.salvaged) and (self.dry or exit_non_zero_on_fix):
             status = EXIT_FINDINGS
         return status
+
+    def _totals(self, remaining: list, accepted: int) -> None:
+        """What was fixed, what remains, what was salvaged (on standard error)."""
+        _print_totals(remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, accepted)
+        if not (self.fixed_total or remaining or self.unsafe_total or self.salvaged or self.failed):
+            click.echo(f"nothing to fix in {plural(len(self.left), 'file')}.", err=True)
+        if self.salvaged:
+            verb = "would be salvaged" if self.dry else "salvaged"
+            click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
 
 
 def _fix_document(left, applied: dict[str, list], dry: bool) -> dict:

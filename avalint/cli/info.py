@@ -155,18 +155,8 @@ def _anomalies(model: Model) -> list[dict[str, Any]]:
 
 def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: int = MAX_BONE_LINES) -> list[str]:
     """The bone tree drawn with box characters, iteratively, within the depth and line caps."""
-    children: dict[int | None, list[int]] = {}
-    for bone in bones:
-        parent = bone["parent"]
-        if parent is not None and not 0 <= parent < len(bones):
-            parent = None
-        children.setdefault(parent, []).append(bone["index"])
-    # Descendant counts without recursion: in pre-order a parent precedes its children.
-    below = [0] * len(bones)
-    for bone in reversed(bones):
-        parent = bone["parent"]
-        if parent is not None and 0 <= parent < len(bones) and parent < bone["index"]:
-            below[parent] += below[bone["index"]] + 1
+    children = _children(bones)
+    below = _descendants(bones)
     lines: list[str] = []
     drawn = 0
     roots = children.get(None, [])
@@ -176,30 +166,58 @@ def bone_tree_lines(bones: list[dict], max_depth: int = MAX_DEPTH, max_lines: in
         if len(lines) >= max_lines:
             lines.append(f"… and {plural(len(bones) - drawn, 'more bone')} not drawn (see --json)")
             break
-        bone = bones[index]
-        branch = "└── " if last else "├── "
-        count = bone["vertices"]
-        lines.append(f"{prefix}{branch}{bone['name'] or '(no name)'}  #{index}, {plural(count, 'vertex', 'vertices')}")
+        lines.append(_bone_line(bones[index], index, prefix, last))
         drawn += 1
         kids = children.get(index, [])
         if not kids:
             continue
         inner = prefix + ("    " if last else "│   ")
         if depth + 1 >= max_depth:
-            hidden = below[index]
-            lines.append(f"{inner}└── … {plural(hidden, 'deeper bone')} not drawn (see --json)")
-            drawn += hidden
+            lines.append(f"{inner}└── … {plural(below[index], 'deeper bone')} not drawn (see --json)")
+            drawn += below[index]
             continue
         stack.extend((kid, inner, k == len(kids) - 1, depth + 1) for k, kid in reversed(list(enumerate(kids))))
     return lines
 
 
+def _children(bones: list[dict]) -> dict[int | None, list[int]]:
+    """Each bone's children by index, the roots (and bones whose parent is out of range) under None."""
+    children: dict[int | None, list[int]] = {}
+    for bone in bones:
+        parent = bone["parent"]
+        if parent is not None and not 0 <= parent < len(bones):
+            parent = None
+        children.setdefault(parent, []).append(bone["index"])
+    return children
+
+
+def _descendants(bones: list[dict]) -> list[int]:
+    """Each bone's number of descendants, without recursion: in pre-order a parent precedes its children."""
+    below = [0] * len(bones)
+    for bone in reversed(bones):
+        parent = bone["parent"]
+        if parent is not None and 0 <= parent < len(bones) and parent < bone["index"]:
+            below[parent] += below[bone["index"]] + 1
+    return below
+
+
+def _bone_line(bone: dict, index: int, prefix: str, last: bool) -> str:
+    branch = "└── " if last else "├── "
+    vertices = plural(bone["vertices"], "vertex", "vertices")
+    return f"{prefix}{branch}{bone['name'] or '(no name)'}  #{index}, {vertices}"
+
+
+BUDGET_COLUMNS = ("option", "limit", "value", "result")
+
+
 def budget_lines(rows: list[dict]) -> list[str]:
-    """The budget table, when any budget is set: option, limit, the file's value, the result."""
+    """The budget table, when any budget is set: option, limit, the file's value, the result (with where
+    the limit was set), under a line of column headers."""
     if all(row["limit"] is None for row in rows):
         return []
     width = max(len(row["option"]) for row in rows)
-    lines = ["budgets:"]
+    option, limit, value, result = BUDGET_COLUMNS
+    lines = ["budgets:", f"  {option:<{width}}  {limit:>12}  {value:>14}  {result}"]
     for row in rows:
         if row["limit"] is None:
             lines.append(f"  {row['option']:<{width}}  not set")
@@ -211,48 +229,65 @@ def budget_lines(rows: list[dict]) -> list[str]:
 
 
 def render(summary: dict) -> str:
+    """``info``'s text for one file: what ``--json`` gives, drawn."""
+    out = [*_header_lines(summary), *_box_lines(summary["bounding_box"]), *_texture_lines(summary["textures"])]
+    if summary["bones"]:
+        out.append("bones:")
+        out.extend("  " + line for line in bone_tree_lines(summary["bones"]))
+    out.extend(budget_lines(summary["budgets"]))
+    out.extend(_anomaly_lines(summary["anomalies"]))
+    return "\n".join(out) + "\n"
+
+
+def _header_lines(summary: dict) -> list[str]:
     from avalint.reporting.reporters import printable
 
     counts = summary["counts"]
     header = summary["header"]
-    out = [
+    return [
         f"{printable(summary['file'])}: {plural(summary['size'], 'byte')}, AVA version {header['version']}, "
         f"id {header['id']} ({header['id_text']})" + ("" if summary["complete"] else ", NOT fully decoded"),
         f"  vertices {counts['vertices']}, patches {counts['patches']} ({counts['textures']} textured), "
         f"bones {counts['bones']} ({plural(counts['bone_roots'], 'root')}), trailing bytes {counts['trailing_bytes']}",
     ]
-    box = summary["bounding_box"]
+
+
+def _box_lines(box: dict | None) -> list[str]:
     if box is None:
-        out.append("  bounding box: none (no finite vertex)")
-    else:
-        low = ", ".join(f"{x:g}" for x in box["min"])
-        high = ", ".join(f"{x:g}" for x in box["max"])
-        diagonal = "inf" if box["diagonal"] is None else f"{box['diagonal']:g}"
-        out.append(f"  bounding box: ({low}) to ({high}), diagonal {diagonal}")
-        if box["non_finite_vertices"]:
-            left_out = plural(box["non_finite_vertices"], "non-finite vertex", "non-finite vertices")
-            out.append(f"    ({left_out} left out)")
-    if summary["textures"]:
-        out.append("textures:")
-        for texture in summary["textures"][:MAX_TEXTURE_LINES]:
-            size = "? bytes" if texture["size"] is None else plural(texture["size"], "byte")
-            state = "" if texture["decodable"] else " (not decodable)"
-            out.append(f"  patch {texture['patch']}: {texture['width']} x {texture['height']}, {size} of RLE{state}")
-        if len(summary["textures"]) > MAX_TEXTURE_LINES:
-            out.append(f"  … and {plural(len(summary['textures']) - MAX_TEXTURE_LINES, 'more texture')}")
-    if summary["bones"]:
-        out.append("bones:")
-        out.extend("  " + line for line in bone_tree_lines(summary["bones"]))
-    out.extend(budget_lines(summary["budgets"]))
-    anomalies = summary["anomalies"]
-    if anomalies:
-        out.append(f"anomalies ({len(anomalies)}; `avalint check` explains them):")
-        for anomaly in anomalies[:MAX_ANOMALY_LINES]:
-            where = "" if anomaly["offset"] is None else f" at 0x{anomaly['offset']:x}"
-            out.append(f"  {anomaly['code']}{where} {anomaly['pointer']}: {anomaly['message']}")
-        if len(anomalies) > MAX_ANOMALY_LINES:
-            out.append(f"  … and {len(anomalies) - MAX_ANOMALY_LINES} more")
-    return "\n".join(out) + "\n"
+        return ["  bounding box: none (no finite vertex)"]
+    low = ", ".join(f"{x:g}" for x in box["min"])
+    high = ", ".join(f"{x:g}" for x in box["max"])
+    diagonal = "inf" if box["diagonal"] is None else f"{box['diagonal']:g}"
+    out = [f"  bounding box: ({low}) to ({high}), diagonal {diagonal}"]
+    if box["non_finite_vertices"]:
+        left_out = plural(box["non_finite_vertices"], "non-finite vertex", "non-finite vertices")
+        out.append(f"    ({left_out} left out)")
+    return out
+
+
+def _texture_lines(textures: list[dict]) -> list[str]:
+    if not textures:
+        return []
+    out = ["textures:"]
+    for texture in textures[:MAX_TEXTURE_LINES]:
+        size = "? bytes" if texture["size"] is None else plural(texture["size"], "byte")
+        state = "" if texture["decodable"] else " (not decodable)"
+        out.append(f"  patch {texture['patch']}: {texture['width']} x {texture['height']}, {size} of RLE{state}")
+    if len(textures) > MAX_TEXTURE_LINES:
+        out.append(f"  … and {plural(len(textures) - MAX_TEXTURE_LINES, 'more texture')}")
+    return out
+
+
+def _anomaly_lines(anomalies: list[dict]) -> list[str]:
+    if not anomalies:
+        return []
+    out = [f"anomalies ({len(anomalies)}; `avalint check` explains them):"]
+    for anomaly in anomalies[:MAX_ANOMALY_LINES]:
+        where = "" if anomaly["offset"] is None else f" at 0x{anomaly['offset']:x}"
+        out.append(f"  {anomaly['code']}{where} {anomaly['pointer']}: {anomaly['message']}")
+    if len(anomalies) > MAX_ANOMALY_LINES:
+        out.append(f"  … and {len(anomalies) - MAX_ANOMALY_LINES} more")
+    return out
 
 
 @click.command(context_settings={"help_option_names": ["-h", "--help"]})

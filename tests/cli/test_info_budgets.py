@@ -38,8 +38,9 @@ def test_set_budgets_pass_or_fail_and_name_where_they_were_set(project, invoke):
     assert budgets["max-file-size"]["result"] == "pass" and budgets["max-file-size"]["value"] == len(CUBE)
     assert budgets["max-bones"]["result"] == "not set" and budgets["max-bones"]["value"] == 0
     text = invoke("info", "cube.ava").stdout
-    lines = text[text.index("budgets:"):].splitlines()[1:8]
+    lines = text[text.index("budgets:"):].splitlines()[1:9]
     assert [line.split() for line in lines] == [
+        ["option", "limit", "value", "result"],
         ["max-vertices", "4", "8", "fail", "(avalint.toml)"],
         ["max-patches", "not", "set"],
         ["max-texture-side", "not", "set"],
