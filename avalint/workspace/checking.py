@@ -4,7 +4,8 @@ for each file (``avalint.workspace.pipeline`` runs many)."""
 
 from __future__ import annotations
 
-from avalint.analysis.engine import Contents, check_bytes, unreadable
+from avalint.analysis import engine
+from avalint.analysis.engine import Contents, unreadable
 from avalint.core.reading import read_again, read_regular, sha256_of
 from avalint.reporting.reporters import FileReport, excerpts_for
 from avalint.workspace.sources import read_member
@@ -25,7 +26,10 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     size = data.size if isinstance(data, Contents) else len(data)
     # Before the check, which takes the bytes; a cache hit's bytes are those its key was made of.
     sha256 = sha256_of(data.peek() if isinstance(data, Contents) else data) if excerpts or hashed else None
-    diagnostics = cache.check(data, settings, display) if cache is not None else check_bytes(data, settings, display)
+    # engine.check_bytes looked up at each call: a test may put another in its place.
+    diagnostics = (
+        cache.check(data, settings, display) if cache is not None else engine.check_bytes(data, settings, display)
+    )
     report = FileReport(display, path, size, diagnostics, sha256=sha256)
     if excerpts and diagnostics and sha256 is not None:
         if isinstance(data, Contents):

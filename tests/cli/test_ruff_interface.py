@@ -209,15 +209,17 @@ def test_show_settings_says_where_each_value_came_from(project, invoke):
 def test_fix_json_says_what_was_fixed_and_what_remains_per_file(project, invoke):
     write(project / "bad.ava", end_id_bytes())
     write(project / "cut.ava", cut_bytes())
-    for args in (("fix", "--output-format", "json"), ("check", "--fix", "--output-format", "json")):
-        write(project / "bad.ava", end_id_bytes())
-        result = invoke(*args, "--isolated", "bad.ava", "cut.ava")
-        document = __import__("json").loads(result.stdout)
-        assert result.exit_code == 1 and document["fixed"] == 1 and document["remaining"] == 1
-        bad, cut = document["files"]
-        assert bad["file"] == "bad.ava" and bad["written"] and bad["remaining"] == []
-        assert [(f["code"], f["count"], f["applicability"]) for f in bad["fixed"]] == [("AVA105", 1, "safe")]
-        assert cut["fixed"] == [] and [d["code"] for d in cut["remaining"]] == ["AVA104"]
+    result = invoke("fix", "--output-format", "json", "--isolated", "bad.ava", "cut.ava")
+    document = __import__("json").loads(result.stdout)
+    assert result.exit_code == 1 and document["fixed"] == 1 and document["remaining"] == 1
+    bad, cut = document["files"]
+    assert bad["file"] == "bad.ava" and bad["written"] and bad["remaining"] == []
+    assert [(f["code"], f["count"], f["applicability"]) for f in bad["fixed"]] == [("AVA105", 1, "safe")]
+    assert cut["fixed"] == [] and [d["code"] for d in cut["remaining"]] == ["AVA104"]
+    # check --fix reports what remains as check does: its array (tests/cli/test_check_fix.py).
+    write(project / "bad.ava", end_id_bytes())
+    result = invoke("check", "--fix", "--output-format", "json", "--isolated", "bad.ava", "cut.ava")
+    assert result.exit_code == 1 and [d["code"] for d in __import__("json").loads(result.stdout)] == ["AVA104"]
     write(project / "bad.ava", end_id_bytes())
     dry = invoke("fix", "--check", "--output-format", "json", "--isolated", "bad.ava")
     document = __import__("json").loads(dry.stdout)
