@@ -883,7 +883,8 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         return
     if a.has_pixels and b.has_pixels:
         changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
-        padded = a.scan is not None and a.scan.missing and not a.scan.stream_exact  # AVA303: decoded as zeros before the fix too
+        # AVA303: decoded as zeros before the fix too (but a stream-exact texture is read as one stream).
+        padded = a.scan is not None and a.scan.missing and not a.scan.stream_exact
         unchanged = "the other pixels unchanged" if padded else "pixels unchanged"
         pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
