@@ -15,8 +15,7 @@ keeps every bone as a flat list with parents.
 from __future__ import annotations
 
 import json
-import sys
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -24,12 +23,14 @@ from avalint.analysis.options import OPTIONS, Options
 from avalint.cli.common import EXIT_FAILURE, CommonOptions, echo, reporting_errors, resolve
 from avalint.cli.pictures import configuration_options
 from avalint.core.wording import plural
+from avalint.reporting.reporters import printable
+from avalint.workspace.checking import read_input
+from avalint.workspace.pipeline import planned
 
 if TYPE_CHECKING:
     import numpy as np
 
     from avalint.format.model import Model
-    from avalint.workspace.discovery import Source
 
 MAX_DEPTH = 16
 MAX_BONE_LINES = 200
@@ -305,34 +306,18 @@ def info(paths: tuple[str, ...], as_json: bool, common: CommonOptions) -> None:
         if not sources:
             click.echo("avalint: warning: no .ava files found under the given paths", err=True)
         failed = 0
-        for number, source in enumerate(sources):
-            data = _read(source, run.settings_for(source).options)
-            if data is None:
+        for number, (source, settings) in enumerate(planned(run, sources)):
+            try:
+                data = read_input(source, settings.options.max_archive_member)
+            except OSError as error:
+                click.echo(f"avalint: error: cannot read {printable(source.display)}: {error.strerror or error}",
+                           err=True)
                 failed += 1
                 continue
-            summary = summarize(data, source.display, run.settings_for(source).options)
+            summary = summarize(data, source.display, settings.options)
             if as_json:
                 echo(json.dumps(summary, ensure_ascii=False))
             else:
                 echo(("\n" if number else "") + render(summary), nl=False)
     raise click.exceptions.Exit(EXIT_FAILURE if failed else 0)
 
-
-def _read(source: Source, options: Options) -> bytes | None:
-    """The bytes of one input; None (the reason on standard error) when it cannot be read."""
-    from avalint.core.reading import read_regular
-    from avalint.reporting.reporters import printable
-
-    try:
-        if source.error is not None:
-            raise source.error
-        if source.path is None:
-            return sys.stdin.buffer.read()
-        if source.member is not None:
-            from avalint.workspace.sources import Member, Remote, read_member
-
-            return read_member(cast("Member | Remote", source.member), options.max_archive_member)
-        return read_regular(source.path, tree=source.tree)[0]
-    except OSError as error:
-        click.echo(f"avalint: error: cannot read {printable(source.display)}: {error.strerror or error}", err=True)
-        return None

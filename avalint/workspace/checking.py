@@ -4,11 +4,15 @@ for each file (``avalint.workspace.pipeline`` runs many)."""
 
 from __future__ import annotations
 
+import sys
+
+# Modules, their functions looked up at each call (as a test may replace one to watch it).
 from avalint.analysis import engine
 from avalint.analysis.engine import Contents, unreadable
-from avalint.core.reading import read_again, read_regular, sha256_of
-from avalint.reporting.reporters import FileReport, excerpts_for
-from avalint.workspace.sources import read_member
+from avalint.core import reading
+from avalint.reporting import reporters
+from avalint.reporting.reporters import FileReport
+from avalint.workspace import sources
 
 
 def check_data(data, display: str, path: str | None, settings, excerpts: bool, cache=None, hashed: bool = False):
@@ -25,8 +29,7 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     """
     size = data.size if isinstance(data, Contents) else len(data)
     # Before the check, which takes the bytes; a cache hit's bytes are those its key was made of.
-    sha256 = sha256_of(data.peek() if isinstance(data, Contents) else data) if excerpts or hashed else None
-    # engine.check_bytes looked up at each call: a test may put another in its place.
+    sha256 = reading.sha256_of(data.peek() if isinstance(data, Contents) else data) if excerpts or hashed else None
     diagnostics = (
         cache.check(data, settings, display) if cache is not None else engine.check_bytes(data, settings, display)
     )
@@ -34,31 +37,34 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     if excerpts and diagnostics and sha256 is not None:
         if isinstance(data, Contents):
             # A cache hit leaves the bytes in place; a check took them.
-            data = data.peek() if data.held else read_again(path, size, sha256) if path is not None else None
+            data = data.peek() if data.held else reading.read_again(path, size, sha256) if path is not None else None
         if data is None:
             report.changed = True
         else:
-            report.excerpts = excerpts_for(diagnostics, data)
+            report.excerpts = reporters.excerpts_for(diagnostics, data)
     return report
 
 
-def check_source(source, settings, excerpts: bool = False, cache=None, hashed: bool = False):
-    """Read and check one file on disk; an unreadable one is AVA100 (when selected), not an exception."""
+def read_input(source, max_archive_member: int) -> bytes:
+    """The bytes of one input (a file on disk, an archive member read into memory and never extracted,
+    standard input); ``OSError`` when it cannot be read, the error discovery met included."""
     if source.error is not None:
-        return FileReport(source.display, source.path, None, unreadable(source.display, source.error, settings))
+        raise source.error
+    if source.is_stdin:
+        return sys.stdin.buffer.read()
     if source.member is not None:
-        return _check_member(source, settings, excerpts, cache, hashed)
-    try:
-        contents = Contents(read_regular(source.path, tree=source.tree)[0])
-    except OSError as error:
-        return FileReport(source.display, source.path, None, unreadable(source.display, error, settings))
-    return check_data(contents, source.display, source.path, settings, excerpts, cache, hashed)
+        return sources.read_member(source.member, max_archive_member)
+    return reading.read_regular(source.path, tree=source.tree)[0]
 
 
-def _check_member(source, settings, excerpts: bool, cache, hashed: bool):
-    """An archive member, read into memory (never extracted), its size counted as read."""
+def check_source(source, settings, excerpts: bool = False, cache=None, hashed: bool = False):
+    """Read and check one input; an unreadable one is AVA100 (when selected), not an exception. A file on
+    disk is let go once decoded (``Contents``); an archive member's size is counted as read."""
     try:
-        data = read_member(source.member, settings.options.max_archive_member)
+        data = read_input(source, settings.options.max_archive_member)
     except OSError as error:
-        return FileReport(source.display, None, None, unreadable(source.display, error, settings))
-    return check_data(data, source.display, None, settings, excerpts, cache, hashed)
+        path = None if source.member is not None else source.path
+        return FileReport(source.display, path, None, unreadable(source.display, error, settings))
+    if source.member is not None or source.is_stdin:
+        return check_data(data, source.display, None, settings, excerpts, cache, hashed)
+    return check_data(Contents(data), source.display, source.path, settings, excerpts, cache, hashed)

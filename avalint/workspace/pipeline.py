@@ -86,12 +86,18 @@ def each_in_workers(function: Callable, arguments: list[tuple], jobs: int,
     Supervisor(function, jobs, Limits(), start_method="fork").run(batches, report)
 
 
+def planned(run, sources: Iterable) -> Iterator[tuple[Any, Any]]:
+    """The plan: ``(source, its engine Settings)`` for each input, as ``sources`` come (``run`` is the
+    resolved run, ``avalint.cli.common.Run``: its configuration closest to each file, its profiles)."""
+    for source in sources:
+        yield source, run.settings_for(source)
+
+
 def _tasks(run, sources: Iterable, results: dict, wanted: tuple) -> Iterator[tuple[int, tuple]]:
     """``(index, (source, settings, excerpts, cache, hashed))`` per file to read, as ``sources`` come
     (``wanted`` is ``(excerpts, cache, hashed)``); standard input is read and checked here, its report
     put in ``results``."""
-    for index, source in enumerate(sources):
-        settings = run.settings_for(source)
+    for index, (source, settings) in enumerate(planned(run, sources)):
         if source.is_stdin:
             results[index] = check_data(sys.stdin.buffer.read(), source.display, None, settings, *wanted)
         else:
