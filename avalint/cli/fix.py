@@ -240,7 +240,8 @@ class _Fixing:
         if as_json and self.findings_to_stderr:
             raise Failure("--output-format json writes to standard output, which here carries the "
                           + ("diff" if diff else "fixed bytes"))
-        self.applied: dict[str, list] = {}  # display -> the fixes applied (or that would be), for --output-format json
+        # display -> the FixResult's fixes applied (or that would be) and counts, for --output-format json
+        self.applied: dict[str, tuple] = {}
         self.left: list[tuple] = []  # (source, FileReport of the findings that remain)
         self.failed = self.changed_files = self.fixed_total = self.unsafe_total = 0
         self.salvage_status = self.salvaged = 0
@@ -354,7 +355,7 @@ class _Fixing:
         if result.refused:
             click.echo(f"{printable(source.display)}: {result.refused}", err=True)
         if result.changed:
-            self.applied[source.display] = list(result.applied)
+            self.applied[source.display] = (list(result.applied), result.counts)
         if self.dry:
             self._dry(result)
         elif result.refused:
@@ -487,21 +488,26 @@ class _Fixing:
             click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
 
 
-def _fix_document(left, applied: dict[str, list], dry: bool) -> dict:
-    """``fix --output-format json``: per file what was fixed (or would be, with --check) and what remains."""
+def _fix_document(left, applied: dict[str, tuple], dry: bool) -> dict:
+    """``fix --output-format json``: per file the fixes that ran (or would, with --check), each with the
+    findings it repaired as it ran; the findings fixed, by code, counted as ``check`` counts them (the
+    totals count those); and what remains."""
     files = []
     for _, report in left:
-        fixes = applied.get(report.file, [])
+        fixes, counts = applied.get(report.file, ([], None))
+        if counts is None:  # counted by the fixes applied
+            counts = [(f.code, f.rule, f.count) for f in fixes]
         files.append({
             "file": report.file,
             "written": bool(fixes) and not dry,
             "fixed": [{"code": f.code, "rule": f.rule, "applicability": f.applicability.value, "count": f.count,
                        "description": f.description} for f in fixes],
+            "findings_fixed": [{"code": code, "rule": rule, "count": count} for code, rule, count in counts],
             "remaining": [d.to_dict() for d in report.new],
         })
     return {
         "files": files,
-        "fixed": sum(fix["count"] for file in files for fix in file["fixed"]),
+        "fixed": sum(entry["count"] for file in files for entry in file["findings_fixed"]),
         "remaining": sum(len(file["remaining"]) for file in files),
     }
 

@@ -107,3 +107,11 @@ def test_diff_of_a_stream_exact_texture_claims_no_padding(files):
     out = run("fix", "--isolated", "--diff", OVERRUN).stdout
     assert "padded with zeros" not in out, out
     assert "/patches/0/texture" in out
+
+
+def test_fix_json_counts_as_check_does(files):
+    document = json.loads(run("fix", "--isolated", "--unsafe-fixes", "--check", "--output-format", "json", ".").stdout)
+    by_file = {entry["file"]: entry for entry in document["files"]}
+    assert by_file[WELD]["findings_fixed"] == [{"code": "AVA206", "rule": "coincident-vertices", "count": 2}]
+    assert [(e["code"], e["count"]) for e in by_file[OVERRUN]["findings_fixed"]] == [("AVA301", 2), ("AVA303", 1)]
+    assert document["fixed"] == 5
