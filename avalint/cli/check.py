@@ -1,7 +1,11 @@
 """``avalint check``: check files and report the findings (SPEC §4).
 
-Paths -> sources (discovery) -> one ``FileReport`` each (read, decode, run the
-selected rules; in a process pool with ``-j``) -> one reporter -> the output.
+The command reads its options into one frozen ``Request`` and runs it
+(``run_once``, again on each change with ``--watch``): the settings resolved,
+then with ``--fix`` the files fixed (``avalint.cli.fix``), then the pipeline of
+``avalint.workspace.pipeline`` (paths -> sources -> one ``FileReport`` each,
+here, in worker processes with ``-j`` or on a Dask cluster) -> the baseline ->
+one reporter -> the output: the same report whether files were fixed first or not.
 Exit status: 0 when nothing at or above ``--fail-on`` remains, 1 when something
 does, 2 when avalint could not do its job.
 """
