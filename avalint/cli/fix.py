@@ -179,7 +179,8 @@ def _fix_in_worker(source) -> _Fixed:
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         fixing.fix(source)
-    return _Fixed(fixing.left, fixing.applied, fixing.counters(), out.getvalue(), err.getvalue())
+    records = {name: getattr(fixing, name) for name in fixing._records()}
+    return _Fixed(fixing.left, records, fixing.counters(), out.getvalue(), err.getvalue())
 
 
 @dataclass(frozen=True)
@@ -187,7 +188,7 @@ class _Fixed:
     """What fixing one file in a worker did: ``_Fixing``'s records of it and what it printed."""
 
     left: list
-    applied: dict
+    records: dict[str, dict]  # attribute name -> what it recorded of the file
     counters: tuple[int, ...]
     out: str
     err: str
@@ -240,11 +241,11 @@ class _Fixing:
         if as_json and self.findings_to_stderr:
             raise Failure("--output-format json writes to standard output, which here carries the "
                           + ("diff" if diff else "fixed bytes"))
-        # display -> the FixResult's fixes applied (or that would be) and counts, for --output-format json
-        self.applied: dict[str, tuple] = {}
+        self.applied: dict[str, list] = {}  # display -> the fixes applied (or that would be), for --output-format json
         self.left: list[tuple] = []  # (source, FileReport of the findings that remain)
         self.failed = self.changed_files = self.fixed_total = self.unsafe_total = 0
         self.salvage_status = self.salvaged = 0
+        self.counted: dict[str, tuple | None] = {}  # display -> FixResult.counts, for --output-format json
         self.stdout = sys.stdout.buffer
         self.tree = os.path.realpath(run.root)
         if writes_data and excluded_stdin:
@@ -255,10 +256,16 @@ class _Fixing:
     def fresh(self) -> _Fixing:
         """The same run with nothing done yet (for one file fixed in a worker)."""
         fresh = copy.copy(self)
-        fresh.applied, fresh.left = {}, []
+        fresh.left = []
+        for name in self._records():
+            setattr(fresh, name, {})
         for name in (*self.COUNTERS, "salvage_status"):
             setattr(fresh, name, 0)
         return fresh
+
+    def _records(self) -> list[str]:
+        """The attributes that record something per file, by its name (dicts): a worker's are taken in."""
+        return [name for name, value in vars(self).items() if isinstance(value, dict)]
 
     def counters(self) -> tuple[int, ...]:
         return (*(getattr(self, name) for name in self.COUNTERS), self.salvage_status)
@@ -285,7 +292,8 @@ class _Fixing:
         if done.err:
             click.echo(done.err, err=True, nl=False)
         self.left.extend(done.left)
-        self.applied.update(done.applied)
+        for name, record in done.records.items():
+            getattr(self, name).update(record)
         for name, value in zip(self.COUNTERS, done.counters, strict=False):
             setattr(self, name, getattr(self, name) + value)
         self.salvage_status = max(self.salvage_status, done.counters[-1])
@@ -355,7 +363,8 @@ class _Fixing:
         if result.refused:
             click.echo(f"{printable(source.display)}: {result.refused}", err=True)
         if result.changed:
-            self.applied[source.display] = (list(result.applied), result.counts)
+            self.applied[source.display] = list(result.applied)
+            self.counted[source.display] = result.counts
         if self.dry:
             self._dry(result)
         elif result.refused:
@@ -419,6 +428,11 @@ class _Fixing:
         except WriteError as error:
             self._unwritten(source, data, settings, error)
 
+    def _salvaged_total(self) -> None:
+        if self.salvaged:
+            verb = "would be salvaged" if self.dry else "salvaged"
+            click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
+
     def _dry(self, result) -> None:
         """--diff shows what would change, --check says which file would."""
         if not result.changed:
@@ -466,11 +480,17 @@ class _Fixing:
         outcome = settle(run, baseline, accepted, [s for s, _ in self.left], [r for _, r in self.left], scopes)
         remaining = [] if fix_only else [d for _, report in self.left for d in report.new]
         if self.as_json:
-            echo(json.dumps(_fix_document(self.left, self.applied, self.check_only), indent=2, ensure_ascii=False))
+            document = _fix_document(self.left, self.applied, self.check_only, self.counted)
+            echo(json.dumps(document, indent=2, ensure_ascii=False))
         else:
             _print_findings(remaining, run, self.findings_to_stderr)
         if common.quiet == 0:
-            self._totals(remaining, outcome.accepted)
+            if self._nothing_to_fix(remaining):
+                click.echo(f"nothing to fix in {plural(len(self.left), 'file')}.", err=True)
+            _print_totals(
+                remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, outcome.accepted
+            )
+            self._salvaged_total()
         if self.failed:
             return EXIT_FAILURE
         status = max(run.exit_status(remaining), self.salvage_status)  # §9: 1 when records were dropped
@@ -478,25 +498,21 @@ class _Fixing:
             status = EXIT_FINDINGS
         return status
 
-    def _totals(self, remaining: list, accepted: int) -> None:
-        """What was fixed, what remains, what was salvaged (on standard error)."""
-        _print_totals(remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, accepted)
-        if not (self.fixed_total or remaining or self.unsafe_total or self.salvaged or self.failed):
-            click.echo(f"nothing to fix in {plural(len(self.left), 'file')}.", err=True)
-        if self.salvaged:
-            verb = "would be salvaged" if self.dry else "salvaged"
-            click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
+    def _nothing_to_fix(self, remaining: list) -> bool:
+        """Nothing was (or would be) fixed or salvaged, nothing remains, nothing failed."""
+        return not (self.fixed_total or remaining or self.unsafe_total or self.salvaged or self.failed)
 
 
-def _fix_document(left, applied: dict[str, tuple], dry: bool) -> dict:
+def _fix_document(left, applied: dict[str, list], dry: bool, counted: dict[str, tuple | None]) -> dict:
     """``fix --output-format json``: per file the fixes that ran (or would, with --check), each with the
     findings it repaired as it ran; the findings fixed, by code, counted as ``check`` counts them (the
     totals count those); and what remains."""
     files = []
     for _, report in left:
-        fixes, counts = applied.get(report.file, ([], None))
+        fixes = applied.get(report.file, [])
+        counts = counted.get(report.file)
         if counts is None:  # counted by the fixes applied
-            counts = [(f.code, f.rule, f.count) for f in fixes]
+            counts = tuple((f.code, f.rule, f.count) for f in fixes)
         files.append({
             "file": report.file,
             "written": bool(fixes) and not dry,
