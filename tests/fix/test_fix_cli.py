@@ -393,3 +393,22 @@ def test_fix_in_parallel_reports_what_one_file_at_a_time_reports(here):
         (here / name).write_bytes(trailing())
     dry = ("--isolated", "--unsafe-fixes", "--check", ".")
     assert run_fix(*dry, "-j", "2").stderr == run_fix(*dry).stderr
+
+
+def test_fix_in_parallel_runs_each_file_in_a_worker(here):
+    """A file that kills its worker is reported, not fixed; the others are fixed all the same."""
+    import subprocess
+    import sys
+
+    from avalint.workspace.isolation import FAULT_HOOK
+
+    for name in ("a.ava", "b.ava", "c.ava"):
+        (here / name).write_bytes(end_id())
+    result = subprocess.run(
+        [sys.executable, "-m", "avalint", "fix", "--isolated", "-j", "2", "a.ava", "b.ava", "c.ava"],
+        cwd=here, capture_output=True, text=True, env={**os.environ, FAULT_HOOK: "crash:b.ava"}, timeout=300,
+    )
+    assert result.returncode == 2, result.stderr
+    assert "b.ava: not fixed (crashed)" in result.stderr
+    assert (here / "b.ava").read_bytes() == end_id()
+    assert codes((here / "a.ava").read_bytes()) == codes((here / "c.ava").read_bytes()) == codes(CLEAN)
