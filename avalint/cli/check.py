@@ -16,7 +16,6 @@ import functools
 import os
 import shutil
 import sys
-from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,7 +40,7 @@ from avalint.cli.common import (
 from avalint.cli.describe import PROVENANCE_FORMATS, describe, now
 from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS, baseline_note, render
 from avalint.workspace.discovery import is_archive
-from avalint.workspace.pipeline import SchedulerError, check_sources
+from avalint.workspace.pipeline import SchedulerError, check_sources, kept
 
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
@@ -236,7 +235,7 @@ def _checked(run, request: Request, output_format: str, chosen: tuple[str, ...])
     try:
         reports = check_sources(
             run,
-            _kept(found, sources) if streamed else sources,
+            kept(found, sources) if streamed else sources,
             jobs=worker_count(request.common.jobs),
             excerpts=output_format in ("text", "html") and not statistics,
             hashed=output_format in (*PROVENANCE_FORMATS, "html"),
@@ -248,13 +247,6 @@ def _checked(run, request: Request, output_format: str, chosen: tuple[str, ...])
     except SchedulerError as error:
         raise Failure(str(error)) from None
     return sources, reports
-
-
-def _kept(sources: Iterable, into: list) -> Iterator:
-    """``sources`` as they come, each also appended to ``into``."""
-    for source in sources:
-        into.append(source)
-        yield source
 
 
 def _write_report(text: str, output: str | None, quiet: int) -> None:

@@ -88,7 +88,7 @@ def each_in_workers(function: Callable, arguments: list[tuple], jobs: int,
 
 def planned(run, sources: Iterable) -> Iterator[tuple[Any, Any]]:
     """The plan: ``(source, its engine Settings)`` for each input, as ``sources`` come (``run`` is the
-    resolved run, ``avalint.cli.common.Run``: its configuration closest to each file, its profiles)."""
+    resolved run: the configuration closest to each file, its profiles, the command line over them)."""
     for source in sources:
         yield source, run.settings_for(source)
 
@@ -104,7 +104,7 @@ def _tasks(run, sources: Iterable, results: dict, wanted: tuple) -> Iterator[tup
             yield index, (source, settings, *wanted)
 
 
-def _kept(sources: Iterable, into: list) -> Iterator:
+def kept(sources: Iterable, into: list) -> Iterator:
     """``sources`` as they come, each also appended to ``into``."""
     for source in sources:
         into.append(source)
