@@ -17,7 +17,7 @@ import os
 import shutil
 import sys
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import click
 
@@ -41,6 +41,9 @@ from avalint.cli.describe import PROVENANCE_FORMATS, describe, now
 from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS, baseline_note, render
 from avalint.workspace.discovery import is_archive
 from avalint.workspace.pipeline import SchedulerError, check_sources, kept
+
+if TYPE_CHECKING:
+    from avalint.reporting.baseline import Choice
 
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
 SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
@@ -93,7 +96,7 @@ class Request:
     fixing: Fixing
     show_files: bool
     show_settings: bool
-    baseline: Any  # avalint.reporting.baseline.Choice
+    baseline: Choice
     common: CommonOptions
 
 
