@@ -10,12 +10,15 @@ held back, goes to standard error.
 from __future__ import annotations
 
 import contextlib
+import copy
+import io
 import json
 import os
 import sys
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import click
@@ -28,13 +31,16 @@ from avalint.cli.common import (
     baseline_scopes,
     default_paths,
     echo,
+    jobs_option,
     reporting_errors,
     resolve,
     shared_options,
+    worker_count,
 )
 from avalint.core.diagnostics import json_ready
 from avalint.core.wording import plural
 from avalint.reporting.reporters import printable
+from avalint.workspace.pipeline import each_in_workers
 
 if TYPE_CHECKING:
     from avalint.analysis.engine import Contents
@@ -70,6 +76,7 @@ if TYPE_CHECKING:
 @click.option("--output-format", "output_format", type=click.Choice(["concise", "json"]), default="concise",
               show_default=True, help="json: one object on standard output, what was fixed and what remains per file.")
 @baseline_options(writing=False)
+@jobs_option
 def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place, output_format, baseline,
         common) -> None:
     """Repair AVA files: safe fixes by default, unsafe ones with --unsafe-fixes.
@@ -87,36 +94,111 @@ def fix(paths, diff, check_only, output, backup, exit_non_zero_on_fix, salvage, 
             raise Failure(
                 "--in-place writes the salvaged file over its input; it does nothing with -o, --diff or --check"
             )
-        status = _fix(
-            default_paths(paths, common), diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage,
-            in_place, baseline, as_json=output_format == "json",
-        )
+        flags = FixFlags(diff, check_only, output, backup, exit_non_zero_on_fix, salvage, in_place,
+                         as_json=output_format == "json")
+        status = fix_files(resolve(common), default_paths(paths, common), flags, baseline)
     sys.exit(status)
 
 
-def _fix(
-    paths, diff, check_only, output, backup, exit_non_zero_on_fix, common, salvage=False, in_place=False,
-    baseline=None, fix_only=False, as_json=False,
-) -> int:
-    """Fix the files; ``fix_only`` (``check --fix-only``) reports nothing of what remains, and exits 0;
-    ``as_json`` (``--output-format json``) reports per file on standard output."""
-    _refuse_options(output, diff, check_only, backup, salvage, in_place)
-    run = resolve(common)
+@dataclass(frozen=True)
+class FixFlags:
+    """What ``fix`` does with each file beside the shared options (all off: fix in place, as ``check --fix``)."""
+
+    diff: bool = False
+    check_only: bool = False
+    output: str | None = None
+    backup: bool = False
+    exit_non_zero_on_fix: bool = False
+    salvage: bool = False
+    in_place: bool = False
+    as_json: bool = False
+
+
+def fix_files(run, paths, flags: FixFlags, baseline=None, fix_only: bool = False) -> int:
+    """Fix the files and report what remains as ``fix`` does; ``fix_only`` (``check --fix-only``) reports
+    nothing of what remains, and exits 0 but for ``--exit-non-zero-on-fix``."""
+    _refuse_options(flags)
     if baseline is None:
         from avalint.reporting.baseline import Choice
 
         baseline = Choice()
     accepted = open_baseline(run, baseline)
+    fixing = _fixed_all(run, paths, flags)
+    return fixing.finish(baseline, accepted, fix_only, flags.exit_non_zero_on_fix)
+
+
+def fix_before_check(run, paths) -> FixedFiles:
+    """``check --fix``: fix the files in place, saying which were fixed (on standard error); check then
+    reports what remains in the format asked for."""
+    fixing = _fixed_all(run, paths, FixFlags())
+    if run.common.quiet == 0 and fixing.fixed_total:
+        click.echo(f"{plural(fixing.fixed_total, 'finding')} fixed in {plural(fixing.changed_files, 'file')}.",
+                   err=True)
+    return FixedFiles(fixing.changed_files, fixing.fixed_total, fixing.failed)
+
+
+@dataclass(frozen=True)
+class FixedFiles:
+    """What ``check --fix`` fixed: files, findings (as ``check`` counts them), failures."""
+
+    files: int
+    findings: int
+    failed: int
+
+    def status(self, exit_non_zero_on_fix: bool, remaining_status: int) -> int:
+        """The run's exit status, ``remaining_status`` being that of what remains."""
+        if self.failed:
+            return EXIT_FAILURE
+        if exit_non_zero_on_fix and self.files:
+            return max(remaining_status, EXIT_FINDINGS)
+        return remaining_status
+
+
+def _fixed_all(run, paths, flags: FixFlags) -> _Fixing:
+    """Every file fixed, its outcome in the returned ``_Fixing``: with ``-j N``, N at a time in worker
+    processes (what each prints is printed in the files' order), unless a file's bytes go to standard
+    output (standard input, ``-o``)."""
     sources = run.sources(paths)
-    _refuse_sources(sources, output, backup)
-    fixing = _Fixing(run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json)
-    for source in sources:
+    _refuse_sources(sources, flags.output, flags.backup)
+    fixing = _Fixing(run, paths, sources, flags)
+    jobs = worker_count(run.common.jobs)
+    if jobs > 1 and len(sources) > 1 and flags.output is None and not any(s.is_stdin for s in sources):
+        fixing.fix_in_workers(sources, jobs)
+    else:
+        for source in sources:
+            fixing.fix(source)
+    return fixing
+
+
+_running: _Fixing | None = None  # the run a forked fix worker inherits (``_Fixing.fix_in_workers``)
+
+
+def _fix_in_worker(source) -> _Fixed:
+    """In a worker process: one file fixed as the run would, what it printed captured."""
+    assert _running is not None  # set before the workers are forked
+    fixing = _running.fresh()
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         fixing.fix(source)
-    return fixing.finish(baseline, accepted, fix_only, exit_non_zero_on_fix)
+    records = {name: getattr(fixing, name) for name in fixing._records()}
+    return _Fixed(fixing.left, records, fixing.counters(), out.getvalue(), err.getvalue())
 
 
-def _refuse_options(output, diff: bool, check_only: bool, backup: bool, salvage: bool, in_place: bool) -> None:
+@dataclass(frozen=True)
+class _Fixed:
+    """What fixing one file in a worker did: ``_Fixing``'s records of it and what it printed."""
+
+    left: list
+    records: dict[str, dict]  # attribute name -> what it recorded of the file
+    counters: tuple[int, ...]
+    out: str
+    err: str
+
+
+def _refuse_options(flags: FixFlags) -> None:
     """``Failure`` for options that ask for opposite things."""
+    output, diff, check_only, backup = flags.output, flags.diff, flags.check_only, flags.backup
+    salvage, in_place = flags.salvage, flags.in_place
     if output is not None and (diff or check_only):
         raise Failure(
             f"-o {output} writes a file, but --{'diff' if diff else 'check'} writes nothing: use one or the other"
@@ -146,10 +228,11 @@ def _refuse_sources(sources, output, backup: bool) -> None:
 class _Fixing:
     """One ``fix`` run over its files: each fixed and written (or shown), then the totals and the status."""
 
-    def __init__(self, run, paths, sources, diff, check_only, output, backup, salvage, in_place, as_json) -> None:
+    def __init__(self, run, paths, sources, flags: FixFlags) -> None:
         self.run, self.paths = run, paths
-        self.diff, self.check_only, self.output, self.backup = diff, check_only, output, backup
-        self.salvage, self.in_place, self.as_json = salvage, in_place, as_json
+        diff, check_only, output, as_json = flags.diff, flags.check_only, flags.output, flags.as_json
+        self.diff, self.check_only, self.output, self.backup = diff, check_only, output, flags.backup
+        self.salvage, self.in_place, self.as_json = flags.salvage, flags.in_place, as_json
         excluded_stdin = "-" in paths and not any(source.is_stdin for source in sources)  # --force-exclude
         writes_data = not (diff or check_only) and (
             output == "-" or (output is None and (excluded_stdin or any(source.is_stdin for source in sources)))
@@ -164,10 +247,58 @@ class _Fixing:
         self.failed = self.changed_files = self.fixed_total = self.unsafe_total = 0
         self.salvage_status = self.salvaged = 0
         self.salvages: dict[str, tuple] = {}  # display -> (SalvageReport, written), for --output-format json
+        self.counted: dict[str, tuple | None] = {}  # display -> FixResult.counts, for --output-format json
         self.stdout = sys.stdout.buffer
         self.tree = os.path.realpath(run.root)
         if writes_data and excluded_stdin:
             _pass_through(sys.stdin.buffer.read(), self.stdout)  # a filter passes on what it was told to leave alone
+
+    COUNTERS = ("failed", "changed_files", "fixed_total", "unsafe_total", "salvaged")
+
+    def fresh(self) -> _Fixing:
+        """The same run with nothing done yet (for one file fixed in a worker)."""
+        fresh = copy.copy(self)
+        fresh.left = []
+        for name in self._records():
+            setattr(fresh, name, {})
+        for name in (*self.COUNTERS, "salvage_status"):
+            setattr(fresh, name, 0)
+        return fresh
+
+    def _records(self) -> list[str]:
+        """The attributes that record something per file, by its name (dicts): a worker's are taken in."""
+        return [name for name, value in vars(self).items() if isinstance(value, dict)]
+
+    def counters(self) -> tuple[int, ...]:
+        return (*(getattr(self, name) for name in self.COUNTERS), self.salvage_status)
+
+    def fix_in_workers(self, sources: list, jobs: int) -> None:
+        """Fix ``sources`` in ``jobs`` worker processes, taking in each file's outcome in their order."""
+        global _running
+        _running = self
+        try:
+            each_in_workers(_fix_in_worker, [(source,) for source in sources], jobs,
+                            lambda index, done: self._take(sources[index], done))
+        finally:
+            _running = None
+
+    def _take(self, source, done) -> None:
+        if not isinstance(done, _Fixed):  # the worker died or raised: a report with a status
+            click.echo(f"avalint: error: {printable(source.display)}: not fixed ({done.status}): "
+                       f"{done.status_detail}", err=True)
+            self.failed += 1
+            self.left.append((source, done))
+            return
+        if done.out:
+            echo(done.out, nl=False)
+        if done.err:
+            click.echo(done.err, err=True, nl=False)
+        self.left.extend(done.left)
+        for name, record in done.records.items():
+            getattr(self, name).update(record)
+        for name, value in zip(self.COUNTERS, done.counters, strict=False):
+            setattr(self, name, getattr(self, name) + value)
+        self.salvage_status = max(self.salvage_status, done.counters[-1])
 
     @property
     def dry(self) -> bool:
@@ -235,6 +366,7 @@ class _Fixing:
             click.echo(f"{printable(source.display)}: {result.refused}", err=True)
         if result.changed:
             self.applied[source.display] = list(result.applied)
+            self.counted[source.display] = result.counts
         if self.dry:
             self._dry(result)
         elif result.refused:
@@ -309,6 +441,11 @@ class _Fixing:
             verb = "would be salvaged" if self.dry else "salvaged"
             click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
 
+    def _salvaged_total(self) -> None:
+        if self.salvaged:
+            verb = "would be salvaged" if self.dry else "salvaged"
+            click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
+
     def _dry(self, result) -> None:
         """--diff shows what would change, --check says which file would."""
         if not result.changed:
@@ -356,11 +493,13 @@ class _Fixing:
         outcome = settle(run, baseline, accepted, [s for s, _ in self.left], [r for _, r in self.left], scopes)
         remaining = [] if fix_only else [d for _, report in self.left for d in report.new]
         if self.as_json:
-            document = _fix_document(self.left, self.applied, self.check_only, self.salvages)
+            document = _fix_document(self.left, self.applied, self.check_only, self.counted, self.salvages)
             echo(json.dumps(document, indent=2, ensure_ascii=False))
         else:
             _print_findings(remaining, run, self.findings_to_stderr)
         if common.quiet == 0:
+            if self._nothing_to_fix(remaining):
+                click.echo(f"nothing to fix in {plural(len(self.left), 'file')}.", err=True)
             _print_totals(
                 remaining, self.fixed_total, self.changed_files, self.unsafe_total, self.dry, outcome.accepted
             )
@@ -372,25 +511,35 @@ class _Fixing:
             status = EXIT_FINDINGS
         return status
 
+    def _nothing_to_fix(self, remaining: list) -> bool:
+        """Nothing was (or would be) fixed or salvaged, nothing remains, nothing failed."""
+        return not (self.fixed_total or remaining or self.unsafe_total or self.salvaged or self.failed)
 
-def _fix_document(left, applied: dict[str, list], dry: bool, salvages: dict[str, tuple]) -> dict:
-    """``fix --output-format json``: per file what was fixed (or would be, with --check) and what remains;
-    with --salvage, the salvage report of each damaged file (SPEC §9)."""
+def _fix_document(
+    left, applied: dict[str, list], dry: bool, counted: dict[str, tuple | None], salvages: dict[str, tuple]
+) -> dict:
+    """``fix --output-format json``: per file the fixes that ran (or would, with --check), each with the
+    findings it repaired as it ran; the findings fixed, by code, counted as ``check`` counts them (the
+    totals count those); what remains; with --salvage, the salvage report of each damaged file (SPEC §9)."""
     files = []
     for _, report in left:
         fixes = applied.get(report.file, [])
         salvaged, salvage_written = salvages.get(report.file, (None, False))
+        counts = counted.get(report.file)
+        if counts is None:  # counted by the fixes applied
+            counts = tuple((f.code, f.rule, f.count) for f in fixes)
         files.append({
             "file": report.file,
             "written": salvage_written if salvaged is not None else bool(fixes) and not dry,
             "fixed": [{"code": f.code, "rule": f.rule, "applicability": f.applicability.value, "count": f.count,
                        "description": f.description} for f in fixes],
+            "findings_fixed": [{"code": code, "rule": rule, "count": count} for code, rule, count in counts],
             "remaining": [d.to_dict() for d in report.new],
             **({} if salvaged is None else {"salvage": json_ready(salvaged.to_dict())}),
         })
     return {
         "files": files,
-        "fixed": sum(fix["count"] for file in files for fix in file["fixed"]),
+        "fixed": sum(entry["count"] for file in files for entry in file["findings_fixed"]),
         "remaining": sum(len(file["remaining"]) for file in files),
     }
 
@@ -594,9 +743,13 @@ def _pass_through(data: bytes | None, stream) -> None:
 
 
 def _summary(result) -> str:
+    """``N findings (CODE rule xK, ...); A -> B bytes``: the findings fixed, counted as ``check`` counts them."""
     counts: Counter[tuple[str, str]] = Counter()
-    for applied in result.applied:
-        counts[(applied.code, applied.rule)] += applied.count
+    if result.counts is None:
+        for applied in result.applied:
+            counts[(applied.code, applied.rule)] += applied.count
+    else:
+        counts.update({(code, rule): count for code, rule, count in result.counts})
     parts = [f"{code} {rule}" + (f" x{count}" if count > 1 else "") for (code, rule), count in sorted(counts.items())]
     return f"{plural(result.fixed, 'finding')} ({', '.join(parts)}); {result.size_before} -> {result.size_after} bytes"
 

@@ -77,7 +77,8 @@ def _describe_texture(out: _Collector, index: int, a, b) -> None:
         return
     if a.has_pixels and b.has_pixels:
         changed = int(np.count_nonzero((a.pixels != b.pixels).any(axis=2)))
-        padded = a.scan is not None and a.scan.missing  # AVA303: decoded as zeros before the fix too
+        # AVA303: decoded as zeros before the fix too (but a stream-exact texture is read as one stream).
+        padded = a.scan is not None and a.scan.missing and not a.scan.stream_exact
         unchanged = "the other pixels unchanged" if padded else "pixels unchanged"
         pixels = unchanged if changed == 0 else f"{plural(changed, 'pixel')} changed"
     else:
@@ -95,7 +96,7 @@ def _repairs(texture) -> list[str]:
     if scan is None:
         return []
     done = []
-    if scan.missing:
+    if scan.missing and not scan.stream_exact:  # a stream-exact texture is re-packed from its stream: no gap
         done.append(f"{plural(scan.missing, 'missing pixel byte')} padded with zeros")
     if len(scan.overruns) and not scan.stream_exact:
         done.append(f"{plural(len(scan.overruns), 'overrunning packet')} clipped at the row end")

@@ -108,6 +108,9 @@ class FixResult:
     stored: Stored | None = None
     """Set when ``fix_bytes`` was given a ``store``: the fixed bytes are there, not in ``data``,
     and ``original`` and ``data`` are empty."""
+    counts: tuple[tuple[str, str, int], ...] | None = None
+    """``(code, rule name, findings fixed)`` of the original file, as ``check`` counts its findings
+    (None: counted by the fixes applied)."""
 
     @property
     def changed(self) -> bool:
@@ -152,8 +155,10 @@ class FixResult:
 
     @property
     def fixed(self) -> int:
-        """The number of findings repaired."""
-        return sum(applied.count for applied in self.applied)
+        """The number of findings of the original file repaired (``counts``)."""
+        if self.counts is None:
+            return sum(applied.count for applied in self.applied)
+        return sum(count for _, _, count in self.counts)
 
 
 @dataclass(frozen=True)
@@ -318,6 +323,7 @@ def fix_bytes(
     original = job.current().version
     if not job.current().model.complete:
         return _result(job, original, refused=_refusal(job.current().model))
+    before = _fixable_counts(job.current().found, job, unsafe)
     applied: list[AppliedFix] = []
     ran: set[str] = set()
     for round_number in range(max_rounds + 1):
@@ -336,7 +342,44 @@ def fix_bytes(
         # A new file: every rule may have new findings, its own included (SPEC §7: one call reaches
         # the fixed point, so a second `fix` changes nothing).
         ran.clear()
-    return _result(job, original, applied=tuple(applied), unsafe_available=_unsafe_held_back(job))
+    return _result(job, original, applied=tuple(applied), unsafe_available=_unsafe_held_back(job),
+                   counts=_fixed_counts(before, job))
+
+
+def _fixable_counts(found, job: _Fixing, unsafe: bool) -> dict[str, tuple[int, int]]:
+    """Per code, in the original: (the findings ``check`` offers a fix for in this run, all its findings).
+    ``check`` offers a fix where ``engine`` attaches one: a fixable finding of a selected rule with a fix
+    that ``unfixable`` leaves alone, safe when a selected safe fix repairs it too (``repaired_by``)."""
+    counts = {}
+    for code, problems in found.items():
+        rule = job.catalog[code].rule
+        if code not in job.settings.selected or code in job.settings.unfixable or rule.fix_applicability is None:
+            continue
+        offered = sum(1 for problem in problems if problem.fixable and (unsafe or _safe(problem, rule, job)))
+        if offered:
+            counts[code] = (offered, len(problems))
+    return counts
+
+
+def _safe(problem: Problem, rule, job: _Fixing) -> bool:
+    """Whether ``check`` offers the finding's fix as safe (its own, or a selected safe fix that repairs it)."""
+    if rule.fix_applicability is Applicability.SAFE:
+        return True
+    by = problem.data.get("repaired_by")
+    return by in job.settings.selected and job.catalog[by].rule.fix_applicability is Applicability.SAFE
+
+
+def _fixed_counts(before: dict[str, tuple[int, int]], job: _Fixing) -> tuple[tuple[str, str, int], ...]:
+    """``(code, rule name, findings fixed)``, counted as ``check`` counts them: the original's fixable
+    findings that are gone from the fixed file. A finding that a fix created and another fixed was
+    never in the original, and is not counted."""
+    after = job.current().found
+    counted = []
+    for code, (fixable, total) in sorted(before.items()):
+        gone = min(fixable, max(0, total - len(after.get(code, ()))))
+        if gone:
+            counted.append((code, job.catalog[code].rule.name, gone))
+    return tuple(counted)
 
 
 def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> AppliedFix | None:
@@ -590,5 +633,6 @@ def _refusal(model: Model) -> str:
     where = "" if first.offset is None else f" at 0x{first.offset:x}"
     return (
         f"not fixed: the file does not decode fully ({first.code}{where}: {first.message}); "
-        "avalint repairs only files it can read to the end, so it left this one untouched"
+        "avalint repairs only files it can read to the end, so it left this one untouched; "
+        "`avalint fix --salvage` rebuilds it from what survives"
     )
