@@ -441,11 +441,6 @@ class _Fixing:
             verb = "would be salvaged" if self.dry else "salvaged"
             click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
 
-    def _salvaged_total(self) -> None:
-        if self.salvaged:
-            verb = "would be salvaged" if self.dry else "salvaged"
-            click.echo(f"{self.salvaged} damaged file{'s' if self.salvaged != 1 else ''} {verb}.", err=True)
-
     def _dry(self, result) -> None:
         """--diff shows what would change, --check says which file would."""
         if not result.changed:

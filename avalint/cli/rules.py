@@ -89,9 +89,8 @@ def _named(code: str, as_json: bool) -> list | None:
 
 def _document(entry) -> dict:
     """``rule --json``: the rule's row of ``rules --json`` and its documentation."""
-    from avalint.reporting.reporters import RuleInfo
-
     from avalint.analysis import ruledocs  # imported here for start-up time, as the registry is
+    from avalint.reporting.reporters import RuleInfo
 
     return {**RuleInfo.of(entry).to_dict(), "documentation": ruledocs.document(entry).markdown()}
 

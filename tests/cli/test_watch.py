@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import pytest
 import watchfiles  # noqa: F401 - the optional extra avalint[watch], in the test extra: missing, these tests fail
+
 from tests.cli.cli_helpers import ENVIRONMENT, clean_bytes, end_id_bytes, write
 
 TIMEOUT = 60  # seconds: a hang guard, far above what a change takes to be seen
