@@ -23,6 +23,7 @@ from avalint.format.model import Model, TextureError
 from avalint.reporting.picture.marks import COLORS, Mark, Marks, legend_entries, marks_from
 from avalint.reporting.picture.raster import Camera, Frame, Viewport
 from avalint.reporting.picture.tessellate import Grids, control_grids, edge_curves, resolution_for, surface
+from avalint.reporting.picture.viewpoint import Choice, choose
 
 VIEWS = {
     "iso": (45.0, 35.264),
@@ -33,7 +34,12 @@ VIEWS = {
     "top": (0.0, 90.0),
     "bottom": (0.0, -90.0),
 }
-AMBIENT, DIFFUSE = 0.3, 0.7
+AMBIENT, DIFFUSE = 0.35, 0.65
+LIFT = 0.08  # a black base color is drawn this far up from black, so its shading still shows
+STRIPE, BACK_SHADE = 4, 0.8  # back faces: diagonal stripes this many pixels wide, this much darker
+BACK_NOTE = "striped: seen from behind"
+SEPARATOR = (200, 200, 200, 255)  # between the views of a sheet
+DAMAGE_BORDER, DAMAGE_DASH = 4, 12  # the dashed frame of a damaged file's picture, in pixels
 TINT = 0.65  # how much of a tinted patch's color is its severity's
 UNKNOWN_COLOR = (0.6, 0.6, 0.6)  # base color of a patch whose color attributes are not finite (AVA401)
 CHUNK_POINTS = 1 << 18  # surface points tessellated at once
@@ -44,24 +50,27 @@ MAX_SIDE = 4096
 
 @dataclass(frozen=True)
 class View:
-    """How to draw: picture size, viewing direction (degrees), grid points per patch side
-    (None: chosen from the patch count), textures and finding marks on or off, the
-    background (None: transparent; else RGB 0–255), and the legend on or off."""
+    """How to draw: picture size, viewing direction (degrees; None: chosen for the model, see
+    ``viewpoint``), grid points per patch side (None: chosen from the patch count), textures and
+    finding marks on or off, the background (None: transparent; else RGB 0–255), the legend on or
+    off, and whether a chosen direction may become a sheet of views."""
 
     width: int = 800
     height: int = 800
-    azimuth: float = VIEWS["iso"][0]
-    elevation: float = VIEWS["iso"][1]
+    azimuth: float | None = None
+    elevation: float | None = None
     resolution: int | None = None
     textures: bool = True
     findings: bool = True
     background: tuple[int, int, int] | None = None
     legend: bool = True
+    sheet: bool = True
 
 
 @dataclass
 class Picture:
-    """``pixels`` (height, width, 4) uint8 RGBA; what was drawn and what was left out."""
+    """``pixels`` (height, width, 4) uint8 RGBA; what was drawn and what was left out; the
+    directions drawn and, when they were chosen for the model, the choice."""
 
     pixels: np.ndarray
     patches: int
@@ -69,6 +78,9 @@ class Picture:
     left_out: int
     resolution: int
     notes: list[str] = field(default_factory=list)
+    views: tuple[tuple[float, float], ...] = ()
+    choice: Choice | None = None
+    legend: list[str] = field(default_factory=list)
 
     def png(self) -> bytes:
         return png_bytes(self.pixels)
@@ -83,10 +95,25 @@ def png_bytes(pixels: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
-def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = View()) -> Picture:
-    """Draw ``model`` with the findings in ``diagnostics`` marked (when ``view.findings``)."""
-    from avalint.reporting.picture.legend import draw_legend, legend_height
+@dataclass
+class _Scene:
+    """What every view of one picture draws."""
 
+    model: Model
+    grids: Grids
+    tinted: list[Mark]
+    edges: list[Mark]
+    dots: list[Mark]
+    positions: np.ndarray
+    resolution: int
+    view: View
+
+
+def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = View(),
+           damage: str | None = None) -> Picture:
+    """Draw ``model`` with the findings in ``diagnostics`` marked (when ``view.findings``); ``damage``,
+    when given, says the model is what could be kept of a damaged file: it is noted in the legend
+    and the picture gets a dashed frame."""
     patches = model.patches
     grids = control_grids(model.vertices, patches.corners, patches.controls)
     marks = marks_from(list(diagnostics)) if view.findings else Marks()
@@ -96,26 +123,116 @@ def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = Vi
     edges = _on_drawn(marks.edges, drawable)
     dots = _drawable_dots(model.vertices, marks.vertices)
     entries = legend_entries([*tinted, *edges, *dots], marks.names)
-    notes = _notes(model, grids)
-    top = legend_height(len(entries) + len(notes), view.height) if view.legend and (entries or notes) else 0
-    camera = Camera.looking(view.azimuth, view.elevation)
+    notes = ([damage] if damage else []) + _notes(model, grids)
     resolution = resolution_for(len(grids.index))
     if view.resolution:
         # A chosen resolution is honoured up to MAX_QUADS quads in all, so no file makes it hang.
         most = int(np.sqrt(MAX_QUADS / max(len(grids.index), 1))) + 1
         resolution = max(2, min(view.resolution, most))
-    pieces = _tessellate(grids, resolution, camera)
     positions = np.array([model.vertices[m.vertex] for m in dots], np.float64).reshape(-1, 3)
-    viewport = _fit([camera.project(positions), *(view_points for _, view_points, _ in pieces)], view, top)
-    frame = Frame(view.width, view.height)
-    _draw_surface(frame, pieces, resolution, camera, viewport)
-    rgb, alpha = _shade(frame, model, camera, tinted, view)
-    _draw_edges(rgb, alpha, grids, edges, camera, viewport)
-    _draw_dots(rgb, alpha, dots, positions, camera, viewport)
-    pixels = np.dstack([np.round(np.clip(rgb, 0, 1) * 255), alpha * 255]).astype(np.uint8)
+    scene = _Scene(model, grids, tinted, edges, dots, positions, resolution, view)
+    choice = None
+    if view.azimuth is None and view.elevation is None:
+        choice = _choose(scene)
+        angles = choice.views if view.sheet else choice.views[:1]
+    else:
+        azimuth, elevation = VIEWS["iso"]
+        angles = ((azimuth if view.azimuth is None else view.azimuth,
+                   elevation if view.elevation is None else view.elevation),)
+    pixels, back = _compose(scene, angles, entries, notes)
+    if back and view.legend:  # the legend says what the stripes are: one line more, so drawn again
+        notes.append(BACK_NOTE)
+        pixels, _ = _compose(scene, angles, entries, notes)
+    if damage:
+        _dashed_frame(pixels)
+    legend = [text for _, text in entries] + notes
+    return Picture(pixels, len(patches), len(grids.index), grids.left_out, resolution,
+                   [n for n in notes if n != BACK_NOTE], tuple(angles), choice, legend)
+
+
+def _choose(scene: _Scene) -> Choice:
+    """The directions that show what the picture is about: the patches its findings name, else
+    the textured patches, else the whole surface."""
+    named = sorted({m.patch for m in (*scene.tinted, *scene.edges) if m.patch is not None})
+    if named:
+        return choose(scene.grids, "findings", np.array(named, np.int64))
+    textures = scene.model.patches.textures
+    textured = np.array(sorted(i for i, t in textures.items() if t.has_pixels), np.int64)
+    textured = textured[np.isin(textured, scene.grids.index)] if scene.view.textures else textured[:0]
+    if len(textured):
+        return choose(scene.grids, "textures", textured)
+    return choose(scene.grids, "surface", scene.grids.index)
+
+
+def _compose(scene: _Scene, angles, entries, notes: list[str]) -> tuple[np.ndarray, bool]:
+    """One picture of ``angles`` (a sheet when several) with its legend; whether a back face shows."""
+    from avalint.reporting.picture.legend import draw_legend, legend_height, line_height, write_text
+
+    view = scene.view
+    lines = len(entries) + len(notes)
+    top = legend_height(lines, view.height, view.width) if view.legend and lines else 0
+    if len(angles) == 1:
+        pixels, back = _draw(scene, angles[0], view.width, view.height, top)
+    else:
+        columns = 2
+        rows = (len(angles) + 1) // 2
+        if len(angles) == 2 and view.height > view.width:
+            columns, rows = 1, 2
+        top = min(top, view.height // 2)
+        cell_w, cell_h = view.width // columns, (view.height - top) // rows
+        pixels = np.zeros((view.height, view.width, 4), np.uint8)
+        if view.background is not None:
+            pixels[...] = (*view.background, 255)
+        back = False
+        size = max(9, min(cell_w, cell_h) // 16)
+        for k, (azimuth, elevation) in enumerate(angles):
+            x, y = (k % columns) * cell_w, top + (k // columns) * cell_h
+            cell, seen = _draw(scene, (azimuth, elevation), cell_w, cell_h, 0)
+            back |= seen
+            pixels[y:y + cell_h, x:x + cell_w] = cell
+            pixels[y:y + cell_h, x:x + 1] = pixels[y:y + 1, x:x + cell_w] = SEPARATOR
+            write_text(pixels, x + 4, y + cell_h - line_height(size) - 2, view_label(azimuth, elevation), size)
     if top:
         draw_legend(pixels, entries, notes)
-    return Picture(pixels, len(patches), len(grids.index), grids.left_out, resolution, notes)
+    return pixels, back
+
+
+def view_label(azimuth: float, elevation: float) -> str:
+    """The name of a direction when it has one, else its angles."""
+    for name, angles in VIEWS.items():
+        if np.allclose(angles, (azimuth % 360 if azimuth % 360 <= 180 else azimuth % 360 - 360, elevation),
+                       atol=0.05):
+            return name
+    return f"az {azimuth:g}°, el {elevation:.0f}°"
+
+
+def _draw(scene: _Scene, angles: tuple[float, float], width: int, height: int, top: int) -> tuple[np.ndarray, bool]:
+    """The RGBA pixels of one view, ``top`` rows kept for the legend; whether a back face shows."""
+    camera = Camera.looking(*angles)
+    pieces = _tessellate(scene.grids, scene.resolution, camera)
+    viewport = _fit([camera.project(scene.positions), *(view_points for _, view_points, _ in pieces)],
+                    width, height, top)
+    frame = Frame(width, height)
+    _draw_surface(frame, pieces, scene.resolution, camera, viewport)
+    del pieces
+    rgb, alpha, back = _shade(frame, scene.model, camera, scene.tinted, scene.view)
+    _draw_edges(rgb, alpha, scene.grids, scene.edges, camera, viewport)
+    _draw_dots(rgb, alpha, scene.dots, scene.positions, camera, viewport)
+    return np.dstack([np.round(np.clip(rgb, 0, 1) * 255), alpha * 255]).astype(np.uint8), back
+
+
+def _dashed_frame(pixels: np.ndarray) -> None:
+    """A dashed border in the error color: the picture is of what could be kept of a damaged file."""
+    height, width = pixels.shape[:2]
+    red = (*np.round(np.array(COLORS[Severity.ERROR]) * 255).astype(int), 255)
+    white = (255, 255, 255, 255)
+    for edge, length in ((np.s_[:DAMAGE_BORDER, :], width), (np.s_[-DAMAGE_BORDER:, :], width),
+                         (np.s_[:, :DAMAGE_BORDER], height), (np.s_[:, -DAMAGE_BORDER:], height)):
+        dash = (np.arange(length) // DAMAGE_DASH) % 2 == 0
+        region = pixels[edge]
+        along = region if region.shape[1] == length and region.shape[0] == DAMAGE_BORDER else region.transpose(1, 0, 2)
+        along[:, dash] = red
+        along[:, ~dash] = white
 
 
 def _on_drawn(marks: list[Mark], drawable: np.ndarray) -> list[Mark]:
@@ -161,15 +278,15 @@ def _tessellate(grids: Grids, n: int, camera: Camera) -> list[tuple[np.ndarray, 
     return pieces
 
 
-def _fit(views: list[np.ndarray], view: View, top: int) -> Viewport:
+def _fit(views: list[np.ndarray], width: int, height: int, top: int) -> Viewport:
     """The viewport that shows every point of the surface (a patch lies within its tessellation's
     reach, so this fits the picture to what is drawn) and the marked vertices."""
     lows = [v.reshape(-1, 3).min(axis=0) for v in views if v.size]
     highs = [v.reshape(-1, 3).max(axis=0) for v in views if v.size]
     if not lows:
-        return Viewport.fitting(np.zeros(0), np.zeros(0), view.width, view.height, top=top)
+        return Viewport.fitting(np.zeros(0), np.zeros(0), width, height, top=top)
     low, high = np.min(lows, axis=0), np.max(highs, axis=0)
-    return Viewport.fitting(np.array([low[0], high[0]]), np.array([low[1], high[1]]), view.width, view.height, top=top)
+    return Viewport.fitting(np.array([low[0], high[0]]), np.array([low[1], high[1]]), width, height, top=top)
 
 
 def _draw_surface(frame: Frame, pieces, n: int, camera: Camera, viewport: Viewport) -> None:
@@ -209,18 +326,24 @@ def _base_colors(model: Model) -> np.ndarray:
     return np.clip(colors, 0.0, 1.0)
 
 
-def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark], view: View) -> tuple[np.ndarray, np.ndarray]:
-    """(H, W, 3) colors and (H, W) alpha of the surface over the background."""
+def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark],
+           view: View) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(H, W, 3) colors and (H, W) alpha of the surface over the background, and whether a back face
+    shows. Lighting is two-sided: a pixel seen from the back of its patch is lit by the flipped
+    normal, and striped; an ambient term and a lifted base color keep every face off pure black."""
     covered = np.flatnonzero(frame.patch >= 0)
     patch = frame.patch[covered]
     normal = frame.normal[covered].astype(np.float64)
     length = np.linalg.norm(normal, axis=1)
+    back = normal @ camera.toward < 0
+    normal[back] *= -1
     with np.errstate(invalid="ignore", divide="ignore"):
-        facing = np.where(length > 0, np.abs(normal @ camera.light) / length, 0.0)
+        facing = np.where(length > 0, np.clip(normal @ camera.light / np.where(length > 0, length, 1), 0, 1), 0.0)
     light = AMBIENT + DIFFUSE * facing
     color = _base_colors(model)[patch]
     if view.textures:
         _apply_textures(color, patch, frame.uv[covered], model)
+    color = LIFT + (1 - LIFT) * color
     color *= light[:, None]
     worst: dict[int, Severity] = {}
     for mark in tinted:
@@ -231,13 +354,16 @@ def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark], view:
         if named:
             hit = np.isin(patch, named)
             color[hit] = (1 - TINT) * color[hit] + TINT * np.array(COLORS[severity]) * light[hit, None]
+    row, column = np.divmod(covered, frame.width)
+    striped = back & (((row + column) // STRIPE) % 2 == 0)
+    color[striped] *= BACK_SHADE
     size = frame.width * frame.height
     background = np.zeros(3) if view.background is None else np.array(view.background) / 255
     rgb = np.tile(background, (size, 1))
     rgb[covered] = color
     alpha = np.full(size, 0.0 if view.background is None else 1.0)
     alpha[covered] = 1.0
-    return rgb.reshape(frame.height, frame.width, 3), alpha.reshape(frame.height, frame.width)
+    return rgb.reshape(frame.height, frame.width, 3), alpha.reshape(frame.height, frame.width), bool(back.any())
 
 
 def _apply_textures(color: np.ndarray, patch: np.ndarray, uv: np.ndarray, model: Model) -> None:
@@ -260,6 +386,8 @@ def _apply_textures(color: np.ndarray, patch: np.ndarray, uv: np.ndarray, model:
         column = np.clip((uv[group, 0] * texture.width).astype(np.int64), 0, texture.width - 1)
         row = np.clip((uv[group, 1] * texture.height).astype(np.int64), 0, texture.height - 1)
         color[group] *= image[row, column, :3] / 255.0
+        del image
+        texture.release_pixels()  # one decoded texture at a time, whatever the file holds
 
 
 def _stamp(rgb: np.ndarray, alpha: np.ndarray, x: np.ndarray, y: np.ndarray, radius: float, color) -> None:
