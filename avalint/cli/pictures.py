@@ -69,15 +69,20 @@ def input_options(command: Callable[..., Any]) -> Callable[..., Any]:
 
 @dataclass
 class Loaded:
-    """The input: its name as shown, its model (as far as it decoded) and its findings."""
+    """The input: its name as shown, its model (as far as it decoded), its findings, its bytes and
+    the settings it was checked with."""
 
     display: str
     model: Model
     diagnostics: list
+    data: bytes = b""
+    settings: Any = None
 
 
-def load(file: str, common: CommonOptions, findings: bool = True) -> Loaded:
-    """Read ``file`` (``-``: standard input), decode it and, if asked, check it; ``Failure`` if unreadable."""
+def load(file: str, common: CommonOptions, findings: bool = True,
+         partial: str = "the picture shows what was read") -> Loaded:
+    """Read ``file`` (``-``: standard input), decode it and, if asked, check it; ``Failure`` if unreadable.
+    A file that does not decode fully is named on standard error, with ``partial`` saying what is drawn."""
     from avalint.analysis.engine import check_model
     from avalint.format.codec.decode import loads
 
@@ -95,11 +100,12 @@ def load(file: str, common: CommonOptions, findings: bool = True) -> Loaded:
     settings = run.settings_for(source)
     model = loads(data, max_texture_pixels=settings.options.max_texture_pixels)
     diagnostics = check_model(model, settings, source.display) if findings else []
+    for texture in model.patches.textures.values():
+        texture.release_pixels()  # what the rules decoded: the pictures decode one texture at a time
     if not model.complete:
         stopped = ", ".join(sorted({a.code for a in model.decode_failures}))
-        click.echo(f"avalint: warning: {source.display} is not fully decoded ({stopped}); "
-                   "the picture shows what was read", err=True)
-    return Loaded(source.display, model, diagnostics)
+        click.echo(f"avalint: warning: {source.display} is not fully decoded ({stopped}); {partial}", err=True)
+    return Loaded(source.display, model, diagnostics, data, settings)
 
 
 def write_png(path: str, data: bytes) -> None:

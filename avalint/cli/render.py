@@ -13,8 +13,9 @@ import click
 
 from avalint.cli.common import Failure, reporting_errors
 from avalint.cli.pictures import input_options, load, write_png
+from avalint.core.wording import plural
 
-VIEW_NAMES = ("iso", "front", "back", "left", "right", "top", "bottom")
+VIEW_NAMES = ("auto", "iso", "front", "back", "left", "right", "top", "bottom")
 _SIZE = re.compile(r"^(\d+)(?:x(\d+))?$")
 _COLOR = re.compile(r"^#?([0-9a-fA-F]{6})$")
 NAMED_COLORS = {"white": (255, 255, 255), "black": (0, 0, 0)}
@@ -52,8 +53,10 @@ def parse_background(text: str) -> tuple[int, int, int] | None:
 @click.option("-o", "--output", "output", required=True, metavar="PNG",
               help="Where to write the picture (- for standard output).")
 @click.option("--size", "size", default="800", show_default=True, metavar="W[xH]", help="Picture size in pixels.")
-@click.option("--view", "view_name", type=click.Choice(VIEW_NAMES), default="iso", show_default=True,
-              help="Direction to look from.")
+@click.option("--view", "view_name", type=click.Choice(VIEW_NAMES), default="auto", show_default=True,
+              help="Direction to look from; auto: the one that best shows the patches the findings are about "
+                   "(else the textured ones, else the most surface), or a sheet of views when no one shows "
+                   "them all (-v says which).")
 @click.option("--azimuth", type=float, default=None,
               help="Degrees about the up (+y) axis, 0 = front; overrides --view.")
 @click.option("--elevation", type=float, default=None, help="Degrees above the horizon, 90 = top; overrides --view.")
@@ -72,7 +75,7 @@ def render(file, output, size, view_name, azimuth, elevation, resolution, no_tex
         from avalint.reporting.picture.render import render as draw
 
         width, height = parse_size(size, MAX_SIDE)
-        named_azimuth, named_elevation = VIEWS[view_name]
+        named_azimuth, named_elevation = (None, None) if view_name == "auto" else VIEWS[view_name]
         view = View(
             width=width, height=height,
             azimuth=named_azimuth if azimuth is None else azimuth,
@@ -80,9 +83,42 @@ def render(file, output, size, view_name, azimuth, elevation, resolution, no_tex
             resolution=resolution, textures=not no_textures, findings=findings,
             background=parse_background(background),
         )
-        loaded = load(file, common, findings)
-        picture = draw(loaded.model, loaded.diagnostics, view)
+        loaded = load(file, common, findings, partial="the picture shows what salvage would keep")
+        model, diagnostics, damage = salvaged(loaded, findings)
+        picture = draw(model, diagnostics, view, damage=damage)
         if picture.left_out:
             click.echo(f"avalint: warning: {loaded.display}: {picture.left_out} of {picture.patches} patches left out "
                        "(coordinates non-finite or beyond 1e30, or corners out of range)", err=True)
+        if common.verbose:
+            chosen = picture.choice.describe() if picture.choice else "view ({}): as asked".format(
+                "; ".join(f"azimuth {a:g}°, elevation {e:.1f}°" for a, e in picture.views))
+            click.echo(f"avalint: {loaded.display}: {chosen}", err=True)
         write_png(output, picture.png())
+
+
+def salvaged(loaded, findings: bool):
+    """The model to draw, its findings and the damage note: for a file that does not decode fully,
+    what ``fix --salvage`` would keep of it (computed, never written), checked as ``check`` would;
+    otherwise the file as it is. When salvage keeps nothing, what was read."""
+    model = loaded.model
+    if model.complete:
+        return model, loaded.diagnostics, None
+    from avalint.analysis.engine import check_model
+    from avalint.core.errors import VerificationError
+    from avalint.format.codec.decode import loads
+    from avalint.repair.salvage import salvage_bytes
+
+    stopped = ", ".join(sorted({a.code for a in model.decode_failures}))
+    limit = loaded.settings.options.max_texture_pixels
+    try:
+        data, report = salvage_bytes(loaded.data, max_texture_pixels=limit)
+    except VerificationError:
+        data = None
+    if data is None:
+        return model, loaded.diagnostics, None
+    kept = loads(data, max_texture_pixels=limit)
+    diagnostics = check_model(kept, loaded.settings, loaded.display) if findings else []
+    for texture in kept.patches.textures.values():
+        texture.release_pixels()
+    what = "as salvage restores it" if report.outcome == "restored" else "what salvage keeps"
+    return kept, diagnostics, f"damaged ({stopped}): {what}, {plural(len(kept.patches), 'patch', 'patches')}"

@@ -10,9 +10,10 @@ from the patch's back counting half. The best direction shows the most of the
 patches, then scores best: their pixels, and half as much for the pixels of
 the rest of the model, so that a patch is shown face on where that is clearly
 best but in its setting where that costs little (a later direction must beat an
-earlier one by a margin, so that of two mirror images the first in order wins). When it does not show every patch that some
-direction shows, more directions are added, each showing the most of what is
-still unseen, up to ``MAX_VIEWS``, and the picture becomes a sheet of views.
+earlier one by a margin, so that of two mirror images the first in order wins).
+When it does not show every patch that some direction shows, more directions
+are added, each showing the most of what is still unseen, up to ``MAX_VIEWS``,
+and the picture becomes a sheet of views.
 """
 
 from __future__ import annotations
@@ -54,11 +55,15 @@ class Choice:
 
     def describe(self) -> str:
         """One line for ``-v``: the directions and what they show."""
-        about = {"findings": "the findings are about", "textures": "textured", "surface": "drawn"}[self.subject]
         seen = len(frozenset().union(*self.shown)) if self.shown else 0
         angles = "; ".join(f"azimuth {a:g}°, elevation {e:.1f}°" for a, e in self.views)
         kind = "view" if len(self.views) == 1 else f"sheet of {len(self.views)} views"
-        return f"{kind} ({angles}): shows {seen} of {self.patches} patches {about}"
+        if not self.patches:
+            return f"{kind} ({angles}): no patch to draw"
+        what = {"findings": "the findings are about", "textures": "with a texture",
+                "surface": "(the view showing the most surface)"}[self.subject]
+        patches = "patch" if self.patches == 1 else "patches"
+        return f"{kind} ({angles}): shows {seen} of the {self.patches} {patches} {what}"
 
 
 def choose(grids: Grids, subject: str, targets: np.ndarray) -> Choice:
