@@ -1,8 +1,9 @@
 """``avalint textures FILE -o DIR``: every texture as ``DIR/patch-<index>.png``, and ``--sheet`` a contact sheet.
 
-Pixels are RGBA with row 0 at the top (R10), as avalint decodes them (R11).
-Textures that are never decoded (AVA305, AVA306, R12) are not written; they are
-named on standard error and listed on the sheet as not decoded.
+Pixels are RGBA with row 0 at the top (R10), as avalint decodes them (R11),
+decoded one texture at a time. Textures that are never decoded (AVA305, AVA306,
+R12) are not written; they are named on standard error and listed on the sheet
+as not decoded. A model without textures is said to have none (exit 0).
 """
 
 from __future__ import annotations
@@ -39,12 +40,16 @@ def textures(file, directory, sheet, common):
             except OSError as error:
                 raise Failure(f"cannot create {directory}: {error.strerror or error}") from None
             for entry in listed:
-                if entry.pixels is not None:
-                    write_into(directory, f"patch-{entry.patch}.png", png_bytes(entry.pixels))
+                pixels = entry.pixels()  # one texture decoded at a time, let go once written
+                if pixels is not None:
+                    write_into(directory, f"patch-{entry.patch}.png", png_bytes(pixels))
+                del pixels
         if sheet is not None:
             write_png(sheet, png_bytes(contact_sheet(listed)))
+        if not listed:
+            click.echo(f"avalint: no texture in {loaded.display}", err=True)
         for entry in listed:
-            if entry.pixels is None:
+            if not entry.decoded:
                 why = not_decoded(loaded.model.patches.textures[entry.patch])
                 click.echo(f"avalint: warning: {loaded.display}: the {entry.width} x {entry.height} texture of "
                            f"patch {entry.patch} is not decoded ({why}); not written", err=True)

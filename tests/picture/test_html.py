@@ -195,10 +195,11 @@ def test_in_chromium_a_screenshot_shows_the_thumbnails(invoke, two_files, tmp_pa
     shot = screenshot(page, tmp_path / "shot.png")
     _, page = report(invoke, two_files, "--html-thumbnails", "0")
     without = screenshot(page, tmp_path / "plain.png")
-    # The thumbnails' shaded surfaces (grey, and red where tinted) are on screen, and only with them.
+    # The thumbnails' shaded surfaces (grey, and red where tinted) are on screen, and only with them:
+    # of their colors, those the page has anyway (near-white greys of a white model) do not count.
     assert len(surfaces) >= 2
-    assert count_colors(shot, surfaces) >= 20_000
-    assert count_colors(without, surfaces) < 500
+    own = surfaces - {tuple(int(c) for c in color) for color in np.unique(without.reshape(-1, 3), axis=0)}
+    assert len(own) >= 1 and count_colors(shot, own) >= 20_000
     assert np.std(shot[..., :3].astype(float)) > 0
 
 

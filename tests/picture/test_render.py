@@ -34,7 +34,8 @@ def dominant(pixel: np.ndarray) -> str:
 
 
 def test_unit_quad_from_the_front_covers_the_expected_square(invoke, project):
-    pixels = render(invoke, project, ava(unit_quad()), "--view", "front", "--size", str(SIZE))
+    # The quad is seen from its back (its walk is clockwise from the front): plain, without stripes or legend.
+    pixels = render(invoke, project, ava(unit_quad()), "--view", "front", "--size", str(SIZE), "--no-findings")
     covered = pixels[..., 3] == 255
     # The fit leaves a 6 % margin on each side: the quad spans pixels 6 … 93.
     assert covered[8:92, 8:92].all()
@@ -47,7 +48,7 @@ def test_texture_row_0_lies_along_p1_p4_and_column_0_along_p1_p13(invoke, projec
     texture[...] = (0, 0, 255, 255)
     texture[:, 0] = (0, 255, 0, 255)
     texture[0, :] = (255, 0, 0, 255)
-    pixels = render(invoke, project, ava(unit_quad(texture)), "--view", "front", "--size", str(SIZE))
+    pixels = render(invoke, project, ava(unit_quad(texture)), "--view", "front", "--size", str(SIZE), "--no-findings")
     # p1 is top left and p4 top right from the front, p13 bottom left.
     assert dominant(pixels[9, 50]) == "r"  # along p1–p4
     assert dominant(pixels[50, 9]) == "g"  # along p1–p13

@@ -330,7 +330,7 @@ def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark],
            view: View) -> tuple[np.ndarray, np.ndarray, bool]:
     """(H, W, 3) colors and (H, W) alpha of the surface over the background, and whether a back face
     shows. Lighting is two-sided: a pixel seen from the back of its patch is lit by the flipped
-    normal, and striped; an ambient term and a lifted base color keep every face off pure black."""
+    normal, and striped when findings are marked; an ambient term and a lifted base color keep every face off pure black."""
     covered = np.flatnonzero(frame.patch >= 0)
     patch = frame.patch[covered]
     normal = frame.normal[covered].astype(np.float64)
@@ -354,6 +354,8 @@ def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark],
         if named:
             hit = np.isin(patch, named)
             color[hit] = (1 - TINT) * color[hit] + TINT * np.array(COLORS[severity]) * light[hit, None]
+    if not view.findings:  # a plain picture: both sides alike
+        back[:] = False
     row, column = np.divmod(covered, frame.width)
     striped = back & (((row + column) // STRIPE) % 2 == 0)
     color[striped] *= BACK_SHADE

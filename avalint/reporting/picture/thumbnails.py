@@ -1,4 +1,5 @@
-"""Small pictures for the HTML report: a render of a file with its findings, and its textures with findings.
+"""Small pictures for the HTML report: a render of a file with its findings and their legend, and its
+textures with findings as previews (at least 128 pixels on the long side, nearest neighbour).
 
 ``check`` asks for them for the first files with findings and stores them in
 their ``FileReport``; the HTML reporter only embeds the PNG bytes.
@@ -7,10 +8,9 @@ their ``FileReport``; the HTML reporter only embeds the PNG bytes.
 from __future__ import annotations
 
 from avalint.reporting.picture.render import View, png_bytes, render
-from avalint.reporting.picture.sheet import entries, thumbnail
+from avalint.reporting.picture.sheet import entries
 
-VIEW = View(width=320, height=240, legend=False)
-TEXTURE_SIDE = 96
+VIEW = View(width=320, height=240)  # the direction chosen for the model, with the legend of what is marked
 MAX_TEXTURES = 16  # texture thumbnails per file
 
 
@@ -24,5 +24,6 @@ def thumbnails_of(data: bytes, diagnostics: list, max_texture_pixels: int):
     textures: dict[int, bytes | None] = {}
     for entry in entries(model, diagnostics):
         if entry.findings and len(textures) < MAX_TEXTURES:
-            textures[entry.patch] = None if entry.pixels is None else png_bytes(thumbnail(entry.pixels, TEXTURE_SIDE))
+            preview = entry.preview()  # decimated where the chunk allows, one texture at a time
+            textures[entry.patch] = None if preview is None else png_bytes(preview)
     return Thumbnails(picture.png(), textures, picture.notes)

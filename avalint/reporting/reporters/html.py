@@ -25,6 +25,7 @@ from collections import Counter
 from html import escape
 
 from avalint.core.diagnostics import Diagnostic, Severity
+from avalint.reporting.picture.sheet import texture_findings
 from avalint.reporting.reporters import (
     DUMP_ROWS,
     DUMP_WIDTH,
@@ -58,9 +59,10 @@ SCRIPT = """
 (function(){
 var sev=document.getElementById('severity'),rule=document.getElementById('rule'),
 find=document.getElementById('search'),shown=document.getElementById('shown');
+function decoded(v){try{return decodeURIComponent(v);}catch(e){return v;}}
 function state(){var s={severity:'',rule:'',file:''},h=location.hash.slice(1);
 if(/^(rule|file)-/.test(h))return null;
-h.split('&').forEach(function(p){var k=p.split('=');if(k[0]in s)s[k[0]]=decodeURIComponent(k[1]||'');});
+h.split('&').forEach(function(p){var k=p.split('=');if(k[0]in s)s[k[0]]=decoded(k[1]||'');});
 return s;}
 function apply(s){sev.value=s.severity;rule.value=s.rule;find.value=s.file;
 var levels=s.severity?s.severity.split(','):null,codes=s.rule?s.rule.split(','):null,
@@ -137,8 +139,9 @@ def _summary(report: Report) -> str:
     rows = [
         f"<tr><td>files</td><td>{files} ({with_findings} with findings, {files - with_findings} clean)</td></tr>",
         "<tr><td>findings</td><td>" + (", ".join(
-            f'<span class="badge {level.value}">{levels[level]} {level.value}</span>' for level in LEVELS
-        )) + f" — {plural(report.count(), 'finding')} in all</td></tr>",
+            f'<span class="badge {level.value}">{plural(levels[level], level.value)}</span>'
+            for level in LEVELS if levels[level]
+        ) or "none") + f" — {plural(report.count(), 'finding')} in all</td></tr>",
     ]
     if report.baseline is not None and (report.accepted or report.stale):
         rows.append(
@@ -190,19 +193,27 @@ def _file_section(report: Report, index: int, file: FileReport) -> str:
                 else "<p>(no picture: the file changed after it was checked)</p>" if file.changed else "")
         return (f'<section class="file" id="file-{index}" data-name="{name}"><details><summary><b>{name}</b> '
                 f'<span class="counts">{summary}{accepted}</span></summary>{note}{table}</details></section>')
+    pictures = _pictures(name, file.thumbnails, _texture_codes(file))
     return (f'<section class="file" id="file-{index}" data-name="{name}"><h2>{name} '
-            f'<span class="counts">{summary}{accepted}</span></h2>{_pictures(name, file.thumbnails)}{table}</section>')
+            f'<span class="counts">{summary}{accepted}</span></h2>{pictures}{table}</section>')
 
 
-def _pictures(name: str, thumbnails: Thumbnails) -> str:
+def _texture_codes(file: FileReport) -> dict[int, str]:
+    """Per textured patch, the codes of the findings about its texture, as its preview's caption ends."""
+    found = texture_findings(file.diagnostics)
+    return {patch: " (" + ", ".join(sorted({escape(d.code) for d in found[patch]})) + ")" for patch in found}
+
+
+def _pictures(name: str, thumbnails: Thumbnails, codes: dict[int, str]) -> str:
     parts = [f'<figure><img src="{_png(thumbnails.model)}" width="320" height="240" alt="{name} with its findings '
              f'marked"><figcaption>{"; ".join(_text(n) for n in thumbnails.notes)}</figcaption></figure>']
     for patch, data in sorted(thumbnails.textures.items()):
+        marked = codes.get(patch, "")
         if data is None:
-            parts.append(f"<figure><figcaption>texture of patch {patch}: not decoded</figcaption></figure>")
+            parts.append(f"<figure><figcaption>texture of patch {patch}: not decoded{marked}</figcaption></figure>")
         else:
             parts.append(f'<figure><img src="{_png(data)}" alt="texture of patch {patch}">'
-                         f"<figcaption>texture of patch {patch}</figcaption></figure>")
+                         f"<figcaption>texture of patch {patch}{marked}</figcaption></figure>")
     return f'<div class="pictures">{"".join(parts)}</div>'
 
 
