@@ -2,7 +2,7 @@
 
 The browser tests open the page with ``--dump-dom`` (the DOM after the page's
 script ran, so a wrong CSP hash or a broken filter shows) and ``--screenshot``.
-They fail, never skip, when the browser is missing in CI (``CI=true``).
+They fail, never skip, when the browser is missing.
 """
 
 from __future__ import annotations
@@ -10,7 +10,6 @@ from __future__ import annotations
 import base64
 import hashlib
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -35,9 +34,7 @@ def browser() -> str:
         found = shutil.which(name)
         if found:
             return found
-    if os.environ.get("CI", "").lower() == "true":
-        pytest.fail("no Chromium found: CI must have Debian's chromium (.ci/run installs it)")
-    pytest.skip("no Chromium on this machine (CI installs it)")
+    pytest.fail("no Chromium found: install Debian's chromium (apt-get install -y chromium; .ci/run does)")
 
 
 def run_browser(*args: str) -> subprocess.CompletedProcess:
@@ -236,3 +233,60 @@ def test_with_a_baseline_the_summary_counts_new_and_accepted(invoke, two_files):
     text, _ = report(invoke, two_files)
     assert re.search(r"<td>baseline</td><td>[^<]*avalint-baseline\.json: 1 new, 2 accepted</td>", text)
     assert text.count('<section class="file"') == 1  # only the file with a new finding
+
+
+def test_the_summary_counts_in_words_and_leaves_out_empty_severities(invoke, two_files):
+    again = strip(1)
+    again.patches.attributes[0, L.ATTRIBUTE_INDEX["roughness"]] = np.inf  # a second AVA401, an error
+    (two_files / "again.ava").write_bytes(ava(again))
+    text, _ = report(invoke, two_files)
+    summary = re.search(r'<section id="summary".*?</section>', text, re.S)[0]
+    assert '<span class="badge error">2 errors</span>' in summary
+    assert '<span class="badge warning">1 warning</span>' in summary
+    assert "badge info" not in summary and "0 info" not in summary
+    assert "2 error<" not in text
+
+
+def images(text: str) -> dict[str, np.ndarray]:
+    """The page's pictures by their alt text."""
+    return {alt: pixels_of(base64.b64decode(data))
+            for data, alt in re.findall(r'<img src="data:image/png;base64,([^"]+)"[^>]*alt="([^"]+)"', text)}
+
+
+def test_thumbnails_carry_their_legend_and_texture_previews_are_crisp(invoke, project):
+    shutil.copy(CORPUS / "invalid" / "AVA301_overrun_stream_packed.ava", project / "texture.ava")
+    broken = strip(1)
+    broken.patches.attributes[0, L.ATTRIBUTE_INDEX["roughness"]] = np.nan  # AVA401 on patch 0
+    (project / "broken.ava").write_bytes(ava(broken))
+    text, _ = report(invoke, project)
+    pictures = images(text)
+    model = pictures["broken.ava with its findings marked"]
+    legend = model[4:20, 4:120]
+    assert (legend[..., 3] > 150).all() and (legend[..., :3] > 200).mean() > 0.5  # the legend's box
+    assert (legend[..., 0].astype(int) - legend[..., 2] > 120).any()  # its red swatch
+    preview = pictures["texture of patch 0"]
+    assert max(preview.shape[:2]) >= 128
+    assert "texture of patch 0 (AVA301, AVA303)</figcaption>" in text  # what the texture's findings are
+    # Nearest neighbour by a whole factor: as many colors as the texture has, in square blocks.
+    texture = avalint_texture(CORPUS / "invalid" / "AVA301_overrun_stream_packed.ava")
+    factor = preview.shape[0] // texture.shape[0]
+    assert factor >= 2 and preview.shape[:2] == (texture.shape[0] * factor, texture.shape[1] * factor)
+    blocks = preview.reshape(texture.shape[0], factor, texture.shape[1], factor, 4)
+    opaque = texture[..., 3] == 255  # elsewhere the checkerboard behind shows through
+    assert opaque.sum() >= 4
+    assert (blocks == blocks[:, :1, :, :1]).all(axis=(1, 3, 4))[opaque].all()
+    assert (blocks[:, 0, :, 0, :3] == texture[..., :3])[opaque].all()
+
+
+def avalint_texture(path: Path) -> np.ndarray:
+    import avalint
+
+    return avalint.load(path).patches[0].texture.pixels
+
+
+@pytest.mark.slow
+def test_in_chromium_a_malformed_fragment_leaves_the_page_working(invoke, two_files):
+    _, page = report(invoke, two_files)
+    after = dom(page, "#rule=%E0%A4%A&severity=error")
+    assert '<span id="shown">0 findings shown</span>' in after  # the script ran to its end
+    assert dom(page, "#file=%ZZbroken").count('class="file hidden"') == 2
