@@ -131,14 +131,7 @@ def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = Vi
         resolution = max(2, min(view.resolution, most))
     positions = np.array([model.vertices[m.vertex] for m in dots], np.float64).reshape(-1, 3)
     scene = _Scene(model, grids, tinted, edges, dots, positions, resolution, view)
-    choice = None
-    if view.azimuth is None and view.elevation is None:
-        choice = _choose(scene)
-        angles = choice.views if view.sheet else choice.views[:1]
-    else:
-        azimuth, elevation = VIEWS["iso"]
-        angles = ((azimuth if view.azimuth is None else view.azimuth,
-                   elevation if view.elevation is None else view.elevation),)
+    angles, choice = _angles(scene)
     pixels, back = _compose(scene, angles, entries, notes)
     if back and view.legend:  # the legend says what the stripes are: one line more, so drawn again
         notes.append(BACK_NOTE)
@@ -148,6 +141,18 @@ def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = Vi
     legend = [text for _, text in entries] + notes
     return Picture(pixels, len(patches), len(grids.index), grids.left_out, resolution,
                    [n for n in notes if n != BACK_NOTE], tuple(angles), choice, legend)
+
+
+def _angles(scene: _Scene) -> tuple[tuple[tuple[float, float], ...], Choice | None]:
+    """The directions to draw: those chosen for the model unless the view gives one (a missing
+    angle of the two is the isometric view's)."""
+    view = scene.view
+    if view.azimuth is None and view.elevation is None:
+        choice = _choose(scene)
+        return (choice.views if view.sheet else choice.views[:1]), choice
+    azimuth, elevation = VIEWS["iso"]
+    return ((azimuth if view.azimuth is None else view.azimuth,
+             elevation if view.elevation is None else view.elevation),), None
 
 
 def _choose(scene: _Scene) -> Choice:
@@ -330,7 +335,8 @@ def _shade(frame: Frame, model: Model, camera: Camera, tinted: list[Mark],
            view: View) -> tuple[np.ndarray, np.ndarray, bool]:
     """(H, W, 3) colors and (H, W) alpha of the surface over the background, and whether a back face
     shows. Lighting is two-sided: a pixel seen from the back of its patch is lit by the flipped
-    normal, and striped when findings are marked; an ambient term and a lifted base color keep every face off pure black."""
+    normal, and striped when findings are marked; an ambient term and a lifted base color keep every
+    face off pure black."""
     covered = np.flatnonzero(frame.patch >= 0)
     patch = frame.patch[covered]
     normal = frame.normal[covered].astype(np.float64)

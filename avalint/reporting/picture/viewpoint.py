@@ -5,8 +5,10 @@ the patches of marked edges), else the textured patches, else every patch. Each
 candidate direction (the eight corners of a cube around the model, its six
 faces, its twelve edges, in that order) is drawn into a small probe frame at
 one fixed scale, so that what each shows can be compared: a patch counts as
-shown when at least ``MIN_PIXELS`` of its pixels win the depth test, a pixel seen
-from the patch's back counting half. The best direction shows the most of the
+shown when at least ``MIN_PIXELS`` of its pixels win the depth test (or half the
+most it gets from any direction, for a patch smaller than that), a pixel seen
+from the patch's back counting half. A big model is probed through a sample
+of its patches (every target first), so the probe's cost is bounded. The best direction shows the most of the
 patches, then scores best: their pixels, and half as much for the pixels of
 the rest of the model, so that a patch is shown face on where that is clearly
 best but in its setting where that costs little (a later direction must beat an
@@ -39,8 +41,8 @@ MIN_PIXELS = 4  # probe pixels (front-facing; back-facing count half) for a patc
 MARGIN = 1.05  # a later direction needs this many times the score to beat an earlier one showing as many
 CONTEXT = 0.5  # what a pixel of the other patches adds to a direction's score, a target's adding 1
 MAX_VIEWS = 4  # views on a sheet
-PROBE_TRIANGLES = 1 << 19  # triangles drawn per probe: a coarser tessellation for bigger models
-MAX_PROBED = 1 << 16  # patches drawn into the probe frames (all targets among them, when they fit)
+PROBE_TRIANGLES = 1 << 15  # triangles drawn per probe at most: a coarser tessellation for bigger models
+MAX_PROBED = PROBE_TRIANGLES // 2  # patches drawn into the probe frames (every target, when they fit)
 
 
 @dataclass(frozen=True)
@@ -60,8 +62,9 @@ class Choice:
         kind = "view" if len(self.views) == 1 else f"sheet of {len(self.views)} views"
         if not self.patches:
             return f"{kind} ({angles}): no patch to draw"
-        what = {"findings": "the findings are about", "textures": "with a texture",
-                "surface": "(the view showing the most surface)"}[self.subject]
+        if self.subject == "surface":
+            return f"{kind} ({angles}): the direction that shows the most of the surface"
+        what = "the findings are about" if self.subject == "findings" else "with a texture"
         patches = "patch" if self.patches == 1 else "patches"
         return f"{kind} ({angles}): shows {seen} of the {self.patches} {patches} {what}"
 
@@ -71,10 +74,12 @@ def choose(grids: Grids, subject: str, targets: np.ndarray) -> Choice:
     targets = np.unique(np.asarray(targets, np.int64))
     if not len(grids.index) or not len(targets):
         return Choice((CANDIDATES[0],), (frozenset(),), subject, int(len(targets)))
+    total = len(targets)
     grids = _sample(grids, targets)
     targets = targets[np.isin(targets, grids.index)]
     counts, rest = _probe(grids, targets)  # weighted pixels: (candidates, targets) and (candidates,)
-    shown = counts >= 2 * MIN_PIXELS
+    # Shown: MIN_PIXELS, or half of what the patch ever gets when it is smaller than that everywhere.
+    shown = counts >= np.minimum(2 * MIN_PIXELS, np.maximum(counts.max(axis=0) / 2, 1))
     views = [_pick(shown.sum(axis=1), np.where(shown, counts, 0).sum(axis=1) + CONTEXT * rest)]
     seen = shown[views[0]].copy()
     reachable = shown.any(axis=0)
@@ -86,7 +91,7 @@ def choose(grids: Grids, subject: str, targets: np.ndarray) -> Choice:
     return Choice(
         tuple(CANDIDATES[k] for k in views),
         tuple(frozenset(targets[shown[k]].tolist()) for k in views),
-        subject, int(len(targets)),
+        subject, total,
     )
 
 
@@ -103,7 +108,7 @@ def _pick(many: np.ndarray, pixels: np.ndarray) -> int:
 def _probe(grids: Grids, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Twice the front-facing plus the back-facing pixels: (candidates, targets) of each target, and
     (candidates,) of all the other patches together."""
-    n = 2 if 2 * 9 * len(grids.index) > PROBE_TRIANGLES else 4
+    n = 2 if 2 * 9 * len(grids.index) > PROBE_TRIANGLES else 4  # 2 or 18 triangles a patch
     points, normals = surface(grids.points, n)  # (n², K, 3)
     local = _triangles(n)
     flat_points = points[local].transpose(0, 2, 1, 3).reshape(-1, 3, 3)  # (T0 · K, 3, 3)
