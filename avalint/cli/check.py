@@ -208,6 +208,7 @@ def _attach_thumbnails(run, sources, reports, limit: int) -> None:
     """Pictures of the first ``limit`` files with findings, for the html format; a file is read again
     (its bytes were let go once decoded), and one whose bytes are no longer those checked (by SHA-256),
     or standard input, gets none."""
+    from avalint.cli.pictures import salvaged_bytes
     from avalint.core.reading import read_again
     from avalint.reporting.picture.thumbnails import thumbnails_of
 
@@ -220,7 +221,7 @@ def _attach_thumbnails(run, sources, reports, limit: int) -> None:
             report.changed = True
         else:
             limit_pixels = run.settings_for(source).options.max_texture_pixels
-            report.thumbnails = thumbnails_of(data, report.new, limit_pixels)
+            report.thumbnails = thumbnails_of(data, report.new, limit_pixels, salvage=salvaged_bytes)
 
 
 def _cache(run, cache_dir: str | None):

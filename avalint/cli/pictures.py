@@ -108,6 +108,25 @@ def load(file: str, common: CommonOptions, findings: bool = True,
     return Loaded(source.display, model, diagnostics, data, settings)
 
 
+def salvaged_bytes(data: bytes, max_texture_pixels: int) -> tuple[bytes, str] | None:
+    """What ``fix --salvage`` would keep of a file that does not decode fully (computed, never
+    written) and the note a picture of it carries; None when salvage keeps nothing."""
+    from avalint.core.errors import VerificationError
+    from avalint.core.wording import plural
+    from avalint.repair.salvage import salvage_bytes
+
+    try:
+        kept, report = salvage_bytes(data, max_texture_pixels=max_texture_pixels)
+    except VerificationError:
+        return None
+    if kept is None:
+        return None
+    stopped = ", ".join(sorted({d.code for d in report.damage}))
+    what = "as salvage restores it" if report.outcome == "restored" else "what salvage keeps"
+    patches = "? patches" if report.kept.patches is None else plural(report.kept.patches, "patch", "patches")
+    return kept, f"damaged ({stopped}): {what}, {patches}"
+
+
 def write_png(path: str, data: bytes) -> None:
     """``path`` (``-``: standard output) gets ``data``, whole or not at all."""
     if path == "-":

@@ -12,8 +12,7 @@ import re
 import click
 
 from avalint.cli.common import Failure, reporting_errors
-from avalint.cli.pictures import input_options, load, write_png
-from avalint.core.wording import plural
+from avalint.cli.pictures import input_options, load, salvaged_bytes, write_png
 
 VIEW_NAMES = ("auto", "iso", "front", "back", "left", "right", "top", "bottom")
 _SIZE = re.compile(r"^(\d+)(?:x(\d+))?$")
@@ -98,27 +97,21 @@ def render(file, output, size, view_name, azimuth, elevation, resolution, no_tex
 
 def salvaged(loaded, findings: bool):
     """The model to draw, its findings and the damage note: for a file that does not decode fully,
-    what ``fix --salvage`` would keep of it (computed, never written), checked as ``check`` would;
-    otherwise the file as it is. When salvage keeps nothing, what was read."""
+    what ``fix --salvage`` would keep of it, checked as ``check`` would; otherwise the file as it is.
+    When salvage keeps nothing, what was read."""
     model = loaded.model
     if model.complete:
         return model, loaded.diagnostics, None
     from avalint.analysis.engine import check_model
-    from avalint.core.errors import VerificationError
     from avalint.format.codec.decode import loads
-    from avalint.repair.salvage import salvage_bytes
 
-    stopped = ", ".join(sorted({a.code for a in model.decode_failures}))
     limit = loaded.settings.options.max_texture_pixels
-    try:
-        data, report = salvage_bytes(loaded.data, max_texture_pixels=limit)
-    except VerificationError:
-        data = None
-    if data is None:
+    found = salvaged_bytes(loaded.data, limit)
+    if found is None:
         return model, loaded.diagnostics, None
+    data, damage = found
     kept = loads(data, max_texture_pixels=limit)
     diagnostics = check_model(kept, loaded.settings, loaded.display) if findings else []
     for texture in kept.patches.textures.values():
         texture.release_pixels()
-    what = "as salvage restores it" if report.outcome == "restored" else "what salvage keeps"
-    return kept, diagnostics, f"damaged ({stopped}): {what}, {plural(len(kept.patches), 'patch', 'patches')}"
+    return kept, diagnostics, damage

@@ -290,3 +290,12 @@ def test_in_chromium_a_malformed_fragment_leaves_the_page_working(invoke, two_fi
     after = dom(page, "#rule=%E0%A4%A&severity=error")
     assert '<span id="shown">0 findings shown</span>' in after  # the script ran to its end
     assert dom(page, "#file=%ZZbroken").count('class="file hidden"') == 2
+
+
+def test_a_damaged_file_is_pictured_as_salvage_would_keep_it(invoke, project):
+    shutil.copy(CORPUS / "invalid" / "AVA104_patch_count_too_large.ava", project / "cut.ava")
+    text, _ = report(invoke, project)
+    assert "damaged (AVA104): as salvage restores it, 6 patches</figcaption>" in text
+    picture = images(text)["cut.ava with its findings marked"]
+    assert (picture[..., 3] == 255).sum() > 10_000  # the cube, where what was read has no patch
+    assert sorted(p.name for p in project.iterdir()) == ["cut.ava", "report.html"]  # nothing written

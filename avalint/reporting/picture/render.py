@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from avalint.analysis.registry import decode_failures
 from avalint.core.diagnostics import Diagnostic, Severity
 from avalint.format.model import Model, TextureError
 from avalint.reporting.picture.marks import COLORS, Mark, Marks, legend_entries, marks_from
@@ -38,6 +39,7 @@ AMBIENT, DIFFUSE = 0.35, 0.65
 LIFT = 0.08  # a black base color is drawn this far up from black, so its shading still shows
 STRIPE, BACK_SHADE = 4, 0.8  # back faces: diagonal stripes this many pixels wide, this much darker
 BACK_NOTE = "striped: seen from behind"
+UNDRAWN_SHOWN = 4  # codes named in the legend's line of findings not drawn
 SEPARATOR = (200, 200, 200, 255)  # between the views of a sheet
 DAMAGE_BORDER, DAMAGE_DASH = 4, 12  # the dashed frame of a damaged file's picture, in pixels
 TINT = 0.65  # how much of a tinted patch's color is its severity's
@@ -123,7 +125,8 @@ def render(model: Model, diagnostics: Sequence[Diagnostic] = (), view: View = Vi
     edges = _on_drawn(marks.edges, drawable)
     dots = _drawable_dots(model.vertices, marks.vertices)
     entries = legend_entries([*tinted, *edges, *dots], marks.names)
-    notes = ([damage] if damage else []) + _notes(model, grids)
+    undrawn = _undrawn(diagnostics, [*tinted, *edges, *dots], model, damage) if view.findings else []
+    notes = ([damage] if damage else []) + _notes(model, grids) + undrawn
     resolution = resolution_for(len(grids.index))
     if view.resolution:
         # A chosen resolution is honoured up to MAX_QUADS quads in all, so no file makes it hang.
@@ -250,6 +253,22 @@ def _drawable_dots(vertices: np.ndarray, marks: list[Mark]) -> list[Mark]:
     return [
         m for m in marks if m.vertex is not None and m.vertex < len(vertices) and np.isfinite(vertices[m.vertex]).all()
     ]
+
+
+def _undrawn(diagnostics: Sequence[Diagnostic], drawn: list[Mark], model: Model, damage: str | None) -> list[str]:
+    """One line naming the findings nothing in the picture stands for (bones, the header …), so the
+    legend accounts for every finding; decoding failures have their own note (or the damage's)."""
+    marked = {m.finding for m in drawn}
+    stopped = {a.code for a in model.decode_failures} | (decode_failures() if damage else frozenset())
+    counts: dict[str, int] = {}
+    for k, d in enumerate(diagnostics):
+        if k not in marked and d.code not in stopped:
+            counts[d.code] = counts.get(d.code, 0) + 1
+    if not counts:
+        return []
+    listed = [f"{code} ({n})" for code, n in sorted(counts.items())]
+    shown = listed[:UNDRAWN_SHOWN] + ([f"{len(listed) - UNDRAWN_SHOWN} more"] if len(listed) > UNDRAWN_SHOWN else [])
+    return ["not on the surface: " + ", ".join(shown)]
 
 
 def _notes(model: Model, grids: Grids) -> list[str]:

@@ -7,6 +7,8 @@ their ``FileReport``; the HTML reporter only embeds the PNG bytes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from avalint.reporting.picture.render import View, png_bytes, render
 from avalint.reporting.picture.sheet import entries
 
@@ -14,13 +16,21 @@ VIEW = View(width=320, height=240)  # the direction chosen for the model, with t
 MAX_TEXTURES = 16  # texture thumbnails per file
 
 
-def thumbnails_of(data: bytes, diagnostics: list, max_texture_pixels: int):
-    """A ``reporters.Thumbnails`` of a file's bytes and the findings to mark."""
+def thumbnails_of(data: bytes, diagnostics: list, max_texture_pixels: int,
+                  salvage: Callable[[bytes, int], tuple[bytes, str] | None] | None = None):
+    """A ``reporters.Thumbnails`` of a file's bytes and the findings to mark. A file that does not
+    decode fully is drawn as ``salvage`` (bytes, max-texture-pixels -> the bytes kept and the note
+    saying so, or None) keeps it, when given; as far as it was read otherwise."""
     from avalint.format.codec.decode import loads
     from avalint.reporting.reporters import Thumbnails
 
     model = loads(data, max_texture_pixels=max_texture_pixels)
-    picture = render(model, diagnostics, VIEW)
+    damage = None
+    kept = salvage(data, max_texture_pixels) if salvage is not None and not model.complete else None
+    if kept is not None:
+        data, damage = kept
+        model = loads(data, max_texture_pixels=max_texture_pixels)
+    picture = render(model, diagnostics, VIEW, damage=damage)
     textures: dict[int, bytes | None] = {}
     for entry in entries(model, diagnostics):
         if entry.findings and len(textures) < MAX_TEXTURES:
