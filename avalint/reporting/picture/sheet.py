@@ -167,7 +167,7 @@ def contact_sheet(listed: list[Entry]) -> np.ndarray:
     sheet[...] = BACKGROUND
     for k, entry in enumerate(shown):
         x, y = GAP + (k % columns) * (cell_w + GAP), GAP + (k // columns) * (cell_h + GAP)
-        _cell(sheet, x, y, side, entry)
+        _cell(sheet, x, y, entry)
     for k, text in enumerate(notes):
         write_text(sheet, GAP, GAP + rows * (cell_h + GAP) + k * line, text, LABEL_SIZE)
     return sheet
@@ -179,7 +179,7 @@ def preview_size(width: int, height: int) -> tuple[int, int]:
     return -(-max(height, 1) // step) * factor, -(-max(width, 1) // step) * factor
 
 
-def _cell(sheet: np.ndarray, x: int, y: int, side: int, entry: Entry) -> None:
+def _cell(sheet: np.ndarray, x: int, y: int, entry: Entry) -> None:
     image = entry.preview()
     if image is None:
         image = np.full((CELL, CELL, 4), (170, 170, 170, 255), np.uint8)
@@ -189,4 +189,4 @@ def _cell(sheet: np.ndarray, x: int, y: int, side: int, entry: Entry) -> None:
         sheet[y:y + h + 2 * FRAME, x:x + w + 2 * FRAME, :3] = color
     sheet[y + FRAME:y + FRAME + h, x + FRAME:x + FRAME + w] = image
     for k, text in enumerate(_labels(entry)):
-        write_text(sheet, x, y + side + 2 * FRAME + k * line_height(LABEL_SIZE), text, LABEL_SIZE)
+        write_text(sheet, x, y + h + 2 * FRAME + k * line_height(LABEL_SIZE), text, LABEL_SIZE)
