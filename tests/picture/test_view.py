@@ -114,3 +114,11 @@ def test_a_cut_file_is_drawn_as_salvage_would_keep_it_and_marked_damaged(invoke,
     assert sorted(p.name for p in project.iterdir()) == ["cut.ava", "out.png"]
     clean, _ = render(invoke, CORPUS / "valid" / "cube.ava", "--size", "200")
     assert not ((clean[:4, :, 0] > 180) & (clean[:4, :, 1] < 60)).any()
+
+
+def test_a_vertex_a_bone_finding_names_is_a_dot(invoke, project):
+    for name in ("AVA503_bone_vertex_duplicate.ava", "AVA504_vertex_multiple_bones.ava"):
+        pixels, result = render(invoke, CORPUS / "invalid" / name, "--size", "200")
+        assert tinted(pixels, "amber").sum() >= 9, name  # the dot, in the warning's color
+        plain, _ = render(invoke, CORPUS / "invalid" / name, "--size", "200", "--no-findings")
+        assert tinted(plain, "amber").sum() == 0

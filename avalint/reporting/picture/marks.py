@@ -2,8 +2,8 @@
 
 Patches a finding names (its ``data["patch"]``, else the patch its pointer is
 in) are tinted by severity; the edges of AVA211–AVA214 (patch and side, from
-the rule's data) are drawn as lines; the vertices of AVA205, AVA206 and AVA505
-as dots.
+the rule's data) are drawn as lines; the vertices of AVA205, AVA206, AVA503,
+AVA504 and AVA505 as dots (AVA502's vertex does not exist, so it has none).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from avalint.core.diagnostics import Diagnostic, Severity
 
 EDGE_CODES = frozenset({"AVA211", "AVA212", "AVA213", "AVA214"})
-VERTEX_CODES = frozenset({"AVA205", "AVA206", "AVA505"})
+VERTEX_CODES = frozenset({"AVA205", "AVA206", "AVA503", "AVA504", "AVA505"})
 # RGB of each severity's marks: error red, warning amber, info blue.
 COLORS = {
     Severity.ERROR: (0.86, 0.1, 0.1),
