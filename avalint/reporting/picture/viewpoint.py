@@ -41,7 +41,7 @@ MIN_PIXELS = 4  # probe pixels (front-facing; back-facing count half) for a patc
 MARGIN = 1.05  # a later direction needs this many times the score to beat an earlier one showing as many
 CONTEXT = 0.5  # what a pixel of the other patches adds to a direction's score, a target's adding 1
 MAX_VIEWS = 4  # views on a sheet
-PROBE_TRIANGLES = 1 << 15  # triangles drawn per probe at most: a coarser tessellation for bigger models
+PROBE_TRIANGLES = 1 << 13  # triangles drawn per probe at most: a coarser tessellation for bigger models
 MAX_PROBED = PROBE_TRIANGLES // 2  # patches drawn into the probe frames (every target, when they fit)
 
 
@@ -71,7 +71,8 @@ class Choice:
 
 def choose(grids: Grids, subject: str, targets: np.ndarray) -> Choice:
     """The views for ``targets`` (patch numbers, all drawable) of ``grids``, found by probing."""
-    targets = np.unique(np.asarray(targets, np.int64))
+    targets = np.sort(np.asarray(targets, np.int64))
+    targets = targets[np.concatenate([[True], targets[1:] != targets[:-1]])] if len(targets) else targets
     if not len(grids.index) or not len(targets):
         return Choice((CANDIDATES[0],), (frozenset(),), subject, int(len(targets)))
     total = len(targets)
