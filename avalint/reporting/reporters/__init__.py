@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import re
 from collections import Counter
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
@@ -117,6 +118,19 @@ class RuleInfo:
                 lines.append(line.strip())
         text = " ".join(part for part in lines if part)
         return text or self.summary
+
+
+_TEXTURE_POINTER = re.compile(r"^/patches/(\d+)/texture(?:/|$)")
+
+
+def texture_findings(diagnostics: list[Diagnostic]) -> dict[int, list[Diagnostic]]:
+    """The findings about each patch's texture, by the patch their pointer names."""
+    found: dict[int, list[Diagnostic]] = {}
+    for d in diagnostics:
+        match = _TEXTURE_POINTER.match(d.pointer)
+        if match:
+            found.setdefault(int(match.group(1)), []).append(d)
+    return found
 
 
 @dataclass(frozen=True)
