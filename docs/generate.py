@@ -10,7 +10,7 @@ Generated, each from one source:
   text as ``avalint rule CODE``, the html report and SARIF ``help``), each with a
   file of ``corpus/invalid/`` and what ``avalint check`` prints about it, run now;
 - ``docs/cli.md``, every command and option, from the click commands;
-- ``docs/settings.md``, every configuration key (``settings_reference``);
+- ``docs/settings.md``, every configuration key, from the one settings declaration (``settings_reference``);
 - every block of output marked ``<!-- output of: COMMAND -->`` in README.md and
   the pages (``$ COMMAND`` and what it prints), by running COMMAND from the
   repository root;
@@ -38,9 +38,9 @@ import click
 from click.testing import CliRunner
 
 from avalint.analysis import ruledocs
-from avalint.analysis.options import OPTIONS, toml_value
 from avalint.analysis.registry import RuleEntry, rules
 from avalint.cli import COMMANDS, cli
+from avalint.workspace.settings import reference_markdown
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
@@ -215,18 +215,6 @@ def cli_reference() -> str:
 # --- the settings ----------------------------------------------------------------------------------
 
 # The kind of value each configuration key of today's tables takes, by the name of its parser.
-_KINDS = {
-    "_selectors": "list of codes or prefixes",
-    "_per_file_ignores": "table: glob → list of codes",
-    "_severity": "table: code → error | warning | info",
-    "_fail_on": "error | warning | info",
-    "_boolean": "boolean",
-    "_strings": "list of globs",
-    "_output_format": "output format",
-    "_path": "path",
-    "_count": "integer",
-    "_seconds": "seconds",
-}
 
 
 def _examples() -> dict[str, tuple[str, str]]:
@@ -241,69 +229,24 @@ def _examples() -> dict[str, tuple[str, str]]:
     return found
 
 
-def settings_rows() -> list[dict[str, str]]:
-    """Every configuration key: key, kind, default, command-line flag, what it does, an example.
-
-    From today's tables (``avalint.workspace.config.KEY_PARSERS``, the rule options
-    of ``avalint.analysis.options.OPTIONS``, the options of ``avalint check`` and
-    ``fix``, the example of docs/configuration.md).
-    When the one settings declaration exists, this is the one function to point at it.
-    """
-    from avalint.workspace.config import KEY_PARSERS
-
-    with click.Context(cli) as ctx:
-        check = cli.get_command(ctx, "check")
-        fix = cli.get_command(ctx, "fix")
-    flags: dict[str, click.Parameter] = {}
-    for command in (fix, check):
-        assert command is not None
-        for found in command.params:
-            for flag in found.opts:
-                flags[flag.lstrip("-")] = found
-    rows = []
-    examples = _examples()
-    for key, parser in KEY_PARSERS.items():
-        option = OPTIONS.get(key)
-        param = flags.get(key)
-        if option is not None:
-            kind, words = "rule option", option.doc
-            default = "none" if option.default is None else toml_value(option.default)
-        else:
-            kind = _KINDS.get(getattr(parser, "__name__", ""), "")
-            default = ""
-            words = (getattr(param, "help", None) or "") if param is not None else ""
-        flag = f"`--{key}`" if param else ""
-        if param is not None and _envvar(param):
-            flag += f" ({_envvar(param)})"
-        example, comment = examples.get(key, ("", ""))
-        rows.append({"key": key, "kind": kind, "default": default, "flag": flag, "doc": words or comment,
-                     "example": f"{key} = {example}" if example else ""})
-    return rows
-
-
 def settings_reference() -> str:
-    """The settings reference page."""
+    """The settings reference page: the table of the one settings declaration
+    (``avalint.workspace.settings.reference_markdown``), with the configuration page's example values."""
+    examples = {key: value for key, (value, _) in _examples().items()}
     lines = [
         "# Settings reference",
         "",
-        GENERATED.format(source=" from the configuration's keys"),
+        GENERATED.format(source=" from avalint/workspace/settings.py"),
         "",
         "Every key of `[tool.avalint]` (or of `avalint.toml`), with the kind of value it takes, its default,",
-        "the command-line option that sets it for a run and what it does. [Configuration](configuration.md)",
+        "where it may appear, the command-line option that sets it for a run and what it does. Run-wide keys",
+        "are read from the project's configuration only; the others from the configuration closest to each",
+        "file. `--config \"KEY = VALUE\"` sets any key from the command line. [Configuration](configuration.md)",
         "says where the keys are read from and how files and profiles are laid over one another.",
         "",
-        "| Key | Value | Default | Option | What it does | Example |",
-        "|---|---|---|---|---|---|",
+        reference_markdown(examples),
     ]
-    for row in settings_rows():
-        flag = row["flag"]
-        default = f"`{row['default']}`" if row["default"] else ""
-        words, kind = row["doc"].replace("|", "\\|"), row["kind"].replace("|", "\\|")
-        example = f"`{row['example']}`" if row["example"] else ""
-        lines.append(f"| `{row['key']}` | {kind} | {default} | {flag} | {words} | {example} |")
-    lines += ["", "Profiles: `profile`, `profiles` and `per-file-profiles` ([Budgets and profiles](budgets.md)); "
-              "`extend` inherits another file ([Configuration](configuration.md))."]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines)
 
 
 # --- what is run: output blocks and pictures -------------------------------------------------------

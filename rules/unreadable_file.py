@@ -2,10 +2,13 @@
 
 What it checks
     The path given to avalint can be read: it exists, is a regular file
-    (not a directory) and may be opened. A member of an archive is read too:
-    one larger than `max-archive-member` ("member too large"), a link member,
-    or one whose name climbs out of the archive (`../`) is reported by name and
-    never followed.
+    (not a directory, a FIFO or a device, named or met by a walk) and may be
+    opened. A member of an archive is read too: one larger than
+    `max-archive-member` ("member too large"), a link member, a GNU or pax
+    sparse member, or one whose name climbs out of the archive (`../`) is
+    reported by name and never followed. An archive is reported whole when its
+    entries overlap (a zip bomb) or when it decompresses more than
+    `max-archive-bytes`, after the members read before that.
 
 Why it matters
     A CI job that silently skips a file it cannot read passes while checking

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import difflib
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -342,27 +342,24 @@ def flagged(shared: bool | None = None) -> tuple[Setting, ...]:
     )
 
 
-def reference_markdown() -> str:
-    """The configuration reference (docs), one section per setting, made from ``SETTINGS``."""
+def reference_markdown(examples: Mapping[str, str] | None = None) -> str:
+    """The settings reference (docs/settings.md): one row per setting of ``SETTINGS``, with its type, default,
+    scope, command-line flag and what it does; ``examples`` (key -> TOML value) fill the example column,
+    the default where a key has none."""
+    examples = examples or {}
     lines = [
-        "# Configuration reference",
-        "",
-        "Keys of `[tool.avalint]` in `pyproject.toml`, or of the top level of `avalint.toml` / "
-        "`.avalint.toml` (SPEC §5). *Run-wide* keys are read from the project's configuration only; "
-        "the others from the configuration closest to each file, and in `[profiles.NAME]` tables "
-        "unless said otherwise. `--config \"KEY = VALUE\"` sets any key from the command line.",
-        "",
+        "| Key | Type | Default | Scope | Option | What it does | Example |",
+        "|---|---|---|---|---|---|---|",
     ]
     for setting in SETTINGS.values():
         default = setting.default_text
-        words = " " in default and default[:1] not in "[{\""
-        facts = [f"type: {setting.type}", f"default: {default if words else f'`{default}`'}",
-                 "run-wide" if setting.scope == RUN else "per file"]
-        if setting.flag is not None:
-            facts.append(f"command line: `{setting.flag.name}`")
-        if setting.api is not None:
-            facts.append(f"API: `{setting.api}=`")
+        shown = default if " " in default and default[:1] not in "[{\"" else f"`{default}`"
+        scope = "run-wide" if setting.scope == RUN else "per file"
         if not setting.in_profiles:
-            facts.append("not in profiles")
-        lines += [f"## `{setting.key}`", "", setting.help, "", "- " + "\n- ".join(facts), ""]
-    return "\n".join(lines)
+            scope += ", not in profiles"
+        flag = "" if setting.flag is None else f"`{setting.flag.name}`"
+        example = examples.get(setting.key) or (default if shown.startswith("`") and default != "none" else "")
+        cells = [f"`{setting.key}`", setting.type, shown, scope, flag, setting.help,
+                 f"`{setting.key} = {example}`" if example else ""]
+        lines.append("| " + " | ".join(cell.replace("|", "\\|") for cell in cells) + " |")
+    return "\n".join(lines) + "\n"

@@ -74,13 +74,14 @@ def test_the_api_keywords_are_the_declared_ones():
 
 
 def test_the_reference_documents_every_setting_with_its_scope_and_flag():
-    text = reference_markdown()
+    rows = {line.split(" | ")[0][2:].strip("`"): line for line in reference_markdown().splitlines()[2:]}
+    assert list(rows) == list(SETTINGS)
     for setting in SETTINGS.values():
-        section = text.split(f"## `{setting.key}`\n", 1)[1].split("\n## ", 1)[0]
-        assert setting.help in section
-        assert ("run-wide" if setting.scope == RUN else "per file") in section
+        row = rows[setting.key]
+        assert setting.help.replace("|", "\\|") in row and setting.type.replace("|", "\\|") in row
+        assert ("run-wide" if setting.scope == RUN else "per file") in row
         if setting.flag is not None:
-            assert f"`{setting.flag.name}`" in section
+            assert f"`{setting.flag.name}`" in row
     assert {setting.scope for setting in SETTINGS.values()} == {RUN, FILE}
 
 
