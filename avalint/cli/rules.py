@@ -92,7 +92,9 @@ def _document(entry) -> dict:
     from avalint.analysis import ruledocs  # imported here for start-up time, as the registry is
     from avalint.reporting.reporters import RuleInfo
 
-    return {**RuleInfo.of(entry).to_dict(), "documentation": ruledocs.document(entry).markdown()}
+    # The sections as ``avalint rule`` prints them, without the header and facts the row holds.
+    sections = ruledocs.document(entry).text().split("\n\n", 1)[1]
+    return {**RuleInfo.of(entry).to_dict(), "documentation": sections}
 
 
 def _documentation(entry) -> str:

@@ -21,6 +21,7 @@ import numpy as np
 from avalint.analysis.registry import decode_failures
 from avalint.core.diagnostics import Diagnostic, Severity
 from avalint.format.model import Model, TextureError
+from avalint.format.surface import triangles
 from avalint.reporting.picture.marks import COLORS, Mark, Marks, legend_entries, marks_from
 from avalint.reporting.picture.raster import Camera, Frame, Viewport
 from avalint.reporting.picture.tessellate import Grids, control_grids, edge_curves, resolution_for, surface
@@ -284,14 +285,6 @@ def _notes(model: Model, grids: Grids) -> list[str]:
     return notes
 
 
-def _triangles(n: int) -> np.ndarray:
-    """(2 (n − 1)², 3) indices into an n × n grid of points, two triangles per cell."""
-    row, col = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
-    a = (row * n + col).ravel()
-    b, c, d = a + 1, a + n + 1, a + n
-    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-
-
 def _tessellate(grids: Grids, n: int, camera: Camera) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """The surface in batches: (patch numbers, (n², k, 3) points in view space, (n², k, 3) unit normals)."""
     chunk = max(1, CHUNK_POINTS // (n * n))
@@ -314,7 +307,7 @@ def _fit(views: list[np.ndarray], width: int, height: int, top: int) -> Viewport
 
 
 def _draw_surface(frame: Frame, pieces, n: int, camera: Camera, viewport: Viewport) -> None:
-    local = _triangles(n)
+    local = triangles(n)
     steps = np.linspace(0.0, 1.0, n)
     v, u = np.meshgrid(steps, steps, indexing="ij")
     uv = np.stack([u.ravel(), v.ravel()], axis=1)[local]  # (T0, 3, 2)

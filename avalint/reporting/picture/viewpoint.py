@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from avalint.format.surface import triangles
 from avalint.reporting.picture.raster import Camera, Frame, Viewport
 from avalint.reporting.picture.tessellate import Grids, surface
 
@@ -111,7 +112,7 @@ def _probe(grids: Grids, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (candidates,) of all the other patches together."""
     n = 2 if 2 * 9 * len(grids.index) > PROBE_TRIANGLES else 4  # 2 or 18 triangles a patch
     points, normals = surface(grids.points, n)  # (n², K, 3)
-    local = _triangles(n)
+    local = triangles(n)
     flat_points = points[local].transpose(0, 2, 1, 3).reshape(-1, 3, 3)  # (T0 · K, 3, 3)
     flat_normals = normals[local].transpose(0, 2, 1, 3).reshape(-1, 3, 3).astype(np.float32)
     patch = np.tile(grids.index, len(local))
@@ -157,10 +158,3 @@ def _spread(values: np.ndarray, most: int) -> np.ndarray:
     if len(values) <= most:
         return values
     return values[np.linspace(0, len(values) - 1, most).astype(np.int64)] if most > 0 else values[:0]
-
-
-def _triangles(n: int) -> np.ndarray:
-    row, col = np.meshgrid(np.arange(n - 1), np.arange(n - 1), indexing="ij")
-    a = (row * n + col).ravel()
-    b, c, d = a + 1, a + n + 1, a + n
-    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
