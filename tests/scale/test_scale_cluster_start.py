@@ -3,6 +3,7 @@ its workers are stood in for, the files checked in this process)."""
 
 from __future__ import annotations
 
+import sys
 import threading
 from contextlib import contextmanager
 
@@ -76,10 +77,7 @@ def test_no_file_on_a_cluster_that_cannot_start_is_no_error(project, invoke, mon
     """As when the cluster was started only once a file was found: nothing to check needs no Dask."""
     (project / "empty").mkdir()
 
-    def no_dask():
-        raise distributed.SchedulerError(f"--scheduler needs Dask: {distributed.INSTALL}")
-
-    monkeypatch.setattr(distributed, "_dask", no_dask)
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if Dask were not installed: import fails
     result = invoke("check", *ONLY, "--scheduler", "local", "empty")
     assert result.exit_code == 0
     assert "no .ava files found" in result.stderr
