@@ -63,6 +63,7 @@ def __getattr__(name: str) -> Any:
     module = _HOME.get(name)
     if module is None:
         raise AttributeError(f"module 'avalint' has no attribute {name!r}")
+    # Imported here for start-up time: only this path needs it.
     import importlib
 
     value = getattr(importlib.import_module(module), name)
@@ -81,6 +82,7 @@ def loads(data: BytesLike, *, max_texture_pixels: int = _MAX_TEXTURE_PIXELS) -> 
     ``model.anomalies`` (and ``model.complete`` is False when decoding stopped).
     Anything but bytes-like is an ``ArgumentError`` (a ``TypeError``).
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.api import check_int, is_bytes_like
     from avalint.core.errors import ArgumentError
     from avalint.format.decode import loads as _loads
@@ -95,6 +97,7 @@ def load(source: Source, *, max_texture_pixels: int = _MAX_TEXTURE_PIXELS) -> Mo
 
     A path that cannot be read raises ``avalint.ReadError`` (an ``OSError``).
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.api import read_source
 
     data, _ = read_source(source)
@@ -112,6 +115,7 @@ def dumps(model: Model, *, partial: bool = False) -> bytes:
     column arrays of different lengths or the wrong dtype, texture keys that
     are not patch indices, bones out of pre-order.
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.api import check_bool
     from avalint.format.encode import dumps as _dumps
     from avalint.format.encode import validate
@@ -127,6 +131,7 @@ def dump(model: Model, target: str | os.PathLike[str] | Writable, *, partial: bo
     A path is replaced in one rename: a reader sees the old file or the new
     one, never a mix; failure is an ``avalint.WriteError`` and leaves it as it was.
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.api import is_path
     from avalint.core.errors import ArgumentError
     from avalint.core.writing import write_atomic
@@ -168,6 +173,7 @@ def check(
     (a ``TypeError``) naming the parameter, an unknown code or bad value an
     ``avalint.ConfigError`` (a ``ValueError``).
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.engine import Contents, check_bytes, check_model
     from avalint.api import read_resolved
     from avalint.format.model import Model
@@ -219,6 +225,7 @@ def fix(
     data). Raises ``avalint.ReadError`` for a path that cannot be read and
     ``avalint.InternalError`` when a fix fails its verification.
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.api import check_bool, read_resolved
     from avalint.repair.fixer import fix_bytes
 
@@ -230,6 +237,7 @@ def fix(
     )
     run_unsafe = resolved.unsafe_fixes if unsafe is None else unsafe
     if salvage:
+        # Imported here for start-up time: only this path needs it.
         from avalint.repair.salvage import salvage_fix
 
         return salvage_fix(data, resolved.settings, unsafe=run_unsafe, file=file)
@@ -250,6 +258,7 @@ def export(
     them). A file that does not decode fully raises ``avalint.ModelError`` (rebuild it with
     ``fix(..., salvage=True)``); a bad argument is an ``avalint.ArgumentError``.
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.api import exported
 
     return exported(source, name=name, tessellation=tessellation, container=container).data

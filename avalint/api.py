@@ -87,6 +87,7 @@ def read_source(source: object, parameter: str = "source") -> tuple[bytes, str |
         )
     if is_path(source):
         path = os.fspath(source)
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.reading import read_regular
 
         try:
@@ -142,6 +143,7 @@ class Resolved:
 
 
 def _selectors(parameter: str, value: object, codes: tuple[str, ...]) -> tuple[str, ...]:
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.config import check_selector
 
     if isinstance(value, str):
@@ -160,6 +162,7 @@ def _selectors(parameter: str, value: object, codes: tuple[str, ...]) -> tuple[s
 
 
 def _severity(value: object, codes: tuple[str, ...]) -> dict[str, Any]:
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.diagnostics import Severity
     from avalint.workspace.config import LEVELS, check_selector, resolve_severity
 
@@ -196,6 +199,7 @@ def _accepts(hint: Any, value: object) -> bool:
 
 def option_values(options: Mapping[str, object]) -> dict[str, Any]:
     """Rule options given as keywords, checked by their declaration (``avalint.analysis.options``), by config key."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.options import OPTIONS, Options
     from avalint.workspace.config import check_option
 
@@ -222,6 +226,7 @@ def _hint_name(hint: Any) -> str:
 
 
 def _config(config: object, path: str | None, codes: tuple[str, ...]):
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.config import Config, discover_config, load_config
 
     if config is None or config is False:
@@ -248,6 +253,7 @@ def resolve(
     """The settings of one call: the configuration (when asked) with the call's options laid over it,
     resolved as the command line resolves them (``avalint.workspace.config.resolve_settings``:
     the configuration's profiles, the files it extends, its per-file ignores)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
     from avalint.workspace.config import Given, Selection, relative_to_root, resolve_settings
 
@@ -281,6 +287,7 @@ def read_resolved(source: object, name: object, read: bool = True, **call: Any) 
 def exported(source: object, *, name: object, tessellation: object, container: object):
     """What ``export`` works with: the source (or a ``Model``) decoded and exported, an
     ``avalint.repair.export.Export`` (its bytes, the patches left out, its notes)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.format.decode import loads
     from avalint.format.model import Model
     from avalint.repair.export import export_model
@@ -318,6 +325,7 @@ def check_on_cluster(
     An unreadable file is its AVA100 diagnostic, not an exception.
     """
     # Here, not at the top: ``import avalint.api`` (every public function) stays light.
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.discovery import iter_sources
     from avalint.workspace.distributed import FileResult, batches_of, check_batches
     from avalint.workspace.isolation import Limits

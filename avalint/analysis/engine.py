@@ -27,12 +27,14 @@ class Settings:
 
     @classmethod
     def default(cls) -> Settings:
+        # Imported here for start-up time: only this path needs it.
         from avalint.analysis.registry import rules
 
         return cls(frozenset(code for code, entry in rules().items() if entry.rule.default_enabled))
 
 
 def _diagnostic(entry, problem: Problem, model: Model | None, file: str, settings: Settings) -> Diagnostic:
+    # Imported here for start-up time: only this path needs it.
     from avalint.format.pointer import locate
 
     rule = entry.rule
@@ -81,6 +83,7 @@ def _repairing_fix(problem: Problem, settings: Settings) -> Fix | None:
     ``fix`` runs that rule first and the finding goes with it, so ``check`` counts
     it as ``fix`` does: among the safe fixes, not as an unsafe one held back.
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     code = problem.data.get("repaired_by")
@@ -98,6 +101,7 @@ def run_rules(ctx: Context, selected, most: int | None = None) -> dict[str, list
     """Each selected rule's problems, by code; a rule that raises is an avalint bug. ``most``: stop once
     more than ``most`` problems were found in all (then ``most + 1`` are returned; salvage compares
     readings of a file by their number of findings, and need not count past a bound)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     found: dict[str, list[Problem]] = {}
@@ -156,6 +160,7 @@ def diagnostics_of(
     found: dict[str, list[Problem]], model: Model | None, file: str, settings: Settings
 ) -> list[Diagnostic]:
     """The diagnostics of the problems ``found`` by the selected rules, sorted by offset."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     catalog = rules()
@@ -200,6 +205,7 @@ class Contents:
 
 def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
     """Decode and check; given ``Contents``, the bytes are let go once decoded."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.format.decode import loads
 
     settings = settings or Settings.default()
@@ -210,6 +216,7 @@ def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: 
 
 def unreadable(file: str, error: OSError, settings: Settings | None = None) -> list[Diagnostic]:
     """The finding of the rule that reports unreadable paths (AVA100), when it is selected."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import unreadable_rule
 
     settings = settings or Settings.default()
@@ -223,6 +230,7 @@ def unreadable(file: str, error: OSError, settings: Settings | None = None) -> l
 
 def check_file(path: str | os.PathLike, settings: Settings | None = None, file: str | None = None) -> list[Diagnostic]:
     """Read and check one file; an unreadable path is AVA100, not an exception."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.reading import read_regular
 
     name = os.fspath(path) if file is None else file

@@ -134,6 +134,7 @@ class Context:
     def facts(self) -> Facts:
         """The shared analyses, made on first use (a plain attribute: no lock taken per file)."""
         if self._facts is None:
+            # Imported here for start-up time: only this path needs it.
             from avalint.analysis.facts import Facts
 
             self._facts = Facts(self.model, self.options)

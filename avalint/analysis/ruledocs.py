@@ -168,6 +168,7 @@ def of(code: str) -> RuleDoc:
 @lru_cache(maxsize=1)
 def documentation_root() -> str | None:
     """The ``Documentation`` URL of the installed package's metadata (``[project.urls]``), with a final slash."""
+    # Imported here for start-up time: only this path needs it.
     from importlib import metadata
 
     try:

@@ -53,6 +53,7 @@ def cli() -> None:
 
 def main() -> None:
     if sys.argv[1:2] == ["check"] and "--watch" not in sys.argv:
+        # Imported here for start-up time: only this path needs it.
         from avalint.core import heap
 
         heap.keep()  # one short process: the pages a large file's bytes held serve its analyses

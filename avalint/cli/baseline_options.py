@@ -41,6 +41,7 @@ def baseline_options(writing: bool):
     def decorate(command):
         @functools.wraps(command)
         def wrapper(*args, **kwargs):
+            # Imported here for start-up time: only this path needs it.
             from avalint.reporting.baseline import Choice
 
             given = {name: kwargs.pop(name, False) for name in _NAMES}
@@ -72,6 +73,7 @@ class Outcome:
 
 def open_baseline(run, choice):
     """The run's ``avalint.reporting.baseline.Baseline`` (None with --no-baseline); an invalid one is exit status 2."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting.baseline import BaselineError, open_for
 
     try:
@@ -82,6 +84,7 @@ def open_baseline(run, choice):
 
 def settle(run, choice, baseline, sources, reports, scopes) -> Outcome:
     """Match the reports against the baseline; write it (--write-baseline, --prune-baseline); filter the reports."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting import baseline as baselines
 
     if baseline is None:
@@ -97,6 +100,7 @@ def settle(run, choice, baseline, sources, reports, scopes) -> Outcome:
         entries = outcome.rewritten(checked) if choice.write else outcome.pruned()
         _write(baseline.path, entries)
         if run.common.quiet == 0:
+            # Imported here for start-up time: only this path needs it.
             from avalint.reporting.reporters import plural
 
             stale = len(outcome.stale)
@@ -113,6 +117,7 @@ def settle(run, choice, baseline, sources, reports, scopes) -> Outcome:
 
 
 def _write(path, entries) -> None:
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.writing import WriteError
     from avalint.reporting.baseline import write
 

@@ -147,6 +147,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         if exit_non_zero_on_fix and not (fix or fix_only):
             raise Failure("--exit-non-zero-on-fix goes with --fix or --fix-only")
         if watch:
+            # Imported here for start-up time: only this path needs it.
             from avalint.cli.watching import watch_and_check
 
             status = watch_and_check(functools.partial(run_once, request), paths or (".",), common,
@@ -164,12 +165,14 @@ def run_once(request: Request) -> int:
     output_format = request.output.format or run.config.output_format or "text"
     chosen = default_paths(request.paths, request.common)
     if request.show_files or request.show_settings:
+        # Imported here for start-up time: only this path needs it.
         from avalint.cli.settings import show
 
         return show(run, chosen, request.checking.cache_dir, request.show_settings, request.output.format)
     _refuse(request, output_format)
     fixed = None
     if request.fixing.wanted:
+        # Imported here for start-up time: only this path needs it.
         from avalint.cli.fix import FixFlags, fix_before_check, fix_files
 
         if "-" in chosen:  # a filter: the fixed bytes go to standard output, what remains to standard error
@@ -263,8 +266,10 @@ def _write_report(text: str, output: str | None, quiet: int) -> None:
 
 def _show_fixes(report) -> None:
     """``--show-fixes``: per file, the findings ``avalint fix`` would repair, by code (on standard error)."""
+    # Imported here for start-up time: only this path needs it.
     from collections import Counter
 
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.diagnostics import Applicability
     from avalint.reporting.reporters import printable
 
@@ -279,6 +284,7 @@ def _show_fixes(report) -> None:
 
 
 def _limits(run, timeout: float | None, max_memory: int | None):
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.isolation import Limits
 
     return Limits(timeout if timeout is not None else run.config.timeout, max_memory)
@@ -287,6 +293,7 @@ def _limits(run, timeout: float | None, max_memory: int | None):
 def _report_statuses(reports, verbose: bool) -> int:
     """One line on standard error per file that could not be checked (after its traceback with
     ``--verbose``); how many there were."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting.reporters import printable
 
     lost = [report for report in reports if report.status is not None]
@@ -302,6 +309,7 @@ def _attach_thumbnails(run, sources, reports, limit: int) -> None:
     """Pictures of the first ``limit`` files with findings, for the html format; a file is read again
     (its bytes were let go once decoded), and one whose bytes are no longer those checked (by SHA-256),
     or standard input, gets none."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.cli.pictures import salvaged_bytes
     from avalint.core.reading import read_again
     from avalint.reporting.picture.thumbnails import thumbnails_of
@@ -319,6 +327,7 @@ def _attach_thumbnails(run, sources, reports, limit: int) -> None:
 
 
 def _cache(run, cache_dir: str | None):
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.cache import Cache
 
     return Cache(run.project_root, directory=run.cache_directory(cache_dir))
@@ -333,6 +342,7 @@ def _isatty(stream) -> bool:
 
 def rule_infos() -> dict:
     """Every rule's metadata for the reporters, by code."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
     from avalint.reporting.reporters import RuleInfo
 
@@ -340,6 +350,7 @@ def rule_infos() -> dict:
 
 
 def build_report(run, reports, output_format, output, statistics, to_terminal):
+    # Imported here for start-up time: only this path needs it.
     from avalint._version import __version__
     from avalint.reporting.reporters import Report
 

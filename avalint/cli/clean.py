@@ -30,6 +30,7 @@ MARKERS = ("CACHEDIR.TAG", ".gitignore", "last-prune")
 @click.option("-q", "--quiet", count=True, help="Say nothing.")
 def clean(cache_dir, config, isolated, quiet) -> None:
     """Remove avalint's caches: the project's and every .avalint_cache under the current directory."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.cache import CACHE_DIR
 
     common = CommonOptions(config=config, isolated=isolated, quiet=quiet)
@@ -61,6 +62,7 @@ def _remove_cache(path: str) -> bool:
     """Delete what avalint wrote in the cache at ``path``, and the directories once empty;
     False when it is not avalint's cache. Every directory is opened without following
     links and everything is done relative to it, so nothing outside the cache is touched."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.cache import DIRECTORY, ENTRIES, OURS
 
     parent_path, name = os.path.split(os.path.abspath(path))
@@ -97,6 +99,7 @@ def _remove_cache(path: str) -> bool:
 
 def _is_ours(folder: int) -> bool:
     """Whether the directory holds avalint's CACHEDIR.TAG (a regular file, its text as avalint writes it)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.reading import open_regular, read_fd
     from avalint.workspace.cache import CACHEDIR_TAG
 
@@ -114,6 +117,7 @@ def _is_ours(folder: int) -> bool:
 
 def _unlink_ours(folder: int, ours) -> None:
     """Remove the regular files (never links, never directories) of ``folder`` that ``ours`` names."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.cache import _unlink as unlink
 
     try:

@@ -188,6 +188,7 @@ _SHARED_NAMES = (
 
 
 def _shard(value: str | None) -> tuple[int, int] | None:
+    # Imported here for start-up time: only this path needs it.
     from avalint.workspace.selection import SelectionError, parse_shard
 
     if value is None:
@@ -359,6 +360,7 @@ class Run:
     def cache_directory(self, given: str | None = None) -> Path:
         """Where the cache lives: ``--cache-dir``, else ``AVALINT_CACHE_DIR``, else ``.avalint_cache`` in the
         project root."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.workspace.cache import CACHE_DIR
 
         chosen = given or os.environ.get(CACHE_ENV)
@@ -375,6 +377,7 @@ class Run:
 
     def excludes(self, cache_dir: str | None = None) -> tuple[str, ...]:
         """The globs discovery skips: ``exclude`` (else the defaults), ``extend-exclude`` and the cache directory."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.workspace.discovery import DEFAULT_EXCLUDES
 
         config = self.config
@@ -392,6 +395,7 @@ class Run:
     def iter_sources(self, paths: Iterable[str], cache_dir: str | None = None) -> Iterator[Source]:
         """``sources`` one at a time, a URL's as its listing finds them (the rest is chosen first:
         a list, the changed files, a usage error end the run before anything is checked)."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.workspace import selection
         from avalint.workspace.discovery import iter_sources
 
@@ -504,6 +508,7 @@ def resolve(common: CommonOptions) -> Run:
     the working directory); without ``--config`` and ``--isolated`` each input then gets
     the one closest to its own directory (``Run.for_source``).
     """
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     codes = tuple(rules())
@@ -670,6 +675,7 @@ def reporting_errors(verbose: bool) -> Iterator[None]:
         _silence_stdout()
         raise click.exceptions.Exit(2) from None
     except Exception as error:  # noqa: BLE001 - a bug in avalint is exit status 2, never a finding
+        # Imported here for start-up time: only this path needs it.
         from avalint.analysis.engine import InternalError
 
         if verbose:
@@ -726,6 +732,7 @@ class _Report:
     def __exit__(self, kind, *exc) -> None:
         if kind is not None:
             return
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.writing import WriteError, write_output
 
         try:

@@ -29,6 +29,7 @@ def timestamp(moment: datetime) -> str:
 def describe(run, sources, reports, report, started: datetime, baseline_path, summaries: bool) -> None:
     """Fill ``report.provenance`` and each ``FileReport.facts`` (with ``summaries``, the
     ``info`` counts and the rules run, which mean decoding each file again)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.reading import read_again
     from avalint.reporting import provenance
 

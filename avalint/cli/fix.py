@@ -119,6 +119,7 @@ def fix_files(run, paths, flags: FixFlags, baseline=None, fix_only: bool = False
     nothing of what remains, and exits 0 but for ``--exit-non-zero-on-fix``."""
     _refuse_options(flags)
     if baseline is None:
+        # Imported here for start-up time: only this path needs it.
         from avalint.reporting.baseline import Choice
 
         baseline = Choice()
@@ -314,6 +315,7 @@ class _Fixing:
 
     def fix(self, source) -> None:
         """Fix one file: read it, fix its bytes, then salvage, show or write what came out."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.analysis.engine import Contents, unreadable
         from avalint.reporting.reporters import FileReport
 
@@ -352,6 +354,7 @@ class _Fixing:
                   staging: _Staging | None) -> None:
         """Fix the bytes read (``given``; ``kept`` the original bytes while they are still held), then salvage,
         show or write what came out."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.reporting.reporters import FileReport
 
         result = self._fixed(source, given, kept, before, settings, staging)
@@ -379,6 +382,7 @@ class _Fixing:
 
     def _read(self, source, settings):
         """(bytes, snapshot of the file or None for standard input), or None when it cannot be read."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.analysis.engine import unreadable
         from avalint.core.reading import read_regular
         from avalint.core.writing import snapshot
@@ -397,6 +401,7 @@ class _Fixing:
     def _fixed(self, source, given: bytes | Contents, kept: bytes | None, before, settings,
                staging: _Staging | None):
         """The ``FixResult`` of the file's bytes, or None after a fix failed (reported, nothing written)."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.analysis.engine import InternalError
         from avalint.core.writing import WriteError
         from avalint.repair.fixer import fix_bytes
@@ -419,6 +424,7 @@ class _Fixing:
             return None
 
     def _salvaged(self, source, result, data: bytes | None, before, settings) -> None:
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.writing import WriteError
 
         self.salvage_status = max(self.salvage_status, result.salvage.exit_status)
@@ -454,6 +460,7 @@ class _Fixing:
 
     def _written(self, source, result, kept: bytes | None, before, settings, staging: _Staging | None) -> None:
         """The fixed bytes to standard output, -o or the file itself (only when they changed)."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.writing import WriteError, read_unchanged
 
         try:
@@ -550,8 +557,8 @@ def _salvaged(
 ) -> int:
     """Report one salvaged file and write it where asked (§9); the number of files written, or that
     would be with ``dry`` (--diff, --check): 0 or 1."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.writing import write_new
-    from avalint.reporting.reporters import printable
 
     name = printable(source.display)
     report = result.salvage
@@ -586,7 +593,6 @@ def _salvaged(
 
 def render_salvage(result) -> str:
     """What salvage would keep and drop, written nowhere (--salvage --diff)."""
-    from avalint.reporting.reporters import printable
 
     name = printable(result.file)
     report = result.salvage
@@ -603,6 +609,7 @@ def render_salvage(result) -> str:
 
 def _mode(before) -> int | None:
     """The permission bits of the file read (a ``writing.Snapshot``), or None."""
+    # Imported here for start-up time: only this path needs it.
     import stat
 
     return None if before is None else stat.S_IMODE(before.info.st_mode)
@@ -613,6 +620,7 @@ def _write(
 ) -> None:
     """Write the fixed bytes to ``-o`` or in place (with the backup first: of ``original``, or of the file
     read again when its bytes are no longer held); ``WriteError`` if not."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.writing import (
         WriteError,
         check_link,
@@ -667,6 +675,7 @@ class _Staging:
         self.tried = False
 
     def write(self, pieces: Iterable[bytes | memoryview]) -> None:
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.writing import WriteError
 
         if not self.tried:
@@ -689,6 +698,7 @@ class _Staging:
 
     def commit(self, expect) -> None:
         """The target replaced by the last bytes written (``expect``: the snapshot of the file fixed in place)."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.writing import write_atomic, write_output
 
         if self.staged is not None:
@@ -709,6 +719,7 @@ class _Staging:
         self.held = None
 
     def _open(self) -> Staged | None:
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.writing import Staged, WriteError, check_link
 
         try:
@@ -722,6 +733,7 @@ class _Staging:
 def _unwritten(source, data: bytes | None, settings, stored: Stored | None = None) -> tuple:
     """A file whose fix could not be written keeps every finding, the fixable ones too: ``left``'s entry
     (``stored``: what the fixer says of the original, when it holds its bytes no longer)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.engine import check_bytes
     from avalint.reporting.reporters import FileReport
 
@@ -751,7 +763,6 @@ def _summary(result) -> str:
 
 def render_diff(result) -> str:
     """A readable account of what fixing would change: per fix, the findings, the fields, the sizes."""
-    from avalint.reporting.reporters import printable
 
     name = printable(result.file)
     lines = [
@@ -775,6 +786,7 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
     """The findings left, as ``avalint check --output-format concise`` shows them (its summary is ours)."""
     if run.common.quiet >= 2 or not diagnostics:
         return
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting.reporters import FileReport, Report, render
 
     files: dict[str, list] = {}

@@ -39,12 +39,12 @@ MAX_ANOMALY_LINES = 50
 
 
 def _name(raw: bytes) -> str:
-    from avalint.reporting.reporters import printable
 
     return printable(raw.decode("ascii", "backslashreplace"))
 
 
 def _float(value) -> float | None:
+    # Imported here for start-up time: only this path needs it.
     import math
 
     value = float(value)
@@ -53,6 +53,7 @@ def _float(value) -> float | None:
 
 def budget_rows(model, options) -> list[dict]:
     """Each budget: its limit (None: not set), the file's value, and pass / fail / not set / unknown."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.rules._budget import LOWER_BOUNDS, MEASURES
 
     rows = []
@@ -75,6 +76,7 @@ def budget_rows(model, options) -> list[dict]:
 
 def summarize(data: bytes, file: str, options: Options | None = None) -> dict[str, Any]:
     """Everything ``info`` reports, as JSON-ready data (budgets under ``options``, default: none set)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.format.decode import loads
 
     model = loads(data)
@@ -109,6 +111,7 @@ def summarize(data: bytes, file: str, options: Options | None = None) -> dict[st
 
 def _bounding_box(vertices: np.ndarray) -> dict[str, Any] | None:
     """The box of the finite vertices and its diagonal (None when no vertex is finite)."""
+    # Imported here for start-up time: only this path needs it.
     import numpy as np
 
     finite = np.isfinite(vertices).all(axis=1) if len(vertices) else np.zeros(0, bool)
@@ -241,7 +244,6 @@ def render(summary: dict) -> str:
 
 
 def _header_lines(summary: dict) -> list[str]:
-    from avalint.reporting.reporters import printable
 
     counts = summary["counts"]
     header = summary["header"]

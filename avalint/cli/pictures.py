@@ -83,6 +83,7 @@ def load(file: str, common: CommonOptions, findings: bool = True,
          partial: str = "the picture shows what was read") -> Loaded:
     """Read ``file`` (``-``: standard input), decode it and, if asked, check it; ``Failure`` if unreadable.
     A file that does not decode fully is named on standard error, with ``partial`` saying what is drawn."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.engine import check_model
     from avalint.format.decode import loads
 
@@ -91,6 +92,7 @@ def load(file: str, common: CommonOptions, findings: bool = True,
     if source.is_stdin:
         data = sys.stdin.buffer.read()
     else:
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.reading import read_regular
 
         try:
@@ -111,6 +113,7 @@ def load(file: str, common: CommonOptions, findings: bool = True,
 def salvaged_bytes(data: bytes, max_texture_pixels: int) -> tuple[bytes, str] | None:
     """What ``fix --salvage`` would keep of a file that does not decode fully (computed, never
     written) and the note a picture of it carries; None when salvage keeps nothing."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.errors import VerificationError
     from avalint.core.wording import plural
     from avalint.repair.salvage import salvage_bytes
@@ -133,6 +136,7 @@ def write_png(path: str, data: bytes) -> None:
         sys.stdout.buffer.write(data)
         sys.stdout.buffer.flush()
         return
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.writing import WriteError, write_atomic
 
     try:
@@ -144,6 +148,7 @@ def write_png(path: str, data: bytes) -> None:
 def write_into(directory: str, name: str, data: bytes) -> str:
     """``directory/name`` gets ``data`` through a temporary file and a rename (a link there is replaced,
     never written through); returns the path."""
+    # Imported here for start-up time: only this path needs it.
     import tempfile
 
     path = os.path.join(directory, name)

@@ -70,6 +70,7 @@ def parse_background(text: str) -> tuple[int, int, int] | None:
 def render(file, output, size, view_name, azimuth, elevation, resolution, no_textures, findings, background, common):
     """Draw FILE as a PNG with its findings marked (- reads standard input)."""
     with reporting_errors(common.verbose):
+        # Imported here for start-up time: only this path needs it.
         from avalint.reporting.picture.render import MAX_SIDE, VIEWS, View
         from avalint.reporting.picture.render import render as draw
 
@@ -102,6 +103,7 @@ def salvaged(loaded, findings: bool):
     model = loaded.model
     if model.complete:
         return model, loaded.diagnostics, None
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.engine import check_model
     from avalint.format.decode import loads
 

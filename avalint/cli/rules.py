@@ -11,6 +11,7 @@ from avalint.cli.common import Failure, echo, reporting_errors
 
 def rule_rows() -> list[dict]:
     """Every rule as data: what ``rules --json`` prints."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules as registry
     from avalint.reporting.reporters import RuleInfo
 
@@ -51,6 +52,7 @@ def _table(rows: list[dict]) -> str:
 def rule(code: str | None, every: bool, as_json: bool, verbose: bool) -> None:
     """Show the documentation of one rule, by code (AVA301) or name (rle-overrun); a prefix (AVA3) lists its rules."""
     with reporting_errors(verbose):
+        # Imported here for start-up time: only this path needs it.
         from avalint.analysis.registry import rules as registry
 
         if every == (code is not None):
@@ -67,6 +69,7 @@ def rule(code: str | None, every: bool, as_json: bool, verbose: bool) -> None:
 
 def _named(code: str, as_json: bool) -> list | None:
     """The one rule ``code`` names (by code or name); None once a prefix's rules are listed."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import by_name
     from avalint.analysis.registry import rules as registry
 
@@ -79,6 +82,7 @@ def _named(code: str, as_json: bool) -> list | None:
         echo(json.dumps(family, indent=2) if as_json else _table(family))
         return None
     if entry is None:
+        # Imported here for start-up time: only this path needs it.
         import difflib
 
         close = difflib.get_close_matches(code, [*catalog, *by_name()], n=1)
@@ -89,6 +93,7 @@ def _named(code: str, as_json: bool) -> list | None:
 
 def _document(entry) -> dict:
     """``rule --json``: the rule's row of ``rules --json`` and its documentation."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis import ruledocs  # imported here for start-up time, as the registry is
     from avalint.reporting.reporters import RuleInfo
 

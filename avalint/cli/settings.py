@@ -171,6 +171,7 @@ def _flattened(view: _View, name: str) -> list[str]:
 
 
 def _baseline(view: _View) -> str:
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting.baseline import locate
 
     given = _command_flag(SETTINGS["baseline"])

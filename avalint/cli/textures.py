@@ -26,6 +26,7 @@ from avalint.cli.pictures import input_options, load, write_into, write_png
 def textures(file, directory, sheet, common):
     """Write the textures of FILE as PNG files (- reads standard input)."""
     with reporting_errors(common.verbose):
+        # Imported here for start-up time: only this path needs it.
         from avalint.reporting.picture.render import png_bytes
         from avalint.reporting.picture.sheet import contact_sheet, entries
 

@@ -26,6 +26,7 @@ def watch_and_check(once: Callable[[], int], paths: Iterable[str], common: Commo
     """Run ``once`` now and after every relevant change until interrupted; the last run's status. With
     ``clear`` (unless ``--no-clear``), a terminal's screen is cleared before each run, as ruff does."""
     try:
+        # Imported here for start-up time: only this path needs it.
         import watchfiles
     except ImportError:
         raise Failure("--watch needs the watchfiles package: pip install 'avalint[watch]'") from None

@@ -29,6 +29,7 @@ def _mallopt():
             return None
     except (ValueError, OSError):
         return None
+    # Imported here for start-up time: only this path needs it.
     import ctypes
 
     try:

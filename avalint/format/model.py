@@ -265,7 +265,6 @@ class Patch:
         elif isinstance(texture, Texture):
             self._patches.textures[self.index] = texture
         else:
-            from avalint.core.errors import ArgumentError
 
             raise ArgumentError(f"texture: expected a Texture or None, not {type(texture).__name__}")
 

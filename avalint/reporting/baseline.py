@@ -118,6 +118,7 @@ def locate(option: str | None, configured: Path | None, root: Path) -> tuple[Pat
 
 def load(path: Path, required: bool = False) -> Baseline:
     """Read and validate a baseline; a missing one is empty unless it was named (``required``)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.reading import read_regular
 
     try:
@@ -181,6 +182,7 @@ def dumps(entries: Iterable[Entry]) -> str:
 
 def write(path: Path, entries: Iterable[Entry]) -> None:
     """Write the baseline atomically (``avalint.core.writing.WriteError`` when it cannot be)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.writing import check_link, write_atomic
 
     check_link(path, os.path.realpath(path.parent))  # a repository's link never leads the write out of it

@@ -20,6 +20,7 @@ UNREADABLE = "unreadable"
 
 def summary(data: bytes, max_texture_pixels: int) -> tuple[dict, bool]:
     """The ``info`` counts of a file and whether its decoding stopped early (AVA103, AVA104)."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.format.decode import loads
 
     model = loads(data, max_texture_pixels=max_texture_pixels)
@@ -35,6 +36,7 @@ def summary(data: bytes, max_texture_pixels: int) -> tuple[dict, bool]:
 
 def rules_of(selected_for_run: frozenset[str], selected: frozenset[str], stopped: bool, readable: bool) -> dict:
     """``{"run": [codes], "skipped": [{code, reason}]}`` for one file."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     catalog = rules()

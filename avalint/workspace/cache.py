@@ -120,6 +120,7 @@ class Cache:
         directory: str | os.PathLike | None = None,
     ) -> None:
         if version is None:
+            # Imported here for start-up time: only this path needs it.
             from avalint._version import __version__
 
             version = __version__
@@ -137,6 +138,7 @@ class Cache:
 
     def check(self, data, settings, display: str) -> list[Diagnostic]:
         """``engine.check_bytes(data, settings, display)``, from the cache when it has the answer."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.analysis.engine import Contents, check_bytes
 
         if self.key is None:
@@ -198,6 +200,7 @@ class Cache:
 
     def _read(self, digest: str) -> list[dict]:
         """The results stored for one content; [] for a missing or unusable entry."""
+        # Imported here for start-up time: only this path needs it.
         from avalint.core.reading import open_regular, read_fd
 
         try:
@@ -356,6 +359,7 @@ def user_key() -> bytes | None:
 
 def _load_key(path: Path) -> bytes:
     """The key in ``path``: a regular file of ours that nobody else can read or write."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.reading import open_regular, read_fd
 
     fd, info = open_regular(path, follow=False)

@@ -256,6 +256,7 @@ def check_toml_shape(text: str) -> str | None:
 def _load_toml(path: Path) -> dict:
     """The TOML document in ``path``, read through ``avalint.core.reading`` (a FIFO, a device or a
     directory is refused, never read or waited on), its size and shape bounded before it is parsed."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.reading import read_regular
 
     try:
@@ -648,6 +649,7 @@ def _config(
 
 
 def _catalog() -> tuple[str, ...]:
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     return tuple(rules())

@@ -221,6 +221,7 @@ def git_ignored(paths: list[str], root: Path) -> set[str]:
 
 def _git(arguments: list, stdin: bytes | None) -> bytes | None:
     """git's standard output, or None when git is missing or fails (exit 1 of check-ignore: nothing ignored)."""
+    # Imported here for start-up time: only this path needs it.
     import subprocess
 
     try:

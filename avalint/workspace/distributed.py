@@ -200,6 +200,7 @@ def dask_setup(worker: Any) -> None:
 
 
 def _start_fork_server() -> None:
+    # Imported here for start-up time: only this path needs it.
     from multiprocessing import forkserver
 
     try:
@@ -210,6 +211,7 @@ def _start_fork_server() -> None:
 
 
 def _preload() -> list[str]:
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     return [*PRELOAD, *(entry.module.__name__ for entry in rules().values())]
@@ -230,6 +232,7 @@ def _children_allowed() -> Iterator[None]:
 
 def _dask() -> Any:
     try:
+        # Imported here for start-up time: only this path needs it.
         import distributed
     except ImportError:
         raise SchedulerError(f"--scheduler needs Dask: {INSTALL}") from None
@@ -254,6 +257,7 @@ def connect(address: str, workers: int) -> Iterator[Client]:
         with _workers_ignore_interrupts():
             _start_workers_fork_server()  # it imports Dask while this process does
             distributed = _dask()
+            # Imported here for start-up time: only this path needs it.
             import dask
 
             with dask.config.set(CLUSTER_CONFIG):
@@ -271,6 +275,7 @@ def _start_workers_fork_server() -> None:
     Dask and what a worker runs of avalint imported in it, before this process imports Dask: the two
     imports take their half second each side by side. Started while Ctrl-C is ignored, it ignores it,
     and so do the workers. Nothing without Dask, or if it cannot start (Dask starts it then)."""
+    # Imported here for start-up time: only this path needs it.
     import importlib.util
     from multiprocessing import forkserver
 

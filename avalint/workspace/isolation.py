@@ -53,6 +53,7 @@ class Limits:
 
 def not_checked(source, status: str, detail: str):
     """The report of a file that could not be checked: no findings, a status and why."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting.reporters import FileReport
 
     return FileReport(source.display, source.path, None, [], status=status, status_detail=detail)
@@ -102,6 +103,7 @@ def _fault(source) -> None:
 
 def cap_memory(megabytes: int) -> None:
     """Let this process's address space grow by at most ``megabytes`` beyond what it maps now."""
+    # Imported here for start-up time: only this path needs it.
     import resource
 
     mapped = _mapped_bytes()
@@ -123,6 +125,7 @@ def _serve(connection, max_memory: int | None, check: Callable, bulk: bool = Fal
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the supervisor's to handle
     _die_with_parent()
     if max_memory is not None:
+        # Imported here for start-up time: only this path needs it.
         from avalint.core import heap
 
         heap.give_back()  # what one file leaves in the heap must not count against the next one's cap
@@ -253,6 +256,7 @@ class _Pending:
 
 def unpickled(reports: bytes) -> list:
     """The ``(number, report)`` of a batch whose reports came as bytes (``Supervisor(pickled=True)``)."""
+    # Imported here for start-up time: only this path needs it.
     from multiprocessing.reduction import ForkingPickler
 
     return ForkingPickler.loads(reports)

@@ -241,6 +241,7 @@ class _Progress:
 
     def _start(self) -> None:
         # rich only for a run long enough to show a bar: a short run does not import it.
+        # Imported here for start-up time: only this path needs it.
         from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 

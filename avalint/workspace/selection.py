@@ -68,8 +68,10 @@ def read_list(name: str, null: bool) -> list[str]:
 def _read_list_file(name: str) -> bytes:
     """A regular file, or a pipe (``--files-from <(git ls-files)``) read to its end; a device or a
     directory is refused (``reading.NotRegularFile``), never read until memory runs out."""
+    # Imported here for start-up time: only this path needs it.
     import stat
 
+    # Imported here for start-up time: only this path needs it.
     from avalint.core.reading import NotRegularFile, kind_of, read_fd
 
     fd = os.open(name, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOCTTY", 0))

@@ -188,6 +188,7 @@ def _seconds(key: str, value: Any, fail: Fail, codes: tuple[str, ...]) -> float:
 
 def output_formats() -> tuple[str, ...]:
     # Imported when a value is checked: the reporters' table is not needed to start the program.
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting.reporters import FORMATS
 
     return tuple(FORMATS)

@@ -56,6 +56,7 @@ class Remote:
 def _file_system(url: str):  # -> (fsspec file system, path)
     """The file system and path of ``url``; ``MissingPackage`` naming the extra when its package is missing."""
     try:
+        # Imported here for start-up time: only this path needs it.
         import fsspec
     except ImportError:
         raise MissingPackage(f"{url}: URLs need fsspec: {REMOTE}") from None
@@ -95,6 +96,7 @@ def remote_sources(url: str) -> Iterator[Source]:
 
 
 def _is_local(fs) -> bool:
+    # Imported here for start-up time: only this path needs it.
     from fsspec.implementations.local import LocalFileSystem
 
     return isinstance(fs, LocalFileSystem)

@@ -29,6 +29,7 @@ def legend_height(lines: int, height: int, width: int | None = None) -> int:
 
 def write_text(pixels: np.ndarray, x: int, y: int, text: str, size: int, ink=INK) -> None:
     """Draw ``text`` with its top-left corner at (x, y) into ``pixels`` (H, W, 4) uint8, in place, clipped."""
+    # Imported here for start-up time: only this path needs it.
     from PIL import Image, ImageDraw, ImageFont
 
     font = ImageFont.load_default(size=size)
@@ -46,6 +47,7 @@ def write_text(pixels: np.ndarray, x: int, y: int, text: str, size: int, ink=INK
 
 
 def text_width(text: str, size: int) -> int:
+    # Imported here for start-up time: only this path needs it.
     from PIL import ImageFont
 
     return int(ImageFont.load_default(size=size).getlength(text))

@@ -91,6 +91,7 @@ class Picture:
 
 def png_bytes(pixels: np.ndarray) -> bytes:
     """RGBA pixels as PNG bytes: Pillow's encoder, fixed settings, no metadata (deterministic)."""
+    # Imported here for start-up time: only this path needs it.
     from PIL import Image
 
     buffer = io.BytesIO()
@@ -175,6 +176,7 @@ def _choose(scene: _Scene) -> Choice:
 
 def _compose(scene: _Scene, angles, entries, notes: list[str]) -> tuple[np.ndarray, bool]:
     """One picture of ``angles`` (a sheet when several) with its legend; whether a back face shows."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.reporting.picture.legend import draw_legend, legend_height, line_height, write_text
 
     view = scene.view

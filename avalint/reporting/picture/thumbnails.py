@@ -21,6 +21,7 @@ def thumbnails_of(data: bytes, diagnostics: list, max_texture_pixels: int,
     """A ``reporters.Thumbnails`` of a file's bytes and the findings to mark. A file that does not
     decode fully is drawn as ``salvage`` (bytes, max-texture-pixels -> the bytes kept and the note
     saying so, or None) keeps it, when given; as far as it was read otherwise."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.format.decode import loads
     from avalint.reporting.reporters import Thumbnails
 

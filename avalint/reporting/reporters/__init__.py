@@ -169,6 +169,7 @@ class FileReport:
     def fingerprint_list(self) -> list[str]:
         """Each finding's fingerprint (SPEC §8), unique within the file."""
         if self.fingerprints is None:
+            # Imported here for start-up time: only this path needs it.
             from avalint.reporting.fingerprint import fingerprints
 
             self.fingerprints = fingerprints(self.diagnostics)
@@ -248,6 +249,7 @@ class Report:
 
     def uri(self, file: FileReport) -> tuple[str, bool]:
         """(URI, relative?) of a file: relative to the working directory when it lies below it."""
+        # Imported here for start-up time: only this path needs it.
         from urllib.parse import quote
 
         if file.path is None:

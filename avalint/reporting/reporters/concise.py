@@ -24,6 +24,7 @@ def _fixable(diagnostic, unsafe_fixes: bool) -> bool:
 
 def render(report: Report) -> str:
     if report.statistics:
+        # Imported here for start-up time: only this path needs it.
         from avalint.reporting.reporters.text import render_statistics
 
         return render_statistics(report)

@@ -88,6 +88,7 @@ def render(report: Report) -> str:
 
 def schema() -> dict:
     """The JSON Schema of this format, as shipped in the package."""
+    # Imported here for start-up time: only this path needs it.
     from importlib.resources import files
 
     return json.loads(files("avalint.reporting.reporters").joinpath("report.schema.json").read_text(encoding="utf-8"))

@@ -29,6 +29,7 @@ MARK_STYLE = "bold reverse"
 
 
 def _console(report: Report):
+    # Imported here for start-up time: only this path needs it.
     from rich.console import Console
 
     return Console(
@@ -47,6 +48,7 @@ def _console(report: Report):
 def render(report: Report) -> str:
     if report.statistics:
         return render_statistics(report)
+    # Imported here for start-up time: only this path needs it.
     from rich.text import Text
 
     console = _console(report)
@@ -84,6 +86,7 @@ def render(report: Report) -> str:
 
 
 def _summary(console, report: Report) -> None:
+    # Imported here for start-up time: only this path needs it.
     from rich.text import Text
 
     summary = summary_line(report) if report.quiet == 0 else ""
@@ -92,6 +95,7 @@ def _summary(console, report: Report) -> None:
 
 
 def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted: bool, repeated: bool = False):
+    # Imported here for start-up time: only this path needs it.
     from rich.text import Text
 
     where = "" if d.offset is None else f"0x{d.offset:x}"
@@ -126,6 +130,7 @@ def _finding(d: Diagnostic, file: FileReport, excerpt: Excerpt | None, accepted:
 
 def _dump(d: Diagnostic, file: FileReport, excerpt: Excerpt | None):
     """Hex rows around the finding, its bytes marked (style and a caret line under them)."""
+    # Imported here for start-up time: only this path needs it.
     from rich.text import Text
 
     if d.offset is None:
@@ -172,6 +177,7 @@ def _dump(d: Diagnostic, file: FileReport, excerpt: Excerpt | None):
 
 def render_statistics(report: Report) -> str:
     """--statistics: one line per code found, the most frequent first."""
+    # Imported here for start-up time: only this path needs it.
     from rich.text import Text
 
     console = _console(report)
