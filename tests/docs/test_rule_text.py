@@ -74,10 +74,14 @@ def test_sarif_help_uri_is_the_rule_page_of_the_configured_site(tmp_path, monkey
     assert rule["helpUri"] == "https://docs.example.invalid/avalint/rules/AVA211/"
 
 
-def test_the_documentation_url_is_the_projects():
+def test_the_documentation_url_is_the_projects_and_none_when_it_names_none():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
-    assert ruledocs.documentation_root() == project["urls"]["Documentation"].rstrip("/") + "/"
-    assert ruledocs.url("AVA301") == ruledocs.documentation_root() + "rules/AVA301/"
+    configured = project.get("urls", {}).get("Documentation")
+    if configured is None:
+        assert ruledocs.documentation_root() is None and ruledocs.url("AVA301") is None
+    else:
+        assert ruledocs.documentation_root() == configured.rstrip("/") + "/"
+        assert ruledocs.url("AVA301") == ruledocs.documentation_root() + "rules/AVA301/"
 
 
 def test_the_html_report_shows_the_rule_text_formatted(tmp_path):
