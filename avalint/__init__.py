@@ -174,9 +174,10 @@ def check(
     ``avalint.ConfigError`` (a ``ValueError``).
     """
     # Imported here for start-up time: only this path needs it.
-    from avalint.analysis.engine import Contents, check_bytes, check_model
+    from avalint.analysis.engine import Contents, check_model
     from avalint.api import read_resolved
     from avalint.format.model import Model
+    from avalint.workspace.checking import check_data
 
     model = source if isinstance(source, Model) else None
     data, file, resolved = read_resolved(
@@ -185,10 +186,11 @@ def check(
     )
     if model is not None:
         written = _written(model)
-        if written is not None:
-            return check_bytes(Contents(written), resolved.settings, file)
-        return check_model(model, resolved.settings, file)
-    return check_bytes(Contents(data), resolved.settings, file)
+        if written is None:
+            return check_model(model, resolved.settings, file)
+        data = written
+    # The command line's check of one file: the same settings resolved, the same per-file pipeline.
+    return check_data(Contents(data), file, None, resolved.settings, excerpts=False).diagnostics
 
 
 def _written(model: Model) -> bytes | None:
