@@ -39,6 +39,7 @@ RULE = Rule(
     fix_applicability=Applicability.SAFE,
     summary="a bone lists the same vertex twice",
     fix_summary="keep the first listing of the vertex and drop the others",
+    marks="vertex",
 )
 
 

@@ -40,6 +40,7 @@ RULE = Rule(
     summary="an edge used by one patch only (the surface is open)",
     default_enabled=False,
     needs_whole_file=True,
+    marks="edge",
 )
 
 

@@ -50,6 +50,7 @@ RULE = Rule(
     fix_summary="weld each vertex into the lowest-indexed one at its position",
     options=("coincident-tolerance",),
     renumbering=2,
+    marks="vertex",
 )
 
 

@@ -49,6 +49,7 @@ RULE = Rule(
     summary="two patches share an edge but its interior control points differ beyond tolerance",
     fix_summary="snap both edges' interior control points to their mean",
     options=("edge-tolerance",),
+    marks="edge",
 )
 
 

@@ -35,6 +35,7 @@ RULE = Rule(
     severity=Severity.WARNING,
     fix_applicability=None,
     summary="two patches walk a shared edge in the same direction",
+    marks="edge",
 )
 
 

@@ -36,6 +36,7 @@ RULE = Rule(
     severity=Severity.WARNING,
     fix_applicability=None,
     summary="an edge used by more than two patches",
+    marks="edge",
 )
 
 

@@ -45,6 +45,7 @@ RULE = Rule(
     fix_summary="remove the vertex and renumber every index",
     needs_whole_file=True,
     renumbering=4,
+    marks="vertex",
 )
 
 

@@ -42,6 +42,7 @@ RULE = Rule(
     summary="a vertex is listed by more than one bone",
     fix_summary="keep the first bone's claim and drop the vertex from later bones",
     renumbering=6,
+    marks="vertex",
 )
 
 

@@ -47,6 +47,7 @@ RULE = Rule(
     summary="the model has bones, but a vertex used by a patch belongs to none; a rig without skinning is one "
     "finding at `/bones`",
     needs_whole_file=True,
+    marks="vertex",
 )
 
 

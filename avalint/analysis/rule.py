@@ -65,6 +65,9 @@ class Rule:
     # Its fix removes or reorders vertices or patches, so the indices other fixes hold move:
     # it runs after every fix that keeps them, the renumbering fixes in the order of this number.
     renumbering: int | None = None
+    # What of the model its findings name, for the pictures: "edge" (a patch side: its data's patch and
+    # side, or edges), "vertex" (its data's vertex), or None (the patch its data or pointer names).
+    marks: str | None = None
     # Its findings are the decoder's anomalies of its code and nothing else (``problems_from_anomalies``):
     # with none of them recorded it has nothing to report, and the engine does not run it.
     from_anomalies: bool = False
@@ -90,6 +93,8 @@ class Rule:
             raise ValueError(f"{self.code} names unknown options {unknown}; avalint.analysis.options declares them")
         if self.stops_decoding and not self.partial_decoding:
             raise ValueError(f"{self.code} stops decoding, so the file does not decode fully: set partial_decoding")
+        if self.marks not in (None, "edge", "vertex"):
+            raise ValueError(f"{self.code}: marks is 'edge', 'vertex' or None, not {self.marks!r}")
         if self.renumbering is not None and self.fix_applicability is None:
             raise ValueError(f"{self.code} has no fix, so its fix cannot renumber")
 

@@ -19,6 +19,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import avalint
+from avalint.format import codes
 from avalint.format.codec import layout as L
 from avalint.format.model import Model
 from avalint.format.pointer import locate
@@ -30,11 +31,8 @@ FILES = {
     for path in sorted((CORPUS / folder).glob("*.ava"))
 }
 DEEP_CHAIN = "valid/deep_bone_chain"
-DECODER_CODES = {
-    "AVA101", "AVA102", "AVA103", "AVA104", "AVA105", "AVA106",
-    "AVA301", "AVA302", "AVA303", "AVA304", "AVA305", "AVA306", "AVA501",
-}
-STOPS = ("AVA103", "AVA104")
+DECODER_CODES = set(codes.CODES)  # the codes the decoder may record
+STOPS = tuple(sorted(codes.DECODE_STOPS))
 # Measured peaks are about 25 bytes per input byte (a 49-byte bone record becomes a
 # Bone with four arrays); an allocation sized from a bad count would be gigabytes.
 MEMORY_PER_BYTE = 64

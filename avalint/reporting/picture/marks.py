@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from functools import cache
 
+from avalint.analysis.registry import rules
 from avalint.core.diagnostics import Diagnostic, Severity
 
-EDGE_CODES = frozenset({"AVA211", "AVA212", "AVA213", "AVA214"})
-VERTEX_CODES = frozenset({"AVA205", "AVA206", "AVA503", "AVA504", "AVA505"})
 # RGB of each severity's marks: error red, warning amber, info blue.
 COLORS = {
     Severity.ERROR: (0.86, 0.1, 0.1),
@@ -69,12 +69,20 @@ def patch_of(d: Diagnostic) -> int | None:
     return int(match.group(1)) if match else None
 
 
+@cache
+def _marking() -> dict[str, str | None]:
+    """What each rule's findings name (``Rule.marks``): "edge", "vertex", or None for a patch."""
+    return {code: entry.rule.marks for code, entry in rules().items()}
+
+
 def marks_from(diagnostics: list[Diagnostic]) -> Marks:
     marks = Marks()
+    marking = _marking()
     for k, d in enumerate(diagnostics):
-        if d.code in EDGE_CODES:
+        kind = marking.get(d.code)
+        if kind == "edge":
             marks.edges.extend(Mark(d.code, d.severity, k, patch=p, side=s) for p, s in edges_of(d))
-        elif d.code in VERTEX_CODES:
+        elif kind == "vertex":
             vertex = _int(d.data.get("vertex"))
             if vertex is not None:
                 marks.vertices.append(Mark(d.code, d.severity, k, vertex=vertex))
