@@ -35,7 +35,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.analysis.facts import format_number, format_point
+from avalint.analysis.facts import chunks, format_number
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.model import Model
@@ -61,22 +61,31 @@ def check(ctx: Context) -> Iterator[Problem]:
     if not len(coincident):
         return  # what refers to the vertices matters only to a finding
     tolerance = format_number(facts.coincident_tolerance)
-    referenced = facts.vertex_referenced[coincident].tolist()
-    for vertex, weldable in zip(coincident.tolist(), referenced, strict=True):
-        into = int(lowest[vertex])
-        distance = float(np.linalg.norm(np.asarray(vertices[vertex], np.float64) - vertices[into]))
+    for found in chunks(coincident):
+        yield from _problems(found, lowest[found], vertices, facts.vertex_referenced[found].tolist(), tolerance)
+
+
+def _problems(coincident, into, vertices, referenced: list, tolerance: str) -> Iterator[Problem]:
+    """The findings of one chunk of coincident vertices, their numbers converted in bulk (millions may
+    coincide); the message's numbers are ``format_number``'s ``.9g``."""
+    points = np.asarray(vertices[coincident], np.float64)
+    targets = np.asarray(vertices[into], np.float64)
+    distances = np.sqrt(((points - targets) ** 2).sum(axis=1)).tolist()
+    rows = zip(coincident.tolist(), into.tolist(), points.tolist(), targets.tolist(), distances, referenced,
+               strict=True)
+    for vertex, other, (x, y, z), (a, b, c), distance, weldable in rows:
         where = (
-            f"is at the same position as vertex {into}"
+            f"is at the same position as vertex {other}"
             if distance == 0
-            else f"is at distance {format_number(distance)} from vertex {into} at {format_point(vertices[into])}"
+            else f"is at distance {distance:.9g} from vertex {other} at ({a:.9g}, {b:.9g}, {c:.9g})"
         )
         # Nothing names a vertex no corner or bone uses: welding it would change nothing (AVA205 removes it).
         advice = "weld them (unsafe fix) or move one" if weldable else "nothing refers to it, so there is nothing to weld"
         yield Problem(
             f"/vertices/{vertex}",
-            f"vertex {vertex} at {format_point(vertices[vertex])} {where} (tolerance {tolerance}); {advice}",
+            f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) {where} (tolerance {tolerance}); {advice}",
             fixable=weldable,
-            data={"vertex": vertex, "into": into},
+            data={"vertex": vertex, "into": other},
         )
 
 

@@ -30,7 +30,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.analysis.facts import format_point
+from avalint.analysis.facts import chunks
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.model import Model
@@ -52,13 +52,17 @@ def check(ctx: Context) -> Iterator[Problem]:
     if ctx.facts.all_vertices_used:
         return  # the common case
     vertices = ctx.model.vertices
-    for vertex in (~ctx.facts.vertex_used).nonzero()[0].tolist():
-        yield Problem(
-            f"/vertices/{vertex}",
-            f"vertex {vertex} at {format_point(vertices[vertex])} is not a corner of any patch; "
-            "remove it (unsafe fix) or use it",
-            data={"vertex": vertex},
-        )
+    for unused in chunks((~ctx.facts.vertex_used).nonzero()[0]):
+        # The positions as Python floats a chunk at a time, not one NumPy scalar at a time: a file can have
+        # millions of unused vertices (their messages are ``format_point``'s).
+        points = vertices[unused].astype(np.float64).tolist()
+        for vertex, (x, y, z) in zip(unused.tolist(), points, strict=True):
+            yield Problem(
+                f"/vertices/{vertex}",
+                f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) is not a corner of any patch; "
+                "remove it (unsafe fix) or use it",
+                data={"vertex": vertex},
+            )
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:

@@ -2,17 +2,23 @@
 
 from __future__ import annotations
 
+import heapq
 import os
+from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from avalint.analysis.rule import Context, Options, Problem
-from avalint.core.diagnostics import Applicability, Diagnostic, Fix, Severity
+from avalint.core.diagnostics import NO_DATA, Applicability, Diagnostic, Fix, Keep, Severity, Tally
 from avalint.core.errors import InternalError
 from avalint.format.model import Model
 
 if TYPE_CHECKING:
     from avalint.analysis.registry import RuleEntry
+
+__all__ = ["Contents", "Findings", "Keep", "Settings", "capped", "check_bytes", "check_file", "check_model",
+           "diagnostics_of", "merge_tallies", "plain_data", "run_rules", "unreadable"]
 
 
 @dataclass(frozen=True)
@@ -23,6 +29,7 @@ class Settings:
     severity: dict[str, Severity] = field(default_factory=dict)
     options: Options = field(default_factory=Options)
     unfixable: frozenset[str] = frozenset()  # codes whose fixes `fixable`/`unfixable` turn off
+    keep: Keep | None = None  # findings held in full (the rest counted), None: all
 
     @classmethod
     def default(cls) -> Settings:
@@ -31,36 +38,81 @@ class Settings:
         return cls(frozenset(code for code, entry in rules().items() if entry.rule.default_enabled))
 
 
-def _diagnostic(entry, problem: Problem, model: Model | None, file: str, settings: Settings) -> Diagnostic:
-    from avalint.format.pointer import locate
+class Findings(list):
+    """A file's diagnostics as a list, sorted, and ``omitted``: the findings counted but not held."""
 
-    rule = entry.rule
-    offset, length = problem.offset, problem.length
-    if offset is None and model is not None:
-        offset, length = locate(model, problem.pointer)
-    fix = None
-    # `fix` refuses a file that does not decode fully (SPEC §7): offer nothing there.
-    if rule.fix_applicability is not None and problem.fixable and rule.code not in settings.unfixable and (
-        model is None or model.complete
-    ):
-        fix = _repairing_fix(problem, settings) or Fix(rule.fix_applicability, rule.fix_summary or rule.summary)
-    return Diagnostic(
-        file=file,
-        code=rule.code,
-        rule=rule.name,
-        severity=settings.severity.get(rule.code, rule.severity),
-        message=problem.message,
-        offset=offset,
-        length=length,
-        pointer=problem.pointer,
-        fix=fix,
-        data=plain_data(problem.data),
-        key=problem.key,
-    )
+    omitted: tuple[Tally, ...] = ()
+
+
+class _Stamp:
+    """What the engine stamps on every finding of one rule in one file, worked out once."""
+
+    __slots__ = ("code", "complete", "default_fix", "file", "fixing", "model", "name", "settings", "severity")
+
+    def __init__(self, entry, model: Model | None, file: str, settings: Settings) -> None:
+        rule = entry.rule
+        self.code, self.name, self.file, self.model, self.settings = rule.code, rule.name, file, model, settings
+        self.severity = settings.severity.get(rule.code, rule.severity)
+        self.complete = model is None or model.complete
+        # `fix` refuses a file that does not decode fully (SPEC §7): offer nothing there.
+        self.fixing = rule.fix_applicability is not None and rule.code not in settings.unfixable and self.complete
+        self.default_fix = (
+            Fix(rule.fix_applicability, rule.fix_summary or rule.summary)
+            if self.fixing and rule.fix_applicability is not None else None
+        )
+
+    def where(self, problem: Problem) -> tuple[int | None, int | None]:
+        from avalint.format.pointer import locate
+
+        if problem.offset is None and self.model is not None:
+            return locate(self.model, problem.pointer)
+        return problem.offset, problem.length
+
+    def sort_key(self, problem: Problem) -> tuple:
+        """``Diagnostic.sort_key`` within one file and code, from the problem."""
+        offset = self.where(problem)[0]
+        return (offset is None, offset or 0, problem.pointer)
+
+    def fix(self, problem: Problem) -> Fix | None:
+        if not (self.fixing and problem.fixable):
+            return None
+        if "repaired_by" not in problem.data:
+            return self.default_fix
+        return _repairing_fix(problem, self.settings) or self.default_fix
+
+    def diagnostic(self, problem: Problem) -> Diagnostic:
+        offset, length = self.where(problem)
+        return Diagnostic(
+            file=self.file,
+            code=self.code,
+            rule=self.name,
+            severity=self.severity,
+            message=problem.message,
+            offset=offset,
+            length=length,
+            pointer=problem.pointer,
+            fix=self.fix(problem),
+            data=plain_data(problem.data) if problem.data else NO_DATA,
+            key=problem.key,
+        )
+
+    def tally(self, kinds: Counter) -> list[Tally]:
+        """The findings counted, by kind of fix (``kinds``: applicability or None -> count)."""
+        return [
+            Tally(self.file, self.code, self.name, self.severity, kind, count)
+            for kind, count in sorted(kinds.items(), key=lambda item: "" if item[0] is None else item[0].value)
+            if count
+        ]
+
+
+def _diagnostic(entry, problem: Problem, model: Model | None, file: str, settings: Settings) -> Diagnostic:
+    return _Stamp(entry, model, file, settings).diagnostic(problem)
 
 
 def plain_data(data: dict) -> dict:
     """The JSON-ready part of a problem's data: numbers, text, booleans and lists of them."""
+    if all(type(key) is str and _plain(value) for key, value in data.items()):
+        return data  # the common case: nothing to leave out (the problem is not kept)
     kept = {}
     for key, value in data.items():
         if _plain(value):
@@ -95,23 +147,41 @@ def _repairing_fix(problem: Problem, settings: Settings) -> Fix | None:
 
 def run_rules(ctx: Context, selected) -> dict[str, list[Problem]]:
     """Each selected rule's problems, by code; a rule that raises is an avalint bug."""
+    return {code: list(problems) for code, problems in _found(ctx, selected)}
+
+
+def _found(ctx: Context, selected) -> Iterable[tuple[str, Iterable[Problem]]]:
+    """``(code, its problems as the rule yields them)`` of each selected rule that runs on the model.
+
+    Running out of memory inside a rule (``--max-memory``) is the file's ``memory`` status, as while
+    decoding: the ``MemoryError`` goes on as it is. Any other error of a rule is an avalint bug.
+    """
     from avalint.analysis.registry import rules
 
-    found: dict[str, list[Problem]] = {}
     with ctx.rules_running():
         recorded = ctx.anomaly_codes
         for code, entry in _runnable(rules(), frozenset(selected), ctx.model.stopped):
             if entry.rule.from_anomalies and code not in recorded:
                 continue  # nothing of its code recorded: nothing to report (most files, most such rules)
-            try:
-                problems = list(entry.module.check(ctx))
-            except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
-                raise InternalError(
-                    f"rule {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}"
-                ) from error
-            if problems:
-                found[code] = problems
-    return found
+            problems = _guarded(code, entry, entry.module.check(ctx))
+            first = next(problems, None)
+            if first is not None:
+                yield code, _chain(first, problems)
+
+
+def _chain(first: Problem, rest: Iterable[Problem]) -> Iterable[Problem]:
+    yield first
+    yield from rest
+
+
+def _guarded(code: str, entry, problems: Iterable[Problem]):
+    """The rule's problems; what it raises, as ``_found`` says."""
+    try:
+        yield from problems
+    except MemoryError:
+        raise
+    except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
+        raise InternalError(f"rule {code} ({entry.rule.name}) failed: {type(error).__name__}: {error}") from error
 
 
 # The rules to run, by (catalog, selection, decoding stopped): worked out once, not per file and rule.
@@ -139,27 +209,113 @@ def _runnable(
     return held[1]
 
 
-def check_model(model: Model, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
-    """The diagnostics of a decoded model, sorted by offset."""
+def check_model(model: Model, settings: Settings | None = None, file: str = "-") -> Findings:
+    """The diagnostics of a decoded model, sorted by offset; beyond ``settings.keep``, counted only."""
     settings = settings or Settings.default()
-    return diagnostics_of(run_rules(Context(model, settings.options), settings.selected), model, file, settings)
+    ctx = Context(model, settings.options)
+    if settings.keep is None or settings.keep.limit is None:
+        return diagnostics_of(run_rules(ctx, settings.selected), model, file, settings)
+    return _kept(_found(ctx, settings.selected), model, file, settings, settings.keep)
 
 
 def diagnostics_of(
     found: dict[str, list[Problem]], model: Model | None, file: str, settings: Settings
-) -> list[Diagnostic]:
+) -> Findings:
     """The diagnostics of the problems ``found`` by the selected rules, sorted by offset."""
     from avalint.analysis.registry import rules
 
     catalog = rules()
-    diagnostics = [
-        _diagnostic(catalog[code], problem, model, file, settings)
-        for code, problems in found.items()
-        if code in settings.selected
-        for problem in problems
-    ]
+    diagnostics = Findings()
+    for code, problems in found.items():
+        if code in settings.selected:
+            stamp = _Stamp(catalog[code], model, file, settings)
+            diagnostics.extend(stamp.diagnostic(problem) for problem in problems)
     diagnostics.sort(key=Diagnostic.sort_key)
     return diagnostics
+
+
+def _kept(found, model: Model, file: str, settings: Settings, keep: Keep) -> Findings:
+    """The first findings ``keep`` holds, built; the others counted as the rules yield them, so a
+    rule's million findings are never all in memory at once."""
+    from avalint.analysis.registry import rules
+
+    catalog = rules()
+    limit = keep.limit or 0
+    held: list[Diagnostic] = []
+    counted: list[Tally] = []
+    for code, problems in found:
+        stamp = _Stamp(catalog[code], model, file, settings)
+        kinds: Counter = Counter()
+        counting = _counting(problems, stamp, kinds)
+        first = heapq.nsmallest(limit, counting, key=stamp.sort_key) if limit else _drain(counting)
+        for problem in first:
+            kinds[_kind(stamp.fix(problem))] -= 1
+        held.extend(stamp.diagnostic(problem) for problem in first)
+        counted.extend(stamp.tally(kinds))
+    held.sort(key=Diagnostic.sort_key)
+    if keep.per_file is not None and len(held) > keep.per_file:
+        counted.extend(_tallied(held[keep.per_file:]))
+        del held[keep.per_file:]
+    diagnostics = Findings(held)
+    diagnostics.omitted = tuple(merge_tallies(counted))
+    return diagnostics
+
+
+def _drain(problems: Iterable[Problem]) -> list[Problem]:
+    """Nothing held: every problem only counted (``nsmallest`` of none would not even count them)."""
+    for _ in problems:
+        pass
+    return []
+
+
+def _kind(fix: Fix | None) -> Applicability | None:
+    return None if fix is None else fix.applicability
+
+
+def _counting(problems: Iterable[Problem], stamp: _Stamp, kinds: Counter) -> Iterable[Problem]:
+    """``problems``, each counted in ``kinds`` by the kind of fix it gets."""
+    fix = stamp.fix
+    for problem in problems:
+        kinds[_kind(fix(problem))] += 1
+        yield problem
+
+
+def _tallied(diagnostics: Iterable[Diagnostic]) -> list[Tally]:
+    counts = Counter((d.file, d.code, d.rule, d.severity, _kind(d.fix)) for d in diagnostics)
+    return [Tally(file, code, rule, severity, fix, count)
+            for (file, code, rule, severity, fix), count in counts.items()]
+
+
+def merge_tallies(tallies: Iterable[Tally]) -> list[Tally]:
+    """One ``Tally`` per file, code, severity and kind of fix, in code order."""
+    counts: Counter = Counter()
+    for tally in tallies:
+        counts[tally.file, tally.code, tally.rule, tally.severity, tally.fix] += tally.count
+    ordered = sorted(counts.items(), key=lambda item: (item[0][0], item[0][1], "" if item[0][4] is None
+                                                       else item[0][4].value))
+    return [Tally(file, code, rule, severity, fix, count)
+            for (file, code, rule, severity, fix), count in ordered if count]
+
+
+def capped(diagnostics: list[Diagnostic], keep: Keep | None) -> Findings:
+    """``diagnostics`` (all of a file's, sorted) as ``check_model`` would hold them under ``keep``:
+    for results that were held whole (a cache's)."""
+    if isinstance(diagnostics, Findings) and diagnostics.omitted:
+        return diagnostics
+    if keep is None or keep.limit is None:
+        return diagnostics if isinstance(diagnostics, Findings) else Findings(diagnostics)
+    seen: Counter = Counter()
+    held: list[Diagnostic] = []
+    left: list[Diagnostic] = []
+    for d in diagnostics:
+        seen[d.code] += 1
+        (held if keep.per_code is None or seen[d.code] <= keep.per_code else left).append(d)
+    if keep.per_file is not None:
+        left += held[keep.per_file:]
+        del held[keep.per_file:]
+    found = Findings(held)
+    found.omitted = tuple(merge_tallies(_tallied(left)))
+    return found
 
 
 class Contents:
@@ -191,7 +347,7 @@ class Contents:
         return data
 
 
-def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: str = "-") -> list[Diagnostic]:
+def check_bytes(data: bytes | Contents, settings: Settings | None = None, file: str = "-") -> Findings:
     """Decode and check; given ``Contents``, the bytes are let go once decoded."""
     from avalint.format.codec.decode import loads
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar, overload
 
@@ -82,6 +82,15 @@ class cached(Generic[_T]):
             return self
         value = instance.__dict__[self.name] = self.func(instance)
         return value
+
+
+CHUNK = 4096  # elements converted to Python objects at a time by rules that may report millions
+
+
+def chunks(indices: np.ndarray, size: int = CHUNK) -> Iterator[np.ndarray]:
+    """``indices`` in consecutive slices of ``size``: what a rule turns into findings a slice at a time."""
+    for start in range(0, len(indices), size):
+        yield indices[start:start + size]
 
 
 def format_number(value: float) -> str:

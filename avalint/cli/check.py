@@ -12,7 +12,9 @@ import os
 import shutil
 import sys
 from collections.abc import Iterable, Iterator
+from dataclasses import replace
 from itertools import islice
+from time import perf_counter
 from typing import Any
 
 import click
@@ -26,6 +28,7 @@ from avalint.cli.common import (
     echo,
     jobs_option,
     limit_options,
+    max_findings_option,
     open_output,
     reporting_errors,
     resolve,
@@ -33,7 +36,7 @@ from avalint.cli.common import (
     worker_count,
 )
 from avalint.cli.describe import PROVENANCE_FORMATS, describe, now
-from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS
+from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS, keep_for
 from avalint.workspace.discovery import is_archive
 
 # A run is long enough for a progress bar (on a terminal's stderr) from this many
@@ -74,11 +77,12 @@ HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless co
               help="Check on the Dask cluster at ADDRESS (local: a LocalCluster of -j workers); needs avalint[dask].")
 @baseline_options(writing=True)
 @limit_options
+@max_findings_option
 @shared_options
 @jobs_option
 def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_dir, html_thumbnails,
-          fix, fix_only, show_fixes, show_files, show_settings, watch, scheduler, timeout, max_memory, baseline,
-          common):
+          fix, fix_only, show_fixes, show_files, show_settings, watch, scheduler, timeout, max_memory, max_findings,
+          baseline, common):
     """Check AVA files (and *.ava files under directories; - reads standard input)."""
     given_format = output_format
 
@@ -111,6 +115,11 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         sources = [] if streamed else list(found)
         stdout = sys.stdout
         to_terminal = output in (None, "-") and _isatty(stdout)
+        # What the output shows of each file's findings is held; the rest only counted.
+        keep = keep_for(output_format, statistics=statistics, max_findings=max_findings,
+                        silent=common.quiet >= 2 and output in (None, "-"),
+                        every=bool(accepted is not None and accepted.entries) or baseline.write or baseline.prune
+                        or show_fixes or output_format == "html")
         show_progress = (
             common.quiet == 0
             and _isatty(sys.stderr)
@@ -126,6 +135,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
             cache=None if no_cache else _cache(run, cache_dir),
             limits=_limits(run, timeout, max_memory),
             scheduler=scheduler,
+            keep=keep,
         )
         if not sources and common.quiet == 0:
             click.echo("avalint: warning: no .ava files found under the given paths", err=True)
@@ -139,10 +149,11 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         report = build_report(run, reports, output_format, output, statistics, to_terminal)
         report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
         report.show_accepted = baseline.show_accepted
+        report.max_findings = max_findings
         if output_format in PROVENANCE_FORMATS:
             describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
                      summaries=output_format == "report")
-        from avalint.reporting.reporters import baseline_note, render
+        from avalint.reporting.reporters import baseline_note, omitted_note, render
 
         text = render(output_format, report)
         if output in (None, "-"):
@@ -155,7 +166,9 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
             _show_fixes(report)
         if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
             click.echo(f"avalint: {baseline_note(report)}", err=True)
-        return EXIT_FAILURE if not_checked else run.exit_status(report.new_diagnostics, exit_zero)
+        if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and omitted_note(report):
+            click.echo(f"avalint: {omitted_note(report)}", err=True)
+        return EXIT_FAILURE if not_checked else run.exit_status(report.judged(), exit_zero)
 
     with reporting_errors(common.verbose):
         if watch:
@@ -281,11 +294,13 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     from avalint.core.reading import read_again, sha256_of
     from avalint.reporting.reporters import FileReport, excerpts_for
 
+    started = perf_counter()
     size = data.size if isinstance(data, Contents) else len(data)
     # Before the check, which takes the bytes; a cache hit's bytes are those its key was made of.
     sha256 = sha256_of(data.peek() if isinstance(data, Contents) else data) if excerpts or hashed else None
     diagnostics = cache.check(data, settings, display) if cache is not None else check_bytes(data, settings, display)
-    report = FileReport(display, path, size, diagnostics, sha256=sha256)
+    report = FileReport(display, path, size, diagnostics, sha256=sha256,
+                        omitted=getattr(diagnostics, "omitted", ()), seconds=perf_counter() - started)
     if excerpts and diagnostics and sha256 is not None:
         if isinstance(data, Contents):
             # A cache hit leaves the bytes in place; a check took them.
@@ -335,7 +350,8 @@ def _batch_size(files: int, jobs: int) -> int:
 
 
 def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = False, progress: bool = False,
-                  cache=None, limits=None, scheduler: str | None = None, hashed: bool = False) -> list:
+                  cache=None, limits=None, scheduler: str | None = None, hashed: bool = False,
+                  keep=None) -> list:
     """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is.
 
     With ``jobs`` > 1, or ``limits`` (an ``avalint.workspace.isolation.Limits`` with a
@@ -350,7 +366,7 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     limits = limits or Limits()
     listed = sources if isinstance(sources, list) else None
     results: dict[int, Any] = {}
-    tasks = _tasks(run, sources, results, (excerpts, cache, hashed))
+    tasks = _tasks(run, sources, results, (excerpts, cache, hashed), keep)
     total = None if listed is None else sum(not source.is_stdin for source in listed)
     if scheduler is not None:
         _on_cluster(tasks, results, scheduler, jobs, limits, progress)
@@ -367,12 +383,14 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     return [results[index] for index in range(len(results))]
 
 
-def _tasks(run, sources: Iterable, results: dict, wanted: tuple) -> Iterator[tuple[int, tuple]]:
+def _tasks(run, sources: Iterable, results: dict, wanted: tuple, keep=None) -> Iterator[tuple[int, tuple]]:
     """``(index, (source, settings, excerpts, cache, hashed))`` per file to read, as ``sources`` come
     (``wanted`` is ``(excerpts, cache, hashed)``); standard input is read and checked here, its report
     put in ``results``."""
     for index, source in enumerate(sources):
         settings = run.settings_for(source)
+        if keep is not None:
+            settings = replace(settings, keep=keep)  # the findings to hold in full (engine.Keep)
         if source.is_stdin:
             results[index] = check_data(sys.stdin.buffer.read(), source.display, None, settings, *wanted)
         else:

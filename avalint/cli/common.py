@@ -270,6 +270,14 @@ def limit_options(command):
     )(command)
 
 
+def max_findings_option(command):
+    """``--max-findings N``: the findings listed per file (glTF-Validator's ``maxIssues``); the rest counted."""
+    return click.option(
+        "--max-findings", "max_findings", type=click.IntRange(min=1), default=None, metavar="N",
+        help="List at most N findings per file; count the others (the report says it is truncated).",
+    )(command)
+
+
 def worker_count(jobs: int) -> int:
     return (os.cpu_count() or 1) if jobs == 0 else jobs
 

@@ -67,7 +67,7 @@ class Applicability(str, Enum):
         return self.value
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Fix:
     """The fix a diagnostic offers: ``applicability`` (safe or unsafe) and a one-line description."""
 
@@ -78,9 +78,17 @@ class Fix:
         return {"applicability": self.applicability.value, "description": self.description}
 
 
-@dataclass(frozen=True)
+# The ``data`` of a finding that has none: one shared mapping, never changed.
+NO_DATA: dict = {}
+
+
+@dataclass(frozen=True, slots=True)
 class Diagnostic:
     """One finding (SPEC §3).
+
+    Compact, as a file can have millions: slots, no per-instance dictionary; the
+    file name, code, rule name, severity and fix are shared between the findings
+    that have them in common (the engine makes one ``Fix`` per rule and kind).
 
     ``offset`` and ``length`` are the byte range in the file it is about (None
     where there is none), ``pointer`` its RFC 6901 path in the decoded model,
@@ -101,7 +109,7 @@ class Diagnostic:
     # The rule's structured facts (patch, side, vertex …: plain JSON values), for
     # whoever draws or links a finding; never parsed back from ``message``. Not
     # part of equality, nor of the §3 JSON object.
-    data: dict = field(default_factory=dict, compare=False, repr=False)
+    data: dict = field(default_factory=NO_DATA.copy, compare=False, repr=False)
     # What tells this finding apart from others of its code at the same pointer
     # (the side of a patch, the other patch): part of its fingerprint (SPEC §8).
     key: str = ""
@@ -133,6 +141,39 @@ class Diagnostic:
     def sort_key(self) -> tuple:
         """File, then byte offset (findings without one last), code and pointer."""
         return (self.file, self.offset is None, self.offset or 0, self.code, self.pointer)
+
+
+@dataclass(frozen=True, slots=True)
+class Tally:
+    """Findings counted, not held: ``count`` findings of ``code`` in ``file`` with this severity and kind
+    of fix (None: no fix), left out where the output did not need each one (SPEC §3's fields of each
+    are not kept). Reports count them with the findings they hold."""
+
+    file: str
+    code: str
+    rule: str
+    severity: Severity
+    fix: Applicability | None
+    count: int
+
+
+@dataclass(frozen=True)
+class Keep:
+    """How many findings of a file are held in full; the rest are counted (``Tally``), never built.
+
+    ``per_code``: the first of each code (the ``text`` format shows 20 of a rule in a
+    file); ``per_file``: the first of the file (``--max-findings``). "First" is the
+    order reports list findings in (``Diagnostic.sort_key``). None: no cap.
+    """
+
+    per_code: int | None = None
+    per_file: int | None = None
+
+    @property
+    def limit(self) -> int | None:
+        """The most findings of one code that can be held."""
+        caps = [cap for cap in (self.per_code, self.per_file) if cap is not None]
+        return min(caps) if caps else None
 
 
 def json_ready(value: Any) -> Any:

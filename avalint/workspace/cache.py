@@ -138,7 +138,7 @@ class Cache:
 
     def check(self, data, settings, display: str) -> list[Diagnostic]:
         """``engine.check_bytes(data, settings, display)``, from the cache when it has the answer."""
-        from avalint.analysis.engine import Contents, check_bytes
+        from avalint.analysis.engine import Contents, capped, check_bytes
 
         if self.key is None:
             return check_bytes(data, settings, display)
@@ -150,8 +150,10 @@ class Cache:
                 diagnostics = _diagnostics(result.get("diagnostics"), display)
                 if diagnostics is not None:
                     self._touch(digest)
-                    return diagnostics
+                    return capped(diagnostics, getattr(settings, "keep", None))
         diagnostics = check_bytes(data, settings, display)
+        if getattr(diagnostics, "omitted", ()):
+            return diagnostics  # some only counted (settings.keep): not the whole answer, not cached
         kept = [r for r in results if r.get("key") != key and self._authentic(digest, r)][: RESULTS_PER_ENTRY - 1]
         records = [_record(d) for d in diagnostics]
         try:

@@ -1,8 +1,8 @@
 """Reporters: diagnostics in, text out (SPEC §4 output formats).
 
 Every format is a function ``render(report: Report) -> str`` in one module of
-this package; ``FORMATS`` maps each ``--output-format`` name to it and
-``render`` looks it up, importing only the module it needs. No reporter checks
+this package; ``FORMATS`` declares each ``--output-format`` (its function
+and properties) and ``render`` looks it up, importing only the module it needs. No reporter checks
 anything or reads a file: what they show comes in the ``Report`` — the
 diagnostics of every file, its size, the bytes around the findings the text
 format dumps (``Excerpt``), and the rules' metadata.
@@ -18,33 +18,74 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import TYPE_CHECKING, Any
 
-from avalint.core.diagnostics import Diagnostic, Severity
+from avalint.core.diagnostics import Diagnostic, Keep, Severity, Tally
 from avalint.core.wording import plural
 
 if TYPE_CHECKING:
     from avalint.analysis.registry import RuleEntry
 
-# output format -> (module, function)
-FORMATS = {
-    "text": ("avalint.reporting.reporters.text", "render"),
-    "concise": ("avalint.reporting.reporters.concise", "render"),
-    "json": ("avalint.reporting.reporters.json", "render"),
-    "json-lines": ("avalint.reporting.reporters.json", "render_lines"),
-    "sarif": ("avalint.reporting.reporters.sarif", "render"),
-    "github": ("avalint.reporting.reporters.github", "render"),
-    "html": ("avalint.reporting.reporters.html", "render"),
-    "junit": ("avalint.reporting.reporters.junit", "render"),
-    "gitlab": ("avalint.reporting.reporters.gitlab", "render"),
-    "report": ("avalint.reporting.reporters.report", "render"),
-}
-MACHINE_FORMATS = frozenset({"json", "json-lines", "sarif", "github", "junit", "gitlab", "report"})
-# The formats that can show --statistics (counts per code) instead of the findings;
-# sarif and github exist to carry findings to code scanning and annotations.
-STATISTICS_FORMATS = ("text", "concise", "json", "json-lines")
+@dataclass(frozen=True)
+class OutputFormat:
+    """An ``--output-format``: the function that writes it and what it needs and shows.
+
+    The one declaration of the formats: the command line's choices, the
+    configuration's check of ``output-format``, and every question a run asks of
+    a format (does it take ``--statistics``, dump bytes, hash the file, …) read
+    this table, never a list of names of their own.
+    """
+
+    name: str
+    module: str
+    function: str = "render"
+    machine: bool = True  # read by a program: no progress bar on the terminal it is printed to
+    statistics: bool = False  # can show --statistics (counts per code) instead of the findings
+    excerpts: bool = False  # dumps the bytes around the findings (read where the file's data is)
+    pictures: bool = False  # draws the files with findings (thumbnails)
+    provenance: bool = False  # carries the run's provenance (command line, times, hashes, configuration)
+    summaries: bool = False  # with provenance, each file's ``info`` summary too
+    color: bool = False  # colored on a terminal (honours --color, NO_COLOR, FORCE_COLOR)
+    summary_on_stderr: bool = False  # no room for a summary: what the baseline accepted goes to standard error
+    # Findings shown in full per code and file (the rest are counted), or None: every one.
+    shown_per_code: int | None = None
+
+    @property
+    def hashed(self) -> bool:
+        """Gives or compares the SHA-256 of the bytes checked (it states the hash, or reads the file again).
+
+        Excerpts are compared with it too, wherever they are read (``check_data``)."""
+        return self.provenance or self.pictures
+
 
 # Text output shows at most this many findings of one rule in one file (flood
 # control); machine formats keep every finding.
 FLOOD_LIMIT = 20
+
+_MODULE = "avalint.reporting.reporters."
+# The output formats, by name, in the order the help lists them.
+FORMATS: dict[str, OutputFormat] = {
+    entry.name: entry
+    for entry in (
+        OutputFormat("text", _MODULE + "text", machine=False, statistics=True, excerpts=True, color=True,
+                     shown_per_code=FLOOD_LIMIT),
+        OutputFormat("concise", _MODULE + "concise", machine=False, statistics=True, color=True),
+        OutputFormat("json", _MODULE + "json", statistics=True, summary_on_stderr=True),
+        OutputFormat("json-lines", _MODULE + "json", "render_lines", statistics=True, summary_on_stderr=True),
+        OutputFormat("sarif", _MODULE + "sarif", provenance=True),
+        OutputFormat("github", _MODULE + "github"),
+        OutputFormat("html", _MODULE + "html", machine=False, excerpts=True, pictures=True),
+        OutputFormat("junit", _MODULE + "junit"),
+        OutputFormat("gitlab", _MODULE + "gitlab", summary_on_stderr=True),
+        OutputFormat("rdjson", _MODULE + "rdjson", summary_on_stderr=True),
+        OutputFormat("report", _MODULE + "report", provenance=True, summaries=True),
+    )
+}
+# Views of the table, by property.
+MACHINE_FORMATS = frozenset(name for name, entry in FORMATS.items() if entry.machine)
+# sarif and github exist to carry findings to code scanning and annotations: no --statistics there.
+STATISTICS_FORMATS = tuple(name for name, entry in FORMATS.items() if entry.statistics)
+PROVENANCE_FORMATS = frozenset(name for name, entry in FORMATS.items() if entry.provenance)
+SUMMARY_ON_STDERR = frozenset(name for name, entry in FORMATS.items() if entry.summary_on_stderr)
+
 # Bytes per hex-dump row, and the most rows dumped for one finding.
 DUMP_WIDTH = 16
 DUMP_ROWS = 2
@@ -151,6 +192,13 @@ class FileReport:
     # The SHA-256 of the bytes checked, taken as they were read (for the formats that read the file again
     # or give its hash); a later reading of the file is used only when it hashes the same.
     sha256: str | None = None
+    # Findings counted but not held (beyond --max-findings, or what the format shows of a code).
+    omitted: tuple[Tally, ...] = ()
+    seconds: float | None = None  # how long its check took (JUnit's ``time``)
+
+    @property
+    def omitted_count(self) -> int:
+        return sum(tally.count for tally in self.omitted)
 
     def fingerprint_list(self) -> list[str]:
         """Each finding's fingerprint (SPEC §8), unique within the file."""
@@ -186,6 +234,28 @@ class Report:
     stale: int = 0  # baseline entries that matched nothing
     show_accepted: bool = False
     provenance: dict | None = None  # command line, times, resolved configuration (report and sarif)
+    max_findings: int | None = None  # --max-findings: findings held per file, the rest counted
+
+    @property
+    def omitted(self) -> Iterator[Tally]:
+        """The findings counted but not held, by file, code and kind (never accepted ones: a run with a
+        baseline holds every finding to match it)."""
+        for file in self.files:
+            yield from file.omitted
+
+    def omitted_count(self) -> int:
+        return sum(file.omitted_count for file in self.files)
+
+    @property
+    def truncated(self) -> bool:
+        """Some findings were left out by ``--max-findings``: the report lists fewer than it counts."""
+        return self.max_findings is not None and any(file.omitted for file in self.files)
+
+    def judged(self) -> Iterator[Diagnostic | Tally]:
+        """What the exit status is judged on: the new findings, held or counted (each has ``file`` and
+        ``severity``)."""
+        yield from self.new_diagnostics
+        yield from self.omitted
 
     @property
     def diagnostics(self) -> Iterator[Diagnostic]:
@@ -199,10 +269,13 @@ class Report:
 
     def count(self) -> int:
         """The findings reported as new (accepted ones shown with --show-accepted do not count)."""
-        return sum(len(file.new) for file in self.files)
+        return sum(len(file.new) + file.omitted_count for file in self.files)
 
     def by_severity(self) -> Counter:
-        return Counter(d.severity for d in self.new_diagnostics)
+        levels = Counter(d.severity for d in self.new_diagnostics)
+        for tally in self.omitted:
+            levels[tally.severity] += tally.count
+        return levels
 
     def statistics_rows(self) -> list[dict]:
         """One row per code found: code, rule name, severity, count, and its fixes.
@@ -213,12 +286,17 @@ class Report:
         """
         counts: Counter = Counter()
         fixes: Counter = Counter()
-        first: dict[str, Diagnostic] = {}
+        first: dict[str, Diagnostic | Tally] = {}
         for d in self.diagnostics:
             counts[d.code] += 1
             first.setdefault(d.code, d)
             if d.fix is not None:
                 fixes[d.code, d.fix.applicability.value] += 1
+        for tally in self.omitted:
+            counts[tally.code] += tally.count
+            first.setdefault(tally.code, tally)
+            if tally.fix is not None:
+                fixes[tally.code, tally.fix.value] += tally.count
         return [
             {
                 "code": code,
@@ -283,9 +361,28 @@ def excerpts_for(diagnostics: Iterable[Diagnostic], data: bytes, limit: int = FL
     return found
 
 
+def keep_for(
+    output_format: str, *, statistics: bool = False, silent: bool = False, max_findings: int | None = None,
+    every: bool = False,
+) -> Keep | None:
+    """Which findings of a file a run must hold in full to write ``output_format``; the rest are counted.
+
+    ``silent``: nothing is printed (``-qq`` to standard output); ``--statistics``
+    shows counts only; ``text`` shows ``FLOOD_LIMIT`` of a code in a file;
+    ``max_findings`` caps every format (per file). ``every``: a run that needs
+    them all whatever it shows (a baseline matches every finding).
+    """
+    if every:
+        return None
+    per_code = 0 if silent or statistics else FORMATS[output_format].shown_per_code
+    if per_code is None and max_findings is None:
+        return None
+    return Keep(per_code=per_code, per_file=max_findings)
+
+
 def render(output_format: str, report: Report) -> str:
-    module, function = FORMATS[output_format]
-    return getattr(importlib.import_module(module), function)(report)
+    entry = FORMATS[output_format]
+    return getattr(importlib.import_module(entry.module), entry.function)(report)
 
 
 def summary_line(report: Report) -> str:
@@ -337,17 +434,29 @@ def findings_line(report: Report) -> str:
     levels = report.by_severity()
     order = (Severity.ERROR, Severity.WARNING, Severity.INFO)
     parts = [plural(levels[level], level.value) for level in order if levels[level]]
-    with_findings = sum(1 for file in report.files if file.new)
+    with_findings = sum(1 for file in report.files if file.new or file.omitted)
     line = f"Found {plural(total, 'finding')} ({', '.join(parts)}) in {with_findings} of {plural(files, 'file')}."
-    return line + fixable_note(report.diagnostics, report.unsafe_fixes)
+    return line + fixable_note(report.diagnostics, report.unsafe_fixes, report.omitted) + omitted_note(report, " ")
 
 
-def fixable_note(diagnostics: Iterable[Diagnostic], unsafe_fixes: bool) -> str:
+def omitted_note(report: Report, lead: str = "") -> str:
+    """What ``--max-findings`` left out, or nothing."""
+    if not report.truncated:
+        return ""
+    left_out = report.omitted_count()
+    return (f"{lead}{plural(left_out, 'finding')} counted but not listed "
+            f"(--max-findings {report.max_findings} per file): the report is truncated.")
+
+
+def fixable_note(diagnostics: Iterable[Diagnostic], unsafe_fixes: bool, omitted: Iterable[Tally] = ()) -> str:
     """How many findings ``avalint fix`` repairs, by kind of fix (empty when none).
 
     ``fix`` counts what it held back the same way (findings with an unsafe fix).
     """
     kinds = Counter(d.fix.applicability.value for d in diagnostics if d.fix is not None)
+    for tally in omitted:
+        if tally.fix is not None:
+            kinds[tally.fix.value] += tally.count
     safe, unsafe = kinds["safe"], kinds["unsafe"]
     if unsafe_fixes and safe + unsafe:
         return f" {safe + unsafe} fixable with `avalint fix --unsafe-fixes`."
@@ -383,3 +492,28 @@ def printable(text: str) -> str:
     nor fail the output's encoding, and it reads back as the bytes it is.
     """
     return text.translate(_ESCAPED)
+
+
+# Lone surrogates only (a file name's undecodable bytes and the like): what no UTF-8 document can carry.
+_SURROGATES = {i: _ESCAPED[i] for i in range(0xD800, 0xE000)}
+
+
+def spelled(name: str) -> dict[str, str]:
+    """A file name as the JSON formats write it: ``{"file": …}``, and ``"path_bytes"`` when needed.
+
+    A name whose bytes are not UTF-8 (``os.fsdecode`` makes them lone surrogates,
+    which no UTF-8 document can hold) is spelled as the text formats spell it
+    (``bad\\xff.ava``), and its bytes are kept as hex in ``path_bytes``, since
+    that spelling can also be a name of its own. Every other name is as it is.
+    """
+    escaped = name.translate(_SURROGATES)
+    if escaped == name:
+        return {"file": name}
+    return {"file": escaped, "path_bytes": os.fsencode(name).hex()}
+
+
+def diagnostic_object(d: Diagnostic) -> dict[str, Any]:
+    """A finding's SPEC §3 object as the JSON formats write it (its file name ``spelled``)."""
+    entry = d.to_dict()
+    entry.update(spelled(d.file))
+    return entry

@@ -3,21 +3,24 @@
 Every finding is kept; nothing but the findings is written (no summary), so the
 output is always valid JSON, an empty run included (``[]``). With
 ``--show-accepted`` every object says whether the baseline accepts it
-(``"accepted": true``, SPEC §8).
+(``"accepted": true``, SPEC §8). A file name that is not UTF-8 is spelled with
+``\\xNN`` escapes and its bytes given as hex in ``path_bytes`` (``spelled``).
+What ``--max-findings`` left out is said on standard error (an array has no
+room for it); ``--statistics`` counts it.
 """
 
 from __future__ import annotations
 
 import json
 
-from avalint.reporting.reporters import Report
+from avalint.reporting.reporters import Report, diagnostic_object
 
 
 def _objects(report: Report) -> list[dict]:
     objects = []
     for file in report.files:
         for index, d in enumerate(file.diagnostics):
-            entry = d.to_dict()
+            entry = diagnostic_object(d)
             if report.show_accepted:
                 entry["accepted"] = index in file.accepted
             objects.append(entry)

@@ -10,7 +10,10 @@ ran and those skipped with the reason (``needs_whole_file`` after AVA103,
 ``per-file-ignores``, ``unreadable``), its counts by severity, the ``info``
 summary (null, with ``"changed": true``, when the file no longer has the
 SHA-256 of the bytes checked) and its diagnostics (SPEC §3 objects; accepted ones only with
-``--show-accepted``, marked ``"accepted": true``).
+``--show-accepted``, marked ``"accepted": true``). With ``--max-findings`` a file lists at
+most that many; its ``omitted`` says how many more its ``counts`` hold, and the summary is
+``"truncated": true``. A path that is not UTF-8 is spelled with ``\\xNN`` escapes and its
+bytes given as hex in ``path_bytes`` (files and diagnostics alike).
 ``avalint/reporting/reporters/report.schema.json`` (shipped in the package; ``schema()``
 reads it) describes it (JSON Schema, draft 2020-12).
 """
@@ -20,7 +23,7 @@ from __future__ import annotations
 import json
 
 from avalint.core.diagnostics import Severity
-from avalint.reporting.reporters import FileReport, Report
+from avalint.reporting.reporters import FileReport, Report, diagnostic_object, spelled
 
 FORMAT = 1
 LEVELS = (Severity.ERROR, Severity.WARNING, Severity.INFO)
@@ -30,23 +33,32 @@ def _file(file: FileReport, report: Report) -> dict:
     facts = file.facts or {}
     diagnostics = []
     for index, d in enumerate(file.diagnostics):
-        entry = d.to_dict()
+        entry = diagnostic_object(d)
         if report.show_accepted:
             entry["accepted"] = index in file.accepted
         diagnostics.append(entry)
     new = file.new
-    return {
-        "path": report.relative_path(file),
+    counts = {level.value: sum(1 for d in new if d.severity is level) for level in LEVELS}
+    for tally in file.omitted:
+        counts[tally.severity.value] += tally.count
+    name = spelled(report.relative_path(file))
+    found = {
+        "path": name["file"],
         "configuration": facts.get("configuration"),  # the file's own (SPEC §5 hierarchy)
         "size": file.size,
         "sha256": facts.get("sha256"),
         "status": _status(file),
         "rules": facts.get("rules", {"run": [], "skipped": []}),
-        "counts": {level.value: sum(1 for d in new if d.severity is level) for level in LEVELS},
+        "counts": counts,
         "info": facts.get("info"),
         "changed": file.changed,  # since its check: no info summary rather than one of other bytes
         "diagnostics": diagnostics,
     }
+    if "path_bytes" in name:
+        found["path_bytes"] = name["path_bytes"]
+    if file.omitted:
+        found["omitted"] = file.omitted_count  # counted in ``counts``, not in ``diagnostics``
+    return found
 
 
 def _status(file: FileReport) -> str:
@@ -78,6 +90,8 @@ def document(report: Report) -> dict:
             "counts": {level.value: levels[level] for level in LEVELS},
             "accepted": report.accepted,
             "stale": report.stale,
+            "truncated": report.truncated,
+            "omitted": report.omitted_count(),
         },
     }
 

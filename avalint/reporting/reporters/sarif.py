@@ -170,6 +170,9 @@ def document(report: Report) -> dict:
     if omitted:
         # GitHub code scanning takes at most MAX_RESULTS results per run.
         properties.update(resultsOmitted=omitted, resultsLimit=MAX_RESULTS)
+    if report.truncated:
+        # --max-findings: each file lists at most that many findings; the others are only counted.
+        properties.update(truncated=True, findingsOmitted=report.omitted_count(), maxFindings=report.max_findings)
     if properties:
         run["properties"] = properties
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}

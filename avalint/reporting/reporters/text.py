@@ -51,27 +51,15 @@ def render(report: Report) -> str:
 
     console = _console(report)
     for file in report.files:
-        if not file.diagnostics:
+        if not file.diagnostics and not file.omitted:
             continue
         console.print(Text(printable(file.file), style="bold underline"))
         if file.changed:
             console.print(Text("  (no bytes dumped: the file changed after it was checked)", style="dim"))
-        shown: Counter = Counter()
-        hidden: Counter = Counter()
-        names: dict[str, str] = {}
-        dumped: set[tuple] = set()  # (offset, length) of the bytes already dumped in this file's section
-        for index, diagnostic in enumerate(file.diagnostics):
-            shown[diagnostic.code] += 1
-            names[diagnostic.code] = diagnostic.rule
-            if shown[diagnostic.code] > FLOOD_LIMIT:
-                hidden[diagnostic.code] += 1
-                continue
-            span = (diagnostic.offset, diagnostic.length)
-            excerpt = file.excerpts.get(index)
-            for line in _finding(diagnostic, file, excerpt, index in file.accepted, span in dumped):
-                console.print(line)
-            if excerpt is not None and diagnostic.offset is not None:
-                dumped.add(span)
+        hidden, names = _findings(console, file)
+        for tally in file.omitted:  # counted, not held: never shown one by one
+            hidden[tally.code] += tally.count
+            names[tally.code] = tally.rule
         for code, count in sorted(hidden.items()):
             console.print(Text.assemble(
                 "  ",
@@ -81,6 +69,27 @@ def render(report: Report) -> str:
         console.print()
     _summary(console, report)
     return console.file.getvalue()
+
+
+def _findings(console, file: FileReport) -> tuple[Counter, dict[str, str]]:
+    """Print the first ``FLOOD_LIMIT`` findings of each code; (how many were not shown, by code; names)."""
+    shown: Counter = Counter()
+    hidden: Counter = Counter()
+    names: dict[str, str] = {}
+    dumped: set[tuple] = set()  # (offset, length) of the bytes already dumped in this file's section
+    for index, diagnostic in enumerate(file.diagnostics):
+        shown[diagnostic.code] += 1
+        names[diagnostic.code] = diagnostic.rule
+        if shown[diagnostic.code] > FLOOD_LIMIT:
+            hidden[diagnostic.code] += 1
+            continue
+        span = (diagnostic.offset, diagnostic.length)
+        excerpt = file.excerpts.get(index)
+        for line in _finding(diagnostic, file, excerpt, index in file.accepted, span in dumped):
+            console.print(line)
+        if excerpt is not None and diagnostic.offset is not None:
+            dumped.add(span)
+    return hidden, names
 
 
 def _summary(console, report: Report) -> None:
@@ -140,34 +149,39 @@ def _dump(d: Diagnostic, file: FileReport, excerpt: Excerpt | None):
     first = d.offset
     last = d.offset + max(d.length or 1, 1)  # exclusive
     end = excerpt.start + len(excerpt.data)
-    for row_start in range(excerpt.start, end, DUMP_WIDTH):
-        if row_start >= last:
-            break
+    for row_start in range(excerpt.start, min(end, last), DUMP_WIDTH):
         row = excerpt.data[row_start - excerpt.start : row_start - excerpt.start + DUMP_WIDTH]
-        line = Text("    ")
-        line.append(f"{row_start:08x}", style="dim")
-        line.append("  ")
-        carets = [" "] * (DUMP_WIDTH * 3)
-        ascii_part = Text()
-        for k, byte in enumerate(row):
-            position = row_start + k
-            marked = first <= position < last
-            line.append(f"{byte:02x}", style=MARK_STYLE if marked else "")
-            line.append(" ")
-            ascii_part.append(chr(byte) if 0x20 <= byte < 0x7F else ".", style=MARK_STYLE if marked else "dim")
-            if marked:
-                carets[3 * k] = carets[3 * k + 1] = "^"
-                if first <= position + 1 < last and k + 1 < len(row):
-                    carets[3 * k + 2] = "^"
-        line.append(" " * (3 * (DUMP_WIDTH - len(row))))
-        line.append(" ")
-        line.append_text(ascii_part)
-        yield line
-        marks = "".join(carets).rstrip()
-        if marks:
-            yield Text(" " * 14 + marks, style="bold red")
+        yield from _row(row_start, row, first, last)
     if last > end:
         yield Text(f"    … {plural(last - end, 'more byte')} of this finding not shown", style="dim")
+
+
+def _row(row_start: int, row: bytes, first: int, last: int):
+    """One hex row (offset, bytes, ASCII) with the bytes in ``[first, last)`` marked, and its caret line."""
+    from rich.text import Text
+
+    line = Text("    ")
+    line.append(f"{row_start:08x}", style="dim")
+    line.append("  ")
+    carets = [" "] * (DUMP_WIDTH * 3)
+    ascii_part = Text()
+    for k, byte in enumerate(row):
+        position = row_start + k
+        marked = first <= position < last
+        line.append(f"{byte:02x}", style=MARK_STYLE if marked else "")
+        line.append(" ")
+        ascii_part.append(chr(byte) if 0x20 <= byte < 0x7F else ".", style=MARK_STYLE if marked else "dim")
+        if marked:
+            carets[3 * k] = carets[3 * k + 1] = "^"
+            if position + 1 < last and k + 1 < len(row):
+                carets[3 * k + 2] = "^"
+    line.append(" " * (3 * (DUMP_WIDTH - len(row))))
+    line.append(" ")
+    line.append_text(ascii_part)
+    yield line
+    marks = "".join(carets).rstrip()
+    if marks:
+        yield Text(" " * 14 + marks, style="bold red")
 
 
 def render_statistics(report: Report) -> str:
