@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from urllib.parse import unquote_to_bytes
 
 import pytest
@@ -53,6 +54,8 @@ def _untimed(output: bytes, output_format: str):
         for run in document["runs"]:
             del run["invocations"]
         return document
+    if output_format == "junit":  # the seconds each check took
+        return re.sub(rb' time="[0-9.]+"', b"", output)
     return output
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 
 from avalint.core.diagnostics import Diagnostic, Severity
-from avalint.reporting.reporters import Report, omitted_note, printable
+from avalint.reporting.reporters import Report, printable
 
 SEVERITY = {Severity.ERROR: "ERROR", Severity.WARNING: "WARNING", Severity.INFO: "INFO"}
 SOURCE = {"name": "avalint"}
@@ -40,11 +40,9 @@ def result(report: Report) -> dict:
                 "severity": SEVERITY[d.severity],
                 "code": {"value": d.code},
             })
-    found: dict = {"source": SOURCE, "diagnostics": diagnostics}
-    note = omitted_note(report)
-    if note:
-        found["truncated"] = note
-    return found
+    # Nothing else: reviewdog refuses fields its format does not have (what --max-findings left out is
+    # said on standard error).
+    return {"source": SOURCE, "diagnostics": diagnostics}
 
 
 def render(report: Report) -> str:
