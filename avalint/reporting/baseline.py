@@ -139,6 +139,9 @@ def parse(text: str, path: Path | str) -> list[Entry]:
         document = json.loads(text)
     except ValueError as error:
         raise BaselineError(f"{path}: not valid JSON: {error}") from None
+    except RecursionError:
+        # The parser recurses per level (bounded by the interpreter's limit): a baseline is three deep.
+        raise BaselineError(f"{path}: invalid baseline: arrays or objects nested too deeply") from None
     if not isinstance(document, dict) or document.get(TAG) != FORMAT:
         raise BaselineError(f'{path}: not an avalint baseline: expected an object with "{TAG}": {FORMAT}')
     unknown = sorted(set(document) - {TAG, "entries"})

@@ -218,6 +218,16 @@ def test_a_corrupt_baseline_is_exit_2_naming_the_file_and_the_entry(project, inv
     assert result.exit_code == 2 and "not valid JSON" in result.stderr
 
 
+@pytest.mark.parametrize("opening", ["[", '{"a":'])
+def test_a_baseline_nested_100000_deep_is_invalid_naming_the_file(project, invoke, opening):
+    write(project / "a.ava", unused(5.0))
+    (project / BASELINE).write_text(opening * 100_000)
+    result = invoke("check")
+    assert result.exit_code == 2
+    assert f"{BASELINE}: invalid baseline" in result.stderr and "nested too deeply" in result.stderr
+    assert "RecursionError" not in result.stderr and "internal error" not in result.stderr
+
+
 def test_a_named_baseline_must_exist_and_the_config_key_names_one(project, invoke):
     write(project / "a.ava", unused(5.0))
     missing = invoke("check", "--baseline", "nowhere.json")
