@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import avalint, end_id_bytes, write
+from cli_helpers import end_id_bytes, write
 
 import avalint as api
 from avalint.analysis.engine import Keep, Settings, capped, check_bytes
