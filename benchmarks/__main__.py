@@ -349,6 +349,56 @@ def bench_bones(repeat: int) -> None:
     )
 
 
+def bench_findings(repeat: int) -> None:
+    """2 000 000 findings (1 000 000 coincident, unused vertices, no patch) through `check -q` (issue 27,
+    item 2): wall time and peak memory of the whole command, and the bytes a held finding costs."""
+    import gc
+    import tracemalloc
+
+    import avalint
+    from avalint.analysis.engine import check_bytes
+    from avalint.format.model import Model
+
+    path = W.cached("crowd_1m.ava", lambda: avalint.dumps(Model(vertices=np.zeros((1_000_000, 3), np.float32))))
+    code = (
+        "import sys; from avalint.cli import main\n"
+        f"sys.argv = ['avalint', 'check', '-q', '--isolated', '--no-cache', {str(path)!r}]\n"
+        "try:\n    main()\nexcept SystemExit:\n    pass"
+    )
+    runs = [measure.run_child(code) for _ in range(max(1, min(repeat, 3)))]
+    wall = sorted(run[0] for run in runs)[len(runs) // 2]
+    peak = max(run[1] for run in runs)
+    row("check -q of 1 M coincident unused vertices (2 M findings)", f"{wall:.1f} s, {peak / 1e6:.0f} MB",
+        "before: 45-59 s, 2.3 GB", f"{peak / 2e6:.0f} B per finding", "≤ 20 s and ≤ 600 MB",
+        wall <= 20 and peak <= 600e6)
+    small = avalint.dumps(Model(vertices=np.zeros((100_000, 3), np.float32)))
+    gc.collect()
+    tracemalloc.start()
+    held = check_bytes(small)
+    gc.collect()
+    size = tracemalloc.get_traced_memory()[0] / len(held)
+    tracemalloc.stop()
+    row("a held finding (AVA205/AVA206 of 100 000 vertices, every one held)", f"{size:.0f} B",
+        "before: about 1.2 KB", "-", "≤ 150 B", size <= 150)
+
+
+def bench_bones_ratio(repeat: int) -> None:
+    """100 000 bones against a file of about the same size with one bone (issue 27, item 14)."""
+    import avalint
+    from avalint.analysis.engine import check_bytes
+    from avalint.format import samples
+
+    bones = W.cached("h2_bones.ava", W.h2_bones).read_bytes()
+    model = samples.grid(158, 158)  # 24 964 patches: about the size of H2
+    model.bones = samples.bones_covering(len(model.vertices), 1)
+    one = avalint.dumps(model)
+    many = measure.median_time(lambda: check_bytes(bones), repeat)
+    single = measure.median_time(lambda: check_bytes(one), repeat)
+    row(f"decode + check 100 000 bones ({len(bones) / 1e6:.1f} MB)", f"{many:.2f} s",
+        f"one bone, {len(one) / 1e6:.1f} MB: {single:.3f} s", f"{many / single:.1f}×", "≤ 5×",
+        many <= 5 * single)
+
+
 def bench_fix_memory(repeat: int) -> None:
     """Peak memory of `fix` on textures that expand 64 : 1 (issue 8, item 15)."""
     path = W.cached("h3_expanding_textures.ava", W.h3_expanding_textures)
@@ -482,6 +532,8 @@ BENCHES = {
     "salvage": bench_salvage,
     "crowd": bench_crowd,
     "bones": bench_bones,
+    "findings": bench_findings,
+    "bones-ratio": bench_bones_ratio,
     "fixmem": bench_fix_memory,
     "fix": bench_fix,
     "render": bench_render,

@@ -35,9 +35,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.analysis.facts import chunks, format_number
+from avalint.analysis.facts import chunks, format_number, vertex_offsets
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.codec.layout import VERTEX_SIZE
 from avalint.format.model import Model
 from avalint.repair import edit
 
@@ -62,18 +63,20 @@ def check(ctx: Context) -> Iterator[Problem]:
         return  # what refers to the vertices matters only to a finding
     tolerance = format_number(facts.coincident_tolerance)
     for found in chunks(coincident):
-        yield from _problems(found, lowest[found], vertices, facts.vertex_referenced[found].tolist(), tolerance)
+        offsets = vertex_offsets(ctx.model, found)
+        yield from _problems(found, lowest[found], vertices, facts.vertex_referenced[found].tolist(), tolerance,
+                             offsets)
 
 
-def _problems(coincident, into, vertices, referenced: list, tolerance: str) -> Iterator[Problem]:
+def _problems(coincident, into, vertices, referenced: list, tolerance: str, offsets: list) -> Iterator[Problem]:
     """The findings of one chunk of coincident vertices, their numbers converted in bulk (millions may
     coincide); the message's numbers are ``format_number``'s ``.9g``."""
     points = np.asarray(vertices[coincident], np.float64)
     targets = np.asarray(vertices[into], np.float64)
     distances = np.sqrt(((points - targets) ** 2).sum(axis=1)).tolist()
     rows = zip(coincident.tolist(), into.tolist(), points.tolist(), targets.tolist(), distances, referenced,
-               strict=True)
-    for vertex, other, (x, y, z), (a, b, c), distance, weldable in rows:
+               offsets, strict=True)
+    for vertex, other, (x, y, z), (a, b, c), distance, weldable, offset in rows:
         where = (
             f"is at the same position as vertex {other}"
             if distance == 0
@@ -84,6 +87,8 @@ def _problems(coincident, into, vertices, referenced: list, tolerance: str) -> I
         yield Problem(
             f"/vertices/{vertex}",
             f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) {where} (tolerance {tolerance}); {advice}",
+            offset=offset,
+            length=None if offset is None else VERTEX_SIZE,
             fixable=weldable,
             data={"vertex": vertex, "into": other},
         )

@@ -30,9 +30,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.analysis.facts import chunks
+from avalint.analysis.facts import chunks, vertex_offsets
 from avalint.analysis.rule import Context, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
+from avalint.format.codec.layout import VERTEX_SIZE
 from avalint.format.model import Model
 from avalint.repair import edit
 
@@ -56,11 +57,14 @@ def check(ctx: Context) -> Iterator[Problem]:
         # The positions as Python floats a chunk at a time, not one NumPy scalar at a time: a file can have
         # millions of unused vertices (their messages are ``format_point``'s).
         points = vertices[unused].astype(np.float64).tolist()
-        for vertex, (x, y, z) in zip(unused.tolist(), points, strict=True):
+        offsets = vertex_offsets(ctx.model, unused)
+        for vertex, (x, y, z), offset in zip(unused.tolist(), points, offsets, strict=True):
             yield Problem(
                 f"/vertices/{vertex}",
                 f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) is not a corner of any patch; "
                 "remove it (unsafe fix) or use it",
+                offset=offset,
+                length=None if offset is None else VERTEX_SIZE,
                 data={"vertex": vertex},
             )
 

@@ -93,6 +93,16 @@ def chunks(indices: np.ndarray, size: int = CHUNK) -> Iterator[np.ndarray]:
         yield indices[start:start + size]
 
 
+def vertex_offsets(model, indices: np.ndarray) -> list[int | None]:
+    """Where vertices ``indices`` (in range) stand in the file, as ``pointer.locate`` finds
+    ``/vertices/N``, for a whole chunk at once; None each without a layout."""
+    layout = model.layout
+    base = None if layout is None else layout.vertices_offset
+    if base is None:
+        return [None] * len(indices)
+    return (base + L.VERTEX_SIZE * indices.astype(np.int64)).tolist()
+
+
 def format_number(value: float) -> str:
     return f"{float(value):.9g}"
 

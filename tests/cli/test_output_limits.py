@@ -203,11 +203,13 @@ def test_a_million_coincident_vertices_cost_little_with_q(tmp_path):
     (the benchmark row measures it)."""
     write(tmp_path / "crowd.ava", crowd(1_000_000))
     script = (
-        "import resource, runpy, sys\n"
+        "import re, runpy, sys\n"
         "sys.argv = ['avalint', 'check', '-q', '--isolated', '--no-cache', 'crowd.ava']\n"
         "try:\n    runpy.run_module('avalint', run_name='__main__')\n"
         "except SystemExit as exit:\n"
-        "    print('peak', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)\n"
+        # VmHWM: this process's own peak (ru_maxrss would carry the parent's over across exec)
+        "    status = open('/proc/self/status').read()\n"
+        "    print('peak', re.search(r'VmHWM:\\s+(\\d+)', status).group(1), file=sys.stderr)\n"
         "    raise\n"
     )
     import sys
