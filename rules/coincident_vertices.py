@@ -68,7 +68,9 @@ def check(ctx: Context) -> Iterator[Problem]:
                              offsets)
 
 
-def _problems(coincident, into, vertices, referenced: list, tolerance: str, offsets: list) -> Iterator[Problem]:
+def _problems(
+    coincident: np.ndarray, into: np.ndarray, vertices: np.ndarray, referenced: list, tolerance: str, offsets: list
+) -> Iterator[Problem]:
     """The findings of one chunk of coincident vertices, their numbers converted in bulk (millions may
     coincide); the message's numbers are ``format_number``'s ``.9g``."""
     points = np.asarray(vertices[coincident], np.float64)
