@@ -163,7 +163,7 @@ def _found(ctx: Context, selected) -> Iterable[tuple[str, Iterable[Problem]]]:
         for code, entry in _runnable(rules(), frozenset(selected), ctx.model.stopped):
             if entry.rule.from_anomalies and code not in recorded:
                 continue  # nothing of its code recorded: nothing to report (most files, most such rules)
-            problems = _guarded(code, entry, entry.module.check(ctx))
+            problems = _guarded(code, entry, ctx)
             first = next(problems, None)
             if first is not None:
                 yield code, _chain(first, problems)
@@ -174,10 +174,10 @@ def _chain(first: Problem, rest: Iterable[Problem]) -> Iterable[Problem]:
     yield from rest
 
 
-def _guarded(code: str, entry, problems: Iterable[Problem]):
+def _guarded(code: str, entry, ctx: Context):
     """The rule's problems; what it raises, as ``_found`` says."""
     try:
-        yield from problems
+        yield from entry.module.check(ctx)
     except MemoryError:
         raise
     except Exception as error:  # noqa: BLE001 - turned into exit status 2, never a finding
