@@ -214,19 +214,23 @@ def check_model(model: Model, settings: Settings | None = None, file: str = "-")
     settings = settings or Settings.default()
     ctx = Context(model, settings.options)
     if settings.keep is None or settings.keep.limit is None:
-        return diagnostics_of(run_rules(ctx, settings.selected), model, file, settings)
+        # Each problem stamped as its rule yields it: the rules' problems are never all held beside the
+        # diagnostics made of them.
+        return diagnostics_of(_found(ctx, settings.selected), model, file, settings)
     return _kept(_found(ctx, settings.selected), model, file, settings, settings.keep)
 
 
 def diagnostics_of(
-    found: dict[str, list[Problem]], model: Model | None, file: str, settings: Settings
+    found: dict[str, list[Problem]] | Iterable[tuple[str, Iterable[Problem]]], model: Model | None, file: str,
+    settings: Settings,
 ) -> Findings:
-    """The diagnostics of the problems ``found`` by the selected rules, sorted by offset."""
+    """The diagnostics of the problems ``found`` by the selected rules (by code, or ``(code, problems)``
+    pairs as they come), sorted by offset."""
     from avalint.analysis.registry import rules
 
     catalog = rules()
     diagnostics = Findings()
-    for code, problems in found.items():
+    for code, problems in found.items() if isinstance(found, dict) else found:
         if code in settings.selected:
             stamp = _Stamp(catalog[code], model, file, settings)
             diagnostics.extend(stamp.diagnostic(problem) for problem in problems)

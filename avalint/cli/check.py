@@ -153,15 +153,16 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         if output_format in PROVENANCE_FORMATS:
             describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
                      summaries=output_format == "report")
-        from avalint.reporting.reporters import baseline_note, omitted_note, render
+        from avalint.reporting.reporters import baseline_note, omitted_note, pieces
 
-        text = render(output_format, report)
         if output in (None, "-"):
             if common.quiet < 2:
-                echo(text, nl=False)
+                for piece in pieces(output_format, report):  # a large report is never whole in memory
+                    echo(piece, nl=False)
         else:
             with open_output(output) as stream:
-                stream.write(text)
+                for piece in pieces(output_format, report):
+                    stream.write(piece)
         if show_fixes:
             _show_fixes(report)
         if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):

@@ -47,6 +47,8 @@ class OutputFormat:
     summary_on_stderr: bool = False  # no room for a summary: what the baseline accepted goes to standard error
     # Findings shown in full per code and file (the rest are counted), or None: every one.
     shown_per_code: int | None = None
+    # The function of ``module`` that yields the output in pieces, a finding at a time (``pieces``), or None.
+    streamed: str | None = None
 
     @property
     def hashed(self) -> bool:
@@ -68,8 +70,9 @@ FORMATS: dict[str, OutputFormat] = {
         OutputFormat("text", _MODULE + "text", machine=False, statistics=True, excerpts=True, color=True,
                      shown_per_code=FLOOD_LIMIT),
         OutputFormat("concise", _MODULE + "concise", machine=False, statistics=True, color=True),
-        OutputFormat("json", _MODULE + "json", statistics=True, summary_on_stderr=True),
-        OutputFormat("json-lines", _MODULE + "json", "render_lines", statistics=True, summary_on_stderr=True),
+        OutputFormat("json", _MODULE + "json", statistics=True, summary_on_stderr=True, streamed="pieces"),
+        OutputFormat("json-lines", _MODULE + "json", "render_lines", statistics=True, summary_on_stderr=True,
+                     streamed="pieces_lines"),
         OutputFormat("sarif", _MODULE + "sarif", provenance=True),
         OutputFormat("github", _MODULE + "github"),
         OutputFormat("html", _MODULE + "html", machine=False, excerpts=True, pictures=True),
@@ -383,6 +386,30 @@ def keep_for(
 def render(output_format: str, report: Report) -> str:
     entry = FORMATS[output_format]
     return getattr(importlib.import_module(entry.module), entry.function)(report)
+
+
+# Text handed on at a time by ``pieces``: few writes, never the whole of a large output at once.
+PIECE = 1 << 16
+
+
+def pieces(output_format: str, report: Report) -> Iterator[str]:
+    """The output as ``render`` writes it, in pieces of about ``PIECE`` characters: a format that
+    can (``OutputFormat.streamed``) makes it a finding at a time, so a report of millions of findings
+    is never held whole as text."""
+    entry = FORMATS[output_format]
+    if entry.streamed is None:
+        yield render(output_format, report)
+        return
+    parts: list[str] = []
+    held = 0
+    for part in getattr(importlib.import_module(entry.module), entry.streamed)(report):
+        parts.append(part)
+        held += len(part)
+        if held >= PIECE:
+            yield "".join(parts)
+            parts, held = [], 0
+    if parts:
+        yield "".join(parts)
 
 
 def summary_line(report: Report) -> str:

@@ -12,31 +12,46 @@ room for it); ``--statistics`` counts it.
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 
 from avalint.reporting.reporters import Report, diagnostic_object
 
 
-def _objects(report: Report) -> list[dict]:
-    objects = []
+def _objects(report: Report) -> Iterator[dict]:
     for file in report.files:
         for index, d in enumerate(file.diagnostics):
             entry = diagnostic_object(d)
             if report.show_accepted:
                 entry["accepted"] = index in file.accepted
-            objects.append(entry)
-    return objects
+            yield entry
+
+
+def pieces(report: Report) -> Iterator[str]:
+    """``render``'s text a finding at a time (the array's items as ``json.dumps(…, indent=2)`` writes them)."""
+    if report.statistics:
+        yield render_statistics(report)
+        return
+    lead = "[\n  "
+    for entry in _objects(report):
+        # JSON text has no raw line break inside a string: every one is the layout's, indented a level.
+        yield lead + json.dumps(entry, indent=2).replace("\n", "\n  ")
+        lead = ",\n  "
+    yield "[]\n" if lead.startswith("[") else "\n]\n"
+
+
+def pieces_lines(report: Report) -> Iterator[str]:
+    """``render_lines``'s text, a line at a time."""
+    rows = report.statistics_rows() if report.statistics else _objects(report)
+    for entry in rows:
+        yield json.dumps(entry) + "\n"
 
 
 def render(report: Report) -> str:
-    if report.statistics:
-        return render_statistics(report)
-    return json.dumps(_objects(report), indent=2) + "\n"
+    return "".join(pieces(report))
 
 
 def render_lines(report: Report) -> str:
-    if report.statistics:
-        return "".join(json.dumps(row) + "\n" for row in report.statistics_rows())
-    return "".join(json.dumps(entry) + "\n" for entry in _objects(report))
+    return "".join(pieces_lines(report))
 
 
 def render_statistics(report: Report) -> str:
