@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import end_id_bytes, write
+from cli_helpers import avalint, end_id_bytes, write
 
 import avalint as api
 from avalint.analysis.engine import Keep, Settings, capped, check_bytes
@@ -219,3 +219,20 @@ def test_a_million_coincident_vertices_cost_little_with_q(tmp_path):
     assert "… and 999980 more AVA205" in done.stdout
     peak_kb = int(done.stderr.split("peak")[-1].split()[0])
     assert peak_kb < 600 * 1024, peak_kb
+
+
+@pytest.mark.parametrize("output_format", ["json", "json-lines", "gitlab", "report", "sarif", "rdjson"])
+def test_a_named_non_utf8_file_and_a_missing_one_leave_no_lone_surrogate(project, output_format):
+    bad = os.fsdecode(b"bad\xff.ava")
+    try:
+        (project / bad).write_bytes(end_id_bytes())
+    except (OSError, UnicodeError):
+        pytest.fail("this file system does not take non-UTF-8 names")
+    done = avalint("check", "--isolated", "--no-cache", "--select", "AVA100,AVA105", "--output-format",
+                   output_format, bad, os.fsdecode(b"gone\xfe.ava"), cwd=project)
+    assert done.returncode == 1, done.stderr
+    text = done.stdout.decode("utf-8")  # strictly UTF-8
+    assert "\\ud" not in text  # no JSON-escaped lone surrogate either
+    assert "\\\\xff" in text  # the name as the text formats spell it
+    if output_format in ("json", "json-lines", "gitlab", "report"):
+        assert b"bad\xff.ava".hex() in text  # and its bytes, recoverable

@@ -539,8 +539,21 @@ def spelled(name: str) -> dict[str, str]:
     return {"file": escaped, "path_bytes": os.fsencode(name).hex()}
 
 
+def escaped_text(value: Any) -> Any:
+    """``value`` (text, or lists and mappings of it) with lone surrogates spelled as ``spelled`` spells
+    them: for what names a file besides its path (a command line), in a UTF-8 document."""
+    if isinstance(value, str):
+        return value.translate(_SURROGATES)
+    if isinstance(value, dict):
+        return {escaped_text(key): escaped_text(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [escaped_text(item) for item in value]
+    return value
+
+
 def diagnostic_object(d: Diagnostic) -> dict[str, Any]:
     """A finding's SPEC §3 object as the JSON formats write it (its file name ``spelled``)."""
     entry = d.to_dict()
     entry.update(spelled(d.file))
+    entry["message"] = d.message.translate(_SURROGATES)  # AVA100's names the path it could not read
     return entry

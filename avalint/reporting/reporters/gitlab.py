@@ -16,7 +16,7 @@ import hashlib
 import json
 
 from avalint.core.diagnostics import Severity
-from avalint.reporting.reporters import Report, spelled
+from avalint.reporting.reporters import Report, escaped_text, spelled
 
 SEVERITY = {Severity.ERROR: "major", Severity.WARNING: "minor", Severity.INFO: "info"}
 
@@ -36,7 +36,7 @@ def issues(report: Report) -> list[dict]:
             seen.add(digest)
             accepted = " (accepted)" if index in file.accepted else ""
             found.append({
-                "description": f"{d.code} {d.rule}{accepted}: {d.message}",
+                "description": escaped_text(f"{d.code} {d.rule}{accepted}: {d.message}"),
                 "check_name": d.code,
                 "fingerprint": digest,
                 "severity": SEVERITY[d.severity],

@@ -23,7 +23,7 @@ from __future__ import annotations
 import json
 
 from avalint.core.diagnostics import Severity
-from avalint.reporting.reporters import FileReport, Report, diagnostic_object, spelled
+from avalint.reporting.reporters import FileReport, Report, diagnostic_object, escaped_text, spelled
 
 FORMAT = 1
 LEVELS = (Severity.ERROR, Severity.WARNING, Severity.INFO)
@@ -73,7 +73,7 @@ NOT_CHECKED = ("timeout", "memory", "crashed", "error")
 
 def document(report: Report) -> dict:
     files = [_file(file, report) for file in report.files]
-    provenance = dict(report.provenance or {})
+    provenance = escaped_text(dict(report.provenance or {}))  # a command line may name a non-UTF-8 file
     configuration = provenance.pop("configuration", None)
     levels = report.by_severity()
     return {

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from avalint.core.diagnostics import Diagnostic, Severity
 from avalint.reporting.fingerprint import SCHEME
-from avalint.reporting.reporters import FileReport, Report
+from avalint.reporting.reporters import FileReport, Report, escaped_text
 
 SCHEMA = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sarif-schema-2.1.0.json"
 SRCROOT = "%SRCROOT%"
@@ -106,7 +106,7 @@ def _capped(results: list[tuple[tuple, dict]]) -> tuple[list[dict], int]:
 
 def _invocation(report: Report) -> dict:
     """``executionSuccessful``, the command line and times, a notification per file not read."""
-    provenance = report.provenance or {}
+    provenance = escaped_text(report.provenance or {})  # a command line may name a non-UTF-8 file
     invocation: dict = {"executionSuccessful": True}
     if provenance:
         invocation["commandLine"] = provenance["command_line"]
@@ -179,4 +179,5 @@ def document(report: Report) -> dict:
 
 
 def render(report: Report) -> str:
-    return json.dumps(document(report), indent=2) + "\n"
+    # Every text of the log (messages name files too) without lone surrogates: valid UTF-8.
+    return json.dumps(escaped_text(document(report)), indent=2) + "\n"
