@@ -119,7 +119,7 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         keep = keep_for(output_format, statistics=statistics, max_findings=max_findings,
                         silent=common.quiet >= 2 and output in (None, "-"),
                         every=bool(accepted is not None and accepted.entries) or baseline.write or baseline.prune
-                        or show_fixes or output_format == "html")
+                        or show_fixes)
         show_progress = (
             common.quiet == 0
             and _isatty(sys.stderr)
