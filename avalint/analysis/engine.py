@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from avalint.analysis.rule import Context, Options, Problem
-from avalint.core.diagnostics import NO_DATA, Applicability, Diagnostic, Fix, Keep, Severity, Tally
+from avalint.core.diagnostics import NO_DATA, Applicability, Diagnostic, Fix, Keep, Severity, Tally, merge_tallies
 from avalint.core.errors import InternalError
 from avalint.format.model import Model
 
@@ -288,17 +288,6 @@ def _tallied(diagnostics: Iterable[Diagnostic]) -> list[Tally]:
     counts = Counter((d.file, d.code, d.rule, d.severity, _kind(d.fix)) for d in diagnostics)
     return [Tally(file, code, rule, severity, fix, count)
             for (file, code, rule, severity, fix), count in counts.items()]
-
-
-def merge_tallies(tallies: Iterable[Tally]) -> list[Tally]:
-    """One ``Tally`` per file, code, severity and kind of fix, in code order."""
-    counts: Counter = Counter()
-    for tally in tallies:
-        counts[tally.file, tally.code, tally.rule, tally.severity, tally.fix] += tally.count
-    ordered = sorted(counts.items(), key=lambda item: (item[0][0], item[0][1], "" if item[0][4] is None
-                                                       else item[0][4].value))
-    return [Tally(file, code, rule, severity, fix, count)
-            for (file, code, rule, severity, fix), count in ordered if count]
 
 
 def capped(diagnostics: list[Diagnostic], keep: Keep | None) -> Findings:

@@ -36,7 +36,7 @@ from avalint.cli.common import (
     worker_count,
 )
 from avalint.cli.describe import PROVENANCE_FORMATS, describe, now
-from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS, keep_for
+from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS, cap_files, keep_for
 from avalint.workspace.discovery import is_archive
 
 # A run is long enough for a progress bar (on a terminal's stderr) from this many
@@ -150,6 +150,8 @@ def check(paths, output_format, output, exit_zero, statistics, no_cache, cache_d
         report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
         report.show_accepted = baseline.show_accepted
         report.max_findings = max_findings
+        if max_findings is not None and keep is None:  # every finding was held, to match the baseline
+            cap_files(report.files, max_findings)
         if output_format in PROVENANCE_FORMATS:
             describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
                      summaries=output_format == "report")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -174,6 +176,17 @@ class Keep:
         """The most findings of one code that can be held."""
         caps = [cap for cap in (self.per_code, self.per_file) if cap is not None]
         return min(caps) if caps else None
+
+
+def merge_tallies(tallies: Iterable[Tally]) -> list[Tally]:
+    """One ``Tally`` per file, code, severity and kind of fix, in code order."""
+    counts: Counter = Counter()
+    for tally in tallies:
+        counts[tally.file, tally.code, tally.rule, tally.severity, tally.fix] += tally.count
+    ordered = sorted(counts.items(), key=lambda item: (item[0][0], item[0][1], "" if item[0][4] is None
+                                                       else item[0][4].value))
+    return [Tally(file, code, rule, severity, fix, count)
+            for (file, code, rule, severity, fix), count in ordered if count]
 
 
 def json_ready(value: Any) -> Any:

@@ -236,3 +236,14 @@ def test_a_named_non_utf8_file_and_a_missing_one_leave_no_lone_surrogate(project
     assert "\\\\xff" in text  # the name as the text formats spell it
     if output_format in ("json", "json-lines", "gitlab", "report"):
         assert b"bad\xff.ava".hex() in text  # and its bytes, recoverable
+
+
+def test_max_findings_holds_with_a_baseline_too(many, invoke):
+    write(Path("old.ava"), end_id_bytes())
+    written = invoke("check", "--isolated", "--no-cache", "--select", "AVA105", "--write-baseline", "old.ava")
+    assert written.exit_code == 0
+    args = ("check", *UNUSED[:-1], "AVA105,AVA205", "--max-findings", "4", "--output-format", "json", ".")
+    result = invoke(*args)
+    listed = json.loads(result.stdout)
+    assert [d["file"] for d in listed] == ["many.ava"] * 4  # old.ava's finding is accepted
+    assert "26 findings counted but not listed" in result.stderr

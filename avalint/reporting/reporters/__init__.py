@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from typing import TYPE_CHECKING, Any
 
-from avalint.core.diagnostics import Diagnostic, Keep, Severity, Tally
+from avalint.core.diagnostics import Diagnostic, Keep, Severity, Tally, merge_tallies
 from avalint.core.wording import plural
 
 if TYPE_CHECKING:
@@ -362,6 +362,26 @@ def excerpts_for(diagnostics: Iterable[Diagnostic], data: bytes, limit: int = FL
         start = d.offset - d.offset % DUMP_WIDTH
         found[index] = Excerpt(start, bytes(data[start : start + DUMP_WIDTH * DUMP_ROWS]))
     return found
+
+
+def cap_files(files: list[FileReport], max_findings: int) -> None:
+    """``--max-findings`` after the fact, for a run that held every finding (to match a baseline): each
+    file lists its first ``max_findings`` and counts the rest (accepted ones shown are not counted)."""
+    for file in files:
+        if len(file.diagnostics) <= max_findings:
+            continue
+        left = [(index, d) for index, d in enumerate(file.diagnostics)][max_findings:]
+        counted = Counter(
+            (d.file, d.code, d.rule, d.severity, None if d.fix is None else d.fix.applicability)
+            for index, d in left if index not in file.accepted
+        )
+        tallies = [Tally(*key, count) for key, count in counted.items()]
+        file.omitted = tuple(merge_tallies([*file.omitted, *tallies]))
+        file.diagnostics = file.diagnostics[:max_findings]
+        file.excerpts = {index: excerpt for index, excerpt in file.excerpts.items() if index < max_findings}
+        file.accepted = {index: reason for index, reason in file.accepted.items() if index < max_findings}
+        if file.fingerprints is not None:
+            file.fingerprints = file.fingerprints[:max_findings]
 
 
 def keep_for(
