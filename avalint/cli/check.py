@@ -16,6 +16,7 @@ import functools
 import os
 import shutil
 import sys
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -37,8 +38,16 @@ from avalint.cli.common import (
     shared_options,
     worker_count,
 )
-from avalint.cli.describe import PROVENANCE_FORMATS, describe, now
-from avalint.reporting.reporters import FORMATS, MACHINE_FORMATS, STATISTICS_FORMATS, baseline_note, render
+from avalint.cli.describe import describe, now
+from avalint.reporting.reporters import (
+    FORMATS,
+    STATISTICS_FORMATS,
+    baseline_note,
+    cap_files,
+    keep_for,
+    omitted_note,
+    pieces,
+)
 from avalint.workspace.discovery import is_archive
 from avalint.workspace.pipeline import SchedulerError, check_sources, kept
 
@@ -46,7 +55,6 @@ if TYPE_CHECKING:
     from avalint.reporting.baseline import Choice
 
 # Formats with no room for a summary: what the baseline accepted goes to standard error.
-SUMMARY_ON_STDERR = frozenset({"json", "json-lines", "gitlab"})
 HTML_THUMBNAILS = 200  # files with findings drawn in the html format, unless configured
 
 
@@ -199,32 +207,58 @@ def _refuse(request: Request, output_format: str) -> None:
 def _check_and_report(run, request: Request, output_format: str, chosen: tuple[str, ...], started) -> int:
     common, output = request.common, request.output
     accepted = open_baseline(run, request.baseline)
-    sources, reports = _checked(run, request, output_format, chosen)
+    keep = _keep(run, request, output_format, accepted)
+    sources, reports = _checked(run, request, output_format, chosen, keep)
     if not sources and common.quiet == 0:
         click.echo("avalint: warning: no .ava files found under the given paths", err=True)
     not_checked = _report_statuses(reports, common.verbose)
     outcome = settle(run, request.baseline, accepted, sources, reports, baseline_scopes(chosen, common))
     if outcome.written:
         return 0
-    if output_format == "html":
+    report = _report(run, request, output_format, (sources, reports), outcome, keep, started, accepted)
+    _write_report(pieces(output_format, report), output.file, common.quiet)
+    if output.show_fixes:
+        _show_fixes(report)
+    if FORMATS[output_format].summary_on_stderr and common.quiet == 0:
+        for note in (baseline_note(report), omitted_note(report)):
+            if note:
+                click.echo(f"avalint: {note}", err=True)
+    return EXIT_FAILURE if not_checked else run.exit_status(report.judged(), output.exit_zero)
+
+
+def _report(run, request: Request, output_format: str, checked: tuple[list, list], outcome, keep, started,
+            accepted):
+    """The run's ``Report`` of the files ``checked`` (sources, reports): thumbnails, the baseline's
+    outcome, the findings cap and the provenance, as the format asks."""
+    sources, reports = checked
+    output, shape = request.output, FORMATS[output_format]
+    if shape.pictures:
         limit = output.html_thumbnails if output.html_thumbnails is not None else run.config.html_thumbnails
         _attach_thumbnails(run, sources, reports, HTML_THUMBNAILS if limit is None else limit)
     to_terminal = output.file in (None, "-") and _isatty(sys.stdout)
     report = build_report(run, reports, output_format, output.file, output.statistics, to_terminal)
     report.baseline, report.accepted, report.stale = outcome.shown_as, outcome.accepted, outcome.stale
     report.show_accepted = request.baseline.show_accepted
-    if output_format in PROVENANCE_FORMATS:
+    report.max_findings = run.max_findings
+    if run.max_findings is not None and keep is None:
+        cap_files(report.files, run.max_findings)  # every finding was held, to match the baseline
+    if shape.provenance:
         describe(run, sources, reports, report, started, None if accepted is None else accepted.path,
-                 summaries=output_format == "report")
-    _write_report(render(output_format, report), output.file, common.quiet)
-    if output.show_fixes:
-        _show_fixes(report)
-    if output_format in SUMMARY_ON_STDERR and common.quiet == 0 and baseline_note(report):
-        click.echo(f"avalint: {baseline_note(report)}", err=True)
-    return EXIT_FAILURE if not_checked else run.exit_status(report.new_diagnostics, output.exit_zero)
+                 summaries=shape.summaries)
+    return report
 
 
-def _checked(run, request: Request, output_format: str, chosen: tuple[str, ...]) -> tuple[list, list]:
+def _keep(run, request: Request, output_format: str, accepted):
+    """What each file's report holds of its findings in full (``engine.Keep``; the rest are only counted),
+    or None for all of them: a baseline matches every finding, and --show-fixes lists them."""
+    choice = request.baseline
+    every = bool(accepted is not None and accepted.entries) or choice.write or choice.prune
+    return keep_for(output_format, statistics=request.output.statistics, max_findings=run.max_findings,
+                    silent=request.common.quiet >= 2 and request.output.file in (None, "-"),
+                    every=every or request.output.show_fixes)
+
+
+def _checked(run, request: Request, output_format: str, chosen: tuple[str, ...], keep) -> tuple[list, list]:
     """The sources and their reports, checked as the options say."""
     checking, statistics = request.checking, request.output.statistics
     found = run.iter_sources(chosen, checking.cache_dir)
@@ -232,36 +266,41 @@ def _checked(run, request: Request, output_format: str, chosen: tuple[str, ...])
     # of a run on a cluster found while it starts; the others are all known first.
     streamed = checking.scheduler is not None or any("://" in path or is_archive(path) for path in chosen)
     sources: list = [] if streamed else list(found)
+    shape = FORMATS[output_format]
     to_terminal = request.output.file in (None, "-") and _isatty(sys.stdout)
     show_progress = (
         request.common.quiet == 0
         and _isatty(sys.stderr)
-        and (output_format not in MACHINE_FORMATS or not to_terminal)
+        and (not shape.machine or not to_terminal)
     )
     try:
         reports = check_sources(
             run,
             kept(found, sources) if streamed else sources,
             jobs=worker_count(request.common.jobs),
-            excerpts=output_format in ("text", "html") and not statistics,
-            hashed=output_format in (*PROVENANCE_FORMATS, "html"),
+            excerpts=shape.excerpts and not statistics,
+            hashed=shape.hashed,
             progress=show_progress,
             cache=None if checking.no_cache else _cache(run, checking.cache_dir),
             limits=_limits(run, checking.timeout, checking.max_memory),
             scheduler=checking.scheduler,
+            keep=keep,
         )
     except SchedulerError as error:
         raise Failure(str(error)) from None
     return sources, reports
 
 
-def _write_report(text: str, output: str | None, quiet: int) -> None:
+def _write_report(text: Iterable[str], output: str | None, quiet: int) -> None:
+    """The report, written a piece at a time (a large report is never whole in memory on standard output)."""
     if output in (None, "-"):
         if quiet < 2:
-            echo(text, nl=False)
+            for piece in text:
+                echo(piece, nl=False)
     else:
         with open_output(output) as stream:
-            stream.write(text)
+            for piece in text:
+                stream.write(piece)
 
 
 def _show_fixes(report) -> None:
@@ -359,7 +398,7 @@ def build_report(run, reports, output_format, output, statistics, to_terminal):
     return Report(
         files=reports,
         rules=rule_infos(),
-        color=output_format in ("text", "concise") and run.use_color(stream),
+        color=FORMATS[output_format].color and run.use_color(stream),
         quiet=run.common.quiet,
         statistics=statistics,
         unsafe_fixes=run.unsafe_fixes,

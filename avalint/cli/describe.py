@@ -13,9 +13,6 @@ import shlex
 import sys
 from datetime import UTC, datetime
 
-# The formats that carry provenance.
-PROVENANCE_FORMATS = frozenset({"report", "sarif"})
-
 
 def now() -> datetime:
     return datetime.now(UTC)

@@ -5,6 +5,7 @@ for each file (``avalint.workspace.pipeline`` runs many)."""
 from __future__ import annotations
 
 import sys
+from time import perf_counter
 
 # Modules, their functions looked up at each call (as a test may replace one to watch it).
 from avalint.analysis import engine
@@ -27,13 +28,15 @@ def check_data(data, display: str, path: str | None, settings, excerpts: bool, c
     that read the file again or give its hash) is the report's ``sha256``;
     whatever reads the file again later compares with it.
     """
+    started = perf_counter()
     size = data.size if isinstance(data, Contents) else len(data)
     # Before the check, which takes the bytes; a cache hit's bytes are those its key was made of.
     sha256 = reading.sha256_of(data.peek() if isinstance(data, Contents) else data) if excerpts or hashed else None
     diagnostics = (
         cache.check(data, settings, display) if cache is not None else engine.check_bytes(data, settings, display)
     )
-    report = FileReport(display, path, size, diagnostics, sha256=sha256)
+    report = FileReport(display, path, size, diagnostics, sha256=sha256,
+                        omitted=getattr(diagnostics, "omitted", ()), seconds=perf_counter() - started)
     if excerpts and diagnostics and sha256 is not None:
         if isinstance(data, Contents):
             # A cache hit leaves the bytes in place; a check took them.

@@ -11,6 +11,7 @@ import os
 import sys
 import threading
 from collections.abc import Callable, Iterable, Iterator
+from dataclasses import replace
 from itertools import islice
 from typing import Any
 
@@ -35,8 +36,10 @@ def _batch_size(files: int, jobs: int) -> int:
 
 
 def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = False, progress: bool = False,
-                  cache=None, limits=None, scheduler: str | None = None, hashed: bool = False) -> list:
-    """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is.
+                  cache=None, limits=None, scheduler: str | None = None, hashed: bool = False,
+                  keep=None) -> list:
+    """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is; ``keep`` (an
+    ``engine.Keep``) the findings each holds in full, the rest counted (None: all held).
 
     With ``jobs`` > 1, or ``limits`` (an ``avalint.workspace.isolation.Limits`` with a
     timeout or a memory cap), the files are checked in watched worker processes:
@@ -48,7 +51,7 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     limits = limits or Limits()
     listed = sources if isinstance(sources, list) else None
     results: dict[int, Any] = {}
-    tasks = _tasks(run, sources, results, (excerpts, cache, hashed))
+    tasks = _tasks(run, sources, results, (excerpts, cache, hashed), keep)
     total = None if listed is None else sum(not source.is_stdin for source in listed)
     if scheduler is not None:
         _on_cluster(tasks, results, scheduler, jobs, limits, progress)
@@ -93,11 +96,13 @@ def planned(run, sources: Iterable) -> Iterator[tuple[Any, Any]]:
         yield source, run.settings_for(source)
 
 
-def _tasks(run, sources: Iterable, results: dict, wanted: tuple) -> Iterator[tuple[int, tuple]]:
+def _tasks(run, sources: Iterable, results: dict, wanted: tuple, keep=None) -> Iterator[tuple[int, tuple]]:
     """``(index, (source, settings, excerpts, cache, hashed))`` per file to read, as ``sources`` come
     (``wanted`` is ``(excerpts, cache, hashed)``); standard input is read and checked here, its report
     put in ``results``."""
     for index, (source, settings) in enumerate(planned(run, sources)):
+        if keep is not None:
+            settings = replace(settings, keep=keep)  # the findings to hold in full (engine.Keep)
         if source.is_stdin:
             results[index] = check_data(sys.stdin.buffer.read(), source.display, None, settings, *wanted)
         else:

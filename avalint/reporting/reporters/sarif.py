@@ -18,7 +18,7 @@ from pathlib import Path
 from avalint.analysis import ruledocs
 from avalint.core.diagnostics import Diagnostic, Severity
 from avalint.reporting.fingerprint import SCHEME
-from avalint.reporting.reporters import FileReport, Report
+from avalint.reporting.reporters import FileReport, Report, escaped_text
 
 SCHEMA = "https://docs.oasis-open.org/sarif/sarif/v2.1.0/errata01/os/schemas/sarif-schema-2.1.0.json"
 SRCROOT = "%SRCROOT%"
@@ -113,7 +113,7 @@ def _capped(results: list[tuple[tuple, dict]]) -> tuple[list[dict], int]:
 
 def _invocation(report: Report) -> dict:
     """``executionSuccessful``, the command line and times, a notification per file not read."""
-    provenance = report.provenance or {}
+    provenance = escaped_text(report.provenance or {})  # a command line may name a non-UTF-8 file
     invocation: dict = {"executionSuccessful": True}
     if provenance:
         invocation["commandLine"] = provenance["command_line"]
@@ -177,10 +177,14 @@ def document(report: Report) -> dict:
     if omitted:
         # GitHub code scanning takes at most MAX_RESULTS results per run.
         properties.update(resultsOmitted=omitted, resultsLimit=MAX_RESULTS)
+    if report.truncated:
+        # --max-findings: each file lists at most that many findings; the others are only counted.
+        properties.update(truncated=True, findingsOmitted=report.omitted_count(), maxFindings=report.max_findings)
     if properties:
         run["properties"] = properties
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
 
 
 def render(report: Report) -> str:
-    return json.dumps(document(report), indent=2) + "\n"
+    # Every text of the log (messages name files too) without lone surrogates: valid UTF-8.
+    return json.dumps(escaped_text(document(report)), indent=2) + "\n"
