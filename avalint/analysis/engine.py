@@ -64,6 +64,7 @@ class _Stamp:
         )
 
     def where(self, problem: Problem) -> tuple[int | None, int | None]:
+        # Imported here for start-up time: only this path needs it.
         from avalint.format.pointer import locate
 
         if problem.offset is None and self.model is not None:
@@ -256,6 +257,7 @@ def diagnostics_of(
 def _kept(found, model: Model, file: str, settings: Settings, keep: Keep) -> Findings:
     """The first findings ``keep`` holds, built; the others counted as the rules yield them, so a
     rule's million findings are never all in memory at once."""
+    # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     catalog = rules()

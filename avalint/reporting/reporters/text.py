@@ -163,6 +163,7 @@ def _dump(d: Diagnostic, file: FileReport, excerpt: Excerpt | None):
 
 def _row(row_start: int, row: bytes, first: int, last: int):
     """One hex row (offset, bytes, ASCII) with the bytes in ``[first, last)`` marked, and its caret line."""
+    # Imported here for start-up time: only this path needs it.
     from rich.text import Text
 
     line = Text("    ")
