@@ -57,7 +57,8 @@ def check(ctx: Context) -> Iterator[Problem]:
     for unused in chunks((~ctx.facts.vertex_used).nonzero()[0]):
         # The positions as Python floats a chunk at a time, not one NumPy scalar at a time: a file can have
         # millions of unused vertices (their messages are ``format_point``'s).
-        points = vertices[unused].astype(np.float64).tolist()
+        with np.errstate(invalid="ignore"):  # a signalling NaN read from the file becomes a quiet one
+            points = vertices[unused].astype(np.float64).tolist()
         offsets = vertex_offsets(ctx.model, unused)
         for vertex, (x, y, z), offset in zip(unused.tolist(), points, offsets, strict=True):
             yield Problem(
