@@ -23,10 +23,10 @@ import click
 from avalint.api import exported
 from avalint.cli.common import CommonOptions, Failure, reporting_errors, resolve, worker_count
 from avalint.core.errors import ModelError, WriteError
-from avalint.core.reading import kind_of, read_regular
+from avalint.core.reading import kind_of
 from avalint.core.writing import snapshot, write_atomic, write_new
 from avalint.repair.export import DEFAULT_TESSELLATION, MAX_TESSELLATION, container_for
-from avalint.workspace.sources import read_member
+from avalint.workspace.checking import read_input
 
 
 @dataclass
@@ -73,10 +73,11 @@ def _export(paths: tuple[str, ...], output: str | None, tessellation: int, force
         except OSError as error:
             raise Failure(f"cannot create {output}: {error.strerror or error}") from None
     targets = [_target(source, output, into) for source in sources]
-    work = [(source, target, tessellation) for source, target in zip(sources, targets, strict=True)]
+    cap = run.options.max_archive_member
+    work = [(source, target, tessellation, cap) for source, target in zip(sources, targets, strict=True)]
     status = 0
     claimed: set[str] = set()
-    for (source, target, _), outcome in zip(work, _outcomes(work, worker_count(jobs)), strict=True):
+    for (source, target, *_), outcome in zip(work, _outcomes(work, worker_count(jobs)), strict=True):
         status = max(status, _report(source.display, target, outcome, force, claimed))
     return status
 
@@ -105,11 +106,11 @@ def _outcomes(work: list, jobs: int) -> Iterator[_Outcome]:
 
 def _export_one(item) -> _Outcome:
     """Read, decode and export one source (in a worker with -j)."""
-    source, target, tessellation = item
+    source, target, tessellation, member_cap = item
     if target is None:
         return _Outcome(error="no output file for it: name one with -o FILE (or -o DIR/)")
     try:
-        data = _read(source)
+        data = read_input(source, member_cap)  # as check reads it: never a FIFO, a member counted as read
     except OSError as error:
         return _Outcome(error=f"cannot read it: {error.strerror or error}")
     try:
@@ -118,16 +119,6 @@ def _export_one(item) -> _Outcome:
     except ModelError as error:
         return _Outcome(error=str(error))
     return _Outcome(result.data, None, result.left_out, result.notes)
-
-
-def _read(source) -> bytes:
-    if source.error is not None:
-        raise source.error
-    if source.is_stdin:
-        return sys.stdin.buffer.read()
-    if source.member is not None:
-        return read_member(source.member)
-    return read_regular(source.path, tree=source.tree)[0]  # never a FIFO or a device
 
 
 def _report(display: str, target: str | None, outcome: _Outcome, force: bool, claimed: set[str]) -> int:

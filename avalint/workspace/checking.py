@@ -70,4 +70,6 @@ def check_source(source, settings, excerpts: bool = False, cache=None, hashed: b
         return FileReport(source.display, path, None, unreadable(source.display, error, settings))
     if source.member is not None or source.is_stdin:
         return check_data(data, source.display, None, settings, excerpts, cache, hashed)
-    return check_data(Contents(data), source.display, source.path, settings, excerpts, cache, hashed)
+    contents = Contents(data)
+    del data  # the check takes the bytes and lets them go once decoded: no other reference may hold them
+    return check_data(contents, source.display, source.path, settings, excerpts, cache, hashed)

@@ -1,0 +1,38 @@
+"""A file's bytes are let go once decoded, whatever path checks it: the run's per-file pipeline holds no
+reference the engine does not (measured in bytes allocated, never in time)."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import avalint
+from avalint.analysis.engine import Contents, Settings, check_bytes
+from avalint.format import samples
+from avalint.workspace.checking import check_source
+from avalint.workspace.discovery import iter_sources
+
+
+def _peak(function) -> int:
+    tracemalloc.start()
+    try:
+        function()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_the_pipeline_holds_no_more_of_a_file_than_the_engine(tmp_path):
+    path = tmp_path / "grid.ava"
+    path.write_bytes(avalint.dumps(samples.grid(200, 200)))  # 40 000 patches: about 10 MB
+    size = path.stat().st_size
+    settings = Settings.default()
+    (source,) = iter_sources([str(path)])
+
+    def engine() -> None:
+        check_bytes(Contents(path.read_bytes()), settings, "grid.ava")
+
+    def pipeline() -> None:
+        check_source(source, settings)
+
+    engine(), pipeline()  # the rules and their caches loaded: both measure the file alone
+    assert _peak(pipeline) <= _peak(engine) + size // 10
