@@ -29,14 +29,13 @@ from avalint.cli.common import (
     Failure,
     baseline_scopes,
     default_paths,
-    echo,
     jobs_option,
     limit_options,
-    open_output,
     reporting_errors,
     resolve,
     shared_options,
     worker_count,
+    write_report,
 )
 from avalint.cli.describe import describe, now
 from avalint.reporting.reporters import (
@@ -292,15 +291,10 @@ def _checked(run, request: Request, output_format: str, chosen: tuple[str, ...],
 
 
 def _write_report(text: Iterable[str], output: str | None, quiet: int) -> None:
-    """The report, written a piece at a time (a large report is never whole in memory on standard output)."""
-    if output in (None, "-"):
-        if quiet < 2:
-            for piece in text:
-                echo(piece, nl=False)
-    else:
-        with open_output(output) as stream:
-            for piece in text:
-                stream.write(piece)
+    """The report, written a piece at a time (a large report is never whole in memory)."""
+    if output in (None, "-") and quiet >= 2:
+        return
+    write_report(output, text)
 
 
 def _show_fixes(report) -> None:

@@ -23,7 +23,6 @@ and discovery modules, never numpy or rich.
 from __future__ import annotations
 
 import functools
-import io
 import os
 import sys
 import traceback
@@ -707,48 +706,22 @@ def _silence_stdout() -> None:
         pass
 
 
-def open_output(path: str | None):
-    """The stream a command writes its report to: ``-o FILE`` (UTF-8) or standard output.
+def write_report(path: str | None, pieces: Iterable[str]) -> None:
+    """A report, a piece at a time (never whole in memory), to ``-o FILE`` (UTF-8) or standard output.
 
-    A file gets the whole report or stays as it was: the text is collected and
-    written atomically when the block ends (``writing.write_output``: a FIFO or a
-    device such as ``/dev/stdout`` directly), and a failure is one line, exit 2.
+    A file gets the whole report or stays as it was: the pieces go to a temporary file beside it, renamed
+    over it at the end (``writing.write_output``: a FIFO or a device such as ``/dev/stdout`` directly),
+    and a failure is one line, exit 2.
     """
     if path is None or path == "-":
-        return _Borrowed(sys.stdout)
-    return _Report(path)
+        for piece in pieces:
+            echo(piece, nl=False)
+        sys.stdout.flush()
+        return
+    # Imported here for start-up time: only this path needs it.
+    from avalint.core.writing import WriteError, write_output
 
-
-class _Report:
-    """A report for ``-o FILE``: text collected in memory, then written in one atomic step."""
-
-    def __init__(self, path: str) -> None:
-        self.path = path
-        self.text = io.StringIO(newline="\n")
-
-    def __enter__(self):
-        return self.text
-
-    def __exit__(self, kind, *exc) -> None:
-        if kind is not None:
-            return
-        # Imported here for start-up time: only this path needs it.
-        from avalint.core.writing import WriteError, write_output
-
-        try:
-            write_output(self.path, self.text.getvalue().encode("utf-8"))
-        except WriteError as error:
-            raise Failure(f"could not write {self.path}: {getattr(error, 'reason', None) or error}") from None
-
-
-class _Borrowed:
-    """A stream used as a context manager without being closed (standard output)."""
-
-    def __init__(self, stream) -> None:
-        self.stream = stream
-
-    def __enter__(self):
-        return self.stream
-
-    def __exit__(self, *exc) -> None:
-        self.stream.flush()
+    try:
+        write_output(path, (piece.encode("utf-8") for piece in pieces))
+    except WriteError as error:
+        raise Failure(f"could not write {path}: {getattr(error, 'reason', None) or error}") from None

@@ -307,26 +307,36 @@ def write_atomic(
     staged.commit(expect)
 
 
-def write_output(path: str | os.PathLike, data: bytes) -> None:
-    """Write ``data`` to ``path`` named by the user (``-o``): a FIFO or character device directly, a file atomically."""
+def write_output(path: str | os.PathLike, data: bytes | Iterable[bytes]) -> None:
+    """Write ``data`` (bytes, or pieces of them written as they come, never joined) to ``path`` named by the
+    user (``-o``): a FIFO or character device directly, a file atomically (a temporary file beside it,
+    renamed once every piece is in; a failure leaves the file as it was)."""
     name = os.fspath(path)
+    pieces: Iterable[bytes] = (data,) if isinstance(data, bytes) else data
     try:
         info = os.stat(name)
     except OSError:
         info = None
     if info is None or stat.S_ISREG(info.st_mode):
-        write_atomic(name, data)
+        _write_staged(name, pieces)
     elif stat.S_ISFIFO(info.st_mode) or stat.S_ISCHR(info.st_mode):
-        _write_stream(name, data)
+        _write_stream(name, pieces)
     else:
         raise _error(f"{name} is {kind_of(info.st_mode)}, not a regular file; not written", "not a regular file")
 
 
-def _write_stream(name: str, data: bytes) -> None:
+def _write_staged(name: str, pieces: Iterable[bytes]) -> None:
+    staged = Staged(name)
+    staged.write(pieces)
+    staged.commit()
+
+
+def _write_stream(name: str, pieces: Iterable[bytes]) -> None:
     """Write to a FIFO or a device as a shell redirection would, without creating or truncating anything.
 
-    What was opened is asked again (``fstat``): a regular file swapped in since ``write_output`` looked
-    is replaced atomically instead, never overwritten in place; anything else is refused.
+    What was opened is asked again (``fstat``) before anything is written: a regular file swapped in
+    since ``write_output`` looked is replaced atomically instead, never overwritten in place; anything
+    else is refused.
     """
     try:
         fd = os.open(name, os.O_WRONLY | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0))
@@ -335,9 +345,10 @@ def _write_stream(name: str, data: bytes) -> None:
     try:
         mode = os.fstat(fd).st_mode
         if stat.S_ISFIFO(mode) or stat.S_ISCHR(mode):
-            view = memoryview(data)
-            while view:
-                view = view[os.write(fd, view) :]
+            for piece in pieces:
+                view = memoryview(piece)
+                while view:
+                    view = view[os.write(fd, view) :]
             return
     except OSError as error:
         raise _not_written(name, error) from error
@@ -345,7 +356,7 @@ def _write_stream(name: str, data: bytes) -> None:
         os.close(fd)
     if not stat.S_ISREG(mode):
         raise _error(f"{name} is {kind_of(mode)}, not a regular file; not written", "not a regular file")
-    write_atomic(name, data)
+    _write_staged(name, pieces)
 
 
 def _not_written(name: str, error: OSError) -> WriteError:

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from avalint.core.writing import WriteError, check_writable, snapshot, write_atomic
+from avalint.core.writing import WriteError, check_writable, snapshot, write_atomic, write_output
 
 
 def leftovers(directory) -> list[str]:
@@ -142,3 +142,37 @@ def test_a_read_only_file_is_refused_even_for_root(tmp_path):
 def test_a_missing_directory_is_a_clear_error(tmp_path):
     with pytest.raises(WriteError, match="temporary file"):
         write_atomic(tmp_path / "missing" / "model.ava", b"new")
+
+
+def test_a_report_goes_to_disk_a_piece_at_a_time_and_replaces_the_file_only_when_whole(tmp_path):
+    target = tmp_path / "report.json"
+    target.write_bytes(b"old report")
+    seen = []
+
+    first = b"x" * (1 << 17)  # larger than a write buffer: it goes to disk as it comes
+
+    def pieces():
+        yield first
+        # The first piece is on disk already, beside the target, which still holds the old report.
+        (temporary,) = [p for p in tmp_path.iterdir() if p.name.startswith(".report.json.")]
+        seen.append((temporary.read_bytes() == first, target.read_bytes()))
+        yield b"second piece"
+
+    write_output(target, pieces())
+    assert seen == [(True, b"old report")]
+    assert target.read_bytes() == first + b"second piece"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]
+
+
+def test_a_report_that_fails_half_way_leaves_the_old_one_and_no_temporary(tmp_path):
+    target = tmp_path / "report.json"
+    target.write_bytes(b"old report")
+
+    def pieces():
+        yield b"half"
+        raise RuntimeError("a reporter failed")
+
+    with pytest.raises(RuntimeError):
+        write_output(target, pieces())
+    assert target.read_bytes() == b"old report"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]
