@@ -14,8 +14,6 @@ from __future__ import annotations
 import os
 import stat
 import sys
-from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import click
@@ -27,6 +25,7 @@ from avalint.core.reading import kind_of
 from avalint.core.writing import snapshot, write_atomic, write_new
 from avalint.repair.export import DEFAULT_TESSELLATION, MAX_TESSELLATION, container_for
 from avalint.workspace.checking import read_input
+from avalint.workspace.pipeline import each_in_workers
 
 
 @dataclass
@@ -75,11 +74,22 @@ def _export(paths: tuple[str, ...], output: str | None, tessellation: int, force
     targets = [_target(source, output, into) for source in sources]
     cap = run.options.max_archive_member
     work = [(source, target, tessellation, cap) for source, target in zip(sources, targets, strict=True)]
-    status = 0
+    statuses: list[int] = []
     claimed: set[str] = set()
-    for (source, target, *_), outcome in zip(work, _outcomes(work, worker_count(jobs)), strict=True):
-        status = max(status, _report(source.display, target, outcome, force, claimed))
-    return status
+
+    def done(index: int, outcome) -> None:
+        source, target, *_ = work[index]
+        if not isinstance(outcome, _Outcome):  # the worker raised or died: a report with its status
+            outcome = _Outcome(error=f"not exported ({outcome.status}): {outcome.status_detail}")
+        statuses.append(_report(source.display, target, outcome, force, claimed))
+
+    workers = worker_count(jobs)
+    if workers <= 1 or len(work) <= 1:
+        for index, item in enumerate(work):
+            done(index, _export_one(*item))
+    else:  # the run's watched workers, as check and fix use them; outcomes in input order
+        each_in_workers(_export_one, work, workers, done)
+    return max(statuses, default=0)
 
 
 def _target(source, output: str | None, into: bool) -> str | None:
@@ -95,18 +105,8 @@ def _target(source, output: str | None, into: bool) -> str | None:
     return os.path.join(output, stem) if into and output else os.path.join(os.path.dirname(source.path), stem)
 
 
-def _outcomes(work: list, jobs: int) -> Iterator[_Outcome]:
-    """Each input's outcome, in input order, as it is ready (written before the next is waited for)."""
-    if jobs <= 1 or len(work) <= 1:
-        yield from map(_export_one, work)
-        return
-    with ProcessPoolExecutor(min(jobs, len(work))) as pool:
-        yield from pool.map(_export_one, work)
-
-
-def _export_one(item) -> _Outcome:
+def _export_one(source, target: str | None, tessellation: int, member_cap: int) -> _Outcome:
     """Read, decode and export one source (in a worker with -j)."""
-    source, target, tessellation, member_cap = item
     if target is None:
         return _Outcome(error="no output file for it: name one with -o FILE (or -o DIR/)")
     try:

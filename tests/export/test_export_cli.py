@@ -10,6 +10,7 @@ import pytest
 
 import avalint
 from avalint.format import samples
+from avalint.workspace import isolation
 from tests.export.export_helpers import CORPUS, Glb
 
 CUBE = CORPUS / "valid" / "cube.ava"
@@ -33,6 +34,18 @@ def test_a_directory_is_walked_and_jobs_change_nothing(project, invoke):
     assert [p.name for p in first] == ["a.glb", "b.glb"]
     assert invoke("export", "models", "--tessellation", "3", "--force", "-j", "2").exit_code == 0
     assert {p: p.read_bytes() for p in sorted((project / "models").rglob("*.glb"))} == first
+
+
+def test_a_file_that_kills_its_worker_is_named_and_the_others_are_exported(project, invoke, monkeypatch):
+    # Export runs in the run's watched workers, as check and fix do (the fault hook is theirs).
+    (project / "models").mkdir()
+    for name in ("a", "b", "c", "d"):
+        shutil.copy(CUBE, project / "models" / f"{name}.ava")
+    monkeypatch.setenv(isolation.FAULT_HOOK, "crash:models/b.ava")
+    result = invoke("export", "models", "-j", "2")
+    assert result.exit_code == 2
+    assert "models/b.ava: not exported (crashed)" in result.stderr
+    assert sorted(p.name for p in (project / "models").glob("*.glb")) == ["a.glb", "c.glb", "d.glb"]
 
 
 def test_output_file_suffix_picks_the_container(project, invoke):
