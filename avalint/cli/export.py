@@ -59,18 +59,7 @@ def export(paths, output, tessellation, force, jobs, verbose):
 def _export(paths: tuple[str, ...], output: str | None, tessellation: int, force: bool, jobs: int) -> int:
     run = resolve(CommonOptions(jobs=jobs))
     sources = run.sources(paths)
-    into = output is not None and (output.endswith(("/", os.sep)) or os.path.isdir(output))
-    if output is not None and not into:
-        if len(sources) != 1:
-            raise Failure(f"-o {output} names one file, but {len(sources)} inputs were given; use -o DIR/")
-        if container_for(output) is None:
-            raise Failure(f"-o {output}: the output's suffix must be .glb or .gltf")
-    if into:
-        assert output is not None
-        try:
-            os.makedirs(output, exist_ok=True)
-        except OSError as error:
-            raise Failure(f"cannot create {output}: {error.strerror or error}") from None
+    into = _output_folder(output, len(sources))
     targets = [_target(source, output, into) for source in sources]
     cap = run.options.max_archive_member
     work = [(source, target, tessellation, cap) for source, target in zip(sources, targets, strict=True)]
@@ -90,6 +79,23 @@ def _export(paths: tuple[str, ...], output: str | None, tessellation: int, force
     else:  # the run's watched workers, as check and fix use them; outcomes in input order
         each_in_workers(_export_one, work, workers, done)
     return max(statuses, default=0)
+
+
+def _output_folder(output: str | None, inputs: int) -> bool:
+    """Whether ``-o`` names a folder (made if missing); a ``Failure`` when it names a file it cannot be."""
+    into = output is not None and (output.endswith(("/", os.sep)) or os.path.isdir(output))
+    if output is not None and not into:
+        if inputs != 1:
+            raise Failure(f"-o {output} names one file, but {inputs} inputs were given; use -o DIR/")
+        if container_for(output) is None:
+            raise Failure(f"-o {output}: the output's suffix must be .glb or .gltf")
+    if into:
+        assert output is not None
+        try:
+            os.makedirs(output, exist_ok=True)
+        except OSError as error:
+            raise Failure(f"cannot create {output}: {error.strerror or error}") from None
+    return into
 
 
 def _target(source, output: str | None, into: bool) -> str | None:
