@@ -29,6 +29,11 @@ def test_the_import_contracts_hold():
     assert "3 kept, 0 broken" in result.stdout
 
 
+def _import_or_blank(line: str) -> bool:
+    stripped = line.strip()
+    return not stripped or stripped.startswith(("import ", "from "))
+
+
 def _unexplained(path: Path) -> list[int]:
     """The lines of function-level imports with no start-up comment above their block of imports."""
     lines = path.read_text(encoding="utf-8").splitlines()
@@ -39,7 +44,8 @@ def _unexplained(path: Path) -> list[int]:
         for node in ast.walk(function):
             if isinstance(node, ast.Import | ast.ImportFrom):
                 above = node.lineno - 2
-                while above >= 0 and lines[above].strip().startswith(("import ", "from ")):
+                # Up through the block of imports (isort's groups split by blank lines) to the line above it.
+                while above >= 0 and _import_or_blank(lines[above]):
                     above -= 1
                 said = "start-up" in lines[node.lineno - 1] or (above >= 0 and "start-up" in lines[above])
                 if not said:

@@ -16,6 +16,7 @@ import functools
 import os
 import shutil
 import sys
+from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -38,14 +39,18 @@ from avalint.cli.common import (
     write_report,
 )
 from avalint.cli.describe import describe, now
+from avalint.core.diagnostics import Applicability
 from avalint.reporting.reporters import (
     FORMATS,
     STATISTICS_FORMATS,
+    Report,
+    RuleInfo,
     baseline_note,
     cap_files,
     keep_for,
     omitted_note,
     pieces,
+    printable,
 )
 from avalint.workspace.discovery import is_archive
 from avalint.workspace.pipeline import SchedulerError, check_sources, kept
@@ -299,13 +304,6 @@ def _write_report(text: Iterable[str], output: str | None, quiet: int) -> None:
 
 def _show_fixes(report) -> None:
     """``--show-fixes``: per file, the findings ``avalint fix`` would repair, by code (on standard error)."""
-    # Imported here for start-up time: only this path needs it.
-    from collections import Counter
-
-    # Imported here for start-up time: only this path needs it.
-    from avalint.core.diagnostics import Applicability
-    from avalint.reporting.reporters import printable
-
     for file in report.files:
         counts = Counter(
             f"{d.code} {d.rule}" for d in file.diagnostics
@@ -326,9 +324,6 @@ def _limits(run, timeout: float | None, max_memory: int | None):
 def _report_statuses(reports, verbose: bool) -> int:
     """One line on standard error per file that could not be checked (after its traceback with
     ``--verbose``); how many there were."""
-    # Imported here for start-up time: only this path needs it.
-    from avalint.reporting.reporters import printable
-
     lost = [report for report in reports if report.status is not None]
     for report in lost:
         if verbose and report.status_traceback:
@@ -377,7 +372,6 @@ def rule_infos() -> dict:
     """Every rule's metadata for the reporters, by code."""
     # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
-    from avalint.reporting.reporters import RuleInfo
 
     return {code: RuleInfo.of(entry) for code, entry in rules().items()}
 
@@ -385,7 +379,6 @@ def rule_infos() -> dict:
 def build_report(run, reports, output_format, output, statistics, to_terminal):
     # Imported here for start-up time: only this path needs it.
     from avalint._version import __version__
-    from avalint.reporting.reporters import Report
 
     stream = sys.stdout if output in (None, "-") else None
     width = shutil.get_terminal_size((100, 24)).columns if to_terminal else 100

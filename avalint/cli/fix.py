@@ -14,6 +14,7 @@ import copy
 import io
 import json
 import os
+import stat
 import sys
 import traceback
 from collections import Counter
@@ -39,7 +40,7 @@ from avalint.cli.common import (
 )
 from avalint.core.diagnostics import json_ready
 from avalint.core.wording import plural
-from avalint.reporting.reporters import printable
+from avalint.reporting.reporters import FileReport, Report, printable, render
 from avalint.workspace.pipeline import each_in_workers
 
 if TYPE_CHECKING:
@@ -317,7 +318,6 @@ class _Fixing:
         """Fix one file: read it, fix its bytes, then salvage, show or write what came out."""
         # Imported here for start-up time: only this path needs it.
         from avalint.analysis.engine import Contents, unreadable
-        from avalint.reporting.reporters import FileReport
 
         settings = self.run.settings_for(source)
         if source.error is not None:
@@ -354,9 +354,6 @@ class _Fixing:
                   staging: _Staging | None) -> None:
         """Fix the bytes read (``given``; ``kept`` the original bytes while they are still held), then salvage,
         show or write what came out."""
-        # Imported here for start-up time: only this path needs it.
-        from avalint.reporting.reporters import FileReport
-
         result = self._fixed(source, given, kept, before, settings, staging)
         if result is None:
             return
@@ -386,7 +383,6 @@ class _Fixing:
         from avalint.analysis.engine import unreadable
         from avalint.core.reading import read_regular
         from avalint.core.writing import snapshot
-        from avalint.reporting.reporters import FileReport
 
         try:
             if source.is_stdin:
@@ -609,9 +605,6 @@ def render_salvage(result) -> str:
 
 def _mode(before) -> int | None:
     """The permission bits of the file read (a ``writing.Snapshot``), or None."""
-    # Imported here for start-up time: only this path needs it.
-    import stat
-
     return None if before is None else stat.S_IMODE(before.info.st_mode)
 
 
@@ -735,7 +728,6 @@ def _unwritten(source, data: bytes | None, settings, stored: Stored | None = Non
     (``stored``: what the fixer says of the original, when it holds its bytes no longer)."""
     # Imported here for start-up time: only this path needs it.
     from avalint.analysis.engine import check_bytes
-    from avalint.reporting.reporters import FileReport
 
     if stored is not None:
         return source, FileReport(source.display, source.path, stored.size_before, list(stored.diagnostics_before))
@@ -786,9 +778,6 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
     """The findings left, as ``avalint check --output-format concise`` shows them (its summary is ours)."""
     if run.common.quiet >= 2 or not diagnostics:
         return
-    # Imported here for start-up time: only this path needs it.
-    from avalint.reporting.reporters import FileReport, Report, render
-
     files: dict[str, list] = {}
     for diagnostic in diagnostics:
         files.setdefault(diagnostic.file, []).append(diagnostic)

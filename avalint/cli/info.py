@@ -15,6 +15,7 @@ keeps every bone as a flat list with parents.
 from __future__ import annotations
 
 import json
+import math
 from typing import TYPE_CHECKING, Any
 
 import click
@@ -44,9 +45,6 @@ def _name(raw: bytes) -> str:
 
 
 def _float(value) -> float | None:
-    # Imported here for start-up time: only this path needs it.
-    import math
-
     value = float(value)
     return value if math.isfinite(value) else None
 

@@ -31,6 +31,7 @@ from __future__ import annotations
 import bz2
 import errno
 import gzip
+import io
 import itertools
 import lzma
 import os
@@ -312,9 +313,6 @@ def read_archive_member(member: Member, limit: int) -> IO[bytes]:
 
 def _span(stream: BinaryIO, start: int, size: int, limit: int) -> IO[bytes]:
     """``size`` bytes of the archive from ``start`` (no more than ``limit`` + 1 of them are read)."""
-    # Imported here for start-up time: only this path needs it.
-    import io
-
     wanted = min(size, limit + 1)
     parts, done = [], 0
     while done < wanted:

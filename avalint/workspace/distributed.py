@@ -20,6 +20,7 @@ Needs the optional extra ``avalint[dask]`` (``dask[distributed]``).
 
 from __future__ import annotations
 
+import importlib.util
 import logging
 import multiprocessing
 import os
@@ -276,7 +277,6 @@ def _start_workers_fork_server() -> None:
     imports take their half second each side by side. Started while Ctrl-C is ignored, it ignores it,
     and so do the workers. Nothing without Dask, or if it cannot start (Dask starts it then)."""
     # Imported here for start-up time: only this path needs it.
-    import importlib.util
     from multiprocessing import forkserver
 
     try:

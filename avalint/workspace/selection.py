@@ -13,11 +13,13 @@ from __future__ import annotations
 
 import hashlib
 import os
+import stat
 import subprocess
 import sys
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
+from avalint.core.reading import NotRegularFile, kind_of, read_fd
 from avalint.workspace.config import components, entry_excluded, relative_to_root
 from avalint.workspace.discovery import ALWAYS_EXCLUDED, STDIN, SUFFIX, Scope, Source, excluded
 
@@ -68,12 +70,6 @@ def read_list(name: str, null: bool) -> list[str]:
 def _read_list_file(name: str) -> bytes:
     """A regular file, or a pipe (``--files-from <(git ls-files)``) read to its end; a device or a
     directory is refused (``reading.NotRegularFile``), never read until memory runs out."""
-    # Imported here for start-up time: only this path needs it.
-    import stat
-
-    # Imported here for start-up time: only this path needs it.
-    from avalint.core.reading import NotRegularFile, kind_of, read_fd
-
     fd = os.open(name, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOCTTY", 0))
     try:
         info = os.fstat(fd)

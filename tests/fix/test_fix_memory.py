@@ -10,8 +10,6 @@ took more than twice them.
 
 from __future__ import annotations
 
-import tracemalloc
-
 from click.testing import CliRunner
 
 from avalint.cli import cli
@@ -19,6 +17,7 @@ from avalint.format import samples
 from avalint.format.encode import dumps
 from avalint.format.model import Texture
 from avalint.repair.fixer import fix_bytes
+from tests.tracing import peak_of
 
 COUNT, SIDE = 16, 256
 PIXEL_BYTES = COUNT * SIDE * SIDE * 4
@@ -31,16 +30,6 @@ def expanding_textures() -> bytes:
     for index in range(COUNT):
         model.patches.textures[index] = Texture(SIDE, SIDE, chunk)
     return dumps(model)
-
-
-def peak_of(function) -> int:
-    function()  # once before: imports and caches are not what is measured
-    tracemalloc.start()
-    try:
-        function()
-        return tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
 
 
 def test_fixing_expanding_textures_never_holds_all_their_pixels():

@@ -3,22 +3,12 @@ reference the engine does not (measured in bytes allocated, never in time)."""
 
 from __future__ import annotations
 
-import tracemalloc
-
 import avalint
 from avalint.analysis.engine import Contents, Settings, check_bytes
 from avalint.format import samples
 from avalint.workspace.checking import check_source
 from avalint.workspace.discovery import iter_sources
-
-
-def _peak(function) -> int:
-    tracemalloc.start()
-    try:
-        function()
-        return tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
+from tests.tracing import peak_of
 
 
 def test_the_pipeline_holds_no_more_of_a_file_than_the_engine(tmp_path):
@@ -34,5 +24,4 @@ def test_the_pipeline_holds_no_more_of_a_file_than_the_engine(tmp_path):
     def pipeline() -> None:
         check_source(source, settings)
 
-    engine(), pipeline()  # the rules and their caches loaded: both measure the file alone
-    assert _peak(pipeline) <= _peak(engine) + size // 10
+    assert peak_of(pipeline) <= peak_of(engine) + size // 10
