@@ -188,9 +188,11 @@ def check(
         written = _written(model)
         if written is None:
             return check_model(model, resolved.settings, file)
-        data = written
+        data, written = written, None
+    contents = Contents(data)
+    del data  # the check lets the bytes of a file it read go once decoded: nothing here may hold them
     # The command line's check of one file: the same settings resolved, the same per-file pipeline.
-    return check_data(Contents(data), file, None, resolved.settings, excerpts=False).diagnostics
+    return check_data(contents, file, None, resolved.settings, excerpts=False).diagnostics
 
 
 def _written(model: Model) -> bytes | None:

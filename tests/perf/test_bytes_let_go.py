@@ -25,3 +25,15 @@ def test_the_pipeline_holds_no_more_of_a_file_than_the_engine(tmp_path):
         check_source(source, settings)
 
     assert peak_of(pipeline) <= peak_of(engine) + size // 10
+
+
+def test_the_api_holds_no_more_of_a_file_than_the_engine(tmp_path):
+    path = tmp_path / "grid.ava"
+    path.write_bytes(avalint.dumps(samples.grid(200, 200)))
+    size = path.stat().st_size
+    settings = Settings.default()
+
+    def engine() -> None:
+        check_bytes(Contents(path.read_bytes()), settings, "grid.ava")
+
+    assert peak_of(lambda: avalint.check(path)) <= peak_of(engine) + size // 10
