@@ -32,12 +32,13 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterator
+from functools import partial
 
 import numpy as np
 
 from avalint.analysis import edit
-from avalint.analysis.facts import chunks, format_number, vertex_offsets
-from avalint.analysis.rule import Context, Problem, Rule
+from avalint.analysis.facts import format_number, vertex_offsets
+from avalint.analysis.rule import Context, Crowd, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.codec.layout import VERTEX_SIZE
 from avalint.format.model import Model
@@ -55,46 +56,42 @@ RULE = Rule(
 )
 
 
-def check(ctx: Context) -> Iterator[Problem]:
+def check(ctx: Context) -> Iterator[Crowd]:
     facts = ctx.facts
-    vertices = ctx.model.vertices
     lowest = facts.coincident_with
     coincident = (lowest < np.arange(len(lowest))).nonzero()[0]
     if not len(coincident):
         return  # what refers to the vertices matters only to a finding
-    tolerance = format_number(facts.coincident_tolerance)
-    for found in chunks(coincident):
-        offsets = vertex_offsets(ctx.model, found)
-        yield from _problems(found, lowest[found], vertices, facts.vertex_referenced[found].tolist(), tolerance,
-                             offsets)
+    weldable = facts.vertex_referenced[coincident]
+    explain = partial(_explain, coincident, lowest[coincident], weldable, ctx.model.vertices,
+                      format_number(facts.coincident_tolerance))
+    # One crowd: millions of vertices may coincide, and a held finding is then a row.
+    yield Crowd(len(coincident), explain, vertex_offsets(ctx.model, coincident), VERTEX_SIZE, weldable)
 
 
-def _problems(
-    coincident: np.ndarray, into: np.ndarray, vertices: np.ndarray, referenced: list, tolerance: str, offsets: list
-) -> Iterator[Problem]:
-    """The findings of one chunk of coincident vertices, their numbers converted in bulk (millions may
-    coincide); the message's numbers are ``format_number``'s ``.9g``."""
-    points = np.asarray(vertices[coincident], np.float64)
-    targets = np.asarray(vertices[into], np.float64)
-    distances = np.sqrt(((points - targets) ** 2).sum(axis=1)).tolist()
-    rows = zip(coincident.tolist(), into.tolist(), points.tolist(), targets.tolist(), distances, referenced,
-               offsets, strict=True)
-    for vertex, other, (x, y, z), (a, b, c), distance, weldable, offset in rows:
-        where = (
-            f"is at the same position as vertex {other}"
-            if distance == 0
-            else f"is at distance {distance:.9g} from vertex {other} at ({a:.9g}, {b:.9g}, {c:.9g})"
-        )
-        # Nothing names a vertex no corner or bone uses: welding it would change nothing (AVA205 removes it).
-        advice = "weld them (unsafe fix) or move one" if weldable else "nothing refers to it, so there is nothing to weld"
-        yield Problem(
-            f"/vertices/{vertex}",
-            f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) {where} (tolerance {tolerance}); {advice}",
-            offset=offset,
-            length=None if offset is None else VERTEX_SIZE,
-            fixable=weldable,
-            data={"vertex": vertex, "into": other},
-        )
+def _explain(coincident: np.ndarray, into: np.ndarray, weldable: np.ndarray, vertices: np.ndarray, tolerance: str,
+             row: int) -> Problem:
+    """The finding of row ``row``; the message's numbers are ``format_number``'s ``.9g``."""
+    vertex, other = int(coincident[row]), int(into[row])
+    (x, y, z), (a, b, c) = vertices[vertex].tolist(), vertices[other].tolist()  # float32 as Python floats
+    distance = 0.0 if (x, y, z) == (a, b, c) else _distance(np.array([[x, y, z]]), np.array([[a, b, c]]))
+    where = (
+        f"is at the same position as vertex {other}"
+        if distance == 0
+        else f"is at distance {distance:.9g} from vertex {other} at ({a:.9g}, {b:.9g}, {c:.9g})"
+    )
+    # Nothing names a vertex no corner or bone uses: welding it would change nothing (AVA205 removes it).
+    advice = "weld them (unsafe fix) or move one" if weldable[row] else "nothing refers to it, so there is nothing to weld"
+    return Problem(
+        f"/vertices/{vertex}",
+        f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) {where} (tolerance {tolerance}); {advice}",
+        data={"vertex": vertex, "into": other},
+    )
+
+
+def _distance(points: np.ndarray, targets: np.ndarray) -> float:
+    """The Euclidean distance, as one row of a vectorized computation gives it (the message's digits)."""
+    return float(np.sqrt(((points - targets) ** 2).sum(axis=1))[0])
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:

@@ -27,12 +27,13 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterator
+from functools import partial
 
 import numpy as np
 
 from avalint.analysis import edit
-from avalint.analysis.facts import chunks, vertex_offsets
-from avalint.analysis.rule import Context, Problem, Rule
+from avalint.analysis.facts import vertex_offsets
+from avalint.analysis.rule import Context, Crowd, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.codec.layout import VERTEX_SIZE
 from avalint.format.model import Model
@@ -50,25 +51,24 @@ RULE = Rule(
 )
 
 
-def check(ctx: Context) -> Iterator[Problem]:
+def check(ctx: Context) -> Iterator[Crowd]:
     if ctx.facts.all_vertices_used:
         return  # the common case
-    vertices = ctx.model.vertices
-    for unused in chunks((~ctx.facts.vertex_used).nonzero()[0]):
-        # The positions as Python floats a chunk at a time, not one NumPy scalar at a time: a file can have
-        # millions of unused vertices (their messages are ``format_point``'s).
-        with np.errstate(invalid="ignore"):  # a signalling NaN read from the file becomes a quiet one
-            points = vertices[unused].astype(np.float64).tolist()
-        offsets = vertex_offsets(ctx.model, unused)
-        for vertex, (x, y, z), offset in zip(unused.tolist(), points, offsets, strict=True):
-            yield Problem(
-                f"/vertices/{vertex}",
-                f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) is not a corner of any patch; "
-                "remove it (unsafe fix) or use it",
-                offset=offset,
-                length=None if offset is None else VERTEX_SIZE,
-                data={"vertex": vertex},
-            )
+    unused = (~ctx.facts.vertex_used).nonzero()[0]
+    # One crowd: a file can have millions of unused vertices, and a held finding is then a row.
+    yield Crowd(len(unused), partial(_explain, unused, ctx.model.vertices), vertex_offsets(ctx.model, unused),
+                VERTEX_SIZE)
+
+
+def _explain(unused: np.ndarray, vertices: np.ndarray, row: int) -> Problem:
+    vertex = int(unused[row])
+    x, y, z = vertices[vertex].tolist()  # float32 as Python floats (a signalling NaN becomes a quiet one)
+    return Problem(
+        f"/vertices/{vertex}",
+        f"vertex {vertex} at ({x:.9g}, {y:.9g}, {z:.9g}) is not a corner of any patch; "
+        "remove it (unsafe fix) or use it",
+        data={"vertex": vertex},
+    )
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:

@@ -3,7 +3,8 @@ and a crowd of findings costs little where it is held."""
 
 from __future__ import annotations
 
-import sys
+import gc
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -42,16 +43,19 @@ def test_a_memory_error_inside_a_rule_is_the_memory_status(hungry_rule, project,
 
 
 def test_held_findings_are_compact():
-    """Each held finding's own objects (the diagnostic, its pointer, message, offset and data) stay small;
-    the file name, code, rule name, severity and fix are shared."""
-    found = check_bytes(_unused(2000))
-    assert len(found) == 3999
-    shared = {id(found[0].file), id(found[0].code), id(found[0].rule)}
-    own = 0
-    for d in found:
-        own += sys.getsizeof(d) + sys.getsizeof(d.pointer) + sys.getsizeof(d.offset)
-        own += 0 if id(d.data) in shared else sys.getsizeof(d.data)
-    fixes = {id(d.fix) for d in found if d.fix is not None}
-    assert len(fixes) == 1  # one Fix for every finding of a rule and kind
+    """A crowd's held findings (AVA205 and AVA206 of 20 000 vertices) cost their rows, not a message, a
+    pointer and data each: the memory they hold, traced, is under 200 bytes a finding (it was about 600)."""
+    data = _unused(20_000)
+    check_bytes(data)  # imports and caches first
+    gc.collect()
+    tracemalloc.start()
+    try:
+        found = check_bytes(data)
+        gc.collect()
+        held = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    assert len(found) == 39_999
+    assert held / len(found) < 200
     assert not hasattr(found[0], "__dict__")
-    assert own / len(found) < 500
+    assert len({id(d.fix) for d in found if d.fix is not None}) == 1  # one Fix for every finding of a rule and kind

@@ -177,11 +177,12 @@ def test_a_rule_module_imports_no_other_rule(entry):
 
 def _checked_directly(model, codes):
     """Each rule's problems, its check called whatever the decoder recorded (no engine shortcut)."""
-    from avalint.analysis.rule import Context
+    from avalint.analysis.rule import Context, each_problem
 
     ctx = Context(model, Options())
     with ctx.rules_running():
-        return {code: [(p.pointer, p.message) for p in CATALOG[code].module.check(ctx)] for code in codes}
+        return {code: [(p.pointer, p.message) for p in each_problem(CATALOG[code].module.check(ctx))]
+                for code in codes}
 
 
 def test_a_rule_from_anomalies_reports_exactly_the_decoders_anomalies_of_its_code():

@@ -5,12 +5,12 @@ from __future__ import annotations
 import heapq
 import os
 from collections import Counter
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from itertools import islice
+from itertools import chain, islice
 from typing import TYPE_CHECKING
 
-from avalint.analysis.rule import Context, Options, Problem
+from avalint.analysis.rule import Context, Crowd, Options, Problem, each_problem
 from avalint.core.diagnostics import NO_DATA, Applicability, Diagnostic, Fix, Keep, Severity, Tally, merge_tallies
 from avalint.core.errors import InternalError
 from avalint.format.model import Model
@@ -108,6 +108,57 @@ class _Stamp:
         ]
 
 
+class _Rows:
+    """A crowd's findings in one file: the ``Source`` their diagnostics read (``Diagnostic.of_row``).
+
+    Only a crowd with offsets is held this way (``_in_order``); its rows carry no
+    ``repaired_by``, so a row's fix is the rule's or none.
+    """
+
+    __slots__ = ("code", "crowd", "file", "offered", "rule", "severity")
+
+    def __init__(self, stamp: _Stamp, crowd: Crowd) -> None:
+        self.file, self.code, self.rule, self.severity = stamp.file, stamp.code, stamp.name, stamp.severity
+        self.crowd = crowd
+        self.offered = stamp.default_fix if stamp.fixing else None
+
+    def offset_of(self, row: int) -> int | None:
+        return self.crowd.offset(row)
+
+    def length_of(self, row: int) -> int | None:
+        return self.crowd.length
+
+    def fix_of(self, row: int) -> Fix | None:
+        return self.offered if self.offered is not None and self.crowd.is_fixable(row) else None
+
+    def said(self, row: int) -> Problem:
+        return self.crowd.problem(row)
+
+    def members(self, rows: Iterable[int]) -> Iterator[Diagnostic]:
+        return (Diagnostic.of_row(self, row) for row in rows)
+
+
+def _in_order(crowds: list[Crowd]) -> bool:
+    """The crowds' rows, one after another, are in report order (each has offsets, and each starts
+    after the last ends), so they are held as rows; otherwise they are made single findings."""
+    ends = []
+    for crowd in crowds:
+        if crowd.offsets is None:
+            return False
+        if crowd.size:
+            ends.append((int(crowd.offsets[0]), int(crowd.offsets[-1])))
+    return all(ends[i][1] < ends[i + 1][0] for i in range(len(ends) - 1))
+
+
+def _crowd_kinds(crowds: list[Crowd], stamp: _Stamp, kinds: Counter) -> None:
+    """Counts the crowds' rows in ``kinds`` by the kind of fix each gets, as ``_counting`` counts problems."""
+    offered = _kind(stamp.default_fix) if stamp.fixing else None
+    for crowd in crowds:
+        fixable = crowd.fixable_count() if offered is not None else 0
+        kinds[offered] += fixable
+        kinds[None] += crowd.size - fixable
+
+
 def _diagnostic(entry, problem: Problem, model: Model | None, file: str, settings: Settings) -> Diagnostic:
     return _Stamp(entry, model, file, settings).diagnostic(problem)
 
@@ -164,8 +215,9 @@ def run_rules(ctx: Context, selected, most: int | None = None) -> dict[str, list
     return found
 
 
-def _found(ctx: Context, selected) -> Iterable[tuple[str, Iterable[Problem]]]:
-    """``(code, its problems as the rule yields them)`` of each selected rule that runs on the model.
+def _found(ctx: Context, selected, crowds: bool = False) -> Iterable[tuple[str, Iterable]]:
+    """``(code, its problems as the rule yields them)`` of each selected rule that runs on the model;
+    with ``crowds``, a rule's ``Crowd`` comes as it is, otherwise as its rows' problems.
 
     Running out of memory inside a rule (``--max-memory``) is the file's ``memory`` status, as while
     decoding: the ``MemoryError`` goes on as it is. Any other error of a rule is an avalint bug.
@@ -181,10 +233,11 @@ def _found(ctx: Context, selected) -> Iterable[tuple[str, Iterable[Problem]]]:
             problems = _guarded(code, entry, ctx)
             first = next(problems, None)
             if first is not None:
-                yield code, _chain(first, problems)
+                found = _chain(first, problems)
+                yield code, found if crowds else each_problem(found)
 
 
-def _chain(first: Problem, rest: Iterable[Problem]) -> Iterable[Problem]:
+def _chain(first, rest: Iterable) -> Iterable:
     yield first
     yield from rest
 
@@ -231,27 +284,53 @@ def check_model(model: Model, settings: Settings | None = None, file: str = "-")
     if settings.keep is None or settings.keep.limit is None:
         # Each problem stamped as its rule yields it: the rules' problems are never all held beside the
         # diagnostics made of them.
-        return diagnostics_of(_found(ctx, settings.selected), model, file, settings)
-    return _kept(_found(ctx, settings.selected), model, file, settings, settings.keep)
+        return diagnostics_of(_found(ctx, settings.selected, crowds=True), model, file, settings)
+    return _kept(_found(ctx, settings.selected, crowds=True), model, file, settings, settings.keep)
 
 
 def diagnostics_of(
-    found: dict[str, list[Problem]] | Iterable[tuple[str, Iterable[Problem]]], model: Model | None, file: str,
+    found: dict[str, list[Problem]] | Iterable[tuple[str, Iterable]], model: Model | None, file: str,
     settings: Settings,
 ) -> Findings:
     """The diagnostics of the problems ``found`` by the selected rules (by code, or ``(code, problems)``
-    pairs as they come), sorted by offset."""
+    pairs as they come, where a ``Crowd`` may stand for many), sorted by offset."""
     # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
 
     catalog = rules()
-    diagnostics = Findings()
-    for code, problems in found.items() if isinstance(found, dict) else found:
-        if code in settings.selected:
-            stamp = _Stamp(catalog[code], model, file, settings)
-            diagnostics.extend(stamp.diagnostic(problem) for problem in problems)
-    diagnostics.sort(key=Diagnostic.sort_key)
-    return diagnostics
+    runs = [
+        _run(_Stamp(catalog[code], model, file, settings), items)
+        for code, items in (found.items() if isinstance(found, dict) else found)
+        if code in settings.selected
+    ]
+    # Each run is one rule's, in report order; runs differ in code, so offset and code order them.
+    return Findings(heapq.merge(*runs, key=_order) if len(runs) > 1 else chain.from_iterable(runs))
+
+
+def _order(d: Diagnostic) -> tuple:
+    offset = d.offset
+    return (offset is None, offset or 0, d.code)
+
+
+def _run(stamp: _Stamp, items: Iterable) -> list[Diagnostic]:
+    """One rule's diagnostics in a file, in report order; the rows of crowds in order held as rows."""
+    single: list[Diagnostic] = []
+    crowds: list[Crowd] = []
+    for item in items:
+        if isinstance(item, Crowd):
+            crowds.append(item)
+        else:
+            single.append(stamp.diagnostic(item))
+    if crowds and (single or not _in_order(crowds)):
+        single.extend(stamp.diagnostic(problem) for problem in each_problem(crowds))
+        crowds = []
+    if not crowds:
+        single.sort(key=Diagnostic.sort_key)
+        return single
+    held: list[Diagnostic] = []
+    for crowd in crowds:
+        held.extend(_Rows(stamp, crowd).members(range(crowd.size)))
+    return held
 
 
 def _kept(found, model: Model, file: str, settings: Settings, keep: Keep) -> Findings:
@@ -264,14 +343,13 @@ def _kept(found, model: Model, file: str, settings: Settings, keep: Keep) -> Fin
     limit = keep.limit or 0
     held: list[Diagnostic] = []
     counted: list[Tally] = []
-    for code, problems in found:
+    for code, items in found:
         stamp = _Stamp(catalog[code], model, file, settings)
         kinds: Counter = Counter()
-        counting = _counting(problems, stamp, kinds)
-        first = heapq.nsmallest(limit, counting, key=stamp.sort_key) if limit else _drain(counting)
-        for problem in first:
-            kinds[_kind(stamp.fix(problem))] -= 1
-        held.extend(stamp.diagnostic(problem) for problem in first)
+        first = _first(stamp, items, limit, kinds)
+        for d in first:
+            kinds[_kind(d.fix)] -= 1
+        held.extend(first)
         counted.extend(stamp.tally(kinds))
     held.sort(key=Diagnostic.sort_key)
     if keep.per_file is not None and len(held) > keep.per_file:
@@ -280,6 +358,34 @@ def _kept(found, model: Model, file: str, settings: Settings, keep: Keep) -> Fin
     diagnostics = Findings(held)
     diagnostics.omitted = tuple(merge_tallies(counted))
     return diagnostics
+
+
+def _first(stamp: _Stamp, items: Iterable, limit: int, kinds: Counter) -> list[Diagnostic]:
+    """The ``limit`` first of one rule's findings, built; every one counted in ``kinds`` by its kind of fix.
+    Problems are counted as they come; a crowd's rows are counted from its columns."""
+    crowds: list[Crowd] = []
+
+    def problems() -> Iterator[Problem]:
+        for item in items:
+            if isinstance(item, Crowd):
+                crowds.append(item)
+            else:
+                yield item
+
+    first = _smallest(_counting(problems(), stamp, kinds), stamp, limit)
+    if crowds and (first or not _in_order(crowds)):
+        first = _smallest(chain(first, _counting(each_problem(crowds), stamp, kinds)), stamp, limit)
+        crowds = []
+    built = [stamp.diagnostic(problem) for problem in first]
+    _crowd_kinds(crowds, stamp, kinds)
+    for crowd in crowds:
+        take = min(crowd.size, limit - len(built))
+        built.extend(_Rows(stamp, crowd).members(range(take)))
+    return built
+
+
+def _smallest(problems: Iterable[Problem], stamp: _Stamp, limit: int) -> list[Problem]:
+    return heapq.nsmallest(limit, problems, key=stamp.sort_key) if limit else _drain(problems)
 
 
 def _drain(problems: Iterable[Problem]) -> list[Problem]:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar, overload
 
@@ -85,23 +85,14 @@ class cached(Generic[_T]):
         return value
 
 
-CHUNK = 4096  # elements converted to Python objects at a time by rules that may report millions
-
-
-def chunks(indices: np.ndarray, size: int = CHUNK) -> Iterator[np.ndarray]:
-    """``indices`` in consecutive slices of ``size``: what a rule turns into findings a slice at a time."""
-    for start in range(0, len(indices), size):
-        yield indices[start:start + size]
-
-
-def vertex_offsets(model, indices: np.ndarray) -> list[int | None]:
+def vertex_offsets(model, indices: np.ndarray) -> np.ndarray | None:
     """Where vertices ``indices`` (in range) stand in the file, as ``pointer.locate`` finds
-    ``/vertices/N``, for a whole chunk at once; None each without a layout."""
+    ``/vertices/N``, all at once (int64); None without a layout."""
     layout = model.layout
     base = None if layout is None else layout.vertices_offset
     if base is None:
-        return [None] * len(indices)
-    return (base + L.VERTEX_SIZE * indices.astype(np.int64)).tolist()
+        return None
+    return base + L.VERTEX_SIZE * indices.astype(np.int64)
 
 
 def format_number(value: float) -> str:

@@ -6,8 +6,9 @@ A rule module defines:
     a ``Rule``: code, name, default severity, fix applicability, a one-line
     summary, the keys of the options it reads (each declared once, with its
     default and doc, in ``avalint.analysis.options``), and whether it is on by default.
-``check(ctx: Context) -> Iterable[Problem]``
-    finds the rule's problems in ``ctx.model``. Rules never read configuration,
+``check(ctx: Context) -> Iterable[Problem | Crowd]``
+    finds the rule's problems in ``ctx.model`` (a ``Crowd`` stands for many of
+    them, where there may be millions). Rules never read configuration,
     print, or mutate the model or shared state; the engine stamps file, code,
     name and severity on what they yield.
 ``fix(model: Model, problems: list[Problem], ctx: Context) -> Model``
@@ -25,6 +26,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from avalint.analysis.options import OPTIONS, Options
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.codes import CODES, Code
@@ -34,7 +37,8 @@ if TYPE_CHECKING:
     from avalint.analysis.facts import Facts
 
 __all__ = [
-    "DOC_SECTIONS", "Check", "Context", "FixFunction", "Options", "Problem", "Rule", "problems_from_anomalies",
+    "DOC_SECTIONS", "Check", "Context", "Crowd", "FixFunction", "Options", "Problem", "Rule", "each_problem",
+    "problems_from_anomalies",
 ]
 
 DOC_SECTIONS = ("What it checks", "Why it matters", "Example", "Fix", "Options")
@@ -125,6 +129,81 @@ class Problem:
     key: str = ""
 
 
+class Crowd:
+    """Findings of one rule that may number in the millions (one a vertex), yielded as one item.
+
+    Row ``i`` is the ``Problem`` that ``explain(i)`` makes, with ``offsets[i]``,
+    ``length`` and ``fixable[i]``; nothing of it is built until something reads it. Held
+    as findings, a crowd's rows cost a few bytes each in its columns instead of a
+    message, a pointer and data each (SPEC §3's fields come out the same).
+    ``offsets``: each row's byte offset in the file, strictly increasing (rows in the
+    order reports list them), or None where the model has no layout (the rows are
+    then located by pointer, as single problems are). ``explain`` must be a module
+    function or a ``functools.partial`` of one (a crowd crosses processes), and its
+    problems carry no ``repaired_by``.
+    """
+
+    __slots__ = ("_last", "explain", "fixable", "length", "offsets", "size")
+
+    def __init__(self, size: int, explain: Callable[[int], Problem], offsets: np.ndarray | None,
+                 length: int | None, fixable: np.ndarray | None = None) -> None:
+        if offsets is not None and (len(offsets) != size or (size > 1 and not bool(np.all(np.diff(offsets) > 0)))):
+            raise ValueError("a crowd's offsets are one a row, strictly increasing")
+        if fixable is not None and len(fixable) != size:
+            raise ValueError("a crowd's fixable column has one value a row")
+        self.size, self.explain, self.offsets, self.length = size, explain, offsets, length
+        self.fixable = fixable
+        self._last: tuple[int, Problem] | None = None
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __getstate__(self) -> tuple:
+        return (self.size, self.explain, self.offsets, self.length, self.fixable)
+
+    def __setstate__(self, state: tuple) -> None:
+        self.size, self.explain, self.offsets, self.length, self.fixable = state
+        self._last = None
+
+    def offset(self, row: int) -> int | None:
+        return None if self.offsets is None else int(self.offsets[row])
+
+    def is_fixable(self, row: int) -> bool:
+        return True if self.fixable is None else bool(self.fixable[row])
+
+    def fixable_count(self) -> int:
+        return self.size if self.fixable is None else int(np.count_nonzero(self.fixable))
+
+    def problem(self, row: int) -> Problem:
+        """Row ``row`` as a ``Problem`` (the last one asked for is kept: a report reads several fields)."""
+        last = self._last
+        if last is not None and last[0] == row:
+            return last[1]
+        said = self.explain(row)
+        offset = self.offset(row)
+        problem = Problem(said.pointer, said.message, offset, None if offset is None else self.length,
+                          self.is_fixable(row), said.data, said.key)
+        self._last = (row, problem)
+        return problem
+
+    def problems(self) -> Iterator[Problem]:
+        """Every row as a ``Problem``, in order (each made as it is reached)."""
+        for row in range(self.size):
+            said = self.explain(row)
+            offset = self.offset(row)
+            yield Problem(said.pointer, said.message, offset, None if offset is None else self.length,
+                          self.is_fixable(row), said.data, said.key)
+
+
+def each_problem(found: Iterable[Problem | Crowd]) -> Iterator[Problem]:
+    """What a rule's ``check`` yields, every crowd's rows as problems."""
+    for item in found:
+        if isinstance(item, Crowd):
+            yield from item.problems()
+        else:
+            yield item
+
+
 class Context:
     """What a rule is given: the model, the options, and shared analyses (``facts``)
     computed once per file however many rules use them."""
@@ -173,7 +252,7 @@ class Context:
 
 
 # A rule module's two functions (see the module docstring).
-Check = Callable[[Context], Iterable[Problem]]
+Check = Callable[[Context], Iterable[Problem | Crowd]]
 FixFunction = Callable[[Model, list[Problem], Context], Model]
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import avalint
@@ -26,7 +25,7 @@ def test_edge_findings_carry_their_patches_and_sides():
 
 def test_marks_never_read_the_message():
     diagnostics = avalint.check(CORPUS / "AVA211_edge_crack.ava") + avalint.check(CORPUS / "AVA205_unused_vertex.ava")
-    reworded = [dataclasses.replace(d, message="edge 2 of patch 7, vertex 3") for d in diagnostics]
+    reworded = [d.replace(message="edge 2 of patch 7, vertex 3") for d in diagnostics]
     for marks in (marks_from(diagnostics), marks_from(reworded)):
         assert [(m.patch, m.side) for m in marks.edges] == [(0, 1), (1, 3)]
         assert [m.vertex for m in marks.vertices] == [diagnostics[-1].data["vertex"]]

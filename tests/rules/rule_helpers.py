@@ -45,13 +45,13 @@ def message_through_the_command_line(tmp_path, monkeypatch, data, config: str, c
 def fixed_by(rule, model, *, only_fixable: bool = False):
     """``model`` written and decoded, fixed by ``rule`` for what it finds (its fixable findings alone when
     ``only_fixable``), then written and decoded again: what ``fix`` would keep."""
-    from avalint.analysis.rule import Context
+    from avalint.analysis.rule import Context, each_problem
     from avalint.format.decode import loads
     from avalint.format.encode import dumps
 
     decoded = loads(dumps(model))
     ctx = Context(decoded)
-    problems = [p for p in rule.check(ctx) if p.fixable or not only_fixable]
+    problems = [p for p in each_problem(rule.check(ctx)) if p.fixable or not only_fixable]
     return loads(dumps(rule.fix(decoded, problems, ctx)))
 
 
@@ -78,26 +78,26 @@ def skinned(*, below: int = 2, above: int = 1, list_size: int = 6, bones: int = 
 
 def fix_checked(rule, model, expected: set[str]):
     """``rule`` finds exactly the ``expected`` pointers in ``model`` and its fix leaves none: the repaired model."""
-    from avalint.analysis.rule import Context
+    from avalint.analysis.rule import Context, each_problem
 
     ctx = Context(model)
-    problems = list(rule.check(ctx))
+    problems = list(each_problem(rule.check(ctx)))
     assert {p.pointer for p in problems} == expected
     repaired = rule.fix(model, problems, ctx)
-    assert list(rule.check(Context(repaired))) == []
+    assert list(each_problem(rule.check(Context(repaired)))) == []
     return repaired
 
 
 def fix_bytes_checked(rule, data: bytes, coverage: tuple[str, ...]) -> bytes:
     """``rule``'s fix of every finding in ``data``: the input model untouched, no finding of ``coverage``
     left and no error added. The fixed bytes."""
-    from avalint.analysis.rule import Context
+    from avalint.analysis.rule import Context, each_problem
     from avalint.format.decode import loads
     from avalint.format.encode import dumps
 
     model = loads(data)
     ctx = Context(model)
-    after = dumps(rule.fix(model, list(rule.check(ctx)), ctx))
+    after = dumps(rule.fix(model, list(each_problem(rule.check(ctx))), ctx))
     assert dumps(model) == data
     assert found(after, coverage) == []
     assert errors(after) <= errors(data)

@@ -9,7 +9,7 @@ from hypothesis.extra.numpy import arrays
 
 from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.facts import Facts
-from avalint.analysis.rule import Context, Options
+from avalint.analysis.rule import Context, Options, each_problem
 from avalint.format import samples
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
@@ -59,7 +59,7 @@ def test_each_later_vertex_names_the_lowest_one():
     model = with_vertices(samples.grid(2, 2), (2, 2, 0), (2, 2, 0))
     assert found(model) == [("AVA206", "/vertices/9"), ("AVA206", "/vertices/10")]
     ctx = Context(loads(dumps(model)))
-    assert [p.data["into"] for p in rule.check(ctx)] == [8, 8]
+    assert [p.data["into"] for p in each_problem(rule.check(ctx))] == [8, 8]
 
 
 def test_nan_never_coincides():
@@ -126,7 +126,7 @@ def test_a_tolerance_beyond_the_diagonal_makes_every_finite_vertex_coincide():
     model = with_vertices(samples.grid(2, 2), (np.nan, 0, 0))
     assert found(model, Options(coincident_tolerance=1.0)) == [("AVA206", f"/vertices/{i}") for i in range(1, 9)]
     ctx = Context(model, Options(coincident_tolerance=1.0))
-    assert {p.data["into"] for p in rule.check(ctx)} == {0}
+    assert {p.data["into"] for p in each_problem(rule.check(ctx))} == {0}
 
 
 @settings(max_examples=40)

@@ -1,0 +1,88 @@
+"""A rule's crowd of findings (``Crowd``: one a vertex) is held as rows, and what it reports is exactly
+what the same rows as single problems report: fields, data, order, fixes, caps and counts."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from avalint.analysis.engine import Keep, Settings, capped, check_model, diagnostics_of, run_rules
+from avalint.analysis.rule import Context, Crowd, Problem
+from avalint.format import samples
+from avalint.format.decode import loads
+from avalint.format.encode import dumps
+from avalint.format.model import Model
+
+# Positions the extra vertices are drawn from: grid corners (so they coincide with used vertices and can be
+# welded), a point of their own, and one close to a corner (a distance in the message).
+_POSITIONS = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (5.0, 5.0, 5.0), (1e-9, 0.0, 0.0), (-0.0, 0.0, 0.0)]
+
+
+def _model(extra: list[int], decoded: bool) -> Model:
+    grid = samples.grid(2, 2)
+    points = np.array([_POSITIONS[i] for i in extra], np.float32).reshape(-1, 3)
+    model = Model(vertices=np.concatenate([grid.vertices, points]), patches=grid.patches, bones=list(grid.bones))
+    return loads(dumps(model)) if decoded else model
+
+
+def _seen(found) -> list[tuple]:
+    return [(d.to_dict(), d.data, d.key, str(d)) for d in found]
+
+
+def _single(model: Model, chosen: Settings):
+    """The findings as the engine makes them of single problems (every crowd's rows made problems)."""
+    ctx = Context(model, chosen.options)
+    return diagnostics_of(run_rules(ctx, chosen.selected), model, "m.ava", chosen)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(extra=st.lists(st.integers(0, len(_POSITIONS) - 1), max_size=12), decoded=st.booleans(),
+       per_code=st.none() | st.integers(0, 4), per_file=st.none() | st.integers(0, 6))
+def test_a_crowd_reports_what_its_rows_as_problems_report(extra, decoded, per_code, per_file):
+    model = _model(extra, decoded)
+    chosen = Settings.default()
+    single = _single(model, chosen)
+    assert _seen(check_model(model, chosen, "m.ava")) == _seen(single)
+    keep = Keep(per_code=per_code, per_file=per_file)
+    held = check_model(model, Settings(chosen.selected, keep=keep), "m.ava")
+    expected = capped(single, keep)
+    assert _seen(held) == _seen(expected)
+    assert held.omitted == expected.omitted
+
+
+def test_crowd_rows_survive_a_pickle_with_the_crowd_written_once():
+    """Findings cross processes pickled: equal after, and a crowd's columns are written once, not a
+    message and pointer a finding."""
+    model = _model([0] * 20_000, decoded=True)
+    found = check_model(model, Settings.default(), "m.ava")
+    assert len(found) == 40_000  # each extra vertex unused (AVA205) and coincident (AVA206)
+    pickled = pickle.dumps(list(found))
+    assert pickle.loads(pickled) == list(found)
+    assert len(pickled) / len(found) < 60
+
+
+def test_a_crowd_refuses_columns_that_do_not_fit_its_rows():
+    explain = Problem  # anything callable: it is never reached
+    with pytest.raises(ValueError, match="strictly increasing"):
+        Crowd(3, explain, np.array([5, 4, 6]), 12)
+    with pytest.raises(ValueError, match="one a row"):
+        Crowd(3, explain, np.array([1, 2]), 12)
+    with pytest.raises(ValueError, match="fixable"):
+        Crowd(2, explain, np.array([1, 2]), 12, np.array([True]))
+
+
+def test_a_finding_of_a_crowd_is_changed_only_by_a_copy():
+    model = _model([0], decoded=True)
+    found = check_model(model, Settings.default(), "m.ava")
+    first = found[0]
+    with pytest.raises(AttributeError):
+        first.message = "changed"
+    copy = first.replace(message="changed")
+    assert copy.message == "changed" and first.message != "changed"
+    assert copy.replace(message=first.message) == first
+    with pytest.raises(TypeError, match="no field colour"):
+        first.replace(colour="red")
