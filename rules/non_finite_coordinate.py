@@ -25,11 +25,12 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterator
+from functools import partial
 
 import numpy as np
 
-from avalint.analysis.facts import format_point
-from avalint.analysis.rule import Context, Problem, Rule
+from avalint.analysis.facts import format_point, vertex_offsets
+from avalint.analysis.rule import Context, Crowd, Problem, Rule
 from avalint.core.diagnostics import Severity
 from avalint.format.codec import layout as L
 
@@ -42,23 +43,28 @@ RULE = Rule(
 )
 
 
-def check(ctx: Context) -> Iterator[Problem]:
-    vertices = ctx.model.vertices
-    bad_vertices = [] if ctx.facts.vertices_finite else (~ctx.facts.vertex_finite).nonzero()[0].tolist()
-    for vertex in bad_vertices:
-        yield Problem(
-            f"/vertices/{vertex}",
-            f"vertex {vertex} is {format_point(vertices[vertex])}: every coordinate must be a finite number; "
-            "re-export the model or correct the vertex",
-        )
+def check(ctx: Context) -> Iterator[Problem | Crowd]:
+    if not ctx.facts.vertices_finite:
+        bad = (~ctx.facts.vertex_finite).nonzero()[0]
+        # One crowd: a file can have millions of such vertices, and a held finding is then a row.
+        yield Crowd(len(bad), partial(_explain, bad, ctx.model.vertices), vertex_offsets(ctx.model, bad), L.VERTEX_SIZE)
     if ctx.facts.controls_finite:
         return
     controls = ctx.model.patches.controls
-    bad = ~np.isfinite(controls).all(axis=2)
-    for patch, control in np.argwhere(bad).tolist():
+    broken = ~np.isfinite(controls).all(axis=2)
+    for patch, control in np.argwhere(broken).tolist():
         name = L.CONTROL_NAMES[control]
         yield Problem(
             f"/patches/{patch}/controls/{name}",
             f"control point {name} of patch {patch} is {format_point(controls[patch, control])}: "
             "every coordinate must be a finite number; re-export the model or correct the point",
         )
+
+
+def _explain(bad: np.ndarray, vertices: np.ndarray, row: int) -> Problem:
+    vertex = int(bad[row])
+    return Problem(
+        f"/vertices/{vertex}",
+        f"vertex {vertex} is {format_point(vertices[vertex])}: every coordinate must be a finite number; "
+        "re-export the model or correct the vertex",
+    )

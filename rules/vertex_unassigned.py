@@ -31,12 +31,15 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterator
+from functools import partial
 
 import numpy as np
 
-from avalint.analysis.rule import Context, Problem, Rule
+from avalint.analysis.facts import vertex_offsets
+from avalint.analysis.rule import Context, Crowd, Problem, Rule
 from avalint.core.diagnostics import Severity
 from avalint.core.wording import plural
+from avalint.format.codec.layout import VERTEX_SIZE
 from avalint.format.model import Model
 
 RULE = Rule(
@@ -51,7 +54,7 @@ RULE = Rule(
 )
 
 
-def check(ctx: Context) -> Iterator[Problem]:
+def check(ctx: Context) -> Iterator[Problem | Crowd]:
     model = ctx.model
     if not model.bones:
         return
@@ -72,15 +75,19 @@ def check(ctx: Context) -> Iterator[Problem]:
     corner_rows = valid_corners.nonzero()[0]
     listed, first = np.unique(corners[corner_rows], return_index=True)
     first_patch[listed] = corner_rows[first] // 4
-    bone_count = len(model.bones)
-    for vertex in unassigned.tolist():
-        patch = int(first_patch[vertex])
-        yield Problem(
-            f"/vertices/{vertex}",
-            f"vertex {vertex} is used by patch {patch} but belongs to none of the {plural(bone_count, 'bone')}; "
-            "assign it to the bone that should move it",
-            data={"vertex": vertex, "patch": patch},
-        )
+    # One crowd: a file can have millions of such vertices, and a held finding is then a row.
+    explain = partial(_explain, unassigned, first_patch[unassigned], len(model.bones))
+    yield Crowd(len(unassigned), explain, vertex_offsets(model, unassigned), VERTEX_SIZE)
+
+
+def _explain(unassigned: np.ndarray, patches: np.ndarray, bone_count: int, row: int) -> Problem:
+    vertex, patch = int(unassigned[row]), int(patches[row])
+    return Problem(
+        f"/vertices/{vertex}",
+        f"vertex {vertex} is used by patch {patch} but belongs to none of the {plural(bone_count, 'bone')}; "
+        "assign it to the bone that should move it",
+        data={"vertex": vertex, "patch": patch},
+    )
 
 
 def _no_skinning(model: Model, unassigned: int) -> Problem:

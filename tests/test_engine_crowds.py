@@ -15,17 +15,27 @@ from avalint.analysis.rule import Context, Crowd, Problem
 from avalint.format import samples
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
-from avalint.format.model import Model
+from avalint.format.model import Bone, Model
 
 # Positions the extra vertices are drawn from: grid corners (so they coincide with used vertices and can be
-# welded), a point of their own, and one close to a corner (a distance in the message).
-_POSITIONS = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (5.0, 5.0, 5.0), (1e-9, 0.0, 0.0), (-0.0, 0.0, 0.0)]
+# welded), a point of their own, one close to a corner (a distance in the message), and not finite (AVA202).
+_POSITIONS = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (5.0, 5.0, 5.0), (1e-9, 0.0, 0.0), (-0.0, 0.0, 0.0),
+              (np.nan, 0.0, 0.0), (np.inf, 1.0, 0.0)]
 
 
-def _model(extra: list[int], decoded: bool) -> Model:
+def _model(extra: list[int], decoded: bool, rigged: bool = False, broken_control: bool = False) -> Model:
+    """A 2 × 2 grid with ``extra`` vertices after its own; ``rigged``: a bone owning two of the grid's
+    (the others used but unassigned: AVA505); ``broken_control``: a NaN control point (AVA202 beside
+    its vertices' crowd)."""
     grid = samples.grid(2, 2)
     points = np.array([_POSITIONS[i] for i in extra], np.float32).reshape(-1, 3)
-    model = Model(vertices=np.concatenate([grid.vertices, points]), patches=grid.patches, bones=list(grid.bones))
+    vertices = np.concatenate([grid.vertices, points])
+    if extra and _POSITIONS[extra[0]][0] != _POSITIONS[extra[0]][0]:
+        vertices[1] = np.nan  # a used vertex not finite as well
+    bones = [Bone("root", vertices=[0, 4])] if rigged else []
+    model = Model(vertices=vertices, patches=grid.patches, bones=bones)
+    if broken_control:
+        model.patches.controls[0, 0] = (np.nan, 0.0, 0.0)
     return loads(dumps(model)) if decoded else model
 
 
@@ -39,11 +49,13 @@ def _single(model: Model, chosen: Settings):
     return diagnostics_of(run_rules(ctx, chosen.selected), model, "m.ava", chosen)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=120, deadline=None, derandomize=True)
 @given(extra=st.lists(st.integers(0, len(_POSITIONS) - 1), max_size=12), decoded=st.booleans(),
+       rigged=st.booleans(), broken_control=st.booleans(),
        per_code=st.none() | st.integers(0, 4), per_file=st.none() | st.integers(0, 6))
-def test_a_crowd_reports_what_its_rows_as_problems_report(extra, decoded, per_code, per_file):
-    model = _model(extra, decoded)
+def test_a_crowd_reports_what_its_rows_as_problems_report(extra, decoded, rigged, broken_control, per_code,
+                                                         per_file):
+    model = _model(extra, decoded, rigged, broken_control)
     chosen = Settings.default()
     single = _single(model, chosen)
     assert _seen(check_model(model, chosen, "m.ava")) == _seen(single)

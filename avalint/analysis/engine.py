@@ -321,16 +321,17 @@ def _run(stamp: _Stamp, items: Iterable) -> list[Diagnostic]:
             crowds.append(item)
         else:
             single.append(stamp.diagnostic(item))
-    if crowds and (single or not _in_order(crowds)):
+    if crowds and not _in_order(crowds):
         single.extend(stamp.diagnostic(problem) for problem in each_problem(crowds))
         crowds = []
+    single.sort(key=Diagnostic.sort_key)
     if not crowds:
-        single.sort(key=Diagnostic.sort_key)
         return single
     held: list[Diagnostic] = []
     for crowd in crowds:
         held.extend(_Rows(stamp, crowd).members(range(crowd.size)))
-    return held
+    # Single problems beside a crowd (AVA202's control points after its vertices): each key made once.
+    return list(heapq.merge(single, held, key=Diagnostic.sort_key)) if single else held
 
 
 def _kept(found, model: Model, file: str, settings: Settings, keep: Keep) -> Findings:
@@ -372,16 +373,18 @@ def _first(stamp: _Stamp, items: Iterable, limit: int, kinds: Counter) -> list[D
             else:
                 yield item
 
-    first = _smallest(_counting(problems(), stamp, kinds), stamp, limit)
-    if crowds and (first or not _in_order(crowds)):
-        first = _smallest(chain(first, _counting(each_problem(crowds), stamp, kinds)), stamp, limit)
-        crowds = []
-    built = [stamp.diagnostic(problem) for problem in first]
-    _crowd_kinds(crowds, stamp, kinds)
-    for crowd in crowds:
-        take = min(crowd.size, limit - len(built))
-        built.extend(_Rows(stamp, crowd).members(range(take)))
-    return built
+    built = [stamp.diagnostic(problem) for problem in _smallest(_counting(problems(), stamp, kinds), stamp, limit)]
+    if not crowds:
+        return built
+    if _in_order(crowds):
+        _crowd_kinds(crowds, stamp, kinds)
+        rows: list[Diagnostic] = []
+        for crowd in crowds:
+            rows.extend(_Rows(stamp, crowd).members(range(min(crowd.size, limit - len(rows)))))
+    else:
+        more = _smallest(_counting(each_problem(crowds), stamp, kinds), stamp, limit)
+        rows = [stamp.diagnostic(problem) for problem in more]
+    return heapq.nsmallest(limit, built + rows, key=Diagnostic.sort_key) if built else rows
 
 
 def _smallest(problems: Iterable[Problem], stamp: _Stamp, limit: int) -> list[Problem]:

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 
 from avalint.analysis.engine import Settings, check_bytes
-from avalint.analysis.rule import Context
+from avalint.analysis.rule import Context, each_problem
 from avalint.format import samples
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
@@ -50,7 +50,7 @@ def test_a_used_vertex_no_bone_lists():
 
 
 def test_the_message_data_names_the_first_patch_using_it():
-    (problem,) = rule.check(Context(grid_with(range(8))))
+    (problem,) = each_problem(rule.check(Context(grid_with(range(8)))))
     assert problem.data == {"vertex": 8, "patch": 3}
 
 
@@ -100,7 +100,7 @@ def test_matches_a_direct_reading(model):
     expected = {f"/vertices/{v}" for v in used - owned} if model.bones else set()
     if expected and not any(len(bone.vertices) for bone in model.bones):
         expected = {"/bones"}  # a rig without skinning: one finding
-    assert {p.pointer for p in rule.check(Context(model))} == expected
+    assert {p.pointer for p in each_problem(rule.check(Context(model)))} == expected
 
 
 def test_a_rig_without_skinning_is_one_finding_at_the_bones():
