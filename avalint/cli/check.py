@@ -2,7 +2,7 @@
 
 The command reads its options into one frozen ``Request`` and runs it
 (``run_once``, again on each change with ``--watch``): the settings resolved,
-then with ``--fix`` the files fixed (``avalint.cli.fix``), then the pipeline of
+then with ``--fix`` the files fixed (``avalint.cli.fix``, ``avalint.workspace.fixing``), then the pipeline of
 ``avalint.workspace.pipeline`` (paths -> sources -> one ``FileReport`` each,
 here, in worker processes with ``-j`` or on a Dask cluster) -> the baseline ->
 one reporter -> the output: the same report whether files were fixed first or not.
@@ -185,7 +185,8 @@ def run_once(request: Request) -> int:
     fixed = None
     if request.fixing.wanted:
         # Imported here for start-up time: only this path needs it.
-        from avalint.cli.fix import FixFlags, fix_before_check, fix_files
+        from avalint.cli.fix import fix_before_check, fix_files
+        from avalint.workspace.fixing import FixFlags
 
         if "-" in chosen:  # a filter: the fixed bytes go to standard output, what remains to standard error
             flags = FixFlags(exit_non_zero_on_fix=request.fixing.exit_non_zero_on_fix)
