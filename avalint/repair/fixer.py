@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import Counter
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -184,6 +184,26 @@ class Store(Protocol):
         """The bytes held."""
 
 
+@dataclass(frozen=True)
+class FixRound:
+    """One round of ``fix_bytes`` as its verification sees it: the fix of ``code`` ran, and the bytes it
+    wrote were read back and decoded into ``model``."""
+
+    code: str
+    name: str  # "FILE: the fix of CODE (rule)", as the verification's messages name the fix
+    before: dict[str, list[Problem]]  # what the rules found before the fix, by code
+    model: Model  # decoded from the bytes the fix wrote
+    after: dict[str, list[Problem]]  # what the rules found in ``model``, by code
+    # ``content_difference`` of the models before and after the fix: None when the content is the
+    # same, or the fix is not a safe one.
+    difference: str | None
+    settings: Settings
+    catalog: dict[str, RuleEntry]
+
+
+Verifier = Callable[[FixRound], None]
+
+
 class _Fixing:
     """One file being fixed: what stays the same over the rounds, and the current version of the file.
 
@@ -193,10 +213,11 @@ class _Fixing:
     """
 
     def __init__(
-        self, settings: Settings, catalog: dict[str, RuleEntry], unsafe: bool, file: str, store: Store | None
+        self, settings: Settings, catalog: dict[str, RuleEntry], unsafe: bool, file: str, store: Store | None,
+        verify: Verifier,
     ) -> None:
         self.settings, self.catalog, self.unsafe, self.file = settings, catalog, unsafe, file
-        self.store = store
+        self.store, self.verify = store, verify
         self.state: _State | None = None
         self.diagnostics_before: tuple[Diagnostic, ...] | None = None  # with a store: of the original
 
@@ -303,6 +324,7 @@ def fix_bytes(
     max_rounds: int = MAX_ROUNDS,
     store: Store | None = None,
     digest: bytes | None = None,
+    verify: Verifier | None = None,
 ) -> FixResult:
     """Fix one file's bytes; never writes anything.
 
@@ -316,8 +338,13 @@ def fix_bytes(
     once decoded (``engine.Contents`` hands the original over): a large file is
     fixed holding one model, and its bytes only while they are decoded.
     ``digest`` is the SHA-256 of ``data``, when the caller has it already.
+
+    ``verify`` judges each round whose fix changed the bytes, raising
+    ``VerificationError`` to stop there (nothing is then written); None is
+    ``verify_round``, SPEC §7. A caller that must see what a failed
+    verification leaves behind passes one that fails.
     """
-    job = _Fixing(settings or Settings.default(), registry.rules(), unsafe, file, store)
+    job = _Fixing(settings or Settings.default(), registry.rules(), unsafe, file, store, verify or verify_round)
     job.state = job.start(data, digest)
     del data
     original = job.current().version
@@ -388,7 +415,7 @@ def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> A
     before = job.current()
     version = job.encode(code, _fixed_model(job, code, before.model, problems))
     if version.same(before.version):
-        _verify_repaired(job, code, before.found)
+        _verify_repaired(job.fix_name(code), code, before.found, job.catalog)
         return None
     # What the verification needs of the model from before the fix: its content, the large arrays
     # as digests when a store holds the bytes (all of it, to describe the changes, with ``explain``).
@@ -408,7 +435,8 @@ def _round(job: _Fixing, code: str, problems: list[Problem], explain: bool) -> A
     changes, omitted = describe(old, new_model) if old is not None else ([], 0)
     del old, content
     after = _State(version, new_model, job.check(new_model))
-    _verify(job, code, found, after, difference)
+    job.verify(FixRound(code, job.fix_name(code), found, new_model, after.found, difference, job.settings,
+                        job.catalog))
     job.state = after
     return _applied(job, code, [*problems, *_carried(code, found, after.found, job.settings)], size_before,
                     version.size, (tuple(changes), omitted))
@@ -566,40 +594,38 @@ def _errors(found, settings: Settings, catalog) -> list[tuple[str, str, str]]:
     ]
 
 
-def _verify_repaired(job: _Fixing, code: str, found: dict[str, list[Problem]]) -> None:
-    """After the fix of ``code``, each of its fixable findings is gone or handed over to another rule."""
+def _verify_repaired(name: str, code: str, found: dict[str, list[Problem]], catalog) -> None:
+    """After the fix of ``code`` (``name``), each of its fixable findings is gone or handed over to another rule."""
     left = [problem for problem in found.get(code, []) if problem.fixable]
-    handed = _handed_over(code, found, job.catalog)
+    handed = _handed_over(code, found, catalog)
     still = [problem for problem in left if problem.pointer not in handed]
     if still:
-        raise VerificationError(code, f"{job.fix_name(code)} did not repair {still[0].pointer}: {still[0].message}")
+        raise VerificationError(code, f"{name} did not repair {still[0].pointer}: {still[0].message}")
 
 
-def _verify(
-    job: _Fixing, code: str, found: dict[str, list[Problem]], after: _State, difference: str | None
-) -> None:
-    """SPEC §7: the output is what the fix meant to write, or nothing is written.
+def verify_round(done: FixRound) -> None:
+    """SPEC §7: the output is what the fix meant to write, or ``VerificationError`` (nothing is written).
 
-    ``found`` is what the rules found before the fix; ``difference`` is ``content_difference`` of
-    the model before the fix and after it (None when the content is the same, or the fix is not
-    a safe one)."""
-    name = job.fix_name(code)
-    if not after.model.complete:
-        failure = after.model.decode_failures[0]
+    The fix's findings are gone or handed over, the bytes decode, no error
+    appeared that was not there before (counted per code), and a safe fix left
+    the content as it was."""
+    code, name, found = done.code, done.name, done.before
+    if not done.model.complete:
+        failure = done.model.decode_failures[0]
         raise VerificationError(code, f"{name} wrote bytes that do not decode: {failure.code} {failure.message}")
-    _verify_repaired(job, code, after.found)
+    _verify_repaired(name, code, done.after, done.catalog)
     # Errors are compared by count per code: a fix that drops a record or a
     # repeated index moves the pointers of the findings after it.
-    settings, catalog = job.settings, job.catalog
+    settings, catalog = done.settings, done.catalog
     errors_before = Counter(error[0] for error in _errors(found, settings, catalog))
-    errors_after = _errors(after.found, settings, catalog)
+    errors_after = _errors(done.after, settings, catalog)
     grown = Counter(error[0] for error in errors_after) - errors_before
     if grown:
         new_code = next(iter(grown))
         example = next(error for error in errors_after if error[0] == new_code)
         raise VerificationError(code, f"{name} introduced {new_code} at {example[1]}: {example[2]}")
     if catalog[code].rule.fix_applicability is Applicability.SAFE:
-        difference = difference or _unsafe_vanished(code, found, after.found, catalog)
+        difference = done.difference or _unsafe_vanished(code, found, done.after, catalog)
         if difference is not None:
             raise VerificationError(code, f"{name} is safe but changed the content: {difference}")
 

@@ -26,7 +26,7 @@ from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from enum import Enum
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from avalint.core.diagnostics import json_ready
 from avalint.core.errors import Error
@@ -37,7 +37,7 @@ from avalint.workspace.pipeline import each_in_workers
 if TYPE_CHECKING:
     from avalint.analysis.engine import Contents
     from avalint.core.writing import Staged
-    from avalint.repair.fixer import FixResult, Stored
+    from avalint.repair.fixer import FixResult, Stored, Verifier
 
 
 @dataclass(frozen=True)
@@ -83,16 +83,17 @@ class Said:
 Tell = Callable[[Said], None]
 
 
-def fix_all(run, paths, flags: FixFlags, tell: Tell, *, jobs: int = 1) -> FixRun:
+def fix_all(run, paths, flags: FixFlags, tell: Tell, *, jobs: int = 1, verify: Verifier | None = None) -> FixRun:
     """Every file of ``paths`` fixed (``run``: the resolved run, its sources and each one's settings), its
     outcome in the returned ``FixRun``; what each file's work says goes to ``tell`` as it happens.
 
     With ``jobs`` > 1, that many at a time in worker processes (what each says comes in the files'
-    order), unless a file's bytes go to standard output (standard input, ``-o``). ``FixRefused`` for
-    inputs that cannot be fixed as asked."""
+    order), unless a file's bytes go to standard output (standard input, ``-o``). ``verify`` judges
+    each round of a fix (``avalint.repair.fixer.fix_bytes``; None: SPEC §7's verification).
+    ``FixRefused`` for inputs that cannot be fixed as asked."""
     sources = run.sources(paths)
     _refuse_sources(sources, flags.output, flags.backup)
-    fixing = FixRun(run, paths, sources, flags, tell)
+    fixing = FixRun(run, paths, sources, flags, tell, verify)
     if jobs > 1 and len(sources) > 1 and flags.output is None and not any(s.is_stdin for s in sources):
         fixing.fix_in_workers(sources, jobs)
     else:
@@ -148,8 +149,8 @@ class FixRun:
     (``document``); the counters add up the files.
     """
 
-    def __init__(self, run, paths, sources, flags: FixFlags, tell: Tell) -> None:
-        self.run, self.paths, self.tell = run, paths, tell
+    def __init__(self, run, paths, sources, flags: FixFlags, tell: Tell, verify: Verifier | None = None) -> None:
+        self.run, self.paths, self.tell, self.verify = run, paths, tell, verify
         diff, check_only, output, as_json = flags.diff, flags.check_only, flags.output, flags.as_json
         self.diff, self.check_only, self.output, self.backup = diff, check_only, output, flags.backup
         self.salvage, self.in_place, self.as_json = flags.salvage, flags.in_place, as_json
@@ -326,9 +327,13 @@ class FixRun:
         try:
             fixer: Callable[..., FixResult] = salvage_fix if self.salvage else fix_bytes
             # A store holds the fixed bytes; the snapshot's SHA-256 is that of the bytes handed over.
-            store = {} if staging is None else {"store": staging, "digest": None if before is None else before.digest}
+            extra: dict[str, Any] = (
+                {} if staging is None else {"store": staging, "digest": None if before is None else before.digest}
+            )
+            if self.verify is not None:
+                extra["verify"] = self.verify
             return fixer(given, settings, unsafe=self.run.unsafe_fixes_for(source), file=source.display,
-                         explain=self.diff, **store)
+                         explain=self.diff, **extra)
         except (InternalError, WriteError) as error:  # WriteError: the store's temporary file could not be read
             self.tell(Said(Kind.TRACEBACK, "".join(traceback.format_exception(error))))
             self._error(f"avalint: error: {printable(str(error))}; {printable(source.display)} was not written")

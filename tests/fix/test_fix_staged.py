@@ -26,12 +26,14 @@ from avalint.analysis.engine import Contents, Settings
 from avalint.analysis.registry import RuleEntry, rules
 from avalint.analysis.rule import Problem, Rule
 from avalint.cli import cli
+from avalint.cli.common import CommonOptions, resolve
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.core.errors import VerificationError
 from avalint.format import samples
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
-from avalint.repair.fixer import fix_bytes
+from avalint.repair.fixer import FixRound, fix_bytes
+from avalint.workspace.fixing import FixFlags, Kind, Said, fix_all
 from tests.fix.fix_defects import boned_cube
 
 WHERE = [(), ("-o", "fixed.ava")]
@@ -136,16 +138,21 @@ def test_the_file_that_replaces_the_target_is_the_one_read_back_and_verified(pro
 
 
 @pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
-def test_a_fix_that_fails_its_verification_leaves_no_temporary_file(project, monkeypatch, where):
+def test_a_fix_that_fails_its_verification_leaves_no_temporary_file(project, where):
     data = large_end_id()
     (project / "model.ava").write_bytes(data)
+    rounds: list[FixRound] = []
 
-    def failing(job, code, *args):
-        raise VerificationError(code, f"{job.fix_name(code)} is safe but changed the content: the vertices changed")
+    def failing(done: FixRound) -> None:
+        rounds.append(done)
+        raise VerificationError(done.code, f"{done.name} is safe but changed the content: the vertices changed")
 
-    monkeypatch.setattr(avalint.repair.fixer, "_verify", failing)
-    result = run_fix(*where, "model.ava")
-    assert result.exit_code == 2 and "changed the content" in result.stderr
+    said: list[Said] = []
+    flags = FixFlags(output=where[1] if where else None)
+    fixing = fix_all(resolve(CommonOptions(isolated=True)), ("model.ava",), flags, said.append, verify=failing)
+    assert [done.code for done in rounds] == ["AVA105"], "the round was verified by the verifier given"
+    assert fixing.failed == 1 and fixing.changed_files == 0
+    assert any(s.kind is Kind.ERROR and "changed the content" in s.text for s in said), said
     assert sorted(os.listdir(project)) == ["model.ava"]
     assert (project / "model.ava").read_bytes() == data
 
