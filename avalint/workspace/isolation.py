@@ -276,6 +276,7 @@ class Supervisor:
         self.limits = limits
         self.context = multiprocessing.get_context(start_method)
         self.workers: list[_Worker] = []
+        self.started = 0  # worker processes started so far: every replaced or recycled one counts anew
 
     def run(self, batches: Iterable[list], on_report: Callable[[int, object], None], keep: bool = False) -> None:
         """Every task of ``batches`` reported once through ``on_report(number, report)``; with ``keep``
@@ -305,7 +306,9 @@ class Supervisor:
         return self.limits.timeout is None
 
     def _new(self) -> _Worker:
-        return _Worker(self.context, self.limits.max_memory, self.check, self.bulk, self.pickled)
+        worker = _Worker(self.context, self.limits.max_memory, self.check, self.bulk, self.pickled)
+        self.started += 1
+        return worker
 
     def _replace(self, worker: _Worker, kill: bool) -> _Worker:
         worker.stop(kill=kill)

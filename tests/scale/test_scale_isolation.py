@@ -120,23 +120,22 @@ def test_sarif_carries_the_status_as_a_tool_execution_notification(project):
     assert notification["locations"][0]["physicalLocation"]["artifactLocation"]["uri"] == "m01.ava"
 
 
-def test_workers_are_recycled_after_a_number_of_files(project, invoke, monkeypatch):
-    names = models(project, 20)
+def _worker_pid(task: int) -> int:
+    return os.getpid()
+
+
+@pytest.mark.parametrize("limits", [isolation.Limits(timeout=60), isolation.Limits()], ids=["timeout", "bulk"])
+def test_workers_are_recycled_after_a_number_of_files(monkeypatch, limits):
     monkeypatch.setattr(isolation, "RECYCLE_FILES", 3)
-    started = []
-    original = isolation.Supervisor._new
-
-    def counting(self):
-        worker = original(self)
-        started.append(worker.process.pid)
-        return worker
-
-    monkeypatch.setattr(isolation.Supervisor, "_new", counting)
-    result = invoke("check", *JSONL, "--timeout", "60", ".")
-    assert result.exit_code == 1
-    assert files_of(result.stdout) == names
-    # 20 files in batches of 5 for one worker: a fresh worker for each batch after the first.
-    assert len(set(started)) == 4
+    supervisor = isolation.Supervisor(_worker_pid, 1, limits)
+    pids: dict[int, int] = {}  # task -> the process that ran it
+    supervisor.run([[(number, (number,)) for number in range(first, first + 5)] for first in range(0, 20, 5)],
+                   pids.__setitem__)
+    assert sorted(pids) == list(range(20))
+    # 20 tasks in batches of 5 for one worker: a fresh worker for each batch after the first.
+    assert supervisor.started == 4
+    assert [len({pids[number] for number in range(first, first + 5)}) for first in range(0, 20, 5)] == [1] * 4
+    assert len(set(pids.values())) == 4
 
 
 def _children(pid: int) -> set[int]:
