@@ -3,6 +3,8 @@ its workers are stood in for, the files checked in this process)."""
 
 from __future__ import annotations
 
+import importlib.abc
+import importlib.machinery
 import sys
 import threading
 from contextlib import contextmanager
@@ -117,6 +119,24 @@ def test_a_clusters_batches_start_small_shrink_to_the_end_and_leave_no_few_files
     assert middle == sorted(middle, reverse=True) and sizes[-1] * 4 < max(sizes)  # and end on small ones
 
 
+class _DaskImport(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """The import system's word on when this process imports Dask: ``distributed`` is found (installed
+    or not), and importing it is an event, then an ``ImportError`` (no cluster starts)."""
+
+    def __init__(self, events: list) -> None:
+        self.events = events
+
+    def find_spec(self, name, path=None, target=None):
+        return importlib.machinery.ModuleSpec(name, self) if name == "distributed" else None
+
+    def create_module(self, spec):
+        return None
+
+    def exec_module(self, module):
+        self.events.append("dask imported")
+        raise ImportError("the test stops here, before a cluster starts")
+
+
 def test_the_workers_fork_server_starts_ignoring_ctrl_c_before_dask_is_imported(monkeypatch):
     """It imports Dask while this process does; started with Ctrl-C ignored, its workers ignore it."""
     import multiprocessing
@@ -127,13 +147,10 @@ def test_the_workers_fork_server_starts_ignoring_ctrl_c_before_dask_is_imported(
     monkeypatch.setattr(multiprocessing, "set_forkserver_preload", lambda names: events.append(("preload", names)))
     monkeypatch.setattr(forkserver, "ensure_running",
                         lambda: events.append(("fork server", signal.getsignal(signal.SIGINT) is signal.SIG_IGN)))
-
-    def no_dask():
-        events.append("dask imported")
-        raise distributed.SchedulerError("stop here")
-
-    monkeypatch.setattr(distributed, "_dask", no_dask)
-    with pytest.raises(distributed.SchedulerError), distributed.connect(distributed.LOCAL, 2):
+    # Dask imported again, as in a fresh process: through the finder, which sees the moment it is.
+    monkeypatch.delitem(sys.modules, "distributed", raising=False)
+    monkeypatch.setattr(sys, "meta_path", [_DaskImport(events), *sys.meta_path])
+    with pytest.raises(distributed.SchedulerError, match="needs Dask"), distributed.connect(distributed.LOCAL, 2):
         pass
     preload, started, imported = events
     assert "distributed" in preload[1] and "avalint.workspace.distributed" in preload[1]
