@@ -112,7 +112,7 @@ def _fix_in_worker(source) -> _Fixed:
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         fixing.fix(source)
-    records = {name: getattr(fixing, name) for name in fixing._records()}
+    records = {name: getattr(fixing, name) for name in fixing.RECORDS}
     return _Fixed(fixing.left, records, fixing.counters(), out.getvalue(), err.getvalue())
 
 
@@ -175,20 +175,18 @@ class FixRun:
             _pass_through(sys.stdin.buffer.read(), self.stdout)  # a filter passes on what it was told to leave alone
 
     COUNTERS = ("failed", "changed_files", "fixed_total", "unsafe_total", "salvaged")
+    # What records something per file, by its name as reports show it: a worker's are taken in.
+    RECORDS = ("applied", "salvages", "counted")
 
     def fresh(self) -> FixRun:
         """The same run with nothing done yet (for one file fixed in a worker)."""
         fresh = copy.copy(self)
         fresh.left = []
-        for name in self._records():
+        for name in self.RECORDS:
             setattr(fresh, name, {})
         for name in (*self.COUNTERS, "salvage_status"):
             setattr(fresh, name, 0)
         return fresh
-
-    def _records(self) -> list[str]:
-        """The attributes that record something per file, by its name (dicts): a worker's are taken in."""
-        return [name for name, value in vars(self).items() if isinstance(value, dict)]
 
     def counters(self) -> tuple[int, ...]:
         return (*(getattr(self, name) for name in self.COUNTERS), self.salvage_status)
