@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from avalint.analysis.engine import Keep, Settings, capped, check_model, diagnostics_of, run_rules
-from avalint.analysis.rule import Context, Crowd, Problem
+from avalint.analysis.rule import Context, Crowd, CrowdRow, Problem
 from avalint.format import samples
 from avalint.format.decode import loads
 from avalint.format.encode import dumps
@@ -43,10 +43,17 @@ def _seen(found) -> list[tuple]:
     return [(d.to_dict(), d.data, d.key, str(d)) for d in found]
 
 
+def _plain(problem: Problem) -> Problem:
+    return Problem(problem.pointer, problem.message, problem.offset, problem.length, problem.fixable,
+                   dict(problem.data), problem.key)
+
+
 def _single(model: Model, chosen: Settings):
-    """The findings as the engine makes them of single problems (every crowd's rows made problems)."""
+    """The findings as the engine makes them of single problems (every crowd's rows made problems of
+    their own)."""
     ctx = Context(model, chosen.options)
-    return diagnostics_of(run_rules(ctx, chosen.selected), model, "m.ava", chosen)
+    found = {code: [_plain(p) for p in problems] for code, problems in run_rules(ctx, chosen.selected).items()}
+    return diagnostics_of(found, model, "m.ava", chosen)
 
 
 @settings(max_examples=120, deadline=None, derandomize=True)
@@ -64,6 +71,24 @@ def test_a_crowd_reports_what_its_rows_as_problems_report(extra, decoded, rigged
     expected = capped(single, keep)
     assert _seen(held) == _seen(expected)
     assert held.omitted == expected.omitted
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(extra=st.lists(st.integers(0, len(_POSITIONS) - 1), max_size=12), rigged=st.booleans(),
+       broken_control=st.booleans(), data=st.data())
+def test_a_fixers_rows_are_reported_as_the_same_problems_of_their_own(extra, rigged, broken_control, data):
+    """``run_rules`` gives a crowd's rows as ``CrowdRow`` problems (what a fix is given and reports as
+    remaining): any of them, in any order, become the findings the same problems of their own give."""
+    model = _model(extra, True, rigged, broken_control)
+    chosen = Settings.default()
+    found = run_rules(Context(model, chosen.options), chosen.selected)
+    picked = {code: data.draw(st.permutations(problems).flatmap(lambda p: st.just(p[:len(p) // 2 + 1])))
+              for code, problems in found.items()}
+    rows = diagnostics_of(picked, model, "m.ava", chosen)
+    single = diagnostics_of({code: [_plain(p) for p in problems] for code, problems in picked.items()}, model,
+                            "m.ava", chosen)
+    assert _seen(rows) == _seen(single)
+    assert any(isinstance(p, CrowdRow) for problems in found.values() for p in problems) or not extra
 
 
 def test_crowd_rows_survive_a_pickle_with_the_crowd_written_once():

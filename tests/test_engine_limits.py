@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 import avalint
-from avalint.analysis.engine import check_bytes
+from avalint.analysis.engine import Settings, check_bytes
 from avalint.analysis.registry import rules
 from avalint.format.model import Model
+from avalint.repair.fixer import fix_bytes
 
 
 def _unused(count: int) -> bytes:
@@ -59,3 +60,22 @@ def test_held_findings_are_compact():
     assert held / len(found) < 200
     assert not hasattr(found[0], "__dict__")
     assert len({id(d.fix) for d in found if d.fix is not None}) == 1  # one Fix for every finding of a rule and kind
+
+
+def test_fixing_a_crowd_holds_rows_not_messages():
+    """``fix`` of a file whose 40 000 findings are crowds' rows (nothing it may fix without
+    --unsafe-fixes) peaks under 400 bytes a finding, and its remaining findings hold under 200 (about
+    840 and 600 when each was a problem of its own)."""
+    data = _unused(20_000)
+    fix_bytes(data, Settings.default())  # imports and caches first
+    gc.collect()
+    tracemalloc.start()
+    try:
+        result = fix_bytes(data, Settings.default())
+        gc.collect()
+        held, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(result.remaining) == 39_999 and not result.applied
+    assert peak / len(result.remaining) < 400
+    assert held / len(result.remaining) < 200

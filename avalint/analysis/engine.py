@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from itertools import chain, islice
 from typing import TYPE_CHECKING
 
-from avalint.analysis.rule import Context, Crowd, Options, Problem, each_problem
+from avalint.analysis.rule import Context, Crowd, CrowdRow, Options, Problem, each_problem
 from avalint.core.diagnostics import NO_DATA, Applicability, Diagnostic, Fix, Keep, Severity, Tally, merge_tallies
 from avalint.core.errors import InternalError
 from avalint.format.model import Model
@@ -313,25 +313,63 @@ def _order(d: Diagnostic) -> tuple:
 
 
 def _run(stamp: _Stamp, items: Iterable) -> list[Diagnostic]:
-    """One rule's diagnostics in a file, in report order; the rows of crowds in order held as rows."""
+    """One rule's diagnostics in a file, in report order. The rows of crowds in order are held as rows,
+    and so are ``CrowdRow`` problems (a fixer's lists of them); other problems are single findings."""
     single: list[Diagnostic] = []
     crowds: list[Crowd] = []
+    rows = _HeldRows(stamp)
     for item in items:
         if isinstance(item, Crowd):
             crowds.append(item)
-        else:
+        elif not rows.take(item):
             single.append(stamp.diagnostic(item))
     if crowds and not _in_order(crowds):
-        single.extend(stamp.diagnostic(problem) for problem in each_problem(crowds))
+        for problem in each_problem(crowds):
+            if not rows.take(problem):
+                single.append(stamp.diagnostic(problem))
         crowds = []
     single.sort(key=Diagnostic.sort_key)
-    if not crowds:
-        return single
     held: list[Diagnostic] = []
     for crowd in crowds:
         held.extend(_Rows(stamp, crowd).members(range(crowd.size)))
+    runs = [run for run in (single, held, rows.in_order()) if run]
+    if len(runs) < 2:
+        return runs[0] if runs else []
     # Single problems beside a crowd (AVA202's control points after its vertices): each key made once.
-    return list(heapq.merge(single, held, key=Diagnostic.sort_key)) if single else held
+    return list(heapq.merge(*runs, key=Diagnostic.sort_key))
+
+
+class _HeldRows:
+    """``CrowdRow`` problems of crowds with offsets, held as rows of their crowd (``Diagnostic.of_row``)."""
+
+    def __init__(self, stamp: _Stamp) -> None:
+        self.stamp = stamp
+        self.sources: dict[int, _Rows] = {}
+        self.held: list[Diagnostic] = []
+        self.ordered = True
+        self.last = -1
+
+    def take(self, problem: Problem) -> bool:
+        """Holds ``problem`` if it is such a row (True), else leaves it (False)."""
+        if not isinstance(problem, CrowdRow):
+            return False
+        crowd, row = problem.crowd, problem.row
+        offsets = crowd.offsets
+        if offsets is None:
+            return False
+        source = self.sources.get(id(crowd))
+        if source is None:
+            source = self.sources[id(crowd)] = _Rows(self.stamp, crowd)
+        offset = int(offsets[row])
+        self.ordered = self.ordered and offset > self.last
+        self.last = offset
+        self.held.append(Diagnostic.of_row(source, row))
+        return True
+
+    def in_order(self) -> list[Diagnostic]:
+        if not self.ordered:
+            self.held.sort(key=Diagnostic.sort_key)
+        return self.held
 
 
 def _kept(found, model: Model, file: str, settings: Settings, keep: Keep) -> Findings:

@@ -37,8 +37,8 @@ if TYPE_CHECKING:
     from avalint.analysis.facts import Facts
 
 __all__ = [
-    "DOC_SECTIONS", "Check", "Context", "Crowd", "FixFunction", "Options", "Problem", "Rule", "each_problem",
-    "problems_from_anomalies",
+    "DOC_SECTIONS", "Check", "Context", "Crowd", "CrowdRow", "FixFunction", "Options", "Problem", "Rule",
+    "each_problem", "problems_from_anomalies",
 ]
 
 DOC_SECTIONS = ("What it checks", "Why it matters", "Example", "Fix", "Options")
@@ -187,12 +187,63 @@ class Crowd:
         return problem
 
     def problems(self) -> Iterator[Problem]:
-        """Every row as a ``Problem``, in order (each made as it is reached)."""
+        """Every row as a ``Problem``, in order: each a row of the crowd, its fields worked out when read
+        (a fix given a million of them holds a million rows, not a million messages)."""
         for row in range(self.size):
-            said = self.explain(row)
-            offset = self.offset(row)
-            yield Problem(said.pointer, said.message, offset, None if offset is None else self.length,
-                          self.is_fixable(row), said.data, said.key)
+            yield CrowdRow(self, row)
+
+
+class CrowdRow(Problem):
+    """Row ``row`` of ``crowd`` as a ``Problem``: its offset and whether it is fixable read from the
+    columns, the rest from the crowd's ``problem(row)``; it cannot be changed. A list of them (what a
+    fix is given) is held by the engine as rows again."""
+
+    __slots__ = ("_crowd", "_row")
+    _crowd: Crowd
+    _row: int
+
+    def __init__(self, crowd: Crowd, row: int) -> None:
+        object.__setattr__(self, "_crowd", crowd)
+        object.__setattr__(self, "_row", row)
+
+    @property
+    def crowd(self) -> Crowd:
+        return self._crowd
+
+    @property
+    def row(self) -> int:
+        return self._row
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"a crowd's row cannot be changed (setting {name!r}); make a Problem of it")
+
+    @property
+    def pointer(self) -> str:  # type: ignore[override]
+        return self._crowd.problem(self._row).pointer
+
+    @property
+    def message(self) -> str:  # type: ignore[override]
+        return self._crowd.problem(self._row).message
+
+    @property
+    def offset(self) -> int | None:  # type: ignore[override]
+        return self._crowd.offset(self._row)
+
+    @property
+    def length(self) -> int | None:  # type: ignore[override]
+        return None if self._crowd.offsets is None else self._crowd.length
+
+    @property
+    def fixable(self) -> bool:  # type: ignore[override]
+        return self._crowd.is_fixable(self._row)
+
+    @property
+    def data(self) -> dict[str, Any]:  # type: ignore[override]
+        return self._crowd.problem(self._row).data
+
+    @property
+    def key(self) -> str:  # type: ignore[override]
+        return self._crowd.problem(self._row).key
 
 
 def each_problem(found: Iterable[Problem | Crowd]) -> Iterator[Problem]:
