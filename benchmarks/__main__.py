@@ -7,6 +7,7 @@ import io
 import os
 import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -380,6 +381,31 @@ def bench_findings(repeat: int) -> None:
     tracemalloc.stop()
     row("a held finding (AVA205/AVA206 of 100 000 vertices, every one held)", f"{size:.0f} B",
         "before: about 1.2 KB", "-", "≤ 150 B", size <= 150)
+    bench_salvage_crowd(path)
+
+
+def bench_salvage_crowd(path: Path) -> None:
+    """`fix --salvage` of the crowd file cut at three quarters (issue 27, item 2: the findings on the
+    kept vertices), beside `check -q` of the same cut file in the same run."""
+    with tempfile.TemporaryDirectory() as scratch:
+        cut = Path(scratch) / "cut.ava"
+        data = path.read_bytes()
+        cut.write_bytes(data[: len(data) * 3 // 4])
+        size = cut.stat().st_size
+        del data
+
+        def command(*arguments: str) -> str:
+            return (
+                "import sys; from avalint.cli import main\n"
+                f"sys.argv = ['avalint', *{arguments!r}, '--isolated', {str(cut)!r}]\n"
+                "try:\n    main()\nexcept SystemExit:\n    pass"
+            )
+
+        check_wall, _ = measure.run_child(command("check", "-q", "--no-cache"))
+        wall, peak = measure.run_child(command("fix", "--salvage"))
+    row(f"fix --salvage of it cut at {size / 1e6:.0f} MB (the findings on the kept vertices)",
+        f"{wall:.1f} s, {peak / 1e6:.0f} MB", f"check -q {check_wall:.1f} s", f"{wall / check_wall:.1f}×",
+        "before: 26 s, 2.1 GB", None)
 
 
 def bench_bones_ratio(repeat: int) -> None:

@@ -33,7 +33,7 @@ from avalint.cli.common import (
     worker_count,
 )
 from avalint.core.wording import plural
-from avalint.reporting.reporters import FileReport, Report, render
+from avalint.reporting.reporters import FileReport, Report, pieces
 from avalint.workspace.fixing import FixFlags, FixRefused, FixRun, Kind, Said, fix_all
 
 
@@ -235,11 +235,12 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
         unsafe_fixes=run.unsafe_fixes,
         fail_on=run.fail_on,
     )
-    text = render("concise", report)
-    if to_stderr:
-        click.echo(text, err=True, nl=False)
-    else:
-        echo(text, nl=False)
+    # A piece at a time: millions of findings left are never one string.
+    for text in pieces("concise", report):
+        if to_stderr:
+            click.echo(text, err=True, nl=False)
+        else:
+            echo(text, nl=False)
 
 
 def _print_totals(remaining, fixed: int, files: int, unsafe: int, dry: bool, accepted: int = 0) -> None:

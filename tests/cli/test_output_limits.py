@@ -16,7 +16,7 @@ import pytest
 import avalint as api
 from avalint.analysis.engine import Keep, Settings, capped, check_bytes
 from avalint.format.model import Model
-from avalint.reporting.reporters import FORMATS, FileReport, Report, render, spelled
+from avalint.reporting.reporters import FORMATS, PIECE, FileReport, Report, pieces, render, spelled
 from tests.cli.cli_helpers import avalint, end_id_bytes, write
 
 UNUSED = ["--isolated", "--no-cache", "--select", "AVA205"]
@@ -247,3 +247,16 @@ def test_max_findings_holds_with_a_baseline_too(many, invoke):
     listed = json.loads(result.stdout)
     assert [d["file"] for d in listed] == ["many.ava"] * 4  # old.ava's finding is accepted
     assert "26 findings counted but not listed" in result.stderr
+
+
+@pytest.mark.parametrize("name", ["concise", "json", "json-lines"])
+def test_a_streamed_format_is_handed_over_in_pieces_never_whole(name):
+    """concise, json and json-lines are made a finding at a time (``fix`` prints what remains in
+    concise): a report of 20 000 findings comes in pieces of about ``PIECE`` characters, and they join
+    into what ``render`` writes."""
+    found = check_bytes(crowd(10_000))
+    report = Report(files=[FileReport("many.ava", "many.ava", 0, found)], rules={}, version="0", quiet=1)
+    parts = list(pieces(name, report))
+    assert FORMATS[name].streamed is not None
+    assert len(parts) > 10 and max(len(part) for part in parts) < 2 * PIECE
+    assert "".join(parts) == render(name, report)

@@ -70,7 +70,8 @@ FORMATS: dict[str, OutputFormat] = {
     for entry in (
         OutputFormat("text", _MODULE + "text", machine=False, statistics=True, excerpts=True, color=True,
                      shown_per_code=FLOOD_LIMIT),
-        OutputFormat("concise", _MODULE + "concise", machine=False, statistics=True, color=True),
+        OutputFormat("concise", _MODULE + "concise", machine=False, statistics=True, color=True,
+                     streamed="pieces"),
         OutputFormat("json", _MODULE + "json", statistics=True, summary_on_stderr=True, streamed="pieces"),
         OutputFormat("json-lines", _MODULE + "json", "render_lines", statistics=True, summary_on_stderr=True,
                      streamed="pieces_lines"),

@@ -9,6 +9,8 @@ the summary line of the text format closes the list unless ``-q``.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.reporting.reporters import Report, printable, summary_line
 
@@ -23,12 +25,17 @@ def _fixable(diagnostic, unsafe_fixes: bool) -> bool:
 
 
 def render(report: Report) -> str:
+    return "".join(pieces(report))
+
+
+def pieces(report: Report) -> Iterator[str]:
+    """``render``'s text, a line at a time."""
     if report.statistics:
         # Imported here for start-up time: only this path needs it.
         from avalint.reporting.reporters.text import render_statistics
 
-        return render_statistics(report)
-    lines = []
+        yield render_statistics(report)
+        return
     for file in report.files:
         name = printable(file.file)
         for index, d in enumerate(file.diagnostics):
@@ -40,8 +47,7 @@ def render(report: Report) -> str:
             if index in file.accepted:
                 level += " [accepted]"
             mark = "[*] " if _fixable(d, report.unsafe_fixes) else ""
-            lines.append(f"{where} {d.code} {level} {mark}{printable(d.message)}")
+            yield f"{where} {d.code} {level} {mark}{printable(d.message)}\n"
     summary = summary_line(report) if report.quiet == 0 else ""
     if summary:
-        lines.append(f"{_BOLD}{summary}{_RESET}" if report.color else summary)
-    return "".join(line + "\n" for line in lines)
+        yield (f"{_BOLD}{summary}{_RESET}" if report.color else summary) + "\n"
