@@ -18,6 +18,7 @@ from avalint.cli import cli
 from avalint.core.diagnostics import Severity
 from avalint.format import samples
 from avalint.workspace import cache as C
+from tests.tracing import peak_of
 
 
 def defective() -> bytes:
@@ -207,6 +208,22 @@ def test_a_cache_that_cannot_be_written_is_skipped(tmp_path, counted):
             check_bytes(data, Settings.default(), "a.ava")
         )
     assert len(counted) == 2
+
+
+def test_findings_too_many_for_an_entry_are_not_copied_to_be_dropped(tmp_path, monkeypatch):
+    """A result whose findings cannot fit in an entry (at ``RECORD_FLOOR`` bytes each) is not cached, and
+    no record of it is made: with the cache, checking 20 000 findings peaks as checking them does (it
+    was twelve times as much, every finding copied into a record and encoded, then dropped)."""
+    monkeypatch.setattr(C, "MAX_ENTRY_BYTES", 100_000)
+    data = avalint.dumps(avalint.Model(vertices=np.zeros((10_000, 3), np.float32)))
+    cache = C.Cache(tmp_path)
+    settings = Settings.default()
+    found = cache.check(data, settings, "a.ava")
+    assert len(found) == 19_999 and entries(tmp_path) == []
+    assert peak_of(lambda: cache.check(data, settings, "a.ava")) < 1.3 * peak_of(
+        lambda: check_bytes(data, settings, "a.ava"))
+    for d in check_bytes(defective(), settings, "a.ava"):  # the floor is below what any record takes
+        assert len(json.dumps(C._record(d), separators=(",", ":"))) >= C.RECORD_FLOOR
 
 
 def test_the_directory_is_tagged_and_ignored_and_writes_leave_no_temporary_files(tmp_path):

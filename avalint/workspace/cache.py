@@ -53,6 +53,9 @@ CACHE_DIR = ".avalint_cache"
 ENTRIES = "entries"
 FORMAT = 4  # 2: diagnostics keep their structured data; 3: and their fingerprint key; 4: each result its MAC
 MAX_ENTRY_BYTES = 32 * 1024 * 1024  # a larger entry is neither read nor written
+# The fewest bytes a stored finding takes (its keys with empty values, as ``_record`` writes them): a
+# result with more findings than MAX_ENTRY_BYTES holds at this size is not even made into records.
+RECORD_FLOOR = 120
 KEY_FILE = "cache-key"
 KEY_BYTES = 32
 # The names the cache writes in ENTRIES: prune deletes nothing else.
@@ -155,6 +158,8 @@ class Cache:
         diagnostics = check_bytes(data, settings, display)
         if getattr(diagnostics, "omitted", ()):
             return diagnostics  # some only counted (settings.keep): not the whole answer, not cached
+        if len(diagnostics) * RECORD_FLOOR > MAX_ENTRY_BYTES:
+            return diagnostics  # too many to fit in an entry: two million findings are not copied to be dropped
         kept = [r for r in results if r.get("key") != key and self._authentic(digest, r)][: RESULTS_PER_ENTRY - 1]
         records = [_record(d) for d in diagnostics]
         try:
