@@ -30,24 +30,27 @@ from avalint.format.codec import layout as L
 from avalint.format.decode import loads
 from avalint.format.model import Anomaly, Model
 from avalint.repair.fixer import FixResult, Verifier, fix_bytes
-from avalint.repair.salvage_cut import cut_file
+from avalint.repair.salvage_cut import CutPlan, Writer, cut_file
 from avalint.repair.salvage_fields import decoded_fully, layout_of, offset_of, stop_of, stored_value, with_i32
 from avalint.repair.salvage_report import Candidate, Correction, Counts, Damage, SalvageReport, Search
 from avalint.repair.salvage_search import MAX_DECODED, MAX_WALKED, WALK_BUDGET, search_count
 
 __all__ = [
-    "MAX_DECODED", "MAX_WALKED", "WALK_BUDGET", "Candidate", "Correction", "Counts", "Damage", "SalvageReport",
-    "Search", "salvage_bytes", "salvage_fix",
+    "MAX_DECODED", "MAX_WALKED", "WALK_BUDGET", "Candidate", "Correction", "Counts", "CutPlan", "Damage",
+    "SalvageReport", "Search", "Writer", "salvage_bytes", "salvage_fix",
 ]
 
 
 def salvage_bytes(
-    data: bytes, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS
+    data: bytes, *, max_texture_pixels: int = L.DEFAULT_MAX_TEXTURE_PIXELS, encode: Writer | None = None
 ) -> tuple[bytes | None, SalvageReport]:
     """Rebuild a damaged file (SPEC §9): the new bytes (None when nothing can be kept) and the report.
 
     Meant for the files ``fix`` refuses; a file that decodes fully comes back
-    as it is (outcome ``restored``, nothing rewritten).
+    as it is (outcome ``restored``, nothing rewritten). ``encode`` writes a cut
+    file's bytes from its ``CutPlan`` (None: ``CutPlan.encode``); they are
+    verified whoever wrote them, so a caller that must see bytes that fail
+    the verification refused passes a writer that gets them wrong.
     """
     data = bytes(data)
     model = loads(data, max_texture_pixels=max_texture_pixels)
@@ -76,7 +79,7 @@ def salvage_bytes(
                 return _restored(data, out, decoded, max_texture_pixels, (offset,), damage, rewritten, found, known)
             at_count = True
         notes = (_count_note(stop, search, at_count),)
-    cut = cut_file(data, model, stop, at_count, max_texture_pixels)
+    cut = cut_file(data, model, stop, at_count, max_texture_pixels, encode)
     return cut.data, SalvageReport(
         "cut", damage, decoded, cut.kept, cut.dropped, len(cut.data), search=search,
         rewritten=(*rewritten, *cut.rewritten), notes=(*notes, *cut.notes),

@@ -6,12 +6,15 @@ that are complete are kept; the partial record and what follows are dropped;
 the bone tree is closed after the kept bones (the flags promising a dropped
 record become 0), and the reserved field (zeros if it was lost) and an end id
 equal to the header id are written. The result is verified before it is
-returned.
+returned, whatever wrote it: ``cut_file`` takes the writer of the bytes as a
+parameter (``CutPlan.encode`` by default), so that a writer that gets them
+wrong is seen to be refused.
 """
 
 from __future__ import annotations
 
 import struct
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -47,16 +50,21 @@ class Cut:
     notes: tuple[str, ...]
 
 
-def cut_file(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: int) -> Cut:
+def cut_file(
+    data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: int, encode: Writer | None = None
+) -> Cut:
     """The file cut where decoding stopped (``stop``), verified.
 
     ``at_count``: a count the file contradicts is not trusted and the file is
     cut at it; otherwise the records that fit before the end are kept.
+    ``encode`` writes the bytes the plan describes (None: ``CutPlan.encode``);
+    what it writes is verified all the same (``VerificationError`` when it is
+    not the plan's file).
     """
     plan, lost, cut = _cut(data, model, stop, at_count, max_pixels)
     notes = ("complete patch records were dropped: their corners index vertices the file does not keep",) \
         if lost.bytes else ()
-    out = plan.encode(data)
+    out = (encode or CutPlan.encode)(plan, data)
     _verify_cut(out, data, plan, max_pixels)
     kept_bytes = cut - lost.bytes
     textures = sum(_textured(data, start) for start, _ in plan.patches)
@@ -66,8 +74,11 @@ def cut_file(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixel
 
 
 @dataclass
-class _Plan:
-    """The input spans a cut file keeps, and what is written anew around them."""
+class CutPlan:
+    """The input spans a cut file keeps, and what is written anew around them: the header id (also
+    the end id), the vertices (``vertex_count`` from ``vertices_offset``), the ``(start, end)`` of each
+    patch and bone record kept, the reserved field (None: lost, written as zeros) and the flags of each
+    kept bone once the tree is closed after them."""
 
     header_id: bytes
     vertices_offset: int = L.HEADER_SIZE + L.COUNT_SIZE
@@ -78,6 +89,7 @@ class _Plan:
     flags: list[tuple[int, int]] = field(default_factory=list)  # flags written for each kept bone
 
     def encode(self, data: bytes) -> bytes:
+        """The cut file: the spans of ``data`` (the damaged input) it keeps, and what is written anew."""
         out = [L.MAGIC, self.header_id, struct.pack("<ii", L.VERSION, self.vertex_count)]
         out.append(data[self.vertices_offset:self.vertices_offset + L.VERTEX_SIZE * self.vertex_count])
         out.append(struct.pack("<i", len(self.patches)))
@@ -88,6 +100,10 @@ class _Plan:
             out.append(data[start + L.BONE_FLAGS_SIZE:end])
         out.append(self.header_id)
         return b"".join(out)
+
+
+Writer = Callable[[CutPlan, bytes], bytes]  # the bytes of a cut file from its plan and the damaged input
+
 
 def _closing_flags(model: Model, kept: int) -> list[tuple[int, int]]:
     """The flags of the first ``kept`` bones once the tree is closed after them.
@@ -114,7 +130,7 @@ def _textured(data: bytes, record: int) -> bool:
     return tuple(i32(data, at) for at in dimensions) != (0, 0)
 
 
-def _cut_rewrites(data: bytes, model: Model, plan: _Plan) -> list[str]:
+def _cut_rewrites(data: bytes, model: Model, plan: CutPlan) -> list[str]:
     """The fields a cut file gets anew: the reserved field if lost, closing flags, the end id."""
     rewritten = [] if plan.reserved is not None else ["/reserved: lost, written as 00000000"]
     for index, ((start, _), flags) in enumerate(zip(plan.bones, plan.flags, strict=False)):
@@ -126,13 +142,13 @@ def _cut_rewrites(data: bytes, model: Model, plan: _Plan) -> list[str]:
     return rewritten
 
 
-def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: int) -> tuple[_Plan, Counts, int]:
+def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: int) -> tuple[CutPlan, Counts, int]:
     """A file cut where decoding stopped: (plan, records dropped, offset of the cut).
 
     ``at_count``: a count the file contradicts is not trusted, the file is cut
     at it; otherwise the records that fit before the end are kept.
     """
-    plan = _Plan(model.header_id)
+    plan = CutPlan(model.header_id)
     pointer = stop.pointer
     trusted = stop.code == "AVA104" and not at_count  # a cut file: the count is right, the bytes ran out
     if pointer == "/vertices":
@@ -154,7 +170,7 @@ def _cut(data: bytes, model: Model, stop: Anomaly, at_count: bool, max_pixels: i
     return plan, Counts(0, len(lost), lost_textures, int(pointer != "/end_id"), lost_bytes), cut
 
 
-def _cut_in_vertices(data: bytes, plan: _Plan, stop: Anomaly, trusted: bool) -> tuple[_Plan, Counts, int]:
+def _cut_in_vertices(data: bytes, plan: CutPlan, stop: Anomaly, trusted: bool) -> tuple[CutPlan, Counts, int]:
     """A file cut in its vertices keeps those read whole; a vertex count it contradicts keeps none."""
     if not trusted:
         return plan, Counts(None, None, None, None), L.HEADER_SIZE
@@ -179,7 +195,7 @@ def _patch_spans(
     return spans, i32(data, count_offset), spans[-1][1] if spans else count_offset + L.COUNT_SIZE
 
 
-def _keep_bones(model: Model, plan: _Plan, stop: Anomaly) -> int:
+def _keep_bones(model: Model, plan: CutPlan, stop: Anomaly) -> int:
     """Keep the reserved field and the bones read whole, the tree closed after them: where they end."""
     layout, pointer = layout_of(model), stop.pointer
     plan.reserved = model.reserved
@@ -209,7 +225,7 @@ def _fitting_records(data: bytes, count_offset: int, max_pixels: int) -> tuple[l
 # -- verification -------------------------------------------------------------------------
 
 
-def _verify_cut(out: bytes, data: bytes, plan: _Plan, max_pixels: int) -> None:
+def _verify_cut(out: bytes, data: bytes, plan: CutPlan, max_pixels: int) -> None:
     """The output decodes fully and holds every kept record as the input holds it."""
     model = decoded_fully(out, max_pixels)
     layout = layout_of(model)

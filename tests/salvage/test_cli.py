@@ -10,7 +10,11 @@ from click.testing import CliRunner
 
 import avalint
 from avalint.cli import cli
+from avalint.cli.common import CommonOptions, resolve
+from avalint.core.errors import VerificationError
 from avalint.format import samples
+from avalint.repair.fixer import FixRound
+from avalint.workspace.fixing import FixFlags, Kind, Said, fix_all
 from tests.salvage.models import tied_bones
 from tests.salvage.oracle import Layout, with_i32
 
@@ -122,15 +126,23 @@ def test_check_writes_nothing_and_exits_1_when_a_file_would_be_salvaged(here):
     assert sorted(os.listdir(here)) == ["robot.ava"]
 
 
-def test_bytes_that_fail_verification_are_never_written(here, monkeypatch):
-    from avalint.repair import salvage_cut as module
+def test_bytes_that_fail_verification_are_never_written(here):
+    # A bad version and a wrong end id: what salvage rebuilt gets the fix of AVA105, whose round fails here.
+    damaged = CUBE[:5] + (7).to_bytes(4, "little") + CUBE[9:-4] + b"XXXX"
+    (here / "robot.ava").write_bytes(damaged)
+    rounds: list[str] = []
 
-    encode = module._Plan.encode
-    monkeypatch.setattr(module._Plan, "encode", lambda plan, data: encode(plan, data)[:-1])  # a broken writer
-    (here / "robot.ava").write_bytes(CUT)
-    result = salvage("robot.ava")
-    assert result.exit_code == 2 and "do not decode" in result.stderr
-    assert sorted(os.listdir(here)) == ["robot.ava"]
+    def failing(done: FixRound) -> None:
+        rounds.append(done.code)
+        raise VerificationError(done.code, f"{done.name} failed this test's verification")
+
+    said: list[Said] = []
+    run = resolve(CommonOptions(isolated=True))
+    fixing = fix_all(run, ("robot.ava",), FixFlags(salvage=True), said.append, verify=failing)
+    assert rounds == ["AVA105"], "the salvaged file's round was verified by the verifier given"
+    assert fixing.failed == 1 and fixing.salvaged == 0  # failed: the command exits 2
+    assert any(s.kind is Kind.ERROR and "failed this test's verification" in s.text for s in said), said
+    assert sorted(os.listdir(here)) == ["robot.ava"] and (here / "robot.ava").read_bytes() == damaged
 
 
 def test_one_salvage_pass_reaches_the_fixed_point_of_the_safe_fixes(here):

@@ -13,10 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import avalint
+from avalint.core.errors import VerificationError
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.model import Bone, Patches
-from avalint.repair.salvage import salvage_bytes
+from avalint.repair.salvage import CutPlan, salvage_bytes
 from tests.salvage.models import models
 from tests.salvage.oracle import Layout, assert_keeps, complete_records
 
@@ -85,6 +86,20 @@ def test_a_cut_inside_the_header_leaves_nothing_and_says_so():
         result = avalint.fix(data[:cut], salvage=True)
         assert result.salvage.outcome == "nothing" and result.refused
         assert result.data == data[:cut] and not result.changed
+
+
+def test_bytes_a_writer_gets_wrong_are_refused_by_the_verification():
+    data = avalint.dumps(samples.cube())[:700]  # inside patch 2
+    wrote: list[bytes] = []
+
+    def broken(plan: CutPlan, damaged: bytes) -> bytes:
+        wrote.append(plan.encode(damaged)[:-1])  # the file's last byte is missing
+        return wrote[-1]
+
+    with pytest.raises(VerificationError, match="salvage wrote bytes that do not decode"):
+        salvage_bytes(data, encode=broken)
+    assert len(wrote) == 1 and not avalint.loads(wrote[0]).complete
+    assert avalint.loads(salvage_bytes(data)[0]).complete  # what the plan itself writes passes
 
 
 def test_patches_whose_corners_point_at_dropped_vertices_are_dropped_and_counted():
