@@ -266,11 +266,16 @@ class Supervisor:
     """Run ``check(*arguments)`` for numbered tasks in ``jobs`` watched workers."""
 
     def __init__(self, check: Callable, jobs: int, limits: Limits, start_method: str | None = None,
-                 pickled: bool = False) -> None:
+                 pickled: bool = False, on_batch: Callable[[list], None] | None = None) -> None:
         """With ``pickled``, a bulk batch's reports are reported as ``(None, the bytes of their list of
         (number, report))``, as the worker pickled them (``unpickled`` reads them): one that hands them
-        on (a Dask worker) does not unpickle and pickle them again."""
+        on (a Dask worker) does not unpickle and pickle them again.
+
+        ``on_batch(batch)`` is called with each batch (its ``(number, arguments)``) as a worker is given
+        it, the rest of a lost worker's batch given again included: one that watches a run sees when
+        its checking starts and what each worker was given."""
         self.pickled = pickled
+        self.on_batch = on_batch
         self.check = check
         self.jobs = jobs
         self.limits = limits
@@ -321,11 +326,16 @@ class Supervisor:
                 continue
             if worker.files >= RECYCLE_FILES:
                 worker = self._replace(worker, kill=False)
-            worker.give(pending.popleft())
+            self._give(worker, pending.popleft())
         while pending and len(self.workers) < self.jobs:
             worker = self._new()
             self.workers.append(worker)
-            worker.give(pending.popleft())
+            self._give(worker, pending.popleft())
+
+    def _give(self, worker: _Worker, batch: list) -> None:
+        if self.on_batch is not None:
+            self.on_batch(batch)
+        worker.give(batch)
 
     def _collect(self, pending: _Pending, on_report) -> None:
         busy = [worker for worker in self.workers if worker.batch]

@@ -37,16 +37,18 @@ def _batch_size(files: int, jobs: int) -> int:
 
 def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = False, progress: bool = False,
                   cache=None, limits=None, scheduler: str | None = None, hashed: bool = False,
-                  keep=None) -> list:
+                  keep=None, on_batch: Callable[[list], None] | None = None) -> list:
     """One ``FileReport`` per source, in the sources' order whatever ``jobs`` is; ``keep`` (an
     ``engine.Keep``) the findings each holds in full, the rest counted (None: all held).
 
     With ``jobs`` > 1, or ``limits`` (an ``avalint.workspace.isolation.Limits`` with a
     timeout or a memory cap), the files are checked in watched worker processes:
     a file that kills its worker is reported ``crashed`` and the rest of its
-    batch checked by a fresh one. With ``scheduler``, on that Dask cluster
-    (``avalint.workspace.distributed``). Otherwise in this process, one after another.
-    ``sources`` that is not a list is checked as it comes (a URL's listing).
+    batch checked by a fresh one; ``on_batch`` is then called with the sources of
+    each batch as a worker is given it (``Supervisor``'s ``on_batch``). With
+    ``scheduler``, on that Dask cluster (``avalint.workspace.distributed``).
+    Otherwise in this process, one after another. ``sources`` that is not a list
+    is checked as it comes (a URL's listing).
     """
     limits = limits or Limits()
     listed = sources if isinstance(sources, list) else None
@@ -59,7 +61,7 @@ def check_sources(run, sources: Iterable, *, jobs: int = 1, excerpts: bool = Fal
     # A stream (a URL's listing, an archive's members) shows its bar once it has been long enough.
     progress = progress and (listed is None or _long(listed))
     if limits.supervised or (jobs > 1 and (total is None or total > 1)):
-        _supervised(tasks, total, results, jobs, limits, progress)
+        _supervised(tasks, total, results, jobs, limits, progress, on_batch)
     else:
         with _Progress(progress, total) as bar:
             for index, task in tasks:
@@ -199,11 +201,12 @@ class _Ahead:
         self._stopped = True
 
 
-def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, limits, progress: bool) -> None:
+def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, limits, progress: bool,
+                on_batch: Callable[[list], None] | None = None) -> None:
     """Check in watched workers (even with ``-j 1``): a file past the timeout or the memory cap, or one
     that kills its worker, is abandoned with a status, its worker replaced, and the rest of its batch
     checked by another. Batches are made as workers take them, so a stream of tasks is checked as it
-    comes."""
+    comes; ``on_batch`` gets the sources of each as a worker is given it."""
     rules()  # loaded here once: every worker forked (a fresh one each RECYCLE_FILES files) starts with them
     size = STREAM_BATCH if total is None else _batch_size(total, jobs)
     with _Progress(progress, total) as bar:
@@ -211,7 +214,8 @@ def _supervised(tasks: Iterable, total: int | None, results: dict, jobs: int, li
             results[index] = file_report
             bar.advance()
 
-        Supervisor(check_source, jobs, limits).run(_batched(tasks, size, grow=total is None), report)
+        given = None if on_batch is None else lambda batch: on_batch([task[0] for _, task in batch])
+        Supervisor(check_source, jobs, limits, on_batch=given).run(_batched(tasks, size, grow=total is None), report)
 
 
 def _long(sources, count: int | None = None) -> bool:

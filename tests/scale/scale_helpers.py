@@ -12,6 +12,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from typing import Any
 
+from avalint.cli.common import CommonOptions, resolve
+from avalint.workspace.pipeline import check_sources
 from tests.cli.cli_helpers import ENVIRONMENT
 
 
@@ -35,17 +37,13 @@ def last_event(events: list[tuple[str, str]], kind: str) -> int:
     return max(index for index, (seen, _) in enumerate(events) if seen == kind)
 
 
-def record_batches(monkeypatch, events: list[tuple[str, str]]) -> None:
-    """Each batch a ``-j`` worker is given appends ``("give", its first file)`` to ``events``."""
-    from avalint.workspace import isolation
-
-    real = isolation._Worker.give
-
-    def give(self, batch):
-        events.append(("give", batch[0][1][0].display))
-        real(self, batch)
-
-    monkeypatch.setattr(isolation._Worker, "give", give)
+def checked_in_workers(paths: list[str], events: list[tuple[str, str]], jobs: int = 2) -> list:
+    """The reports of ``check -j JOBS --isolated --select AVA100,AVA105 PATHS``, checked as the command checks
+    them (its run's sources, as they come, through ``check_sources``); each batch a worker is given appends
+    ``("give", its first file)`` to ``events``."""
+    run = resolve(CommonOptions(select=("AVA100", "AVA105"), isolated=True, jobs=jobs))
+    return check_sources(run, run.iter_sources(paths), jobs=jobs,
+                         on_batch=lambda sources: events.append(("give", sources[0].display)))
 
 
 def hanging_environment(scratch) -> dict[str, str]:

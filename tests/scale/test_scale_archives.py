@@ -11,7 +11,7 @@ from typing import Literal
 import pytest
 
 from tests.cli.cli_helpers import ONLY, clean_bytes, end_id_bytes, write
-from tests.scale.scale_helpers import files_of, first_event, last_event, record_batches
+from tests.scale.scale_helpers import checked_in_workers, files_of, first_event, last_event
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 
@@ -214,12 +214,12 @@ def test_checking_starts_before_the_archive_is_listed_to_its_end(project, invoke
     assert listing.index(("read", "m00.ava")) < listing.index(("list", "m29.ava"))
 
 
-def test_workers_get_an_archives_members_before_its_listing_ends(project, invoke, listing, monkeypatch):
-    record_batches(monkeypatch, listing)
+def test_workers_get_an_archives_members_before_its_listing_ends(project, listing):
     members = {f"m{index:02d}.ava": end_id_bytes() for index in range(40)}
     tar_of(project / "many.tar", members)
-    result = invoke("check", *JSONL, "-j", "2", "many.tar")
-    assert files_of(result.stdout) == [f"many.tar!{name}" for name in members]
+    reports = checked_in_workers(["many.tar"], listing)
+    assert [report.file for report in reports] == [f"many.tar!{name}" for name in members]
+    assert {d.code for report in reports for d in report.diagnostics} == {"AVA105"}
     assert first_event(listing, "give") < last_event(listing, "list")
 
 

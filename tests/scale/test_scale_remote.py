@@ -9,7 +9,7 @@ import pytest
 from fsspec.implementations.memory import MemoryFileSystem
 
 from tests.cli.cli_helpers import ONLY, end_id_bytes, write
-from tests.scale.scale_helpers import files_of, first_event, last_event, record_batches
+from tests.scale.scale_helpers import checked_in_workers, files_of, first_event, last_event
 
 JSONL = [*ONLY, "--output-format", "json-lines"]
 
@@ -111,8 +111,9 @@ def test_checking_starts_before_the_listing_ends_and_each_directory_is_listed_on
     assert instrumented.index(("read", "/tree/d0/m2.ava")) < instrumented.index(("list", "/tree/d1"))
 
 
-def test_workers_get_batches_before_the_listing_ends(project, invoke, instrumented, monkeypatch):
-    record_batches(monkeypatch, instrumented)
-    result = invoke("check", *JSONL, "-j", "2", "instrumented://tree/")
-    assert len(files_of(result.stdout)) == 15
+def test_workers_get_batches_before_the_listing_ends(project, instrumented):
+    reports = checked_in_workers(["instrumented://tree/"], instrumented)
+    assert [report.file for report in reports] == [
+        f"instrumented:///tree/d{d}/m{i}.ava" for d in range(5) for i in range(3)]
+    assert {d.code for report in reports for d in report.diagnostics} == {"AVA105"}
     assert first_event(instrumented, "give") < last_event(instrumented, "list")
