@@ -202,6 +202,7 @@ class FixRound:
 
 
 Verifier = Callable[[FixRound], None]
+Decoded = Callable[[Model], None]  # sees each model ``fix_bytes`` decodes, as soon as it is decoded
 
 
 class _Fixing:
@@ -214,15 +215,18 @@ class _Fixing:
 
     def __init__(
         self, settings: Settings, catalog: dict[str, RuleEntry], unsafe: bool, file: str, store: Store | None,
-        verify: Verifier,
+        verify: Verifier, decoded: Decoded | None = None,
     ) -> None:
         self.settings, self.catalog, self.unsafe, self.file = settings, catalog, unsafe, file
-        self.store, self.verify = store, verify
+        self.store, self.verify, self.decoded = store, verify, decoded
         self.state: _State | None = None
         self.diagnostics_before: tuple[Diagnostic, ...] | None = None  # with a store: of the original
 
     def decode(self, data: bytes) -> Model:
-        return loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
+        model = loads(data, max_texture_pixels=self.settings.options.max_texture_pixels)
+        if self.decoded is not None:
+            self.decoded(model)
+        return model
 
     def start(self, data: bytes | Contents, digest: bytes | None) -> _State:
         """The original version; with a store its bytes are let go once decoded (their SHA-256 kept:
@@ -325,6 +329,7 @@ def fix_bytes(
     store: Store | None = None,
     digest: bytes | None = None,
     verify: Verifier | None = None,
+    decoded: Decoded | None = None,
 ) -> FixResult:
     """Fix one file's bytes; never writes anything.
 
@@ -343,8 +348,14 @@ def fix_bytes(
     ``VerificationError`` to stop there (nothing is then written); None is
     ``verify_round``, SPEC §7. A caller that must see what a failed
     verification leaves behind passes one that fails.
+
+    ``decoded`` is called with each model decoded (the original's, then each
+    round's) as soon as it is, while the bytes it was read from are still held:
+    one that watches a fix's memory sees what else is alive at its peak. It
+    must not keep the model.
     """
-    job = _Fixing(settings or Settings.default(), registry.rules(), unsafe, file, store, verify or verify_round)
+    job = _Fixing(settings or Settings.default(), registry.rules(), unsafe, file, store, verify or verify_round,
+                  decoded)
     job.state = job.start(data, digest)
     del data
     original = job.current().version

@@ -29,7 +29,7 @@ from avalint.core.errors import VerificationError
 from avalint.format.codec import layout as L
 from avalint.format.decode import loads
 from avalint.format.model import Anomaly, Model
-from avalint.repair.fixer import FixResult, Verifier, fix_bytes
+from avalint.repair.fixer import Decoded, FixResult, Verifier, fix_bytes
 from avalint.repair.salvage_cut import CutPlan, Writer, cut_file
 from avalint.repair.salvage_fields import decoded_fully, layout_of, offset_of, stop_of, stored_value, with_i32
 from avalint.repair.salvage_report import Candidate, Correction, Counts, Damage, SalvageReport, Search
@@ -187,7 +187,7 @@ def _verify_restored(
 
 def salvage_fix(
     data: bytes, settings: Settings | None = None, *, unsafe: bool = False, file: str = "-", explain: bool = False,
-    verify: Verifier | None = None,
+    verify: Verifier | None = None, decoded: Decoded | None = None,
 ) -> FixResult:
     """``fix --salvage`` of one file's bytes: a ``FixResult``; nothing is written.
 
@@ -196,12 +196,13 @@ def salvage_fix(
     ordinary fixes too (one pass reaches their fixed point, as ``fix`` does):
     ``data`` is the result, ``salvage`` the salvage report, ``applied`` the
     fixes after it, ``remaining`` the findings of ``data``. When nothing can be
-    kept, ``refused`` says so and ``data`` is the input. ``verify`` is that of
-    ``fix_bytes``.
+    kept, ``refused`` says so and ``data`` is the input. ``verify`` and
+    ``decoded`` are those of ``fix_bytes`` (salvage's own reading of the
+    damaged bytes is not a model ``decoded`` sees).
     """
     settings = settings or Settings.default()
     data = bytes(data)
-    result = fix_bytes(data, settings, unsafe=unsafe, file=file, explain=explain, verify=verify)
+    result = fix_bytes(data, settings, unsafe=unsafe, file=file, explain=explain, verify=verify, decoded=decoded)
     if result.refused is None:
         return result
     out, report = salvage_bytes(data, max_texture_pixels=settings.options.max_texture_pixels)
@@ -214,7 +215,7 @@ def salvage_fix(
             refused="nothing salvaged: the file ends inside its header",
             salvage=report,
         )
-    fixed = fix_bytes(out, settings, unsafe=unsafe, file=file, explain=explain, verify=verify)
+    fixed = fix_bytes(out, settings, unsafe=unsafe, file=file, explain=explain, verify=verify, decoded=decoded)
     return FixResult(
         file=file, original=data, data=fixed.data, applied=fixed.applied, remaining=fixed.remaining,
         unsafe_available=fixed.unsafe_available, refused=fixed.refused, salvage=report,

@@ -37,7 +37,7 @@ from avalint.workspace.pipeline import each_in_workers
 if TYPE_CHECKING:
     from avalint.analysis.engine import Contents
     from avalint.core.writing import Staged
-    from avalint.repair.fixer import FixResult, Stored, Verifier
+    from avalint.repair.fixer import Decoded, FixResult, Stored, Verifier
 
 
 @dataclass(frozen=True)
@@ -83,17 +83,19 @@ class Said:
 Tell = Callable[[Said], None]
 
 
-def fix_all(run, paths, flags: FixFlags, tell: Tell, *, jobs: int = 1, verify: Verifier | None = None) -> FixRun:
+def fix_all(run, paths, flags: FixFlags, tell: Tell, *, jobs: int = 1, verify: Verifier | None = None,
+            decoded: Decoded | None = None) -> FixRun:
     """Every file of ``paths`` fixed (``run``: the resolved run, its sources and each one's settings), its
     outcome in the returned ``FixRun``; what each file's work says goes to ``tell`` as it happens.
 
     With ``jobs`` > 1, that many at a time in worker processes (what each says comes in the files'
     order), unless a file's bytes go to standard output (standard input, ``-o``). ``verify`` judges
-    each round of a fix (``avalint.repair.fixer.fix_bytes``; None: SPEC §7's verification).
+    each round of a fix (``avalint.repair.fixer.fix_bytes``; None: SPEC §7's verification), and
+    ``decoded`` sees each model a fix decodes (``fix_bytes``'s; with ``jobs`` > 1, in the workers).
     ``FixRefused`` for inputs that cannot be fixed as asked."""
     sources = run.sources(paths)
     _refuse_sources(sources, flags.output, flags.backup)
-    fixing = FixRun(run, paths, sources, flags, tell, verify)
+    fixing = FixRun(run, paths, sources, flags, tell, verify, decoded)
     if jobs > 1 and len(sources) > 1 and flags.output is None and not any(s.is_stdin for s in sources):
         fixing.fix_in_workers(sources, jobs)
     else:
@@ -149,8 +151,9 @@ class FixRun:
     (``document``); the counters add up the files.
     """
 
-    def __init__(self, run, paths, sources, flags: FixFlags, tell: Tell, verify: Verifier | None = None) -> None:
-        self.run, self.paths, self.tell, self.verify = run, paths, tell, verify
+    def __init__(self, run, paths, sources, flags: FixFlags, tell: Tell, verify: Verifier | None = None,
+                 decoded: Decoded | None = None) -> None:
+        self.run, self.paths, self.tell, self.verify, self.decoded = run, paths, tell, verify, decoded
         diff, check_only, output, as_json = flags.diff, flags.check_only, flags.output, flags.as_json
         self.diff, self.check_only, self.output, self.backup = diff, check_only, output, flags.backup
         self.salvage, self.in_place, self.as_json = flags.salvage, flags.in_place, as_json
@@ -330,6 +333,8 @@ class FixRun:
             )
             if self.verify is not None:
                 extra["verify"] = self.verify
+            if self.decoded is not None:
+                extra["decoded"] = self.decoded
             return fixer(given, settings, unsafe=self.run.unsafe_fixes_for(source), file=source.display,
                          explain=self.diff, **extra)
         except (InternalError, WriteError) as error:  # WriteError: the store's temporary file could not be read

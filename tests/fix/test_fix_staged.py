@@ -21,7 +21,6 @@ import pytest
 from click.testing import CliRunner
 
 import avalint.core.writing
-import avalint.repair.fixer
 from avalint.analysis.engine import Contents, Settings
 from avalint.analysis.registry import RuleEntry, rules
 from avalint.analysis.rule import Problem, Rule
@@ -64,56 +63,61 @@ def leftovers(directory) -> list[str]:
 
 
 class Decodes:
-    """Wraps ``_Fixing.decode``: at each call, what is still alive of the models decoded before, and how
-    much memory is traced besides the bytes being decoded."""
+    """Sees each model a fix decodes (``fix_bytes``'s ``decoded``): what was then still alive of the models
+    decoded before it, and how much memory was traced besides the new model's arrays (the bytes it was
+    read from are still held)."""
 
-    def __init__(self, monkeypatch) -> None:
+    def __init__(self) -> None:
         self.models: list[list[weakref.ref]] = []
         self.alive_at: list[int] = []
         self.traced_at: list[int] = []
-        real = avalint.repair.fixer._Fixing.decode
 
-        def decode(job, data: bytes):
-            self.alive_at.append(sum(ref() is not None for refs in self.models for ref in refs))
-            self.traced_at.append(tracemalloc.get_traced_memory()[0] if tracemalloc.is_tracing() else 0)
-            model = real(job, data)
-            patches = model.patches
-            self.models.append([weakref.ref(array) for array in (
-                model.vertices, patches.corners, patches.controls, patches.attributes,
-            )])
-            return model
+    def __call__(self, model) -> None:
+        self.alive_at.append(sum(ref() is not None for refs in self.models for ref in refs))
+        patches = model.patches
+        arrays = (model.vertices, patches.corners, patches.controls, patches.attributes)
+        traced = tracemalloc.get_traced_memory()[0] if tracemalloc.is_tracing() else 0
+        self.traced_at.append(traced - sum(array.nbytes for array in arrays))
+        self.models.append([weakref.ref(array) for array in arrays])
 
-        monkeypatch.setattr(avalint.repair.fixer._Fixing, "decode", decode)
+
+def fixed_watched(where, decodes: Decodes):
+    """``fix --isolated [-o fixed.ava] model.ava`` as the command runs it, ``decodes`` seeing each model decoded:
+    the ``FixRun`` and what it said."""
+    said: list[Said] = []
+    flags = FixFlags(output=where[1] if where else None)
+    fixing = fix_all(resolve(CommonOptions(isolated=True)), ("model.ava",), flags, said.append, decoded=decodes)
+    return fixing, said
 
 
 @pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
-def test_the_model_before_a_fix_is_gone_when_the_fixed_bytes_are_decoded(project, monkeypatch, where):
+def test_the_model_before_a_fix_is_gone_when_the_fixed_bytes_are_decoded(project, where):
     data = large_end_id()
     (project / "model.ava").write_bytes(data)
-    decodes = Decodes(monkeypatch)
-    result = run_fix(*where, "model.ava")
-    assert result.exit_code == 0, result.output
+    decodes = Decodes()
+    fixing, said = fixed_watched(where, decodes)
+    assert (fixing.failed, fixing.changed_files) == (0, 1), said
     assert written(project, where) == clean(data)
     assert decodes.alive_at == [0, 0], "no array of an earlier model is alive when the next is decoded"
 
 
 @pytest.mark.parametrize("where", WHERE, ids=WHERE_IDS)
-def test_the_bytes_being_decoded_are_about_all_that_is_held(project, monkeypatch, where):
-    # Holding the original bytes and the model before the fix when the fixed bytes were decoded
-    # took about three times the file there; the bytes alone are one time.
+def test_the_bytes_being_decoded_are_about_all_that_is_held(project, where):
+    # Holding the model before the fix when the fixed bytes were decoded took about twice the file
+    # besides the new model (three times with the original bytes too); the bytes alone are one time.
     data = large_end_id()
     (project / "model.ava").write_bytes(data)
-    decodes = Decodes(monkeypatch)
+    decodes = Decodes()
     tracemalloc.start()
     try:
-        result = run_fix(*where, "model.ava")
+        fixing, said = fixed_watched(where, decodes)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert result.exit_code == 0, result.output
+    assert (fixing.failed, fixing.changed_files) == (0, 1), said
     assert len(decodes.traced_at) == 2
     for traced in decodes.traced_at:
-        assert traced < 1.3 * len(data), f"{traced / len(data):.2f} times the file held when decoding"
+        assert traced < 1.3 * len(data), f"{traced / len(data):.2f} times the file held besides the model decoded"
     # Two models and three copies of the bytes at once took 4.2 times the file; one of each, 2.2.
     assert peak < 3 * len(data), f"peak {peak / len(data):.2f} times the file's {len(data)} bytes"
 
