@@ -30,11 +30,13 @@ from avalint.cli.common import (
     Failure,
     baseline_scopes,
     default_paths,
+    exit_status,
     jobs_option,
     limit_options,
     reporting_errors,
     resolve,
     shared_options,
+    use_color,
     worker_count,
     write_report,
 )
@@ -228,7 +230,7 @@ def _check_and_report(run, request: Request, output_format: str, chosen: tuple[s
         for note in (baseline_note(report), omitted_note(report)):
             if note:
                 click.echo(f"avalint: {note}", err=True)
-    return EXIT_FAILURE if not_checked else run.exit_status(report.judged(), output.exit_zero)
+    return EXIT_FAILURE if not_checked else exit_status(run, report.judged(), output.exit_zero)
 
 
 def _report(run, request: Request, output_format: str, checked: tuple[list, list], outcome, keep, started,
@@ -386,7 +388,7 @@ def build_report(run, reports, output_format, output, statistics, to_terminal):
     return Report(
         files=reports,
         rules=rule_infos(),
-        color=FORMATS[output_format].color and run.use_color(stream),
+        color=FORMATS[output_format].color and use_color(run.common.color, stream),
         quiet=run.common.quiet,
         statistics=statistics,
         unsafe_fixes=run.unsafe_fixes,

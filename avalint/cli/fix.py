@@ -26,10 +26,12 @@ from avalint.cli.common import (
     baseline_scopes,
     default_paths,
     echo,
+    exit_status,
     jobs_option,
     reporting_errors,
     resolve,
     shared_options,
+    use_color,
     worker_count,
 )
 from avalint.core.wording import plural
@@ -202,7 +204,7 @@ def _finish(run, fixing: FixRun, baseline, accepted, fix_only: bool, exit_non_ze
         _print_salvaged(fixing)
     if fixing.failed:
         return EXIT_FAILURE
-    status = max(run.exit_status(remaining), fixing.salvage_status)  # §9: 1 when records were dropped
+    status = max(exit_status(run, remaining), fixing.salvage_status)  # §9: 1 when records were dropped
     if (fixing.changed_files or fixing.salvaged) and (fixing.dry or exit_non_zero_on_fix):
         status = EXIT_FINDINGS
     return status
@@ -230,7 +232,7 @@ def _print_findings(diagnostics, run, to_stderr: bool) -> None:
     report = Report(
         files=[FileReport(name, None, None, found) for name, found in files.items()],
         rules={},
-        color=run.use_color(stream),
+        color=use_color(run.common.color, stream),
         quiet=1,
         unsafe_fixes=run.unsafe_fixes,
         fail_on=run.fail_on,

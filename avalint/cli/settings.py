@@ -27,8 +27,8 @@ from avalint.workspace.settings import RUN, SETTINGS, Setting
 
 if TYPE_CHECKING:
     from avalint.analysis.engine import Settings
-    from avalint.cli.common import Run
     from avalint.workspace.discovery import Source
+    from avalint.workspace.planning import Run
 
 DEFAULT, COMMAND_LINE = "default", "command line"
 

@@ -98,11 +98,15 @@ def _relevant_to(targets: list[str]) -> Callable[[object, str], bool]:
 
 
 def _attempt(once: Callable[[], int]) -> int:
-    """One run; a failure is printed (as the command would) and the watch goes on."""
+    """One run; a failure is printed (as the command would) and the watch goes on: a configuration
+    that cannot be used is one too, wherever the run meets it (a nested one, once a file below it is)."""
     try:
         return once()
     except Failure as error:
         error.show()
+        return EXIT_FAILURE
+    except ConfigError as error:
+        Failure(str(error)).show()
         return EXIT_FAILURE
 
 

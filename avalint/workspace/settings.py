@@ -18,7 +18,7 @@ SPEC §2 are settings too, derived from ``avalint.analysis.options``.
 
 A new setting is one ``Setting`` in ``_DECLARED`` and, unless it shares one, a
 field of ``Config`` named by its ``attribute``; a command reads it from the
-resolved run (``avalint.cli.common.Run``) and, with a flag that is not shared,
+resolved run (``avalint.workspace.planning.Run``) and, with a flag that is not shared,
 declares that flag with ``avalint.cli.common.setting_option``. The tests in
 ``tests/cli/test_config_settings.py`` hold the derived places to the declaration.
 
