@@ -225,6 +225,10 @@ def _hint_name(hint: Any) -> str:
     return getattr(hint, "__name__", None) or str(hint)
 
 
+def _not_a_config(config: object) -> ArgumentError:
+    return ArgumentError(f"config: expected None, True or a path, not {_describe(config)}")
+
+
 def _config(config: object, path: str | None, codes: tuple[str, ...]):
     # Imported here for start-up time: only this path needs it.
     from avalint.workspace.config import Config, discover_config, load_config
@@ -236,7 +240,42 @@ def _config(config: object, path: str | None, codes: tuple[str, ...]):
         return discover_config(codes, start)
     if is_path(config):
         return load_config(config, codes)
-    raise ArgumentError(f"config: expected None, True or a path, not {_describe(config)}")
+    raise _not_a_config(config)
+
+
+def _invocation(config: object):
+    """The run a call's ``config`` asks for, as the command line would be asked for it (an
+    ``avalint.workspace.planning.CommonOptions``): None (or False) is ``--isolated``; True, the
+    configuration found from the working directory and, for each file, the one closest to it; a
+    path, ``--config PATH``."""
+    # Imported here for start-up time: only this path needs it.
+    from avalint.workspace.planning import CommonOptions
+
+    if config is None or config is False:
+        return CommonOptions(isolated=True)
+    if config is True:
+        return CommonOptions()
+    if is_path(config):
+        return CommonOptions(config=os.fspath(config))
+    raise _not_a_config(config)
+
+
+def _given(*, select: object, ignore: object, extend_select: object, severity: object,
+           options: Mapping[str, object], codes: tuple[str, ...]):
+    """What a call lays over the configuration (an ``avalint.workspace.config.Given``), its selectors,
+    severities and rule options checked."""
+    # Imported here for start-up time: only this path needs it.
+    from avalint.workspace.config import Given, Selection
+
+    return Given(
+        selection=Selection(
+            select=None if select is None else _selectors("select", select, codes),
+            extend_select=() if extend_select is None else _selectors("extend_select", extend_select, codes),
+            ignore=() if ignore is None else _selectors("ignore", ignore, codes),
+        ),
+        severity=_severity(severity, codes),
+        options=option_values(options),
+    )
 
 
 def resolve(
@@ -255,21 +294,14 @@ def resolve(
     the configuration's profiles, the files it extends, its per-file ignores)."""
     # Imported here for start-up time: only this path needs it.
     from avalint.analysis.registry import rules
-    from avalint.workspace.config import Given, Selection, relative_to_root, resolve_settings
+    from avalint.workspace.config import relative_to_root, resolve_settings
+    from avalint.workspace.planning import default_rules
 
-    catalog = rules()
-    codes = tuple(catalog)
-    given = Given(
-        selection=Selection(
-            select=None if select is None else _selectors("select", select, codes),
-            extend_select=() if extend_select is None else _selectors("extend_select", extend_select, codes),
-            ignore=() if ignore is None else _selectors("ignore", ignore, codes),
-        ),
-        severity=_severity(severity, codes),
-        options=option_values(options),
-    )
+    codes = tuple(rules())
+    given = _given(select=select, ignore=ignore, extend_select=extend_select, severity=severity, options=options,
+                   codes=codes)
     found = _config(config, path, codes)
-    defaults = frozenset(code for code, entry in catalog.items() if entry.rule.default_enabled)
+    defaults = default_rules()
     relative = relative_to_root(path or name, found.root) if path is not None or name != "-" else None
     resolution = resolve_settings(found, given, defaults, codes, relative)
     return Resolved(resolution.settings, resolution.unsafe_fixes)
@@ -319,24 +351,30 @@ def check_on_cluster(
     """Check files and directories (``*.ava`` under them, archives, fsspec URLs) on the Dask cluster
     of ``client``: one ``FileResult`` per file, in the order a local run reports them.
 
-    The workers read the files: name paths on a file system they share, or URLs.
-    Options as for ``avalint.check``; ``timeout`` (seconds per file) and
-    ``max_memory`` (MB per worker child) as ``--timeout`` and ``--max-memory``.
-    An unreadable file is its AVA100 diagnostic, not an exception.
+    The files are those ``avalint check PATHS`` finds, each checked with the settings it gets
+    there (``avalint.workspace.planning``): ``config=True`` is a plain ``avalint check`` in the
+    working directory (its configuration's ``exclude``, ``extend-exclude``, ``force-exclude``,
+    ``respect-gitignore``, ``max-archive-bytes``, and each nested configuration's, for the files
+    below it), a path is ``--config PATH``, None is ``--isolated`` (the default excludes and
+    ``.gitignore`` still apply). The workers read the files: name paths on a file system they
+    share, or URLs. Options as for ``avalint.check``; ``timeout`` (seconds per file, else the
+    configuration's ``timeout``) and ``max_memory`` (MB per worker child) as ``--timeout`` and
+    ``--max-memory``. An unreadable file is its AVA100 diagnostic, not an exception.
     """
     # Here, not at the top: ``import avalint.api`` (every public function) stays light.
     # Imported here for start-up time: only this path needs it.
-    from avalint.workspace.discovery import iter_sources
+    from avalint.analysis.registry import rules
     from avalint.workspace.distributed import FileResult, batches_of, check_batches
     from avalint.workspace.isolation import Limits
+    from avalint.workspace.pipeline import planned
+    from avalint.workspace.planning import plan
 
-    sources = list(iter_sources([os.fspath(path) for path in paths]))
-    tasks = []
-    for source in sources:
-        resolved = resolve(path=source.path if source.member is None else None, name=source.display,
-                           select=select, ignore=ignore, extend_select=extend_select, severity=severity,
-                           config=config, options=options)
-        tasks.append((source, resolved.settings, False, None))
+    given = _given(select=select, ignore=ignore, extend_select=extend_select, severity=severity, options=options,
+                   codes=tuple(rules()))
+    run = plan(_invocation(config), given)
+    sources = list(run.iter_sources([os.fspath(path) for path in paths]))
+    tasks = [(source, settings, False, None) for source, settings in planned(run, sources)]
     reports: list[Any] = [None] * len(tasks)
-    check_batches(client, batches_of(tasks, client), Limits(timeout, max_memory), reports.__setitem__)
+    limits = Limits(timeout if timeout is not None else run.config.timeout, max_memory)
+    check_batches(client, batches_of(tasks, client), limits, reports.__setitem__)
     return [FileResult(r.file, r.diagnostics, r.status, r.status_detail) for r in reports]

@@ -6,6 +6,7 @@ it, ``hangs.ava`` blocks in a read of a FIFO nobody writes.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -191,6 +192,62 @@ def test_the_api_reports_a_crash_as_a_status(project, cluster):
     with distributed_package.Client(cluster, set_as_default=False) as client:
         [result] = api.check_on_cluster(["crashes.ava"], client)  # named as the hook names it
     assert (result.status, result.diagnostics) == ("crashed", [])
+
+
+def _excluding_project(project) -> None:
+    """A git repository whose configurations leave files out in every way a run does: the project's
+    ``extend-exclude``, a nested configuration's ``extend-exclude`` of a file in its own directory, the
+    default excludes, ``.gitignore``; and a nested ``per-file-ignores``."""
+    subprocess.run(["git", "init", "-q"], cwd=project, check=True, timeout=60)
+    write(project / "avalint.toml", b'select = ["AVA105"]\nextend-exclude = ["skip/"]\n')
+    write(project / "game" / "avalint.toml",
+          b'select = ["AVA105"]\nextend-exclude = ["own.ava"]\nper-file-ignores = {"quiet.ava" = ["AVA105"]}\n')
+    (project / ".gitignore").write_text("ignored.ava\n")
+    for name in ("top.ava", "skip/x.ava", "build/x.ava", "ignored.ava", "game/own.ava", "game/kept.ava",
+                 "game/quiet.ava", "game/skip/x.ava"):
+        write(project / name, end_id_bytes())
+
+
+def _findings(results) -> list[tuple[str, list[str]]]:
+    return [(Path(result.file).as_posix(), [d.code for d in result.diagnostics]) for result in results]
+
+
+def _listed(result) -> list[str]:
+    assert result.exit_code == 0, result.stderr
+    return [Path(name).as_posix() for name in result.stdout.split()]
+
+
+def test_the_api_on_the_cluster_checks_the_files_avalint_check_does_with_their_settings(project, invoke, cluster):
+    _excluding_project(project)
+    with distributed_package.Client(cluster, set_as_default=False) as client:
+        results = api.check_on_cluster(["."], client, config=True)
+    listed = _listed(invoke("check", "--show-files", "."))
+    assert sorted(listed) == ["game/kept.ava", "game/quiet.ava", "game/skip/x.ava", "top.ava"]
+    assert [name for name, _ in _findings(results)] == listed
+    local = invoke("check", "--output-format", "json-lines", ".")
+    assert local.exit_code == 1, local.stderr
+    by_file: dict[str, list[str]] = {name: [] for name in listed}
+    for line in local.stdout.splitlines():
+        finding = json.loads(line)
+        by_file[Path(finding["file"]).as_posix()].append(finding["code"])
+    assert _findings(results) == list(by_file.items())
+    assert by_file["game/quiet.ava"] == [] and by_file["top.ava"] == ["AVA105"]  # game's per-file-ignores
+
+
+def test_the_api_on_the_cluster_honours_force_exclude_and_a_named_configuration(project, invoke, cluster):
+    _excluding_project(project)
+    write(project / "named.toml", b'select = ["AVA105"]\nextend-exclude = ["skip/"]\nforce-exclude = true\n')
+    named = ("top.ava", "skip/x.ava", "game/own.ava")
+    with distributed_package.Client(cluster, set_as_default=False) as client:
+        results = api.check_on_cluster(named, client, config=project / "named.toml")
+        isolated = api.check_on_cluster(["."], client, select=["AVA105"])
+    # Only the named configuration counts: game/'s own exclude does not.
+    listed = _listed(invoke("check", "--config", "named.toml", "--show-files", *named))
+    assert [name for name, _ in _findings(results)] == listed == ["top.ava", "game/own.ava"]
+    # config=None is --isolated: no configuration file, the default excludes and .gitignore still.
+    listed = _listed(invoke("check", "--isolated", "--show-files", "."))
+    assert [name for name, _ in _findings(isolated)] == listed
+    assert "build/x.ava" not in listed and "ignored.ava" not in listed and "skip/x.ava" in listed
 
 
 @pytest.mark.slow
