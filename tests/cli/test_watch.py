@@ -141,6 +141,24 @@ def test_watch_sees_the_configuration_of_a_named_path_outside_it(tmp_path):
         assert watching.interrupt() == 1
 
 
+def test_a_broken_nested_configuration_met_in_a_watched_run_is_reported_and_the_watch_goes_on(tmp_path):
+    """A nested configuration is read once a file below it is met: its error ends that run alone."""
+    write(tmp_path / "models" / "game" / "a.ava", end_id_bytes())
+    write(tmp_path / "avalint.toml", b'select = ["AVA105"]\n')
+    write(tmp_path / "models" / "game" / "avalint.toml", b'select = ["AVA9999"]\n')
+    with Watching(tmp_path, "--no-cache", "--output-format", "concise", "models") as watching:
+        watching.stderr("avalint: error: ")
+        watching.stderr("watching for changes")
+        watching.changed_until(
+            "models/game/a.ava:0x421: AVA105",
+            lambda: write(tmp_path / "models" / "game" / "avalint.toml", b'select = ["AVA105"]\n'),
+        )
+        watching.stderr("watching for changes")
+        assert watching.interrupt() == 1
+    assert "game/avalint.toml" in "".join(watching.seen_err)
+    assert "Traceback" not in "".join(watching.seen_err)
+
+
 @pytest.mark.slow
 def test_watch_sees_an_extended_configuration_of_any_name(tmp_path):
     """A configuration that extends ``shared/team.toml`` is checked again when that file changes."""
