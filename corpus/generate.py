@@ -899,13 +899,13 @@ def config_path(path: Path) -> Path:
 
 def settings_for(path: Path, extend_select: tuple[str, ...] = ()):
     """The settings ``avalint check --config NAME.config.toml`` uses for a corpus file (the defaults without one)."""
-    from avalint.cli.common import CommonOptions, resolve
     from avalint.workspace.discovery import Source
+    from avalint.workspace.planning import CommonOptions, plan
 
     config = config_path(path)
     common = CommonOptions(config=str(config)) if config.is_file() else CommonOptions(isolated=True)
     common = replace(common, extend_select=extend_select)
-    return resolve(common).settings_for(Source(str(path), str(path)))
+    return plan(common).settings_for(Source(str(path), str(path)))
 
 
 def expectations(path: Path) -> list[dict]:

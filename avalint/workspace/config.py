@@ -14,9 +14,10 @@ here is data in, data out: no printing, and every problem is a ``ConfigError``
 that names the key and the file, quoting values capped and escaped.
 
 ``resolve_settings`` is the one way from a configuration to the settings of a
-file, for the command line (``avalint.cli.common``) and the API (``avalint.api``)
-alike: the file's profiles, then what the caller gives (``Given``), then its
-per-file ignores. ``with_overrides`` lays ``--config "KEY = VALUE"`` over a file.
+file, for a run's plan (``avalint.workspace.planning``: the command line's runs and
+the API's on a cluster) and the API's single calls (``avalint.api``) alike: the
+file's profiles, then what the caller gives (``Given``), then its per-file ignores.
+``with_overrides`` lays ``--config "KEY = VALUE"`` over a file.
 
 Selection follows ruff: ``select`` replaces the set, ``extend-select`` adds to
 it, ``ignore`` removes from it; codes and prefixes (``AVA3``, ``AVA30``,
