@@ -25,7 +25,6 @@ from contextlib import contextmanager
 
 import click
 
-from avalint.core.diagnostics import Severity
 from avalint.core.errors import ArgumentError
 from avalint.workspace.config import ConfigError
 from avalint.workspace.planning import CommonOptions, Messages, Run, plan
@@ -33,7 +32,6 @@ from avalint.workspace.settings import SETTINGS, Setting, flagged, output_format
 
 EXIT_OK, EXIT_FINDINGS, EXIT_FAILURE = 0, 1, 2
 COLOR_CHOICES = ("auto", "always", "never")
-LEVELS = tuple(level.value for level in Severity)
 
 
 class Failure(click.ClickException):
