@@ -13,9 +13,9 @@ findings are left out, or with ``--show-accepted`` included with "(accepted)" in
 from __future__ import annotations
 
 import hashlib
-import json
 
 from avalint.core.diagnostics import Severity
+from avalint.core.jsontext import json_text
 from avalint.reporting.reporters import Report, escaped_text, spelled
 
 SEVERITY = {Severity.ERROR: "major", Severity.WARNING: "minor", Severity.INFO: "info"}
@@ -46,4 +46,4 @@ def issues(report: Report) -> list[dict]:
 
 
 def render(report: Report) -> str:
-    return json.dumps(issues(report), indent=2) + "\n"
+    return json_text(issues(report)) + "\n"

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 
+from avalint.core.jsontext import json_text
 from avalint.reporting.reporters import Report, diagnostic_object
 
 
@@ -34,7 +35,7 @@ def pieces(report: Report) -> Iterator[str]:
     lead = "[\n  "
     for entry in _objects(report):
         # JSON text has no raw line break inside a string: every one is the layout's, indented a level.
-        yield lead + json.dumps(entry, indent=2).replace("\n", "\n  ")
+        yield lead + json_text(entry).replace("\n", "\n  ")
         lead = ",\n  "
     yield "[]\n" if lead.startswith("[") else "\n]\n"
 
@@ -56,4 +57,4 @@ def render_lines(report: Report) -> str:
 
 def render_statistics(report: Report) -> str:
     """--statistics: [{code, rule, severity, count, fixable}], the most frequent first."""
-    return json.dumps(report.statistics_rows(), indent=2) + "\n"
+    return json_text(report.statistics_rows()) + "\n"

@@ -11,9 +11,8 @@ message. File names are written as the text format escapes them.
 
 from __future__ import annotations
 
-import json
-
 from avalint.core.diagnostics import Diagnostic, Severity
+from avalint.core.jsontext import json_text
 from avalint.reporting.reporters import Report, printable
 
 SEVERITY = {Severity.ERROR: "ERROR", Severity.WARNING: "WARNING", Severity.INFO: "INFO"}
@@ -46,4 +45,4 @@ def result(report: Report) -> dict:
 
 
 def render(report: Report) -> str:
-    return json.dumps(result(report), indent=2) + "\n"
+    return json_text(result(report)) + "\n"

@@ -23,6 +23,7 @@ from __future__ import annotations
 import json
 
 from avalint.core.diagnostics import Severity
+from avalint.core.jsontext import json_text
 from avalint.reporting.reporters import FileReport, Report, diagnostic_object, escaped_text, spelled
 
 FORMAT = 1
@@ -97,7 +98,7 @@ def document(report: Report) -> dict:
 
 
 def render(report: Report) -> str:
-    return json.dumps(document(report), indent=2) + "\n"
+    return json_text(document(report)) + "\n"
 
 
 def schema() -> dict:

@@ -12,11 +12,11 @@ when unrelated bytes before it change size.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from avalint.analysis import ruledocs
 from avalint.core.diagnostics import Diagnostic, Severity
+from avalint.core.jsontext import json_text
 from avalint.reporting.fingerprint import SCHEME
 from avalint.reporting.reporters import FileReport, Report, escaped_text
 
@@ -187,4 +187,4 @@ def document(report: Report) -> dict:
 
 def render(report: Report) -> str:
     # Every text of the log (messages name files too) without lone surrogates: valid UTF-8.
-    return json.dumps(escaped_text(document(report)), indent=2) + "\n"
+    return json_text(escaped_text(document(report))) + "\n"
