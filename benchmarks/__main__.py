@@ -405,7 +405,7 @@ def bench_salvage_crowd(path: Path) -> None:
         wall, peak = measure.run_child(command("fix", "--salvage"))
     row(f"fix --salvage of it cut at {size / 1e6:.0f} MB (the findings on the kept vertices)",
         f"{wall:.1f} s, {peak / 1e6:.0f} MB", f"check -q {check_wall:.1f} s", f"{wall / check_wall:.1f}×",
-        "before: 26 s, 2.1 GB", None)
+        "before: 21-26 s, 2.0 GB", None)
 
 
 def bench_bones_ratio(repeat: int) -> None:
