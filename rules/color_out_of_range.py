@@ -28,14 +28,15 @@ Options
 from __future__ import annotations
 
 from collections.abc import Iterator
+from functools import partial
 
 import numpy as np
 
 from avalint.analysis import edit
-from avalint.analysis.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Crowd, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.model import Model
-from avalint.rules._attributes import outside
+from avalint.rules._attributes import attribute_crowd, outside
 
 RULE = Rule(
     code="AVA402",
@@ -72,15 +73,16 @@ def f32_bounds(color_range: tuple[float, float]) -> tuple[np.float32, np.float32
 _F32_MAX = float(np.finfo(np.float32).max)
 
 
-def check(ctx: Context) -> Iterator[Problem]:
+def check(ctx: Context) -> Iterator[Crowd]:
     low, high = f32_bounds(ctx.options.color_range)
-    for patch, name, value in outside(ctx, COLOR_ATTRIBUTES, low, high):
-        yield Problem(
-            f"/patches/{patch}/attributes/{name}",
-            f"attribute {name} of patch {patch} is {value!r}, outside color-range [{float(low)!r}, {float(high)!r}]; "
-            "store it as a fraction of full intensity, or widen color-range",
-            data={"patch": patch, "attribute": name, "value": value},
-        )
+    found = outside(ctx, COLOR_ATTRIBUTES, low, high)
+    if found is not None:
+        yield attribute_crowd(ctx, found, partial(_word, float(low), float(high)))
+
+
+def _word(low: float, high: float, patch: int, name: str, value: float) -> str:
+    return (f"attribute {name} of patch {patch} is {value!r}, outside color-range [{low!r}, {high!r}]; "
+            "store it as a fraction of full intensity, or widen color-range")
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:

@@ -30,10 +30,10 @@ from collections.abc import Iterator
 import numpy as np
 
 from avalint.analysis import edit
-from avalint.analysis.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Crowd, Problem, Rule
 from avalint.core.diagnostics import Applicability, Severity
 from avalint.format.model import Model
-from avalint.rules._attributes import outside
+from avalint.rules._attributes import attribute_crowd, outside
 
 RULE = Rule(
     code="AVA403",
@@ -49,14 +49,15 @@ MAGNITUDE_ATTRIBUTES = (
 )
 
 
-def check(ctx: Context) -> Iterator[Problem]:
-    for patch, name, value in outside(ctx, MAGNITUDE_ATTRIBUTES, np.float32(0.0), np.float32(np.inf)):
-        yield Problem(
-            f"/patches/{patch}/attributes/{name}",
-            f"attribute {name} of patch {patch} is {value!r}, but it is a magnitude and cannot be below 0; "
-            "set it to 0 or to the positive value meant",
-            data={"patch": patch, "attribute": name, "value": value},
-        )
+def check(ctx: Context) -> Iterator[Crowd]:
+    found = outside(ctx, MAGNITUDE_ATTRIBUTES, np.float32(0.0), np.float32(np.inf))
+    if found is not None:
+        yield attribute_crowd(ctx, found, _word)
+
+
+def _word(patch: int, name: str, value: float) -> str:
+    return (f"attribute {name} of patch {patch} is {value!r}, but it is a magnitude and cannot be below 0; "
+            "set it to 0 or to the positive value meant")
 
 
 def fix(model: Model, problems: list[Problem], ctx: Context) -> Model:

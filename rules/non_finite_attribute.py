@@ -28,9 +28,9 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from avalint.analysis.rule import Context, Problem, Rule
+from avalint.analysis.rule import Context, Crowd, Rule
 from avalint.core.diagnostics import Severity
-from avalint.format.codec import layout as L
+from avalint.rules._attributes import attribute_crowd
 
 RULE = Rule(
     code="AVA401",
@@ -41,17 +41,13 @@ RULE = Rule(
 )
 
 
-def check(ctx: Context) -> Iterator[Problem]:
+def check(ctx: Context) -> Iterator[Crowd]:
     if ctx.facts.attributes_finite:
         return
-    attributes = ctx.model.patches.attributes
-    patches, columns = np.nonzero(~np.isfinite(attributes))
-    for patch, column in zip(patches.tolist(), columns.tolist(), strict=False):
-        name = L.ATTRIBUTE_NAMES[column]
-        value = float(attributes[patch, column])
-        yield Problem(
-            f"/patches/{patch}/attributes/{name}",
-            f"attribute {name} of patch {patch} is {value!r}; material attributes must be finite numbers: "
-            "set it in the modelling tool and export again",
-            data={"patch": patch, "attribute": name, "value": value},
-        )
+    patches, columns = np.nonzero(~np.isfinite(ctx.model.patches.attributes))
+    yield attribute_crowd(ctx, np.stack([patches, columns]), _word)
+
+
+def _word(patch: int, name: str, value: float) -> str:
+    return (f"attribute {name} of patch {patch} is {value!r}; material attributes must be finite numbers: "
+            "set it in the modelling tool and export again")

@@ -4,6 +4,7 @@ what the same rows as single problems report: fields, data, order, fixes, caps a
 from __future__ import annotations
 
 import pickle
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
@@ -23,10 +24,17 @@ _POSITIONS = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (5.0, 5.0, 5.0), (1e-9, 0.0, 0.0
               (np.nan, 0.0, 0.0), (np.inf, 1.0, 0.0)]
 
 
-def _model(extra: list[int], decoded: bool, rigged: bool = False, broken_control: bool = False) -> Model:
+# Attribute values the edits set: not finite (AVA401), negative (AVA402 for magnitudes), above a colour's
+# range (AVA403), and fine.
+_VALUES = [np.nan, np.inf, -1.5, 2.0, 0.5]
+_EDITS = st.lists(st.tuples(st.integers(0, 3), st.integers(0, 15), st.integers(0, len(_VALUES) - 1)), max_size=10)
+
+
+def _model(extra: list[int], decoded: bool, rigged: bool = False, broken_control: bool = False,
+           edits: Sequence[tuple[int, int, int]] = ()) -> Model:
     """A 2 × 2 grid with ``extra`` vertices after its own; ``rigged``: a bone owning two of the grid's
     (the others used but unassigned: AVA505); ``broken_control``: a NaN control point (AVA202 beside
-    its vertices' crowd)."""
+    its vertices' crowd); ``edits``: (patch, attribute, value) set."""
     grid = samples.grid(2, 2)
     points = np.array([_POSITIONS[i] for i in extra], np.float32).reshape(-1, 3)
     vertices = np.concatenate([grid.vertices, points])
@@ -36,16 +44,22 @@ def _model(extra: list[int], decoded: bool, rigged: bool = False, broken_control
     model = Model(vertices=vertices, patches=grid.patches, bones=bones)
     if broken_control:
         model.patches.controls[0, 0] = (np.nan, 0.0, 0.0)
+    for patch, column, value in edits:
+        model.patches.attributes[patch, column] = _VALUES[value]
     return loads(dumps(model)) if decoded else model
 
 
 def _seen(found) -> list[tuple]:
-    return [(d.to_dict(), d.data, d.key, str(d)) for d in found]
+    # repr: a NaN in data equals itself only as the same object
+    return [(repr(d.to_dict()), repr(d.data), d.key, str(d)) for d in found]
 
 
 def _plain(problem: Problem) -> Problem:
-    return Problem(problem.pointer, problem.message, problem.offset, problem.length, problem.fixable,
-                   dict(problem.data), problem.key)
+    """``problem`` made a problem of its own; a crowd's row without its offset, so that the engine locates
+    its pointer in the layout (``pointer.locate``), apart from the crowd's column."""
+    row = isinstance(problem, CrowdRow)
+    return Problem(problem.pointer, problem.message, None if row else problem.offset,
+                   None if row else problem.length, problem.fixable, dict(problem.data), problem.key)
 
 
 def _single(model: Model, chosen: Settings):
@@ -58,11 +72,11 @@ def _single(model: Model, chosen: Settings):
 
 @settings(max_examples=120, deadline=None, derandomize=True)
 @given(extra=st.lists(st.integers(0, len(_POSITIONS) - 1), max_size=12), decoded=st.booleans(),
-       rigged=st.booleans(), broken_control=st.booleans(),
+       rigged=st.booleans(), broken_control=st.booleans(), edits=_EDITS,
        per_code=st.none() | st.integers(0, 4), per_file=st.none() | st.integers(0, 6))
-def test_a_crowd_reports_what_its_rows_as_problems_report(extra, decoded, rigged, broken_control, per_code,
+def test_a_crowd_reports_what_its_rows_as_problems_report(extra, decoded, rigged, broken_control, edits, per_code,
                                                          per_file):
-    model = _model(extra, decoded, rigged, broken_control)
+    model = _model(extra, decoded, rigged, broken_control, edits)
     chosen = Settings.default()
     single = _single(model, chosen)
     assert _seen(check_model(model, chosen, "m.ava")) == _seen(single)
@@ -75,11 +89,11 @@ def test_a_crowd_reports_what_its_rows_as_problems_report(extra, decoded, rigged
 
 @settings(max_examples=40, deadline=None, derandomize=True)
 @given(extra=st.lists(st.integers(0, len(_POSITIONS) - 1), max_size=12), rigged=st.booleans(),
-       broken_control=st.booleans(), data=st.data())
-def test_a_fixers_rows_are_reported_as_the_same_problems_of_their_own(extra, rigged, broken_control, data):
+       broken_control=st.booleans(), edits=_EDITS, data=st.data())
+def test_a_fixers_rows_are_reported_as_the_same_problems_of_their_own(extra, rigged, broken_control, edits, data):
     """``run_rules`` gives a crowd's rows as ``CrowdRow`` problems (what a fix is given and reports as
     remaining): any of them, in any order, become the findings the same problems of their own give."""
-    model = _model(extra, True, rigged, broken_control)
+    model = _model(extra, True, rigged, broken_control, edits)
     chosen = Settings.default()
     found = run_rules(Context(model, chosen.options), chosen.selected)
     picked = {code: data.draw(st.permutations(problems).flatmap(lambda p: st.just(p[:len(p) // 2 + 1])))

@@ -95,6 +95,16 @@ def vertex_offsets(model, indices: np.ndarray) -> np.ndarray | None:
     return base + L.VERTEX_SIZE * indices.astype(np.int64)
 
 
+def attribute_offsets(model, patches: np.ndarray, columns: np.ndarray) -> np.ndarray | None:
+    """Where attribute ``columns[i]`` of patch ``patches[i]`` stands in the file, as ``pointer.locate`` finds
+    ``/patches/P/attributes/NAME``, all at once (int64); None without a layout of every patch."""
+    layout = model.layout
+    if layout is None or len(layout.patch_offsets) != len(model.patches):
+        return None
+    base = layout.patch_offsets[patches].astype(np.int64) + L.PATCH_FIELD_OFFSETS["attributes"]
+    return base + L.PATCH_FIELD_SIZES["attributes"] // len(L.ATTRIBUTE_NAMES) * columns.astype(np.int64)
+
+
 def format_number(value: float) -> str:
     return f"{float(value):.9g}"
 

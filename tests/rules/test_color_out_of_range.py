@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from avalint.analysis.engine import Settings, check_bytes
-from avalint.analysis.rule import Context, Options
+from avalint.analysis.rule import Context, Options, each_problem
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.decode import loads
@@ -86,7 +86,7 @@ def test_offset_is_the_attribute_field():
 def fixed(data, options=None):
     model = loads(data)
     ctx = Context(model, options or Options())
-    problems = [p for p in rule.check(ctx) if p.fixable]
+    problems = [p for p in each_problem(rule.check(ctx)) if p.fixable]
     assert problems
     result = dumps(rule.fix(model, problems, ctx))
     assert dumps(model) == data  # the input model is left untouched
@@ -131,12 +131,12 @@ def test_reports_exactly_the_cells_outside(attributes, color_range):
     model = Model(patches=Patches(np.zeros((len(attributes), 4), np.int32), attributes=attributes))
     ctx = Context(model, Options(color_range=color_range))
     low, high = np.float32(color_range[0]), np.float32(color_range[1])
-    got = {p.pointer for p in rule.check(ctx)}
+    got = {p.pointer for p in each_problem(rule.check(ctx))}
     expected = {
         f"/patches/{p}/attributes/{name}"
         for p in range(len(attributes)) for name in COLORS
         if not low <= attributes[p, L.ATTRIBUTE_INDEX[name]] <= high
     }
     assert got == expected
-    repaired = rule.fix(model, list(rule.check(ctx)), ctx)
-    assert list(rule.check(Context(repaired, ctx.options))) == []
+    repaired = rule.fix(model, list(each_problem(rule.check(ctx))), ctx)
+    assert list(each_problem(rule.check(Context(repaired, ctx.options)))) == []

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from avalint.analysis.engine import Settings, check_bytes
-from avalint.analysis.rule import Context
+from avalint.analysis.rule import Context, each_problem
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.decode import loads
@@ -59,7 +59,7 @@ def test_fix_sets_zero_and_keeps_the_rest():
     data = dumps(model)
     before = loads(data)
     ctx = Context(before)
-    problems = list(rule.check(ctx))
+    problems = list(each_problem(rule.check(ctx)))
     after = dumps(rule.fix(before, problems, ctx))
     assert dumps(before) == data
     assert found(after) == []
@@ -74,12 +74,12 @@ def test_fix_sets_zero_and_keeps_the_rest():
 def test_reports_exactly_the_negative_magnitudes(attributes):
     model = Model(patches=Patches(np.zeros((len(attributes), 4), np.int32), attributes=attributes))
     ctx = Context(model)
-    got = {p.pointer for p in rule.check(ctx)}
+    got = {p.pointer for p in each_problem(rule.check(ctx))}
     expected = {
         f"/patches/{p}/attributes/{name}"
         for p in range(len(attributes)) for name in MAGNITUDES
         if attributes[p, L.ATTRIBUTE_INDEX[name]] < 0
     }
     assert got == expected
-    repaired = rule.fix(model, list(rule.check(ctx)), ctx)
-    assert list(rule.check(Context(repaired))) == []
+    repaired = rule.fix(model, list(each_problem(rule.check(ctx))), ctx)
+    assert list(each_problem(rule.check(Context(repaired)))) == []

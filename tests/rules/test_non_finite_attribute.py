@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from avalint.analysis.engine import Settings, check_bytes
-from avalint.analysis.rule import Context
+from avalint.analysis.rule import Context, each_problem
 from avalint.format import samples
 from avalint.format.codec import layout as L
 from avalint.format.decode import loads
@@ -82,7 +82,7 @@ def test_no_patches():
 @given(arrays(np.float32, st.tuples(st.integers(0, 6), st.just(16)), elements=st.floats(width=32)))
 def test_reports_exactly_the_non_finite_cells(attributes):
     model = Model(patches=Patches(np.zeros((len(attributes), 4), np.int32), attributes=attributes))
-    got = {p.pointer for p in rule.check(Context(model))}
+    got = {p.pointer for p in each_problem(rule.check(Context(model)))}
     expected = {
         f"/patches/{p}/attributes/{L.ATTRIBUTE_NAMES[k]}"
         for p in range(len(attributes)) for k in range(16)
