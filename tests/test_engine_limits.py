@@ -4,6 +4,7 @@ and a crowd of findings costs little where it is held."""
 from __future__ import annotations
 
 import gc
+import pickle
 import tracemalloc
 from pathlib import Path
 
@@ -79,3 +80,27 @@ def test_fixing_a_crowd_holds_rows_not_messages():
     assert len(result.remaining) == 39_999 and not result.applied
     assert peak / len(result.remaining) < 400
     assert held / len(result.remaining) < 200
+
+
+def test_the_findings_a_fix_repaired_are_worded_when_read():
+    """``fix --unsafe-fixes`` of 20 000 unused vertices: what it says it repaired (pointer and message of
+    each) holds the crowd's rows, under 180 bytes a finding with the result's bytes (about 290 when each
+    message was made), and reads as the pairs it stands for."""
+    data = _unused(20_000)
+    fix_bytes(data, Settings.default(), unsafe=True)  # imports and caches first
+    gc.collect()
+    tracemalloc.start()
+    try:
+        result = fix_bytes(data, Settings.default(), unsafe=True)
+        gc.collect()
+        held = tracemalloc.get_traced_memory()[0]
+    finally:
+        tracemalloc.stop()
+    (applied,) = result.applied
+    assert applied.code == "AVA205" and applied.count == len(applied.findings) == 20_000
+    assert held / applied.count < 180
+    pairs = tuple(applied.findings)
+    (said,) = [d.message for d in check_bytes(data) if (d.code, d.pointer) == ("AVA205", "/vertices/3")]
+    assert pairs[3] == applied.findings[3] == ("/vertices/3", said)
+    assert applied.findings == pairs and applied.findings == list(pairs) and hash(applied.findings) == hash(pairs)
+    assert pickle.loads(pickle.dumps(applied)) == applied

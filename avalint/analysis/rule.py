@@ -217,6 +217,9 @@ class CrowdRow(Problem):
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError(f"a crowd's row cannot be changed (setting {name!r}); make a Problem of it")
 
+    def __reduce__(self) -> tuple:
+        return (CrowdRow, (self._crowd, self._row))
+
     @property
     def pointer(self) -> str:  # type: ignore[override]
         return self._crowd.problem(self._row).pointer

@@ -24,13 +24,13 @@ from __future__ import annotations
 
 import hashlib
 from collections import Counter
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, overload
 
 from avalint.analysis import registry
 from avalint.analysis.engine import Contents, Settings, diagnostics_of, run_rules
-from avalint.analysis.rule import Context, Problem
+from avalint.analysis.rule import Context, CrowdRow, Problem
 from avalint.core.diagnostics import Applicability, Diagnostic, Severity, json_ready
 from avalint.core.errors import InternalError, VerificationError
 from avalint.format.decode import loads
@@ -58,8 +58,8 @@ class AppliedFix:
     description: str
     size_before: int
     size_after: int
-    findings: tuple[tuple[str, str], ...] = ()
-    """(pointer, message) of each finding repaired, as reported before the fix."""
+    findings: Sequence[tuple[str, str]] = ()
+    """(pointer, message) of each finding repaired, as reported before the fix (a ``Repaired``)."""
     changes: tuple[Change, ...] = ()
     changes_omitted: int = 0
 
@@ -83,6 +83,48 @@ class AppliedFix:
             f"AppliedFix({self.code} {self.rule}, {self.applicability.value}, {self.count} repaired, "
             f"{self.size_before} -> {self.size_after} bytes)"
         )
+
+
+class Repaired(Sequence[tuple[str, str]]):
+    """The (pointer, message) of each finding a fix repaired: a crowd's rows are kept as rows and worded
+    when read (a fix of a million of them does not hold a million messages), other problems' words kept
+    as they are. Equal to any sequence of the same pairs, a tuple's among them."""
+
+    __slots__ = ("_items",)
+
+    def __init__(self, problems: Iterable[Problem]) -> None:
+        self._items: tuple[CrowdRow | tuple[str, str], ...] = tuple(
+            problem if isinstance(problem, CrowdRow) else (problem.pointer, problem.message) for problem in problems
+        )
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    @overload
+    def __getitem__(self, index: int) -> tuple[str, str]: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> tuple[tuple[str, str], ...]: ...
+
+    def __getitem__(self, index: int | slice) -> tuple[str, str] | tuple[tuple[str, str], ...]:
+        if isinstance(index, slice):
+            return tuple(_said(item) for item in self._items[index])
+        return _said(self._items[index])
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Sequence) or isinstance(other, str):
+            return NotImplemented
+        return len(self) == len(other) and all(mine == theirs for mine, theirs in zip(self, other, strict=True))
+
+    def __hash__(self) -> int:
+        return hash(tuple(self))
+
+    def __repr__(self) -> str:
+        return f"Repaired({len(self)} findings)"
+
+
+def _said(item: CrowdRow | tuple[str, str]) -> tuple[str, str]:
+    return (item.pointer, item.message) if isinstance(item, CrowdRow) else item
 
 
 @dataclass(frozen=True)
@@ -482,7 +524,7 @@ def _applied(
         description=rule.fix_summary or rule.summary,
         size_before=size_before,
         size_after=size_after,
-        findings=tuple((problem.pointer, problem.message) for problem in problems),
+        findings=Repaired(problems),
         changes=changes[0],
         changes_omitted=changes[1],
     )
