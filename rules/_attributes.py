@@ -38,10 +38,7 @@ def attribute_crowd(ctx: Context, found: np.ndarray, word: Callable[[int, str, f
     patches, columns = found
     values = ctx.model.patches.attributes[patches, columns]
     offsets = attribute_offsets(ctx.model, patches, columns)
-    return Crowd(len(patches), partial(_explain, patches, columns, values, word), offsets, _ATTRIBUTE_SIZE)
-
-
-_ATTRIBUTE_SIZE = L.PATCH_FIELD_SIZES["attributes"] // len(L.ATTRIBUTE_NAMES)
+    return Crowd(len(patches), partial(_explain, patches, columns, values, word), offsets, L.ATTRIBUTE_SIZE)
 
 
 def _explain(patches: np.ndarray, columns: np.ndarray, values: np.ndarray, word: Callable[[int, str, float], str],

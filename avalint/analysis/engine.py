@@ -120,7 +120,7 @@ class _Rows:
     def __init__(self, stamp: _Stamp, crowd: Crowd) -> None:
         self.file, self.code, self.rule, self.severity = stamp.file, stamp.code, stamp.name, stamp.severity
         self.crowd = crowd
-        self.offered = stamp.default_fix if stamp.fixing else None
+        self.offered = stamp.default_fix  # None where the file or the settings offer no fix
 
     def offset_of(self, row: int) -> int | None:
         return self.crowd.offset(row)
@@ -152,7 +152,7 @@ def _in_order(crowds: list[Crowd]) -> bool:
 
 def _crowd_kinds(crowds: list[Crowd], stamp: _Stamp, kinds: Counter) -> None:
     """Counts the crowds' rows in ``kinds`` by the kind of fix each gets, as ``_counting`` counts problems."""
-    offered = _kind(stamp.default_fix) if stamp.fixing else None
+    offered = _kind(stamp.default_fix)
     for crowd in crowds:
         fixable = crowd.fixable_count() if offered is not None else 0
         kinds[offered] += fixable

@@ -102,7 +102,7 @@ def attribute_offsets(model, patches: np.ndarray, columns: np.ndarray) -> np.nda
     if layout is None or len(layout.patch_offsets) != len(model.patches):
         return None
     base = layout.patch_offsets[patches].astype(np.int64) + L.PATCH_FIELD_OFFSETS["attributes"]
-    return base + L.PATCH_FIELD_SIZES["attributes"] // len(L.ATTRIBUTE_NAMES) * columns.astype(np.int64)
+    return base + L.ATTRIBUTE_SIZE * columns.astype(np.int64)
 
 
 def format_number(value: float) -> str:

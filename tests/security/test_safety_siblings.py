@@ -4,6 +4,7 @@ and the baseline it writes."""
 from __future__ import annotations
 
 import os
+import subprocess
 import sys
 
 from tests.security.safety_helpers import avalint_process, broken, clean
@@ -38,8 +39,6 @@ def test_the_api_refuses_a_fifo_without_blocking(project):
         "    else:\n"
         "        print('read')\n"
     )
-    import subprocess
-
     done = subprocess.run([sys.executable, "-c", code], cwd=project, capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()

@@ -66,6 +66,7 @@ def _fields(dtype: np.dtype) -> dict[str, tuple[int, int]]:
 
 PATCH_FIELD_OFFSETS = {name: at for name, (at, _) in _fields(PATCH_DTYPE).items()}  # 0, 16, 160, 224, 228
 PATCH_FIELD_SIZES = {name: size for name, (_, size) in _fields(PATCH_DTYPE).items()}  # 16, 144, 64, 4, 4
+ATTRIBUTE_SIZE = PATCH_FIELD_SIZES["attributes"] // len(ATTRIBUTE_NAMES)  # 4: one f32
 TEXTURE_SIZE_FIELD = 4  # R8: present only when (width, height) != (0, 0)
 
 # Grid positions (row-major p1..p16, 0-based) of the stored points.
